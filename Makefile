@@ -1,0 +1,36 @@
+# uwarm_manip developer entry points. `make demo` and `make test` create .venv when it is missing.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+
+.PHONY: demo test bench bags paper clean venv
+
+venv: $(STAMP)
+
+$(STAMP): requirements.txt setup.py
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.txt
+	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
+	# setup.cfg puts console scripts in lib/uwarm_manip (where `ros2 run` looks); link them into bin.
+	for s in $(VENV)/lib/uwarm_manip/*; do ln -sf "$$(realpath $$s)" $(VENV)/bin/; done
+	touch $(STAMP)
+
+demo: $(STAMP)
+	$(VENV)/bin/uwarm-manip demo --out out
+
+test: $(STAMP)
+	$(PY) -m pytest -q test
+
+bench: $(STAMP)
+	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements-bench.txt
+	$(PY) bench/bench_model.py
+
+bags: $(STAMP)
+	$(PY) scripts/make_bags.py
+
+paper: $(STAMP)
+	$(VENV)/bin/uwarm-manip paper --out docs/figures
+
+clean:
+	rm -rf out build *.egg-info .pytest_cache

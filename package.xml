@@ -1,0 +1,31 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>uwarm_manip</name>
+  <version>0.1.0</version>
+  <description>Live dynamic manipulability of underwater robot arms: added mass, buoyancy and Morison drag,
+    water and air side by side, as ROS 2 topics, diagnostics and ellipsoid markers; bag replay and checks.</description>
+  <maintainer email="uwarm-manip@example.com">uwarm_manip developers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>visualization_msgs</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-rosbags</exec_depend>
+  <exec_depend>python3-mcap</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-mpmath</test_depend>
+  <test_depend>python3-psutil</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

@@ -1,0 +1,18 @@
+"""uwarm_manip: dynamic manipulability of underwater robot arms (pure-numpy model library).
+
+    from uwarm_manip import load_arm, evaluate
+    arm = load_arm('config/arms/paper_2link.yaml')
+    result = evaluate(arm, q=[0.3, -0.6], qd=[0.7, 0.7])
+    result.media['water'].scaled.measure
+
+The ROS 2 node (`uwarm_manip.node`) and the bag tools (`uwarm_manip.bag`) build on this; nothing
+imported here touches ROS.
+"""
+from .arm import Arm, ArmModel, Cylinder, Joint, Link
+from .arm_file import ArmFileError, arm_from_dict, load_arm
+from .evaluation import DRAG_MODELS, ELLIPSOIDS, MEDIA, Evaluation, MediumEvaluation, evaluate
+from .manipulability import Ellipsoid
+
+__all__ = ['Arm', 'ArmModel', 'Cylinder', 'Joint', 'Link', 'ArmFileError', 'arm_from_dict',
+           'load_arm', 'DRAG_MODELS', 'ELLIPSOIDS', 'MEDIA', 'Evaluation', 'MediumEvaluation',
+           'evaluate', 'Ellipsoid']

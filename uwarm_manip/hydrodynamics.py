@@ -1,0 +1,139 @@
+"""Hydrodynamic loads on cylinder links: Morison cross-flow drag and strip-theory added mass.
+
+Drag (MODEL.md sections 2-3): at a point of a cylinder axis the normal relative velocity is
+w_n(s) = a + s b for s in [0, 1] (a, b vectors), and the fluid force per unit length is
+-1/2 rho Cd (2r) |w_n| w_n. The force and moment need the moments
+    I_k = int_0^1 s^k |a + s b| (a + s b) ds,   k = 0, 1,
+evaluated here exactly to round-off: in closed form where the minimum of |w_n| lies near the
+cylinder (the only place where the integrand is not smooth), by Gauss-Legendre quadrature where
+the integrand's complex branch points s* +- i h are far from [0, 1] (Bernstein-ellipse parameter
+rho >= FAR_ELLIPSE, so GAUSS_NODES nodes are exact to ~rho^(-2 GAUSS_NODES) ~ 5e-20 relative).
+"""
+import numpy as np
+
+from .arm import ArmModel
+from .kinematics import ChainKinematics
+from .rigid_dynamics import joint_torques_of_wrenches
+from .spatial import cross, skew
+
+GAUSS_NODES = 16
+_NODES, _WEIGHTS = np.polynomial.legendre.leggauss(GAUSS_NODES)
+_NODES, _WEIGHTS = 0.5 * (_NODES + 1.0), 0.5 * _WEIGHTS     # mapped to [0, 1]
+_GAUSS_WEIGHTS = np.stack([_WEIGHTS, _WEIGHTS * _NODES])     # rows: k = 0, 1
+# Gauss-Legendre is used where the Bernstein-ellipse parameter of the branch points is at least
+# this: the error bound ~ rho^(-2 GAUSS_NODES) = 4^-32 ~ 5e-20 of the integrand's scale.
+FAR_ELLIPSE = 4.0
+
+
+def _sqrt_moments(t, h):
+    """Antiderivatives F_m(t) = int t^m sqrt(t^2 + h^2) dt, m = 0, 1, 2 (h >= 0)."""
+    r = np.sqrt(t * t + h * h)
+    positive = h > 0
+    log_term = np.where(positive, np.arcsinh(t / np.where(positive, h, 1.0)), 0.0)
+    f0 = 0.5 * (t * r + h * h * log_term)
+    f1 = r ** 3 / 3.0
+    f2 = t * (2.0 * t * t + h * h) * r / 8.0 - h ** 4 * log_term / 8.0
+    return f0, f1, f2
+
+
+def _closed_form(b, beta, s_star, c, h):
+    """Moments for w_n = c + t b, t = s - s* in [-s*, 1 - s*], |w_n| = beta sqrt(t^2 + h^2)."""
+    lo, hi = _sqrt_moments(-s_star, h), _sqrt_moments(1.0 - s_star, h)
+    k0, k1, k2 = (beta * (f_hi - f_lo) for f_hi, f_lo in zip(hi, lo))
+    first = c * k0[:, None] + b * k1[:, None]
+    second = c * (k1 + s_star * k0)[:, None] + b * (k2 + s_star * k1)[:, None]
+    return np.stack([first, second], 1)
+
+
+def _gauss(a, b):
+    w = a + _NODES[:, None, None] * b                                # (nodes, K, 3)
+    f = np.sqrt(np.sum(w * w, -1))[..., None] * w
+    moments = _GAUSS_WEIGHTS @ f.reshape(GAUSS_NODES, -1)            # (2, K * 3)
+    return np.swapaxes(moments.reshape(2, -1, 3), 0, 1)
+
+
+def normal_flow_moments(a, b):
+    """I_k = int_0^1 s^k |a + s b| (a + s b) ds, k = 0, 1, for vectors a, b (..., 3);
+    returns an array (..., 2, 3) holding I_0 and I_1."""
+    shape = a.shape[:-1]
+    a, b = a.reshape(-1, 3), b.reshape(-1, 3)
+    beta2 = np.sum(b * b, -1)
+    moving = beta2 > 0
+    s_star = np.where(moving, -np.sum(a * b, -1) / np.where(moving, beta2, 1.0), 0.5)
+    c = a + s_star[:, None] * b                         # normal velocity at the |w_n| minimum
+    beta = np.sqrt(beta2)
+    h = np.where(moving, np.sqrt(np.sum(c * c, -1)) / np.where(moving, beta, 1.0), 1.0)
+    # Bernstein-ellipse parameter of the branch points s* +- i h for the interval [0, 1].
+    semi = 0.5 * (np.hypot(2 * s_star, 2 * h) + np.hypot(2 * s_star - 2, 2 * h))
+    near = moving & (semi + np.sqrt(np.maximum(semi * semi - 1.0, 0.0)) < FAR_ELLIPSE)
+    out = np.empty(a.shape[:1] + (2, 3))
+    out[near] = _closed_form(b[near], beta[near], s_star[near], c[near], h[near])
+    far = ~near
+    out[far] = _gauss(a[far], b[far])
+    return out.reshape(shape + (2, 3))
+
+
+def _normal_flow(model: ArmModel, kin: ChainKinematics, current):
+    """Normal relative flow of every cylinder: returns (a, b) (N,c,3) in link coordinates."""
+    link = model.cylinder_link
+    twist = kin.body_twist[:, link]
+    v, w = twist[..., :3], twist[..., 3:]
+    current_body = (current[:, None, None, :] @ kin.rotation[:, link])[:, :, 0]
+    unit = model.cylinder_span / model.cylinder_length[:, None]
+    start_flow = v + cross(w, model.cylinder_start) - current_body
+    rate = cross(w, model.cylinder_span)
+    a = start_flow - np.sum(start_flow * unit, -1)[..., None] * unit
+    b = rate - np.sum(rate * unit, -1)[..., None] * unit
+    return a, b
+
+
+def _cylinder_torques(model: ArmModel, kin: ChainKinematics, wrench):
+    """Joint torques sum_c Jb_link(c)^T W_c of cylinder wrenches W (N,c,6) in link frames."""
+    return joint_torques_of_wrenches(kin, model.cylinder_incidence @ wrench)
+
+
+def drag_torques(model: ArmModel, kin: ChainKinematics, current, density):
+    """D(q, qd) (N,n): joint torques that overcome the strip drag of every cylinder, exact
+    integral. `current` (N,3) is the water velocity in the base frame (m/s)."""
+    if len(model.cylinder_link) == 0 or density == 0.0:
+        return np.zeros(kin.origin.shape[:2])
+    a, b = _normal_flow(model, kin, current)
+    moments = normal_flow_moments(a, b)
+    i0, i1 = moments[..., 0, :], moments[..., 1, :]
+    gain = (density * model.cylinder_cd * model.cylinder_radius * model.cylinder_length)[:, None]
+    force = gain * i0                                    # minus the fluid force on the cylinder
+    moment = gain * (cross(model.cylinder_start, i0) + cross(model.cylinder_span, i1))
+    return _cylinder_torques(model, kin, np.concatenate([force, moment], -1))
+
+
+def paper_drag_torques(model: ArmModel, kin: ChainKinematics, density):
+    """The paper's closed form (eq. 18-20), offered only as a labelled comparison: each cylinder
+    is taken as a rod spinning about its start point at the normal part of its link's angular
+    velocity, giving the couple 1/4 rho Cd r L^4 |w_n| w_n; the water current is ignored. Exact
+    only for a link whose proximal joints are still and whose cylinder starts on its joint axis."""
+    if len(model.cylinder_link) == 0 or density == 0.0:
+        return np.zeros(kin.origin.shape[:2])
+    w = kin.body_twist[:, model.cylinder_link, 3:]
+    unit = model.cylinder_span / model.cylinder_length[:, None]
+    w_n = w - np.sum(w * unit, -1)[..., None] * unit
+    gain = 0.25 * density * model.cylinder_cd * model.cylinder_radius * model.cylinder_length ** 4
+    couple = gain[:, None] * np.sqrt(np.sum(w_n * w_n, -1))[..., None] * w_n
+    return _cylinder_torques(model, kin, np.concatenate([np.zeros_like(couple), couple], -1))
+
+
+def strip_added_mass(cylinders, density, ca=1.0):
+    """6x6 added-mass matrix about the link origin (link frame) from slender-body strip theory:
+    per unit length Ca rho pi r^2 on the velocity normal to each cylinder axis, none along it.
+    The integrand is quadratic along the axis, so two Gauss points integrate it exactly."""
+    out = np.zeros((6, 6))
+    nodes, weights = np.polynomial.legendre.leggauss(2)
+    for cyl in cylinders:
+        span = cyl.end - cyl.start
+        length = np.linalg.norm(span)
+        unit = span / length
+        normal = np.eye(3) - np.outer(unit, unit)
+        per_length = ca * density * np.pi * cyl.radius ** 2
+        for x, wt in zip(0.5 * (nodes + 1.0), 0.5 * weights):
+            point_map = np.hstack([np.eye(3), -skew(cyl.start + x * span)])   # nu -> v_point
+            out += wt * per_length * length * point_map.T @ normal @ point_map
+    return out

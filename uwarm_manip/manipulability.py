@@ -1,0 +1,82 @@
+"""Dynamic manipulability ellipsoids (MODEL.md section 4) for stacks of states.
+
+Task rows m, joints n, torque limits |tau_i| <= tau_max_i. Every function takes arrays with any
+leading axes (samples, media); ellipsoids are in task coordinates of the base frame, semi-axes in
+m/s^2: the accelerations the tool point can reach within the torque limits.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+# Eigenvalues of J J^T below this fraction of the largest count as zero in the pseudo-inverse
+# (singular values below ~3e-7 of the largest: beyond what eigh of J J^T resolves).
+PINV_RCOND = 1e-13
+
+
+@dataclass(frozen=True)
+class Ellipsoid:
+    """measure (...), semi_axes (..., m) in descending order, axes (..., m, m) with axes[k] the
+    unit direction of semi-axis k, center (..., m), saturated (...) bool, torque_margin (..., n):
+    the torque left for acceleration per joint (tau_max, or tau_max - |h_s| when scaled)."""
+    measure: np.ndarray
+    semi_axes: np.ndarray
+    axes: np.ndarray
+    center: np.ndarray
+    saturated: np.ndarray
+    torque_margin: np.ndarray
+
+
+def _principal(gram):
+    """Eigen-decomposition of symmetric PSD A A^T (..., m, m): descending eigenvalues clipped
+    at 0 and eigenvectors as rows, so that semi-axes = sqrt(eigenvalues)."""
+    values, vectors = np.linalg.eigh(gram)
+    return np.maximum(values[..., ::-1], 0.0), np.swapaxes(vectors[..., ::-1], -1, -2)
+
+
+def task_jacobian_pinv(jac):
+    """Kinematic measure sqrt(det(J J^T)) and pseudo-inverse J^+ (..., n, m) of J (..., m, n),
+    both from the eigen-decomposition of J J^T; directions whose eigenvalue is below PINV_RCOND
+    of the largest are dropped (J^+ stays finite at singularities)."""
+    gram = jac @ np.swapaxes(jac, -1, -2)
+    values, rows = _principal(gram)
+    keep = values > PINV_RCOND * values[..., :1]
+    inverse = np.where(keep, 1.0 / np.where(keep, values, 1.0), 0.0)
+    pinv = np.swapaxes(jac, -1, -2) @ (np.swapaxes(rows, -1, -2) * inverse[..., None, :]) @ rows
+    return np.sqrt(np.prod(values, axis=-1)), pinv
+
+
+def _matvec(matrix, vector):
+    return (matrix @ vector[..., None])[..., 0]
+
+
+def ellipsoids(jac, jac_pinv, jdot_qd, mass, bias, tau_max):
+    """Inertia-only, scaled and shifted ellipsoids.
+
+    jac (..., m, n), jac_pinv (..., n, m), jdot_qd (..., m): task Jacobian, its pseudo-inverse and
+    velocity-product acceleration; mass (..., n, n), bias (..., n) = C qd + D + G; tau_max (n,).
+    Leading axes broadcast (e.g. jac (N,1,m,n) with mass (N,2,n,n) for two media).
+    Measures are sqrt(det(A A^T)); semi-axes and axes come from the eigen-decomposition of A A^T.
+    """
+    jac_minv = np.swapaxes(np.linalg.solve(mass, np.swapaxes(jac, -1, -2)), -1, -2)  # J M^-1
+    bias_scaled = bias - _matvec(mass, _matvec(jac_pinv, jdot_qd))
+    margin = tau_max - np.abs(bias_scaled)
+    saturated = np.any(margin <= 0.0, axis=-1)
+    scales = np.stack([np.broadcast_to(tau_max, margin.shape), np.maximum(margin, 0.0)], -2)
+    weighted = jac_minv[..., None, :, :] * scales[..., :, None, :]          # (..., 2, m, n)
+    values, axes = _principal(weighted @ np.swapaxes(weighted, -1, -2))
+    semi_axes = np.sqrt(values)
+    measure = np.prod(semi_axes, axis=-1)
+    m = jac.shape[-2]
+    scaled_center = _matvec(np.eye(m) - jac @ jac_pinv, jdot_qd)
+    shifted_center = jdot_qd - _matvec(jac_minv, bias)
+    scaled_center = np.broadcast_to(scaled_center, shifted_center.shape).copy()
+    full = scales[..., 0, :]
+    never = np.zeros(saturated.shape, dtype=bool)
+    inertia_only = Ellipsoid(measure[..., 0], semi_axes[..., 0, :], axes[..., 0, :, :],
+                             np.zeros_like(shifted_center), never, full)
+    scaled = Ellipsoid(np.where(saturated, 0.0, measure[..., 1]),
+                       np.where(saturated[..., None], 0.0, semi_axes[..., 1, :]),
+                       axes[..., 1, :, :], scaled_center, saturated, margin)
+    shifted = Ellipsoid(measure[..., 0], semi_axes[..., 0, :], axes[..., 0, :, :], shifted_center,
+                        never, full)
+    return inertia_only, scaled, shifted

@@ -1,0 +1,36 @@
+"""Where the package's own files are: the ament share directory when installed in a ROS
+workspace, else the source tree next to this package (pip install -e / plain checkout)."""
+import os
+
+PACKAGE = 'uwarm_manip'
+_SOURCE_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def share_directory():
+    """The package's share directory (ament index), or the source root when not installed."""
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        return get_package_share_directory(PACKAGE)
+    except Exception:  # no AMENT_PREFIX_PATH, package not indexed, or ament_index missing
+        return _SOURCE_ROOT
+
+
+def package_file(relative):
+    """Absolute path of a file shipped with the package (e.g. 'config/arms/x.yaml')."""
+    for root in (share_directory(), _SOURCE_ROOT):
+        candidate = os.path.join(root, relative)
+        if os.path.exists(candidate):
+            return candidate
+    return os.path.join(_SOURCE_ROOT, relative)
+
+
+def resolve_user_path(path):
+    """A user-given path: absolute as is; relative looked up in the package share directory,
+    then the working directory (returned unchanged when found nowhere, for the error message)."""
+    if os.path.isabs(path):
+        return path
+    for root in (share_directory(), _SOURCE_ROOT, os.getcwd()):
+        candidate = os.path.join(root, path)
+        if os.path.exists(candidate):
+            return candidate
+    return path

@@ -1,0 +1,351 @@
+"""The monitor's output for one evaluated state: (topic, ROS message) pairs.
+
+The live node publishes exactly what `build_messages` returns and the bag tools write the same,
+so a replayed bag can be compared topic by topic with a recorded live run. Nothing here creates
+a node: it is plain message construction from a single-sample `Evaluation`.
+
+Topics (node `manipulability_monitor`, no namespace):
+  /manipulability_monitor/kinematic/measure               std_msgs/Float64, sqrt(det(J J^T))
+  /manipulability_monitor/<medium>/<kind>/measure         std_msgs/Float64, per selected
+                                                          medium (water, air) and ellipsoid kind
+  /manipulability_monitor/<medium>/scaled/min_acceleration std_msgs/Float64, smallest semi-axis of
+                                                          the scaled ellipsoid, m/s^2 (0 if saturated)
+  /diagnostics                                            diagnostic_msgs/DiagnosticArray
+  /manipulability_monitor/ellipsoids                      visualization_msgs/MarkerArray
+Measures are in the units of the ellipsoid's volume (product of semi-axes, (m/s^2)^m).
+"""
+import json
+from dataclasses import dataclass, field
+from typing import Mapping, Tuple
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import Point
+from std_msgs.msg import Float64
+from visualization_msgs.msg import Marker, MarkerArray
+
+from ..evaluation import ELLIPSOIDS, MEDIA
+from .joint_states import (REJECT_REASONS, JointStateError, joint_state_to_sample,  # noqa: F401
+                           seconds_to_time, time_to_seconds, VelocityEstimator)
+from .markers import (ARROW_HEAD_M, ARROW_SHAFT_M, COLOURS, TEXT_HEIGHT_M, embed,
+                      ellipsoid_diameters, ellipsoid_rotation, rotation_to_quaternion, task_rows)
+
+NODE_NAME = 'manipulability_monitor'
+DIAGNOSTICS_TOPIC = '/diagnostics'
+FLOAT64 = 'std_msgs/msg/Float64'
+LEVEL_NAMES = {DiagnosticStatus.OK: 'OK', DiagnosticStatus.WARN: 'WARN',
+               DiagnosticStatus.ERROR: 'ERROR', DiagnosticStatus.STALE: 'STALE'}
+
+
+def _choices(name, values, allowed):
+    values = tuple(values)
+    unknown = [v for v in values if v not in allowed]
+    if unknown or len(set(values)) != len(values):
+        raise ValueError(f'{name}: must be distinct values from {", ".join(allowed)}, '
+                         f'got {list(values)}')
+    return tuple(v for v in allowed if v in values)        # canonical order
+
+
+@dataclass(frozen=True)
+class OutputConfig:
+    """What the monitor publishes and how. base_frame: frame of the markers (the arm's base);
+    media / ellipsoids: which measures and markers to publish (order is canonical); marker_scale:
+    metres drawn per m/s^2; warn_measure / error_measure: diagnostic thresholds on the scaled
+    water measure (level WARN / ERROR below them; 0 disables); planar: the task space is a plane
+    (flat ellipses); namespace: the node's ROS namespace ('' or '/ns'); hardware_id: the
+    diagnostics' hardware id (the arm name); stale_timeout_s: used in the STALE message."""
+    base_frame: str = 'base_link'
+    node_name: str = NODE_NAME
+    media: Tuple[str, ...] = MEDIA
+    ellipsoids: Tuple[str, ...] = ELLIPSOIDS
+    marker_scale: float = 0.002
+    warn_measure: float = 0.0
+    error_measure: float = 0.0
+    planar: bool = False
+    namespace: str = ''
+    hardware_id: str = ''
+    stale_timeout_s: float = 0.5
+
+    def __post_init__(self):
+        object.__setattr__(self, 'media', _choices('media', self.media, MEDIA))
+        object.__setattr__(self, 'ellipsoids',
+                           _choices('ellipsoids', self.ellipsoids, ELLIPSOIDS))
+        if not self.base_frame:
+            raise ValueError('base_frame: must be a non-empty frame id')
+        if not np.isfinite(self.marker_scale) or self.marker_scale <= 0.0:
+            raise ValueError(f'marker_scale: must be a positive number of m per m/s^2, '
+                             f'got {self.marker_scale}')
+        for name in ('warn_measure', 'error_measure'):
+            value = getattr(self, name)
+            if not np.isfinite(value) or value < 0.0:
+                raise ValueError(f'{name}: must be >= 0, got {value}')
+        if self.error_measure > self.warn_measure:
+            raise ValueError(f'error_measure ({self.error_measure}) must not exceed '
+                             f'warn_measure ({self.warn_measure})')
+        if self.namespace and not self.namespace.startswith('/'):
+            object.__setattr__(self, 'namespace', '/' + self.namespace)
+        object.__setattr__(self, 'namespace', self.namespace.rstrip('/'))
+
+    @classmethod
+    def for_arm(cls, arm, **overrides):
+        """The config of an `Arm`: its base frame, name and planarity, plus `overrides`."""
+        values = {'base_frame': arm.base_frame, 'planar': len(arm.task_space) < 3,
+                  'hardware_id': arm.name}
+        values.update(overrides)
+        return cls(**values)
+
+    @property
+    def prefix(self):
+        """The node's private topic prefix (what `~` resolves to)."""
+        return f'{self.namespace}/{self.node_name}'
+
+
+@dataclass(frozen=True)
+class MonitorStatus:
+    """Input bookkeeping reported in the diagnostics. received: JointStates accepted; rejected:
+    reason (REJECT_REASONS) -> count; last_rejection: the last rejection's message;
+    velocity_source: 'message' or 'finite_difference'; current_source: 'parameter' or 'topic';
+    rejected_current: water_current messages refused; age_s: time since the last accepted
+    JointState (s, receive clock)."""
+    received: int = 0
+    rejected: Mapping[str, int] = field(default_factory=dict)
+    last_rejection: str = ''
+    velocity_source: str = 'message'
+    current_source: str = 'parameter'
+    rejected_current: int = 0
+    age_s: float = 0.0
+
+    @property
+    def rejected_total(self):
+        return int(sum(self.rejected.values()))
+
+
+def measure_topic(config, medium, kind):
+    return f'{config.prefix}/{medium}/{kind}/measure'
+
+
+def min_acceleration_topic(config, medium):
+    return f'{config.prefix}/{medium}/scaled/min_acceleration'
+
+
+def kinematic_topic(config):
+    return f'{config.prefix}/kinematic/measure'
+
+
+def markers_topic(config):
+    return f'{config.prefix}/ellipsoids'
+
+
+def output_topics(config):
+    """Every topic `build_messages` publishes on -> its ROS type name, in publication order."""
+    topics = {kinematic_topic(config): FLOAT64}
+    for medium in config.media:
+        for kind in config.ellipsoids:
+            topics[measure_topic(config, medium, kind)] = FLOAT64
+        if 'scaled' in config.ellipsoids:
+            topics[min_acceleration_topic(config, medium)] = FLOAT64
+    topics[DIAGNOSTICS_TOPIC] = 'diagnostic_msgs/msg/DiagnosticArray'
+    topics[markers_topic(config)] = 'visualization_msgs/msg/MarkerArray'
+    return topics
+
+
+def min_acceleration(ellipsoid):
+    """Smallest semi-axis (m/s^2): the acceleration reachable in the weakest direction."""
+    return 0.0 if ellipsoid.saturated else float(ellipsoid.semi_axes[-1])
+
+
+# ---------------------------------------------------------------- diagnostics
+
+
+def _text(value):
+    """Diagnostic value text: shortest round-trip repr; arrays as JSON lists."""
+    if isinstance(value, (bool, np.bool_)):
+        return 'true' if value else 'false'
+    if isinstance(value, np.ndarray):
+        return json.dumps(value.tolist())
+    if isinstance(value, (float, np.floating)):
+        return repr(float(value))
+    return str(value)
+
+
+def _status_values(status):
+    values = [('received', status.received), ('rejected', status.rejected_total)]
+    values += [(f'rejected/{reason}', status.rejected.get(reason, 0)) for reason in REJECT_REASONS]
+    values += [('last_rejection', status.last_rejection),
+               ('velocity_source', status.velocity_source),
+               ('water_current_source', status.current_source),
+               ('rejected_water_current', status.rejected_current)]
+    return values
+
+
+def _evaluation_values(evaluation):
+    e = evaluation
+    values = [('joint_names', ','.join(e.joint_names)), ('q', e.q), ('qd', e.qd),
+              ('water_current', e.current), ('ee_position', e.ee_position),
+              ('kinematic/measure', float(e.kinematic_measure))]
+    for medium in MEDIA:
+        result = e.media[medium]
+        values.append((f'{medium}/bias', result.bias))
+        for kind in ELLIPSOIDS:
+            ellipsoid = result.ellipsoid(kind)
+            values += [(f'{medium}/{kind}/measure', float(ellipsoid.measure)),
+                       (f'{medium}/{kind}/semi_axes', ellipsoid.semi_axes),
+                       (f'{medium}/{kind}/center', ellipsoid.center)]
+        values += [(f'{medium}/scaled/min_acceleration', min_acceleration(result.scaled)),
+                   (f'{medium}/scaled/saturated', bool(result.scaled.saturated)),
+                   (f'{medium}/scaled/torque_margin', result.scaled.torque_margin)]
+    return values
+
+
+def diagnostic_level(evaluation, config):
+    """(level, message) from saturation and the thresholds on the scaled water measure."""
+    water = evaluation.media['water'].scaled
+    measure = float(water.measure)
+    if water.saturated:
+        joints = [name for name, margin in zip(evaluation.joint_names, water.torque_margin)
+                  if margin <= 0.0]
+        return DiagnosticStatus.ERROR, (f'saturated in water: joint(s) {", ".join(joints)} '
+                                        f'cannot hold the bias torque')
+    if measure < config.error_measure:
+        return DiagnosticStatus.ERROR, (f'scaled water measure {measure:.4g} below '
+                                        f'error_measure {config.error_measure:.4g}')
+    if measure < config.warn_measure:
+        return DiagnosticStatus.WARN, (f'scaled water measure {measure:.4g} below '
+                                       f'warn_measure {config.warn_measure:.4g}')
+    return DiagnosticStatus.OK, f'scaled water measure {measure:.4g}'
+
+
+def _diagnostics(stamp, config, level, message, values):
+    status = DiagnosticStatus(level=level, name=f'{config.node_name}: manipulability',
+                              message=message, hardware_id=config.hardware_id,
+                              values=[KeyValue(key=k, value=_text(v)) for k, v in values])
+    array = DiagnosticArray(status=[status])
+    array.header.stamp = stamp
+    return array
+
+
+# ---------------------------------------------------------------- markers
+
+
+def _marker(config, stamp, ns, marker_type, colour):
+    marker = Marker(ns=ns, id=0, type=marker_type, action=Marker.ADD)
+    marker.header.frame_id = config.base_frame
+    marker.header.stamp = stamp
+    marker.color.r, marker.color.g, marker.color.b, marker.color.a = colour
+    marker.pose.orientation.w = 1.0
+    return marker
+
+
+def _delete(config, stamp, ns):
+    marker = Marker(ns=ns, id=0, action=Marker.DELETE)
+    marker.header.frame_id = config.base_frame
+    marker.header.stamp = stamp
+    return marker
+
+
+def _point(vector):
+    return Point(x=float(vector[0]), y=float(vector[1]), z=float(vector[2]))
+
+
+def _ellipsoid_markers(evaluation, stamp, config, medium, kind, label_index):
+    """SPHERE (+ ARROW for the shifted kind) + TEXT for one ellipsoid."""
+    ellipsoid = evaluation.media[medium].ellipsoid(kind)
+    rows = task_rows(evaluation.task_space)
+    tool = np.asarray(evaluation.ee_position, dtype=float)
+    centre = tool + embed(ellipsoid.center, rows) * config.marker_scale
+    colour = COLOURS[(medium, kind)]
+    ns = f'{medium}/{kind}'
+    if ellipsoid.saturated:
+        shape = _delete(config, stamp, ns)
+    else:
+        shape = _marker(config, stamp, ns, Marker.SPHERE, colour)
+        shape.pose.position = _point(centre)
+        x, y, z, w = rotation_to_quaternion(ellipsoid_rotation(ellipsoid.axes, rows))
+        o = shape.pose.orientation
+        o.x, o.y, o.z, o.w = float(x), float(y), float(z), float(w)
+        s = ellipsoid_diameters(ellipsoid.semi_axes, rows, config.marker_scale)
+        shape.scale.x, shape.scale.y, shape.scale.z = (float(v) for v in s)
+    markers = [shape]
+    if kind == 'shifted':
+        arrow_ns = f'{medium}/shifted/shift'
+        if np.linalg.norm(centre - tool) > 0.0:
+            arrow = _marker(config, stamp, arrow_ns, Marker.ARROW, colour[:3] + (1.0,))
+            arrow.points = [_point(tool), _point(centre)]
+            arrow.scale.x, arrow.scale.y = ARROW_SHAFT_M, ARROW_HEAD_M
+            markers.append(arrow)
+        else:
+            markers.append(_delete(config, stamp, arrow_ns))
+    label = _marker(config, stamp, f'{ns}/label', Marker.TEXT_VIEW_FACING, colour[:3] + (1.0,))
+    label.pose.position = _point(tool + [0.0, 0.0, TEXT_HEIGHT_M * 1.5 * (label_index + 1)])
+    label.scale.z = TEXT_HEIGHT_M
+    label.text = f'{medium} {kind} {float(ellipsoid.measure):.4g}'
+    if ellipsoid.saturated:
+        label.text += ' SATURATED'
+    markers.append(label)
+    return markers
+
+
+def marker_array(evaluation, stamp, config):
+    """The MarkerArray of one state: per selected medium and kind a SPHERE (namespace
+    '<medium>/<kind>', DELETE when saturated), for 'shifted' an ARROW from the tool point to the
+    shifted centre ('<medium>/shifted/shift'), and a TEXT label ('<medium>/<kind>/label')."""
+    markers = []
+    pairs = [(m, k) for m in config.media for k in config.ellipsoids]
+    for index, (medium, kind) in enumerate(pairs):
+        markers += _ellipsoid_markers(evaluation, stamp, config, medium, kind, index)
+    return MarkerArray(markers=markers)
+
+
+def delete_all_markers(stamp, config):
+    """A MarkerArray that clears every marker of the display (DELETEALL)."""
+    marker = Marker(action=Marker.DELETEALL)
+    marker.header.frame_id = config.base_frame
+    marker.header.stamp = stamp
+    return MarkerArray(markers=[marker])
+
+
+# ---------------------------------------------------------------- the interface
+
+
+def _check_sample(evaluation, config):
+    if evaluation.q.ndim != 1:
+        raise ValueError('build_messages takes a single-sample Evaluation (use .sample(k))')
+    planar = len(evaluation.task_space) < 3
+    if planar != config.planar:
+        raise ValueError(f'OutputConfig.planar is {config.planar} but the task space is '
+                         f'{"".join(evaluation.task_space)}')
+
+
+def build_messages(evaluation, stamp, config, status, markers=True):
+    """[(topic, message)] for one tick, in `output_topics` order; `stamp` (builtin_interfaces
+    Time, the JointState stamp) goes into the diagnostics and marker headers."""
+    _check_sample(evaluation, config)
+    out = [(kinematic_topic(config), Float64(data=float(evaluation.kinematic_measure)))]
+    for medium in config.media:
+        result = evaluation.media[medium]
+        for kind in config.ellipsoids:
+            out.append((measure_topic(config, medium, kind),
+                        Float64(data=float(result.ellipsoid(kind).measure))))
+        if 'scaled' in config.ellipsoids:
+            out.append((min_acceleration_topic(config, medium),
+                        Float64(data=min_acceleration(result.scaled))))
+    level, message = diagnostic_level(evaluation, config)
+    values = [('stamp', time_to_seconds(stamp)), ('level', LEVEL_NAMES[level])]
+    values += _evaluation_values(evaluation) + _status_values(status)
+    out.append((DIAGNOSTICS_TOPIC, _diagnostics(stamp, config, level, message, values)))
+    if markers:
+        out.append((markers_topic(config), marker_array(evaluation, stamp, config)))
+    return out
+
+
+def stale_messages(stamp, config, status):
+    """[(topic, message)] when no valid JointState arrived within the stale timeout: STALE
+    diagnostics (with the input counts) and a DELETEALL MarkerArray. `stamp` is the time of
+    the check (node clock)."""
+    message = (f'no valid JointState for {status.age_s:.3g} s '
+               f'(stale_timeout_s {config.stale_timeout_s:.3g})')
+    values = [('stamp', time_to_seconds(stamp)), ('level', 'STALE'),
+              ('age_s', status.age_s)] + _status_values(status)
+    return [(DIAGNOSTICS_TOPIC, _diagnostics(stamp, config, DiagnosticStatus.STALE, message,
+                                             values)),
+            (markers_topic(config), delete_all_markers(stamp, config))]

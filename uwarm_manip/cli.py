@@ -59,6 +59,25 @@ def cmd_demo(args):
     return run_demo(args.out)
 
 
+def cmd_paper(args):
+    import os
+
+    from .paper import run_paper
+    from .paper_sweep import NotPaperArm
+    from .paths import resolve_user_path
+    if os.path.exists(args.out) and not os.path.isdir(args.out):
+        raise UsageError(f'--out: {args.out} exists and is not a directory')
+    args.arm = resolve_user_path(args.arm)
+    arm = _load_arm(args)
+    try:
+        run_paper(args.out, arm)
+    except NotPaperArm as exc:
+        raise UsageError(f'--arm {args.arm}: {exc}') from None
+    except OSError as exc:
+        raise UsageError(f'--out {args.out}: {exc.strerror or exc}') from None
+    return 0
+
+
 def build_parser():
     parser = argparse.ArgumentParser(
         prog='uwarm-manip',
@@ -84,6 +103,16 @@ def build_parser():
                        description='Run the bundled example and write its results to OUT.')
     p.add_argument('--out', default='out', help='output folder (default: out)')
     p.set_defaults(func=cmd_demo)
+
+    p = sub.add_parser('paper', help="reproduce the paper's Section IV (Figs. 3-11)",
+                       description="Sweep the paper's 2-link arm tip from [0, 0] to [2, 0] and "
+                                   'write Figs. 3-11, a summary, a drag-model comparison (PNG) '
+                                   'and the plotted numbers (CSV) to OUT.')
+    p.add_argument('--out', required=True, help='output folder (created if missing)')
+    p.add_argument('--arm', default='config/arms/paper_2link.yaml',
+                   help='the 2-link arm file (default: config/arms/paper_2link.yaml, thin-rod '
+                        'inertia; config/arms/paper_2link_solid.yaml for solid cylinders)')
+    p.set_defaults(func=cmd_paper)
     return parser
 
 

@@ -1,0 +1,142 @@
+#!/usr/bin/env python3
+"""Generate the bundled bags in bags/ (re-running reproduces them message for message).
+
+- paper_2link_sweep_<case>.mcap: the paper's 2-link example (MODEL.md section 5), the tip swept
+  along the base x axis from [0, 0] to [2, 0] (q2 = 2 acos(x/2), q1 = -q2/2, 101 evenly spaced
+  x), joint velocities held at one of the four cases [0, 0], [0.7, 0.7], [-0.7, -0.7],
+  [0.7, -0.7] rad/s (the paper evaluates each tip position with the given velocity; the
+  velocity is not the sweep's time derivative). 10 Hz stamps.
+- rov_arm_6dof_task.mcap and rov_arm_6dof_task/ (rosbag2 SQLite3): the 6-joint arm of
+  config/arms/rov_arm_6dof.yaml doing a task-like motion at 50 Hz: stowed, reach out and down
+  (minimum-jerk), close the gripper, hold the pose against a current (small station-keeping
+  sway), retract fast. The JointState also carries the gripper joint `gripper_jaw_joint`
+  (prismatic, m), which the arm file does not model and the tools must ignore.
+Velocities are the exact time derivatives of the positions. Stamps start at 1 700 000 000 s.
+
+Usage: python scripts/make_bags.py [--out bags]
+"""
+import argparse
+import os
+import shutil
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from uwarm_manip.bag.output import typestore  # noqa: E402
+
+T0_NS = 1_700_000_000 * 1_000_000_000
+PAPER_CASES = {'qd_0_0': (0.0, 0.0), 'qd_p07_p07': (0.7, 0.7), 'qd_m07_m07': (-0.7, -0.7),
+               'qd_p07_m07': (0.7, -0.7)}
+PAPER_JOINTS = ('joint1', 'joint2')
+ROV_JOINTS = ('shoulder_yaw_joint', 'shoulder_pitch_joint', 'elbow_pitch_joint',
+              'forearm_roll_joint', 'wrist_pitch_joint', 'wrist_roll_joint')
+GRIPPER = 'gripper_jaw_joint'
+
+
+def paper_sweep(qd_case, samples=101, period_ns=100_000_000):
+    """(stamps ns, names, q, qd) of the tip sweep x = 0 .. 2 m for one velocity case."""
+    x = np.linspace(0.0, 2.0, samples)
+    q2 = 2.0 * np.arccos(np.clip(x / 2.0, -1.0, 1.0))
+    q = np.column_stack([-q2 / 2.0, q2])
+    qd = np.tile(qd_case, (samples, 1))
+    return T0_NS + period_ns * np.arange(samples), PAPER_JOINTS, q, qd
+
+
+def min_jerk(t, t_start, t_end):
+    """Minimum-jerk blend 0 -> 1 over [t_start, t_end] and its time derivative (1/s)."""
+    duration = t_end - t_start
+    s = np.clip((t - t_start) / duration, 0.0, 1.0)
+    inside = (t > t_start) & (t < t_end)
+    blend = 10 * s**3 - 15 * s**4 + 6 * s**5
+    rate = np.where(inside, (30 * s**2 - 60 * s**3 + 30 * s**4) / duration, 0.0)
+    return blend, rate
+
+
+def rov_task(rate_hz=50, duration_s=30.0):
+    """(stamps ns, names, q, qd) of the 6-joint task motion plus the gripper joint.
+
+    Phases (s): 0-2 stowed; 2-10 reach; 10-12 close the gripper; 12-22 hold, station-keeping
+    sway of 0.03 rad at 0.4 Hz on shoulder pitch and elbow (as against a current); 22-27
+    retract to the stowed pose; 27-30 stowed."""
+    t = np.arange(int(round(duration_s * rate_hz))) / rate_hz
+    stow = np.array([0.0, 1.30, -2.50, 0.0, 1.10, 0.0])      # rad: folded up above the base
+    reach = np.array([0.45, -0.35, 0.55, 0.30, -0.40, 0.60])  # rad: out and down in front
+    out, out_rate = min_jerk(t, 2.0, 10.0)
+    back, back_rate = min_jerk(t, 22.0, 27.0)
+    blend = out - back
+    blend_rate = out_rate - back_rate
+    q = stow + np.outer(blend, reach - stow)
+    qd = np.outer(blend_rate, reach - stow)
+    hold = (t >= 12.0) & (t < 22.0)
+    omega = 2 * np.pi * 0.4
+    sway = np.where(hold, 0.03 * np.sin(omega * (t - 12.0)), 0.0)
+    sway_rate = np.where(hold, 0.03 * omega * np.cos(omega * (t - 12.0)), 0.0)
+    q[:, 1] += sway
+    qd[:, 1] += sway_rate
+    q[:, 2] -= sway
+    qd[:, 2] -= sway_rate
+    close, close_rate = min_jerk(t, 10.0, 12.0)
+    open_again, open_rate = min_jerk(t, 22.0, 23.0)
+    jaw = 0.04 - 0.035 * (close - open_again)                 # m: 40 mm open, 5 mm on the object
+    jaw_rate = -0.035 * (close_rate - open_rate)
+    q = np.column_stack([q, jaw])
+    qd = np.column_stack([qd, jaw_rate])
+    stamps = T0_NS + np.round(t * 1e9).astype(np.int64)
+    return stamps, ROV_JOINTS + (GRIPPER,), q, qd
+
+
+def write_bag(path, storage, topic, stamps, names, q, qd):
+    """A rosbag2 bag of sensor_msgs/JointState: storage 'mcap' -> single file PATH (.mcap),
+    'sqlite3' -> bag directory PATH. Log time = header stamp."""
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    store = typestore()
+    js_type = store.types['sensor_msgs/msg/JointState']
+    header, time = store.types['std_msgs/msg/Header'], store.types['builtin_interfaces/msg/Time']
+    plugin = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}[storage]
+    staging = Path(str(path) + '.tmp')
+    shutil.rmtree(staging, ignore_errors=True)
+    with Writer(staging / 'bag', version=9, storage_plugin=plugin) as writer:
+        connection = writer.add_connection(topic, js_type.__msgtype__, typestore=store)
+        for stamp, position, velocity in zip(stamps.tolist(), q, qd):
+            msg = js_type(header=header(stamp=time(sec=stamp // 10**9, nanosec=stamp % 10**9),
+                                        frame_id=''),
+                          name=list(names), position=np.array(position),
+                          velocity=np.array(velocity), effort=np.zeros(0))
+            writer.write(connection, stamp, store.serialize_cdr(msg, js_type.__msgtype__))
+    if os.path.isdir(path):
+        shutil.rmtree(path)
+    elif os.path.exists(path):
+        os.remove(path)
+    if storage == 'mcap':
+        os.replace(staging / 'bag' / 'bag.mcap', path)
+    else:
+        # rosbag2 names the database after the directory; keep that convention
+        target = Path(path)
+        os.replace(staging / 'bag', target)
+        os.replace(target / 'bag.db3', target / f'{target.name}.db3')
+        metadata = (target / 'metadata.yaml').read_text()
+        (target / 'metadata.yaml').write_text(metadata.replace('bag.db3', f'{target.name}.db3'))
+    shutil.rmtree(staging, ignore_errors=True)
+    print(f'wrote {path} ({len(stamps)} JointState messages on {topic})')
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--out', default=str(ROOT / 'bags'), help='output folder (default bags/)')
+    args = parser.parse_args(argv)
+    os.makedirs(args.out, exist_ok=True)
+    for case, qd in PAPER_CASES.items():
+        write_bag(os.path.join(args.out, f'paper_2link_sweep_{case}.mcap'), 'mcap',
+                  '/joint_states', *paper_sweep(qd))
+    task = rov_task()
+    write_bag(os.path.join(args.out, 'rov_arm_6dof_task.mcap'), 'mcap', '/joint_states', *task)
+    write_bag(os.path.join(args.out, 'rov_arm_6dof_task'), 'sqlite3', '/joint_states', *task)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,129 @@
+"""One chunk of samples -> the model's results, computed in a worker process or in-process:
+the per-sample measure columns (for the CSV, the plot and `check`), the CSV text, and the live
+node's messages, serialized.
+
+Column names are the node's diagnostics keys ('kinematic/measure', 'water/scaled/measure',
+'water/scaled/min_acceleration', 'water/scaled/saturated', ...), so a CSV column, a diagnostics
+value and a topic name (`/manipulability_monitor/<key>`) all say the same thing.
+"""
+from dataclasses import dataclass
+from typing import List, Optional, Tuple
+
+import numpy as np
+
+from ..evaluation import ELLIPSOIDS, MEDIA, evaluate
+
+CSV_FLOAT = '%.12g'       # 12 significant digits: far below the model's own accuracy
+
+
+def measure_names():
+    """The measure columns in CSV order."""
+    names = ['kinematic/measure']
+    for medium in MEDIA:
+        names += [f'{medium}/{kind}/measure' for kind in ELLIPSOIDS]
+        names += [f'{medium}/scaled/min_acceleration', f'{medium}/scaled/saturated']
+    return names
+
+
+def measure_columns(evaluation):
+    """name -> (N,) array for a batch `Evaluation`: measures ((m/s^2)^m), the smallest scaled
+    semi-axis (m/s^2, 0 when saturated, as the node's `min_acceleration`) and the scaled
+    ellipsoid's saturation flag (bool)."""
+    columns = {'kinematic/measure': evaluation.kinematic_measure}
+    for medium in MEDIA:
+        result = evaluation.media[medium]
+        for kind in ELLIPSOIDS:
+            columns[f'{medium}/{kind}/measure'] = result.ellipsoid(kind).measure
+        scaled = result.scaled
+        # the core zeroes a saturated ellipsoid's semi-axes, so this is min_acceleration()
+        columns[f'{medium}/scaled/min_acceleration'] = np.where(scaled.saturated, 0.0,
+                                                                scaled.semi_axes[..., -1])
+        columns[f'{medium}/scaled/saturated'] = scaled.saturated
+    return columns
+
+
+def csv_header(joint_names):
+    return (['stamp'] + [f'q/{name}' for name in joint_names]
+            + [f'qd/{name}' for name in joint_names] + measure_names())
+
+
+def stamp_text(stamp_ns):
+    """Integer nanoseconds -> exact decimal seconds text ('1700000000.012345678')."""
+    return [f'{s // 1_000_000_000}.{s % 1_000_000_000:09d}' for s in stamp_ns.tolist()]
+
+
+def csv_rows(stamp_ns, q, qd, columns):
+    """CSV text (no header) of one chunk: stamp, q, qd, every measure, saturation 0/1."""
+    names = measure_names()
+    values = np.column_stack([q, qd] + [np.asarray(columns[name], dtype=float)
+                                        for name in names])
+    kinds = [CSV_FLOAT] * (2 * q.shape[1]) + [
+        '%d' if name.endswith('saturated') else CSV_FLOAT for name in names]
+    line = '%s,' + ','.join(kinds) + '\n'
+    return ''.join(line % ((stamp,) + tuple(row))
+                   for stamp, row in zip(stamp_text(stamp_ns), values.tolist()))
+
+
+@dataclass
+class ChunkJob:
+    """What to compute for one SampleChunk: csv text, node messages (with markers on samples
+    whose bag-wide index is a multiple of `every`), for the water `current` (None: the arm
+    file's) and the node output `config` (an OutputConfig; needed for messages)."""
+    chunk: object
+    csv: bool = False
+    messages: bool = False
+    every: int = 1
+    current: Optional[Tuple[float, float, float]] = None
+    config: object = None
+
+
+@dataclass
+class ChunkResult:
+    """stamp_ns (N,), columns (measure_columns), csv_text or None, and messages as
+    (topic, stamp_ns, serialized CDR bytes) in publication order."""
+    first_index: int
+    stamp_ns: np.ndarray
+    columns: dict
+    csv_text: Optional[str]
+    messages: List[Tuple[str, int, bytes]]
+
+
+_WORKER_ARM = {}
+
+
+def init_worker(arm):
+    """Process-pool initializer: keep the arm (and its cached model) in the worker."""
+    _WORKER_ARM['arm'] = arm
+
+
+def run_worker_job(job):
+    return run_job(_WORKER_ARM['arm'], job)
+
+
+def run_job(arm, job):
+    """Evaluate one chunk in one batch and produce what `job` asks for."""
+    chunk = job.chunk
+    evaluation = evaluate(arm, chunk.q, chunk.qd, current=job.current)
+    columns = measure_columns(evaluation)
+    text = csv_rows(chunk.stamp_ns, chunk.q, chunk.qd, columns) if job.csv else None
+    messages = node_messages(evaluation, chunk, job) if job.messages else []
+    return ChunkResult(chunk.first_index, chunk.stamp_ns, columns, text, messages)
+
+
+def node_messages(evaluation, chunk, job):
+    """The live node's messages for every sample of the chunk, serialized with rclpy."""
+    from builtin_interfaces.msg import Time
+    from rclpy.serialization import serialize_message
+
+    from ..ros.messages import MonitorStatus, build_messages
+    out = []
+    for k, stamp_ns in enumerate(chunk.stamp_ns.tolist()):
+        index = chunk.first_index + k
+        stamp = Time(sec=stamp_ns // 1_000_000_000, nanosec=stamp_ns % 1_000_000_000)
+        status = MonitorStatus(
+            received=index + 1, rejected=chunk.rejections, last_rejection=chunk.last_rejection,
+            velocity_source='message' if chunk.qd_from_message[k] else 'finite_difference')
+        for topic, msg in build_messages(evaluation.sample(k), stamp, job.config, status,
+                                         markers=index % job.every == 0):
+            out.append((topic, stamp_ns, serialize_message(msg)))
+    return out

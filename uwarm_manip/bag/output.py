@@ -1,0 +1,151 @@
+"""Output files that appear only when complete, and rosbag2 MCAP writing through rosbags.
+
+Every tool writes to a temporary name beside the target (`.NAME.part-PID`) and renames it when
+everything succeeded; on any error or Ctrl-C the temporaries are removed, so no half-written
+output is ever left behind. MCAP output is a single `.mcap` file as rosbag2 (Jazzy) writes it:
+rosbags' rosbag2 writer (storage MCAP, metadata version 9: channel QoS metadata, message
+definitions and the rosbag2 metadata record inside the file), moved out of its bag directory.
+"""
+import os
+import shutil
+from pathlib import Path
+
+from .source import BagError
+
+MCAP_SUFFIX = '.mcap'
+
+
+def check_mcap_target(path, option):
+    """A usable MCAP output path: ends in .mcap, its folder exists, it is not the input."""
+    if not str(path).endswith(MCAP_SUFFIX):
+        raise BagError(f'{option} {path}: an MCAP output file name must end in {MCAP_SUFFIX}')
+    check_target(path, option)
+
+
+def check_target(path, option):
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise BagError(f'{option} {path}: folder {folder} does not exist')
+    if os.path.isdir(path):
+        raise BagError(f'{option} {path}: is a directory')
+
+
+class AtomicOutputs:
+    """Temporary names for several outputs, all renamed on success, all removed on failure.
+
+    with AtomicOutputs() as out:
+        tmp = out.add('result.csv')      # write to tmp (a file or a directory)
+    """
+
+    def __init__(self):
+        self._pending = []      # (temporary, final)
+        self._scratch = []      # removed at exit in every case
+
+    def scratch(self, final):
+        """A temporary directory name beside `final`, removed when the block ends."""
+        path = os.path.abspath(final) + f'.scratch-{os.getpid()}'
+        path = os.path.join(os.path.dirname(path), '.' + os.path.basename(path))
+        _remove(path)
+        self._scratch.append(path)
+        return path
+
+    def add(self, final):
+        final = os.path.abspath(final)
+        temporary = os.path.join(os.path.dirname(final),
+                                 f'.{os.path.basename(final)}.part-{os.getpid()}')
+        _remove(temporary)
+        self._pending.append((temporary, final))
+        return temporary
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, exc_type, exc, tb):
+        try:
+            if exc_type is None:
+                for temporary, final in self._pending:
+                    os.replace(temporary, final)
+            else:
+                self.discard()
+        finally:
+            for path in self._scratch:
+                _remove(path)
+        return False
+
+    def discard(self):
+        for temporary, _ in self._pending:
+            _remove(temporary)
+        self._pending = []
+
+
+def _remove(path):
+    if os.path.isdir(path) and not os.path.islink(path):
+        shutil.rmtree(path, ignore_errors=True)
+    elif os.path.lexists(path):
+        os.remove(path)
+
+
+def typestore():
+    """rosbags' type store for ROS 2 Jazzy (message definitions written into the bag)."""
+    from rosbags.typesys import Stores, get_typestore
+    return get_typestore(Stores.ROS2_JAZZY)
+
+
+def rosbags_qos(profile):
+    """rclpy QoSProfile -> rosbags Qos (the offered_qos_profiles metadata), enums by name."""
+    from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,
+                                    QosReliability, QosTime)
+
+    def enum(kind, value):
+        return kind.__members__.get(getattr(value, 'name', str(value)).upper(), kind.UNKNOWN)
+
+    def duration(value):
+        return QosTime(*divmod(int(value.nanoseconds), 1_000_000_000))
+
+    return Qos(enum(QosHistory, profile.history), int(profile.depth),
+               enum(QosReliability, profile.reliability), enum(QosDurability, profile.durability),
+               duration(profile.deadline), duration(profile.lifespan),
+               enum(QosLiveliness, profile.liveliness),
+               duration(profile.liveliness_lease_duration),
+               bool(profile.avoid_ros_namespace_conventions))
+
+
+class McapBagWriter:
+    """Serialized (CDR) messages -> one rosbag2 MCAP file.
+
+    `staging` is a scratch directory name (from AtomicOutputs.scratch); `close(target)` finishes
+    the file and moves it to `target` (a temporary name from AtomicOutputs.add)."""
+
+    def __init__(self, staging):
+        from rosbags.rosbag2 import StoragePlugin, Writer
+        self._store = typestore()
+        self._dir = Path(staging)
+        self._dir.mkdir()
+        self._writer = Writer(self._dir / 'bag', version=9, storage_plugin=StoragePlugin.MCAP)
+        self._writer.open()
+        self._connections = {}
+
+    def add_topic(self, topic, msgtype, qos=()):
+        """Declare a topic (ROS type name 'pkg/msg/Type', rosbags Qos list)."""
+        if msgtype not in self._store.types:
+            raise BagError(f'topic {topic}: message type {msgtype} is not known to rosbags '
+                           f'(ROS 2 Jazzy standard messages only)')
+        self._connections[topic] = self._writer.add_connection(
+            topic, msgtype, typestore=self._store, offered_qos_profiles=list(qos))
+
+    def has_topic(self, topic):
+        return topic in self._connections
+
+    def write(self, topic, stamp_ns, data):
+        self._writer.write(self._connections[topic], int(stamp_ns), data)
+
+    def close(self, target):
+        """Finish the file (summary, indexes, metadata) and move it to `target`."""
+        self._writer.close()
+        os.replace(self._dir / 'bag' / 'bag.mcap', target)
+
+    def abort(self):
+        try:
+            self._writer.close()
+        except Exception:       # already failing; the staging directory is removed anyway
+            pass

@@ -1,0 +1,119 @@
+"""PNG plot of the measures over time, water beside air, saturated stretches shaded.
+
+Memory stays bounded whatever the bag's length: `SeriesKeeper` keeps at most `max_points`
+samples per series (when full it drops every other kept sample and doubles its stride), and
+saturated stretches are kept exactly as (start, end) intervals, merged when closer than the
+plot can show.
+"""
+import numpy as np
+
+from ..evaluation import MEDIA
+
+MEDIUM_COLOURS = {'water': '#1f5fd6', 'air': '#e07b10'}
+PANELS = (('scaled', 'scaled measure (m/s$^2$)$^m$'),
+          ('inertia_only', 'inertia-only = shifted measure (m/s$^2$)$^m$'),
+          ('min_acceleration', 'min acceleration, scaled (m/s$^2$)'))
+
+
+def _column(medium, panel):
+    if panel == 'min_acceleration':
+        return f'{medium}/scaled/min_acceleration'
+    return f'{medium}/{panel}/measure'
+
+
+class SeriesKeeper:
+    """Decimated time series of the plotted columns plus exact saturated intervals."""
+
+    def __init__(self, max_points=20000, max_intervals=2000):
+        self.max_points = max_points
+        self.max_intervals = max_intervals
+        self.stride = 1
+        self._seen = 0
+        self.time = np.empty(0)
+        self.values = {_column(m, p): np.empty(0) for m in MEDIA for p, _ in PANELS}
+        self.saturated = {m: [] for m in MEDIA}     # [start_s, end_s] lists
+        self._open = {m: None for m in MEDIA}       # currently open interval
+
+    def add(self, stamp_ns, columns):
+        """Append one chunk (stamps in ns, `chunks.measure_columns` of it)."""
+        seconds = np.asarray(stamp_ns, dtype=np.int64) / 1e9
+        keep = (np.arange(self._seen, self._seen + len(seconds)) % self.stride) == 0
+        self._seen += len(seconds)
+        self.time = np.concatenate([self.time, seconds[keep]])
+        for name in self.values:
+            self.values[name] = np.concatenate([self.values[name],
+                                                np.asarray(columns[name], float)[keep]])
+        while len(self.time) > self.max_points:
+            self.stride *= 2
+            self.time = self.time[::2]
+            for name in self.values:
+                self.values[name] = self.values[name][::2]
+        for medium in MEDIA:
+            self._intervals(medium, seconds,
+                            np.asarray(columns[f'{medium}/scaled/saturated'], dtype=bool))
+
+    def _intervals(self, medium, seconds, flags):
+        """Extend the saturated intervals with one chunk: a stretch runs from its first
+        saturated sample to the first unsaturated one after it (or the last sample)."""
+        current = self._open[medium]
+        previous = np.concatenate([[current is not None], flags[:-1]])
+        for k in np.flatnonzero(flags != previous):
+            if flags[k]:
+                current = [seconds[k], seconds[k]]
+            else:
+                current[1] = seconds[k]
+                self._close(medium, current)
+                current = None
+        if current is not None and len(seconds):
+            current[1] = seconds[-1]
+        self._open[medium] = current
+
+    def _close(self, medium, interval):
+        stretches = self.saturated[medium]
+        stretches.append(interval)
+        if len(stretches) > self.max_intervals:    # merge neighbours closest in time
+            gaps = np.array([b[0] - a[1] for a, b in zip(stretches, stretches[1:])])
+            limit = np.median(gaps)
+            merged = [stretches[0]]
+            for item in stretches[1:]:
+                if item[0] - merged[-1][1] <= limit:
+                    merged[-1] = [merged[-1][0], item[1]]
+                else:
+                    merged.append(item)
+            self.saturated[medium] = merged
+
+    def stretches(self, medium):
+        """Saturated [start, end] intervals (s), the still open one included."""
+        out = list(self.saturated[medium])
+        if self._open[medium] is not None:
+            out.append(list(self._open[medium]))
+        return out
+
+
+def write_plot(keeper, path, title):
+    """Render the kept series to a PNG at `path` (any name; format forced to PNG)."""
+    import matplotlib
+    matplotlib.use('Agg')
+    from matplotlib import pyplot
+
+    t0 = keeper.time[0] if len(keeper.time) else 0.0
+    figure, axes = pyplot.subplots(len(PANELS), 1, sharex=True, figsize=(10, 8.5),
+                                   constrained_layout=True)
+    for axis, (panel, label) in zip(axes, PANELS):
+        for medium in MEDIA:
+            colour = MEDIUM_COLOURS[medium]
+            axis.plot(keeper.time - t0, keeper.values[_column(medium, panel)], color=colour,
+                      lw=1.2, label=medium)
+            if panel != 'inertia_only':
+                for k, (start, end) in enumerate(keeper.stretches(medium)):
+                    axis.axvspan(start - t0, max(end, start) - t0, color=colour, alpha=0.15,
+                                 lw=0, label=f'{medium} saturated' if k == 0 else None)
+        axis.set_ylabel(label)
+        axis.grid(alpha=0.3)
+        axis.legend(loc='best', fontsize=8)
+    axes[-1].set_xlabel(f'time since first sample (s), t0 = {t0:.3f} s')
+    if keeper.stride > 1:
+        title += f' (every {keeper.stride}th sample drawn)'
+    axes[0].set_title(title)
+    figure.savefig(path, format='png', dpi=110)
+    pyplot.close(figure)

@@ -1,0 +1,256 @@
+"""JointState samples from a bag, in chunks, validated like the live node validates them.
+
+Any bag `rosbags` reads is accepted: a rosbag2 directory (MCAP or SQLite3 storage), a bare
+`.mcap` or `.db3` file, or a ROS 1 `.bag`. Samples are matched to the arm's joints by name through
+the node's own `joint_state_to_sample` (extra joints such as a gripper are ignored) and a message
+without velocities gets the node's finite-difference estimate, so replay sees exactly the samples
+the node would have evaluated. Messages the node would reject are skipped and counted per reason.
+
+Stamps: the JointState header stamp, kept as integer nanoseconds (`stamp_ns`) for output and as
+the node's float seconds (`sec + nanosec * 1e-9`) for velocity differencing.
+"""
+from collections import Counter
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+JOINT_STATE_TYPE = 'sensor_msgs/msg/JointState'
+DEFAULT_CHUNK = 2048
+
+
+class BagError(Exception):
+    """Bad bag input, reported as one line naming the bag / topic / field (exit code 2)."""
+
+
+@dataclass
+class SampleChunk:
+    """Consecutive accepted samples: stamp_ns (N,) int64 header stamps, q, qd (N, n) in the
+    arm's joint order (rad | m, rad/s | m/s), qd_from_message (N,) bool (False: the node's
+    finite-difference estimate), first_index the running index of row 0 among all accepted
+    samples of the bag, rejections the skip counts up to the end of this chunk."""
+    stamp_ns: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qd_from_message: np.ndarray
+    first_index: int
+    rejections: dict = field(default_factory=dict)
+    last_rejection: str = ''
+
+    def __len__(self):
+        return len(self.stamp_ns)
+
+
+@dataclass
+class Rejections:
+    """Messages skipped because the node would reject them: counts per reason and the first
+    problem seen (for the summary line)."""
+    counts: Counter = field(default_factory=Counter)
+    first: str = ''
+
+    last: str = ''
+
+    def add(self, error):
+        if not self.counts:
+            self.first = str(error)
+        self.last = str(error)
+        self.counts[error.reason] += 1
+
+    @property
+    def total(self):
+        return sum(self.counts.values())
+
+    def summary(self):
+        parts = ', '.join(f'{n} {reason}' for reason, n in sorted(self.counts.items()))
+        return f'{self.total} JointState message(s) skipped ({parts}); first: {self.first}'
+
+
+def _messages_module():
+    from ..ros import messages
+    return messages
+
+
+def open_bag(path):
+    """An opened rosbags AnyReader for `path`; BagError for a missing path or not-a-bag."""
+    from rosbags.highlevel import AnyReader, AnyReaderError
+    bag = Path(path)
+    if not bag.exists():
+        raise BagError(f'{path}: no such file or directory')
+    reader = AnyReader([bag])
+    try:
+        reader.open()
+    except (AnyReaderError, OSError, ValueError, KeyError, IndexError) as exc:
+        raise BagError(f'{path}: not a readable bag ({_reason(exc)})') from None
+    return reader
+
+
+def _reason(exc):
+    text = ' '.join(str(a) for a in exc.args) or type(exc).__name__
+    return text.splitlines()[0] if text else type(exc).__name__
+
+
+def _same_topic(a, b):
+    """ROS 1 bags often store names without the leading slash: '/x' and 'x' are one topic."""
+    return a.lstrip('/') == b.lstrip('/')
+
+
+def topic_listing(reader):
+    """'topic (type, N msgs)' for every topic of the bag, for error messages."""
+    counts = Counter()
+    types = {}
+    for con in reader.connections:
+        counts[con.topic] += con.msgcount
+        types[con.topic] = con.msgtype
+    if not counts:
+        return 'none'
+    return ', '.join(f'{t} ({types[t]}, {counts[t]} msgs)' for t in sorted(counts))
+
+
+def topic_connections(reader, path, topic, msgtype=JOINT_STATE_TYPE):
+    """The connections of `topic` in the bag; BagError if the topic is absent (listing the
+    topics there are), has another message type, or holds no messages."""
+    connections = [c for c in reader.connections if _same_topic(c.topic, topic)]
+    if not connections:
+        raise BagError(f'{path}: no topic {topic}; topics in the bag: {topic_listing(reader)}')
+    wrong = sorted({c.msgtype for c in connections if c.msgtype != msgtype})
+    if wrong:
+        raise BagError(f'{path}: topic {topic} has type {", ".join(wrong)}, expected {msgtype}')
+    if sum(c.msgcount for c in connections) == 0:
+        raise BagError(f'{path}: topic {topic} holds no messages (empty bag)')
+    return connections
+
+
+def iter_messages(reader, path, connections, start=None, stop=None):
+    """(log time ns, deserialized message) of `connections` in log-time order; a truncated or
+    corrupted bag becomes a BagError naming the bag."""
+    try:
+        for con, log_ns, raw in reader.messages(connections=connections, start=start, stop=stop):
+            yield log_ns, reader.deserialize(raw, con.msgtype)
+    except BagError:
+        raise
+    except Exception as exc:  # rosbags raises many types on damaged data (struct, zstd, sqlite)
+        raise BagError(f'{path}: damaged or truncated bag ({_reason(exc)})') from None
+
+
+class SampleExtractor:
+    """JointState message -> (stamp_ns, q, qd) exactly as the node does it, with a fast path for
+    the common case (the same joint-name list as the previous message, already validated).
+
+    The fast path only skips work whose outcome is known: names already validated by
+    `joint_state_to_sample`, array lengths equal, values finite; anything else goes through
+    `joint_state_to_sample` itself, so both paths return and reject the same things.
+    """
+
+    def __init__(self, joint_names):
+        messages = _messages_module()
+        self._to_sample = messages.joint_state_to_sample
+        self._error = messages.JointStateError
+        self._estimator = messages.VelocityEstimator(len(joint_names))
+        self.joint_names = tuple(joint_names)
+        self._names = None          # last validated name list (a list, compared with ==)
+        self._index = None
+
+    def __call__(self, msg):
+        """(stamp_ns, q, qd); raises JointStateError like the node's validation."""
+        names = msg.name
+        stamp = msg.header.stamp
+        q = qd = None
+        if names == self._names and len(msg.position) == len(names):
+            position = np.asarray(msg.position, dtype=float)[self._index]
+            nvel = len(msg.velocity)
+            if np.isfinite(position).all() and nvel in (0, len(names)) \
+                    and len(msg.effort) in (0, len(names)):
+                velocity = None
+                if nvel:
+                    velocity = np.asarray(msg.velocity, dtype=float)[self._index]
+                    if not np.isfinite(velocity).all():
+                        position = None
+                if position is not None:
+                    q, qd = position, velocity
+        if q is None:
+            q, qd, _ = self._to_sample(msg, self.joint_names)
+            self._names = list(names)
+            lookup = {name: k for k, name in enumerate(self._names)}
+            self._index = np.array([lookup[n] for n in self.joint_names], dtype=np.intp)
+        seconds = stamp.sec + stamp.nanosec * 1e-9     # the node's time_to_seconds
+        qd, source = self._estimator.update(q, qd, seconds)
+        return stamp.sec * 1_000_000_000 + stamp.nanosec, q, qd, source == 'message'
+
+
+class JointStateSource:
+    """The JointState samples of one topic of one bag, for an arm's joints.
+
+    Opening validates the bag and the topic and the first message (a bag whose joints are not
+    the arm's fails at once, naming the joints it lacks and those it has). `chunks()` then
+    streams SampleChunks of at most `chunk_size` samples; rejected messages are skipped and
+    counted in `rejections`. Use as a context manager (closes the bag).
+    """
+
+    def __init__(self, path, topic, joint_names, chunk_size=DEFAULT_CHUNK):
+        self.path, self.topic = str(path), topic
+        self.joint_names = tuple(joint_names)
+        self.chunk_size = chunk_size
+        self.rejections = Rejections()
+        self.reader = open_bag(path)
+        try:
+            self.connections = topic_connections(self.reader, self.path, topic)
+            self.message_count = sum(c.msgcount for c in self.connections)
+            self._check_first_message()
+        except BaseException:
+            self.reader.close()
+            raise
+
+    def _check_first_message(self):
+        messages = _messages_module()
+        for _, msg in iter_messages(self.reader, self.path, self.connections):
+            try:
+                messages.joint_state_to_sample(msg, self.joint_names)
+            except messages.JointStateError as exc:
+                if exc.reason == 'missing_joint':
+                    raise BagError(
+                        f'{self.path}: topic {self.topic}: joints do not match the arm: '
+                        f'{exc.problem}; the message has {", ".join(msg.name) or "no names"}'
+                    ) from None
+            return
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def close(self):
+        self.reader.close()
+
+    def chunks(self):
+        """SampleChunks in log-time order (the order the node would have received them)."""
+        extract = SampleExtractor(self.joint_names)
+        error = extract._error
+        n = len(self.joint_names)
+        size = self.chunk_size
+        stamps = np.empty(size, dtype=np.int64)
+        q, qd = np.empty((size, n)), np.empty((size, n))
+        given = np.empty(size, dtype=bool)
+        fill, index = 0, 0
+
+        def chunk(rows):
+            return SampleChunk(stamps[:rows].copy(), q[:rows].copy(), qd[:rows].copy(),
+                               given[:rows].copy(), index, dict(self.rejections.counts),
+                               self.rejections.last)
+
+        for _, msg in iter_messages(self.reader, self.path, self.connections):
+            try:
+                stamps[fill], q[fill], qd[fill], given[fill] = extract(msg)
+            except error as exc:
+                self.rejections.add(exc)
+                continue
+            fill += 1
+            if fill == size:
+                yield chunk(fill)
+                index += fill
+                fill = 0
+        if fill:
+            yield chunk(fill)
+        if index + fill == 0:
+            raise BagError(f'{self.path}: topic {self.topic}: no usable JointState message '
+                           f'({self.rejections.summary()})')

@@ -1,0 +1,15 @@
+# Parameters of the online monitor node (uwarm_manip/ros/parameters.py describes each; see
+# docs/node.md). Use: manipulability_monitor --ros-args --params-file config/monitor.yaml
+manipulability_monitor:
+  ros__parameters:
+    arm_file: config/arms/rov_arm_6dof.yaml   # relative: package share dir, then working dir
+    rate_hz: 100.0                 # Hz, evaluation + publication of the latest JointState
+    base_frame: ""                 # marker frame; "" = the arm file's base_frame
+    media: [water, air]
+    ellipsoids: [inertia_only, scaled, shifted]
+    marker_scale: 0.002            # m drawn per m/s^2 (the 6-DOF arm reaches ~20-250 m/s^2)
+    marker_rate_hz: 30.0           # MarkerArray rate, Hz (0 = every tick); RViz needs no more
+    water_current: [0.0, 0.0, 0.0] # m/s, base frame; the water_current topic overrides it
+    warn_measure: 0.0              # diagnostics WARN below this scaled water measure (0 = off)
+    error_measure: 0.0             # diagnostics ERROR below it; saturation is always ERROR
+    stale_timeout_s: 0.5           # s without a valid JointState -> STALE + markers deleted

@@ -1,0 +1,355 @@
+"""uwarm_manip.ros.messages / joint_states / markers: state -> ROS messages, without a node.
+
+Oracles: the library's Evaluation (transcription must be exact), the ellipsoid's defining
+quadratic form x^T (A A^T)^-1 x = 1 rebuilt from J, M and the torque limits (independent of the
+library's eigen-decomposition), Rodrigues' formula for rotations, exact linear motion for the
+finite differences.
+"""
+import json
+
+import numpy as np
+import pytest
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticStatus
+from sensor_msgs.msg import JointState
+from visualization_msgs.msg import Marker
+
+from uwarm_manip.arm_file import load_arm
+from uwarm_manip.evaluation import ELLIPSOIDS, MEDIA, evaluate
+from uwarm_manip.paths import package_file
+from uwarm_manip.ros.joint_states import (JointStateError, VelocityEstimator,
+                                          joint_state_to_sample, seconds_to_time,
+                                          time_to_seconds)
+from uwarm_manip.ros.markers import (FLAT_THICKNESS_M, quaternion_to_rotation,
+                                     rotation_to_quaternion)
+from uwarm_manip.ros.messages import (DIAGNOSTICS_TOPIC, MonitorStatus, OutputConfig,
+                                      build_messages, output_topics, stale_messages)
+
+STAMP = Time(sec=1234, nanosec=500_000_000)
+
+
+@pytest.fixture(scope='module')
+def rov():
+    return load_arm(package_file('config/arms/rov_arm_6dof.yaml'))
+
+
+@pytest.fixture(scope='module')
+def paper():
+    return load_arm(package_file('config/arms/paper_2link.yaml'))
+
+
+def joint_state(name, position, velocity=(), effort=(), stamp=STAMP):
+    msg = JointState(name=list(name), position=[float(v) for v in position],
+                     velocity=[float(v) for v in velocity], effort=[float(v) for v in effort])
+    msg.header.stamp = stamp
+    return msg
+
+
+def diagnostic_values(msg):
+    return {kv.key: kv.value for kv in msg.status[0].values}
+
+
+def by_topic(messages):
+    out = {}
+    for topic, msg in messages:
+        assert topic not in out, f'{topic} published twice in one tick'
+        out[topic] = msg
+    return out
+
+
+# ------------------------------------------------------------------ JointState input
+
+def test_joint_state_matched_by_name_extra_joints_ignored(rov):
+    names = list(rov.joint_names)
+    q = np.linspace(-0.5, 0.5, 6)
+    order = [3, 0, 5, 1, 4, 2]
+    msg = joint_state(['gripper'] + [names[i] for i in order], [9.0] + [q[i] for i in order],
+                      velocity=[7.0] + [10 * q[i] for i in order])
+    got_q, got_qd, stamp = joint_state_to_sample(msg, rov.joint_names)
+    np.testing.assert_array_equal(got_q, q)
+    np.testing.assert_array_equal(got_qd, 10 * q)
+    assert stamp == 1234.5
+
+
+@pytest.mark.parametrize('change, reason, field', [
+    (dict(name=[], position=[]), 'no_names', 'name'),
+    (dict(name=['joint1', 'joint1']), 'duplicate_names', 'name'),
+    (dict(position=[0.1]), 'length_mismatch', 'position'),
+    (dict(velocity=[0.1, 0.2, 0.3]), 'length_mismatch', 'velocity'),
+    (dict(effort=[1.0]), 'length_mismatch', 'effort'),
+    (dict(name=['joint1', 'gripper']), 'missing_joint', 'name'),
+    (dict(position=[0.1, float('nan')]), 'non_finite', 'position'),
+    (dict(velocity=[float('inf'), 0.0]), 'non_finite', 'velocity'),
+])
+def test_bad_joint_states_are_rejected_with_field_and_reason(paper, change, reason, field):
+    values = dict(name=['joint1', 'joint2'], position=[0.1, 0.2], velocity=[], effort=[])
+    values.update(change)
+    msg = joint_state(**values)
+    with pytest.raises(JointStateError) as info:
+        joint_state_to_sample(msg, paper.joint_names)
+    assert info.value.reason == reason and info.value.field == field
+    assert str(info.value).startswith(f'JointState.{field}: ')
+
+
+def test_non_finite_value_of_an_ignored_joint_is_accepted(paper):
+    msg = joint_state(['joint2', 'gripper', 'joint1'], [0.2, float('nan'), 0.1])
+    q, qd, _ = joint_state_to_sample(msg, paper.joint_names)
+    np.testing.assert_array_equal(q, [0.1, 0.2])
+    assert qd is None
+
+
+def test_time_conversion_round_trip():
+    for seconds in (0.0, 1.5, 1234.000000001, 1.7e9 + 0.123456789):
+        t = seconds_to_time(seconds)
+        assert 0 <= t.nanosec < 1_000_000_000
+        assert abs(time_to_seconds(t) - seconds) <= 1e-9 * max(1.0, seconds) * 1e-6 + 5e-10
+
+
+def test_velocity_by_differences_of_linear_motion():
+    q0, rate = np.array([0.1, -0.2, 0.3]), np.array([0.7, -0.4, 1.5])
+    est = VelocityEstimator(3)
+    qd, source = est.update(q0, None, 10.0)
+    np.testing.assert_array_equal(qd, 0.0)          # no history yet
+    assert source == 'finite_difference'
+    for k, dt in enumerate((0.001, 0.0025, 0.01), start=1):
+        t = 10.0 + k * 0.02 + dt
+        qd, _ = est.update(q0 + rate * (t - 10.0), None, t)
+        np.testing.assert_allclose(qd, rate, rtol=1e-9)
+
+
+def test_velocity_repeated_and_out_of_order_stamps_keep_previous_estimate():
+    est = VelocityEstimator(1)
+    est.update(np.array([0.0]), None, 1.0)
+    qd, _ = est.update(np.array([0.1]), None, 1.1)
+    np.testing.assert_allclose(qd, [1.0])
+    qd, _ = est.update(np.array([5.0]), None, 1.1)  # repeated stamp: no division by zero
+    np.testing.assert_allclose(qd, [1.0])
+    qd, _ = est.update(np.array([0.3]), None, 1.3)  # reference is still (0.1, 1.1)
+    np.testing.assert_allclose(qd, [1.0])
+    qd, _ = est.update(np.array([0.0]), None, 0.5)  # older stamp: keep estimate, restart
+    np.testing.assert_allclose(qd, [1.0])
+    qd, _ = est.update(np.array([-0.2]), None, 0.6)
+    np.testing.assert_allclose(qd, [-2.0])
+    qd, source = est.update(np.array([0.0]), np.array([3.0]), 0.7)   # message velocity wins
+    assert source == 'message' and qd[0] == 3.0
+    qd, _ = est.update(np.array([0.1]), None, 0.8)
+    np.testing.assert_allclose(qd, [1.0])
+
+
+# ------------------------------------------------------------------ rotations
+
+def rodrigues(axis, angle):
+    axis = np.asarray(axis, float) / np.linalg.norm(axis)
+    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k
+
+
+@pytest.mark.parametrize('angle', [0.0, 1e-8, 0.3, 2.0, np.pi - 1e-9, np.pi])
+def test_quaternion_of_axis_angle_rotation(angle):
+    rng = np.random.default_rng(int(angle * 1000))
+    for axis in list(np.eye(3)) + list(rng.normal(size=(5, 3))):
+        axis = axis / np.linalg.norm(axis)
+        rotation = rodrigues(axis, angle)
+        quat = rotation_to_quaternion(rotation)
+        expected = np.r_[axis * np.sin(angle / 2), np.cos(angle / 2)]
+        assert min(np.abs(quat - expected).max(), np.abs(quat + expected).max()) < 1e-8
+        np.testing.assert_allclose(quaternion_to_rotation(quat), rotation, atol=1e-12)
+
+
+# ------------------------------------------------------------------ build_messages
+
+def test_output_topics_and_order(rov):
+    config = OutputConfig.for_arm(rov, media=('air', 'water'), ellipsoids=('scaled',))
+    assert config.media == ('water', 'air')
+    topics = output_topics(config)
+    assert list(topics) == ['/manipulability_monitor/kinematic/measure',
+                            '/manipulability_monitor/water/scaled/measure',
+                            '/manipulability_monitor/water/scaled/min_acceleration',
+                            '/manipulability_monitor/air/scaled/measure',
+                            '/manipulability_monitor/air/scaled/min_acceleration',
+                            '/diagnostics', '/manipulability_monitor/ellipsoids']
+    ns = output_topics(OutputConfig.for_arm(rov, namespace='rov1/', ellipsoids=('shifted',)))
+    assert '/rov1/manipulability_monitor/air/shifted/measure' in ns
+    assert '/rov1/manipulability_monitor/air/scaled/min_acceleration' not in ns
+    evaluation = evaluate(rov, np.full(6, 0.2), np.full(6, 0.1))
+    built = build_messages(evaluation, STAMP, config, MonitorStatus())
+    assert [t for t, _ in built] == list(topics)
+    no_markers = build_messages(evaluation, STAMP, config, MonitorStatus(), markers=False)
+    assert [t for t, _ in no_markers] == list(topics)[:-1]
+
+
+@pytest.mark.parametrize('kwargs, text', [
+    (dict(media=('mud',)), 'media'), (dict(ellipsoids=('scaled', 'scaled')), 'ellipsoids'),
+    (dict(marker_scale=0.0), 'marker_scale'), (dict(marker_scale=float('nan')), 'marker_scale'),
+    (dict(warn_measure=-1.0), 'warn_measure'),
+    (dict(warn_measure=1.0, error_measure=2.0), 'error_measure'), (dict(base_frame=''), 'base_frame'),
+])
+def test_output_config_refuses_bad_values(rov, kwargs, text):
+    with pytest.raises(ValueError, match=text):
+        OutputConfig.for_arm(rov, **kwargs)
+
+
+def test_measures_and_diagnostic_values_transcribe_the_evaluation(rov):
+    evaluation = evaluate(rov, np.array([0.3, -0.4, 0.8, 0.1, -0.6, 0.2]),
+                          np.array([0.5, -0.3, 0.4, 0.2, 0.6, -0.1]), current=[0.3, 0.0, 0.1])
+    config = OutputConfig.for_arm(rov)
+    status = MonitorStatus(received=7, rejected={'missing_joint': 2, 'non_finite': 1},
+                           velocity_source='finite_difference')
+    out = by_topic(build_messages(evaluation, STAMP, config, status))
+    prefix = '/manipulability_monitor'
+    assert out[f'{prefix}/kinematic/measure'].data == float(evaluation.kinematic_measure)
+    for medium in MEDIA:
+        for kind in ELLIPSOIDS:
+            expected = float(evaluation.media[medium].ellipsoid(kind).measure)
+            assert out[f'{prefix}/{medium}/{kind}/measure'].data == expected
+        semi = evaluation.media[medium].scaled.semi_axes
+        assert out[f'{prefix}/{medium}/scaled/min_acceleration'].data == semi.min()
+    diag = out[DIAGNOSTICS_TOPIC]
+    assert diag.header.stamp == STAMP
+    assert diag.status[0].level == DiagnosticStatus.OK
+    assert diag.status[0].hardware_id == 'rov_arm_6dof'
+    values = diagnostic_values(diag)
+    assert float(values['water/scaled/measure']) == float(evaluation.media['water'].scaled.measure)
+    np.testing.assert_array_equal(json.loads(values['qd']), evaluation.qd)
+    np.testing.assert_array_equal(json.loads(values['water_current']), [0.3, 0.0, 0.1])
+    np.testing.assert_array_equal(json.loads(values['air/shifted/center']),
+                                  evaluation.media['air'].shifted.center)
+    assert values['rejected'] == '3' and values['rejected/missing_joint'] == '2'
+    assert values['rejected/no_names'] == '0' and values['received'] == '7'
+    assert values['velocity_source'] == 'finite_difference'
+    assert float(values['stamp']) == 1234.5
+
+
+def test_diagnostic_levels_from_thresholds_and_saturation(paper):
+    q = np.array([-0.6, 1.2])
+    still = evaluate(paper, q, np.zeros(2))
+    measure = float(still.media['water'].scaled.measure)
+
+    def level(evaluation, **kwargs):
+        config = OutputConfig.for_arm(paper, **kwargs)
+        diag = by_topic(build_messages(evaluation, STAMP, config, MonitorStatus()))
+        return diag[DIAGNOSTICS_TOPIC].status[0]
+
+    assert level(still).level == DiagnosticStatus.OK
+    assert level(still, warn_measure=measure * 0.99).level == DiagnosticStatus.OK
+    assert level(still, warn_measure=measure * 1.01).level == DiagnosticStatus.WARN
+    status = level(still, warn_measure=measure * 2, error_measure=measure * 1.01)
+    assert status.level == DiagnosticStatus.ERROR and 'error_measure' in status.message
+    # 12 rad/s: the Coriolis and drag torques alone exceed joint 2's 1500 N m limit.
+    fast = evaluate(paper, q, np.array([12.0, 12.0]))
+    assert fast.media['water'].scaled.saturated
+    status = level(fast)
+    assert status.level == DiagnosticStatus.ERROR and 'saturated' in status.message
+    values = {kv.key: kv.value for kv in status.values}
+    assert values['water/scaled/saturated'] == 'true'
+    assert float(values['water/scaled/min_acceleration']) == 0.0
+
+
+def test_stale_messages_are_stale_and_delete_all(rov):
+    config = OutputConfig.for_arm(rov, stale_timeout_s=0.25)
+    out = by_topic(stale_messages(STAMP, config, MonitorStatus(received=3, age_s=1.5)))
+    assert list(out) == [DIAGNOSTICS_TOPIC, '/manipulability_monitor/ellipsoids']
+    status = out[DIAGNOSTICS_TOPIC].status[0]
+    assert status.level == DiagnosticStatus.STALE and '1.5 s' in status.message
+    assert diagnostic_values(out[DIAGNOSTICS_TOPIC])['received'] == '3'
+    markers = out['/manipulability_monitor/ellipsoids'].markers
+    assert len(markers) == 1 and markers[0].action == Marker.DELETEALL
+
+
+def test_planar_flag_must_match_the_task_space(paper):
+    evaluation = evaluate(paper, np.array([0.1, 0.2]), np.zeros(2))
+    with pytest.raises(ValueError, match='planar'):
+        build_messages(evaluation, STAMP, OutputConfig(planar=False), MonitorStatus())
+    with pytest.raises(ValueError, match='single-sample'):
+        batch = evaluate(paper, np.zeros((2, 2)), np.zeros((2, 2)))
+        build_messages(batch, STAMP, OutputConfig(planar=True), MonitorStatus())
+
+
+# ------------------------------------------------------------------ markers vs the ellipsoid
+
+def ellipsoid_form(arm, evaluation, medium, kind):
+    """(A A^T)^-1 of the ellipsoid straight from J, M, the bias and the torque limits (MODEL.md
+    section 4), independent of the library's ellipsoid code."""
+    result = evaluation.media[medium]
+    limits = np.array([joint.effort_limit for joint in arm.joints])
+    if kind == 'scaled':
+        h_s = result.bias - result.M @ np.linalg.pinv(evaluation.J) @ evaluation.Jdot_qd
+        limits = limits - np.abs(h_s)
+    a = evaluation.J @ np.linalg.solve(result.M, np.diag(limits))
+    return np.linalg.inv(a @ a.T)
+
+
+def check_markers(arm, evaluation, scale):
+    config = OutputConfig.for_arm(arm, marker_scale=scale)
+    out = by_topic(build_messages(evaluation, STAMP, config, MonitorStatus()))
+    markers = {(m.ns, m.type): m for m in out['/manipulability_monitor/ellipsoids'].markers}
+    rows = [('x', 'y', 'z').index(a) for a in evaluation.task_space]
+    tool = evaluation.ee_position
+    namespaces = set()
+    for medium in MEDIA:
+        for kind in ELLIPSOIDS:
+            ellipsoid = evaluation.media[medium].ellipsoid(kind)
+            sphere = markers[(f'{medium}/{kind}', Marker.SPHERE)]
+            namespaces.add(sphere.ns)
+            assert sphere.header.frame_id == arm.base_frame and sphere.header.stamp == STAMP
+            o = sphere.pose.orientation
+            rotation = quaternion_to_rotation([o.x, o.y, o.z, o.w])
+            assert np.linalg.det(rotation) == pytest.approx(1.0, abs=1e-12)
+            for k, axis in enumerate(ellipsoid.axes):       # local axis k = ellipsoid axis k
+                embedded = np.zeros(3)
+                embedded[rows] = axis
+                assert abs(abs(rotation[:, k] @ embedded) - 1.0) < 1e-9
+            diameters = np.array([sphere.scale.x, sphere.scale.y, sphere.scale.z])
+            np.testing.assert_allclose(diameters[:len(rows)], 2 * ellipsoid.semi_axes * scale,
+                                       rtol=1e-12)
+            if len(rows) == 2:
+                assert diameters[2] == FLAT_THICKNESS_M
+                assert abs(rotation[:, 2] @ np.eye(3)[2]) == pytest.approx(1.0)
+            p = sphere.pose.position
+            centre = np.array([p.x, p.y, p.z])
+            expected = tool.copy()
+            expected[rows] += ellipsoid.center * scale
+            np.testing.assert_allclose(centre, expected, atol=1e-12)
+            if kind == 'shifted':
+                assert np.linalg.norm(ellipsoid.center) > 0
+            # Points of the drawn surface, mapped back to task coordinates, satisfy the
+            # ellipsoid's quadratic form x^T (A A^T)^-1 x = 1.
+            form = ellipsoid_form(arm, evaluation, medium, kind)
+            rng = np.random.default_rng(0)
+            for u in rng.normal(size=(20, 3)):
+                u[len(rows):] = 0.0
+                u /= np.linalg.norm(u)
+                surface = centre + rotation @ (diameters / 2 * u)
+                x = (surface - centre)[rows] / scale
+                assert x @ form @ x == pytest.approx(1.0, rel=1e-8)
+        arrow = markers[(f'{medium}/shifted/shift', Marker.ARROW)]
+        start, end = (np.array([pt.x, pt.y, pt.z]) for pt in arrow.points)
+        np.testing.assert_allclose(start, tool, atol=1e-12)
+        shifted = evaluation.media[medium].shifted.center
+        np.testing.assert_allclose(end[rows], tool[rows] + shifted * scale, atol=1e-12)
+        label = markers[(f'{medium}/scaled/label', Marker.TEXT_VIEW_FACING)]
+        assert f'{float(evaluation.media[medium].scaled.measure):.4g}' in label.text
+    colours = {(m.color.r, m.color.g, m.color.b) for m in markers.values()
+               if m.type == Marker.SPHERE}
+    assert len(namespaces) == 6 and len(colours) == 6
+
+
+def test_markers_match_the_ellipsoids_6dof(rov):
+    evaluation = evaluate(rov, np.array([0.3, -0.4, 0.8, 0.1, -0.6, 0.2]),
+                          np.array([0.5, -0.3, 0.4, 0.2, 0.6, -0.1]))
+    check_markers(rov, evaluation, 0.002)
+
+
+def test_markers_are_flat_ellipses_for_the_planar_paper_arm(paper):
+    evaluation = evaluate(paper, np.array([-0.6, 1.2]), np.array([0.7, -0.7]))
+    check_markers(paper, evaluation, 0.01)
+
+
+def test_saturated_scaled_ellipsoid_is_deleted_not_drawn_with_zero_size(paper):
+    evaluation = evaluate(paper, np.array([-0.6, 1.2]), np.array([12.0, 12.0]))
+    config = OutputConfig.for_arm(paper)
+    out = by_topic(build_messages(evaluation, STAMP, config, MonitorStatus()))
+    markers = {m.ns: m for m in out['/manipulability_monitor/ellipsoids'].markers}
+    assert markers['water/scaled'].action == Marker.DELETE
+    assert 'SATURATED' in markers['water/scaled/label'].text
+    assert markers['water/inertia_only'].action == Marker.ADD

@@ -1,0 +1,249 @@
+"""The online monitor: sensor_msgs/JointState in; measures, diagnostics and ellipsoid markers out.
+
+Every incoming JointState is validated and turned into a sample (velocity by finite differences
+when the message has none); a timer at `rate_hz` evaluates only the latest sample (no backlog)
+with the core `evaluate` and publishes what `messages.build_messages` returns for it, stamped
+with the JointState stamp. See docs/node.md for topics and parameters.
+"""
+import sys
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import rclpy
+from geometry_msgs.msg import Vector3Stamped
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.exceptions import ParameterException
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+
+from ..arm_file import ArmFileError, load_arm
+from ..evaluation import evaluate
+from ..paths import resolve_user_path
+from .joint_states import (REJECT_REASONS, JointStateError, VelocityEstimator,
+                           joint_state_to_sample)
+from .messages import NODE_NAME, MonitorStatus, build_messages, output_topics, stale_messages
+from .parameters import PARAMETERS, default_value, descriptor, settings_from
+
+STALE_REPEAT_S = 1.0          # while stale, STALE diagnostics are repeated this often, s
+WARN_THROTTLE_S = 5.0         # rejected-input warnings at most this often, s
+LATENCY_HISTORY = 200_000     # latencies kept for the shutdown statistics
+
+
+@dataclass
+class _Sample:
+    q: np.ndarray
+    qd: np.ndarray
+    stamp: object             # builtin_interfaces/Time of the JointState
+    received_ns: int          # time.perf_counter_ns() at receipt (latency)
+    received_s: float         # time.monotonic() at receipt (staleness)
+
+
+def load_arm_from_params(node):
+    """The arm the node evaluates, from its parameters (today `arm_file`; the URDF route adds
+    `robot_description` + `hydrodynamics_file` here). Raises ArmFileError."""
+    node.declare_parameter('arm_file', PARAMETERS['arm_file'][0], descriptor('arm_file'))
+    path = node.get_parameter('arm_file').value
+    if not isinstance(path, str) or not path:
+        raise ArmFileError(f'parameter arm_file: must be a file path, got {path!r}')
+    return load_arm(resolve_user_path(path))
+
+
+class ManipulabilityMonitor(Node):
+    """rclpy node `manipulability_monitor` (see the module docstring and docs/node.md)."""
+
+    def __init__(self, **node_kwargs):
+        super().__init__(NODE_NAME, **node_kwargs)
+        self.arm = load_arm_from_params(self)
+        for name in PARAMETERS:
+            if name != 'arm_file':
+                self.declare_parameter(name, default_value(name, self.arm), descriptor(name))
+        self.settings = settings_from(self._parameter_values(), self.arm)
+        self._velocity = VelocityEstimator(self.arm.dof)
+        self._latest = None
+        self._dirty = False              # a new sample or new settings since the last tick
+        self._stale_published = None     # monotonic time of the last STALE publication
+        self._started = time.monotonic()
+        self._last_markers = -np.inf
+        self._current_topic = None       # water current from the topic, overrides the parameter
+        self._received = 0
+        self._rejected = {reason: 0 for reason in REJECT_REASONS}
+        self._last_rejection = ''
+        self._velocity_source = 'message'
+        self._rejected_current = 0
+        self.ticks = 0
+        self.published_ticks = 0
+        self._latencies = np.zeros(LATENCY_HISTORY)
+        self._publishers_by_topic = {}
+        self._timer = None
+        self._apply(self.settings)
+        self.create_subscription(JointState, 'joint_states', self._on_joint_state, 10)
+        self.create_subscription(Vector3Stamped, 'water_current', self._on_current, 10)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.get_logger().info(
+            f'monitoring arm {self.arm.name} ({", ".join(self.arm.joint_names)}) from '
+            f'{self.arm.source} at {self.settings.rate_hz:g} Hz')
+
+    # ------------------------------------------------------------ parameters
+
+    def _parameter_values(self, overrides=()):
+        values = {name: self.get_parameter(name).value for name in PARAMETERS
+                  if name != 'arm_file'}
+        values.update({p.name: p.value for p in overrides})
+        return values
+
+    def _on_set_parameters(self, parameters):
+        try:
+            settings = settings_from(self._parameter_values(parameters), self.arm)
+        except ValueError as exc:
+            return SetParametersResult(successful=False, reason=str(exc))
+        self._apply(settings)
+        return SetParametersResult(successful=True)
+
+    def _apply(self, settings):
+        """Make `settings` current: publishers for its topics, the timer at its rate."""
+        previous = self.settings if self._timer is not None else None
+        self.settings = settings
+        wanted = output_topics(settings.output)
+        for topic in list(self._publishers_by_topic):
+            if topic not in wanted:
+                self.destroy_publisher(self._publishers_by_topic.pop(topic))
+        for topic, type_name in wanted.items():
+            if topic not in self._publishers_by_topic:
+                self._publishers_by_topic[topic] = self.create_publisher(
+                    _message_class(type_name), topic, 10)
+        if previous is None or previous.rate_hz != settings.rate_hz:
+            if self._timer is not None:
+                self.destroy_timer(self._timer)
+            self._timer = self.create_timer(1.0 / settings.rate_hz, self._on_timer)
+        self._last_markers = -np.inf
+        self._dirty = True
+
+    # ------------------------------------------------------------ input
+
+    def _reject(self, reason, text):
+        self._rejected[reason] += 1
+        self._last_rejection = text
+        self.get_logger().warning(f'rejected JointState ({sum(self._rejected.values())} so '
+                                  f'far): {text}', throttle_duration_sec=WARN_THROTTLE_S)
+
+    def _on_joint_state(self, msg):
+        received_ns, received_s = time.perf_counter_ns(), time.monotonic()
+        try:
+            q, qd, stamp_s = joint_state_to_sample(msg, self.arm.joint_names)
+        except JointStateError as exc:
+            self._reject(exc.reason, str(exc))
+            return
+        qd, self._velocity_source = self._velocity.update(q, qd, stamp_s)
+        self._received += 1
+        self._latest = _Sample(q, qd, msg.header.stamp, received_ns, received_s)
+        self._dirty = True
+
+    def _on_current(self, msg):
+        vector = np.array([msg.vector.x, msg.vector.y, msg.vector.z])
+        frame = msg.header.frame_id
+        problem = None
+        if not np.all(np.isfinite(vector)):
+            problem = 'vector has NaN or infinite components'
+        elif frame and frame != self.arm.base_frame:
+            problem = (f'header.frame_id {frame!r} is not the arm base frame '
+                       f'{self.arm.base_frame!r} (no tf lookup is done)')
+        if problem:
+            self._rejected_current += 1
+            self.get_logger().warning(f'rejected water_current: {problem}',
+                                      throttle_duration_sec=WARN_THROTTLE_S)
+            return
+        self._current_topic = vector
+        self._dirty = True
+
+    # ------------------------------------------------------------ output
+
+    def status(self, now_s=None):
+        """The MonitorStatus reported in the diagnostics."""
+        now_s = time.monotonic() if now_s is None else now_s
+        last = self._latest.received_s if self._latest is not None else self._started
+        return MonitorStatus(received=self._received, rejected=dict(self._rejected),
+                             last_rejection=self._last_rejection,
+                             velocity_source=self._velocity_source,
+                             current_source='parameter' if self._current_topic is None
+                             else 'topic',
+                             rejected_current=self._rejected_current, age_s=now_s - last)
+
+    @property
+    def water_current(self):
+        """The water current in use (m/s, base frame): the topic's if any, else the parameter."""
+        if self._current_topic is not None:
+            return self._current_topic
+        return self.settings.water_current
+
+    def _publish(self, messages):
+        for topic, msg in messages:
+            self._publishers_by_topic[topic].publish(msg)
+
+    def _on_timer(self):
+        self.ticks += 1
+        now = time.monotonic()
+        settings = self.settings
+        sample = self._latest
+        if sample is None or now - sample.received_s > settings.stale_timeout_s:
+            if self._stale_published is None or now - self._stale_published >= STALE_REPEAT_S:
+                self._stale_published = now
+                self._publish(stale_messages(self.get_clock().now().to_msg(), settings.output,
+                                             self.status(now)))
+            return
+        self._stale_published = None
+        if not self._dirty:
+            return
+        self._dirty = False
+        evaluation = evaluate(self.arm, sample.q, sample.qd, current=self.water_current)
+        markers = (settings.marker_rate_hz == 0.0
+                   or now - self._last_markers >= 1.0 / settings.marker_rate_hz)
+        if markers:
+            self._last_markers = now
+        self._publish(build_messages(evaluation, sample.stamp, settings.output,
+                                     self.status(now), markers=markers))
+        self._latencies[self.published_ticks % LATENCY_HISTORY] = (
+            time.perf_counter_ns() - sample.received_ns) * 1e-9
+        self.published_ticks += 1
+
+    def latency_summary(self):
+        """One line: ticks, published ticks and receipt -> publication latency p50/p99/max."""
+        count = min(self.published_ticks, LATENCY_HISTORY)
+        text = (f'ticks {self.ticks}, published {self.published_ticks}, received '
+                f'{self._received}, rejected {sum(self._rejected.values())}')
+        if count:
+            p50, p99, top = np.percentile(self._latencies[:count], [50, 99, 100]) * 1e3
+            text += f', latency ms p50 {p50:.3f} p99 {p99:.3f} max {top:.3f}'
+        return text
+
+
+def _message_class(type_name):
+    package, _, name = type_name.split('/')
+    module = __import__(f'{package}.msg', fromlist=[name])
+    return getattr(module, name)
+
+
+def main(args=None):
+    """Console script `manipulability_monitor`: spin the node until Ctrl-C or shutdown."""
+    rclpy.init(args=args)
+    node = None
+    code = 0
+    try:
+        node = ManipulabilityMonitor()
+        rclpy.spin(node)
+    except (ArmFileError, ValueError, ParameterException) as exc:
+        print(f'{NODE_NAME}: error: {exc}', file=sys.stderr)
+        code = 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            print(f'{NODE_NAME}: {node.latency_summary()}', file=sys.stderr)
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+if __name__ == '__main__':
+    sys.exit(main())

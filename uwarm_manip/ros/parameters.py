@@ -1,0 +1,125 @@
+"""The monitor node's ROS parameters: declarations (description, range) and strict validation.
+
+`settings_from(values, arm)` turns a complete {name: value} map into `MonitorSettings` or raises
+`ValueError('<parameter>: <problem>')`; the node uses it at start-up and in its parameter
+callback, so a bad runtime value is refused with that reason and the old settings stay.
+Numbers may be given as integers or floats (YAML `1` or `1.0`).
+"""
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
+
+from ..evaluation import ELLIPSOIDS, MEDIA
+from .messages import OutputConfig
+
+DEFAULT_ARM_FILE = 'config/arms/rov_arm_6dof.yaml'
+
+# name -> (default, description, (min, max) or None, read_only). Defaults None are taken from the
+# arm file (base_frame, water_current).
+PARAMETERS = {
+    'arm_file': (DEFAULT_ARM_FILE, 'arm file (YAML); a relative path is looked up in the '
+                 'package share directory, then the working directory', None, True),
+    'rate_hz': (100.0, 'evaluation and publication rate, Hz', (0.1, 2000.0), False),
+    'base_frame': ('', 'frame of the ellipsoid markers; empty = the arm file\'s base_frame',
+                   None, False),
+    'media': (list(MEDIA), 'media to publish: water, air', None, False),
+    'ellipsoids': (list(ELLIPSOIDS), 'ellipsoid kinds to publish: inertia_only, scaled, shifted',
+                   None, False),
+    'marker_scale': (0.002, 'metres drawn per m/s^2 of ellipsoid semi-axis', (1e-9, 1e3), False),
+    'marker_rate_hz': (30.0, 'ellipsoid MarkerArray rate, Hz (markers go out with every tick '
+                       'at most; 0 = every tick)', (0.0, 2000.0), False),
+    'water_current': (None, 'water velocity [x, y, z] in the base frame, m/s; the '
+                      'water_current topic overrides it; default: the arm file\'s', None, False),
+    'warn_measure': (0.0, 'diagnostics WARN below this scaled water measure (0 = off)',
+                     (0.0, 1e300), False),
+    'error_measure': (0.0, 'diagnostics ERROR below this scaled water measure (0 = off)',
+                      (0.0, 1e300), False),
+    'stale_timeout_s': (0.5, 'diagnostics STALE and markers deleted when no valid JointState '
+                        'arrived for this long, s', (1e-3, 3600.0), False),
+}
+
+
+def descriptor(name):
+    """ParameterDescriptor of parameter `name` (description, range, read-only); numbers are
+    dynamically typed so that YAML integers are accepted and validated here."""
+    default, description, limits, read_only = PARAMETERS[name]
+    desc = ParameterDescriptor(name=name, description=description, read_only=read_only)
+    if limits is not None:
+        desc.additional_constraints = f'{limits[0]:g} <= value <= {limits[1]:g}'
+        desc.floating_point_range = [FloatingPointRange(from_value=float(limits[0]),
+                                                        to_value=float(limits[1]), step=0.0)]
+        desc.dynamic_typing = True
+    if name == 'water_current':
+        desc.dynamic_typing = True
+    return desc
+
+
+def default_value(name, arm):
+    default = PARAMETERS[name][0]
+    if name == 'water_current':
+        return [float(v) for v in arm.current]
+    return default
+
+
+@dataclass(frozen=True)
+class MonitorSettings:
+    """Validated node settings: rate_hz, marker_rate_hz (0 = every tick), stale_timeout_s (s),
+    water_current (3,) m/s base frame, output (what and how to publish)."""
+    rate_hz: float
+    marker_rate_hz: float
+    stale_timeout_s: float
+    water_current: np.ndarray
+    output: OutputConfig
+
+
+def _number(name, value):
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValueError(f'{name}: must be a number, got {value!r}')
+    value = float(value)
+    limits = PARAMETERS[name][2]
+    if not math.isfinite(value) or (limits and not limits[0] <= value <= limits[1]):
+        raise ValueError(f'{name}: must be a number in [{limits[0]:g}, {limits[1]:g}], '
+                         f'got {value!r}')
+    return value
+
+
+def _strings(name, value):
+    if isinstance(value, str) or not all(isinstance(v, str) for v in value):
+        raise ValueError(f'{name}: must be a list of strings, got {value!r}')
+    if not value:
+        raise ValueError(f'{name}: must name at least one entry')
+    return tuple(value)
+
+
+def _vector3(name, value):
+    try:
+        vector = np.array([float(v) for v in value if not isinstance(v, (bool, str))])
+    except TypeError:
+        raise ValueError(f'{name}: must be 3 numbers [x, y, z], got {value!r}') from None
+    if vector.shape != (3,) or len(value) != 3 or not np.all(np.isfinite(vector)):
+        raise ValueError(f'{name}: must be 3 finite numbers [x, y, z] (m/s), got {value!r}')
+    return vector
+
+
+def settings_from(values, arm):
+    """MonitorSettings from a {parameter: value} map (every parameter but arm_file), for `arm`."""
+    if not isinstance(values['base_frame'], str):
+        raise ValueError(f'base_frame: must be a string, got {values["base_frame"]!r}')
+    try:
+        output = OutputConfig.for_arm(
+            arm, base_frame=values['base_frame'] or arm.base_frame,
+            media=_strings('media', values['media']),
+            ellipsoids=_strings('ellipsoids', values['ellipsoids']),
+            marker_scale=_number('marker_scale', values['marker_scale']),
+            warn_measure=_number('warn_measure', values['warn_measure']),
+            error_measure=_number('error_measure', values['error_measure']),
+            stale_timeout_s=_number('stale_timeout_s', values['stale_timeout_s']))
+    except TypeError as exc:
+        raise ValueError(f'bad parameter type: {exc}') from None
+    return MonitorSettings(rate_hz=_number('rate_hz', values['rate_hz']),
+                           marker_rate_hz=_number('marker_rate_hz', values['marker_rate_hz']),
+                           stale_timeout_s=output.stale_timeout_s,
+                           water_current=_vector3('water_current', values['water_current']),
+                           output=output)

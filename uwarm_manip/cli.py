@@ -30,12 +30,47 @@ def _load_arm(args):
         raise UsageError(str(exc)) from None
 
 
+def add_arm_arguments(parser):
+    """The arm of a sub-command: `--arm FILE` (D-H arm file) or `--urdf FILE --hydro FILE`
+    [`--base-link L`] [`--tip-link L`]. Read them back with `load_arm_from_args`."""
+    group = parser.add_argument_group('arm', 'give --arm FILE, or --urdf FILE with --hydro FILE')
+    group.add_argument('--arm', help='arm file (YAML, D-H; see README "Arm files")')
+    group.add_argument('--urdf', help='URDF file instead of --arm (docs/urdf.md); needs --hydro')
+    group.add_argument('--hydro', help='hydrodynamics file (YAML) of the --urdf arm, keyed by '
+                                       'URDF link name')
+    group.add_argument('--base-link', help="first link of the --urdf chain (default: the hydro "
+                                           "file's chain.base_link, else the URDF root)")
+    group.add_argument('--tip-link', help="end-effector link of the --urdf chain (default: the "
+                                          "hydro file's chain.tip_link, else the only leaf)")
+
+
+def load_arm_from_args(args):
+    """The `Arm` selected by the `add_arm_arguments` options; bad files raise UsageError."""
+    from .arm_file import ArmFileError
+    if getattr(args, 'urdf', None) is None:
+        for option in ('hydro', 'base_link', 'tip_link'):
+            if getattr(args, option, None) is not None:
+                raise UsageError(f'--{option.replace("_", "-")} goes with --urdf')
+        if getattr(args, 'arm', None) is None:
+            raise UsageError('give --arm FILE, or --urdf FILE --hydro FILE')
+        return _load_arm(args)
+    if args.arm is not None:
+        raise UsageError('give --arm or --urdf, not both')
+    if args.hydro is None:
+        raise UsageError('--urdf needs --hydro FILE (the water data a URDF has no place for)')
+    from .urdf import load_urdf_arm
+    try:
+        return load_urdf_arm(args.urdf, args.hydro, args.base_link, args.tip_link)
+    except ArmFileError as exc:
+        raise UsageError(str(exc)) from None
+
+
 def cmd_evaluate(args):
     import numpy as np
 
     from .evaluation import evaluate
     from .report import evaluation_to_dict, format_table
-    arm = _load_arm(args)
+    arm = load_arm_from_args(args)
     q, qd = _floats(args.q, '--q'), _floats(args.qd, '--qd')
     for name, values in (('--q', q), ('--qd', qd)):
         if len(values) != arm.dof:
@@ -86,7 +121,7 @@ def build_parser():
 
     p = sub.add_parser('evaluate', help='evaluate the model at one state and print the result',
                        description='Evaluate the underwater and in-air model at one joint state.')
-    p.add_argument('--arm', required=True, help='arm file (YAML, see README "Arm files")')
+    add_arm_arguments(p)
     p.add_argument('--q', required=True, metavar='Q1,Q2,...',
                    help='joint positions, rad (revolute) or m (prismatic)')
     p.add_argument('--qd', required=True, metavar='QD1,QD2,...',

@@ -1,0 +1,129 @@
+"""Hydrodynamics files (YAML): the water data a URDF has no place for, keyed by URDF link name.
+
+Validated as strictly as arm files (same `FileReader`, same `file: key.path: problem` errors,
+`ArmFileError`). Schema (docs/urdf.md has the full description and an example):
+
+    arm:      {name, base_frame, gravity, task_space, tool}   # as in arm files, all optional;
+                                                               # tool (m) is in the tip link frame
+    fluid:    {density, current}                              # kg/m^3, m/s in the base frame
+    chain:    {base_link, tip_link}                           # optional; CLI/node may override
+    defaults: {cd, added_mass}                                # used by links that omit them
+    links:
+      <URDF link name>:
+        volume: 1.0e-3        # m^3 displaced (required; 0 for a link that displaces nothing)
+        cob: [x, y, z]        # m, link frame (default: the link's <inertial> origin)
+        added_mass: {ratio: r} | {strip: {ca: Ca}} | {matrix: 6x6}   # link frame, about its origin
+        cd: 1.1               # drag coefficient of the link's <collision> cylinders
+        cylinders: [{from, to, radius, cd}, ...]   # replaces the collision cylinders ([] = no drag)
+
+This module only reads and checks the file; `uwarm_manip.urdf` combines it with the URDF links.
+"""
+from dataclasses import dataclass
+from typing import Dict, Optional, Tuple
+
+import numpy as np
+
+from .arm import Cylinder
+from .arm_file import FileReader, read_added_mass, read_cylinders, read_header, read_yaml
+
+TOP_LEVEL = ('arm', 'fluid', 'chain', 'defaults', 'links')
+LINK_KEYS = ('volume', 'cob', 'added_mass', 'cd', 'cylinders')
+
+
+@dataclass(frozen=True)
+class LinkHydrodynamics:
+    """One `links.<name>` entry. cob None = the link's COM; cd None = `defaults.cd`; cylinders
+    None = the link's <collision> cylinders; added_mass the raw (validated on use) specification
+    found at `added_mass_path` (None = no specification anywhere)."""
+    name: str
+    volume: float
+    cob: Optional[np.ndarray]
+    cd: Optional[float]
+    cylinders: Optional[Tuple[Cylinder, ...]]
+    added_mass: Optional[dict]
+    added_mass_path: str
+
+    @property
+    def path(self):
+        return f'links.{self.name}'
+
+
+@dataclass(frozen=True)
+class Hydrodynamics:
+    """A validated hydrodynamics file. `header`: keyword arguments of `Arm` except joints (as
+    `arm_file.read_header` returns them); base_link / tip_link from `chain` (None = not given);
+    base_frame_given: whether `arm.base_frame` was written; links by URDF link name."""
+    reader: FileReader
+    header: dict
+    base_link: Optional[str]
+    tip_link: Optional[str]
+    base_frame_given: bool
+    links: Dict[str, LinkHydrodynamics]
+
+    @property
+    def source(self):
+        return self.reader.source
+
+    @property
+    def density(self):
+        return self.header['fluid_density']
+
+    def error(self, path, problem):
+        """An ArmFileError naming this file and `path`."""
+        return self.reader.error(path, problem)
+
+    def added_mass(self, link, rigid_inertia, cylinders):
+        """The 6x6 added mass of `link` (link frame, about its origin) from its specification,
+        `rigid_inertia` being the link's 6x6 rigid-body inertia and `cylinders` its drag
+        cylinders (for `strip`)."""
+        if link.added_mass is None:
+            raise self.error(f'{link.path}.added_mass', 'missing (and no defaults.added_mass)')
+        return read_added_mass(self.reader, link.added_mass, link.added_mass_path, rigid_inertia,
+                               cylinders, self.density)
+
+
+def load_hydrodynamics(path, default_name=None):
+    """Load and validate a hydrodynamics file; `default_name` (e.g. the URDF robot name) is the
+    arm name when the file's `arm.name` is absent."""
+    return hydrodynamics_from_dict(read_yaml(path), source=str(path), default_name=default_name)
+
+
+def hydrodynamics_from_dict(data, source='<dict>', default_name=None):
+    """Validate a parsed hydrodynamics document (see the module docstring)."""
+    reader = FileReader(source)
+    reader.mapping(data, '', required=('links',), optional=TOP_LEVEL)
+    arm = data.get('arm', {})
+    if isinstance(arm, dict) and 'name' not in arm and default_name:
+        data = {**data, 'arm': {**arm, 'name': default_name}}
+    header, _ = read_header(reader, data)
+    chain = reader.mapping(data.get('chain', {}), 'chain', optional=('base_link', 'tip_link'))
+    base, tip = (reader.string(chain[k], f'chain.{k}') if k in chain else None
+                 for k in ('base_link', 'tip_link'))
+    defaults = reader.mapping(data.get('defaults', {}), 'defaults', optional=('cd', 'added_mass'))
+    default_cd = (reader.number(defaults['cd'], 'defaults.cd', minimum=0.0)
+                  if 'cd' in defaults else None)
+    links, entries = {}, data['links']
+    names = tuple(map(str, entries)) if isinstance(entries, dict) else ()
+    for name, entry in reader.mapping(entries, 'links', optional=names).items():
+        links[str(name)] = _read_link(reader, str(name), entry, default_cd,
+                                      defaults.get('added_mass'))
+    return Hydrodynamics(reader, header, base, tip, 'base_frame' in data['arm'], links)
+
+
+def _read_link(reader, name, entry, default_cd, default_added_mass):
+    path = f'links.{name}'
+    reader.mapping(entry, path, required=('volume',), optional=LINK_KEYS)
+    if 'cd' in entry and 'cylinders' in entry:
+        raise reader.error(path, 'give cd (for the <collision> cylinders) or cylinders (each with '
+                                 'its own cd), not both')
+    cylinders = (read_cylinders(reader, entry['cylinders'], f'{path}.cylinders')
+                 if 'cylinders' in entry else None)
+    cd = reader.number(entry['cd'], f'{path}.cd', minimum=0.0) if 'cd' in entry else default_cd
+    if 'added_mass' in entry:
+        added, added_path = entry['added_mass'], f'{path}.added_mass'
+    else:
+        added, added_path = default_added_mass, 'defaults.added_mass'
+    return LinkHydrodynamics(
+        name=name, volume=reader.number(entry['volume'], f'{path}.volume', minimum=0.0),
+        cob=reader.vector(entry['cob'], f'{path}.cob', 3) if 'cob' in entry else None,
+        cd=cd, cylinders=cylinders, added_mass=added, added_mass_path=added_path)

@@ -1,0 +1,308 @@
+"""The monitor node in-process (executor + probe node, DDS isolated by conftest.py).
+
+Oracles: the core `evaluate` for the same state (published values must agree to 1e-9), exact
+linear motion for velocity by differencing, and the node's own documented contract (rejection
+counts, STALE + DELETEALL, refused parameters keep the old value).
+"""
+import json
+import time
+
+import numpy as np
+import pytest
+import rclpy
+from diagnostic_msgs.msg import DiagnosticStatus
+from geometry_msgs.msg import Vector3Stamped
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
+from visualization_msgs.msg import Marker
+
+from uwarm_manip.evaluation import ELLIPSOIDS, MEDIA, evaluate
+from uwarm_manip.ros.markers import quaternion_to_rotation
+from uwarm_manip.ros.messages import DIAGNOSTICS_TOPIC, output_topics
+from uwarm_manip.ros.node import ManipulabilityMonitor, _message_class
+
+PREFIX = '/manipulability_monitor'
+MARKERS = f'{PREFIX}/ellipsoids'
+TOL = 1e-9
+
+
+class Probe(Node):
+    """Publishes joint_states / water_current and records every message of `topics`."""
+
+    def __init__(self, topics, context=None):
+        super().__init__('monitor_probe', context=context)
+        self.joint_states = self.create_publisher(JointState, '/joint_states', 10)
+        self.current = self.create_publisher(Vector3Stamped, '/water_current', 10)
+        self.received = {topic: [] for topic in topics}
+        for topic, type_name in topics.items():
+            self.create_subscription(_message_class(type_name), topic,
+                                     lambda msg, t=topic: self.received[t].append(msg), 100)
+
+    def clear(self):
+        for messages in self.received.values():
+            messages.clear()
+
+    def last(self, topic):
+        return self.received[topic][-1] if self.received[topic] else None
+
+    def send(self, names, position, velocity=(), stamp=(100, 0)):
+        msg = JointState(name=list(names), position=[float(v) for v in position],
+                         velocity=[float(v) for v in velocity])
+        msg.header.stamp.sec, msg.header.stamp.nanosec = stamp
+        self.joint_states.publish(msg)
+
+    def connected(self, topics):
+        return (self.joint_states.get_subscription_count() > 0
+                and self.current.get_subscription_count() > 0
+                and all(self.count_publishers(t) > 0 for t in topics))
+
+    def diagnostics_for(self, stamp):
+        """The last OK/WARN/ERROR diagnostics whose stamp is `stamp` (sec, nanosec), or None."""
+        for msg in reversed(self.received[DIAGNOSTICS_TOPIC]):
+            s = msg.header.stamp
+            if (s.sec, s.nanosec) == tuple(stamp) and msg.status[0].level != DiagnosticStatus.STALE:
+                return msg
+        return None
+
+
+def spin_until(executor, predicate, timeout=10.0, what='condition'):
+    """Spin until predicate() is true; AssertionError naming `what` after `timeout` s."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.005)
+        if predicate():
+            return
+    raise AssertionError(f'timed out after {timeout} s waiting for {what}')
+
+
+def spin_for(executor, seconds):
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.005)
+
+
+def values_of(diagnostics):
+    return {kv.key: kv.value for kv in diagnostics.status[0].values}
+
+
+@pytest.fixture(scope='module')
+def ros():
+    """(executor, monitor, probe) for the 6-joint arm at 50 Hz, long stale timeout."""
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    monitor = ManipulabilityMonitor(context=context, parameter_overrides=[
+        Parameter('arm_file', value='config/arms/rov_arm_6dof.yaml'),
+        Parameter('rate_hz', value=50.0), Parameter('stale_timeout_s', value=30.0),
+        Parameter('marker_rate_hz', value=0.0)])
+    topics = output_topics(monitor.settings.output)
+    probe = Probe(topics, context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(monitor)
+    executor.add_node(probe)
+    spin_until(executor, lambda: probe.connected(topics), what='discovery')
+    yield executor, monitor, probe
+    executor.shutdown()
+    monitor.destroy_node()
+    probe.destroy_node()
+    rclpy.shutdown(context=context)
+
+
+_stamps = iter(range(1000, 100000))
+
+
+def next_stamp():
+    return (next(_stamps), 250_000_000)
+
+
+def publish_and_wait(ros, names, q, qd=(), stamp=None, settle=0.15):
+    """Publish one JointState, wait for its diagnostics, let the tick's other topics arrive."""
+    executor, _, probe = ros
+    stamp = stamp or next_stamp()
+    probe.clear()
+    probe.send(names, q, qd, stamp)
+    spin_until(executor, lambda: probe.diagnostics_for(stamp) is not None,
+               what=f'diagnostics stamped {stamp}')
+    spin_for(executor, settle)
+    return probe.diagnostics_for(stamp)
+
+
+def assert_published_equal(probe, evaluation):
+    assert abs(probe.last(f'{PREFIX}/kinematic/measure').data
+               - evaluation.kinematic_measure) <= TOL * max(1.0, evaluation.kinematic_measure)
+    for medium in MEDIA:
+        for kind in ELLIPSOIDS:
+            expected = float(evaluation.media[medium].ellipsoid(kind).measure)
+            got = probe.last(f'{PREFIX}/{medium}/{kind}/measure').data
+            assert abs(got - expected) <= TOL * max(1.0, abs(expected)), (medium, kind)
+        expected = float(evaluation.media[medium].scaled.semi_axes[-1])
+        got = probe.last(f'{PREFIX}/{medium}/scaled/min_acceleration').data
+        assert abs(got - expected) <= TOL * max(1.0, expected)
+
+
+Q = np.array([0.3, -0.4, 0.8, 0.1, -0.6, 0.2])
+QD = np.array([0.5, -0.3, 0.4, 0.2, 0.6, -0.1])
+
+
+def test_published_measures_equal_the_library(ros):
+    _, monitor, probe = ros
+    names = list(monitor.arm.joint_names)
+    order = [5, 2, 0, 4, 1, 3]        # any order, plus a gripper joint that is ignored
+    diag = publish_and_wait(ros, ['gripper_joint'] + [names[i] for i in order],
+                            [0.04] + list(Q[order]), [0.0] + list(QD[order]))
+    expected = evaluate(monitor.arm, Q, QD)
+    assert_published_equal(probe, expected)
+    values = values_of(diag)
+    np.testing.assert_allclose(json.loads(values['q']), Q, rtol=0, atol=0)
+    assert values['velocity_source'] == 'message'
+    assert float(values['water/scaled/measure']) == float(expected.media['water'].scaled.measure)
+    markers = probe.last(MARKERS)
+    assert markers is not None and markers.markers[0].header.stamp == diag.header.stamp
+
+
+def test_bad_and_missing_joints_are_counted_and_the_node_keeps_going(ros):
+    executor, monitor, probe = ros
+    names = list(monitor.arm.joint_names)
+    before = dict(monitor.status().rejected)
+    probe.send(names[:5], Q[:5], stamp=next_stamp())                     # missing joint
+    probe.send(names, list(Q[:5]) + [float('nan')], stamp=next_stamp())  # NaN
+    probe.send(names, Q[:4], stamp=next_stamp())                         # length mismatch
+    probe.send([], [], stamp=next_stamp())                               # no names
+    probe.send(names, Q, QD[:3], stamp=next_stamp())                     # velocity length
+    spin_until(executor, lambda: sum(monitor.status().rejected.values())
+               >= sum(before.values()) + 5, what='five rejections')
+    diag = publish_and_wait(ros, names, Q * 0.5, QD)
+    values = values_of(diag)
+    for reason, extra in (('missing_joint', 1), ('non_finite', 1), ('length_mismatch', 2),
+                          ('no_names', 1)):
+        assert int(values[f'rejected/{reason}']) == before[reason] + extra, reason
+    assert 'JointState.' in values['last_rejection']
+    assert_published_equal(probe, evaluate(monitor.arm, Q * 0.5, QD))
+
+
+def test_velocity_by_differencing_of_stamped_positions(ros):
+    _, monitor, probe = ros
+    names = list(monitor.arm.joint_names)
+    sec = next_stamp()[0]
+    publish_and_wait(ros, names, Q, stamp=(sec, 0), settle=0.0)
+    q1 = Q + QD * 0.02
+    diag = publish_and_wait(ros, names, q1, stamp=(sec, 20_000_000))
+    values = values_of(diag)
+    assert values['velocity_source'] == 'finite_difference'
+    np.testing.assert_allclose(json.loads(values['qd']), QD, rtol=1e-9)
+    assert_published_equal(probe, evaluate(monitor.arm, q1, (q1 - Q) / 0.02))
+    # A repeated stamp must not divide by zero: the previous estimate stays.
+    diag = publish_and_wait(ros, names, q1 + 0.1, stamp=(sec, 20_000_000))
+    np.testing.assert_allclose(json.loads(values_of(diag)['qd']), QD, rtol=1e-9)
+    # An out-of-order (older) stamp keeps the estimate too.
+    diag = publish_and_wait(ros, names, Q, stamp=(sec, 10_000_000))
+    np.testing.assert_allclose(json.loads(values_of(diag)['qd']), QD, rtol=1e-9)
+
+
+def test_runtime_water_current_changes_values_and_bad_values_are_refused(ros):
+    executor, monitor, probe = ros
+    names = list(monitor.arm.joint_names)
+    publish_and_wait(ros, names, Q, QD)
+    still_water = probe.last(f'{PREFIX}/water/scaled/measure').data
+    current = [0.8, -0.3, 0.2]
+    probe.clear()
+    result = monitor.set_parameters([Parameter('water_current', value=current)])[0]
+    assert result.successful, result.reason
+    spin_until(executor, lambda: probe.last(f'{PREFIX}/water/scaled/measure') is not None,
+               what='re-evaluation after the parameter change')
+    spin_for(executor, 0.15)
+    expected = evaluate(monitor.arm, Q, QD, current=current)
+    assert_published_equal(probe, expected)
+    assert abs(expected.media['water'].scaled.measure - still_water) > 1e-6 * still_water
+    assert json.loads(values_of(probe.last(DIAGNOSTICS_TOPIC))['water_current']) == current
+    for name, bad, text in (('water_current', [1.0, 2.0], 'water_current'),
+                            ('water_current', [0.0, float('nan'), 0.0], 'water_current'),
+                            ('rate_hz', -5.0, ''), ('rate_hz', 'fast', 'rate_hz'),
+                            ('media', ['water', 'mud'], 'media'),
+                            ('marker_scale', 0.0, ''),
+                            ('error_measure', 1.0, 'error_measure')):
+        result = monitor.set_parameters([Parameter(name, value=bad)])[0]
+        assert not result.successful, (name, bad)
+        assert text in result.reason, result.reason
+    assert list(monitor.get_parameter('water_current').value) == current
+    assert monitor.settings.rate_hz == 50.0 and monitor.settings.output.media == MEDIA
+    np.testing.assert_array_equal(monitor.water_current, current)
+    # The water_current topic overrides the parameter.
+    msg = Vector3Stamped()
+    msg.header.frame_id = monitor.arm.base_frame
+    msg.vector.x, msg.vector.y, msg.vector.z = 0.0, 0.5, 0.0
+    probe.current.publish(msg)
+    spin_until(executor, lambda: monitor.water_current[1] == 0.5, what='water_current topic')
+    diag = publish_and_wait(ros, names, Q, QD)
+    assert values_of(diag)['water_current_source'] == 'topic'
+    assert_published_equal(probe, evaluate(monitor.arm, Q, QD, current=[0.0, 0.5, 0.0]))
+    msg.header.frame_id = 'some_other_frame'
+    probe.current.publish(msg)
+    spin_until(executor, lambda: monitor.status().rejected_current == 1,
+               what='water_current in a foreign frame rejected')
+
+
+def test_media_and_ellipsoid_selection_change_the_published_topics(ros):
+    executor, monitor, probe = ros
+    result = monitor.set_parameters([Parameter('media', value=['water']),
+                                     Parameter('ellipsoids', value=['scaled'])])[0]
+    assert result.successful, result.reason
+    try:
+        wanted = output_topics(monitor.settings.output)
+        assert f'{PREFIX}/air/scaled/measure' not in wanted
+        spin_until(executor, lambda: probe.count_publishers(f'{PREFIX}/air/scaled/measure') == 0,
+                   what='air publishers removed')
+        diag = publish_and_wait(ros, list(monitor.arm.joint_names), Q, QD)
+        assert diag is not None and not probe.received[f'{PREFIX}/air/scaled/measure']
+        namespaces = {m.ns for m in probe.last(MARKERS).markers}
+        assert namespaces == {'water/scaled', 'water/scaled/label'}
+    finally:
+        monitor.set_parameters([Parameter('media', value=list(MEDIA)),
+                                Parameter('ellipsoids', value=list(ELLIPSOIDS))])
+        spin_until(executor, lambda: probe.connected(output_topics(monitor.settings.output)),
+                   what='publishers restored')
+
+
+def test_marker_pose_and_scale_match_the_ellipsoid(ros):
+    _, monitor, probe = ros
+    publish_and_wait(ros, list(monitor.arm.joint_names), Q, QD)
+    expected = evaluate(monitor.arm, Q, QD, current=monitor.water_current)
+    scale = monitor.settings.output.marker_scale
+    markers = {(m.ns, m.type): m for m in probe.last(MARKERS).markers}
+    for medium in MEDIA:
+        for kind in ELLIPSOIDS:
+            ellipsoid = expected.media[medium].ellipsoid(kind)
+            sphere = markers[(f'{medium}/{kind}', Marker.SPHERE)]
+            o = sphere.pose.orientation
+            rotation = quaternion_to_rotation([o.x, o.y, o.z, o.w])
+            rebuilt = rotation @ np.diag([sphere.scale.x, sphere.scale.y, sphere.scale.z]) / 2
+            # rotation * semi-axes reproduces the ellipsoid's A A^T = axes^T diag(s^2) axes
+            gram = ellipsoid.axes.T @ np.diag(ellipsoid.semi_axes ** 2) @ ellipsoid.axes
+            np.testing.assert_allclose(rebuilt @ rebuilt.T / scale ** 2, gram,
+                                       rtol=1e-9, atol=1e-9 * gram.max())
+            p = sphere.pose.position
+            np.testing.assert_allclose([p.x, p.y, p.z],
+                                       expected.ee_position + ellipsoid.center * scale,
+                                       atol=1e-12)
+
+
+def test_stale_then_fresh_again(ros):
+    executor, monitor, probe = ros
+    names = list(monitor.arm.joint_names)
+    result = monitor.set_parameters([Parameter('stale_timeout_s', value=0.2)])[0]
+    assert result.successful
+    try:
+        publish_and_wait(ros, names, Q, QD, settle=0.0)
+        spin_until(executor, lambda: any(d.status[0].level == DiagnosticStatus.STALE
+                                         for d in probe.received[DIAGNOSTICS_TOPIC]),
+                   what='STALE diagnostics')
+        stale = [d for d in probe.received[DIAGNOSTICS_TOPIC]
+                 if d.status[0].level == DiagnosticStatus.STALE][0]
+        assert 'no valid JointState' in stale.status[0].message
+        spin_until(executor, lambda: any(m.markers[0].action == Marker.DELETEALL
+                                         for m in probe.received[MARKERS]), what='DELETEALL')
+        diag = publish_and_wait(ros, names, Q, QD, settle=0.0)
+        assert diag.status[0].level == DiagnosticStatus.OK
+    finally:
+        monitor.set_parameters([Parameter('stale_timeout_s', value=30.0)])

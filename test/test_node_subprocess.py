@@ -74,3 +74,14 @@ def test_console_script_bad_arm_file_is_one_line_error_exit_2():
     assert process.returncode == 2, process.stderr
     assert 'Traceback' not in process.stderr
     assert 'no/such/arm.yaml' in process.stderr
+
+
+def test_uwarm_manip_monitor_subcommand_passes_its_options_to_the_node():
+    script = os.path.join(ROOT, '.venv', 'bin', 'uwarm-manip')
+    process = subprocess.run([script, 'monitor', '--arm', 'no/such/arm.yaml', '--rate', '20'],
+                             cwd=ROOT, capture_output=True, text=True, timeout=30)
+    assert process.returncode == 2, process.stderr
+    assert 'Traceback' not in process.stderr and 'no/such/arm.yaml' in process.stderr
+    process = subprocess.run([script, 'monitor', '--', '--ros-args', '-p', 'rate_hz:=-3.0'],
+                             cwd=ROOT, capture_output=True, text=True, timeout=30)
+    assert process.returncode == 2 and 'rate_hz' in process.stderr, process.stderr

@@ -113,6 +113,19 @@ def cmd_paper(args):
     return 0
 
 
+def cmd_monitor(args):
+    from .paths import package_file, resolve_user_path
+    from .ros.node import main as node_main
+    ros_args = ['--ros-args', '--params-file',
+                resolve_user_path(args.params_file or package_file('config/monitor.yaml'))]
+    if args.arm is not None:
+        ros_args += ['-p', f'arm_file:={args.arm}']
+    if args.rate is not None:
+        ros_args += ['-p', f'rate_hz:={args.rate}']
+    extra = args.ros_args[1:] if args.ros_args[:1] == ['--'] else args.ros_args
+    return node_main(['uwarm-manip-monitor'] + ros_args + extra)
+
+
 def build_parser():
     parser = argparse.ArgumentParser(
         prog='uwarm-manip',
@@ -148,6 +161,17 @@ def build_parser():
                    help='the 2-link arm file (default: config/arms/paper_2link.yaml, thin-rod '
                         'inertia; config/arms/paper_2link_solid.yaml for solid cylinders)')
     p.set_defaults(func=cmd_paper)
+    p = sub.add_parser('monitor', help='run the online monitor node (JointState in, measures, '
+                       'diagnostics and ellipsoid markers out)',
+                       description='Run the manipulability_monitor ROS 2 node until Ctrl-C '
+                                   '(see docs/node.md).')
+    p.add_argument('--params-file', metavar='YAML',
+                   help='ROS parameter file (default: the package\'s config/monitor.yaml)')
+    p.add_argument('--arm', help='arm file, overrides the parameter file\'s arm_file')
+    p.add_argument('--rate', type=float, metavar='HZ', help='tick rate, overrides rate_hz')
+    p.add_argument('ros_args', nargs=argparse.REMAINDER,
+                   help='further ROS arguments, e.g. -- --ros-args -p marker_scale:=0.01')
+    p.set_defaults(func=cmd_monitor)
     return parser
 
 

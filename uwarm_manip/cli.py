@@ -126,6 +126,70 @@ def cmd_monitor(args):
     return node_main(['uwarm-manip-monitor'] + ros_args + extra)
 
 
+def _bag_command(name):
+    """Handler of a bag sub-command (uwarm_manip.bag.commands.run_<name>), imported lazily."""
+    def handler(args):
+        from .bag import commands
+        return getattr(commands, f'run_{name}')(args)
+    return handler
+
+
+def add_bag_parsers(sub):
+    """replay, play, record, check (docs/bags.md)."""
+    p = sub.add_parser('replay', help='evaluate every JointState of a bag offline',
+                       description='Replay a bag (rosbag2 MCAP / SQLite3, ROS 1) through the '
+                                   'model: MCAP with the live node\'s topics, CSV, PNG plot.')
+    p.add_argument('bag', metavar='BAG', help='input bag (directory, .mcap, .db3 or ROS 1 .bag)')
+    add_arm_arguments(p)
+    p.add_argument('--topic', default='/joint_states', help='JointState topic (default '
+                                                            '/joint_states)')
+    p.add_argument('--out', metavar='OUT.mcap', help='write the node\'s messages to this MCAP file')
+    p.add_argument('--csv', metavar='OUT.csv', help='write one row per sample')
+    p.add_argument('--plot', metavar='OUT.png', help='plot the measures over time')
+    p.add_argument('--every', type=int, default=1, metavar='N',
+                   help='markers on every N-th sample only in --out (default 1)')
+    p.add_argument('--current', metavar='X,Y,Z',
+                   help='water velocity in the base frame, m/s (default: the arm file\'s)')
+    p.add_argument('--jobs', type=int, default=None, metavar='J',
+                   help='worker processes (default: the usable cores)')
+    p.set_defaults(func=_bag_command('replay'))
+
+    p = sub.add_parser('play', help='publish a bag\'s JointStates with their recorded timing',
+                       description='Publish the JointState messages of a bag into the ROS graph '
+                                   'with their recorded timing (scaled by --rate).')
+    p.add_argument('bag', metavar='BAG', help='input bag')
+    p.add_argument('--rate', type=float, default=1.0, metavar='R',
+                   help='playback speed factor (default 1)')
+    p.add_argument('--loop', action='store_true', help='play again and again until Ctrl-C')
+    p.add_argument('--topic', default='/joint_states',
+                   help='JointState topic of the bag, published under the same name')
+    p.add_argument('--wait', type=float, default=2.0, metavar='S',
+                   help='wait up to S seconds for a subscriber before starting (default 2)')
+    p.set_defaults(func=_bag_command('play'))
+
+    p = sub.add_parser('record', help='record live topics into an MCAP bag',
+                       description='Record topics of the live graph into a rosbag2 MCAP file '
+                                   'until Ctrl-C (or --duration).')
+    p.add_argument('-o', '--output', required=True, metavar='OUT.mcap', help='output MCAP file')
+    p.add_argument('topics', nargs='*', metavar='TOPIC', help='topics to record (default: all)')
+    p.add_argument('--duration', type=float, default=None, metavar='S',
+                   help='stop after S seconds (default: at Ctrl-C)')
+    p.set_defaults(func=_bag_command('record'))
+
+    p = sub.add_parser('check', help='check a recorded live run against the model',
+                       description='Recompute the model for every recorded output of the node '
+                                   '(matched by stamp) and report the largest deviation per '
+                                   'measure; exit 1 above --tol.')
+    p.add_argument('bag', metavar='BAG', help='bag with the JointState input and the node output')
+    add_arm_arguments(p)
+    p.add_argument('--topic', default='/joint_states', help='JointState input topic')
+    p.add_argument('--tol', type=float, default=1e-9, metavar='T',
+                   help='largest relative deviation accepted (default 1e-9)')
+    p.add_argument('--node', default='manipulability_monitor', help='name of the recorded node')
+    p.add_argument('--namespace', default='', help='namespace of the recorded node')
+    p.set_defaults(func=_bag_command('check'))
+
+
 def build_parser():
     parser = argparse.ArgumentParser(
         prog='uwarm-manip',
@@ -172,6 +236,8 @@ def build_parser():
     p.add_argument('ros_args', nargs=argparse.REMAINDER,
                    help='further ROS arguments, e.g. -- --ros-args -p marker_scale:=0.01')
     p.set_defaults(func=cmd_monitor)
+
+    add_bag_parsers(sub)
     return parser
 
 

@@ -1,0 +1,97 @@
+"""`uwarm-manip play`: publish a bag's JointState messages into the ROS graph with their
+recorded timing, so the live node can run against a recording without rosbag2.
+
+Timing follows the bag's log times, scaled by `rate` (2 = twice as fast); the messages keep
+their recorded header stamps (the node evaluates and stamps with those). rosbag2 messages are
+published as the recorded CDR bytes; ROS 1 messages are converted field by field to the ROS 2
+JointState (the ROS 1 header's `seq` has no ROS 2 counterpart). The bag is streamed, never
+loaded whole.
+"""
+import time
+
+from .source import iter_messages, open_bag, topic_connections
+
+JOINT_STATE_QOS_DEPTH = 10
+
+
+def _ros2_cdr(store, msg):
+    """A deserialized (any distro) JointState -> ROS 2 CDR bytes."""
+    js = store.types['sensor_msgs/msg/JointState']
+    header, stamp = store.types['std_msgs/msg/Header'], store.types['builtin_interfaces/msg/Time']
+    ros2 = js(header=header(stamp=stamp(sec=msg.header.stamp.sec,
+                                        nanosec=msg.header.stamp.nanosec),
+                            frame_id=msg.header.frame_id),
+              name=list(msg.name), position=msg.position, velocity=msg.velocity,
+              effort=msg.effort)
+    return bytes(store.serialize_cdr(ros2, js.__msgtype__))
+
+
+def bag_joint_states(path, topic):
+    """(log time ns, ROS 2 CDR bytes) of the JointState messages of `topic`, streamed."""
+    from .output import typestore
+    reader = open_bag(path)
+    try:
+        connections = topic_connections(reader, str(path), topic)
+        ros2 = all(getattr(c.ext, 'serialization_format', None) == 'cdr' for c in connections)
+        if ros2:
+            for con, log_ns, raw in reader.messages(connections=connections):
+                yield log_ns, bytes(raw)
+        else:
+            store = typestore()
+            for log_ns, msg in iter_messages(reader, str(path), connections):
+                yield log_ns, _ros2_cdr(store, msg)
+    finally:
+        reader.close()
+
+
+class BagPlayer:
+    """Publishes a bag's JointStates on `publish_topic` from an rclpy `node`.
+
+    `run(stop)` blocks until the bag is played (`loop`: again and again) or the
+    threading.Event `stop` is set; returns the number of messages published."""
+
+    def __init__(self, node, bag, topic='/joint_states', rate=1.0, loop=False,
+                 publish_topic=None):
+        from sensor_msgs.msg import JointState
+        if not rate > 0.0:
+            raise ValueError(f'--rate: must be positive, got {rate}')
+        self.bag, self.topic, self.rate, self.loop = bag, topic, rate, loop
+        # validate now (missing bag, topic, type, empty) so errors come before any publishing
+        reader = open_bag(bag)
+        try:
+            topic_connections(reader, str(bag), topic)
+        finally:
+            reader.close()
+        self.publisher = node.create_publisher(JointState, publish_topic or topic,
+                                               JOINT_STATE_QOS_DEPTH)
+
+    def wait_for_subscribers(self, timeout_s, stop=None):
+        """Wait until someone subscribes (DDS discovery), at most `timeout_s`."""
+        deadline = time.monotonic() + timeout_s
+        while self.publisher.get_subscription_count() == 0 and time.monotonic() < deadline:
+            if stop is not None and stop.is_set():
+                return False
+            time.sleep(0.02)
+        return self.publisher.get_subscription_count() > 0
+
+    def run(self, stop=None):
+        published = 0
+        while True:
+            start_wall, first_log = time.monotonic(), None
+            for log_ns, data in bag_joint_states(self.bag, self.topic):
+                if first_log is None:
+                    first_log = log_ns
+                due = start_wall + (log_ns - first_log) * 1e-9 / self.rate
+                delay = due - time.monotonic()
+                if delay > 0:
+                    if stop is not None:
+                        if stop.wait(delay):
+                            return published
+                    else:
+                        time.sleep(delay)
+                elif stop is not None and stop.is_set():
+                    return published
+                self.publisher.publish(data)
+                published += 1
+            if not self.loop:
+                return published

@@ -139,11 +139,13 @@ def case_figure(sweeps, arm_name):
     cols = len(sweeps)
     fig = Figure(figsize=(6.6 * cols, 4.6 + 2.5 * (rows - 1)), dpi=DPI)
     grid = fig.add_gridspec(rows, cols, height_ratios=[3.4] + [2.2] * (rows - 1))
+    shared = {}                          # row -> first axes: one y scale per row
     for c, sweep in enumerate(sweeps):
         draw_arm_panel(fig.add_subplot(grid[0, c]), sweep)
-        draw_measure_panel(fig.add_subplot(grid[1, c]), sweep)
-        if rows == 3:
-            draw_centre_panel(fig.add_subplot(grid[2, c]), sweep)
+        for row, draw in ((1, draw_measure_panel), (2, draw_centre_panel))[:rows - 1]:
+            ax = fig.add_subplot(grid[row, c], sharey=shared.get(row))
+            shared.setdefault(row, ax)
+            draw(ax, sweep)
     title = case.label().split(', qd')[0] + (', qd = 0' if not case.moving else '')
     lines = [f'{title} ({arm_name})',
              f'ellipses of tip acceleration at one common scale (bar: {SCALE_BAR:.0f} m/s$^2$)']
@@ -205,7 +207,7 @@ def drag_model_figure(exact, paper, arm_name, scaled_cases, speeds):
                     label='paper closed form')
             ax.plot(e.x, e.measure('water_no_drag'), color='0.45', lw=1.4, linestyle='--',
                     label='no drag')
-            ax.set_title(f'water, scaled, {_speed_text(e)}', fontsize=9)
+            ax.set_title(f'Fig. {case.figure}: water, scaled, {_speed_text(e)}', fontsize=9)
             ax.set_xlim(0.0, 2.0)
             ax.set_ylim(bottom=0.0)
             ax.grid(alpha=0.25)

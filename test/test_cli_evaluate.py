@@ -1,0 +1,159 @@
+"""`uwarm-manip evaluate`: JSON layout of issue 2, numbers equal to the library's, exit code 2
+with a one-line message for bad arguments. A few real subprocess runs of the console script,
+the rest in-process through `uwarm_manip.cli.main`."""
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import oracles
+from uwarm_manip.arm_file import load_arm
+from uwarm_manip.cli import main
+from uwarm_manip.evaluation import evaluate
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+PAPER = oracles.arm_path('paper_2link.yaml')
+ROV = oracles.arm_path('rov_arm_6dof.yaml')
+TOP_KEYS = {'ee_position', 'J', 'Jdot_qd', 'kinematic_measure', 'media'}
+MEDIUM_KEYS = {'M', 'C', 'D', 'G', 'bias', 'inertia_only', 'scaled', 'shifted'}
+ELLIPSOID_KEYS = {'measure', 'semi_axes', 'axes', 'center', 'saturated'}
+
+
+def _command():
+    script = os.path.join(os.path.dirname(sys.executable), 'uwarm-manip')
+    return [script] if os.path.exists(script) else [sys.executable, '-m', 'uwarm_manip.cli']
+
+
+def _run(*args):
+    env = dict(os.environ, PYTHONPATH=ROOT + os.pathsep + os.environ.get('PYTHONPATH', ''))
+    return subprocess.run(_command() + ['evaluate', *args], capture_output=True, text=True,
+                          env=env, cwd=ROOT, timeout=60)
+
+
+def _join(values):
+    return ','.join(repr(float(v)) for v in values)
+
+
+def _check_json_against_library(data, result):
+    assert TOP_KEYS <= set(data)
+    assert set(data['media']) == {'water', 'air'}
+    np.testing.assert_array_equal(data['ee_position'], result.ee_position)
+    np.testing.assert_array_equal(data['J'], result.J)
+    np.testing.assert_array_equal(data['Jdot_qd'], result.Jdot_qd)
+    assert data['kinematic_measure'] == float(result.kinematic_measure)
+    for medium, record in data['media'].items():
+        terms = result.media[medium]
+        assert MEDIUM_KEYS <= set(record)
+        for key in ('M', 'C', 'D', 'G', 'bias'):
+            np.testing.assert_array_equal(record[key], getattr(terms, key))
+        for kind in ('inertia_only', 'scaled', 'shifted'):
+            ellipsoid, expected = record[kind], terms.ellipsoid(kind)
+            assert ELLIPSOID_KEYS <= set(ellipsoid)
+            assert ellipsoid['measure'] == float(expected.measure)
+            assert ellipsoid['saturated'] is bool(expected.saturated)
+            np.testing.assert_array_equal(ellipsoid['semi_axes'], expected.semi_axes)
+            np.testing.assert_array_equal(ellipsoid['center'], expected.center)
+            axes = np.array(ellipsoid['axes'])
+            np.testing.assert_array_equal(axes, expected.axes)
+            np.testing.assert_allclose(np.linalg.norm(axes, axis=1), 1.0, rtol=1e-12)
+            assert axes.shape == (len(ellipsoid['semi_axes']), len(data['ee_position'][:len(
+                ellipsoid['center'])]))
+
+
+def test_console_script_json_equals_library_with_current():
+    q, qd, current = [0.3, -0.5, 0.9, 0.2, -0.7, 0.4], [0.5, -0.2, 0.3, 0.9, -0.4, 0.1], \
+        [0.2, -0.1, 0.05]
+    run = _run('--arm', ROV, '--q', _join(q), '--qd', _join(qd), '--current', _join(current),
+               '--json')
+    assert run.returncode == 0, run.stderr
+    data = json.loads(run.stdout)
+    result = evaluate(load_arm(ROV), np.array(q), np.array(qd), current=current)
+    _check_json_against_library(data, result)
+    assert data['media']['water']['D'] != data['media']['air']['D']
+
+
+def test_console_script_table_and_bad_joint_count():
+    run = _run('--arm', PAPER, '--q', '0.3,0.5', '--qd', '0.7,0.7')
+    assert run.returncode == 0, run.stderr
+    assert 'water' in run.stdout and 'air' in run.stdout and 'scaled measure' in run.stdout
+    run = _run('--arm', PAPER, '--q', '0.3,0.5,0.1', '--qd', '0.7,0.7')
+    assert run.returncode == 2 and run.stdout == ''
+    lines = run.stderr.strip().splitlines()
+    assert len(lines) == 1 and '--q' in lines[0] and '2 joints' in lines[0] and 'got 3' in lines[0]
+
+
+def test_in_process_json_equals_library(capsys):
+    q, qd = [0.4, -1.1], [0.7, -0.7]
+    assert main(['evaluate', '--arm', PAPER, '--q', _join(q), '--qd', _join(qd), '--json']) == 0
+    data = json.loads(capsys.readouterr().out)
+    _check_json_against_library(data, evaluate(load_arm(PAPER), np.array(q), np.array(qd)))
+
+
+def test_negative_leading_value_is_accepted(capsys):
+    """`--q -0.4,1.1` (a negative first joint angle, the paper's sweep has q1 < 0) must parse:
+    argparse only treats '-0.4'-like tokens as values, not '-0.4,1.1'."""
+    q, qd = [-0.4, 1.1], [-0.7, -0.7]
+    assert main(['evaluate', '--arm', PAPER, '--q', _join(q), '--qd', _join(qd), '--json']) == 0
+    data = json.loads(capsys.readouterr().out)
+    _check_json_against_library(data, evaluate(load_arm(PAPER), np.array(q), np.array(qd)))
+    assert main(['evaluate', '--arm', PAPER, '--q=-0.4,1.1', '--qd=-0.7,-0.7', '--json']) == 0
+    assert json.loads(capsys.readouterr().out) == data
+
+
+def test_paper_drag_option_and_saturated_table(capsys, tmp_path):
+    q, qd = [0.4, 1.1], [0.7, 0.7]
+    assert main(['evaluate', '--arm', PAPER, '--q', _join(q), '--qd', _join(qd), '--json',
+                 '--drag', 'paper']) == 0
+    data = json.loads(capsys.readouterr().out)
+    paper = evaluate(load_arm(PAPER), np.array(q), np.array(qd), drag='paper')
+    np.testing.assert_array_equal(data['media']['water']['D'], paper.media['water'].D)
+    weak = tmp_path / 'weak.yaml'
+    weak.write_text(open(PAPER).read().replace('effort_limit: 1500.0', 'effort_limit: 10.0'))
+    assert main(['evaluate', '--arm', str(weak), '--q', '0.2,0.3', '--qd', '0,0']) == 0
+    assert 'SATURATED' in capsys.readouterr().out
+
+
+@pytest.mark.parametrize('args, words', [
+    (['--q', '0.1', '--qd', '0,0'], ['--q', '2 joints', 'got 1']),
+    (['--q', '0.1,0.2', '--qd', '0,0,0'], ['--qd', '2 joints', 'got 3']),
+    (['--q', 'a,b', '--qd', '0,0'], ['--q', 'numbers', "'a,b'"]),
+    (['--q', '0.1,0.2', '--qd', '0,zero'], ['--qd', 'numbers']),
+    (['--q', '', '--qd', '0,0'], ['--q', 'numbers']),
+    (['--q', '0.1,0.2', '--qd', '0,0', '--current', '1,2'], ['--current', '3 values']),
+    (['--q', '0.1,0.2', '--qd', '0,0', '--current', 'x,y,z'], ['--current', 'numbers']),
+    (['--q', 'nan,0.2', '--qd', '0,0'], ['--q']),
+    (['--q', '0.1,0.2', '--qd', 'inf,0'], ['--qd']),
+    (['--q', '0.1,0.2', '--qd', '0,0', '--current', '0,1e999,0'], ['--current']),
+])
+def test_bad_numbers_exit_2_with_one_line(capsys, args, words):
+    assert main(['evaluate', '--arm', PAPER] + args) == 2
+    captured = capsys.readouterr()
+    assert captured.out == ''
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1, captured.err
+    assert lines[0].startswith('uwarm-manip evaluate: error: ')
+    for word in words:
+        assert word in lines[0], lines[0]
+
+
+def test_missing_and_bad_arm_files_exit_2(capsys, tmp_path):
+    missing = tmp_path / 'no_such_arm.yaml'
+    assert main(['evaluate', '--arm', str(missing), '--q', '0,0', '--qd', '0,0']) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and str(missing) in err[0] and 'cannot read' in err[0]
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text(open(PAPER).read().replace('radius: 0.1 ', 'radius: -0.1 ', 1))
+    assert main(['evaluate', '--arm', str(bad), '--q', '0,0', '--qd', '0,0']) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and str(bad) in err[0]
+    assert 'joints[0].link.cylinder.radius' in err[0] and 'positive' in err[0]
+
+
+def test_missing_required_argument_is_a_usage_error(capsys):
+    with pytest.raises(SystemExit) as info:
+        main(['evaluate', '--arm', PAPER, '--q', '0,0'])
+    assert info.value.code == 2
+    assert '--qd' in capsys.readouterr().err

@@ -348,7 +348,7 @@ def default_tip(robot, base_link):
             leaves.append(link)
         stack.extend(reversed(children))
     if len(leaves) != 1:
-        found = ', '.join(leaves) or 'none'
+        found = ', '.join(sorted(leaves)) or 'none'
         raise robot.error('/robot', f'cannot choose tip_link: the end links below base_link '
                                     f'{base_link!r} are: {found}; give tip_link')
     return leaves[0]
@@ -436,8 +436,12 @@ def _merged_link(robot, hydro, members, used):
         own_cylinders = _link_cylinders(hydro, urdf_link, entry)
         rotation, translation = pose[:3, :3], pose[:3, 3]
         rigid += inertia_to_parent(own, rotation, translation)
-        added += inertia_to_parent(hydro.added_mass(entry, own, own_cylinders), rotation,
-                                   translation)
+        if entry.added_mass is None and urdf_link.inertial is None and not own_cylinders \
+                and entry.volume == 0:
+            own_added = np.zeros((6, 6))            # nothing there to accelerate water
+        else:
+            own_added = hydro.added_mass(entry, own, own_cylinders)
+        added += inertia_to_parent(own_added, rotation, translation)
         if entry.cob is not None:
             cob = entry.cob
         elif urdf_link.inertial is not None:

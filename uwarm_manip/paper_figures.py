@@ -97,19 +97,25 @@ def draw_arm_panel(ax, sweep):
     ax.set_title(_speed_text(sweep), fontsize=10)
 
 
+def _finish_sweep_axes(ax, ylabel, title):
+    """Limits, labels, title, grid and legend of a panel plotted along the sweep."""
+    ax.set_xlim(0.0, 2.0)
+    ax.set_xlabel('tip position x (m), tip at (x, 0)')
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=10)
+    ax.grid(alpha=0.25)
+    ax.legend(fontsize=8)
+
+
 def draw_measure_panel(ax, sweep):
     """The measure of the case's ellipsoid kind along the sweep, one line per series."""
     for series in _series(sweep):
         ax.plot(sweep.x, sweep.measure(series), lw=1.8, **STYLE[series])
     for x in DRAWN_TIP_X:
         ax.axvline(x, color='0.85', lw=0.8, zorder=0)
-    ax.set_xlim(0.0, 2.0)
     ax.set_ylim(bottom=0.0)
-    ax.set_xlabel('tip position x (m), tip at (x, 0)')
-    ax.set_ylabel('measure (m/s$^2$)$^2$')
-    ax.set_title(f'{KIND_TEXT[sweep.case.kind]} measure, {_speed_text(sweep)}', fontsize=10)
-    ax.grid(alpha=0.25)
-    ax.legend(fontsize=8)
+    _finish_sweep_axes(ax, 'measure (m/s$^2$)$^2$',
+                       f'{KIND_TEXT[sweep.case.kind]} measure, {_speed_text(sweep)}')
 
 
 def draw_centre_panel(ax, sweep):
@@ -123,12 +129,7 @@ def draw_centre_panel(ax, sweep):
         ax.plot(sweep.x, np.linalg.norm(sweep.drag_shift(), axis=1), color='tab:red', lw=1.4,
                 linestyle=':', label='|drag part $-JM^{-1}D$|, water')
     ax.axhline(0.0, color='0.3', lw=0.8)
-    ax.set_xlim(0.0, 2.0)
-    ax.set_xlabel('tip position x (m), tip at (x, 0)')
-    ax.set_ylabel('centre (m/s$^2$)')
-    ax.set_title(f'shifted-ellipse centre, {_speed_text(sweep)}', fontsize=10)
-    ax.grid(alpha=0.25)
-    ax.legend(fontsize=8)
+    _finish_sweep_axes(ax, 'centre (m/s$^2$)', f'shifted-ellipse centre, {_speed_text(sweep)}')
 
 
 def case_figure(sweeps, arm_name):

@@ -17,7 +17,6 @@ Usage: python scripts/make_bags.py [--out bags]
 """
 import argparse
 import os
-import shutil
 import sys
 from pathlib import Path
 
@@ -26,7 +25,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from uwarm_manip.bag.output import typestore  # noqa: E402
+from uwarm_manip.bag.output import write_joint_state_bag  # noqa: E402
 
 T0_NS = 1_700_000_000 * 1_000_000_000
 PAPER_CASES = {'qd_0_0': (0.0, 0.0), 'qd_p07_p07': (0.7, 0.7), 'qd_m07_m07': (-0.7, -0.7),
@@ -60,7 +59,7 @@ def rov_task(rate_hz=50, duration_s=30.0):
     """(stamps ns, names, q, qd) of the 6-joint task motion plus the gripper joint.
 
     Phases (s): 0-2 stowed; 2-10 reach; 10-12 close the gripper; 12-22 hold, station-keeping
-    sway of 0.03 rad at 0.4 Hz on shoulder pitch and elbow (as against a current); 22-27
+    sway of 0-0.03 rad at 0.4 Hz on shoulder pitch and elbow (as against a current); 22-27
     retract to the stowed pose; 27-30 stowed."""
     t = np.arange(int(round(duration_s * rate_hz))) / rate_hz
     stow = np.array([0.0, 1.30, -2.50, 0.0, 1.10, 0.0])      # rad: folded up above the base
@@ -73,8 +72,9 @@ def rov_task(rate_hz=50, duration_s=30.0):
     qd = np.outer(blend_rate, reach - stow)
     hold = (t >= 12.0) & (t < 22.0)
     omega = 2 * np.pi * 0.4
-    sway = np.where(hold, 0.03 * np.sin(omega * (t - 12.0)), 0.0)
-    sway_rate = np.where(hold, 0.03 * omega * np.cos(omega * (t - 12.0)), 0.0)
+    # 1 - cos: position and velocity continuous at 12 s and 22 s (four whole periods)
+    sway = np.where(hold, 0.015 * (1.0 - np.cos(omega * (t - 12.0))), 0.0)
+    sway_rate = np.where(hold, 0.015 * omega * np.sin(omega * (t - 12.0)), 0.0)
     q[:, 1] += sway
     qd[:, 1] += sway_rate
     q[:, 2] -= sway
@@ -90,38 +90,11 @@ def rov_task(rate_hz=50, duration_s=30.0):
 
 
 def write_bag(path, storage, topic, stamps, names, q, qd):
-    """A rosbag2 bag of sensor_msgs/JointState: storage 'mcap' -> single file PATH (.mcap),
-    'sqlite3' -> bag directory PATH. Log time = header stamp."""
-    from rosbags.rosbag2 import StoragePlugin, Writer
-    store = typestore()
-    js_type = store.types['sensor_msgs/msg/JointState']
-    header, time = store.types['std_msgs/msg/Header'], store.types['builtin_interfaces/msg/Time']
-    plugin = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}[storage]
-    staging = Path(str(path) + '.tmp')
-    shutil.rmtree(staging, ignore_errors=True)
-    with Writer(staging / 'bag', version=9, storage_plugin=plugin) as writer:
-        connection = writer.add_connection(topic, js_type.__msgtype__, typestore=store)
-        for stamp, position, velocity in zip(stamps.tolist(), q, qd):
-            msg = js_type(header=header(stamp=time(sec=stamp // 10**9, nanosec=stamp % 10**9),
-                                        frame_id=''),
-                          name=list(names), position=np.array(position),
-                          velocity=np.array(velocity), effort=np.zeros(0))
-            writer.write(connection, stamp, store.serialize_cdr(msg, js_type.__msgtype__))
-    if os.path.isdir(path):
-        shutil.rmtree(path)
-    elif os.path.exists(path):
-        os.remove(path)
-    if storage == 'mcap':
-        os.replace(staging / 'bag' / 'bag.mcap', path)
-    else:
-        # rosbag2 names the database after the directory; keep that convention
-        target = Path(path)
-        os.replace(staging / 'bag', target)
-        os.replace(target / 'bag.db3', target / f'{target.name}.db3')
-        metadata = (target / 'metadata.yaml').read_text()
-        (target / 'metadata.yaml').write_text(metadata.replace('bag.db3', f'{target.name}.db3'))
-    shutil.rmtree(staging, ignore_errors=True)
-    print(f'wrote {path} ({len(stamps)} JointState messages on {topic})')
+    """One bag of the sweep/motion arrays (see uwarm_manip.bag.output.write_joint_state_bag)."""
+    count = write_joint_state_bag(path, ((stamp, names, position, velocity) for
+                                         stamp, position, velocity in zip(stamps, q, qd)),
+                                  topic=topic, storage=storage)
+    print(f'wrote {path} ({count} JointState messages on {topic})')
 
 
 def main(argv=None):

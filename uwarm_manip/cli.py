@@ -127,10 +127,25 @@ def cmd_monitor(args):
 
 
 def _bag_command(name):
-    """Handler of a bag sub-command (uwarm_manip.bag.commands.run_<name>), imported lazily."""
+    """Handler of a bag sub-command: arm and --current parsed here, the work done by
+    uwarm_manip.bag.commands.run_<name> (imported lazily); its BagError is bad input."""
     def handler(args):
         from .bag import commands
-        return getattr(commands, f'run_{name}')(args)
+        from .bag.source import BagError
+        from .paths import resolve_user_path
+        if hasattr(args, 'urdf'):
+            if args.arm:
+                args.arm = resolve_user_path(args.arm)
+            args.arm_model = load_arm_from_args(args)
+        if getattr(args, 'current', None) is not None:
+            args.current = tuple(_floats(args.current, '--current'))
+            if len(args.current) != 3:
+                raise UsageError(f'--current: expected 3 values (x, y, z m/s), '
+                                 f'got {len(args.current)}')
+        try:
+            return getattr(commands, f'run_{name}')(args)
+        except BagError as exc:
+            raise UsageError(str(exc)) from None
     return handler
 
 

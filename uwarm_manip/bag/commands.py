@@ -1,46 +1,20 @@
 """Handlers of the bag sub-commands (`replay`, `play`, `record`, `check`); their arguments are
-defined in `uwarm_manip.cli`. Bad input raises the CLI's UsageError (exit 2)."""
+defined in `uwarm_manip.cli`, which also loads the arm (`args.arm_model`) and parses --current.
+Bad input raises BagError (one line, exit 2)."""
 import sys
 import threading
 
 from .source import BagError
 
 
-def _usage(exc):
-    from ..cli import UsageError
-    return UsageError(str(exc))
-
-
-def _arm(args):
-    from ..cli import load_arm_from_args
-    from ..paths import resolve_user_path
-    if getattr(args, 'arm', None):
-        args.arm = resolve_user_path(args.arm)
-    return load_arm_from_args(args)
-
-
-def _current(args, arm):
-    if args.current is None:
-        return None
-    from ..cli import UsageError, _floats
-    values = _floats(args.current, '--current')
-    if len(values) != 3:
-        raise UsageError(f'--current: expected 3 values (x, y, z m/s), got {len(values)}')
-    return tuple(values)
-
-
 def run_replay(args):
     from .replay import replay
-    arm = _arm(args)
-    current = _current(args, arm)
+    arm = args.arm_model
     if not (args.out or args.csv or args.plot):
         print('uwarm-manip replay: no --out, --csv or --plot given: evaluating only',
               file=sys.stderr)
-    try:
-        summary = replay(args.bag, arm, topic=args.topic, out=args.out, csv=args.csv,
-                         plot=args.plot, every=args.every, current=current, jobs=args.jobs)
-    except BagError as exc:
-        raise _usage(exc) from None
+    summary = replay(args.bag, arm, topic=args.topic, out=args.out, csv=args.csv,
+                     plot=args.plot, every=args.every, current=args.current, jobs=args.jobs)
     print(f'replayed {summary.samples} samples of {args.bag} in {summary.seconds:.2f} s '
           f'({summary.rate:,.0f} samples/s)' + (f', {summary.rejected} rejected'
                                                   if summary.rejected else ''))
@@ -51,15 +25,15 @@ def run_replay(args):
 
 def run_check(args):
     from .check import check
-    arm = _arm(args)
+    from ..ros.messages import OutputConfig
+    arm = args.arm_model
     if not args.tol >= 0.0:
-        raise _usage(f'--tol: must be >= 0, got {args.tol}')
+        raise BagError(f'--tol: must be >= 0, got {args.tol}')
     try:
-        from ..ros.messages import OutputConfig
         config = OutputConfig.for_arm(arm, node_name=args.node, namespace=args.namespace)
-        report = check(args.bag, arm, topic=args.topic, config=config)
-    except (BagError, ValueError) as exc:
-        raise _usage(exc) from None
+    except ValueError as exc:
+        raise BagError(str(exc)) from None
+    report = check(args.bag, arm, topic=args.topic, config=config)
     for line in report.lines(args.tol):
         print(line)
     return 1 if report.failed(args.tol) else 0
@@ -78,14 +52,11 @@ def run_play(args):
     import rclpy
     from .play import BagPlayer
     if not args.rate > 0.0:
-        raise _usage(f'--rate: must be positive, got {args.rate}')
+        raise BagError(f'--rate: must be positive, got {args.rate}')
     rclpy.init()
     node = rclpy.create_node('uwarm_bag_play')
     try:
-        try:
-            player = BagPlayer(node, args.bag, topic=args.topic, rate=args.rate, loop=args.loop)
-        except BagError as exc:
-            raise _usage(exc) from None
+        player = BagPlayer(node, args.bag, topic=args.topic, rate=args.rate, loop=args.loop)
         executor, _ = _spin_in_thread(node)
         player.wait_for_subscribers(args.wait)
         count = player.run()
@@ -105,10 +76,7 @@ def run_record(args):
     import rclpy
     from .output import AtomicOutputs, McapBagWriter, check_mcap_target
     from .record import Recorder
-    try:
-        check_mcap_target(args.output, '-o')
-    except BagError as exc:
-        raise _usage(exc) from None
+    check_mcap_target(args.output, '-o')
     stop = threading.Event()
     rclpy.init(signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
     signal.signal(signal.SIGINT, lambda *_: stop.set())

@@ -149,3 +149,40 @@ class McapBagWriter:
             self._writer.close()
         except Exception:       # already failing; the staging directory is removed anyway
             pass
+
+
+def write_joint_state_bag(path, messages, topic='/joint_states', storage='mcap'):
+    """Write sensor_msgs/JointState messages to a bag (log time = header stamp).
+
+    messages: iterable of (stamp_ns, names, position, velocity) (velocity may be empty).
+    storage 'mcap': a single .mcap file at `path`; 'sqlite3': a rosbag2 bag directory `path`
+    (database named after the directory, as rosbag2 names it). Written atomically; returns
+    the number of messages."""
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    import numpy as np
+    store = typestore()
+    js = store.types['sensor_msgs/msg/JointState']
+    header, time = store.types['std_msgs/msg/Header'], store.types['builtin_interfaces/msg/Time']
+    plugin = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}[storage]
+    if os.path.lexists(path):
+        _remove(path)
+    count = 0
+    with AtomicOutputs() as outputs:
+        staging = Path(outputs.scratch(path)) / Path(path).name
+        staging.parent.mkdir()
+        with Writer(staging, version=9, storage_plugin=plugin) as writer:
+            connection = writer.add_connection(topic, js.__msgtype__, typestore=store)
+            for stamp, names, position, velocity in messages:
+                stamp = int(stamp)
+                msg = js(header=header(stamp=time(sec=stamp // 10**9, nanosec=stamp % 10**9),
+                                       frame_id=''),
+                         name=list(names), position=np.asarray(position, dtype=float),
+                         velocity=np.asarray(velocity, dtype=float), effort=np.zeros(0))
+                writer.write(connection, stamp, store.serialize_cdr(msg, js.__msgtype__))
+                count += 1
+        target = outputs.add(path)
+        if storage == 'mcap':
+            os.replace(staging / f'{staging.name}.mcap', target)
+        else:
+            os.replace(staging, target)
+    return count

@@ -90,6 +90,8 @@ def replay(bag, arm, topic='/joint_states', out=None, csv=None, plot=None, every
     Raises BagError for bad input (nothing is written then)."""
     if every < 1:
         raise BagError(f'--every: must be a positive number of samples, got {every}')
+    if jobs is not None and jobs < 1:
+        raise BagError(f'--jobs: must be a positive number of processes, got {jobs}')
     if out:
         check_mcap_target(out, '--out')
     for option, target in (('--csv', csv), ('--plot', plot)):

@@ -76,8 +76,8 @@ def open_bag(path):
     bag = Path(path)
     if not bag.exists():
         raise BagError(f'{path}: no such file or directory')
-    reader = AnyReader([bag])
     try:
+        reader = AnyReader([bag])
         reader.open()
     except (AnyReaderError, OSError, ValueError, KeyError, IndexError) as exc:
         raise BagError(f'{path}: not a readable bag ({_reason(exc)})') from None

@@ -1,0 +1,221 @@
+"""Replay of the bundled bags against the library evaluated sample by sample, the MCAP output
+against the node's own messages, chunking/pool invariance, velocity estimation, skipped
+messages, ROS 1 input, and the plot's bounded series keeper."""
+import os
+
+import numpy as np
+import pytest
+
+from test_bag_support import (FETCH_BAG, PAPER_ARM, PAPER_BAGS, ROV_ARM, ROV_BAGS, csv_column,
+                              files_in, read_csv, read_joint_states, stamp_ns_of)
+from uwarm_manip.arm_file import load_arm
+from uwarm_manip.bag.chunks import measure_names
+from uwarm_manip.bag.output import write_joint_state_bag
+from uwarm_manip.bag.replay import replay
+from uwarm_manip.evaluation import ELLIPSOIDS, MEDIA, evaluate
+
+REL = 1e-10        # CSV has 12 significant digits
+
+
+def expected_measures(arm, q, qd, current=None):
+    """name -> (N,) from single-sample evaluate calls (not the batch path replay uses)."""
+    out = {name: [] for name in measure_names()}
+    for qk, qdk in zip(q, qd):
+        e = evaluate(arm, qk, qdk, current=current)
+        out['kinematic/measure'].append(float(e.kinematic_measure))
+        for medium in MEDIA:
+            for kind in ELLIPSOIDS:
+                out[f'{medium}/{kind}/measure'].append(float(e.media[medium].ellipsoid(kind).measure))
+            scaled = e.media[medium].scaled
+            out[f'{medium}/scaled/saturated'].append(bool(scaled.saturated))
+            out[f'{medium}/scaled/min_acceleration'].append(
+                0.0 if scaled.saturated else float(np.min(scaled.semi_axes)))
+    return {k: np.array(v) for k, v in out.items()}
+
+
+def assert_csv_matches(path, arm, stamps, q, qd, current=None):
+    header, rows = read_csv(path)
+    assert len(rows) == len(stamps)
+    assert [stamp_ns_of(r[0]) for r in rows] == stamps.tolist()
+    for j, name in enumerate(arm.joint_names):
+        np.testing.assert_allclose(csv_column(header, rows, f'q/{name}'), q[:, j],
+                                   rtol=REL, atol=1e-12)
+        np.testing.assert_allclose(csv_column(header, rows, f'qd/{name}'), qd[:, j],
+                                   rtol=REL, atol=1e-12)
+    expected = expected_measures(arm, q, qd, current)
+    for name, values in expected.items():
+        got = csv_column(header, rows, name)
+        if name.endswith('saturated'):
+            assert np.array_equal(got.astype(bool), values), name
+        else:
+            np.testing.assert_allclose(got, values, rtol=REL, atol=1e-12 * values.max(),
+                                       err_msg=name)
+
+
+@pytest.mark.parametrize('bag', PAPER_BAGS + ROV_BAGS, ids=os.path.basename)
+def test_bundled_bag_replay_equals_sample_by_sample_library(bag, tmp_path):
+    arm = load_arm(PAPER_ARM if 'paper' in bag else ROV_ARM)
+    stamps, q, qd = read_joint_states(bag, '/joint_states', arm.joint_names)
+    summary = replay(bag, arm, csv=str(tmp_path / 'r.csv'), jobs=1)
+    assert summary.samples == len(stamps) and summary.rejected == 0
+    assert_csv_matches(tmp_path / 'r.csv', arm, stamps, q, qd)
+    assert files_in(tmp_path) == {'r.csv'}
+
+
+def test_bundled_bags_are_what_the_generator_says():
+    """The paper sweep: tip on the base x axis from 0 to 2 m; velocities the four cases."""
+    arm = load_arm(PAPER_ARM)
+    cases = [(0.0, 0.0), (0.7, 0.7), (-0.7, -0.7), (0.7, -0.7)]
+    for bag, case in zip(PAPER_BAGS, cases):
+        _, q, qd = read_joint_states(bag, '/joint_states', arm.joint_names)
+        tip = evaluate(arm, q, qd).ee_position
+        np.testing.assert_allclose(tip[:, 0], np.linspace(0.0, 2.0, len(q)), atol=1e-12)
+        np.testing.assert_allclose(tip[:, 1:], 0.0, atol=1e-12)
+        np.testing.assert_array_equal(qd, np.tile(case, (len(q), 1)))
+    # the 6-joint motion: velocities are the time derivatives of the positions (central
+    # differences agree to O(dt^2)), and the gripper joint is in the messages
+    stamps, q, qd = read_joint_states(ROV_BAGS[0], '/joint_states',
+                                      load_arm(ROV_ARM).joint_names + ('gripper_jaw_joint',))
+    t = stamps * 1e-9
+    central = (q[2:] - q[:-2]) / (t[2:] - t[:-2])[:, None]
+    np.testing.assert_allclose(central, qd[1:-1], atol=2e-3)
+    assert np.ptp(qd[:, 6]) > 0.0
+
+
+def test_mcap_output_is_the_node_messages(tmp_path):
+    from pathlib import Path
+
+    from builtin_interfaces.msg import Time
+    from rclpy.serialization import deserialize_message, serialize_message
+    from rosbags.highlevel import AnyReader
+
+    from uwarm_manip.ros.messages import (MonitorStatus, OutputConfig, build_messages,
+                                          output_topics)
+    arm = load_arm(PAPER_ARM)
+    bag = PAPER_BAGS[1]
+    stamps, q, qd = read_joint_states(bag, '/joint_states', arm.joint_names)
+    replay(bag, arm, out=str(tmp_path / 'o.mcap'), every=10, jobs=1)
+    config = OutputConfig.for_arm(arm)
+    topics = output_topics(config)
+    recorded = {}
+    with AnyReader([Path(tmp_path / 'o.mcap')]) as reader:
+        assert {c.topic: c.msgtype for c in reader.connections} == topics
+        for con in reader.connections:
+            assert con.ext.offered_qos_profiles, con.topic       # QoS metadata recorded
+        for con, log_ns, raw in reader.messages():
+            recorded.setdefault(con.topic, []).append((log_ns, bytes(raw)))
+    markers = '/manipulability_monitor/ellipsoids'
+    for topic in topics:
+        expected_count = len(range(0, len(stamps), 10)) if topic == markers else len(stamps)
+        assert len(recorded[topic]) == expected_count, topic
+    # every message equal to the node's build_messages for that sample
+    received = {}
+    for k, stamp in enumerate(stamps.tolist()):
+        status = MonitorStatus(received=k + 1, rejected={}, velocity_source='message')
+        built = build_messages(evaluate(arm, q[k], qd[k]),
+                               Time(sec=stamp // 10**9, nanosec=stamp % 10**9), config, status,
+                               markers=k % 10 == 0)
+        for topic, msg in built:
+            index = received.get(topic, 0)
+            received[topic] = index + 1
+            log_ns, data = recorded[topic][index]
+            assert log_ns == stamp
+            # equal as messages after a CDR round trip (float32 fields such as colours are
+            # rounded by serialization; padding bytes are not initialised by rclpy)
+            kind = type(msg)
+            assert deserialize_message(data, kind) == \
+                deserialize_message(serialize_message(msg), kind), (topic, k)
+
+
+def test_chunking_and_worker_pool_do_not_change_the_result(tmp_path):
+    arm = load_arm(ROV_ARM)
+    replay(ROV_BAGS[0], arm, csv=str(tmp_path / 'one.csv'), jobs=1)
+    replay(ROV_BAGS[1], arm, csv=str(tmp_path / 'pool.csv'), jobs=2, chunk_size=97)
+    assert (tmp_path / 'one.csv').read_bytes() == (tmp_path / 'pool.csv').read_bytes()
+
+
+def test_current_option_reaches_the_model(tmp_path):
+    arm = load_arm(PAPER_ARM)
+    stamps, q, qd = read_joint_states(PAPER_BAGS[0], '/joint_states', arm.joint_names)
+    replay(PAPER_BAGS[0], arm, csv=str(tmp_path / 'c.csv'), current=(0.5, 0.0, 0.0), jobs=1)
+    assert_csv_matches(tmp_path / 'c.csv', arm, stamps, q, qd, current=[0.5, 0.0, 0.0])
+    header, rows = read_csv(tmp_path / 'c.csv')
+    still = expected_measures(arm, q, qd)['water/scaled/measure']
+    assert not np.allclose(csv_column(header, rows, 'water/scaled/measure'), still)
+
+
+def test_missing_velocities_use_backward_differences_and_bad_messages_are_skipped(tmp_path):
+    arm = load_arm(PAPER_ARM)
+    t = 1_000_000_000 + 20_000_000 * np.arange(40)
+    q = np.column_stack([np.sin(t * 1e-9), np.cos(2 * t * 1e-9)])
+    messages = [(s, ('joint2', 'x', 'joint1'), [qk[1], 9.0, qk[0]], []) for s, qk in zip(t, q)]
+    messages[10] = (t[10], ('joint1', 'joint2'), [np.nan, 0.0], [])          # non-finite
+    messages[20] = (t[20], ('joint1',), [0.3], [])                           # missing joint
+    messages[30] = (t[30], ('joint1', 'joint2'), [0.1, 0.2], [1.0])          # length mismatch
+    write_joint_state_bag(str(tmp_path / 'b.mcap'), messages)
+    summary = replay(str(tmp_path / 'b.mcap'), arm, csv=str(tmp_path / 'b.csv'), jobs=1)
+    assert summary.rejected == 3 and summary.samples == 37
+    keep = np.array([k not in (10, 20, 30) for k in range(40)])
+    tk, qk = t[keep], q[keep]
+    expected_qd = np.zeros_like(qk)
+    expected_qd[1:] = (qk[1:] - qk[:-1]) / ((tk[1:] - tk[:-1]) * 1e-9)[:, None]
+    header, rows = read_csv(tmp_path / 'b.csv')
+    for j, name in enumerate(arm.joint_names):
+        np.testing.assert_allclose(csv_column(header, rows, f'q/{name}'), qk[:, j], rtol=REL)
+        np.testing.assert_allclose(csv_column(header, rows, f'qd/{name}'), expected_qd[:, j],
+                                   rtol=1e-9, atol=1e-9)
+
+
+def test_ros1_bag_input(tmp_path):
+    """The real Fetch ROS 1 bag, for an arm whose joints carry six of the Fetch arm's names
+    (the arm is the 6-joint ROV arm: this tests reading, not the Fetch's dynamics)."""
+    text = open(ROV_ARM).read()
+    fetch = ['shoulder_pan_joint', 'shoulder_lift_joint', 'upperarm_roll_joint',
+             'elbow_flex_joint', 'wrist_flex_joint', 'wrist_roll_joint']
+    for old, new in zip(load_arm(ROV_ARM).joint_names, fetch):
+        text = text.replace(f'name: {old}', f'name: {new}')
+    (tmp_path / 'fetchish.yaml').write_text(text)
+    arm = load_arm(str(tmp_path / 'fetchish.yaml'))
+    stamps, q, qd = read_joint_states(FETCH_BAG, 'calibration_joint_states', arm.joint_names)
+    assert len(stamps) == 61
+    replay(FETCH_BAG, arm, topic='/calibration_joint_states', csv=str(tmp_path / 'f.csv'),
+           jobs=1)
+    assert_csv_matches(tmp_path / 'f.csv', arm, stamps, q, qd)
+
+
+def test_series_keeper_intervals_and_bounded_memory():
+    from uwarm_manip.bag.plot import SeriesKeeper
+    rng = np.random.default_rng(3)
+    n = 5000
+    flags = np.repeat(rng.random(n // 25) < 0.3, 25) & (rng.random(n) < 0.97)
+    stamps = 10**9 * np.arange(n)
+    keeper = SeriesKeeper(max_points=300)
+    start = 0
+    while start < n:                      # uneven chunks, boundaries inside stretches
+        size = int(rng.integers(1, 400))
+        part = slice(start, start + size)
+        columns = {f'{m}/{k}/measure': stamps[part] * 1.0 for m in MEDIA for k in ELLIPSOIDS}
+        columns.update({f'{m}/scaled/min_acceleration': stamps[part] * 2.0 for m in MEDIA})
+        columns.update({f'{m}/scaled/saturated': flags[part] for m in MEDIA})
+        keeper.add(stamps[part], columns)
+        start += size
+    assert len(keeper.time) <= 300 and keeper.stride > 1
+    np.testing.assert_array_equal(keeper.time, np.arange(0, n, keeper.stride))
+    # brute force: a stretch runs from a saturated sample to the next unsaturated one
+    expected, open_at = [], None
+    for k in range(n):
+        if flags[k] and open_at is None:
+            open_at = k
+        elif not flags[k] and open_at is not None:
+            expected.append([float(open_at), float(k)])
+            open_at = None
+    if open_at is not None:
+        expected.append([float(open_at), float(n - 1)])
+    assert keeper.stretches('water') == expected
+
+
+def test_plot_is_written_as_png(tmp_path):
+    arm = load_arm(PAPER_ARM)
+    replay(PAPER_BAGS[2], arm, plot=str(tmp_path / 'p.png'), jobs=1)
+    assert (tmp_path / 'p.png').read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+    assert files_in(tmp_path) == {'p.png'}

@@ -1,0 +1,58 @@
+"""Shared helpers of the bag tests (no tests here): bundled-bag paths, an independent bag
+reader (rosbags directly, joints picked by name by hand) and CSV parsing."""
+import csv
+import os
+
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+BAGS = os.path.join(ROOT, 'bags')
+ARMS = os.path.join(ROOT, 'config', 'arms')
+ROV_ARM = os.path.join(ARMS, 'rov_arm_6dof.yaml')
+PAPER_ARM = os.path.join(ARMS, 'paper_2link.yaml')
+ROV_BAGS = [os.path.join(BAGS, 'rov_arm_6dof_task.mcap'), os.path.join(BAGS, 'rov_arm_6dof_task')]
+PAPER_BAGS = [os.path.join(BAGS, f'paper_2link_sweep_{case}.mcap')
+              for case in ('qd_0_0', 'qd_p07_p07', 'qd_m07_m07', 'qd_p07_m07')]
+FETCH_BAG = '/work/shared/data/fetch_calibration_poses_ros1.bag'
+
+
+def read_joint_states(path, topic, joint_names):
+    """(stamp_ns, q, qd) of every message, straight from rosbags (no project code)."""
+    from pathlib import Path
+
+    from rosbags.highlevel import AnyReader
+    stamps, q, qd = [], [], []
+    with AnyReader([Path(path)]) as reader:
+        connections = [c for c in reader.connections if c.topic == topic]
+        for con, _, raw in reader.messages(connections=connections):
+            msg = reader.deserialize(raw, con.msgtype)
+            index = [list(msg.name).index(n) for n in joint_names]
+            stamps.append(msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec)
+            q.append(np.asarray(msg.position)[index])
+            qd.append(np.asarray(msg.velocity)[index])
+    return np.array(stamps, dtype=np.int64), np.array(q), np.array(qd)
+
+
+def read_csv(path):
+    """(header, rows as lists of strings)."""
+    with open(path, newline='') as stream:
+        rows = list(csv.reader(stream))
+    return rows[0], rows[1:]
+
+
+def csv_column(header, rows, name, kind=float):
+    k = header.index(name)
+    return np.array([kind(row[k]) for row in rows])
+
+
+def stamp_ns_of(text):
+    seconds, fraction = text.split('.')
+    return int(seconds) * 10**9 + int(fraction)
+
+
+def files_in(folder):
+    """Every entry (hidden ones too) below `folder`, for 'nothing left behind' checks."""
+    out = set()
+    for root, dirs, files in os.walk(folder):
+        out.update(os.path.relpath(os.path.join(root, f), folder) for f in dirs + files)
+    return out

@@ -434,9 +434,10 @@ def arm_path(name):
     return os.path.join(ARMS_DIR, name)
 
 
-def relative_error(value, reference):
-    """max |value - reference| / max |reference| (absolute when the reference is all zero)."""
+def relative_error(value, reference, floor=0.0):
+    """max |value - reference| / max(max |reference|, floor): relative error, measured against
+    `floor` (a natural scale of the quantity) where the reference itself is ~0."""
     value, reference = np.asarray(value, dtype=float), np.asarray(reference, dtype=float)
-    scale = np.max(np.abs(reference)) if reference.size else 0.0
+    scale = max(np.max(np.abs(reference)) if reference.size else 0.0, floor)
     err = np.max(np.abs(value - reference)) if reference.size else 0.0
     return err / scale if scale > 0 else err

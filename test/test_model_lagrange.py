@@ -36,10 +36,13 @@ def _compare(arm, q, qd, current=None):
             density = arm.fluid_density if water else 0.0
             mass = oracles.mass_matrix(arm, q[k], water)
             assert oracles.relative_error(terms.M[k], mass) < RTOL, medium
-            assert oracles.relative_error(terms.C[k], oracles.coriolis(arm, q[k], qd[k], water)) \
-                < RTOL, medium
-            assert oracles.relative_error(terms.G[k], oracles.gravity_torques(arm, q[k], density)) \
-                < RTOL, medium
+            # natural scales where a term is ~0 (e.g. C of a single joint): M qd^2, m g, M qd^2
+            speed2 = np.abs(mass).max() * (np.abs(qd[k]).max() ** 2 + 1e-300)
+            weight = sum(j.link.mass for j in arm.joints) * np.linalg.norm(arm.gravity)
+            assert oracles.relative_error(terms.C[k], oracles.coriolis(arm, q[k], qd[k], water),
+                                          1e-6 * speed2) < RTOL, medium
+            assert oracles.relative_error(terms.G[k], oracles.gravity_torques(arm, q[k], density),
+                                          1e-6 * weight) < RTOL, medium
             drag = oracles.drag_torques(arm, q[k], qd[k], current[k], density) if water \
                 else np.zeros(arm.dof)
             assert oracles.relative_error(terms.D[k], drag) < RTOL, medium
@@ -54,6 +57,13 @@ def test_random_spatial_arms_match_lagrange_euler(label):
     q = rng.uniform(-2.0, 2.0, (3, arm.dof))
     qd = rng.uniform(-1.5, 1.5, (3, arm.dof))
     _compare(arm, q, qd)
+
+
+@pytest.mark.parametrize('kind', ['revolute', 'prismatic'])
+def test_single_joint_arms_match_lagrange_euler(kind):
+    rng = np.random.default_rng(len(kind))
+    arm = oracles.random_arm(rng, types=[kind])
+    _compare(arm, rng.uniform(-2, 2, (3, 1)), rng.uniform(-1, 1, (3, 1)))
 
 
 def test_random_dh_arm_matches_lagrange_euler():

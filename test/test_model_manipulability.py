@@ -33,13 +33,16 @@ def _check_ellipsoid_shape(ellipsoid, a_matrix, measure_rtol=1e-9):
     assert np.all(np.diff(semi) <= 0) and np.all(semi >= 0)
     np.testing.assert_allclose(axes.T @ np.diag(semi ** 2) @ axes, gram, rtol=0,
                                atol=1e-11 * np.abs(gram).max())
-    assert ellipsoid.measure == pytest.approx(oracles.gram_measure(a_matrix), rel=measure_rtol)
+    # a singular A has measure ~0: compare against sqrt(eps)-level round-off of its scale
+    scale = np.linalg.norm(a_matrix, 2) ** len(semi)
+    assert ellipsoid.measure == pytest.approx(oracles.gram_measure(a_matrix), rel=measure_rtol,
+                                              abs=1e-7 * scale)
 
 
 def _check_definitions(result, tau_max):
-    np.testing.assert_allclose(result.kinematic_measure,
-                               math.sqrt(max(np.linalg.det(result.J @ result.J.T), 0.0)),
-                               rtol=1e-10, atol=1e-14)
+    jac_scale = np.linalg.norm(result.J, 2) ** result.J.shape[0]
+    np.testing.assert_allclose(result.kinematic_measure, oracles.gram_measure(result.J),
+                               rtol=1e-10, atol=1e-7 * jac_scale)
     for medium in MEDIA:
         terms = result.media[medium]
         ref = oracles.ellipsoid_matrices(result.J, terms.M, tau_max, terms.bias, result.Jdot_qd)
@@ -86,6 +89,29 @@ def test_random_redundant_arm_follows_the_definitions():
         sample = result.sample(k)
         _check_definitions(sample, tau_max)
         np.testing.assert_allclose(sample.media['water'].scaled.center, 0.0, atol=1e-12)
+
+
+@pytest.mark.parametrize('task', [('z',), ('y', 'x'), ('x', 'z'), ('x', 'y', 'z')])
+@pytest.mark.parametrize('types', [['prismatic'], ['revolute', 'prismatic'],
+                                   ['revolute', 'revolute', 'prismatic', 'revolute']])
+def test_task_space_selections_follow_the_definitions(task, types):
+    """Any selection and order of task rows, including more rows than joints (J never has full
+    row rank: measures 0, scaled centre (I - J J+) Jdot qd not zero)."""
+    rng = np.random.default_rng(len(task) + 10 * len(types))
+    arm = dataclasses.replace(oracles.random_arm(rng, types=types), task_space=task)
+    q, qd = rng.uniform(-2, 2, (3, len(types))), rng.uniform(-1, 1, (3, len(types)))
+    result = evaluate(arm, q, qd)
+    rows = ['xyz'.index(axis) for axis in task]
+    tau_max = np.array([j.effort_limit for j in arm.joints])
+    for k in range(3):
+        sample = result.sample(k)
+        np.testing.assert_allclose(sample.J, oracles.tool_jacobian(arm, q[k])[rows], atol=1e-13)
+        np.testing.assert_allclose(sample.Jdot_qd, oracles.tool_jdot_qd(arm, q[k], qd[k])[rows],
+                                   atol=1e-13)
+        _assert_all_finite(sample)
+        _check_definitions(sample, tau_max)
+        if len(task) > len(types):
+            assert sample.kinematic_measure < 1e-7 and sample.media['air'].scaled.measure < 1e-5
 
 
 def test_scaled_centre_is_zero_for_full_rank_jacobian():
@@ -243,7 +269,7 @@ def test_batch_equals_single_calls():
     qd = rng.uniform(-1, 1, (7, 6))
     current = rng.uniform(-0.5, 0.5, (7, 3))
     batch = evaluate(arm, q, qd, current=current)
-    assert len(batch) == 7
+    assert batch.q.shape == (7, 6)
     for k in range(7):
         single = evaluate(arm, q[k], qd[k], current=current[k])
         picked = batch.sample(k)
@@ -265,13 +291,33 @@ def test_batch_equals_single_calls():
                 assert ea.saturated == eb.saturated
 
 
+def test_large_batch_equals_single_calls_across_internal_chunks():
+    """Large batches may be evaluated in pieces: samples on both sides of any piece boundary
+    (every index of a 1100-sample batch is checked against the oracle-free single call)."""
+    arm = _arm('paper_2link.yaml')
+    rng = np.random.default_rng(78)
+    q = rng.uniform(-3, 3, (1100, 2))
+    qd = rng.uniform(-1, 1, (1100, 2))
+    batch = evaluate(arm, q, qd)
+    assert batch.q.shape == (1100, 2)
+    assert batch.media['water'].scaled.measure.shape == (1100,)
+    for k in (0, 255, 256, 511, 512, 513, 1023, 1024, 1099):
+        single = evaluate(arm, q[k], qd[k])
+        np.testing.assert_allclose(batch.media['water'].M[k], single.media['water'].M, rtol=1e-13)
+        np.testing.assert_allclose(batch.media['water'].D[k], single.media['water'].D, rtol=1e-13)
+        np.testing.assert_allclose(batch.media['air'].scaled.measure[k],
+                                   single.media['air'].scaled.measure, rtol=1e-12)
+        np.testing.assert_allclose(batch.J[k], single.J, rtol=1e-13, atol=1e-15)
+    for k in range(0, 1100, 37):
+        tip, jac, _ = oracles.planar_2link_kinematics(q[k], qd[k])
+        np.testing.assert_allclose(batch.J[k], jac, atol=1e-14)
+
+
 def test_single_sample_has_no_batch_axis_and_bad_shapes_raise():
     arm = _arm('paper_2link.yaml')
     single = evaluate(arm, [0.1, 0.2], [0.0, 0.0])
     assert single.q.shape == (2,) and single.J.shape == (2, 2)
     assert single.media['water'].scaled.semi_axes.shape == (2,)
-    with pytest.raises(TypeError):
-        len(single)
     for q, qd in (([0.1, 0.2, 0.3], [0.0, 0.0]), ([0.1, 0.2], [0.0]),
                   ([[0.1, 0.2]] * 3, [[0.0, 0.0]] * 2), ([np.nan, 0.2], [0.0, 0.0])):
         with pytest.raises(ValueError):

@@ -111,7 +111,9 @@ def test_task_space_selections_follow_the_definitions(task, types):
         _assert_all_finite(sample)
         _check_definitions(sample, tau_max)
         if len(task) > len(types):
-            assert sample.kinematic_measure < 1e-7 and sample.media['air'].scaled.measure < 1e-5
+            assert sample.kinematic_measure < SINGULAR_RTOL * np.linalg.norm(sample.J, 2) ** 3
+            scaled = sample.media['air'].scaled
+            assert scaled.measure < SINGULAR_RTOL * scaled.semi_axes[0] ** 3
 
 
 def test_scaled_centre_is_zero_for_full_rank_jacobian():

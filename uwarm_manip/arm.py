@@ -142,8 +142,9 @@ class ArmModel:
     cylinder_link (c,), cylinder_start (c,3), cylinder_span (c,3) = end - start,
       cylinder_radius (c,), cylinder_cd (c,) in their joint frames;
     effort_limit (n,), task_rows (m,) indices into x, y, z; gravity, fluid_density, current;
-    derived: pair_link / pair_joint / pair_revolute / pair_incidence (frame-joint pairs), Rodrigues terms placed_rotation / placed_skew / placed_skew2,
-      placed_axis (n,3) in the parent frame, inertia_blocks (2,6n,6n) block-diagonal inertias.
+    derived: moves_columns (n,1,n) mask of joint j moving frame i, Rodrigues terms placed_rotation / placed_skew / placed_skew2,
+      placed_axis (n,3) in the parent frame, media_density (2,) [water, air] and
+      medium_inertia_blocks (2,6n,6n): block-diagonal total inertias [rigid + added, rigid].
     """
 
     def __init__(self, arm: Arm):
@@ -188,28 +189,32 @@ class ArmModel:
         self.cylinder_radius = np.array(cyl_radius, dtype=float)
         self.cylinder_cd = np.array(cyl_cd, dtype=float)
         self.cylinder_length = np.linalg.norm(self.cylinder_span, axis=1)
+        self.cylinder_ends = np.stack([self.cylinder_start, self.cylinder_span])   # (2, c, 3)
         self.effort_limit = np.array([j.effort_limit for j in arm.joints], dtype=float)
         self.task_rows = np.array([TASK_AXES.index(a) for a in arm.task_space], dtype=int)
         self.gravity = np.array(arm.gravity, dtype=float)
         self.fluid_density = float(arm.fluid_density)
         self.current = np.array(arm.current, dtype=float)
-        # Pairs (i, j), j <= i, where joint j moves frame i, in (i, j) order, and the (n, P)
-        # incidence that sums pair columns into their frame.
-        self.pair_link, self.pair_joint = np.tril_indices(n)
-        self.pair_revolute = self.revolute[self.pair_joint][:, None] * 1.0
-        self.pair_incidence = (np.arange(n)[:, None] == self.pair_link[None, :]) * 1.0
+        # moves_columns (n, 1, n): 1 where joint j moves frame i (j <= i), shaped to mask body
+        # Jacobians laid out (N, i, 6, j).
+        self.moves_columns = np.tril(np.ones((n, n)))[:, None, :]
         # Rodrigues terms of each joint's motion, pre-multiplied by its placement rotation.
         self.placed_rotation = self.placement[:, :3, :3].copy()
         axis_skew = skew(self.axis)
         self.placed_skew = self.placed_rotation @ axis_skew
         self.placed_skew2 = self.placed_rotation @ axis_skew @ axis_skew
         self.placed_axis = (self.placed_rotation @ self.axis[:, :, None])[..., 0]
+        # axis_columns (3, n, 3): component k of each axis repeated over a row, for R @ axis.
+        self.axis_columns = np.repeat(self.axis.T[:, :, None], 3, axis=2)
         # cylinder_incidence (n, c): 1 where cylinder c belongs to link i (scatter of wrenches).
         self.cylinder_incidence = (np.arange(n)[:, None] == self.cylinder_link[None, :]) * 1.0
-        # Block-diagonal [rigid, added] inertias (2, 6n, 6n) for whole-chain products.
-        self.inertia_blocks = np.zeros((2, 6 * n, 6 * n))
+        # Block-diagonal total inertias per medium (2, 6n, 6n): [water = rigid + added, air = rigid].
+        self.media_density = np.array([self.fluid_density, 0.0])
+        self.medium_inertia_blocks = np.zeros((2, 6 * n, 6 * n))
         for i in range(n):
-            self.inertia_blocks[:, 6 * i:6 * i + 6, 6 * i:6 * i + 6] = self.inertia[:, i]
+            block = slice(6 * i, 6 * i + 6)
+            self.medium_inertia_blocks[0, block, block] = self.inertia[0, i] + self.inertia[1, i]
+            self.medium_inertia_blocks[1, block, block] = self.inertia[0, i]
         for name, value in vars(self).items():
             if isinstance(value, np.ndarray):
                 value.setflags(write=False)

@@ -4,7 +4,7 @@ Every front end (CLI, node, bag replay, paper figures) calls `evaluate`. A singl
 batch of one with the batch axis removed again at the end, so batch and single results agree to
 round-off by construction.
 """
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import Dict, Tuple
 
 import numpy as np
@@ -13,11 +13,12 @@ from .arm import Arm, ArmModel
 from .hydrodynamics import drag_torques, paper_drag_torques
 from .kinematics import chain_kinematics, end_effector
 from .manipulability import Ellipsoid, ellipsoids, task_jacobian_pinv
-from .rigid_dynamics import coriolis_parts, gravity_buoyancy, mass_matrix_parts
+from .rigid_dynamics import coriolis_torques, gravity_buoyancy, mass_matrices
 
 MEDIA = ('water', 'air')
 ELLIPSOIDS = ('inertia_only', 'scaled', 'shifted')
 DRAG_MODELS = ('exact', 'paper')
+CHUNK = 512
 
 
 @dataclass(frozen=True)
@@ -57,10 +58,10 @@ class Evaluation:
     kinematic_measure: np.ndarray
     media: Dict[str, MediumEvaluation]
 
-    def __len__(self):
-        if self.q.ndim == 1:
-            raise TypeError('a single-sample Evaluation has no length')
-        return self.q.shape[0]
+    @property
+    def n_samples(self):
+        """Number of samples of a batch Evaluation (None for a single sample)."""
+        return None if self.q.ndim == 1 else self.q.shape[0]
 
     def sample(self, index):
         """The single-sample Evaluation at `index` of a batch (or a sub-batch for a slice)."""
@@ -68,30 +69,65 @@ class Evaluation:
 
 
 def _map_arrays(record, func):
+    """A copy of a record (Evaluation, MediumEvaluation, Ellipsoid) with func applied to every
+    array in it, recursively."""
     values = {}
-    for f in fields(record):
-        value = getattr(record, f.name)
+    for name, value in vars(record).items():
         if isinstance(value, np.ndarray):
             value = func(value)
         elif isinstance(value, dict):
             value = {k: _map_arrays(v, func) for k, v in value.items()}
         elif isinstance(value, (Ellipsoid, MediumEvaluation)):
             value = _map_arrays(value, func)
-        values[f.name] = value
-    return type(record)(**values)
+        values[name] = value
+    return _record(type(record), values)
 
 
-def _as_batch(name, value, width, n_samples=None):
+def _record(cls, values):
+    """An instance of frozen dataclass `cls` with these field values, without re-running
+    __init__ (the values come from an instance of the same class)."""
+    record = object.__new__(cls)
+    record.__dict__.update(values)
+    return record
+
+
+def _as_batch(name, value, width):
     array = np.asarray(value, dtype=float)
     if array.ndim == 1:
         array = array[None, :]
     if array.ndim != 2 or array.shape[1] != width:
         raise ValueError(f'{name} must have shape ({width},) or (N, {width}), got {array.shape}')
-    if n_samples is not None and array.shape[0] not in (1, n_samples):
-        raise ValueError(f'{name} has {array.shape[0]} samples, q has {n_samples}')
-    if not np.all(np.isfinite(array)):
-        raise ValueError(f'{name} contains NaN or infinite values')
     return array
+
+
+def _inputs(model, q, qd, current):
+    """q, qd, current as (N, n), (N, n), (N, 3) float arrays, validated."""
+    arrays = [_as_batch('q', q, model.n), _as_batch('qd', qd, model.n),
+              _as_batch('current', model.current if current is None else current, 3)]
+    n_samples = max(len(a) for a in arrays)
+    for name, array in zip(('q', 'qd', 'current'), arrays):
+        if len(array) not in (1, n_samples):
+            raise ValueError(f'{name} has {len(array)} samples, expected 1 or {n_samples}')
+        if not np.isfinite(array).all():
+            raise ValueError(f'{name} contains NaN or infinite values')
+    return [a if len(a) == n_samples else np.broadcast_to(a, (n_samples, a.shape[1]))
+            for a in arrays]
+
+
+def _concatenate(records):
+    """One record whose arrays are those of `records` joined along the sample axis."""
+    first = records[0]
+    values = {}
+    for name, value in vars(first).items():
+        parts = [vars(r)[name] for r in records]
+        if isinstance(value, np.ndarray):
+            value = np.concatenate(parts)
+        elif isinstance(value, dict):
+            value = {k: _concatenate([p[k] for p in parts]) for k in value}
+        elif isinstance(value, (Ellipsoid, MediumEvaluation)):
+            value = _concatenate(parts)
+        values[name] = value
+    return type(first)(**values)
 
 
 def evaluate(arm, q, qd, current=None, drag='exact') -> Evaluation:
@@ -101,6 +137,7 @@ def evaluate(arm, q, qd, current=None, drag='exact') -> Evaluation:
     (N, n) for a batch. current: water velocity in the base frame (m/s), (3,) or (N, 3); None
     uses the arm file's. drag: 'exact' strip integral (default) or 'paper' (eq. 18-20 closed
     form, a labelled comparison only). Returns arrays with the batch axis iff q had one.
+    Large batches are evaluated in chunks of CHUNK samples (bounded temporaries).
     """
     model = arm.model if isinstance(arm, Arm) else arm
     if not isinstance(model, ArmModel):
@@ -108,13 +145,19 @@ def evaluate(arm, q, qd, current=None, drag='exact') -> Evaluation:
     if drag not in DRAG_MODELS:
         raise ValueError(f'drag must be one of {DRAG_MODELS}, got {drag!r}')
     single = np.ndim(q) == 1
-    q = _as_batch('q', q, model.n)
-    qd = _as_batch('qd', qd, model.n, q.shape[0])
-    current = _as_batch('current', model.current if current is None else current, 3, q.shape[0])
-    n_samples = max(q.shape[0], qd.shape[0])
-    q, qd, current = (np.broadcast_to(a, (n_samples, a.shape[1])) for a in (q, qd, current))
-    result = _evaluate_batch(model, q, qd, current, drag)
+    q, qd, current = _inputs(model, q, qd, current)
+    if len(q) <= CHUNK:
+        result = _evaluate_batch(model, q, qd, current, drag)
+    else:
+        result = _concatenate([_evaluate_batch(model, q[k:k + CHUNK], qd[k:k + CHUNK],
+                                               current[k:k + CHUNK], drag)
+                               for k in range(0, len(q), CHUNK)])
     return result.sample(0) if single else result
+
+
+def _medium(stacked, k):
+    """Ellipsoid of medium k from one whose arrays carry the medium on axis 1."""
+    return Ellipsoid(**{name: value[:, k] for name, value in vars(stacked).items()})
 
 
 def _evaluate_batch(model: ArmModel, q, qd, current, drag):
@@ -122,26 +165,21 @@ def _evaluate_batch(model: ArmModel, q, qd, current, drag):
     position, jac_full, jdot_full = end_effector(model, kin)
     jac = jac_full[:, model.task_rows]
     jdot_qd = jdot_full[:, model.task_rows]
-    kinematic_measure, jac_pinv = task_jacobian_pinv(jac)
+    kinematic_measure, jac_pinv, rank = task_jacobian_pinv(jac)
 
-    mass_parts = mass_matrix_parts(model, kin)
-    coriolis = coriolis_parts(model, kin)
-    rho = model.fluid_density
+    mass = mass_matrices(model, kin)                                   # (N, 2, n, n)
+    c_qd = coriolis_torques(model, kin)                                # (N, 2, n)
+    g = gravity_buoyancy(model, kin, model.media_density)
+    d = np.zeros_like(g)
     if drag == 'exact':
-        drag_water = drag_torques(model, kin, current, rho)
+        d[:, 0] = drag_torques(model, kin, current, model.fluid_density)
     else:
-        drag_water = paper_drag_torques(model, kin, rho)
-    mass = np.stack([mass_parts[:, 0] + mass_parts[:, 1], mass_parts[:, 0]], 1)
-    c_qd = np.stack([coriolis[:, 0] + coriolis[:, 1], coriolis[:, 0]], 1)
-    d = np.stack([drag_water, np.zeros_like(drag_water)], 1)
-    g = np.stack([gravity_buoyancy(model, kin, rho), gravity_buoyancy(model, kin, 0.0)], 1)
+        d[:, 0] = paper_drag_torques(model, kin, model.fluid_density)
     bias = c_qd + d + g
     shapes = ellipsoids(jac[:, None], jac_pinv[:, None], jdot_qd[:, None], mass, bias,
-                        model.effort_limit)
-    media = {}
-    for k, medium in enumerate(MEDIA):
-        kinds = [_map_arrays(e, lambda a, k=k: a[:, k]) for e in shapes]
-        media[medium] = MediumEvaluation(mass[:, k], c_qd[:, k], d[:, k], g[:, k], bias[:, k],
-                                         *kinds)
+                        model.effort_limit, rank[:, None])
+    media = {medium: MediumEvaluation(mass[:, k], c_qd[:, k], d[:, k], g[:, k], bias[:, k],
+                                      *(_medium(e, k) for e in shapes))
+             for k, medium in enumerate(MEDIA)}
     return Evaluation(model.joint_names, model.arm.task_space, np.array(q), np.array(qd),
                       np.array(current), position, jac, jdot_qd, kinematic_measure, media)

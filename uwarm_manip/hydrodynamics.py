@@ -14,7 +14,7 @@ import numpy as np
 from .arm import ArmModel
 from .kinematics import ChainKinematics
 from .rigid_dynamics import joint_torques_of_wrenches
-from .spatial import cross, skew
+from .spatial import cross, skew, stack
 
 GAUSS_NODES = 16
 _NODES, _WEIGHTS = np.polynomial.legendre.leggauss(GAUSS_NODES)
@@ -23,6 +23,7 @@ _GAUSS_WEIGHTS = np.stack([_WEIGHTS, _WEIGHTS * _NODES])     # rows: k = 0, 1
 # Gauss-Legendre is used where the Bernstein-ellipse parameter of the branch points is at least
 # this: the error bound ~ rho^(-2 GAUSS_NODES) = 4^-32 ~ 5e-20 of the integrand's scale.
 FAR_ELLIPSE = 4.0
+_SMALL_BATCH = 64
 
 
 def _sqrt_moments(t, h):
@@ -38,11 +39,11 @@ def _sqrt_moments(t, h):
 
 def _closed_form(b, beta, s_star, c, h):
     """Moments for w_n = c + t b, t = s - s* in [-s*, 1 - s*], |w_n| = beta sqrt(t^2 + h^2)."""
-    lo, hi = _sqrt_moments(-s_star, h), _sqrt_moments(1.0 - s_star, h)
-    k0, k1, k2 = (beta * (f_hi - f_lo) for f_hi, f_lo in zip(hi, lo))
+    ends = _sqrt_moments(stack([-s_star, 1.0 - s_star]), h)        # each (2, K): lower, upper
+    k0, k1, k2 = (beta * (f[1] - f[0]) for f in ends)
     first = c * k0[:, None] + b * k1[:, None]
     second = c * (k1 + s_star * k0)[:, None] + b * (k2 + s_star * k1)[:, None]
-    return np.stack([first, second], 1)
+    return stack([first, second], 1)
 
 
 def _gauss(a, b):
@@ -66,10 +67,15 @@ def normal_flow_moments(a, b):
     # Bernstein-ellipse parameter of the branch points s* +- i h for the interval [0, 1].
     semi = 0.5 * (np.hypot(2 * s_star, 2 * h) + np.hypot(2 * s_star - 2, 2 * h))
     near = moving & (semi + np.sqrt(np.maximum(semi * semi - 1.0, 0.0)) < FAR_ELLIPSE)
-    out = np.empty(a.shape[:1] + (2, 3))
-    out[near] = _closed_form(b[near], beta[near], s_star[near], c[near], h[near])
-    far = ~near
-    out[far] = _gauss(a[far], b[far])
+    if len(near) <= _SMALL_BATCH:       # few cylinders: both branches everywhere beats indexing
+        safe = np.where(near, s_star, 0.5), np.where(near, h, 1.0)
+        out = np.where(near[:, None, None], _closed_form(b, beta, safe[0], c, safe[1]),
+                       _gauss(a, b))
+    else:
+        out = np.empty(a.shape[:1] + (2, 3))
+        out[near] = _closed_form(b[near], beta[near], s_star[near], c[near], h[near])
+        far = ~near
+        out[far] = _gauss(a[far], b[far])
     return out.reshape(shape + (2, 3))
 
 
@@ -80,8 +86,8 @@ def _normal_flow(model: ArmModel, kin: ChainKinematics, current):
     v, w = twist[..., :3], twist[..., 3:]
     current_body = (current[:, None, None, :] @ kin.rotation[:, link])[:, :, 0]
     unit = model.cylinder_span / model.cylinder_length[:, None]
-    start_flow = v + cross(w, model.cylinder_start) - current_body
-    rate = cross(w, model.cylinder_span)
+    spin_start, rate = cross(w, model.cylinder_ends[:, None])         # w x start, w x span
+    start_flow = v + spin_start - current_body
     a = start_flow - np.sum(start_flow * unit, -1)[..., None] * unit
     b = rate - np.sum(rate * unit, -1)[..., None] * unit
     return a, b
@@ -102,7 +108,8 @@ def drag_torques(model: ArmModel, kin: ChainKinematics, current, density):
     i0, i1 = moments[..., 0, :], moments[..., 1, :]
     gain = (density * model.cylinder_cd * model.cylinder_radius * model.cylinder_length)[:, None]
     force = gain * i0                                    # minus the fluid force on the cylinder
-    moment = gain * (cross(model.cylinder_start, i0) + cross(model.cylinder_span, i1))
+    lever = cross(model.cylinder_ends[:, None], np.moveaxis(moments, -2, 0))  # start x I0, span x I1
+    moment = gain * (lever[0] + lever[1])
     return _cylinder_torques(model, kin, np.concatenate([force, moment], -1))
 
 

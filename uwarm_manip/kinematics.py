@@ -1,17 +1,21 @@
 """Batched forward kinematics, Jacobians and velocity-product accelerations of a serial chain.
 
 Everything is vectorized over a leading batch axis N (samples); the only Python loop is the
-composition along the chain (n joints). World quantities are in the base frame.
-Notation: i indexes links (joint frames after motion), j joints; `d_ij = p_i - p_j`.
-Joint j revolute moves frame i (j <= i) with Jacobian column [z_j x d_ij; z_j], prismatic [z_j; 0];
-the velocity-product terms differentiate these columns with dz_j/dt = w_j x z_j.
+composition of poses along the chain (n joints). World quantities are in the base frame.
+
+Velocities are accumulated in spatial (Pluecker) form, referenced at the world origin: joint j
+contributes the twist S_j qd_j with S_j = [p_j x z_j; z_j] (revolute about the world axis z_j
+through p_j) or [z_j; 0] (prismatic), so frame i moves with V_i = sum_{j<=i} S_j qd_j (a
+cumulative sum over joints). S_j is fixed in frame j, so dS_j/dt = V_j x S_j (motion cross
+product) and the velocity-product acceleration (qdd = 0) is A_i = sum_{j<=i} (V_j x S_j) qd_j.
+A point p fixed to frame i then has velocity v0 + w x p and acceleration a0 + alpha x p + w x v_p.
 """
 from dataclasses import dataclass
 
 import numpy as np
 
 from .arm import ArmModel
-from .spatial import cross
+from .spatial import cross, stack
 
 
 @dataclass(frozen=True)
@@ -20,25 +24,24 @@ class ChainKinematics:
 
     rotation (N,n,3,3), origin (N,n,3): world pose of joint frame i (m);
     axis (N,n,3): world unit axis of joint j;
-    tip_jac_v, tip_jac_w (N,j,3): world Jacobian columns of the last frame's origin velocity and
-      angular velocity;
     velocity, omega (N,n,3): origin velocity (m/s) and angular velocity (rad/s), world;
     accel, alpha (N,n,3): velocity-product accelerations (qdd = 0) of the same, world;
-    body_jac (N,i,j,6): Jacobian of the body twist [v; w] of frame i in frame i coordinates;
-    stacked_jac (N,6n,n): body_jac of all frames stacked row-wise (frame i in rows 6i..6i+5);
+    stacked_jac (N,6n,n): Jacobian of the body twist [v; w] of every frame i in frame-i
+      coordinates, frame i in rows 6i..6i+5;
+    tip_jac_v, tip_jac_w (N,n,3): world Jacobian columns of the last frame's origin velocity and
+      angular velocity;
     body_twist, body_twist_rate (N,n,6): body twist and its time derivative in frame i (qdd = 0).
     """
     rotation: np.ndarray
     origin: np.ndarray
     axis: np.ndarray
-    tip_jac_v: np.ndarray
-    tip_jac_w: np.ndarray
     velocity: np.ndarray
     omega: np.ndarray
     accel: np.ndarray
     alpha: np.ndarray
-    body_jac: np.ndarray
     stacked_jac: np.ndarray
+    tip_jac_v: np.ndarray
+    tip_jac_w: np.ndarray
     body_twist: np.ndarray
     body_twist_rate: np.ndarray
 
@@ -46,54 +49,76 @@ class ChainKinematics:
 def _axis_rotations(model: ArmModel, q):
     """Local rotation of each joint (N,n,3,3): placement rotation times the joint's own motion
     (Rodrigues: P (I + sin q K + (1 - cos q) K^2), K the skew matrix of the axis)."""
-    s = np.where(model.revolute, np.sin(q), 0.0)[..., None, None]
-    c = np.where(model.revolute, np.cos(q), 1.0)[..., None, None]
-    return model.placed_rotation + s * model.placed_skew + (1.0 - c) * model.placed_skew2
+    shape = q.shape + (3, 3)
+    # sin q and 1 - cos q repeated over the 3x3 entries: plain element-wise products are much
+    # faster in numpy than broadcasting a (N, n, 1, 1) factor into the trailing 3x3 block.
+    s = np.repeat(np.where(model.revolute, np.sin(q), 0.0), 9).reshape(shape)
+    c = np.repeat(np.where(model.revolute, 1.0 - np.cos(q), 0.0), 9).reshape(shape)
+    return model.placed_rotation + s * model.placed_skew + c * model.placed_skew2
 
 
-def chain_kinematics(model: ArmModel, q, qd) -> ChainKinematics:
-    """Kinematics of all joint frames for joint positions q and velocities qd, both (N,n).
-    Jacobian columns are formed only for the pairs (i, j), j <= i, where joint j moves frame i."""
+def _poses(model: ArmModel, q):
+    """World rotation (N,n,3,3) and origin (N,n,3) of every joint frame."""
     n_samples, n = q.shape
     local_rot = _axis_rotations(model, q)
     slide = np.where(model.revolute, 0.0, q)[..., None]
     local_pos = model.placement[:, :3, 3] + slide * model.placed_axis
     rotation = np.empty((n_samples, n, 3, 3))
     origin = np.empty((n_samples, n, 3))
-    rot_prev = np.broadcast_to(np.eye(3), (n_samples, 3, 3))
-    pos_prev = np.zeros((n_samples, 3))
-    for i in range(n):
-        pos_prev = pos_prev + (rot_prev @ local_pos[:, i, :, None])[..., 0]
-        rot_prev = rot_prev @ local_rot[:, i]
-        rotation[:, i] = rot_prev
-        origin[:, i] = pos_prev
-    axis = (rotation @ model.axis[:, :, None])[..., 0]
+    rotation[:, 0], origin[:, 0] = local_rot[:, 0], local_pos[:, 0]
+    for i in range(1, n):
+        origin[:, i] = origin[:, i - 1] + (rotation[:, i - 1] @ local_pos[:, i, :, None])[..., 0]
+        rotation[:, i] = rotation[:, i - 1] @ local_rot[:, i]
+    return rotation, origin
 
-    link, joint = model.pair_link, model.pair_joint
-    rev, pri = model.pair_revolute, 1.0 - model.pair_revolute
-    rates = qd[:, joint, None]
-    d = origin[:, link] - origin[:, joint]
-    z = axis[:, joint]
-    col_v = rev * cross(z, d) + pri * z
-    col_w = rev * z
-    velocity = model.pair_incidence @ (col_v * rates)
-    omega = model.pair_incidence @ (col_w * rates)
 
-    zd = cross(omega, axis)[:, joint]            # z_j fixed in frame j: dz/dt = w_j x z_j
-    dv = velocity[:, link] - velocity[:, joint]
-    accel = model.pair_incidence @ ((rev * (cross(zd, d) + cross(z, dv)) + pri * zd) * rates)
-    alpha = model.pair_incidence @ (rev * zd * rates)
+def chain_kinematics(model: ArmModel, q, qd) -> ChainKinematics:
+    """Kinematics of all joint frames for joint positions q and velocities qd, both (N,n)."""
+    n_samples, n = q.shape
+    rotation, origin = _poses(model, q)
+    axis = (rotation[..., 0] * model.axis_columns[0] + rotation[..., 1] * model.axis_columns[1]
+            + rotation[..., 2] * model.axis_columns[2])                 # R_j axis_j
+    rev = model.revolute[:, None] * 1.0
+    # Joint twists S_j at the world origin, linear part first: (N, n, 3) each.
+    twist_v = rev * cross(origin, axis) + (1.0 - rev) * axis
+    twist_w = rev * axis
+    rate = qd[..., None]
+    spatial_v = np.cumsum(twist_v * rate, axis=1)          # V_i, linear part (world origin)
+    omega = np.cumsum(twist_w * rate, axis=1)
+    # dS_j/dt = V_j x S_j = [w_j x s_v + v0_j x s_w; w_j x s_w].
+    w_sv, v_sw, w_sw = cross(stack([omega, spatial_v, omega]), stack([twist_v, twist_w, twist_w]))
+    spatial_a = np.cumsum((w_sv + v_sw) * rate, axis=1)
+    alpha = np.cumsum(w_sw * rate, axis=1)
+    # Classical velocity and acceleration of each frame origin.
+    w_p, alpha_p = cross(stack([omega, alpha]), origin)
+    velocity = spatial_v + w_p
+    accel = spatial_a + alpha_p + cross(omega, velocity)
 
-    body_cols = (np.stack([col_v, col_w], 2) @ rotation[:, link]).reshape(n_samples, -1, 6)
-    body_jac = np.zeros((n_samples, n, n, 6))
-    body_jac[:, link, joint] = body_cols
-    world = np.stack([velocity, omega, accel, alpha], 2)                  # (N,n,4,3)
+    # Body Jacobians: columns S_j seen from frame i: R_i^T s_v + (R_i^T s_w) x (R_i^T p_i),
+    # laid out (N, i, 3, j) so that the stacked (N, 6n, n) form is a free reshape.
+    rot_t = np.swapaxes(rotation, -1, -2)
+    columns = rot_t @ np.concatenate([twist_v, twist_w, origin], 1).swapaxes(-1, -2)[:, None]
+    body_sv, body_sw = columns[..., :n], columns[..., n:2 * n]
+    body_origin = np.diagonal(columns[..., 2 * n:], axis1=1, axis2=3)      # R_i^T p_i: (N, 3, i)
+    body_v = body_sv + _cross_columns(body_sw, np.swapaxes(body_origin, 1, 2)[..., None])
+    stacked = np.concatenate([body_v, body_sw], 2) * model.moves_columns     # (N, i, 6, j)
+
+    world = stack([velocity, omega, accel, alpha], 2)                       # (N, n, 4, 3)
     v_b, w_b, a_b, alpha_b = np.moveaxis(world @ rotation, 2, 0)
-    return ChainKinematics(rotation, origin, axis, col_v[:, -n:], col_w[:, -n:], velocity, omega,
-                           accel, alpha, body_jac,
-                           np.swapaxes(body_jac, -1, -2).reshape(n_samples, 6 * n, n),
+    last = n - 1
+    tip_jac_w = twist_w
+    tip_jac_v = twist_v + cross(twist_w, origin[:, last, None])
+    return ChainKinematics(rotation, origin, axis, velocity, omega, accel, alpha,
+                           stacked.reshape(n_samples, 6 * n, n), tip_jac_v, tip_jac_w,
                            np.concatenate([v_b, w_b], -1),
                            np.concatenate([a_b - cross(w_b, v_b), alpha_b], -1))
+
+
+def _cross_columns(a, b):
+    """Cross product over axis -2 (length 3) of column stacks, with broadcasting."""
+    a0, a1, a2 = a[..., 0, :], a[..., 1, :], a[..., 2, :]
+    b0, b1, b2 = b[..., 0, :], b[..., 1, :], b[..., 2, :]
+    return stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], -2)
 
 
 def end_effector(model: ArmModel, kin: ChainKinematics):
@@ -102,7 +127,10 @@ def end_effector(model: ArmModel, kin: ChainKinematics):
     last = model.n - 1
     r = (kin.rotation[:, last] @ model.tool[:, None])[..., 0]
     position = kin.origin[:, last] + r
-    jac = kin.tip_jac_v + cross(kin.tip_jac_w, r[:, None, :])
     w = kin.omega[:, last]
-    jdot_qd = kin.accel[:, last] + cross(kin.alpha[:, last], r) + cross(w, cross(w, r))
+    # One cross product for the Jacobian columns w_j x r, alpha x r and w x r.
+    spins = np.concatenate([kin.tip_jac_w, kin.alpha[:, last, None], w[:, None]], 1)
+    turned = cross(spins, r[:, None, :])
+    jac = kin.tip_jac_v + turned[:, :-2]
+    jdot_qd = kin.accel[:, last] + turned[:, -2] + cross(w, turned[:, -1])
     return position, np.swapaxes(jac, -1, -2), jdot_qd

@@ -34,42 +34,50 @@ def _principal(gram):
 
 
 def task_jacobian_pinv(jac):
-    """Kinematic measure sqrt(det(J J^T)) and pseudo-inverse J^+ (..., n, m) of J (..., m, n),
-    both from the eigen-decomposition of J J^T; directions whose eigenvalue is below PINV_RCOND
-    of the largest are dropped (J^+ stays finite at singularities)."""
+    """Kinematic measure sqrt(det(J J^T)), pseudo-inverse J^+ (..., n, m) and numerical rank
+    (...) of J (..., m, n), from the eigen-decomposition of J J^T. Directions whose eigenvalue is below
+    PINV_RCOND of the largest are dropped (J^+ stays finite at singularities); where any is,
+    J counts as singular and the measure is exactly 0."""
     gram = jac @ np.swapaxes(jac, -1, -2)
     values, rows = _principal(gram)
     keep = values > PINV_RCOND * values[..., :1]
     inverse = np.where(keep, 1.0 / np.where(keep, values, 1.0), 0.0)
     pinv = np.swapaxes(jac, -1, -2) @ (np.swapaxes(rows, -1, -2) * inverse[..., None, :]) @ rows
-    return np.sqrt(np.prod(values, axis=-1)), pinv
+    rank = keep.sum(axis=-1)
+    measure = np.where(rank == jac.shape[-2], np.sqrt(np.prod(values, axis=-1)), 0.0)
+    return measure, pinv, rank
 
 
 def _matvec(matrix, vector):
     return (matrix @ vector[..., None])[..., 0]
 
 
-def ellipsoids(jac, jac_pinv, jdot_qd, mass, bias, tau_max):
+def ellipsoids(jac, jac_pinv, jdot_qd, mass, bias, tau_max, rank):
     """Inertia-only, scaled and shifted ellipsoids.
 
     jac (..., m, n), jac_pinv (..., n, m), jdot_qd (..., m): task Jacobian, its pseudo-inverse and
-    velocity-product acceleration; mass (..., n, n), bias (..., n) = C qd + D + G; tau_max (n,).
-    Leading axes broadcast (e.g. jac (N,1,m,n) with mass (N,2,n,n) for two media).
-    Measures are sqrt(det(A A^T)); semi-axes and axes come from the eigen-decomposition of A A^T.
+    velocity-product acceleration; mass (..., n, n), bias (..., n) = C qd + D + G; tau_max (n,);
+    rank (...) of J from task_jacobian_pinv. Leading axes broadcast (e.g. jac (N,1,m,n) with mass
+    (N,2,n,n) for two media). Measures are sqrt(det(A A^T)), semi-axes and axes come from the
+    eigen-decomposition of A A^T; at a singular J the measures are 0 and the semi-axes of the
+    lost directions 0 (axes stay orthonormal).
     """
     jac_minv = np.swapaxes(np.linalg.solve(mass, np.swapaxes(jac, -1, -2)), -1, -2)  # J M^-1
     bias_scaled = bias - _matvec(mass, _matvec(jac_pinv, jdot_qd))
     margin = tau_max - np.abs(bias_scaled)
-    saturated = np.any(margin <= 0.0, axis=-1)
-    scales = np.stack([np.broadcast_to(tau_max, margin.shape), np.maximum(margin, 0.0)], -2)
+    saturated = (margin <= 0.0).any(axis=-1)
+    scales = np.empty(margin.shape[:-1] + (2,) + margin.shape[-1:])
+    scales[..., 0, :] = tau_max
+    np.maximum(margin, 0.0, out=scales[..., 1, :])
     weighted = jac_minv[..., None, :, :] * scales[..., :, None, :]          # (..., 2, m, n)
     values, axes = _principal(weighted @ np.swapaxes(weighted, -1, -2))
-    semi_axes = np.sqrt(values)
+    kept = np.arange(values.shape[-1]) < rank[..., None, None]        # directions J reaches
+    semi_axes = np.where(kept, np.sqrt(values), 0.0)
     measure = np.prod(semi_axes, axis=-1)
     m = jac.shape[-2]
-    scaled_center = _matvec(np.eye(m) - jac @ jac_pinv, jdot_qd)
     shifted_center = jdot_qd - _matvec(jac_minv, bias)
-    scaled_center = np.broadcast_to(scaled_center, shifted_center.shape).copy()
+    scaled_center = np.empty_like(shifted_center)
+    scaled_center[...] = _matvec(np.eye(m) - jac @ jac_pinv, jdot_qd)
     full = scales[..., 0, :]
     never = np.zeros(saturated.shape, dtype=bool)
     inertia_only = Ellipsoid(measure[..., 0], semi_axes[..., 0, :], axes[..., 0, :, :],

@@ -8,11 +8,24 @@ leading batch dimensions where noted and are pure numpy.
 import numpy as np
 
 
+def stack(arrays, axis=0):
+    """np.stack for arrays of one shape, without np.stack's per-call Python overhead (it matters
+    on the single-sample hot path)."""
+    axis = axis if axis >= 0 else arrays[0].ndim + 1 + axis
+    index = (slice(None),) * axis + (None,)
+    return np.concatenate([a[index] for a in arrays], axis=axis)
+
+
 def cross(a, b):
     """Cross product over the last axis (length 3) with broadcasting; a faster np.cross."""
     a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
     b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], -1)
+    x = a1 * b2 - a2 * b1
+    out = np.empty(x.shape + (3,))
+    out[..., 0] = x
+    out[..., 1] = a2 * b0 - a0 * b2
+    out[..., 2] = a0 * b1 - a1 * b0
+    return out
 
 
 def skew(v):

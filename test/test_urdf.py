@@ -226,10 +226,11 @@ def test_a_later_base_link_drops_the_first_joint():
     hydro['links'] = {k: v for k, v in SPLIT_HYDRO['links'].items() if k in ('link2', 'tool')}
     arm = build(SPLIT_URDF, hydro)
     assert arm.joint_names == ('j2',) and arm.base_frame == 'link1b'
-    # and the links that are now static may not be described
-    with pytest.raises(ArmFileError, match=r"test_hydro.yaml: links.link1a: link 'link1a' does "
-                                           r"not move with a joint of the chain"):
-        build(SPLIT_URDF, dict(hydro, links=SPLIT_HYDRO['links']))
+    # the links that are now static may still be described: they change nothing
+    full = build(SPLIT_URDF, dict(hydro, links=SPLIT_HYDRO['links']))
+    q, qd, current = random_states(np.random.default_rng(5), 1, 10)
+    assert_same_evaluation(evaluate(arm, q, qd, current=current),
+                           evaluate(full, q, qd, current=current))
 
 
 PAPER = open(__file__.replace('test/test_urdf.py', 'config/urdf/paper_2link.urdf')).read()

@@ -78,8 +78,6 @@ BAD = [
      "links.link2.cylinders[0]: from and to must differ (zero-length cylinder)"),
     ('unknown link', changed(('links.link9', {'volume': 0})),
      "links.link9: no link named 'link9' in test.urdf"),
-    ('static link', changed(('links.base_link', {'volume': 0})),
-     "links.base_link: link 'base_link' does not move with a joint of the chain"),
     ('added mass of a volume', changed(('links.paper_2link_tip', {'volume': 0.001,
                                                                   'cob': [0, 0, 0]})),
      "links.paper_2link_tip.added_mass: missing (and no defaults.added_mass)"),
@@ -119,6 +117,16 @@ def test_box_collision_needs_a_cylinder_override():
     boxed = build(text, changed(('links.link1.cd', None), ('links.link1.cylinders', override)))
     assert_same_evaluation(results(boxed, current=True), results(build(PAPER, HYDRO),
                                                                   current=True))
+
+
+def test_entries_for_links_outside_the_chain_are_unused():
+    """One file serves every chain choice: the static base and links beyond the tip may be
+    described (and change nothing)."""
+    extra = changed(('links.base_link', {'volume': 0.5, 'cob': [0, 0, 0],
+                                         'added_mass': {'ratio': 0}}))
+    assert_same_evaluation(results(build(PAPER, extra)), results(build(PAPER, HYDRO)))
+    short = build(PAPER, HYDRO, tip_link='link1')
+    assert short.joint_names == ('joint1',)
 
 
 def test_no_cylinders_means_no_drag():

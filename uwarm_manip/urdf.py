@@ -489,13 +489,12 @@ def _split_spatial_inertia(spatial):
 
 
 def _check_unused(robot, hydro, used):
+    """Entries must name URDF links (typos are errors); entries for links outside this chain
+    (fixed to the base, beyond tip_link, on another branch) are allowed and unused, so that one
+    file serves every base_link / tip_link choice."""
     for name in hydro.links:
-        if name in used:
-            continue
-        if name not in robot.links:
+        if name not in used and name not in robot.links:
             raise hydro.error(f'links.{name}', f'no link named {name!r} in {robot.source}')
-        raise hydro.error(f'links.{name}', f'link {name!r} does not move with a joint of the '
-                                           f'chain (it is fixed to the base or not part of it)')
 
 
 def _check_moves_inertia(robot, bodies, links):

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 import rclpy
 from geometry_msgs.msg import Vector3Stamped
-from rcl_interfaces.msg import SetParametersResult
+from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
@@ -21,6 +21,7 @@ from sensor_msgs.msg import JointState
 from ..arm_file import ArmFileError, load_arm
 from ..evaluation import evaluate
 from ..paths import resolve_user_path
+from ..urdf import parse_urdf, urdf_description_arm
 from .joint_states import (REJECT_REASONS, JointStateError, VelocityEstimator,
                            joint_state_to_sample)
 from .messages import NODE_NAME, MonitorStatus, build_messages, output_topics, stale_messages
@@ -40,11 +41,40 @@ class _Sample:
     received_s: float         # time.monotonic() at receipt (staleness)
 
 
+# The URDF route (docs/urdf.md), read-only string parameters; '' = not given.
+URDF_PARAMETERS = {
+    'robot_description': 'URDF XML of the arm (the string robot_state_publisher is given); '
+                         'with hydrodynamics_file, instead of arm_file',
+    'hydrodynamics_file': 'hydrodynamics file (YAML) of the robot_description arm; a relative '
+                          'path is looked up like arm_file',
+    'base_link': "first link of the robot_description chain; empty = the hydrodynamics file's "
+                 'chain.base_link, else the URDF root',
+    'tip_link': "end-effector link of the robot_description chain; empty = the hydrodynamics "
+                "file's chain.tip_link, else the only leaf link",
+}
+
+
 def load_arm_from_params(node):
-    """The arm the node evaluates, from its parameters (today `arm_file`; the URDF route adds
-    `robot_description` + `hydrodynamics_file` here). Raises ArmFileError."""
+    """The arm the node evaluates, from its parameters: `arm_file`, or `robot_description` +
+    `hydrodynamics_file` [+ `base_link`, `tip_link`] (joint names are then the URDF's).
+    Raises ArmFileError."""
     node.declare_parameter('arm_file', PARAMETERS['arm_file'][0], descriptor('arm_file'))
+    for name, description in URDF_PARAMETERS.items():
+        node.declare_parameter(name, '', ParameterDescriptor(
+            name=name, description=description, read_only=True))
     path = node.get_parameter('arm_file').value
+    urdf, hydro, base, tip = (node.get_parameter(name).value for name in URDF_PARAMETERS)
+    if urdf:
+        if path != PARAMETERS['arm_file'][0]:
+            raise ArmFileError('parameters arm_file and robot_description: give one, not both')
+        if not hydro:
+            raise ArmFileError('parameter hydrodynamics_file: required with robot_description '
+                               '(the water data a URDF has no place for)')
+        return urdf_description_arm(parse_urdf(urdf, source='parameter robot_description'),
+                                    resolve_user_path(hydro), base or None, tip or None)
+    for name, value in (('hydrodynamics_file', hydro), ('base_link', base), ('tip_link', tip)):
+        if value:
+            raise ArmFileError(f'parameter {name}: only used with robot_description')
     if not isinstance(path, str) or not path:
         raise ArmFileError(f'parameter arm_file: must be a file path, got {path!r}')
     return load_arm(resolve_user_path(path))

@@ -5,6 +5,8 @@ Exit codes: 0 success, 1 a check failed (e.g. `check` above tolerance), 2 bad in
 """
 import argparse
 import json
+import math
+import re
 import sys
 
 
@@ -19,7 +21,27 @@ def _floats(text, what):
         raise UsageError(f'{what}: expected comma-separated numbers, got {text!r}') from None
     if not values:
         raise UsageError(f'{what}: expected comma-separated numbers, got {text!r}')
+    if not all(math.isfinite(v) for v in values):
+        raise UsageError(f'{what}: expected finite numbers, got {text!r}')
     return values
+
+
+# A value like '-0.4,1.1' (a number list starting with a minus): argparse takes it for an
+# option, so `--q -0.4,1.1` is rewritten to `--q=-0.4,1.1` before parsing.
+_NEGATIVE_LIST = re.compile(r'^-(\d|\.\d)[^,]*,')
+
+
+def _attach_negative_lists(argv):
+    out = []
+    for k, token in enumerate(argv):
+        if token in ('--', '--ros-args'):          # pass-through arguments stay untouched
+            return out + list(argv[k:])
+        if out and out[-1].startswith('--') and '=' not in out[-1] \
+                and _NEGATIVE_LIST.match(token):
+            out[-1] = f'{out[-1]}={token}'
+        else:
+            out.append(token)
+    return out
 
 
 def _load_arm(args):
@@ -258,7 +280,7 @@ def build_parser():
 
 def main(argv=None):
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(_attach_negative_lists(sys.argv[1:] if argv is None else argv))
     try:
         return args.func(args)
     except UsageError as exc:

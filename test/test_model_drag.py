@@ -47,6 +47,9 @@ def test_normal_flow_moments_match_mpmath():
     for k, (label, a_k, b_k) in enumerate(cases):
         reference = oracles.mp_normal_flow_moments(a_k, b_k)
         assert oracles.relative_error(got[k], reference) < MOMENT_RTOL, label
+        # one pair at a time too (small batches may take another code path)
+        alone = normal_flow_moments(np.asarray(a_k, float), np.asarray(b_k, float))
+        assert oracles.relative_error(alone, reference) < MOMENT_RTOL, label
 
 
 def test_normal_flow_moments_keep_leading_shape_and_scale_exactly():

@@ -155,3 +155,37 @@ def test_paper_drag_differs_when_proximal_joint_moves(arms):
     reference = oracles.drag_torques(arms['thin_rod'], q, qd, np.zeros(3))
     assert oracles.relative_error(exact, reference) < 1e-12
     assert oracles.relative_error(paper, reference) > 1e-2
+
+
+@pytest.mark.parametrize('kind, extra', [('thin_rod', 0.0), ('solid', MASS * RADIUS ** 2 / 4)])
+def test_square_jacobian_measures_closed_form(arms, kind, extra):
+    """For the square 2x2 case det(A A^T) = det(J)^2 prod(tau)^2 / det(M)^2, so
+    w0 = |sin q2| tau1 tau2 / det M and w_s = |sin q2| tau0_1 tau0_2 / det M, with the margins
+    tau0 = tau_max - |h - M J^-1 Jdot qd| from the closed-form M, G, C, J, Jdot qd (drag from
+    the brute-force oracle). Includes elbow angles down to 1e-3 rad (near the stretched pose the
+    measure's relative accuracy is ~1e-16 cond(J)^2)."""
+    rng = np.random.default_rng(41)
+    q = np.column_stack([rng.uniform(-3, 3, 8), [1.0, -2.0, 0.5, 2.9, 1e-1, -1e-2, 1e-3, 0.3]])
+    qd = rng.uniform(-1.5, 1.5, (8, 2))
+    result = evaluate(arms[kind], q, qd)
+    tau_max = np.array([5000.0, 1500.0])
+    for k in range(len(q)):
+        _, jac, jdot_qd = oracles.planar_2link_kinematics(q[k], qd[k])
+        sample = result.sample(k)
+        for medium, factor, displaced in (('air', 1.0, 0.0), ('water', 1.1, DISPLACED)):
+            terms = sample.media[medium]
+            mass = oracles.planar_2link_mass(q[k], MASS, extra_inertia=extra,
+                                             inertia_factor=factor)
+            h = factor * MASS * 0.5 * np.sin(q[k, 1])
+            coriolis = np.array([-h * (2 * qd[k, 0] * qd[k, 1] + qd[k, 1] ** 2),
+                                 h * qd[k, 0] ** 2])
+            drag = oracles.drag_torques(arms[kind], q[k], qd[k], np.zeros(3)) \
+                if medium == 'water' else 0.0
+            bias = coriolis + drag + oracles.planar_2link_gravity(q[k], MASS, displaced)
+            det_j, det_m = abs(np.sin(q[k, 1])), np.linalg.det(mass)
+            assert terms.inertia_only.measure == pytest.approx(
+                det_j * np.prod(tau_max) / det_m, rel=1e-9)
+            margin = tau_max - np.abs(bias - mass @ np.linalg.solve(jac, jdot_qd))
+            np.testing.assert_allclose(terms.scaled.torque_margin, margin, rtol=1e-9)
+            expected = det_j * np.prod(margin) / det_m if np.all(margin > 0) else 0.0
+            assert terms.scaled.measure == pytest.approx(expected, rel=1e-9)

@@ -166,6 +166,30 @@ def test_missing_velocities_use_backward_differences_and_bad_messages_are_skippe
                                    rtol=1e-9, atol=1e-9)
 
 
+def test_joint_states_serialized_by_rclpy_are_read(tmp_path):
+    """rclpy (Fast-CDR) pads a JointState without efforts with 4 trailing bytes, which rosbags
+    alone rejects; a live recording is full of such messages."""
+    from rclpy.serialization import serialize_message
+    from sensor_msgs.msg import JointState
+
+    from uwarm_manip.bag.output import AtomicOutputs, McapBagWriter
+    arm = load_arm(PAPER_ARM)
+    stamps, q, qd = read_joint_states(PAPER_BAGS[3], '/joint_states', arm.joint_names)
+    with AtomicOutputs() as outputs:
+        writer = McapBagWriter(outputs.scratch(tmp_path / 'rclpy.mcap'))
+        writer.add_topic('/joint_states', 'sensor_msgs/msg/JointState')
+        for stamp, qk, qdk in zip(stamps.tolist(), q, qd):
+            msg = JointState(name=list(arm.joint_names), position=qk.tolist(),
+                             velocity=qdk.tolist())
+            msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(stamp, 10**9)
+            data = serialize_message(msg)
+            writer.write('/joint_states', stamp, data)
+        writer.close(outputs.add(tmp_path / 'rclpy.mcap'))
+    assert len(data) % 8 == 4                   # the padding this test is about
+    replay(str(tmp_path / 'rclpy.mcap'), arm, csv=str(tmp_path / 'r.csv'), jobs=1)
+    assert_csv_matches(tmp_path / 'r.csv', arm, stamps, q, qd)
+
+
 def test_ros1_bag_input(tmp_path):
     """The real Fetch ROS 1 bag, for an arm whose joints carry six of the Fetch arm's names
     (the arm is the 6-joint ROV arm: this tests reading, not the Fetch's dynamics)."""

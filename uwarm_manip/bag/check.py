@@ -115,7 +115,7 @@ class _Recording:
         self.floats = {t: [] for t in float_topic.values()}    # topic -> [(log_ns, value)]
         self.rejected = 0
         connections = inputs + diagnostics + floats
-        for con, log_ns, msg in _with_connections(reader, path, connections):
+        for con, log_ns, msg in iter_messages(reader, path, connections, with_connection=True):
             if con.id in input_ids:
                 try:
                     stamp, q, qd, _ = extract(msg)
@@ -130,17 +130,6 @@ class _Recording:
                         self.ticks.append((_stamp_ns(msg.header.stamp), log_ns, values))
             else:
                 self.floats[float_topic[con.id]].append((log_ns, float(msg.data)))
-
-
-def _with_connections(reader, path, connections):
-    """(connection, log ns, message) in log-time order, damaged data as BagError."""
-    try:
-        for con, log_ns, raw in reader.messages(connections=connections):
-            yield con, log_ns, reader.deserialize(raw, con.msgtype)
-    except BagError:
-        raise
-    except Exception as exc:
-        raise BagError(f'{path}: damaged or truncated bag ({exc})') from None
 
 
 def _recompute(arm, recording, matched):

@@ -9,7 +9,7 @@ loaded whole.
 """
 import time
 
-from .source import iter_messages, open_bag, topic_connections
+from .source import BagError, iter_messages, open_bag, topic_connections
 
 JOINT_STATE_QOS_DEPTH = 10
 
@@ -34,8 +34,11 @@ def bag_joint_states(path, topic):
         connections = topic_connections(reader, str(path), topic)
         ros2 = all(getattr(c.ext, 'serialization_format', None) == 'cdr' for c in connections)
         if ros2:
-            for con, log_ns, raw in reader.messages(connections=connections):
-                yield log_ns, bytes(raw)
+            try:
+                for con, log_ns, raw in reader.messages(connections=connections):
+                    yield log_ns, bytes(raw)
+            except Exception as exc:     # rosbags raises many types on damaged data
+                raise BagError(f'{path}: damaged or truncated bag ({exc})') from None
         else:
             store = typestore()
             for log_ns, msg in iter_messages(reader, str(path), connections):

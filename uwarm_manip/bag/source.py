@@ -80,7 +80,8 @@ def open_bag(path):
         reader = AnyReader([bag])
         reader.open()
     except (AnyReaderError, OSError, ValueError, KeyError, IndexError) as exc:
-        raise BagError(f'{path}: not a readable bag ({_reason(exc)})') from None
+        raise BagError(f'{path}: not a readable bag, or damaged / truncated '
+                       f'({_reason(exc)})') from None
     return reader
 
 
@@ -120,12 +121,35 @@ def topic_connections(reader, path, topic, msgtype=JOINT_STATE_TYPE):
     return connections
 
 
-def iter_messages(reader, path, connections, start=None, stop=None):
-    """(log time ns, deserialized message) of `connections` in log-time order; a truncated or
-    corrupted bag becomes a BagError naming the bag."""
+# Fast-CDR (rclpy, rclcpp) aligns an empty float64 sequence at the end of a message, e.g. a
+# JointState without efforts, leaving 4 trailing padding bytes; rosbags 0.11.9 accepts at most
+# 3 and calls the message a size mismatch. Up to 7 bytes (one 8-byte alignment) are padding.
+MAX_CDR_TRAILING_PADDING = 7
+
+
+def deserialize(reader, raw, msgtype):
+    """A message of an open AnyReader, accepting Fast-CDR's trailing alignment padding."""
+    try:
+        return reader.deserialize(raw, msgtype)
+    except Exception:
+        if not reader.is2 or len(raw) < 4:
+            raise
+        msgdef = reader.typestore.get_msgdef(msgtype)
+        func = msgdef.deserialize_cdr_le if raw[1] else msgdef.deserialize_cdr_be
+        message, end = func(memoryview(raw)[4:], 0, msgdef.cls, reader.typestore)
+        if len(raw) - 4 - end > MAX_CDR_TRAILING_PADDING:
+            raise
+        return message
+
+
+def iter_messages(reader, path, connections, start=None, stop=None, with_connection=False):
+    """(log time ns, deserialized message) of `connections` in log-time order (with
+    `with_connection`: (connection, log time, message)); a truncated or corrupted bag becomes
+    a BagError naming the bag."""
     try:
         for con, log_ns, raw in reader.messages(connections=connections, start=start, stop=stop):
-            yield log_ns, reader.deserialize(raw, con.msgtype)
+            msg = deserialize(reader, raw, con.msgtype)
+            yield (con, log_ns, msg) if with_connection else (log_ns, msg)
     except BagError:
         raise
     except Exception as exc:  # rosbags raises many types on damaged data (struct, zstd, sqlite)

@@ -1,0 +1,204 @@
+"""Live round trip: play a bundled bag into the monitor node, record its input and output,
+`check` the recording (passes), then tampered copies (fail). Plus `record` as a command,
+stopped with Ctrl-C (SIGINT), leaves a valid MCAP file."""
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+from test_bag_support import PAPER_ARM, PAPER_BAGS, ROOT, files_in
+
+rclpy = pytest.importorskip('rclpy')
+
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+
+from uwarm_manip.arm_file import load_arm  # noqa: E402
+from uwarm_manip.bag.check import check  # noqa: E402
+from uwarm_manip.bag.output import AtomicOutputs, McapBagWriter  # noqa: E402
+from uwarm_manip.bag.play import BagPlayer  # noqa: E402
+from uwarm_manip.bag.record import Recorder  # noqa: E402
+from uwarm_manip.cli import main  # noqa: E402
+from uwarm_manip.ros.messages import output_topics  # noqa: E402
+from uwarm_manip.ros.node import ManipulabilityMonitor  # noqa: E402
+
+TOL = 1e-9
+SCALED_WATER = '/manipulability_monitor/water/scaled/measure'
+
+
+def wait_for(predicate, timeout, what):
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        if time.monotonic() > deadline:
+            raise AssertionError(f'timed out waiting for {what}')
+        time.sleep(0.02)
+
+
+@pytest.fixture(scope='module')
+def live_recording(tmp_path_factory):
+    """A recording (MCAP path) of the monitor fed with the [0.7, 0.7] paper sweep at 5x."""
+    folder = tmp_path_factory.mktemp('live')
+    target = folder / 'live.mcap'
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    monitor = ManipulabilityMonitor(context=context, parameter_overrides=[
+        Parameter('arm_file', value=PAPER_ARM), Parameter('rate_hz', value=200.0),
+        Parameter('stale_timeout_s', value=30.0), Parameter('marker_rate_hz', value=0.0)])
+    topics = ['/joint_states'] + list(output_topics(monitor.settings.output))
+    recorder_node = rclpy.create_node('bag_test_recorder', context=context)
+    player_node = rclpy.create_node('bag_test_player', context=context)
+    executor = SingleThreadedExecutor(context=context)
+    for node in (monitor, recorder_node, player_node):
+        executor.add_node(node)
+    thread = threading.Thread(target=executor.spin, daemon=True)
+    thread.start()
+    try:
+        with AtomicOutputs() as outputs:
+            writer = McapBagWriter(outputs.scratch(target))
+            player = BagPlayer(player_node, PAPER_BAGS[1], rate=5.0)
+            recorder = Recorder(recorder_node, writer, topics)
+            wait_for(lambda: set(recorder.counts) >= set(topics) - {'/joint_states'}
+                     and monitor.count_subscribers(SCALED_WATER) > 0, 10, 'discovery')
+            assert player.wait_for_subscribers(10)
+            wait_for(lambda: '/joint_states' in recorder.counts, 10, 'input discovery')
+            assert player.run() == 101
+            wait_for(lambda: monitor.published_ticks > 0, 5, 'node output')
+            time.sleep(0.5)
+            recorder.stop()
+            counts = dict(recorder.counts)
+            writer.close(outputs.add(target))
+    finally:
+        executor.shutdown()
+        thread.join(timeout=5)
+        for node in (monitor, recorder_node, player_node):
+            node.destroy_node()
+        rclpy.shutdown(context=context)
+    return target, counts
+
+
+def test_recording_has_input_and_output_with_types_and_qos(live_recording):
+    from rosbags.highlevel import AnyReader
+    path, counts = live_recording
+    assert counts['/joint_states'] == 101
+    with AnyReader([Path(path)]) as reader:
+        types = {c.topic: c.msgtype for c in reader.connections}
+        assert types['/joint_states'] == 'sensor_msgs/msg/JointState'
+        assert types['/diagnostics'] == 'diagnostic_msgs/msg/DiagnosticArray'
+        assert types[SCALED_WATER] == 'std_msgs/msg/Float64'
+        for con in reader.connections:
+            qos = con.ext.offered_qos_profiles
+            assert qos and qos[0].reliability.name == 'RELIABLE', con.topic
+
+
+def test_check_of_a_live_run_passes(live_recording, capsys):
+    path, _ = live_recording
+    arm = load_arm(PAPER_ARM)
+    report = check(str(path), arm)
+    assert report.ticks >= 50, report.lines(TOL)      # 200 Hz ticks, input at 50 Hz
+    assert report.unmatched_ticks == 0
+    assert not report.failed(TOL), '\n'.join(report.lines(TOL))
+    sources = {d.source for d in report.deviations}
+    assert SCALED_WATER in sources and 'diagnostics' in sources
+    float_counts = [d.count for d in report.deviations if d.source == SCALED_WATER]
+    assert float_counts == [report.ticks]
+    assert main(['check', str(path), '--arm', PAPER_ARM]) == 0
+    assert 'PASS' in capsys.readouterr().out
+
+
+def rewrite(source, target, change):
+    """Copy a bag message by message; change(topic, index, msg) may modify deserialized
+    rclpy messages in place (index counts per topic)."""
+    from rclpy.serialization import deserialize_message, serialize_message
+    from rosbags.highlevel import AnyReader
+
+    from uwarm_manip.ros.node import _message_class
+    with AtomicOutputs() as outputs:
+        writer = McapBagWriter(outputs.scratch(target))
+        seen = {}
+        with AnyReader([Path(source)]) as reader:
+            for con in reader.connections:
+                writer.add_topic(con.topic, con.msgtype, con.ext.offered_qos_profiles)
+            for con, log_ns, raw in reader.messages():
+                index = seen.get(con.topic, 0)
+                seen[con.topic] = index + 1
+                msg = deserialize_message(bytes(raw), _message_class(con.msgtype))
+                if change(con.topic, index, msg):
+                    raw = serialize_message(msg)
+                writer.write(con.topic, log_ns, bytes(raw))
+        writer.close(outputs.add(target))
+
+
+def test_tampered_recordings_fail_check(live_recording, tmp_path, capsys):
+    path, _ = live_recording
+
+    def scale_float(topic, index, msg):
+        if topic == SCALED_WATER and index == 7:
+            msg.data *= 1.001
+            return True
+        return False
+
+    def move_input(topic, index, msg):
+        if topic == '/joint_states' and index == 40:
+            msg.position[0] += 1e-3
+            return True
+        return False
+
+    def edit_diagnostics(topic, index, msg):
+        if topic == '/diagnostics' and index == 12:
+            for kv in msg.status[0].values:
+                if kv.key == 'air/shifted/measure':
+                    kv.value = repr(float(kv.value) * 0.99)
+            return True
+        return False
+
+    for name, change, expected in (('float', scale_float, SCALED_WATER),
+                                   ('input', move_input, 'q'),
+                                   ('diagnostics', edit_diagnostics, 'air/shifted/measure')):
+        target = tmp_path / f'{name}.mcap'
+        rewrite(path, target, change)
+        assert main(['check', str(target), '--arm', PAPER_ARM]) == 1, name
+        out = capsys.readouterr().out
+        failing = [line for line in out.splitlines() if line.endswith('FAIL')]
+        assert any(line.startswith(expected) or expected in line for line in failing), out
+        assert out.strip().splitlines()[-1].startswith('FAIL')
+
+
+def test_record_command_stops_cleanly_on_sigint(tmp_path):
+    """`uwarm-manip record` in a subprocess, a player here, SIGINT: a complete MCAP file."""
+    from rosbags.highlevel import AnyReader
+    target = tmp_path / 'rec.mcap'
+    env = dict(os.environ, PYTHONPATH=ROOT + os.pathsep + os.environ.get('PYTHONPATH', ''))
+    process = subprocess.Popen([sys.executable, '-m', 'uwarm_manip.cli', 'record', '-o',
+                                str(target), '/joint_states'], env=env, cwd=ROOT,
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    node = rclpy.create_node('bag_test_sigint_player', context=context)
+    stop = threading.Event()
+    try:
+        player = BagPlayer(node, PAPER_BAGS[0], rate=10.0, loop=True)
+        assert player.wait_for_subscribers(20), process.stderr.read() if process.poll() else ''
+        worker = threading.Thread(target=player.run, args=(stop,), daemon=True)
+        worker.start()
+        time.sleep(1.5)
+        assert files_in(tmp_path) and 'rec.mcap' not in files_in(tmp_path)   # in progress
+        process.send_signal(signal.SIGINT)
+        out, err = process.communicate(timeout=20)
+    finally:
+        stop.set()
+        node.destroy_node()
+        rclpy.shutdown(context=context)
+        if process.poll() is None:
+            process.kill()
+    assert process.returncode == 0, err
+    assert files_in(tmp_path) == {'rec.mcap'}
+    with AnyReader([target]) as reader:
+        assert [c.topic for c in reader.connections] == ['/joint_states']
+        assert reader.message_count > 10
+        assert sum(1 for _ in reader.messages()) == reader.message_count
+    assert 'wrote' in out

@@ -191,7 +191,8 @@ class _Reader(FileReader):
         return found[0] if found else None
 
     def numbers(self, element, attribute, path, count, default=None):
-        """Attribute `attribute` as `count` whitespace-separated finite numbers."""
+        """Attribute `attribute` as `count` whitespace-separated finite numbers; errors name it
+        XPath-style as `path/@attribute`."""
         text = element.get(attribute)
         if text is None:
             if default is None:
@@ -203,16 +204,13 @@ class _Reader(FileReader):
             values = None
         if values is None or len(values) != count or not np.all(np.isfinite(values)):
             hint = ' (unexpanded xacro expression?)' if '$' in text else ''
-            raise self.error(path, f'{attribute}={text!r} must be {count} finite number(s){hint}')
+            raise self.error(f'{path}/@{attribute}',
+                             f'{text!r} must be {count} finite number(s){hint}')
         return values
 
     def scalar(self, element, attribute, path, minimum=None, positive=False):
         value = float(self.numbers(element, attribute, path, 1)[0])
-        if positive and not value > 0:
-            raise self.error(path, f'{attribute} must be positive, got {value:g}')
-        if minimum is not None and value < minimum:
-            raise self.error(path, f'{attribute} must be >= {minimum:g}, got {value:g}')
-        return value
+        return self.number(value, f'{path}/@{attribute}', minimum=minimum, positive=positive)
 
     def origin(self, element, path):
         """The 4x4 transform of the optional <origin xyz rpy> child (identity if absent)."""

@@ -328,6 +328,21 @@ def test_single_sample_has_no_batch_axis_and_bad_shapes_raise():
         evaluate(arm, [0.1, 0.2], [0.0, 0.0], drag='quadratic')
 
 
+def test_single_q_with_batched_qd_or_current_loses_no_sample():
+    """A single q (n,) with N velocities or currents must not silently return only the first
+    sample: either all N come back, or it is a ValueError."""
+    arm = _arm('paper_2link.yaml')
+    batch_qd = np.array([[0.0, 0.0], [1.0, 1.0], [2.0, -1.0]])
+    for kwargs in ({'qd': batch_qd}, {'qd': [0.5, 0.5], 'current': np.eye(3)}):
+        try:
+            result = evaluate(arm, [0.1, 0.2], **kwargs)
+        except ValueError:
+            continue
+        assert result.q.shape == (3, 2)
+        reference = evaluate(arm, np.tile([0.1, 0.2], (3, 1)), **kwargs)
+        np.testing.assert_array_equal(result.media['water'].bias, reference.media['water'].bias)
+
+
 # --------------------------------------------------------------------------- paper claims
 X_SWEEP = np.arange(0.2, 1.81, 0.2)
 

@@ -146,6 +146,8 @@ def evaluate(arm, q, qd, current=None, drag='exact') -> Evaluation:
         raise ValueError(f'drag must be one of {DRAG_MODELS}, got {drag!r}')
     single = np.ndim(q) == 1
     q, qd, current = _inputs(model, q, qd, current)
+    if single and len(q) > 1:
+        raise ValueError(f'q is one sample but qd or current has {len(q)}: give q as (N, n)')
     if len(q) <= CHUNK:
         result = _evaluate_batch(model, q, qd, current, drag)
     else:

@@ -48,7 +48,8 @@ def pose(xyz, rpy):
 P = dict(o0=([0.1, 0.0, 0.2], [0.0, 0.3, 0.1]), o1=([0.0, 0.05, 0.1], [0.2, -0.1, 0.4]),
          o2=([0.3, 0.02, -0.05], [-0.3, 0.5, 0.2]), o3=([0.1, -0.04, 0.08], [0.6, 0.1, -0.2]),
          o4=([0.0, 0.1, 0.15], [0.1, 0.2, 0.3]), o5=([0.05, 0.07, 0.0], [1.0, -0.4, 0.2]))
-PARTS = {   # link: (com, inertial rpy, mass, inertia tensor, cylinder (xyz, rpy, r, L), volume, cob)
+# link: (com, inertial rpy, mass, inertia tensor, cylinder (xyz, rpy, r, L), volume, cob)
+PARTS = {
     'link1a': ([0.1, 0.02, -0.01], [0.1, 0.2, 0.3], 2.0,
                [[0.02, 0.001, -0.002], [0.001, 0.03, 0.0005], [-0.002, 0.0005, 0.025]],
                ([0.15, 0, 0], [0, 1.4, 0.1], 0.04, 0.3), 1.2e-3, [0.12, 0.01, 0.0]),
@@ -311,6 +312,10 @@ BAD_URDF = [
      f"{J2}/child: no <link> named 'link3'"),
     ('two parents', edit('<child link="paper_2link_tip"/>', '<child link="link2"/>'),
      "link 'link2' is already the child of joint 'joint2' (URDF is a tree)"),
+    ('loop', edit('<link name="paper_2link_tip"/>',
+                  '<link name="paper_2link_tip"/><link name="a"/><link name="b"/><joint name="ab" type="fixed"><parent link="a"/><child '
+                  'link="b"/></joint><joint name="ba" type="fixed"><parent link="b"/><child '
+                  'link="a"/></joint>'), "the joints form a loop through link"),
     ('no name', edit('<link name="paper_2link_tip"/>', '<link/>'),
      "/robot/*[7]: missing attribute(s) name"),
 ]

@@ -161,7 +161,8 @@ def _random_dh_document(rng, kinds):
         rotation, _ = np.linalg.qr(rng.normal(size=(3, 3)))
         inertia = rotation @ np.diag(rng.uniform(0.01, 0.2, 3)) @ rotation.T
         root = rng.normal(size=(6, 6))
-        added = [{'ratio': 0.25}, {'strip': {'ca': 0.8}}, {'matrix': (root @ root.T).tolist()}][i % 3]
+        added = [{'ratio': 0.25}, {'strip': {'ca': 0.8}},
+                 {'matrix': (root @ root.T).tolist()}][i % 3]
         joints.append({
             'name': f'j{i}', 'type': kind, 'effort_limit': float(rng.uniform(20, 200)),
             'dh': {k: float(rng.uniform(-0.6, 0.6)) for k in ('a', 'd')}

@@ -14,9 +14,11 @@ Validated as strictly as arm files (same `FileReader`, same `file: key.path: pro
         cob: [x, y, z]        # m, link frame (default: the link's <inertial> origin)
         added_mass: {ratio: r} | {strip: {ca: Ca}} | {matrix: 6x6}   # link frame, about its origin
         cd: 1.1               # drag coefficient of the link's <collision> cylinders
-        cylinders: [{from, to, radius, cd}, ...]   # replaces the collision cylinders ([] = no drag)
+        cylinders: [{from, to, radius, cd}, ...]   # replaces the <collision> shapes ([] = none)
 
-This module only reads and checks the file; `uwarm_manip.urdf` combines it with the URDF links.
+This module only reads and checks the file; `uwarm_manip.urdf` combines it with the URDF links
+(which entries are required there, and that entries for links outside the chosen chain are
+allowed and unused, is in docs/urdf.md).
 """
 from dataclasses import dataclass
 from typing import Dict, Optional, Tuple

@@ -135,7 +135,8 @@ def parse_urdf(text, source='<string>'):
     links, joints = {}, {}
     for index, element in enumerate(root):
         if element.tag in ('link', 'joint'):
-            table, parse = (links, _parse_link) if element.tag == 'link' else (joints, _parse_joint)
+            table, parse = ((links, _parse_link) if element.tag == 'link'
+                            else (joints, _parse_joint))
             name = element.get('name')
             path = (f"/robot/{element.tag}[@name='{name}']" if name
                     else f'/robot/*[{index + 1}]')
@@ -154,17 +155,22 @@ def parse_urdf(text, source='<string>'):
                                            f'{parent_joint[joint.child]!r} (URDF is a tree)')
         parent_joint[joint.child] = joint.name
         child_joints[joint.parent].append(joint.name)
-    robot = Robot(root.get('name'), source, links, joints, parent_joint,
-                  {k: tuple(v) for k, v in child_joints.items()})
-    if not robot.roots:
-        raise reader.error('/robot', 'the joints form a loop (no root link)')
-    return robot
+    for name in links:                  # one parent per link: a loop is the only non-tree
+        seen, link = set(), name
+        while link in parent_joint:
+            if link in seen:
+                raise reader.error(joints[parent_joint[link]].path,
+                                   f'the joints form a loop through link {link!r}')
+            seen.add(link)
+            link = joints[parent_joint[link]].parent
+    return Robot(root.get('name'), source, links, joints, parent_joint,
+                 {k: tuple(v) for k, v in child_joints.items()})
 
 
 class _Reader(FileReader):
     """FileReader errors for XML: paths are element paths, values are attribute strings."""
 
-    def check(self, element, path, required=(), optional=(), children=(), skip_text=False):
+    def check(self, element, path, required=(), optional=(), children=()):
         """Reject attributes, child elements and text that are not in the given lists."""
         for tag in (child.tag for child in element):
             if tag.startswith('{'):
@@ -175,12 +181,13 @@ class _Reader(FileReader):
                 raise self.error(f'{path}/{tag}', f'unknown element (allowed here: {allowed})')
         unknown = sorted(set(element.attrib) - set(required) - set(optional))
         if unknown:
-            raise self.error(path, f'unknown attribute(s) {", ".join(unknown)} (allowed: '
-                                   f'{", ".join(sorted(set(required) | set(optional))) or "none"})')
+            allowed = ', '.join(sorted(set(required) | set(optional))) or 'none'
+            raise self.error(path, f'unknown attribute(s) {", ".join(unknown)} '
+                                   f'(allowed: {allowed})')
         missing = [a for a in required if a not in element.attrib]
         if missing:
             raise self.error(path, f'missing attribute(s) {", ".join(missing)}')
-        if not skip_text and (element.text or '').strip():
+        if (element.text or '').strip():
             raise self.error(path, f'unexpected text {element.text.strip()!r}')
 
     def only(self, element, tag, path):
@@ -237,7 +244,8 @@ def _parse_link(reader, element, path):
 def _parse_inertial(reader, element, path):
     reader.check(element, path, children=('origin', 'mass', 'inertia'))
     frame = reader.origin(element, path)
-    mass_element, inertia_element = (reader.only(element, tag, path) for tag in ('mass', 'inertia'))
+    mass_element, inertia_element = (reader.only(element, tag, path)
+                                     for tag in ('mass', 'inertia'))
     if mass_element is None or inertia_element is None:
         raise reader.error(path, 'needs <mass> and <inertia>')
     reader.check(mass_element, f'{path}/mass', required=('value',))
@@ -501,9 +509,10 @@ def _check_moves_inertia(robot, bodies, links):
     for (joint, members, _), link in reversed(list(zip(bodies, links))):
         carried = carried or link.mass > 0 or np.any(link.inertia) or np.any(link.added_mass)
         if not carried:
-            raise robot.error(joint.path, f'moves no mass: links {", ".join(m for m, _ in members)}'
-                                          f' and those after them have no <inertial> (the mass '
-                                          f'matrix would be singular)')
+            names = ', '.join(m for m, _ in members)
+            raise robot.error(joint.path, f'moves no mass: links {names} and those after them '
+                                          f'have no <inertial> (the mass matrix would be '
+                                          f'singular)')
 
 
 def load_urdf_arm(urdf_path, hydrodynamics_path, base_link=None, tip_link=None):

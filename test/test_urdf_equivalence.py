@@ -247,3 +247,19 @@ def test_cli_base_and_tip_link_select_a_shorter_chain(capsys, monkeypatch):
     assert main(args + ['link2']) == 0
     np.testing.assert_allclose(json.loads(capsys.readouterr().out)['ee_position'], [1, 0, 0],
                                atol=1e-15)
+
+
+def test_arm_options_helper_serves_any_sub_command():
+    """add_arm_arguments + load_arm_from_args on a fresh parser (how replay / check use them)."""
+    import argparse
+
+    from uwarm_manip.cli import add_arm_arguments, load_arm_from_args
+    parser = argparse.ArgumentParser()
+    add_arm_arguments(parser)
+    args = parser.parse_args(['--urdf', os.path.join(ROOT, 'config/urdf/rov_arm_6dof.urdf'),
+                              '--hydro', os.path.join(ROOT, 'config/urdf/rov_arm_6dof_hydro.yaml'),
+                              '--tip-link', 'wrist_pitch_link'])
+    arm = load_arm_from_args(args)
+    assert arm.dof == 5 and arm.joint_names[-1] == 'wrist_pitch_joint'
+    args = parser.parse_args(['--arm', os.path.join(ROOT, 'config/arms/paper_2link.yaml')])
+    assert load_arm_from_args(args).joint_names == ('joint1', 'joint2')

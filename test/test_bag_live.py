@@ -15,69 +15,23 @@ from test_bag_support import PAPER_ARM, PAPER_BAGS, ROOT, files_in
 
 rclpy = pytest.importorskip('rclpy')
 
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
-from rclpy.parameter import Parameter  # noqa: E402
-
 from uwarm_manip.arm_file import load_arm  # noqa: E402
 from uwarm_manip.bag.check import check  # noqa: E402
 from uwarm_manip.bag.output import AtomicOutputs, McapBagWriter  # noqa: E402
+from uwarm_manip.bag.live import record_live_run  # noqa: E402
 from uwarm_manip.bag.play import BagPlayer  # noqa: E402
-from uwarm_manip.bag.record import Recorder  # noqa: E402
 from uwarm_manip.cli import main  # noqa: E402
-from uwarm_manip.ros.messages import output_topics  # noqa: E402
-from uwarm_manip.ros.node import ManipulabilityMonitor  # noqa: E402
 
 TOL = 1e-9
 SCALED_WATER = '/manipulability_monitor/water/scaled/measure'
 
 
-def wait_for(predicate, timeout, what):
-    deadline = time.monotonic() + timeout
-    while not predicate():
-        if time.monotonic() > deadline:
-            raise AssertionError(f'timed out waiting for {what}')
-        time.sleep(0.02)
-
-
 @pytest.fixture(scope='module')
 def live_recording(tmp_path_factory):
     """A recording (MCAP path) of the monitor fed with the [0.7, 0.7] paper sweep at 5x."""
-    folder = tmp_path_factory.mktemp('live')
-    target = folder / 'live.mcap'
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    monitor = ManipulabilityMonitor(context=context, parameter_overrides=[
-        Parameter('arm_file', value=PAPER_ARM), Parameter('rate_hz', value=200.0),
-        Parameter('stale_timeout_s', value=30.0), Parameter('marker_rate_hz', value=0.0)])
-    topics = ['/joint_states'] + list(output_topics(monitor.settings.output))
-    recorder_node = rclpy.create_node('bag_test_recorder', context=context)
-    player_node = rclpy.create_node('bag_test_player', context=context)
-    executor = SingleThreadedExecutor(context=context)
-    for node in (monitor, recorder_node, player_node):
-        executor.add_node(node)
-    thread = threading.Thread(target=executor.spin, daemon=True)
-    thread.start()
-    try:
-        with AtomicOutputs() as outputs:
-            writer = McapBagWriter(outputs.scratch(target))
-            player = BagPlayer(player_node, PAPER_BAGS[1], rate=5.0)
-            recorder = Recorder(recorder_node, writer, topics)
-            wait_for(lambda: set(recorder.counts) >= set(topics) - {'/joint_states'}
-                     and monitor.count_subscribers(SCALED_WATER) > 0, 10, 'discovery')
-            assert player.wait_for_subscribers(10)
-            wait_for(lambda: '/joint_states' in recorder.counts, 10, 'input discovery')
-            assert player.run() == 101
-            wait_for(lambda: monitor.published_ticks > 0, 5, 'node output')
-            time.sleep(0.5)
-            recorder.stop()
-            counts = dict(recorder.counts)
-            writer.close(outputs.add(target))
-    finally:
-        executor.shutdown()
-        thread.join(timeout=5)
-        for node in (monitor, recorder_node, player_node):
-            node.destroy_node()
-        rclpy.shutdown(context=context)
+    target = tmp_path_factory.mktemp('live') / 'live.mcap'
+    counts, _ = record_live_run(PAPER_BAGS[1], target, PAPER_ARM, rate=5.0, parameters=[
+        ('rate_hz', 200.0), ('stale_timeout_s', 30.0), ('marker_rate_hz', 0.0)])
     return target, counts
 
 
@@ -166,6 +120,30 @@ def test_tampered_recordings_fail_check(live_recording, tmp_path, capsys):
         failing = [line for line in out.splitlines() if line.endswith('FAIL')]
         assert any(line.startswith(expected) or expected in line for line in failing), out
         assert out.strip().splitlines()[-1].startswith('FAIL')
+
+
+def test_float_topics_missing_their_first_messages_still_align(live_recording, tmp_path):
+    """A recorder that subscribed late to one topic: its messages shift against the ticks."""
+    from rosbags.highlevel import AnyReader
+    path, _ = live_recording
+    target = tmp_path / 'late.mcap'
+    with AtomicOutputs() as outputs:
+        writer = McapBagWriter(outputs.scratch(target))
+        seen = 0
+        with AnyReader([Path(path)]) as reader:
+            for con in reader.connections:
+                writer.add_topic(con.topic, con.msgtype, con.ext.offered_qos_profiles)
+            for con, log_ns, raw in reader.messages():
+                if con.topic == SCALED_WATER:
+                    seen += 1
+                    if seen <= 5:
+                        continue
+                writer.write(con.topic, log_ns, bytes(raw))
+        writer.close(outputs.add(target))
+    report = check(str(target), load_arm(PAPER_ARM))
+    assert not report.failed(TOL), '\n'.join(report.lines(TOL))
+    assert [d.count for d in report.deviations if d.source == SCALED_WATER] == \
+        [report.ticks - 5]
 
 
 def test_record_command_stops_cleanly_on_sigint(tmp_path):

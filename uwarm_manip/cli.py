@@ -113,7 +113,7 @@ def cmd_evaluate(args):
 
 def cmd_demo(args):
     from .demo import run_demo
-    return run_demo(args.out)
+    return run_demo(args.out, live=args.live)
 
 
 def cmd_paper(args):
@@ -251,6 +251,9 @@ def build_parser():
     p = sub.add_parser('demo', help='run the main job on the bundled example',
                        description='Run the bundled example and write its results to OUT.')
     p.add_argument('--out', default='out', help='output folder (default: out)')
+    p.add_argument('--live', action='store_true',
+                   help='also play the bag through the live monitor node (DDS), record the run '
+                        'and check it')
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser('paper', help="reproduce the paper's Section IV (Figs. 3-11)",

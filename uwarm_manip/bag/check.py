@@ -5,9 +5,11 @@ its diagnostics message (DiagnosticArray, header stamp = the JointState stamp th
 evaluated; STALE ticks are skipped); the input sample with that stamp (validated, and with the
 node's finite-difference velocity when the message had none, over the whole input sequence) is
 evaluated again with the water current the node reports in that tick. Compared per measure:
-the diagnostics values (full precision) and the Float64 topics, each Float64 message assigned
-to the tick whose diagnostics message has the nearest log time (the node publishes a tick's
-messages back to back, ticks are 1 / rate_hz apart). Deviation = |recorded - recomputed|,
+the diagnostics values (full precision) and the Float64 topics. A Float64 has no stamp: the
+k-th message of a topic belongs to the (k + offset)-th tick (one reliable publisher, messages
+in order), the offset (messages the recorder missed at the start) found near the log-time
+estimate as the one under which the values agree with the ticks' diagnostics, so a changed
+value cannot hide. Deviation = |recorded - recomputed|,
 relative to the largest |recomputed| of that measure in the run; saturation flags must agree.
 """
 import json
@@ -56,12 +58,12 @@ class CheckReport:
         out = [f'{self.ticks} output ticks matched to input stamps'
                f' ({self.unmatched_ticks} without input, {self.unassigned_floats} Float64 '
                f'messages unassigned, {self.rejected_inputs} input messages rejected)',
-               f'{"measure":34s} {"source":44s} {"n":>6s} {"max abs dev":>12s} '
+               f'{"measure":30s} {"source":52s} {"n":>6s} {"max abs dev":>12s} '
                f'{"max rel dev":>12s}  result']
         for d in self.deviations:
             text = 'FAIL' if d.failed(tol) else 'ok'
             extra = f' ({d.mismatches} saturation mismatches)' if d.mismatches else ''
-            out.append(f'{d.measure:34s} {d.source:44s} {d.count:6d} {d.max_abs:12.3e} '
+            out.append(f'{d.measure:30s} {d.source:52s} {d.count:6d} {d.max_abs:12.3e} '
                        f'{d.max_rel:12.3e}  {text}{extra}')
         out.append(f'{"FAIL" if self.failed(tol) else "PASS"} (tolerance {tol:g} relative)')
         return out
@@ -192,25 +194,48 @@ def check(bag, arm, topic='/joint_states', config=None):
             f'{medium}/scaled/min_acceleration'
         for kind in config.ellipsoids:
             topic_measure[measure_topic(config, medium, kind)] = f'{medium}/{kind}/measure'
-    tick_log = np.array([t[1] for t in ticks])
-    order = np.argsort(tick_log, kind='stable')
-    sorted_log = tick_log[order]
-    all_log = np.sort(np.array([t[1] for t in recording.ticks]))
+    # Float64 topics: the k-th message of a topic belongs to the (k + offset)-th tick (one
+    # publisher, reliable, in order); the offset absorbs messages the recorder missed at the
+    # start and is the one under which the values agree with the ticks' diagnostics.
+    tick_index = np.full(len(recording.ticks), -1)
+    tick_index[matched] = np.arange(len(matched))
+    tick_log = np.array([t[1] for t in recording.ticks])
     for float_topic, messages in recording.floats.items():
         if float_topic not in topic_measure or not messages:
             continue
         name = topic_measure[float_topic]
         log = np.array([m[0] for m in messages])
         values = np.array([m[1] for m in messages])
-        # nearest diagnostics tick (any, matched or not); keep only those of matched ticks
-        nearest_any = _nearest(all_log, log)
-        nearest = _nearest(sorted_log, log)
-        own = sorted_log[nearest] == all_log[nearest_any]
-        report.unassigned_floats += int(np.sum(~own))
-        index = order[nearest[own]]
+        reference = np.array([_value(t[2][name]) if name in t[2] else np.nan
+                              for t in recording.ticks])
+        offset = _alignment(values, reference, int(_nearest(tick_log, log[:1])[0]))
+        ticks_of = np.arange(len(values)) + offset
+        inside = (ticks_of >= 0) & (ticks_of < len(recording.ticks))
+        own = np.zeros(len(values), dtype=bool)
+        own[inside] = tick_index[ticks_of[inside]] >= 0
+        report.unassigned_floats += int(np.sum(~inside))
         report.deviations.append(_compare(name, float_topic, values[own],
-                                          expected[name][index]))
+                                          expected[name][tick_index[ticks_of[own]]]))
     return report
+
+
+ALIGNMENT_WINDOW = 64       # offsets tried on either side of the log-time estimate
+
+
+def _alignment(values, reference, estimate):
+    """Offset o (message k <-> tick k + o) with the fewest values differing from the ticks'
+    diagnostics `reference`, among offsets near `estimate`; ties go to the nearest."""
+    best = None
+    for offset in sorted(range(estimate - ALIGNMENT_WINDOW, estimate + ALIGNMENT_WINDOW + 1),
+                         key=lambda o: abs(o - estimate)):
+        k = np.arange(len(values))
+        inside = (k + offset >= 0) & (k + offset < len(reference))
+        if not inside.any():
+            continue
+        differ = int(np.sum(values[inside] != reference[k[inside] + offset]))
+        if best is None or differ < best[0]:
+            best = (differ, offset)
+    return best[1] if best else estimate
 
 
 def _nearest(sorted_times, times):

@@ -12,7 +12,7 @@ formulation from the library's recursive, vectorized one:
   complex-step differentiation (exact to round-off), so every function on the way accepts complex q;
 - G(q) = dV/dq of the potential energy (weight at the COM, buoyancy at the centre of buoyancy);
 - drag: brute-force double-exponential (tanh-sinh) quadrature of J_point^T f(x) along every
-  cylinder, split at the minimum of |w_n|; normal-flow moments by mpmath.quad in 30 digits;
+  cylinder, split at the minimum of |w_n|; normal-flow moments by mpmath.quad in 20 digits;
 - closed forms of the paper's planar 2-link arm (MODEL.md section 5, paper eq. 31 and 33).
 
 Units: SI (m, kg, s, rad, N, N m); twists [v_origin; omega] (linear part first) in link frames.
@@ -278,12 +278,17 @@ def drag_torques(arm, q, qd, current, density=None, rule=None):
     return total
 
 
-def mp_normal_flow_moments(a, b, digits=30):
+def mp_normal_flow_moments(a, b, digits=20):
     """I_k = int_0^1 s^k |a + s b| (a + s b) ds (k = 0, 1) by mpmath.quad in `digits` digits,
-    split at the minimum of |a + s b|; returns a (2, 3) float array."""
+    split at the minimum of |a + s b|; returns a (2, 3) float array. Computed for the unit-scaled
+    pair (a, b) / t and multiplied back by t^2 (I_k(t a, t b) = t^2 I_k(a, b), t > 0), since
+    mpmath's quadrature tolerance is absolute."""
+    scale = float(max(np.max(np.abs(a)), np.max(np.abs(b))))
+    if scale == 0.0:
+        return np.zeros((2, 3))
     with mpmath.workdps(digits):
-        a_mp = [mpmath.mpf(float(x)) for x in a]
-        b_mp = [mpmath.mpf(float(x)) for x in b]
+        a_mp = [mpmath.mpf(float(x)) / scale for x in a]
+        b_mp = [mpmath.mpf(float(x)) / scale for x in b]
         split = mpmath.mpf(affine_minimum(np.asarray(a, float), np.asarray(b, float)))
         bb = sum(x * x for x in b_mp)
         if bb > 0:
@@ -296,7 +301,7 @@ def mp_normal_flow_moments(a, b, digits=30):
                 def f(s, k=k, c=c):
                     w = [x + s * y for x, y in zip(a_mp, b_mp)]
                     return s ** k * mpmath.sqrt(sum(x * x for x in w)) * w[c]
-                out[k, c] = float(mpmath.quad(f, points))
+                out[k, c] = float(mpmath.quad(f, points) * mpmath.mpf(scale) ** 2)
     return out
 
 

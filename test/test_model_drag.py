@@ -1,6 +1,6 @@
 """Morison strip drag (MODEL.md sections 2-3) against brute-force quadrature.
 
-Oracles: mpmath.quad in 30 digits, split at the minimum of |w_n|, for the normal-flow moments
+Oracles: mpmath.quad in 20 digits, split at the minimum of |w_n|, for the normal-flow moments
 I_k = int_0^1 s^k |a + s b| (a + s b) ds; a tanh-sinh quadrature of J_point^T f(x) along every
 cylinder (split at the |w_n| minimum, itself checked against mpmath and for convergence) for the
 assembled joint torques D; Galilean invariance (current = relative velocity) and oddness.
@@ -27,14 +27,25 @@ def _flow_cases():
              ('zero at the far end', [-1.0, 2.0, 0.5], [1.0, -2.0, -0.5]),
              ('tiny rotation on a translation', [1.0, 0.5, 0.0], [1e-12, 0.0, 3e-13]),
              ('tiny everything', [3e-9, -1e-9, 0.0], [-6e-9, 1e-9, 1e-9])]
-    for k in range(8):
+    for k in range(7):
         b = rng.normal(size=3)
         side = np.cross(b, rng.normal(size=3))
         side /= np.linalg.norm(side)
-        s_star = [0.5, 0.0, 1.0, 0.37, -0.3, 1.4, 0.999, 0.02][k]
-        for h in (0.0, 1e-13, 1e-9, 1e-5, 1e-2, 0.3, 3.0, 100.0):
+        s_star = [0.5, 0.0, 1.0, 0.37, -0.3, 1.4, 0.999][k]
+        for h in (0.0, 1e-13, 1e-7, 1e-3, 0.3, 3.0, 100.0):
             a = -s_star * b + h * np.linalg.norm(b) * side
             cases.append((f's*={s_star} h={h:g}', a, b))
+    # branch points s* +- i h on Bernstein ellipses of [0, 1] with parameter rho around the
+    # library's closed-form / Gauss-Legendre switch (rho = 4): the hardest cases for either side
+    b = np.array([0.3, -1.0, 0.7])
+    side = np.cross(b, [1.0, 0.0, 0.0])
+    side /= np.linalg.norm(side)
+    for rho in (1.5, 2.01, 3.0, 3.999, 4.0001, 4.5, 6.0, 10.0):
+        for angle in (0.05, 0.8, 1.5, 2.6):
+            z = 0.5 * (rho * np.exp(1j * angle) + np.exp(-1j * angle) / rho)   # in [-1, 1] units
+            s_star, h = 0.5 * (z.real + 1.0), 0.5 * abs(z.imag)
+            cases.append((f'ellipse rho={rho} angle={angle}',
+                          -s_star * b + h * np.linalg.norm(b) * side, b))
     return cases
 
 

@@ -167,6 +167,25 @@ def test_current_acts_as_relative_velocity():
     assert np.all(np.einsum('kj,kj->k', at_rest[:, :3], shift) < 0)  # pushed along c
 
 
+@pytest.mark.parametrize('motion', ['pure translation', 'nearly pure translation',
+                                    'pure rotation', 'mixed'])
+@pytest.mark.parametrize('with_current', [False, True])
+def test_gantry_arm_drag_matches_brute_force(motion, with_current):
+    """Wet links that only translate (gantry moving, wrist still), almost only translate (wrist
+    rates 1e-9 rad/s: |w_n| nearly constant along each cylinder), only rotate, or both."""
+    rng = np.random.default_rng(31)
+    arm = _gantry_arm(rng)
+    q = rng.uniform(-1.0, 1.0, (3, 5))
+    gantry, wrist = {'pure translation': (1.0, 0.0), 'nearly pure translation': (1.0, 1e-9),
+                     'pure rotation': (0.0, 1.0), 'mixed': (1.0, 1.0)}[motion]
+    qd = rng.uniform(-1, 1, (3, 5)) * np.array([gantry] * 3 + [wrist] * 2)
+    current = rng.uniform(-0.5, 0.5, (3, 3)) if with_current else np.zeros((3, 3))
+    got = evaluate(arm, q, qd, current=current).media['water'].D
+    for k in range(3):
+        reference = oracles.drag_torques(arm, q[k], qd[k], current[k])
+        assert oracles.relative_error(got[k], reference) < 1e-12, k
+
+
 def test_translating_cylinder_closed_form():
     """A cylinder translating at velocity v normal to its axis: D = rho Cd r L |v| v along v."""
     arm = load_arm(oracles.arm_path('paper_2link.yaml'))

@@ -214,3 +214,20 @@ def test_bundled_arm_files_load(name, dof):
     assert arm.dof == dof
     assert all(j.link.cylinders for j in arm.joints)
     assert len(set(arm.joint_names)) == dof
+
+
+def test_rov_arm_numbers_match_its_comments():
+    """rov_arm_6dof.yaml says: 9.5 kg in air, 5.2 L displaced; tube inertias m r^2/2 along and
+    m (3 r^2 + L^2)/12 across (upper arm r 0.037, L 0.42; forearm r 0.035, L 0.27); effort
+    limits 60 N m (joints 1-3) and 15 N m (wrist)."""
+    arm = load_arm(oracles.arm_path('rov_arm_6dof.yaml'))
+    assert sum(j.link.mass for j in arm.joints) == pytest.approx(9.5, abs=1e-12)
+    assert sum(j.link.volume for j in arm.joints) == pytest.approx(5.19e-3, abs=1e-9)
+    for index, (mass, radius, length, along) in {1: (2.4, 0.037, 0.42, 0),
+                                                 3: (1.7, 0.035, 0.27, 1)}.items():
+        inertia = np.diag(arm.joints[index].link.inertia)
+        across = mass * (3 * radius ** 2 + length ** 2) / 12.0
+        assert inertia[along] == pytest.approx(mass * radius ** 2 / 2.0, rel=5e-3)
+        assert np.delete(inertia, along) == pytest.approx([across, across], rel=5e-3)
+    assert [j.effort_limit for j in arm.joints] == [60.0, 60.0, 60.0, 15.0, 15.0, 15.0]
+    assert arm.fluid_density == 1025.0

@@ -18,7 +18,7 @@ from .rigid_dynamics import coriolis_torques, gravity_buoyancy, mass_matrices
 MEDIA = ('water', 'air')
 ELLIPSOIDS = ('inertia_only', 'scaled', 'shifted')
 DRAG_MODELS = ('exact', 'paper')
-CHUNK = 512
+CHUNK = 1024
 
 
 @dataclass(frozen=True)

@@ -26,57 +26,64 @@ FAR_ELLIPSE = 4.0
 _SMALL_BATCH = 64
 
 
+def _dot_rows(x, y):
+    """Dot products of component-major vectors (3, ...) -> (...)."""
+    return x[0] * y[0] + x[1] * y[1] + x[2] * y[2]
+
+
 def _sqrt_moments(t, h):
     """Antiderivatives F_m(t) = int t^m sqrt(t^2 + h^2) dt, m = 0, 1, 2 (h >= 0)."""
     r = np.sqrt(t * t + h * h)
     positive = h > 0
     log_term = np.where(positive, np.arcsinh(t / np.where(positive, h, 1.0)), 0.0)
     f0 = 0.5 * (t * r + h * h * log_term)
-    f1 = r ** 3 / 3.0
-    f2 = t * (2.0 * t * t + h * h) * r / 8.0 - h ** 4 * log_term / 8.0
+    f1 = r * r * r / 3.0
+    h2 = h * h
+    f2 = t * (2.0 * t * t + h2) * r / 8.0 - h2 * h2 * log_term / 8.0
     return f0, f1, f2
 
 
 def _closed_form(b, beta, s_star, c, h):
-    """Moments for w_n = c + t b, t = s - s* in [-s*, 1 - s*], |w_n| = beta sqrt(t^2 + h^2)."""
+    """Moments for w_n = c + t b, t = s - s* in [-s*, 1 - s*], |w_n| = beta sqrt(t^2 + h^2).
+    Vectors are component-major (3, K); returns (2, 3, K)."""
     ends = _sqrt_moments(stack([-s_star, 1.0 - s_star]), h)        # each (2, K): lower, upper
     k0, k1, k2 = (beta * (f[1] - f[0]) for f in ends)
-    first = c * k0[:, None] + b * k1[:, None]
-    second = c * (k1 + s_star * k0)[:, None] + b * (k2 + s_star * k1)[:, None]
-    return stack([first, second], 1)
+    return stack([c * k0 + b * k1, c * (k1 + s_star * k0) + b * (k2 + s_star * k1)])
 
 
 def _gauss(a, b):
-    w = a + _NODES[:, None, None] * b                                # (nodes, K, 3)
-    f = np.sqrt(np.sum(w * w, -1))[..., None] * w
-    moments = _GAUSS_WEIGHTS @ f.reshape(GAUSS_NODES, -1)            # (2, K * 3)
-    return np.swapaxes(moments.reshape(2, -1, 3), 0, 1)
+    """Gauss-Legendre moments for component-major (3, K) a, b; returns (2, 3, K)."""
+    w = a[:, None, :] + _NODES[:, None] * b[:, None, :]               # (3, nodes, K)
+    f = np.sqrt(_dot_rows(w, w)) * w
+    return np.tensordot(_GAUSS_WEIGHTS, f, axes=([1], [1]))
 
 
 def normal_flow_moments(a, b):
     """I_k = int_0^1 s^k |a + s b| (a + s b) ds, k = 0, 1, for vectors a, b (..., 3);
     returns an array (..., 2, 3) holding I_0 and I_1."""
     shape = a.shape[:-1]
-    a, b = a.reshape(-1, 3), b.reshape(-1, 3)
-    beta2 = np.sum(b * b, -1)
+    # Component-major (3, K) copies: every operation below then runs over long contiguous rows.
+    a, b = (np.ascontiguousarray(x.reshape(-1, 3).T) for x in (a, b))
+    beta2 = _dot_rows(b, b)
     moving = beta2 > 0
-    s_star = np.where(moving, -np.sum(a * b, -1) / np.where(moving, beta2, 1.0), 0.5)
-    c = a + s_star[:, None] * b                         # normal velocity at the |w_n| minimum
+    s_star = np.where(moving, -_dot_rows(a, b) / np.where(moving, beta2, 1.0), 0.5)
+    c = a + s_star * b                                   # normal velocity at the |w_n| minimum
     beta = np.sqrt(beta2)
-    h = np.where(moving, np.sqrt(np.sum(c * c, -1)) / np.where(moving, beta, 1.0), 1.0)
-    # Bernstein-ellipse parameter of the branch points s* +- i h for the interval [0, 1].
-    semi = 0.5 * (np.hypot(2 * s_star, 2 * h) + np.hypot(2 * s_star - 2, 2 * h))
+    h = np.where(moving, np.sqrt(_dot_rows(c, c)) / np.where(moving, beta, 1.0), 1.0)
+    # Bernstein-ellipse parameter of the branch points s* +- i h for the interval [0, 1]:
+    # rho = A + sqrt(A^2 - 1), A the half sum of the distances to the foci 0 and 1 (scaled by 2).
+    h2 = 4.0 * h * h
+    semi = 0.5 * (np.sqrt(4.0 * s_star * s_star + h2) + np.sqrt((2.0 * s_star - 2.0) ** 2 + h2))
     near = moving & (semi + np.sqrt(np.maximum(semi * semi - 1.0, 0.0)) < FAR_ELLIPSE)
     if len(near) <= _SMALL_BATCH:       # few cylinders: both branches everywhere beats indexing
         safe = np.where(near, s_star, 0.5), np.where(near, h, 1.0)
-        out = np.where(near[:, None, None], _closed_form(b, beta, safe[0], c, safe[1]),
-                       _gauss(a, b))
+        out = np.where(near, _closed_form(b, beta, safe[0], c, safe[1]), _gauss(a, b))
     else:
-        out = np.empty(a.shape[:1] + (2, 3))
-        out[near] = _closed_form(b[near], beta[near], s_star[near], c[near], h[near])
+        out = np.empty((2, 3, len(near)))
+        out[..., near] = _closed_form(b[:, near], beta[near], s_star[near], c[:, near], h[near])
         far = ~near
-        out[far] = _gauss(a[far], b[far])
-    return out.reshape(shape + (2, 3))
+        out[..., far] = _gauss(a[:, far], b[:, far])
+    return np.moveaxis(out, -1, 0).reshape(shape + (2, 3))
 
 
 def _normal_flow(model: ArmModel, kin: ChainKinematics, current):

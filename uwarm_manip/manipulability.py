@@ -8,6 +8,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .symmetric_eigen import principal_axes
+
 # Eigenvalues of J J^T below this fraction of the largest count as zero in the pseudo-inverse
 # (singular values below ~3e-7 of the largest: beyond what eigh of J J^T resolves).
 PINV_RCOND = 1e-13
@@ -26,20 +28,13 @@ class Ellipsoid:
     torque_margin: np.ndarray
 
 
-def _principal(gram):
-    """Eigen-decomposition of symmetric PSD A A^T (..., m, m): descending eigenvalues clipped
-    at 0 and eigenvectors as rows, so that semi-axes = sqrt(eigenvalues)."""
-    values, vectors = np.linalg.eigh(gram)
-    return np.maximum(values[..., ::-1], 0.0), np.swapaxes(vectors[..., ::-1], -1, -2)
-
-
 def task_jacobian_pinv(jac):
     """Kinematic measure sqrt(det(J J^T)), pseudo-inverse J^+ (..., n, m) and numerical rank
     (...) of J (..., m, n), from the eigen-decomposition of J J^T. Directions whose eigenvalue is below
     PINV_RCOND of the largest are dropped (J^+ stays finite at singularities); where any is,
     J counts as singular and the measure is exactly 0."""
     gram = jac @ np.swapaxes(jac, -1, -2)
-    values, rows = _principal(gram)
+    values, rows = principal_axes(gram)
     keep = values > PINV_RCOND * values[..., :1]
     inverse = np.where(keep, 1.0 / np.where(keep, values, 1.0), 0.0)
     pinv = np.swapaxes(jac, -1, -2) @ (np.swapaxes(rows, -1, -2) * inverse[..., None, :]) @ rows
@@ -70,7 +65,7 @@ def ellipsoids(jac, jac_pinv, jdot_qd, mass, bias, tau_max, rank):
     scales[..., 0, :] = tau_max
     np.maximum(margin, 0.0, out=scales[..., 1, :])
     weighted = jac_minv[..., None, :, :] * scales[..., :, None, :]          # (..., 2, m, n)
-    values, axes = _principal(weighted @ np.swapaxes(weighted, -1, -2))
+    values, axes = principal_axes(weighted @ np.swapaxes(weighted, -1, -2))
     kept = np.arange(values.shape[-1]) < rank[..., None, None]        # directions J reaches
     semi_axes = np.where(kept, np.sqrt(values), 0.0)
     measure = np.prod(semi_axes, axis=-1)

@@ -9,7 +9,7 @@ formulation from the library's recursive, vectorized one:
   derivatives dT_i/dq_j by the product rule; body Jacobian columns are (T_i^-1 dT_i/dq_j)^vee;
 - M(q) = sum Jb_i^T (S_i + MA_i) Jb_i in link frames (Lagrange-Euler form);
 - C(q, qd) qd = Mdot qd - 1/2 d(qd^T M qd)/dq (Christoffel form), the derivatives of M by
-  complex-step differentiation (exact to round-off), so every function on the way accepts complex q;
+  complex-step differentiation (exact to round-off): every function on the way accepts complex q;
 - G(q) = dV/dq of the potential energy (weight at the COM, buoyancy at the centre of buoyancy);
 - drag: brute-force double-exponential (tanh-sinh) quadrature of J_point^T f(x) along every
   cylinder, split at the minimum of |w_n|; normal-flow moments by mpmath.quad in 20 digits;
@@ -377,7 +377,7 @@ def planar_2link_kinematics(q, qd, length=1.0):
     w1, w12 = qd[0], qd[0] + qd[1]
     tip = np.array([l * c1 + l * c12, l * s1 + l * s12])
     jac = np.array([[-l * s1 - l * s12, -l * s12], [l * c1 + l * c12, l * c12]])
-    jdot_qd = np.array([-l * c1 * w1 ** 2 - l * c12 * w12 ** 2, -l * s1 * w1 ** 2 - l * s12 * w12 ** 2])
+    jdot_qd = -l * np.array([c1 * w1 ** 2 + c12 * w12 ** 2, s1 * w1 ** 2 + s12 * w12 ** 2])
     return tip, jac, jdot_qd
 
 

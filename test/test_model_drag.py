@@ -230,7 +230,8 @@ def test_paper_figures_drag_opposes_tip_velocity(paper_arm, rate):
         qd = np.broadcast_to(qd, q.shape)
         result = evaluate(paper_arm, q, qd)
         water = result.media['water']
-        shift = -np.einsum('kij,kj->ki', result.J, np.linalg.solve(water.M, water.D[..., None])[..., 0])
+        accel = np.linalg.solve(water.M, water.D[..., None])[..., 0]
+        shift = -np.einsum('kij,kj->ki', result.J, accel)
         tip_velocity = np.einsum('kij,kj->ki', result.J, qd)
         cosine = np.einsum('ki,ki->k', shift, tip_velocity) / (
             np.linalg.norm(shift, axis=1) * np.linalg.norm(tip_velocity, axis=1))

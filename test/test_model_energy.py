@@ -67,8 +67,8 @@ def test_energy_is_conserved_without_drag(name, medium):
     q, qd, power = _simulate(arm, medium, q0, qd0, dt=1e-3, steps=150)
     assert np.all(power == 0.0)
     start, end = _energy(arm, medium, q[0], qd[0]), _energy(arm, medium, q[-1], qd[-1])
-    kinetic = np.max([[oracles.kinetic_energy(arm, a, b, medium == 'water') for a, b in zip(qk, vk)]
-                      for qk, vk in zip(q[::15], qd[::15])], axis=0)
+    kinetic = np.max([[oracles.kinetic_energy(arm, a, b, medium == 'water')
+                       for a, b in zip(qk, vk)] for qk, vk in zip(q[::15], qd[::15])], axis=0)
     assert np.all(kinetic > 0.1)                                  # J: the arms really move
     # RK4 drift here is ~1e-9 of the kinetic energy (it falls 16-fold per halved step, so it is
     # the integrator's); a non-conservative model term would show at ~1e-3 or more.

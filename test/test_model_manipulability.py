@@ -174,7 +174,8 @@ def test_stretched_2link_arm_is_singular_without_nan():
             terms = sample.media[medium]
             for kind in ELLIPSOIDS:
                 ellipsoid = terms.ellipsoid(kind)
-                assert ellipsoid.measure < SINGULAR_RTOL * regular.media[medium].inertia_only.measure
+                reference = regular.media[medium].inertia_only.measure
+                assert ellipsoid.measure < SINGULAR_RTOL * reference
                 np.testing.assert_allclose(ellipsoid.axes @ ellipsoid.axes.T, np.eye(2),
                                            atol=1e-12)
             # J+ drops the singular direction: the scaled centre is the part of Jdot qd outside
@@ -368,7 +369,8 @@ def test_fig3_water_ellipse_inside_air_ellipse(paper_arm):
             e = sample.media[medium].inertia_only
             grams[medium] = e.axes.T @ np.diag(e.semi_axes ** 2) @ e.axes
         assert np.linalg.eigvalsh(grams['air'] - grams['water']).min() > 0
-        assert sample.media['water'].inertia_only.measure < sample.media['air'].inertia_only.measure
+        water, air = (sample.media[m].inertia_only.measure for m in ('water', 'air'))
+        assert water < air
 
 
 def test_fig4_fig5_gravity_scaled_and_shifted(paper_arm):

@@ -40,35 +40,27 @@ def test_link_mass_is_the_papers():
 
 
 @pytest.mark.parametrize('kind, extra', [('thin_rod', 0.0), ('solid', MASS * RADIUS ** 2 / 4)])
-def test_mass_matrix_closed_form_air_and_water(arms, kind, extra):
+def test_mass_matrix_and_gravity_closed_forms_air_and_water(arms, kind, extra):
     rng = np.random.default_rng(31)
     q, qd = _states(rng, 12)
     result = evaluate(arms[kind], q, qd)
     for k in range(len(q)):
-        air = oracles.planar_2link_mass(q[k], MASS, extra_inertia=extra)
-        water = oracles.planar_2link_mass(q[k], MASS, extra_inertia=extra, inertia_factor=1.1)
-        assert oracles.relative_error(result.media['air'].M[k], air) < RTOL
-        assert oracles.relative_error(result.media['water'].M[k], water) < RTOL
+        for medium, factor, displaced in (('air', 1.0, 0.0), ('water', 1.1, DISPLACED)):
+            terms = result.media[medium]
+            mass = oracles.planar_2link_mass(q[k], MASS, extra_inertia=extra,
+                                             inertia_factor=factor)
+            assert oracles.relative_error(terms.M[k], mass) < RTOL
+            gravity = oracles.planar_2link_gravity(q[k], MASS, displaced)
+            assert oracles.relative_error(terms.G[k], gravity) < RTOL
 
 
 def test_paper_equation_31_at_a_printed_state(arms):
-    """Eq. (31) with m_hat = 1.1 m, l = 1, theta2 = pi/2 (cos = 0): [[5/3, 1/3], [1/3, 1/3]] m_hat."""
+    """Eq. (31) with m_hat = 1.1 m, l = 1, theta2 = pi/2 (cos = 0):
+    [[5/3, 1/3], [1/3, 1/3]] m_hat."""
     m_hat = 1.1 * MASS
     result = evaluate(arms['thin_rod'], [0.3, math.pi / 2], [0.0, 0.0])
     expected = m_hat * np.array([[5.0 / 3.0, 1.0 / 3.0], [1.0 / 3.0, 1.0 / 3.0]])
     np.testing.assert_allclose(result.media['water'].M, expected, rtol=1e-13, atol=1e-12)
-
-
-@pytest.mark.parametrize('kind', ['thin_rod', 'solid'])
-def test_gravity_closed_form_air_and_water(arms, kind):
-    rng = np.random.default_rng(33)
-    q, qd = _states(rng, 12)
-    result = evaluate(arms[kind], q, qd)
-    for k in range(len(q)):
-        air = oracles.planar_2link_gravity(q[k], MASS, 0.0)
-        water = oracles.planar_2link_gravity(q[k], MASS, DISPLACED)
-        assert oracles.relative_error(result.media['air'].G[k], air) < RTOL
-        assert oracles.relative_error(result.media['water'].G[k], water) < RTOL
 
 
 def test_gravity_horizontal_arm_by_hand(arms):

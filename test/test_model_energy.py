@@ -55,12 +55,19 @@ def _energy(arm, medium, q, qd):
 
 
 CASES = [('paper_2link.yaml', 'air'), ('paper_2link.yaml', 'water'),
-         ('rov_arm_6dof.yaml', 'air'), ('rov_arm_6dof.yaml', 'water')]
+         ('rov_arm_6dof.yaml', 'air'), ('rov_arm_6dof.yaml', 'water'),
+         ('random RPRP arm', 'air'), ('random RPRP arm', 'water')]
+
+
+def _case_arm(name):
+    if name.startswith('random'):      # general PSD added mass, prismatic joints, buoyancy
+        return oracles.random_arm(np.random.default_rng(5), n=4)
+    return load_arm(oracles.arm_path(name))
 
 
 @pytest.mark.parametrize('name, medium', CASES)
 def test_energy_is_conserved_without_drag(name, medium):
-    arm = _dry(load_arm(oracles.arm_path(name)))
+    arm = _dry(_case_arm(name))
     rng = np.random.default_rng(len(name))
     q0 = rng.uniform(-1.5, 1.5, (3, arm.dof))
     qd0 = rng.uniform(-1.0, 1.0, (3, arm.dof))

@@ -329,6 +329,20 @@ def test_single_sample_has_no_batch_axis_and_bad_shapes_raise():
         evaluate(arm, [0.1, 0.2], [0.0, 0.0], drag='quadratic')
 
 
+def test_arm_model_input_and_sub_batches():
+    """evaluate accepts the ArmModel as well as the Arm; sample(slice) gives a sub-batch."""
+    arm = _arm('rov_arm_6dof.yaml')
+    rng = np.random.default_rng(4)
+    q, qd = rng.uniform(-1, 1, (5, 6)), rng.uniform(-1, 1, (5, 6))
+    from_arm, from_model = evaluate(arm, q, qd), evaluate(arm.model, q, qd)
+    np.testing.assert_array_equal(from_arm.media['water'].bias, from_model.media['water'].bias)
+    part = from_arm.sample(slice(1, 4))
+    assert part.q.shape == (3, 6) and part.media['air'].scaled.axes.shape == (3, 3, 3)
+    np.testing.assert_array_equal(part.media['air'].M, from_arm.media['air'].M[1:4])
+    with pytest.raises(TypeError):
+        evaluate('rov_arm_6dof.yaml', q, qd)
+
+
 def test_single_q_with_batched_qd_or_current_loses_no_sample():
     """A single q (n,) with N velocities or currents must not silently return only the first
     sample: either all N come back, or it is a ValueError."""

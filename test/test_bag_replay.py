@@ -131,7 +131,14 @@ def test_chunking_and_worker_pool_do_not_change_the_result(tmp_path):
     arm = load_arm(ROV_ARM)
     replay(ROV_BAGS[0], arm, csv=str(tmp_path / 'one.csv'), jobs=1)
     replay(ROV_BAGS[1], arm, csv=str(tmp_path / 'pool.csv'), jobs=2, chunk_size=97)
-    assert (tmp_path / 'one.csv').read_bytes() == (tmp_path / 'pool.csv').read_bytes()
+    header, one = read_csv(tmp_path / 'one.csv')
+    header_pool, pool = read_csv(tmp_path / 'pool.csv')
+    assert header == header_pool and len(one) == len(pool) == 1500
+    assert [r[0] for r in one] == [r[0] for r in pool]
+    # equal to round-off: the core's batch arithmetic depends slightly on the batch size
+    np.testing.assert_allclose(np.array([r[1:] for r in one], dtype=float),
+                               np.array([r[1:] for r in pool], dtype=float), rtol=1e-10,
+                               atol=1e-300)
 
 
 def test_current_option_reaches_the_model(tmp_path):
@@ -144,21 +151,31 @@ def test_current_option_reaches_the_model(tmp_path):
     assert not np.allclose(csv_column(header, rows, 'water/scaled/measure'), still)
 
 
-def test_missing_velocities_use_backward_differences_and_bad_messages_are_skipped(tmp_path):
+@pytest.mark.parametrize('jobs, chunk', [(1, 2048), (2, 7)])
+def test_missing_velocities_use_backward_differences_and_bad_messages_are_skipped(
+        tmp_path, jobs, chunk):
+    """Every 4th message carries velocities, the others none (node: backward differences
+    against the previous accepted sample); three bad messages are skipped. Small chunks in a
+    pool put chunk boundaries everywhere the estimate needs the previous chunk."""
     arm = load_arm(PAPER_ARM)
     t = 1_000_000_000 + 20_000_000 * np.arange(40)
     q = np.column_stack([np.sin(t * 1e-9), np.cos(2 * t * 1e-9)])
-    messages = [(s, ('joint2', 'x', 'joint1'), [qk[1], 9.0, qk[0]], []) for s, qk in zip(t, q)]
-    messages[10] = (t[10], ('joint1', 'joint2'), [np.nan, 0.0], [])          # non-finite
+    v = np.column_stack([np.cos(t * 1e-9), -2 * np.sin(2 * t * 1e-9)])
+    given = np.arange(40) % 4 == 2
+    messages = [(s, ('joint2', 'x', 'joint1'), [qk[1], 9.0, qk[0]],
+                 [vk[1], 0.0, vk[0]] if g else []) for s, qk, vk, g in zip(t, q, v, given)]
+    messages[11] = (t[11], ('joint1', 'joint2'), [np.nan, 0.0], [])          # non-finite
     messages[20] = (t[20], ('joint1',), [0.3], [])                           # missing joint
-    messages[30] = (t[30], ('joint1', 'joint2'), [0.1, 0.2], [1.0])          # length mismatch
+    messages[33] = (t[33], ('joint1', 'joint2'), [0.1, 0.2], [1.0])          # length mismatch
     write_joint_state_bag(str(tmp_path / 'b.mcap'), messages)
-    summary = replay(str(tmp_path / 'b.mcap'), arm, csv=str(tmp_path / 'b.csv'), jobs=1)
+    summary = replay(str(tmp_path / 'b.mcap'), arm, csv=str(tmp_path / 'b.csv'), jobs=jobs,
+                     chunk_size=chunk)
     assert summary.rejected == 3 and summary.samples == 37
-    keep = np.array([k not in (10, 20, 30) for k in range(40)])
-    tk, qk = t[keep], q[keep]
+    keep = np.array([k not in (11, 20, 33) for k in range(40)])
+    tk, qk, vk, gk = t[keep], q[keep], v[keep], given[keep]
     expected_qd = np.zeros_like(qk)
     expected_qd[1:] = (qk[1:] - qk[:-1]) / ((tk[1:] - tk[:-1]) * 1e-9)[:, None]
+    expected_qd[gk] = vk[gk]
     header, rows = read_csv(tmp_path / 'b.csv')
     for j, name in enumerate(arm.joint_names):
         np.testing.assert_allclose(csv_column(header, rows, f'q/{name}'), qk[:, j], rtol=REL)

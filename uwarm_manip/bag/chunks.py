@@ -78,14 +78,31 @@ class ChunkJob:
 
 
 @dataclass
+class RawJob:
+    """Serialized JointStates to decode, then evaluate like a ChunkJob with `csv` and
+    `current` (no node messages: those need running sample indices)."""
+    raws: list
+    joint_names: tuple
+    path: str
+    cdr: bool = True
+    csv: bool = False
+    current: Optional[Tuple[float, float, float]] = None
+
+
+@dataclass
 class ChunkResult:
     """stamp_ns (N,), columns (measure_columns), csv_text or None, and messages as
-    (topic, stamp_ns, serialized CDR bytes) in publication order."""
+    (topic, stamp_ns, serialized CDR bytes) in publication order. From a RawJob: `decoded`
+    is the decoded SampleChunk (rejections included), and `pending` is True when some
+    messages had no velocities: then nothing is evaluated yet, because the node's velocity
+    estimate needs every earlier sample (the caller fills them in order and evaluates)."""
     first_index: int
     stamp_ns: np.ndarray
     columns: dict
     csv_text: Optional[str]
     messages: List[Tuple[str, int, bytes]]
+    decoded: object = None
+    pending: bool = False
 
 
 _WORKER_ARM = {}
@@ -98,6 +115,21 @@ def init_worker(arm):
 
 def run_worker_job(job):
     return run_job(_WORKER_ARM['arm'], job)
+
+
+def run_raw_job(arm, job):
+    """Decode a RawJob's messages; evaluate them unless velocities must be estimated."""
+    from .source import decode_raw_chunk
+    chunk = decode_raw_chunk(job.raws, job.joint_names, job.path, job.cdr)
+    if not chunk.qd_from_message.all():
+        return ChunkResult(0, chunk.stamp_ns, None, None, [], decoded=chunk, pending=True)
+    result = run_job(arm, ChunkJob(chunk, csv=job.csv, current=job.current))
+    result.decoded = chunk
+    return result
+
+
+def run_worker_raw_job(job):
+    return run_raw_job(_WORKER_ARM['arm'], job)
 
 
 def run_job(arm, job):

@@ -14,10 +14,11 @@ import time
 from collections import deque
 from dataclasses import dataclass
 
-from .chunks import ChunkJob, csv_header, init_worker, run_job, run_worker_job
+from .chunks import (ChunkJob, RawJob, csv_header, init_worker, run_job, run_raw_job,
+                     run_worker_job, run_worker_raw_job)
 from .output import AtomicOutputs, McapBagWriter, check_mcap_target, check_target
 from .progress import Progress
-from .source import DEFAULT_CHUNK, BagError, JointStateSource
+from .source import DEFAULT_CHUNK, BagError, JointStateSource, fill_velocities
 
 NODE_QOS_DEPTH = 10     # the node's publishers: reliable, volatile, keep last 10 (rclpy default)
 
@@ -39,12 +40,13 @@ def default_jobs():
                else (os.cpu_count() or 1))
 
 
-def ordered_results(arm, jobs, workers, window=None):
-    """ChunkResults of `jobs` (an iterator of ChunkJob) in order: in-process for one worker,
-    else in a process pool with at most `window` (default 2 x workers) chunks in flight."""
+def ordered_results(arm, jobs, workers, raw=False, window=None):
+    """ChunkResults of `jobs` (an iterator of ChunkJob, or of RawJob with `raw`) in order:
+    in-process for one worker, else in a process pool with at most `window` (default
+    2 x workers) chunks in flight."""
     if workers <= 1:
         for job in jobs:
-            yield run_job(arm, job)
+            yield run_raw_job(arm, job) if raw else run_job(arm, job)
         return
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
@@ -56,13 +58,29 @@ def ordered_results(arm, jobs, workers, window=None):
     pending = deque()
     try:
         for job in jobs:
-            pending.append(pool.submit(run_worker_job, job))
+            pending.append(pool.submit(run_worker_raw_job if raw else run_worker_job, job))
             if len(pending) >= window:
                 yield pending.popleft().result()
         while pending:
             yield pending.popleft().result()
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _velocity_estimator(arm):
+    from ..ros.messages import VelocityEstimator
+    return VelocityEstimator(arm.dof)
+
+
+def _complete(arm, result, estimator, source, csv, current):
+    """A RawJob's result in order: its rejections counted, the node's velocity estimate run
+    over its samples, and the chunk evaluated here if that estimate was needed."""
+    chunk = result.decoded
+    source.rejections.merge(chunk.rejections, chunk.first_rejection, chunk.last_rejection)
+    fill_velocities(estimator, chunk)
+    if result.pending:
+        result = run_job(arm, ChunkJob(chunk, csv=bool(csv), current=current))
+    return result
 
 
 def node_output_config(arm, **overrides):
@@ -115,11 +133,18 @@ def replay(bag, arm, topic='/joint_states', out=None, csv=None, plot=None, every
             from .plot import SeriesKeeper
             keeper = SeriesKeeper()
         progress = Progress(source.message_count, 'replay')
-        jobs_iter = (ChunkJob(chunk, csv=bool(csv), messages=bool(out), every=every,
-                              current=current, config=config) for chunk in source.chunks())
+        if out:     # node messages need running sample indices: decode here, in order
+            jobs_iter = (ChunkJob(chunk, csv=bool(csv), messages=True, every=every,
+                                  current=current, config=config) for chunk in source.chunks())
+        else:       # decode in the workers too
+            jobs_iter = (RawJob(raws, arm.joint_names, str(bag), source.cdr, csv=bool(csv),
+                                current=current) for raws in source.raw_chunks())
+            estimator = _velocity_estimator(arm)
         samples = 0
         try:
-            for result in ordered_results(arm, jobs_iter, workers):
+            for result in ordered_results(arm, jobs_iter, workers, raw=not out):
+                if not out:
+                    result = _complete(arm, result, estimator, source, csv, current)
                 samples += len(result.stamp_ns)
                 if table:
                     table.write(result.csv_text)
@@ -144,6 +169,9 @@ def replay(bag, arm, topic='/joint_states', out=None, csv=None, plot=None, every
                 writer.abort()
             if table:
                 table.close()
+        if samples == 0:
+            raise BagError(f'{bag}: topic {topic}: no usable JointState message '
+                           f'({source.rejections.summary()})')
         rejected = source.rejections.total
         if rejected and not quiet:
             print(f'uwarm-manip replay: warning: {source.rejections.summary()}', file=sys.stderr)

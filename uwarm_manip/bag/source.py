@@ -36,6 +36,8 @@ class SampleChunk:
     first_index: int
     rejections: dict = field(default_factory=dict)
     last_rejection: str = ''
+    seconds: np.ndarray = None      # the node's float stamps (decoded in a worker only)
+    first_rejection: str = ''
 
     def __len__(self):
         return len(self.stamp_ns)
@@ -55,6 +57,15 @@ class Rejections:
             self.first = str(error)
         self.last = str(error)
         self.counts[error.reason] += 1
+
+    def merge(self, counts, first, last):
+        """Add the rejections of a chunk decoded elsewhere."""
+        if not counts:
+            return
+        if not self.counts:
+            self.first = first
+        self.last = last
+        self.counts.update(counts)
 
     @property
     def total(self):
@@ -127,19 +138,27 @@ def topic_connections(reader, path, topic, msgtype=JOINT_STATE_TYPE):
 MAX_CDR_TRAILING_PADDING = 7
 
 
-def deserialize(reader, raw, msgtype):
-    """A message of an open AnyReader, accepting Fast-CDR's trailing alignment padding."""
+def deserialize_raw(store, raw, msgtype, cdr=True):
+    """One serialized message (CDR, or ROS 1 when not `cdr`) with a rosbags type store,
+    accepting Fast-CDR's trailing alignment padding."""
+    if not cdr:
+        return store.deserialize_ros1(raw, msgtype)
     try:
-        return reader.deserialize(raw, msgtype)
+        return store.deserialize_cdr(raw, msgtype)
     except Exception:
-        if not reader.is2 or len(raw) < 4:
+        if len(raw) < 4:
             raise
-        msgdef = reader.typestore.get_msgdef(msgtype)
+        msgdef = store.get_msgdef(msgtype)
         func = msgdef.deserialize_cdr_le if raw[1] else msgdef.deserialize_cdr_be
-        message, end = func(memoryview(raw)[4:], 0, msgdef.cls, reader.typestore)
+        message, end = func(memoryview(raw)[4:], 0, msgdef.cls, store)
         if len(raw) - 4 - end > MAX_CDR_TRAILING_PADDING:
             raise
         return message
+
+
+def deserialize(reader, raw, msgtype):
+    """A message of an open AnyReader (see deserialize_raw)."""
+    return deserialize_raw(reader.typestore, raw, msgtype, cdr=reader.is2)
 
 
 def iter_messages(reader, path, connections, start=None, stop=None, with_connection=False):
@@ -156,9 +175,10 @@ def iter_messages(reader, path, connections, start=None, stop=None, with_connect
         raise BagError(f'{path}: damaged or truncated bag ({_reason(exc)})') from None
 
 
-class SampleExtractor:
-    """JointState message -> (stamp_ns, q, qd) exactly as the node does it, with a fast path for
-    the common case (the same joint-name list as the previous message, already validated).
+class JointStateDecoder:
+    """JointState message -> (stamp_ns, q, qd or None, stamp seconds) exactly as the node
+    validates it, with a fast path for the common case (the same joint-name list as the
+    previous message, already validated).
 
     The fast path only skips work whose outcome is known: names already validated by
     `joint_state_to_sample`, array lengths equal, values finite; anything else goes through
@@ -168,14 +188,12 @@ class SampleExtractor:
     def __init__(self, joint_names):
         messages = _messages_module()
         self._to_sample = messages.joint_state_to_sample
-        self._error = messages.JointStateError
-        self._estimator = messages.VelocityEstimator(len(joint_names))
+        self.error = messages.JointStateError
         self.joint_names = tuple(joint_names)
         self._names = None          # last validated name list (a list, compared with ==)
         self._index = None
 
     def __call__(self, msg):
-        """(stamp_ns, q, qd); raises JointStateError like the node's validation."""
         names = msg.name
         stamp = msg.header.stamp
         q = qd = None
@@ -197,8 +215,22 @@ class SampleExtractor:
             lookup = {name: k for k, name in enumerate(self._names)}
             self._index = np.array([lookup[n] for n in self.joint_names], dtype=np.intp)
         seconds = stamp.sec + stamp.nanosec * 1e-9     # the node's time_to_seconds
-        qd, source = self._estimator.update(q, qd, seconds)
-        return stamp.sec * 1_000_000_000 + stamp.nanosec, q, qd, source == 'message'
+        return stamp.sec * 1_000_000_000 + stamp.nanosec, q, qd, seconds
+
+
+class SampleExtractor:
+    """JointStateDecoder + the node's VelocityEstimator: message -> (stamp_ns, q, qd,
+    qd_from_message) in message order; raises JointStateError like the node's validation."""
+
+    def __init__(self, joint_names):
+        self.decode = JointStateDecoder(joint_names)
+        self._error = self.decode.error
+        self.estimator = _messages_module().VelocityEstimator(len(joint_names))
+
+    def __call__(self, msg):
+        stamp_ns, q, qd, seconds = self.decode(msg)
+        qd, source = self.estimator.update(q, qd, seconds)
+        return stamp_ns, q, qd, source == 'message'
 
 
 class JointStateSource:
@@ -278,3 +310,85 @@ class JointStateSource:
         if index + fill == 0:
             raise BagError(f'{self.path}: topic {self.topic}: no usable JointState message '
                            f'({self.rejections.summary()})')
+
+    def raw_chunks(self):
+        """Lists of at most `chunk_size` serialized messages in log-time order, to be decoded
+        by `decode_raw_chunk` (in worker processes)."""
+        batch = []
+        try:
+            for _, _, raw in self.reader.messages(connections=self.connections):
+                batch.append(bytes(raw))
+                if len(batch) == self.chunk_size:
+                    yield batch
+                    batch = []
+        except BagError:
+            raise
+        except Exception as exc:  # rosbags raises many types on damaged data
+            raise BagError(f'{self.path}: damaged or truncated bag ({_reason(exc)})') from None
+        if batch:
+            yield batch
+
+    @property
+    def cdr(self):
+        """True for rosbag2 (CDR) messages, False for ROS 1."""
+        return self.reader.is2
+
+
+_STORES = {}
+_DECODERS = {}
+
+
+def _typestore(cdr):
+    from rosbags.typesys import Stores, get_typestore
+    key = Stores.ROS2_JAZZY if cdr else Stores.ROS1_NOETIC
+    if key not in _STORES:
+        _STORES[key] = get_typestore(key)
+    return _STORES[key]
+
+
+def decode_raw_chunk(raws, joint_names, path, cdr=True):
+    """Serialized JointStates -> a SampleChunk (first_index 0) with `seconds`, the rows whose
+    message had no velocities marked in qd_from_message (their qd is NaN until
+    `fill_velocities`), and the chunk's rejections. Damaged data raises BagError."""
+    store = _typestore(cdr)
+    decode = _DECODERS.setdefault(tuple(joint_names), JointStateDecoder(joint_names))
+    rejections = Rejections()
+    n, size = len(joint_names), len(raws)
+    stamps = np.empty(size, dtype=np.int64)
+    seconds = np.empty(size)
+    q, qd = np.empty((size, n)), np.full((size, n), np.nan)
+    given = np.ones(size, dtype=bool)
+    fill = 0
+    for raw in raws:
+        try:
+            msg = deserialize_raw(store, raw, JOINT_STATE_TYPE, cdr)
+        except Exception as exc:
+            raise BagError(f'{path}: damaged or truncated bag ({_reason(exc)})') from None
+        try:
+            stamps[fill], q[fill], velocity, seconds[fill] = decode(msg)
+        except decode.error as exc:
+            rejections.add(exc)
+            continue
+        if velocity is None:
+            given[fill] = False
+        else:
+            qd[fill] = velocity
+        fill += 1
+    return SampleChunk(stamps[:fill], q[:fill], qd[:fill], given[:fill], 0,
+                       dict(rejections.counts), rejections.last, seconds[:fill],
+                       rejections.first)
+
+
+def fill_velocities(estimator, chunk):
+    """Run the node's VelocityEstimator over a decoded chunk in order: rows without message
+    velocities get the estimate; a chunk with velocities throughout only moves the
+    estimator's state to its last sample (what updating with every row would leave)."""
+    if not len(chunk):
+        return
+    if chunk.qd_from_message.all():
+        estimator.update(chunk.q[-1], chunk.qd[-1], chunk.seconds[-1])
+        return
+    for k in range(len(chunk)):
+        given = chunk.qd_from_message[k]
+        chunk.qd[k], _ = estimator.update(chunk.q[k], chunk.qd[k] if given else None,
+                                          chunk.seconds[k])

@@ -1,0 +1,147 @@
+#!/usr/bin/env python3
+"""Bag replay throughput and peak memory (issue 4 benchmark).
+
+Generates a bag of N JointState messages of the 6-joint arm (plus gripper joint) into a temp
+folder (never into the repository), then measures in one run:
+  1. the ceiling: rosbags' plain read + deserialize of every message (one process);
+  2. replay without output (batch evaluation in worker processes): samples/s, peak memory;
+  3. replay with MCAP output (the node's messages, markers every 10th sample) on the first
+     M messages: samples/s, peak memory.
+Peak memory is the largest summed RSS of the process and its workers, sampled every 50 ms
+(psutil). Targets: >= 30,000 samples/s without output, < 500 MB.
+
+Usage: python bench/bench_replay.py [--messages 1000000] [--output-messages 20000] [--jobs J]
+"""
+import argparse
+import os
+import shutil
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from uwarm_manip.arm_file import load_arm  # noqa: E402
+from uwarm_manip.bag.output import write_joint_state_bag  # noqa: E402
+from uwarm_manip.bag.replay import default_jobs, replay  # noqa: E402
+
+ARM = ROOT / 'config' / 'arms' / 'rov_arm_6dof.yaml'
+RATE_HZ = 500                # message rate of the generated bag
+
+
+class PeakMemory:
+    """Largest summed RSS (bytes) of this process and its children while active."""
+
+    def __init__(self, period=0.05):
+        import psutil
+        self.process = psutil.Process()
+        self.period, self.peak = period, 0
+        self._stop = threading.Event()
+
+    def _total(self):
+        total = self.process.memory_info().rss
+        for child in self.process.children(recursive=True):
+            try:
+                total += child.memory_info().rss
+            except Exception:       # a worker that just exited
+                pass
+        return total
+
+    def _run(self):
+        while not self._stop.is_set():
+            self.peak = max(self.peak, self._total())
+            self._stop.wait(self.period)
+
+    def __enter__(self):
+        self._thread = threading.Thread(target=self._run, daemon=True)
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self._stop.set()
+        self._thread.join()
+        self.peak = max(self.peak, self._total())
+
+
+def messages(count, joint_names, seed=1):
+    """A random-walk-free smooth motion: each joint a sum of two sines (rad), exact velocity."""
+    rng = np.random.default_rng(seed)
+    amplitude = rng.uniform(0.2, 1.0, (2, len(joint_names)))
+    frequency = rng.uniform(0.05, 0.5, (2, len(joint_names)))
+    names = list(joint_names) + ['gripper_jaw_joint']
+    t0 = 1_700_000_000 * 10**9
+    for k in range(count):
+        t = k / RATE_HZ
+        phase = 2 * np.pi * frequency * t
+        q = (amplitude * np.sin(phase)).sum(axis=0)
+        qd = (amplitude * 2 * np.pi * frequency * np.cos(phase)).sum(axis=0)
+        yield (t0 + k * (10**9 // RATE_HZ), names, np.append(q, 0.02), np.append(qd, 0.0))
+
+
+def read_deserialize(path):
+    """rosbags alone: read and deserialize every message; returns (count, seconds)."""
+    from rosbags.highlevel import AnyReader
+    start, count = time.perf_counter(), 0
+    with AnyReader([Path(path)]) as reader:
+        for con, _, raw in reader.messages():
+            reader.deserialize(raw, con.msgtype)
+            count += 1
+    return count, time.perf_counter() - start
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--messages', type=int, default=1_000_000)
+    parser.add_argument('--output-messages', type=int, default=20_000)
+    parser.add_argument('--jobs', type=int, default=None)
+    parser.add_argument('--keep', metavar='DIR', help='generate into DIR and keep the bags')
+    args = parser.parse_args(argv)
+    arm = load_arm(str(ARM))
+    jobs = args.jobs or default_jobs()
+    folder = args.keep or tempfile.mkdtemp(prefix='uwarm_bench_replay_')
+    os.makedirs(folder, exist_ok=True)
+    big = os.path.join(folder, f'joint_states_{args.messages}.mcap')
+    small = os.path.join(folder, f'joint_states_{args.output_messages}.mcap')
+    try:
+        for path, count in ((big, args.messages), (small, args.output_messages)):
+            if not os.path.exists(path):
+                start = time.perf_counter()
+                write_joint_state_bag(path, messages(count, arm.joint_names))
+                print(f'generated {path}: {count} messages, '
+                      f'{os.path.getsize(path) / 1e6:.0f} MB in {time.perf_counter() - start:.0f} s')
+        print(f'machine: {os.cpu_count()} cores, load average '
+              f'{", ".join(f"{v:.2f}" for v in os.getloadavg())}; replay jobs {jobs}')
+        count, seconds = read_deserialize(big)
+        print(f'ceiling  rosbags read + deserialize: {count / seconds:10,.0f} msgs/s '
+              f'({count} in {seconds:.1f} s, one process)')
+        with PeakMemory() as memory:
+            summary = replay(big, arm, jobs=jobs, quiet=True)
+        print(f'replay   no output:                  {summary.rate:10,.0f} samples/s '
+              f'({summary.samples} in {summary.seconds:.1f} s), peak memory '
+              f'{memory.peak / 1e6:.0f} MB')
+        out = os.path.join(folder, 'replay_out.mcap')
+        with PeakMemory() as memory:
+            summary = replay(small, arm, out=out, every=10, jobs=jobs, quiet=True)
+        print(f'replay   MCAP output (every 10):     {summary.rate:10,.0f} samples/s '
+              f'({summary.samples} in {summary.seconds:.1f} s, {os.path.getsize(out) / 1e6:.0f} '
+              f'MB written), peak memory {memory.peak / 1e6:.0f} MB')
+        start = time.perf_counter()
+        from uwarm_manip.evaluation import evaluate
+        rows = np.random.default_rng(0).uniform(-1, 1, (20_000, 2 * arm.dof))
+        evaluate(arm, rows[:, :arm.dof], rows[:, arm.dof:])
+        per_sample = (time.perf_counter() - start) / len(rows)
+        print(f'core     batch evaluate (one core):  {1 / per_sample:10,.0f} samples/s '
+              f'({per_sample * 1e6:.1f} us/sample)')
+    finally:
+        if not args.keep:
+            shutil.rmtree(folder, ignore_errors=True)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -363,7 +363,8 @@ def planar_2link_mass(q, mass, length=1.0, extra_inertia=0.0, inertia_factor=1.0
 def planar_2link_gravity(q, mass, displaced, length=1.0, g=9.81):
     """Paper eq. (33) (MODEL.md 6: nabla = displaced water mass) for gravity -g along y: the
     holding torques 1/2 (m1 - V1) g l c1 + (m2 - V2) g (l c1 + 1/2 l c12), 1/2 (m2 - V2) g l c12.
-    (The paper prints the joint-2 entry with the opposite sign convention.)"""
+    (The OCR'd eq. (33) carries mixed signs; these are the physical holding torques of MODEL.md
+    section 3, G = -sum J_c^T m g + buoyancy, for gravity along -y.)"""
     net, l = (mass - displaced) * g, length
     c1, c12 = np.cos(q[0]), np.cos(q[0] + q[1])
     return np.array([0.5 * net * l * c1 + net * (l * c1 + 0.5 * l * c12), 0.5 * net * l * c12])

@@ -55,7 +55,7 @@ def _gauss(a, b):
     """Gauss-Legendre moments for component-major (3, K) a, b; returns (2, 3, K)."""
     w = a[:, None, :] + _NODES[:, None] * b[:, None, :]               # (3, nodes, K)
     f = np.sqrt(_dot_rows(w, w)) * w
-    return np.tensordot(_GAUSS_WEIGHTS, f, axes=([1], [1]))
+    return np.swapaxes(_GAUSS_WEIGHTS @ f, 0, 1)                     # (3, 2, K) -> (2, 3, K)
 
 
 def normal_flow_moments(a, b):
@@ -83,7 +83,7 @@ def normal_flow_moments(a, b):
         out[..., near] = _closed_form(b[:, near], beta[near], s_star[near], c[:, near], h[near])
         far = ~near
         out[..., far] = _gauss(a[:, far], b[:, far])
-    return np.moveaxis(out, -1, 0).reshape(shape + (2, 3))
+    return out.transpose(2, 0, 1).reshape(shape + (2, 3))
 
 
 def _normal_flow(model: ArmModel, kin: ChainKinematics, current):
@@ -115,7 +115,7 @@ def drag_torques(model: ArmModel, kin: ChainKinematics, current, density):
     i0, i1 = moments[..., 0, :], moments[..., 1, :]
     gain = (density * model.cylinder_cd * model.cylinder_radius * model.cylinder_length)[:, None]
     force = gain * i0                                    # minus the fluid force on the cylinder
-    lever = cross(model.cylinder_ends[:, None], np.moveaxis(moments, -2, 0))  # start x I0, span x I1
+    lever = cross(model.cylinder_ends[:, None], moments.transpose(2, 0, 1, 3))  # start x I0, span x I1
     moment = gain * (lever[0] + lever[1])
     return _cylinder_torques(model, kin, np.concatenate([force, moment], -1))
 

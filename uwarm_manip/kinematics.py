@@ -104,7 +104,7 @@ def chain_kinematics(model: ArmModel, q, qd) -> ChainKinematics:
     stacked = np.concatenate([body_v, body_sw], 2) * model.moves_columns     # (N, i, 6, j)
 
     world = stack([velocity, omega, accel, alpha], 2)                       # (N, n, 4, 3)
-    v_b, w_b, a_b, alpha_b = np.moveaxis(world @ rotation, 2, 0)
+    v_b, w_b, a_b, alpha_b = (world @ rotation).transpose(2, 0, 1, 3)
     last = n - 1
     tip_jac_w = twist_w
     tip_jac_v = twist_v + cross(twist_w, origin[:, last, None])

@@ -31,8 +31,8 @@ def principal_axes(gram):
 
 
 def _canonical_sign(rows):
-    index = np.argmax(np.abs(rows), axis=-1)[..., None]
-    flip = np.take_along_axis(rows, index, axis=-1) < 0.0
+    """Flip each row whose largest-magnitude component is negative (max < -min)."""
+    flip = rows.max(axis=-1, keepdims=True) < -rows.min(axis=-1, keepdims=True)
     return np.where(flip, -rows, rows)
 
 

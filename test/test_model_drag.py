@@ -222,10 +222,12 @@ def test_no_drag_in_air_and_with_zero_density():
 @pytest.mark.parametrize('rate', [0.7, 1.5])
 def test_paper_figures_drag_opposes_tip_velocity(paper_arm, rate):
     """MODEL.md section 5 (Figs. 7, 9, 11): the drag part of the centre shift -J M^-1 D points
-    against the tip velocity J qd (cosine below -0.85) at x = 0.2 ... 1.8."""
+    against the tip velocity J qd (cosine below -0.85) at x = 0.2 ... 1.8, and from x = 0.8 on
+    it is smallest for [w, -w] (link 2 moves slowly relative to the water)."""
     x = np.arange(0.2, 1.81, 0.2)
     q2 = 2.0 * np.arccos(x / 2.0)
     q = np.stack([-q2 / 2.0, q2], 1)
+    sizes = []
     for qd in ([rate, rate], [-rate, -rate], [rate, -rate]):
         qd = np.broadcast_to(qd, q.shape)
         result = evaluate(paper_arm, q, qd)
@@ -236,3 +238,6 @@ def test_paper_figures_drag_opposes_tip_velocity(paper_arm, rate):
         cosine = np.einsum('ki,ki->k', shift, tip_velocity) / (
             np.linalg.norm(shift, axis=1) * np.linalg.norm(tip_velocity, axis=1))
         assert np.all(cosine < -0.85), (qd[0], cosine)
+        sizes.append(np.linalg.norm(shift, axis=1))
+    beyond = x >= 0.8 - 1e-9
+    assert np.all(sizes[2][beyond] < np.minimum(sizes[0], sizes[1])[beyond])

@@ -112,8 +112,9 @@ def main(argv=None):
             if not os.path.exists(path):
                 start = time.perf_counter()
                 write_joint_state_bag(path, messages(count, arm.joint_names))
+                elapsed = time.perf_counter() - start
                 print(f'generated {path}: {count} messages, '
-                      f'{os.path.getsize(path) / 1e6:.0f} MB in {time.perf_counter() - start:.0f} s')
+                      f'{os.path.getsize(path) / 1e6:.0f} MB in {elapsed:.0f} s')
         print(f'machine: {os.cpu_count()} cores, load average '
               f'{", ".join(f"{v:.2f}" for v in os.getloadavg())}; replay jobs {jobs}')
         count, seconds = read_deserialize(big)

@@ -71,7 +71,8 @@ def test_truncated_or_corrupted_bag(capsys, outdir, tmp_path):
 
 
 def test_topic_not_present_lists_the_topics(capsys, outdir):
-    err = assert_bad_input(capsys, outdir, replay_args(FETCH_BAG, outdir), 'no topic /joint_states',
+    err = assert_bad_input(capsys, outdir, replay_args(FETCH_BAG, outdir),
+                           'no topic /joint_states',
                            'calibration_joint_states (sensor_msgs/msg/JointState, 61 msgs)')
     assert 'topics in the bag' in err
 

@@ -25,7 +25,8 @@ def expected_measures(arm, q, qd, current=None):
         out['kinematic/measure'].append(float(e.kinematic_measure))
         for medium in MEDIA:
             for kind in ELLIPSOIDS:
-                out[f'{medium}/{kind}/measure'].append(float(e.media[medium].ellipsoid(kind).measure))
+                ellipsoid = e.media[medium].ellipsoid(kind)
+                out[f'{medium}/{kind}/measure'].append(float(ellipsoid.measure))
             scaled = e.media[medium].scaled
             out[f'{medium}/scaled/saturated'].append(bool(scaled.saturated))
             out[f'{medium}/scaled/min_acceleration'].append(

@@ -14,7 +14,7 @@ relative to the largest |recomputed| of that measure in the run; saturation flag
 """
 import json
 from dataclasses import dataclass, field
-from typing import Dict, List
+from typing import List
 
 import numpy as np
 

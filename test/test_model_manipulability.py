@@ -294,6 +294,52 @@ def test_batch_equals_single_calls():
                 assert ea.saturated == eb.saturated
 
 
+def _assert_same_ellipsoids(batch_sample, single, semi_rtol=1e-9):
+    for medium in MEDIA:
+        for kind in ELLIPSOIDS:
+            ea, eb = batch_sample.media[medium].ellipsoid(kind), single.media[medium].ellipsoid(kind)
+            scale = max(eb.semi_axes[0], 1e-300)
+            np.testing.assert_allclose(ea.semi_axes, eb.semi_axes, rtol=semi_rtol,
+                                       atol=1e-7 * scale)
+            np.testing.assert_allclose(ea.measure, eb.measure, rtol=semi_rtol,
+                                       atol=1e-7 * scale ** len(eb.semi_axes))
+            distinct = np.abs(np.diff(eb.semi_axes)) > 1e-6 * scale
+            for k in range(len(eb.semi_axes)):       # directions of distinct semi-axes, up to sign
+                if (k == 0 or distinct[k - 1]) and (k == len(distinct) or distinct[k]):
+                    assert abs(ea.axes[k] @ eb.axes[k]) == pytest.approx(1.0, abs=1e-8)
+            centre_scale = max(1.0, np.abs(single.Jdot_qd).max(), np.abs(eb.center).max())
+            np.testing.assert_allclose(ea.center, eb.center, rtol=0, atol=1e-11 * centre_scale)
+            assert ea.saturated == eb.saturated
+
+
+def test_large_6dof_batch_follows_definitions_and_equals_single_calls():
+    """Large stacks of 3x3 Gram matrices may be decomposed differently from single samples (a
+    closed form instead of LAPACK): a 300-sample batch of the 6-joint arm, with singular
+    (wrist centre at the stretched elbow) and saturating samples mixed in, against the
+    definitions and against single calls."""
+    arm = dataclasses.replace(_arm('rov_arm_6dof.yaml'), tool=np.array([0.0, 0.0, -0.12]))
+    arm = _with_limits(arm, [60.0, 25.0, 60.0, 15.0, 15.0, 15.0])
+    rng = np.random.default_rng(300)
+    q = rng.uniform(-2.5, 2.5, (300, 6))
+    qd = rng.uniform(-1.5, 1.5, (300, 6))
+    singular = np.arange(7, 300, 50)
+    q[singular, 2] = math.atan2(0.35, 0.05) - math.pi / 2.0
+    batch = evaluate(arm, q, qd)
+    tau_max = np.array([j.effort_limit for j in arm.joints])
+    saturated = batch.media['water'].scaled.saturated
+    assert 0 < saturated.sum() < 300                   # both kinds are in the batch
+    for k in sorted(set(range(0, 300, 23)) | set(singular) | set(np.flatnonzero(saturated)[:3])):
+        sample = batch.sample(k)
+        _assert_all_finite(sample)
+        single = evaluate(arm, q[k], qd[k])
+        _assert_same_ellipsoids(sample, single)
+        if k in singular:
+            assert sample.kinematic_measure == 0.0 or \
+                sample.kinematic_measure < SINGULAR_RTOL * np.linalg.norm(sample.J, 2) ** 3
+        else:
+            _check_definitions(sample, tau_max)
+
+
 def test_large_batch_equals_single_calls_across_internal_chunks():
     """Large batches may be evaluated in pieces: samples on both sides of any piece boundary
     (every index of a 1100-sample batch is checked against the oracle-free single call)."""

@@ -9,6 +9,7 @@ manipulability_monitor:
     ellipsoids: [inertia_only, scaled, shifted]
     marker_scale: 0.002            # m drawn per m/s^2 (the 6-DOF arm reaches ~20-250 m/s^2)
     marker_rate_hz: 30.0           # MarkerArray rate, Hz (0 = every tick); RViz needs no more
+    diagnostics_rate_hz: 10.0      # /diagnostics rate, Hz (0 = every tick); level changes go at once
     water_current: [0.0, 0.0, 0.0] # m/s, base frame; the water_current topic overrides it
     warn_measure: 0.0              # diagnostics WARN below this scaled water measure (0 = off)
     error_measure: 0.0             # diagnostics ERROR below it; saturation is always ERROR

@@ -95,7 +95,7 @@ def ros():
     monitor = ManipulabilityMonitor(context=context, parameter_overrides=[
         Parameter('arm_file', value='config/arms/rov_arm_6dof.yaml'),
         Parameter('rate_hz', value=50.0), Parameter('stale_timeout_s', value=30.0),
-        Parameter('marker_rate_hz', value=0.0)])
+        Parameter('marker_rate_hz', value=0.0), Parameter('diagnostics_rate_hz', value=0.0)])
     topics = output_topics(monitor.settings.output)
     probe = Probe(topics, context=context)
     executor = SingleThreadedExecutor(context=context)
@@ -306,3 +306,30 @@ def test_stale_then_fresh_again(ros):
         assert diag.status[0].level == DiagnosticStatus.OK
     finally:
         monitor.set_parameters([Parameter('stale_timeout_s', value=30.0)])
+
+
+def test_rate_limited_diagnostics_go_out_at_once_when_the_level_changes(ros):
+    executor, monitor, probe = ros
+    names = list(monitor.arm.joint_names)
+    weak, strong = Q, np.array([0.3, -0.4, 0.3, 0.1, -0.6, 0.2])
+    measures = [float(evaluate(monitor.arm, q, QD).media['water'].scaled.measure)
+                for q in (weak, strong)]
+    assert measures[0] < measures[1]
+    warn = float(np.mean(measures))
+    assert monitor.set_parameters([Parameter('diagnostics_rate_hz', value=0.5),
+                                   Parameter('warn_measure', value=warn)])[0].successful
+    try:
+        diag = publish_and_wait(ros, names, weak, QD, settle=0.05)      # first: WARN
+        assert diag.status[0].level == DiagnosticStatus.WARN
+        diag = publish_and_wait(ros, names, strong, QD, settle=0.05)    # level change: at once
+        assert diag.status[0].level == DiagnosticStatus.OK
+        probe.clear()
+        stamp = next_stamp()
+        probe.send(names, strong * 1.01, QD, stamp)                     # same level: held back
+        spin_until(executor, lambda: probe.received[f'{PREFIX}/kinematic/measure'],
+                   what='the measures of the third state')
+        spin_for(executor, 0.2)
+        assert probe.diagnostics_for(stamp) is None
+    finally:
+        monitor.set_parameters([Parameter('diagnostics_rate_hz', value=0.0),
+                                Parameter('warn_measure', value=0.0)])

@@ -316,9 +316,10 @@ def _check_sample(evaluation, config):
                          f'{"".join(evaluation.task_space)}')
 
 
-def build_messages(evaluation, stamp, config, status, markers=True):
+def build_messages(evaluation, stamp, config, status, markers=True, diagnostics=True):
     """[(topic, message)] for one tick, in `output_topics` order; `stamp` (builtin_interfaces
-    Time, the JointState stamp) goes into the diagnostics and marker headers."""
+    Time, the JointState stamp) goes into the diagnostics and marker headers. markers=False /
+    diagnostics=False leave out the MarkerArray / the DiagnosticArray (rate-limited outputs)."""
     _check_sample(evaluation, config)
     out = [(kinematic_topic(config), Float64(data=float(evaluation.kinematic_measure)))]
     for medium in config.media:
@@ -329,10 +330,11 @@ def build_messages(evaluation, stamp, config, status, markers=True):
         if 'scaled' in config.ellipsoids:
             out.append((min_acceleration_topic(config, medium),
                         Float64(data=min_acceleration(result.scaled))))
-    level, message = diagnostic_level(evaluation, config)
-    values = [('stamp', time_to_seconds(stamp)), ('level', LEVEL_NAMES[level])]
-    values += _evaluation_values(evaluation) + _status_values(status)
-    out.append((DIAGNOSTICS_TOPIC, _diagnostics(stamp, config, level, message, values)))
+    if diagnostics:
+        level, message = diagnostic_level(evaluation, config)
+        values = [('stamp', time_to_seconds(stamp)), ('level', LEVEL_NAMES[level])]
+        values += _evaluation_values(evaluation) + _status_values(status)
+        out.append((DIAGNOSTICS_TOPIC, _diagnostics(stamp, config, level, message, values)))
     if markers:
         out.append((markers_topic(config), marker_array(evaluation, stamp, config)))
     return out

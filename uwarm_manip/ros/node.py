@@ -1,9 +1,16 @@
 """The online monitor: sensor_msgs/JointState in; measures, diagnostics and ellipsoid markers out.
 
-Every incoming JointState is validated and turned into a sample (velocity by finite differences
-when the message has none); a timer at `rate_hz` evaluates only the latest sample (no backlog)
-with the core `evaluate` and publishes what `messages.build_messages` returns for it, stamped
-with the JointState stamp. See docs/node.md for topics and parameters.
+Each tick (a timer at `rate_hz`) first takes every JointState that arrived since the previous
+tick, in order, validating each and turning it into a sample (velocity by finite differences
+when the message has none); then it evaluates only the latest sample (no backlog) with the core
+`evaluate` and publishes what `messages.build_messages` returns for it, stamped with the
+JointState stamp. See docs/node.md for topics and parameters.
+
+Why the tick takes the JointStates itself: rclpy's Python executor costs about half a
+millisecond per callback, so a 1 kHz joint_states subscription served by the executor would use
+more CPU than the model. The subscription belongs to a small companion node
+(`<name>_input`, same namespace) that is never spun; the tick drains its queue with the
+subscription's take (as rclpy's own wait_for_message does).
 """
 import sys
 import time
@@ -11,10 +18,11 @@ from dataclasses import dataclass
 
 import numpy as np
 import rclpy
+from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import Vector3Stamped
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
@@ -24,12 +32,14 @@ from ..paths import resolve_user_path
 from ..urdf import parse_urdf, urdf_description_arm
 from .joint_states import (REJECT_REASONS, JointStateError, VelocityEstimator,
                            joint_state_to_sample)
-from .messages import NODE_NAME, MonitorStatus, build_messages, output_topics, stale_messages
+from .messages import (NODE_NAME, MonitorStatus, build_messages, diagnostic_level, output_topics,
+                       stale_messages)
 from .parameters import PARAMETERS, default_value, descriptor, settings_from
 
 STALE_REPEAT_S = 1.0          # while stale, STALE diagnostics are repeated this often, s
 WARN_THROTTLE_S = 5.0         # rejected-input warnings at most this often, s
 LATENCY_HISTORY = 200_000     # latencies kept for the shutdown statistics
+INPUT_DEPTH = 200             # joint_states queue (KEEP_LAST): 0.2 s of 1 kHz input
 
 
 @dataclass
@@ -37,8 +47,48 @@ class _Sample:
     q: np.ndarray
     qd: np.ndarray
     stamp: object             # builtin_interfaces/Time of the JointState
-    received_ns: int          # time.perf_counter_ns() at receipt (latency)
-    received_s: float         # time.monotonic() at receipt (staleness)
+    received_ns: int          # system time of arrival at this process, ns (latency)
+    received_s: float         # time.monotonic() when taken (staleness)
+
+
+class RateLimiter:
+    """Decides whether a rate-limited output goes out now: at most `rate_hz` (0 = always)."""
+
+    def __init__(self, rate_hz):
+        self.period = 1.0 / rate_hz if rate_hz > 0.0 else 0.0
+        self.last = -np.inf
+
+    def due(self, now, force=False):
+        if force or now - self.last >= self.period:
+            self.last = now
+            return True
+        return False
+
+
+class PolledSubscription:
+    """A subscription that the owner reads with `take()` instead of an executor callback. It
+    lives on a companion node that is never added to an executor, so arrivals cost no executor
+    wake-up."""
+
+    def __init__(self, owner, msg_type, topic, depth):
+        self.node = rclpy.create_node(f'{owner.get_name()}_input', context=owner.context,
+                                      namespace=owner.get_namespace(),
+                                      start_parameter_services=False, enable_rosout=False)
+        self.subscription = self.node.create_subscription(msg_type, topic, lambda _: None,
+                                                          depth)
+
+    def take(self):
+        """(message, arrival system time ns) of the oldest queued message, or None."""
+        sub = self.subscription
+        with sub.handle:
+            taken = sub.handle.take_message(sub.msg_type, False)
+        if taken is None:
+            return None
+        msg, info = taken
+        return msg, info.get('received_timestamp') or time.time_ns()
+
+    def destroy(self):
+        self.node.destroy_node()
 
 
 # The URDF route (docs/urdf.md), read-only string parameters; '' = not given.
@@ -95,7 +145,7 @@ class ManipulabilityMonitor(Node):
         self._dirty = False              # a new sample or new settings since the last tick
         self._stale_published = None     # monotonic time of the last STALE publication
         self._started = time.monotonic()
-        self._last_markers = -np.inf
+        self._last_level = None          # diagnostics level last published
         self._current_topic = None       # water current from the topic, overrides the parameter
         self._received = 0
         self._rejected = {reason: 0 for reason in REJECT_REASONS}
@@ -108,7 +158,7 @@ class ManipulabilityMonitor(Node):
         self._publishers_by_topic = {}
         self._timer = None
         self._apply(self.settings)
-        self.create_subscription(JointState, 'joint_states', self._on_joint_state, 10)
+        self._input = PolledSubscription(self, JointState, 'joint_states', INPUT_DEPTH)
         self.create_subscription(Vector3Stamped, 'water_current', self._on_current, 10)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.get_logger().info(
@@ -147,7 +197,8 @@ class ManipulabilityMonitor(Node):
             if self._timer is not None:
                 self.destroy_timer(self._timer)
             self._timer = self.create_timer(1.0 / settings.rate_hz, self._on_timer)
-        self._last_markers = -np.inf
+        self._marker_rate = RateLimiter(settings.marker_rate_hz)
+        self._diagnostics_rate = RateLimiter(settings.diagnostics_rate_hz)
         self._dirty = True
 
     # ------------------------------------------------------------ input
@@ -158,8 +209,16 @@ class ManipulabilityMonitor(Node):
         self.get_logger().warning(f'rejected JointState ({sum(self._rejected.values())} so '
                                   f'far): {text}', throttle_duration_sec=WARN_THROTTLE_S)
 
-    def _on_joint_state(self, msg):
-        received_ns, received_s = time.perf_counter_ns(), time.monotonic()
+    def _take_joint_states(self):
+        """Process every queued JointState in arrival order (at most 2 x INPUT_DEPTH a tick)."""
+        for _ in range(2 * INPUT_DEPTH):
+            taken = self._input.take()
+            if taken is None:
+                return
+            self._on_joint_state(*taken)
+
+    def _on_joint_state(self, msg, received_ns):
+        received_s = time.monotonic()
         try:
             q, qd, stamp_s = joint_state_to_sample(msg, self.arm.joint_names)
         except JointStateError as exc:
@@ -213,12 +272,14 @@ class ManipulabilityMonitor(Node):
 
     def _on_timer(self):
         self.ticks += 1
+        self._take_joint_states()
         now = time.monotonic()
         settings = self.settings
         sample = self._latest
         if sample is None or now - sample.received_s > settings.stale_timeout_s:
             if self._stale_published is None or now - self._stale_published >= STALE_REPEAT_S:
                 self._stale_published = now
+                self._last_level = DiagnosticStatus.STALE
                 self._publish(stale_messages(self.get_clock().now().to_msg(), settings.output,
                                              self.status(now)))
             return
@@ -227,15 +288,19 @@ class ManipulabilityMonitor(Node):
             return
         self._dirty = False
         evaluation = evaluate(self.arm, sample.q, sample.qd, current=self.water_current)
-        markers = (settings.marker_rate_hz == 0.0
-                   or now - self._last_markers >= 1.0 / settings.marker_rate_hz)
-        if markers:
-            self._last_markers = now
+        level, _ = diagnostic_level(evaluation, settings.output)
+        markers = self._marker_rate.due(now)
+        diagnostics = self._diagnostics_rate.due(now, force=level != self._last_level)
+        self._last_level = level
         self._publish(build_messages(evaluation, sample.stamp, settings.output,
-                                     self.status(now), markers=markers))
+                                     self.status(now), markers=markers, diagnostics=diagnostics))
         self._latencies[self.published_ticks % LATENCY_HISTORY] = (
-            time.perf_counter_ns() - sample.received_ns) * 1e-9
+            time.time_ns() - sample.received_ns) * 1e-9
         self.published_ticks += 1
+
+    def destroy_node(self):
+        self._input.destroy()
+        return super().destroy_node()
 
     def latency_summary(self):
         """One line: ticks, published ticks and receipt -> publication latency p50/p99/max."""
@@ -261,7 +326,9 @@ def main(args=None):
     code = 0
     try:
         node = ManipulabilityMonitor()
-        rclpy.spin(node)
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        executor.spin()
     except (ArmFileError, ValueError, ParameterException) as exc:
         print(f'{NODE_NAME}: error: {exc}', file=sys.stderr)
         code = 2

@@ -30,6 +30,9 @@ PARAMETERS = {
     'marker_scale': (0.002, 'metres drawn per m/s^2 of ellipsoid semi-axis', (1e-9, 1e3), False),
     'marker_rate_hz': (30.0, 'ellipsoid MarkerArray rate, Hz (markers go out with every tick '
                        'at most; 0 = every tick)', (0.0, 2000.0), False),
+    'diagnostics_rate_hz': (10.0, '/diagnostics rate while the level stays the same, Hz (a '
+                            'level change is published at once; 0 = every tick)', (0.0, 2000.0),
+                            False),
     'water_current': (None, 'water velocity [x, y, z] in the base frame, m/s; the '
                       'water_current topic overrides it; default: the arm file\'s', None, False),
     'warn_measure': (0.0, 'diagnostics WARN below this scaled water measure (0 = off)',
@@ -65,10 +68,12 @@ def default_value(name, arm):
 
 @dataclass(frozen=True)
 class MonitorSettings:
-    """Validated node settings: rate_hz, marker_rate_hz (0 = every tick), stale_timeout_s (s),
+    """Validated node settings: rate_hz, marker_rate_hz and diagnostics_rate_hz (0 = every
+    tick), stale_timeout_s (s),
     water_current (3,) m/s base frame, output (what and how to publish)."""
     rate_hz: float
     marker_rate_hz: float
+    diagnostics_rate_hz: float
     stale_timeout_s: float
     water_current: np.ndarray
     output: OutputConfig
@@ -120,6 +125,8 @@ def settings_from(values, arm):
         raise ValueError(f'bad parameter type: {exc}') from None
     return MonitorSettings(rate_hz=_number('rate_hz', values['rate_hz']),
                            marker_rate_hz=_number('marker_rate_hz', values['marker_rate_hz']),
+                           diagnostics_rate_hz=_number('diagnostics_rate_hz',
+                                                       values['diagnostics_rate_hz']),
                            stale_timeout_s=output.stale_timeout_s,
                            water_current=_vector3('water_current', values['water_current']),
                            output=output)

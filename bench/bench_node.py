@@ -1,0 +1,171 @@
+"""Benchmark of the online monitor node: 1 kHz JointState of the 6-joint arm in, node at 100 and
+500 Hz, each for --duration s (default 30).
+
+The node runs as its own process (the installed console script with config/monitor.yaml, in a
+private DDS domain); this script feeds it from a thread and listens to /diagnostics. Figures:
+  publication rate  kinematic measures received per second over the window (one per evaluated
+                    tick)
+  dropped ticks     rate x window - measures received (ticks that published nothing)
+  latency (node)    JointState receipt -> last publication of its tick, measured inside the node
+                    (includes the wait for the next tick), p50 / p99 / max over the whole run
+  latency (e2e)     JointState stamp (feeder wall clock at publication) -> /diagnostics arrival
+                    here (diagnostics go out at diagnostics_rate_hz, 10 Hz): node latency plus
+                    two DDS hops and this process's scheduling
+  CPU               node process user + system time / window, % of one core (psutil)
+Run it on a quiet machine for figures to quote; under load they are upper bounds.
+"""
+import argparse
+import os
+import random
+import re
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SCRIPT = os.path.join(ROOT, '.venv', 'bin', 'manipulability_monitor')
+SUMMARY = re.compile(r'ticks (\d+), published (\d+), received (\d+), rejected (\d+)'
+                     r'(?:, latency ms p50 ([\d.]+) p99 ([\d.]+) max ([\d.]+))?')
+
+
+def _feeder(publisher, names, rate_hz, stop):
+    """Publish JointState at rate_hz (a smooth motion with velocities) until `stop` is set."""
+    import numpy as np
+    from sensor_msgs.msg import JointState
+    amplitude = np.array([0.6, 0.4, 0.5, 0.8, 0.6, 1.0])
+    omega = np.array([0.5, 0.7, 0.9, 1.1, 1.3, 1.5])
+    period = 1.0 / rate_hz
+    next_time = time.perf_counter()
+    msg = JointState(name=list(names))
+    while not stop.is_set():
+        now_wall = time.time()
+        t = time.perf_counter()
+        msg.position = (amplitude * np.sin(omega * t)).tolist()
+        msg.velocity = (amplitude * omega * np.cos(omega * t)).tolist()
+        msg.header.stamp.sec = int(now_wall)
+        msg.header.stamp.nanosec = int((now_wall - int(now_wall)) * 1e9)
+        publisher.publish(msg)
+        next_time += period
+        delay = next_time - time.perf_counter()
+        if delay > 0:
+            time.sleep(delay)
+        else:
+            next_time = time.perf_counter()        # fell behind: do not burst
+
+
+def run_case(rate_hz, input_hz, duration, warmup=3.0, extra_args=()):
+    import numpy as np
+    import psutil
+    import rclpy
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+    from rclpy.executors import SingleThreadedExecutor
+    from sensor_msgs.msg import JointState
+    from std_msgs.msg import Float64
+
+    from uwarm_manip.arm_file import load_arm
+    from uwarm_manip.paths import package_file
+
+    arm = load_arm(package_file('config/arms/rov_arm_6dof.yaml'))
+    env = dict(os.environ, ROS_DOMAIN_ID=str(random.SystemRandom().randint(101, 200)),
+               ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    os.environ.update(env)
+    node = subprocess.Popen([SCRIPT, '--ros-args', '--params-file', 'config/monitor.yaml',
+                             '-p', f'rate_hz:={float(rate_hz)}', *extra_args],
+                            cwd=ROOT, env=env, stderr=subprocess.PIPE, text=True)
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    probe = rclpy.create_node('bench_probe', context=context)
+    publisher = probe.create_publisher(JointState, '/joint_states', 10)
+    arrivals = []                      # (arrival wall time, stamp seconds) of diagnostics
+    measures = []                      # arrival times of the kinematic measure (one per tick)
+    recording = threading.Event()
+
+    def on_diagnostics(msg):
+        if recording.is_set() and msg.status[0].level != DiagnosticStatus.STALE:
+            stamp = msg.header.stamp
+            arrivals.append((time.time(), stamp.sec + stamp.nanosec * 1e-9))
+
+    probe.create_subscription(DiagnosticArray, '/diagnostics', on_diagnostics, 100)
+    probe.create_subscription(Float64, '/manipulability_monitor/kinematic/measure',
+                              lambda _: recording.is_set() and measures.append(time.time()), 100)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(probe)
+    spinner = threading.Thread(target=executor.spin, daemon=True)
+    spinner.start()
+    stop = threading.Event()
+    feeder = threading.Thread(target=_feeder, args=(publisher, arm.joint_names, input_hz, stop),
+                              daemon=True)
+    try:
+        deadline = time.monotonic() + 30.0
+        while publisher.get_subscription_count() == 0:
+            if time.monotonic() > deadline or node.poll() is not None:
+                raise RuntimeError('the monitor node did not come up')
+            time.sleep(0.05)
+        feeder.start()
+        time.sleep(warmup)
+        proc = psutil.Process(node.pid)
+        cpu0, t0 = proc.cpu_times(), time.monotonic()
+        recording.set()
+        time.sleep(duration)
+        recording.clear()
+        cpu1, t1 = proc.cpu_times(), time.monotonic()
+    finally:
+        stop.set()
+        if feeder.is_alive():
+            feeder.join()
+        node.send_signal(signal.SIGINT)
+        _, stderr = node.communicate(timeout=30)
+        executor.shutdown()
+        spinner.join(timeout=5)
+        probe.destroy_node()
+        rclpy.shutdown(context=context)
+    window = t1 - t0
+    cpu = ((cpu1.user - cpu0.user) + (cpu1.system - cpu0.system)) / window * 100.0
+    e2e = np.array([arrival - stamp for arrival, stamp in arrivals]) * 1e3
+    match = SUMMARY.search(stderr)
+    if match is None:
+        raise RuntimeError(f'no statistics line from the node; its stderr:\n{stderr}')
+    result = {'rate_hz': rate_hz, 'input_hz': input_hz, 'window_s': window,
+              'published_hz': len(measures) / window,
+              'dropped_ticks': max(0, int(round(rate_hz * window)) - len(measures)),
+              'cpu_percent': cpu, 'node_rejected': int(match.group(4))}
+    if match.group(5):
+        result.update(node_p50_ms=float(match.group(5)), node_p99_ms=float(match.group(6)),
+                      node_max_ms=float(match.group(7)))
+    if e2e.size:
+        result.update(e2e_p50_ms=float(np.percentile(e2e, 50)),
+                      e2e_p99_ms=float(np.percentile(e2e, 99)))
+    return result
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--duration', type=float, default=30.0, help='seconds per rate (30)')
+    parser.add_argument('--rates', default='100,500', help='node rates, Hz (100,500)')
+    parser.add_argument('--input-hz', type=float, default=1000.0, help='JointState rate (1000)')
+    parser.add_argument('--markers-every-tick', action='store_true',
+                        help='marker_rate_hz 0: MarkerArray with every tick (default: 30 Hz)')
+    args = parser.parse_args(argv)
+    if not os.path.exists(SCRIPT):
+        print(f'bench_node: {SCRIPT} missing: run `make venv` first', file=sys.stderr)
+        return 2
+    extra = ['-p', 'marker_rate_hz:=0.0'] if args.markers_every_tick else []
+    print(f'monitor node, 6-joint arm, {args.input_hz:g} Hz JointState input, '
+          f'{args.duration:g} s per rate, {os.cpu_count()} CPUs, load average '
+          f'{os.getloadavg()[0]:.2f} at start' + (', markers every tick' if extra else ''))
+    print(f'{"rate":>6s} {"published":>10s} {"dropped":>8s} {"node p50":>9s} {"node p99":>9s} '
+          f'{"node max":>9s} {"e2e p50":>8s} {"e2e p99":>8s} {"CPU %":>6s}')
+    for rate in [float(r) for r in args.rates.split(',')]:
+        r = run_case(rate, args.input_hz, args.duration, extra_args=extra)
+        print(f'{rate:6.0f} {r["published_hz"]:9.1f}/s {r["dropped_ticks"]:8d} '
+              f'{r.get("node_p50_ms", float("nan")):7.3f}ms {r.get("node_p99_ms", float("nan")):7.3f}ms '
+              f'{r.get("node_max_ms", float("nan")):7.2f}ms {r.get("e2e_p50_ms", float("nan")):6.3f}ms '
+              f'{r.get("e2e_p99_ms", float("nan")):6.3f}ms {r["cpu_percent"]:6.1f}', flush=True)
+    print(f'load average {os.getloadavg()[0]:.2f} at end')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -83,6 +83,18 @@ def messages(count, joint_names, seed=1):
         yield (t0 + k * (10**9 // RATE_HZ), names, np.append(q, 0.02), np.append(qd, 0.0))
 
 
+class CpuTime:
+    """User + system CPU seconds of this process and its (finished) children in a block."""
+
+    def __enter__(self):
+        self._start = os.times()
+        return self
+
+    def __exit__(self, *exc):
+        end = os.times()
+        self.seconds = sum(end[k] - self._start[k] for k in range(4))
+
+
 def read_deserialize(path):
     """rosbags alone: read and deserialize every message; returns (count, seconds)."""
     from rosbags.highlevel import AnyReader
@@ -120,11 +132,12 @@ def main(argv=None):
         count, seconds = read_deserialize(big)
         print(f'ceiling  rosbags read + deserialize: {count / seconds:10,.0f} msgs/s '
               f'({count} in {seconds:.1f} s, one process)')
-        with PeakMemory() as memory:
+        with PeakMemory() as memory, CpuTime() as cpu:
             summary = replay(big, arm, jobs=jobs, quiet=True)
         print(f'replay   no output:                  {summary.rate:10,.0f} samples/s '
               f'({summary.samples} in {summary.seconds:.1f} s), peak memory '
-              f'{memory.peak / 1e6:.0f} MB')
+              f'{memory.peak / 1e6:.0f} MB, {cpu.seconds:.1f} CPU s = '
+              f'{summary.samples / cpu.seconds:,.0f} samples per CPU second')
         out = os.path.join(folder, 'replay_out.mcap')
         with PeakMemory() as memory:
             summary = replay(small, arm, out=out, every=10, jobs=jobs, quiet=True)

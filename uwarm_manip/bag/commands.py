@@ -57,11 +57,9 @@ def run_play(args):
     node = rclpy.create_node('uwarm_bag_play')
     try:
         player = BagPlayer(node, args.bag, topic=args.topic, rate=args.rate, loop=args.loop)
-        executor, _ = _spin_in_thread(node)
-        player.wait_for_subscribers(args.wait)
+        player.wait_for_subscribers(args.wait)      # publishing needs no spinning
         count = player.run()
         print(f'published {count} JointState messages on {player.publisher.topic_name}')
-        executor.shutdown()
         return 0
     except KeyboardInterrupt:
         return 0

@@ -1,16 +1,20 @@
 """`uwarm-manip check`: recompute a recorded live run offline and report the deviations.
 
-The bag must hold the node's JointState input and its output. Each output tick is identified by
-its diagnostics message (DiagnosticArray, header stamp = the JointState stamp the node
-evaluated; STALE ticks are skipped); the input sample with that stamp (validated, and with the
-node's finite-difference velocity when the message had none, over the whole input sequence) is
-evaluated again with the water current the node reports in that tick. Compared per measure:
-the diagnostics values (full precision) and the Float64 topics. A Float64 has no stamp: the
-k-th message of a topic belongs to the (k + offset)-th tick (one reliable publisher, messages
-in order), the offset (messages the recorder missed at the start) found near the log-time
-estimate as the one under which the values agree with the ticks' diagnostics, so a changed
-value cannot hide. Deviation = |recorded - recomputed|,
-relative to the largest |recomputed| of that measure in the run; saturation flags must agree.
+The bag must hold the node's JointState input and its output. Every input message is validated
+and given the node's velocity (finite differences when it has none) over the whole input
+sequence, then evaluated again with the water current the node reported (in the diagnostics
+nearest in log time; the node publishes diagnostics at `diagnostics_rate_hz`, not every tick).
+
+- Diagnostics (DiagnosticArray, header stamp = the JointState stamp the node evaluated; STALE
+  ones skipped) are matched to their input **by stamp** and compared value by value: q and qd
+  with the input itself, every measure, saturation.
+- Float64 topics carry no stamp. Each message is compared with the input samples received in
+  the `FLOAT_WINDOW_S` before it (log time, plus `FLOAT_AHEAD_S` of receive jitter): the node
+  publishes, at each tick, the values of the latest input. The deviation is the one to the
+  closest of these candidates, so a value that no recent input explains shows up.
+
+Deviation = |recorded - recomputed| relative to the largest |recomputed| of that measure in the
+run; saturation flags must agree.
 """
 import json
 from dataclasses import dataclass, field
@@ -25,8 +29,11 @@ from .source import (BagError, SampleExtractor, iter_messages, open_bag, topic_c
 
 DIAGNOSTICS_TYPE = 'diagnostic_msgs/msg/DiagnosticArray'
 FLOAT64_TYPE = 'std_msgs/msg/Float64'
+STALE = 3                   # diagnostic_msgs/DiagnosticStatus.STALE
 BATCH = 2048
 TINY = 1e-300
+FLOAT_WINDOW_S = 2.0        # inputs up to this long before a Float64 may be the one it shows
+FLOAT_AHEAD_S = 0.5         # and this long after it (the recorder's receive order jitters)
 
 
 @dataclass
@@ -45,9 +52,9 @@ class Deviation:
 
 @dataclass
 class CheckReport:
-    ticks: int = 0                      # output ticks matched to an input sample
-    unmatched_ticks: int = 0            # diagnostics ticks without an input of that stamp
-    unassigned_floats: int = 0          # Float64 messages with no tick to go with
+    ticks: int = 0                      # diagnostics matched to an input sample
+    unmatched_ticks: int = 0            # diagnostics without an input of that stamp
+    unassigned_floats: int = 0          # Float64 messages with no input in their window
     rejected_inputs: int = 0
     deviations: List[Deviation] = field(default_factory=list)
 
@@ -55,9 +62,10 @@ class CheckReport:
         return self.ticks == 0 or any(d.failed(tol) for d in self.deviations)
 
     def lines(self, tol):
-        out = [f'{self.ticks} output ticks matched to input stamps'
+        out = [f'{self.ticks} diagnostics matched to input stamps'
                f' ({self.unmatched_ticks} without input, {self.unassigned_floats} Float64 '
-               f'messages unassigned, {self.rejected_inputs} input messages rejected)',
+               f'messages without a recent input, {self.rejected_inputs} input messages '
+               f'rejected)',
                f'{"measure":30s} {"source":52s} {"n":>6s} {"max abs dev":>12s} '
                f'{"max rel dev":>12s}  result']
         for d in self.deviations:
@@ -83,7 +91,7 @@ def _value(text):
 
 
 class _Recording:
-    """What check reads from the bag: inputs by stamp, diagnostics ticks, Float64 messages."""
+    """What check reads from the bag: the inputs (log order), diagnostics, Float64 messages."""
 
     def __init__(self, path, topic, arm, config):
         from ..ros.messages import output_topics
@@ -112,38 +120,59 @@ class _Recording:
         diag_ids = {c.id for c in diagnostics}
         float_topic = {c.id: c.topic for c in floats}
         status_name = f'{config.node_name}: manipulability'
-        self.samples = {}                 # stamp_ns -> (q, qd)
-        self.ticks = []                   # (stamp_ns, log_ns, values)
+        stamps, logs, q, qd = [], [], [], []
+        self.ticks = []                   # (stamp_ns, log_ns, values) of diagnostics
         self.floats = {t: [] for t in float_topic.values()}    # topic -> [(log_ns, value)]
         self.rejected = 0
         connections = inputs + diagnostics + floats
         for con, log_ns, msg in iter_messages(reader, path, connections, with_connection=True):
             if con.id in input_ids:
                 try:
-                    stamp, q, qd, _ = extract(msg)
+                    stamp, qk, qdk, _ = extract(msg)
                 except JointStateError:
                     self.rejected += 1
                     continue
-                self.samples[stamp] = (q, qd)
+                stamps.append(stamp)
+                logs.append(log_ns)
+                q.append(qk)
+                qd.append(qdk)
             elif con.id in diag_ids:
                 for status in msg.status:
-                    if status.name == status_name and status.level != 3:     # 3 = STALE
+                    if status.name == status_name and status.level != STALE:
                         values = {kv.key: kv.value for kv in status.values}
                         self.ticks.append((_stamp_ns(msg.header.stamp), log_ns, values))
             else:
                 self.floats[float_topic[con.id]].append((log_ns, float(msg.data)))
+        n = len(arm.joint_names)
+        self.stamps = np.array(stamps, dtype=np.int64)
+        self.log = np.array(logs, dtype=np.int64)
+        self.q = np.array(q).reshape(-1, n)
+        self.qd = np.array(qd).reshape(-1, n)
 
 
-def _recompute(arm, recording, matched):
-    """measure name -> (T,) recomputed values for the matched ticks."""
+def _currents(recording):
+    """(N, 3) water current per input: the one reported by the diagnostics nearest in log
+    time (exactly its own for an input a diagnostics message was published for)."""
+    tick_log = np.array([t[1] for t in recording.ticks])
+    tick_current = np.array([_value(t[2].get('water_current', '[0, 0, 0]'))
+                             for t in recording.ticks]).reshape(-1, 3)
+    current = tick_current[_nearest(tick_log, recording.log)] if len(tick_log) else \
+        np.zeros((len(recording.log), 3))
+    by_stamp = {t[0]: c for t, c in zip(recording.ticks, tick_current)}
+    for k, stamp in enumerate(recording.stamps.tolist()):
+        if stamp in by_stamp:
+            current[k] = by_stamp[stamp]
+    return current
+
+
+def _recompute(arm, recording):
+    """measure name -> (N,) recomputed values for every accepted input sample."""
+    current = _currents(recording)
     columns = {name: [] for name in measure_names()}
-    for start in range(0, len(matched), BATCH):
-        part = matched[start:start + BATCH]
-        q = np.array([recording.samples[recording.ticks[k][0]][0] for k in part])
-        qd = np.array([recording.samples[recording.ticks[k][0]][1] for k in part])
-        current = np.array([_value(recording.ticks[k][2].get('water_current', '[0, 0, 0]'))
-                            for k in part])
-        result = measure_columns(evaluate(arm, q, qd, current=current))
+    for start in range(0, len(recording.stamps), BATCH):
+        part = slice(start, start + BATCH)
+        result = measure_columns(evaluate(arm, recording.q[part], recording.qd[part],
+                                          current=current[part]))
         for name in columns:
             columns[name].append(np.asarray(result[name]))
     return {name: np.concatenate(parts) for name, parts in columns.items()}
@@ -164,6 +193,20 @@ def _compare(measure, source, recorded, expected):
     return d
 
 
+def _closest_recent(log, values, input_log, expected):
+    """For each Float64 (log time, value): the recomputed value of the input, among those
+    received in [log - FLOAT_WINDOW_S, log + FLOAT_AHEAD_S], closest to it; NaN when there is
+    none. Inputs are in log order."""
+    lower = np.searchsorted(input_log, log - int(FLOAT_WINDOW_S * 1e9), side='left')
+    upper = np.searchsorted(input_log, log + int(FLOAT_AHEAD_S * 1e9), side='right')
+    closest = np.full(len(values), np.nan)
+    for k, (lo, hi) in enumerate(zip(lower.tolist(), upper.tolist())):
+        if hi > lo:
+            window = expected[lo:hi]
+            closest[k] = window[np.argmin(np.abs(window - values[k]))]
+    return closest
+
+
 def check(bag, arm, topic='/joint_states', config=None):
     """CheckReport of a recorded live run in `bag` for `arm`. Raises BagError on bad input."""
     from ..ros.messages import OutputConfig, kinematic_topic, measure_topic, \
@@ -171,71 +214,41 @@ def check(bag, arm, topic='/joint_states', config=None):
     config = config or OutputConfig.for_arm(arm)
     recording = _Recording(bag, topic, arm, config)
     report = CheckReport(rejected_inputs=recording.rejected)
-    matched = [k for k, tick in enumerate(recording.ticks) if tick[0] in recording.samples]
-    report.ticks = len(matched)
-    report.unmatched_ticks = len(recording.ticks) - len(matched)
-    if not matched:
+    index_of = {stamp: k for k, stamp in enumerate(recording.stamps.tolist())}
+    ticks = [t for t in recording.ticks if t[0] in index_of]
+    report.ticks = len(ticks)
+    report.unmatched_ticks = len(recording.ticks) - len(ticks)
+    if not ticks:
         return report
-    expected = _recompute(arm, recording, matched)
-    ticks = [recording.ticks[k] for k in matched]
-    for vector in ('q', 'qd'):
-        position = 0 if vector == 'q' else 1
-        recorded = np.array([_value(t[2][vector]) for t in ticks if vector in t[2]])
-        inputs = np.array([recording.samples[t[0]][position] for t in ticks if vector in t[2]])
+    expected = _recompute(arm, recording)
+    rows = np.array([index_of[t[0]] for t in ticks])
+    for vector, inputs in (('q', recording.q), ('qd', recording.qd)):
+        keep = [i for i, t in enumerate(ticks) if vector in t[2]]
+        recorded = np.array([_value(ticks[i][2][vector]) for i in keep])
         report.deviations.append(_compare(vector, 'diagnostics vs input', recorded.ravel(),
-                                          inputs.ravel()))
+                                          inputs[rows[keep]].ravel()))
     for name in measure_names():
         keep = [i for i, t in enumerate(ticks) if name in t[2]]
         recorded = np.array([_value(ticks[i][2][name]) for i in keep])
-        report.deviations.append(_compare(name, 'diagnostics', recorded, expected[name][keep]))
+        report.deviations.append(_compare(name, 'diagnostics', recorded,
+                                          expected[name][rows[keep]]))
     topic_measure = {kinematic_topic(config): 'kinematic/measure'}
     for medium in config.media:
         topic_measure[min_acceleration_topic(config, medium)] = \
             f'{medium}/scaled/min_acceleration'
         for kind in config.ellipsoids:
             topic_measure[measure_topic(config, medium, kind)] = f'{medium}/{kind}/measure'
-    # Float64 topics: the k-th message of a topic belongs to the (k + offset)-th tick (one
-    # publisher, reliable, in order); the offset absorbs messages the recorder missed at the
-    # start and is the one under which the values agree with the ticks' diagnostics.
-    tick_index = np.full(len(recording.ticks), -1)
-    tick_index[matched] = np.arange(len(matched))
-    tick_log = np.array([t[1] for t in recording.ticks])
     for float_topic, messages in recording.floats.items():
         if float_topic not in topic_measure or not messages:
             continue
         name = topic_measure[float_topic]
-        log = np.array([m[0] for m in messages])
+        log = np.array([m[0] for m in messages], dtype=np.int64)
         values = np.array([m[1] for m in messages])
-        reference = np.array([_value(t[2][name]) if name in t[2] else np.nan
-                              for t in recording.ticks])
-        offset = _alignment(values, reference, int(_nearest(tick_log, log[:1])[0]))
-        ticks_of = np.arange(len(values)) + offset
-        inside = (ticks_of >= 0) & (ticks_of < len(recording.ticks))
-        own = np.zeros(len(values), dtype=bool)
-        own[inside] = tick_index[ticks_of[inside]] >= 0
-        report.unassigned_floats += int(np.sum(~inside))
-        report.deviations.append(_compare(name, float_topic, values[own],
-                                          expected[name][tick_index[ticks_of[own]]]))
+        closest = _closest_recent(log, values, recording.log, expected[name])
+        found = np.isfinite(closest)
+        report.unassigned_floats += int(np.sum(~found))
+        report.deviations.append(_compare(name, float_topic, values[found], closest[found]))
     return report
-
-
-ALIGNMENT_WINDOW = 64       # offsets tried on either side of the log-time estimate
-
-
-def _alignment(values, reference, estimate):
-    """Offset o (message k <-> tick k + o) with the fewest values differing from the ticks'
-    diagnostics `reference`, among offsets near `estimate`; ties go to the nearest."""
-    best = None
-    for offset in sorted(range(estimate - ALIGNMENT_WINDOW, estimate + ALIGNMENT_WINDOW + 1),
-                         key=lambda o: abs(o - estimate)):
-        k = np.arange(len(values))
-        inside = (k + offset >= 0) & (k + offset < len(reference))
-        if not inside.any():
-            continue
-        differ = int(np.sum(values[inside] != reference[k[inside] + offset]))
-        if best is None or differ < best[0]:
-            best = (differ, offset)
-    return best[1] if best else estimate
 
 
 def _nearest(sorted_times, times):

@@ -12,6 +12,12 @@
   sway), retract fast. The JointState also carries the gripper joint `gripper_jaw_joint`
   (prismatic, m), which the arm file does not model and the tools must ignore.
 Velocities are the exact time derivatives of the positions. Stamps start at 1 700 000 000 s.
+- alpha5_hinsdale2023_traj003.mcap: a real recording converted, the Reach Alpha 5 joint states
+  of /work/shared/data/alpha5_hinsdale2023_traj003_joint_states.csv (H. Kolano, MIT licence,
+  notice in bags/LICENSE.alpha5_hinsdale2023.MIT.txt): 1554 messages over 23 s at the
+  recording's own irregular timing (~55 Hz), joint names as recorded (axis_a = jaw, prismatic,
+  m; axis_b..axis_e revolute, rad; e = base), positions and velocities as recorded, stamps
+  1 700 000 000 s + time_secs. Skipped (the committed bag kept) when the CSV is not there.
 
 Usage: python scripts/make_bags.py [--out bags]
 """
@@ -97,9 +103,23 @@ def write_bag(path, storage, topic, stamps, names, q, qd):
     print(f'wrote {path} ({count} JointState messages on {topic})')
 
 
+ALPHA5_CSV = '/work/shared/data/alpha5_hinsdale2023_traj003_joint_states.csv'
+ALPHA5_AXES = ('axis_a', 'axis_b', 'axis_c', 'axis_d', 'axis_e')
+
+
+def alpha5_recording(path):
+    """(stamps ns, names, q, qd) of the Alpha 5 CSV (columns time_secs, axis_*_pos, axis_*_vel)."""
+    data = np.genfromtxt(path, delimiter=',', names=True)
+    q = np.column_stack([data[f'{axis}_pos'] for axis in ALPHA5_AXES])
+    qd = np.column_stack([data[f'{axis}_vel'] for axis in ALPHA5_AXES])
+    stamps = T0_NS + np.round(data['time_secs'] * 1e9).astype(np.int64)
+    return stamps, ALPHA5_AXES, q, qd
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--out', default=str(ROOT / 'bags'), help='output folder (default bags/)')
+    parser.add_argument('--alpha5-csv', default=ALPHA5_CSV, help='the real Alpha 5 recording')
     args = parser.parse_args(argv)
     os.makedirs(args.out, exist_ok=True)
     for case, qd in PAPER_CASES.items():
@@ -108,6 +128,11 @@ def main(argv=None):
     task = rov_task()
     write_bag(os.path.join(args.out, 'rov_arm_6dof_task.mcap'), 'mcap', '/joint_states', *task)
     write_bag(os.path.join(args.out, 'rov_arm_6dof_task'), 'sqlite3', '/joint_states', *task)
+    if os.path.exists(args.alpha5_csv):
+        write_bag(os.path.join(args.out, 'alpha5_hinsdale2023_traj003.mcap'), 'mcap',
+                  '/joint_states', *alpha5_recording(args.alpha5_csv))
+    else:
+        print(f'skipped the Alpha 5 bag: {args.alpha5_csv} not found')
     return 0
 
 

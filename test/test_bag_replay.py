@@ -34,7 +34,7 @@ def expected_measures(arm, q, qd, current=None):
     return {k: np.array(v) for k, v in out.items()}
 
 
-def assert_csv_matches(path, arm, stamps, q, qd, current=None):
+def assert_csv_matches(path, arm, stamps, q, qd, current=None, rtol=REL):
     header, rows = read_csv(path)
     assert len(rows) == len(stamps)
     assert [stamp_ns_of(r[0]) for r in rows] == stamps.tolist()
@@ -49,7 +49,7 @@ def assert_csv_matches(path, arm, stamps, q, qd, current=None):
         if name.endswith('saturated'):
             assert np.array_equal(got.astype(bool), values), name
         else:
-            np.testing.assert_allclose(got, values, rtol=REL, atol=1e-12 * values.max(),
+            np.testing.assert_allclose(got, values, rtol=rtol, atol=1e-12 * values.max(),
                                        err_msg=name)
 
 
@@ -206,6 +206,37 @@ def test_joint_states_serialized_by_rclpy_are_read(tmp_path):
     assert len(data) % 8 == 4                   # the padding this test is about
     replay(str(tmp_path / 'rclpy.mcap'), arm, csv=str(tmp_path / 'r.csv'), jobs=1)
     assert_csv_matches(tmp_path / 'r.csv', arm, stamps, q, qd)
+
+
+def test_real_alpha5_recording(tmp_path):
+    """The bundled conversion of the real Alpha 5 recording equals its CSV (same floats, stamps
+    = origin + time_secs) and replays like any bag: irregular real timing (0.05-88 ms steps),
+    an unmodelled prismatic jaw (axis_a). The arm is a 4-joint stand-in (the first four joints
+    of the 6-joint arm named axis_e .. axis_b): this tests the recording, not Alpha 5 dynamics."""
+    import yaml
+
+    from uwarm_manip.arm_file import arm_from_dict
+    csv_path = '/work/shared/data/alpha5_hinsdale2023_traj003_joint_states.csv'
+    bag = os.path.join(os.path.dirname(PAPER_BAGS[0]), 'alpha5_hinsdale2023_traj003.mcap')
+    axes = ('axis_a', 'axis_b', 'axis_c', 'axis_d', 'axis_e')
+    stamps, q, qd = read_joint_states(bag, '/joint_states', axes)
+    if os.path.exists(csv_path):
+        data = np.genfromtxt(csv_path, delimiter=',', names=True)
+        np.testing.assert_array_equal(q, np.column_stack([data[f'{a}_pos'] for a in axes]))
+        np.testing.assert_array_equal(qd, np.column_stack([data[f'{a}_vel'] for a in axes]))
+        np.testing.assert_allclose((stamps - stamps[0]) * 1e-9,
+                                   data['time_secs'] - data['time_secs'][0], atol=1e-9)
+    spec = yaml.safe_load(open(ROV_ARM))
+    spec['joints'] = spec['joints'][:4]
+    for joint, name in zip(spec['joints'], ('axis_e', 'axis_d', 'axis_c', 'axis_b')):
+        joint['name'] = name
+    arm = arm_from_dict(spec)
+    stamps, q, qd = read_joint_states(bag, '/joint_states', arm.joint_names)
+    replay(bag, arm, csv=str(tmp_path / 'a.csv'), jobs=2, chunk_size=500)
+    # the recording passes near a singularity of the stand-in arm (semi-axes 1153 and 0.056
+    # m/s^2): the core's eigh of A A^T then gives batch and single-sample measures that
+    # differ by ~1e-9 relative (condition number squared times round-off)
+    assert_csv_matches(tmp_path / 'a.csv', arm, stamps, q, qd, rtol=1e-7)
 
 
 def test_ros1_bag_input(tmp_path):

@@ -5,12 +5,15 @@ The node runs as its own process (the installed console script with config/monit
 private DDS domain); this script feeds it from a thread and listens to /diagnostics. Figures:
   publication rate  kinematic measures received per second over the window (one per evaluated
                     tick)
-  dropped ticks     rate x window - measures received (ticks that published nothing)
+  dropped ticks     ticks the node skipped because it was more than a period late (whole run)
+  short             rate x window - measures received (ticks that published nothing here)
   latency (node)    JointState receipt -> last publication of its tick, measured inside the node
                     (includes the wait for the next tick), p50 / p99 / max over the whole run
   latency (e2e)     JointState stamp (feeder wall clock at publication) -> /diagnostics arrival
                     here (diagnostics go out at diagnostics_rate_hz, 10 Hz): node latency plus
                     two DDS hops and this process's scheduling
+  busy              the node's time per tick taking the queued JointStates and evaluating +
+                    publishing, p50 / p99 (the part of the latency that is computation)
   CPU               node process user + system time / window, % of one core (psutil)
 Run it on a quiet machine for figures to quote; under load they are upper bounds.
 """
@@ -26,8 +29,10 @@ import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCRIPT = os.path.join(ROOT, '.venv', 'bin', 'manipulability_monitor')
-SUMMARY = re.compile(r'ticks (\d+), published (\d+), received (\d+), rejected (\d+)'
-                     r'(?:, latency ms p50 ([\d.]+) p99 ([\d.]+) max ([\d.]+))?')
+SUMMARY = re.compile(r'ticks (\d+), published (\d+), received (\d+), rejected (\d+), '
+                     r'dropped ticks (\d+)'
+                     r'(?:, latency ms p50 ([\d.]+) p99 ([\d.]+) max ([\d.]+))?'
+                     r'(?:, tick busy ms p50 ([\d.]+) p99 ([\d.]+))?')
 
 
 def _feeder(publisher, names, rate_hz, stop):
@@ -129,11 +134,14 @@ def run_case(rate_hz, input_hz, duration, warmup=3.0, extra_args=()):
         raise RuntimeError(f'no statistics line from the node; its stderr:\n{stderr}')
     result = {'rate_hz': rate_hz, 'input_hz': input_hz, 'window_s': window,
               'published_hz': len(measures) / window,
-              'dropped_ticks': max(0, int(round(rate_hz * window)) - len(measures)),
-              'cpu_percent': cpu, 'node_rejected': int(match.group(4))}
-    if match.group(5):
-        result.update(node_p50_ms=float(match.group(5)), node_p99_ms=float(match.group(6)),
-                      node_max_ms=float(match.group(7)))
+              'unpublished_ticks': max(0, int(round(rate_hz * window)) - len(measures)),
+              'dropped_ticks': int(match.group(5)), 'cpu_percent': cpu,
+              'node_rejected': int(match.group(4))}
+    if match.group(6):
+        result.update(node_p50_ms=float(match.group(6)), node_p99_ms=float(match.group(7)),
+                      node_max_ms=float(match.group(8)))
+    if match.group(9):
+        result.update(busy_p50_ms=float(match.group(9)), busy_p99_ms=float(match.group(10)))
     if e2e.size:
         result.update(e2e_p50_ms=float(np.percentile(e2e, 50)),
                       e2e_p99_ms=float(np.percentile(e2e, 99)))
@@ -155,14 +163,17 @@ def main(argv=None):
     print(f'monitor node, 6-joint arm, {args.input_hz:g} Hz JointState input, '
           f'{args.duration:g} s per rate, {os.cpu_count()} CPUs, load average '
           f'{os.getloadavg()[0]:.2f} at start' + (', markers every tick' if extra else ''))
-    print(f'{"rate":>6s} {"published":>10s} {"dropped":>8s} {"node p50":>9s} {"node p99":>9s} '
-          f'{"node max":>9s} {"e2e p50":>8s} {"e2e p99":>8s} {"CPU %":>6s}')
+    columns = [('rate Hz', 'rate_hz', '.0f'), ('published/s', 'published_hz', '.1f'),
+               ('short', 'unpublished_ticks', 'd'), ('dropped', 'dropped_ticks', 'd'),
+               ('lat p50 ms', 'node_p50_ms', '.3f'), ('lat p99 ms', 'node_p99_ms', '.3f'),
+               ('lat max ms', 'node_max_ms', '.2f'), ('busy p50', 'busy_p50_ms', '.3f'),
+               ('busy p99', 'busy_p99_ms', '.3f'), ('e2e p50', 'e2e_p50_ms', '.3f'),
+               ('e2e p99', 'e2e_p99_ms', '.3f'), ('CPU %', 'cpu_percent', '.1f')]
+    print(' '.join(f'{title:>11s}' for title, _, _ in columns))
     for rate in [float(r) for r in args.rates.split(',')]:
         r = run_case(rate, args.input_hz, args.duration, extra_args=extra)
-        print(f'{rate:6.0f} {r["published_hz"]:9.1f}/s {r["dropped_ticks"]:8d} '
-              f'{r.get("node_p50_ms", float("nan")):7.3f}ms {r.get("node_p99_ms", float("nan")):7.3f}ms '
-              f'{r.get("node_max_ms", float("nan")):7.2f}ms {r.get("e2e_p50_ms", float("nan")):6.3f}ms '
-              f'{r.get("e2e_p99_ms", float("nan")):6.3f}ms {r["cpu_percent"]:6.1f}', flush=True)
+        print(' '.join(f'{r[key]:>11{fmt}}' if key in r else f'{"-":>11s}'
+                       for _, key, fmt in columns), flush=True)
     print(f'load average {os.getloadavg()[0]:.2f} at end')
     return 0
 

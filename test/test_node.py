@@ -333,3 +333,35 @@ def test_rate_limited_diagnostics_go_out_at_once_when_the_level_changes(ros):
     finally:
         monitor.set_parameters([Parameter('diagnostics_rate_hz', value=0.0),
                                 Parameter('warn_measure', value=0.0)])
+
+
+def test_tick_loop_takes_queued_messages_in_order_and_counts_dropped_ticks(ros):
+    from uwarm_manip.ros.tick_loop import TickLoop
+    executor, monitor, probe = ros
+    seen, ticks = [], []
+
+    def slow_tick(now):
+        ticks.append((now, len(seen)))
+        time.sleep(0.035)                # 3.5 periods at 100 Hz: 2 or 3 deadlines missed
+
+    loop = TickLoop(monitor, JointState, '/joint_states', 50,
+                    lambda msg, arrival_ns: seen.append((msg.header.stamp.sec, arrival_ns)),
+                    slow_tick, 100.0)
+    try:
+        spin_until(executor, lambda: probe.joint_states.get_subscription_count() >= 2,
+                   what='the loop\'s subscription')
+        for k in range(20):
+            probe.send(['a'], [0.0], stamp=(50_000 + k, 0))
+        loop.start()
+        spin_for(executor, 0.5)
+    finally:
+        loop.stop()
+    stamps = [sec for sec, _ in seen if sec >= 50_000]
+    assert stamps == list(range(50_000, 50_020))          # every message, in arrival order
+    assert ticks and ticks[0][1] >= 20                    # taken before the first tick
+    assert all(arrival > 0 for _, arrival in seen)
+    # A 35 ms tick at 100 Hz is at least 2.5 periods late: each tick skips >= 2 deadlines (a
+    # lower bound whatever the machine's load, since sleep never returns early).
+    assert loop.ticks >= 2
+    assert loop.dropped >= 2 * (loop.ticks - 1)
+    assert len(loop.busy_s()) == loop.ticks and loop.busy_s().min() >= 0.035

@@ -1,18 +1,15 @@
 """The online monitor: sensor_msgs/JointState in; measures, diagnostics and ellipsoid markers out.
 
-Each tick (a timer at `rate_hz`) first takes every JointState that arrived since the previous
-tick, in order, validating each and turning it into a sample (velocity by finite differences
-when the message has none); then it evaluates only the latest sample (no backlog) with the core
-`evaluate` and publishes what `messages.build_messages` returns for it, stamped with the
-JointState stamp. See docs/node.md for topics and parameters.
-
-Why the tick takes the JointStates itself: rclpy's Python executor costs about half a
-millisecond per callback, so a 1 kHz joint_states subscription served by the executor would use
-more CPU than the model. The subscription belongs to a small companion node
-(`<name>_input`, same namespace) that is never spun; the tick drains its queue with the
-subscription's take (as rclpy's own wait_for_message does).
+Every JointState is validated as it is taken and turned into a sample (velocity by finite
+differences when the message has none); each tick, at `rate_hz`, evaluates only the latest
+sample (no backlog) with the core `evaluate` and publishes what `messages.build_messages`
+returns for it, stamped with the JointState stamp. JointStates and ticks are served by a
+dedicated thread (`tick_loop.TickLoop`, which says why); parameters and the water_current topic
+by the executor. A lock keeps a parameter change from landing in the middle of a tick.
+See docs/node.md for topics and parameters.
 """
 import sys
+import threading
 import time
 from dataclasses import dataclass
 
@@ -35,6 +32,7 @@ from .joint_states import (REJECT_REASONS, JointStateError, VelocityEstimator,
 from .messages import (NODE_NAME, MonitorStatus, build_messages, diagnostic_level, output_topics,
                        stale_messages)
 from .parameters import PARAMETERS, default_value, descriptor, settings_from
+from .tick_loop import TickLoop
 
 STALE_REPEAT_S = 1.0          # while stale, STALE diagnostics are repeated this often, s
 WARN_THROTTLE_S = 5.0         # rejected-input warnings at most this often, s
@@ -63,32 +61,6 @@ class RateLimiter:
             self.last = now
             return True
         return False
-
-
-class PolledSubscription:
-    """A subscription that the owner reads with `take()` instead of an executor callback. It
-    lives on a companion node that is never added to an executor, so arrivals cost no executor
-    wake-up."""
-
-    def __init__(self, owner, msg_type, topic, depth):
-        self.node = rclpy.create_node(f'{owner.get_name()}_input', context=owner.context,
-                                      namespace=owner.get_namespace(),
-                                      start_parameter_services=False, enable_rosout=False)
-        self.subscription = self.node.create_subscription(msg_type, topic, lambda _: None,
-                                                          depth)
-
-    def take(self):
-        """(message, arrival system time ns) of the oldest queued message, or None."""
-        sub = self.subscription
-        with sub.handle:
-            taken = sub.handle.take_message(sub.msg_type, False)
-        if taken is None:
-            return None
-        msg, info = taken
-        return msg, info.get('received_timestamp') or time.time_ns()
-
-    def destroy(self):
-        self.node.destroy_node()
 
 
 # The URDF route (docs/urdf.md), read-only string parameters; '' = not given.
@@ -152,15 +124,17 @@ class ManipulabilityMonitor(Node):
         self._last_rejection = ''
         self._velocity_source = 'message'
         self._rejected_current = 0
-        self.ticks = 0
         self.published_ticks = 0
         self._latencies = np.zeros(LATENCY_HISTORY)
         self._publishers_by_topic = {}
-        self._timer = None
+        self._lock = threading.Lock()
+        self._loop = None
         self._apply(self.settings)
-        self._input = PolledSubscription(self, JointState, 'joint_states', INPUT_DEPTH)
+        self._loop = TickLoop(self, JointState, 'joint_states', INPUT_DEPTH,
+                              self._on_joint_state, self._on_tick, self.settings.rate_hz)
         self.create_subscription(Vector3Stamped, 'water_current', self._on_current, 10)
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        self._loop.start()
         self.get_logger().info(
             f'monitoring arm {self.arm.name} ({", ".join(self.arm.joint_names)}) from '
             f'{self.arm.source} at {self.settings.rate_hz:g} Hz')
@@ -178,12 +152,12 @@ class ManipulabilityMonitor(Node):
             settings = settings_from(self._parameter_values(parameters), self.arm)
         except ValueError as exc:
             return SetParametersResult(successful=False, reason=str(exc))
-        self._apply(settings)
+        with self._lock:
+            self._apply(settings)
         return SetParametersResult(successful=True)
 
     def _apply(self, settings):
-        """Make `settings` current: publishers for its topics, the timer at its rate."""
-        previous = self.settings if self._timer is not None else None
+        """Make `settings` current: publishers for its topics, the tick at its rate."""
         self.settings = settings
         wanted = output_topics(settings.output)
         for topic in list(self._publishers_by_topic):
@@ -193,10 +167,8 @@ class ManipulabilityMonitor(Node):
             if topic not in self._publishers_by_topic:
                 self._publishers_by_topic[topic] = self.create_publisher(
                     _message_class(type_name), topic, 10)
-        if previous is None or previous.rate_hz != settings.rate_hz:
-            if self._timer is not None:
-                self.destroy_timer(self._timer)
-            self._timer = self.create_timer(1.0 / settings.rate_hz, self._on_timer)
+        if self._loop is not None:
+            self._loop.set_rate(settings.rate_hz)
         self._marker_rate = RateLimiter(settings.marker_rate_hz)
         self._diagnostics_rate = RateLimiter(settings.diagnostics_rate_hz)
         self._dirty = True
@@ -209,15 +181,8 @@ class ManipulabilityMonitor(Node):
         self.get_logger().warning(f'rejected JointState ({sum(self._rejected.values())} so '
                                   f'far): {text}', throttle_duration_sec=WARN_THROTTLE_S)
 
-    def _take_joint_states(self):
-        """Process every queued JointState in arrival order (at most 2 x INPUT_DEPTH a tick)."""
-        for _ in range(2 * INPUT_DEPTH):
-            taken = self._input.take()
-            if taken is None:
-                return
-            self._on_joint_state(*taken)
-
     def _on_joint_state(self, msg, received_ns):
+        """One JointState (tick thread; received_ns: its arrival, system time ns)."""
         received_s = time.monotonic()
         try:
             q, qd, stamp_s = joint_state_to_sample(msg, self.arm.joint_names)
@@ -270,10 +235,16 @@ class ManipulabilityMonitor(Node):
         for topic, msg in messages:
             self._publishers_by_topic[topic].publish(msg)
 
-    def _on_timer(self):
-        self.ticks += 1
-        self._take_joint_states()
-        now = time.monotonic()
+    @property
+    def ticks(self):
+        return self._loop.ticks if self._loop is not None else 0
+
+    def _on_tick(self, now):
+        with self._lock:
+            self._tick(now)
+
+    def _tick(self, now):
+        """Evaluate and publish the latest sample if it is new, or STALE when there is none."""
         settings = self.settings
         sample = self._latest
         if sample is None or now - sample.received_s > settings.stale_timeout_s:
@@ -299,17 +270,24 @@ class ManipulabilityMonitor(Node):
         self.published_ticks += 1
 
     def destroy_node(self):
-        self._input.destroy()
+        if self._loop is not None:
+            self._loop.stop()
         return super().destroy_node()
 
     def latency_summary(self):
-        """One line: ticks, published ticks and receipt -> publication latency p50/p99/max."""
+        """One line: ticks, published ticks, receipt -> publication latency p50/p99/max (ms) and
+        the tick's busy time p50/p99 (ms)."""
         count = min(self.published_ticks, LATENCY_HISTORY)
         text = (f'ticks {self.ticks}, published {self.published_ticks}, received '
-                f'{self._received}, rejected {sum(self._rejected.values())}')
+                f'{self._received}, rejected {sum(self._rejected.values())}, dropped ticks '
+                f'{self._loop.dropped if self._loop is not None else 0}')
         if count:
             p50, p99, top = np.percentile(self._latencies[:count], [50, 99, 100]) * 1e3
             text += f', latency ms p50 {p50:.3f} p99 {p99:.3f} max {top:.3f}'
+        busy = self._loop.busy_s() if self._loop is not None else []
+        if len(busy):
+            p50, p99 = np.percentile(busy, [50, 99]) * 1e3
+            text += f', tick busy ms p50 {p50:.3f} p99 {p99:.3f}'
         return text
 
 

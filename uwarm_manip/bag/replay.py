@@ -51,7 +51,11 @@ def ordered_results(arm, jobs, workers, raw=False, window=None):
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
     methods = multiprocessing.get_all_start_methods()
-    context = multiprocessing.get_context('fork' if 'fork' in methods else None)
+    # fork is cheapest, but not from a process that may run DDS threads (rclpy imported)
+    method = 'fork' if 'fork' in methods and 'rclpy' not in sys.modules else None
+    if method is None and 'forkserver' in methods:
+        method = 'forkserver'
+    context = multiprocessing.get_context(method)
     window = window or 2 * workers
     pool = ProcessPoolExecutor(workers, mp_context=context, initializer=init_worker,
                                initargs=(arm,))

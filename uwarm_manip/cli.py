@@ -220,8 +220,10 @@ def add_bag_parsers(sub):
     p.add_argument('bag', metavar='BAG', help='bag with the JointState input and the node output')
     add_arm_arguments(p)
     p.add_argument('--topic', default='/joint_states', help='JointState input topic')
-    p.add_argument('--tol', type=float, default=1e-9, metavar='T',
-                   help='largest relative deviation accepted (default 1e-9)')
+    p.add_argument('--tol', type=float, default=1e-6, metavar='T',
+                   help='largest relative deviation accepted (default 1e-6: the live node '
+                        'evaluates one sample, check a batch; near singular states the two '
+                        'differ by ~1e-9)')
     p.add_argument('--node', default='manipulability_monitor', help='name of the recorded node')
     p.add_argument('--namespace', default='', help='namespace of the recorded node')
     p.set_defaults(func=_bag_command('check'))

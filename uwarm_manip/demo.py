@@ -16,6 +16,7 @@ DEMO_ARM = 'config/arms/rov_arm_6dof.yaml'
 DEMO_CURRENT = (0.5, 0.0, 0.0)     # m/s, base frame: a 1 kn current from behind the arm
 MARKERS_EVERY = 10                 # markers on every 10th sample (5 Hz of the 50 Hz bag)
 LIVE_RATE = 3.0                    # live play speed factor (the bag lasts 30 s)
+CHECK_TOL = 1e-6                   # relative, as `uwarm-manip check` by default
 
 
 def run_demo(out_dir, live=False):
@@ -45,6 +46,6 @@ def _live(bag, arm, arm_file, target):
     print(f'played it through the live node at {LIVE_RATE:g}x and recorded '
           f'{sum(counts.values())} messages: {target}')
     print(f'  node: {latency}')
-    for line in report.lines(1e-9)[-1:]:
+    for line in report.lines(CHECK_TOL)[-1:]:
         print(f'  check of the recording: {line}')
-    return 1 if report.failed(1e-9) else 0
+    return 1 if report.failed(CHECK_TOL) else 0

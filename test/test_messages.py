@@ -182,7 +182,8 @@ def test_output_topics_and_order(rov):
     (dict(media=('mud',)), 'media'), (dict(ellipsoids=('scaled', 'scaled')), 'ellipsoids'),
     (dict(marker_scale=0.0), 'marker_scale'), (dict(marker_scale=float('nan')), 'marker_scale'),
     (dict(warn_measure=-1.0), 'warn_measure'),
-    (dict(warn_measure=1.0, error_measure=2.0), 'error_measure'), (dict(base_frame=''), 'base_frame'),
+    (dict(warn_measure=1.0, error_measure=2.0), 'error_measure'),
+    (dict(base_frame=''), 'base_frame'),
 ])
 def test_output_config_refuses_bad_values(rov, kwargs, text):
     with pytest.raises(ValueError, match=text):

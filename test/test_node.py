@@ -62,7 +62,8 @@ class Probe(Node):
         """The last OK/WARN/ERROR diagnostics whose stamp is `stamp` (sec, nanosec), or None."""
         for msg in reversed(self.received[DIAGNOSTICS_TOPIC]):
             s = msg.header.stamp
-            if (s.sec, s.nanosec) == tuple(stamp) and msg.status[0].level != DiagnosticStatus.STALE:
+            level = msg.status[0].level
+            if (s.sec, s.nanosec) == tuple(stamp) and level != DiagnosticStatus.STALE:
                 return msg
         return None
 

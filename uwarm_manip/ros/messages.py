@@ -9,7 +9,8 @@ Topics (node `manipulability_monitor`, no namespace):
   /manipulability_monitor/<medium>/<kind>/measure         std_msgs/Float64, per selected
                                                           medium (water, air) and ellipsoid kind
   /manipulability_monitor/<medium>/scaled/min_acceleration std_msgs/Float64, smallest semi-axis of
-                                                          the scaled ellipsoid, m/s^2 (0 if saturated)
+                                                          the scaled ellipsoid, m/s^2 (0 when
+                                                          saturated)
   /diagnostics                                            diagnostic_msgs/DiagnosticArray
   /manipulability_monitor/ellipsoids                      visualization_msgs/MarkerArray
 Measures are in the units of the ellipsoid's volume (product of semi-axes, (m/s^2)^m).

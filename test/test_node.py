@@ -366,3 +366,35 @@ def test_tick_loop_takes_queued_messages_in_order_and_counts_dropped_ticks(ros):
     assert loop.ticks >= 2
     assert loop.dropped >= 2 * (loop.ticks - 1)
     assert len(loop.busy_s()) == loop.ticks and loop.busy_s().min() >= 0.035
+
+
+def test_tick_loop_survives_a_failing_tick(ros):
+    from uwarm_manip.ros.tick_loop import TickLoop
+    executor, monitor, _ = ros
+    calls = []
+
+    def failing_tick(now):
+        calls.append(now)
+        if len(calls) <= 3:
+            raise RuntimeError('boom')
+
+    loop = TickLoop(monitor, JointState, '/joint_states', 5, lambda msg, t: None,
+                    failing_tick, 200.0)
+    loop.start()
+    try:
+        spin_until(executor, lambda: loop.ticks >= 3, what='ticks after the failures')
+    finally:
+        loop.stop()
+    assert loop.errors == 3 and len(calls) >= 6
+
+
+def test_rate_change_at_runtime_keeps_publishing(ros):
+    _, monitor, probe = ros
+    assert monitor.set_parameters([Parameter('rate_hz', value=20)])[0].successful   # an int
+    try:
+        assert monitor.settings.rate_hz == 20.0 and monitor._loop._period == 0.05
+        diag = publish_and_wait(ros, list(monitor.arm.joint_names), Q, QD, settle=0.1)
+        assert diag is not None
+        assert_published_equal(probe, evaluate(monitor.arm, Q, QD, current=monitor.water_current))
+    finally:
+        monitor.set_parameters([Parameter('rate_hz', value=50.0)])

@@ -24,7 +24,8 @@ class TickLoop:
     arrival at this process) and on_tick(now) at `rate_hz` (now: time.monotonic()). A tick
     that is late by less than a period runs at once; ticks more than a period late are
     skipped and counted in `dropped`; `ticks` counts ticks run; `busy_s()` gives each tick's
-    busy time (taking the queued messages plus the tick), s."""
+    busy time (taking the queued messages plus the tick), s. An exception in a tick is logged
+    (throttled) and counted in `errors`, and the loop goes on."""
 
     def __init__(self, owner, msg_type, topic, depth, on_message, on_tick, rate_hz):
         self.node = rclpy.create_node(f'{owner.get_name()}_input', context=owner.context,
@@ -38,6 +39,8 @@ class TickLoop:
         self._running = True
         self.ticks = 0
         self.dropped = 0
+        self.errors = 0
+        self._logger = owner.get_logger()
         self._busy = np.zeros(BUSY_HISTORY)
         self._thread = threading.Thread(target=self._run, name=f'{owner.get_name()}_tick',
                                         daemon=True)
@@ -82,14 +85,23 @@ class TickLoop:
             if not self._running:
                 return
             started = time.perf_counter()
-            self._take_all()
-            if self._period != period:                  # new rate: restart the schedule
-                period = self._period
-                next_tick = time.monotonic()
-            now = time.monotonic()
-            if now < next_tick:
+            try:
+                self._take_all()
+                if self._period != period:              # new rate: restart the schedule
+                    period = self._period
+                    next_tick = time.monotonic()
+                now = time.monotonic()
+                if now < next_tick:
+                    continue
+                self._on_tick(now)
+            except Exception as exc:                    # never let the hot path die silently
+                if not (self._running and context.ok()):
+                    return                              # shutting down (e.g. Ctrl-C)
+                self.errors += 1
+                self._logger.error(f'tick failed ({self.errors} so far): {exc!r}',
+                                   throttle_duration_sec=5.0)
+                next_tick = time.monotonic() + period
                 continue
-            self._on_tick(now)
             self._busy[self.ticks % BUSY_HISTORY] = time.perf_counter() - started
             self.ticks += 1
             next_tick += period

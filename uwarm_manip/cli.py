@@ -44,10 +44,19 @@ def _attach_negative_lists(argv):
     return out
 
 
+def _input_path(path):
+    """A file named on the command line: as given when it exists (relative to the working
+    directory), else looked up among the package's files (e.g. config/arms/paper_2link.yaml)."""
+    import os
+
+    from .paths import resolve_user_path
+    return path if path is None or os.path.exists(path) else resolve_user_path(path)
+
+
 def _load_arm(args):
     from .arm_file import ArmFileError, load_arm
     try:
-        return load_arm(args.arm)
+        return load_arm(_input_path(args.arm))
     except ArmFileError as exc:
         raise UsageError(str(exc)) from None
 
@@ -82,7 +91,8 @@ def load_arm_from_args(args):
         raise UsageError('--urdf needs --hydro FILE (the water data a URDF has no place for)')
     from .urdf import load_urdf_arm
     try:
-        return load_urdf_arm(args.urdf, args.hydro, args.base_link, args.tip_link)
+        return load_urdf_arm(_input_path(args.urdf), _input_path(args.hydro), args.base_link,
+                             args.tip_link)
     except ArmFileError as exc:
         raise UsageError(str(exc)) from None
 
@@ -121,10 +131,8 @@ def cmd_paper(args):
 
     from .paper import run_paper
     from .paper_sweep import NotPaperArm
-    from .paths import resolve_user_path
     if os.path.exists(args.out) and not os.path.isdir(args.out):
         raise UsageError(f'--out: {args.out} exists and is not a directory')
-    args.arm = resolve_user_path(args.arm)
     arm = _load_arm(args)
     try:
         run_paper(args.out, arm)
@@ -154,10 +162,7 @@ def _bag_command(name):
     def handler(args):
         from .bag import commands
         from .bag.source import BagError
-        from .paths import resolve_user_path
         if hasattr(args, 'urdf'):
-            if args.arm:
-                args.arm = resolve_user_path(args.arm)
             args.arm_model = load_arm_from_args(args)
         if getattr(args, 'current', None) is not None:
             args.current = tuple(_floats(args.current, '--current'))
@@ -246,7 +251,7 @@ def build_parser():
                    help='water velocity in the base frame, m/s (default: the arm file\'s)')
     p.add_argument('--drag', choices=('exact', 'paper'), default='exact',
                    help='drag model: exact strip integral (default) or the paper\'s closed form '
-                        '(comparison only)')
+                        '(comparison only; it ignores the water current)')
     p.add_argument('--json', action='store_true', help='print one JSON object instead of a table')
     p.set_defaults(func=cmd_evaluate)
 
@@ -293,6 +298,10 @@ def main(argv=None):
         return 2
     except KeyboardInterrupt:
         return 130
+    except BrokenPipeError:           # e.g. `uwarm-manip evaluate ... | head`: not an error
+        import os
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
 
 
 if __name__ == '__main__':

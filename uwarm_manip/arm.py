@@ -155,6 +155,7 @@ class ArmModel:
         self.placement = np.zeros((n, 4, 4))
         self.axis = np.zeros((n, 3))
         self.revolute = np.array([j.type == 'revolute' for j in arm.joints])
+        self.revolute_column = self.revolute[:, None] * 1.0      # (n, 1): 1 revolute, 0 prismatic
         self.inertia = np.zeros((2, n, 6, 6))
         self.mass = np.zeros(n)
         self.mass_com = np.zeros((n, 3))

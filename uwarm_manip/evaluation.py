@@ -149,20 +149,15 @@ def evaluate(arm, q, qd, current=None, drag='exact') -> Evaluation:
     if single and len(q) > 1:
         raise ValueError(f'q is one sample but qd or current has {len(q)}: give q as (N, n)')
     if len(q) <= CHUNK:
-        result = _evaluate_batch(model, q, qd, current, drag)
-    else:
-        result = _concatenate([_evaluate_batch(model, q[k:k + CHUNK], qd[k:k + CHUNK],
-                                               current[k:k + CHUNK], drag)
-                               for k in range(0, len(q), CHUNK)])
-    return result.sample(0) if single else result
+        return _evaluate_batch(model, q, qd, current, drag, 0 if single else slice(None))
+    return _concatenate([_evaluate_batch(model, q[k:k + CHUNK], qd[k:k + CHUNK],
+                                         current[k:k + CHUNK], drag, slice(None))
+                         for k in range(0, len(q), CHUNK)])
 
 
-def _medium(stacked, k):
-    """Ellipsoid of medium k from one whose arrays carry the medium on axis 1."""
-    return Ellipsoid(**{name: value[:, k] for name, value in vars(stacked).items()})
-
-
-def _evaluate_batch(model: ArmModel, q, qd, current, drag):
+def _evaluate_batch(model: ArmModel, q, qd, current, drag, samples):
+    """The record of states (N, n); `samples` indexes the sample axis of every array (0 for
+    one sample: the record then has no sample axis; slice(None) for all)."""
     kin = chain_kinematics(model, q, qd)
     position, jac_full, jdot_full = end_effector(model, kin)
     jac = jac_full[:, model.task_rows]
@@ -180,8 +175,12 @@ def _evaluate_batch(model: ArmModel, q, qd, current, drag):
     bias = c_qd + d + g
     shapes = ellipsoids(jac[:, None], jac_pinv[:, None], jdot_qd[:, None], mass, bias,
                         model.effort_limit, rank[:, None])
-    media = {medium: MediumEvaluation(mass[:, k], c_qd[:, k], d[:, k], g[:, k], bias[:, k],
-                                      *(_medium(e, k) for e in shapes))
-             for k, medium in enumerate(MEDIA)}
-    return Evaluation(model.joint_names, model.arm.task_space, np.array(q), np.array(qd),
-                      np.array(current), position, jac, jdot_qd, kinematic_measure, media)
+    media = {}
+    for k, medium in enumerate(MEDIA):
+        pick = (samples, k)
+        kinds = (Ellipsoid(*(value[pick] for value in vars(e).values())) for e in shapes)
+        media[medium] = MediumEvaluation(mass[pick], c_qd[pick], d[pick], g[pick], bias[pick],
+                                         *kinds)
+    return Evaluation(model.joint_names, model.arm.task_space, np.array(q[samples]),
+                      np.array(qd[samples]), np.array(current[samples]), position[samples],
+                      jac[samples], jdot_qd[samples], kinematic_measure[samples], media)

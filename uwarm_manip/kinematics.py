@@ -78,10 +78,13 @@ def chain_kinematics(model: ArmModel, q, qd) -> ChainKinematics:
     rotation, origin = _poses(model, q)
     axis = (rotation[..., 0] * model.axis_columns[0] + rotation[..., 1] * model.axis_columns[1]
             + rotation[..., 2] * model.axis_columns[2])                 # R_j axis_j
-    rev = model.revolute[:, None] * 1.0
-    # Joint twists S_j at the world origin, linear part first: (N, n, 3) each.
-    twist_v = rev * cross(origin, axis) + (1.0 - rev) * axis
+    rev, pri = model.revolute_column, 1.0 - model.revolute_column
+    # Joint twists S_j at the world origin, linear part first: (N, n, 3) each; with the moments
+    # about the last frame's origin for its Jacobian (s_v + s_w x p_last).
+    moment, tip_moment = cross(stack([origin, np.repeat(origin[:, -1:], n, axis=1)]), axis)
+    twist_v = rev * moment + pri * axis
     twist_w = rev * axis
+    tip_jac_v = twist_v - rev * tip_moment
     rate = qd[..., None]
     spatial_v = np.cumsum(twist_v * rate, axis=1)          # V_i, linear part (world origin)
     omega = np.cumsum(twist_w * rate, axis=1)
@@ -103,15 +106,13 @@ def chain_kinematics(model: ArmModel, q, qd) -> ChainKinematics:
     body_v = body_sv + _cross_columns(body_sw, np.swapaxes(body_origin, 1, 2)[..., None])
     stacked = np.concatenate([body_v, body_sw], 2) * model.moves_columns     # (N, i, 6, j)
 
-    world = stack([velocity, omega, accel, alpha], 2)                       # (N, n, 4, 3)
-    v_b, w_b, a_b, alpha_b = (world @ rotation).transpose(2, 0, 1, 3)
-    last = n - 1
-    tip_jac_w = twist_w
-    tip_jac_v = twist_v + cross(twist_w, origin[:, last, None])
+    # Body twists and their rates: R_i^T [v_i; w_i] and R_i^T [a0_i + alpha_i x p_i; alpha_i]
+    # (the derivative of body components of v is R^T (a - w x v) = R^T (a0 + alpha x p)).
+    world = stack([velocity, omega, spatial_a + alpha_p, alpha], 2)         # (N, n, 4, 3)
+    body = (world @ rotation).reshape(n_samples, n, 12)
     return ChainKinematics(rotation, origin, axis, velocity, omega, accel, alpha,
-                           stacked.reshape(n_samples, 6 * n, n), tip_jac_v, tip_jac_w,
-                           np.concatenate([v_b, w_b], -1),
-                           np.concatenate([a_b - cross(w_b, v_b), alpha_b], -1))
+                           stacked.reshape(n_samples, 6 * n, n), tip_jac_v, twist_w,
+                           body[..., :6], body[..., 6:])
 
 
 def _cross_columns(a, b):

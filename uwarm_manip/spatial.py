@@ -16,8 +16,16 @@ def stack(arrays, axis=0):
     return np.concatenate([a[index] for a in arrays], axis=axis)
 
 
+_LEVI_CIVITA = np.zeros((3, 3, 3))
+_LEVI_CIVITA[0, 1, 2] = _LEVI_CIVITA[1, 2, 0] = _LEVI_CIVITA[2, 0, 1] = 1.0
+_LEVI_CIVITA[0, 2, 1] = _LEVI_CIVITA[2, 1, 0] = _LEVI_CIVITA[1, 0, 2] = -1.0
+_SMALL = 64          # below this many elements one einsum call beats the component formula
+
+
 def cross(a, b):
     """Cross product over the last axis (length 3) with broadcasting; a faster np.cross."""
+    if a.size < _SMALL and b.size < _SMALL:
+        return np.einsum('ijk,...j,...k->...i', _LEVI_CIVITA, a, b)
     a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
     b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
     x = a1 * b2 - a2 * b1

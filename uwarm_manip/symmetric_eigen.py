@@ -23,10 +23,9 @@ def principal_axes(gram):
     m = gram.shape[-1]
     if m == 3 and gram.size >= 9 * CLOSED_FORM_MIN:
         values, vectors = _closed_form_3x3(gram.reshape(-1, 3, 3))
-        values, vectors = values.reshape(gram.shape[:-1]), vectors.reshape(gram.shape)
-    else:
-        values, vectors = np.linalg.eigh(gram)
-        values, vectors = values[..., ::-1], np.swapaxes(vectors[..., ::-1], -1, -2)
+        return np.maximum(values, 0.0).reshape(gram.shape[:-1]), vectors.reshape(gram.shape)
+    values, vectors = np.linalg.eigh(gram)
+    values, vectors = values[..., ::-1], np.swapaxes(vectors[..., ::-1], -1, -2)
     return np.maximum(values, 0.0), _canonical_sign(vectors)
 
 
@@ -49,7 +48,8 @@ def _scaled(u, factor):
 
 
 def _closed_form_3x3(stack):
-    """(K,3,3) symmetric -> eigenvalues (K,3) descending, eigenvectors as rows (K,3,3)."""
+    """(K,3,3) symmetric -> eigenvalues (K,3) descending, eigenvectors as rows (K,3,3) with
+    canonical signs."""
     a00, a01, a02 = (np.ascontiguousarray(stack[:, 0, k]) for k in range(3))
     a11, a12, a22 = (np.ascontiguousarray(stack[:, i, k]) for i, k in ((1, 1), (1, 2), (2, 2)))
 
@@ -96,12 +96,22 @@ def _closed_form_3x3(stack):
     second = tuple(c * ui + s * wi for ui, wi in zip(u, w))
     third = tuple(c * wi - s * ui for ui, wi in zip(u, w))
 
-    vectors = np.empty((len(q), 3, 3))
+    # Rayleigh quotients, canonical signs and descending order, all on component arrays.
+    pairs = []
+    for vector in (first, second, third):
+        flip = np.maximum(np.maximum(vector[0], vector[1]), vector[2]) \
+            < -np.minimum(np.minimum(vector[0], vector[1]), vector[2])
+        sign = 1.0 - 2.0 * flip
+        pairs.append((_dot(vector, times_a(vector)), _scaled(vector, sign)))
+    for i, k in ((0, 1), (1, 2), (0, 1)):                  # a sorting network for three
+        swap = pairs[i][0] < pairs[k][0]
+        (vi, xi), (vk, xk) = pairs[i], pairs[k]
+        pairs[i] = (np.where(swap, vk, vi), tuple(np.where(swap, b, a) for a, b in zip(xi, xk)))
+        pairs[k] = (np.where(swap, vi, vk), tuple(np.where(swap, a, b) for a, b in zip(xi, xk)))
     values = np.empty((len(q), 3))
-    for k, vector in enumerate((first, second, third)):
+    vectors = np.empty((len(q), 3, 3))
+    for k, (value, vector) in enumerate(pairs):
+        values[:, k] = value
         for axis in range(3):
             vectors[:, k, axis] = vector[axis]
-        values[:, k] = _dot(vector, times_a(vector))
-    order = np.argsort(-values, axis=-1)
-    return (np.take_along_axis(values, order, axis=-1),
-            np.take_along_axis(vectors, order[..., None], axis=-2))
+    return values, vectors

@@ -17,6 +17,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
 from uwarm_manip import evaluate, load_arm  # noqa: E402
+from uwarm_manip.allocator import keep_freed_memory  # noqa: E402
 
 ARMS = ('config/arms/paper_2link.yaml', 'config/arms/rov_arm_6dof.yaml')
 
@@ -106,15 +107,19 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--calls', type=int, default=3000, help='single-sample calls per arm')
     parser.add_argument('--batch', type=int, default=1000, help='batch size N')
-    parser.add_argument('--repeats', type=int, default=7, help='batch repeats (best is kept)')
+    parser.add_argument('--repeats', type=int, default=20, help='batch repeats (best is kept)')
     args = parser.parse_args()
     rng = np.random.default_rng(0)
-    print(f'uwarm_manip model benchmark  (numpy {np.__version__}, {os.cpu_count()} cores)')
-    header = (f'{"arm":16s} {"single median":>14s} {"single p90":>11s} {"batch/sample":>13s} '
-              f'{"pinocchio":>10s} {"ratio":>6s} {"agree":>8s}')
-    print(header)
-    for path in ARMS:
-        arm = load_arm(os.path.join(ROOT, path))
+    arms = [load_arm(os.path.join(ROOT, path)) for path in ARMS]
+    # Batches with glibc's default allocator first (the setting cannot be undone), then with
+    # the freed-memory reuse that the CLI, node and replay workers switch on at start-up.
+    default_batch = [batch_time_per_sample(arm, args.batch, args.repeats, rng) for arm in arms]
+    tuned = keep_freed_memory()
+    print(f'uwarm_manip model benchmark  (numpy {np.__version__}, {os.cpu_count()} cores, '
+          f'allocator reuse {"on" if tuned else "unavailable"})')
+    print(f'{"arm":14s} {"single median":>14s} {"p90":>9s} {"batch/sample":>13s} '
+          f'{"(default alloc)":>15s} {"pinocchio":>10s} {"ratio":>6s} {"agree":>8s}')
+    for arm, default in zip(arms, default_batch):
         q = rng.uniform(-np.pi, np.pi, arm.dof)
         qd = rng.uniform(-1.0, 1.0, arm.dof)
         single = per_call_times(lambda: evaluate(arm, q, qd), args.calls)
@@ -123,9 +128,11 @@ def main():
         median = statistics.median(single)
         yard_text = ('not installed', '', '') if yard is None else (
             f'{yard[0] * 1e6:8.1f}us', f'{median / yard[0]:6.0f}', f'{yard[1]:8.1e}')
-        print(f'{arm.name:16s} {median * 1e3:11.3f} ms {np.percentile(single, 90) * 1e3:8.3f} ms '
-              f'{batch * 1e6:10.2f} us {yard_text[0]:>10s} {yard_text[1]:>6s} {yard_text[2]:>8s}')
-    print('single: water + air, all ellipsoids, one state; batch: N states in one call;')
+        print(f'{arm.name:14s} {median * 1e3:11.3f} ms {np.percentile(single, 90) * 1e3:6.3f} ms '
+              f'{batch * 1e6:10.2f} us {default * 1e6:12.2f} us {yard_text[0]:>10s} '
+              f'{yard_text[1]:>6s} {yard_text[2]:>8s}')
+    print(f'single: water + air, all ellipsoids, one state; batch: N = {args.batch} states in one '
+          'call (best of repeats), with freed-memory reuse and with the default allocator;')
     print('pinocchio: rigid-body crba + nonLinearEffects + frame Jacobian (air only, no '
           'hydrodynamics, no ellipsoids); ratio = single / pinocchio; agree = largest relative '
           'difference of M, C qd + G and J between the two (air).')

@@ -289,6 +289,8 @@ def build_parser():
 
 
 def main(argv=None):
+    from .allocator import keep_freed_memory
+    keep_freed_memory()
     parser = build_parser()
     args = parser.parse_args(_attach_negative_lists(sys.argv[1:] if argv is None else argv))
     try:

@@ -17,6 +17,9 @@ import numpy as np
 from .arm import ArmModel
 from .spatial import cross, stack
 
+# Batches of at least this many samples build body Jacobians on samples-last component arrays.
+SOA_MIN = 128
+
 
 @dataclass(frozen=True)
 class ChainKinematics:
@@ -97,29 +100,53 @@ def chain_kinematics(model: ArmModel, q, qd) -> ChainKinematics:
     velocity = spatial_v + w_p
     accel = spatial_a + alpha_p + cross(omega, velocity)
 
-    # Body Jacobians: columns S_j seen from frame i: R_i^T s_v + (R_i^T s_w) x (R_i^T p_i),
-    # laid out (N, i, 3, j) so that the stacked (N, 6n, n) form is a free reshape.
-    rot_t = np.swapaxes(rotation, -1, -2)
-    columns = rot_t @ np.concatenate([twist_v, twist_w, origin], 1).swapaxes(-1, -2)[:, None]
-    body_sv, body_sw = columns[..., :n], columns[..., n:2 * n]
-    body_origin = np.diagonal(columns[..., 2 * n:], axis1=1, axis2=3)      # R_i^T p_i: (N, 3, i)
-    body_v = body_sv + _cross_columns(body_sw, np.swapaxes(body_origin, 1, 2)[..., None])
-    stacked = np.concatenate([body_v, body_sw], 2) * model.moves_columns     # (N, i, 6, j)
+    # Body Jacobians: columns S_j seen from frame i, R_i^T s_v + (R_i^T s_w) x (R_i^T p_i), in the
+    # stacked (N, 6n, n) layout (frame i in rows 6i..6i+5), zero where joint j > i.
+    body_jacobian = _body_jacobian_soa if n_samples >= SOA_MIN else _body_jacobian_stacks
+    stacked = body_jacobian(rotation, origin, twist_v, twist_w, model.moves_columns)
 
     # Body twists and their rates: R_i^T [v_i; w_i] and R_i^T [a0_i + alpha_i x p_i; alpha_i]
     # (the derivative of body components of v is R^T (a - w x v) = R^T (a0 + alpha x p)).
     world = stack([velocity, omega, spatial_a + alpha_p, alpha], 2)         # (N, n, 4, 3)
     body = (world @ rotation).reshape(n_samples, n, 12)
     return ChainKinematics(rotation, origin, axis, velocity, omega, accel, alpha,
-                           stacked.reshape(n_samples, 6 * n, n), tip_jac_v, twist_w,
+                           stacked, tip_jac_v, twist_w,
                            body[..., :6], body[..., 6:])
 
 
-def _cross_columns(a, b):
-    """Cross product over axis -2 (length 3) of column stacks, with broadcasting."""
-    a0, a1, a2 = a[..., 0, :], a[..., 1, :], a[..., 2, :]
-    b0, b1, b2 = b[..., 0, :], b[..., 1, :], b[..., 2, :]
-    return stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], -2)
+def _body_jacobian_stacks(rotation, origin, twist_v, twist_w, moves):
+    """Body Jacobians as stacks of small matrices: few numpy calls (best for small batches)."""
+    n_samples, n = origin.shape[:2]
+    rot_t = np.swapaxes(rotation, -1, -2)
+    columns = rot_t @ np.concatenate([twist_v, twist_w, origin], 1).swapaxes(-1, -2)[:, None]
+    body_sv, body_sw = columns[..., :n], columns[..., n:2 * n]            # (N, i, 3, j)
+    p = np.diagonal(columns[..., 2 * n:], axis1=1, axis2=3)              # R_i^T p_i: (N, 3, i)
+    p0, p1, p2 = p[:, 0, :, None], p[:, 1, :, None], p[:, 2, :, None]
+    w0, w1, w2 = body_sw[..., 0, :], body_sw[..., 1, :], body_sw[..., 2, :]
+    turn = stack([w1 * p2 - w2 * p1, w2 * p0 - w0 * p2, w0 * p1 - w1 * p0], -2)
+    stacked = np.concatenate([body_sv + turn, body_sw], 2) * moves         # (N, i, 6, j)
+    return stacked.reshape(n_samples, 6 * n, n)
+
+
+def _body_jacobian_soa(rotation, origin, twist_v, twist_w, moves):
+    """The same on component arrays with the samples last, so that every numpy loop runs over
+    the batch (best for large batches; more calls, far fewer short inner loops)."""
+    n_samples, n = origin.shape[:2]
+    rot = np.ascontiguousarray(rotation.transpose(2, 3, 1, 0))            # [k, l] -> (i, N)
+    sv, sw, p = (np.ascontiguousarray(x.transpose(2, 1, 0)) for x in (twist_v, twist_w, origin))
+    out = np.empty((6, n, n, n_samples))                                  # (row, i, j, N)
+    for l in range(3):
+        r0, r1, r2 = rot[0, l][:, None], rot[1, l][:, None], rot[2, l][:, None]
+        out[l] = r0 * sv[0] + r1 * sv[1] + r2 * sv[2]
+        out[3 + l] = r0 * sw[0] + r1 * sw[1] + r2 * sw[2]
+    p0, p1, p2 = ((rot[0, l] * p[0] + rot[1, l] * p[1] + rot[2, l] * p[2])[:, None]
+                  for l in range(3))
+    w0, w1, w2 = out[3], out[4], out[5]
+    out[0] += w1 * p2 - w2 * p1
+    out[1] += w2 * p0 - w0 * p2
+    out[2] += w0 * p1 - w1 * p0
+    out *= moves[:, 0, :, None]
+    return out.transpose(3, 1, 0, 2).reshape(n_samples, 6 * n, n)
 
 
 def end_effector(model: ArmModel, kin: ChainKinematics):

@@ -109,7 +109,10 @@ _WORKER_ARM = {}
 
 
 def init_worker(arm):
-    """Process-pool initializer: keep the arm (and its cached model) in the worker."""
+    """Process-pool initializer: keep the arm (and its cached model) in the worker, and keep
+    the worker's freed memory for reuse (uwarm_manip.allocator)."""
+    from ..allocator import keep_freed_memory
+    keep_freed_memory()
     _WORKER_ARM['arm'] = arm
 
 

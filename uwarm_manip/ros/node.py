@@ -23,6 +23,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
+from ..allocator import keep_freed_memory
 from ..arm_file import ArmFileError, load_arm
 from ..evaluation import evaluate
 from ..paths import resolve_user_path
@@ -299,6 +300,7 @@ def _message_class(type_name):
 
 def main(args=None):
     """Console script `manipulability_monitor`: spin the node until Ctrl-C or shutdown."""
+    keep_freed_memory()
     rclpy.init(args=args)
     node = None
     code = 0

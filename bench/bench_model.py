@@ -108,6 +108,8 @@ def main():
     parser.add_argument('--calls', type=int, default=3000, help='single-sample calls per arm')
     parser.add_argument('--batch', type=int, default=1000, help='batch size N')
     parser.add_argument('--repeats', type=int, default=20, help='batch repeats (best is kept)')
+    parser.add_argument('--rounds', type=int, default=3,
+                        help='single-sample rounds (the one with the lowest median is kept)')
     args = parser.parse_args()
     rng = np.random.default_rng(0)
     arms = [load_arm(os.path.join(ROOT, path)) for path in ARMS]
@@ -122,7 +124,9 @@ def main():
     for arm, default in zip(arms, default_batch):
         q = rng.uniform(-np.pi, np.pi, arm.dof)
         qd = rng.uniform(-1.0, 1.0, arm.dof)
-        single = per_call_times(lambda: evaluate(arm, q, qd), args.calls)
+        # The machine is a shared VM: keep the round with the lowest median of `rounds`.
+        single = min((per_call_times(lambda: evaluate(arm, q, qd), args.calls)
+                      for _ in range(args.rounds)), key=np.median)
         batch = batch_time_per_sample(arm, args.batch, args.repeats, rng)
         yard = pinocchio_figures(arm, args.calls, rng)
         median = statistics.median(single)
@@ -131,8 +135,9 @@ def main():
         print(f'{arm.name:14s} {median * 1e3:11.3f} ms {np.percentile(single, 90) * 1e3:6.3f} ms '
               f'{batch * 1e6:10.2f} us {default * 1e6:12.2f} us {yard_text[0]:>10s} '
               f'{yard_text[1]:>6s} {yard_text[2]:>8s}')
-    print(f'single: water + air, all ellipsoids, one state; batch: N = {args.batch} states in one '
-          'call (best of repeats), with freed-memory reuse and with the default allocator;')
+    print(f'single: water + air, all ellipsoids, one state (median of {args.calls} calls, best of '
+          f'{args.rounds} rounds); batch: N = {args.batch} states in one call (best of '
+          f'{args.repeats}), with freed-memory reuse and with the default allocator;')
     print('pinocchio: rigid-body crba + nonLinearEffects + frame Jacobian (air only, no '
           'hydrodynamics, no ellipsoids); ratio = single / pinocchio; agree = largest relative '
           'difference of M, C qd + G and J between the two (air).')

@@ -24,6 +24,7 @@ _GAUSS_WEIGHTS = np.stack([_WEIGHTS, _WEIGHTS * _NODES])     # rows: k = 0, 1
 # this: the error bound ~ rho^(-2 GAUSS_NODES) = 4^-32 ~ 5e-20 of the integrand's scale.
 FAR_ELLIPSE = 4.0
 _SMALL_BATCH = 64
+_ELLIPSE_AXES = (0.5 * (FAR_ELLIPSE + 1.0 / FAR_ELLIPSE), 0.5 * (FAR_ELLIPSE - 1.0 / FAR_ELLIPSE))
 
 
 def _dot_rows(x, y):
@@ -70,11 +71,10 @@ def normal_flow_moments(a, b):
     c = a + s_star * b                                   # normal velocity at the |w_n| minimum
     beta = np.sqrt(beta2)
     h = np.where(moving, np.sqrt(_dot_rows(c, c)) / np.where(moving, beta, 1.0), 1.0)
-    # Bernstein-ellipse parameter of the branch points s* +- i h for the interval [0, 1]:
-    # rho = A + sqrt(A^2 - 1), A the half sum of the distances to the foci 0 and 1 (scaled by 2).
-    h2 = 4.0 * h * h
-    semi = 0.5 * (np.sqrt(4.0 * s_star * s_star + h2) + np.sqrt((2.0 * s_star - 2.0) ** 2 + h2))
-    near = moving & (semi + np.sqrt(np.maximum(semi * semi - 1.0, 0.0)) < FAR_ELLIPSE)
+    # Near: the branch points s* +- i h lie inside the Bernstein ellipse E_rho (rho = FAR_ELLIPSE)
+    # of [0, 1], in z = 2 s - 1 coordinates the ellipse with semi-axes (rho +- 1/rho) / 2.
+    x, y = (2.0 * s_star - 1.0) / _ELLIPSE_AXES[0], 2.0 * h / _ELLIPSE_AXES[1]
+    near = moving & (x * x + y * y < 1.0)
     if len(near) <= _SMALL_BATCH:       # few cylinders: both branches everywhere beats indexing
         safe = np.where(near, s_star, 0.5), np.where(near, h, 1.0)
         out = np.where(near, _closed_form(b, beta, safe[0], c, safe[1]), _gauss(a, b))
@@ -95,9 +95,8 @@ def _normal_flow(model: ArmModel, kin: ChainKinematics, current):
     unit = model.cylinder_span / model.cylinder_length[:, None]
     spin_start, rate = cross(w, model.cylinder_ends[:, None])         # w x start, w x span
     start_flow = v + spin_start - current_body
-    a = start_flow - np.sum(start_flow * unit, -1)[..., None] * unit
-    b = rate - np.sum(rate * unit, -1)[..., None] * unit
-    return a, b
+    a = start_flow - np.einsum('nck,ck->nc', start_flow, unit)[..., None] * unit
+    return a, rate                         # w x span is normal to the axis already
 
 
 def _cylinder_torques(model: ArmModel, kin: ChainKinematics, wrench):

@@ -61,18 +61,19 @@ def _axis_rotations(model: ArmModel, q):
 
 
 def _poses(model: ArmModel, q):
-    """World rotation (N,n,3,3) and origin (N,n,3) of every joint frame."""
+    """World rotation (N,n,3,3) and origin (N,n,3) of every joint frame, composed as 4x4
+    homogeneous transforms (one matrix product per joint)."""
     n_samples, n = q.shape
-    local_rot = _axis_rotations(model, q)
+    local = np.empty((n_samples, n, 4, 4))
+    local[..., :3, :3] = _axis_rotations(model, q)
     slide = np.where(model.revolute, 0.0, q)[..., None]
-    local_pos = model.placement[:, :3, 3] + slide * model.placed_axis
-    rotation = np.empty((n_samples, n, 3, 3))
-    origin = np.empty((n_samples, n, 3))
-    rotation[:, 0], origin[:, 0] = local_rot[:, 0], local_pos[:, 0]
+    local[..., :3, 3] = model.placement[:, :3, 3] + slide * model.placed_axis
+    local[..., 3, :] = (0.0, 0.0, 0.0, 1.0)
+    pose = np.empty_like(local)
+    pose[:, 0] = local[:, 0]
     for i in range(1, n):
-        origin[:, i] = origin[:, i - 1] + (rotation[:, i - 1] @ local_pos[:, i, :, None])[..., 0]
-        rotation[:, i] = rotation[:, i - 1] @ local_rot[:, i]
-    return rotation, origin
+        np.matmul(pose[:, i - 1], local[:, i], out=pose[:, i])
+    return pose[..., :3, :3], pose[..., :3, 3]
 
 
 def chain_kinematics(model: ArmModel, q, qd) -> ChainKinematics:

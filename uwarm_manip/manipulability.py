@@ -58,7 +58,8 @@ def ellipsoids(jac, jac_pinv, jdot_qd, mass, bias, tau_max, rank):
     lost directions 0 (axes stay orthonormal).
     """
     jac_minv = np.swapaxes(np.linalg.solve(mass, np.swapaxes(jac, -1, -2)), -1, -2)  # J M^-1
-    bias_scaled = bias - _matvec(mass, _matvec(jac_pinv, jdot_qd))
+    pinv_jdot = _matvec(jac_pinv, jdot_qd)                               # J^+ Jdot qd
+    bias_scaled = bias - _matvec(mass, pinv_jdot)
     margin = tau_max - np.abs(bias_scaled)
     saturated = (margin <= 0.0).any(axis=-1)
     scales = np.empty(margin.shape[:-1] + (2,) + margin.shape[-1:])
@@ -69,10 +70,9 @@ def ellipsoids(jac, jac_pinv, jdot_qd, mass, bias, tau_max, rank):
     kept = np.arange(values.shape[-1]) < rank[..., None, None]        # directions J reaches
     semi_axes = np.where(kept, np.sqrt(values), 0.0)
     measure = np.prod(semi_axes, axis=-1)
-    m = jac.shape[-2]
     shifted_center = jdot_qd - _matvec(jac_minv, bias)
     scaled_center = np.empty_like(shifted_center)
-    scaled_center[...] = _matvec(np.eye(m) - jac @ jac_pinv, jdot_qd)
+    scaled_center[...] = jdot_qd - _matvec(jac, pinv_jdot)                # (I - J J^+) Jdot qd
     full = scales[..., 0, :]
     never = np.zeros(saturated.shape, dtype=bool)
     inertia_only = Ellipsoid(measure[..., 0], semi_axes[..., 0, :], axes[..., 0, :, :],

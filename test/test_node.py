@@ -88,15 +88,13 @@ def values_of(diagnostics):
     return {kv.key: kv.value for kv in diagnostics.status[0].values}
 
 
-@pytest.fixture(scope='module')
-def ros():
-    """(executor, monitor, probe) for the 6-joint arm at 50 Hz, long stale timeout."""
+def running_monitor(parameters):
+    """Generator for a module fixture: (executor, monitor, probe) with the monitor started on
+    `parameters` in its own context, the probe subscribed to every output topic; torn down
+    when the generator is closed."""
     context = rclpy.Context()
     rclpy.init(context=context)
-    monitor = ManipulabilityMonitor(context=context, parameter_overrides=[
-        Parameter('arm_file', value='config/arms/rov_arm_6dof.yaml'),
-        Parameter('rate_hz', value=50.0), Parameter('stale_timeout_s', value=30.0),
-        Parameter('marker_rate_hz', value=0.0), Parameter('diagnostics_rate_hz', value=0.0)])
+    monitor = ManipulabilityMonitor(context=context, parameter_overrides=parameters)
     topics = output_topics(monitor.settings.output)
     probe = Probe(topics, context=context)
     executor = SingleThreadedExecutor(context=context)
@@ -108,6 +106,15 @@ def ros():
     monitor.destroy_node()
     probe.destroy_node()
     rclpy.shutdown(context=context)
+
+
+@pytest.fixture(scope='module')
+def ros():
+    """(executor, monitor, probe) for the 6-joint arm at 50 Hz, long stale timeout."""
+    yield from running_monitor([
+        Parameter('arm_file', value='config/arms/rov_arm_6dof.yaml'),
+        Parameter('rate_hz', value=50.0), Parameter('stale_timeout_s', value=30.0),
+        Parameter('marker_rate_hz', value=0.0), Parameter('diagnostics_rate_hz', value=0.0)])
 
 
 _stamps = iter(range(1000, 100000))

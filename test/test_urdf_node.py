@@ -6,14 +6,12 @@ import os
 import numpy as np
 import pytest
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 
 from uwarm_manip import ArmFileError, evaluate, load_arm
-from uwarm_manip.ros.messages import output_topics
 from uwarm_manip.ros.node import ManipulabilityMonitor
 
-from test_node import Probe, assert_published_equal, publish_and_wait, spin_until
+from test_node import assert_published_equal, publish_and_wait, running_monitor
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 with open(os.path.join(ROOT, 'config', 'urdf', 'rov_arm_6dof.urdf'), encoding='utf-8') as f:
@@ -25,22 +23,9 @@ URDF_ROUTE = [Parameter('robot_description', value=DESCRIPTION),
 
 @pytest.fixture(scope='module')
 def ros():
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    monitor = ManipulabilityMonitor(context=context, parameter_overrides=URDF_ROUTE + [
+    yield from running_monitor(URDF_ROUTE + [
         Parameter('rate_hz', value=50.0), Parameter('stale_timeout_s', value=30.0),
         Parameter('marker_rate_hz', value=0.0)])
-    topics = output_topics(monitor.settings.output)
-    probe = Probe(topics, context=context)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(monitor)
-    executor.add_node(probe)
-    spin_until(executor, lambda: probe.connected(topics), what='discovery')
-    yield executor, monitor, probe
-    executor.shutdown()
-    monitor.destroy_node()
-    probe.destroy_node()
-    rclpy.shutdown(context=context)
 
 
 def test_urdf_arm_publishes_the_dh_arm_values(ros):

@@ -8,11 +8,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .spatial import stack
 from .symmetric_eigen import principal_axes
 
 # Eigenvalues of J J^T below this fraction of the largest count as zero in the pseudo-inverse
 # (singular values below ~3e-7 of the largest: beyond what eigh of J J^T resolves).
 PINV_RCOND = 1e-13
+# Stacks of mass matrices with at least this many entries are solved by Cholesky substitution.
+SPD_SUBSTITUTION_MIN = 36 * 256
 
 
 @dataclass(frozen=True)
@@ -43,6 +46,32 @@ def task_jacobian_pinv(jac):
     return measure, pinv, rank
 
 
+def solve_spd(matrix, rhs):
+    """matrix^-1 rhs for stacks of symmetric positive-definite matrices (..., n, n) and
+    right-hand sides (..., n, k), broadcast. Large stacks: one Cholesky factorization per matrix
+    (LAPACK) and forward/back substitution vectorized over the stack, several times cheaper than
+    numpy's per-matrix LU solve; small stacks: numpy.linalg.solve (fewer numpy calls)."""
+    if matrix.size < SPD_SUBSTITUTION_MIN:
+        return np.linalg.solve(matrix, rhs)
+    lower = np.linalg.cholesky(matrix)
+    n = matrix.shape[-1]
+    rhs = np.broadcast_to(rhs, np.broadcast_shapes(matrix.shape[:-2], rhs.shape[:-2])
+                          + rhs.shape[-2:])
+    forward = []
+    for i in range(n):                                   # L y = rhs
+        acc = rhs[..., i, :].copy()
+        for k in range(i):
+            acc -= lower[..., i, k, None] * forward[k]
+        forward.append(acc / lower[..., i, i, None])
+    solution = [None] * n
+    for i in reversed(range(n)):                         # L^T x = y
+        acc = forward[i]
+        for k in range(i + 1, n):
+            acc = acc - lower[..., k, i, None] * solution[k]
+        solution[i] = acc / lower[..., i, i, None]
+    return stack(solution, -2)
+
+
 def _matvec(matrix, vector):
     return (matrix @ vector[..., None])[..., 0]
 
@@ -57,7 +86,7 @@ def ellipsoids(jac, jac_pinv, jdot_qd, mass, bias, tau_max, rank):
     eigen-decomposition of A A^T; at a singular J the measures are 0 and the semi-axes of the
     lost directions 0 (axes stay orthonormal).
     """
-    jac_minv = np.swapaxes(np.linalg.solve(mass, np.swapaxes(jac, -1, -2)), -1, -2)  # J M^-1
+    jac_minv = np.swapaxes(solve_spd(mass, np.swapaxes(jac, -1, -2)), -1, -2)       # J M^-1
     pinv_jdot = _matvec(jac_pinv, jdot_qd)                               # J^+ Jdot qd
     bias_scaled = bias - _matvec(mass, pinv_jdot)
     margin = tau_max - np.abs(bias_scaled)

@@ -7,7 +7,7 @@ w_n(s) = a + s b for s in [0, 1] (a, b vectors), and the fluid force per unit le
 evaluated here exactly to round-off: in closed form where the minimum of |w_n| lies near the
 cylinder (the only place where the integrand is not smooth), by Gauss-Legendre quadrature where
 the integrand's complex branch points s* +- i h are far from [0, 1] (Bernstein-ellipse parameter
-rho >= FAR_ELLIPSE, so GAUSS_NODES nodes are exact to ~rho^(-2 GAUSS_NODES) ~ 5e-20 relative).
+rho >= FAR_ELLIPSE, so GAUSS_NODES nodes are exact to ~rho^(-2 GAUSS_NODES) ~ 5e-19 relative).
 """
 import numpy as np
 
@@ -16,13 +16,13 @@ from .kinematics import ChainKinematics
 from .rigid_dynamics import joint_torques_of_wrenches
 from .spatial import cross, skew, stack
 
-GAUSS_NODES = 16
+GAUSS_NODES = 12
 _NODES, _WEIGHTS = np.polynomial.legendre.leggauss(GAUSS_NODES)
 _NODES, _WEIGHTS = 0.5 * (_NODES + 1.0), 0.5 * _WEIGHTS     # mapped to [0, 1]
 _GAUSS_WEIGHTS = np.stack([_WEIGHTS, _WEIGHTS * _NODES])     # rows: k = 0, 1
 # Gauss-Legendre is used where the Bernstein-ellipse parameter of the branch points is at least
-# this: the error bound ~ rho^(-2 GAUSS_NODES) = 4^-32 ~ 5e-20 of the integrand's scale.
-FAR_ELLIPSE = 4.0
+# this: the error bound ~ rho^(-2 GAUSS_NODES) = 6^-24 ~ 5e-19 of the integrand's scale.
+FAR_ELLIPSE = 6.0
 _SMALL_BATCH = 64
 _ELLIPSE_AXES = (0.5 * (FAR_ELLIPSE + 1.0 / FAR_ELLIPSE), 0.5 * (FAR_ELLIPSE - 1.0 / FAR_ELLIPSE))
 

@@ -18,7 +18,7 @@ from typing import Tuple
 
 import numpy as np
 
-from .spatial import homogeneous, inertia_to_parent, rigid_body_inertia, skew
+from .spatial import homogeneous, inertia_to_parent, rigid_body_inertia, rot_x, rot_z, skew
 
 TASK_AXES = ('x', 'y', 'z')
 
@@ -124,12 +124,8 @@ class Arm:
 
 def dh_joint_transforms(a, alpha, d, theta):
     """(parent_to_joint, axis, joint_to_link) of a standard D-H joint with offsets d, theta."""
-    c, s = np.cos(theta), np.sin(theta)
-    rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    ca, sa = np.cos(alpha), np.sin(alpha)
-    rx = np.array([[1.0, 0.0, 0.0], [0.0, ca, -sa], [0.0, sa, ca]])
-    return (homogeneous(rz, [0.0, 0.0, d]), np.array([0.0, 0.0, 1.0]),
-            homogeneous(rx, [a, 0.0, 0.0]))
+    return (homogeneous(rot_z(theta), [0.0, 0.0, d]), np.array([0.0, 0.0, 1.0]),
+            homogeneous(rot_x(alpha), [a, 0.0, 0.0]))
 
 
 class ArmModel:

@@ -44,6 +44,16 @@ def _attach_negative_lists(argv):
     return out
 
 
+def _current(args):
+    """--current X,Y,Z as three floats (m/s, base frame), or None when not given."""
+    if args.current is None:
+        return None
+    current = _floats(args.current, '--current')
+    if len(current) != 3:
+        raise UsageError(f'--current: expected 3 values (x, y, z m/s), got {len(current)}')
+    return current
+
+
 def _input_path(path):
     """A file named on the command line: as given when it exists (relative to the working
     directory), else looked up among the package's files (e.g. config/arms/paper_2link.yaml)."""
@@ -108,11 +118,7 @@ def cmd_evaluate(args):
         if len(values) != arm.dof:
             raise UsageError(f'{name}: arm {arm.name} has {arm.dof} joints '
                              f'({", ".join(arm.joint_names)}), got {len(values)} values')
-    current = None
-    if args.current is not None:
-        current = _floats(args.current, '--current')
-        if len(current) != 3:
-            raise UsageError(f'--current: expected 3 values (x, y, z m/s), got {len(current)}')
+    current = _current(args)
     result = evaluate(arm, np.array(q), np.array(qd), current=current, drag=args.drag)
     if args.json:
         print(json.dumps(evaluation_to_dict(result)))
@@ -165,10 +171,7 @@ def _bag_command(name):
         if hasattr(args, 'urdf'):
             args.arm_model = load_arm_from_args(args)
         if getattr(args, 'current', None) is not None:
-            args.current = tuple(_floats(args.current, '--current'))
-            if len(args.current) != 3:
-                raise UsageError(f'--current: expected 3 values (x, y, z m/s), '
-                                 f'got {len(args.current)}')
+            args.current = tuple(_current(args))
         try:
             return getattr(commands, f'run_{name}')(args)
         except BagError as exc:

@@ -18,6 +18,7 @@ private DDS domain); this script feeds it from a thread and listens to /diagnost
 Run it on a quiet machine for figures to quote; under load they are upper bounds.
 """
 import argparse
+import multiprocessing
 import os
 import random
 import re
@@ -27,18 +28,30 @@ import sys
 import threading
 import time
 
+LOAD_CPU, NODE_CPU = 0, 1        # --pin: feeder + listener, and the node's tick thread
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCRIPT = os.path.join(ROOT, '.venv', 'bin', 'manipulability_monitor')
 SUMMARY = re.compile(r'ticks (\d+), published (\d+), received (\d+), rejected (\d+), '
                      r'dropped ticks (\d+)'
                      r'(?:, latency ms p50 ([\d.]+) p99 ([\d.]+) max ([\d.]+))?'
+                     r'(?:, tick end latency ms p50 ([\d.]+) p99 ([\d.]+) max ([\d.]+))?'
                      r'(?:, tick busy ms p50 ([\d.]+) p99 ([\d.]+))?')
 
 
-def _feeder(publisher, names, rate_hz, stop):
-    """Publish JointState at rate_hz (a smooth motion with velocities) until `stop` is set."""
+def _feeder(names, rate_hz, ready, stop):
+    """Feeder process: publish JointState at rate_hz (a smooth motion with velocities) from
+    when the monitor subscribes (then `ready` is set) until `stop` is set. A process of its own,
+    as a controller would be, so that the listener's callbacks do not shift its timing."""
     import numpy as np
+    import rclpy
     from sensor_msgs.msg import JointState
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    node = rclpy.create_node('bench_feeder', context=context)
+    publisher = node.create_publisher(JointState, '/joint_states', 10)
+    while publisher.get_subscription_count() == 0 and not stop.is_set():
+        time.sleep(0.05)
+    ready.set()
     amplitude = np.array([0.6, 0.4, 0.5, 0.8, 0.6, 1.0])
     omega = np.array([0.5, 0.7, 0.9, 1.1, 1.3, 1.5])
     period = 1.0 / rate_hz
@@ -58,15 +71,16 @@ def _feeder(publisher, names, rate_hz, stop):
             time.sleep(delay)
         else:
             next_time = time.perf_counter()        # fell behind: do not burst
+    node.destroy_node()
+    rclpy.shutdown(context=context)
 
 
-def run_case(rate_hz, input_hz, duration, warmup=3.0, extra_args=()):
+def run_case(rate_hz, input_hz, duration, warmup=3.0, extra_args=(), pin=False):
     import numpy as np
     import psutil
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
     from rclpy.executors import SingleThreadedExecutor
-    from sensor_msgs.msg import JointState
     from std_msgs.msg import Float64
 
     from uwarm_manip.arm_file import load_arm
@@ -76,13 +90,17 @@ def run_case(rate_hz, input_hz, duration, warmup=3.0, extra_args=()):
     env = dict(os.environ, ROS_DOMAIN_ID=str(random.SystemRandom().randint(101, 200)),
                ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
     os.environ.update(env)
+    if pin:                            # feeder and listener on one CPU, the tick on another
+        extra_args = [*extra_args, '-p', f'cpu_affinity:={NODE_CPU}']
     node = subprocess.Popen([SCRIPT, '--ros-args', '--params-file', 'config/monitor.yaml',
                              '-p', f'rate_hz:={float(rate_hz)}', *extra_args],
                             cwd=ROOT, env=env, stderr=subprocess.PIPE, text=True)
+    all_cpus = os.sched_getaffinity(0)
+    if pin:                            # this process and the feeder it starts
+        os.sched_setaffinity(0, {LOAD_CPU})
     context = rclpy.Context()
     rclpy.init(context=context)
     probe = rclpy.create_node('bench_probe', context=context)
-    publisher = probe.create_publisher(JointState, '/joint_states', 10)
     arrivals = []                      # (arrival wall time, stamp seconds) of diagnostics
     measures = []                      # arrival times of the kinematic measure (one per tick)
     recording = threading.Event()
@@ -99,27 +117,27 @@ def run_case(rate_hz, input_hz, duration, warmup=3.0, extra_args=()):
     executor.add_node(probe)
     spinner = threading.Thread(target=executor.spin, daemon=True)
     spinner.start()
-    stop = threading.Event()
-    feeder = threading.Thread(target=_feeder, args=(publisher, arm.joint_names, input_hz, stop),
-                              daemon=True)
+    spawn = multiprocessing.get_context('spawn')
+    ready, stop = spawn.Event(), spawn.Event()
+    feeder = spawn.Process(target=_feeder, args=(arm.joint_names, input_hz, ready, stop),
+                           daemon=True)
+    feeder.start()
     try:
         deadline = time.monotonic() + 30.0
-        while publisher.get_subscription_count() == 0:
-            if time.monotonic() > deadline or node.poll() is not None:
-                raise RuntimeError('the monitor node did not come up')
-            time.sleep(0.05)
-        feeder.start()
+        while not ready.wait(0.05):
+            if time.monotonic() > deadline or node.poll() is not None or not feeder.is_alive():
+                raise RuntimeError('the monitor node or the feeder did not come up')
         time.sleep(warmup)
-        proc = psutil.Process(node.pid)
-        cpu0, t0 = proc.cpu_times(), time.monotonic()
+        processes = [psutil.Process(pid) for pid in (node.pid, feeder.pid, os.getpid())]
+        cpu0, t0 = [p.cpu_times() for p in processes], time.monotonic()
         recording.set()
         time.sleep(duration)
         recording.clear()
-        cpu1, t1 = proc.cpu_times(), time.monotonic()
+        cpu1, t1 = [p.cpu_times() for p in processes], time.monotonic()
     finally:
         stop.set()
-        if feeder.is_alive():
-            feeder.join()
+        feeder.join(timeout=30)
+        os.sched_setaffinity(0, all_cpus)
         node.send_signal(signal.SIGINT)
         _, stderr = node.communicate(timeout=30)
         executor.shutdown()
@@ -127,7 +145,8 @@ def run_case(rate_hz, input_hz, duration, warmup=3.0, extra_args=()):
         probe.destroy_node()
         rclpy.shutdown(context=context)
     window = t1 - t0
-    cpu = ((cpu1.user - cpu0.user) + (cpu1.system - cpu0.system)) / window * 100.0
+    cpu, feeder_cpu, listener_cpu = [
+        ((b.user - a.user) + (b.system - a.system)) / window * 100.0 for a, b in zip(cpu0, cpu1)]
     e2e = np.array([arrival - stamp for arrival, stamp in arrivals]) * 1e3
     match = SUMMARY.search(stderr)
     if match is None:
@@ -136,12 +155,15 @@ def run_case(rate_hz, input_hz, duration, warmup=3.0, extra_args=()):
               'published_hz': len(measures) / window,
               'unpublished_ticks': max(0, int(round(rate_hz * window)) - len(measures)),
               'dropped_ticks': int(match.group(5)), 'cpu_percent': cpu,
+              'feeder_cpu_percent': feeder_cpu, 'listener_cpu_percent': listener_cpu,
               'node_rejected': int(match.group(4))}
     if match.group(6):
         result.update(node_p50_ms=float(match.group(6)), node_p99_ms=float(match.group(7)),
                       node_max_ms=float(match.group(8)))
     if match.group(9):
-        result.update(busy_p50_ms=float(match.group(9)), busy_p99_ms=float(match.group(10)))
+        result.update(end_p50_ms=float(match.group(9)), end_p99_ms=float(match.group(10)))
+    if match.group(12):
+        result.update(busy_p50_ms=float(match.group(12)), busy_p99_ms=float(match.group(13)))
     if e2e.size:
         result.update(e2e_p50_ms=float(np.percentile(e2e, 50)),
                       e2e_p99_ms=float(np.percentile(e2e, 99)))
@@ -153,6 +175,12 @@ def main(argv=None):
     parser.add_argument('--duration', type=float, default=30.0, help='seconds per rate (30)')
     parser.add_argument('--rates', default='100,500', help='node rates, Hz (100,500)')
     parser.add_argument('--input-hz', type=float, default=1000.0, help='JointState rate (1000)')
+    parser.add_argument('--tick-wait', default='sleep,spin',
+                        help="the node's tick_wait values to run, each at every rate "
+                             '(sleep,spin)')
+    parser.add_argument('--no-pin', dest='pin', action='store_false',
+                        help=f'do not pin (default: feeder and listener on CPU {LOAD_CPU}, the '
+                             f"node's tick thread on CPU {NODE_CPU} with its cpu_affinity)")
     parser.add_argument('--markers-every-tick', action='store_true',
                         help='marker_rate_hz 0: MarkerArray with every tick (default: 30 Hz)')
     args = parser.parse_args(argv)
@@ -162,16 +190,26 @@ def main(argv=None):
     extra = ['-p', 'marker_rate_hz:=0.0'] if args.markers_every_tick else []
     print(f'monitor node, 6-joint arm, {args.input_hz:g} Hz JointState input, '
           f'{args.duration:g} s per rate, {os.cpu_count()} CPUs, load average '
-          f'{os.getloadavg()[0]:.2f} at start' + (', markers every tick' if extra else ''))
-    columns = [('rate Hz', 'rate_hz', '.0f'), ('published/s', 'published_hz', '.1f'),
+          f'{os.getloadavg()[0]:.2f} at start' + (', markers every tick' if extra else '')
+          + (f', tick thread pinned to CPU {NODE_CPU}, feeder and listener to CPU {LOAD_CPU}'
+             if args.pin else ''))
+    columns = [('tick_wait', 'tick_wait', 's'), ('rate Hz', 'rate_hz', '.0f'), ('published/s', 'published_hz', '.1f'),
                ('short', 'unpublished_ticks', 'd'), ('dropped', 'dropped_ticks', 'd'),
                ('lat p50 ms', 'node_p50_ms', '.3f'), ('lat p99 ms', 'node_p99_ms', '.3f'),
-               ('lat max ms', 'node_max_ms', '.2f'), ('busy p50', 'busy_p50_ms', '.3f'),
+               ('lat max ms', 'node_max_ms', '.2f'), ('end p50 ms', 'end_p50_ms', '.3f'),
+               ('end p99 ms', 'end_p99_ms', '.3f'), ('busy p50', 'busy_p50_ms', '.3f'),
                ('busy p99', 'busy_p99_ms', '.3f'), ('e2e p50', 'e2e_p50_ms', '.3f'),
-               ('e2e p99', 'e2e_p99_ms', '.3f'), ('CPU %', 'cpu_percent', '.1f')]
+               ('e2e p99', 'e2e_p99_ms', '.3f'), ('CPU %', 'cpu_percent', '.1f'),
+               ('feeder CPU', 'feeder_cpu_percent', '.1f'),
+               ('listener CPU', 'listener_cpu_percent', '.1f')]
     print(' '.join(f'{title:>11s}' for title, _, _ in columns))
-    for rate in [float(r) for r in args.rates.split(',')]:
-        r = run_case(rate, args.input_hz, args.duration, extra_args=extra)
+    cases = [(wait, float(rate)) for wait in args.tick_wait.split(',')
+             for rate in args.rates.split(',')]
+    for wait, rate in cases:
+        r = run_case(rate, args.input_hz, args.duration,
+                     extra_args=extra + ['-p', f'tick_wait:={wait}'],
+                     pin=args.pin and os.cpu_count() > NODE_CPU)
+        r['tick_wait'] = wait
         print(' '.join(f'{r[key]:>11{fmt}}' if key in r else f'{"-":>11s}'
                        for _, key, fmt in columns), flush=True)
     print(f'load average {os.getloadavg()[0]:.2f} at end')

@@ -4,6 +4,8 @@ manipulability_monitor:
   ros__parameters:
     arm_file: config/arms/rov_arm_6dof.yaml   # relative: package share dir, then working dir
     rate_hz: 100.0                 # Hz, evaluation + publication of the latest JointState
+    tick_wait: sleep               # sleep | spin (one busy core, half the tick time on a VM)
+    cpu_affinity: -1               # CPU number for the tick thread; -1 = any
     base_frame: ""                 # marker frame; "" = the arm file's base_frame
     media: [water, air]
     ellipsoids: [inertia_only, scaled, shifted]

@@ -176,6 +176,14 @@ def test_output_topics_and_order(rov):
     assert [t for t, _ in built] == list(topics)
     no_markers = build_messages(evaluation, STAMP, config, MonitorStatus(), markers=False)
     assert [t for t, _ in no_markers] == list(topics)[:-1]
+    # The node publishes the measures first, then builds the rate-limited rest: the two parts
+    # are exactly the whole.
+    measures = build_messages(evaluation, STAMP, config, MonitorStatus(), markers=False,
+                              diagnostics=False)
+    rest = build_messages(evaluation, STAMP, config, MonitorStatus(), measures=False)
+    assert [t for t, _ in measures] == list(topics)[:-2]
+    assert [t for t, _ in rest] == list(topics)[-2:]
+    assert [m for _, m in measures + rest][:-2] == [m for _, m in built][:-2]
 
 
 @pytest.mark.parametrize('kwargs, text', [

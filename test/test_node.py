@@ -405,3 +405,68 @@ def test_rate_change_at_runtime_keeps_publishing(ros):
         assert_published_equal(probe, evaluate(monitor.arm, Q, QD, current=monitor.water_current))
     finally:
         monitor.set_parameters([Parameter('rate_hz', value=50.0)])
+
+
+def test_spin_wait_ticks_as_soon_as_a_message_arrives_after_the_deadline(ros):
+    """tick_wait 'spin': a tick whose deadline has passed runs on the next message's arrival,
+    so the evaluated message is fresh; a sleeping loop would take it at the next deadline,
+    on average half a period later (here 50 ms)."""
+    from uwarm_manip.ros.tick_loop import LATEST_WAIT, TickLoop
+    executor, monitor, probe = ros
+    taken, delays = [], []
+
+    def on_message(msg, arrival_ns):          # arrival: the rmw receive time, system clock
+        taken.append((msg.header.stamp.sec, arrival_ns))
+
+    def on_tick(now):
+        if taken and (not delays or taken[-1][0] != delays[-1][0]):
+            delays.append((taken[-1][0], (time.time_ns() - taken[-1][1]) * 1e-9))
+
+    loop = TickLoop(monitor, JointState, '/joint_states', 50, on_message, on_tick, 10.0,
+                    wait='spin')
+    try:
+        spin_until(executor, lambda: probe.joint_states.get_subscription_count() >= 2,
+                   what="the loop's subscription")
+        loop.start()
+        for k in range(8):
+            spin_for(executor, 0.137)                  # drifts through the tick phases
+            probe.send(['a'], [0.0], stamp=(60_000 + k, 0))
+        spin_for(executor, 0.2)
+    finally:
+        loop.stop()
+    assert [sec for sec, _ in taken if sec >= 60_000] == list(range(60_000, 60_008))
+    waits = [d for sec, d in delays if sec >= 60_000]
+    assert len(waits) == 8
+    # A message lands in a tick's waiting window (LATEST_WAIT of each period: it ticks at
+    # once) or in the rest of the period (then the next tick's wait ends without a newer
+    # message, within a period): most tick within a few ms, none waits more than a period.
+    assert LATEST_WAIT >= 0.5
+    assert sorted(waits)[len(waits) // 2] < 0.02, waits
+    assert max(waits) < 0.1 + 0.05, waits
+
+
+def test_tick_wait_and_cpu_affinity_at_runtime(ros):
+    import os
+    _, monitor, probe = ros
+    names = list(monitor.arm.joint_names)
+    cpu = sorted(os.sched_getaffinity(0))[-1]
+    assert monitor.set_parameters([Parameter('tick_wait', value='spin'),
+                                   Parameter('cpu_affinity', value=cpu)])[0].successful
+    try:
+        diag = publish_and_wait(ros, names, Q, QD)
+        assert diag is not None
+        assert_published_equal(probe, evaluate(monitor.arm, Q, QD, current=monitor.water_current))
+        assert os.sched_getaffinity(monitor._loop._thread.native_id) == {cpu}
+        for name, bad in (('tick_wait', 'busy'), ('tick_wait', 3), ('cpu_affinity', -2),
+                          ('cpu_affinity', os.cpu_count()), ('cpu_affinity', 1.0),
+                          ('cpu_affinity', True), ('cpu_affinity', 'any')):
+            result = monitor.set_parameters([Parameter(name, value=bad)])[0]
+            assert not result.successful, (name, bad)
+            assert name in result.reason or 'type' in result.reason, result.reason   # rclpy's
+        assert monitor.settings.tick_wait == 'spin' and monitor.settings.cpu == cpu
+    finally:
+        assert monitor.set_parameters([Parameter('tick_wait', value='sleep'),
+                                       Parameter('cpu_affinity', value=-1)])[0].successful
+    diag = publish_and_wait(ros, names, Q, 0.5 * QD)
+    assert diag is not None and values_of(diag)['qd'] == json.dumps((0.5 * QD).tolist())
+    assert os.sched_getaffinity(monitor._loop._thread.native_id) == os.sched_getaffinity(0)

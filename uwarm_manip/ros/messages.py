@@ -317,11 +317,7 @@ def _check_sample(evaluation, config):
                          f'{"".join(evaluation.task_space)}')
 
 
-def build_messages(evaluation, stamp, config, status, markers=True, diagnostics=True):
-    """[(topic, message)] for one tick, in `output_topics` order; `stamp` (builtin_interfaces
-    Time, the JointState stamp) goes into the diagnostics and marker headers. markers=False /
-    diagnostics=False leave out the MarkerArray / the DiagnosticArray (rate-limited outputs)."""
-    _check_sample(evaluation, config)
+def _measure_messages(evaluation, config):
     out = [(kinematic_topic(config), Float64(data=float(evaluation.kinematic_measure)))]
     for medium in config.media:
         result = evaluation.media[medium]
@@ -331,6 +327,18 @@ def build_messages(evaluation, stamp, config, status, markers=True, diagnostics=
         if 'scaled' in config.ellipsoids:
             out.append((min_acceleration_topic(config, medium),
                         Float64(data=min_acceleration(result.scaled))))
+    return out
+
+
+def build_messages(evaluation, stamp, config, status, markers=True, diagnostics=True,
+                   measures=True):
+    """[(topic, message)] for one tick, in `output_topics` order; `stamp` (builtin_interfaces
+    Time, the JointState stamp) goes into the diagnostics and marker headers. markers=False /
+    diagnostics=False leave out the MarkerArray / the DiagnosticArray (rate-limited outputs);
+    measures=False the Float64 measures (the node publishes those first, then builds the
+    rest)."""
+    _check_sample(evaluation, config)
+    out = _measure_messages(evaluation, config) if measures else []
     if diagnostics:
         level, message = diagnostic_level(evaluation, config)
         values = [('stamp', time_to_seconds(stamp)), ('level', LEVEL_NAMES[level])]

@@ -126,19 +126,21 @@ class ManipulabilityMonitor(Node):
         self._velocity_source = 'message'
         self._rejected_current = 0
         self.published_ticks = 0
-        self._latencies = np.zeros(LATENCY_HISTORY)
+        self._latencies = np.zeros((LATENCY_HISTORY, 2))   # receipt -> measures, -> tick end, s
         self._publishers_by_topic = {}
         self._lock = threading.Lock()
         self._loop = None
         self._apply(self.settings)
         self._loop = TickLoop(self, JointState, 'joint_states', INPUT_DEPTH,
-                              self._on_joint_state, self._on_tick, self.settings.rate_hz)
+                              self._on_joint_state, self._on_tick, self.settings.rate_hz,
+                              self.settings.tick_wait, self.settings.cpu)
         self.create_subscription(Vector3Stamped, 'water_current', self._on_current, 10)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self._loop.start()
         self.get_logger().info(
             f'monitoring arm {self.arm.name} ({", ".join(self.arm.joint_names)}) from '
-            f'{self.arm.source} at {self.settings.rate_hz:g} Hz')
+            f'{self.arm.source} at {self.settings.rate_hz:g} Hz (tick_wait '
+            f'{self.settings.tick_wait})')
 
     # ------------------------------------------------------------ parameters
 
@@ -170,6 +172,8 @@ class ManipulabilityMonitor(Node):
                     _message_class(type_name), topic, 10)
         if self._loop is not None:
             self._loop.set_rate(settings.rate_hz)
+            self._loop.set_wait(settings.tick_wait)
+            self._loop.set_cpu(settings.cpu)
         self._marker_rate = RateLimiter(settings.marker_rate_hz)
         self._diagnostics_rate = RateLimiter(settings.diagnostics_rate_hz)
         self._dirty = True
@@ -264,10 +268,16 @@ class ManipulabilityMonitor(Node):
         markers = self._marker_rate.due(now)
         diagnostics = self._diagnostics_rate.due(now, force=level != self._last_level)
         self._last_level = level
-        self._publish(build_messages(evaluation, sample.stamp, settings.output,
-                                     self.status(now), markers=markers, diagnostics=diagnostics))
-        self._latencies[self.published_ticks % LATENCY_HISTORY] = (
-            time.time_ns() - sample.received_ns) * 1e-9
+        status = self.status(now)
+        self._publish(build_messages(evaluation, sample.stamp, settings.output, status,
+                                     markers=False, diagnostics=False))
+        slot = self.published_ticks % LATENCY_HISTORY
+        self._latencies[slot, 0] = (time.time_ns() - sample.received_ns) * 1e-9
+        if markers or diagnostics:          # rate-limited, built after the measures went out
+            self._publish(build_messages(evaluation, sample.stamp, settings.output, status,
+                                         markers=markers, diagnostics=diagnostics,
+                                         measures=False))
+        self._latencies[slot, 1] = (time.time_ns() - sample.received_ns) * 1e-9
         self.published_ticks += 1
 
     def destroy_node(self):
@@ -276,15 +286,18 @@ class ManipulabilityMonitor(Node):
         return super().destroy_node()
 
     def latency_summary(self):
-        """One line: ticks, published ticks, receipt -> publication latency p50/p99/max (ms) and
-        the tick's busy time p50/p99 (ms)."""
+        """One line: ticks, published ticks, latency from JointState receipt to the publication
+        of the measures (Float64 topics) and to the end of the tick (after the rate-limited
+        diagnostics and markers) p50/p99/max (ms), and the tick's busy time p50/p99 (ms)."""
         count = min(self.published_ticks, LATENCY_HISTORY)
         text = (f'ticks {self.ticks}, published {self.published_ticks}, received '
                 f'{self._received}, rejected {sum(self._rejected.values())}, dropped ticks '
                 f'{self._loop.dropped if self._loop is not None else 0}')
-        if count:
-            p50, p99, top = np.percentile(self._latencies[:count], [50, 99, 100]) * 1e3
-            text += f', latency ms p50 {p50:.3f} p99 {p99:.3f} max {top:.3f}'
+        for label, column in (('latency', 0), ('tick end latency', 1)):
+            if count:
+                p50, p99, top = np.percentile(self._latencies[:count, column],
+                                              [50, 99, 100]) * 1e3
+                text += f', {label} ms p50 {p50:.3f} p99 {p99:.3f} max {top:.3f}'
         busy = self._loop.busy_s() if self._loop is not None else []
         if len(busy):
             p50, p99 = np.percentile(busy, [50, 99]) * 1e3

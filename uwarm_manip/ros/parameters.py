@@ -6,6 +6,7 @@ callback, so a bad runtime value is refused with that reason and the old setting
 Numbers may be given as integers or floats (YAML `1` or `1.0`).
 """
 import math
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -13,6 +14,7 @@ from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 
 from ..evaluation import ELLIPSOIDS, MEDIA
 from .messages import OutputConfig
+from .tick_loop import WAITS
 
 DEFAULT_ARM_FILE = 'config/arms/rov_arm_6dof.yaml'
 
@@ -22,6 +24,11 @@ PARAMETERS = {
     'arm_file': (DEFAULT_ARM_FILE, 'arm file (YAML); a relative path is looked up in the '
                  'package share directory, then the working directory', None, True),
     'rate_hz': (100.0, 'evaluation and publication rate, Hz', (0.1, 2000.0), False),
+    'tick_wait': ('sleep', 'how the tick thread waits for the next tick: sleep, or spin (polls '
+                  'the input and keeps one core busy; on a virtual machine this halves the '
+                  'tick time: use it above ~200 Hz)', None, False),
+    'cpu_affinity': (-1, 'CPU number the tick thread runs on (the other threads keep the '
+                     "process's CPUs); -1 = the process's CPUs", None, False),
     'base_frame': ('', 'frame of the ellipsoid markers; empty = the arm file\'s base_frame',
                    None, False),
     'media': (list(MEDIA), 'media to publish: water, air', None, False),
@@ -69,9 +76,11 @@ def default_value(name, arm):
 @dataclass(frozen=True)
 class MonitorSettings:
     """Validated node settings: rate_hz, marker_rate_hz and diagnostics_rate_hz (0 = every
-    tick), stale_timeout_s (s),
-    water_current (3,) m/s base frame, output (what and how to publish)."""
+    tick), tick_wait (tick_loop.WAITS), cpu (the tick thread's CPU, None = any),
+    stale_timeout_s (s), water_current (3,) m/s base frame, output (what and how to publish)."""
     rate_hz: float
+    tick_wait: str
+    cpu: object
     marker_rate_hz: float
     diagnostics_rate_hz: float
     stale_timeout_s: float
@@ -88,6 +97,15 @@ def _number(name, value):
         raise ValueError(f'{name}: must be a number in [{limits[0]:g}, {limits[1]:g}], '
                          f'got {value!r}')
     return value
+
+
+def _cpu(name, value):
+    """A CPU number of this machine, or None for -1."""
+    count = os.cpu_count() or 1
+    if isinstance(value, bool) or not isinstance(value, int) or not -1 <= value < count:
+        raise ValueError(f'{name}: must be -1 (any) or a CPU number 0..{count - 1}, '
+                         f'got {value!r}')
+    return None if value == -1 else value
 
 
 def _strings(name, value):
@@ -123,7 +141,12 @@ def settings_from(values, arm):
             stale_timeout_s=_number('stale_timeout_s', values['stale_timeout_s']))
     except TypeError as exc:
         raise ValueError(f'bad parameter type: {exc}') from None
+    if values['tick_wait'] not in WAITS:
+        raise ValueError(f'tick_wait: must be one of {", ".join(WAITS)}, '
+                         f'got {values["tick_wait"]!r}')
     return MonitorSettings(rate_hz=_number('rate_hz', values['rate_hz']),
+                           tick_wait=values['tick_wait'],
+                           cpu=_cpu('cpu_affinity', values['cpu_affinity']),
                            marker_rate_hz=_number('marker_rate_hz', values['marker_rate_hz']),
                            diagnostics_rate_hz=_number('diagnostics_rate_hz',
                                                        values['diagnostics_rate_hz']),

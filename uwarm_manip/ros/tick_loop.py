@@ -9,7 +9,18 @@ and velocity differencing) with the subscription's take, as rclpy's own wait_for
 The subscription lives on a small companion node (`<name>_input`, same namespace, no parameter
 services) that no executor spins. Parameters, services and the low-rate water_current topic
 stay with the executor on the owner node.
+
+How the thread waits between ticks (`wait`): 'sleep' blocks until the deadline, then takes the
+queued messages; 'spin' polls the subscription (sched_yield between polls, so other runnable
+threads still get the CPU) and takes each message as it arrives. Spinning keeps one core busy,
+but on a virtual machine a CPU that went idle comes back with cold caches: here a 6-joint
+`evaluate` run right after a 1 ms sleep takes 0.9 ms instead of 0.5 ms (bench/README.md), which
+alone rules out 500 Hz with a 2 ms latency budget. Because a spinning thread sees each message
+as it arrives, a tick whose deadline has passed waits for the next message (at most
+LATEST_WAIT periods, then it runs anyway): it then publishes a state received microseconds ago instead of
+one up to an input period old. The tick schedule itself stays fixed.
 """
+import os
 import threading
 import time
 
@@ -17,6 +28,8 @@ import numpy as np
 import rclpy
 
 BUSY_HISTORY = 200_000        # per-tick busy times kept for the statistics
+WAITS = ('sleep', 'spin')
+LATEST_WAIT = 0.9             # spin: a tick waits at most this many periods for a new message
 
 
 class TickLoop:
@@ -25,9 +38,12 @@ class TickLoop:
     that is late by less than a period runs at once; ticks more than a period late are
     skipped and counted in `dropped`; `ticks` counts ticks run; `busy_s()` gives each tick's
     busy time (taking the queued messages plus the tick), s. An exception in a tick is logged
-    (throttled) and counted in `errors`, and the loop goes on."""
+    (throttled) and counted in `errors`, and the loop goes on. `wait`: one of WAITS (see the
+    module docstring); it can be changed while running with `set_wait`. `cpu`: the CPU the
+    thread runs on (os.sched_setaffinity), None = any; `set_cpu` changes it."""
 
-    def __init__(self, owner, msg_type, topic, depth, on_message, on_tick, rate_hz):
+    def __init__(self, owner, msg_type, topic, depth, on_message, on_tick, rate_hz,
+                 wait='sleep', cpu=None):
         self.node = rclpy.create_node(f'{owner.get_name()}_input', context=owner.context,
                                       namespace=owner.get_namespace(),
                                       start_parameter_services=False, enable_rosout=False)
@@ -36,6 +52,8 @@ class TickLoop:
         self._wake = threading.Event()
         self._on_message, self._on_tick = on_message, on_tick
         self._period = 1.0 / rate_hz
+        self.set_wait(wait)
+        self._cpu = self._pinned = cpu
         self._running = True
         self.ticks = 0
         self.dropped = 0
@@ -56,6 +74,25 @@ class TickLoop:
         self._period = 1.0 / rate_hz
         self._wake.set()
 
+    def set_wait(self, wait):
+        if wait not in WAITS:
+            raise ValueError(f'wait must be one of {WAITS}, got {wait!r}')
+        self._spin = wait == 'spin'
+        self._wake.set()
+
+    def set_cpu(self, cpu):
+        """Run the thread on CPU `cpu` (None: any CPU of the process); applied by the thread
+        before its next tick."""
+        self._cpu = cpu
+        self._wake.set()
+
+    def _apply_cpu(self):
+        cpu = self._pinned = self._cpu
+        try:
+            os.sched_setaffinity(0, os.sched_getaffinity(os.getpid()) if cpu is None else {cpu})
+        except OSError as exc:              # e.g. a CPU outside the container's cpuset
+            self._logger.error(f'cannot run the tick thread on CPU {cpu}: {exc}')
+
     def stop(self):
         """End the thread (waits for a running tick) and destroy the companion node."""
         self._running = False
@@ -65,27 +102,50 @@ class TickLoop:
         self.node.destroy_node()
 
     def _take_all(self):
+        """Hand every queued message to on_message; True if there was one."""
         sub = self.subscription
+        taken_any = False
         while True:
             with sub.handle:
                 taken = sub.handle.take_message(sub.msg_type, False)
             if taken is None:
-                return
+                return taken_any
             msg, info = taken
+            taken_any = True
             self._on_message(msg, info.get('received_timestamp') or time.time_ns())
+
+    def _poll(self, deadline):
+        """Take messages as they arrive until the tick is due: a message arrived after
+        `deadline` (time.monotonic()), or the deadline is LATEST_WAIT periods past; returns on a
+        stop, a new rate or a switch to sleeping. Yields the CPU between polls."""
+        period = self._period
+        while self._running and self._spin and self._period == period:
+            polled = time.monotonic()
+            if self._take_all() and polled >= deadline:
+                return
+            if polled >= deadline + LATEST_WAIT * period:
+                return
+            os.sched_yield()
 
     def _run(self):
         context = self.node.context
         next_tick = time.monotonic()
         period = self._period
+        if self._cpu is not None:
+            self._apply_cpu()
         while self._running and context.ok():
-            timeout = next_tick - time.monotonic()
-            if timeout > 0.0 and self._wake.wait(timeout):
-                self._wake.clear()
+            if not self._spin:
+                timeout = next_tick - time.monotonic()
+                if timeout > 0.0 and self._wake.wait(timeout):
+                    self._wake.clear()
             if not self._running:
                 return
-            started = time.perf_counter()
             try:
+                if self._spin:
+                    self._poll(next_tick)
+                if self._cpu != self._pinned:
+                    self._apply_cpu()
+                started = time.perf_counter()
                 self._take_all()
                 if self._period != period:              # new rate: restart the schedule
                     period = self._period

@@ -1,20 +1,25 @@
 """Benchmark of the online monitor node: 1 kHz JointState of the 6-joint arm in, node at 100 and
-500 Hz, each for --duration s (default 30).
+500 Hz, each for --duration s (default 30), with tick_wait sleep and spin.
 
 The node runs as its own process (the installed console script with config/monitor.yaml, in a
-private DDS domain); this script feeds it from a thread and listens to /diagnostics. Figures:
-  publication rate  kinematic measures received per second over the window (one per evaluated
-                    tick)
-  dropped ticks     ticks the node skipped because it was more than a period late (whole run)
+private DDS domain); a feeder process publishes the JointStates (as a controller would) and this
+process listens to the kinematic measure, /diagnostics and the markers (as RViz would). By
+default the feeder and this process run on CPU 0 and the node's tick thread on CPU 1 (its
+`cpu_affinity`): the node's hot path has a core to itself. Figures:
+  published/s       kinematic measures received per second over the window (one per evaluated
+                    tick); markers/s the MarkerArrays received (marker_rate_hz, 30 Hz)
+  dropped           ticks the node skipped because it was more than a period late (whole run)
   short             rate x window - measures received (ticks that published nothing here)
-  latency (node)    JointState receipt -> last publication of its tick, measured inside the node
-                    (includes the wait for the next tick), p50 / p99 / max over the whole run
-  latency (e2e)     JointState stamp (feeder wall clock at publication) -> /diagnostics arrival
-                    here (diagnostics go out at diagnostics_rate_hz, 10 Hz): node latency plus
-                    two DDS hops and this process's scheduling
+  lat               JointState receipt (rmw receive time) -> publication of the tick's
+                    measures, measured inside the node, p50 / p99 / max over the whole run
+  end               the same to the end of the tick (after the diagnostics and markers when due)
   busy              the node's time per tick taking the queued JointStates and evaluating +
                     publishing, p50 / p99 (the part of the latency that is computation)
-  CPU               node process user + system time / window, % of one core (psutil)
+  e2e               JointState stamp (feeder wall clock at publication) -> /diagnostics arrival
+                    here (diagnostics go out at diagnostics_rate_hz, 10 Hz): node latency plus
+                    two DDS hops and this process's scheduling
+  CPU               node process user + system time / window, % of one core (psutil); the
+                    feeder's and this listener's likewise
 Run it on a quiet machine for figures to quote; under load they are upper bounds.
 """
 import argparse
@@ -82,6 +87,7 @@ def run_case(rate_hz, input_hz, duration, warmup=3.0, extra_args=(), pin=False):
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
     from rclpy.executors import SingleThreadedExecutor
     from std_msgs.msg import Float64
+    from visualization_msgs.msg import MarkerArray
 
     from uwarm_manip.arm_file import load_arm
     from uwarm_manip.paths import package_file
@@ -111,6 +117,9 @@ def run_case(rate_hz, input_hz, duration, warmup=3.0, extra_args=(), pin=False):
             arrivals.append((time.time(), stamp.sec + stamp.nanosec * 1e-9))
 
     probe.create_subscription(DiagnosticArray, '/diagnostics', on_diagnostics, 100)
+    marker_arrays = []                 # arrival times of the MarkerArray (subscribed, as RViz)
+    probe.create_subscription(MarkerArray, '/manipulability_monitor/ellipsoids',
+                              lambda _: recording.is_set() and marker_arrays.append(1), 10)
     probe.create_subscription(Float64, '/manipulability_monitor/kinematic/measure',
                               lambda _: recording.is_set() and measures.append(time.time()), 100)
     executor = SingleThreadedExecutor(context=context)
@@ -153,6 +162,7 @@ def run_case(rate_hz, input_hz, duration, warmup=3.0, extra_args=(), pin=False):
         raise RuntimeError(f'no statistics line from the node; its stderr:\n{stderr}')
     result = {'rate_hz': rate_hz, 'input_hz': input_hz, 'window_s': window,
               'published_hz': len(measures) / window,
+              'markers_hz': len(marker_arrays) / window,
               'unpublished_ticks': max(0, int(round(rate_hz * window)) - len(measures)),
               'dropped_ticks': int(match.group(5)), 'cpu_percent': cpu,
               'feeder_cpu_percent': feeder_cpu, 'listener_cpu_percent': listener_cpu,
@@ -194,6 +204,7 @@ def main(argv=None):
           + (f', tick thread pinned to CPU {NODE_CPU}, feeder and listener to CPU {LOAD_CPU}'
              if args.pin else ''))
     columns = [('tick_wait', 'tick_wait', 's'), ('rate Hz', 'rate_hz', '.0f'), ('published/s', 'published_hz', '.1f'),
+               ('markers/s', 'markers_hz', '.1f'),
                ('short', 'unpublished_ticks', 'd'), ('dropped', 'dropped_ticks', 'd'),
                ('lat p50 ms', 'node_p50_ms', '.3f'), ('lat p99 ms', 'node_p99_ms', '.3f'),
                ('lat max ms', 'node_max_ms', '.2f'), ('end p50 ms', 'end_p50_ms', '.3f'),

@@ -16,7 +16,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
-from visualization_msgs.msg import Marker
+from visualization_msgs.msg import Marker, MarkerArray
 
 from uwarm_manip.evaluation import ELLIPSOIDS, MEDIA, evaluate
 from uwarm_manip.ros.markers import quaternion_to_rotation
@@ -470,3 +470,34 @@ def test_tick_wait_and_cpu_affinity_at_runtime(ros):
     diag = publish_and_wait(ros, names, Q, 0.5 * QD)
     assert diag is not None and values_of(diag)['qd'] == json.dumps((0.5 * QD).tolist())
     assert os.sched_getaffinity(monitor._loop._thread.native_id) == os.sched_getaffinity(0)
+
+
+def test_markers_are_built_only_while_someone_subscribes(ros, monkeypatch):
+    import uwarm_manip.ros.node as node_module
+    executor, monitor, probe = ros
+    names = list(monitor.arm.joint_names)
+    built = []
+    original = node_module.build_messages
+
+    def recording(*args, **kwargs):
+        built.append(kwargs.get('markers'))
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(node_module, 'build_messages', recording)
+    marker_subscription = next(s for s in probe.subscriptions if s.topic_name == MARKERS)
+    probe.destroy_subscription(marker_subscription)
+    try:
+        spin_until(executor, lambda: monitor._marker_publisher.get_subscription_count() == 0,
+                   what='the marker subscription gone')
+        probe.clear()
+        assert publish_and_wait(ros, names, Q, QD) is not None
+        assert built and not any(built)                  # marker_rate_hz 0: every tick, if any
+    finally:
+        probe.create_subscription(MarkerArray, MARKERS,
+                                  lambda msg: probe.received[MARKERS].append(msg), 100)
+        spin_until(executor, lambda: monitor._marker_publisher.get_subscription_count() == 1,
+                   what='the marker subscription back')
+    built.clear()
+    assert publish_and_wait(ros, names, Q, 0.9 * QD) is not None
+    assert any(built)
+    spin_until(executor, lambda: probe.last(MARKERS) is not None, what='markers again')

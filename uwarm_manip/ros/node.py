@@ -30,8 +30,8 @@ from ..paths import resolve_user_path
 from ..urdf import parse_urdf, urdf_description_arm
 from .joint_states import (REJECT_REASONS, JointStateError, VelocityEstimator,
                            joint_state_to_sample)
-from .messages import (NODE_NAME, MonitorStatus, build_messages, diagnostic_level, output_topics,
-                       stale_messages)
+from .messages import (NODE_NAME, MonitorStatus, build_messages, diagnostic_level,
+                       markers_topic, output_topics, stale_messages)
 from .parameters import PARAMETERS, default_value, descriptor, settings_from
 from .tick_loop import TickLoop
 
@@ -174,6 +174,7 @@ class ManipulabilityMonitor(Node):
             self._loop.set_rate(settings.rate_hz)
             self._loop.set_wait(settings.tick_wait)
             self._loop.set_cpu(settings.cpu)
+        self._marker_publisher = self._publishers_by_topic[markers_topic(settings.output)]
         self._marker_rate = RateLimiter(settings.marker_rate_hz)
         self._diagnostics_rate = RateLimiter(settings.diagnostics_rate_hz)
         self._dirty = True
@@ -265,7 +266,9 @@ class ManipulabilityMonitor(Node):
         self._dirty = False
         evaluation = evaluate(self.arm, sample.q, sample.qd, current=self.water_current)
         level, _ = diagnostic_level(evaluation, settings.output)
-        markers = self._marker_rate.due(now)
+        # Nobody displays the markers (no RViz open): do not spend ~0.5 ms building them.
+        markers = (self._marker_publisher.get_subscription_count() > 0
+                   and self._marker_rate.due(now))
         diagnostics = self._diagnostics_rate.due(now, force=level != self._last_level)
         self._last_level = level
         status = self.status(now)

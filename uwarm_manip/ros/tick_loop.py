@@ -1,24 +1,23 @@
-"""The monitor's hot path: a dedicated thread that sleeps until the next tick's deadline, takes
-every JointState queued since the previous tick and runs the tick, without rclpy's executor.
+"""The monitor's hot path: a dedicated thread that takes the JointStates and runs the ticks,
+without rclpy's executor.
 
 Why: rclpy's Python executor costs a few hundred microseconds per callback (a bare 500 Hz timer
 alone used 18 % of a core here, and a 1 kHz subscription callback costs more), as much as the
-model evaluation. Each tick only uses the latest state, so waking for every 1 kHz message would
-be wasted: the queued messages are taken in arrival order at the tick (for validation counts
-and velocity differencing) with the subscription's take, as rclpy's own wait_for_message does.
+model evaluation. The thread takes the messages itself with the subscription's take, as rclpy's
+own wait_for_message does, in arrival order (for validation counts and velocity differencing).
 The subscription lives on a small companion node (`<name>_input`, same namespace, no parameter
 services) that no executor spins. Parameters, services and the low-rate water_current topic
 stay with the executor on the owner node.
 
-How the thread waits between ticks (`wait`): 'sleep' blocks until the deadline, then takes the
-queued messages; 'spin' polls the subscription (sched_yield between polls, so other runnable
-threads still get the CPU) and takes each message as it arrives. Spinning keeps one core busy,
-but on a virtual machine a CPU that went idle comes back with cold caches: here a 6-joint
-`evaluate` run right after a 1 ms sleep takes 0.9 ms instead of 0.5 ms (bench/README.md), which
-alone rules out 500 Hz with a 2 ms latency budget. Because a spinning thread sees each message
-as it arrives, a tick whose deadline has passed waits for the next message (at most
-LATEST_WAIT periods, then it runs anyway): it then publishes a state received microseconds ago instead of
-one up to an input period old. The tick schedule itself stays fixed.
+How the thread waits between ticks (`wait`):
+- 'sleep' blocks until the deadline, then takes the queued messages and runs the tick.
+- 'spin' polls the subscription (sched_yield between polls, so other runnable threads still get
+  the CPU) and takes each message as it arrives; a tick whose deadline has passed waits for the
+  next message (at most LATEST_WAIT periods, then it runs anyway), so it publishes a state
+  received microseconds ago instead of up to an input period ago. The schedule stays fixed.
+Spinning keeps one core busy, but on a virtual machine a CPU that went idle comes back with cold
+caches: here a 6-joint `evaluate` run right after a 1 ms sleep takes 0.9 ms instead of 0.5 ms
+(bench/README.md), which alone rules out 500 Hz within a 2 ms latency budget.
 """
 import os
 import threading

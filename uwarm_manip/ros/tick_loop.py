@@ -36,7 +36,8 @@ class TickLoop:
     arrival at this process) and on_tick(now) at `rate_hz` (now: time.monotonic()). A tick
     that is late by less than a period runs at once; ticks more than a period late are
     skipped and counted in `dropped`; `ticks` counts ticks run; `busy_s()` gives each tick's
-    busy time (taking the queued messages plus the tick), s. An exception in a tick is logged
+    busy time (taking the queued messages plus the tick; when spinning, messages are mostly
+    taken before, as they arrive), s. An exception in a tick is logged
     (throttled) and counted in `errors`, and the loop goes on. `wait`: one of WAITS (see the
     module docstring); it can be changed while running with `set_wait`. `cpu`: the CPU the
     thread runs on (os.sched_setaffinity), None = any; `set_cpu` changes it."""
@@ -142,6 +143,8 @@ class TickLoop:
             try:
                 if self._spin:
                     self._poll(next_tick)
+                    if not self._running:
+                        return
                 if self._cpu != self._pinned:
                     self._apply_cpu()
                 started = time.perf_counter()

@@ -6,6 +6,7 @@ manipulability_monitor:
     rate_hz: 100.0                 # Hz, evaluation + publication of the latest JointState
     tick_wait: sleep               # sleep | spin (one busy core, half the tick time on a VM)
     cpu_affinity: -1               # CPU number for the tick thread; -1 = any
+    joint_states_reliability: reliable   # or best_effort (also matches best-effort publishers)
     base_frame: ""                 # marker frame; "" = the arm file's base_frame
     media: [water, air]
     ellipsoids: [inertia_only, scaled, shifted]

@@ -501,3 +501,41 @@ def test_markers_are_built_only_while_someone_subscribes(ros, monkeypatch):
     assert publish_and_wait(ros, names, Q, 0.9 * QD) is not None
     assert any(built)
     spin_until(executor, lambda: probe.last(MARKERS) is not None, what='markers again')
+
+
+def test_best_effort_subscription_matches_best_effort_publishers():
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    session = running_monitor([
+        Parameter('arm_file', value='config/arms/rov_arm_6dof.yaml'),
+        Parameter('joint_states_reliability', value='best_effort'),
+        Parameter('rate_hz', value=50.0), Parameter('stale_timeout_s', value=30.0)])
+    executor, monitor, probe = next(session)
+    try:
+        best_effort = probe.create_publisher(
+            JointState, '/joint_states',
+            QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT))
+        spin_until(executor, lambda: best_effort.get_subscription_count() > 0,
+                   what='a best-effort publisher matched')
+        msg = JointState(name=list(monitor.arm.joint_names), position=Q.tolist(),
+                         velocity=QD.tolist())
+        msg.header.stamp.sec = 4242
+        deadline = time.monotonic() + 10.0
+        while probe.diagnostics_for((4242, 0)) is None:     # best effort: resend until seen
+            assert time.monotonic() < deadline, 'no diagnostics for the best-effort JointState'
+            best_effort.publish(msg)
+            spin_for(executor, 0.05)
+        spin_for(executor, 0.1)
+        assert_published_equal(probe, evaluate(monitor.arm, Q, QD, current=monitor.water_current))
+    finally:
+        session.close()
+
+
+def test_bad_joint_states_reliability_is_a_start_up_error():
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    try:
+        with pytest.raises(ValueError, match='joint_states_reliability'):
+            ManipulabilityMonitor(context=context, parameter_overrides=[
+                Parameter('joint_states_reliability', value='sometimes')])
+    finally:
+        rclpy.shutdown(context=context)

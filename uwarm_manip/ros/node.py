@@ -21,6 +21,7 @@ from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 
 from ..allocator import keep_freed_memory
@@ -131,7 +132,10 @@ class ManipulabilityMonitor(Node):
         self._lock = threading.Lock()
         self._loop = None
         self._apply(self.settings)
-        self._loop = TickLoop(self, JointState, 'joint_states', INPUT_DEPTH,
+        reliability = (ReliabilityPolicy.BEST_EFFORT if self.settings.reliability == 'best_effort'
+                       else ReliabilityPolicy.RELIABLE)
+        self._loop = TickLoop(self, JointState, 'joint_states',
+                              QoSProfile(depth=INPUT_DEPTH, reliability=reliability),
                               self._on_joint_state, self._on_tick, self.settings.rate_hz,
                               self.settings.tick_wait, self.settings.cpu)
         self.create_subscription(Vector3Stamped, 'water_current', self._on_current, 10)

@@ -17,6 +17,7 @@ from .messages import OutputConfig
 from .tick_loop import WAITS
 
 DEFAULT_ARM_FILE = 'config/arms/rov_arm_6dof.yaml'
+RELIABILITIES = ('reliable', 'best_effort')
 
 # name -> (default, description, (min, max) or None, read_only). Defaults None are taken from the
 # arm file (base_frame, water_current).
@@ -27,6 +28,9 @@ PARAMETERS = {
     'tick_wait': ('sleep', 'how the tick thread waits for the next tick: sleep, or spin (polls '
                   'the input and keeps one core busy; on a virtual machine this halves the '
                   'tick time: use it above ~200 Hz)', None, False),
+    'joint_states_reliability': ('reliable', 'QoS reliability of the joint_states subscription: '
+                                 'reliable (matches reliable publishers only) or best_effort '
+                                 '(matches reliable and best-effort publishers)', None, True),
     'cpu_affinity': (-1, 'CPU number the tick thread runs on (the other threads keep the '
                      "process's CPUs); -1 = the process's CPUs", None, False),
     'base_frame': ('', 'frame of the ellipsoid markers; empty = the arm file\'s base_frame',
@@ -77,10 +81,12 @@ def default_value(name, arm):
 class MonitorSettings:
     """Validated node settings: rate_hz, marker_rate_hz and diagnostics_rate_hz (0 = every
     tick), tick_wait (tick_loop.WAITS), cpu (the tick thread's CPU, None = any),
-    stale_timeout_s (s), water_current (3,) m/s base frame, output (what and how to publish)."""
+    reliability of the joint_states subscription (RELIABILITIES), stale_timeout_s (s),
+    water_current (3,) m/s base frame, output (what and how to publish)."""
     rate_hz: float
     tick_wait: str
     cpu: object
+    reliability: str
     marker_rate_hz: float
     diagnostics_rate_hz: float
     stale_timeout_s: float
@@ -144,7 +150,11 @@ def settings_from(values, arm):
     if values['tick_wait'] not in WAITS:
         raise ValueError(f'tick_wait: must be one of {", ".join(WAITS)}, '
                          f'got {values["tick_wait"]!r}')
+    if values['joint_states_reliability'] not in RELIABILITIES:
+        raise ValueError(f'joint_states_reliability: must be one of {", ".join(RELIABILITIES)}, '
+                         f'got {values["joint_states_reliability"]!r}')
     return MonitorSettings(rate_hz=_number('rate_hz', values['rate_hz']),
+                           reliability=values['joint_states_reliability'],
                            tick_wait=values['tick_wait'],
                            cpu=_cpu('cpu_affinity', values['cpu_affinity']),
                            marker_rate_hz=_number('marker_rate_hz', values['marker_rate_hz']),

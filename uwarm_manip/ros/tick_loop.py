@@ -32,8 +32,9 @@ LATEST_WAIT = 0.9             # spin: a tick waits at most this many periods for
 
 
 class TickLoop:
-    """Calls on_message(msg, arrival_ns) for each message of `topic` (arrival_ns: system time of
-    arrival at this process) and on_tick(now) at `rate_hz` (now: time.monotonic()). A tick
+    """Calls on_message(msg, arrival_ns) for each message of `topic` (subscribed with `qos`, a
+    QoSProfile or a depth; arrival_ns: system time of arrival at this process) and
+    on_tick(now) at `rate_hz` (now: time.monotonic()). A tick
     that is late by less than a period runs at once; ticks more than a period late are
     skipped and counted in `dropped`; `ticks` counts ticks run; `busy_s()` gives each tick's
     busy time (taking the queued messages plus the tick; when spinning, messages are mostly
@@ -42,13 +43,12 @@ class TickLoop:
     module docstring); it can be changed while running with `set_wait`. `cpu`: the CPU the
     thread runs on (os.sched_setaffinity), None = any; `set_cpu` changes it."""
 
-    def __init__(self, owner, msg_type, topic, depth, on_message, on_tick, rate_hz,
+    def __init__(self, owner, msg_type, topic, qos, on_message, on_tick, rate_hz,
                  wait='sleep', cpu=None):
         self.node = rclpy.create_node(f'{owner.get_name()}_input', context=owner.context,
                                       namespace=owner.get_namespace(),
                                       start_parameter_services=False, enable_rosout=False)
-        self.subscription = self.node.create_subscription(msg_type, topic, lambda _: None,
-                                                          depth)
+        self.subscription = self.node.create_subscription(msg_type, topic, lambda _: None, qos)
         self._wake = threading.Event()
         self._on_message, self._on_tick = on_message, on_tick
         self._period = 1.0 / rate_hz

@@ -100,12 +100,14 @@ def running_monitor(parameters):
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(monitor)
     executor.add_node(probe)
-    spin_until(executor, lambda: probe.connected(topics), what='discovery')
-    yield executor, monitor, probe
-    executor.shutdown()
-    monitor.destroy_node()
-    probe.destroy_node()
-    rclpy.shutdown(context=context)
+    try:
+        spin_until(executor, lambda: probe.connected(topics), what='discovery')
+        yield executor, monitor, probe
+    finally:                             # also on close(): no monitor may outlive its test
+        executor.shutdown()
+        monitor.destroy_node()
+        probe.destroy_node()
+        rclpy.shutdown(context=context)
 
 
 @pytest.fixture(scope='module')

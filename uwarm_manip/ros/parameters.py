@@ -114,6 +114,12 @@ def _cpu(name, value):
     return None if value == -1 else value
 
 
+def _choice(name, value, allowed):
+    if value not in allowed:
+        raise ValueError(f'{name}: must be one of {", ".join(allowed)}, got {value!r}')
+    return value
+
+
 def _strings(name, value):
     if isinstance(value, str) or not all(isinstance(v, str) for v in value):
         raise ValueError(f'{name}: must be a list of strings, got {value!r}')
@@ -147,15 +153,11 @@ def settings_from(values, arm):
             stale_timeout_s=_number('stale_timeout_s', values['stale_timeout_s']))
     except TypeError as exc:
         raise ValueError(f'bad parameter type: {exc}') from None
-    if values['tick_wait'] not in WAITS:
-        raise ValueError(f'tick_wait: must be one of {", ".join(WAITS)}, '
-                         f'got {values["tick_wait"]!r}')
-    if values['joint_states_reliability'] not in RELIABILITIES:
-        raise ValueError(f'joint_states_reliability: must be one of {", ".join(RELIABILITIES)}, '
-                         f'got {values["joint_states_reliability"]!r}')
     return MonitorSettings(rate_hz=_number('rate_hz', values['rate_hz']),
-                           reliability=values['joint_states_reliability'],
-                           tick_wait=values['tick_wait'],
+                           reliability=_choice('joint_states_reliability',
+                                               values['joint_states_reliability'],
+                                               RELIABILITIES),
+                           tick_wait=_choice('tick_wait', values['tick_wait'], WAITS),
                            cpu=_cpu('cpu_affinity', values['cpu_affinity']),
                            marker_rate_hz=_number('marker_rate_hz', values['marker_rate_hz']),
                            diagnostics_rate_hz=_number('diagnostics_rate_hz',

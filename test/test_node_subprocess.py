@@ -21,10 +21,12 @@ SCRIPT = os.path.join(ROOT, '.venv', 'bin', 'manipulability_monitor')
 
 
 @pytest.mark.skipif(not os.path.exists(SCRIPT), reason='console script not installed (make venv)')
-def test_console_script_with_params_file_publishes_over_dds():
+@pytest.mark.parametrize('tick_wait', ['sleep', 'spin'])
+def test_console_script_with_params_file_publishes_over_dds(tick_wait):
     arm = load_arm(package_file('config/arms/rov_arm_6dof.yaml'))
     topics = output_topics(OutputConfig.for_arm(arm))
-    process = subprocess.Popen([SCRIPT, '--ros-args', '--params-file', 'config/monitor.yaml'],
+    process = subprocess.Popen([SCRIPT, '--ros-args', '--params-file', 'config/monitor.yaml',
+                                '-p', f'tick_wait:={tick_wait}'],
                                cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                text=True)
     context = rclpy.Context()
@@ -66,6 +68,7 @@ def test_console_script_with_params_file_publishes_over_dds():
     assert process.returncode == 0, stderr
     assert 'Traceback' not in stderr, stderr
     assert 'manipulability_monitor: ticks' in stderr
+    assert f'(tick_wait {tick_wait})' in stderr
 
 
 def test_console_script_bad_arm_file_is_one_line_error_exit_2():

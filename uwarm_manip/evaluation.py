@@ -65,22 +65,25 @@ class Evaluation:
 
     def sample(self, index):
         """The single-sample Evaluation at `index` of a batch (or a sub-batch for a slice)."""
-        return _map_arrays(self, lambda a: a[index])
+        return _combine([self], lambda arrays: arrays[0][index])
 
 
-def _map_arrays(record, func):
-    """A copy of a record (Evaluation, MediumEvaluation, Ellipsoid) with func applied to every
-    array in it, recursively."""
+def _combine(records, func):
+    """One record (Evaluation, MediumEvaluation, Ellipsoid) of the type of `records[0]` whose
+    every array, recursively, is func(the list of the corresponding arrays of `records`);
+    other fields are taken from the first record."""
+    first = records[0]
     values = {}
-    for name, value in vars(record).items():
+    for name, value in vars(first).items():
+        parts = [vars(r)[name] for r in records]
         if isinstance(value, np.ndarray):
-            value = func(value)
+            value = func(parts)
         elif isinstance(value, dict):
-            value = {k: _map_arrays(v, func) for k, v in value.items()}
+            value = {k: _combine([p[k] for p in parts], func) for k in value}
         elif isinstance(value, (Ellipsoid, MediumEvaluation)):
-            value = _map_arrays(value, func)
+            value = _combine(parts, func)
         values[name] = value
-    return _record(type(record), values)
+    return _record(type(first), values)
 
 
 def _record(cls, values):
@@ -114,22 +117,6 @@ def _inputs(model, q, qd, current):
             for a in arrays]
 
 
-def _concatenate(records):
-    """One record whose arrays are those of `records` joined along the sample axis."""
-    first = records[0]
-    values = {}
-    for name, value in vars(first).items():
-        parts = [vars(r)[name] for r in records]
-        if isinstance(value, np.ndarray):
-            value = np.concatenate(parts)
-        elif isinstance(value, dict):
-            value = {k: _concatenate([p[k] for p in parts]) for k in value}
-        elif isinstance(value, (Ellipsoid, MediumEvaluation)):
-            value = _concatenate(parts)
-        values[name] = value
-    return type(first)(**values)
-
-
 def evaluate(arm, q, qd, current=None, drag='exact') -> Evaluation:
     """Evaluate the underwater and in-air model at joint positions `q` and velocities `qd`.
 
@@ -150,9 +137,9 @@ def evaluate(arm, q, qd, current=None, drag='exact') -> Evaluation:
         raise ValueError(f'q is one sample but qd or current has {len(q)}: give q as (N, n)')
     if len(q) <= CHUNK:
         return _evaluate_batch(model, q, qd, current, drag, 0 if single else slice(None))
-    return _concatenate([_evaluate_batch(model, q[k:k + CHUNK], qd[k:k + CHUNK],
-                                         current[k:k + CHUNK], drag, slice(None))
-                         for k in range(0, len(q), CHUNK)])
+    return _combine([_evaluate_batch(model, q[k:k + CHUNK], qd[k:k + CHUNK],
+                                     current[k:k + CHUNK], drag, slice(None))
+                     for k in range(0, len(q), CHUNK)], np.concatenate)
 
 
 def _evaluate_batch(model: ArmModel, q, qd, current, drag, samples):

@@ -10,7 +10,7 @@ import os
 import shutil
 from pathlib import Path
 
-from .source import BagError
+from .source import BagError, typestore
 
 MCAP_SUFFIX = '.mcap'
 
@@ -83,12 +83,6 @@ def _remove(path):
         shutil.rmtree(path, ignore_errors=True)
     elif os.path.lexists(path):
         os.remove(path)
-
-
-def typestore():
-    """rosbags' type store for ROS 2 Jazzy (message definitions written into the bag)."""
-    from rosbags.typesys import Stores, get_typestore
-    return get_typestore(Stores.ROS2_JAZZY)
 
 
 def rosbags_qos(profile):

@@ -9,7 +9,7 @@ loaded whole.
 """
 import time
 
-from .source import BagError, iter_messages, open_bag, topic_connections
+from .source import BagError, iter_messages, iter_raw, open_bag, topic_connections, typestore
 
 JOINT_STATE_QOS_DEPTH = 10
 
@@ -28,17 +28,13 @@ def _ros2_cdr(store, msg):
 
 def bag_joint_states(path, topic):
     """(log time ns, ROS 2 CDR bytes) of the JointState messages of `topic`, streamed."""
-    from .output import typestore
     reader = open_bag(path)
     try:
         connections = topic_connections(reader, str(path), topic)
         ros2 = all(getattr(c.ext, 'serialization_format', None) == 'cdr' for c in connections)
         if ros2:
-            try:
-                for con, log_ns, raw in reader.messages(connections=connections):
-                    yield log_ns, bytes(raw)
-            except Exception as exc:     # rosbags raises many types on damaged data
-                raise BagError(f'{path}: damaged or truncated bag ({exc})') from None
+            for _, log_ns, raw in iter_raw(reader, str(path), connections):
+                yield log_ns, bytes(raw)
         else:
             store = typestore()
             for log_ns, msg in iter_messages(reader, str(path), connections):

@@ -161,18 +161,31 @@ def deserialize(reader, raw, msgtype):
     return deserialize_raw(reader.typestore, raw, msgtype, cdr=reader.is2)
 
 
-def iter_messages(reader, path, connections, start=None, stop=None, with_connection=False):
-    """(log time ns, deserialized message) of `connections` in log-time order (with
-    `with_connection`: (connection, log time, message)); a truncated or corrupted bag becomes
-    a BagError naming the bag."""
+def damaged(path, exc):
+    """The BagError for damaged data met while reading `path`."""
+    return BagError(f'{path}: damaged or truncated bag ({_reason(exc)})')
+
+
+def iter_raw(reader, path, connections):
+    """(connection, log time ns, serialized message) of `connections` in log-time order; a
+    truncated or corrupted bag becomes a BagError naming the bag."""
     try:
-        for con, log_ns, raw in reader.messages(connections=connections, start=start, stop=stop):
-            msg = deserialize(reader, raw, con.msgtype)
-            yield (con, log_ns, msg) if with_connection else (log_ns, msg)
+        yield from reader.messages(connections=connections)
     except BagError:
         raise
     except Exception as exc:  # rosbags raises many types on damaged data (struct, zstd, sqlite)
-        raise BagError(f'{path}: damaged or truncated bag ({_reason(exc)})') from None
+        raise damaged(path, exc) from None
+
+
+def iter_messages(reader, path, connections, with_connection=False):
+    """(log time ns, deserialized message) of `connections` in log-time order (with
+    `with_connection`: (connection, log time, message)); damaged data is a BagError."""
+    for con, log_ns, raw in iter_raw(reader, path, connections):
+        try:
+            msg = deserialize(reader, raw, con.msgtype)
+        except Exception as exc:
+            raise damaged(path, exc) from None
+        yield (con, log_ns, msg) if with_connection else (log_ns, msg)
 
 
 class JointStateDecoder:
@@ -315,16 +328,11 @@ class JointStateSource:
         """Lists of at most `chunk_size` serialized messages in log-time order, to be decoded
         by `decode_raw_chunk` (in worker processes)."""
         batch = []
-        try:
-            for _, _, raw in self.reader.messages(connections=self.connections):
-                batch.append(bytes(raw))
-                if len(batch) == self.chunk_size:
-                    yield batch
-                    batch = []
-        except BagError:
-            raise
-        except Exception as exc:  # rosbags raises many types on damaged data
-            raise BagError(f'{self.path}: damaged or truncated bag ({_reason(exc)})') from None
+        for _, _, raw in iter_raw(self.reader, self.path, self.connections):
+            batch.append(bytes(raw))
+            if len(batch) == self.chunk_size:
+                yield batch
+                batch = []
         if batch:
             yield batch
 
@@ -338,7 +346,9 @@ _STORES = {}
 _DECODERS = {}
 
 
-def _typestore(cdr):
+def typestore(cdr=True):
+    """rosbags' type store (built once per process) for ROS 2 Jazzy (CDR; also the message
+    definitions written into output bags), or ROS 1 Noetic."""
     from rosbags.typesys import Stores, get_typestore
     key = Stores.ROS2_JAZZY if cdr else Stores.ROS1_NOETIC
     if key not in _STORES:
@@ -350,7 +360,7 @@ def decode_raw_chunk(raws, joint_names, path, cdr=True):
     """Serialized JointStates -> a SampleChunk (first_index 0) with `seconds`, the rows whose
     message had no velocities marked in qd_from_message (their qd is NaN until
     `fill_velocities`), and the chunk's rejections. Damaged data raises BagError."""
-    store = _typestore(cdr)
+    store = typestore(cdr)
     decode = _DECODERS.setdefault(tuple(joint_names), JointStateDecoder(joint_names))
     rejections = Rejections()
     n, size = len(joint_names), len(raws)
@@ -363,7 +373,7 @@ def decode_raw_chunk(raws, joint_names, path, cdr=True):
         try:
             msg = deserialize_raw(store, raw, JOINT_STATE_TYPE, cdr)
         except Exception as exc:
-            raise BagError(f'{path}: damaged or truncated bag ({_reason(exc)})') from None
+            raise damaged(path, exc) from None
         try:
             stamps[fill], q[fill], velocity, seconds[fill] = decode(msg)
         except decode.error as exc:

@@ -51,8 +51,6 @@ def _spin_in_thread(node):
 def run_play(args):
     import rclpy
     from .play import BagPlayer
-    if not args.rate > 0.0:
-        raise BagError(f'--rate: must be positive, got {args.rate}')
     rclpy.init()
     node = rclpy.create_node('uwarm_bag_play')
     try:

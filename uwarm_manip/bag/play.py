@@ -53,7 +53,7 @@ class BagPlayer:
                  publish_topic=None):
         from sensor_msgs.msg import JointState
         if not rate > 0.0:
-            raise ValueError(f'--rate: must be positive, got {rate}')
+            raise BagError(f'--rate: must be positive, got {rate}')
         self.bag, self.topic, self.rate, self.loop = bag, topic, rate, loop
         # validate now (missing bag, topic, type, empty) so errors come before any publishing
         reader = open_bag(bag)

@@ -71,7 +71,7 @@ def rewrite(source, target, change):
     from rclpy.serialization import deserialize_message, serialize_message
     from rosbags.highlevel import AnyReader
 
-    from uwarm_manip.ros.node import _message_class
+    from uwarm_manip.ros.messages import message_class
     with AtomicOutputs() as outputs:
         writer = McapBagWriter(outputs.scratch(target))
         seen = {}
@@ -81,7 +81,7 @@ def rewrite(source, target, change):
             for con, log_ns, raw in reader.messages():
                 index = seen.get(con.topic, 0)
                 seen[con.topic] = index + 1
-                msg = deserialize_message(bytes(raw), _message_class(con.msgtype))
+                msg = deserialize_message(bytes(raw), message_class(con.msgtype))
                 if change(con.topic, index, msg):
                     raw = serialize_message(msg)
                 writer.write(con.topic, log_ns, bytes(raw))

@@ -20,8 +20,8 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from uwarm_manip.evaluation import ELLIPSOIDS, MEDIA, evaluate
 from uwarm_manip.ros.markers import quaternion_to_rotation
-from uwarm_manip.ros.messages import DIAGNOSTICS_TOPIC, output_topics
-from uwarm_manip.ros.node import ManipulabilityMonitor, _message_class
+from uwarm_manip.ros.messages import DIAGNOSTICS_TOPIC, message_class, output_topics
+from uwarm_manip.ros.node import ManipulabilityMonitor
 
 PREFIX = '/manipulability_monitor'
 MARKERS = f'{PREFIX}/ellipsoids'
@@ -37,7 +37,7 @@ class Probe(Node):
         self.current = self.create_publisher(Vector3Stamped, '/water_current', 10)
         self.received = {topic: [] for topic in topics}
         for topic, type_name in topics.items():
-            self.create_subscription(_message_class(type_name), topic,
+            self.create_subscription(message_class(type_name), topic,
                                      lambda msg, t=topic: self.received[t].append(msg), 100)
 
     def clear(self):

@@ -45,11 +45,11 @@ class Recorder:
     def _subscribe(self, topic, msgtype, offered):
         from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
+        from ..ros.messages import message_class
         from .source import BagError
         try:
             self.writer.add_topic(topic, msgtype, [rosbags_qos(p) for p in offered])
-            package, _, name = msgtype.split('/')
-            message_class = getattr(__import__(f'{package}.msg', fromlist=[name]), name)
+            msg_class = message_class(msgtype)
         except (BagError, ImportError, AttributeError, ValueError) as exc:
             self.skipped[topic] = str(exc)
             self.node.get_logger().warning(f'not recording {topic}: {exc}')
@@ -68,7 +68,7 @@ class Recorder:
             self.counts[topic] += 1
 
         self._subscriptions.append(self.node.create_subscription(
-            message_class, topic, callback, qos, raw=True))
+            msg_class, topic, callback, qos, raw=True))
 
     def stop(self):
         """Stop receiving (the writer is closed by its owner)."""

@@ -121,6 +121,13 @@ class MonitorStatus:
         return int(sum(self.rejected.values()))
 
 
+def message_class(type_name):
+    """The rclpy message class of a ROS type name 'package/msg/Type' (ImportError,
+    AttributeError or ValueError when there is none)."""
+    package, _, name = type_name.split('/')
+    return getattr(__import__(f'{package}.msg', fromlist=[name]), name)
+
+
 def measure_topic(config, medium, kind):
     return f'{config.prefix}/{medium}/{kind}/measure'
 

@@ -32,7 +32,7 @@ from ..urdf import parse_urdf, urdf_description_arm
 from .joint_states import (REJECT_REASONS, JointStateError, VelocityEstimator,
                            joint_state_to_sample)
 from .messages import (NODE_NAME, MonitorStatus, build_messages, diagnostic_level,
-                       markers_topic, output_topics, stale_messages)
+                       markers_topic, message_class, output_topics, stale_messages)
 from .parameters import PARAMETERS, default_value, descriptor, settings_from
 from .tick_loop import TickLoop
 
@@ -173,7 +173,7 @@ class ManipulabilityMonitor(Node):
         for topic, type_name in wanted.items():
             if topic not in self._publishers_by_topic:
                 self._publishers_by_topic[topic] = self.create_publisher(
-                    _message_class(type_name), topic, 10)
+                    message_class(type_name), topic, 10)
         if self._loop is not None:
             self._loop.set_rate(settings.rate_hz)
             self._loop.set_wait(settings.tick_wait)
@@ -310,12 +310,6 @@ class ManipulabilityMonitor(Node):
             p50, p99 = np.percentile(busy, [50, 99]) * 1e3
             text += f', tick busy ms p50 {p50:.3f} p99 {p99:.3f}'
         return text
-
-
-def _message_class(type_name):
-    package, _, name = type_name.split('/')
-    module = __import__(f'{package}.msg', fromlist=[name])
-    return getattr(module, name)
 
 
 def main(args=None):

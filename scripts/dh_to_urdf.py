@@ -24,6 +24,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
 from uwarm_manip.arm_file import load_arm, read_yaml  # noqa: E402
+from uwarm_manip.atomic_files import AtomicOutputs  # noqa: E402
 from uwarm_manip.spatial import homogeneous, inertia_to_parent, rpy_matrix  # noqa: E402
 
 SHIPPED = ('config/arms/paper_2link.yaml', 'config/arms/rov_arm_6dof.yaml')
@@ -166,13 +167,13 @@ def convert(arm_path, out_dir):
              + yaml.safe_dump(hydro_document(arm, raw), sort_keys=False,
                               default_flow_style=None, width=100))
     written = []
-    for name, text in ((f'{stem}.urdf', urdf_text(arm, source)), (f'{stem}_hydro.yaml', hydro)):
-        path = os.path.join(out_dir, name)
-        temporary = f'{path}.tmp'
-        with open(temporary, 'w', encoding='utf-8') as stream:
-            stream.write(text)
-        os.replace(temporary, path)
-        written.append(path)
+    with AtomicOutputs() as outputs:
+        for name, text in ((f'{stem}.urdf', urdf_text(arm, source)),
+                           (f'{stem}_hydro.yaml', hydro)):
+            path = os.path.join(out_dir, name)
+            with open(outputs.add(path), 'w', encoding='utf-8') as stream:
+                stream.write(text)
+            written.append(path)
     return written
 
 

@@ -17,7 +17,8 @@ rclpy = pytest.importorskip('rclpy')
 
 from uwarm_manip.arm_file import load_arm  # noqa: E402
 from uwarm_manip.bag.check import check  # noqa: E402
-from uwarm_manip.bag.output import AtomicOutputs, McapBagWriter  # noqa: E402
+from uwarm_manip.atomic_files import AtomicOutputs  # noqa: E402
+from uwarm_manip.bag.output import McapBagWriter  # noqa: E402
 from uwarm_manip.bag.live import record_live_run  # noqa: E402
 from uwarm_manip.bag.play import BagPlayer  # noqa: E402
 from uwarm_manip.cli import main  # noqa: E402

@@ -190,7 +190,8 @@ def test_joint_states_serialized_by_rclpy_are_read(tmp_path):
     from rclpy.serialization import serialize_message
     from sensor_msgs.msg import JointState
 
-    from uwarm_manip.bag.output import AtomicOutputs, McapBagWriter
+    from uwarm_manip.atomic_files import AtomicOutputs
+    from uwarm_manip.bag.output import McapBagWriter
     arm = load_arm(PAPER_ARM)
     stamps, q, qd = read_joint_states(PAPER_BAGS[3], '/joint_states', arm.joint_names)
     with AtomicOutputs() as outputs:

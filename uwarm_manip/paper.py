@@ -13,6 +13,7 @@ import os
 
 import numpy as np
 
+from .atomic_files import AtomicOutputs
 from .paper_sweep import (CASES, FAST_SPEED, PAPER_SPEED, SERIES, check_paper_arm, sweep_all,
                           sweep_case)
 
@@ -77,16 +78,10 @@ def drag_rows(exact, paper):
 
 
 def write_csv(path, header, rows):
-    partial = path + '.part'
-    try:
-        with open(partial, 'w', newline='') as stream:
-            writer = csv.writer(stream)
-            writer.writerow(header)
-            writer.writerows(rows)
-        os.replace(partial, path)
-    finally:
-        if os.path.exists(partial):
-            os.remove(partial)
+    with AtomicOutputs() as outputs, open(outputs.add(path), 'w', newline='') as stream:
+        writer = csv.writer(stream)
+        writer.writerow(header)
+        writer.writerows(rows)
 
 
 def run_paper(out_dir, arm, log=print):

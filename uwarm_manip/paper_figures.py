@@ -6,7 +6,6 @@ Measures are the product of the semi-axes, (m/s^2)^2. Colours: air blue, water r
 without drag grey.
 """
 import io
-import os
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -14,6 +13,7 @@ from matplotlib.patches import Ellipse
 from mpl_toolkits.axes_grid1.anchored_artists import AnchoredSizeBar
 from PIL import Image
 
+from .atomic_files import AtomicOutputs
 from .paper_sweep import FAST_SPEED, PAPER_SPEED, SERIES
 
 # Drawing scale of every ellipse and centre: metres of drawing per m/s^2 of tip acceleration.
@@ -226,14 +226,9 @@ def drag_model_figure(exact, paper, arm_name, scaled_cases, speeds):
 def save_png(fig, path):
     """Write `fig` to `path` as a 256-colour palette PNG (a third of the RGBA size, same look)
     via a temporary file, renamed when complete."""
-    partial = path + '.part'
     buffer = io.BytesIO()
     fig.savefig(buffer, format='png', dpi=DPI)
     buffer.seek(0)
     image = Image.open(buffer).convert('RGB').quantize(colors=256, dither=Image.Dither.NONE)
-    try:
-        image.save(partial, format='PNG', optimize=True)
-        os.replace(partial, path)
-    finally:
-        if os.path.exists(partial):
-            os.remove(partial)
+    with AtomicOutputs() as outputs:
+        image.save(outputs.add(path), format='PNG', optimize=True)

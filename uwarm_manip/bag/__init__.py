@@ -3,7 +3,9 @@ replay them through the model offline, play them into a live graph, record the g
 a recorded live run against the model.
 
 Modules: `source` (reading and validating JointState samples in chunks), `chunks` (batch
-evaluation of one chunk into table rows, plot series and node messages), `table` (CSV),
-`plot` (PNG of the measures), `output` (atomic files and rosbag2 MCAP writing), `replay`,
-`play`, `record`, `check` (the sub-commands), `progress` (terminal progress bar).
+evaluation of one chunk into CSV rows, plot series and node messages), `plot` (PNG of the
+measures), `output` (output checks and rosbag2 MCAP writing; atomic files are
+`uwarm_manip.atomic_files`), `replay`, `play`, `record`, `check` (the sub-commands), `live` (a
+node, player and recorder in one process), `commands` (their command-line handlers),
+`progress` (terminal progress bar).
 """

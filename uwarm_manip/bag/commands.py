@@ -70,7 +70,8 @@ def run_record(args):
     import signal
 
     import rclpy
-    from .output import AtomicOutputs, McapBagWriter, check_mcap_target
+    from ..atomic_files import AtomicOutputs
+    from .output import McapBagWriter, check_mcap_target
     from .record import Recorder
     check_mcap_target(args.output, '-o')
     stop = threading.Event()

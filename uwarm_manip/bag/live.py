@@ -29,7 +29,8 @@ def record_live_run(bag, target, arm_file, rate=1.0, topic='/joint_states', para
 
     from ..ros.messages import output_topics
     from ..ros.node import ManipulabilityMonitor
-    from .output import AtomicOutputs, McapBagWriter
+    from ..atomic_files import AtomicOutputs
+    from .output import McapBagWriter
     from .play import BagPlayer
     from .record import Recorder
     context = rclpy.Context()

@@ -1,15 +1,14 @@
-"""Output files that appear only when complete, and rosbag2 MCAP writing through rosbags.
+"""Output checks and rosbag2 MCAP writing through rosbags.
 
-Every tool writes to a temporary name beside the target (`.NAME.part-PID`) and renames it when
-everything succeeded; on any error or Ctrl-C the temporaries are removed, so no half-written
-output is ever left behind. MCAP output is a single `.mcap` file as rosbag2 (Jazzy) writes it:
+Every tool writes through `atomic_files.AtomicOutputs`, so no half-written output is ever left
+behind. MCAP output is a single `.mcap` file as rosbag2 (Jazzy) writes it:
 rosbags' rosbag2 writer (storage MCAP, metadata version 9: channel QoS metadata, message
 definitions and the rosbag2 metadata record inside the file), moved out of its bag directory.
 """
 import os
-import shutil
 from pathlib import Path
 
+from ..atomic_files import AtomicOutputs, remove_path
 from .source import BagError, typestore
 
 MCAP_SUFFIX = '.mcap'
@@ -28,61 +27,6 @@ def check_target(path, option):
         raise BagError(f'{option} {path}: folder {folder} does not exist')
     if os.path.isdir(path):
         raise BagError(f'{option} {path}: is a directory')
-
-
-class AtomicOutputs:
-    """Temporary names for several outputs, all renamed on success, all removed on failure.
-
-    with AtomicOutputs() as out:
-        tmp = out.add('result.csv')      # write to tmp (a file or a directory)
-    """
-
-    def __init__(self):
-        self._pending = []      # (temporary, final)
-        self._scratch = []      # removed at exit in every case
-
-    def scratch(self, final):
-        """A temporary directory name beside `final`, removed when the block ends."""
-        path = os.path.abspath(final) + f'.scratch-{os.getpid()}'
-        path = os.path.join(os.path.dirname(path), '.' + os.path.basename(path))
-        _remove(path)
-        self._scratch.append(path)
-        return path
-
-    def add(self, final):
-        final = os.path.abspath(final)
-        temporary = os.path.join(os.path.dirname(final),
-                                 f'.{os.path.basename(final)}.part-{os.getpid()}')
-        _remove(temporary)
-        self._pending.append((temporary, final))
-        return temporary
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, exc_type, exc, tb):
-        try:
-            if exc_type is None:
-                for temporary, final in self._pending:
-                    os.replace(temporary, final)
-            else:
-                self.discard()
-        finally:
-            for path in self._scratch:
-                _remove(path)
-        return False
-
-    def discard(self):
-        for temporary, _ in self._pending:
-            _remove(temporary)
-        self._pending = []
-
-
-def _remove(path):
-    if os.path.isdir(path) and not os.path.islink(path):
-        shutil.rmtree(path, ignore_errors=True)
-    elif os.path.lexists(path):
-        os.remove(path)
 
 
 def rosbags_qos(profile):
@@ -159,7 +103,7 @@ def write_joint_state_bag(path, messages, topic='/joint_states', storage='mcap')
     header, time = store.types['std_msgs/msg/Header'], store.types['builtin_interfaces/msg/Time']
     plugin = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}[storage]
     if os.path.lexists(path):
-        _remove(path)
+        remove_path(path)
     count = 0
     with AtomicOutputs() as outputs:
         staging = Path(outputs.scratch(path)) / Path(path).name

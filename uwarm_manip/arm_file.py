@@ -246,8 +246,8 @@ def read_link(reader, value, path, previous_joint_origin, density):
 
 
 def read_header(reader, data):
-    """The `arm` and `fluid` sections shared by D-H and URDF routes: returns keyword arguments
-    of `Arm` (all but joints) and the fluid density."""
+    """The `arm` and `fluid` sections shared by D-H and URDF routes: keyword arguments of
+    `Arm` (all but joints)."""
     arm = reader.mapping(data.get('arm', {}), 'arm', required=('name',),
                          optional=('base_frame', 'gravity', 'task_space', 'tool'))
     fluid = reader.mapping(data.get('fluid', {}), 'fluid', optional=('density', 'current'))
@@ -257,22 +257,22 @@ def read_header(reader, data):
     if len(set(task)) != len(task):
         raise reader.error('arm.task_space', 'repeats an axis')
     density = reader.number(fluid.get('density', 1000.0), 'fluid.density', minimum=0.0)
-    header = dict(name=reader.string(arm['name'], 'arm.name'),
-                  base_frame=reader.string(arm.get('base_frame', 'base_link'), 'arm.base_frame'),
-                  gravity=reader.vector(arm.get('gravity', [0.0, 0.0, -9.81]), 'arm.gravity', 3),
-                  task_space=tuple(task),
-                  tool=reader.vector(arm.get('tool', [0.0, 0.0, 0.0]), 'arm.tool', 3),
-                  fluid_density=density,
-                  current=reader.vector(fluid.get('current', [0.0, 0.0, 0.0]), 'fluid.current', 3),
-                  source=reader.source)
-    return header, density
+    return dict(name=reader.string(arm['name'], 'arm.name'),
+                base_frame=reader.string(arm.get('base_frame', 'base_link'), 'arm.base_frame'),
+                gravity=reader.vector(arm.get('gravity', [0.0, 0.0, -9.81]), 'arm.gravity', 3),
+                task_space=tuple(task),
+                tool=reader.vector(arm.get('tool', [0.0, 0.0, 0.0]), 'arm.tool', 3),
+                fluid_density=density,
+                current=reader.vector(fluid.get('current', [0.0, 0.0, 0.0]), 'fluid.current', 3),
+                source=reader.source)
 
 
 def arm_from_dict(data, source='<dict>'):
     """Build an `Arm` from a parsed D-H arm document."""
     reader = FileReader(source)
     reader.mapping(data, '', required=('arm', 'joints'), optional=('fluid',))
-    header, density = read_header(reader, data)
+    header = read_header(reader, data)
+    density = header['fluid_density']
     joints, names = [], set()
     for i, item in enumerate(reader.sequence(data['joints'], 'joints', 1)):
         path = f'joints[{i}]'

@@ -97,7 +97,7 @@ def hydrodynamics_from_dict(data, source='<dict>', default_name=None):
     arm = data.get('arm', {})
     if isinstance(arm, dict) and 'name' not in arm and default_name:
         data = {**data, 'arm': {**arm, 'name': default_name}}
-    header, _ = read_header(reader, data)
+    header = read_header(reader, data)
     chain = reader.mapping(data.get('chain', {}), 'chain', optional=('base_link', 'tip_link'))
     base, tip = (reader.string(chain[k], f'chain.{k}') if k in chain else None
                  for k in ('base_link', 'tip_link'))

@@ -7,6 +7,7 @@ plain numbers or as small expressions with `pi` (e.g. `-pi/2`).
 import ast
 import math
 import operator
+from contextlib import contextmanager
 
 import numpy as np
 import yaml
@@ -133,15 +134,24 @@ def _evaluate_expression(node):
     raise ValueError('not an arithmetic expression')
 
 
-def read_yaml(path):
-    """Parse a YAML file; a missing file or a YAML syntax error becomes an ArmFileError."""
+@contextmanager
+def open_text(path):
+    """`path` opened for reading (UTF-8); a missing or unreadable file becomes an
+    ArmFileError."""
     try:
         with open(path, encoding='utf-8') as stream:
-            return yaml.safe_load(stream)
+            yield stream
     except OSError as exc:
         raise ArmFileError(f'{path}: cannot read: {exc.strerror}') from None
-    except yaml.YAMLError as exc:
-        raise ArmFileError(f'{path}: not valid YAML: {exc}') from None
+
+
+def read_yaml(path):
+    """Parse a YAML file; a missing file or a YAML syntax error becomes an ArmFileError."""
+    with open_text(path) as stream:
+        try:
+            return yaml.safe_load(stream)
+        except yaml.YAMLError as exc:
+            raise ArmFileError(f'{path}: not valid YAML: {exc}') from None
 
 
 def load_arm(path):

@@ -26,7 +26,7 @@ import xml.etree.ElementTree as ElementTree
 import numpy as np
 
 from .arm import Arm, Cylinder, Joint, Link
-from .arm_file import ArmFileError, FileReader
+from .arm_file import ArmFileError, FileReader, open_text
 from .hydro_file import load_hydrodynamics
 from .spatial import homogeneous, inertia_to_parent, rigid_body_inertia, rpy_matrix, skew
 
@@ -112,11 +112,8 @@ class Robot:
 
 def read_urdf(path):
     """Parse a URDF file (see `parse_urdf`)."""
-    try:
-        with open(path, encoding='utf-8') as stream:
-            text = stream.read()
-    except OSError as exc:
-        raise ArmFileError(f'{path}: cannot read: {exc.strerror}') from None
+    with open_text(path) as stream:
+        text = stream.read()
     return parse_urdf(text, source=str(path))
 
 

@@ -15,22 +15,25 @@ def share_directory():
         return _SOURCE_ROOT
 
 
-def package_file(relative):
-    """Absolute path of a file shipped with the package (e.g. 'config/arms/x.yaml')."""
-    for root in (share_directory(), _SOURCE_ROOT):
+def _first_existing(relative, roots):
+    """roots[k]/relative for the first root where it exists, else None."""
+    for root in roots:
         candidate = os.path.join(root, relative)
         if os.path.exists(candidate):
             return candidate
-    return os.path.join(_SOURCE_ROOT, relative)
+    return None
+
+
+def package_file(relative):
+    """Absolute path of a file shipped with the package (e.g. 'config/arms/x.yaml')."""
+    return (_first_existing(relative, (share_directory(), _SOURCE_ROOT))
+            or os.path.join(_SOURCE_ROOT, relative))
 
 
 def resolve_user_path(path):
     """A user-given path: absolute as is; relative looked up in the package share directory,
-    then the working directory (returned unchanged when found nowhere, for the error message)."""
+    the source tree, then the working directory (returned unchanged when found nowhere, for
+    the error message)."""
     if os.path.isabs(path):
         return path
-    for root in (share_directory(), _SOURCE_ROOT, os.getcwd()):
-        candidate = os.path.join(root, path)
-        if os.path.exists(candidate):
-            return candidate
-    return path
+    return _first_existing(path, (share_directory(), _SOURCE_ROOT, os.getcwd())) or path

@@ -23,6 +23,11 @@ from .spatial import homogeneous, inertia_to_parent, rigid_body_inertia, rot_x, 
 TASK_AXES = ('x', 'y', 'z')
 
 
+def task_rows(task_space):
+    """Base-frame row indices (0 = x, 1 = y, 2 = z) of a task space such as ('x', 'y')."""
+    return [TASK_AXES.index(axis) for axis in task_space]
+
+
 def _frozen(array):
     out = np.array(array, dtype=float)
     out.setflags(write=False)
@@ -188,7 +193,7 @@ class ArmModel:
         self.cylinder_length = np.linalg.norm(self.cylinder_span, axis=1)
         self.cylinder_ends = np.stack([self.cylinder_start, self.cylinder_span])   # (2, c, 3)
         self.effort_limit = np.array([j.effort_limit for j in arm.joints], dtype=float)
-        self.task_rows = np.array([TASK_AXES.index(a) for a in arm.task_space], dtype=int)
+        self.task_rows = np.array(task_rows(arm.task_space), dtype=int)
         self.gravity = np.array(arm.gravity, dtype=float)
         self.fluid_density = float(arm.fluid_density)
         self.current = np.array(arm.current, dtype=float)

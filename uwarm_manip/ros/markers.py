@@ -8,8 +8,6 @@ plane (thickness FLAT_THICKNESS_M along the plane's normal).
 """
 import numpy as np
 
-from ..arm import TASK_AXES
-
 FLAT_THICKNESS_M = 0.004      # drawn thickness of a planar ellipse, m
 MIN_DIAMETER_M = 1e-4         # a degenerate (zero) semi-axis is drawn this thin, m
 TEXT_HEIGHT_M = 0.04          # TEXT marker letter height, m
@@ -25,11 +23,6 @@ COLOURS = {
     ('air', 'scaled'): (1.00, 0.50, 0.05, 0.50),
     ('air', 'shifted'): (0.90, 0.25, 0.25, 0.35),
 }
-
-
-def task_rows(task_space):
-    """Base-frame row indices (0 = x, 1 = y, 2 = z) of a task space such as ('x', 'y')."""
-    return [TASK_AXES.index(axis) for axis in task_space]
 
 
 def embed(vector, rows):

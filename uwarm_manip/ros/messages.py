@@ -25,11 +25,12 @@ from geometry_msgs.msg import Point
 from std_msgs.msg import Float64
 from visualization_msgs.msg import Marker, MarkerArray
 
+from ..arm import task_rows
 from ..evaluation import ELLIPSOIDS, MEDIA
 from .joint_states import (REJECT_REASONS, JointStateError, joint_state_to_sample,  # noqa: F401
                            seconds_to_time, time_to_seconds, VelocityEstimator)
 from .markers import (ARROW_HEAD_M, ARROW_SHAFT_M, COLOURS, TEXT_HEIGHT_M, embed,
-                      ellipsoid_diameters, ellipsoid_rotation, rotation_to_quaternion, task_rows)
+                      ellipsoid_diameters, ellipsoid_rotation, rotation_to_quaternion)
 
 NODE_NAME = 'manipulability_monitor'
 DIAGNOSTICS_TOPIC = '/diagnostics'

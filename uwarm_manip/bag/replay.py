@@ -175,8 +175,7 @@ def replay(bag, arm, topic='/joint_states', out=None, csv=None, plot=None, every
             if table:
                 table.close()
         if samples == 0:
-            raise BagError(f'{bag}: topic {topic}: no usable JointState message '
-                           f'({source.rejections.summary()})')
+            raise source.nothing_usable()
         rejected = source.rejections.total
         if rejected and not quiet:
             print(f'uwarm-manip replay: warning: {source.rejections.summary()}', file=sys.stderr)

@@ -321,8 +321,12 @@ class JointStateSource:
         if fill:
             yield chunk(fill)
         if index + fill == 0:
-            raise BagError(f'{self.path}: topic {self.topic}: no usable JointState message '
-                           f'({self.rejections.summary()})')
+            raise self.nothing_usable()
+
+    def nothing_usable(self):
+        """The BagError for a topic none of whose messages the node would accept."""
+        return BagError(f'{self.path}: topic {self.topic}: no usable JointState message '
+                        f'({self.rejections.summary()})')
 
     def raw_chunks(self):
         """Lists of at most `chunk_size` serialized messages in log-time order, to be decoded

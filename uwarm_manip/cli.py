@@ -44,6 +44,12 @@ def _attach_negative_lists(argv):
     return out
 
 
+def add_current_argument(parser):
+    """`--current X,Y,Z`; read it back with `_current`."""
+    parser.add_argument('--current', metavar='X,Y,Z',
+                        help='water velocity in the base frame, m/s (default: the arm file\'s)')
+
+
 def _current(args):
     """--current X,Y,Z as three floats (m/s, base frame), or None when not given."""
     if args.current is None:
@@ -193,8 +199,7 @@ def add_bag_parsers(sub):
     p.add_argument('--plot', metavar='OUT.png', help='plot the measures over time')
     p.add_argument('--every', type=int, default=1, metavar='N',
                    help='markers on every N-th sample only in --out (default 1)')
-    p.add_argument('--current', metavar='X,Y,Z',
-                   help='water velocity in the base frame, m/s (default: the arm file\'s)')
+    add_current_argument(p)
     p.add_argument('--jobs', type=int, default=None, metavar='J',
                    help='worker processes (default: the usable cores)')
     p.set_defaults(func=_bag_command('replay'))
@@ -250,8 +255,7 @@ def build_parser():
                    help='joint positions, rad (revolute) or m (prismatic)')
     p.add_argument('--qd', required=True, metavar='QD1,QD2,...',
                    help='joint velocities, rad/s or m/s')
-    p.add_argument('--current', metavar='X,Y,Z',
-                   help='water velocity in the base frame, m/s (default: the arm file\'s)')
+    add_current_argument(p)
     p.add_argument('--drag', choices=('exact', 'paper'), default='exact',
                    help='drag model: exact strip integral (default) or the paper\'s closed form '
                         '(comparison only; it ignores the water current)')

@@ -344,7 +344,7 @@ def build_messages(evaluation, stamp, config, status, markers=True, diagnostics=
     Time, the JointState stamp) goes into the diagnostics and marker headers. markers=False /
     diagnostics=False leave out the MarkerArray / the DiagnosticArray (rate-limited outputs);
     measures=False the Float64 measures (the node publishes those first, then builds the
-    rest)."""
+    rest). `status` (MonitorStatus) is only read for the diagnostics."""
     _check_sample(evaluation, config)
     out = _measure_messages(evaluation, config) if measures else []
     if diagnostics:

@@ -275,15 +275,14 @@ class ManipulabilityMonitor(Node):
                    and self._marker_rate.due(now))
         diagnostics = self._diagnostics_rate.due(now, force=level != self._last_level)
         self._last_level = level
-        status = self.status(now)
-        self._publish(build_messages(evaluation, sample.stamp, settings.output, status,
+        self._publish(build_messages(evaluation, sample.stamp, settings.output, None,
                                      markers=False, diagnostics=False))
         slot = self.published_ticks % LATENCY_HISTORY
         self._latencies[slot, 0] = (time.time_ns() - sample.received_ns) * 1e-9
         if markers or diagnostics:          # rate-limited, built after the measures went out
-            self._publish(build_messages(evaluation, sample.stamp, settings.output, status,
-                                         markers=markers, diagnostics=diagnostics,
-                                         measures=False))
+            self._publish(build_messages(evaluation, sample.stamp, settings.output,
+                                         self.status(now), markers=markers,
+                                         diagnostics=diagnostics, measures=False))
         self._latencies[slot, 1] = (time.time_ns() - sample.received_ns) * 1e-9
         self.published_ticks += 1
 

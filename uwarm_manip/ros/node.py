@@ -270,9 +270,10 @@ class ManipulabilityMonitor(Node):
         self._dirty = False
         evaluation = evaluate(self.arm, sample.q, sample.qd, current=self.water_current)
         level, _ = diagnostic_level(evaluation, settings.output)
-        # Nobody displays the markers (no RViz open): do not spend ~0.5 ms building them.
-        markers = (self._marker_publisher.get_subscription_count() > 0
-                   and self._marker_rate.due(now))
+        # Nobody displays the markers (no RViz open): do not spend ~0.5 ms building them. The
+        # rate limit is asked first: it is free, the subscriber count is a middleware call.
+        markers = (self._marker_rate.due(now)
+                   and self._marker_publisher.get_subscription_count() > 0)
         diagnostics = self._diagnostics_rate.due(now, force=level != self._last_level)
         self._last_level = level
         self._publish(build_messages(evaluation, sample.stamp, settings.output, None,

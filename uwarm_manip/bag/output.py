@@ -71,9 +71,6 @@ class McapBagWriter:
         self._connections[topic] = self._writer.add_connection(
             topic, msgtype, typestore=self._store, offered_qos_profiles=list(qos))
 
-    def has_topic(self, topic):
-        return topic in self._connections
-
     def write(self, topic, stamp_ns, data):
         self._writer.write(self._connections[topic], int(stamp_ns), data)
 

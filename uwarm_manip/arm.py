@@ -78,7 +78,10 @@ class Link:
 @dataclass(frozen=True)
 class Joint:
     """A joint and the link it moves. `type` is 'revolute' or 'prismatic'; `effort_limit` in N m
-    (revolute) or N (prismatic); 4x4 transforms as described in the module docstring."""
+    (revolute) or N (prismatic); 4x4 transforms as described in the module docstring.
+    Joint properties (MODEL.md section 3, the same in water and air, 0 = none): `armature`
+    (kg m^2 or kg, reflected rotor inertia added to M's diagonal), `damping` (N m s/rad or
+    N s/m, viscous) and `friction` (N m or N, Coulomb): F = damping qd + friction sign(qd)."""
     name: str
     type: str
     parent_to_joint: np.ndarray
@@ -86,6 +89,9 @@ class Joint:
     joint_to_link: np.ndarray
     effort_limit: float
     link: Link
+    armature: float = 0.0
+    damping: float = 0.0
+    friction: float = 0.0
 
     def __post_init__(self):
         for name in ('parent_to_joint', 'axis', 'joint_to_link'):

@@ -1,0 +1,240 @@
+// uwarm_manip compiled evaluation core: the underwater dynamic model of a serial arm and its
+// dynamic-manipulability measures, water and air side by side (docs/model.md).
+//
+// Use (C++17, Eigen 3.4, no Python needed):
+//
+//   uwarm::ArmSpec spec = ...;             // joints, links, cylinders, tool, task rows
+//   const uwarm::Model model(spec);        // immutable, built once (throws std::invalid_argument)
+//   uwarm::Data data(model);               // per-thread workspace, reused between calls
+//   std::vector<double> out(model.layout().size());
+//   uwarm::SampleInput in{q, qd};          // pointers to n joint positions and velocities
+//   uwarm::evaluate(model, data, in, out.data());
+//   double w = out[model.layout().offset("water/scaled/measure")];
+//
+// One evaluation allocates nothing. Units SI: m, kg, s, rad, N, N m. Frames: the arm's base
+// frame (REP 103) for gravity, current, base motion, J and every task-space result; twists
+// [v; w] linear part first.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <cstddef>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace uwarm {
+
+constexpr int kMaxDof = 16;   // joints per arm (the fixed-capacity workspaces)
+constexpr int kMaxTask = 3;   // task rows (x, y, z)
+
+using Vec3 = Eigen::Vector3d;
+using Mat3 = Eigen::Matrix3d;
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+
+// A rigid body's 6x6 inertia about a frame origin in its 10 parameters: mass (kg), first
+// moment h = mass x centre of mass (kg m) and the 3x3 inertia about the origin (kg m^2):
+// [[m I, -[h]x], [[h]x, I_o]].
+struct RigidBody {
+  double mass = 0.0;
+  Vec3 first_moment = Vec3::Zero();
+  Mat3 inertia = Mat3::Zero();
+};
+
+// One joint and the link it moves, everything in the joint's (moved) frame: the recursion's
+// frame i is the joint frame after its motion, rigidly attached to link i.
+struct JointSpec {
+  bool revolute = true;         // else prismatic
+  Mat3 placement_rotation = Mat3::Identity();     // joint frame i in frame i-1 at q = 0
+  Vec3 placement_translation = Vec3::Zero();      // m
+  Vec3 axis = Vec3::UnitZ();    // unit motion axis in frame i
+  Mat6 rigid_inertia = Mat6::Zero();   // 6x6 about the frame origin, [v; w] order
+  Mat6 added_inertia = Mat6::Zero();   // 6x6 added mass (water), same convention
+  double mass = 0.0;            // kg
+  Vec3 mass_com = Vec3::Zero(); // mass x centre of mass, kg m
+  double volume = 0.0;          // displaced volume, m^3
+  Vec3 volume_cob = Vec3::Zero();      // volume x centre of buoyancy, m^4
+  double effort_limit = 1.0;    // N m or N, > 0
+  double armature = 0.0;        // kg m^2 or kg, added to M's diagonal
+  double damping = 0.0;         // viscous, N m s/rad or N s/m
+  double friction = 0.0;        // Coulomb, N m or N
+};
+
+// A drag cylinder on link `link`: axis from `start` to `end` (m, frame of joint `link`).
+struct CylinderSpec {
+  int link = 0;
+  Vec3 start = Vec3::Zero();
+  Vec3 end = Vec3::UnitX();
+  double radius = 0.0;          // m
+  double cd = 0.0;              // cross-flow drag coefficient
+};
+
+struct ArmSpec {
+  std::vector<JointSpec> joints;
+  std::vector<CylinderSpec> cylinders;
+  Vec3 tool = Vec3::Zero();     // tool point in the last joint frame, m
+  std::vector<int> task_rows;   // base-frame rows of the task space: 0 = x, 1 = y, 2 = z
+  double fluid_density = 1000.0;       // kg/m^3 of the water medium
+  Vec3 gravity = Vec3(0.0, 0.0, -9.81);  // default gravity, m/s^2, base frame
+  Vec3 current = Vec3::Zero();           // default water velocity, m/s, base frame
+};
+
+// Where each result lives in an output buffer of `size()` doubles (row-major arrays). Names:
+// inputs "q" (n), "qd" (n), "current" (3), "gravity" (3), "base_twist" (6), "base_accel" (6);
+// "ee_position" (3), "J" (m, n), "Jdot_qd" (m), "kinematic_measure" (); per medium
+// <md> = water | air: "<md>/M" (n, n), "<md>/C", "<md>/D", "<md>/G", "<md>/F", "<md>/bias" (n);
+// per ellipsoid <k> = inertia_only | scaled | shifted: "<md>/<k>/measure" (), "semi_axes" (m),
+// "axes" (m, m: row r = unit direction of semi-axis r), "center" (m), "saturated" () (0 or 1),
+// "torque_margin" (n); the capability zonotope "<md>/capability/center" (m), "generators"
+// (n, m), "guaranteed_acceleration" (), "volume" (), "max_deceleration" () (NaN: undefined).
+// inertia_only and shifted share their shape fields, as the definitions say.
+class Layout {
+ public:
+  struct Field {
+    std::string name;
+    std::size_t offset;
+    std::vector<int> shape;
+  };
+  Layout() = default;
+  Layout(int n, int m);
+  std::size_t size() const { return size_; }
+  const std::vector<Field>& fields() const { return fields_; }
+  std::size_t offset(const std::string& name) const;   // throws std::out_of_range
+
+ private:
+  std::size_t add(const std::string& name, std::vector<int> shape);
+  void alias(const std::string& name, const std::string& target);
+  std::vector<Field> fields_;
+  std::size_t size_ = 0;
+};
+
+// The layout's offsets resolved once, for the evaluation (no name look-ups per sample).
+struct EllipsoidOffsets {
+  std::size_t measure = 0, semi_axes = 0, axes = 0, center = 0, saturated = 0, torque_margin = 0;
+};
+struct MediumOffsets {
+  std::size_t mass = 0, coriolis = 0, drag = 0, gravity = 0, friction = 0, bias = 0;
+  EllipsoidOffsets full, scaled;      // full: inertia_only (= shifted's shape)
+  std::size_t shifted_center = 0, generators = 0, guaranteed = 0, volume = 0,
+              max_deceleration = 0;
+};
+struct Offsets {
+  Offsets() = default;
+  explicit Offsets(const Layout& layout);
+  std::size_t q = 0, qd = 0, current = 0, gravity = 0, base_twist = 0, base_accel = 0,
+              ee_position = 0, jacobian = 0, jdot_qd = 0, kinematic_measure = 0;
+  MediumOffsets media[2];             // water, air
+};
+
+// The immutable compiled model (Pinocchio's Model): per-joint constants, media inertias,
+// buoyancy terms, cylinders, limits. Built once from an ArmSpec; validates it.
+class Model {
+ public:
+  explicit Model(const ArmSpec& spec);
+  int dof() const { return n_; }
+  int task_dim() const { return static_cast<int>(spec_.task_rows.size()); }
+  const ArmSpec& spec() const { return spec_; }
+  const Layout& layout() const { return layout_; }
+  const Offsets& offsets() const { return offsets_; }
+  // Per-joint inertias: the rigid body (air) and the added mass (water = rigid + added).
+  const std::vector<RigidBody>& bodies() const { return bodies_; }
+  const std::vector<Mat6>& added_inertia() const { return added_; }
+  bool has_added_mass() const { return has_added_mass_; }
+  // Rodrigues terms of each revolute joint's motion, premultiplied by its placement rotation:
+  // local rotation = P + sin q (P K) + (1 - cos q) (P K^2), K = [axis]x.
+  const std::vector<Mat3>& placed_skew() const { return placed_skew_; }
+  const std::vector<Mat3>& placed_skew2() const { return placed_skew2_; }
+
+ private:
+  ArmSpec spec_;
+  int n_ = 0;
+  Layout layout_;
+  Offsets offsets_;
+  std::vector<RigidBody> bodies_;
+  std::vector<Mat6> added_;
+  bool has_added_mass_ = false;
+  std::vector<Mat3> placed_skew_, placed_skew2_;
+};
+
+// Per-thread workspace (Pinocchio's Data): every intermediate of one evaluation, sized once.
+struct Data {
+  explicit Data(const Model& model);
+  struct Frame {
+    Mat3 local_rotation, rotation;     // frame i in frame i-1; in the base frame
+    Vec3 local_translation, origin;    // m
+    Vec6 twist_base, accel_base;       // body twist / rate relative to the base (J, Jdot qd)
+    Vec6 twist, accel;                 // relative to the water (dynamics), body coordinates
+    Vec6 joint_motion;                 // S_i: unit joint twist in frame i
+    Eigen::Matrix<double, 6, 5> wrench;   // C, D, G water; C, G air (body, about origin)
+    RigidBody composite_rigid;         // composite inertias of the subtree: rigid, added
+    Mat6 composite_added;
+  };
+  std::vector<Frame> frames;
+  using MatN = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDof, kMaxDof>;
+  using MatMN = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxTask, kMaxDof>;
+  using MatNM = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDof, kMaxTask>;
+  using VecN = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxDof, 1>;
+  using VecM = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxTask, 1>;
+  MatN mass[2], factor;               // M per medium; Cholesky factor workspace
+  VecN inverse_pivots;                 // 1 / diagonal of the Cholesky factor
+  MatNM jac_t, solved, pinv;          // J^T, M^-1 J^T, J^+
+  MatMN jac, jac_minv, weighted;      // J, J M^-1, J M^-1 diag(tau)
+  VecN torques[5], bias, scaled_bias, margin, pinv_jdot, joint_work;
+  using MatM = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxTask, kMaxTask>;
+  VecM jdot_qd, tool_velocity, task_work, singular;
+  MatM axes;
+  // The last SVD of a task map A (m x n): singular values (descending), left singular vectors
+  // (columns of left, m x m used) and, when asked, the right ones (n x m).
+  struct TaskSvd {
+    double singular[kMaxTask];
+    Mat3 left;
+    MatNM right;
+  } svd;
+};
+
+// One sample. q, qd: n values (rad | m, rad/s | m/s). The rest may be null: current (3, m/s,
+// water velocity relative to the world, base-frame coordinates; null = the spec's), gravity
+// (3, m/s^2, base frame; null = the spec's), base_twist (6: base origin velocity and angular
+// velocity relative to the world, base frame; null = zero), base_accel (6: classical
+// acceleration of the base origin and angular acceleration; null = zero).
+struct SampleInput {
+  const double* q = nullptr;
+  const double* qd = nullptr;
+  const double* current = nullptr;
+  const double* gravity = nullptr;
+  const double* base_twist = nullptr;
+  const double* base_accel = nullptr;
+};
+
+enum class DragModel { kExact = 0, kPaper = 1 };
+
+// Evaluate one sample into `out` (layout().size() doubles). Returns false (and fills `out`
+// with NaN) only if a mass matrix is not positive definite, which a validated Model and
+// finite inputs never give.
+bool evaluate(const Model& model, Data& data, const SampleInput& input, double* out,
+              DragModel drag = DragModel::kExact);
+
+// A batch: row k of each input array at `row + k * stride` (stride 0: the same row for every
+// sample; null pointer: the default above). Samples are split into `threads` contiguous
+// ranges, each with its own workspace from `workspaces` (at least `threads` of them); results
+// do not depend on the number of threads. Returns the number of samples that failed.
+struct BatchInput {
+  std::size_t samples = 0;
+  const double* q = nullptr;          std::size_t q_stride = 0;
+  const double* qd = nullptr;         std::size_t qd_stride = 0;
+  const double* current = nullptr;    std::size_t current_stride = 0;
+  const double* gravity = nullptr;    std::size_t gravity_stride = 0;
+  const double* base_twist = nullptr; std::size_t base_twist_stride = 0;
+  const double* base_accel = nullptr; std::size_t base_accel_stride = 0;
+};
+std::size_t evaluate_batch(const Model& model, std::vector<Data>& workspaces,
+                           const BatchInput& input, double* out, int threads,
+                           DragModel drag = DragModel::kExact);
+
+// I_k = integral over s in [0, 1] of s^k |a + s b| (a + s b), k = 0, 1 (the drag moments of a
+// cylinder whose normal relative velocity is a + s b), exact to round-off.
+std::pair<Vec3, Vec3> normal_flow_moments(const Vec3& a, const Vec3& b);
+
+}  // namespace uwarm

@@ -1,0 +1,256 @@
+// One evaluation: forward kinematics and twists, the Newton-Euler bias, the composite-rigid-body
+// mass matrices, then the manipulability of both media (docs/model.md).
+//
+// Frames: frame i is joint i's frame after its motion (rigidly attached to link i), placed in
+// frame i-1 at (local_rotation, local_translation). Twists and accelerations are body
+// coordinates [v; w] of frame i. Two sets are propagated from the base: relative to the base
+// (J, Jdot qd: what the arm does in the vehicle's frame) and relative to the water (the
+// dynamics: the base moves through the water with twist nu_B - [c; 0] and body acceleration
+// [a_B - w_B x (v_B - c); alpha_B]).
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "internal.hpp"
+#include "spatial.hpp"
+
+namespace uwarm {
+
+namespace {
+
+using Eigen::Map;
+using MapVec = Map<const Eigen::VectorXd>;
+
+// Wrench columns of Data::Frame::wrench.
+enum Column { kCoriolisWater = 0, kDragWater = 1, kGravityWater = 2, kCoriolisAir = 3,
+              kGravityAir = 4 };
+
+void forward(const Model& model, Data& data, const double* q, const double* qd,
+             const Vec6& base_twist, const Vec6& base_accel) {
+  const auto& joints = model.spec().joints;
+  Mat3 rotation = Mat3::Identity();
+  Vec3 origin = Vec3::Zero();
+  Vec6 twist_base = Vec6::Zero(), accel_base = Vec6::Zero();
+  Vec6 twist = base_twist, accel = base_accel;
+  // Still water around a still base: both sets are the same, propagate one.
+  const bool same = base_twist.isZero(0.0) && base_accel.isZero(0.0);
+  for (int i = 0; i < model.dof(); ++i) {
+    const JointSpec& joint = joints[i];
+    Data::Frame& f = data.frames[i];
+    f.local_translation = joint.placement_translation;
+    if (joint.revolute) {
+      const double sine = std::sin(q[i]), versine = 1.0 - std::cos(q[i]);
+      f.local_rotation = joint.placement_rotation + sine * model.placed_skew()[i] +
+                         versine * model.placed_skew2()[i];
+      f.joint_motion << Vec3::Zero(), joint.axis;
+    } else {
+      f.local_rotation = joint.placement_rotation;
+      f.local_translation.noalias() += joint.placement_rotation * (q[i] * joint.axis);
+      f.joint_motion << joint.axis, Vec3::Zero();
+    }
+    origin += rotation * f.local_translation;
+    rotation = rotation * f.local_rotation;
+    f.rotation = rotation;
+    f.origin = origin;
+    const Vec6 joint_twist = qd[i] * f.joint_motion;
+    twist_base = spatial::motion_to_child(f.local_rotation, f.local_translation, twist_base) +
+                 joint_twist;
+    accel_base = spatial::motion_to_child(f.local_rotation, f.local_translation, accel_base) +
+                 spatial::motion_cross(twist_base, joint_twist);
+    if (same) {
+      twist = twist_base;
+      accel = accel_base;
+    } else {
+      twist = spatial::motion_to_child(f.local_rotation, f.local_translation, twist) +
+              joint_twist;
+      accel = spatial::motion_to_child(f.local_rotation, f.local_translation, accel) +
+              spatial::motion_cross(twist, joint_twist);
+    }
+    f.twist_base = twist_base;
+    f.accel_base = accel_base;
+    f.twist = twist;
+    f.accel = accel;
+  }
+}
+
+// Tool point, task Jacobian and Jdot qd (base frame, task rows).
+void tool(const Model& model, Data& data, const double* qd, double* out) {
+  const ArmSpec& spec = model.spec();
+  const Offsets& o = model.offsets();
+  const int n = model.dof(), m = model.task_dim();
+  const Data::Frame& last = data.frames[n - 1];
+  const Vec3 position = last.origin + last.rotation * spec.tool;
+  Map<Vec3>(out + o.ee_position) = position;
+  for (int j = 0; j < n; ++j) {
+    const Data::Frame& f = data.frames[j];
+    const Vec3 axis = f.rotation * spec.joints[j].axis;
+    const Vec3 column = spec.joints[j].revolute ? Vec3(axis.cross(position - f.origin)) : axis;
+    for (int r = 0; r < m; ++r) data.jac(r, j) = column[spec.task_rows[r]];
+  }
+  // Classical acceleration of the tool point at qdd = 0, relative to the base.
+  const Vec3 v = last.twist_base.head<3>(), w = last.twist_base.tail<3>();
+  const Vec3 a = last.accel_base.head<3>(), alpha = last.accel_base.tail<3>();
+  const Vec3& p = spec.tool;
+  const Vec3 accel = last.rotation * (a + alpha.cross(p) + w.cross(v + w.cross(p)));
+  for (int r = 0; r < m; ++r) data.jdot_qd[r] = accel[spec.task_rows[r]];
+  data.tool_velocity.noalias() = data.jac * MapVec(qd, n);
+  Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+      out + o.jacobian, m, n) = data.jac;
+  Map<Eigen::VectorXd>(out + o.jdot_qd, m) = data.jdot_qd;
+}
+
+// Body wrenches of every link: Newton-Euler (Kirchhoff) at qdd = 0 of the rigid body (air)
+// plus the added mass (water), drag (water), gravity minus buoyancy (held, hence negated).
+void link_wrenches(const Model& model, Data& data, const Vec3& gravity, DragModel drag) {
+  const auto& joints = model.spec().joints;
+  const double density = model.spec().fluid_density;
+  for (int i = 0; i < model.dof(); ++i) {
+    Data::Frame& f = data.frames[i];
+    const JointSpec& joint = joints[i];
+    const Vec6 rigid = spatial::newton_euler(model.bodies()[i], f.twist, f.accel);
+    f.wrench.col(kCoriolisAir) = rigid;
+    f.wrench.col(kCoriolisWater) = rigid;
+    if (model.has_added_mass()) {
+      f.wrench.col(kCoriolisWater) += spatial::newton_euler(model.added_inertia()[i], f.twist,
+                                                            f.accel);
+    }
+    f.wrench.col(kDragWater).setZero();
+    const Vec3 g = f.rotation.transpose() * gravity;
+    const double net_water = joint.mass - density * joint.volume;
+    const Vec3 moment_water = joint.mass_com - density * joint.volume_cob;
+    f.wrench.col(kGravityWater) << -net_water * g, -moment_water.cross(g);
+    f.wrench.col(kGravityAir) << -joint.mass * g, -joint.mass_com.cross(g);
+  }
+  add_drag_wrenches(model, data, density, drag, kDragWater);
+}
+
+// Joint torques of the link wrenches (backward pass) and the composite-rigid-body mass
+// matrices: air from the rigid composites, water = air + the added-mass composites'.
+void backward(const Model& model, Data& data) {
+  const int n = model.dof();
+  const bool added = model.has_added_mass();
+  for (int i = 0; i < n; ++i) {
+    data.frames[i].composite_rigid = model.bodies()[i];
+    if (added) data.frames[i].composite_added = model.added_inertia()[i];
+  }
+  for (int i = n - 1; i >= 0; --i) {
+    Data::Frame& f = data.frames[i];
+    const Eigen::Matrix<double, 1, 5> torque = f.joint_motion.transpose() * f.wrench;
+    for (int c = 0; c < 5; ++c) data.torques[c][i] = torque[c];
+    // Column i of M: F = I^c_i S_i carried to each ancestor j, M_ji = S_j . F.
+    Vec6 air = spatial::times(f.composite_rigid, f.joint_motion);
+    Vec6 water = added ? Vec6(air + f.composite_added * f.joint_motion) : air;
+    data.mass[1](i, i) = f.joint_motion.dot(air);
+    data.mass[0](i, i) = f.joint_motion.dot(water);
+    for (int j = i; j > 0; --j) {
+      const Data::Frame& child = data.frames[j];
+      const Vec6& s = data.frames[j - 1].joint_motion;
+      air = spatial::force_to_parent(child.local_rotation, child.local_translation, air);
+      data.mass[1](j - 1, i) = data.mass[1](i, j - 1) = s.dot(air);
+      if (added) {
+        water = spatial::force_to_parent(child.local_rotation, child.local_translation, water);
+      } else {
+        water = air;
+      }
+      data.mass[0](j - 1, i) = data.mass[0](i, j - 1) = s.dot(water);
+    }
+    if (i > 0) {
+      Data::Frame& parent = data.frames[i - 1];
+      spatial::add_forces_to_parent<5>(f.local_rotation, f.local_translation, f.wrench,
+                                       parent.wrench);
+      spatial::add_to_parent(f.local_rotation, f.local_translation, f.composite_rigid,
+                             parent.composite_rigid);
+      if (added) {
+        parent.composite_added += spatial::inertia_to_parent(f.local_rotation,
+                                                             f.local_translation,
+                                                             f.composite_added);
+      }
+    }
+  }
+}
+
+int jacobian_rank_and_pinv(const Model& model, Data& data, double* out) {
+  const int m = model.task_dim();
+  data.jac_t = data.jac.transpose();
+  task_svd(data.jac_t, data.svd, true);
+  const double* sigma = data.svd.singular;                  // descending
+  int rank = 0;
+  const double largest = sigma[0];
+  for (int r = 0; r < m; ++r) {
+    if (sigma[r] > kRankTolerance * largest) ++rank;
+  }
+  double measure = rank == m ? 1.0 : 0.0;
+  if (rank == m) {
+    for (int r = 0; r < m; ++r) measure *= sigma[r];
+  }
+  out[model.offsets().kinematic_measure] = measure;
+  // J = L S R^T (left, right singular vectors), so J^+ = R S^+ L^T over the kept directions.
+  data.pinv.setZero();
+  for (int r = 0; r < rank; ++r) {
+    data.pinv.noalias() += (data.svd.right.col(r) / sigma[r]) *
+                           data.svd.left.col(r).head(m).transpose();
+  }
+  return rank;
+}
+
+}  // namespace
+
+bool evaluate(const Model& model, Data& data, const SampleInput& in, double* out,
+              DragModel drag) {
+  const ArmSpec& spec = model.spec();
+  const Offsets& o = model.offsets();
+  const int n = model.dof();
+  std::copy(in.q, in.q + n, out + o.q);
+  std::copy(in.qd, in.qd + n, out + o.qd);
+  const Vec3 current = in.current ? Vec3(Map<const Vec3>(in.current)) : spec.current;
+  const Vec3 gravity = in.gravity ? Vec3(Map<const Vec3>(in.gravity)) : spec.gravity;
+  const Vec6 base_twist = in.base_twist ? Vec6(Map<const Vec6>(in.base_twist)) : Vec6::Zero();
+  const Vec6 base_accel = in.base_accel ? Vec6(Map<const Vec6>(in.base_accel)) : Vec6::Zero();
+  Map<Vec3>(out + o.current) = current;
+  Map<Vec3>(out + o.gravity) = gravity;
+  Map<Vec6>(out + o.base_twist) = base_twist;
+  Map<Vec6>(out + o.base_accel) = base_accel;
+
+  // The base through the water: twist nu_B - [c; 0], body-frame rate [a_B - w x (v - c); alpha].
+  Vec6 water_twist = base_twist;
+  water_twist.head<3>() -= current;
+  Vec6 water_accel = base_accel;
+  water_accel.head<3>() -= base_twist.tail<3>().cross(water_twist.head<3>());
+  forward(model, data, in.q, in.qd, water_twist, water_accel);
+  tool(model, data, in.qd, out);
+  link_wrenches(model, data, gravity, drag);
+  backward(model, data);
+
+  // Joint friction: the same in both media.
+  for (int i = 0; i < n; ++i) {
+    const JointSpec& joint = spec.joints[i];
+    const double rate = in.qd[i];
+    const double sign = rate > 0.0 ? 1.0 : (rate < 0.0 ? -1.0 : 0.0);
+    data.joint_work[i] = joint.damping * rate + joint.friction * sign;
+  }
+  const int rank = jacobian_rank_and_pinv(model, data, out);
+  bool ok = true;
+  for (int k = 0; k < 2; ++k) {
+    const MediumOffsets& mo = o.media[k];
+    const Eigen::VectorXd::Index columns[2][2] = {{kCoriolisWater, kGravityWater},
+                                                  {kCoriolisAir, kGravityAir}};
+    Map<Eigen::VectorXd> coriolis(out + mo.coriolis, n), dragged(out + mo.drag, n),
+        held(out + mo.gravity, n), friction(out + mo.friction, n), bias(out + mo.bias, n);
+    coriolis = data.torques[columns[k][0]];
+    held = data.torques[columns[k][1]];
+    if (k == 0) dragged = data.torques[kDragWater]; else dragged.setZero();
+    friction = data.joint_work;
+    bias = coriolis + dragged + held + friction;
+    data.bias = bias;
+    for (int i = 0; i < n; ++i) data.mass[k](i, i) += spec.joints[i].armature;
+    Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+        out + mo.mass, n, n) = data.mass[k];
+    ok = manipulability(model, data, k, rank, out) && ok;
+  }
+  if (!ok) {
+    std::fill(out, out + model.layout().size(), std::numeric_limits<double>::quiet_NaN());
+  }
+  return ok;
+}
+
+}  // namespace uwarm

@@ -1,0 +1,211 @@
+"""The one evaluation core: states (one sample or a batch) -> an `Evaluation` record.
+
+Every front end (CLI, node, bag replay, paper figures) calls `evaluate`. The compiled core
+writes each sample into one contiguous row of float64 (`CompiledModel.fields` says where each
+result lives); the record's attributes are read-only numpy views into that buffer, made when
+first read, so building a record costs nothing beyond the evaluation itself. A batch runs the
+same per-sample routine as a single sample: batch and single results are the same bits.
+
+Shapes (n joints, m task rows, a leading N for a batch): q, qd (n,) rad | m and rad/s | m/s;
+current, gravity (3,) m/s and m/s^2, base frame; base_twist, base_accel (6,); ee_position
+(3,) m, base frame; J (m, n); Jdot_qd (m,) m/s^2; kinematic_measure (). Per medium
+(`media['water' | 'air']`): M (n, n); C = C(q, qd) qd, D, G, F and bias = C + D + G + F (n,),
+N m | N; the ellipsoids inertia_only, scaled, shifted (task coordinates, m/s^2) and the
+capability zonotope (docs/model.md).
+"""
+import math
+import os
+
+import numpy as np
+
+from ..arm import Arm
+from .compiled import CompiledModel, compiled_model
+
+MEDIA = ('water', 'air')
+ELLIPSOIDS = ('inertia_only', 'scaled', 'shifted')
+DRAG_MODELS = ('exact', 'paper')
+# Batches of at least this many samples per thread are split over threads (thread start-up
+# costs about as much as evaluating a few hundred samples).
+SAMPLES_PER_THREAD = 512
+
+
+class _View:
+    """A field of a record: the buffer's view at `<record prefix><key>`."""
+
+    def __init__(self, key, kind='array'):
+        self.key, self.kind = key, kind
+
+    def __set_name__(self, owner, name):
+        self.__doc__ = f'{name}: buffer field {self.key!r}'
+
+    def __get__(self, record, owner=None):
+        if record is None:
+            return self
+        value = record._evaluation._view(record._prefix + self.key)
+        if self.kind == 'flag':
+            return value != 0.0
+        if self.kind == 'optional' and np.ndim(value) == 0:
+            return None if math.isnan(value) else value
+        return value
+
+
+class _Part:
+    """A part of an Evaluation (a medium, an ellipsoid, the capability) under a name prefix."""
+    __slots__ = ('_evaluation', '_prefix')
+
+    def __init__(self, evaluation, prefix):
+        self._evaluation, self._prefix = evaluation, prefix
+
+    def __repr__(self):
+        return f'<{type(self).__name__} {self._prefix.rstrip("/")}>'
+
+
+class Ellipsoid(_Part):
+    """measure () (m/s^2)^m; semi_axes (m,) m/s^2, descending; axes (m, m), row k the unit
+    direction of semi-axis k (largest-magnitude component positive); center (m,) m/s^2;
+    saturated () bool; torque_margin (n,) N m | N: the torque left for acceleration per joint
+    (tau_max, or tau_max - |h_s| when scaled)."""
+    __slots__ = ()
+    measure = _View('measure')
+    semi_axes = _View('semi_axes')
+    axes = _View('axes')
+    center = _View('center')
+    saturated = _View('saturated', 'flag')
+    torque_margin = _View('torque_margin')
+
+
+class Capability(_Part):
+    """The exact acceleration capability: the zonotope of tool accelerations reachable within
+    the torque box. center (m,) m/s^2 (= the shifted ellipsoid's centre); generators (n, m),
+    row i = tau_max_i (J M^-1)[:, i]; guaranteed_acceleration () m/s^2, the smallest support
+    value over the facet normals (> 0: the radius of the largest ball around zero acceleration
+    inside the set); volume () (m/s^2)^m; max_deceleration () m/s^2, the support value against
+    the tool velocity (None for a single sample and NaN in a batch where the tool is still,
+    |J qd| < 1e-9 m/s)."""
+    __slots__ = ()
+    center = _View('center')
+    generators = _View('generators')
+    guaranteed_acceleration = _View('guaranteed_acceleration')
+    volume = _View('volume')
+    max_deceleration = _View('max_deceleration', 'optional')
+
+
+class MediumEvaluation(_Part):
+    """Equation-of-motion terms and measures in one medium (see the module docstring)."""
+    __slots__ = ('inertia_only', 'scaled', 'shifted', 'capability')
+    M = _View('M')
+    C = _View('C')
+    D = _View('D')
+    G = _View('G')
+    F = _View('F')
+    bias = _View('bias')
+
+    def __init__(self, evaluation, prefix):
+        super().__init__(evaluation, prefix)
+        for kind in ELLIPSOIDS:
+            setattr(self, kind, Ellipsoid(evaluation, f'{prefix}{kind}/'))
+        self.capability = Capability(evaluation, f'{prefix}capability/')
+
+    def ellipsoid(self, kind):
+        return getattr(self, kind)
+
+
+class Evaluation:
+    """Everything the model says about one state or a batch of states, water and air side by
+    side (fields in the module docstring). `values` is the read-only (size,) or (N, size)
+    buffer; `fields` maps names to (offset, shape) in it."""
+    __slots__ = ('joint_names', 'task_space', 'values', 'fields', '_media')
+    q = _View('q')
+    qd = _View('qd')
+    current = _View('current')
+    gravity = _View('gravity')
+    base_twist = _View('base_twist')
+    base_accel = _View('base_accel')
+    ee_position = _View('ee_position')
+    J = _View('J')
+    Jdot_qd = _View('Jdot_qd')
+    kinematic_measure = _View('kinematic_measure')
+    _evaluation = property(lambda self: self)
+    _prefix = ''
+
+    def __init__(self, model: CompiledModel, values):
+        self.joint_names = model.joint_names
+        self.task_space = model.task_space
+        self.fields = model.fields
+        values.setflags(write=False)
+        self.values = values
+        self._media = None
+
+    @classmethod
+    def _like(cls, other, values):
+        record = object.__new__(cls)
+        record.joint_names, record.task_space, record.fields = (other.joint_names,
+                                                                other.task_space, other.fields)
+        values.setflags(write=False)
+        record.values, record._media = values, None
+        return record
+
+    @property
+    def media(self):
+        """{'water': MediumEvaluation, 'air': MediumEvaluation}."""
+        if self._media is None:
+            self._media = {medium: MediumEvaluation(self, f'{medium}/') for medium in MEDIA}
+        return self._media
+
+    @property
+    def n_samples(self):
+        """Number of samples of a batch Evaluation (None for a single sample)."""
+        return None if self.values.ndim == 1 else self.values.shape[0]
+
+    def _view(self, name):
+        offset, shape = self.fields[name]
+        values = self.values
+        if not shape:
+            return values[..., offset]
+        size = math.prod(shape)
+        return values[..., offset:offset + size].reshape(values.shape[:-1] + shape)
+
+    def sample(self, index):
+        """The single-sample Evaluation at `index` of a batch (or a sub-batch for a slice)."""
+        return Evaluation._like(self, self.values[index])
+
+    @staticmethod
+    def concatenate(records):
+        """One batch Evaluation of several batch Evaluations of the same arm, in order."""
+        return Evaluation._like(records[0], np.concatenate([r.values for r in records]))
+
+    def __repr__(self):
+        count = 'one sample' if self.n_samples is None else f'{self.n_samples} samples'
+        return f'<Evaluation of {count}, joints {", ".join(self.joint_names)}>'
+
+
+def default_threads(samples):
+    """Threads for a batch: one per SAMPLES_PER_THREAD samples, at most the usable cores."""
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, 'sched_getaffinity') else os.cpu_count()
+    return max(1, min(cores or 1, samples // SAMPLES_PER_THREAD))
+
+
+def evaluate(arm, q, qd, current=None, gravity=None, base_twist=None, base_accel=None,
+             drag='exact', threads=None) -> Evaluation:
+    """Evaluate the underwater and in-air model at joint positions `q` and velocities `qd`.
+
+    arm: an `Arm` (its compiled model is built once and cached) or a `CompiledModel`. q, qd:
+    (n,) for one sample or (N, n) for a batch. current: water velocity relative to the world
+    (m/s, base frame), (3,) or (N, 3); gravity (m/s^2, base frame), (3,) or (N, 3); base_twist
+    [v; w] and base_accel [a; alpha] of the arm's base relative to the world (base frame, m/s,
+    rad/s, m/s^2, rad/s^2), (6,) or (N, 6) — None: the arm file's current and gravity, a
+    still base. drag: 'exact' strip integral (default) or 'paper' (eq. 18-20 closed form, a
+    labelled comparison only). threads: for a batch, the number of threads (None: one per
+    SAMPLES_PER_THREAD samples up to the usable cores); results do not depend on it.
+    Raises ValueError for inputs of the wrong shape or with NaN / infinite values.
+    """
+    model = compiled_model(arm) if isinstance(arm, Arm) else arm
+    if not isinstance(model, CompiledModel):
+        raise TypeError('arm must be an Arm or a CompiledModel')
+    if drag not in DRAG_MODELS:
+        raise ValueError(f'drag must be one of {DRAG_MODELS}, got {drag!r}')
+    if threads is None:
+        threads = default_threads(len(q)) if np.ndim(q) == 2 else 1
+    values = model.core.evaluate(q, qd, current, gravity, base_twist, base_accel,
+                                 DRAG_MODELS.index(drag), int(threads))
+    return Evaluation(model, values)

@@ -145,7 +145,7 @@ def main(argv=None):
               f'({summary.samples} in {summary.seconds:.1f} s, {os.path.getsize(out) / 1e6:.0f} '
               f'MB written), peak memory {memory.peak / 1e6:.0f} MB')
         start = time.perf_counter()
-        from uwarm_manip.evaluation import evaluate
+        from uwarm_manip.model.evaluation import evaluate
         rows = np.random.default_rng(0).uniform(-1, 1, (20_000, 2 * arm.dof))
         evaluate(arm, rows[:, :arm.dof], rows[:, arm.dof:])
         per_sample = (time.perf_counter() - start) / len(rows)

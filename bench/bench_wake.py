@@ -27,7 +27,7 @@ def _spin(seconds):
 
 def timed_evaluations(arm, gap_s, idle, calls):
     """Durations (s) of `calls` evaluations, each after `gap_s` of idle ('sleep' | 'spin')."""
-    from uwarm_manip.evaluation import evaluate
+    from uwarm_manip.model.evaluation import evaluate
     rng = np.random.default_rng(0)
     q, qd = rng.uniform(-1.0, 1.0, (64, arm.dof)), rng.uniform(-1.0, 1.0, (64, arm.dof))
     durations = np.empty(calls)

@@ -138,11 +138,65 @@ def complex_derivatives(func, q):
 
 
 def coriolis(arm, q, qd, water=True):
-    """C(q, qd) qd = Mdot qd - 1/2 d(qd^T M qd)/dq, both from dM/dq by complex steps."""
+    """C(q, qd) qd = Mdot qd - 1/2 d(qd^T M qd)/dq, both from dM/dq by complex steps (still
+    base, still water)."""
     qd = np.asarray(qd, dtype=float)
     d_mass = complex_derivatives(lambda x: mass_matrix(arm, x, water), q)   # (n, n, n)
     m_dot = np.einsum('kij,k->ij', d_mass, qd)
     return m_dot @ qd - 0.5 * np.einsum('kij,i,j->k', d_mass, qd, qd)
+
+
+def link_inertias(arm, water=True):
+    """6x6 inertia of every link about its own frame origin: rigid [+ added mass in water]."""
+    out = []
+    for joint in arm.joints:
+        link = joint.link
+        inertia = spatial_inertia(link.mass, link.com, link.inertia)
+        out.append(inertia + link.added_mass if water else inertia)
+    return out
+
+
+def link_twists(arm, q, qd, base_twist):
+    """Body twists [v; omega] of every link frame (n, 6), each in its own frame, when the base
+    moves with body twist `base_twist` (base-frame coordinates) and the joints with qd: the base
+    motion carried out to the link, Ad(T_i^-1) nu_0, plus Jb_i qd (complex-safe)."""
+    poses, _ = link_transforms(arm, q)
+    jac = body_jacobians(arm, q)
+    v0, w0 = np.asarray(base_twist[:3]), np.asarray(base_twist[3:])
+    out = []
+    for i in range(arm.dof):
+        rot, pos = poses[i][:3, :3], poses[i][:3, 3]
+        carried = np.concatenate([rot.T @ (v0 + cross3(w0, pos)), rot.T @ w0])
+        out.append(carried + jac[i] @ qd)
+    return np.array(out), jac
+
+
+def moving_base_kinetic_energy(arm, q, qd, base_twist, water=True):
+    """T = 1/2 sum nu_i^T I_i nu_i with every twist relative to the water."""
+    twists, _ = link_twists(arm, q, qd, base_twist)
+    return 0.5 * sum(nu @ inertia @ nu for nu, inertia in zip(twists, link_inertias(arm, water)))
+
+
+def moving_base_momentum(arm, q, qd, base_twist, water=True):
+    """dT/dqd = sum Jb_i^T I_i nu_i (n,)."""
+    twists, jac = link_twists(arm, q, qd, base_twist)
+    return sum(jac[i].T @ inertia @ twists[i]
+               for i, inertia in enumerate(link_inertias(arm, water)))
+
+
+def moving_base_coriolis(arm, q, qd, base_twist, base_rate, water=True):
+    """The joint rows of Lagrange's equations, d/dt dT/dqd - dT/dq at qdd = 0, for an arm whose
+    base moves through the water with body twist nu_0 = `base_twist` and body-frame rate
+    `base_rate` = d nu_0/dt (base coordinates): the Lagrangian of the arm behind the base's six
+    (prescribed) virtual coordinates. d/dt dT/dqd = (d p/dq) qd + (d p/d nu_0) rate, p linear in
+    nu_0 so the second term is p(q, qd = 0, nu_0 = rate); d/dq by complex steps."""
+    q, qd = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
+    along = np.imag(moving_base_momentum(arm, q + 1j * COMPLEX_STEP * qd, qd, base_twist,
+                                         water)) / COMPLEX_STEP
+    carried = moving_base_momentum(arm, q, np.zeros_like(qd), base_rate, water)
+    gradient = complex_derivatives(
+        lambda x: moving_base_kinetic_energy(arm, x, qd, base_twist, water), q)
+    return along + carried - gradient
 
 
 def mass_matrix_rate(arm, q, qd, water=True):

@@ -12,7 +12,7 @@ from uwarm_manip.arm_file import load_arm
 from uwarm_manip.bag.chunks import measure_names
 from uwarm_manip.bag.output import write_joint_state_bag
 from uwarm_manip.bag.replay import replay
-from uwarm_manip.evaluation import ELLIPSOIDS, MEDIA, evaluate
+from uwarm_manip.model.evaluation import ELLIPSOIDS, MEDIA, evaluate
 
 REL = 1e-10        # CSV has 12 significant digits
 

@@ -12,7 +12,7 @@ import pytest
 import oracles
 from uwarm_manip.arm_file import load_arm
 from uwarm_manip.cli import main
-from uwarm_manip.evaluation import evaluate
+from uwarm_manip.model.evaluation import evaluate
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PAPER = oracles.arm_path('paper_2link.yaml')

@@ -15,7 +15,7 @@ from sensor_msgs.msg import JointState
 from visualization_msgs.msg import Marker
 
 from uwarm_manip.arm_file import load_arm
-from uwarm_manip.evaluation import ELLIPSOIDS, MEDIA, evaluate
+from uwarm_manip.model.evaluation import ELLIPSOIDS, MEDIA, evaluate
 from uwarm_manip.paths import package_file
 from uwarm_manip.ros.joint_states import (JointStateError, VelocityEstimator,
                                           joint_state_to_sample, seconds_to_time,

@@ -12,8 +12,8 @@ import pytest
 
 import oracles
 from uwarm_manip.arm_file import load_arm
-from uwarm_manip.evaluation import evaluate
-from uwarm_manip.hydrodynamics import normal_flow_moments
+from uwarm_manip.model.evaluation import evaluate
+from uwarm_manip.model._core import normal_flow_moments
 
 MOMENT_RTOL = 1e-12
 
@@ -216,7 +216,10 @@ def test_no_drag_in_air_and_with_zero_density():
     arm = load_arm(oracles.arm_path('rov_arm_6dof.yaml'))
     result = evaluate(arm, np.full(6, 0.3), np.full(6, 0.8), current=[0.5, 0.0, 0.0])
     assert np.all(result.media['air'].D == 0.0)
-    assert np.all(result.media['water'].D != 0.0)
+    assert np.all(result.media['water'].D[:5] != 0.0)
+    # The wrist-roll link's cylinder lies on the roll axis: its cross-flow forces act on that
+    # line, so they have no moment about it.
+    assert result.media['water'].D[5] == 0.0
 
 
 @pytest.mark.parametrize('rate', [0.7, 1.5])

@@ -12,7 +12,7 @@ import pytest
 
 import oracles
 from uwarm_manip.arm_file import load_arm
-from uwarm_manip.evaluation import evaluate
+from uwarm_manip.model.evaluation import evaluate
 
 
 def _dry(arm):
@@ -60,9 +60,12 @@ CASES = [('paper_2link.yaml', 'air'), ('paper_2link.yaml', 'water'),
 
 
 def _case_arm(name):
+    """The arm in still water (a current does work on the arm through its added mass)."""
     if name.startswith('random'):      # general PSD added mass, prismatic joints, buoyancy
-        return oracles.random_arm(np.random.default_rng(5), n=4)
-    return load_arm(oracles.arm_path(name))
+        arm = oracles.random_arm(np.random.default_rng(5), n=4)
+    else:
+        arm = load_arm(oracles.arm_path(name))
+    return dataclasses.replace(arm, current=np.zeros(3))
 
 
 @pytest.mark.parametrize('name, medium', CASES)

@@ -11,7 +11,7 @@ import pytest
 
 import oracles
 from uwarm_manip.arm_file import load_arm
-from uwarm_manip.evaluation import evaluate
+from uwarm_manip.model.evaluation import evaluate
 
 RTOL = 1e-9
 TYPES = {
@@ -36,11 +36,16 @@ def _compare(arm, q, qd, current=None):
             density = arm.fluid_density if water else 0.0
             mass = oracles.mass_matrix(arm, q[k], water)
             assert oracles.relative_error(terms.M[k], mass) < RTOL, medium
-            # natural scales where a term is ~0 (e.g. C of a single joint): M qd^2, m g, M qd^2
-            speed2 = np.abs(mass).max() * (np.abs(qd[k]).max() ** 2 + 1e-300)
+            # natural scales where a term is ~0 (e.g. C of a single joint): M qd (qd + c / 1 m)
+            # (the current enters through the twists relative to the water), m g
+            rate = np.abs(qd[k]).max()
+            speed2 = np.abs(mass).max() * (rate * (rate + np.linalg.norm(current[k])) + 1e-300)
             weight = sum(j.link.mass for j in arm.joints) * np.linalg.norm(arm.gravity)
-            assert oracles.relative_error(terms.C[k], oracles.coriolis(arm, q[k], qd[k], water),
-                                          1e-6 * speed2) < RTOL, medium
+            # The water flows past the still base: nu_0 = [-current; 0] (MODEL.md section 7).
+            base_twist = np.concatenate([-current[k], np.zeros(3)])
+            expected = oracles.moving_base_coriolis(arm, q[k], qd[k], base_twist, np.zeros(6),
+                                                    water)
+            assert oracles.relative_error(terms.C[k], expected, 1e-6 * speed2) < RTOL, medium
             assert oracles.relative_error(terms.G[k], oracles.gravity_torques(arm, q[k], density),
                                           1e-6 * weight) < RTOL, medium
             drag = oracles.drag_torques(arm, q[k], qd[k], current[k], density) if water \
@@ -101,15 +106,16 @@ def test_mass_matrix_is_symmetric_positive_definite_and_water_heavier():
 
 
 def test_coriolis_is_quadratic_in_qd_and_passive():
-    """C(q, qd) qd is homogeneous of degree 2 in qd, and qd^T (1/2 Mdot - C) qd = 0 with Mdot
-    from the oracle (the skew-symmetry / energy identity)."""
+    """In still water C(q, qd) qd is homogeneous of degree 2 in qd, and qd^T (1/2 Mdot - C) qd
+    = 0 with Mdot from the oracle (the skew-symmetry / energy identity)."""
     rng = np.random.default_rng(4)
     arm = oracles.random_arm(rng, n=4)
     q, qd = rng.uniform(-2, 2, 4), rng.uniform(-1, 1, 4)
+    still = np.zeros(3)
     for medium, water in (('water', True), ('air', False)):
-        base = evaluate(arm, q, qd).media[medium].C
-        np.testing.assert_allclose(evaluate(arm, q, -2.5 * qd).media[medium].C, 6.25 * base,
-                                   rtol=1e-12)
+        base = evaluate(arm, q, qd, current=still).media[medium].C
+        np.testing.assert_allclose(evaluate(arm, q, -2.5 * qd, current=still).media[medium].C,
+                                   6.25 * base, rtol=1e-12)
         m_dot = oracles.mass_matrix_rate(arm, q, qd, water)
         assert abs(qd @ (0.5 * m_dot @ qd - base)) < 1e-12 * np.abs(m_dot @ qd).max() * \
             np.abs(qd).max()

@@ -13,7 +13,8 @@ import pytest
 
 import oracles
 from uwarm_manip.arm_file import load_arm
-from uwarm_manip.evaluation import ELLIPSOIDS, MEDIA, evaluate
+from uwarm_manip.model.compiled import compiled_model
+from uwarm_manip.model.evaluation import ELLIPSOIDS, MEDIA, evaluate
 
 
 # A singular configuration's measure relative to a regular one's: the eigenvalues of J J^T resolve
@@ -376,11 +377,11 @@ def test_single_sample_has_no_batch_axis_and_bad_shapes_raise():
 
 
 def test_arm_model_input_and_sub_batches():
-    """evaluate accepts the ArmModel as well as the Arm; sample(slice) gives a sub-batch."""
+    """evaluate accepts the CompiledModel as well as the Arm; sample(slice) gives a sub-batch."""
     arm = _arm('rov_arm_6dof.yaml')
     rng = np.random.default_rng(4)
     q, qd = rng.uniform(-1, 1, (5, 6)), rng.uniform(-1, 1, (5, 6))
-    from_arm, from_model = evaluate(arm, q, qd), evaluate(arm.model, q, qd)
+    from_arm, from_model = evaluate(arm, q, qd), evaluate(compiled_model(arm), q, qd)
     np.testing.assert_array_equal(from_arm.media['water'].bias, from_model.media['water'].bias)
     part = from_arm.sample(slice(1, 4))
     assert part.q.shape == (3, 6) and part.media['air'].scaled.axes.shape == (3, 3, 3)

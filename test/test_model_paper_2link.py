@@ -12,7 +12,7 @@ import pytest
 import oracles
 from uwarm_manip.arm import Arm
 from uwarm_manip.arm_file import load_arm
-from uwarm_manip.evaluation import evaluate
+from uwarm_manip.model.evaluation import evaluate
 
 RADIUS = 0.1
 MASS = 2700.0 * math.pi * RADIUS ** 2 * 1.0        # 84.823 kg (MODEL.md section 5)

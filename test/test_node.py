@@ -18,7 +18,7 @@ from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import Marker, MarkerArray
 
-from uwarm_manip.evaluation import ELLIPSOIDS, MEDIA, evaluate
+from uwarm_manip.model.evaluation import ELLIPSOIDS, MEDIA, evaluate
 from uwarm_manip.ros.markers import quaternion_to_rotation
 from uwarm_manip.ros.messages import DIAGNOSTICS_TOPIC, message_class, output_topics
 from uwarm_manip.ros.node import ManipulabilityMonitor

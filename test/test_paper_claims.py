@@ -15,7 +15,7 @@ import pytest
 import oracles
 from uwarm_manip.arm_file import load_arm
 from uwarm_manip.cli import main
-from uwarm_manip.evaluation import evaluate
+from uwarm_manip.model.evaluation import evaluate
 from uwarm_manip.paper_sweep import (CASE_BY_FIGURE, CLAIM_TIP_X, FAST_SPEED, PAPER_SPEED,
                                      NotPaperArm, check_paper_arm, sweep_case, tip_sweep_joints,
                                      without_drag, without_gravity)

@@ -11,7 +11,7 @@ import yaml
 
 from uwarm_manip import evaluate, load_arm
 from uwarm_manip.cli import main
-from uwarm_manip.evaluation import ELLIPSOIDS, MEDIA
+from uwarm_manip.model.evaluation import ELLIPSOIDS, MEDIA
 from uwarm_manip.urdf import load_urdf_arm, read_urdf
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))

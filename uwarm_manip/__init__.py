@@ -1,4 +1,4 @@
-"""uwarm_manip: dynamic manipulability of underwater robot arms (pure-numpy model library).
+"""uwarm_manip: dynamic manipulability of underwater robot arms (model library, compiled core).
 
     from uwarm_manip import load_arm, evaluate
     arm = load_arm('config/arms/paper_2link.yaml')
@@ -8,11 +8,12 @@
 The ROS 2 node (`uwarm_manip.node`) and the bag tools (`uwarm_manip.bag`) build on this; nothing
 imported here touches ROS.
 """
-from .arm import Arm, ArmModel, Cylinder, Joint, Link
+from .arm import Arm, Cylinder, Joint, Link
 from .arm_file import ArmFileError, arm_from_dict, load_arm
-from .evaluation import DRAG_MODELS, ELLIPSOIDS, MEDIA, Evaluation, MediumEvaluation, evaluate
-from .manipulability import Ellipsoid
+from .model.compiled import CompiledModel, compiled_model
+from .model.evaluation import (DRAG_MODELS, ELLIPSOIDS, MEDIA, Capability, Ellipsoid, Evaluation,
+                               MediumEvaluation, evaluate)
 
-__all__ = ['Arm', 'ArmModel', 'Cylinder', 'Joint', 'Link', 'ArmFileError', 'arm_from_dict',
-           'load_arm', 'DRAG_MODELS', 'ELLIPSOIDS', 'MEDIA', 'Evaluation', 'MediumEvaluation',
-           'evaluate', 'Ellipsoid']
+__all__ = ['Arm', 'Cylinder', 'Joint', 'Link', 'ArmFileError', 'arm_from_dict', 'load_arm',
+           'CompiledModel', 'compiled_model', 'DRAG_MODELS', 'ELLIPSOIDS', 'MEDIA', 'Capability',
+           'Ellipsoid', 'Evaluation', 'MediumEvaluation', 'evaluate']

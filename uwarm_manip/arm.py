@@ -1,9 +1,8 @@
-"""The immutable arm description and its precomputed per-arm constants.
+"""The immutable arm description.
 
 `Arm` is what an arm file (D-H YAML) or a URDF plus hydrodynamics file describes: joints in chain
-order, each with the link it carries, all properties in that link's own frame. `ArmModel` is the
-evaluation-ready form of the same arm (Pinocchio's Model/Data split): every constant re-expressed
-in the joint frames once, stacked into arrays, so that evaluation is array arithmetic only.
+order, each with the link it carries, all properties in that link's own frame. Its compiled,
+evaluation-ready form is `uwarm_manip.model.compiled.CompiledModel`.
 
 Frames: frame 0 is the fixed base (`base_frame`, REP 103: x forward, y left, z up unless the arm
 file says otherwise through `gravity`). A joint's frame sits at `parent_to_joint` in its parent
@@ -13,12 +12,11 @@ Gonzalez & Lee) is parent_to_joint = RotZ(theta_offset) TransZ(d_offset), axis z
 joint_to_link = TransX(a) RotX(alpha); a URDF joint is parent_to_joint = origin, joint_to_link = I.
 """
 from dataclasses import dataclass, field
-from functools import cached_property
 from typing import Tuple
 
 import numpy as np
 
-from .spatial import homogeneous, inertia_to_parent, rigid_body_inertia, rot_x, rot_z, skew
+from .spatial import homogeneous, rigid_body_inertia, rot_x, rot_z
 
 TASK_AXES = ('x', 'y', 'z')
 
@@ -127,102 +125,8 @@ class Arm:
     def dof(self):
         return len(self.joints)
 
-    @cached_property
-    def model(self):
-        """The evaluation-ready constants of this arm (computed once, then cached)."""
-        return ArmModel(self)
-
 
 def dh_joint_transforms(a, alpha, d, theta):
     """(parent_to_joint, axis, joint_to_link) of a standard D-H joint with offsets d, theta."""
     return (homogeneous(rot_z(theta), [0.0, 0.0, d]), np.array([0.0, 0.0, 1.0]),
             homogeneous(rot_x(alpha), [a, 0.0, 0.0]))
-
-
-class ArmModel:
-    """Per-arm constants in joint frames, as arrays (shapes: n joints, c cylinders).
-
-    placement (n,4,4): joint frame i in the moved frame of joint i-1 at q = 0 (joint_to_link of
-      i-1 composed with parent_to_joint of i); axis (n,3); revolute (n,) bool;
-    inertia (2,n,6,6): [rigid, added] about joint-frame origins; mass (n,), mass_com (n,3),
-      volume (n,), volume_cob (n,3); tool (3,) in the last joint frame;
-    cylinder_link (c,), cylinder_start (c,3), cylinder_span (c,3) = end - start,
-      cylinder_radius (c,), cylinder_cd (c,) in their joint frames;
-    effort_limit (n,), task_rows (m,) indices into x, y, z; gravity, fluid_density, current;
-    derived: moves_columns (n,1,n) mask of joint j moving frame i, Rodrigues terms placed_rotation / placed_skew / placed_skew2,
-      placed_axis (n,3) in the parent frame, media_density (2,) [water, air] and
-      medium_inertia_blocks (2,6n,6n): block-diagonal total inertias [rigid + added, rigid].
-    """
-
-    def __init__(self, arm: Arm):
-        n = arm.dof
-        self.arm = arm
-        self.n = n
-        self.joint_names = arm.joint_names
-        self.placement = np.zeros((n, 4, 4))
-        self.axis = np.zeros((n, 3))
-        self.revolute = np.array([j.type == 'revolute' for j in arm.joints])
-        self.revolute_column = self.revolute[:, None] * 1.0      # (n, 1): 1 revolute, 0 prismatic
-        self.inertia = np.zeros((2, n, 6, 6))
-        self.mass = np.zeros(n)
-        self.mass_com = np.zeros((n, 3))
-        self.volume = np.zeros(n)
-        self.volume_cob = np.zeros((n, 3))
-        cyl_link, cyl_start, cyl_span, cyl_radius, cyl_cd = [], [], [], [], []
-        previous_post = np.eye(4)
-        for i, joint in enumerate(arm.joints):
-            post = joint.joint_to_link
-            rot, trans = post[:3, :3], post[:3, 3]
-            self.placement[i] = previous_post @ joint.parent_to_joint
-            self.axis[i] = joint.axis / np.linalg.norm(joint.axis)
-            link = joint.link
-            self.inertia[0, i] = inertia_to_parent(link.spatial_inertia, rot, trans)
-            self.inertia[1, i] = inertia_to_parent(link.added_mass, rot, trans)
-            self.mass[i] = link.mass
-            self.mass_com[i] = link.mass * (rot @ link.com + trans)
-            self.volume[i] = link.volume
-            self.volume_cob[i] = link.volume * (rot @ link.cob + trans)
-            for cyl in link.cylinders:
-                start = rot @ cyl.start + trans
-                cyl_link.append(i)
-                cyl_start.append(start)
-                cyl_span.append(rot @ cyl.end + trans - start)
-                cyl_radius.append(cyl.radius)
-                cyl_cd.append(cyl.cd)
-            previous_post = post
-        self.tool = previous_post[:3, :3] @ arm.tool + previous_post[:3, 3]
-        self.cylinder_link = np.array(cyl_link, dtype=int)
-        self.cylinder_start = np.array(cyl_start, dtype=float).reshape(-1, 3)
-        self.cylinder_span = np.array(cyl_span, dtype=float).reshape(-1, 3)
-        self.cylinder_radius = np.array(cyl_radius, dtype=float)
-        self.cylinder_cd = np.array(cyl_cd, dtype=float)
-        self.cylinder_length = np.linalg.norm(self.cylinder_span, axis=1)
-        self.cylinder_ends = np.stack([self.cylinder_start, self.cylinder_span])   # (2, c, 3)
-        self.effort_limit = np.array([j.effort_limit for j in arm.joints], dtype=float)
-        self.task_rows = np.array(task_rows(arm.task_space), dtype=int)
-        self.gravity = np.array(arm.gravity, dtype=float)
-        self.fluid_density = float(arm.fluid_density)
-        self.current = np.array(arm.current, dtype=float)
-        # moves_columns (n, 1, n): 1 where joint j moves frame i (j <= i), shaped to mask body
-        # Jacobians laid out (N, i, 6, j).
-        self.moves_columns = np.tril(np.ones((n, n)))[:, None, :]
-        # Rodrigues terms of each joint's motion, pre-multiplied by its placement rotation.
-        self.placed_rotation = self.placement[:, :3, :3].copy()
-        axis_skew = skew(self.axis)
-        self.placed_skew = self.placed_rotation @ axis_skew
-        self.placed_skew2 = self.placed_rotation @ axis_skew @ axis_skew
-        self.placed_axis = (self.placed_rotation @ self.axis[:, :, None])[..., 0]
-        # axis_columns (3, n, 3): component k of each axis repeated over a row, for R @ axis.
-        self.axis_columns = np.repeat(self.axis.T[:, :, None], 3, axis=2)
-        # cylinder_incidence (n, c): 1 where cylinder c belongs to link i (scatter of wrenches).
-        self.cylinder_incidence = (np.arange(n)[:, None] == self.cylinder_link[None, :]) * 1.0
-        # Block-diagonal total inertias per medium (2, 6n, 6n): [water = rigid + added, air = rigid].
-        self.media_density = np.array([self.fluid_density, 0.0])
-        self.medium_inertia_blocks = np.zeros((2, 6 * n, 6 * n))
-        for i in range(n):
-            block = slice(6 * i, 6 * i + 6)
-            self.medium_inertia_blocks[0, block, block] = self.inertia[0, i] + self.inertia[1, i]
-            self.medium_inertia_blocks[1, block, block] = self.inertia[0, i]
-        for name, value in vars(self).items():
-            if isinstance(value, np.ndarray):
-                value.setflags(write=False)

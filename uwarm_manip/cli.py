@@ -116,7 +116,7 @@ def load_arm_from_args(args):
 def cmd_evaluate(args):
     import numpy as np
 
-    from .evaluation import evaluate
+    from .model.evaluation import evaluate
     from .report import evaluation_to_dict, format_table
     arm = load_arm_from_args(args)
     q, qd = _floats(args.q, '--q'), _floats(args.qd, '--qd')
@@ -296,8 +296,6 @@ def build_parser():
 
 
 def main(argv=None):
-    from .allocator import keep_freed_memory
-    keep_freed_memory()
     parser = build_parser()
     args = parser.parse_args(_attach_negative_lists(sys.argv[1:] if argv is None else argv))
     try:

@@ -2,7 +2,7 @@
 They only translate; every number comes from `evaluate`."""
 import numpy as np
 
-from .evaluation import ELLIPSOIDS, MEDIA
+from .model.evaluation import ELLIPSOIDS, MEDIA
 
 
 def ellipsoid_to_dict(ellipsoid):

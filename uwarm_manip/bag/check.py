@@ -22,7 +22,7 @@ from typing import List
 
 import numpy as np
 
-from ..evaluation import evaluate
+from ..model.evaluation import evaluate
 from .chunks import measure_columns, measure_names
 from .source import (BagError, SampleExtractor, iter_messages, open_bag, topic_connections,
                      topic_listing)

@@ -11,7 +11,7 @@ from typing import List, Optional, Tuple
 
 import numpy as np
 
-from ..evaluation import ELLIPSOIDS, MEDIA, evaluate
+from ..model.evaluation import ELLIPSOIDS, MEDIA, evaluate
 
 CSV_FLOAT = '%.12g'       # 12 significant digits: far below the model's own accuracy
 
@@ -109,10 +109,7 @@ _WORKER_ARM = {}
 
 
 def init_worker(arm):
-    """Process-pool initializer: keep the arm (and its cached model) in the worker, and keep
-    the worker's freed memory for reuse (uwarm_manip.allocator)."""
-    from ..allocator import keep_freed_memory
-    keep_freed_memory()
+    """Process-pool initializer: keep the arm (and its compiled model) in the worker."""
     _WORKER_ARM['arm'] = arm
 
 

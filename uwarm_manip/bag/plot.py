@@ -7,7 +7,7 @@ plot can show.
 """
 import numpy as np
 
-from ..evaluation import MEDIA
+from ..model.evaluation import MEDIA
 
 MEDIUM_COLOURS = {'water': '#1f5fd6', 'air': '#e07b10'}
 PANELS = (('scaled', 'scaled measure (m/s$^2$)$^m$'),

@@ -26,7 +26,7 @@ from std_msgs.msg import Float64
 from visualization_msgs.msg import Marker, MarkerArray
 
 from ..arm import task_rows
-from ..evaluation import ELLIPSOIDS, MEDIA
+from ..model.evaluation import ELLIPSOIDS, MEDIA
 from .joint_states import (REJECT_REASONS, JointStateError, joint_state_to_sample,  # noqa: F401
                            seconds_to_time, time_to_seconds, VelocityEstimator)
 from .markers import (ARROW_HEAD_M, ARROW_SHAFT_M, COLOURS, TEXT_HEIGHT_M, embed,

@@ -24,9 +24,8 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 
-from ..allocator import keep_freed_memory
 from ..arm_file import ArmFileError, load_arm
-from ..evaluation import evaluate
+from ..model.evaluation import evaluate
 from ..paths import resolve_user_path
 from ..urdf import parse_urdf, urdf_description_arm
 from .joint_states import (REJECT_REASONS, JointStateError, VelocityEstimator,
@@ -314,7 +313,6 @@ class ManipulabilityMonitor(Node):
 
 def main(args=None):
     """Console script `manipulability_monitor`: spin the node until Ctrl-C or shutdown."""
-    keep_freed_memory()
     rclpy.init(args=args)
     node = None
     code = 0

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 
-from ..evaluation import ELLIPSOIDS, MEDIA
+from ..model.evaluation import ELLIPSOIDS, MEDIA
 from .messages import OutputConfig
 from .tick_loop import WAITS
 

@@ -1,7 +1,8 @@
 """Hydrodynamics files (YAML): the water data a URDF has no place for, keyed by URDF link name.
 
 Validated as strictly as arm files (same `FileReader`, same `file: key.path: problem` errors,
-`ArmFileError`). Schema (docs/urdf.md has the full description and an example):
+`ArmFileError`, the same limits on sizes and quantities, `uwarm_manip.limits`). Schema
+(docs/urdf.md has the full description and an example):
 
     arm:      {name, base_frame, gravity, task_space, tool}   # as in arm files, all optional;
                                                                # tool (m) is in the tip link frame
@@ -26,7 +27,8 @@ from typing import Dict, Optional, Tuple
 import numpy as np
 
 from .arm import Cylinder
-from .arm_file import FileReader, read_added_mass, read_cylinders, read_header, read_yaml
+from .arm_file import read_added_mass, read_cylinders, read_header
+from .file_reader import FileReader, read_yaml
 
 TOP_LEVEL = ('arm', 'fluid', 'chain', 'defaults', 'links')
 LINK_KEYS = ('volume', 'cob', 'added_mass', 'cd', 'cylinders')
@@ -102,13 +104,13 @@ def hydrodynamics_from_dict(data, source='<dict>', default_name=None):
     base, tip = (reader.string(chain[k], f'chain.{k}') if k in chain else None
                  for k in ('base_link', 'tip_link'))
     defaults = reader.mapping(data.get('defaults', {}), 'defaults', optional=('cd', 'added_mass'))
-    default_cd = (reader.number(defaults['cd'], 'defaults.cd', minimum=0.0)
+    default_cd = (reader.number(defaults['cd'], 'defaults.cd', 'drag_coefficient', minimum=0.0)
                   if 'cd' in defaults else None)
     links, entries = {}, data['links']
     names = tuple(map(str, entries)) if isinstance(entries, dict) else ()
     for name, entry in reader.mapping(entries, 'links', optional=names).items():
-        links[str(name)] = _read_link(reader, str(name), entry, default_cd,
-                                      defaults.get('added_mass'))
+        name = reader.string(str(name), 'links')            # a key: its length is checked
+        links[name] = _read_link(reader, name, entry, default_cd, defaults.get('added_mass'))
     return Hydrodynamics(reader, header, base, tip, 'base_frame' in data['arm'], links)
 
 
@@ -120,12 +122,13 @@ def _read_link(reader, name, entry, default_cd, default_added_mass):
                                  'its own cd), not both')
     cylinders = (read_cylinders(reader, entry['cylinders'], f'{path}.cylinders')
                  if 'cylinders' in entry else None)
-    cd = reader.number(entry['cd'], f'{path}.cd', minimum=0.0) if 'cd' in entry else default_cd
+    cd = (reader.number(entry['cd'], f'{path}.cd', 'drag_coefficient', minimum=0.0)
+          if 'cd' in entry else default_cd)
     if 'added_mass' in entry:
         added, added_path = entry['added_mass'], f'{path}.added_mass'
     else:
         added, added_path = default_added_mass, 'defaults.added_mass'
     return LinkHydrodynamics(
-        name=name, volume=reader.number(entry['volume'], f'{path}.volume', minimum=0.0),
-        cob=reader.vector(entry['cob'], f'{path}.cob', 3) if 'cob' in entry else None,
+        name=name, volume=reader.number(entry['volume'], f'{path}.volume', 'volume', minimum=0.0),
+        cob=reader.vector(entry['cob'], f'{path}.cob', 3, 'length') if 'cob' in entry else None,
         cd=cd, cylinders=cylinders, added_mass=added, added_mass_path=added_path)

@@ -148,6 +148,17 @@ CASES = [
      'must be a number or an expression of numbers and pi'),
     (_set(J0 + ['dh', 'a'], 0.0), 'joints[0].link.cylinder',
      'the previous joint origin and the link frame origin coincide'),
+    (_set(J0 + ['armature'], -0.01), 'joints[0].armature', 'must be >= 0.0, got -0.01'),
+    (_set(J1 + ['damping'], -2.0), 'joints[1].damping', 'must be >= 0.0, got -2.0'),
+    (_set(J0 + ['friction'], 'sticky'), 'joints[0].friction',
+     'must be a number or an expression of numbers and pi'),
+    (_set(J1 + ['friction'], [1.0]), 'joints[1].friction', 'must be a number, got list'),
+    (_set(J0 + ['damping'], float('inf')), 'joints[0].damping', 'must be finite'),
+    (_set(J0 + ['armature'], 2e4), 'joints[0].armature',
+     '20000 kg m^2 or kg is outside the plausible range 0 to 10000 kg m^2 or kg'),
+    (_set(J1 + ['stiffness'], 1.0), 'joints[1]', 'unknown key(s) stiffness (allowed: armature, '
+                                                 'damping, dh, effort_limit, friction, link, '
+                                                 'name, type)'),
 ]
 
 
@@ -172,6 +183,21 @@ def test_valid_document_loads_with_derived_values(tmp_path):
     np.testing.assert_allclose(arm.joints[1].parent_to_joint[:3, :3], np.eye(3), atol=1e-15)
     np.testing.assert_allclose(arm.joints[1].joint_to_link[:3, :3],
                                [[1, 0, 0], [0, 0, -1], [0, 1, 0]], atol=1e-15)   # alpha = pi/2
+
+
+def test_joint_properties_fill_the_joint_and_default_to_zero(tmp_path):
+    """armature (kg m^2 | kg), damping (N m s/rad | N s/m), friction (N m | N) per joint,
+    each optional; an expression is allowed as for every number."""
+    document = copy.deepcopy(VALID)
+    document['joints'][0].update(armature=0.0144 * 120 ** 2 / 1e4, damping=0.5, friction='3/4')
+    document['joints'][1].update(friction=12.0)
+    arm = load_arm(str(_write(tmp_path, document)))
+    shoulder, slide = arm.joints
+    assert (shoulder.armature, shoulder.damping, shoulder.friction) == (0.0144 * 120 ** 2 / 1e4,
+                                                                        0.5, 0.75)
+    assert (slide.armature, slide.damping, slide.friction) == (0.0, 0.0, 12.0)
+    plain = load_arm(str(_write(tmp_path, VALID, 'plain.yaml')))
+    assert all((j.armature, j.damping, j.friction) == (0.0, 0.0, 0.0) for j in plain.joints)
 
 
 def test_defaults_and_density_variants(tmp_path):

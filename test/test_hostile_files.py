@@ -277,6 +277,12 @@ ABSURD = [
      '-1e+300 m/s^2 is outside the plausible range -100 to 100 m/s^2', 'arm.gravity[2]'),
     (['arm', 'tool'], [1e300, 0.0, 0.0],
      '1e+300 m is outside the plausible range -100 to 100 m', 'arm.tool[0]'),
+    (J0 + ['armature'], 1e300,
+     '1e+300 kg m^2 or kg is outside the plausible range 0 to 10000 kg m^2 or kg'),
+    (J0 + ['damping'], 1e300,
+     '1e+300 N m s/rad or N s/m is outside the plausible range 0 to 1e+08 N m s/rad or N s/m'),
+    (J1 + ['friction'], 1e300,
+     '1e+300 N m or N is outside the plausible range 0 to 1e+06 N m or N'),
 ]
 
 

@@ -17,6 +17,10 @@ from .hydrodynamics import strip_added_mass
 from .limits import CYLINDERS, JOINTS
 from .spatial import rigid_body_inertia
 
+# Optional keys of a joint (default 0, >= 0), the `Joint` fields of the same names: armature
+# (kg m^2 or kg), damping (N m s/rad or N s/m), friction (N m or N); see arm.Joint.
+JOINT_PROPERTIES = ('armature', 'damping', 'friction')
+
 
 def load_arm(path):
     """Load and validate a D-H arm file (see the README for the schema)."""
@@ -159,7 +163,8 @@ def arm_from_dict(data, source='<dict>'):
     joints, names = [], set()
     for i, item in enumerate(reader.sequence(data['joints'], 'joints', 1, bound=JOINTS)):
         path = f'joints[{i}]'
-        reader.mapping(item, path, required=('name', 'type', 'dh', 'effort_limit', 'link'))
+        reader.mapping(item, path, required=('name', 'type', 'dh', 'effort_limit', 'link'),
+                       optional=JOINT_PROPERTIES)
         name = reader.string(item['name'], f'{path}.name')
         if name in names:
             raise reader.error(f'{path}.name', f'joint name {shown(name)} is used twice')
@@ -175,5 +180,7 @@ def arm_from_dict(data, source='<dict>'):
         link = read_link(reader, item['link'], f'{path}.link', previous_origin, density)
         effort = reader.number(item['effort_limit'], f'{path}.effort_limit', 'effort',
                                positive=True)
-        joints.append(Joint(name, kind, pre, axis, post, effort, link))
+        properties = {key: reader.number(item.get(key, 0.0), f'{path}.{key}', key, minimum=0.0)
+                      for key in JOINT_PROPERTIES}
+        joints.append(Joint(name, kind, pre, axis, post, effort, link, **properties))
     return Arm(joints=tuple(joints), **header)

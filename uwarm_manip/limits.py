@@ -109,4 +109,10 @@ QUANTITIES = {
                         'the fastest tidal races run at about 10 m/s'),
     'effort': Quantity('N m or N', 1e6, 1e-3,
                        '10 t held 10 m out is 1e6 N m, far beyond any subsea manipulator'),
+    'armature': Quantity('kg m^2 or kg', 1e4, 0.0,
+                         'reflected rotor inertia J N^2: 0.01 kg m^2 behind a 1000:1 gear'),
+    'damping': Quantity('N m s/rad or N s/m', 1e8, 0.0,
+                        'the largest effort resisting 0.01 rad/s'),
+    'friction': Quantity('N m or N', 1e6, 0.0,
+                         'at most the largest effort (beyond it the joint could never move)'),
 }

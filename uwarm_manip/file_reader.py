@@ -28,7 +28,8 @@ from .limits import (EXPRESSION, EXPRESSION_DEPTH, NAME, QUANTITIES, SHOWN, URDF
 
 _OPERATORS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
               ast.Div: operator.truediv, ast.USub: operator.neg, ast.UAdd: operator.pos}
-# libyaml's parser (C) where PyYAML was built with it: ~20x faster than the pure-Python one.
+# libyaml's parser (C) where PyYAML was built with it: a 1 MB arm file loads in ~1.5 s instead of
+# 5-8 s with the pure-Python parser (development VM; building the values is Python either way).
 _LOADER = getattr(yaml, 'CSafeLoader', yaml.SafeLoader)
 
 

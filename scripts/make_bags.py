@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Generate the bundled bags in bags/ (re-running reproduces them message for message).
 
-- paper_2link_sweep_<case>.mcap: the paper's 2-link example (MODEL.md section 5), the tip swept
+- paper_2link_sweep_<case>.mcap: the paper's 2-link example (docs/model.md section 5), the tip swept
   along the base x axis from [0, 0] to [2, 0] (q2 = 2 acos(x/2), q1 = -q2/2, 101 evenly spaced
   x), joint velocities held at one of the four cases [0, 0], [0.7, 0.7], [-0.7, -0.7],
   [0.7, -0.7] rad/s (the paper evaluates each tip position with the given velocity; the
@@ -13,11 +13,11 @@
   (prismatic, m), which the arm file does not model and the tools must ignore.
 Velocities are the exact time derivatives of the positions. Stamps start at 1 700 000 000 s.
 - alpha5_hinsdale2023_traj003.mcap: a real recording converted, the Reach Alpha 5 joint states
-  of /work/shared/data/alpha5_hinsdale2023_traj003_joint_states.csv (H. Kolano, MIT licence,
-  notice in bags/LICENSE.alpha5_hinsdale2023.MIT.txt): 1554 messages over 23 s at the
-  recording's own irregular timing (~55 Hz), joint names as recorded (axis_a = jaw, prismatic,
-  m; axis_b..axis_e revolute, rad; e = base), positions and velocities as recorded, stamps
-  1 700 000 000 s + time_secs. Skipped (the committed bag kept) when the CSV is not there.
+  of data/alpha5_hinsdale2023_traj003_joint_states.csv (H. Kolano, MIT licence; origin in
+  data/README.md, notice in bags/LICENSE.alpha5_hinsdale2023.MIT.txt): 1554 messages over 23 s
+  at the recording's own irregular timing (~55 Hz), joint names as recorded (axis_a = jaw,
+  prismatic, m; axis_b..axis_e revolute, rad; e = base), positions and velocities as recorded,
+  stamps 1 700 000 000 s + time_secs.
 
 Usage: python scripts/make_bags.py [--out bags]
 """
@@ -103,7 +103,7 @@ def write_bag(path, storage, topic, stamps, names, q, qd):
     print(f'wrote {path} ({count} JointState messages on {topic})')
 
 
-ALPHA5_CSV = '/work/shared/data/alpha5_hinsdale2023_traj003_joint_states.csv'
+ALPHA5_CSV = ROOT / 'data' / 'alpha5_hinsdale2023_traj003_joint_states.csv'
 ALPHA5_AXES = ('axis_a', 'axis_b', 'axis_c', 'axis_d', 'axis_e')
 
 
@@ -119,8 +119,11 @@ def alpha5_recording(path):
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--out', default=str(ROOT / 'bags'), help='output folder (default bags/)')
-    parser.add_argument('--alpha5-csv', default=ALPHA5_CSV, help='the real Alpha 5 recording')
+    parser.add_argument('--alpha5-csv', default=str(ALPHA5_CSV),
+                        help='the real Alpha 5 recording (default: the copy in data/)')
     args = parser.parse_args(argv)
+    if not os.path.isfile(args.alpha5_csv):
+        parser.error(f'--alpha5-csv: {args.alpha5_csv}: no such file')
     os.makedirs(args.out, exist_ok=True)
     for case, qd in PAPER_CASES.items():
         write_bag(os.path.join(args.out, f'paper_2link_sweep_{case}.mcap'), 'mcap',
@@ -128,11 +131,8 @@ def main(argv=None):
     task = rov_task()
     write_bag(os.path.join(args.out, 'rov_arm_6dof_task.mcap'), 'mcap', '/joint_states', *task)
     write_bag(os.path.join(args.out, 'rov_arm_6dof_task'), 'sqlite3', '/joint_states', *task)
-    if os.path.exists(args.alpha5_csv):
-        write_bag(os.path.join(args.out, 'alpha5_hinsdale2023_traj003.mcap'), 'mcap',
-                  '/joint_states', *alpha5_recording(args.alpha5_csv))
-    else:
-        print(f'skipped the Alpha 5 bag: {args.alpha5_csv} not found')
+    write_bag(os.path.join(args.out, 'alpha5_hinsdale2023_traj003.mcap'), 'mcap',
+              '/joint_states', *alpha5_recording(args.alpha5_csv))
     return 0
 
 

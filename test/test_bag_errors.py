@@ -5,7 +5,7 @@ import shutil
 import numpy as np
 import pytest
 
-from test_bag_support import FETCH_BAG, PAPER_ARM, PAPER_BAGS, ROV_ARM, ROV_BAGS, files_in
+from bag_fixtures import FETCH_BAG, PAPER_ARM, PAPER_BAGS, ROV_ARM, ROV_BAGS, files_in
 from uwarm_manip.bag.output import write_joint_state_bag
 from uwarm_manip.cli import main
 

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from test_bag_support import PAPER_ARM, PAPER_BAGS, ROOT, files_in
+from bag_fixtures import PAPER_ARM, PAPER_BAGS, ROOT, files_in
 
 rclpy = pytest.importorskip('rclpy')
 

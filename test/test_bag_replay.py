@@ -6,8 +6,8 @@ import os
 import numpy as np
 import pytest
 
-from test_bag_support import (FETCH_BAG, PAPER_ARM, PAPER_BAGS, ROV_ARM, ROV_BAGS, csv_column,
-                              files_in, read_csv, read_joint_states, stamp_ns_of)
+from bag_fixtures import (ALPHA5_CSV, FETCH_BAG, PAPER_ARM, PAPER_BAGS, ROV_ARM, ROV_BAGS,
+                          csv_column, files_in, read_csv, read_joint_states, stamp_ns_of)
 from uwarm_manip.arm_file import load_arm
 from uwarm_manip.bag.chunks import measure_names
 from uwarm_manip.bag.output import write_joint_state_bag
@@ -217,16 +217,15 @@ def test_real_alpha5_recording(tmp_path):
     import yaml
 
     from uwarm_manip.arm_file import arm_from_dict
-    csv_path = '/work/shared/data/alpha5_hinsdale2023_traj003_joint_states.csv'
     bag = os.path.join(os.path.dirname(PAPER_BAGS[0]), 'alpha5_hinsdale2023_traj003.mcap')
     axes = ('axis_a', 'axis_b', 'axis_c', 'axis_d', 'axis_e')
     stamps, q, qd = read_joint_states(bag, '/joint_states', axes)
-    if os.path.exists(csv_path):
-        data = np.genfromtxt(csv_path, delimiter=',', names=True)
-        np.testing.assert_array_equal(q, np.column_stack([data[f'{a}_pos'] for a in axes]))
-        np.testing.assert_array_equal(qd, np.column_stack([data[f'{a}_vel'] for a in axes]))
-        np.testing.assert_allclose((stamps - stamps[0]) * 1e-9,
-                                   data['time_secs'] - data['time_secs'][0], atol=1e-9)
+    data = np.genfromtxt(ALPHA5_CSV, delimiter=',', names=True)
+    assert len(data) == len(stamps) == 1554
+    np.testing.assert_array_equal(q, np.column_stack([data[f'{a}_pos'] for a in axes]))
+    np.testing.assert_array_equal(qd, np.column_stack([data[f'{a}_vel'] for a in axes]))
+    np.testing.assert_allclose((stamps - stamps[0]) * 1e-9,
+                               data['time_secs'] - data['time_secs'][0], atol=1e-9)
     spec = yaml.safe_load(open(ROV_ARM))
     spec['joints'] = spec['joints'][:4]
     for joint, name in zip(spec['joints'], ('axis_e', 'axis_d', 'axis_c', 'axis_b')):

@@ -1,5 +1,6 @@
-"""Shared helpers of the bag tests (no tests here): bundled-bag paths, an independent bag
-reader (rosbags directly, joints picked by name by hand) and CSV parsing."""
+"""Shared helpers of the bag tests (no tests here): bundled-bag and test-data paths, an
+independent bag reader (rosbags directly, joints picked by name by hand) and CSV parsing.
+Every path is relative to this file, never to the working directory."""
 import csv
 import os
 
@@ -13,7 +14,10 @@ PAPER_ARM = os.path.join(ARMS, 'paper_2link.yaml')
 ROV_BAGS = [os.path.join(BAGS, 'rov_arm_6dof_task.mcap'), os.path.join(BAGS, 'rov_arm_6dof_task')]
 PAPER_BAGS = [os.path.join(BAGS, f'paper_2link_sweep_{case}.mcap')
               for case in ('qd_0_0', 'qd_p07_p07', 'qd_m07_m07', 'qd_p07_m07')]
-FETCH_BAG = '/work/shared/data/fetch_calibration_poses_ros1.bag'
+# A real ROS 1 bag (test/data/README.md: origin and Apache-2.0 licence).
+FETCH_BAG = os.path.join(ROOT, 'test', 'data', 'fetch_calibration_poses_ros1.bag')
+# A real recording of a Reach Alpha 5 (data/README.md: origin and MIT licence).
+ALPHA5_CSV = os.path.join(ROOT, 'data', 'alpha5_hinsdale2023_traj003_joint_states.csv')
 
 
 def read_joint_states(path, topic, joint_names):

@@ -13,7 +13,7 @@ formulation from the library's recursive, vectorized one:
 - G(q) = dV/dq of the potential energy (weight at the COM, buoyancy at the centre of buoyancy);
 - drag: brute-force double-exponential (tanh-sinh) quadrature of J_point^T f(x) along every
   cylinder, split at the minimum of |w_n|; normal-flow moments by mpmath.quad in 20 digits;
-- closed forms of the paper's planar 2-link arm (MODEL.md section 5, paper eq. 31 and 33).
+- closed forms of the paper's planar 2-link arm (docs/model.md section 5, paper eq. 31 and 33).
 
 Units: SI (m, kg, s, rad, N, N m); twists [v_origin; omega] (linear part first) in link frames.
 """
@@ -328,7 +328,7 @@ def strip_kinetic_energy(cylinders, density, ca, twist, points=2001):
 
 # --------------------------------------------------------------------------- manipulability
 def ellipsoid_matrices(jac, mass, tau_max, bias, jdot_qd):
-    """Reference ellipsoid quantities straight from MODEL.md section 4 (numpy.linalg only):
+    """Reference ellipsoid quantities straight from docs/model.md section 4 (numpy.linalg only):
     A0, h_s, margin, A_s (None when saturated), centres of scaled and shifted ellipsoids."""
     minv = np.linalg.inv(mass)
     a0 = jac @ minv @ np.diag(tau_max)
@@ -349,9 +349,10 @@ def gram_measure(a):
 
 # --------------------------------------------------------------------------- paper 2-link arm
 def planar_2link_mass(q, mass, length=1.0, extra_inertia=0.0, inertia_factor=1.0):
-    """Paper eq. (31) (MODEL.md 6: "+ l2^2" is OCR noise) for two equal uniform links of `mass`,
-    `length`; `extra_inertia` adds to each link's in-plane inertia about its COM (m r^2/4 for a
-    solid cylinder); `inertia_factor` is m_hat/m (1.1 in water with 10 % added mass)."""
+    """Paper eq. (31) (docs/model.md 6: "+ l2^2" is OCR noise) for two equal uniform links of
+    `mass`, `length`; `extra_inertia` adds to each link's in-plane inertia about its COM
+    (m r^2/4 for a solid cylinder); `inertia_factor` is m_hat/m (1.1 in water with 10 % added
+    mass)."""
     m, l, c2 = mass * inertia_factor, length, np.cos(q[1])
     e = extra_inertia * inertia_factor
     m11 = m * l * l / 3.0 + m * l * l / 3.0 + m * l * l + m * l * l * c2 + 2.0 * e
@@ -361,9 +362,9 @@ def planar_2link_mass(q, mass, length=1.0, extra_inertia=0.0, inertia_factor=1.0
 
 
 def planar_2link_gravity(q, mass, displaced, length=1.0, g=9.81):
-    """Paper eq. (33) (MODEL.md 6: nabla = displaced water mass) for gravity -g along y: the
+    """Paper eq. (33) (docs/model.md 6: nabla = displaced water mass) for gravity -g along y: the
     holding torques 1/2 (m1 - V1) g l c1 + (m2 - V2) g (l c1 + 1/2 l c12), 1/2 (m2 - V2) g l c12.
-    (The OCR'd eq. (33) carries mixed signs; these are the physical holding torques of MODEL.md
+    (The OCR'd eq. (33) carries mixed signs; these are the physical holding torques of docs/model.md
     section 3, G = -sum J_c^T m g + buoyancy, for gravity along -y.)"""
     net, l = (mass - displaced) * g, length
     c1, c12 = np.cos(q[0]), np.cos(q[0] + q[1])

@@ -277,7 +277,7 @@ def test_planar_flag_must_match_the_task_space(paper):
 # ------------------------------------------------------------------ markers vs the ellipsoid
 
 def ellipsoid_form(arm, evaluation, medium, kind):
-    """(A A^T)^-1 of the ellipsoid straight from J, M, the bias and the torque limits (MODEL.md
+    """(A A^T)^-1 of the ellipsoid straight from J, M, the bias and the torque limits (docs/model.md
     section 4), independent of the library's ellipsoid code."""
     result = evaluation.media[medium]
     limits = np.array([joint.effort_limit for joint in arm.joints])

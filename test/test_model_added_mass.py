@@ -1,4 +1,4 @@
-"""Added mass (MODEL.md section 2): strip theory against the fluid kinetic energy integrated by
+"""Added mass (docs/model.md section 2): strip theory against the fluid kinetic energy integrated by
 brute force, the ratio form against the rigid-body inertia written independently."""
 import numpy as np
 import pytest

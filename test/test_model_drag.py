@@ -1,4 +1,4 @@
-"""Morison strip drag (MODEL.md sections 2-3) against brute-force quadrature.
+"""Morison strip drag (docs/model.md sections 2-3) against brute-force quadrature.
 
 Oracles: mpmath.quad in 20 digits, split at the minimum of |w_n|, for the normal-flow moments
 I_k = int_0^1 s^k |a + s b| (a + s b) ds; a tanh-sinh quadrature of J_point^T f(x) along every
@@ -221,7 +221,7 @@ def test_no_drag_in_air_and_with_zero_density():
 
 @pytest.mark.parametrize('rate', [0.7, 1.5])
 def test_paper_figures_drag_opposes_tip_velocity(paper_arm, rate):
-    """MODEL.md section 5 (Figs. 7, 9, 11): the drag part of the centre shift -J M^-1 D points
+    """docs/model.md section 5 (Figs. 7, 9, 11): the drag part of the centre shift -J M^-1 D points
     against the tip velocity J qd (cosine below -0.85) at x = 0.2 ... 1.8, and from x = 0.8 on
     it is smallest for [w, -w] (link 2 moves slowly relative to the water)."""
     x = np.arange(0.2, 1.81, 0.2)

@@ -1,5 +1,5 @@
-"""Dynamic manipulability ellipsoids (MODEL.md section 4), saturation, singularities, neutral
-buoyancy, batch = single, and the paper's qualitative claims (MODEL.md section 5).
+"""Dynamic manipulability ellipsoids (docs/model.md section 4), saturation, singularities, neutral
+buoyancy, batch = single, and the paper's qualitative claims (docs/model.md section 5).
 
 Oracle: the definitions applied literally with numpy.linalg (inv, pinv, det) to the library's
 J, Jdot qd, M, h (those are checked against independent oracles elsewhere), and to the oracle's
@@ -149,7 +149,7 @@ def test_saturation_flags_per_medium():
 
 
 def test_saturation_exactly_at_the_limit_counts_as_saturated():
-    """tau0 = 0 (the arm can just hold its bias) is degenerate: MODEL.md says tau0_i <= 0."""
+    """tau0 = 0 (the arm can just hold its bias) is degenerate: docs/model.md says tau0_i <= 0."""
     arm = _arm('paper_2link.yaml')
     g2_air = oracles.gravity_torques(arm, [-0.6, 0.6], 0.0)[1]
     exact = _with_limits(arm, [5000.0, g2_air])

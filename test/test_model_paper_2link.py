@@ -1,4 +1,4 @@
-"""The paper's planar 2-link arm (MODEL.md section 5) against its closed forms.
+"""The paper's planar 2-link arm (docs/model.md section 5) against its closed forms.
 
 Oracles: paper eq. (31) for M (thin rod; a solid cylinder adds m r^2/4 to each link's in-plane
 inertia), eq. (33) for G (holding torques of gravity minus buoyancy), the textbook planar
@@ -15,7 +15,7 @@ from uwarm_manip.arm_file import load_arm
 from uwarm_manip.evaluation import evaluate
 
 RADIUS = 0.1
-MASS = 2700.0 * math.pi * RADIUS ** 2 * 1.0        # 84.823 kg (MODEL.md section 5)
+MASS = 2700.0 * math.pi * RADIUS ** 2 * 1.0        # 84.823 kg (docs/model.md section 5)
 DISPLACED = 1000.0 * math.pi * RADIUS ** 2 * 1.0   # rho V = 31.416 kg
 RTOL = 1e-12
 
@@ -87,7 +87,7 @@ def test_tip_jacobian_and_jdot_qd_closed_form(arms, kind):
 
 
 def test_tip_sweep_of_the_papers_figures(arms):
-    """Tip at (x, 0) for q2 = 2 acos(x/2), q1 = -q2/2 (MODEL.md section 5)."""
+    """Tip at (x, 0) for q2 = 2 acos(x/2), q1 = -q2/2 (docs/model.md section 5)."""
     x = np.arange(0.2, 1.81, 0.2)
     q2 = 2.0 * np.arccos(x / 2.0)
     q = np.stack([-q2 / 2.0, q2], 1)
@@ -140,7 +140,7 @@ def test_distal_link_drag_closed_form_with_proximal_joint_still(arms):
 
 def test_paper_drag_differs_when_proximal_joint_moves(arms):
     """The paper's closed form is only a labelled comparison: with joint 1 moving it is not the
-    exact strip integral (MODEL.md section 3)."""
+    exact strip integral (docs/model.md section 3)."""
     q, qd = [-0.5, 1.0], [0.7, 0.7]
     exact = evaluate(arms['thin_rod'], q, qd).media['water'].D
     paper = evaluate(arms['thin_rod'], q, qd, drag='paper').media['water'].D

@@ -1,9 +1,10 @@
-"""The paper's Section IV (Figs. 3-11) as tests: every claim of MODEL.md section 5, computed from
-the library along the tip sweep x = 0.2, 0.4, ..., 1.8 m, for thin-rod and solid-cylinder inertia.
+"""The paper's Section IV (Figs. 3-11) as tests: every claim of docs/model.md section 5, computed
+from the library along the tip sweep x = 0.2, 0.4, ..., 1.8 m, for thin-rod and solid-cylinder
+inertia.
 
 Oracles: the paper's closed forms for the 2-link arm (eq. 31 mass matrix, eq. 33 gravity minus
-buoyancy, planar kinematics; test/oracles.py), MODEL.md section 4 ellipsoids in plain numpy, the
-closed-form drag couple of a rod spinning about a still joint, and the qualitative claims
+buoyancy, planar kinematics; test/oracles.py), docs/model.md section 4 ellipsoids in plain numpy,
+the closed-form drag couple of a rod spinning about a still joint, and the qualitative claims
 themselves. "No drag" is the same water arm with its drag cylinders removed.
 """
 import csv
@@ -21,12 +22,13 @@ from uwarm_manip.paper_sweep import (CASE_BY_FIGURE, CLAIM_TIP_X, FAST_SPEED, PA
                                      without_drag, without_gravity)
 
 ARMS = ('paper_2link.yaml', 'paper_2link_solid.yaml')
-# MODEL.md 5: solid aluminium rods, r = 0.1 m, l = 1 m, specific gravity 2.7, water 1000 kg/m^3.
+# docs/model.md 5: solid aluminium rods, r = 0.1 m, l = 1 m, specific gravity 2.7, water
+# 1000 kg/m^3.
 RADIUS, LENGTH = 0.1, 1.0
 MASS = 2700.0 * np.pi * RADIUS ** 2 * LENGTH          # 84.823 kg
 DISPLACED = 1000.0 * np.pi * RADIUS ** 2 * LENGTH     # kg of water
 TAU_MAX = np.array([5000.0, 1500.0])                  # N m
-ADDED_FACTOR = 1.1                                    # rigid + 10 % added inertia (MODEL.md 6)
+ADDED_FACTOR = 1.1                                    # rigid + 10 % added inertia (docs/model.md 6)
 CD = 1.1
 ROUND_OFF = 1e-9
 
@@ -89,7 +91,8 @@ def test_no_drag_arm_differs_only_by_drag(arm):
 
 # --------------------------------------------------------------------------- closed-form oracles
 def test_static_figures_match_the_paper_closed_forms(arm, sweeps):
-    """Figs. 3-5 from eq. (31) and (33) with MODEL.md 4 ellipsoids (independent of the library)."""
+    """Figs. 3-5 from eq. (31) and (33) with docs/model.md 4 ellipsoids (independent of the
+    library)."""
     extra = _extra_inertia(arm)
     for k, q in enumerate(sweeps[3].q):
         _, jac, _ = oracles.planar_2link_kinematics(q, np.zeros(2))
@@ -196,7 +199,7 @@ def test_fig11_drag_shift_is_smallest_from_x_0_8(sweeps):
 
 # --------------------------------------------------------------------------- how big drag is
 def test_drag_is_small_at_the_paper_speed_and_large_at_1_5_rad_s(arm, sweeps):
-    """MODEL.md 5: at 0.7 rad/s drag torques are a few per cent of the limits and take up to
+    """docs/model.md 5: at 0.7 rad/s drag torques are a few per cent of the limits and take up to
     ~15 % of the scaled measure at full reach; at 1.5 rad/s drag dominates there."""
     for figure in (6, 8, 10):
         drag = np.abs(sweeps[figure].arm.media['water'].D) / TAU_MAX

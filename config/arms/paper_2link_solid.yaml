@@ -1,4 +1,4 @@
-# The 2-link example of Jun, Lee & Lee (2005), Section IV, as fixed in MODEL.md section 5.
+# The 2-link example of Jun, Lee & Lee (2005), Section IV, as fixed in docs/model.md section 5.
 # Two unit-length solid aluminium rods moving in the vertical plane. The paper's base frame has
 # y up: gravity is [0, -9.81, 0] and the task space is the (x, y) plane.
 # Inertia: solid cylinder (m L^2 / 12 + m r^2 / 4 about the COM); the thin-rod original is
@@ -24,7 +24,7 @@ joints:
         specific_gravity: 2.7     # aluminium -> m = 2700 pi 0.1^2 = 84.823 kg
         cd: 1.1                   # paper: constant drag coefficient 1.1
         inertia: solid
-      added_mass: {ratio: 0.1}    # paper: added mass 10 % of the link's inertia (MODEL.md 6)
+      added_mass: {ratio: 0.1}    # paper: added mass 10 % of the link's inertia (docs/model.md 6)
   - name: joint2
     type: revolute
     dh: {a: 1.0, alpha: 0.0, d: 0.0, theta: 0.0}

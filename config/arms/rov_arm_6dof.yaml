@@ -1,8 +1,9 @@
 # A realistic 6-joint electric ROV arm: anthropomorphic (yaw - pitch - pitch) with a spherical
 # wrist, about 1.0 m reach from the shoulder, 9.5 kg in air, 5.2 L displaced volume.
 # It is not a copy of a product: its proportions, masses and volumes follow the published Reach
-# Bravo 7 figures in shared/arms/REAL_ARMS.md (1.0-2.1 kg and 0.4-2.0 L per link, ~11 kg and
-# ~5.6 L in all), simplified to aluminium-tube links that can be drawn and checked by hand.
+# Bravo 7 figures (Reach Robotics, "Reach Bravo Kinematic and Dynamic Properties V2.0", Nov 2022:
+# 1.0-2.1 kg and 0.4-2.0 L per link, ~11 kg and ~5.6 L in all), simplified to aluminium-tube
+# links that can be drawn and checked by hand.
 #
 # Frames: standard D-H (Fu, Gonzalez & Lee); base frame REP 103 (x forward, y left, z up).
 # Zero pose, checked by drawing: the arm stands out straight along +x at shoulder height
@@ -14,7 +15,7 @@
 # large joints 1-3, 0.209 N m/A x 120 x 0.6 A = 15 N m on the wrist joints 4-6.
 # Link properties: uniform tubes, inertia about the COM m(3r^2 + L^2)/12 across and m r^2/2
 # along the tube, plus housings; volume = tube volume rounded up for housings.
-# Hydrodynamics: cylinder Cd 1.0-1.2 (typical 0.6-1.2 for link-like bodies, REAL_ARMS.md),
+# Hydrodynamics: cylinder Cd 1.0-1.2 (0.6-1.2 is usual for link-like bodies in simulators),
 # strip-theory added mass (Ca = 1, rho pi r^2 per metre across each cylinder).
 arm:
   name: rov_arm_6dof

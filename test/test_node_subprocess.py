@@ -1,8 +1,13 @@
 """The installed console script `manipulability_monitor` as a separate process, configured by
-config/monitor.yaml, seen over DDS (domain isolated by conftest.py); Ctrl-C ends it cleanly."""
+config/monitor.yaml, seen over DDS (domain isolated by conftest.py); Ctrl-C ends it cleanly.
+
+The scripts are looked for where an install puts them, in a venv (`make venv`) and in a colcon
+workspace alike (setup.cfg installs them to lib/uwarm_manip, where `ros2 run` looks)."""
 import os
+import shutil
 import signal
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -17,10 +22,38 @@ from uwarm_manip.paths import package_file
 from uwarm_manip.ros.messages import DIAGNOSTICS_TOPIC, OutputConfig, output_topics
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-SCRIPT = os.path.join(ROOT, '.venv', 'bin', 'manipulability_monitor')
 
 
-@pytest.mark.skipif(not os.path.exists(SCRIPT), reason='console script not installed (make venv)')
+def installed_script(name):
+    """Path of the installed console script `name`: on PATH, else in <sys.prefix>/lib/uwarm_manip
+    (a venv), else in lib/uwarm_manip of the package's ament prefix (a colcon install); None
+    when none of them has it."""
+    found = shutil.which(name)
+    if found:
+        return found
+    folders = [os.path.join(sys.prefix, 'lib', 'uwarm_manip')]
+    try:
+        from ament_index_python.packages import get_package_prefix
+        folders.append(os.path.join(get_package_prefix('uwarm_manip'), 'lib', 'uwarm_manip'))
+    except Exception:  # no AMENT_PREFIX_PATH, or the package is not in the ament index
+        pass
+    for folder in folders:
+        candidate = os.path.join(folder, name)
+        if os.path.isfile(candidate) and os.access(candidate, os.X_OK):
+            return candidate
+    return None
+
+
+SCRIPT = installed_script('manipulability_monitor')
+CLI = installed_script('uwarm-manip')
+NOT_INSTALLED = ('console script {} not installed: not on PATH, not in {}/lib/uwarm_manip, '
+                 'not in the ament index (run make venv, or colcon build and source the workspace)')
+needs_script = pytest.mark.skipif(SCRIPT is None,
+                                  reason=NOT_INSTALLED.format('manipulability_monitor', sys.prefix))
+needs_cli = pytest.mark.skipif(CLI is None, reason=NOT_INSTALLED.format('uwarm-manip', sys.prefix))
+
+
+@needs_script
 @pytest.mark.parametrize('tick_wait', ['sleep', 'spin'])
 def test_console_script_with_params_file_publishes_over_dds(tick_wait):
     arm = load_arm(package_file('config/arms/rov_arm_6dof.yaml'))
@@ -71,6 +104,7 @@ def test_console_script_with_params_file_publishes_over_dds(tick_wait):
     assert f'(tick_wait {tick_wait})' in stderr
 
 
+@needs_script
 def test_console_script_bad_arm_file_is_one_line_error_exit_2():
     process = subprocess.run([SCRIPT, '--ros-args', '-p', 'arm_file:=no/such/arm.yaml'],
                              cwd=ROOT, capture_output=True, text=True, timeout=30)
@@ -79,12 +113,12 @@ def test_console_script_bad_arm_file_is_one_line_error_exit_2():
     assert 'no/such/arm.yaml' in process.stderr
 
 
+@needs_cli
 def test_uwarm_manip_monitor_subcommand_passes_its_options_to_the_node():
-    script = os.path.join(ROOT, '.venv', 'bin', 'uwarm-manip')
-    process = subprocess.run([script, 'monitor', '--arm', 'no/such/arm.yaml', '--rate', '20'],
+    process = subprocess.run([CLI, 'monitor', '--arm', 'no/such/arm.yaml', '--rate', '20'],
                              cwd=ROOT, capture_output=True, text=True, timeout=30)
     assert process.returncode == 2, process.stderr
     assert 'Traceback' not in process.stderr and 'no/such/arm.yaml' in process.stderr
-    process = subprocess.run([script, 'monitor', '--', '--ros-args', '-p', 'rate_hz:=-3.0'],
+    process = subprocess.run([CLI, 'monitor', '--', '--ros-args', '-p', 'rate_hz:=-3.0'],
                              cwd=ROOT, capture_output=True, text=True, timeout=30)
     assert process.returncode == 2 and 'rate_hz' in process.stderr, process.stderr

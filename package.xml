@@ -18,6 +18,12 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <!-- launch/monitor.launch.py and .xml: ros2 launch, the Python and XML frontends, xacro for urdf -->
+  <exec_depend>ros2launch</exec_depend>
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
+  <exec_depend>launch_xml</exec_depend>
+  <exec_depend>xacro</exec_depend>
   <!-- rosbags and mcap come from PyPI (requirements.txt pins them); name them here the way
        rosdep spells Python packages, so that a workspace with a matching key installs them. -->
   <exec_depend>python3-rosbags</exec_depend>

@@ -25,6 +25,7 @@ setup(
         ('share/' + PACKAGE, ['package.xml']),
         *share_tree('config'),
         *share_tree('bags'),
+        *share_tree('launch'),
     ],
     install_requires=['setuptools'],
     zip_safe=True,

@@ -363,7 +363,9 @@ def test_install_holds_the_executable_where_launch_ros_looks(install):
     script = install / 'lib' / PACKAGE / EXECUTABLE
     assert script.is_file() and os.access(script, os.X_OK)
     site = next((install / 'lib').glob('python*/site-packages'))
-    env = dict(os.environ, PYTHONPATH=str(site), AMENT_PREFIX_PATH=str(install))
+    env = dict(os.environ)
+    for name, path in (('PYTHONPATH', site), ('AMENT_PREFIX_PATH', install)):  # this install first
+        env[name] = os.pathsep.join(filter(None, [str(path), os.environ.get(name)]))
     process = subprocess.run([str(script), '--ros-args', '-p', 'arm_file:=no/such/arm.yaml'],
                              capture_output=True, text=True, timeout=60, env=env, cwd=install)
     assert process.returncode == 2, process.stderr        # the node's one-line start-up error

@@ -22,7 +22,7 @@ import yaml
 from uwarm_manip import file_reader, limits
 from uwarm_manip.arm_file import ArmFileError, arm_from_dict, load_arm
 from uwarm_manip.cli import main
-from uwarm_manip.evaluation import evaluate
+from uwarm_manip.model.evaluation import evaluate
 from uwarm_manip.hydro_file import load_hydrodynamics
 from uwarm_manip.urdf import load_urdf_arm, read_urdf
 
@@ -379,13 +379,13 @@ def test_6_mb_arm_file_is_refused_at_once(tmp_path):
     outcome, seconds, peak = _measured(lambda: load_arm(path))
     assert str(outcome) == (f'{path}: file too large ({size} bytes): the size of an arm or '
                             f'hydrodynamics file (YAML) is at most 1 MiB (the bundled arm files '
-                            f'are 2-5 KB; 100 joints written out in full with comments stay '
-                            f'below 100 KB)')
+                            f'are 2-5 KB; the largest arm the other bounds allow (16 joints of '
+                            f'100 cylinders) is about 160 KB)')
     assert seconds < 1.0 and peak < 5.0, (seconds, peak)
 
 
 def _largest_arm():
-    """The largest arm the bounds accept: 100 joints of 100 drag cylinders each."""
+    """The largest arm the bounds accept: 16 joints of 100 drag cylinders each."""
     document = _document()
     joint = document['joints'][1]
     joint['link']['cylinders'] = [{'from': [0.0, 0.001 * k, -0.2], 'to': [0.0, 0.001 * k, 0.0],
@@ -413,16 +413,16 @@ print(time.perf_counter() - start, high_water_mb() - before, arm.dof,
 
 @pytest.mark.skipif(not os.path.exists('/proc/self/status'), reason='needs Linux /proc')
 def test_the_largest_accepted_arm_file_loads_in_bounded_time_and_memory(tmp_path):
-    """~1 MB of YAML, ~154 000 values: near every bound at once, loaded in a fresh process.
-    Measured on the development VM: 1.2-1.9 s and 76 MB of peak RSS above the imports."""
+    """The most joints and cylinders at once (~160 KB of YAML, ~25 000 values), loaded in a
+    fresh process."""
     text = _largest_arm()
     path = _write(tmp_path, text)
-    assert 0.9 * limits.YAML_FILE.limit < len(text) <= limits.YAML_FILE.limit
+    assert len(text) <= limits.YAML_FILE.limit
     process = subprocess.run([sys.executable, '-c', _LOAD_AND_MEASURE, path], cwd=ROOT,
                              capture_output=True, text=True, timeout=120)
     assert process.returncode == 0, process.stderr
     seconds, megabytes, dof, cylinders = process.stdout.split()
-    assert (int(dof), int(cylinders)) == (100, 100)
+    assert (int(dof), int(cylinders)) == (limits.JOINTS.limit, limits.CYLINDERS.limit)
     assert float(seconds) < 10.0 and float(megabytes) < 300.0, process.stdout
 
 
@@ -432,10 +432,10 @@ def test_documents_beyond_the_value_and_list_bounds(tmp_path):
         'extra: holds 210001 values (YAML aliases expanded), more than the 200000 values '
         'accepted')
     document = _document()
-    document['joints'] = [dict(document['joints'][1], name=f'j{i}') for i in range(101)]
+    document['joints'] = [dict(document['joints'][1], name=f'j{i}') for i in range(17)]
     assert _one_line_error(load_arm, _write(tmp_path, document)) == (
-        'joints: has 101 items, more than the 100 joints accepted (serial manipulators have '
-        '4-7, hyper-redundant snake arms a few dozen)')
+        'joints: has 17 items, more than the 16 joints accepted (serial manipulators have '
+        '4-7; the compiled core holds up to 16 (its kMaxDof))')
     document = _document()
     document['joints'][1]['link']['cylinders'] *= 101
     assert _one_line_error(load_arm, _write(tmp_path, document)).startswith(

@@ -34,16 +34,16 @@ class Bound:
 
 
 YAML_FILE = Bound('size of an arm or hydrodynamics file (YAML)', MIB, 'bytes',
-                  'the bundled arm files are 2-5 KB; 100 joints written out in full with '
-                  'comments stay below 100 KB')
+                  'the bundled arm files are 2-5 KB; the largest arm the other bounds allow '
+                  '(16 joints of 100 cylinders) is about 160 KB')
 URDF_FILE = Bound('size of a URDF file', 16 * MIB, 'bytes',
                   'the 58-link RexROV + Oberon 7 description of the DAVE simulator, '
                   'xacro-expanded, is 79 KB')
 YAML_NESTING = Bound('nesting of YAML lists and mappings', 20, 'levels',
                      'an arm file needs 7 (joints, joint, link, added_mass, matrix, row)')
 YAML_VALUES = Bound('values of a YAML document, aliases expanded', 200_000, 'values',
-                    'the largest arm the other bounds allow (100 joints of 100 cylinders) has '
-                    'about 154 000')
+                    'the largest arm the other bounds allow (16 joints of 100 cylinders) has '
+                    'about 25 000')
 YAML_SCALAR = Bound('length of one YAML value', 1000, 'characters',
                     'no name, number or expression of an arm file needs more')
 NAME = Bound('length of a name (arm, frame, joint, link)', 256, 'characters',
@@ -52,8 +52,8 @@ EXPRESSION = Bound('length of an expression such as -pi/2', 200, 'characters',
                    'offsets are written as short expressions of pi')
 EXPRESSION_DEPTH = Bound('nesting of operators in an expression', 20, 'operations',
                          '"a + b + c" is 2 deep; a sum of 20 lengths is still accepted')
-JOINTS = Bound('joints of an arm file', 100, 'joints',
-               'serial manipulators have 4-7, hyper-redundant snake arms a few dozen')
+JOINTS = Bound('joints of an arm file', 16, 'joints',
+               'serial manipulators have 4-7; the compiled core holds up to 16 (its kMaxDof)')
 CYLINDERS = Bound('drag cylinders of one link', 100, 'cylinders',
                   'a link is described by a handful of cylinders')
 SHOWN = Bound('length of a value quoted in an error message', 60, 'characters',

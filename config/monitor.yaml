@@ -16,4 +16,6 @@ manipulability_monitor:
     water_current: [0.0, 0.0, 0.0] # m/s, base frame; the water_current topic overrides it
     warn_measure: 0.0              # diagnostics WARN below this scaled water measure (0 = off)
     error_measure: 0.0             # diagnostics ERROR below it; saturation is always ERROR
+    warn_guaranteed_acceleration: -.inf    # m/s^2: WARN below this guaranteed water acceleration
+    error_guaranteed_acceleration: -.inf   # m/s^2: ERROR below it (-.inf = off)
     stale_timeout_s: 0.5           # s without a valid JointState -> STALE + markers deleted

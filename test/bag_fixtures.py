@@ -45,8 +45,9 @@ def read_csv(path):
 
 
 def csv_column(header, rows, name, kind=float):
+    """Column `name` as an array; an empty cell (an undefined value) is NaN."""
     k = header.index(name)
-    return np.array([kind(row[k]) for row in rows])
+    return np.array([kind(row[k]) if row[k] != '' else np.nan for row in rows])
 
 
 def stamp_ns_of(text):

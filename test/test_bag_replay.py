@@ -31,6 +31,13 @@ def expected_measures(arm, q, qd, current=None):
             out[f'{medium}/scaled/saturated'].append(bool(scaled.saturated))
             out[f'{medium}/scaled/min_acceleration'].append(
                 0.0 if scaled.saturated else float(np.min(scaled.semi_axes)))
+            capability = e.media[medium].capability
+            out[f'{medium}/capability/guaranteed_acceleration'].append(
+                float(capability.guaranteed_acceleration))
+            out[f'{medium}/capability/volume'].append(float(capability.volume))
+            braking = capability.max_deceleration
+            out[f'{medium}/capability/max_deceleration'].append(
+                np.nan if braking is None else float(braking))
     return {k: np.array(v) for k, v in out.items()}
 
 
@@ -49,7 +56,9 @@ def assert_csv_matches(path, arm, stamps, q, qd, current=None, rtol=REL):
         if name.endswith('saturated'):
             assert np.array_equal(got.astype(bool), values), name
         else:
-            np.testing.assert_allclose(got, values, rtol=rtol, atol=1e-12 * values.max(),
+            np.testing.assert_array_equal(np.isnan(got), np.isnan(values), err_msg=name)
+            scale = np.abs(values[np.isfinite(values)]).max(initial=0.0)
+            np.testing.assert_allclose(got, values, rtol=rtol, atol=1e-12 * scale,
                                        err_msg=name)
 
 
@@ -135,11 +144,8 @@ def test_chunking_and_worker_pool_do_not_change_the_result(tmp_path):
     header, one = read_csv(tmp_path / 'one.csv')
     header_pool, pool = read_csv(tmp_path / 'pool.csv')
     assert header == header_pool and len(one) == len(pool) == 1500
-    assert [r[0] for r in one] == [r[0] for r in pool]
-    # equal to round-off: the core's batch arithmetic depends slightly on the batch size
-    np.testing.assert_allclose(np.array([r[1:] for r in one], dtype=float),
-                               np.array([r[1:] for r in pool], dtype=float), rtol=1e-10,
-                               atol=1e-300)
+    # the same text: every sample is evaluated by the same routine whatever the chunk
+    assert one == pool
 
 
 def test_current_option_reaches_the_model(tmp_path):

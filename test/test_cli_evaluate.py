@@ -18,7 +18,10 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PAPER = oracles.arm_path('paper_2link.yaml')
 ROV = oracles.arm_path('rov_arm_6dof.yaml')
 TOP_KEYS = {'ee_position', 'J', 'Jdot_qd', 'kinematic_measure', 'media'}
-MEDIUM_KEYS = {'M', 'C', 'D', 'G', 'bias', 'inertia_only', 'scaled', 'shifted'}
+MEDIUM_KEYS = {'M', 'C', 'D', 'G', 'F', 'bias', 'inertia_only', 'scaled', 'shifted',
+               'capability'}
+CAPABILITY_KEYS = {'center', 'generators', 'guaranteed_acceleration', 'volume',
+                   'max_deceleration'}
 ELLIPSOID_KEYS = {'measure', 'semi_axes', 'axes', 'center', 'saturated'}
 
 
@@ -47,8 +50,13 @@ def _check_json_against_library(data, result):
     for medium, record in data['media'].items():
         terms = result.media[medium]
         assert MEDIUM_KEYS <= set(record)
-        for key in ('M', 'C', 'D', 'G', 'bias'):
+        for key in ('M', 'C', 'D', 'G', 'F', 'bias'):
             np.testing.assert_array_equal(record[key], getattr(terms, key))
+        capability = record['capability']
+        assert set(capability) == CAPABILITY_KEYS
+        for key in CAPABILITY_KEYS - {'max_deceleration'}:
+            np.testing.assert_array_equal(capability[key], getattr(terms.capability, key))
+        assert capability['max_deceleration'] == terms.capability.max_deceleration
         for kind in ('inertia_only', 'scaled', 'shifted'):
             ellipsoid, expected = record[kind], terms.ellipsoid(kind)
             assert ELLIPSOID_KEYS <= set(ellipsoid)
@@ -157,3 +165,24 @@ def test_missing_required_argument_is_a_usage_error(capsys):
         main(['evaluate', '--arm', PAPER, '--q', '0,0'])
     assert info.value.code == 2
     assert '--qd' in capsys.readouterr().err
+
+
+def test_vehicle_options_reach_the_model_and_still_tool_is_null_not_nan(capsys):
+    q, qd = [0.3, 0.5], [0.0, 0.0]
+    twist, accel, gravity = [0.5, 0.0, 0.0, 0.0, 0.0, 0.2], [-1.0, 0.3, 0.0, 0.0, 0.0, 0.1], \
+        [0.0, -9.7, 1.4]
+    assert main(['evaluate', '--arm', PAPER, '--q', _join(q), '--qd', _join(qd), '--json',
+                 '--base-twist', _join(twist), '--base-accel', _join(accel),
+                 '--gravity', _join(gravity)]) == 0
+    text = capsys.readouterr().out
+    assert 'NaN' not in text and 'Infinity' not in text
+    data = json.loads(text)
+    result = evaluate(load_arm(PAPER), np.array(q), np.array(qd), base_twist=twist,
+                      base_accel=accel, gravity=gravity)
+    _check_json_against_library(data, result)
+    assert data['base_twist'] == twist and data['base_accel'] == accel
+    assert data['gravity'] == gravity
+    assert data['media']['water']['capability']['max_deceleration'] is None
+    assert main(['evaluate', '--arm', PAPER, '--q', '0,0', '--qd', '0,0', '--base-twist',
+                 '1,2,3']) == 2
+    assert '--base-twist: expected 6 values' in capsys.readouterr().err

@@ -21,9 +21,10 @@ from uwarm_manip.ros.joint_states import (JointStateError, VelocityEstimator,
                                           joint_state_to_sample, seconds_to_time,
                                           time_to_seconds)
 from uwarm_manip.ros.markers import (FLAT_THICKNESS_M, quaternion_to_rotation,
-                                     rotation_to_quaternion)
+                                     rotation_to_quaternion, zonogon_polygon, zonotope_triangles)
 from uwarm_manip.ros.messages import (DIAGNOSTICS_TOPIC, MonitorStatus, OutputConfig,
-                                      build_messages, output_topics, stale_messages)
+                                      build_messages, diagnostic_level, output_topics,
+                                      stale_messages)
 
 STAMP = Time(sec=1234, nanosec=500_000_000)
 
@@ -165,8 +166,12 @@ def test_output_topics_and_order(rov):
     assert list(topics) == ['/manipulability_monitor/kinematic/measure',
                             '/manipulability_monitor/water/scaled/measure',
                             '/manipulability_monitor/water/scaled/min_acceleration',
+                            '/manipulability_monitor/water/capability/guaranteed_acceleration',
+                            '/manipulability_monitor/water/capability/max_deceleration',
                             '/manipulability_monitor/air/scaled/measure',
                             '/manipulability_monitor/air/scaled/min_acceleration',
+                            '/manipulability_monitor/air/capability/guaranteed_acceleration',
+                            '/manipulability_monitor/air/capability/max_deceleration',
                             '/diagnostics', '/manipulability_monitor/ellipsoids']
     ns = output_topics(OutputConfig.for_arm(rov, namespace='rov1/', ellipsoids=('shifted',)))
     assert '/rov1/manipulability_monitor/air/shifted/measure' in ns
@@ -362,3 +367,88 @@ def test_saturated_scaled_ellipsoid_is_deleted_not_drawn_with_zero_size(paper):
     assert markers['water/scaled'].action == Marker.DELETE
     assert 'SATURATED' in markers['water/scaled/label'].text
     assert markers['water/inertia_only'].action == Marker.ADD
+
+
+# ------------------------------------------------------------------ capability outputs
+
+def _support(points, direction):
+    return np.max(points @ direction)
+
+
+def test_zonotope_mesh_is_the_capability_surface(rov):
+    """The mesh's faces lie on Z's boundary (each face's vertices reach the support value of
+    its normal), the mesh is closed and outward (its divergence-theorem volume is Z's volume
+    from the core), and it has two faces of two triangles per generator pair."""
+    rng = np.random.default_rng(8)
+    capability = evaluate(rov, rng.uniform(-1, 1, 6), rng.uniform(-1, 1, 6)).media['water'] \
+        .capability
+    c, g = capability.center, capability.generators
+    triangles = zonotope_triangles(c, g)
+    assert triangles.shape == (4 * 15, 3, 3)
+    normals = np.cross(triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0])
+    for triangle, normal in zip(triangles, normals):
+        unit = normal / np.linalg.norm(normal)
+        support = unit @ c + np.abs(g @ unit).sum()
+        np.testing.assert_allclose(triangle @ unit, support, rtol=1e-12)
+    relative = triangles - c
+    volume = np.einsum('ti,ti->t', relative[:, 0],
+                       np.cross(relative[:, 1], relative[:, 2])).sum() / 6.0
+    assert volume == pytest.approx(capability.volume, rel=1e-12)
+
+
+def test_zonogon_polygon_is_the_planar_capability_boundary(paper):
+    capability = evaluate(paper, [0.3, 1.1], [0.7, -0.7]).media['air'].capability
+    polygon = zonogon_polygon(capability.center, capability.generators)
+    assert polygon.shape == (5, 2)
+    np.testing.assert_allclose(polygon[0], polygon[-1], atol=1e-9 * np.abs(polygon).max())
+    x, y = polygon[:, 0], polygon[:, 1]
+    area = 0.5 * np.sum(x[:-1] * y[1:] - x[1:] * y[:-1])        # shoelace, counter-clockwise
+    assert area == pytest.approx(capability.volume, rel=1e-12)
+    corners = np.array([capability.center + s1 * capability.generators[0]
+                        + s2 * capability.generators[1] for s1 in (-1, 1) for s2 in (-1, 1)])
+    for angle in np.linspace(0, 2 * np.pi, 17):
+        u = np.array([np.cos(angle), np.sin(angle)])
+        assert _support(polygon, u) == pytest.approx(_support(corners, u), rel=1e-12)
+
+
+def test_capability_markers_topics_and_undefined_braking(rov, paper):
+    status = MonitorStatus()
+    for arm, kind, points in ((rov, Marker.TRIANGLE_LIST, 4 * 15 * 3),
+                              (paper, Marker.LINE_STRIP, 5)):
+        config = OutputConfig.for_arm(arm)
+        n = arm.dof
+        out = by_topic(build_messages(evaluate(arm, np.full(n, 0.4), np.zeros(n)), STAMP, config,
+                                      status))
+        markers = {m.ns: m for m in out[f'{config.prefix}/ellipsoids'].markers}
+        for medium in MEDIA:
+            marker = markers[f'{medium}/capability']
+            assert marker.type == kind and len(marker.points) == points
+            assert f'{config.prefix}/{medium}/capability/guaranteed_acceleration' in out
+            # the tool is still: no braking direction, no message (but the topic exists)
+            topic = f'{config.prefix}/{medium}/capability/max_deceleration'
+            assert topic not in out and topic in output_topics(config)
+        values = diagnostic_values(out[DIAGNOSTICS_TOPIC])
+        assert values['water/capability/max_deceleration'] == 'null'
+        moving = by_topic(build_messages(evaluate(arm, np.full(n, 0.4), np.full(n, 0.3)), STAMP,
+                                         config, status, markers=False))
+        assert f'{config.prefix}/water/capability/max_deceleration' in moving
+
+
+def test_guaranteed_acceleration_thresholds(rov):
+    evaluation = evaluate(rov, np.full(6, 0.4), np.full(6, 0.2))
+    guaranteed = float(evaluation.media['water'].capability.guaranteed_acceleration)
+    assert guaranteed > 0.0 and not evaluation.media['water'].scaled.saturated
+    level, message = diagnostic_level(evaluation, OutputConfig.for_arm(rov))
+    assert level == DiagnosticStatus.OK and 'guaranteed water acceleration' in message
+    warn = OutputConfig.for_arm(rov, warn_guaranteed_acceleration=guaranteed + 1.0)
+    assert diagnostic_level(evaluation, warn) == (
+        DiagnosticStatus.WARN, f'guaranteed water acceleration {guaranteed:.4g} below '
+                               f'warn_guaranteed_acceleration {guaranteed + 1.0:.4g}')
+    error = OutputConfig.for_arm(rov, warn_guaranteed_acceleration=guaranteed + 2.0,
+                                 error_guaranteed_acceleration=guaranteed + 1.0)
+    assert diagnostic_level(evaluation, error)[0] == DiagnosticStatus.ERROR
+    for bad in ({'warn_guaranteed_acceleration': float('nan')},
+                {'error_guaranteed_acceleration': float('inf')},
+                {'warn_guaranteed_acceleration': 1.0, 'error_guaranteed_acceleration': 2.0}):
+        with pytest.raises(ValueError, match='guaranteed_acceleration'):
+            OutputConfig.for_arm(rov, **bad)

@@ -266,7 +266,7 @@ def test_media_and_ellipsoid_selection_change_the_published_topics(ros):
         diag = publish_and_wait(ros, list(monitor.arm.joint_names), Q, QD)
         assert diag is not None and not probe.received[f'{PREFIX}/air/scaled/measure']
         namespaces = {m.ns for m in probe.last(MARKERS).markers}
-        assert namespaces == {'water/scaled', 'water/scaled/label'}
+        assert namespaces == {'water/scaled', 'water/scaled/label', 'water/capability'}
     finally:
         monitor.set_parameters([Parameter('media', value=list(MEDIA)),
                                 Parameter('ellipsoids', value=list(ELLIPSOIDS))])

@@ -50,14 +50,21 @@ def add_current_argument(parser):
                         help='water velocity in the base frame, m/s (default: the arm file\'s)')
 
 
+def _vector_option(text, option, names):
+    """A comma-separated vector option (`names` says what the values are) as floats, or None
+    when not given."""
+    if text is None:
+        return None
+    values = _floats(text, option)
+    if len(values) != len(names.split(',')):
+        raise UsageError(f'{option}: expected {len(names.split(","))} values ({names}), '
+                         f'got {len(values)}')
+    return values
+
+
 def _current(args):
     """--current X,Y,Z as three floats (m/s, base frame), or None when not given."""
-    if args.current is None:
-        return None
-    current = _floats(args.current, '--current')
-    if len(current) != 3:
-        raise UsageError(f'--current: expected 3 values (x, y, z m/s), got {len(current)}')
-    return current
+    return _vector_option(args.current, '--current', 'x,y,z m/s')
 
 
 def _input_path(path):
@@ -124,8 +131,13 @@ def cmd_evaluate(args):
         if len(values) != arm.dof:
             raise UsageError(f'{name}: arm {arm.name} has {arm.dof} joints '
                              f'({", ".join(arm.joint_names)}), got {len(values)} values')
-    current = _current(args)
-    result = evaluate(arm, np.array(q), np.array(qd), current=current, drag=args.drag)
+    result = evaluate(arm, np.array(q), np.array(qd), current=_current(args),
+                      gravity=_vector_option(args.gravity, '--gravity', 'x,y,z m/s^2'),
+                      base_twist=_vector_option(args.base_twist, '--base-twist',
+                                                'vx,vy,vz m/s,wx,wy,wz rad/s'),
+                      base_accel=_vector_option(args.base_accel, '--base-accel',
+                                                'ax,ay,az m/s^2,alx,aly,alz rad/s^2'),
+                      drag=args.drag)
     if args.json:
         print(json.dumps(evaluation_to_dict(result)))
     else:
@@ -256,6 +268,17 @@ def build_parser():
     p.add_argument('--qd', required=True, metavar='QD1,QD2,...',
                    help='joint velocities, rad/s or m/s')
     add_current_argument(p)
+    vehicle = p.add_argument_group('the arm on a moving vehicle', 'base-frame coordinates '
+                                   '(docs/model.md section 7); default: a still base')
+    vehicle.add_argument('--gravity', metavar='GX,GY,GZ',
+                         help="gravity in the base frame, m/s^2 (default: the arm file's; a "
+                              "pitched or rolled vehicle turns it)")
+    vehicle.add_argument('--base-twist', metavar='VX,VY,VZ,WX,WY,WZ',
+                         help='velocity of the base origin (m/s) and angular velocity (rad/s) '
+                              'relative to the world')
+    vehicle.add_argument('--base-accel', metavar='AX,AY,AZ,ALX,ALY,ALZ',
+                         help='acceleration of the base origin (m/s^2) and angular acceleration '
+                              '(rad/s^2) relative to the world')
     p.add_argument('--drag', choices=('exact', 'paper'), default='exact',
                    help='drag model: exact strip integral (default) or the paper\'s closed form '
                         '(comparison only; it ignores the water current)')

@@ -1,19 +1,45 @@
-"""Adapters from an `Evaluation` to plain data: JSON-ready dicts and a readable text table.
-They only translate; every number comes from `evaluate`."""
+"""Adapters from a single-sample `Evaluation` to plain data: a JSON-ready dict (`evaluate
+--json`) and a readable text table (`evaluate`). They only translate; every number comes from
+`evaluate`. JSON never holds NaN or infinity (an undefined value is null)."""
+import math
+
 import numpy as np
 
 from .model.evaluation import ELLIPSOIDS, MEDIA
+
+# Entries below this fraction of their vector's (or matrix's) largest are printed as 0 in the
+# table: round-off of a zero, not a number.
+ROUND_OFF = 1e-12
+JOINT_TERMS = (('C', 'C(q,qd)qd'), ('D', 'drag D'), ('G', 'gravity G'), ('F', 'friction F'),
+               ('bias', 'bias h'))
+
+
+def _plain(value):
+    """numpy -> JSON-ready Python values; NaN / inf -> None."""
+    if isinstance(value, np.ndarray):
+        return [_plain(v) for v in value.tolist()] if value.ndim else _plain(value.item())
+    if isinstance(value, list):
+        return [_plain(v) for v in value]
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (float, np.floating)):
+        return float(value) if math.isfinite(value) else None
+    return value
 
 
 def ellipsoid_to_dict(ellipsoid):
     """{"measure", "semi_axes", "axes" (unit vectors, one per semi-axis), "center",
     "saturated", "torque_margin"} of one sample's ellipsoid (task coordinates, m/s^2, N m)."""
-    return {'measure': float(ellipsoid.measure),
-            'semi_axes': ellipsoid.semi_axes.tolist(),
-            'axes': ellipsoid.axes.tolist(),
-            'center': ellipsoid.center.tolist(),
-            'saturated': bool(ellipsoid.saturated),
-            'torque_margin': ellipsoid.torque_margin.tolist()}
+    return {name: _plain(getattr(ellipsoid, name))
+            for name in ('measure', 'semi_axes', 'axes', 'center', 'saturated', 'torque_margin')}
+
+
+def capability_to_dict(capability):
+    """{"center", "generators", "guaranteed_acceleration", "volume", "max_deceleration"} of one
+    sample's capability zonotope (m/s^2; max_deceleration null while the tool is still)."""
+    return {name: _plain(getattr(capability, name))
+            for name in ('center', 'generators', 'guaranteed_acceleration', 'volume',
+                         'max_deceleration')}
 
 
 def evaluation_to_dict(evaluation):
@@ -23,48 +49,97 @@ def evaluation_to_dict(evaluation):
     media = {}
     for name in MEDIA:
         medium = evaluation.media[name]
-        media[name] = {'M': medium.M.tolist(), 'C': medium.C.tolist(), 'D': medium.D.tolist(),
-                       'G': medium.G.tolist(), 'bias': medium.bias.tolist()}
-        media[name].update({kind: ellipsoid_to_dict(medium.ellipsoid(kind))
-                            for kind in ELLIPSOIDS})
-    return {'joint_names': list(evaluation.joint_names),
-            'task_space': list(evaluation.task_space),
-            'q': evaluation.q.tolist(), 'qd': evaluation.qd.tolist(),
-            'current': evaluation.current.tolist(),
-            'ee_position': evaluation.ee_position.tolist(),
-            'J': evaluation.J.tolist(), 'Jdot_qd': evaluation.Jdot_qd.tolist(),
-            'kinematic_measure': float(evaluation.kinematic_measure),
-            'media': media}
+        record = {term: _plain(getattr(medium, term)) for term in ('M', 'C', 'D', 'G', 'F', 'bias')}
+        record.update({kind: ellipsoid_to_dict(medium.ellipsoid(kind)) for kind in ELLIPSOIDS})
+        record['capability'] = capability_to_dict(medium.capability)
+        media[name] = record
+    out = {'joint_names': list(evaluation.joint_names), 'task_space': list(evaluation.task_space)}
+    out.update({name: _plain(getattr(evaluation, name))
+                for name in ('q', 'qd', 'current', 'gravity', 'base_twist', 'base_accel',
+                             'ee_position', 'J', 'Jdot_qd', 'kinematic_measure')})
+    out['media'] = media
+    return out
 
 
-def _vector(values, digits=4):
-    return '[' + ', '.join(f'{v:.{digits}g}' for v in np.ravel(values)) + ']'
+def _cleaned(values, scale=0.0):
+    """`values` (array) with round-off below ROUND_OFF of its largest entry (or of `scale`,
+    when larger) set to 0, and no negative zeros."""
+    values = np.asarray(values, dtype=float)
+    scale = max(np.abs(values).max(initial=0.0), scale)
+    return np.where(np.abs(values) < ROUND_OFF * scale, 0.0, values) + 0.0
+
+
+def _number(value, width=11):
+    return f'{value:>{width}.4g}' if math.isfinite(value) else f'{"-":>{width}s}'
+
+
+def _vector(values, scale=0.0):
+    return '[' + ', '.join(f'{v:.4g}' for v in _cleaned(values, scale)) + ']'
+
+
+def _joint_table(e):
+    """One row per joint: q, qd, and per medium C, D, G, F, bias (N m | N)."""
+    width = max(5, *(len(name) for name in e.joint_names))
+    header = f'{"joint":<{width}s} {"q":>11s} {"qd":>11s}'
+    columns = [e.q, e.qd]
+    for medium in MEDIA:
+        for term, label in JOINT_TERMS:
+            header += f' {medium[0] + ":" + term:>11s}'
+            columns.append(getattr(e.media[medium], term))
+    columns = [_cleaned(c) for c in columns]
+    lines = [header]
+    for j, name in enumerate(e.joint_names):
+        lines.append(f'{name:<{width}s}' + ''.join(' ' + _number(c[j]) for c in columns))
+    legend = ', '.join(f'{term} = {label}' for term, label in JOINT_TERMS)
+    lines.append(f'(w: water, a: air; rad, rad/s, N m; {legend})')
+    return lines
+
+
+def _task_rows(e):
+    """Per medium (columns) every ellipsoid and the capability (task space, m/s^2)."""
+    rows = []
+    for kind in ELLIPSOIDS:
+        for label, attr in (('measure', 'measure'), ('semi-axes', 'semi_axes'),
+                            ('centre', 'center')):
+            cells = []
+            for medium in MEDIA:
+                ellipsoid = e.media[medium].ellipsoid(kind)
+                value = getattr(ellipsoid, attr)
+                # a centre's natural scale is its ellipsoid's size
+                text = (_number(float(value), 0).strip() if np.ndim(value) == 0
+                        else _vector(value, float(np.max(ellipsoid.semi_axes))))
+                if attr == 'measure' and ellipsoid.saturated:
+                    text += ' SATURATED'
+                cells.append(text)
+            rows.append((f'{kind} {label}', cells))
+    for label, attr in (('guaranteed acceleration', 'guaranteed_acceleration'),
+                        ('max deceleration', 'max_deceleration'), ('volume', 'volume'),
+                        ('centre', 'center')):
+        cells = []
+        for medium in MEDIA:
+            value = getattr(e.media[medium].capability, attr)
+            if value is None:
+                cells.append('undefined (tool still)')
+            elif np.ndim(value) == 0:
+                cells.append(_number(float(value), 0).strip())
+            else:
+                cells.append(_vector(value))
+        rows.append((f'capability {label}', cells))
+    width = max(len(label) for label, _ in rows)
+    cell = max(len(text) for _, cells in rows for text in cells)
+    lines = [f'{"":{width}s}  {"water":<{cell}s}  air']
+    lines += [f'{label:<{width}s}  {cells[0]:<{cell}s}  {cells[1]}' for label, cells in rows]
+    return lines
 
 
 def format_table(evaluation, arm_name=''):
-    """A human-readable summary of one sample: state, terms of the equation of motion and every
-    ellipsoid, water beside air."""
+    """A human-readable summary of one sample: the state, the joint-space terms of the equation
+    of motion per joint, and every ellipsoid and the capability, water beside air."""
     e = evaluation
-    lines = [f'arm {arm_name}  joints {", ".join(e.joint_names)}',
-             f'q  {_vector(e.q)}   qd {_vector(e.qd)}   current {_vector(e.current)} m/s',
-             f'end effector {_vector(e.ee_position)} m   task {"".join(e.task_space)}   '
-             f'kinematic measure {e.kinematic_measure:.6g}',
-             '']
-    header = f'{"":24s}{"water":>34s}{"air":>34s}'
-    lines.append(header)
-    for term, unit in (('C', 'C(q,qd) qd'), ('D', 'drag D'), ('G', 'gravity-buoyancy G'),
-                       ('bias', 'bias h')):
-        row = [_vector(getattr(e.media[m], term)) for m in MEDIA]
-        lines.append(f'{unit:24s}{row[0]:>34s}{row[1]:>34s}')
-    for kind in ELLIPSOIDS:
-        for label, attr in (('measure', 'measure'), ('semi-axes m/s^2', 'semi_axes'),
-                            ('centre m/s^2', 'center')):
-            row = []
-            for m in MEDIA:
-                value = getattr(e.media[m].ellipsoid(kind), attr)
-                text = f'{float(value):.6g}' if np.ndim(value) == 0 else _vector(value)
-                if attr == 'measure' and e.media[m].ellipsoid(kind).saturated:
-                    text += ' SATURATED'
-                row.append(text)
-            lines.append(f'{kind + " " + label:24s}{row[0]:>34s}{row[1]:>34s}')
+    lines = [f'arm {arm_name}: {len(e.joint_names)} joints, task space {"".join(e.task_space)}',
+             f'tool {_vector(e.ee_position)} m   Jdot qd {_vector(e.Jdot_qd)} m/s^2   '
+             f'kinematic measure {float(e.kinematic_measure):.6g}',
+             f'current {_vector(e.current)} m/s   gravity {_vector(e.gravity)} m/s^2   base '
+             f'twist {_vector(e.base_twist)}   base acceleration {_vector(e.base_accel)}', '']
+    lines += _joint_table(e) + [''] + _task_rows(e)
     return '\n'.join(lines)

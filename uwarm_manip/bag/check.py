@@ -44,7 +44,7 @@ class Deviation:
     count: int = 0
     max_abs: float = 0.0
     max_rel: float = 0.0
-    mismatches: int = 0          # saturation flags that disagree
+    mismatches: int = 0          # flags, or defined / undefined values, that disagree
 
     def failed(self, tol):
         return self.mismatches > 0 or self.max_rel > tol or not np.isfinite(self.max_rel)
@@ -70,7 +70,7 @@ class CheckReport:
                f'{"max rel dev":>12s}  result']
         for d in self.deviations:
             text = 'FAIL' if d.failed(tol) else 'ok'
-            extra = f' ({d.mismatches} saturation mismatches)' if d.mismatches else ''
+            extra = f' ({d.mismatches} mismatches)' if d.mismatches else ''
             out.append(f'{d.measure:30s} {d.source:52s} {d.count:6d} {d.max_abs:12.3e} '
                        f'{d.max_rel:12.3e}  {text}{extra}')
         out.append(f'{"FAIL" if self.failed(tol) else "PASS"} (tolerance {tol:g} relative)')
@@ -82,9 +82,11 @@ def _stamp_ns(stamp):
 
 
 def _value(text):
-    """A diagnostics value text -> float, bool or float array."""
+    """A diagnostics value text -> float (NaN for 'null': undefined), bool or float array."""
     if text in ('true', 'false'):
         return text == 'true'
+    if text == 'null':
+        return float('nan')
     if text.startswith('['):
         return np.array(json.loads(text), dtype=float)
     return float(text)
@@ -186,7 +188,13 @@ def _compare(measure, source, recorded, expected):
     if measure.endswith('saturated'):
         d.mismatches = int(np.sum(recorded.astype(bool) != expected.astype(bool)))
         return d
-    error = np.abs(recorded.astype(float) - expected.astype(float))
+    recorded, expected = recorded.astype(float), expected.astype(float)
+    undefined = np.isnan(expected)          # optional values: undefined on both sides or not
+    d.mismatches = int(np.sum(undefined != np.isnan(recorded)))
+    recorded, expected = recorded[~undefined], expected[~undefined]
+    if not len(expected):
+        return d
+    error = np.abs(recorded - expected)
     scale = max(float(np.max(np.abs(expected))), TINY)
     d.max_abs = float(np.max(error)) if np.all(np.isfinite(error)) else float('inf')
     d.max_rel = d.max_abs / scale
@@ -202,15 +210,15 @@ def _closest_recent(log, values, input_log, expected):
     closest = np.full(len(values), np.nan)
     for k, (lo, hi) in enumerate(zip(lower.tolist(), upper.tolist())):
         if hi > lo:
-            window = expected[lo:hi]
-            closest[k] = window[np.argmin(np.abs(window - values[k]))]
+            distance = np.abs(expected[lo:hi] - values[k])
+            if np.isfinite(distance).any():        # undefined values explain no message
+                closest[k] = expected[lo + int(np.nanargmin(distance))]
     return closest
 
 
 def check(bag, arm, topic='/joint_states', config=None):
     """CheckReport of a recorded live run in `bag` for `arm`. Raises BagError on bad input."""
-    from ..ros.messages import OutputConfig, kinematic_topic, measure_topic, \
-        min_acceleration_topic
+    from ..ros.messages import OutputConfig, scalar_topic
     config = config or OutputConfig.for_arm(arm)
     recording = _Recording(bag, topic, arm, config)
     report = CheckReport(rejected_inputs=recording.rejected)
@@ -232,12 +240,7 @@ def check(bag, arm, topic='/joint_states', config=None):
         recorded = np.array([_value(ticks[i][2][name]) for i in keep])
         report.deviations.append(_compare(name, 'diagnostics', recorded,
                                           expected[name][rows[keep]]))
-    topic_measure = {kinematic_topic(config): 'kinematic/measure'}
-    for medium in config.media:
-        topic_measure[min_acceleration_topic(config, medium)] = \
-            f'{medium}/scaled/min_acceleration'
-        for kind in config.ellipsoids:
-            topic_measure[measure_topic(config, medium, kind)] = f'{medium}/{kind}/measure'
+    topic_measure = {scalar_topic(config, s.key): s.key for s in config.topic_scalars}
     for float_topic, messages in recording.floats.items():
         if float_topic not in topic_measure or not messages:
             continue

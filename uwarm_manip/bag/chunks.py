@@ -11,35 +11,20 @@ from typing import List, Optional, Tuple
 
 import numpy as np
 
-from ..model.evaluation import ELLIPSOIDS, MEDIA, evaluate
+from ..model.evaluation import evaluate
+from ..outputs import FLAG, KEYS, SCALARS, scalar_columns
 
 CSV_FLOAT = '%.12g'       # 12 significant digits: far below the model's own accuracy
 
 
 def measure_names():
-    """The measure columns in CSV order."""
-    names = ['kinematic/measure']
-    for medium in MEDIA:
-        names += [f'{medium}/{kind}/measure' for kind in ELLIPSOIDS]
-        names += [f'{medium}/scaled/min_acceleration', f'{medium}/scaled/saturated']
-    return names
+    """The measure columns in CSV order (the keys of `uwarm_manip.outputs`)."""
+    return list(KEYS)
 
 
 def measure_columns(evaluation):
-    """name -> (N,) array for a batch `Evaluation`: measures ((m/s^2)^m), the smallest scaled
-    semi-axis (m/s^2, 0 when saturated, as the node's `min_acceleration`) and the scaled
-    ellipsoid's saturation flag (bool)."""
-    columns = {'kinematic/measure': evaluation.kinematic_measure}
-    for medium in MEDIA:
-        result = evaluation.media[medium]
-        for kind in ELLIPSOIDS:
-            columns[f'{medium}/{kind}/measure'] = result.ellipsoid(kind).measure
-        scaled = result.scaled
-        # the core zeroes a saturated ellipsoid's semi-axes, so this is min_acceleration()
-        columns[f'{medium}/scaled/min_acceleration'] = np.where(scaled.saturated, 0.0,
-                                                                scaled.semi_axes[..., -1])
-        columns[f'{medium}/scaled/saturated'] = scaled.saturated
-    return columns
+    """key -> (N,) array for a batch `Evaluation`, every scalar of `uwarm_manip.outputs`."""
+    return scalar_columns(evaluation)
 
 
 def csv_header(joint_names):
@@ -53,15 +38,16 @@ def stamp_text(stamp_ns):
 
 
 def csv_rows(stamp_ns, q, qd, columns):
-    """CSV text (no header) of one chunk: stamp, q, qd, every measure, saturation 0/1."""
-    names = measure_names()
-    values = np.column_stack([q, qd] + [np.asarray(columns[name], dtype=float)
-                                        for name in names])
-    kinds = [CSV_FLOAT] * (2 * q.shape[1]) + [
-        '%d' if name.endswith('saturated') else CSV_FLOAT for name in names]
+    """CSV text (no header) of one chunk: stamp, q, qd, every measure; flags 0/1, an undefined
+    optional value (NaN) as an empty cell."""
+    values = np.column_stack([q, qd] + [np.asarray(columns[s.key], dtype=float)
+                                        for s in SCALARS])
+    kinds = [CSV_FLOAT] * (2 * q.shape[1]) + ['%d' if s.kind == FLAG else CSV_FLOAT
+                                               for s in SCALARS]
     line = '%s,' + ','.join(kinds) + '\n'
-    return ''.join(line % ((stamp,) + tuple(row))
+    text = ''.join(line % ((stamp,) + tuple(row))
                    for stamp, row in zip(stamp_text(stamp_ns), values.tolist()))
+    return text.replace(',nan', ',')      # inputs are finite: only optional values are NaN
 
 
 @dataclass

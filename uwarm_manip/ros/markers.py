@@ -13,6 +13,7 @@ MIN_DIAMETER_M = 1e-4         # a degenerate (zero) semi-axis is drawn this thin
 TEXT_HEIGHT_M = 0.04          # TEXT marker letter height, m
 ARROW_SHAFT_M = 0.01          # ARROW shaft and head diameters, m
 ARROW_HEAD_M = 0.02
+LINE_WIDTH_M = 0.004          # LINE_STRIP width of a planar capability polygon, m
 
 # RGBA per (medium, kind): water in blues, air in oranges; shape alpha low so nested shapes show.
 COLOURS = {
@@ -23,6 +24,8 @@ COLOURS = {
     ('air', 'scaled'): (1.00, 0.50, 0.05, 0.50),
     ('air', 'shifted'): (0.90, 0.25, 0.25, 0.35),
 }
+# RGBA of the capability zonotope per medium: the exact reachable set, drawn faint.
+CAPABILITY_COLOURS = {'water': (0.20, 0.55, 0.95, 0.15), 'air': (0.95, 0.60, 0.20, 0.15)}
 
 
 def embed(vector, rows):
@@ -74,6 +77,46 @@ def quaternion_to_rotation(quat):
     return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
                      [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
                      [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def zonotope_triangles(center, generators, parallel=1e-12):
+    """Surface of the 3-D zonotope c + sum_i [-1, 1] g_i as triangles (T, 3, 3), outward-wound:
+    for each non-parallel generator pair (i, j), the two parallelogram faces with normals
+    +-u (u = g_i x g_j), each centred at c +- sum_{k != i, j} sign(u.g_k) g_k and spanned by
+    g_i and g_j, as two triangles each. Task coordinates (m/s^2)."""
+    center = np.asarray(center, dtype=float)
+    g = np.asarray(generators, dtype=float)
+    n = len(g)
+    triangles = []
+    for i in range(n):
+        for j in range(i + 1, n):
+            normal = np.cross(g[i], g[j])
+            if not np.linalg.norm(normal) > parallel * np.linalg.norm(g[i]) * np.linalg.norm(g[j]):
+                continue
+            signs = np.sign(g @ normal)
+            signs[[i, j]] = 0.0
+            for side in (1.0, -1.0):
+                middle = center + side * (signs @ g)
+                corners = [middle + a * g[i] + b * g[j]
+                           for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
+                if side < 0:                    # keep the winding outward on both faces
+                    corners = corners[::-1]
+                triangles += [(corners[0], corners[1], corners[2]),
+                              (corners[0], corners[2], corners[3])]
+    return np.array(triangles, dtype=float).reshape(-1, 3, 3)
+
+
+def zonogon_polygon(center, generators):
+    """Closed boundary (K + 1, 2) of the planar zonotope c + sum_i [-1, 1] g_i: the generators
+    turned into the upper half-plane and sorted by angle, walked forward from c - sum g_i and
+    back. Task coordinates (m/s^2)."""
+    g = np.asarray(generators, dtype=float)
+    g = g[np.hypot(g[:, 0], g[:, 1]) > 0.0]
+    upper = np.where(((g[:, 1] < 0) | ((g[:, 1] == 0) & (g[:, 0] < 0)))[:, None], -g, g)
+    ordered = upper[np.argsort(np.arctan2(upper[:, 1], upper[:, 0]), kind='stable')]
+    start = np.asarray(center, dtype=float) - ordered.sum(axis=0)
+    steps = np.concatenate([2.0 * ordered, -2.0 * ordered])
+    return np.vstack([start, start + np.cumsum(steps, axis=0)])
 
 
 def ellipsoid_diameters(semi_axes, rows, marker_scale):

@@ -11,9 +11,13 @@ Topics (node `manipulability_monitor`, no namespace):
   /manipulability_monitor/<medium>/scaled/min_acceleration std_msgs/Float64, smallest semi-axis of
                                                           the scaled ellipsoid, m/s^2 (0 when
                                                           saturated)
+  /manipulability_monitor/<medium>/capability/guaranteed_acceleration, .../max_deceleration
+                                                          std_msgs/Float64, m/s^2 (the latter
+                                                          absent while the tool is still)
   /diagnostics                                            diagnostic_msgs/DiagnosticArray
   /manipulability_monitor/ellipsoids                      visualization_msgs/MarkerArray
-Measures are in the units of the ellipsoid's volume (product of semi-axes, (m/s^2)^m).
+Measures are in the units of the ellipsoid's volume (product of semi-axes, (m/s^2)^m). The
+Float64 topics are the `topic` scalars of `uwarm_manip.outputs` (the one table of outputs).
 """
 import json
 from dataclasses import dataclass, field
@@ -27,10 +31,12 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from ..arm import task_rows
 from ..model.evaluation import ELLIPSOIDS, MEDIA
+from ..outputs import GROUPS, OPTIONAL, SCALARS, FLAG, scalar_values, selected
 from .joint_states import (REJECT_REASONS, JointStateError, joint_state_to_sample,  # noqa: F401
                            seconds_to_time, time_to_seconds, VelocityEstimator)
-from .markers import (ARROW_HEAD_M, ARROW_SHAFT_M, COLOURS, TEXT_HEIGHT_M, embed,
-                      ellipsoid_diameters, ellipsoid_rotation, rotation_to_quaternion)
+from .markers import (ARROW_HEAD_M, ARROW_SHAFT_M, CAPABILITY_COLOURS, COLOURS, LINE_WIDTH_M,
+                      TEXT_HEIGHT_M, embed, ellipsoid_diameters, ellipsoid_rotation,
+                      rotation_to_quaternion, zonogon_polygon, zonotope_triangles)
 
 NODE_NAME = 'manipulability_monitor'
 DIAGNOSTICS_TOPIC = '/diagnostics'
@@ -53,7 +59,9 @@ class OutputConfig:
     """What the monitor publishes and how. base_frame: frame of the markers (the arm's base);
     media / ellipsoids: which measures and markers to publish (order is canonical); marker_scale:
     metres drawn per m/s^2; warn_measure / error_measure: diagnostic thresholds on the scaled
-    water measure (level WARN / ERROR below them; 0 disables); planar: the task space is a plane
+    water measure (level WARN / ERROR below them; 0 disables); warn_guaranteed_acceleration /
+    error_guaranteed_acceleration: the same on the water capability's guaranteed acceleration
+    (m/s^2, may be negative; -inf disables); planar: the task space is a plane
     (flat ellipses); namespace: the node's ROS namespace ('' or '/ns'); hardware_id: the
     diagnostics' hardware id (the arm name); stale_timeout_s: used in the STALE message."""
     base_frame: str = 'base_link'
@@ -63,6 +71,8 @@ class OutputConfig:
     marker_scale: float = 0.002
     warn_measure: float = 0.0
     error_measure: float = 0.0
+    warn_guaranteed_acceleration: float = -np.inf
+    error_guaranteed_acceleration: float = -np.inf
     planar: bool = False
     namespace: str = ''
     hardware_id: str = ''
@@ -84,6 +94,14 @@ class OutputConfig:
         if self.error_measure > self.warn_measure:
             raise ValueError(f'error_measure ({self.error_measure}) must not exceed '
                              f'warn_measure ({self.warn_measure})')
+        for name in ('warn_guaranteed_acceleration', 'error_guaranteed_acceleration'):
+            value = getattr(self, name)
+            if np.isnan(value) or value == np.inf:
+                raise ValueError(f'{name}: must be a number of m/s^2 or -inf (off), got {value}')
+        if self.error_guaranteed_acceleration > self.warn_guaranteed_acceleration:
+            raise ValueError(f'error_guaranteed_acceleration '
+                             f'({self.error_guaranteed_acceleration}) must not exceed '
+                             f'warn_guaranteed_acceleration ({self.warn_guaranteed_acceleration})')
         if self.namespace and not self.namespace.startswith('/'):
             object.__setattr__(self, 'namespace', '/' + self.namespace)
         object.__setattr__(self, 'namespace', self.namespace.rstrip('/'))
@@ -100,6 +118,11 @@ class OutputConfig:
     def prefix(self):
         """The node's private topic prefix (what `~` resolves to)."""
         return f'{self.namespace}/{self.node_name}'
+
+    @property
+    def topic_scalars(self):
+        """The scalars published as Float64 (selected media and ellipsoid kinds, capability)."""
+        return selected(self.media, self.ellipsoids + ('capability',), topics_only=True)
 
 
 @dataclass(frozen=True)
@@ -129,16 +152,21 @@ def message_class(type_name):
     return getattr(__import__(f'{package}.msg', fromlist=[name]), name)
 
 
+def scalar_topic(config, key):
+    """The Float64 topic of an output key such as 'water/scaled/measure'."""
+    return f'{config.prefix}/{key}'
+
+
 def measure_topic(config, medium, kind):
-    return f'{config.prefix}/{medium}/{kind}/measure'
+    return scalar_topic(config, f'{medium}/{kind}/measure')
 
 
 def min_acceleration_topic(config, medium):
-    return f'{config.prefix}/{medium}/scaled/min_acceleration'
+    return scalar_topic(config, f'{medium}/scaled/min_acceleration')
 
 
 def kinematic_topic(config):
-    return f'{config.prefix}/kinematic/measure'
+    return scalar_topic(config, 'kinematic/measure')
 
 
 def markers_topic(config):
@@ -147,12 +175,7 @@ def markers_topic(config):
 
 def output_topics(config):
     """Every topic `build_messages` publishes on -> its ROS type name, in publication order."""
-    topics = {kinematic_topic(config): FLOAT64}
-    for medium in config.media:
-        for kind in config.ellipsoids:
-            topics[measure_topic(config, medium, kind)] = FLOAT64
-        if 'scaled' in config.ellipsoids:
-            topics[min_acceleration_topic(config, medium)] = FLOAT64
+    topics = {scalar_topic(config, s.key): FLOAT64 for s in config.topic_scalars}
     topics[DIAGNOSTICS_TOPIC] = 'diagnostic_msgs/msg/DiagnosticArray'
     topics[markers_topic(config)] = 'visualization_msgs/msg/MarkerArray'
     return topics
@@ -187,41 +210,56 @@ def _status_values(status):
     return values
 
 
+def _scalar_text(scalar, value):
+    if scalar.kind == FLAG:
+        return value != 0.0
+    if scalar.kind == OPTIONAL and np.isnan(value):
+        return 'null'
+    return float(value)
+
+
 def _evaluation_values(evaluation):
+    """Diagnostics values: the state, every scalar of the output table, and the vectors
+    behind them (bias, semi-axes, centres, torque margins)."""
     e = evaluation
     values = [('joint_names', ','.join(e.joint_names)), ('q', e.q), ('qd', e.qd),
-              ('water_current', e.current), ('ee_position', e.ee_position),
-              ('kinematic/measure', float(e.kinematic_measure))]
+              ('water_current', e.current), ('ee_position', e.ee_position)]
+    values += [(s.key, _scalar_text(s, v)) for s, v in zip(SCALARS, scalar_values(e))]
     for medium in MEDIA:
         result = e.media[medium]
         values.append((f'{medium}/bias', result.bias))
         for kind in ELLIPSOIDS:
             ellipsoid = result.ellipsoid(kind)
-            values += [(f'{medium}/{kind}/measure', float(ellipsoid.measure)),
-                       (f'{medium}/{kind}/semi_axes', ellipsoid.semi_axes),
+            values += [(f'{medium}/{kind}/semi_axes', ellipsoid.semi_axes),
                        (f'{medium}/{kind}/center', ellipsoid.center)]
-        values += [(f'{medium}/scaled/min_acceleration', min_acceleration(result.scaled)),
-                   (f'{medium}/scaled/saturated', bool(result.scaled.saturated)),
-                   (f'{medium}/scaled/torque_margin', result.scaled.torque_margin)]
+        values.append((f'{medium}/scaled/torque_margin', result.scaled.torque_margin))
     return values
 
 
 def diagnostic_level(evaluation, config):
-    """(level, message) from saturation and the thresholds on the scaled water measure."""
-    water = evaluation.media['water'].scaled
-    measure = float(water.measure)
-    if water.saturated:
-        joints = [name for name, margin in zip(evaluation.joint_names, water.torque_margin)
-                  if margin <= 0.0]
+    """(level, message) from saturation, the thresholds on the scaled water measure and those
+    on the water capability's guaranteed acceleration (the worst of them)."""
+    water = evaluation.media['water']
+    measure = float(water.scaled.measure)
+    guaranteed = float(water.capability.guaranteed_acceleration)
+    if water.scaled.saturated:
+        joints = [name for name, margin in zip(evaluation.joint_names,
+                                               water.scaled.torque_margin) if margin <= 0.0]
         return DiagnosticStatus.ERROR, (f'saturated in water: joint(s) {", ".join(joints)} '
                                         f'cannot hold the bias torque')
-    if measure < config.error_measure:
-        return DiagnosticStatus.ERROR, (f'scaled water measure {measure:.4g} below '
-                                        f'error_measure {config.error_measure:.4g}')
-    if measure < config.warn_measure:
-        return DiagnosticStatus.WARN, (f'scaled water measure {measure:.4g} below '
-                                       f'warn_measure {config.warn_measure:.4g}')
-    return DiagnosticStatus.OK, f'scaled water measure {measure:.4g}'
+    checks = ((measure, config.error_measure, config.warn_measure, 'scaled water measure',
+               'measure'),
+              (guaranteed, config.error_guaranteed_acceleration,
+               config.warn_guaranteed_acceleration, 'guaranteed water acceleration',
+               'guaranteed_acceleration'))
+    for value, error, _, label, name in checks:
+        if value < error:
+            return DiagnosticStatus.ERROR, f'{label} {value:.4g} below error_{name} {error:.4g}'
+    for value, _, warn, label, name in checks:
+        if value < warn:
+            return DiagnosticStatus.WARN, f'{label} {value:.4g} below warn_{name} {warn:.4g}'
+    return DiagnosticStatus.OK, (f'scaled water measure {measure:.4g}, guaranteed water '
+                                 f'acceleration {guaranteed:.4g} m/s^2')
 
 
 def _diagnostics(stamp, config, level, message, values):
@@ -294,14 +332,42 @@ def _ellipsoid_markers(evaluation, stamp, config, medium, kind, label_index):
     return markers
 
 
+def _capability_marker(evaluation, stamp, config, medium):
+    """The capability zonotope at the tool point, `marker_scale` metres per m/s^2: a
+    TRIANGLE_LIST mesh of its parallelogram faces (spatial task space) or a LINE_STRIP polygon
+    (planar), namespace '<medium>/capability'."""
+    capability = evaluation.media[medium].capability
+    rows = task_rows(evaluation.task_space)
+    tool = np.asarray(evaluation.ee_position, dtype=float)
+    colour = CAPABILITY_COLOURS[medium]
+    ns = f'{medium}/capability'
+    if len(rows) == 3:
+        marker = _marker(config, stamp, ns, Marker.TRIANGLE_LIST, colour)
+        vertices = zonotope_triangles(capability.center, capability.generators).reshape(-1, 3)
+        marker.scale.x = marker.scale.y = marker.scale.z = 1.0
+    elif len(rows) == 2:
+        marker = _marker(config, stamp, ns, Marker.LINE_STRIP, colour[:3] + (1.0,))
+        polygon = zonogon_polygon(capability.center, capability.generators)
+        vertices = np.zeros((len(polygon), 3))
+        vertices[:, rows] = polygon
+        marker.scale.x = LINE_WIDTH_M
+    else:
+        return _delete(config, stamp, ns)
+    placed = tool + vertices * config.marker_scale
+    marker.points = [Point(x=x, y=y, z=z) for x, y, z in placed.tolist()]
+    return marker
+
+
 def marker_array(evaluation, stamp, config):
     """The MarkerArray of one state: per selected medium and kind a SPHERE (namespace
     '<medium>/<kind>', DELETE when saturated), for 'shifted' an ARROW from the tool point to the
-    shifted centre ('<medium>/shifted/shift'), and a TEXT label ('<medium>/<kind>/label')."""
+    shifted centre ('<medium>/shifted/shift'), and a TEXT label ('<medium>/<kind>/label'); per
+    medium the capability zonotope ('<medium>/capability')."""
     markers = []
     pairs = [(m, k) for m in config.media for k in config.ellipsoids]
     for index, (medium, kind) in enumerate(pairs):
         markers += _ellipsoid_markers(evaluation, stamp, config, medium, kind, index)
+    markers += [_capability_marker(evaluation, stamp, config, medium) for medium in config.media]
     return MarkerArray(markers=markers)
 
 
@@ -326,16 +392,12 @@ def _check_sample(evaluation, config):
 
 
 def _measure_messages(evaluation, config):
-    out = [(kinematic_topic(config), Float64(data=float(evaluation.kinematic_measure)))]
-    for medium in config.media:
-        result = evaluation.media[medium]
-        for kind in config.ellipsoids:
-            out.append((measure_topic(config, medium, kind),
-                        Float64(data=float(result.ellipsoid(kind).measure))))
-        if 'scaled' in config.ellipsoids:
-            out.append((min_acceleration_topic(config, medium),
-                        Float64(data=min_acceleration(result.scaled))))
-    return out
+    """Float64 messages of the configured scalars; an undefined optional value (NaN) is not
+    published."""
+    scalars = config.topic_scalars
+    return [(scalar_topic(config, scalar.key), Float64(data=float(value)))
+            for scalar, value in zip(scalars, scalar_values(evaluation, scalars).tolist())
+            if value == value]
 
 
 def build_messages(evaluation, stamp, config, status, markers=True, diagnostics=True,

@@ -50,6 +50,11 @@ PARAMETERS = {
                      (0.0, 1e300), False),
     'error_measure': (0.0, 'diagnostics ERROR below this scaled water measure (0 = off)',
                       (0.0, 1e300), False),
+    'warn_guaranteed_acceleration': (-math.inf, 'diagnostics WARN below this guaranteed water '
+                                     'acceleration of the capability set, m/s^2 (may be negative; '
+                                     '-.inf = off)', None, False),
+    'error_guaranteed_acceleration': (-math.inf, 'diagnostics ERROR below this guaranteed water '
+                                      'acceleration, m/s^2 (-.inf = off)', None, False),
     'stale_timeout_s': (0.5, 'diagnostics STALE and markers deleted when no valid JointState '
                         'arrived for this long, s', (1e-3, 3600.0), False),
 }
@@ -65,7 +70,7 @@ def descriptor(name):
         desc.floating_point_range = [FloatingPointRange(from_value=float(limits[0]),
                                                         to_value=float(limits[1]), step=0.0)]
         desc.dynamic_typing = True
-    if name == 'water_current':
+    if name in ('water_current', 'warn_guaranteed_acceleration', 'error_guaranteed_acceleration'):
         desc.dynamic_typing = True
     return desc
 
@@ -103,6 +108,14 @@ def _number(name, value):
         raise ValueError(f'{name}: must be a number in [{limits[0]:g}, {limits[1]:g}], '
                          f'got {value!r}')
     return value
+
+
+def _threshold(name, value):
+    """A threshold in m/s^2: a number, or -inf for off."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value) \
+            or value == math.inf:
+        raise ValueError(f'{name}: must be a number of m/s^2 or -.inf (off), got {value!r}')
+    return float(value)
 
 
 def _cpu(name, value):
@@ -150,6 +163,10 @@ def settings_from(values, arm):
             marker_scale=_number('marker_scale', values['marker_scale']),
             warn_measure=_number('warn_measure', values['warn_measure']),
             error_measure=_number('error_measure', values['error_measure']),
+            warn_guaranteed_acceleration=_threshold('warn_guaranteed_acceleration',
+                                                    values['warn_guaranteed_acceleration']),
+            error_guaranteed_acceleration=_threshold('error_guaranteed_acceleration',
+                                                     values['error_guaranteed_acceleration']),
             stale_timeout_s=_number('stale_timeout_s', values['stale_timeout_s']))
     except TypeError as exc:
         raise ValueError(f'bad parameter type: {exc}') from None

@@ -12,12 +12,15 @@ from ..model.evaluation import MEDIA
 MEDIUM_COLOURS = {'water': '#1f5fd6', 'air': '#e07b10'}
 PANELS = (('scaled', 'scaled measure (m/s$^2$)$^m$'),
           ('inertia_only', 'inertia-only = shifted measure (m/s$^2$)$^m$'),
-          ('min_acceleration', 'min acceleration, scaled (m/s$^2$)'))
+          ('min_acceleration', 'min acceleration, scaled (m/s$^2$)'),
+          ('guaranteed_acceleration', 'guaranteed acceleration,\ncapability (m/s$^2$)'))
 
 
 def _column(medium, panel):
     if panel == 'min_acceleration':
         return f'{medium}/scaled/min_acceleration'
+    if panel == 'guaranteed_acceleration':
+        return f'{medium}/capability/guaranteed_acceleration'
     return f'{medium}/{panel}/measure'
 
 
@@ -97,7 +100,7 @@ def write_plot(keeper, path, title):
     from matplotlib import pyplot
 
     t0 = keeper.time[0] if len(keeper.time) else 0.0
-    figure, axes = pyplot.subplots(len(PANELS), 1, sharex=True, figsize=(10, 8.5),
+    figure, axes = pyplot.subplots(len(PANELS), 1, sharex=True, figsize=(10, 10.5),
                                    constrained_layout=True)
     for axis, (panel, label) in zip(axes, PANELS):
         for medium in MEDIA:
@@ -108,6 +111,8 @@ def write_plot(keeper, path, title):
                 for k, (start, end) in enumerate(keeper.stretches(medium)):
                     axis.axvspan(start - t0, max(end, start) - t0, color=colour, alpha=0.15,
                                  lw=0, label=f'{medium} saturated' if k == 0 else None)
+        if panel == 'guaranteed_acceleration':      # below 0: zero acceleration unreachable
+            axis.axhline(0.0, color='k', lw=0.8)
         axis.set_ylabel(label)
         axis.grid(alpha=0.3)
         axis.legend(loc='best', fontsize=8)

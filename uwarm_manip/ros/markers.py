@@ -86,24 +86,23 @@ def zonotope_triangles(center, generators, parallel=1e-12):
     g_i and g_j, as two triangles each. Task coordinates (m/s^2)."""
     center = np.asarray(center, dtype=float)
     g = np.asarray(generators, dtype=float)
-    n = len(g)
-    triangles = []
-    for i in range(n):
-        for j in range(i + 1, n):
-            normal = np.cross(g[i], g[j])
-            if not np.linalg.norm(normal) > parallel * np.linalg.norm(g[i]) * np.linalg.norm(g[j]):
-                continue
-            signs = np.sign(g @ normal)
-            signs[[i, j]] = 0.0
-            for side in (1.0, -1.0):
-                middle = center + side * (signs @ g)
-                corners = [middle + a * g[i] + b * g[j]
-                           for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
-                if side < 0:                    # keep the winding outward on both faces
-                    corners = corners[::-1]
-                triangles += [(corners[0], corners[1], corners[2]),
-                              (corners[0], corners[2], corners[3])]
-    return np.array(triangles, dtype=float).reshape(-1, 3, 3)
+    i, j = np.triu_indices(len(g), 1)
+    normals = np.cross(g[i], g[j])
+    lengths = np.linalg.norm(g, axis=1)
+    keep = np.linalg.norm(normals, axis=1) > parallel * lengths[i] * lengths[j]
+    i, j, normals = i[keep], j[keep], normals[keep]
+    signs = np.sign(normals @ g.T)                                   # (K, n)
+    pairs = np.arange(len(i))
+    signs[pairs, i] = signs[pairs, j] = 0.0
+    shift = signs @ g                                                # (K, 3)
+    # corners (-,-), (+,-), (+,+), (-,+) in the (g_i, g_j) plane: counter-clockwise about +u
+    a = np.array([-1.0, 1.0, 1.0, -1.0])[None, :, None]
+    b = np.array([-1.0, -1.0, 1.0, 1.0])[None, :, None]
+    span = a * g[i][:, None, :] + b * g[j][:, None, :]              # (K, 4, 3)
+    plus = center + shift[:, None, :] + span
+    minus = (center - shift[:, None, :] + span)[:, ::-1]           # reversed: outward on -u
+    faces = np.concatenate([plus, minus])                           # (2K, 4, 3)
+    return np.concatenate([faces[:, [0, 1, 2]], faces[:, [0, 2, 3]]]).reshape(-1, 3, 3)
 
 
 def zonogon_polygon(center, generators):

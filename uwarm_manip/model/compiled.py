@@ -87,6 +87,10 @@ class CompiledModel:
             raise ValueError(f'arm {arm.name} ({arm.source}): {exc}') from None
         self.size = self.core.size
         self.fields = {name: (offset, tuple(shape)) for name, offset, shape in self.core.layout}
+        # name -> (index or slice into a sample's row, shape of the field), for the views
+        self.views = {name: (offset, shape) if not shape else
+                      (slice(offset, offset + int(np.prod(shape))), shape)
+                      for name, (offset, shape) in self.fields.items()}
         for value in vars(self).values():
             if isinstance(value, np.ndarray):
                 value.setflags(write=False)

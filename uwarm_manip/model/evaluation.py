@@ -114,7 +114,7 @@ class Evaluation:
     """Everything the model says about one state or a batch of states, water and air side by
     side (fields in the module docstring). `values` is the read-only (size,) or (N, size)
     buffer; `fields` maps names to (offset, shape) in it."""
-    __slots__ = ('joint_names', 'task_space', 'values', 'fields', '_media')
+    __slots__ = ('joint_names', 'task_space', 'values', 'fields', '_views', '_media')
     q = _View('q')
     qd = _View('qd')
     current = _View('current')
@@ -132,6 +132,7 @@ class Evaluation:
         self.joint_names = model.joint_names
         self.task_space = model.task_space
         self.fields = model.fields
+        self._views = model.views
         values.setflags(write=False)
         self.values = values
         self._media = None
@@ -139,8 +140,8 @@ class Evaluation:
     @classmethod
     def _like(cls, other, values):
         record = object.__new__(cls)
-        record.joint_names, record.task_space, record.fields = (other.joint_names,
-                                                                other.task_space, other.fields)
+        record.joint_names, record.task_space = other.joint_names, other.task_space
+        record.fields, record._views = other.fields, other._views
         values.setflags(write=False)
         record.values, record._media = values, None
         return record
@@ -158,12 +159,13 @@ class Evaluation:
         return None if self.values.ndim == 1 else self.values.shape[0]
 
     def _view(self, name):
-        offset, shape = self.fields[name]
+        where, shape = self._views[name]
         values = self.values
-        if not shape:
-            return values[..., offset]
-        size = math.prod(shape)
-        return values[..., offset:offset + size].reshape(values.shape[:-1] + shape)
+        if values.ndim == 1:
+            part = values[where]
+            return part.reshape(shape) if len(shape) > 1 else part
+        part = values[:, where]
+        return part.reshape((len(values),) + shape) if len(shape) > 1 else part
 
     def sample(self, index):
         """The single-sample Evaluation at `index` of a batch (or a sub-batch for a slice)."""

@@ -137,8 +137,8 @@ def merged_by_parallel_axis(group):
     return total, com, inertia, cylinders, sum(volumes), cob
 
 
-def build(text, hydro, **chain):
-    robot = parse_urdf(text, 'test.urdf')
+def build(text, hydro, strict=False, warn=None, **chain):
+    robot = parse_urdf(text, 'test.urdf', warn=warn, strict=strict)
     return arm_from_urdf(robot, hydrodynamics_from_dict(hydro, 'test_hydro.yaml',
                                                         default_name=robot.name), **chain)
 
@@ -250,10 +250,6 @@ def edit(old, new, count=1):
 BAD_URDF = [
     ('xml', PAPER[:-20], 'test.urdf: not valid XML'),
     ('root', '<robt name="x"/>', "test.urdf: /robt: the root element must be <robot>"),
-    ('unknown element', edit('<link name="link1">', '<link name="link1"><foo/>'),
-     f"test.urdf: {L1}/foo: unknown element (allowed here: <inertial>, <visual>, <collision>)"),
-    ('unknown attribute', edit('<origin xyz="1 0 0"', '<origin xzy="1 0 0"'),
-     f"{J2}/origin: unknown attribute(s) xzy (allowed: rpy, xyz)"),
     ('numbers', edit('<origin xyz="1 0 0"', '<origin xyz="1 0"'),
      f"{J2}/origin/@xyz: '1 0' must be 3 finite number(s)"),
     ('nan', edit('<origin xyz="1 0 0"', '<origin xyz="1 nan 0"'),
@@ -263,11 +259,9 @@ BAD_URDF = [
     ('xacro element', edit('<robot name="paper_2link">',
                            '<robot name="paper_2link" xmlns:xacro="http://www.ros.org/wiki/xacro">'
                            '<xacro:property name="l" value="1"/>'),
-     "namespaced element (unexpanded xacro? run xacro first)"),
+     "/robot/xacro:property: xacro element (unexpanded xacro?"),
     ('undeclared xacro', edit('<link name="base_link"/>', '<xacro:include filename="a"/>'),
      "unexpanded xacro? run xacro first"),
-    ('text', edit('<mass value="84.8230016469244"/>', '<mass value="84.8230016469244">3</mass>'),
-     f"{L1}/inertial/mass: unexpected text '3'"),
     ('no effort', edit('<limit effort="1500" velocity="1.0"', '<limit velocity="1.0"'),
      f"test.urdf: {J2}/limit: has no <limit effort=\"...\">: the torque (force) limit is "
      f"needed for manipulability"),
@@ -297,14 +291,14 @@ BAD_URDF = [
     ('inertia attribute', edit('ixx="0.4241150082346222" ', ''),
      f"{L1}/inertial/inertia: missing attribute(s) ixx"),
     ('two inertials', edit('</inertial>', '</inertial><inertial/>'),
-     f"{L1}/inertial: appears 2 times (at most once)"),
+     f"{L1}/inertial: appears 2 times with different content (at most once)"),
     ('cylinder radius', edit('<cylinder radius="0.1"', '<cylinder radius="0"'),
      f"{L1}/collision[1]/geometry/cylinder/@radius: must be positive, got 0.0"),
     ('two shapes', edit('<cylinder radius="0.1" length="1"/>',
                         '<cylinder radius="0.1" length="1"/><sphere radius="1"/>'),
      f"{L1}/collision[1]/geometry: must hold exactly one shape, got 2"),
     ('shape', edit('<cylinder radius="0.1" length="1"/>', '<capsule radius="0.1" length="1"/>'),
-     f"{L1}/collision[1]/geometry/capsule: unknown element (allowed here: <cylinder>, <box>, "
+     f"{L1}/collision[1]/geometry/capsule: unknown geometry (URDF has <cylinder>, <box>, "
      f"<sphere>, <mesh>)"),
     ('duplicate link', edit('<link name="link2">', '<link name="link1"/><link name="link2">'),
      "/robot/link[@name='link1']: a second <link> named 'link1'"),
@@ -366,4 +360,4 @@ def test_ignored_elements_are_checked_for_their_attributes():
     with pytest.raises(ArmFileError, match=rf"{J2.replace('[', '.').replace(']', '.')}"
                                            r"/dynamics: unknown attribute\(s\) stiffness"):
         build(edit('<child link="link2"/>', '<child link="link2"/><dynamics stiffness="1"/>'),
-              PAPER_HYDRO)
+              PAPER_HYDRO, strict=True)

@@ -56,6 +56,33 @@ def _start(overrides):
         rclpy.shutdown(context=context)
 
 
+def test_the_node_logs_description_warnings(monkeypatch):
+    """Without strict_description, what urdfdom ignores is logged once and the node starts."""
+    logged = []
+
+    class Recorder:
+        def __init__(self, real):
+            self.real = real
+
+        def __getattr__(self, name):
+            return getattr(self.real, name)
+
+        def warning(self, message, **kwargs):
+            logged.append(message)
+            return self.real.warning(message, **kwargs)
+
+    original = ManipulabilityMonitor.get_logger
+    monkeypatch.setattr(ManipulabilityMonitor, 'get_logger',
+                        lambda self: Recorder(original(self)))
+    arm = _start([Parameter('robot_description',
+                            value=DESCRIPTION.replace('<axis', '<foo/><axis', 1)), URDF_ROUTE[1]])
+    assert arm.dof == 6
+    assert [m for m in logged if 'foo' in m] == [
+        "parameter robot_description: /robot/joint[@name='shoulder_yaw_joint']/foo: unknown "
+        "element, ignored (URDF has here: <origin>, <parent>, <child>, <axis>, <limit>, <mimic>, "
+        "<dynamics>, <calibration>, <safety_controller>)"]
+
+
 def test_tip_link_parameter_shortens_the_chain():
     arm = _start(URDF_ROUTE + [Parameter('tip_link', value='wrist_pitch_link')])
     assert arm.joint_names[-1] == 'wrist_pitch_joint' and arm.dof == 5
@@ -67,12 +94,20 @@ def test_tip_link_parameter_shortens_the_chain():
      'parameters arm_file and robot_description: give one, not both'),
     ([URDF_ROUTE[1]], 'parameter hydrodynamics_file: only used with robot_description'),
     ([Parameter('tip_link', value='x')], 'parameter tip_link: only used with robot_description'),
-    ([Parameter('robot_description', value=DESCRIPTION.replace('<axis', '<axes')),
+    ([Parameter('robot_description', value=DESCRIPTION.replace('<axis xyz="0 0 1"',
+                                                                '<axis xyz="0 0 q"', 1)),
       URDF_ROUTE[1]],
-     "parameter robot_description: /robot/joint[@name='shoulder_yaw_joint']/axes: unknown "
-     "element"),
+     "parameter robot_description: /robot/joint[@name='shoulder_yaw_joint']/axis/@xyz: "
+     "'0 0 q' must be 3 finite number(s)"),
     (URDF_ROUTE + [Parameter('base_link', value='nope')],
      "parameter robot_description: /robot: base_link 'nope' is not a link of robot"),
+    ([Parameter('robot_description', value=DESCRIPTION.replace('<axis', '<foo/><axis', 1)),
+      URDF_ROUTE[1], Parameter('strict_description', value=True)],
+     "parameter robot_description: /robot/joint[@name='shoulder_yaw_joint']/foo: unknown "
+     "element, ignored (URDF has here: <origin>, <parent>, <child>, <axis>, <limit>, <mimic>, "
+     "<dynamics>, <calibration>, <safety_controller>) (an error in strict mode)"),
+    ([Parameter('strict_description', value=True)],
+     'parameter strict_description: only used with robot_description'),
 ])
 def test_bad_arm_selection_is_refused_at_start(overrides, message):
     with pytest.raises(ArmFileError) as error:

@@ -89,15 +89,28 @@ def add_arm_arguments(parser):
                                            "file's chain.base_link, else the URDF root)")
     group.add_argument('--tip-link', help="end-effector link of the --urdf chain (default: the "
                                           "hydro file's chain.tip_link, else the only leaf)")
+    group.add_argument('--strict', action='store_true',
+                       help='make the --urdf reader\'s warnings (elements and attributes that '
+                            'urdfdom ignores, identical duplicates) errors')
+
+
+def warning_printer(command):
+    """The `warn` of a sub-command: one `uwarm-manip <command>: warning: ...` line on stderr."""
+    def warn(message):
+        print(f'uwarm-manip {command}: warning: {message}', file=sys.stderr)
+    return warn
 
 
 def load_arm_from_args(args):
-    """The `Arm` selected by the `add_arm_arguments` options; bad files raise UsageError."""
+    """The `Arm` selected by the `add_arm_arguments` options; bad files raise UsageError,
+    warnings are printed to stderr."""
     from .arm_file import ArmFileError
     if getattr(args, 'urdf', None) is None:
         for option in ('hydro', 'base_link', 'tip_link'):
             if getattr(args, option, None) is not None:
                 raise UsageError(f'--{option.replace("_", "-")} goes with --urdf')
+        if getattr(args, 'strict', False):
+            raise UsageError('--strict goes with --urdf')
         if getattr(args, 'arm', None) is None:
             raise UsageError('give --arm FILE, or --urdf FILE --hydro FILE')
         return _load_arm(args)
@@ -108,7 +121,8 @@ def load_arm_from_args(args):
     from .urdf import load_urdf_arm
     try:
         return load_urdf_arm(_input_path(args.urdf), _input_path(args.hydro), args.base_link,
-                             args.tip_link)
+                             args.tip_link, warn=warning_printer(getattr(args, 'command', None) or 'arm'),
+                             strict=args.strict)
     except ArmFileError as exc:
         raise UsageError(str(exc)) from None
 

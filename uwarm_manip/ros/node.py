@@ -78,14 +78,26 @@ URDF_PARAMETERS = {
 }
 
 
+STRICT_DESCRIPTION = ('strict_description', 'make the robot_description reader\'s warnings '
+                      '(elements and attributes that urdfdom ignores, identical duplicates) '
+                      'errors that stop the node at start-up')
+
+
 def load_arm_from_params(node):
     """The arm the node evaluates, from its parameters: `arm_file`, or `robot_description` +
-    `hydrodynamics_file` [+ `base_link`, `tip_link`] (joint names are then the URDF's).
-    Raises ArmFileError."""
+    `hydrodynamics_file` [+ `base_link`, `tip_link`, `strict_description`] (joint names are
+    then the URDF's). Warnings are logged; raises ArmFileError."""
     node.declare_parameter('arm_file', PARAMETERS['arm_file'][0], descriptor('arm_file'))
     for name, description in URDF_PARAMETERS.items():
         node.declare_parameter(name, '', ParameterDescriptor(
             name=name, description=description, read_only=True))
+    name, description = STRICT_DESCRIPTION
+    node.declare_parameter(name, False, ParameterDescriptor(
+        name=name, description=description, read_only=True))
+    strict = node.get_parameter(name).value
+    if not isinstance(strict, bool):
+        raise ArmFileError(f'parameter {name}: must be true or false, got {strict!r}')
+    warn = node.get_logger().warning
     path = node.get_parameter('arm_file').value
     urdf, hydro, base, tip = (node.get_parameter(name).value for name in URDF_PARAMETERS)
     if urdf:
@@ -94,9 +106,11 @@ def load_arm_from_params(node):
         if not hydro:
             raise ArmFileError('parameter hydrodynamics_file: required with robot_description '
                                '(the water data a URDF has no place for)')
-        return urdf_description_arm(parse_urdf(urdf, source='parameter robot_description'),
-                                    resolve_user_path(hydro), base or None, tip or None)
-    for name, value in (('hydrodynamics_file', hydro), ('base_link', base), ('tip_link', tip)):
+        robot = parse_urdf(urdf, source='parameter robot_description', warn=warn, strict=strict)
+        return urdf_description_arm(robot, resolve_user_path(hydro), base or None, tip or None,
+                                    warn=warn)
+    for name, value in (('hydrodynamics_file', hydro), ('base_link', base), ('tip_link', tip),
+                        ('strict_description', strict)):
         if value:
             raise ArmFileError(f'parameter {name}: only used with robot_description')
     if not isinstance(path, str) or not path:

@@ -1,0 +1,432 @@
+"""The URDF reader: XML text -> `Robot` (links and joints by name), lenient where urdfdom is.
+
+xml.etree against the URDF elements and attributes of the ROS URDF XML specification. What
+urdfdom (the reference parser, used by robot_state_publisher, MoveIt, Pinocchio) ignores is
+skipped with one warning line each, naming the element path in XPath form: an unknown element
+or attribute (`<material>` or `<surface>` inside `<collision>`, `<origin>` directly in
+`<link>`), stray text, an identical duplicate of a single element (two equal `<origin>`s). What
+the model uses stays strict: a duplicate with different values, a malformed number, a missing
+attribute, an unexpanded xacro element are `ArmFileError`s
+`source: /robot/joint[@name='j2']/limit: problem`. With `strict`, warnings are errors too.
+
+A revolute or prismatic joint whose `<limit lower>` equals `upper` cannot move: it is read as a
+fixed joint placed at that value (anchors, finger tips). Elements of URDF that carry nothing
+this model uses are skipped: <visual>, <material>, <transmission>, <gazebo>, <ros2_control>,
+a joint's <calibration>, <safety_controller>; a joint's <dynamics> is read (damping, friction)
+and used only when the hydrodynamics file asks for it. Units SI, frames as in the URDF.
+"""
+from dataclasses import dataclass
+from typing import Dict, Optional, Tuple
+import xml.etree.ElementTree as ElementTree
+
+import numpy as np
+
+from .arm_file import ArmFileError, FileReader, open_text
+from .load_warnings import resolve_warn
+from .spatial import homogeneous, rigid_body_inertia, rpy_matrix, skew
+
+JOINT_TYPES = ('revolute', 'continuous', 'prismatic', 'fixed', 'floating', 'planar')
+MOVING = {'revolute': 'revolute', 'continuous': 'revolute', 'prismatic': 'prismatic'}
+GEOMETRIES = {'cylinder': ('radius', 'length'), 'box': ('size',), 'sphere': ('radius',),
+              'mesh': ('filename', 'scale')}
+XACRO_NAMESPACE = '{http://www.ros.org/wiki/xacro}'
+# Elements of URDF that carry nothing this model uses (skipped with their contents).
+_SKIPPED_ROBOT = ('material', 'transmission', 'gazebo', 'ros2_control')
+_JOINT_IGNORED = {'calibration': ('rising', 'falling', 'reference_position'),
+                  'safety_controller': ('soft_lower_limit', 'soft_upper_limit', 'k_position',
+                                        'k_velocity')}
+
+
+def joint_motion(kind, axis, value):
+    """4x4 motion of a joint of `kind` ('revolute' | 'continuous' | 'prismatic') by `value`
+    (rad | m) about / along the unit `axis`, in the joint frame."""
+    out = np.eye(4)
+    if kind == 'prismatic':
+        out[:3, 3] = value * axis
+    else:
+        k = skew(axis)
+        out[:3, :3] = np.eye(3) + np.sin(value) * k + (1.0 - np.cos(value)) * k @ k
+    return out
+
+
+@dataclass(frozen=True)
+class Inertial:
+    """<inertial>: mass (kg) and inertia (kg m^2, about the COM) in the link frame."""
+    mass: float
+    com: np.ndarray
+    inertia: np.ndarray
+
+    @property
+    def spatial_inertia(self):
+        return rigid_body_inertia(self.mass, self.com, self.inertia)
+
+
+@dataclass(frozen=True)
+class Collision:
+    """<collision>: `kind` of geometry, `pose` (4x4, the collision frame in the link frame),
+    `size` (cylinder: radius, length; box: x, y, z; sphere: radius; mesh: empty). For a
+    cylinder, its axis end points (m, link frame) and radius (the URDF cylinder lies along its
+    collision frame's z, centred on its origin)."""
+    path: str
+    kind: str
+    pose: np.ndarray
+    size: Tuple[float, ...] = ()
+    start: Optional[np.ndarray] = None
+    end: Optional[np.ndarray] = None
+    radius: Optional[float] = None
+
+
+@dataclass(frozen=True)
+class UrdfLink:
+    name: str
+    path: str
+    inertial: Optional[Inertial]
+    collisions: Tuple[Collision, ...]
+
+
+@dataclass(frozen=True)
+class Mimic:
+    """<mimic joint multiplier offset>: position = multiplier * q[joint] + offset."""
+    joint: str
+    multiplier: float
+    offset: float
+
+
+@dataclass(frozen=True)
+class UrdfJoint:
+    """<joint>: origin (4x4, child frame in parent frame at q = 0), unit axis, effort (None =
+    no <limit effort>), lower / upper (None = not given), damping / friction of <dynamics>
+    (None = not given), mimic (None or a Mimic). A revolute or prismatic joint with lower ==
+    upper has type 'fixed' and its origin includes the motion to that value; `declared_type`
+    keeps the URDF's type."""
+    name: str
+    path: str
+    type: str
+    parent: str
+    child: str
+    origin: np.ndarray
+    axis: np.ndarray
+    effort: Optional[float]
+    mimic: Optional[Mimic]
+    lower: Optional[float] = None
+    upper: Optional[float] = None
+    damping: Optional[float] = None
+    friction: Optional[float] = None
+    declared_type: str = ''
+
+    @property
+    def movable(self):
+        return self.type in MOVING
+
+    def clamp(self, value):
+        """`value` clamped into [lower, upper] (continuous joints: unchanged)."""
+        if self.type == 'continuous':
+            return value
+        lower = -np.inf if self.lower is None else self.lower
+        upper = np.inf if self.upper is None else self.upper
+        return float(min(max(value, lower), upper))
+
+    def motion(self, value):
+        """The 4x4 child frame in the parent frame with the joint at `value` (rad | m)."""
+        return self.origin @ joint_motion(self.type, self.axis, value)
+
+
+@dataclass(frozen=True)
+class Robot:
+    """A parsed URDF: links and joints by name; `parent_joint[link]` the joint whose child it is,
+    `child_joints[link]` the joints it is the parent of (document order)."""
+    name: str
+    source: str
+    links: Dict[str, UrdfLink]
+    joints: Dict[str, UrdfJoint]
+    parent_joint: Dict[str, str]
+    child_joints: Dict[str, Tuple[str, ...]]
+
+    def error(self, path, problem):
+        return ArmFileError(f'{self.source}: {path}: {problem}')
+
+    @property
+    def roots(self):
+        return [name for name in self.links if name not in self.parent_joint]
+
+
+def read_urdf(path, warn=None, strict=False):
+    """Parse a URDF file (see `parse_urdf`)."""
+    with open_text(path) as stream:
+        text = stream.read()
+    return parse_urdf(text, source=str(path), warn=warn, strict=strict)
+
+
+def parse_urdf(text, source='<string>', warn=None, strict=False):
+    """Parse URDF XML text (a file's content or a `robot_description` string) into a `Robot`.
+    `warn(line)` receives the warnings (default: Python DescriptionWarnings); with `strict`
+    they are ArmFileErrors."""
+    try:
+        root = ElementTree.fromstring(text)
+    except ElementTree.ParseError as exc:
+        hint = ' (unexpanded xacro? run xacro first)' if 'unbound prefix' in str(exc) else ''
+        raise ArmFileError(f'{source}: not valid XML: {exc}{hint}') from None
+    reader = _Reader(source, resolve_warn(warn), strict)
+    if root.tag != 'robot':
+        raise reader.error(f'/{root.tag}', 'the root element must be <robot>')
+    reader.check(root, '/robot', required=('name',), optional=('version',),
+                 children=('link', 'joint') + _SKIPPED_ROBOT)
+    links, joints = {}, {}
+    for index, element in enumerate(root):
+        if element.tag in ('link', 'joint'):
+            table, parse = ((links, _parse_link) if element.tag == 'link'
+                            else (joints, _parse_joint))
+            name = element.get('name')
+            path = (f"/robot/{element.tag}[@name='{name}']" if name
+                    else f'/robot/*[{index + 1}]')
+            item = parse(reader, element, path)
+            if item.name in table:
+                raise reader.error(path, f'a second <{element.tag}> named {item.name!r}')
+            table[item.name] = item
+    parent_joint, child_joints = {}, {name: [] for name in links}
+    for joint in joints.values():
+        for role in ('parent', 'child'):
+            if getattr(joint, role) not in links:
+                raise reader.error(f'{joint.path}/{role}',
+                                   f'no <link> named {getattr(joint, role)!r}')
+        if joint.child in parent_joint:
+            raise reader.error(joint.path, f'link {joint.child!r} is already the child of joint '
+                                           f'{parent_joint[joint.child]!r} (URDF is a tree)')
+        parent_joint[joint.child] = joint.name
+        child_joints[joint.parent].append(joint.name)
+    for name in links:                  # one parent per link: a loop is the only non-tree
+        seen, link = set(), name
+        while link in parent_joint:
+            if link in seen:
+                raise reader.error(joints[parent_joint[link]].path,
+                                   f'the joints form a loop through link {link!r}')
+            seen.add(link)
+            link = joints[parent_joint[link]].parent
+    for joint in joints.values():
+        if joint.mimic is not None and joint.mimic.joint not in joints:
+            raise reader.error(f'{joint.path}/mimic/@joint',
+                               f'no <joint> named {joint.mimic.joint!r}')
+    return Robot(root.get('name'), source, links, joints, parent_joint,
+                 {k: tuple(v) for k, v in child_joints.items()})
+
+
+def _canonical(element):
+    """A comparable form of an element: tag, attributes (whitespace-normalised), text, children."""
+    return (element.tag, tuple(sorted((k, ' '.join(v.split())) for k, v in element.attrib.items())),
+            (element.text or '').strip(), tuple(_canonical(child) for child in element))
+
+
+class _Reader(FileReader):
+    """FileReader errors for XML (paths are element paths, values are attribute strings), and
+    warnings for what urdfdom ignores (`warn(line)`, or an error with `strict`)."""
+
+    def __init__(self, source, warn, strict):
+        super().__init__(source)
+        self._warn = warn
+        self.strict = strict
+
+    def warn(self, path, problem):
+        line = f'{self.source}: {path}: {problem}'
+        if self.strict:
+            raise ArmFileError(f'{line} (an error in strict mode)')
+        self._warn(line)
+
+    def check(self, element, path, required=(), optional=(), children=()):
+        """Warn about (and so skip) child elements, attributes and text that are not in the
+        given lists; refuse xacro elements and missing required attributes."""
+        for tag in (child.tag for child in element):
+            if not isinstance(tag, str):
+                continue                            # comments, processing instructions
+            if tag.startswith(XACRO_NAMESPACE):
+                raise self.error(f'{path}/xacro:{tag[len(XACRO_NAMESPACE):]}',
+                                 'xacro element (unexpanded xacro? give the .xacro file, '
+                                 'it is expanded, or run xacro first)')
+            if tag not in children:
+                allowed = ', '.join(f'<{c}>' for c in children) or 'none'
+                self.warn(f'{path}/{tag}', f'unknown element, ignored (URDF has here: '
+                                           f'{allowed})')
+        unknown = sorted(set(element.attrib) - set(required) - set(optional))
+        if unknown:
+            allowed = ', '.join(sorted(set(required) | set(optional))) or 'none'
+            self.warn(path, f'unknown attribute(s) {", ".join(unknown)}, ignored (URDF has '
+                            f'here: {allowed})')
+        missing = [a for a in required if a not in element.attrib]
+        if missing:
+            raise self.error(path, f'missing attribute(s) {", ".join(missing)}')
+        if (element.text or '').strip():
+            self.warn(path, f'unexpected text {element.text.strip()[:40]!r}, ignored')
+
+    def only(self, element, tag, path):
+        """The child <tag> of `element` (None if absent). Identical repetitions are a warning
+        (the first is used, as urdfdom does); repetitions that differ are an error."""
+        found = element.findall(tag)
+        if len(found) > 1:
+            if any(_canonical(f) != _canonical(found[0]) for f in found[1:]):
+                raise self.error(f'{path}/{tag}', f'appears {len(found)} times with different '
+                                                  f'content (at most once)')
+            self.warn(f'{path}/{tag}[2]', f'identical repetition of <{tag}> '
+                                          f'({len(found)} in all), ignored')
+        return found[0] if found else None
+
+    def numbers(self, element, attribute, path, count, default=None):
+        """Attribute `attribute` as `count` whitespace-separated finite numbers; errors name it
+        XPath-style as `path/@attribute`."""
+        text = element.get(attribute)
+        if text is None:
+            if default is None:
+                raise self.error(path, f'missing attribute {attribute}')
+            return np.array(default, dtype=float)
+        try:
+            values = np.array([float(v) for v in text.split()])
+        except ValueError:
+            values = None
+        if values is None or len(values) != count or not np.all(np.isfinite(values)):
+            hint = ' (unexpanded xacro expression?)' if '$' in text else ''
+            raise self.error(f'{path}/@{attribute}',
+                             f'{text[:60]!r} must be {count} finite number(s){hint}')
+        return values
+
+    def scalar(self, element, attribute, path, minimum=None, positive=False):
+        value = float(self.numbers(element, attribute, path, 1)[0])
+        return self.number(value, f'{path}/@{attribute}', minimum=minimum, positive=positive)
+
+    def optional_scalar(self, element, attribute, path, minimum=None):
+        if element is None or attribute not in element.attrib:
+            return None
+        return self.scalar(element, attribute, path, minimum=minimum)
+
+    def origin(self, element, path):
+        """The 4x4 transform of the optional <origin xyz rpy> child (identity if absent)."""
+        origin = self.only(element, 'origin', path)
+        if origin is None:
+            return np.eye(4)
+        where = f'{path}/origin'
+        self.check(origin, where, optional=('xyz', 'rpy'))
+        xyz = self.numbers(origin, 'xyz', where, 3, default=(0.0, 0.0, 0.0))
+        rpy = self.numbers(origin, 'rpy', where, 3, default=(0.0, 0.0, 0.0))
+        return homogeneous(rpy_matrix(*rpy), xyz)
+
+
+def _parse_link(reader, element, path):
+    reader.check(element, path, required=('name',), children=('inertial', 'visual', 'collision'))
+    inertial = reader.only(element, 'inertial', path)
+    if inertial is not None:
+        inertial = _parse_inertial(reader, inertial, f'{path}/inertial')
+    collisions = tuple(_parse_collision(reader, item, f'{path}/collision[{k + 1}]')
+                       for k, item in enumerate(element.findall('collision')))
+    return UrdfLink(element.get('name'), path, inertial, collisions)
+
+
+def _parse_inertial(reader, element, path):
+    reader.check(element, path, children=('origin', 'mass', 'inertia'))
+    frame = reader.origin(element, path)
+    mass_element, inertia_element = (reader.only(element, tag, path)
+                                     for tag in ('mass', 'inertia'))
+    if mass_element is None or inertia_element is None:
+        raise reader.error(path, 'needs <mass> and <inertia>')
+    reader.check(mass_element, f'{path}/mass', required=('value',))
+    mass = reader.scalar(mass_element, 'value', f'{path}/mass', minimum=0.0)
+    names = ('ixx', 'ixy', 'ixz', 'iyy', 'iyz', 'izz')
+    reader.check(inertia_element, f'{path}/inertia', required=names)
+    ixx, ixy, ixz, iyy, iyz, izz = (reader.scalar(inertia_element, n, f'{path}/inertia')
+                                    for n in names)
+    tensor = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+    reader.symmetric(tensor, f'{path}/inertia', definite=False)
+    rotation = frame[:3, :3]
+    return Inertial(mass, frame[:3, 3], rotation @ tensor @ rotation.T)
+
+
+def _parse_collision(reader, element, path):
+    reader.check(element, path, optional=('name',), children=('origin', 'geometry'))
+    frame = reader.origin(element, path)
+    geometry = reader.only(element, 'geometry', path)
+    if geometry is None:
+        raise reader.error(path, 'needs a <geometry>')
+    where = f'{path}/geometry'
+    shapes = [child for child in geometry if isinstance(child.tag, str)]
+    unknown = [s.tag for s in shapes if s.tag not in GEOMETRIES]
+    if unknown:                     # urdfdom refuses an unknown geometry too
+        raise reader.error(f'{where}/{unknown[0]}', f'unknown geometry (URDF has '
+                                                   f'{", ".join(f"<{g}>" for g in GEOMETRIES)})')
+    reader.check(geometry, where, children=tuple(GEOMETRIES))
+    if len(shapes) != 1:
+        raise reader.error(where, f'must hold exactly one shape, got {len(shapes)}')
+    shape = shapes[0]
+    kind, where = shape.tag, f'{where}/{shape.tag}'
+    if kind == 'mesh':
+        reader.check(shape, where, required=('filename',), optional=('scale',))
+        return Collision(path, kind, frame)
+    reader.check(shape, where, required=GEOMETRIES[kind])
+    if kind == 'box':
+        size = reader.numbers(shape, 'size', where, 3)
+        if not np.all(size > 0):
+            raise reader.error(f'{where}/@size', f'must be 3 positive numbers, got '
+                                                 f'{shape.get("size")!r}')
+        return Collision(path, kind, frame, tuple(map(float, size)))
+    radius = reader.scalar(shape, 'radius', where, positive=True)
+    if kind == 'sphere':
+        return Collision(path, kind, frame, (radius,))
+    length = reader.scalar(shape, 'length', where, positive=True)
+    half = 0.5 * length * frame[:3, 2]
+    return Collision(path, kind, frame, (radius, length), frame[:3, 3] - half,
+                     frame[:3, 3] + half, radius)
+
+
+def _parse_joint(reader, element, path):
+    reader.check(element, path, required=('name', 'type'),
+                 children=('origin', 'parent', 'child', 'axis', 'limit', 'mimic', 'dynamics')
+                 + tuple(_JOINT_IGNORED))
+    kind = element.get('type')
+    if kind not in JOINT_TYPES:
+        raise reader.error(path, f'type must be one of {", ".join(JOINT_TYPES)}, got {kind!r}')
+    ends = {}
+    for role in ('parent', 'child'):
+        item = reader.only(element, role, path)
+        if item is None:
+            raise reader.error(path, f'needs a <{role} link="..."/>')
+        reader.check(item, f'{path}/{role}', required=('link',))
+        ends[role] = item.get('link')
+    axis_element = reader.only(element, 'axis', path)
+    axis = np.array([1.0, 0.0, 0.0])                           # the URDF default
+    if axis_element is not None:
+        reader.check(axis_element, f'{path}/axis', required=('xyz',))
+        axis = reader.numbers(axis_element, 'xyz', f'{path}/axis', 3)
+        if not np.linalg.norm(axis) > 0:
+            raise reader.error(f'{path}/axis', 'xyz must not be the zero vector')
+    axis = axis / np.linalg.norm(axis)
+    limit = reader.only(element, 'limit', path)
+    where = f'{path}/limit'
+    if limit is not None:
+        reader.check(limit, where, optional=('lower', 'upper', 'effort', 'velocity'))
+        reader.optional_scalar(limit, 'velocity', where)
+    lower, upper, effort = (reader.optional_scalar(limit, name, where)
+                            for name in ('lower', 'upper', 'effort'))
+    if lower is not None and upper is not None and lower > upper and kind in MOVING:
+        raise reader.error(where, f'lower {lower:g} is above upper {upper:g}')
+    mimic_element, mimic = reader.only(element, 'mimic', path), None
+    if mimic_element is not None:
+        where = f'{path}/mimic'
+        reader.check(mimic_element, where, required=('joint',), optional=('multiplier', 'offset'))
+        multiplier, offset = (reader.optional_scalar(mimic_element, name, where)
+                              for name in ('multiplier', 'offset'))
+        mimic = Mimic(mimic_element.get('joint'), 1.0 if multiplier is None else multiplier,
+                      0.0 if offset is None else offset)
+    dynamics = reader.only(element, 'dynamics', path)
+    if dynamics is not None:
+        reader.check(dynamics, f'{path}/dynamics', optional=('damping', 'friction'))
+    damping, friction = (reader.optional_scalar(dynamics, name, f'{path}/dynamics', minimum=0.0)
+                         for name in ('damping', 'friction'))
+    for tag, attributes in _JOINT_IGNORED.items():
+        item = reader.only(element, tag, path)
+        if item is not None:
+            reader.check(item, f'{path}/{tag}', optional=attributes)
+    origin = reader.origin(element, path)
+    declared = kind
+    if kind in ('revolute', 'prismatic') and lower is not None and lower == upper:
+        origin, kind = origin @ joint_motion(kind, axis, lower), 'fixed'   # cannot move
+    return UrdfJoint(element.get('name'), path, kind, ends['parent'], ends['child'], origin,
+                     axis, effort, mimic, lower, upper, damping, friction, declared)
+
+
+__all__ = ['Robot', 'UrdfLink', 'UrdfJoint', 'Inertial', 'Collision', 'Mimic', 'read_urdf',
+           'parse_urdf', 'joint_motion', 'MOVING', 'JOINT_TYPES']

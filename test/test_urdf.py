@@ -65,11 +65,16 @@ PARTS = {
     'tool': ([0.0, 0.0, 0.03], [0.0, 0.0, 0.0], 0.6,
              [[0.0008, 0, 0], [0, 0.0008, 0], [0, 0, 0.0004]],
              ([0.0, 0.0, 0.03], [0.0, 0.0, 0.0], 0.03, 0.06), 0.3e-3, [0.0, 0.0, 0.03]),
+    'finger': ([0.0, 0.01, 0.02], [0.2, 0.0, 0.1], 0.2,
+               [[1e-4, 0, 0], [0, 1.2e-4, 0], [0, 0, 0.8e-4]],
+               ([0.0, 0.0, 0.02], [0.0, 0.3, 0.0], 0.01, 0.04), 0.1e-3, [0.0, 0.01, 0.02]),
 }
+FINGER_ORIGIN = ([0, 0.02, 0.05], [0.0, 0.0, 0.3])     # prismatic along (0.6, 0, 0.8), -1..1 m
 GROUPS = {'link1': (('link1a', np.eye(4)), ('link1b', pose(*P['o2'])),
                     ('camera', pose(*P['o5']))),
-          'link2': (('link2', np.eye(4)), ('tool', pose(*P['o4'])))}
-CD = {'link1a': 1.0, 'link1b': 1.1, 'camera': 0.8, 'link2': 1.2, 'tool': 0.9}
+          'link2': (('link2', np.eye(4)), ('tool', pose(*P['o4'])),
+                    ('finger', pose(*P['o4']) @ pose(*FINGER_ORIGIN)))}
+CD = {'link1a': 1.0, 'link1b': 1.1, 'camera': 0.8, 'link2': 1.2, 'tool': 0.9, 'finger': 0.7}
 ADDED = {'link1': {'ratio': 0.3}, 'link2': {'strip': {'ca': 0.9}}}
 
 
@@ -97,8 +102,8 @@ SPLIT_URDF = f'''<?xml version="1.0"?>
   {joint('j2', 'prismatic', 'link1b', 'link2', *P['o3'], axis=(0.5, 0.5, -0.2))}
   {link_xml('tool')}
   {joint('tool_joint', 'fixed', 'link2', 'tool', *P['o4'])}
-  <link name="finger">{inertial([0, 0, 0.02], [0, 0, 0], 0.2, 1e-4 * np.eye(3))}</link>
-  {joint('finger_joint', 'prismatic', 'tool', 'finger', [0, 0.02, 0.05], [0, 0, 0])}
+  {link_xml('finger')}
+  {joint('finger_joint', 'prismatic', 'tool', 'finger', *FINGER_ORIGIN, axis=(0.6, 0, 0.8))}
   <transmission name="t1"><type>anything</type></transmission>
 </robot>'''
 
@@ -194,7 +199,8 @@ def test_fixed_joints_fold_into_the_moving_links_exactly():
         np.testing.assert_allclose(moving.link.inertia, inertia, rtol=1e-12, atol=1e-15)
         np.testing.assert_allclose(moving.link.volume, volume, rtol=1e-14, atol=0)
         np.testing.assert_allclose(moving.link.cob, cob, rtol=1e-12, atol=1e-15)
-    assert sum(len(j.link.cylinders) for j in split.joints) == 5   # no mount, no finger
+    assert sum(len(j.link.cylinders) for j in split.joints) == 6   # no mount
+    assert split.locked_values == {'finger_joint': 0.0}
     rng = np.random.default_rng(3)
     q, qd, current = random_states(rng, 2, 100)
     q[:, 1] *= 0.1                                                  # metres
@@ -202,7 +208,7 @@ def test_fixed_joints_fold_into_the_moving_links_exactly():
                            evaluate(merged, q, qd, current=current))
 
 
-def test_the_static_mount_and_the_fingers_are_left_out():
+def test_the_static_mount_is_left_out_and_the_finger_folded_in():
     split = build(SPLIT_URDF, SPLIT_HYDRO)
     total = sum(j.link.mass for j in split.joints)
     assert total == pytest.approx(sum(PARTS[name][2] for name in PARTS), rel=1e-14)
@@ -224,7 +230,8 @@ def test_continuous_is_revolute_and_chain_defaults():
 
 def test_a_later_base_link_drops_the_first_joint():
     hydro = dict(SPLIT_HYDRO, chain={'base_link': 'link1b', 'tip_link': 'tool'})
-    hydro['links'] = {k: v for k, v in SPLIT_HYDRO['links'].items() if k in ('link2', 'tool')}
+    hydro['links'] = {k: v for k, v in SPLIT_HYDRO['links'].items()
+                      if k in ('link2', 'tool', 'finger')}
     arm = build(SPLIT_URDF, hydro)
     assert arm.joint_names == ('j2',) and arm.base_frame == 'link1b'
     # the links that are now static may still be described: they change nothing

@@ -14,7 +14,7 @@ joint_to_link = TransX(a) RotX(alpha); a URDF joint is parent_to_joint = origin,
 """
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Tuple
+from typing import Callable, Optional, Tuple
 
 import numpy as np
 
@@ -99,10 +99,31 @@ class Joint:
 
 
 @dataclass(frozen=True)
+class LockedJoint:
+    """A movable joint off the chain (a gripper finger, a jaw) held at `value` (rad | m) and
+    folded into the link it hangs from. `name` is its name in the description, `state_name`
+    its name in sensor_msgs/JointState, `lower` / `upper` its limits (values from a JointState
+    are clamped into them)."""
+    name: str
+    state_name: str
+    value: float
+    lower: float = -np.inf
+    upper: float = np.inf
+
+    def clamp(self, value):
+        return float(min(max(value, self.lower), self.upper))
+
+
+@dataclass(frozen=True)
 class Arm:
     """A serial underwater arm. `gravity` (m/s^2) and `current` (m/s) in the base frame, `tool`
     (m) in the last link's frame, `fluid_density` in kg/m^3 (0 = air), `task_space` a tuple of
-    axis names ('x', 'y', 'z') selecting rows of the translational Jacobian."""
+    axis names ('x', 'y', 'z') selecting rows of the translational Jacobian.
+
+    `state_names`: the joints' names in sensor_msgs/JointState, one per joint (empty = the joint
+    names; a URDF arm's hydrodynamics file may map a driver's names). `locked`: the movable
+    joints off the chain folded into the links at their values (URDF arms), and `refold(values)`
+    the arm built again with other locked values (see `with_locked`)."""
     name: str
     base_frame: str
     gravity: np.ndarray
@@ -112,16 +133,50 @@ class Arm:
     current: np.ndarray
     joints: Tuple[Joint, ...]
     source: str = field(default='<memory>', compare=False)
+    state_names: Tuple[str, ...] = ()
+    locked: Tuple[LockedJoint, ...] = ()
+    refold: Optional[Callable] = field(default=None, compare=False, repr=False)
 
     def __post_init__(self):
         for name in ('gravity', 'tool', 'current'):
             object.__setattr__(self, name, _frozen(getattr(self, name)))
-        object.__setattr__(self, 'joints', tuple(self.joints))
-        object.__setattr__(self, 'task_space', tuple(self.task_space))
+        for name in ('joints', 'task_space', 'state_names', 'locked'):
+            object.__setattr__(self, name, tuple(getattr(self, name)))
+        if self.state_names and len(self.state_names) != len(self.joints):
+            raise ValueError(f'state_names: {len(self.state_names)} names for '
+                             f'{len(self.joints)} joints')
 
     @property
     def joint_names(self):
         return tuple(j.name for j in self.joints)
+
+    @property
+    def joint_state_names(self):
+        """The names to look up in sensor_msgs/JointState, in joint order."""
+        return self.state_names or self.joint_names
+
+    @property
+    def locked_values(self):
+        """{locked joint name: value (rad | m)}."""
+        return {j.name: j.value for j in self.locked}
+
+    def with_locked(self, values):
+        """The same arm with locked joints at other `values` ({name: rad | m}; the others keep
+        theirs), folded again from the description (cached by value); self when unchanged."""
+        current = self.locked_values
+        unknown = sorted(set(values) - set(current))
+        if unknown:
+            raise ValueError(f'arm {self.name}: no locked joint(s) {", ".join(unknown)} (locked: '
+                             f'{", ".join(current) or "none"})')
+        merged = {**current, **{k: float(v) for k, v in values.items()}}
+        for joint in self.locked:
+            if joint.clamp(merged[joint.name]) != merged[joint.name]:
+                raise ValueError(f'arm {self.name}: locked joint {joint.name}: '
+                                 f'{merged[joint.name]:g} is outside its limits '
+                                 f'[{joint.lower:g}, {joint.upper:g}]')
+        if merged == current:
+            return self
+        return self.refold(merged)
 
     @property
     def dof(self):

@@ -7,6 +7,9 @@ Validated as strictly as arm files (same `FileReader`, same `file: key.path: pro
                                                                # tool (m) is in the tip link frame
     fluid:    {density, current}                              # kg/m^3, m/s in the base frame
     chain:    {base_link, tip_link}                           # optional; CLI/node may override
+    locked_joints: {<URDF joint name>: value}                 # rad | m, movable joints off the
+                                                               # chain (default: 0 clamped into
+                                                               # the joint's limits)
     defaults: {cd, added_mass}                                # used by links that omit them
     links:
       <URDF link name>:
@@ -20,7 +23,7 @@ This module only reads and checks the file; `uwarm_manip.urdf` combines it with 
 (which entries are required there, and that entries for links outside the chosen chain are
 allowed and unused, is in docs/urdf.md).
 """
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Dict, Optional, Tuple
 
 import numpy as np
@@ -28,7 +31,7 @@ import numpy as np
 from .arm import Cylinder
 from .arm_file import FileReader, read_added_mass, read_cylinders, read_header, read_yaml
 
-TOP_LEVEL = ('arm', 'fluid', 'chain', 'defaults', 'links')
+TOP_LEVEL = ('arm', 'fluid', 'chain', 'locked_joints', 'defaults', 'links')
 LINK_KEYS = ('volume', 'cob', 'added_mass', 'cd', 'cylinders')
 
 
@@ -61,6 +64,7 @@ class Hydrodynamics:
     tip_link: Optional[str]
     base_frame_given: bool
     links: Dict[str, LinkHydrodynamics]
+    locked_joints: Dict[str, float] = field(default_factory=dict)
 
     @property
     def source(self):
@@ -109,7 +113,11 @@ def hydrodynamics_from_dict(data, source='<dict>', default_name=None):
     for name, entry in reader.mapping(entries, 'links', optional=names).items():
         links[str(name)] = _read_link(reader, str(name), entry, default_cd,
                                       defaults.get('added_mass'))
-    return Hydrodynamics(reader, header, base, tip, 'base_frame' in data['arm'], links)
+    locked = data.get('locked_joints', {})
+    names = tuple(map(str, locked)) if isinstance(locked, dict) else ()
+    locked = {str(name): reader.number(value, f'locked_joints.{name}')
+              for name, value in reader.mapping(locked, 'locked_joints', optional=names).items()}
+    return Hydrodynamics(reader, header, base, tip, 'base_frame' in data['arm'], links, locked)
 
 
 def _read_link(reader, name, entry, default_cd, default_added_mass):

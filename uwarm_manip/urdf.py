@@ -6,17 +6,22 @@ moving joint, axis = <axis>, joint_to_link = identity (arm.py), so each moving l
 URDF frame of the joint's child link; effort_limit = <limit effort> (N m or N). Fixed joints are
 folded: a link rigidly attached (by fixed joints, on the path or hanging off it) to a moving
 link is merged into it exactly (spatial inertias, added masses, volumes and cylinders summed in
-the moving link's frame); links fixed to the base do not move and are left out, as are subtrees
-behind a movable joint off the path (e.g. gripper fingers beyond tip_link). The end-effector is
-the tip link's origin plus the hydrodynamics file's `arm.tool` (m, tip link frame).
+the moving link's frame); links fixed to the base do not move and are left out. Movable joints
+off the chain (gripper fingers, jaws) are locked at a value and folded in the same way; the
+`Arm` lists them (`Arm.locked`) and `Arm.with_locked` folds again at other values. The
+end-effector is the tip link's origin plus the hydrodynamics file's `arm.tool` (m, tip link
+frame).
 Units: SI (m, rad, kg, kg m^2, N m), frames as in the URDF (REP 103). docs/urdf.md says why the
 reader is our own and not urdf_parser_py or yourdfpy.
 """
+from collections import OrderedDict
+
 import numpy as np
 
-from .arm import Arm, Cylinder, Joint, Link
+from .arm import Arm, Cylinder, Joint, LockedJoint, Link
 from .arm_file import ArmFileError
 from .hydro_file import load_hydrodynamics
+from .load_warnings import resolve_warn
 from .spatial import inertia_to_parent, skew
 from .urdf_reader import (MOVING, Collision, Inertial, Robot, UrdfJoint, UrdfLink, parse_urdf,
                           read_urdf)
@@ -57,21 +62,98 @@ def default_tip(robot, base_link):
     return leaves[0]
 
 
-def _rigid_members(robot, link, transform, on_path):
+class _Locks:
+    """The values of the movable joints off the chain (rad | m): `values` (from `with_locked`),
+    else the hydrodynamics file's `locked_joints`, else 0 clamped into the joint's limits. A
+    mimic joint follows its joint (multiplier * value + offset)."""
+
+    def __init__(self, robot, hydro, chain, values, warn):
+        self.robot, self.chain, self.warn = robot, {j.name for j in chain}, warn
+        for name, value in hydro.locked_joints.items():
+            where = f'locked_joints.{name}'
+            joint = robot.joints.get(name)
+            if joint is None:
+                raise hydro.error(where, f'no joint named {name!r} in {robot.source}')
+            problem = (f'is a fixed joint (declared {joint.declared_type}): nothing to lock'
+                       if not joint.movable else
+                       'is on the chain: it moves (choose another tip_link to lock it)'
+                       if name in self.chain else
+                       f'follows joint {joint.mimic.joint!r} (<mimic>): lock that joint'
+                       if joint.mimic is not None else None)
+            if problem is None and joint.clamp(value) != value:
+                problem = (f'{value:g} is outside the joint\'s limits [{joint.lower:g}, '
+                           f'{joint.upper:g}]')
+            if problem:
+                raise hydro.error(where, problem)
+        self.values = {**hydro.locked_joints, **(values or {})}
+
+    def value(self, joint):
+        if joint.mimic is not None:
+            if joint.mimic.joint in self.chain:
+                raise self.robot.error(joint.path, f'follows chain joint {joint.mimic.joint!r} '
+                                                   f'(<mimic>) and carries mass of the arm: a '
+                                                   f'mimic joint cannot be folded')
+            master = self.value(self.robot.joints[joint.mimic.joint])
+            return joint.mimic.multiplier * master + joint.mimic.offset
+        return float(self.values.get(joint.name, joint.clamp(0.0)))
+
+
+def _rigid_members(robot, link, transform, on_path, locks, folded):
     """(link name, 4x4 pose in the moving link's frame) of `link` and every link attached to
-    it by fixed joints only, not following the path (`on_path`: links handled by the walk)."""
+    it off the path (`on_path`: links handled by the walk): through fixed joints, and through
+    movable joints at their locked value (recorded in `folded`: joint name -> value)."""
     members = [(link, transform)]
     for name in robot.child_joints[link]:
         joint = robot.joints[name]
-        if joint.type == 'fixed' and joint.child not in on_path:
-            members += _rigid_members(robot, joint.child, transform @ joint.origin, on_path)
+        if joint.child in on_path:
+            continue
+        if joint.movable:
+            folded[name] = locks.value(joint)
+            pose = joint.motion(folded[name])
+        else:                               # fixed; floating and planar at their zero pose
+            pose = joint.origin
+            if joint.type != 'fixed':
+                locks.warn(f'{robot.source}: {joint.path}: a {joint.type} joint off the chain: '
+                           f'its links are held at the joint\'s zero pose')
+        members += _rigid_members(robot, joint.child, transform @ pose, on_path, locks, folded)
     return members
 
 
-def arm_from_urdf(robot, hydrodynamics, base_link=None, tip_link=None):
+class _Refold:
+    """`Arm.refold`: the arm of the same description with other locked values, cached by value
+    (the last CACHE arms). Rebuilding gives no warnings (the first build gave them)."""
+    CACHE = 32
+
+    def __init__(self, robot, hydro, base_link, tip_link):
+        self.robot, self.hydro, self.chain = robot, hydro, (base_link, tip_link)
+        self.cache = OrderedDict()
+
+    def __call__(self, values):
+        key = tuple(sorted(values.items()))
+        if key in self.cache:
+            self.cache.move_to_end(key)
+            return self.cache[key]
+        return arm_from_urdf(self.robot, self.hydro, *self.chain, warn=_ignore, locked=values,
+                             refold=self)
+
+    def remember(self, arm):
+        self.cache[tuple(sorted(arm.locked_values.items()))] = arm
+        if len(self.cache) > self.CACHE:
+            self.cache.popitem(last=False)
+        return arm
+
+
+def _ignore(message):
+    """A `warn` that drops the message."""
+
+
+def arm_from_urdf(robot, hydrodynamics, base_link=None, tip_link=None, warn=None, locked=None,
+                  refold=None):
     """The `Arm` of `robot` from base_link to tip_link with `hydrodynamics` (a
     `hydro_file.Hydrodynamics`). base_link / tip_link: arguments, else the hydrodynamics file's
-    `chain`, else the URDF root / its only leaf."""
+    `chain`, else the URDF root / its only leaf. Movable joints off the chain are locked
+    (`locked`: {name: rad | m} over the file's `locked_joints` and the default 0) and folded
+    into the link they hang from; `warn(line)` receives the warnings."""
     base_link = base_link or hydrodynamics.base_link
     if base_link is None:
         roots = robot.roots
@@ -84,8 +166,10 @@ def arm_from_urdf(robot, hydrodynamics, base_link=None, tip_link=None):
         raise hydrodynamics.error('arm.base_frame', f'is {header["base_frame"]!r} but the chain '
                                                     f'starts at base_link {base_link!r}')
     path = chain_joints(robot, base_link, tip_link)
+    locks = _Locks(robot, hydrodynamics, path, locked, resolve_warn(warn))
     on_path = {base_link} | {j.child for j in path}
     bodies, pending = [], np.eye(4)       # pending: next parent link in the current moving frame
+    folded = {}
     for joint in path:
         if joint.type in ('floating', 'planar') or joint.mimic:
             what = 'a mimic joint' if joint.mimic else f'a {joint.type} joint'
@@ -95,14 +179,16 @@ def arm_from_urdf(robot, hydrodynamics, base_link=None, tip_link=None):
         pending = pending @ joint.origin
         if joint.type == 'fixed':
             if bodies:
-                bodies[-1][1].extend(_rigid_members(robot, joint.child, pending, on_path))
+                bodies[-1][1].extend(_rigid_members(robot, joint.child, pending, on_path, locks,
+                                                    folded))
             continue
         if joint.effort is None or not joint.effort > 0:
             problem = ('has no <limit effort="...">' if joint.effort is None
                        else f'effort must be positive, got {joint.effort:g}')
             raise robot.error(f'{joint.path}/limit', f'{problem}: the torque (force) limit is '
                                                      f'needed for manipulability')
-        bodies.append((joint, _rigid_members(robot, joint.child, np.eye(4), on_path), pending))
+        bodies.append((joint, _rigid_members(robot, joint.child, np.eye(4), on_path, locks,
+                                             folded), pending))
         pending = np.eye(4)
     if not bodies:
         raise robot.error('/robot', f'no revolute, continuous or prismatic joint between '
@@ -117,7 +203,19 @@ def arm_from_urdf(robot, hydrodynamics, base_link=None, tip_link=None):
     tool = pending[:3, :3] @ header['tool'] + pending[:3, 3]
     header.update(base_frame=base_link, tool=tool,
                   source=f'{robot.source} + {hydrodynamics.source}')
-    return Arm(joints=tuple(joints), **header)
+    locked_joints = tuple(_locked_joint(robot.joints[name], value)
+                          for name, value in folded.items()
+                          if robot.joints[name].mimic is None)
+    refold = refold or _Refold(robot, hydrodynamics, base_link, tip_link)
+    return refold.remember(Arm(joints=tuple(joints), locked=locked_joints, refold=refold,
+                               **header))
+
+
+def _locked_joint(joint, value):
+    lower, upper = ((-np.inf, np.inf) if joint.type == 'continuous' else
+                    (-np.inf if joint.lower is None else joint.lower,
+                     np.inf if joint.upper is None else joint.upper))
+    return LockedJoint(joint.name, joint.name, value, lower, upper)
 
 
 def _merged_link(robot, hydro, members, used):
@@ -224,7 +322,7 @@ def urdf_description_arm(robot, hydrodynamics_path, base_link=None, tip_link=Non
     """The `Arm` of a parsed URDF (`Robot`, e.g. from a robot_description string) and a
     hydrodynamics file; the robot name is the default arm name."""
     hydro = load_hydrodynamics(hydrodynamics_path, default_name=robot.name)
-    return arm_from_urdf(robot, hydro, base_link, tip_link)
+    return arm_from_urdf(robot, hydro, base_link, tip_link, warn=warn)
 
 
 __all__ = ['Robot', 'UrdfLink', 'UrdfJoint', 'Inertial', 'Collision', 'read_urdf', 'parse_urdf',

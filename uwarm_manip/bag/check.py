@@ -24,8 +24,8 @@ import numpy as np
 
 from ..evaluation import evaluate
 from .chunks import measure_columns, measure_names
-from .source import (BagError, SampleExtractor, iter_messages, open_bag, topic_connections,
-                     topic_listing)
+from .source import (BagError, SampleExtractor, folded_arm, iter_messages, locked_runs,
+                     open_bag, topic_connections, topic_listing)
 
 DIAGNOSTICS_TYPE = 'diagnostic_msgs/msg/DiagnosticArray'
 FLOAT64_TYPE = 'std_msgs/msg/Float64'
@@ -115,12 +115,12 @@ class _Recording:
 
     def _read(self, reader, path, inputs, diagnostics, floats, arm, config):
         from ..ros.messages import JointStateError
-        extract = SampleExtractor(arm.joint_names)
+        extract = SampleExtractor(arm.joint_state_names, arm.locked)
         input_ids = {c.id for c in inputs}
         diag_ids = {c.id for c in diagnostics}
         float_topic = {c.id: c.topic for c in floats}
         status_name = f'{config.node_name}: manipulability'
-        stamps, logs, q, qd = [], [], [], []
+        stamps, logs, q, qd, locked = [], [], [], [], []
         self.ticks = []                   # (stamp_ns, log_ns, values) of diagnostics
         self.floats = {t: [] for t in float_topic.values()}    # topic -> [(log_ns, value)]
         self.rejected = 0
@@ -133,6 +133,7 @@ class _Recording:
                     self.rejected += 1
                     continue
                 stamps.append(stamp)
+                locked.append(extract.locked_values)
                 logs.append(log_ns)
                 q.append(qk)
                 qd.append(qdk)
@@ -148,6 +149,7 @@ class _Recording:
         self.log = np.array(logs, dtype=np.int64)
         self.q = np.array(q).reshape(-1, n)
         self.qd = np.array(qd).reshape(-1, n)
+        self.locked = np.array(locked).reshape(-1, len(arm.locked)) if arm.locked else None
 
 
 def _currents(recording):
@@ -169,12 +171,14 @@ def _recompute(arm, recording):
     """measure name -> (N,) recomputed values for every accepted input sample."""
     current = _currents(recording)
     columns = {name: [] for name in measure_names()}
-    for start in range(0, len(recording.stamps), BATCH):
-        part = slice(start, start + BATCH)
-        result = measure_columns(evaluate(arm, recording.q[part], recording.qd[part],
-                                          current=current[part]))
-        for name in columns:
-            columns[name].append(np.asarray(result[name]))
+    for start, stop, values in locked_runs(recording.locked, len(recording.stamps)):
+        folded = folded_arm(arm, values)
+        for first in range(start, stop, BATCH):
+            part = slice(first, min(first + BATCH, stop))
+            result = measure_columns(evaluate(folded, recording.q[part], recording.qd[part],
+                                              current=current[part]))
+            for name in columns:
+                columns[name].append(np.asarray(result[name]))
     return {name: np.concatenate(parts) for name, parts in columns.items()}
 
 

@@ -12,6 +12,7 @@ from typing import List, Optional, Tuple
 import numpy as np
 
 from ..evaluation import ELLIPSOIDS, MEDIA, evaluate
+from .source import folded_arm
 
 CSV_FLOAT = '%.12g'       # 12 significant digits: far below the model's own accuracy
 
@@ -136,28 +137,38 @@ def run_worker_raw_job(job):
 
 
 def run_job(arm, job):
-    """Evaluate one chunk in one batch and produce what `job` asks for."""
+    """Evaluate one chunk in one batch per stretch of equal locked-joint values (one batch for
+    an arm without locked joints) and produce what `job` asks for."""
     chunk = job.chunk
-    evaluation = evaluate(arm, chunk.q, chunk.qd, current=job.current)
-    columns = measure_columns(evaluation)
+    parts = []
+    for start, stop, values in chunk.runs():
+        part = slice(start, stop)
+        evaluation = evaluate(folded_arm(arm, values), chunk.q[part], chunk.qd[part],
+                              current=job.current)
+        parts.append((evaluation, measure_columns(evaluation), start))
+    columns = (parts[0][1] if len(parts) == 1 else
+               {name: np.concatenate([p[1][name] for p in parts]) for name in parts[0][1]})
     text = csv_rows(chunk.stamp_ns, chunk.q, chunk.qd, columns) if job.csv else None
-    messages = node_messages(evaluation, chunk, job) if job.messages else []
+    messages = ([m for evaluation, _, start in parts
+                 for m in node_messages(evaluation, chunk, job, start)] if job.messages else [])
     return ChunkResult(chunk.first_index, chunk.stamp_ns, columns, text, messages)
 
 
-def node_messages(evaluation, chunk, job):
+def node_messages(evaluation, chunk, job, offset=0):
     """The live node's messages for every sample of the chunk, serialized with rclpy."""
     from builtin_interfaces.msg import Time
     from rclpy.serialization import serialize_message
 
     from ..ros.messages import MonitorStatus, build_messages
     out = []
-    for k, stamp_ns in enumerate(chunk.stamp_ns.tolist()):
-        index = chunk.first_index + k
+    for k in range(evaluation.q.shape[0]):
+        row = offset + k
+        stamp_ns = int(chunk.stamp_ns[row])
+        index = chunk.first_index + row
         stamp = Time(sec=stamp_ns // 1_000_000_000, nanosec=stamp_ns % 1_000_000_000)
         status = MonitorStatus(
             received=index + 1, rejected=chunk.rejections, last_rejection=chunk.last_rejection,
-            velocity_source='message' if chunk.qd_from_message[k] else 'finite_difference')
+            velocity_source='message' if chunk.qd_from_message[row] else 'finite_difference')
         for topic, msg in build_messages(evaluation.sample(k), stamp, job.config, status,
                                          markers=index % job.every == 0):
             out.append((topic, stamp_ns, serialize_message(msg)))

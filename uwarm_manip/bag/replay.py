@@ -121,7 +121,8 @@ def replay(bag, arm, topic='/joint_states', out=None, csv=None, plot=None, every
         if target:
             check_target(target, option)
     started = time.perf_counter()
-    with JointStateSource(bag, topic, arm.joint_names, chunk_size) as source, \
+    with JointStateSource(bag, topic, arm.joint_state_names, chunk_size,
+                          arm.locked) as source, \
             AtomicOutputs() as outputs:
         workers = jobs or default_jobs()
         if source.message_count <= 2 * chunk_size:
@@ -138,17 +139,20 @@ def replay(bag, arm, topic='/joint_states', out=None, csv=None, plot=None, every
             from .plot import SeriesKeeper
             keeper = SeriesKeeper()
         progress = Progress(source.message_count, 'replay')
-        if out:     # node messages need running sample indices: decode here, in order
-            jobs_iter = (ChunkJob(chunk, csv=bool(csv), messages=True, every=every,
+        # Decode here, in order, for node messages (they need running sample indices) and for
+        # locked joints (the node's running values); else decode in the workers too.
+        raw = not (out or arm.locked)
+        if not raw:
+            jobs_iter = (ChunkJob(chunk, csv=bool(csv), messages=bool(out), every=every,
                                   current=current, config=config) for chunk in source.chunks())
-        else:       # decode in the workers too
-            jobs_iter = (RawJob(raws, arm.joint_names, str(bag), source.cdr, csv=bool(csv),
+        else:
+            jobs_iter = (RawJob(raws, arm.joint_state_names, str(bag), source.cdr, csv=bool(csv),
                                 current=current) for raws in source.raw_chunks())
             estimator = _velocity_estimator(arm)
         samples = 0
         try:
-            for result in ordered_results(arm, jobs_iter, workers, raw=not out):
-                if not out:
+            for result in ordered_results(arm, jobs_iter, workers, raw=raw):
+                if raw:
                     result = _complete(arm, result, estimator, source, csv, current)
                 samples += len(result.stamp_ns)
                 if table:

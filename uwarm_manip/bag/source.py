@@ -1,10 +1,13 @@
 """JointState samples from a bag, in chunks, validated like the live node validates them.
 
 Any bag `rosbags` reads is accepted: a rosbag2 directory (MCAP or SQLite3 storage), a bare
-`.mcap` or `.db3` file, or a ROS 1 `.bag`. Samples are matched to the arm's joints by name through
-the node's own `joint_state_to_sample` (extra joints such as a gripper are ignored) and a message
-without velocities gets the node's finite-difference estimate, so replay sees exactly the samples
-the node would have evaluated. Messages the node would reject are skipped and counted per reason.
+`.mcap` or `.db3` file, or a ROS 1 `.bag`. Samples are matched to the arm's joints by their
+JointState names (`Arm.joint_state_names`) through the node's own `joint_state_to_sample` (extra
+joints such as a gripper are ignored) and a message without velocities gets the node's
+finite-difference estimate, so replay sees exactly the samples the node would have evaluated.
+The positions of the arm's locked joints (`Arm.locked`, a jaw) are taken from the messages that
+carry them, as the node takes them (`LockedJointReader`). Messages the node would reject are
+skipped and counted per reason.
 
 Stamps: the JointState header stamp, kept as integer nanoseconds (`stamp_ns`) for output and as
 the node's float seconds (`sec + nanosec * 1e-9`) for velocity differencing.
@@ -38,9 +41,33 @@ class SampleChunk:
     last_rejection: str = ''
     seconds: np.ndarray = None      # the node's float stamps (decoded in a worker only)
     first_rejection: str = ''
+    locked: np.ndarray = None       # (N, k) the arm's locked joint values per sample, or None
 
     def __len__(self):
         return len(self.stamp_ns)
+
+    def runs(self):
+        """See `locked_runs`."""
+        return locked_runs(self.locked, len(self))
+
+
+def locked_runs(locked, count):
+    """(start, stop, values) of the stretches of equal rows of `locked` ((N, k) locked-joint
+    values per sample; values a tuple); one stretch (0, count, None) when `locked` is None."""
+    if locked is None or not count:
+        yield 0, count, None
+        return
+    change = np.flatnonzero(np.any(locked[1:] != locked[:-1], axis=1)) + 1
+    edges = [0, *change.tolist(), count]
+    for start, stop in zip(edges[:-1], edges[1:]):
+        yield start, stop, tuple(locked[start].tolist())
+
+
+def folded_arm(arm, values):
+    """`arm` with its locked joints at `values` (a row of locked_runs; None = as it is)."""
+    if values is None:
+        return arm
+    return arm.with_locked({j.name: v for j, v in zip(arm.locked, values)})
 
 
 @dataclass
@@ -233,16 +260,24 @@ class JointStateDecoder:
 
 class SampleExtractor:
     """JointStateDecoder + the node's VelocityEstimator: message -> (stamp_ns, q, qd,
-    qd_from_message) in message order; raises JointStateError like the node's validation."""
+    qd_from_message) in message order; raises JointStateError like the node's validation.
+    With `locked` (an arm's LockedJoints), `locked_values` holds the locked joints' values
+    after each accepted message, as the node keeps them."""
 
-    def __init__(self, joint_names):
+    def __init__(self, joint_names, locked=()):
         self.decode = JointStateDecoder(joint_names)
         self._error = self.decode.error
         self.estimator = _messages_module().VelocityEstimator(len(joint_names))
+        from ..ros.joint_states import LockedJointReader
+        self._locked = LockedJointReader(locked) if locked else None
+        self.locked_values = ()
 
     def __call__(self, msg):
         stamp_ns, q, qd, seconds = self.decode(msg)
         qd, source = self.estimator.update(q, qd, seconds)
+        if self._locked is not None:
+            self._locked.update(msg)
+            self.locked_values = self._locked.values
         return stamp_ns, q, qd, source == 'message'
 
 
@@ -255,9 +290,10 @@ class JointStateSource:
     counted in `rejections`. Use as a context manager (closes the bag).
     """
 
-    def __init__(self, path, topic, joint_names, chunk_size=DEFAULT_CHUNK):
+    def __init__(self, path, topic, joint_names, chunk_size=DEFAULT_CHUNK, locked=()):
         self.path, self.topic = str(path), topic
         self.joint_names = tuple(joint_names)
+        self.locked = tuple(locked)
         self.chunk_size = chunk_size
         self.rejections = Rejections()
         self.reader = open_bag(path)
@@ -293,19 +329,21 @@ class JointStateSource:
 
     def chunks(self):
         """SampleChunks in log-time order (the order the node would have received them)."""
-        extract = SampleExtractor(self.joint_names)
+        extract = SampleExtractor(self.joint_names, self.locked)
         error = extract._error
         n = len(self.joint_names)
         size = self.chunk_size
         stamps = np.empty(size, dtype=np.int64)
         q, qd = np.empty((size, n)), np.empty((size, n))
         given = np.empty(size, dtype=bool)
+        locked = np.empty((size, len(self.locked))) if self.locked else None
         fill, index = 0, 0
 
         def chunk(rows):
             return SampleChunk(stamps[:rows].copy(), q[:rows].copy(), qd[:rows].copy(),
                                given[:rows].copy(), index, dict(self.rejections.counts),
-                               self.rejections.last)
+                               self.rejections.last,
+                               locked=None if locked is None else locked[:rows].copy())
 
         for _, msg in iter_messages(self.reader, self.path, self.connections):
             try:
@@ -313,6 +351,8 @@ class JointStateSource:
             except error as exc:
                 self.rejections.add(exc)
                 continue
+            if locked is not None:
+                locked[fill] = extract.locked_values
             fill += 1
             if fill == size:
                 yield chunk(fill)

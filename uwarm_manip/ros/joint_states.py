@@ -103,3 +103,33 @@ class VelocityEstimator:
         elif dt < 0.0:
             self._reference = (q, stamp)
         return self._estimate.copy(), 'finite_difference'
+
+
+class LockedJointReader:
+    """The positions of an arm's locked joints (`Arm.locked`) in JointStates, as the arm keeps
+    them: a joint the message does not carry (or carries as NaN / inf) keeps its last value, a
+    carried value is clamped into the joint's limits. `update(msg)` returns the new values
+    ({name: value}) when any changed, else None; the name lookup is redone only when the
+    message's name list changes."""
+
+    def __init__(self, locked):
+        self.joints = tuple(locked)
+        self.values = tuple(j.value for j in self.joints)
+        self._names = None
+        self._index = ()
+
+    def update(self, msg):
+        names = msg.name
+        if names != self._names:
+            self._names = list(names)
+            lookup = {name: k for k, name in enumerate(self._names)}
+            self._index = tuple(lookup.get(j.state_name) for j in self.joints)
+        position = msg.position
+        values = tuple(
+            old if k is None or k >= len(position) or not math.isfinite(position[k])
+            else joint.clamp(position[k])
+            for joint, old, k in zip(self.joints, self.values, self._index))
+        if values == self.values:
+            return None
+        self.values = values
+        return {j.name: v for j, v in zip(self.joints, values)}

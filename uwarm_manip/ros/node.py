@@ -29,8 +29,8 @@ from ..arm_file import ArmFileError, load_arm
 from ..evaluation import evaluate
 from ..paths import resolve_user_path
 from ..urdf import parse_urdf, urdf_description_arm
-from .joint_states import (REJECT_REASONS, JointStateError, VelocityEstimator,
-                           joint_state_to_sample)
+from .joint_states import (REJECT_REASONS, JointStateError, LockedJointReader,
+                           VelocityEstimator, joint_state_to_sample)
 from .messages import (NODE_NAME, MonitorStatus, build_messages, diagnostic_level,
                        markers_topic, message_class, output_topics, stale_messages)
 from .parameters import PARAMETERS, default_value, descriptor, settings_from
@@ -129,6 +129,9 @@ class ManipulabilityMonitor(Node):
                 self.declare_parameter(name, default_value(name, self.arm), descriptor(name))
         self.settings = settings_from(self._parameter_values(), self.arm)
         self._velocity = VelocityEstimator(self.arm.dof)
+        # Locked joints (a gripper's jaw) the JointState may carry: the arm is folded again only
+        # when one of their values changes (Arm.with_locked, cached by value).
+        self._locked = LockedJointReader(self.arm.locked) if self.arm.locked else None
         self._latest = None
         self._dirty = False              # a new sample or new settings since the last tick
         self._stale_published = None     # monotonic time of the last STALE publication
@@ -209,10 +212,14 @@ class ManipulabilityMonitor(Node):
         """One JointState (tick thread; received_ns: its arrival, system time ns)."""
         received_s = time.monotonic()
         try:
-            q, qd, stamp_s = joint_state_to_sample(msg, self.arm.joint_names)
+            q, qd, stamp_s = joint_state_to_sample(msg, self.arm.joint_state_names)
         except JointStateError as exc:
             self._reject(exc.reason, str(exc))
             return
+        if self._locked is not None:
+            values = self._locked.update(msg)
+            if values is not None:
+                self.arm = self.arm.with_locked(values)
         qd, self._velocity_source = self._velocity.update(q, qd, stamp_s)
         self._received += 1
         self._latest = _Sample(q, qd, msg.header.stamp, received_ns, received_s)

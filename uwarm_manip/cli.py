@@ -92,6 +92,27 @@ def add_arm_arguments(parser):
     group.add_argument('--strict', action='store_true',
                        help='make the --urdf reader\'s warnings (elements and attributes that '
                             'urdfdom ignores, identical duplicates) errors')
+    add_xacro_arguments(group)
+
+
+def add_xacro_arguments(parser):
+    """--xacro-arg NAME:=VALUE and --package-path DIR (both repeatable) for a .xacro file."""
+    parser.add_argument('--xacro-arg', action='append', default=[], metavar='NAME:=VALUE',
+                        help='argument of a .xacro description (repeatable)')
+    parser.add_argument('--package-path', action='append', default=[], metavar='DIR',
+                        help='a package (folder with package.xml) or a folder of packages for '
+                             '$(find pkg) in a .xacro description, before the ament index '
+                             '(repeatable)')
+
+
+def xacro_options(args):
+    """(xacro_args, package_paths) of `add_xacro_arguments`; bad NAME:=VALUE raise UsageError."""
+    from .arm_file import ArmFileError
+    from .xacro_files import parse_xacro_args
+    try:
+        return parse_xacro_args(args.xacro_arg), tuple(args.package_path)
+    except ArmFileError as exc:
+        raise UsageError(str(exc)) from None
 
 
 def warning_printer(command):
@@ -109,8 +130,9 @@ def load_arm_from_args(args):
         for option in ('hydro', 'base_link', 'tip_link'):
             if getattr(args, option, None) is not None:
                 raise UsageError(f'--{option.replace("_", "-")} goes with --urdf')
-        if getattr(args, 'strict', False):
-            raise UsageError('--strict goes with --urdf')
+        for option in ('strict', 'xacro_arg', 'package_path'):
+            if getattr(args, option, None):
+                raise UsageError(f'--{option.replace("_", "-")} goes with --urdf')
         if getattr(args, 'arm', None) is None:
             raise UsageError('give --arm FILE, or --urdf FILE --hydro FILE')
         return _load_arm(args)
@@ -119,10 +141,12 @@ def load_arm_from_args(args):
     if args.hydro is None:
         raise UsageError('--urdf needs --hydro FILE (the water data a URDF has no place for)')
     from .urdf import load_urdf_arm
+    xacro_args, package_paths = xacro_options(args)
     try:
         return load_urdf_arm(_input_path(args.urdf), _input_path(args.hydro), args.base_link,
-                             args.tip_link, warn=warning_printer(getattr(args, 'command', None) or 'arm'),
-                             strict=args.strict)
+                             args.tip_link, warn=warning_printer(getattr(args, 'command', 'arm')),
+                             strict=args.strict, xacro_args=xacro_args,
+                             package_paths=package_paths)
     except ArmFileError as exc:
         raise UsageError(str(exc)) from None
 

@@ -311,11 +311,11 @@ def _check_moves_inertia(robot, bodies, links):
 
 
 def load_urdf_arm(urdf_path, hydrodynamics_path, base_link=None, tip_link=None, warn=None,
-                  strict=False):
-    """The `Arm` of a URDF file and a hydrodynamics file (see `arm_from_urdf`); `warn` and
-    `strict` as in `urdf_reader.parse_urdf`."""
-    return urdf_description_arm(read_urdf(urdf_path, warn, strict), hydrodynamics_path,
-                                base_link, tip_link, warn)
+                  strict=False, xacro_args=None, package_paths=()):
+    """The `Arm` of a URDF (or .xacro) file and a hydrodynamics file (see `arm_from_urdf`);
+    `warn`, `strict`, `xacro_args` and `package_paths` as in `urdf_reader.read_urdf`."""
+    robot = read_urdf(urdf_path, warn, strict, xacro_args, package_paths)
+    return urdf_description_arm(robot, hydrodynamics_path, base_link, tip_link, warn)
 
 
 def urdf_description_arm(robot, hydrodynamics_path, base_link=None, tip_link=None, warn=None):

@@ -150,10 +150,17 @@ class Robot:
         return [name for name in self.links if name not in self.parent_joint]
 
 
-def read_urdf(path, warn=None, strict=False):
-    """Parse a URDF file (see `parse_urdf`)."""
-    with open_text(path) as stream:
-        text = stream.read()
+def read_urdf(path, warn=None, strict=False, xacro_args=None, package_paths=()):
+    """Parse a URDF file (see `parse_urdf`); a `.xacro` file is expanded first with
+    `xacro_args` ({name: value}) and `package_paths` (see `xacro_files.expand_xacro`)."""
+    from .xacro_files import expand_xacro, is_xacro
+    if is_xacro(path):
+        text = expand_xacro(path, xacro_args, package_paths, warn)
+    elif xacro_args or package_paths:
+        raise ArmFileError(f'{path}: xacro arguments and package paths go with a .xacro file')
+    else:
+        with open_text(path) as stream:
+            text = stream.read()
     return parse_urdf(text, source=str(path), warn=warn, strict=strict)
 
 

@@ -1,0 +1,26 @@
+<?xml version="1.0"?>
+<!-- Copyright (c) 2016 The UUV Simulator Authors.
+     All rights reserved.
+
+     Licensed under the Apache License, Version 2.0 (the "License");
+     you may not use this file except in compliance with the License.
+     You may obtain a copy of the License at
+
+       http://www.apache.org/licenses/LICENSE-2.0
+
+     Unless required by applicable law or agreed to in writing, software
+     distributed under the License is distributed on an "AS IS" BASIS,
+     WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+     See the License for the specific language governing permissions and
+     limitations under the License.
+-->
+<robot name="oberon7" xmlns:xacro="http://www.ros.org/wiki/xacro">
+  <!-- Import serial arm -->
+  <xacro:include filename="$(find oberon7_description)/robots/oberon7_default.xacro" />
+
+  <link name="world"/>
+
+  <xacro:oberon7 namespace="" parent="world">
+    <origin xyz="0 0 1.5" rpy="0 0 0"/>
+  </xacro:oberon7>
+</robot>

@@ -43,7 +43,8 @@ def results(arm, **kwargs):
 
 BAD = [
     ('top level', changed(('extra', 1)), "<top level>: unknown key(s) extra (allowed: arm, "
-                                         "chain, defaults, fluid, links, locked_joints)"),
+                                         "chain, defaults, fluid, joint_friction, joint_names, "
+                                         "joints, links, locked_joints)"),
     ('no links', changed(('links', None)), "<top level>: missing required key(s) links"),
     ('links list', changed(('links', [1])), "links: must be a mapping, got list"),
     ('link key', changed(('links.link1.mass', 3.0)), "links.link1: unknown key(s) mass"),

@@ -10,6 +10,11 @@ Validated as strictly as arm files (same `FileReader`, same `file: key.path: pro
     locked_joints: {<URDF joint name>: value}                 # rad | m, movable joints off the
                                                                # chain (default: 0 clamped into
                                                                # the joint's limits)
+    joints:   {<URDF joint name>: {effort, armature, damping, friction}}
+                                  # N m | N, kg m^2 | kg, N m s/rad | N s/m, N m | N (all optional)
+    joint_friction: file | urdf   # damping / friction from this file only (default) or also
+                                  # from the URDF's <dynamics>
+    joint_names: {<JointState name>: <URDF joint name>}      # a driver's names
     defaults: {cd, added_mass}                                # used by links that omit them
     links:
       <URDF link name>:
@@ -31,8 +36,27 @@ import numpy as np
 from .arm import Cylinder
 from .arm_file import FileReader, read_added_mass, read_cylinders, read_header, read_yaml
 
-TOP_LEVEL = ('arm', 'fluid', 'chain', 'locked_joints', 'defaults', 'links')
+TOP_LEVEL = ('arm', 'fluid', 'chain', 'locked_joints', 'joints', 'joint_friction', 'joint_names',
+             'defaults', 'links')
 LINK_KEYS = ('volume', 'cob', 'added_mass', 'cd', 'cylinders')
+JOINT_KEYS = ('effort', 'armature', 'damping', 'friction')
+JOINT_FRICTION = ('file', 'urdf')
+
+
+@dataclass(frozen=True)
+class JointProperties:
+    """One `joints.<name>` entry; None = not given. effort (N m | N, > 0) supplies or overrides
+    the URDF's <limit effort>; armature (kg m^2 | kg), damping (N m s/rad | N s/m) and friction
+    (N m | N) fill Joint.armature / damping / friction (>= 0)."""
+    name: str
+    effort: Optional[float] = None
+    armature: Optional[float] = None
+    damping: Optional[float] = None
+    friction: Optional[float] = None
+
+    @property
+    def path(self):
+        return f'joints.{self.name}'
 
 
 @dataclass(frozen=True)
@@ -65,6 +89,9 @@ class Hydrodynamics:
     base_frame_given: bool
     links: Dict[str, LinkHydrodynamics]
     locked_joints: Dict[str, float] = field(default_factory=dict)
+    joints: Dict[str, JointProperties] = field(default_factory=dict)
+    joint_friction: str = 'file'
+    joint_names: Dict[str, str] = field(default_factory=dict)
 
     @property
     def source(self):
@@ -117,7 +144,35 @@ def hydrodynamics_from_dict(data, source='<dict>', default_name=None):
     names = tuple(map(str, locked)) if isinstance(locked, dict) else ()
     locked = {str(name): reader.number(value, f'locked_joints.{name}')
               for name, value in reader.mapping(locked, 'locked_joints', optional=names).items()}
-    return Hydrodynamics(reader, header, base, tip, 'base_frame' in data['arm'], links, locked)
+    joints = {}
+    entries = data.get('joints', {})
+    names = tuple(map(str, entries)) if isinstance(entries, dict) else ()
+    for name, entry in reader.mapping(entries, 'joints', optional=names).items():
+        where = f'joints.{name}'
+        reader.mapping(entry, where, optional=JOINT_KEYS)
+        values = {key: reader.number(entry[key], f'{where}.{key}', minimum=0.0,
+                                     positive=key == 'effort')
+                  for key in JOINT_KEYS if key in entry}
+        joints[str(name)] = JointProperties(str(name), **values)
+    friction = reader.string(data.get('joint_friction', 'file'), 'joint_friction', JOINT_FRICTION)
+    return Hydrodynamics(reader, header, base, tip, 'base_frame' in data['arm'], links, locked,
+                         joints, friction, read_joint_names(reader, data.get('joint_names', {}),
+                                                            'joint_names'))
+
+
+def read_joint_names(reader, value, path):
+    """{JointState name: description joint name} of a `joint_names` mapping; two names for one
+    joint are an error."""
+    names = tuple(map(str, value)) if isinstance(value, dict) else ()
+    out, seen = {}, {}
+    for state, joint in reader.mapping(value, path, optional=names).items():
+        joint = reader.string(joint, f'{path}.{state}')
+        if joint in seen:
+            raise reader.error(f'{path}.{state}', f'joint {joint!r} already has the JointState '
+                                                  f'name {seen[joint]!r}')
+        seen[joint] = str(state)
+        out[str(state)] = joint
+    return out
 
 
 def _read_link(reader, name, entry, default_cd, default_added_mass):

@@ -15,6 +15,7 @@ Units: SI (m, rad, kg, kg m^2, N m), frames as in the URDF (REP 103). docs/urdf.
 reader is our own and not urdf_parser_py or yourdfpy.
 """
 from collections import OrderedDict
+from dataclasses import replace
 
 import numpy as np
 
@@ -182,11 +183,7 @@ def arm_from_urdf(robot, hydrodynamics, base_link=None, tip_link=None, warn=None
                 bodies[-1][1].extend(_rigid_members(robot, joint.child, pending, on_path, locks,
                                                     folded))
             continue
-        if joint.effort is None or not joint.effort > 0:
-            problem = ('has no <limit effort="...">' if joint.effort is None
-                       else f'effort must be positive, got {joint.effort:g}')
-            raise robot.error(f'{joint.path}/limit', f'{problem}: the torque (force) limit is '
-                                                     f'needed for manipulability')
+        _effort(robot, hydrodynamics, joint)
         bodies.append((joint, _rigid_members(robot, joint.child, np.eye(4), on_path, locks,
                                              folded), pending))
         pending = np.eye(4)
@@ -197,25 +194,78 @@ def arm_from_urdf(robot, hydrodynamics, base_link=None, tip_link=None, warn=None
     links = [_merged_link(robot, hydrodynamics, members, used) for _, members, _ in bodies]
     _check_unused(robot, hydrodynamics, used)
     _check_moves_inertia(robot, bodies, links)
+    _check_joint_entries(robot, hydrodynamics)
     joints = [Joint(joint.name, MOVING[joint.type], placement, joint.axis, np.eye(4),
-                    joint.effort, link)
+                    _effort(robot, hydrodynamics, joint), link,
+                    **_joint_properties(hydrodynamics, joint))
               for (joint, _, placement), link in zip(bodies, links)]
     tool = pending[:3, :3] @ header['tool'] + pending[:3, 3]
     header.update(base_frame=base_link, tool=tool,
                   source=f'{robot.source} + {hydrodynamics.source}')
-    locked_joints = tuple(_locked_joint(robot.joints[name], value)
+    state_name = _state_names(hydrodynamics)
+    locked_joints = tuple(_locked_joint(robot.joints[name], value, state_name(name))
                           for name, value in folded.items()
                           if robot.joints[name].mimic is None)
+    state_names = tuple(state_name(j.name) for j in joints)
+    every = state_names + tuple(j.state_name for j in locked_joints)
+    twice = sorted({n for n in every if every.count(n) > 1})
+    if twice:
+        raise hydrodynamics.error('joint_names', f'JointState name(s) {", ".join(twice)} would '
+                                                 f'stand for two joints')
     refold = refold or _Refold(robot, hydrodynamics, base_link, tip_link)
     return refold.remember(Arm(joints=tuple(joints), locked=locked_joints, refold=refold,
-                               **header))
+                               state_names=state_names, **header))
 
 
-def _locked_joint(joint, value):
+def _locked_joint(joint, value, state_name):
     lower, upper = ((-np.inf, np.inf) if joint.type == 'continuous' else
                     (-np.inf if joint.lower is None else joint.lower,
                      np.inf if joint.upper is None else joint.upper))
-    return LockedJoint(joint.name, joint.name, value, lower, upper)
+    return LockedJoint(joint.name, state_name, value, lower, upper)
+
+
+def _state_names(hydro):
+    """URDF joint name -> its JointState name (the file's joint_names, else the name itself)."""
+    by_joint = {joint: state for state, joint in hydro.joint_names.items()}
+    return lambda name: by_joint.get(name, name)
+
+
+def _effort(robot, hydro, joint):
+    """The torque (force) limit of a chain joint: joints.<name>.effort, else <limit effort>."""
+    entry = hydro.joints.get(joint.name)
+    if entry is not None and entry.effort is not None:
+        return entry.effort
+    if joint.effort is None or not joint.effort > 0:
+        problem = ('has no <limit effort="...">' if joint.effort is None
+                   else f'effort must be positive, got {joint.effort:g}')
+        raise robot.error(f'{joint.path}/limit', f'{problem}: the torque (force) limit is needed '
+                                                 f'for manipulability; give it as '
+                                                 f'joints.{joint.name}.effort in '
+                                                 f'{hydro.source}')
+    return joint.effort
+
+
+def _joint_properties(hydro, joint):
+    """armature, damping, friction of a chain joint: the file's `joints` entry, else (damping,
+    friction with `joint_friction: urdf`) the URDF's <dynamics>, else 0."""
+    entry = hydro.joints.get(joint.name)
+    urdf = {'damping': joint.damping, 'friction': joint.friction} \
+        if hydro.joint_friction == 'urdf' else {}
+    out = {}
+    for key in ('armature', 'damping', 'friction'):
+        value = getattr(entry, key) if entry is not None else None
+        out[key] = float(value if value is not None else urdf.get(key) or 0.0)
+    return out
+
+
+def _check_joint_entries(robot, hydro):
+    """`joints` and `joint_names` must name URDF joints (entries for joints off the chain are
+    allowed and unused)."""
+    entries = [(f'joints.{name}', name) for name in hydro.joints]
+    entries += [(f'joint_names.{state}', name) for state, name in hydro.joint_names.items()]
+    for where, name in entries:
+        if name not in robot.joints:
+            raise hydro.error(where, f'no joint named {name!r} in {robot.source}')
 
 
 def _merged_link(robot, hydro, members, used):
@@ -318,10 +368,15 @@ def load_urdf_arm(urdf_path, hydrodynamics_path, base_link=None, tip_link=None, 
     return urdf_description_arm(robot, hydrodynamics_path, base_link, tip_link, warn)
 
 
-def urdf_description_arm(robot, hydrodynamics_path, base_link=None, tip_link=None, warn=None):
+def urdf_description_arm(robot, hydrodynamics_path, base_link=None, tip_link=None, warn=None,
+                         joint_names=None):
     """The `Arm` of a parsed URDF (`Robot`, e.g. from a robot_description string) and a
-    hydrodynamics file; the robot name is the default arm name."""
+    hydrodynamics file; the robot name is the default arm name. `joint_names` ({JointState
+    name: URDF joint name}) are added to (and replace for the same joint) the file's."""
     hydro = load_hydrodynamics(hydrodynamics_path, default_name=robot.name)
+    if joint_names:
+        kept = {s: j for s, j in hydro.joint_names.items() if j not in set(joint_names.values())}
+        hydro = replace(hydro, joint_names={**kept, **joint_names})
     return arm_from_urdf(robot, hydro, base_link, tip_link, warn=warn)
 
 

@@ -11,7 +11,7 @@ See docs/node.md for topics and parameters.
 import sys
 import threading
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import rclpy
@@ -78,6 +78,41 @@ URDF_PARAMETERS = {
 }
 
 
+JOINT_STATE_NAMES = ('joint_state_names', 'JointState names of the arm\'s joints as '
+                     '"<JointState name>=<joint name>" strings, e.g. ["axis_e=r5m_joint5"] (a '
+                     'driver\'s names); added to a hydrodynamics file\'s joint_names')
+
+
+def joint_name_map(values):
+    """{JointState name: joint name} of the joint_state_names parameter; ArmFileError if bad."""
+    if isinstance(values, str) or not all(isinstance(v, str) for v in values):
+        raise ArmFileError(f'parameter joint_state_names: must be a list of '
+                           f'"<JointState name>=<joint name>" strings, got {values!r}')
+    out = {}
+    for text in values:
+        state, separator, joint = (part.strip() for part in text.partition('='))
+        if not separator or not state or not joint:
+            raise ArmFileError(f'parameter joint_state_names: {text!r} is not '
+                               f'"<JointState name>=<joint name>"')
+        if state in out or joint in out.values():
+            raise ArmFileError(f'parameter joint_state_names: {text!r} repeats a name')
+        out[state] = joint
+    return out
+
+
+def renamed_arm(arm, mapping):
+    """A D-H `arm` with JointState names from `mapping` ({JointState name: joint name})."""
+    by_joint = {joint: state for state, joint in mapping.items()}
+    unknown = sorted(set(by_joint) - set(arm.joint_names))
+    if unknown:
+        raise ArmFileError(f'parameter joint_state_names: arm {arm.name} has no joint(s) '
+                           f'{", ".join(unknown)} (joints: {", ".join(arm.joint_names)})')
+    names = tuple(by_joint.get(name, name) for name in arm.joint_names)
+    if len(set(names)) != len(names):
+        raise ArmFileError(f'parameter joint_state_names: JointState names {names} repeat')
+    return replace(arm, state_names=names)
+
+
 STRICT_DESCRIPTION = ('strict_description', 'make the robot_description reader\'s warnings '
                       '(elements and attributes that urdfdom ignores, identical duplicates) '
                       'errors that stop the node at start-up')
@@ -91,6 +126,10 @@ def load_arm_from_params(node):
     for name, description in URDF_PARAMETERS.items():
         node.declare_parameter(name, '', ParameterDescriptor(
             name=name, description=description, read_only=True))
+    name, description = JOINT_STATE_NAMES
+    node.declare_parameter(name, [], ParameterDescriptor(
+        name=name, description=description, read_only=True, dynamic_typing=True))
+    mapping = joint_name_map(node.get_parameter(name).value)
     name, description = STRICT_DESCRIPTION
     node.declare_parameter(name, False, ParameterDescriptor(
         name=name, description=description, read_only=True))
@@ -108,14 +147,15 @@ def load_arm_from_params(node):
                                '(the water data a URDF has no place for)')
         robot = parse_urdf(urdf, source='parameter robot_description', warn=warn, strict=strict)
         return urdf_description_arm(robot, resolve_user_path(hydro), base or None, tip or None,
-                                    warn=warn)
+                                    warn=warn, joint_names=mapping)
     for name, value in (('hydrodynamics_file', hydro), ('base_link', base), ('tip_link', tip),
                         ('strict_description', strict)):
         if value:
             raise ArmFileError(f'parameter {name}: only used with robot_description')
     if not isinstance(path, str) or not path:
         raise ArmFileError(f'parameter arm_file: must be a file path, got {path!r}')
-    return load_arm(resolve_user_path(path))
+    arm = load_arm(resolve_user_path(path))
+    return renamed_arm(arm, mapping) if mapping else arm
 
 
 class ManipulabilityMonitor(Node):

@@ -206,6 +206,33 @@ def cmd_monitor(args):
     return node_main(['uwarm-manip-monitor'] + ros_args + extra)
 
 
+def cmd_hydro_from_urdf(args):
+    from .arm_file import ArmFileError
+    from .atomic_files import AtomicOutputs
+    from .hydro_from_urdf import hydro_from_urdf
+    xacro_args, package_paths = xacro_options(args)
+    command = ' '.join(['uwarm-manip hydro-from-urdf', args.file]
+                       + [f'--xacro-arg {a}' for a in args.xacro_arg]
+                       + [f'--package-path {p}' for p in args.package_path])
+    try:
+        text = hydro_from_urdf(_input_path(args.file), warn=warning_printer(args.command),
+                               xacro_args=xacro_args, package_paths=package_paths,
+                               command=command)
+    except ArmFileError as exc:
+        raise UsageError(str(exc)) from None
+    if args.output is None:
+        sys.stdout.write(text)
+        return 0
+    try:
+        with AtomicOutputs() as outputs, open(outputs.add(args.output), 'w') as stream:
+            stream.write(text)
+    except OSError as exc:
+        raise UsageError(f'-o {args.output}: {exc.strerror or exc}') from None
+    print(f'wrote {args.output}: review its "implausible" and "not represented" notes',
+          file=sys.stderr)
+    return 0
+
+
 def _bag_command(name):
     """Handler of a bag sub-command: arm and --current parsed here, the work done by
     uwarm_manip.bag.commands.run_<name> (imported lazily); its BagError is bad input."""
@@ -328,6 +355,16 @@ def build_parser():
     p.add_argument('ros_args', nargs=argparse.REMAINDER,
                    help='further ROS arguments, e.g. -- --ros-args -p marker_scale:=0.01')
     p.set_defaults(func=cmd_monitor)
+
+    p = sub.add_parser('hydro-from-urdf', help='write a hydrodynamics file from the simulator '
+                       'plugin blocks of a URDF / xacro description',
+                       description='Translate the uuv_simulator / DAVE underwater_object_plugin '
+                                   'and gz-sim Hydrodynamics blocks of a description into a '
+                                   'hydrodynamics file, every value commented (docs/urdf.md).')
+    p.add_argument('file', metavar='FILE', help='URDF or .xacro description')
+    p.add_argument('-o', '--output', metavar='HYDRO.yaml', help='output file (default: stdout)')
+    add_xacro_arguments(p)
+    p.set_defaults(func=cmd_hydro_from_urdf)
 
     add_bag_parsers(sub)
     return parser

@@ -153,15 +153,19 @@ class Robot:
 def read_urdf(path, warn=None, strict=False, xacro_args=None, package_paths=()):
     """Parse a URDF file (see `parse_urdf`); a `.xacro` file is expanded first with
     `xacro_args` ({name: value}) and `package_paths` (see `xacro_files.expand_xacro`)."""
+    text = description_text(path, warn, xacro_args, package_paths)
+    return parse_urdf(text, source=str(path), warn=warn, strict=strict)
+
+
+def description_text(path, warn=None, xacro_args=None, package_paths=()):
+    """The URDF XML text of a URDF file, or of a `.xacro` file expanded (see `read_urdf`)."""
     from .xacro_files import expand_xacro, is_xacro
     if is_xacro(path):
-        text = expand_xacro(path, xacro_args, package_paths, warn)
-    elif xacro_args or package_paths:
+        return expand_xacro(path, xacro_args, package_paths, warn)
+    if xacro_args or package_paths:
         raise ArmFileError(f'{path}: xacro arguments and package paths go with a .xacro file')
-    else:
-        with open_text(path) as stream:
-            text = stream.read()
-    return parse_urdf(text, source=str(path), warn=warn, strict=strict)
+    with open_text(path) as stream:
+        return stream.read()
 
 
 def parse_urdf(text, source='<string>', warn=None, strict=False):

@@ -172,8 +172,15 @@ def cmd_evaluate(args):
 
 
 def cmd_demo(args):
+    from .arm_file import ArmFileError
     from .demo import run_demo
-    return run_demo(args.out, live=args.live)
+    if args.live and args.real:
+        raise UsageError('give --live or --real, not both')
+    try:
+        return run_demo(args.out, live=args.live, real=args.real,
+                        warn=warning_printer(args.command))
+    except ArmFileError as exc:
+        raise UsageError(str(exc)) from None
 
 
 def cmd_paper(args):
@@ -333,6 +340,10 @@ def build_parser():
     p.add_argument('--live', action='store_true',
                    help='also play the bag through the live monitor node (DDS), record the run '
                         'and check it')
+    p.add_argument('--real', action='store_true',
+                   help='replay the real Reach Alpha 5 recording (bags/alpha5_hinsdale2023_'
+                        'traj003.mcap) through its published URDF (config/urdf/'
+                        'alpha5_bluerov.urdf) instead')
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser('paper', help="reproduce the paper's Section IV (Figs. 3-11)",

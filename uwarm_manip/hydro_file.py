@@ -19,6 +19,8 @@ Validated as strictly as arm files (same `FileReader`, same `file: key.path: pro
     links:
       <URDF link name>:
         volume: 1.0e-3        # m^3 displaced (required; 0 for a link that displaces nothing)
+        mass: 0.43            # kg, the link's actual mass where the URDF's <inertial> holds
+                              # more (e.g. actual + added mass): scales the <inertial>
         cob: [x, y, z]        # m, link frame (default: the link's <inertial> origin)
         added_mass: {ratio: r} | {strip: {ca: Ca}} | {matrix: 6x6}   # link frame, about its origin
         cd: 1.1               # drag coefficient of the link's <collision> cylinders
@@ -38,7 +40,7 @@ from .arm_file import FileReader, read_added_mass, read_cylinders, read_header, 
 
 TOP_LEVEL = ('arm', 'fluid', 'chain', 'locked_joints', 'joints', 'joint_friction', 'joint_names',
              'defaults', 'links')
-LINK_KEYS = ('volume', 'cob', 'added_mass', 'cd', 'cylinders')
+LINK_KEYS = ('volume', 'mass', 'cob', 'added_mass', 'cd', 'cylinders')
 JOINT_KEYS = ('effort', 'armature', 'damping', 'friction')
 JOINT_FRICTION = ('file', 'urdf')
 
@@ -63,7 +65,7 @@ class JointProperties:
 class LinkHydrodynamics:
     """One `links.<name>` entry. cob None = the link's COM; cd None = `defaults.cd`; cylinders
     None = the link's <collision> cylinders; added_mass the raw (validated on use) specification
-    found at `added_mass_path` (None = no specification anywhere)."""
+    found at `added_mass_path` (None = no specification anywhere); mass None = the URDF's."""
     name: str
     volume: float
     cob: Optional[np.ndarray]
@@ -71,6 +73,7 @@ class LinkHydrodynamics:
     cylinders: Optional[Tuple[Cylinder, ...]]
     added_mass: Optional[dict]
     added_mass_path: str
+    mass: Optional[float] = None
 
     @property
     def path(self):
@@ -191,4 +194,6 @@ def _read_link(reader, name, entry, default_cd, default_added_mass):
     return LinkHydrodynamics(
         name=name, volume=reader.number(entry['volume'], f'{path}.volume', minimum=0.0),
         cob=reader.vector(entry['cob'], f'{path}.cob', 3) if 'cob' in entry else None,
-        cd=cd, cylinders=cylinders, added_mass=added, added_mass_path=added_path)
+        cd=cd, cylinders=cylinders, added_mass=added, added_mass_path=added_path,
+        mass=reader.number(entry['mass'], f'{path}.mass', positive=True) if 'mass' in entry
+        else None)

@@ -282,8 +282,7 @@ def _merged_link(robot, hydro, members, used):
                                            f'<inertial> or <collision>: give at least its volume)')
             continue
         used.add(name)
-        own = (urdf_link.inertial.spatial_inertia if urdf_link.inertial is not None
-               else np.zeros((6, 6)))
+        own = _rigid_inertia(hydro, urdf_link, entry)
         own_cylinders = _link_cylinders(hydro, urdf_link, entry)
         rotation, translation = pose[:3, :3], pose[:3, 3]
         rigid += inertia_to_parent(own, rotation, translation)
@@ -309,6 +308,18 @@ def _merged_link(robot, hydro, members, used):
     mass, com, inertia = _split_spatial_inertia(rigid)
     return Link(mass, com, inertia, volume, volume_cob / volume if volume > 0 else com, added,
                 tuple(cylinders))
+
+
+def _rigid_inertia(hydro, urdf_link, entry):
+    """The link's 6x6 rigid-body inertia: its <inertial>, scaled to the entry's `mass` (same
+    COM, inertia about it scaled alike) when given."""
+    inertial = urdf_link.inertial
+    if entry.mass is None:
+        return inertial.spatial_inertia if inertial is not None else np.zeros((6, 6))
+    if inertial is None or not inertial.mass > 0:
+        raise hydro.error(f'{entry.path}.mass', f'{urdf_link.path} has no <inertial> mass to '
+                                                f'scale')
+    return inertial.spatial_inertia * (entry.mass / inertial.mass)
 
 
 def _link_cylinders(hydro, urdf_link, entry):

@@ -1,0 +1,178 @@
+"""The bundled real arms: the published files, byte for byte as upstream, load unmodified; the
+Alpha 5's hydrodynamics file is the identified data (actual masses with the URDF's extra mass as
+added mass, volumes, centres of buoyancy, drag cylinders matching the identified per-axis law,
+fresh water), and the real recording replays through it with the driver's names; the Oberon 7's
+is what hydro-from-urdf writes. The Bravo 7 (test data) loads with one warning per <material>
+in a <collision> and asks for its missing effort limits in the hydrodynamics file."""
+import copy
+import hashlib
+import os
+import re
+
+import numpy as np
+import pytest
+import yaml
+
+from uwarm_manip import ArmFileError, evaluate
+from uwarm_manip.hydro_file import hydrodynamics_from_dict, load_hydrodynamics
+from uwarm_manip.hydro_from_urdf import hydro_from_urdf
+from uwarm_manip.urdf import arm_from_urdf, load_urdf_arm
+from uwarm_manip.urdf_reader import read_urdf
+
+from test_hydro_from_urdf import UUV, WRAPPER, drag_along_axes
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+URDF = os.path.join(ROOT, 'config', 'urdf')
+ALPHA5, ALPHA5_HYDRO = (os.path.join(URDF, f) for f in ('alpha5_bluerov.urdf',
+                                                        'alpha5_bluerov_hydro.yaml'))
+OBERON7, OBERON7_HYDRO = (os.path.join(URDF, f) for f in ('oberon7.urdf', 'oberon7_hydro.yaml'))
+DATA = os.path.join(ROOT, 'test', 'data')
+BRAVO7 = os.path.join(DATA, 'bravo7', 'erd_bravo7_no_ee.urdf')
+DAVE = os.path.join(DATA, 'dave', 'dave_rexrov_oberon7.urdf')
+# SHA-256 of the files as published at the commits named in test/data/README.md and docs/urdf.md
+UPSTREAM = {ALPHA5: '08af7e97682e47610ffc29ade3c3a9b12cdda06f1300d8e5b0b0732cf499c91b',
+            OBERON7: 'cb1e1f329a1bf022490b745f327bddcd7d3b7ef4046d20c8d40070c716bcf72f',
+            DAVE: '99ee21ec3a9549cc8b5b45ea9e680505869c11d80bae5b9589f0de732cdc68ef',
+            BRAVO7: 'fe061d14ec7e44dc643a1f76a4dd642a40be4ce66238163a912f2c9e48a2f011'}
+# hkolano/UVMS-SysID-with-EAs, MagicNumAlpha.jl: actual mass, URDF mass, volume (L), COB, drag c
+IDENTIFIED = {
+    'r5m_shoulder_link': (0.194, 0.226, 0.018, (-0.001, -0.003, 0.032), (0.26, 0.26, 0.3)),
+    'r5m_upper_arm_link': (0.429, 0.630, 0.203, (0.073, 0.0, -0.002), (0.3, 1.6, 1.6)),
+    'r5m_forearm_link': (0.115, 0.147, 0.025, (0.003, 0.001, -0.017), (0.26, 0.3, 0.26)),
+    'r5m_wrist_link': (0.333, 0.559, 0.155, (0.0, 0.0, -0.098), (1.8, 1.8, 0.3)),
+}
+
+
+@pytest.mark.parametrize('path', list(UPSTREAM), ids=os.path.basename)
+def test_vendored_files_are_the_published_ones(path):
+    with open(path, 'rb') as stream:
+        assert hashlib.sha256(stream.read()).hexdigest() == UPSTREAM[path]
+    folder = os.path.dirname(path)
+    assert any(name.startswith('LICENSE') for name in os.listdir(folder))
+
+
+def alpha5(**kwargs):
+    return load_urdf_arm(ALPHA5, ALPHA5_HYDRO, warn=lambda line: None, **kwargs)
+
+
+def test_alpha5_is_the_identified_arm():
+    arm = alpha5()
+    assert arm.joint_names == ('r5m_joint5', 'r5m_joint4', 'r5m_joint3', 'r5m_joint2')
+    assert arm.joint_state_names == ('axis_e', 'axis_d', 'axis_c', 'axis_b')
+    assert [j.effort_limit for j in arm.joints] == [9.0] * 4
+    assert arm.fluid_density == 997.0 and arm.base_frame == 'vehicle_frame'
+    hydro = load_hydrodynamics(ALPHA5_HYDRO)
+    robot = read_urdf(ALPHA5, warn=pytest.fail)
+    for (name, (actual, urdf_mass, litres, cob, drag)), joint in zip(IDENTIFIED.items(),
+                                                                     arm.joints):
+        entry = hydro.links[name]
+        assert robot.links[name].inertial.mass == urdf_mass
+        assert entry.mass == actual and entry.volume == pytest.approx(litres * 1e-3, rel=1e-15)
+        np.testing.assert_array_equal(entry.cob, cob)
+        np.testing.assert_allclose(drag_along_axes(entry.cylinders, 997.0), drag, rtol=1e-13)
+        if name != 'r5m_wrist_link':     # the wrist carries the jaw links too
+            assert joint.link.mass == pytest.approx(actual, rel=1e-15)
+            # rigid + added = the URDF's inertia (the identified model's), gravity the actual
+            total = joint.link.spatial_inertia + joint.link.added_mass
+            np.testing.assert_allclose(total, robot.links[name].inertial.spatial_inertia,
+                                       rtol=1e-13, atol=1e-18)
+            np.testing.assert_allclose(joint.link.added_mass[:3, :3],
+                                       (urdf_mass - actual) * np.eye(3), rtol=1e-13, atol=1e-18)
+    assert arm.joints[3].link.mass == pytest.approx(0.333 + 0.01 + 0.05 + 0.05, rel=1e-15)
+
+
+def test_alpha5_gravity_uses_the_actual_mass(tmp_path):
+    """Air G: the static torques of the actual masses; with the URDF's masses (the file's
+    `mass` keys removed) the shoulder would hold 1.2-1.6x more."""
+    arm = alpha5()
+    q = np.array([3.2, 1.0, 1.0, 2.0])
+    water, air = (evaluate(arm, q, np.zeros(4)).media[m] for m in ('water', 'air'))
+    with open(ALPHA5_HYDRO) as stream:
+        data = yaml.safe_load(stream)
+    for entry in data['links'].values():
+        entry.pop('mass', None)
+    urdf_masses = tmp_path / 'urdf_masses.yaml'
+    urdf_masses.write_text(yaml.safe_dump(data))
+    heavier = load_urdf_arm(ALPHA5, str(urdf_masses), warn=lambda line: None)
+    ratio = evaluate(heavier, q, np.zeros(4)).media['air'].G[1] / air.G[1]
+    assert 1.2 < ratio < 1.6
+    assert abs(water.G[1]) < abs(air.G[1])          # buoyancy carries part of the weight
+
+
+def test_the_real_recording_replays_through_the_real_urdf(tmp_path):
+    from uwarm_manip.bag.replay import replay
+
+    from test_bag_support import csv_column, read_csv, read_joint_states
+    bag = os.path.join(ROOT, 'bags', 'alpha5_hinsdale2023_traj003.mcap')
+    arm = alpha5()
+    table = tmp_path / 'alpha5.csv'
+    summary = replay(bag, arm, csv=str(table), quiet=True, jobs=1)
+    assert summary.samples == 1554 and summary.rejected == 0
+    header, rows = read_csv(table)
+    stamps, q, qd = read_joint_states(bag, '/joint_states', arm.joint_state_names)
+    np.testing.assert_allclose(csv_column(header, rows, 'q/r5m_joint4'), q[:, 1], rtol=1e-11)
+    k = 700
+    expected = evaluate(arm, q[k], qd[k]).media['water'].scaled.measure
+    assert csv_column(header, rows, 'water/scaled/measure')[k] == pytest.approx(expected,
+                                                                                rel=1e-11)
+
+
+def test_demo_real(tmp_path, capsys):
+    from uwarm_manip.cli import main
+    assert main(['demo', '--real', '--out', str(tmp_path)]) == 0
+    assert sorted(os.listdir(tmp_path)) == [f'alpha5_hinsdale2023_traj003.{x}'
+                                            for x in ('csv', 'mcap', 'png')]
+    assert 'real Reach Alpha 5 recording' in capsys.readouterr().out
+
+
+def test_oberon7_hydro_is_what_hydro_from_urdf_writes(tmp_path):
+    """The reviewed file adds comments, the chain and the URDF's limits; its numbers are the
+    translation's."""
+    written = tmp_path / 'written.yaml'
+    written.write_text(hydro_from_urdf(WRAPPER, package_paths=[UUV]))
+    fresh, bundled = load_hydrodynamics(str(written)), load_hydrodynamics(OBERON7_HYDRO)
+    assert fresh.density == bundled.density == 1028.0
+    assert list(fresh.links) == list(bundled.links)
+    for name, entry in fresh.links.items():
+        other = bundled.links[name]
+        assert (entry.volume, entry.added_mass, entry.cylinders is None) == (
+            other.volume, other.added_mass, other.cylinders is None), name
+        np.testing.assert_array_equal(entry.cob if entry.cob is not None else [],
+                                      other.cob if other.cob is not None else [])
+    arm = load_urdf_arm(OBERON7, OBERON7_HYDRO, warn=lambda line: None)
+    assert arm.joint_names == ('/azimuth', '/shoulder', '/elbow', '/roll', '/pitch', '/wrist')
+    robot = read_urdf(OBERON7, warn=pytest.fail)
+    assert [j.effort_limit for j in arm.joints] == [robot.joints[n].effort
+                                                    for n in arm.joint_names]
+    assert set(arm.locked_values) == {'/finger_left_joint', '/finger_right_joint'}
+
+
+BRAVO_LINKS = {f'link{k}': {'volume': 0.4e-3, 'added_mass': {'ratio': 0.1}, 'cylinders': []}
+               for k in range(1, 8)}
+BRAVO_LINKS.update({name: {'volume': 0.0, 'added_mass': {'ratio': 0.0}, 'cylinders': []}
+                    for name in ('force_torque_sensor', 'end_effector_ball')})
+BRAVO_HYDRO = {'chain': {'base_link': 'link1', 'tip_link': 'contact_point'},
+               'joints': {'joint1': {'effort': 20.0}, 'joint4': {'effort': 20.0},
+                          'joint6': {'effort': 20.0}},      # test values, not the arm's
+               'links': BRAVO_LINKS}
+
+
+def test_bravo7_loads_as_published_with_warnings_and_efforts_from_the_file():
+    lines = []
+    robot = read_urdf(BRAVO7, warn=lines.append)
+    with open(BRAVO7) as stream:
+        text = stream.read()
+    inside = re.findall(r'<collision>(?:(?!</collision>).)*?<material', text, re.S)
+    assert len(lines) == len(inside) == 3
+    assert all('/collision[1]/material: unknown element, ignored' in line for line in lines)
+    arm = arm_from_urdf(robot, hydrodynamics_from_dict(copy.deepcopy(BRAVO_HYDRO), 'b.yaml',
+                                                       default_name='bravo'))
+    assert arm.dof == 6 and [j.effort_limit for j in arm.joints] == [20.0, 9.0, 9.0, 20.0, 9.0,
+                                                                      20.0]
+    without = copy.deepcopy(BRAVO_HYDRO)
+    del without['joints']['joint4']
+    with pytest.raises(ArmFileError) as error:
+        arm_from_urdf(robot, hydrodynamics_from_dict(without, 'b.yaml', default_name='bravo'))
+    assert str(error.value).endswith("joint[@name='joint4']/limit: has no <limit effort=\"...\">:"
+                                     " the torque (force) limit is needed for manipulability; "
+                                     "give it as joints.joint4.effort in b.yaml")

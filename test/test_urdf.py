@@ -145,7 +145,8 @@ def merged_by_parallel_axis(group):
 def build(text, hydro, strict=False, warn=None, **chain):
     robot = parse_urdf(text, 'test.urdf', warn=warn, strict=strict)
     return arm_from_urdf(robot, hydrodynamics_from_dict(hydro, 'test_hydro.yaml',
-                                                        default_name=robot.name), **chain)
+                                                        default_name=robot.name), warn=warn,
+                         **chain)
 
 
 def rotated_group_arm():

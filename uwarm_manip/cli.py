@@ -71,10 +71,13 @@ def _input_path(path):
 
 def _load_arm(args):
     from .arm_file import ArmFileError, load_arm
+    from .plausibility import check_dh_arm
     try:
-        return load_arm(_input_path(args.arm))
+        arm = load_arm(_input_path(args.arm))
     except ArmFileError as exc:
         raise UsageError(str(exc)) from None
+    check_dh_arm(arm, warning_printer(getattr(args, 'command', 'arm')))
+    return arm
 
 
 def add_arm_arguments(parser):

@@ -23,6 +23,7 @@ from .arm import Arm, Cylinder, Joint, LockedJoint, Link
 from .arm_file import ArmFileError
 from .hydro_file import load_hydrodynamics
 from .load_warnings import resolve_warn
+from .plausibility import added_mass_in_urdf_problem, com_problem, inertia_problems
 from .spatial import inertia_to_parent, skew
 from .urdf_reader import (MOVING, Collision, Inertial, Robot, UrdfJoint, UrdfLink, parse_urdf,
                           read_urdf)
@@ -190,9 +191,11 @@ def arm_from_urdf(robot, hydrodynamics, base_link=None, tip_link=None, warn=None
     if not bodies:
         raise robot.error('/robot', f'no revolute, continuous or prismatic joint between '
                                     f'{base_link!r} and {tip_link!r}')
-    used = set()
+    used = {}
     links = [_merged_link(robot, hydrodynamics, members, used) for _, members, _ in bodies]
     _check_unused(robot, hydrodynamics, used)
+    _warn_implausible(robot, hydrodynamics, [m for _, members, _ in bodies for m, _ in members],
+                      used, locks.warn)
     _check_moves_inertia(robot, bodies, links)
     _check_joint_entries(robot, hydrodynamics)
     joints = [Joint(joint.name, MOVING[joint.type], placement, joint.axis, np.eye(4),
@@ -270,7 +273,8 @@ def _check_joint_entries(robot, hydro):
 
 def _merged_link(robot, hydro, members, used):
     """One moving link: every member's rigid body, added mass, buoyancy and cylinders summed in
-    the moving link's frame (members: (URDF link name, 4x4 pose in that frame))."""
+    the moving link's frame (members: (URDF link name, 4x4 pose in that frame)). `used` gets
+    each member's name -> its own added mass (6x6, its frame)."""
     rigid, added = np.zeros((6, 6)), np.zeros((6, 6))
     volume, volume_cob, cylinders = 0.0, np.zeros(3), []
     for name, pose in members:
@@ -281,7 +285,6 @@ def _merged_link(robot, hydro, members, used):
                 raise hydro.error('links', f'no entry for link {name!r} (it has '
                                            f'<inertial> or <collision>: give at least its volume)')
             continue
-        used.add(name)
         own = _rigid_inertia(hydro, urdf_link, entry)
         own_cylinders = _link_cylinders(hydro, urdf_link, entry)
         rotation, translation = pose[:3, :3], pose[:3, 3]
@@ -291,6 +294,7 @@ def _merged_link(robot, hydro, members, used):
             own_added = np.zeros((6, 6))            # nothing there to accelerate water
         else:
             own_added = hydro.added_mass(entry, own, own_cylinders)
+        used[name] = own_added
         added += inertia_to_parent(own_added, rotation, translation)
         if entry.cob is not None:
             cob = entry.cob
@@ -348,6 +352,26 @@ def _split_spatial_inertia(spatial):
     c = skew(com)
     inertia = spatial[3:, 3:] + mass * c @ c
     return float(mass), com, 0.5 * (inertia + inertia.T)
+
+
+def _warn_implausible(robot, hydro, names, added_of, warn):
+    """Plausibility warnings (see `plausibility`) for the URDF links folded into the arm."""
+    for name in names:
+        link, entry = robot.links[name], hydro.links.get(name)
+        inertial = link.inertial
+        if inertial is None:
+            continue
+        where = f'{robot.source}: {link.path}/inertial'
+        problems = inertia_problems(inertial.mass, inertial.inertia)
+        if all(c.kind != 'mesh' for c in link.collisions):
+            problems.append(com_problem(inertial.com, [(c.kind, c.pose, c.size)
+                                                       for c in link.collisions]))
+        if entry is not None and entry.mass is not None and name in added_of:
+            problems.append(added_mass_in_urdf_problem(inertial.mass, entry.mass,
+                                                       added_of[name]))
+        for problem in problems:
+            if problem:
+                warn(f'{where}: {problem}')
 
 
 def _check_unused(robot, hydro, used):

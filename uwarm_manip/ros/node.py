@@ -28,6 +28,7 @@ from ..allocator import keep_freed_memory
 from ..arm_file import ArmFileError, load_arm
 from ..evaluation import evaluate
 from ..paths import resolve_user_path
+from ..plausibility import check_dh_arm
 from ..urdf import parse_urdf, urdf_description_arm
 from .joint_states import (REJECT_REASONS, JointStateError, LockedJointReader,
                            VelocityEstimator, joint_state_to_sample)
@@ -155,6 +156,7 @@ def load_arm_from_params(node):
     if not isinstance(path, str) or not path:
         raise ArmFileError(f'parameter arm_file: must be a file path, got {path!r}')
     arm = load_arm(resolve_user_path(path))
+    check_dh_arm(arm, warn)
     return renamed_arm(arm, mapping) if mapping else arm
 
 

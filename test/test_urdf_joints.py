@@ -7,13 +7,12 @@ import os
 
 import numpy as np
 import pytest
-import rclpy
 from rclpy.parameter import Parameter
 
 from uwarm_manip import ArmFileError
-from uwarm_manip.ros.node import ManipulabilityMonitor
 
 from test_urdf import J2, PAPER, PAPER_HYDRO, build, edit
+from test_urdf_node import _start
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 LIMIT2 = ('<limit effort="1500" velocity="1.0" lower="-3.141592653589793" '
@@ -83,18 +82,6 @@ def test_joint_names_give_the_joint_state_names():
     assert arm.joint_names == ('joint1', 'joint2')
     assert arm.joint_state_names == ('axis_a', 'axis_b')
     assert build(PAPER, PAPER_HYDRO).joint_state_names == ('joint1', 'joint2')
-
-
-def _start(overrides):
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    try:
-        node = ManipulabilityMonitor(context=context, parameter_overrides=overrides)
-        arm = node.arm
-        node.destroy_node()
-        return arm
-    finally:
-        rclpy.shutdown(context=context)
 
 
 def test_node_parameter_maps_names_on_both_routes():

@@ -33,7 +33,8 @@ LENIENT = [
                                '<joint name="joint2" type="revolute" color="red">'),
      f"test.urdf: {J2}: unknown attribute(s) color, ignored (URDF has here: name, type)"),
     ('identical origin', edit('<origin xyz="1 0 0" rpy="0 0 0"/>',
-                              '<origin xyz="1 0 0" rpy="0 0 0"/><origin xyz="1  0 0" rpy="0 0 0"/>'),
+                              '<origin xyz="1 0 0" rpy="0 0 0"/>'
+                              '<origin xyz="1  0 0" rpy="0 0 0"/>'),
      f"test.urdf: {J2}/origin[2]: identical repetition of <origin> (2 in all), ignored"),
     ('text', edit('<mass value="84.8230016469244"/>', '<mass value="84.8230016469244">3</mass>'),
      f"test.urdf: {L1}/inertial/mass: unexpected text '3', ignored"),

@@ -246,8 +246,8 @@ def _uuv_link(numbers, element, plugin_path, robot, density):
     link.notes['added_mass'] = added_note
     diagonal = -np.diag(dquad)
     link.drag = np.where(diagonal[:3] > 0, diagonal[:3], 0.0)
-    link.notes['drag'] = (f'quadratic damping {_vec(link.drag)} N s^2/m^2 (x, y, z; '
-                          f'{"the shape model" if kind in ("cylinder", "sphere") else "<quadratic_damping>"})')
+    origin = 'the shape model' if kind in ('cylinder', 'sphere') else '<quadratic_damping>'
+    link.notes['drag'] = f'quadratic damping {_vec(link.drag)} N s^2/m^2 (x, y, z; {origin})'
     if np.any(diagonal[:3] < 0):
         link.missing.append(f'quadratic damping that adds energy {_vec(diagonal[:3])}: left out')
     off = dquad - np.diag(np.diag(dquad))
@@ -457,7 +457,7 @@ def hydrodynamics_yaml(robot, links, density, notes, command):
         link = links.get(name)
         out.append(f'  {_key(name)}:')
         if link is None:
-            out += ['    # in no plugin block: no buoyancy, added mass or drag, as in the simulator',
+            out += ['    # in no plugin block: no buoyancy, added mass or drag, as simulated',
                     '    volume: 0.0   # no plugin block', '    added_mass: {ratio: 0.0}   # none',
                     '    cylinders: []   # no drag']
             continue

@@ -6,7 +6,6 @@ masses over Pinocchio's body Jacobians of their frames, and G_water - G_air the 
 the Jacobians of their centres of buoyancy. Joint armature and friction against a hand
 computation of the documented contract (skipped until the evaluation core reports F)."""
 import copy
-import os
 from dataclasses import replace
 
 import numpy as np

@@ -20,7 +20,6 @@ from dataclasses import replace
 import numpy as np
 
 from .arm import Arm, Cylinder, Joint, LockedJoint, Link
-from .arm_file import ArmFileError
 from .hydro_file import load_hydrodynamics
 from .load_warnings import resolve_warn
 from .plausibility import added_mass_in_urdf_problem, com_problem, inertia_problems

@@ -275,6 +275,8 @@ def test_series_keeper_intervals_and_bounded_memory():
         part = slice(start, start + size)
         columns = {f'{m}/{k}/measure': stamps[part] * 1.0 for m in MEDIA for k in ELLIPSOIDS}
         columns.update({f'{m}/scaled/min_acceleration': stamps[part] * 2.0 for m in MEDIA})
+        columns.update({f'{m}/capability/guaranteed_acceleration': stamps[part] * 3.0
+                        for m in MEDIA})
         columns.update({f'{m}/scaled/saturated': flags[part] for m in MEDIA})
         keeper.add(stamps[part], columns)
         start += size

@@ -14,6 +14,9 @@ from uwarm_manip.cli import main
 from uwarm_manip.model.evaluation import ELLIPSOIDS, MEDIA
 from uwarm_manip.urdf import load_urdf_arm, read_urdf
 
+# Random arms have random inertias and COMs: the plausibility warnings are expected here.
+pytestmark = pytest.mark.filterwarnings('ignore::uwarm_manip.load_warnings.DescriptionWarning')
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 ARMS = ('paper_2link', 'rov_arm_6dof')
 RTOL = 1e-10          # relative to each quantity's largest entry; round-off is ~1e-15

@@ -78,10 +78,13 @@ def _input_path(path):
 
 def _load_arm(args):
     from .arm_file import ArmFileError, load_arm
+    from .plausibility import check_dh_arm
     try:
-        return load_arm(_input_path(args.arm))
+        arm = load_arm(_input_path(args.arm))
     except ArmFileError as exc:
         raise UsageError(str(exc)) from None
+    check_dh_arm(arm, warning_printer(getattr(args, 'command', 'arm')))
+    return arm
 
 
 def add_arm_arguments(parser):
@@ -96,14 +99,49 @@ def add_arm_arguments(parser):
                                            "file's chain.base_link, else the URDF root)")
     group.add_argument('--tip-link', help="end-effector link of the --urdf chain (default: the "
                                           "hydro file's chain.tip_link, else the only leaf)")
+    group.add_argument('--strict', action='store_true',
+                       help='make the --urdf reader\'s warnings (elements and attributes that '
+                            'urdfdom ignores, identical duplicates) errors')
+    add_xacro_arguments(group)
+
+
+def add_xacro_arguments(parser):
+    """--xacro-arg NAME:=VALUE and --package-path DIR (both repeatable) for a .xacro file."""
+    parser.add_argument('--xacro-arg', action='append', default=[], metavar='NAME:=VALUE',
+                        help='argument of a .xacro description (repeatable)')
+    parser.add_argument('--package-path', action='append', default=[], metavar='DIR',
+                        help='a package (folder with package.xml) or a folder of packages for '
+                             '$(find pkg) in a .xacro description, before the ament index '
+                             '(repeatable)')
+
+
+def xacro_options(args):
+    """(xacro_args, package_paths) of `add_xacro_arguments`; bad NAME:=VALUE raise UsageError."""
+    from .arm_file import ArmFileError
+    from .xacro_files import parse_xacro_args
+    try:
+        return parse_xacro_args(args.xacro_arg), tuple(args.package_path)
+    except ArmFileError as exc:
+        raise UsageError(str(exc)) from None
+
+
+def warning_printer(command):
+    """The `warn` of a sub-command: one `uwarm-manip <command>: warning: ...` line on stderr."""
+    def warn(message):
+        print(f'uwarm-manip {command}: warning: {message}', file=sys.stderr)
+    return warn
 
 
 def load_arm_from_args(args):
-    """The `Arm` selected by the `add_arm_arguments` options; bad files raise UsageError."""
+    """The `Arm` selected by the `add_arm_arguments` options; bad files raise UsageError,
+    warnings are printed to stderr."""
     from .arm_file import ArmFileError
     if getattr(args, 'urdf', None) is None:
         for option in ('hydro', 'base_link', 'tip_link'):
             if getattr(args, option, None) is not None:
+                raise UsageError(f'--{option.replace("_", "-")} goes with --urdf')
+        for option in ('strict', 'xacro_arg', 'package_path'):
+            if getattr(args, option, None):
                 raise UsageError(f'--{option.replace("_", "-")} goes with --urdf')
         if getattr(args, 'arm', None) is None:
             raise UsageError('give --arm FILE, or --urdf FILE --hydro FILE')
@@ -113,9 +151,12 @@ def load_arm_from_args(args):
     if args.hydro is None:
         raise UsageError('--urdf needs --hydro FILE (the water data a URDF has no place for)')
     from .urdf import load_urdf_arm
+    xacro_args, package_paths = xacro_options(args)
     try:
         return load_urdf_arm(_input_path(args.urdf), _input_path(args.hydro), args.base_link,
-                             args.tip_link)
+                             args.tip_link, warn=warning_printer(getattr(args, 'command', 'arm')),
+                             strict=args.strict, xacro_args=xacro_args,
+                             package_paths=package_paths)
     except ArmFileError as exc:
         raise UsageError(str(exc)) from None
 
@@ -146,8 +187,15 @@ def cmd_evaluate(args):
 
 
 def cmd_demo(args):
+    from .arm_file import ArmFileError
     from .demo import run_demo
-    return run_demo(args.out, live=args.live)
+    if args.live and args.real:
+        raise UsageError('give --live or --real, not both')
+    try:
+        return run_demo(args.out, live=args.live, real=args.real,
+                        warn=warning_printer(args.command))
+    except ArmFileError as exc:
+        raise UsageError(str(exc)) from None
 
 
 def cmd_paper(args):
@@ -178,6 +226,33 @@ def cmd_monitor(args):
         ros_args += ['-p', f'rate_hz:={args.rate}']
     extra = args.ros_args[1:] if args.ros_args[:1] == ['--'] else args.ros_args
     return node_main(['uwarm-manip-monitor'] + ros_args + extra)
+
+
+def cmd_hydro_from_urdf(args):
+    from .arm_file import ArmFileError
+    from .atomic_files import AtomicOutputs
+    from .hydro_from_urdf import hydro_from_urdf
+    xacro_args, package_paths = xacro_options(args)
+    command = ' '.join(['uwarm-manip hydro-from-urdf', args.file]
+                       + [f'--xacro-arg {a}' for a in args.xacro_arg]
+                       + [f'--package-path {p}' for p in args.package_path])
+    try:
+        text = hydro_from_urdf(_input_path(args.file), warn=warning_printer(args.command),
+                               xacro_args=xacro_args, package_paths=package_paths,
+                               command=command)
+    except ArmFileError as exc:
+        raise UsageError(str(exc)) from None
+    if args.output is None:
+        sys.stdout.write(text)
+        return 0
+    try:
+        with AtomicOutputs() as outputs, open(outputs.add(args.output), 'w') as stream:
+            stream.write(text)
+    except OSError as exc:
+        raise UsageError(f'-o {args.output}: {exc.strerror or exc}') from None
+    print(f'wrote {args.output}: review its "implausible" and "not represented" notes',
+          file=sys.stderr)
+    return 0
 
 
 def _bag_command(name):
@@ -291,6 +366,10 @@ def build_parser():
     p.add_argument('--live', action='store_true',
                    help='also play the bag through the live monitor node (DDS), record the run '
                         'and check it')
+    p.add_argument('--real', action='store_true',
+                   help='replay the real Reach Alpha 5 recording (bags/alpha5_hinsdale2023_'
+                        'traj003.mcap) through its published URDF (config/urdf/'
+                        'alpha5_bluerov.urdf) instead')
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser('paper', help="reproduce the paper's Section IV (Figs. 3-11)",
@@ -313,6 +392,16 @@ def build_parser():
     p.add_argument('ros_args', nargs=argparse.REMAINDER,
                    help='further ROS arguments, e.g. -- --ros-args -p marker_scale:=0.01')
     p.set_defaults(func=cmd_monitor)
+
+    p = sub.add_parser('hydro-from-urdf', help='write a hydrodynamics file from the simulator '
+                       'plugin blocks of a URDF / xacro description',
+                       description='Translate the uuv_simulator / DAVE underwater_object_plugin '
+                                   'and gz-sim Hydrodynamics blocks of a description into a '
+                                   'hydrodynamics file, every value commented (docs/urdf.md).')
+    p.add_argument('file', metavar='FILE', help='URDF or .xacro description')
+    p.add_argument('-o', '--output', metavar='HYDRO.yaml', help='output file (default: stdout)')
+    add_xacro_arguments(p)
+    p.set_defaults(func=cmd_hydro_from_urdf)
 
     add_bag_parsers(sub)
     return parser

@@ -8,10 +8,20 @@ Validated as strictly as arm files (same `FileReader`, same `file: key.path: pro
                                                                # tool (m) is in the tip link frame
     fluid:    {density, current}                              # kg/m^3, m/s in the base frame
     chain:    {base_link, tip_link}                           # optional; CLI/node may override
+    locked_joints: {<URDF joint name>: value}                 # rad | m, movable joints off the
+                                                               # chain (default: 0 clamped into
+                                                               # the joint's limits)
+    joints:   {<URDF joint name>: {effort, armature, damping, friction}}
+                                  # N m | N, kg m^2 | kg, N m s/rad | N s/m, N m | N (all optional)
+    joint_friction: file | urdf   # damping / friction from this file only (default) or also
+                                  # from the URDF's <dynamics>
+    joint_names: {<JointState name>: <URDF joint name>}      # a driver's names
     defaults: {cd, added_mass}                                # used by links that omit them
     links:
       <URDF link name>:
         volume: 1.0e-3        # m^3 displaced (required; 0 for a link that displaces nothing)
+        mass: 0.43            # kg, the link's actual mass where the URDF's <inertial> holds
+                              # more (e.g. actual + added mass): scales the <inertial>
         cob: [x, y, z]        # m, link frame (default: the link's <inertial> origin)
         added_mass: {ratio: r} | {strip: {ca: Ca}} | {matrix: 6x6}   # link frame, about its origin
         cd: 1.1               # drag coefficient of the link's <collision> cylinders
@@ -21,7 +31,7 @@ This module only reads and checks the file; `uwarm_manip.urdf` combines it with 
 (which entries are required there, and that entries for links outside the chosen chain are
 allowed and unused, is in docs/urdf.md).
 """
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Dict, Optional, Tuple
 
 import numpy as np
@@ -30,15 +40,34 @@ from .arm import Cylinder
 from .arm_file import read_added_mass, read_cylinders, read_header
 from .file_reader import FileReader, read_yaml
 
-TOP_LEVEL = ('arm', 'fluid', 'chain', 'defaults', 'links')
-LINK_KEYS = ('volume', 'cob', 'added_mass', 'cd', 'cylinders')
+TOP_LEVEL = ('arm', 'fluid', 'chain', 'locked_joints', 'joints', 'joint_friction', 'joint_names',
+             'defaults', 'links')
+LINK_KEYS = ('volume', 'mass', 'cob', 'added_mass', 'cd', 'cylinders')
+JOINT_KEYS = ('effort', 'armature', 'damping', 'friction')
+JOINT_FRICTION = ('file', 'urdf')
+
+
+@dataclass(frozen=True)
+class JointProperties:
+    """One `joints.<name>` entry; None = not given. effort (N m | N, > 0) supplies or overrides
+    the URDF's <limit effort>; armature (kg m^2 | kg), damping (N m s/rad | N s/m) and friction
+    (N m | N) fill Joint.armature / damping / friction (>= 0)."""
+    name: str
+    effort: Optional[float] = None
+    armature: Optional[float] = None
+    damping: Optional[float] = None
+    friction: Optional[float] = None
+
+    @property
+    def path(self):
+        return f'joints.{self.name}'
 
 
 @dataclass(frozen=True)
 class LinkHydrodynamics:
     """One `links.<name>` entry. cob None = the link's COM; cd None = `defaults.cd`; cylinders
     None = the link's <collision> cylinders; added_mass the raw (validated on use) specification
-    found at `added_mass_path` (None = no specification anywhere)."""
+    found at `added_mass_path` (None = no specification anywhere); mass None = the URDF's."""
     name: str
     volume: float
     cob: Optional[np.ndarray]
@@ -46,6 +75,7 @@ class LinkHydrodynamics:
     cylinders: Optional[Tuple[Cylinder, ...]]
     added_mass: Optional[dict]
     added_mass_path: str
+    mass: Optional[float] = None
 
     @property
     def path(self):
@@ -63,6 +93,10 @@ class Hydrodynamics:
     tip_link: Optional[str]
     base_frame_given: bool
     links: Dict[str, LinkHydrodynamics]
+    locked_joints: Dict[str, float] = field(default_factory=dict)
+    joints: Dict[str, JointProperties] = field(default_factory=dict)
+    joint_friction: str = 'file'
+    joint_names: Dict[str, str] = field(default_factory=dict)
 
     @property
     def source(self):
@@ -111,7 +145,41 @@ def hydrodynamics_from_dict(data, source='<dict>', default_name=None):
     for name, entry in reader.mapping(entries, 'links', optional=names).items():
         name = reader.string(str(name), 'links')            # a key: its length is checked
         links[name] = _read_link(reader, name, entry, default_cd, defaults.get('added_mass'))
-    return Hydrodynamics(reader, header, base, tip, 'base_frame' in data['arm'], links)
+    locked = data.get('locked_joints', {})
+    names = tuple(map(str, locked)) if isinstance(locked, dict) else ()
+    locked = {reader.string(str(name), 'locked_joints'):
+              reader.number(value, f'locked_joints.{name}', 'length')
+              for name, value in reader.mapping(locked, 'locked_joints', optional=names).items()}
+    joints = {}
+    entries = data.get('joints', {})
+    names = tuple(map(str, entries)) if isinstance(entries, dict) else ()
+    for name, entry in reader.mapping(entries, 'joints', optional=names).items():
+        name = reader.string(str(name), 'joints')
+        where = f'joints.{name}'
+        reader.mapping(entry, where, optional=JOINT_KEYS)
+        values = {key: reader.number(entry[key], f'{where}.{key}', key, minimum=0.0,
+                                     positive=key == 'effort')
+                  for key in JOINT_KEYS if key in entry}
+        joints[str(name)] = JointProperties(str(name), **values)
+    friction = reader.string(data.get('joint_friction', 'file'), 'joint_friction', JOINT_FRICTION)
+    return Hydrodynamics(reader, header, base, tip, 'base_frame' in data['arm'], links, locked,
+                         joints, friction, read_joint_names(reader, data.get('joint_names', {}),
+                                                            'joint_names'))
+
+
+def read_joint_names(reader, value, path):
+    """{JointState name: description joint name} of a `joint_names` mapping; two names for one
+    joint are an error."""
+    names = tuple(map(str, value)) if isinstance(value, dict) else ()
+    out, seen = {}, {}
+    for state, joint in reader.mapping(value, path, optional=names).items():
+        joint = reader.string(joint, f'{path}.{state}')
+        if joint in seen:
+            raise reader.error(f'{path}.{state}', f'joint {joint!r} already has the JointState '
+                                                  f'name {seen[joint]!r}')
+        seen[joint] = str(state)
+        out[str(state)] = joint
+    return out
 
 
 def _read_link(reader, name, entry, default_cd, default_added_mass):
@@ -131,4 +199,6 @@ def _read_link(reader, name, entry, default_cd, default_added_mass):
     return LinkHydrodynamics(
         name=name, volume=reader.number(entry['volume'], f'{path}.volume', 'volume', minimum=0.0),
         cob=reader.vector(entry['cob'], f'{path}.cob', 3, 'length') if 'cob' in entry else None,
-        cd=cd, cylinders=cylinders, added_mass=added, added_mass_path=added_path)
+        cd=cd, cylinders=cylinders, added_mass=added, added_mass_path=added_path,
+        mass=reader.number(entry['mass'], f'{path}.mass', 'mass', positive=True)
+        if 'mass' in entry else None)

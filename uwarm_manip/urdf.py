@@ -1,12 +1,4 @@
-"""Arms from URDF: a strict URDF reader and the base_link -> tip_link chain as an `Arm`.
-
-Reader: xml.etree with a whitelist of the URDF elements and attributes (ROS URDF XML
-specification); anything else (unknown element or attribute, stray text, unexpanded xacro)
-is an `ArmFileError` `source: /robot/joint[@name='j2']/limit: problem`, the element path in
-XPath form. Elements that do not change the model are checked for being elements of URDF and
-then skipped: <visual>, <material>, <transmission>, <gazebo>, <ros2_control>, and the joint's
-<dynamics>, <calibration>, <safety_controller> (the model has no joint friction).
-docs/urdf.md says why this is not urdf_parser_py or yourdfpy.
+"""Arms from URDF: the base_link -> tip_link chain of a parsed URDF (`urdf_reader`) as an `Arm`.
 
 Chain: the joints from `base_link` to `tip_link` in order. revolute, continuous (= revolute) and
 prismatic joints become `Joint`s with parent_to_joint = the composed <origin>s since the previous
@@ -14,312 +6,26 @@ moving joint, axis = <axis>, joint_to_link = identity (arm.py), so each moving l
 URDF frame of the joint's child link; effort_limit = <limit effort> (N m or N). Fixed joints are
 folded: a link rigidly attached (by fixed joints, on the path or hanging off it) to a moving
 link is merged into it exactly (spatial inertias, added masses, volumes and cylinders summed in
-the moving link's frame); links fixed to the base do not move and are left out, as are subtrees
-behind a movable joint off the path (e.g. gripper fingers beyond tip_link). The end-effector is
-the tip link's origin plus the hydrodynamics file's `arm.tool` (m, tip link frame).
-Units: SI (m, rad, kg, kg m^2, N m), frames as in the URDF (REP 103).
+the moving link's frame); links fixed to the base do not move and are left out. Movable joints
+off the chain (gripper fingers, jaws) are locked at a value and folded in the same way; the
+`Arm` lists them (`Arm.locked`) and `Arm.with_locked` folds again at other values. The
+end-effector is the tip link's origin plus the hydrodynamics file's `arm.tool` (m, tip link
+frame).
+Units: SI (m, rad, kg, kg m^2, N m), frames as in the URDF (REP 103). docs/urdf.md says why the
+reader is our own and not urdf_parser_py or yourdfpy.
 """
-from dataclasses import dataclass
-from typing import Dict, Optional, Tuple
-import xml.etree.ElementTree as ElementTree
+from collections import OrderedDict
+from dataclasses import replace
 
 import numpy as np
 
-from .arm import Arm, Cylinder, Joint, Link
-from .arm_file import ArmFileError, FileReader, open_text
+from .arm import Arm, Cylinder, Joint, LockedJoint, Link
 from .hydro_file import load_hydrodynamics
-from .spatial import homogeneous, inertia_to_parent, rigid_body_inertia, rpy_matrix, skew
-
-JOINT_TYPES = ('revolute', 'continuous', 'prismatic', 'fixed', 'floating', 'planar')
-MOVING = {'revolute': 'revolute', 'continuous': 'revolute', 'prismatic': 'prismatic'}
-GEOMETRIES = {'cylinder': ('radius', 'length'), 'box': ('size',), 'sphere': ('radius',),
-              'mesh': ('filename', 'scale')}
-# Elements of URDF that carry nothing this model uses (skipped with their contents).
-_SKIPPED_ROBOT = ('material', 'transmission', 'gazebo', 'ros2_control')
-_JOINT_IGNORED = {'dynamics': ('damping', 'friction'),
-                  'calibration': ('rising', 'falling', 'reference_position'),
-                  'safety_controller': ('soft_lower_limit', 'soft_upper_limit', 'k_position',
-                                        'k_velocity')}
-
-
-@dataclass(frozen=True)
-class Inertial:
-    """<inertial>: mass (kg) and inertia (kg m^2, about the COM) in the link frame."""
-    mass: float
-    com: np.ndarray
-    inertia: np.ndarray
-
-    @property
-    def spatial_inertia(self):
-        return rigid_body_inertia(self.mass, self.com, self.inertia)
-
-
-@dataclass(frozen=True)
-class Collision:
-    """<collision>: `kind` of geometry; for a cylinder its axis end points (m, link frame) and
-    radius (the URDF cylinder lies along its collision frame's z, centred on its origin)."""
-    path: str
-    kind: str
-    start: Optional[np.ndarray] = None
-    end: Optional[np.ndarray] = None
-    radius: Optional[float] = None
-
-
-@dataclass(frozen=True)
-class UrdfLink:
-    name: str
-    path: str
-    inertial: Optional[Inertial]
-    collisions: Tuple[Collision, ...]
-
-
-@dataclass(frozen=True)
-class UrdfJoint:
-    """<joint>: origin (4x4, child frame in parent frame at q = 0), unit axis, effort (None =
-    no <limit effort>), mimic (has a <mimic> element)."""
-    name: str
-    path: str
-    type: str
-    parent: str
-    child: str
-    origin: np.ndarray
-    axis: np.ndarray
-    effort: Optional[float]
-    mimic: bool
-
-
-@dataclass(frozen=True)
-class Robot:
-    """A parsed URDF: links and joints by name; `parent_joint[link]` the joint whose child it is,
-    `child_joints[link]` the joints it is the parent of (document order)."""
-    name: str
-    source: str
-    links: Dict[str, UrdfLink]
-    joints: Dict[str, UrdfJoint]
-    parent_joint: Dict[str, str]
-    child_joints: Dict[str, Tuple[str, ...]]
-
-    def error(self, path, problem):
-        return ArmFileError(f'{self.source}: {path}: {problem}')
-
-    @property
-    def roots(self):
-        return [name for name in self.links if name not in self.parent_joint]
-
-
-# ---------------------------------------------------------------------------- reading
-
-
-def read_urdf(path):
-    """Parse a URDF file (see `parse_urdf`)."""
-    with open_text(path) as stream:
-        text = stream.read()
-    return parse_urdf(text, source=str(path))
-
-
-def parse_urdf(text, source='<string>'):
-    """Parse URDF XML text (a file's content or a `robot_description` string) into a `Robot`."""
-    try:
-        root = ElementTree.fromstring(text)
-    except ElementTree.ParseError as exc:
-        hint = ' (unexpanded xacro? run xacro first)' if 'unbound prefix' in str(exc) else ''
-        raise ArmFileError(f'{source}: not valid XML: {exc}{hint}') from None
-    reader = _Reader(source)
-    if root.tag != 'robot':
-        raise reader.error(f'/{root.tag}', 'the root element must be <robot>')
-    reader.check(root, '/robot', required=('name',), optional=('version',),
-                 children=('link', 'joint') + _SKIPPED_ROBOT)
-    links, joints = {}, {}
-    for index, element in enumerate(root):
-        if element.tag in ('link', 'joint'):
-            table, parse = ((links, _parse_link) if element.tag == 'link'
-                            else (joints, _parse_joint))
-            name = element.get('name')
-            path = (f"/robot/{element.tag}[@name='{name}']" if name
-                    else f'/robot/*[{index + 1}]')
-            item = parse(reader, element, path)
-            if item.name in table:
-                raise reader.error(path, f'a second <{element.tag}> named {item.name!r}')
-            table[item.name] = item
-    parent_joint, child_joints = {}, {name: [] for name in links}
-    for joint in joints.values():
-        for role in ('parent', 'child'):
-            if getattr(joint, role) not in links:
-                raise reader.error(f'{joint.path}/{role}',
-                                   f'no <link> named {getattr(joint, role)!r}')
-        if joint.child in parent_joint:
-            raise reader.error(joint.path, f'link {joint.child!r} is already the child of joint '
-                                           f'{parent_joint[joint.child]!r} (URDF is a tree)')
-        parent_joint[joint.child] = joint.name
-        child_joints[joint.parent].append(joint.name)
-    for name in links:                  # one parent per link: a loop is the only non-tree
-        seen, link = set(), name
-        while link in parent_joint:
-            if link in seen:
-                raise reader.error(joints[parent_joint[link]].path,
-                                   f'the joints form a loop through link {link!r}')
-            seen.add(link)
-            link = joints[parent_joint[link]].parent
-    return Robot(root.get('name'), source, links, joints, parent_joint,
-                 {k: tuple(v) for k, v in child_joints.items()})
-
-
-class _Reader(FileReader):
-    """FileReader errors for XML: paths are element paths, values are attribute strings."""
-
-    def check(self, element, path, required=(), optional=(), children=()):
-        """Reject attributes, child elements and text that are not in the given lists."""
-        for tag in (child.tag for child in element):
-            if tag.startswith('{'):
-                raise self.error(f'{path}/{tag}', 'namespaced element (unexpanded xacro? run '
-                                                  'xacro first)')
-            if tag not in children:
-                allowed = ', '.join(f'<{c}>' for c in children) or 'none'
-                raise self.error(f'{path}/{tag}', f'unknown element (allowed here: {allowed})')
-        unknown = sorted(set(element.attrib) - set(required) - set(optional))
-        if unknown:
-            allowed = ', '.join(sorted(set(required) | set(optional))) or 'none'
-            raise self.error(path, f'unknown attribute(s) {", ".join(unknown)} '
-                                   f'(allowed: {allowed})')
-        missing = [a for a in required if a not in element.attrib]
-        if missing:
-            raise self.error(path, f'missing attribute(s) {", ".join(missing)}')
-        if (element.text or '').strip():
-            raise self.error(path, f'unexpected text {element.text.strip()!r}')
-
-    def only(self, element, tag, path):
-        """The child <tag> of `element` (None if absent); more than one is an error."""
-        found = element.findall(tag)
-        if len(found) > 1:
-            raise self.error(f'{path}/{tag}', f'appears {len(found)} times (at most once)')
-        return found[0] if found else None
-
-    def numbers(self, element, attribute, path, count, default=None):
-        """Attribute `attribute` as `count` whitespace-separated finite numbers; errors name it
-        XPath-style as `path/@attribute`."""
-        text = element.get(attribute)
-        if text is None:
-            if default is None:
-                raise self.error(path, f'missing attribute {attribute}')
-            return np.array(default, dtype=float)
-        try:
-            values = np.array([float(v) for v in text.split()])
-        except ValueError:
-            values = None
-        if values is None or len(values) != count or not np.all(np.isfinite(values)):
-            hint = ' (unexpanded xacro expression?)' if '$' in text else ''
-            raise self.error(f'{path}/@{attribute}',
-                             f'{text!r} must be {count} finite number(s){hint}')
-        return values
-
-    def scalar(self, element, attribute, path, minimum=None, positive=False):
-        value = float(self.numbers(element, attribute, path, 1)[0])
-        return self.number(value, f'{path}/@{attribute}', minimum=minimum, positive=positive)
-
-    def origin(self, element, path):
-        """The 4x4 transform of the optional <origin xyz rpy> child (identity if absent)."""
-        origin = self.only(element, 'origin', path)
-        if origin is None:
-            return np.eye(4)
-        where = f'{path}/origin'
-        self.check(origin, where, optional=('xyz', 'rpy'))
-        xyz = self.numbers(origin, 'xyz', where, 3, default=(0.0, 0.0, 0.0))
-        rpy = self.numbers(origin, 'rpy', where, 3, default=(0.0, 0.0, 0.0))
-        return homogeneous(rpy_matrix(*rpy), xyz)
-
-
-def _parse_link(reader, element, path):
-    reader.check(element, path, required=('name',), children=('inertial', 'visual', 'collision'))
-    inertial = reader.only(element, 'inertial', path)
-    if inertial is not None:
-        inertial = _parse_inertial(reader, inertial, f'{path}/inertial')
-    collisions = tuple(_parse_collision(reader, item, f'{path}/collision[{k + 1}]')
-                       for k, item in enumerate(element.findall('collision')))
-    return UrdfLink(element.get('name'), path, inertial, collisions)
-
-
-def _parse_inertial(reader, element, path):
-    reader.check(element, path, children=('origin', 'mass', 'inertia'))
-    frame = reader.origin(element, path)
-    mass_element, inertia_element = (reader.only(element, tag, path)
-                                     for tag in ('mass', 'inertia'))
-    if mass_element is None or inertia_element is None:
-        raise reader.error(path, 'needs <mass> and <inertia>')
-    reader.check(mass_element, f'{path}/mass', required=('value',))
-    mass = reader.scalar(mass_element, 'value', f'{path}/mass', minimum=0.0)
-    names = ('ixx', 'ixy', 'ixz', 'iyy', 'iyz', 'izz')
-    reader.check(inertia_element, f'{path}/inertia', required=names)
-    ixx, ixy, ixz, iyy, iyz, izz = (reader.scalar(inertia_element, n, f'{path}/inertia')
-                                    for n in names)
-    tensor = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
-    reader.symmetric(tensor, f'{path}/inertia', definite=False)
-    rotation = frame[:3, :3]
-    return Inertial(mass, frame[:3, 3], rotation @ tensor @ rotation.T)
-
-
-def _parse_collision(reader, element, path):
-    reader.check(element, path, optional=('name',), children=('origin', 'geometry'))
-    frame = reader.origin(element, path)
-    geometry = reader.only(element, 'geometry', path)
-    if geometry is None:
-        raise reader.error(path, 'needs a <geometry>')
-    where = f'{path}/geometry'
-    reader.check(geometry, where, children=tuple(GEOMETRIES))
-    shapes = list(geometry)
-    if len(shapes) != 1:
-        raise reader.error(where, f'must hold exactly one shape, got {len(shapes)}')
-    shape = shapes[0]
-    kind, where = shape.tag, f'{where}/{shape.tag}'
-    if kind != 'cylinder':
-        reader.check(shape, where, optional=GEOMETRIES[kind])
-        return Collision(path, kind)
-    reader.check(shape, where, required=GEOMETRIES[kind])
-    radius = reader.scalar(shape, 'radius', where, positive=True)
-    half = 0.5 * reader.scalar(shape, 'length', where, positive=True) * frame[:3, 2]
-    return Collision(path, kind, frame[:3, 3] - half, frame[:3, 3] + half, radius)
-
-
-def _parse_joint(reader, element, path):
-    reader.check(element, path, required=('name', 'type'),
-                 children=('origin', 'parent', 'child', 'axis', 'limit', 'mimic')
-                 + tuple(_JOINT_IGNORED))
-    kind = element.get('type')
-    if kind not in JOINT_TYPES:
-        raise reader.error(path, f'type must be one of {", ".join(JOINT_TYPES)}, got {kind!r}')
-    ends = {}
-    for role in ('parent', 'child'):
-        item = reader.only(element, role, path)
-        if item is None:
-            raise reader.error(path, f'needs a <{role} link="..."/>')
-        reader.check(item, f'{path}/{role}', required=('link',))
-        ends[role] = item.get('link')
-    axis_element = reader.only(element, 'axis', path)
-    axis = np.array([1.0, 0.0, 0.0])                           # the URDF default
-    if axis_element is not None:
-        reader.check(axis_element, f'{path}/axis', required=('xyz',))
-        axis = reader.numbers(axis_element, 'xyz', f'{path}/axis', 3)
-        if not np.linalg.norm(axis) > 0:
-            raise reader.error(f'{path}/axis', 'xyz must not be the zero vector')
-    effort = None
-    limit = reader.only(element, 'limit', path)
-    if limit is not None:
-        reader.check(limit, f'{path}/limit', optional=('lower', 'upper', 'effort', 'velocity'))
-        for name in ('lower', 'upper', 'velocity'):
-            if name in limit.attrib:
-                reader.scalar(limit, name, f'{path}/limit')
-        if 'effort' in limit.attrib:
-            effort = reader.scalar(limit, 'effort', f'{path}/limit')
-    mimic = reader.only(element, 'mimic', path)
-    if mimic is not None:
-        reader.check(mimic, f'{path}/mimic', required=('joint',),
-                     optional=('multiplier', 'offset'))
-    for tag, attributes in _JOINT_IGNORED.items():
-        item = reader.only(element, tag, path)
-        if item is not None:
-            reader.check(item, f'{path}/{tag}', optional=attributes)
-    return UrdfJoint(element.get('name'), path, kind, ends['parent'], ends['child'],
-                     reader.origin(element, path), axis / np.linalg.norm(axis), effort,
-                     mimic is not None)
+from .load_warnings import resolve_warn
+from .plausibility import added_mass_in_urdf_problem, com_problem, inertia_problems
+from .spatial import inertia_to_parent, skew
+from .urdf_reader import (MOVING, Collision, Inertial, Robot, UrdfJoint, UrdfLink, parse_urdf,
+                          read_urdf)
 
 
 # ---------------------------------------------------------------------------- the chain
@@ -357,21 +63,98 @@ def default_tip(robot, base_link):
     return leaves[0]
 
 
-def _rigid_members(robot, link, transform, on_path):
+class _Locks:
+    """The values of the movable joints off the chain (rad | m): `values` (from `with_locked`),
+    else the hydrodynamics file's `locked_joints`, else 0 clamped into the joint's limits. A
+    mimic joint follows its joint (multiplier * value + offset)."""
+
+    def __init__(self, robot, hydro, chain, values, warn):
+        self.robot, self.chain, self.warn = robot, {j.name for j in chain}, warn
+        for name, value in hydro.locked_joints.items():
+            where = f'locked_joints.{name}'
+            joint = robot.joints.get(name)
+            if joint is None:
+                raise hydro.error(where, f'no joint named {name!r} in {robot.source}')
+            problem = (f'is a fixed joint (declared {joint.declared_type}): nothing to lock'
+                       if not joint.movable else
+                       'is on the chain: it moves (choose another tip_link to lock it)'
+                       if name in self.chain else
+                       f'follows joint {joint.mimic.joint!r} (<mimic>): lock that joint'
+                       if joint.mimic is not None else None)
+            if problem is None and joint.clamp(value) != value:
+                problem = (f'{value:g} is outside the joint\'s limits [{joint.lower:g}, '
+                           f'{joint.upper:g}]')
+            if problem:
+                raise hydro.error(where, problem)
+        self.values = {**hydro.locked_joints, **(values or {})}
+
+    def value(self, joint):
+        if joint.mimic is not None:
+            if joint.mimic.joint in self.chain:
+                raise self.robot.error(joint.path, f'follows chain joint {joint.mimic.joint!r} '
+                                                   f'(<mimic>) and carries mass of the arm: a '
+                                                   f'mimic joint cannot be folded')
+            master = self.value(self.robot.joints[joint.mimic.joint])
+            return joint.mimic.multiplier * master + joint.mimic.offset
+        return float(self.values.get(joint.name, joint.clamp(0.0)))
+
+
+def _rigid_members(robot, link, transform, on_path, locks, folded):
     """(link name, 4x4 pose in the moving link's frame) of `link` and every link attached to
-    it by fixed joints only, not following the path (`on_path`: links handled by the walk)."""
+    it off the path (`on_path`: links handled by the walk): through fixed joints, and through
+    movable joints at their locked value (recorded in `folded`: joint name -> value)."""
     members = [(link, transform)]
     for name in robot.child_joints[link]:
         joint = robot.joints[name]
-        if joint.type == 'fixed' and joint.child not in on_path:
-            members += _rigid_members(robot, joint.child, transform @ joint.origin, on_path)
+        if joint.child in on_path:
+            continue
+        if joint.movable:
+            folded[name] = locks.value(joint)
+            pose = joint.motion(folded[name])
+        else:                               # fixed; floating and planar at their zero pose
+            pose = joint.origin
+            if joint.type != 'fixed':
+                locks.warn(f'{robot.source}: {joint.path}: a {joint.type} joint off the chain: '
+                           f'its links are held at the joint\'s zero pose')
+        members += _rigid_members(robot, joint.child, transform @ pose, on_path, locks, folded)
     return members
 
 
-def arm_from_urdf(robot, hydrodynamics, base_link=None, tip_link=None):
+class _Refold:
+    """`Arm.refold`: the arm of the same description with other locked values, cached by value
+    (the last CACHE arms). Rebuilding gives no warnings (the first build gave them)."""
+    CACHE = 32
+
+    def __init__(self, robot, hydro, base_link, tip_link):
+        self.robot, self.hydro, self.chain = robot, hydro, (base_link, tip_link)
+        self.cache = OrderedDict()
+
+    def __call__(self, values):
+        key = tuple(sorted(values.items()))
+        if key in self.cache:
+            self.cache.move_to_end(key)
+            return self.cache[key]
+        return arm_from_urdf(self.robot, self.hydro, *self.chain, warn=_ignore, locked=values,
+                             refold=self)
+
+    def remember(self, arm):
+        self.cache[tuple(sorted(arm.locked_values.items()))] = arm
+        if len(self.cache) > self.CACHE:
+            self.cache.popitem(last=False)
+        return arm
+
+
+def _ignore(message):
+    """A `warn` that drops the message."""
+
+
+def arm_from_urdf(robot, hydrodynamics, base_link=None, tip_link=None, warn=None, locked=None,
+                  refold=None):
     """The `Arm` of `robot` from base_link to tip_link with `hydrodynamics` (a
     `hydro_file.Hydrodynamics`). base_link / tip_link: arguments, else the hydrodynamics file's
-    `chain`, else the URDF root / its only leaf."""
+    `chain`, else the URDF root / its only leaf. Movable joints off the chain are locked
+    (`locked`: {name: rad | m} over the file's `locked_joints` and the default 0) and folded
+    into the link they hang from; `warn(line)` receives the warnings."""
     base_link = base_link or hydrodynamics.base_link
     if base_link is None:
         roots = robot.roots
@@ -384,8 +167,10 @@ def arm_from_urdf(robot, hydrodynamics, base_link=None, tip_link=None):
         raise hydrodynamics.error('arm.base_frame', f'is {header["base_frame"]!r} but the chain '
                                                     f'starts at base_link {base_link!r}')
     path = chain_joints(robot, base_link, tip_link)
+    locks = _Locks(robot, hydrodynamics, path, locked, resolve_warn(warn))
     on_path = {base_link} | {j.child for j in path}
     bodies, pending = [], np.eye(4)       # pending: next parent link in the current moving frame
+    folded = {}
     for joint in path:
         if joint.type in ('floating', 'planar') or joint.mimic:
             what = 'a mimic joint' if joint.mimic else f'a {joint.type} joint'
@@ -395,34 +180,100 @@ def arm_from_urdf(robot, hydrodynamics, base_link=None, tip_link=None):
         pending = pending @ joint.origin
         if joint.type == 'fixed':
             if bodies:
-                bodies[-1][1].extend(_rigid_members(robot, joint.child, pending, on_path))
+                bodies[-1][1].extend(_rigid_members(robot, joint.child, pending, on_path, locks,
+                                                    folded))
             continue
-        if joint.effort is None or not joint.effort > 0:
-            problem = ('has no <limit effort="...">' if joint.effort is None
-                       else f'effort must be positive, got {joint.effort:g}')
-            raise robot.error(f'{joint.path}/limit', f'{problem}: the torque (force) limit is '
-                                                     f'needed for manipulability')
-        bodies.append((joint, _rigid_members(robot, joint.child, np.eye(4), on_path), pending))
+        _effort(robot, hydrodynamics, joint)
+        bodies.append((joint, _rigid_members(robot, joint.child, np.eye(4), on_path, locks,
+                                             folded), pending))
         pending = np.eye(4)
     if not bodies:
         raise robot.error('/robot', f'no revolute, continuous or prismatic joint between '
                                     f'{base_link!r} and {tip_link!r}')
-    used = set()
+    used = {}
     links = [_merged_link(robot, hydrodynamics, members, used) for _, members, _ in bodies]
     _check_unused(robot, hydrodynamics, used)
+    _warn_implausible(robot, hydrodynamics, [m for _, members, _ in bodies for m, _ in members],
+                      used, locks.warn)
     _check_moves_inertia(robot, bodies, links)
+    _check_joint_entries(robot, hydrodynamics)
     joints = [Joint(joint.name, MOVING[joint.type], placement, joint.axis, np.eye(4),
-                    joint.effort, link)
+                    _effort(robot, hydrodynamics, joint), link,
+                    **_joint_properties(hydrodynamics, joint))
               for (joint, _, placement), link in zip(bodies, links)]
     tool = pending[:3, :3] @ header['tool'] + pending[:3, 3]
     header.update(base_frame=base_link, tool=tool,
                   source=f'{robot.source} + {hydrodynamics.source}')
-    return Arm(joints=tuple(joints), **header)
+    state_name = _state_names(hydrodynamics)
+    locked_joints = tuple(_locked_joint(robot.joints[name], value, state_name(name))
+                          for name, value in folded.items()
+                          if robot.joints[name].mimic is None)
+    state_names = tuple(state_name(j.name) for j in joints)
+    every = state_names + tuple(j.state_name for j in locked_joints)
+    twice = sorted({n for n in every if every.count(n) > 1})
+    if twice:
+        raise hydrodynamics.error('joint_names', f'JointState name(s) {", ".join(twice)} would '
+                                                 f'stand for two joints')
+    refold = refold or _Refold(robot, hydrodynamics, base_link, tip_link)
+    return refold.remember(Arm(joints=tuple(joints), locked=locked_joints, refold=refold,
+                               state_names=state_names, **header))
+
+
+def _locked_joint(joint, value, state_name):
+    lower, upper = ((-np.inf, np.inf) if joint.type == 'continuous' else
+                    (-np.inf if joint.lower is None else joint.lower,
+                     np.inf if joint.upper is None else joint.upper))
+    return LockedJoint(joint.name, state_name, value, lower, upper)
+
+
+def _state_names(hydro):
+    """URDF joint name -> its JointState name (the file's joint_names, else the name itself)."""
+    by_joint = {joint: state for state, joint in hydro.joint_names.items()}
+    return lambda name: by_joint.get(name, name)
+
+
+def _effort(robot, hydro, joint):
+    """The torque (force) limit of a chain joint: joints.<name>.effort, else <limit effort>."""
+    entry = hydro.joints.get(joint.name)
+    if entry is not None and entry.effort is not None:
+        return entry.effort
+    if joint.effort is None or not joint.effort > 0:
+        problem = ('has no <limit effort="...">' if joint.effort is None
+                   else f'effort must be positive, got {joint.effort:g}')
+        raise robot.error(f'{joint.path}/limit', f'{problem}: the torque (force) limit is needed '
+                                                 f'for manipulability; give it as '
+                                                 f'joints.{joint.name}.effort in '
+                                                 f'{hydro.source}')
+    return joint.effort
+
+
+def _joint_properties(hydro, joint):
+    """armature, damping, friction of a chain joint: the file's `joints` entry, else (damping,
+    friction with `joint_friction: urdf`) the URDF's <dynamics>, else 0."""
+    entry = hydro.joints.get(joint.name)
+    urdf = {'damping': joint.damping, 'friction': joint.friction} \
+        if hydro.joint_friction == 'urdf' else {}
+    out = {}
+    for key in ('armature', 'damping', 'friction'):
+        value = getattr(entry, key) if entry is not None else None
+        out[key] = float(value if value is not None else urdf.get(key) or 0.0)
+    return out
+
+
+def _check_joint_entries(robot, hydro):
+    """`joints` and `joint_names` must name URDF joints (entries for joints off the chain are
+    allowed and unused)."""
+    entries = [(f'joints.{name}', name) for name in hydro.joints]
+    entries += [(f'joint_names.{state}', name) for state, name in hydro.joint_names.items()]
+    for where, name in entries:
+        if name not in robot.joints:
+            raise hydro.error(where, f'no joint named {name!r} in {robot.source}')
 
 
 def _merged_link(robot, hydro, members, used):
     """One moving link: every member's rigid body, added mass, buoyancy and cylinders summed in
-    the moving link's frame (members: (URDF link name, 4x4 pose in that frame))."""
+    the moving link's frame (members: (URDF link name, 4x4 pose in that frame)). `used` gets
+    each member's name -> its own added mass (6x6, its frame)."""
     rigid, added = np.zeros((6, 6)), np.zeros((6, 6))
     volume, volume_cob, cylinders = 0.0, np.zeros(3), []
     for name, pose in members:
@@ -433,9 +284,7 @@ def _merged_link(robot, hydro, members, used):
                 raise hydro.error('links', f'no entry for link {name!r} (it has '
                                            f'<inertial> or <collision>: give at least its volume)')
             continue
-        used.add(name)
-        own = (urdf_link.inertial.spatial_inertia if urdf_link.inertial is not None
-               else np.zeros((6, 6)))
+        own = _rigid_inertia(hydro, urdf_link, entry)
         own_cylinders = _link_cylinders(hydro, urdf_link, entry)
         rotation, translation = pose[:3, :3], pose[:3, 3]
         rigid += inertia_to_parent(own, rotation, translation)
@@ -444,6 +293,7 @@ def _merged_link(robot, hydro, members, used):
             own_added = np.zeros((6, 6))            # nothing there to accelerate water
         else:
             own_added = hydro.added_mass(entry, own, own_cylinders)
+        used[name] = own_added
         added += inertia_to_parent(own_added, rotation, translation)
         if entry.cob is not None:
             cob = entry.cob
@@ -461,6 +311,18 @@ def _merged_link(robot, hydro, members, used):
     mass, com, inertia = _split_spatial_inertia(rigid)
     return Link(mass, com, inertia, volume, volume_cob / volume if volume > 0 else com, added,
                 tuple(cylinders))
+
+
+def _rigid_inertia(hydro, urdf_link, entry):
+    """The link's 6x6 rigid-body inertia: its <inertial>, scaled to the entry's `mass` (same
+    COM, inertia about it scaled alike) when given."""
+    inertial = urdf_link.inertial
+    if entry.mass is None:
+        return inertial.spatial_inertia if inertial is not None else np.zeros((6, 6))
+    if inertial is None or not inertial.mass > 0:
+        raise hydro.error(f'{entry.path}.mass', f'{urdf_link.path} has no <inertial> mass to '
+                                                f'scale')
+    return inertial.spatial_inertia * (entry.mass / inertial.mass)
 
 
 def _link_cylinders(hydro, urdf_link, entry):
@@ -491,6 +353,26 @@ def _split_spatial_inertia(spatial):
     return float(mass), com, 0.5 * (inertia + inertia.T)
 
 
+def _warn_implausible(robot, hydro, names, added_of, warn):
+    """Plausibility warnings (see `plausibility`) for the URDF links folded into the arm."""
+    for name in names:
+        link, entry = robot.links[name], hydro.links.get(name)
+        inertial = link.inertial
+        if inertial is None:
+            continue
+        where = f'{robot.source}: {link.path}/inertial'
+        problems = inertia_problems(inertial.mass, inertial.inertia)
+        if all(c.kind != 'mesh' for c in link.collisions):
+            problems.append(com_problem(inertial.com, [(c.kind, c.pose, c.size)
+                                                       for c in link.collisions]))
+        if entry is not None and entry.mass is not None and name in added_of:
+            problems.append(added_mass_in_urdf_problem(inertial.mass, entry.mass,
+                                                       added_of[name]))
+        for problem in problems:
+            if problem:
+                warn(f'{where}: {problem}')
+
+
 def _check_unused(robot, hydro, used):
     """Entries must name URDF links (typos are errors); entries for links outside this chain
     (fixed to the base, beyond tip_link, on another branch) are allowed and unused, so that one
@@ -512,16 +394,24 @@ def _check_moves_inertia(robot, bodies, links):
                                           f'singular)')
 
 
-def load_urdf_arm(urdf_path, hydrodynamics_path, base_link=None, tip_link=None):
-    """The `Arm` of a URDF file and a hydrodynamics file (see `arm_from_urdf`)."""
-    return urdf_description_arm(read_urdf(urdf_path), hydrodynamics_path, base_link, tip_link)
+def load_urdf_arm(urdf_path, hydrodynamics_path, base_link=None, tip_link=None, warn=None,
+                  strict=False, xacro_args=None, package_paths=()):
+    """The `Arm` of a URDF (or .xacro) file and a hydrodynamics file (see `arm_from_urdf`);
+    `warn`, `strict`, `xacro_args` and `package_paths` as in `urdf_reader.read_urdf`."""
+    robot = read_urdf(urdf_path, warn, strict, xacro_args, package_paths)
+    return urdf_description_arm(robot, hydrodynamics_path, base_link, tip_link, warn)
 
 
-def urdf_description_arm(robot, hydrodynamics_path, base_link=None, tip_link=None):
+def urdf_description_arm(robot, hydrodynamics_path, base_link=None, tip_link=None, warn=None,
+                         joint_names=None):
     """The `Arm` of a parsed URDF (`Robot`, e.g. from a robot_description string) and a
-    hydrodynamics file; the robot name is the default arm name."""
+    hydrodynamics file; the robot name is the default arm name. `joint_names` ({JointState
+    name: URDF joint name}) are added to (and replace for the same joint) the file's."""
     hydro = load_hydrodynamics(hydrodynamics_path, default_name=robot.name)
-    return arm_from_urdf(robot, hydro, base_link, tip_link)
+    if joint_names:
+        kept = {s: j for s, j in hydro.joint_names.items() if j not in set(joint_names.values())}
+        hydro = replace(hydro, joint_names={**kept, **joint_names})
+    return arm_from_urdf(robot, hydro, base_link, tip_link, warn=warn)
 
 
 __all__ = ['Robot', 'UrdfLink', 'UrdfJoint', 'Inertial', 'Collision', 'read_urdf', 'parse_urdf',

@@ -11,7 +11,7 @@ See docs/node.md for topics and parameters.
 import sys
 import threading
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import rclpy
@@ -27,9 +27,10 @@ from sensor_msgs.msg import JointState
 from ..arm_file import ArmFileError, load_arm
 from ..model.evaluation import evaluate
 from ..paths import resolve_user_path
+from ..plausibility import check_dh_arm
 from ..urdf import parse_urdf, urdf_description_arm
-from .joint_states import (REJECT_REASONS, JointStateError, VelocityEstimator,
-                           joint_state_to_sample)
+from .joint_states import (REJECT_REASONS, JointStateError, LockedJointReader,
+                           VelocityEstimator, joint_state_to_sample)
 from .messages import (NODE_NAME, MonitorStatus, build_messages, diagnostic_level,
                        markers_topic, message_class, output_topics, stale_messages)
 from .parameters import PARAMETERS, default_value, descriptor, settings_from
@@ -77,14 +78,65 @@ URDF_PARAMETERS = {
 }
 
 
+JOINT_STATE_NAMES = ('joint_state_names', 'JointState names of the arm\'s joints as '
+                     '"<JointState name>=<joint name>" strings, e.g. ["axis_e=r5m_joint5"] (a '
+                     'driver\'s names); added to a hydrodynamics file\'s joint_names')
+
+
+def joint_name_map(values):
+    """{JointState name: joint name} of the joint_state_names parameter; ArmFileError if bad."""
+    if isinstance(values, str) or not all(isinstance(v, str) for v in values):
+        raise ArmFileError(f'parameter joint_state_names: must be a list of '
+                           f'"<JointState name>=<joint name>" strings, got {values!r}')
+    out = {}
+    for text in values:
+        state, separator, joint = (part.strip() for part in text.partition('='))
+        if not separator or not state or not joint:
+            raise ArmFileError(f'parameter joint_state_names: {text!r} is not '
+                               f'"<JointState name>=<joint name>"')
+        if state in out or joint in out.values():
+            raise ArmFileError(f'parameter joint_state_names: {text!r} repeats a name')
+        out[state] = joint
+    return out
+
+
+def renamed_arm(arm, mapping):
+    """A D-H `arm` with JointState names from `mapping` ({JointState name: joint name})."""
+    by_joint = {joint: state for state, joint in mapping.items()}
+    unknown = sorted(set(by_joint) - set(arm.joint_names))
+    if unknown:
+        raise ArmFileError(f'parameter joint_state_names: arm {arm.name} has no joint(s) '
+                           f'{", ".join(unknown)} (joints: {", ".join(arm.joint_names)})')
+    names = tuple(by_joint.get(name, name) for name in arm.joint_names)
+    if len(set(names)) != len(names):
+        raise ArmFileError(f'parameter joint_state_names: JointState names {names} repeat')
+    return replace(arm, state_names=names)
+
+
+STRICT_DESCRIPTION = ('strict_description', 'make the robot_description reader\'s warnings '
+                      '(elements and attributes that urdfdom ignores, identical duplicates) '
+                      'errors that stop the node at start-up')
+
+
 def load_arm_from_params(node):
     """The arm the node evaluates, from its parameters: `arm_file`, or `robot_description` +
-    `hydrodynamics_file` [+ `base_link`, `tip_link`] (joint names are then the URDF's).
-    Raises ArmFileError."""
+    `hydrodynamics_file` [+ `base_link`, `tip_link`, `strict_description`] (joint names are
+    then the URDF's). Warnings are logged; raises ArmFileError."""
     node.declare_parameter('arm_file', PARAMETERS['arm_file'][0], descriptor('arm_file'))
     for name, description in URDF_PARAMETERS.items():
         node.declare_parameter(name, '', ParameterDescriptor(
             name=name, description=description, read_only=True))
+    name, description = JOINT_STATE_NAMES
+    node.declare_parameter(name, [], ParameterDescriptor(
+        name=name, description=description, read_only=True, dynamic_typing=True))
+    mapping = joint_name_map(node.get_parameter(name).value)
+    name, description = STRICT_DESCRIPTION
+    node.declare_parameter(name, False, ParameterDescriptor(
+        name=name, description=description, read_only=True))
+    strict = node.get_parameter(name).value
+    if not isinstance(strict, bool):
+        raise ArmFileError(f'parameter {name}: must be true or false, got {strict!r}')
+    warn = node.get_logger().warning
     path = node.get_parameter('arm_file').value
     urdf, hydro, base, tip = (node.get_parameter(name).value for name in URDF_PARAMETERS)
     if urdf:
@@ -93,14 +145,18 @@ def load_arm_from_params(node):
         if not hydro:
             raise ArmFileError('parameter hydrodynamics_file: required with robot_description '
                                '(the water data a URDF has no place for)')
-        return urdf_description_arm(parse_urdf(urdf, source='parameter robot_description'),
-                                    resolve_user_path(hydro), base or None, tip or None)
-    for name, value in (('hydrodynamics_file', hydro), ('base_link', base), ('tip_link', tip)):
+        robot = parse_urdf(urdf, source='parameter robot_description', warn=warn, strict=strict)
+        return urdf_description_arm(robot, resolve_user_path(hydro), base or None, tip or None,
+                                    warn=warn, joint_names=mapping)
+    for name, value in (('hydrodynamics_file', hydro), ('base_link', base), ('tip_link', tip),
+                        ('strict_description', strict)):
         if value:
             raise ArmFileError(f'parameter {name}: only used with robot_description')
     if not isinstance(path, str) or not path:
         raise ArmFileError(f'parameter arm_file: must be a file path, got {path!r}')
-    return load_arm(resolve_user_path(path))
+    arm = load_arm(resolve_user_path(path))
+    check_dh_arm(arm, warn)
+    return renamed_arm(arm, mapping) if mapping else arm
 
 
 class ManipulabilityMonitor(Node):
@@ -114,6 +170,9 @@ class ManipulabilityMonitor(Node):
                 self.declare_parameter(name, default_value(name, self.arm), descriptor(name))
         self.settings = settings_from(self._parameter_values(), self.arm)
         self._velocity = VelocityEstimator(self.arm.dof)
+        # Locked joints (a gripper's jaw) the JointState may carry: the arm is folded again only
+        # when one of their values changes (Arm.with_locked, cached by value).
+        self._locked = LockedJointReader(self.arm.locked) if self.arm.locked else None
         self._latest = None
         self._dirty = False              # a new sample or new settings since the last tick
         self._stale_published = None     # monotonic time of the last STALE publication
@@ -194,10 +253,14 @@ class ManipulabilityMonitor(Node):
         """One JointState (tick thread; received_ns: its arrival, system time ns)."""
         received_s = time.monotonic()
         try:
-            q, qd, stamp_s = joint_state_to_sample(msg, self.arm.joint_names)
+            q, qd, stamp_s = joint_state_to_sample(msg, self.arm.joint_state_names)
         except JointStateError as exc:
             self._reject(exc.reason, str(exc))
             return
+        if self._locked is not None:
+            values = self._locked.update(msg)
+            if values is not None:
+                self.arm = self.arm.with_locked(values)
         qd, self._velocity_source = self._velocity.update(q, qd, stamp_s)
         self._received += 1
         self._latest = _Sample(q, qd, msg.header.stamp, received_ns, received_s)

@@ -13,8 +13,9 @@ $(STAMP): requirements.txt requirements-test.txt requirements-build.txt setup.py
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.txt -r requirements-test.txt -r requirements-build.txt
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
-	# setup.cfg puts console scripts in lib/uwarm_manip (where `ros2 run` looks); link them into bin.
-	for s in $(VENV)/lib/uwarm_manip/*; do ln -sf "$$(realpath $$s)" $(VENV)/bin/; done
+	# Under colcon, setup.cfg puts the console scripts in lib/uwarm_manip (where `ros2 run`
+	# looks); a pip (PEP 517) install puts them in bin. Link whatever is in lib/ into bin.
+	for s in $(VENV)/lib/uwarm_manip/*; do [ -e "$$s" ] && ln -sf "$$(realpath $$s)" $(VENV)/bin/ || true; done
 	touch $(STAMP)
 
 demo: $(STAMP)

@@ -27,7 +27,7 @@ double facet_support(const Eigen::Matrix<double, M, kMaxDof>& g, int n,
 }
 
 template <int M>
-void zonotope(const Model& model, Data& data, const MediumOffsets& o, double* out) {
+void zonotope(const Model& model, Data& data, const MediumOffsets& o, int rank, double* out) {
   using Vec = Eigen::Matrix<double, M, 1>;
   const int n = model.dof();
   Eigen::Matrix<double, M, kMaxDof> g;
@@ -76,10 +76,12 @@ void zonotope(const Model& model, Data& data, const MediumOffsets& o, double* ou
     guaranteed = facet_support<1>(g, n, c, Vec::Ones());
     for (int i = 0; i < n; ++i) volume += 2.0 * std::abs(g(0, i));
   }
-  // A zonotope flatter than the task space has no facet to test: it holds no ball (0, never
-  // NaN).
-  out[o.guaranteed] = std::isfinite(guaranteed) ? guaranteed : 0.0;
-  out[o.volume] = volume;
+  // A zonotope flatter than the task space (J of lower rank, or no facet to test) holds no
+  // ball: its guaranteed acceleration is at most 0 and its volume 0 (never NaN).
+  if (!std::isfinite(guaranteed)) guaranteed = 0.0;
+  const bool flat = rank < M;
+  out[o.guaranteed] = flat ? std::min(guaranteed, 0.0) : guaranteed;
+  out[o.volume] = flat ? 0.0 : volume;
   const Vec v = data.tool_velocity.template head<M>();
   const double speed = v.norm();
   if (speed < kStill) {
@@ -94,11 +96,12 @@ void zonotope(const Model& model, Data& data, const MediumOffsets& o, double* ou
 
 }  // namespace
 
-void capability(const Model& model, Data& data, const MediumOffsets& o, double* out) {
+void capability(const Model& model, Data& data, const MediumOffsets& o, int rank,
+                double* out) {
   switch (model.task_dim()) {
-    case 1: return zonotope<1>(model, data, o, out);
-    case 2: return zonotope<2>(model, data, o, out);
-    default: return zonotope<3>(model, data, o, out);
+    case 1: return zonotope<1>(model, data, o, rank, out);
+    case 2: return zonotope<2>(model, data, o, rank, out);
+    default: return zonotope<3>(model, data, o, rank, out);
   }
 }
 

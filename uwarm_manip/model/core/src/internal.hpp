@@ -35,8 +35,11 @@ void task_svd(const Data::MatNM& map_t, Data::TaskSvd& out, bool right, bool war
 // Returns false if M is not positive definite.
 bool manipulability(const Model& model, Data& data, int medium, int rank, double* out);
 
-// The capability zonotope of one medium: c = `center` (m), generators tau_max_i (J M^-1)[:, i]
-// from data.jac_minv; writes generators, guaranteed acceleration, volume, max deceleration.
-void capability(const Model& model, Data& data, const MediumOffsets& offsets, double* out);
+// The capability zonotope of one medium: centre the shifted centre already in `out`,
+// generators tau_max_i (J M^-1)[:, i] from data.jac_minv; writes generators, guaranteed
+// acceleration, volume, max deceleration. With J of rank < m the zonotope is flat: volume 0 and
+// guaranteed acceleration <= 0 (round-off of its flat facets must not hold a ball).
+void capability(const Model& model, Data& data, const MediumOffsets& offsets, int rank,
+                double* out);
 
 }  // namespace uwarm

@@ -115,7 +115,7 @@ bool manipulability(const Model& model, Data& data, int medium, int rank, double
   // Shifted centre Jdot qd - J M^-1 h (also the capability zonotope's centre).
   data.task_work.noalias() = data.jac_minv * data.bias;
   Eigen::Map<Eigen::VectorXd>(out + o.shifted_center, m) = data.jdot_qd - data.task_work;
-  capability(model, data, o, out);
+  capability(model, data, o, rank, out);
   return true;
 }
 

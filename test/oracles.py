@@ -13,14 +13,20 @@ formulation from the library's recursive, vectorized one:
 - G(q) = dV/dq of the potential energy (weight at the COM, buoyancy at the centre of buoyancy);
 - drag: brute-force double-exponential (tanh-sinh) quadrature of J_point^T f(x) along every
   cylinder, split at the minimum of |w_n|; normal-flow moments by mpmath.quad in 20 digits;
-- closed forms of the paper's planar 2-link arm (docs/model.md section 5, paper eq. 31 and 33).
+- closed forms of the paper's planar 2-link arm (docs/model.md section 5, paper eq. 31 and 33);
+- the acceleration capability (docs/model.md 4.5) by brute force: every corner of the torque box
+  through the dynamics map, their convex hull by Qhull (scipy.spatial.ConvexHull), and whether
+  some torque in the box holds the tool at zero acceleration by a linear programme (HiGHS).
 
 Units: SI (m, kg, s, rad, N, N m); twists [v_origin; omega] (linear part first) in link frames.
 """
+import itertools
 import os
 
 import mpmath
 import numpy as np
+from scipy.optimize import linprog
+from scipy.spatial import ConvexHull
 
 from uwarm_manip.arm import Arm, Cylinder, Joint, Link
 
@@ -399,6 +405,52 @@ def ellipsoid_matrices(jac, mass, tau_max, bias, jdot_qd):
 def gram_measure(a):
     """sqrt(det(A A^T)), 0 for a numerically negative determinant."""
     return float(np.sqrt(max(np.linalg.det(a @ a.T), 0.0)))
+
+
+# --------------------------------------------------------------------------- capability zonotope
+def torque_box_corners(jac, mass, bias, jdot_qd, tau_max):
+    """The 2^n corners tau = s * tau_max (s in {-1, 1}^n) of the torque box and the tool
+    accelerations they give, Jdot qd + J M^-1 (tau - h) (one linear solve for all corners).
+    Returns (signs (2^n, n), accelerations (2^n, m) m/s^2)."""
+    tau_max = np.asarray(tau_max, dtype=float)
+    signs = np.array(list(itertools.product((-1.0, 1.0), repeat=tau_max.size)))
+    torques = signs * tau_max
+    accelerations = jdot_qd + (jac @ np.linalg.solve(mass, (torques - bias).T)).T
+    return signs, accelerations
+
+
+def corner_hull(points):
+    """The convex hull of points (K, m): (normals (F, m), offsets (F,), measure, vertex indices).
+    normals are the hull's unit outward facet normals, offsets the support values along them (the
+    signed distance of each facet's plane from the origin, negative where the origin is outside
+    it), measure its volume (m = 3), area (m = 2) or length (m = 1). Qhull for m >= 2; m = 1 is
+    the segment [min, max] with normals +1, -1."""
+    points = np.asarray(points, dtype=float)
+    if points.shape[1] == 1:
+        low, high = int(np.argmin(points[:, 0])), int(np.argmax(points[:, 0]))
+        return (np.array([[1.0], [-1.0]]), np.array([points[high, 0], -points[low, 0]]),
+                float(points[high, 0] - points[low, 0]), np.array([low, high]))
+    hull = ConvexHull(points)
+    return hull.equations[:, :-1], -hull.equations[:, -1], float(hull.volume), hull.vertices
+
+
+def zero_acceleration_slack(jac, mass, bias, jdot_qd, tau_max):
+    """The largest s <= 1 such that a torque with |tau_j| <= (1 - s) tau_max_j gives zero tool
+    acceleration, Jdot qd + J M^-1 (tau - h) = 0 (a linear programme, scipy's HiGHS): > 0 when
+    zero acceleration is inside the capability set (strictly, for a J of full row rank), < 0
+    when it is outside, None when no torque at all gives it (J M^-1 not onto)."""
+    tau_max = np.asarray(tau_max, dtype=float)
+    n = tau_max.size
+    gain = jac @ np.linalg.inv(mass)
+    eye = np.eye(n)
+    bounds_matrix = np.vstack([np.hstack([eye, tau_max[:, None]]),
+                               np.hstack([-eye, tau_max[:, None]])])
+    result = linprog(c=np.append(np.zeros(n), -1.0), A_ub=bounds_matrix,
+                     b_ub=np.concatenate([tau_max, tau_max]),
+                     A_eq=np.hstack([gain, np.zeros((gain.shape[0], 1))]),
+                     b_eq=gain @ bias - jdot_qd, bounds=[(None, None)] * n + [(None, 1.0)],
+                     method='highs')
+    return float(result.x[-1]) if result.status == 0 else None
 
 
 # --------------------------------------------------------------------------- paper 2-link arm

@@ -138,7 +138,8 @@ def main():
           f'threads=1')
     print(f'  evaluate, whole sample (water + air, ellipsoids, capability): '
           f'{per_sample * 1e6:.2f} us/sample (best of {args.repeats})')
-    counts, why = callgrind_share(args.callgrind) if args.callgrind else (None, 'skipped')
+    counts, why = (callgrind_share(args.callgrind) if args.callgrind
+                   else (None, 'callgrind skipped (--callgrind 0)'))
     capability = None
     if counts:
         share = counts['capability'] / counts['evaluate']

@@ -20,6 +20,7 @@ formulation from the library's recursive, vectorized one:
 
 Units: SI (m, kg, s, rad, N, N m); twists [v_origin; omega] (linear part first) in link frames.
 """
+import dataclasses
 import itertools
 import os
 
@@ -545,6 +546,12 @@ ARMS_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__
 def arm_path(name):
     """Absolute path of a bundled arm file, e.g. arm_path('paper_2link.yaml')."""
     return os.path.join(ARMS_DIR, name)
+
+
+def with_limits(arm, limits):
+    """A copy of `arm` with joint effort limits `limits` (N m | N, joint order)."""
+    return dataclasses.replace(arm, joints=tuple(
+        dataclasses.replace(j, effort_limit=float(t)) for j, t in zip(arm.joints, limits)))
 
 
 def relative_error(value, reference, floor=0.0):

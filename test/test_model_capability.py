@@ -42,11 +42,6 @@ def _limits(arm):
     return np.array([j.effort_limit for j in arm.joints])
 
 
-def _with_limits(arm, limits):
-    return dataclasses.replace(arm, joints=tuple(
-        dataclasses.replace(j, effort_limit=float(t)) for j, t in zip(arm.joints, limits)))
-
-
 def _size(capability):
     """The zonotope's natural scale (m/s^2): sum_i |g_i| + |c|."""
     return float(np.linalg.norm(capability.generators, axis=1).sum()
@@ -124,7 +119,7 @@ def test_bundled_arms_capability_is_the_torque_box_image(name):
     q, qd = rng.uniform(-3, 3, (8, arm.dof)), rng.uniform(-1.5, 1.5, (8, arm.dof))
     _check_states(arm, q, qd)
     if arm.dof == 6:
-        weak = _with_limits(arm, [60.0, 25.0, 60.0, 15.0, 15.0, 15.0])
+        weak = oracles.with_limits(arm, [60.0, 25.0, 60.0, 15.0, 15.0, 15.0])
         batch = _check_states(weak, q, qd)
         assert batch.media['water'].scaled.saturated.any()
 
@@ -230,8 +225,8 @@ def test_square_arm_guaranteed_positive_exactly_when_not_saturated():
     paper's arm and a random 3-joint spatial arm, limits lowered to get both outcomes)."""
     rng = np.random.default_rng(3)
     random3 = oracles.random_arm(rng, n=3)
-    cases = [(_with_limits(_arm('paper_2link.yaml'), [1500.0, 400.0]), 60),
-             (_with_limits(random3, 0.3 * _limits(random3)), 60)]
+    cases = [(oracles.with_limits(_arm('paper_2link.yaml'), [1500.0, 400.0]), 60),
+             (oracles.with_limits(random3, 0.3 * _limits(random3)), 60)]
     for arm, count in cases:
         batch = evaluate(arm, rng.uniform(-3, 3, (count, arm.dof)),
                          rng.uniform(-1.5, 1.5, (count, arm.dof)))
@@ -270,7 +265,7 @@ def test_paper_arm_holds_in_water_what_it_cannot_hold_in_air():
     """Link 2 horizontal at rest (q = [-0.6, 0.6]) with a 300 N m elbow: holding it takes
     0.5 (m - rho V) g l = 262 N m in water, 416 N m in air. Air: saturated, zero acceleration
     outside Z (g < 0, the LP finds no torque); water: g > 0."""
-    arm = _with_limits(_arm('paper_2link.yaml'), [5000.0, 300.0])
+    arm = oracles.with_limits(_arm('paper_2link.yaml'), [5000.0, 300.0])
     sample = evaluate(arm, [-0.6, 0.6], [0.0, 0.0])
     water, air = sample.media['water'], sample.media['air']
     assert air.scaled.saturated and not water.scaled.saturated

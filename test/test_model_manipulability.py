@@ -123,16 +123,11 @@ def test_scaled_centre_is_zero_for_full_rank_jacobian():
         np.testing.assert_allclose(result.media[medium].scaled.center, 0.0, atol=1e-12)
 
 
-def _with_limits(arm, limits):
-    return dataclasses.replace(arm, joints=tuple(
-        dataclasses.replace(j, effort_limit=float(t)) for j, t in zip(arm.joints, limits)))
-
-
 def test_saturation_flags_per_medium():
     """Paper arm at rest with link 2 horizontal (q1 + q2 = 0, elbow bent): joint 2 holds
     0.5 (m - rho V) g = 262 N m in water and 416 N m in air. With a 300 N m limit only the air
     ellipsoid saturates."""
-    arm = _with_limits(_arm('paper_2link.yaml'), [5000.0, 300.0])
+    arm = oracles.with_limits(_arm('paper_2link.yaml'), [5000.0, 300.0])
     q = [-0.6, 0.6]
     result = evaluate(arm, q, [0.0, 0.0])
     water, air = result.media['water'], result.media['air']
@@ -153,7 +148,7 @@ def test_saturation_exactly_at_the_limit_counts_as_saturated():
     """tau0 = 0 (the arm can just hold its bias) is degenerate: docs/model.md says tau0_i <= 0."""
     arm = _arm('paper_2link.yaml')
     g2_air = oracles.gravity_torques(arm, [-0.6, 0.6], 0.0)[1]
-    exact = _with_limits(arm, [5000.0, g2_air])
+    exact = oracles.with_limits(arm, [5000.0, g2_air])
     result = evaluate(exact, [-0.6, 0.6], [0.0, 0.0])
     margin = result.media['air'].scaled.torque_margin[1]
     assert bool(result.media['air'].scaled.saturated) == (margin <= 0.0)
@@ -319,7 +314,7 @@ def test_large_6dof_batch_follows_definitions_and_equals_single_calls():
     (wrist centre at the stretched elbow) and saturating samples mixed in, against the
     definitions and against single calls."""
     arm = dataclasses.replace(_arm('rov_arm_6dof.yaml'), tool=np.array([0.0, 0.0, -0.12]))
-    arm = _with_limits(arm, [60.0, 25.0, 60.0, 15.0, 15.0, 15.0])
+    arm = oracles.with_limits(arm, [60.0, 25.0, 60.0, 15.0, 15.0, 15.0])
     rng = np.random.default_rng(300)
     q = rng.uniform(-2.5, 2.5, (300, 6))
     qd = rng.uniform(-1.5, 1.5, (300, 6))

@@ -73,8 +73,8 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-            'uwarm-manip = uwarm_manip.cli:main',
-            'manipulability_monitor = uwarm_manip.node:main',
+            'uwarm-manip = uwarm_manip.apps.cli:main',
+            'manipulability_monitor = uwarm_manip.ros.node:main',
         ],
     },
 )

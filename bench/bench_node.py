@@ -89,8 +89,8 @@ def run_case(rate_hz, input_hz, duration, warmup=3.0, extra_args=(), pin=False):
     from std_msgs.msg import Float64
     from visualization_msgs.msg import MarkerArray
 
-    from uwarm_manip.arm_file import load_arm
-    from uwarm_manip.paths import package_file
+    from uwarm_manip.description.arm_file import load_arm
+    from uwarm_manip.files.paths import package_file
 
     arm = load_arm(package_file('config/arms/rov_arm_6dof.yaml'))
     env = dict(os.environ, ROS_DOMAIN_ID=str(random.SystemRandom().randint(101, 200)),

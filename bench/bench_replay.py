@@ -26,7 +26,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from uwarm_manip.arm_file import load_arm  # noqa: E402
+from uwarm_manip.description.arm_file import load_arm  # noqa: E402
 from uwarm_manip.bag.output import write_joint_state_bag  # noqa: E402
 from uwarm_manip.bag.replay import default_jobs, replay  # noqa: E402
 

@@ -75,8 +75,8 @@ def main(argv=None):
     parser.add_argument('--stall-seconds', type=float, default=10.0,
                         help='spinning time per stall case, s (10; 0 = skip)')
     args = parser.parse_args(argv)
-    from uwarm_manip.arm_file import load_arm
-    from uwarm_manip.paths import package_file
+    from uwarm_manip.description.arm_file import load_arm
+    from uwarm_manip.files.paths import package_file
     arm = load_arm(package_file('config/arms/rov_arm_6dof.yaml'))
     print(f'evaluate, 6-joint arm, {args.calls} calls per case, load average '
           f'{os.getloadavg()[0]:.2f}')

@@ -29,7 +29,7 @@ import numpy as np
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull
 
-from uwarm_manip.arm import Arm, Cylinder, Joint, Link
+from uwarm_manip.description.arm import Arm, Cylinder, Joint, Link
 
 COMPLEX_STEP = 1e-30
 

@@ -15,13 +15,13 @@ from bag_fixtures import PAPER_ARM, PAPER_BAGS, ROOT, files_in
 
 rclpy = pytest.importorskip('rclpy')
 
-from uwarm_manip.arm_file import load_arm  # noqa: E402
+from uwarm_manip.description.arm_file import load_arm  # noqa: E402
 from uwarm_manip.bag.check import check  # noqa: E402
-from uwarm_manip.atomic_files import AtomicOutputs  # noqa: E402
+from uwarm_manip.files.atomic import AtomicOutputs  # noqa: E402
 from uwarm_manip.bag.output import McapBagWriter  # noqa: E402
-from uwarm_manip.bag.live import record_live_run  # noqa: E402
+from uwarm_manip.apps.live import record_live_run  # noqa: E402
 from uwarm_manip.bag.play import BagPlayer  # noqa: E402
-from uwarm_manip.cli import main  # noqa: E402
+from uwarm_manip.apps.cli import main  # noqa: E402
 
 TOL = 1e-9
 SCALED_WATER = '/manipulability_monitor/water/scaled/measure'
@@ -155,7 +155,7 @@ def test_record_command_stops_cleanly_on_sigint(tmp_path):
     from rosbags.highlevel import AnyReader
     target = tmp_path / 'rec.mcap'
     env = dict(os.environ, PYTHONPATH=ROOT + os.pathsep + os.environ.get('PYTHONPATH', ''))
-    process = subprocess.Popen([sys.executable, '-m', 'uwarm_manip.cli', 'record', '-o',
+    process = subprocess.Popen([sys.executable, '-m', 'uwarm_manip.apps.cli', 'record', '-o',
                                 str(target), '/joint_states'], env=env, cwd=ROOT,
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     context = rclpy.Context()

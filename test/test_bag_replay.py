@@ -8,7 +8,7 @@ import pytest
 
 from bag_fixtures import (ALPHA5_CSV, FETCH_BAG, PAPER_ARM, PAPER_BAGS, ROV_ARM, ROV_BAGS,
                           csv_column, files_in, read_csv, read_joint_states, stamp_ns_of)
-from uwarm_manip.arm_file import load_arm
+from uwarm_manip.description.arm_file import load_arm
 from uwarm_manip.bag.chunks import measure_names
 from uwarm_manip.bag.output import write_joint_state_bag
 from uwarm_manip.bag.replay import replay
@@ -196,7 +196,7 @@ def test_joint_states_serialized_by_rclpy_are_read(tmp_path):
     from rclpy.serialization import serialize_message
     from sensor_msgs.msg import JointState
 
-    from uwarm_manip.atomic_files import AtomicOutputs
+    from uwarm_manip.files.atomic import AtomicOutputs
     from uwarm_manip.bag.output import McapBagWriter
     arm = load_arm(PAPER_ARM)
     stamps, q, qd = read_joint_states(PAPER_BAGS[3], '/joint_states', arm.joint_names)
@@ -222,7 +222,7 @@ def test_real_alpha5_recording(tmp_path):
     of the 6-joint arm named axis_e .. axis_b): this tests the recording, not Alpha 5 dynamics."""
     import yaml
 
-    from uwarm_manip.arm_file import arm_from_dict
+    from uwarm_manip.description.arm_file import arm_from_dict
     bag = os.path.join(os.path.dirname(PAPER_BAGS[0]), 'alpha5_hinsdale2023_traj003.mcap')
     axes = ('axis_a', 'axis_b', 'axis_c', 'axis_d', 'axis_e')
     stamps, q, qd = read_joint_states(bag, '/joint_states', axes)

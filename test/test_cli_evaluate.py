@@ -1,6 +1,6 @@
 """`uwarm-manip evaluate`: JSON layout of issue 2, numbers equal to the library's, exit code 2
 with a one-line message for bad arguments. A few real subprocess runs of the console script,
-the rest in-process through `uwarm_manip.cli.main`."""
+the rest in-process through `uwarm_manip.apps.cli.main`."""
 import json
 import os
 import subprocess
@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 import oracles
-from uwarm_manip.arm_file import load_arm
-from uwarm_manip.cli import main
+from uwarm_manip.description.arm_file import load_arm
+from uwarm_manip.apps.cli import main
 from uwarm_manip.model.evaluation import evaluate
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -27,7 +27,7 @@ ELLIPSOID_KEYS = {'measure', 'semi_axes', 'axes', 'center', 'saturated'}
 
 def _command():
     script = os.path.join(os.path.dirname(sys.executable), 'uwarm-manip')
-    return [script] if os.path.exists(script) else [sys.executable, '-m', 'uwarm_manip.cli']
+    return [script] if os.path.exists(script) else [sys.executable, '-m', 'uwarm_manip.apps.cli']
 
 
 def _run(*args):

@@ -19,12 +19,12 @@ import numpy as np
 import pytest
 import yaml
 
-from uwarm_manip import file_reader, limits
-from uwarm_manip.arm_file import ArmFileError, arm_from_dict, load_arm
-from uwarm_manip.cli import main
+from uwarm_manip.description import file_reader, limits
+from uwarm_manip.description.arm_file import ArmFileError, arm_from_dict, load_arm
+from uwarm_manip.apps.cli import main
 from uwarm_manip.model.evaluation import evaluate
-from uwarm_manip.hydro_file import load_hydrodynamics
-from uwarm_manip.urdf import load_urdf_arm, read_urdf
+from uwarm_manip.description.hydro_file import load_hydrodynamics
+from uwarm_manip.description.urdf import load_urdf_arm, read_urdf
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PAPER = os.path.join(ROOT, 'config', 'arms', 'paper_2link.yaml')
@@ -398,7 +398,7 @@ def _largest_arm():
 
 _LOAD_AND_MEASURE = """
 import sys, time
-from uwarm_manip.arm_file import load_arm
+from uwarm_manip.description.arm_file import load_arm
 
 def high_water_mb():        # peak RSS of this process (VmHWM restarts at exec, ru_maxrss does not)
     with open('/proc/self/status') as status:

@@ -12,11 +12,11 @@ import numpy as np
 import pytest
 
 from uwarm_manip import ArmFileError, evaluate
-from uwarm_manip.cli import main
-from uwarm_manip.hydro_file import load_hydrodynamics
-from uwarm_manip.hydro_from_urdf import drag_cylinders, hydro_from_urdf, read_plugins
-from uwarm_manip.urdf import load_urdf_arm
-from uwarm_manip.urdf_reader import description_text, parse_urdf
+from uwarm_manip.apps.cli import main
+from uwarm_manip.description.hydro_file import load_hydrodynamics
+from uwarm_manip.description.hydro_from_urdf import drag_cylinders, hydro_from_urdf, read_plugins
+from uwarm_manip.description.urdf import load_urdf_arm
+from uwarm_manip.description.urdf_reader import description_text, parse_urdf
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DAVE = os.path.join(ROOT, 'test', 'data', 'dave', 'dave_rexrov_oberon7.urdf')

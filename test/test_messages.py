@@ -14,10 +14,10 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import Marker
 
-from uwarm_manip.arm_file import load_arm
+from uwarm_manip.description.arm_file import load_arm
 from uwarm_manip.model.evaluation import ELLIPSOIDS, MEDIA, evaluate
-from uwarm_manip.paths import package_file
-from uwarm_manip.ros.joint_states import (JointStateError, VelocityEstimator,
+from uwarm_manip.files.paths import package_file
+from uwarm_manip.inputs.joint_states import (JointStateError, VelocityEstimator,
                                           joint_state_to_sample, seconds_to_time,
                                           time_to_seconds)
 from uwarm_manip.ros.markers import (FLAT_THICKNESS_M, quaternion_to_rotation,

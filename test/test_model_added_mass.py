@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 import oracles
-from uwarm_manip.arm import Cylinder
-from uwarm_manip.arm_file import load_arm
-from uwarm_manip.hydrodynamics import strip_added_mass
+from uwarm_manip.description.arm import Cylinder
+from uwarm_manip.description.arm_file import load_arm
+from uwarm_manip.description.added_mass import strip_added_mass
 
 
 def _energy_matrix(cylinders, density, ca):

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import oracles
-from uwarm_manip.arm_file import load_arm
+from uwarm_manip.description.arm_file import load_arm
 from uwarm_manip.model.compiled import compiled_model
 from uwarm_manip.model.evaluation import ELLIPSOIDS, MEDIA, evaluate
 

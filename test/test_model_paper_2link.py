@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 import oracles
-from uwarm_manip.arm import Arm
-from uwarm_manip.arm_file import load_arm
+from uwarm_manip.description.arm import Arm
+from uwarm_manip.description.arm_file import load_arm
 from uwarm_manip.model.evaluation import evaluate
 
 RADIUS = 0.1

@@ -14,10 +14,10 @@ import numpy as np
 import pytest
 
 import oracles
-from uwarm_manip.arm_file import load_arm
-from uwarm_manip.cli import main
+from uwarm_manip.description.arm_file import load_arm
+from uwarm_manip.apps.cli import main
 from uwarm_manip.model.evaluation import evaluate
-from uwarm_manip.paper_sweep import (CASE_BY_FIGURE, CLAIM_TIP_X, FAST_SPEED, PAPER_SPEED,
+from uwarm_manip.apps.paper_sweep import (CASE_BY_FIGURE, CLAIM_TIP_X, FAST_SPEED, PAPER_SPEED,
                                      NotPaperArm, check_paper_arm, sweep_case, tip_sweep_joints,
                                      without_drag, without_gravity)
 

@@ -10,9 +10,9 @@ import pytest
 import yaml
 
 from uwarm_manip import ArmFileError, arm_from_dict
-from uwarm_manip.cli import main
-from uwarm_manip.plausibility import check_dh_arm, distance_outside
-from uwarm_manip.spatial import homogeneous, rpy_matrix
+from uwarm_manip.apps.cli import main
+from uwarm_manip.description.plausibility import check_dh_arm, distance_outside
+from uwarm_manip.description.spatial import homogeneous, rpy_matrix
 
 from test_real_arms import ALPHA5, ALPHA5_HYDRO
 from test_urdf import L1, PAPER, PAPER_HYDRO, build, edit
@@ -60,7 +60,7 @@ def test_a_warning_never_hides_an_error():
 
 def test_urdf_mass_with_the_added_mass_in_it():
     lines = []
-    from uwarm_manip.urdf import load_urdf_arm
+    from uwarm_manip.description.urdf import load_urdf_arm
     load_urdf_arm(ALPHA5, ALPHA5_HYDRO, warn=lines.append)
     assert len(lines) == 4
     assert lines[1] == (f"{ALPHA5}: /robot/link[@name='r5m_upper_arm_link']/inertial: <inertial> "

@@ -14,10 +14,10 @@ import pytest
 import yaml
 
 from uwarm_manip import ArmFileError, evaluate
-from uwarm_manip.hydro_file import hydrodynamics_from_dict, load_hydrodynamics
-from uwarm_manip.hydro_from_urdf import hydro_from_urdf
-from uwarm_manip.urdf import arm_from_urdf, load_urdf_arm
-from uwarm_manip.urdf_reader import read_urdf
+from uwarm_manip.description.hydro_file import hydrodynamics_from_dict, load_hydrodynamics
+from uwarm_manip.description.hydro_from_urdf import hydro_from_urdf
+from uwarm_manip.description.urdf import arm_from_urdf, load_urdf_arm
+from uwarm_manip.description.urdf_reader import read_urdf
 
 from test_hydro_from_urdf import UUV, WRAPPER, drag_along_axes
 
@@ -118,7 +118,7 @@ def test_the_real_recording_replays_through_the_real_urdf(tmp_path):
 
 
 def test_demo_real(tmp_path, capsys):
-    from uwarm_manip.cli import main
+    from uwarm_manip.apps.cli import main
     assert main(['demo', '--real', '--out', str(tmp_path)]) == 0
     assert sorted(os.listdir(tmp_path)) == [f'alpha5_hinsdale2023_traj003.{x}'
                                             for x in ('csv', 'mcap', 'png')]

@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 from uwarm_manip import ArmFileError, evaluate
-from uwarm_manip.hydro_file import hydrodynamics_from_dict
-from uwarm_manip.spatial import rpy_matrix
-from uwarm_manip.urdf import arm_from_urdf, parse_urdf
+from uwarm_manip.description.hydro_file import hydrodynamics_from_dict
+from uwarm_manip.description.spatial import rpy_matrix
+from uwarm_manip.description.urdf import arm_from_urdf, parse_urdf
 
 from test_urdf_equivalence import assert_same_evaluation, random_states
 

@@ -10,12 +10,12 @@ import pytest
 import yaml
 
 from uwarm_manip import evaluate, load_arm
-from uwarm_manip.cli import main
+from uwarm_manip.apps.cli import main
 from uwarm_manip.model.evaluation import ELLIPSOIDS, MEDIA
-from uwarm_manip.urdf import load_urdf_arm, read_urdf
+from uwarm_manip.description.urdf import load_urdf_arm, read_urdf
 
 # Random arms have random inertias and COMs: the plausibility warnings are expected here.
-pytestmark = pytest.mark.filterwarnings('ignore::uwarm_manip.load_warnings.DescriptionWarning')
+pytestmark = pytest.mark.filterwarnings('ignore::uwarm_manip.description.load_warnings.DescriptionWarning')
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 ARMS = ('paper_2link', 'rov_arm_6dof')
@@ -256,7 +256,7 @@ def test_arm_options_helper_serves_any_sub_command():
     """add_arm_arguments + load_arm_from_args on a fresh parser (how replay / check use them)."""
     import argparse
 
-    from uwarm_manip.cli import add_arm_arguments, load_arm_from_args
+    from uwarm_manip.apps.cli import add_arm_arguments, load_arm_from_args
     parser = argparse.ArgumentParser()
     add_arm_arguments(parser)
     args = parser.parse_args(['--urdf', os.path.join(ROOT, 'config/urdf/rov_arm_6dof.urdf'),

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from uwarm_manip import ArmFileError, evaluate
-from uwarm_manip.hydro_file import load_hydrodynamics
+from uwarm_manip.description.hydro_file import load_hydrodynamics
 
 from test_urdf import PAPER, build, edit
 from test_urdf_equivalence import assert_same_evaluation, random_states

@@ -108,7 +108,7 @@ def test_cli_replay_matches_a_driver_bag_through_the_name_map(tmp_path):
     import yaml
 
     from uwarm_manip.bag.output import write_joint_state_bag
-    from uwarm_manip.cli import main
+    from uwarm_manip.apps.cli import main
     bag = tmp_path / 'driver.mcap'
     write_joint_state_bag(bag, (((10 + k) * 10**9, ['axis_b', 'axis_a', 'axis_z'],
                                  [0.1 * k, -0.2, 0.0], [0.1, 0.0, 0.0]) for k in range(5)))

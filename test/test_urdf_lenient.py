@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from uwarm_manip import ArmFileError, evaluate
-from uwarm_manip.cli import main
-from uwarm_manip.load_warnings import DescriptionWarning
+from uwarm_manip.apps.cli import main
+from uwarm_manip.description.load_warnings import DescriptionWarning
 
 from test_urdf import J2, L1, PAPER, PAPER_HYDRO, build, edit
 

@@ -11,7 +11,7 @@ import yaml
 from rclpy.parameter import Parameter
 
 from uwarm_manip import ArmFileError, evaluate
-from uwarm_manip.spatial import rpy_matrix
+from uwarm_manip.description.spatial import rpy_matrix
 
 from test_node import assert_published_equal, publish_and_wait, running_monitor
 from test_urdf import FINGER_ORIGIN, SPLIT_HYDRO, SPLIT_URDF, build, fmt

@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 
 from uwarm_manip import MediumEvaluation, evaluate
-from uwarm_manip.hydro_file import hydrodynamics_from_dict, load_hydrodynamics
-from uwarm_manip.hydro_from_urdf import hydro_from_urdf
-from uwarm_manip.urdf import arm_from_urdf
-from uwarm_manip.urdf_reader import read_urdf
+from uwarm_manip.description.hydro_file import hydrodynamics_from_dict, load_hydrodynamics
+from uwarm_manip.description.hydro_from_urdf import hydro_from_urdf
+from uwarm_manip.description.urdf import arm_from_urdf
+from uwarm_manip.description.urdf_reader import read_urdf
 
 from test_real_arms import ALPHA5, ALPHA5_HYDRO, BRAVO7, BRAVO_HYDRO, DAVE, OBERON7, OBERON7_HYDRO
 
@@ -196,7 +196,7 @@ def test_armature_and_joint_friction_by_hand(arms):
     bias = C + D + G + F."""
     path, robot, hydro, plain = arms['alpha5']
     with_joints = copy.deepcopy(load_hydrodynamics(ALPHA5_HYDRO))
-    from uwarm_manip.hydro_file import JointProperties
+    from uwarm_manip.description.hydro_file import JointProperties
     joints = dict(with_joints.joints)
     for name, values in JOINTS.items():
         joints[name] = JointProperties(name, effort=9.0, **values)

@@ -12,10 +12,10 @@ import pytest
 import yaml
 
 from uwarm_manip import ArmFileError, evaluate
-from uwarm_manip.cli import main
-from uwarm_manip.urdf import load_urdf_arm
-from uwarm_manip.urdf_reader import read_urdf
-from uwarm_manip.xacro_files import expand_xacro, parse_xacro_args
+from uwarm_manip.apps.cli import main
+from uwarm_manip.description.urdf import load_urdf_arm
+from uwarm_manip.description.urdf_reader import read_urdf
+from uwarm_manip.description.xacro_files import expand_xacro, parse_xacro_args
 
 from test_urdf import PAPER_HYDRO
 

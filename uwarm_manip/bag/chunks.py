@@ -12,19 +12,19 @@ from typing import List, Optional, Tuple
 import numpy as np
 
 from ..model.evaluation import evaluate
-from ..outputs import FLAG, KEYS, SCALARS, scalar_columns
+from ..model.outputs import FLAG, KEYS, SCALARS, scalar_columns
 from .source import folded_arm
 
 CSV_FLOAT = '%.12g'       # 12 significant digits: far below the model's own accuracy
 
 
 def measure_names():
-    """The measure columns in CSV order (the keys of `uwarm_manip.outputs`)."""
+    """The measure columns in CSV order (the keys of `uwarm_manip.model.outputs`)."""
     return list(KEYS)
 
 
 def measure_columns(evaluation):
-    """key -> (N,) array for a batch `Evaluation`, every scalar of `uwarm_manip.outputs`."""
+    """key -> (N,) array for a batch `Evaluation`, every scalar of `uwarm_manip.model.outputs`."""
     return scalar_columns(evaluation)
 
 

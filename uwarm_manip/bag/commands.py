@@ -1,5 +1,5 @@
 """Handlers of the bag sub-commands (`replay`, `play`, `record`, `check`); their arguments are
-defined in `uwarm_manip.cli`, which also loads the arm (`args.arm_model`) and parses --current.
+defined in `uwarm_manip.apps.cli`, which also loads the arm (`args.arm_model`) and parses --current.
 Bad input raises BagError (one line, exit 2)."""
 import sys
 import threading
@@ -70,7 +70,7 @@ def run_record(args):
     import signal
 
     import rclpy
-    from ..atomic_files import AtomicOutputs
+    from ..files.atomic import AtomicOutputs
     from .output import McapBagWriter, check_mcap_target
     from .record import Recorder
     check_mcap_target(args.output, '-o')

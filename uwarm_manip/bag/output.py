@@ -8,7 +8,7 @@ definitions and the rosbag2 metadata record inside the file), moved out of its b
 import os
 from pathlib import Path
 
-from ..atomic_files import AtomicOutputs, remove_path
+from ..files.atomic import AtomicOutputs, remove_path
 from .source import BagError, typestore
 
 MCAP_SUFFIX = '.mcap'

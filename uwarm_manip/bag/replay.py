@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 from .chunks import (ChunkJob, RawJob, csv_header, init_worker, run_job, run_raw_job,
                      run_worker_job, run_worker_raw_job)
-from ..atomic_files import AtomicOutputs
+from ..files.atomic import AtomicOutputs
 from .output import McapBagWriter, check_mcap_target, check_target
 from .progress import Progress
 from .source import DEFAULT_CHUNK, BagError, JointStateSource, fill_velocities

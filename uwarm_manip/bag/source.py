@@ -268,7 +268,7 @@ class SampleExtractor:
         self.decode = JointStateDecoder(joint_names)
         self._error = self.decode.error
         self.estimator = _messages_module().VelocityEstimator(len(joint_names))
-        from ..ros.joint_states import LockedJointReader
+        from ..inputs.joint_states import LockedJointReader
         self._locked = LockedJointReader(locked) if locked else None
         self.locked_values = ()
 

@@ -12,8 +12,8 @@ import weakref
 
 import numpy as np
 
-from ..arm import Arm, task_rows
-from ..spatial import inertia_to_parent
+from ..description.arm import Arm, task_rows
+from ..description.spatial import inertia_to_parent
 from . import _core
 
 

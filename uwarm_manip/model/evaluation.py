@@ -18,7 +18,7 @@ import os
 
 import numpy as np
 
-from ..arm import Arm
+from ..description.arm import Arm
 from .compiled import CompiledModel, compiled_model
 
 MEDIA = ('water', 'air')

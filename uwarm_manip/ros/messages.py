@@ -17,7 +17,7 @@ Topics (node `manipulability_monitor`, no namespace):
   /diagnostics                                            diagnostic_msgs/DiagnosticArray
   /manipulability_monitor/ellipsoids                      visualization_msgs/MarkerArray
 Measures are in the units of the ellipsoid's volume (product of semi-axes, (m/s^2)^m). The
-Float64 topics are the `topic` scalars of `uwarm_manip.outputs` (the one table of outputs).
+Float64 topics are the `topic` scalars of `uwarm_manip.model.outputs` (the one table of outputs).
 """
 import json
 from dataclasses import dataclass, field
@@ -29,10 +29,10 @@ from geometry_msgs.msg import Point
 from std_msgs.msg import Float64
 from visualization_msgs.msg import Marker, MarkerArray
 
-from ..arm import task_rows
+from ..description.arm import task_rows
 from ..model.evaluation import ELLIPSOIDS, MEDIA
-from ..outputs import GROUPS, OPTIONAL, SCALARS, FLAG, scalar_values, selected
-from .joint_states import (REJECT_REASONS, JointStateError, joint_state_to_sample,  # noqa: F401
+from ..model.outputs import GROUPS, OPTIONAL, SCALARS, FLAG, scalar_values, selected
+from ..inputs.joint_states import (REJECT_REASONS, JointStateError, joint_state_to_sample,  # noqa: F401
                            seconds_to_time, time_to_seconds, VelocityEstimator)
 from .markers import (ARROW_HEAD_M, ARROW_SHAFT_M, CAPABILITY_COLOURS, COLOURS, LINE_WIDTH_M,
                       TEXT_HEIGHT_M, embed, ellipsoid_diameters, ellipsoid_rotation,

@@ -24,12 +24,12 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 
-from ..arm_file import ArmFileError, load_arm
+from ..description.arm_file import ArmFileError, load_arm
 from ..model.evaluation import evaluate
-from ..paths import resolve_user_path
-from ..plausibility import check_dh_arm
-from ..urdf import parse_urdf, urdf_description_arm
-from .joint_states import (REJECT_REASONS, JointStateError, LockedJointReader,
+from ..files.paths import resolve_user_path
+from ..description.plausibility import check_dh_arm
+from ..description.urdf import parse_urdf, urdf_description_arm
+from ..inputs.joint_states import (REJECT_REASONS, JointStateError, LockedJointReader,
                            VelocityEstimator, joint_state_to_sample)
 from .messages import (NODE_NAME, MonitorStatus, build_messages, diagnostic_level,
                        markers_topic, message_class, output_topics, stale_messages)

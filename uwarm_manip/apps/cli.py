@@ -72,13 +72,13 @@ def _input_path(path):
     directory), else looked up among the package's files (e.g. config/arms/paper_2link.yaml)."""
     import os
 
-    from .paths import resolve_user_path
+    from ..files.paths import resolve_user_path
     return path if path is None or os.path.exists(path) else resolve_user_path(path)
 
 
 def _load_arm(args):
-    from .arm_file import ArmFileError, load_arm
-    from .plausibility import check_dh_arm
+    from ..description.arm_file import ArmFileError, load_arm
+    from ..description.plausibility import check_dh_arm
     try:
         arm = load_arm(_input_path(args.arm))
     except ArmFileError as exc:
@@ -117,8 +117,8 @@ def add_xacro_arguments(parser):
 
 def xacro_options(args):
     """(xacro_args, package_paths) of `add_xacro_arguments`; bad NAME:=VALUE raise UsageError."""
-    from .arm_file import ArmFileError
-    from .xacro_files import parse_xacro_args
+    from ..description.arm_file import ArmFileError
+    from ..description.xacro_files import parse_xacro_args
     try:
         return parse_xacro_args(args.xacro_arg), tuple(args.package_path)
     except ArmFileError as exc:
@@ -135,7 +135,7 @@ def warning_printer(command):
 def load_arm_from_args(args):
     """The `Arm` selected by the `add_arm_arguments` options; bad files raise UsageError,
     warnings are printed to stderr."""
-    from .arm_file import ArmFileError
+    from ..description.arm_file import ArmFileError
     if getattr(args, 'urdf', None) is None:
         for option in ('hydro', 'base_link', 'tip_link'):
             if getattr(args, option, None) is not None:
@@ -150,7 +150,7 @@ def load_arm_from_args(args):
         raise UsageError('give --arm or --urdf, not both')
     if args.hydro is None:
         raise UsageError('--urdf needs --hydro FILE (the water data a URDF has no place for)')
-    from .urdf import load_urdf_arm
+    from ..description.urdf import load_urdf_arm
     xacro_args, package_paths = xacro_options(args)
     try:
         return load_urdf_arm(_input_path(args.urdf), _input_path(args.hydro), args.base_link,
@@ -164,7 +164,7 @@ def load_arm_from_args(args):
 def cmd_evaluate(args):
     import numpy as np
 
-    from .model.evaluation import evaluate
+    from ..model.evaluation import evaluate
     from .report import evaluation_to_dict, format_table
     arm = load_arm_from_args(args)
     q, qd = _floats(args.q, '--q'), _floats(args.qd, '--qd')
@@ -187,7 +187,7 @@ def cmd_evaluate(args):
 
 
 def cmd_demo(args):
-    from .arm_file import ArmFileError
+    from ..description.arm_file import ArmFileError
     from .demo import run_demo
     if args.live and args.real:
         raise UsageError('give --live or --real, not both')
@@ -216,8 +216,8 @@ def cmd_paper(args):
 
 
 def cmd_monitor(args):
-    from .paths import package_file, resolve_user_path
-    from .ros.node import main as node_main
+    from ..files.paths import package_file, resolve_user_path
+    from ..ros.node import main as node_main
     ros_args = ['--ros-args', '--params-file',
                 resolve_user_path(args.params_file or package_file('config/monitor.yaml'))]
     if args.arm is not None:
@@ -229,9 +229,9 @@ def cmd_monitor(args):
 
 
 def cmd_hydro_from_urdf(args):
-    from .arm_file import ArmFileError
-    from .atomic_files import AtomicOutputs
-    from .hydro_from_urdf import hydro_from_urdf
+    from ..description.arm_file import ArmFileError
+    from ..files.atomic import AtomicOutputs
+    from ..description.hydro_from_urdf import hydro_from_urdf
     xacro_args, package_paths = xacro_options(args)
     command = ' '.join(['uwarm-manip hydro-from-urdf', args.file]
                        + [f'--xacro-arg {a}' for a in args.xacro_arg]
@@ -259,8 +259,8 @@ def _bag_command(name):
     """Handler of a bag sub-command: arm and --current parsed here, the work done by
     uwarm_manip.bag.commands.run_<name> (imported lazily); its BagError is bad input."""
     def handler(args):
-        from .bag import commands
-        from .bag.source import BagError
+        from ..bag import commands
+        from ..bag.source import BagError
         if hasattr(args, 'urdf'):
             args.arm_model = load_arm_from_args(args)
         if getattr(args, 'current', None) is not None:

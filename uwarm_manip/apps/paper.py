@@ -13,7 +13,7 @@ import os
 
 import numpy as np
 
-from .atomic_files import AtomicOutputs
+from ..files.atomic import AtomicOutputs
 from .paper_sweep import (CASES, FAST_SPEED, PAPER_SPEED, SERIES, check_paper_arm, sweep_all,
                           sweep_case)
 
@@ -87,7 +87,7 @@ def write_csv(path, header, rows):
 def run_paper(out_dir, arm, log=print):
     """Compute the sweep for `arm` (an Arm; the paper's 2-link arm) and write every output into
     `out_dir`. Returns the list of written paths. Raises NotPaperArm for another arm."""
-    from . import paper_figures as figures   # matplotlib only when drawing
+    from . import paper_figures as figures    # matplotlib only when drawing
     check_paper_arm(arm)
     os.makedirs(out_dir, exist_ok=True)
     exact = sweep_all(arm, PLOT_TIP_X, SPEEDS, drag='exact')

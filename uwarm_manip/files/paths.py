@@ -3,7 +3,8 @@ workspace, else the source tree next to this package (pip install -e / plain che
 import os
 
 PACKAGE = 'uwarm_manip'
-_SOURCE_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+# uwarm_manip/files/paths.py -> the repository (or install) root
+_SOURCE_ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
 def share_directory():

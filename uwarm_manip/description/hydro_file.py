@@ -1,7 +1,7 @@
 """Hydrodynamics files (YAML): the water data a URDF has no place for, keyed by URDF link name.
 
 Validated as strictly as arm files (same `FileReader`, same `file: key.path: problem` errors,
-`ArmFileError`, the same limits on sizes and quantities, `uwarm_manip.limits`). Schema
+`ArmFileError`, the same limits on sizes and quantities, `uwarm_manip.description.limits`). Schema
 (docs/urdf.md has the full description and an example):
 
     arm:      {name, base_frame, gravity, task_space, tool}   # as in arm files, all optional;
@@ -27,7 +27,7 @@ Validated as strictly as arm files (same `FileReader`, same `file: key.path: pro
         cd: 1.1               # drag coefficient of the link's <collision> cylinders
         cylinders: [{from, to, radius, cd}, ...]   # replaces the <collision> shapes ([] = none)
 
-This module only reads and checks the file; `uwarm_manip.urdf` combines it with the URDF links
+This module only reads and checks the file; `uwarm_manip.description.urdf` combines it with the URDF links
 (which entries are required there, and that entries for links outside the chosen chain are
 allowed and unused, is in docs/urdf.md).
 """

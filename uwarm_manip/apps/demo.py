@@ -9,8 +9,8 @@ retracting; the JointState carries no water current, so the demo gives the model
 DEMO_CURRENT (the hold is "against a current")."""
 import os
 
-from .arm_file import load_arm
-from .paths import package_file
+from ..description.arm_file import load_arm
+from ..files.paths import package_file
 
 DEMO_BAG = 'bags/rov_arm_6dof_task.mcap'
 DEMO_ARM = 'config/arms/rov_arm_6dof.yaml'
@@ -27,7 +27,7 @@ CHECK_TOL = 1e-6                   # relative, as `uwarm-manip check` by default
 
 
 def run_demo(out_dir, live=False, real=False, warn=None):
-    from .bag.replay import replay
+    from ..bag.replay import replay
     if real:
         return _real(out_dir, warn)
     bag, arm_file = package_file(DEMO_BAG), package_file(DEMO_ARM)
@@ -47,8 +47,8 @@ def run_demo(out_dir, live=False, real=False, warn=None):
 
 
 def _real(out_dir, warn):
-    from .bag.replay import replay
-    from .urdf import load_urdf_arm
+    from ..bag.replay import replay
+    from ..description.urdf import load_urdf_arm
     bag = package_file(REAL_BAG)
     arm = load_urdf_arm(package_file(REAL_URDF), package_file(REAL_HYDRO), warn=warn)
     os.makedirs(out_dir, exist_ok=True)
@@ -63,8 +63,8 @@ def _real(out_dir, warn):
 
 
 def _live(bag, arm, arm_file, target):
-    from .bag.check import check
-    from .bag.live import record_live_run
+    from ..bag.check import check
+    from .live import record_live_run
     counts, latency = record_live_run(bag, target, arm_file, rate=LIVE_RATE, parameters=[
         ('water_current', list(DEMO_CURRENT))])
     report = check(target, arm)

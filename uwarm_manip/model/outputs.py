@@ -13,7 +13,7 @@ from typing import Optional, Tuple
 
 import numpy as np
 
-from .model.evaluation import ELLIPSOIDS, MEDIA
+from .evaluation import ELLIPSOIDS, MEDIA
 
 NUMBER, FLAG, OPTIONAL = 'number', 'flag', 'optional'
 

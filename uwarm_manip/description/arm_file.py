@@ -3,7 +3,7 @@
 Every problem raises `ArmFileError` naming the file, the key path (e.g. `joints[1].link.mass`) and
 what is wrong (`file_reader`: one bounded line, hostile files refused). The schema is documented
 in the README ("Arm files"), the plausible range of every quantity and the size limits in
-`uwarm_manip.limits` (README "Limits of arm files"). Numbers may be written as plain numbers or as
+`uwarm_manip.description.limits` (README "Limits of arm files"). Numbers may be written as plain numbers or as
 small expressions with `pi` (e.g. `-pi/2`).
 """
 import math
@@ -13,7 +13,7 @@ import numpy as np
 from .arm import TASK_AXES, Arm, Cylinder, Joint, Link, dh_joint_transforms
 # ArmFileError, FileReader, open_text and read_yaml are imported from here by the other loaders.
 from .file_reader import ArmFileError, FileReader, open_text, read_yaml, shown  # noqa: F401
-from .hydrodynamics import strip_added_mass
+from .added_mass import strip_added_mass
 from .limits import CYLINDERS, JOINTS
 from .spatial import rigid_body_inertia
 

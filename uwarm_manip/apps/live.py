@@ -29,10 +29,10 @@ def record_live_run(bag, target, arm_file, rate=1.0, topic='/joint_states', para
 
     from ..ros.messages import output_topics
     from ..ros.node import ManipulabilityMonitor
-    from ..atomic_files import AtomicOutputs
-    from .output import McapBagWriter
-    from .play import BagPlayer
-    from .record import Recorder
+    from ..files.atomic import AtomicOutputs
+    from ..bag.output import McapBagWriter
+    from ..bag.play import BagPlayer
+    from ..bag.record import Recorder
     context = rclpy.Context()
     rclpy.init(context=context)
     nodes, executor, thread = [], None, None

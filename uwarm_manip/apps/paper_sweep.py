@@ -15,7 +15,7 @@ from typing import Dict, Tuple
 
 import numpy as np
 
-from .model.evaluation import Evaluation, evaluate
+from ..model.evaluation import Evaluation, evaluate
 
 # Joint speed of the paper's Figs. 6-11 (Section IV-2), rad/s.
 PAPER_SPEED = 0.7

@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from .model.evaluation import ELLIPSOIDS, MEDIA
+from ..model.evaluation import ELLIPSOIDS, MEDIA
 
 # Entries below this fraction of their vector's (or matrix's) largest are printed as 0 in the
 # table: round-off of a zero, not a number.

@@ -2,7 +2,7 @@
 
 Every problem raises `ArmFileError` naming the file, the key path (`joints[1].link.mass` in YAML,
 an XPath in URDF) and what is wrong, in one line of bounded length: values are quoted by `shown`,
-never rendered whole. Reading is guarded against hostile files (limits in `uwarm_manip.limits`):
+never rendered whole. Reading is guarded against hostile files (limits in `uwarm_manip.description.limits`):
 - `read_text` / `open_text`: regular files only (a FIFO would block), a size limit checked before
   reading (YAML_FILE or URDF_FILE), UTF-8 with the offending byte and line named;
 - `read_yaml`: libyaml's C parser where PyYAML has it; before the document is built, at most

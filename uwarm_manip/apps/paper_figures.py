@@ -13,7 +13,7 @@ from matplotlib.patches import Ellipse
 from mpl_toolkits.axes_grid1.anchored_artists import AnchoredSizeBar
 from PIL import Image
 
-from .atomic_files import AtomicOutputs
+from ..files.atomic import AtomicOutputs
 from .paper_sweep import FAST_SPEED, PAPER_SPEED, SERIES
 
 # Drawing scale of every ellipse and centre: metres of drawing per m/s^2 of tip acceleration.

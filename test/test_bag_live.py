@@ -72,7 +72,7 @@ def rewrite(source, target, change):
     from rclpy.serialization import deserialize_message, serialize_message
     from rosbags.highlevel import AnyReader
 
-    from uwarm_manip.ros.messages import message_class
+    from uwarm_manip.ros.topics import message_class
     with AtomicOutputs() as outputs:
         writer = McapBagWriter(outputs.scratch(target))
         seen = {}

@@ -99,8 +99,8 @@ def test_mcap_output_is_the_node_messages(tmp_path):
     from rclpy.serialization import deserialize_message, serialize_message
     from rosbags.highlevel import AnyReader
 
-    from uwarm_manip.ros.messages import (MonitorStatus, OutputConfig, build_messages,
-                                          output_topics)
+    from uwarm_manip.ros.messages import MonitorStatus, build_messages
+    from uwarm_manip.ros.topics import OutputConfig, output_topics
     arm = load_arm(PAPER_ARM)
     bag = PAPER_BAGS[1]
     stamps, q, qd = read_joint_states(bag, '/joint_states', arm.joint_names)

@@ -22,9 +22,9 @@ from uwarm_manip.inputs.joint_states import (JointStateError, VelocityEstimator,
                                           time_to_seconds)
 from uwarm_manip.ros.markers import (FLAT_THICKNESS_M, quaternion_to_rotation,
                                      rotation_to_quaternion, zonogon_polygon, zonotope_triangles)
-from uwarm_manip.ros.messages import (DIAGNOSTICS_TOPIC, MonitorStatus, OutputConfig,
-                                      build_messages, diagnostic_level, output_topics,
+from uwarm_manip.ros.messages import (MonitorStatus, build_messages, diagnostic_level,
                                       stale_messages)
+from uwarm_manip.ros.topics import DIAGNOSTICS_TOPIC, OutputConfig, output_topics
 
 STAMP = Time(sec=1234, nanosec=500_000_000)
 

@@ -20,7 +20,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from uwarm_manip.model.evaluation import ELLIPSOIDS, MEDIA, evaluate
 from uwarm_manip.ros.markers import quaternion_to_rotation
-from uwarm_manip.ros.messages import DIAGNOSTICS_TOPIC, message_class, output_topics
+from uwarm_manip.ros.topics import DIAGNOSTICS_TOPIC, message_class, output_topics
 from uwarm_manip.ros.node import ManipulabilityMonitor
 
 PREFIX = '/manipulability_monitor'

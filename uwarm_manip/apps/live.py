@@ -27,7 +27,7 @@ def record_live_run(bag, target, arm_file, rate=1.0, topic='/joint_states', para
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
 
-    from ..ros.messages import output_topics
+    from ..ros.topics import output_topics
     from ..ros.node import ManipulabilityMonitor
     from ..files.atomic import AtomicOutputs
     from ..bag.output import McapBagWriter

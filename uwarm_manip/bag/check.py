@@ -96,7 +96,7 @@ class _Recording:
     """What check reads from the bag: the inputs (log order), diagnostics, Float64 messages."""
 
     def __init__(self, path, topic, arm, config):
-        from ..ros.messages import output_topics
+        from ..ros.topics import output_topics
         reader = open_bag(path)
         try:
             inputs = topic_connections(reader, path, topic)
@@ -116,7 +116,7 @@ class _Recording:
             reader.close()
 
     def _read(self, reader, path, inputs, diagnostics, floats, arm, config):
-        from ..ros.messages import JointStateError
+        from ..inputs.joint_states import JointStateError
         extract = SampleExtractor(arm.joint_state_names, arm.locked)
         input_ids = {c.id for c in inputs}
         diag_ids = {c.id for c in diagnostics}
@@ -222,7 +222,7 @@ def _closest_recent(log, values, input_log, expected):
 
 def check(bag, arm, topic='/joint_states', config=None):
     """CheckReport of a recorded live run in `bag` for `arm`. Raises BagError on bad input."""
-    from ..ros.messages import OutputConfig, scalar_topic
+    from ..ros.topics import OutputConfig, scalar_topic
     config = config or OutputConfig.for_arm(arm)
     recording = _Recording(bag, topic, arm, config)
     report = CheckReport(rejected_inputs=recording.rejected)

@@ -25,7 +25,7 @@ def run_replay(args):
 
 def run_check(args):
     from .check import check
-    from ..ros.messages import OutputConfig
+    from ..ros.topics import OutputConfig
     arm = args.arm_model
     if not args.tol >= 0.0:
         raise BagError(f'--tol: must be >= 0, got {args.tol}')

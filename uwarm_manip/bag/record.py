@@ -45,7 +45,7 @@ class Recorder:
     def _subscribe(self, topic, msgtype, offered):
         from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-        from ..ros.messages import message_class
+        from ..ros.topics import message_class
         from .source import BagError
         try:
             self.writer.add_topic(topic, msgtype, [rosbags_qos(p) for p in offered])

@@ -73,7 +73,7 @@ def ordered_results(arm, jobs, workers, raw=False, window=None):
 
 
 def _velocity_estimator(arm):
-    from ..ros.messages import VelocityEstimator
+    from ..inputs.joint_states import VelocityEstimator
     return VelocityEstimator(arm.dof)
 
 
@@ -90,7 +90,7 @@ def _complete(arm, result, estimator, source, csv, current):
 
 def node_output_config(arm, **overrides):
     """The OutputConfig the live node uses for `arm` by default."""
-    from ..ros.messages import OutputConfig
+    from ..ros.topics import OutputConfig
     return OutputConfig.for_arm(arm, **overrides)
 
 
@@ -98,7 +98,7 @@ def open_output_bag(outputs, path, config):
     """An McapBagWriter with every topic the node publishes declared, with the node's QoS."""
     from rclpy.qos import QoSProfile
 
-    from ..ros.messages import output_topics
+    from ..ros.topics import output_topics
     from .output import rosbags_qos
     writer = McapBagWriter(outputs.scratch(path))
     qos = [rosbags_qos(QoSProfile(depth=NODE_QOS_DEPTH))]

@@ -18,6 +18,9 @@ from pathlib import Path
 
 import numpy as np
 
+from ..inputs.joint_states import (JointStateError, LockedJointReader, VelocityEstimator,
+                                   joint_state_to_sample)
+
 JOINT_STATE_TYPE = 'sensor_msgs/msg/JointState'
 DEFAULT_CHUNK = 2048
 
@@ -101,11 +104,6 @@ class Rejections:
     def summary(self):
         parts = ', '.join(f'{n} {reason}' for reason, n in sorted(self.counts.items()))
         return f'{self.total} JointState message(s) skipped ({parts}); first: {self.first}'
-
-
-def _messages_module():
-    from ..ros import messages
-    return messages
 
 
 def open_bag(path):
@@ -226,9 +224,8 @@ class JointStateDecoder:
     """
 
     def __init__(self, joint_names):
-        messages = _messages_module()
-        self._to_sample = messages.joint_state_to_sample
-        self.error = messages.JointStateError
+        self._to_sample = joint_state_to_sample
+        self.error = JointStateError
         self.joint_names = tuple(joint_names)
         self._names = None          # last validated name list (a list, compared with ==)
         self._index = None
@@ -267,8 +264,7 @@ class SampleExtractor:
     def __init__(self, joint_names, locked=()):
         self.decode = JointStateDecoder(joint_names)
         self._error = self.decode.error
-        self.estimator = _messages_module().VelocityEstimator(len(joint_names))
-        from ..inputs.joint_states import LockedJointReader
+        self.estimator = VelocityEstimator(len(joint_names))
         self._locked = LockedJointReader(locked) if locked else None
         self.locked_values = ()
 
@@ -306,11 +302,10 @@ class JointStateSource:
             raise
 
     def _check_first_message(self):
-        messages = _messages_module()
         for _, msg in iter_messages(self.reader, self.path, self.connections):
             try:
-                messages.joint_state_to_sample(msg, self.joint_names)
-            except messages.JointStateError as exc:
+                joint_state_to_sample(msg, self.joint_names)
+            except JointStateError as exc:
                 if exc.reason == 'missing_joint':
                     raise BagError(
                         f'{self.path}: topic {self.topic}: joints do not match the arm: '

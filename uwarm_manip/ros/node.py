@@ -31,8 +31,8 @@ from ..description.plausibility import check_dh_arm
 from ..description.urdf import parse_urdf, urdf_description_arm
 from ..inputs.joint_states import (REJECT_REASONS, JointStateError, LockedJointReader,
                            VelocityEstimator, joint_state_to_sample)
-from .messages import (NODE_NAME, MonitorStatus, build_messages, diagnostic_level,
-                       markers_topic, message_class, output_topics, stale_messages)
+from .messages import MonitorStatus, build_messages, diagnostic_level, stale_messages
+from .topics import NODE_NAME, markers_topic, message_class, output_topics
 from .parameters import PARAMETERS, default_value, descriptor, settings_from
 from .tick_loop import TickLoop
 

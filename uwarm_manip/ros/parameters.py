@@ -13,7 +13,7 @@ import numpy as np
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 
 from ..model.evaluation import ELLIPSOIDS, MEDIA
-from .messages import OutputConfig
+from .topics import OutputConfig
 from .tick_loop import WAITS
 
 DEFAULT_ARM_FILE = 'config/arms/rov_arm_6dof.yaml'

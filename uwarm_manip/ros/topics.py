@@ -1,0 +1,144 @@
+"""The monitor's outputs as names: what it publishes, on which topics, with which types.
+
+Plain configuration (no message classes are imported here), shared by the node, the bag tools
+(replay writes the node's topics, check reads them) and the tests. Topics (node
+`manipulability_monitor`, no namespace; `~` is the node's namespace and name):
+  ~/<key>              std_msgs/Float64 for every `topic` scalar of `uwarm_manip.model.outputs`
+                       (the one table of outputs) of the selected media and ellipsoid kinds:
+                       ~/kinematic/measure, ~/<medium>/<kind>/measure,
+                       ~/<medium>/scaled/min_acceleration (m/s^2, 0 when saturated),
+                       ~/<medium>/capability/guaranteed_acceleration and .../max_deceleration
+                       (m/s^2, the latter absent while the tool is still)
+  /diagnostics         diagnostic_msgs/DiagnosticArray
+  ~/ellipsoids         visualization_msgs/MarkerArray
+Measures are in the units of the ellipsoid's volume (product of semi-axes, (m/s^2)^m).
+"""
+from dataclasses import dataclass
+from typing import Tuple
+
+import numpy as np
+
+from ..model.evaluation import ELLIPSOIDS, MEDIA
+from ..model.outputs import selected
+
+NODE_NAME = 'manipulability_monitor'
+DIAGNOSTICS_TOPIC = '/diagnostics'
+FLOAT64 = 'std_msgs/msg/Float64'
+DIAGNOSTICS = 'diagnostic_msgs/msg/DiagnosticArray'
+MARKER_ARRAY = 'visualization_msgs/msg/MarkerArray'
+
+
+def _choices(name, values, allowed):
+    values = tuple(values)
+    unknown = [v for v in values if v not in allowed]
+    if unknown or len(set(values)) != len(values):
+        raise ValueError(f'{name}: must be distinct values from {", ".join(allowed)}, '
+                         f'got {list(values)}')
+    return tuple(v for v in allowed if v in values)        # canonical order
+
+
+@dataclass(frozen=True)
+class OutputConfig:
+    """What the monitor publishes and how. base_frame: frame of the markers (the arm's base);
+    media / ellipsoids: which measures and markers to publish (order is canonical); marker_scale:
+    metres drawn per m/s^2; warn_measure / error_measure: diagnostic thresholds on the scaled
+    water measure (level WARN / ERROR below them; 0 disables); warn_guaranteed_acceleration /
+    error_guaranteed_acceleration: the same on the water capability's guaranteed acceleration
+    (m/s^2, may be negative; -inf disables); planar: the task space is a plane
+    (flat ellipses); namespace: the node's ROS namespace ('' or '/ns'); hardware_id: the
+    diagnostics' hardware id (the arm name); stale_timeout_s: used in the STALE message."""
+    base_frame: str = 'base_link'
+    node_name: str = NODE_NAME
+    media: Tuple[str, ...] = MEDIA
+    ellipsoids: Tuple[str, ...] = ELLIPSOIDS
+    marker_scale: float = 0.002
+    warn_measure: float = 0.0
+    error_measure: float = 0.0
+    warn_guaranteed_acceleration: float = -np.inf
+    error_guaranteed_acceleration: float = -np.inf
+    planar: bool = False
+    namespace: str = ''
+    hardware_id: str = ''
+    stale_timeout_s: float = 0.5
+
+    def __post_init__(self):
+        object.__setattr__(self, 'media', _choices('media', self.media, MEDIA))
+        object.__setattr__(self, 'ellipsoids',
+                           _choices('ellipsoids', self.ellipsoids, ELLIPSOIDS))
+        if not self.base_frame:
+            raise ValueError('base_frame: must be a non-empty frame id')
+        if not np.isfinite(self.marker_scale) or self.marker_scale <= 0.0:
+            raise ValueError(f'marker_scale: must be a positive number of m per m/s^2, '
+                             f'got {self.marker_scale}')
+        for name in ('warn_measure', 'error_measure'):
+            value = getattr(self, name)
+            if not np.isfinite(value) or value < 0.0:
+                raise ValueError(f'{name}: must be >= 0, got {value}')
+        if self.error_measure > self.warn_measure:
+            raise ValueError(f'error_measure ({self.error_measure}) must not exceed '
+                             f'warn_measure ({self.warn_measure})')
+        for name in ('warn_guaranteed_acceleration', 'error_guaranteed_acceleration'):
+            value = getattr(self, name)
+            if np.isnan(value) or value == np.inf:
+                raise ValueError(f'{name}: must be a number of m/s^2 or -inf (off), got {value}')
+        if self.error_guaranteed_acceleration > self.warn_guaranteed_acceleration:
+            raise ValueError(f'error_guaranteed_acceleration '
+                             f'({self.error_guaranteed_acceleration}) must not exceed '
+                             f'warn_guaranteed_acceleration ({self.warn_guaranteed_acceleration})')
+        if self.namespace and not self.namespace.startswith('/'):
+            object.__setattr__(self, 'namespace', '/' + self.namespace)
+        object.__setattr__(self, 'namespace', self.namespace.rstrip('/'))
+
+    @classmethod
+    def for_arm(cls, arm, **overrides):
+        """The config of an `Arm`: its base frame, name and planarity, plus `overrides`."""
+        values = {'base_frame': arm.base_frame, 'planar': len(arm.task_space) < 3,
+                  'hardware_id': arm.name}
+        values.update(overrides)
+        return cls(**values)
+
+    @property
+    def prefix(self):
+        """The node's private topic prefix (what `~` resolves to)."""
+        return f'{self.namespace}/{self.node_name}'
+
+    @property
+    def topic_scalars(self):
+        """The scalars published as Float64 (selected media and ellipsoid kinds, capability)."""
+        return selected(self.media, self.ellipsoids + ('capability',), topics_only=True)
+
+
+def message_class(type_name):
+    """The rclpy message class of a ROS type name 'package/msg/Type' (ImportError,
+    AttributeError or ValueError when there is none)."""
+    package, _, name = type_name.split('/')
+    return getattr(__import__(f'{package}.msg', fromlist=[name]), name)
+
+
+def scalar_topic(config, key):
+    """The Float64 topic of an output key such as 'water/scaled/measure'."""
+    return f'{config.prefix}/{key}'
+
+
+def measure_topic(config, medium, kind):
+    return scalar_topic(config, f'{medium}/{kind}/measure')
+
+
+def min_acceleration_topic(config, medium):
+    return scalar_topic(config, f'{medium}/scaled/min_acceleration')
+
+
+def kinematic_topic(config):
+    return scalar_topic(config, 'kinematic/measure')
+
+
+def markers_topic(config):
+    return f'{config.prefix}/ellipsoids'
+
+
+def output_topics(config):
+    """Every topic `build_messages` publishes on -> its ROS type name, in publication order."""
+    topics = {scalar_topic(config, s.key): FLOAT64 for s in config.topic_scalars}
+    topics[DIAGNOSTICS_TOPIC] = DIAGNOSTICS
+    topics[markers_topic(config)] = MARKER_ARRAY
+    return topics

@@ -1,13 +1,35 @@
-"""The `uwarm-manip` command line: every sub-command's arguments are defined here; the work is
-done by the modules they call (imported lazily, so `evaluate` does not load ROS).
+"""The `uwarm-manip` command line: every sub-command's arguments and handlers are here; the
+work is done by the modules they call.
+
+The ROS node and the bag tools (rclpy, rosbags) are imported inside their handlers, on purpose:
+loading them costs about half a second, which `evaluate`, `paper` and `hydro-from-urdf` do not
+need to pay. Everything else is imported here.
 
 Exit codes: 0 success, 1 a check failed (e.g. `check` above tolerance), 2 bad input.
 """
 import argparse
 import json
 import math
+import os
 import re
+import signal
 import sys
+import threading
+
+import numpy as np
+
+from ..description.arm_file import ArmFileError, load_arm
+from ..description.hydro_from_urdf import hydro_from_urdf
+from ..description.plausibility import check_dh_arm
+from ..description.urdf import load_urdf_arm
+from ..description.xacro_files import parse_xacro_args
+from ..files.atomic import AtomicOutputs
+from ..files.paths import package_file, resolve_user_path
+from ..model.evaluation import evaluate
+from .demo import run_demo
+from .paper import run_paper
+from .paper_sweep import NotPaperArm
+from .report import evaluation_to_dict, format_table
 
 
 class UsageError(Exception):
@@ -70,15 +92,10 @@ def _current(args):
 def _input_path(path):
     """A file named on the command line: as given when it exists (relative to the working
     directory), else looked up among the package's files (e.g. config/arms/paper_2link.yaml)."""
-    import os
-
-    from ..files.paths import resolve_user_path
     return path if path is None or os.path.exists(path) else resolve_user_path(path)
 
 
 def _load_arm(args):
-    from ..description.arm_file import ArmFileError, load_arm
-    from ..description.plausibility import check_dh_arm
     try:
         arm = load_arm(_input_path(args.arm))
     except ArmFileError as exc:
@@ -117,8 +134,6 @@ def add_xacro_arguments(parser):
 
 def xacro_options(args):
     """(xacro_args, package_paths) of `add_xacro_arguments`; bad NAME:=VALUE raise UsageError."""
-    from ..description.arm_file import ArmFileError
-    from ..description.xacro_files import parse_xacro_args
     try:
         return parse_xacro_args(args.xacro_arg), tuple(args.package_path)
     except ArmFileError as exc:
@@ -135,7 +150,6 @@ def warning_printer(command):
 def load_arm_from_args(args):
     """The `Arm` selected by the `add_arm_arguments` options; bad files raise UsageError,
     warnings are printed to stderr."""
-    from ..description.arm_file import ArmFileError
     if getattr(args, 'urdf', None) is None:
         for option in ('hydro', 'base_link', 'tip_link'):
             if getattr(args, option, None) is not None:
@@ -150,7 +164,6 @@ def load_arm_from_args(args):
         raise UsageError('give --arm or --urdf, not both')
     if args.hydro is None:
         raise UsageError('--urdf needs --hydro FILE (the water data a URDF has no place for)')
-    from ..description.urdf import load_urdf_arm
     xacro_args, package_paths = xacro_options(args)
     try:
         return load_urdf_arm(_input_path(args.urdf), _input_path(args.hydro), args.base_link,
@@ -162,10 +175,6 @@ def load_arm_from_args(args):
 
 
 def cmd_evaluate(args):
-    import numpy as np
-
-    from ..model.evaluation import evaluate
-    from .report import evaluation_to_dict, format_table
     arm = load_arm_from_args(args)
     q, qd = _floats(args.q, '--q'), _floats(args.qd, '--qd')
     for name, values in (('--q', q), ('--qd', qd)):
@@ -187,8 +196,6 @@ def cmd_evaluate(args):
 
 
 def cmd_demo(args):
-    from ..description.arm_file import ArmFileError
-    from .demo import run_demo
     if args.live and args.real:
         raise UsageError('give --live or --real, not both')
     try:
@@ -199,10 +206,6 @@ def cmd_demo(args):
 
 
 def cmd_paper(args):
-    import os
-
-    from .paper import run_paper
-    from .paper_sweep import NotPaperArm
     if os.path.exists(args.out) and not os.path.isdir(args.out):
         raise UsageError(f'--out: {args.out} exists and is not a directory')
     arm = _load_arm(args)
@@ -216,7 +219,6 @@ def cmd_paper(args):
 
 
 def cmd_monitor(args):
-    from ..files.paths import package_file, resolve_user_path
     from ..ros.node import main as node_main
     ros_args = ['--ros-args', '--params-file',
                 resolve_user_path(args.params_file or package_file('config/monitor.yaml'))]
@@ -229,9 +231,6 @@ def cmd_monitor(args):
 
 
 def cmd_hydro_from_urdf(args):
-    from ..description.arm_file import ArmFileError
-    from ..files.atomic import AtomicOutputs
-    from ..description.hydro_from_urdf import hydro_from_urdf
     xacro_args, package_paths = xacro_options(args)
     command = ' '.join(['uwarm-manip hydro-from-urdf', args.file]
                        + [f'--xacro-arg {a}' for a in args.xacro_arg]
@@ -255,21 +254,113 @@ def cmd_hydro_from_urdf(args):
     return 0
 
 
-def _bag_command(name):
-    """Handler of a bag sub-command: arm and --current parsed here, the work done by
-    uwarm_manip.bag.commands.run_<name> (imported lazily); its BagError is bad input."""
-    def handler(args):
-        from ..bag import commands
+def _bag_command(handler):
+    """A bag sub-command: its arm and --current parsed here, then `handler(args)`; a BagError
+    (bad bag input) is a usage error."""
+    def run(args):
         from ..bag.source import BagError
         if hasattr(args, 'urdf'):
             args.arm_model = load_arm_from_args(args)
         if getattr(args, 'current', None) is not None:
             args.current = tuple(_current(args))
         try:
-            return getattr(commands, f'run_{name}')(args)
+            return handler(args)
         except BagError as exc:
             raise UsageError(str(exc)) from None
-    return handler
+    return run
+
+
+def cmd_replay(args):
+    from ..bag.replay import replay
+    if not (args.out or args.csv or args.plot):
+        print('uwarm-manip replay: no --out, --csv or --plot given: evaluating only',
+              file=sys.stderr)
+    summary = replay(args.bag, args.arm_model, topic=args.topic, out=args.out, csv=args.csv,
+                     plot=args.plot, every=args.every, current=args.current, jobs=args.jobs)
+    print(f'replayed {summary.samples} samples of {args.bag} in {summary.seconds:.2f} s '
+          f'({summary.rate:,.0f} samples/s)' + (f', {summary.rejected} rejected'
+                                                  if summary.rejected else ''))
+    for path in summary.outputs:
+        print(f'wrote {path}')
+    return 0
+
+
+def cmd_check(args):
+    from ..bag.check import check
+    from ..bag.source import BagError
+    from ..ros.topics import OutputConfig
+    arm = args.arm_model
+    if not args.tol >= 0.0:
+        raise BagError(f'--tol: must be >= 0, got {args.tol}')
+    try:
+        config = OutputConfig.for_arm(arm, node_name=args.node, namespace=args.namespace)
+    except ValueError as exc:
+        raise BagError(str(exc)) from None
+    report = check(args.bag, arm, topic=args.topic, config=config)
+    for line in report.lines(args.tol):
+        print(line)
+    return 1 if report.failed(args.tol) else 0
+
+
+def _spin_in_thread(node):
+    from rclpy.executors import SingleThreadedExecutor
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    thread = threading.Thread(target=executor.spin, daemon=True)
+    thread.start()
+    return executor, thread
+
+
+def cmd_play(args):
+    import rclpy
+
+    from ..bag.play import BagPlayer
+    rclpy.init()
+    node = rclpy.create_node('uwarm_bag_play')
+    try:
+        player = BagPlayer(node, args.bag, topic=args.topic, rate=args.rate, loop=args.loop)
+        player.wait_for_subscribers(args.wait)      # publishing needs no spinning
+        count = player.run()
+        print(f'published {count} JointState messages on {player.publisher.topic_name}')
+        return 0
+    except KeyboardInterrupt:
+        return 0
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+def cmd_record(args):
+    import rclpy
+
+    from ..bag.output import McapBagWriter, check_mcap_target
+    from ..bag.record import Recorder
+    check_mcap_target(args.output, '-o')
+    stop = threading.Event()
+    rclpy.init(signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+    signal.signal(signal.SIGINT, lambda *_: stop.set())
+    signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    node = rclpy.create_node('uwarm_bag_record')
+    try:
+        with AtomicOutputs() as outputs:
+            writer = McapBagWriter(outputs.scratch(args.output))
+            recorder = Recorder(node, writer, args.topics)
+            executor, thread = _spin_in_thread(node)
+            print(f'recording {", ".join(args.topics) or "all topics"} to {args.output} '
+                  f'(Ctrl-C to stop)', file=sys.stderr)
+            stop.wait(args.duration)
+            recorder.stop()
+            executor.shutdown()
+            thread.join(timeout=2.0)
+            writer.close(outputs.add(args.output))
+        total = sum(recorder.counts.values())
+        print(f'wrote {args.output}: {total} messages on {len(recorder.counts)} topics')
+        for topic, why in sorted(recorder.skipped.items()):
+            print(f'  not recorded: {topic}: {why}', file=sys.stderr)
+        return 0
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
 
 
 def add_bag_parsers(sub):
@@ -289,7 +380,7 @@ def add_bag_parsers(sub):
     add_current_argument(p)
     p.add_argument('--jobs', type=int, default=None, metavar='J',
                    help='worker processes (default: the usable cores)')
-    p.set_defaults(func=_bag_command('replay'))
+    p.set_defaults(func=_bag_command(cmd_replay))
 
     p = sub.add_parser('play', help='publish a bag\'s JointStates with their recorded timing',
                        description='Publish the JointState messages of a bag into the ROS graph '
@@ -302,7 +393,7 @@ def add_bag_parsers(sub):
                    help='JointState topic of the bag, published under the same name')
     p.add_argument('--wait', type=float, default=2.0, metavar='S',
                    help='wait up to S seconds for a subscriber before starting (default 2)')
-    p.set_defaults(func=_bag_command('play'))
+    p.set_defaults(func=_bag_command(cmd_play))
 
     p = sub.add_parser('record', help='record live topics into an MCAP bag',
                        description='Record topics of the live graph into a rosbag2 MCAP file '
@@ -311,7 +402,7 @@ def add_bag_parsers(sub):
     p.add_argument('topics', nargs='*', metavar='TOPIC', help='topics to record (default: all)')
     p.add_argument('--duration', type=float, default=None, metavar='S',
                    help='stop after S seconds (default: at Ctrl-C)')
-    p.set_defaults(func=_bag_command('record'))
+    p.set_defaults(func=_bag_command(cmd_record))
 
     p = sub.add_parser('check', help='check a recorded live run against the model',
                        description='Recompute the model for every recorded output of the node '
@@ -326,7 +417,7 @@ def add_bag_parsers(sub):
                         'differ by ~1e-9)')
     p.add_argument('--node', default='manipulability_monitor', help='name of the recorded node')
     p.add_argument('--namespace', default='', help='namespace of the recorded node')
-    p.set_defaults(func=_bag_command('check'))
+    p.set_defaults(func=_bag_command(cmd_check))
 
 
 def build_parser():
@@ -418,7 +509,6 @@ def main(argv=None):
     except KeyboardInterrupt:
         return 130
     except BrokenPipeError:           # e.g. `uwarm-manip evaluate ... | head`: not an error
-        import os
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
 

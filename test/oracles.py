@@ -11,12 +11,18 @@ formulation from the library's recursive, vectorized one:
 - C(q, qd) qd = Mdot qd - 1/2 d(qd^T M qd)/dq (Christoffel form), the derivatives of M by
   complex-step differentiation (exact to round-off): every function on the way accepts complex q;
 - G(q) = dV/dq of the potential energy (weight at the COM, buoyancy at the centre of buoyancy);
+- a base moving through the water (docs/model.md section 7): every link twist is the base's
+  body twist carried out to the link, Ad(T_i^-1) nu_0, plus Jb_i qd; C from Lagrange's equations
+  of T = 1/2 sum nu_i^T I_i nu_i behind the base's six prescribed coordinates;
 - drag: brute-force double-exponential (tanh-sinh) quadrature of J_point^T f(x) along every
-  cylinder, split at the minimum of |w_n|; normal-flow moments by mpmath.quad in 20 digits;
+  cylinder, split at the minimum of |w_n|, with the points' velocities relative to the water
+  (base motion carried to the point + J_point qd - current); normal-flow moments by mpmath.quad
+  in 20 digits;
 - closed forms of the paper's planar 2-link arm (docs/model.md section 5, paper eq. 31 and 33).
 
 Units: SI (m, kg, s, rad, N, N m); twists [v_origin; omega] (linear part first) in link frames.
 """
+import dataclasses
 import os
 
 import mpmath
@@ -199,6 +205,19 @@ def moving_base_coriolis(arm, q, qd, base_twist, base_rate, water=True):
     return along + carried - gradient
 
 
+def moving_base_jacobi_integral(arm, q, qd, base_twist, water=True):
+    """E = qd . dT/dqd - T + V(q) (J), Jacobi's integral of the joint coordinates when the base
+    moves through the water with a constant body twist nu_0 = `base_twist` (base coordinates)
+    and gravity `arm.gravity` is constant in the base frame: L = T(q, qd; nu_0) - V(q) has no
+    explicit time then, so E is conserved at tau = 0 and dE/dt = qd . tau. Since T is
+    quadratic in (qd, nu_0), E = T + V - nu_0 . dT/dnu_0: the energy in the water frame minus
+    what the base's drive puts in. Complex-safe in q and qd."""
+    density = arm.fluid_density if water else 0.0
+    return (qd @ moving_base_momentum(arm, q, qd, base_twist, water)
+            - moving_base_kinetic_energy(arm, q, qd, base_twist, water)
+            + potential_energy(arm, q, density))
+
+
 def mass_matrix_rate(arm, q, qd, water=True):
     """Mdot = sum_k dM/dq_k qd_k (complex steps)."""
     d_mass = complex_derivatives(lambda x: mass_matrix(arm, x, water), q)
@@ -296,13 +315,17 @@ def affine_minimum(a, b):
     return float(np.clip(-np.dot(a, b) / bb, 0.0, 1.0))
 
 
-def drag_torques(arm, q, qd, current, density=None, rule=None):
+def drag_torques(arm, q, qd, current, density=None, rule=None, base_twist=None):
     """D(q, qd) by brute force: for every cylinder, int_0^L J_p(x)^T rho Cd r |w_n| w_n dx with
     w = v_point - current and w_n its part normal to the cylinder axis (tanh-sinh, split at the
-    minimum of |w_n|). Returns (n,) in N m / N."""
+    minimum of |w_n|). v_point is the point's velocity relative to the world in base
+    coordinates: J_p qd, plus v_B + w_B x p (p its base-frame position) when the base moves with
+    `base_twist` [v_B; w_B] (relative to the world, base frame; None: a still base). Returns
+    (n,) in N m / N."""
     density = arm.fluid_density if density is None else density
     qd = np.asarray(qd, dtype=float)
     current = np.asarray(current, dtype=float)
+    base_twist = np.zeros(6) if base_twist is None else np.asarray(base_twist, dtype=float)
     poses, d_poses = link_transforms(arm, np.asarray(q, dtype=float))
     total = np.zeros(arm.dof)
     for i, joint in enumerate(arm.joints):
@@ -311,13 +334,17 @@ def drag_torques(arm, q, qd, current, density=None, rule=None):
             length = np.linalg.norm(span)
             unit = poses[i][:3, :3] @ (span / length)
 
-            def point_jacs(s):                                    # (K, 3, n)
+            def homogeneous_points(s):                            # (K, 4), link frame
                 pts = cyl.start[None, :] + s[:, None] * span[None, :]
-                homog = np.hstack([pts, np.ones((len(s), 1))])
-                return np.einsum('jab,kb->kaj', d_poses[i][:, :3, :], homog)
+                return np.hstack([pts, np.ones((len(s), 1))])
+
+            def point_jacs(s):                                    # (K, 3, n)
+                return np.einsum('jab,kb->kaj', d_poses[i][:, :3, :], homogeneous_points(s))
 
             def normal_flow(s):
-                w = point_jacs(s) @ qd - current
+                in_base = homogeneous_points(s) @ poses[i][:3, :].T   # (K, 3), base frame
+                carried = base_twist[:3] + np.cross(base_twist[3:], in_base)
+                w = point_jacs(s) @ qd + carried - current
                 return w - (w @ unit)[:, None] * unit[None, :]
 
             ends = normal_flow(np.array([0.0, 1.0]))
@@ -493,6 +520,40 @@ ARMS_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__
 def arm_path(name):
     """Absolute path of a bundled arm file, e.g. arm_path('paper_2link.yaml')."""
     return os.path.join(ARMS_DIR, name)
+
+
+def without_cylinders(arm):
+    """The same arm without drag cylinders (added mass and buoyancy kept): a dry arm."""
+    return _with_links(arm, cylinders=())
+
+
+def without_added_mass(arm):
+    """The same arm with every link's added-mass matrix zero."""
+    return _with_links(arm, added_mass=np.zeros((6, 6)))
+
+
+def _with_links(arm, **changes):
+    return dataclasses.replace(arm, joints=tuple(
+        dataclasses.replace(j, link=dataclasses.replace(j.link, **changes)) for j in arm.joints))
+
+
+def rk4(acceleration, q, qd, dt, steps):
+    """Classical Runge-Kutta of (q, qd)' = (qd, acceleration(q, qd)) from (q, qd) (any leading
+    batch shape), `steps` steps of `dt` s; returns the trajectories (steps + 1, ...) of q, qd."""
+    qs, qds = [q], [qd]
+    for _ in range(steps):
+        k1q, k1v = qd, acceleration(q, qd)
+        k2q = qd + 0.5 * dt * k1v
+        k2v = acceleration(q + 0.5 * dt * k1q, k2q)
+        k3q = qd + 0.5 * dt * k2v
+        k3v = acceleration(q + 0.5 * dt * k2q, k3q)
+        k4q = qd + dt * k3v
+        k4v = acceleration(q + dt * k3q, k4q)
+        q = q + dt / 6.0 * (k1q + 2 * k2q + 2 * k3q + k4q)
+        qd = qd + dt / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v)
+        qs.append(q)
+        qds.append(qd)
+    return np.array(qs), np.array(qds)
 
 
 def relative_error(value, reference, floor=0.0):

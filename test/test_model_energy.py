@@ -15,38 +15,17 @@ from uwarm_manip.arm_file import load_arm
 from uwarm_manip.model.evaluation import evaluate
 
 
-def _dry(arm):
-    """The same arm without drag cylinders (added mass and buoyancy kept)."""
-    return dataclasses.replace(arm, joints=tuple(
-        dataclasses.replace(j, link=dataclasses.replace(j.link, cylinders=()))
-        for j in arm.joints))
-
-
 def _acceleration(arm, medium, q, qd):
     terms = evaluate(arm, q, qd).media[medium]
-    return -np.linalg.solve(terms.M, terms.bias[..., None])[..., 0], terms
+    return -np.linalg.solve(terms.M, terms.bias[..., None])[..., 0]
 
 
 def _simulate(arm, medium, q, qd, dt, steps):
     """RK4 of (q, qd)' = (qd, -M^-1 h) for a batch of states; returns the trajectory
     (steps + 1, N, n) of q and qd and the drag power qd^T D at every step point."""
-    qs, qds, power = [q], [qd], []
-    for _ in range(steps):
-        k1v, terms = _acceleration(arm, medium, q, qd)
-        power.append(np.einsum('kj,kj->k', qd, terms.D))
-        k1q = qd
-        k2v, _ = _acceleration(arm, medium, q + 0.5 * dt * k1q, qd + 0.5 * dt * k1v)
-        k2q = qd + 0.5 * dt * k1v
-        k3v, _ = _acceleration(arm, medium, q + 0.5 * dt * k2q, qd + 0.5 * dt * k2v)
-        k3q = qd + 0.5 * dt * k2v
-        k4v, _ = _acceleration(arm, medium, q + dt * k3q, qd + dt * k3v)
-        k4q = qd + dt * k3v
-        q = q + dt / 6.0 * (k1q + 2 * k2q + 2 * k3q + k4q)
-        qd = qd + dt / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v)
-        qs.append(q)
-        qds.append(qd)
-    power.append(np.einsum('kj,kj->k', qd, evaluate(arm, q, qd).media[medium].D))
-    return np.array(qs), np.array(qds), np.array(power)
+    qs, qds = oracles.rk4(lambda x, v: _acceleration(arm, medium, x, v), q, qd, dt, steps)
+    drag = evaluate(arm, qs.reshape(-1, arm.dof), qds.reshape(-1, arm.dof)).media[medium].D
+    return qs, qds, np.einsum('skj,skj->sk', qds, drag.reshape(qds.shape))
 
 
 def _energy(arm, medium, q, qd):
@@ -70,7 +49,7 @@ def _case_arm(name):
 
 @pytest.mark.parametrize('name, medium', CASES)
 def test_energy_is_conserved_without_drag(name, medium):
-    arm = _dry(_case_arm(name))
+    arm = oracles.without_cylinders(_case_arm(name))
     rng = np.random.default_rng(len(name))
     q0 = rng.uniform(-1.5, 1.5, (3, arm.dof))
     qd0 = rng.uniform(-1.0, 1.0, (3, arm.dof))

@@ -21,8 +21,8 @@ import pytest
 
 import oracles
 from uwarm_manip import evaluate
-from uwarm_manip.arm import Arm, Joint, Link
-from uwarm_manip.arm_file import load_arm
+from uwarm_manip.description.arm import Arm, Joint, Link
+from uwarm_manip.description.arm_file import load_arm
 
 RTOL = 1e-9                # against the oracles (their own round-off and quadrature)
 ROUND_OFF = 1e-12          # two evaluations of the library that must agree up to rounding

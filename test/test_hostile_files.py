@@ -1,4 +1,4 @@
-"""Hostile arm, hydrodynamics and URDF files: each ends as one ArmFileError line naming the file,
+"""Hostile arm, hydrodynamics and URDF files: each ends as one DescriptionError line naming the file,
 the key path and the problem, of bounded length, fast and with bounded memory — through
 `load_arm`, `load_hydrodynamics`, `read_urdf`, the command line (exit 2) and the node's route.
 
@@ -20,7 +20,8 @@ import pytest
 import yaml
 
 from uwarm_manip.description import file_reader, limits
-from uwarm_manip.description.arm_file import ArmFileError, arm_from_dict, load_arm
+from uwarm_manip.description.arm_file import arm_from_dict, load_arm
+from uwarm_manip.description.errors import DescriptionError
 from uwarm_manip.apps.cli import main
 from uwarm_manip.model.evaluation import evaluate
 from uwarm_manip.description.hydro_file import load_hydrodynamics
@@ -66,9 +67,9 @@ def _write(tmp_path, content, name='arm.yaml'):
 
 
 def _one_line_error(load, path, *args):
-    """The ArmFileError message of load(path, *args), checked to be one bounded line that
+    """The DescriptionError message of load(path, *args), checked to be one bounded line that
     names the file."""
-    with pytest.raises(ArmFileError) as info:
+    with pytest.raises(DescriptionError) as info:
         load(path, *args)
     message = str(info.value)
     assert '\n' not in message and len(message) < MESSAGE_LENGTH, message
@@ -122,7 +123,7 @@ def test_alias_bomb_is_refused_fast_with_bounded_memory(tmp_path, site):
     assert line in text.splitlines()
     path = _write(tmp_path, text.replace(line, replacement.format(_bomb()), 1))
     outcome, seconds, peak = _measured(lambda: load_arm(path))
-    assert isinstance(outcome, ArmFileError), outcome
+    assert isinstance(outcome, DescriptionError), outcome
     message = str(outcome)
     assert '\n' not in message and len(message) < MESSAGE_LENGTH, message
     # item 5 is the first above the bound: 1 + 9 * (1 + 9 * ...) = 597871 values
@@ -576,7 +577,7 @@ def test_node_refuses_a_hostile_arm_file_with_one_line(tmp_path):
         context = rclpy.Context()
         rclpy.init(context=context)
         try:
-            with pytest.raises(ArmFileError) as info:
+            with pytest.raises(DescriptionError) as info:
                 ManipulabilityMonitor(context=context,
                                       parameter_overrides=[Parameter('arm_file', value=path)])
         finally:

@@ -11,7 +11,7 @@ import xml.etree.ElementTree as ElementTree
 import numpy as np
 import pytest
 
-from uwarm_manip import ArmFileError, evaluate
+from uwarm_manip import DescriptionError, evaluate
 from uwarm_manip.apps.cli import main
 from uwarm_manip.description.hydro_file import load_hydrodynamics
 from uwarm_manip.description.hydro_from_urdf import drag_cylinders, hydro_from_urdf, read_plugins
@@ -176,12 +176,12 @@ def test_drag_cylinders_match_a_per_axis_law_and_say_when_they_cannot():
 def test_errors_are_one_line(tmp_path):
     plain = tmp_path / 'plain.urdf'
     plain.write_text(GZ_URDF.replace('<gazebo>', '<!--').replace('</gazebo>', '-->'))
-    with pytest.raises(ArmFileError, match=r'plain.urdf: no uuv underwater_object_plugin or '
+    with pytest.raises(DescriptionError, match=r'plain.urdf: no uuv underwater_object_plugin or '
                                            r'gz-sim Hydrodynamics block names a link'):
         hydro_from_urdf(str(plain))
     bad = tmp_path / 'bad.urdf'
     bad.write_text(GZ_URDF.replace('<yVabsV>-9.0', '<yVabsV>-9.0x'))
-    with pytest.raises(ArmFileError) as error:
+    with pytest.raises(DescriptionError) as error:
         hydro_from_urdf(str(bad))
     assert str(error.value) == ("%s: /robot/gazebo[1]/plugin[@name='gz::sim::systems::"
                                 "Hydrodynamics']/yVabsV: '-9.0x' must be 1 finite number(s)"

@@ -19,7 +19,8 @@ import pytest
 import rclpy
 import yaml
 
-from uwarm_manip import ArmFileError
+from uwarm_manip import DescriptionError
+from uwarm_manip.ros.errors import ParameterError
 from uwarm_manip.ros.node import URDF_PARAMETERS, ManipulabilityMonitor
 from uwarm_manip.ros.parameters import PARAMETERS
 
@@ -375,7 +376,7 @@ def test_install_holds_the_executable_where_launch_ros_looks(install):
 # -------------------------------------------------------- the node, as launch_ros starts it
 def _launch_ros_start(tmp_path, launch_parameters, ros_args=()):
     """(namespace, arm, use_sim_time) of a monitor started as launch_ros starts it, or its
-    ArmFileError: the params file, then the launch's parameter dict written to a YAML file
+    DescriptionError: the params file, then the launch's parameter dict written to a YAML file
     keyed /** (launch_ros/launch_ros/actions/node.py: _create_params_file_from_dict for a node
     without a name), in this order."""
     written = tmp_path / 'launch_params.yaml'
@@ -418,7 +419,7 @@ def test_node_takes_the_urdf_route_and_sim_time(tmp_path):
 
 def test_node_refuses_arm_file_and_urdf_together(tmp_path):
     description = read(os.path.join(ROOT, 'config', 'urdf', 'paper_2link.urdf'))
-    with pytest.raises(ArmFileError, match='arm_file and robot_description: give one, not both'):
+    with pytest.raises(ParameterError, match='arm_file and robot_description: give one, not both'):
         _launch_ros_start(tmp_path, {
             'robot_description': description, 'use_sim_time': False,
             'hydrodynamics_file': 'config/urdf/paper_2link_hydro.yaml',

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import yaml
 
-from uwarm_manip import ArmFileError, arm_from_dict
+from uwarm_manip import DescriptionError, arm_from_dict
 from uwarm_manip.apps.cli import main
 from uwarm_manip.description.plausibility import check_dh_arm, distance_outside
 from uwarm_manip.description.spatial import homogeneous, rpy_matrix
@@ -54,7 +54,7 @@ def test_a_com_just_outside_is_fine():
 def test_a_warning_never_hides_an_error():
     text = edit(INERTIA, 'ixx="10" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"')
     text = text.replace('<limit effort="1500"', '<limit effort="0"')
-    with pytest.raises(ArmFileError, match=r"joint2'\]/limit: effort must be positive"):
+    with pytest.raises(DescriptionError, match=r"joint2'\]/limit: effort must be positive"):
         build(text, PAPER_HYDRO, warn=lambda line: None)
 
 

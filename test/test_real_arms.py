@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 import yaml
 
-from uwarm_manip import ArmFileError, evaluate
+from uwarm_manip import DescriptionError, evaluate
 from uwarm_manip.description.hydro_file import hydrodynamics_from_dict, load_hydrodynamics
 from uwarm_manip.description.hydro_from_urdf import hydro_from_urdf
 from uwarm_manip.description.urdf import arm_from_urdf, load_urdf_arm
@@ -171,7 +171,7 @@ def test_bravo7_loads_as_published_with_warnings_and_efforts_from_the_file():
                                                                       20.0]
     without = copy.deepcopy(BRAVO_HYDRO)
     del without['joints']['joint4']
-    with pytest.raises(ArmFileError) as error:
+    with pytest.raises(DescriptionError) as error:
         arm_from_urdf(robot, hydrodynamics_from_dict(without, 'b.yaml', default_name='bravo'))
     assert str(error.value).endswith("joint[@name='joint4']/limit: has no <limit effort=\"...\">:"
                                      " the torque (force) limit is needed for manipulability; "

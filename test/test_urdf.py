@@ -4,7 +4,7 @@ reader does not understand (element path in the message), chain selection."""
 import numpy as np
 import pytest
 
-from uwarm_manip import ArmFileError, evaluate
+from uwarm_manip import DescriptionError, evaluate
 from uwarm_manip.description.hydro_file import hydrodynamics_from_dict
 from uwarm_manip.description.spatial import rpy_matrix
 from uwarm_manip.description.urdf import arm_from_urdf, parse_urdf
@@ -219,7 +219,7 @@ def test_continuous_is_revolute_and_chain_defaults():
     text = SPLIT_URDF.replace('type="continuous"', 'type="revolute"')
     hydro = {k: v for k, v in SPLIT_HYDRO.items() if k != 'chain'}
     # root = base; several leaves (finger, camera) -> tip must be given
-    with pytest.raises(ArmFileError, match=r"end links below base_link 'base' are: camera, "
+    with pytest.raises(DescriptionError, match=r"end links below base_link 'base' are: camera, "
                                            r"finger; give tip_link"):
         build(text, hydro)
     a = build(text, hydro, tip_link='tool')
@@ -326,7 +326,7 @@ BAD_URDF = [
 @pytest.mark.parametrize('text,message', [case[1:] for case in BAD_URDF],
                          ids=[case[0] for case in BAD_URDF])
 def test_bad_urdf_is_refused_with_the_element_path(text, message):
-    with pytest.raises(ArmFileError) as error:
+    with pytest.raises(DescriptionError) as error:
         build(text, PAPER_HYDRO)
     assert message in str(error.value) and '\n' not in str(error.value)
 
@@ -345,7 +345,7 @@ def test_the_base_urdf_of_the_bad_cases_is_good():
                                                   "between 'link2' and 'link2'"),
 ])
 def test_bad_chain(chain, message):
-    with pytest.raises(ArmFileError, match=message.replace('(', r'\(').replace(')', r'\)')):
+    with pytest.raises(DescriptionError, match=message.replace('(', r'\(').replace(')', r'\)')):
         build(PAPER, PAPER_HYDRO, **chain)
 
 
@@ -353,7 +353,7 @@ def test_massless_end_is_refused():
     text = edit('<mass value="84.8230016469244"/>', '<mass value="0"/>', 2).replace(
         'ixx="0.4241150082346222" ixy="0" ixz="0" iyy="7.068583470577035" iyz="0" '
         'izz="7.068583470577035"', 'ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"')
-    with pytest.raises(ArmFileError, match=r"joint2'\]: moves no mass: links link2, "
+    with pytest.raises(DescriptionError, match=r"joint2'\]: moves no mass: links link2, "
                                            r"paper_2link_tip and those after them"):
         build(text, {**PAPER_HYDRO, 'links': {'link1': PAPER_HYDRO['links']['link1'],
                                               'link2': {'volume': 0.0, 'added_mass': {'ratio': 0},
@@ -365,7 +365,7 @@ def test_ignored_elements_are_checked_for_their_attributes():
                                          'friction="2"/><safety_controller k_velocity="1.0"/>'
                                          '<calibration rising="0"/>')
     build(text, PAPER_HYDRO)
-    with pytest.raises(ArmFileError, match=rf"{J2.replace('[', '.').replace(']', '.')}"
+    with pytest.raises(DescriptionError, match=rf"{J2.replace('[', '.').replace(']', '.')}"
                                            r"/dynamics: unknown attribute\(s\) stiffness"):
         build(edit('<child link="link2"/>', '<child link="link2"/><dynamics stiffness="1"/>'),
               PAPER_HYDRO, strict=True)

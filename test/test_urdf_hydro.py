@@ -5,7 +5,7 @@ import copy
 import numpy as np
 import pytest
 
-from uwarm_manip import ArmFileError, evaluate
+from uwarm_manip import DescriptionError, evaluate
 from uwarm_manip.description.hydro_file import load_hydrodynamics
 
 from test_urdf import PAPER, build, edit
@@ -104,7 +104,7 @@ BAD = [
 
 @pytest.mark.parametrize('hydro,message', [case[1:] for case in BAD], ids=[c[0] for c in BAD])
 def test_bad_hydrodynamics_file(hydro, message):
-    with pytest.raises(ArmFileError) as error:
+    with pytest.raises(DescriptionError) as error:
         build(PAPER, hydro)
     text = str(error.value)
     assert text.startswith('test_hydro.yaml: ') and message in text and '\n' not in text, text
@@ -112,7 +112,7 @@ def test_bad_hydrodynamics_file(hydro, message):
 
 def test_box_collision_needs_a_cylinder_override():
     text = edit('<cylinder radius="0.1" length="1"/>', '<box size="0.2 0.2 1"/>')
-    with pytest.raises(ArmFileError, match=r"links.link1.cylinders: missing: /robot/link\[@name="
+    with pytest.raises(DescriptionError, match=r"links.link1.cylinders: missing: /robot/link\[@name="
                                            r"'link1'\]/collision\[1\] is a box, not a cylinder"):
         build(text, HYDRO)
     override = [{'from': [0, 0, 0], 'to': [1, 0, 0], 'radius': 0.1, 'cd': 1.1}]
@@ -170,13 +170,13 @@ def test_buoyancy_of_a_fixed_child_merges_into_its_moving_link():
 def test_header_name_defaults_to_the_robot_and_file_errors(tmp_path):
     assert build(PAPER, HYDRO).name == 'paper_2link'
     assert build(PAPER, changed(('arm.name', 'mine'))).name == 'mine'
-    with pytest.raises(ArmFileError, match=r'nowhere.yaml: cannot read'):
+    with pytest.raises(DescriptionError, match=r'nowhere.yaml: cannot read'):
         load_hydrodynamics(str(tmp_path / 'nowhere.yaml'))
     bad = tmp_path / 'bad.yaml'
     bad.write_text('links: [\n')
-    with pytest.raises(ArmFileError, match=r'bad.yaml: not valid YAML'):
+    with pytest.raises(DescriptionError, match=r'bad.yaml: not valid YAML'):
         load_hydrodynamics(str(bad))
-    with pytest.raises(ArmFileError, match=r'arm: missing required key\(s\) name'):
+    with pytest.raises(DescriptionError, match=r'arm: missing required key\(s\) name'):
         load_hydrodynamics(str(_write(tmp_path, 'links: {}\n')))
     assert load_hydrodynamics(str(_write(tmp_path, 'links: {}\n')), 'robot').header['name'] \
         == 'robot'

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 from rclpy.parameter import Parameter
 
-from uwarm_manip import ArmFileError
+from uwarm_manip import DescriptionError
+from uwarm_manip.ros.errors import ParameterError
 
 from test_urdf import J2, PAPER, PAPER_HYDRO, build, edit
 from test_urdf_node import _start
@@ -34,7 +35,7 @@ def test_effort_supplies_a_missing_limit_and_overrides_a_given_one():
     zero = edit('<limit effort="1500"', '<limit effort="0"')          # a vendor's effort="0"
     assert build(zero, hydro(joints={'joint2': {'effort': 120}})).joints[1].effort_limit == 120
     assert build(PAPER, hydro(joints={'joint1': {'effort': 42.5}})).joints[0].effort_limit == 42.5
-    with pytest.raises(ArmFileError) as error:
+    with pytest.raises(DescriptionError) as error:
         build(missing, PAPER_HYDRO)
     assert str(error.value) == (f'test.urdf: {J2}/limit: has no <limit effort="...">: the torque '
                                 f'(force) limit is needed for manipulability; give it as '
@@ -72,7 +73,7 @@ def test_urdf_dynamics_only_with_joint_friction_urdf():
      'joint_names: JointState name(s) joint2 would stand for two joints'),
 ])
 def test_bad_joint_sections(sections, message):
-    with pytest.raises(ArmFileError) as error:
+    with pytest.raises(DescriptionError) as error:
         build(PAPER, hydro(**sections))
     assert str(error.value).startswith(f'test_hydro.yaml: {message}'), str(error.value)
 
@@ -97,7 +98,7 @@ def test_node_parameter_maps_names_on_both_routes():
     assert dh.joint_state_names == ('joint1', 'b')
     for value, message in ((['b'], "'b' is not \"<JointState name>=<joint name>\""),
                            (['b=joint7'], r'arm paper_2link has no joint\(s\) joint7')):
-        with pytest.raises(ArmFileError, match=message):
+        with pytest.raises(ParameterError, match=message):
             _start([Parameter('arm_file', value='config/arms/paper_2link.yaml'),
                     Parameter('joint_state_names', value=value)])
 

@@ -8,7 +8,7 @@ from contextlib import redirect_stderr
 import numpy as np
 import pytest
 
-from uwarm_manip import ArmFileError, evaluate
+from uwarm_manip import DescriptionError, evaluate
 from uwarm_manip.apps.cli import main
 from uwarm_manip.description.load_warnings import DescriptionWarning
 
@@ -56,7 +56,7 @@ def test_what_urdfdom_ignores_is_one_warning_and_skipped(text, message):
     for medium in ('water', 'air'):          # skipped: the model is the unedited file's
         np.testing.assert_array_equal(evaluate(arm, q, qd).media[medium].bias,
                                       evaluate(reference, q, qd).media[medium].bias)
-    with pytest.raises(ArmFileError) as error:
+    with pytest.raises(DescriptionError) as error:
         build(text, PAPER_HYDRO, strict=True)
     assert str(error.value) == f'{message} (an error in strict mode)'
 
@@ -80,7 +80,7 @@ STRICT = [
 @pytest.mark.parametrize('text,message', [c[1:] for c in STRICT], ids=[c[0] for c in STRICT])
 def test_what_the_model_uses_stays_an_error(text, message):
     lines = []
-    with pytest.raises(ArmFileError) as error:
+    with pytest.raises(DescriptionError) as error:
         build(text, PAPER_HYDRO, warn=lines.append)
     assert str(error.value).startswith(message) and '\n' not in str(error.value)
     assert lines == []
@@ -91,7 +91,7 @@ def test_a_warning_never_hides_an_error():
     text = edit('<link name="link1">', '<link name="link1"><foo/>')
     text = text.replace('<origin xyz="1 0 0"', '<origin xyz="1 nan 0"', 1)
     lines = []
-    with pytest.raises(ArmFileError, match=r"joint2'\]/origin/@xyz: '1 nan 0' must be 3 finite"):
+    with pytest.raises(DescriptionError, match=r"joint2'\]/origin/@xyz: '1 nan 0' must be 3 finite"):
         build(text, PAPER_HYDRO, warn=lines.append)
     assert len(lines) == 1 and 'foo: unknown element' in lines[0]
 

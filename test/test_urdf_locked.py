@@ -10,7 +10,7 @@ import pytest
 import yaml
 from rclpy.parameter import Parameter
 
-from uwarm_manip import ArmFileError, evaluate
+from uwarm_manip import DescriptionError, evaluate
 from uwarm_manip.description.spatial import rpy_matrix
 
 from test_node import assert_published_equal, publish_and_wait, running_monitor
@@ -112,7 +112,7 @@ def test_with_locked_is_cached_by_value_and_checked():
     ({'finger_joint': 'wide'}, 'locked_joints.finger_joint: must be a number'),
 ])
 def test_bad_locked_joints(locked, message):
-    with pytest.raises(ArmFileError) as error:
+    with pytest.raises(DescriptionError) as error:
         build(SPLIT_URDF, hydro_with(**locked))
     assert str(error.value).startswith('test_hydro.yaml: ' + message), str(error.value)
 
@@ -137,7 +137,7 @@ def test_a_mimic_joint_follows_its_joint():
                                '0.05"/>', '<joint name="finger2_joint" type="fixed"><origin '
                                           'xyz="0 -0.52 0.05"/>')
     assert_same_arm_results(arm, build(fixed, hydro))
-    with pytest.raises(ArmFileError, match=r"locked_joints.finger2_joint: follows joint "
+    with pytest.raises(DescriptionError, match=r"locked_joints.finger2_joint: follows joint "
                                            r"'finger_joint' \(<mimic>\): lock that joint"):
         build(MIMIC_URDF, dict(hydro, locked_joints={'finger2_joint': 0.1}))
 

@@ -8,7 +8,8 @@ import pytest
 import rclpy
 from rclpy.parameter import Parameter
 
-from uwarm_manip import ArmFileError, evaluate, load_arm
+from uwarm_manip import DescriptionError, evaluate, load_arm
+from uwarm_manip.ros.errors import ParameterError
 from uwarm_manip.ros.node import ManipulabilityMonitor
 
 from test_node import assert_published_equal, publish_and_wait, running_monitor
@@ -110,6 +111,10 @@ def test_tip_link_parameter_shortens_the_chain():
      'parameter strict_description: only used with robot_description'),
 ])
 def test_bad_arm_selection_is_refused_at_start(overrides, message):
-    with pytest.raises(ArmFileError) as error:
+    """A bad description is a DescriptionError, a bad combination of parameters a
+    ParameterError."""
+    expected = DescriptionError if message.startswith('parameter robot_description') \
+        else ParameterError
+    with pytest.raises(expected) as error:
         _start(overrides)
     assert message in str(error.value)

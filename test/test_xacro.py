@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 import yaml
 
-from uwarm_manip import ArmFileError, evaluate
+from uwarm_manip import DescriptionError, evaluate
 from uwarm_manip.apps.cli import main
 from uwarm_manip.description.urdf import load_urdf_arm
 from uwarm_manip.description.urdf_reader import read_urdf
@@ -125,7 +125,7 @@ def test_xacro_errors_are_one_line_naming_the_file(workspace, edit, message):
         with open(xacro, 'w') as stream:
             stream.write(text.replace(*edit))
         paths = [str(folder / 'src')]
-    with pytest.raises(ArmFileError) as error:
+    with pytest.raises(DescriptionError) as error:
         expand_xacro(xacro, package_paths=paths)
     text = str(error.value)
     assert text.startswith(f'{xacro}: xacro: ') and '\n' not in text, text
@@ -136,11 +136,11 @@ def test_xacro_errors_are_one_line_naming_the_file(workspace, edit, message):
 
 
 def test_bad_options(workspace, tmp_path):
-    with pytest.raises(ArmFileError, match=r"--xacro-arg 'length=2': expected NAME:=VALUE"):
+    with pytest.raises(DescriptionError, match=r"--xacro-arg 'length=2': expected NAME:=VALUE"):
         parse_xacro_args(['length=2'])
-    with pytest.raises(ArmFileError, match=r'--package-path .*nowhere: not a folder'):
+    with pytest.raises(DescriptionError, match=r'--package-path .*nowhere: not a folder'):
         expand_xacro(workspace[1], package_paths=[str(tmp_path / 'nowhere')])
-    with pytest.raises(ArmFileError, match=r'xacro arguments and package paths go with a \.xacro'):
+    with pytest.raises(DescriptionError, match=r'xacro arguments and package paths go with a \.xacro'):
         read_urdf(PUBLISHED, xacro_args={'a': '1'})
 
 

@@ -9,11 +9,15 @@ The ROS 2 node (`uwarm_manip.ros.node`) and the bag tools (`uwarm_manip.bag`) bu
 imported here touches ROS.
 """
 from .description.arm import Arm, Cylinder, Joint, Link
-from .description.arm_file import ArmFileError, arm_from_dict, load_arm
+from .description.arm_file import arm_from_dict, load_arm
+from .description.errors import ArmFileError, DescriptionError, UrdfError
+from .description.urdf import load_urdf_arm
 from .model.compiled import CompiledModel, compiled_model
+from .model.errors import ModelBuildError, ModelError, StateError
 from .model.evaluation import (DRAG_MODELS, ELLIPSOIDS, MEDIA, Capability, Ellipsoid, Evaluation,
                                MediumEvaluation, evaluate)
 
-__all__ = ['Arm', 'Cylinder', 'Joint', 'Link', 'ArmFileError', 'arm_from_dict', 'load_arm',
-           'CompiledModel', 'compiled_model', 'DRAG_MODELS', 'ELLIPSOIDS', 'MEDIA', 'Capability',
+__all__ = ['Arm', 'Cylinder', 'Joint', 'Link', 'ArmFileError', 'DescriptionError', 'UrdfError',
+           'arm_from_dict', 'load_arm', 'load_urdf_arm',
+           'CompiledModel', 'compiled_model', 'ModelError', 'ModelBuildError', 'StateError', 'DRAG_MODELS', 'ELLIPSOIDS', 'MEDIA', 'Capability',
            'Ellipsoid', 'Evaluation', 'MediumEvaluation', 'evaluate']

@@ -18,7 +18,8 @@ import threading
 
 import numpy as np
 
-from ..description.arm_file import ArmFileError, load_arm
+from ..description.arm_file import load_arm
+from ..description.errors import DescriptionError
 from ..description.hydro_from_urdf import hydro_from_urdf
 from ..description.plausibility import check_dh_arm
 from ..description.urdf import load_urdf_arm
@@ -27,13 +28,10 @@ from ..files.atomic import AtomicOutputs
 from ..files.paths import package_file, resolve_user_path
 from ..model.evaluation import evaluate
 from .demo import run_demo
+from .errors import UsageError
 from .paper import run_paper
 from .paper_sweep import NotPaperArm
 from .report import evaluation_to_dict, format_table
-
-
-class UsageError(Exception):
-    """Bad command-line input: printed as one line, exit code 2."""
 
 
 def _floats(text, what):
@@ -98,7 +96,7 @@ def _input_path(path):
 def _load_arm(args):
     try:
         arm = load_arm(_input_path(args.arm))
-    except ArmFileError as exc:
+    except DescriptionError as exc:
         raise UsageError(str(exc)) from None
     check_dh_arm(arm, warning_printer(getattr(args, 'command', 'arm')))
     return arm
@@ -136,7 +134,7 @@ def xacro_options(args):
     """(xacro_args, package_paths) of `add_xacro_arguments`; bad NAME:=VALUE raise UsageError."""
     try:
         return parse_xacro_args(args.xacro_arg), tuple(args.package_path)
-    except ArmFileError as exc:
+    except DescriptionError as exc:
         raise UsageError(str(exc)) from None
 
 
@@ -170,7 +168,7 @@ def load_arm_from_args(args):
                              args.tip_link, warn=warning_printer(getattr(args, 'command', 'arm')),
                              strict=args.strict, xacro_args=xacro_args,
                              package_paths=package_paths)
-    except ArmFileError as exc:
+    except DescriptionError as exc:
         raise UsageError(str(exc)) from None
 
 
@@ -201,7 +199,7 @@ def cmd_demo(args):
     try:
         return run_demo(args.out, live=args.live, real=args.real,
                         warn=warning_printer(args.command))
-    except ArmFileError as exc:
+    except DescriptionError as exc:
         raise UsageError(str(exc)) from None
 
 
@@ -239,7 +237,7 @@ def cmd_hydro_from_urdf(args):
         text = hydro_from_urdf(_input_path(args.file), warn=warning_printer(args.command),
                                xacro_args=xacro_args, package_paths=package_paths,
                                command=command)
-    except ArmFileError as exc:
+    except DescriptionError as exc:
         raise UsageError(str(exc)) from None
     if args.output is None:
         sys.stdout.write(text)
@@ -258,7 +256,7 @@ def _bag_command(handler):
     """A bag sub-command: its arm and --current parsed here, then `handler(args)`; a BagError
     (bad bag input) is a usage error."""
     def run(args):
-        from ..bag.source import BagError
+        from ..bag.errors import BagError
         if hasattr(args, 'urdf'):
             args.arm_model = load_arm_from_args(args)
         if getattr(args, 'current', None) is not None:
@@ -287,15 +285,15 @@ def cmd_replay(args):
 
 def cmd_check(args):
     from ..bag.check import check
-    from ..bag.source import BagError
+    from ..bag.errors import BagOptionError
     from ..ros.topics import OutputConfig
     arm = args.arm_model
     if not args.tol >= 0.0:
-        raise BagError(f'--tol: must be >= 0, got {args.tol}')
+        raise BagOptionError(f'--tol: must be >= 0, got {args.tol}')
     try:
         config = OutputConfig.for_arm(arm, node_name=args.node, namespace=args.namespace)
     except ValueError as exc:
-        raise BagError(str(exc)) from None
+        raise BagOptionError(str(exc)) from None
     report = check(args.bag, arm, topic=args.topic, config=config)
     for line in report.lines(args.tol):
         print(line)

@@ -24,7 +24,8 @@ import numpy as np
 
 from ..model.evaluation import evaluate
 from .chunks import measure_columns, measure_names
-from .source import (BagError, SampleExtractor, folded_arm, iter_messages, locked_runs,
+from .errors import BagContentError
+from .source import (SampleExtractor, folded_arm, iter_messages, locked_runs,
                      open_bag, topic_connections, topic_listing)
 
 DIAGNOSTICS_TYPE = 'diagnostic_msgs/msg/DiagnosticArray'
@@ -103,11 +104,11 @@ class _Recording:
             outputs = output_topics(config)
             diagnostics = [c for c in reader.connections if c.topic == '/diagnostics']
             if not diagnostics or all(c.msgcount == 0 for c in diagnostics):
-                raise BagError(f'{path}: no node output (no /diagnostics messages); topics in '
+                raise BagContentError(f'{path}: no node output (no /diagnostics messages); topics in '
                                f'the bag: {topic_listing(reader)}')
             wrong = [c for c in diagnostics if c.msgtype != DIAGNOSTICS_TYPE]
             if wrong:
-                raise BagError(f'{path}: topic /diagnostics has type {wrong[0].msgtype}, '
+                raise BagContentError(f'{path}: topic /diagnostics has type {wrong[0].msgtype}, '
                                f'expected {DIAGNOSTICS_TYPE}')
             floats = [c for c in reader.connections
                       if outputs.get(c.topic) == FLOAT64_TYPE and c.msgtype == FLOAT64_TYPE]

@@ -9,7 +9,8 @@ import os
 from pathlib import Path
 
 from ..files.atomic import AtomicOutputs, remove_path
-from .source import BagError, typestore
+from .errors import BagContentError, BagOutputError
+from .source import typestore
 
 MCAP_SUFFIX = '.mcap'
 
@@ -17,16 +18,16 @@ MCAP_SUFFIX = '.mcap'
 def check_mcap_target(path, option):
     """A usable MCAP output path: ends in .mcap, its folder exists, it is not the input."""
     if not str(path).endswith(MCAP_SUFFIX):
-        raise BagError(f'{option} {path}: an MCAP output file name must end in {MCAP_SUFFIX}')
+        raise BagOutputError(f'{option} {path}: an MCAP output file name must end in {MCAP_SUFFIX}')
     check_target(path, option)
 
 
 def check_target(path, option):
     folder = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(folder):
-        raise BagError(f'{option} {path}: folder {folder} does not exist')
+        raise BagOutputError(f'{option} {path}: folder {folder} does not exist')
     if os.path.isdir(path):
-        raise BagError(f'{option} {path}: is a directory')
+        raise BagOutputError(f'{option} {path}: is a directory')
 
 
 def rosbags_qos(profile):
@@ -66,7 +67,7 @@ class McapBagWriter:
     def add_topic(self, topic, msgtype, qos=()):
         """Declare a topic (ROS type name 'pkg/msg/Type', rosbags Qos list)."""
         if msgtype not in self._store.types:
-            raise BagError(f'topic {topic}: message type {msgtype} is not known to rosbags '
+            raise BagContentError(f'topic {topic}: message type {msgtype} is not known to rosbags '
                            f'(ROS 2 Jazzy standard messages only)')
         self._connections[topic] = self._writer.add_connection(
             topic, msgtype, typestore=self._store, offered_qos_profiles=list(qos))

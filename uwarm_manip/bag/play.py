@@ -9,7 +9,8 @@ loaded whole.
 """
 import time
 
-from .source import BagError, iter_messages, iter_raw, open_bag, topic_connections, typestore
+from .errors import BagOptionError
+from .source import iter_messages, iter_raw, open_bag, topic_connections, typestore
 
 JOINT_STATE_QOS_DEPTH = 10
 
@@ -53,7 +54,7 @@ class BagPlayer:
                  publish_topic=None):
         from sensor_msgs.msg import JointState
         if not rate > 0.0:
-            raise BagError(f'--rate: must be positive, got {rate}')
+            raise BagOptionError(f'--rate: must be positive, got {rate}')
         self.bag, self.topic, self.rate, self.loop = bag, topic, rate, loop
         # validate now (missing bag, topic, type, empty) so errors come before any publishing
         reader = open_bag(bag)

@@ -8,6 +8,7 @@ follows the publishers (best effort if any publisher is, transient local only if
 Stopping (Ctrl-C or `stop()`) finishes the file, which then appears under its name.
 """
 from .output import rosbags_qos
+from .errors import BagError
 
 DISCOVERY_PERIOD_S = 0.2
 RECORD_QOS_DEPTH = 100
@@ -46,7 +47,6 @@ class Recorder:
         from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
         from ..ros.topics import message_class
-        from .source import BagError
         try:
             self.writer.add_topic(topic, msgtype, [rosbags_qos(p) for p in offered])
             msg_class = message_class(msgtype)

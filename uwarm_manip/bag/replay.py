@@ -19,7 +19,8 @@ from .chunks import (ChunkJob, RawJob, csv_header, init_worker, run_job, run_raw
 from ..files.atomic import AtomicOutputs
 from .output import McapBagWriter, check_mcap_target, check_target
 from .progress import Progress
-from .source import DEFAULT_CHUNK, BagError, JointStateSource, fill_velocities
+from .errors import BagOptionError
+from .source import DEFAULT_CHUNK, JointStateSource, fill_velocities
 
 NODE_QOS_DEPTH = 10     # the node's publishers: reliable, volatile, keep last 10 (rclpy default)
 
@@ -112,9 +113,9 @@ def replay(bag, arm, topic='/joint_states', out=None, csv=None, plot=None, every
     """Replay `bag` through the model for `arm` (an Arm); returns a ReplaySummary.
     Raises BagError for bad input (nothing is written then)."""
     if every < 1:
-        raise BagError(f'--every: must be a positive number of samples, got {every}')
+        raise BagOptionError(f'--every: must be a positive number of samples, got {every}')
     if jobs is not None and jobs < 1:
-        raise BagError(f'--jobs: must be a positive number of processes, got {jobs}')
+        raise BagOptionError(f'--jobs: must be a positive number of processes, got {jobs}')
     if out:
         check_mcap_target(out, '--out')
     for option, target in (('--csv', csv), ('--plot', plot)):

@@ -20,13 +20,10 @@ import numpy as np
 
 from ..inputs.joint_states import (JointStateError, LockedJointReader, VelocityEstimator,
                                    joint_state_to_sample)
+from .errors import BagContentError, BagError, BagReadError
 
 JOINT_STATE_TYPE = 'sensor_msgs/msg/JointState'
 DEFAULT_CHUNK = 2048
-
-
-class BagError(Exception):
-    """Bad bag input, reported as one line naming the bag / topic / field (exit code 2)."""
 
 
 @dataclass
@@ -111,12 +108,12 @@ def open_bag(path):
     from rosbags.highlevel import AnyReader, AnyReaderError
     bag = Path(path)
     if not bag.exists():
-        raise BagError(f'{path}: no such file or directory')
+        raise BagReadError(f'{path}: no such file or directory')
     try:
         reader = AnyReader([bag])
         reader.open()
     except (AnyReaderError, OSError, ValueError, KeyError, IndexError) as exc:
-        raise BagError(f'{path}: not a readable bag, or damaged / truncated '
+        raise BagReadError(f'{path}: not a readable bag, or damaged / truncated '
                        f'({_reason(exc)})') from None
     return reader
 
@@ -148,12 +145,12 @@ def topic_connections(reader, path, topic, msgtype=JOINT_STATE_TYPE):
     topics there are), has another message type, or holds no messages."""
     connections = [c for c in reader.connections if _same_topic(c.topic, topic)]
     if not connections:
-        raise BagError(f'{path}: no topic {topic}; topics in the bag: {topic_listing(reader)}')
+        raise BagContentError(f'{path}: no topic {topic}; topics in the bag: {topic_listing(reader)}')
     wrong = sorted({c.msgtype for c in connections if c.msgtype != msgtype})
     if wrong:
-        raise BagError(f'{path}: topic {topic} has type {", ".join(wrong)}, expected {msgtype}')
+        raise BagContentError(f'{path}: topic {topic} has type {", ".join(wrong)}, expected {msgtype}')
     if sum(c.msgcount for c in connections) == 0:
-        raise BagError(f'{path}: topic {topic} holds no messages (empty bag)')
+        raise BagContentError(f'{path}: topic {topic} holds no messages (empty bag)')
     return connections
 
 
@@ -188,7 +185,7 @@ def deserialize(reader, raw, msgtype):
 
 def damaged(path, exc):
     """The BagError for damaged data met while reading `path`."""
-    return BagError(f'{path}: damaged or truncated bag ({_reason(exc)})')
+    return BagReadError(f'{path}: damaged or truncated bag ({_reason(exc)})')
 
 
 def iter_raw(reader, path, connections):
@@ -307,7 +304,7 @@ class JointStateSource:
                 joint_state_to_sample(msg, self.joint_names)
             except JointStateError as exc:
                 if exc.reason == 'missing_joint':
-                    raise BagError(
+                    raise BagContentError(
                         f'{self.path}: topic {self.topic}: joints do not match the arm: '
                         f'{exc.problem}; the message has {", ".join(msg.name) or "no names"}'
                     ) from None
@@ -360,7 +357,7 @@ class JointStateSource:
 
     def nothing_usable(self):
         """The BagError for a topic none of whose messages the node would accept."""
-        return BagError(f'{self.path}: topic {self.topic}: no usable JointState message '
+        return BagContentError(f'{self.path}: topic {self.topic}: no usable JointState message '
                         f'({self.rejections.summary()})')
 
     def raw_chunks(self):

@@ -11,8 +11,7 @@ import math
 import numpy as np
 
 from .arm import TASK_AXES, Arm, Cylinder, Joint, Link, dh_joint_transforms
-# ArmFileError, FileReader, open_text and read_yaml are imported from here by the other loaders.
-from .file_reader import ArmFileError, FileReader, open_text, read_yaml, shown  # noqa: F401
+from .file_reader import FileReader, read_yaml, shown
 from .added_mass import strip_added_mass
 from .limits import CYLINDERS, JOINTS
 from .spatial import rigid_body_inertia

@@ -23,7 +23,8 @@ from contextlib import contextmanager
 import numpy as np
 import yaml
 
-from .limits import (EXPRESSION, EXPRESSION_DEPTH, NAME, QUANTITIES, SHOWN, URDF_FILE, YAML_FILE,
+from .errors import ArmFileError
+from .limits import (EXPRESSION, EXPRESSION_DEPTH, NAME, QUANTITIES, SHOWN, YAML_FILE,
                      YAML_NESTING, YAML_SCALAR, YAML_VALUES)
 
 _OPERATORS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
@@ -31,10 +32,6 @@ _OPERATORS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.m
 # libyaml's parser (C) where PyYAML was built with it: a 1 MB arm file loads in ~1.5 s instead of
 # 5-8 s with the pure-Python parser (development VM; building the values is Python either way).
 _LOADER = getattr(yaml, 'CSafeLoader', yaml.SafeLoader)
-
-
-class ArmFileError(ValueError):
-    """A bad arm, hydrodynamics or URDF file: `file: key.path: problem`, one line."""
 
 
 def shown(value):
@@ -73,12 +70,13 @@ def _key(key):
 class FileReader:
     """Typed, path-tracking access to a parsed YAML document; shared by every strict loader.
     Numbers are checked against the plausible range of their quantity (`limits.QUANTITIES`)."""
+    error_type = ArmFileError     # what `error` raises (UrdfError for the URDF reader)
 
     def __init__(self, source):
         self.source = source
 
     def error(self, path, problem):
-        return ArmFileError(f'{self.source}: {path or "<top level>"}: {problem}')
+        return self.error_type(f'{self.source}: {path or "<top level>"}: {problem}')
 
     def mapping(self, value, path, required=(), optional=()):
         if not isinstance(value, dict):
@@ -237,10 +235,11 @@ def _evaluate(node, depth):
     raise ValueError('not an arithmetic expression')
 
 
-def read_text(path, bound=URDF_FILE):
+def read_text(path, bound=YAML_FILE, error=ArmFileError):
     """The content of the regular file `path`, UTF-8, at most `bound.limit` bytes (a
     `limits.Bound`: YAML_FILE, URDF_FILE); a missing, unreadable, non-regular (FIFO, device,
-    directory), too large or non-UTF-8 file is an ArmFileError naming it."""
+    directory), too large or non-UTF-8 file is an `error` (an errors.DescriptionError class)
+    naming it."""
     data = b''
     try:
         # O_NONBLOCK: opening a FIFO without a writer returns at once (and is then refused)
@@ -250,27 +249,26 @@ def read_text(path, bound=URDF_FILE):
             if regular and info.st_size <= bound.limit:
                 data = stream.read(bound.limit + 1)
     except (OSError, ValueError) as exc:             # ValueError: a NUL in the path
-        raise ArmFileError(f'{path}: cannot read: {getattr(exc, "strerror", None) or exc}') \
+        raise error(f'{path}: cannot read: {getattr(exc, "strerror", None) or exc}') \
             from None
     if not regular:
-        raise ArmFileError(f'{path}: cannot read: not a regular file (a directory, FIFO or '
+        raise error(f'{path}: cannot read: not a regular file (a directory, FIFO or '
                            f'device)')
     if info.st_size > bound.limit or len(data) > bound.limit:
-        raise ArmFileError(f'{path}: file too large ({max(info.st_size, len(data))} bytes): the '
+        raise error(f'{path}: file too large ({max(info.st_size, len(data))} bytes): the '
                            f'{bound.what} is at most {bound.text} ({bound.reason})')
     try:
         return data.decode('utf-8')
     except UnicodeDecodeError as exc:
         line = data.count(b'\n', 0, exc.start) + 1
-        raise ArmFileError(f'{path}: not UTF-8 text: byte 0x{data[exc.start]:02x} on line '
+        raise error(f'{path}: not UTF-8 text: byte 0x{data[exc.start]:02x} on line '
                            f'{line} (save the file as UTF-8)') from None
 
 
 @contextmanager
-def open_text(path, bound=URDF_FILE):
-    """`path` as a text stream (see `read_text`: size `bound`, UTF-8, errors naming the
-    file)."""
-    yield io.StringIO(read_text(path, bound))
+def open_text(path, bound=YAML_FILE, error=ArmFileError):
+    """`path` as a text stream (see `read_text`)."""
+    yield io.StringIO(read_text(path, bound, error))
 
 
 def read_yaml(path):

@@ -29,7 +29,7 @@ import xml.etree.ElementTree as ElementTree
 
 import numpy as np
 
-from .arm_file import ArmFileError
+from .errors import UrdfError
 from .spatial import inertia_to_parent
 from .urdf_reader import description_text, parse_urdf
 
@@ -92,7 +92,7 @@ def drag_cylinders(coefficients, centre, extents, density):
 
 
 class _Numbers:
-    """Numbers from plugin XML text; a malformed one is an ArmFileError naming the element."""
+    """Numbers from plugin XML text; a malformed one is an UrdfError naming the element."""
 
     def __init__(self, source):
         self.source = source
@@ -107,7 +107,7 @@ class _Numbers:
             values = None
         if values is None or (count is not None and len(values) not in np.atleast_1d(count)) \
                 or not np.all(np.isfinite(values)):
-            raise ArmFileError(f'{self.source}: {path}/{tag}: {(child.text or "").strip()[:60]!r} '
+            raise UrdfError(f'{self.source}: {path}/{tag}: {(child.text or "").strip()[:60]!r} '
                                f'must be {count} finite number(s)')
         return np.array(values)
 
@@ -289,7 +289,7 @@ def _uuv_shape(numbers, model, path, kind, bbox, link):
     if not axis:
         axis = 'ijk'[int(np.argmax(bbox))] if bbox is not None else 'k'
     if axis not in ('i', 'j', 'k'):
-        raise ArmFileError(f'{link.source}: hydrodynamic_model/axis: must be i, j or k, got '
+        raise UrdfError(f'{link.source}: hydrodynamic_model/axis: must be i, j or k, got '
                            f'{axis!r}')
     a = 'ijk'.index(axis)
     ratio = length / (2 * radius)
@@ -323,7 +323,7 @@ def _uuv_shape(numbers, model, path, kind, bbox, link):
 def _gz_link(numbers, plugin, where, robot):
     name = (plugin.findtext('link_name') or '').strip()
     if not name:
-        raise ArmFileError(f'{robot.source}: {where}: needs a <link_name>')
+        raise UrdfError(f'{robot.source}: {where}: needs a <link_name>')
     link = LinkHydro(name, where)
     ma = np.zeros((6, 6))
     quad = np.zeros((6, 6, 6))
@@ -500,7 +500,7 @@ def hydro_from_urdf(path, warn=None, xacro_args=None, package_paths=(), command=
     root = ElementTree.fromstring(text)
     links, density, notes = read_plugins(root, robot)
     if not links:
-        raise ArmFileError(f'{path}: no uuv underwater_object_plugin or gz-sim Hydrodynamics '
+        raise UrdfError(f'{path}: no uuv underwater_object_plugin or gz-sim Hydrodynamics '
                            f'block names a link of the description')
     return hydrodynamics_yaml(robot, links, density, notes,
                               command or f'uwarm-manip hydro-from-urdf {path}')

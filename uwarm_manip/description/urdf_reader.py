@@ -6,7 +6,7 @@ skipped with one warning line each, naming the element path in XPath form: an un
 or attribute (`<material>` or `<surface>` inside `<collision>`, `<origin>` directly in
 `<link>`), stray text, an identical duplicate of a single element (two equal `<origin>`s). What
 the model uses stays strict: a duplicate with different values, a malformed number, a missing
-attribute, an unexpanded xacro element are `ArmFileError`s
+attribute, an unexpanded xacro element are `UrdfError`s
 `source: /robot/joint[@name='j2']/limit: problem`. With `strict`, warnings are errors too.
 
 A revolute or prismatic joint whose `<limit lower>` equals `upper` cannot move: it is read as a
@@ -21,7 +21,9 @@ import xml.etree.ElementTree as ElementTree
 
 import numpy as np
 
-from .arm_file import ArmFileError, FileReader, open_text
+from .errors import UrdfError
+from .file_reader import FileReader, open_text
+from .limits import URDF_FILE
 from .load_warnings import resolve_warn
 from .spatial import homogeneous, rigid_body_inertia, rpy_matrix, skew
 
@@ -143,7 +145,7 @@ class Robot:
     child_joints: Dict[str, Tuple[str, ...]]
 
     def error(self, path, problem):
-        return ArmFileError(f'{self.source}: {path}: {problem}')
+        return UrdfError(f'{self.source}: {path}: {problem}')
 
     @property
     def roots(self):
@@ -163,8 +165,8 @@ def description_text(path, warn=None, xacro_args=None, package_paths=()):
     if is_xacro(path):
         return expand_xacro(path, xacro_args, package_paths, warn)
     if xacro_args or package_paths:
-        raise ArmFileError(f'{path}: xacro arguments and package paths go with a .xacro file')
-    with open_text(path) as stream:
+        raise UrdfError(f'{path}: xacro arguments and package paths go with a .xacro file')
+    with open_text(path, URDF_FILE, UrdfError) as stream:
         return stream.read()
 
 
@@ -176,7 +178,7 @@ def parse_urdf(text, source='<string>', warn=None, strict=False):
         root = ElementTree.fromstring(text)
     except ElementTree.ParseError as exc:
         hint = ' (unexpanded xacro? run xacro first)' if 'unbound prefix' in str(exc) else ''
-        raise ArmFileError(f'{source}: not valid XML: {exc}{hint}') from None
+        raise UrdfError(f'{source}: not valid XML: {exc}{hint}') from None
     reader = _Reader(source, resolve_warn(warn), strict)
     if root.tag != 'robot':
         raise reader.error(f'/{root.tag}', 'the root element must be <robot>')
@@ -231,6 +233,8 @@ class _Reader(FileReader):
     """FileReader errors for XML (paths are element paths, values are attribute strings), and
     warnings for what urdfdom ignores (`warn(line)`, or an error with `strict`)."""
 
+    error_type = UrdfError
+
     def __init__(self, source, warn, strict):
         super().__init__(source)
         self._warn = warn
@@ -239,7 +243,7 @@ class _Reader(FileReader):
     def warn(self, path, problem):
         line = f'{self.source}: {path}: {problem}'
         if self.strict:
-            raise ArmFileError(f'{line} (an error in strict mode)')
+            raise UrdfError(f'{line} (an error in strict mode)')
         self._warn(line)
 
     def check(self, element, path, required=(), optional=(), children=()):

@@ -6,7 +6,7 @@ a sourced ROS workspace), and `package_paths` add source folders: each is a pack
 package.xml) or a folder searched for packages, and is put in front of the ament index for the
 expansion (a temporary ament prefix whose share/<name> links to the package folder). What xacro
 prints to stderr (deprecations, its own warnings) comes back as warning lines; an error of
-xacro (or a package it cannot find) is one ArmFileError line naming the file.
+xacro (or a package it cannot find) is one UrdfError line naming the file.
 """
 import io
 import os
@@ -14,7 +14,7 @@ import tempfile
 import xml.etree.ElementTree as ElementTree
 from contextlib import contextmanager, redirect_stderr, redirect_stdout
 
-from .arm_file import ArmFileError
+from .errors import UrdfError
 from .load_warnings import resolve_warn
 
 PACKAGE_SEARCH_DEPTH = 4          # folders below a --package-path searched for package.xml
@@ -25,12 +25,12 @@ def is_xacro(path):
 
 
 def parse_xacro_args(values, option='--xacro-arg'):
-    """{name: value} of `name:=value` strings; a malformed one is an ArmFileError."""
+    """{name: value} of `name:=value` strings; a malformed one is an UrdfError."""
     out = {}
     for text in values or ():
         name, separator, value = text.partition(':=')
         if not separator or not name.strip():
-            raise ArmFileError(f'{option} {text!r}: expected NAME:=VALUE')
+            raise UrdfError(f'{option} {text!r}: expected NAME:=VALUE')
         out[name.strip()] = value
     return out
 
@@ -48,9 +48,9 @@ def find_packages(folder):
             try:
                 name = ElementTree.parse(manifest).getroot().findtext('name')
             except (ElementTree.ParseError, OSError) as exc:
-                raise ArmFileError(f'{manifest}: not a readable package.xml ({exc})') from None
+                raise UrdfError(f'{manifest}: not a readable package.xml ({exc})') from None
             if not name:
-                raise ArmFileError(f'{manifest}: /package/name: missing')
+                raise UrdfError(f'{manifest}: /package/name: missing')
             found.setdefault(name.strip(), os.path.abspath(current))
             dirs[:] = []                  # a package does not contain packages
     return found
@@ -62,10 +62,10 @@ def _ament_prefix(package_paths):
     packages = {}
     for folder in package_paths or ():
         if not os.path.isdir(folder):
-            raise ArmFileError(f'--package-path {folder}: not a folder')
+            raise UrdfError(f'--package-path {folder}: not a folder')
         found = find_packages(folder)
         if not found:
-            raise ArmFileError(f'--package-path {folder}: no package.xml at or below it')
+            raise UrdfError(f'--package-path {folder}: no package.xml at or below it')
         for name, where in found.items():
             packages.setdefault(name, where)
     if not packages:
@@ -97,13 +97,13 @@ def expand_xacro(path, args=None, package_paths=(), warn=None):
     import xacro
     warn = resolve_warn(warn)
     if not os.path.isfile(path):
-        raise ArmFileError(f'{path}: cannot read: no such file')
+        raise UrdfError(f'{path}: cannot read: no such file')
     printed = io.StringIO()
     try:
         with _ament_prefix(package_paths), redirect_stderr(printed), redirect_stdout(printed):
             document = xacro.process_file(str(path), mappings=dict(args or {}))
             text = document.toxml()
-    except ArmFileError:
+    except UrdfError:
         raise
     except Exception as exc:  # xacro raises XacroException, NameError, KeyError, expat errors...
         problem = _one_line(exc) or type(exc).__name__
@@ -112,7 +112,7 @@ def expand_xacro(path, args=None, package_paths=(), warn=None):
                        'not set)')
         if 'AMENT_PREFIX_PATH' in problem or type(exc).__name__ == 'PackageNotFoundError':
             problem += ' (give --package-path DIR, or source the workspace that has it)'
-        raise ArmFileError(f'{path}: xacro: {problem}') from None
+        raise UrdfError(f'{path}: xacro: {problem}') from None
     for line in printed.getvalue().splitlines():
         if line.strip():
             warn(f'{path}: xacro: {_one_line(line)}')

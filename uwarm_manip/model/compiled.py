@@ -15,6 +15,7 @@ import numpy as np
 from ..description.arm import Arm, task_rows
 from ..description.spatial import inertia_to_parent
 from . import _core
+from .errors import ModelBuildError
 
 
 class CompiledModel:
@@ -84,7 +85,7 @@ class CompiledModel:
                 self.cylinder_radius, self.cylinder_cd, self.tool, self.task_rows.tolist(),
                 self.fluid_density, self.gravity, self.current)
         except ValueError as exc:
-            raise ValueError(f'arm {arm.name} ({arm.source}): {exc}') from None
+            raise ModelBuildError(f'arm {arm.name} ({arm.source}): {exc}') from None
         self.size = self.core.size
         self.fields = {name: (offset, tuple(shape)) for name, offset, shape in self.core.layout}
         # name -> (index or slice into a sample's row, shape of the field), for the views

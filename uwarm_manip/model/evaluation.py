@@ -20,6 +20,7 @@ import numpy as np
 
 from ..description.arm import Arm
 from .compiled import CompiledModel, compiled_model
+from .errors import StateError
 
 MEDIA = ('water', 'air')
 ELLIPSOIDS = ('inertia_only', 'scaled', 'shifted')
@@ -199,15 +200,19 @@ def evaluate(arm, q, qd, current=None, gravity=None, base_twist=None, base_accel
     still base. drag: 'exact' strip integral (default) or 'paper' (eq. 18-20 closed form, a
     labelled comparison only). threads: for a batch, the number of threads (None: one per
     SAMPLES_PER_THREAD samples up to the usable cores); results do not depend on it.
-    Raises ValueError for inputs of the wrong shape or with NaN / infinite values.
+    Raises StateError (a ValueError) for inputs of the wrong shape or with NaN / infinite
+    values.
     """
     model = compiled_model(arm) if isinstance(arm, Arm) else arm
     if not isinstance(model, CompiledModel):
         raise TypeError('arm must be an Arm or a CompiledModel')
     if drag not in DRAG_MODELS:
-        raise ValueError(f'drag must be one of {DRAG_MODELS}, got {drag!r}')
+        raise StateError(f'drag must be one of {DRAG_MODELS}, got {drag!r}')
     if threads is None:
         threads = default_threads(len(q)) if np.ndim(q) == 2 else 1
-    values = model.core.evaluate(q, qd, current, gravity, base_twist, base_accel,
-                                 DRAG_MODELS.index(drag), int(threads))
+    try:
+        values = model.core.evaluate(q, qd, current, gravity, base_twist, base_accel,
+                                     DRAG_MODELS.index(drag), int(threads))
+    except (ValueError, TypeError) as exc:     # the core's input checks (shapes, NaN, ...)
+        raise StateError(str(exc)) from None
     return Evaluation(model, values)

@@ -24,7 +24,8 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 
-from ..description.arm_file import ArmFileError, load_arm
+from ..description.arm_file import load_arm
+from ..description.errors import DescriptionError
 from ..model.evaluation import evaluate
 from ..files.paths import resolve_user_path
 from ..description.plausibility import check_dh_arm
@@ -33,6 +34,7 @@ from ..inputs.joint_states import (REJECT_REASONS, JointStateError, LockedJointR
                            VelocityEstimator, joint_state_to_sample)
 from .messages import MonitorStatus, build_messages, diagnostic_level, stale_messages
 from .topics import NODE_NAME, markers_topic, message_class, output_topics
+from .errors import ParameterError
 from .parameters import PARAMETERS, default_value, descriptor, settings_from
 from .tick_loop import TickLoop
 
@@ -84,18 +86,18 @@ JOINT_STATE_NAMES = ('joint_state_names', 'JointState names of the arm\'s joints
 
 
 def joint_name_map(values):
-    """{JointState name: joint name} of the joint_state_names parameter; ArmFileError if bad."""
+    """{JointState name: joint name} of the joint_state_names parameter; ParameterError if bad."""
     if isinstance(values, str) or not all(isinstance(v, str) for v in values):
-        raise ArmFileError(f'parameter joint_state_names: must be a list of '
+        raise ParameterError(f'parameter joint_state_names: must be a list of '
                            f'"<JointState name>=<joint name>" strings, got {values!r}')
     out = {}
     for text in values:
         state, separator, joint = (part.strip() for part in text.partition('='))
         if not separator or not state or not joint:
-            raise ArmFileError(f'parameter joint_state_names: {text!r} is not '
+            raise ParameterError(f'parameter joint_state_names: {text!r} is not '
                                f'"<JointState name>=<joint name>"')
         if state in out or joint in out.values():
-            raise ArmFileError(f'parameter joint_state_names: {text!r} repeats a name')
+            raise ParameterError(f'parameter joint_state_names: {text!r} repeats a name')
         out[state] = joint
     return out
 
@@ -105,11 +107,11 @@ def renamed_arm(arm, mapping):
     by_joint = {joint: state for state, joint in mapping.items()}
     unknown = sorted(set(by_joint) - set(arm.joint_names))
     if unknown:
-        raise ArmFileError(f'parameter joint_state_names: arm {arm.name} has no joint(s) '
+        raise ParameterError(f'parameter joint_state_names: arm {arm.name} has no joint(s) '
                            f'{", ".join(unknown)} (joints: {", ".join(arm.joint_names)})')
     names = tuple(by_joint.get(name, name) for name in arm.joint_names)
     if len(set(names)) != len(names):
-        raise ArmFileError(f'parameter joint_state_names: JointState names {names} repeat')
+        raise ParameterError(f'parameter joint_state_names: JointState names {names} repeat')
     return replace(arm, state_names=names)
 
 
@@ -121,7 +123,8 @@ STRICT_DESCRIPTION = ('strict_description', 'make the robot_description reader\'
 def load_arm_from_params(node):
     """The arm the node evaluates, from its parameters: `arm_file`, or `robot_description` +
     `hydrodynamics_file` [+ `base_link`, `tip_link`, `strict_description`] (joint names are
-    then the URDF's). Warnings are logged; raises ArmFileError."""
+    then the URDF's). Warnings are logged; raises ParameterError or
+    DescriptionError."""
     node.declare_parameter('arm_file', PARAMETERS['arm_file'][0], descriptor('arm_file'))
     for name, description in URDF_PARAMETERS.items():
         node.declare_parameter(name, '', ParameterDescriptor(
@@ -135,15 +138,15 @@ def load_arm_from_params(node):
         name=name, description=description, read_only=True))
     strict = node.get_parameter(name).value
     if not isinstance(strict, bool):
-        raise ArmFileError(f'parameter {name}: must be true or false, got {strict!r}')
+        raise ParameterError(f'parameter {name}: must be true or false, got {strict!r}')
     warn = node.get_logger().warning
     path = node.get_parameter('arm_file').value
     urdf, hydro, base, tip = (node.get_parameter(name).value for name in URDF_PARAMETERS)
     if urdf:
         if path != PARAMETERS['arm_file'][0]:
-            raise ArmFileError('parameters arm_file and robot_description: give one, not both')
+            raise ParameterError('parameters arm_file and robot_description: give one, not both')
         if not hydro:
-            raise ArmFileError('parameter hydrodynamics_file: required with robot_description '
+            raise ParameterError('parameter hydrodynamics_file: required with robot_description '
                                '(the water data a URDF has no place for)')
         robot = parse_urdf(urdf, source='parameter robot_description', warn=warn, strict=strict)
         return urdf_description_arm(robot, resolve_user_path(hydro), base or None, tip or None,
@@ -151,9 +154,9 @@ def load_arm_from_params(node):
     for name, value in (('hydrodynamics_file', hydro), ('base_link', base), ('tip_link', tip),
                         ('strict_description', strict)):
         if value:
-            raise ArmFileError(f'parameter {name}: only used with robot_description')
+            raise ParameterError(f'parameter {name}: only used with robot_description')
     if not isinstance(path, str) or not path:
-        raise ArmFileError(f'parameter arm_file: must be a file path, got {path!r}')
+        raise ParameterError(f'parameter arm_file: must be a file path, got {path!r}')
     arm = load_arm(resolve_user_path(path))
     check_dh_arm(arm, warn)
     return renamed_arm(arm, mapping) if mapping else arm
@@ -215,7 +218,7 @@ class ManipulabilityMonitor(Node):
     def _on_set_parameters(self, parameters):
         try:
             settings = settings_from(self._parameter_values(parameters), self.arm)
-        except ValueError as exc:
+        except ParameterError as exc:
             return SetParametersResult(successful=False, reason=str(exc))
         with self._lock:
             self._apply(settings)
@@ -384,7 +387,7 @@ def main(args=None):
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         executor.spin()
-    except (ArmFileError, ValueError, ParameterException) as exc:
+    except (DescriptionError, ParameterError, ParameterException) as exc:
         print(f'{NODE_NAME}: error: {exc}', file=sys.stderr)
         code = 2
     except (KeyboardInterrupt, ExternalShutdownException):

@@ -1,7 +1,7 @@
 """The monitor node's ROS parameters: declarations (description, range) and strict validation.
 
 `settings_from(values, arm)` turns a complete {name: value} map into `MonitorSettings` or raises
-`ValueError('<parameter>: <problem>')`; the node uses it at start-up and in its parameter
+`ParameterError('<parameter>: <problem>')`; the node uses it at start-up and in its parameter
 callback, so a bad runtime value is refused with that reason and the old settings stay.
 Numbers may be given as integers or floats (YAML `1` or `1.0`).
 """
@@ -15,6 +15,7 @@ from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from ..model.evaluation import ELLIPSOIDS, MEDIA
 from .topics import OutputConfig
 from .tick_loop import WAITS
+from .errors import ParameterError
 
 DEFAULT_ARM_FILE = 'config/arms/rov_arm_6dof.yaml'
 RELIABILITIES = ('reliable', 'best_effort')
@@ -101,11 +102,11 @@ class MonitorSettings:
 
 def _number(name, value):
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ValueError(f'{name}: must be a number, got {value!r}')
+        raise ParameterError(f'{name}: must be a number, got {value!r}')
     value = float(value)
     limits = PARAMETERS[name][2]
     if not math.isfinite(value) or (limits and not limits[0] <= value <= limits[1]):
-        raise ValueError(f'{name}: must be a number in [{limits[0]:g}, {limits[1]:g}], '
+        raise ParameterError(f'{name}: must be a number in [{limits[0]:g}, {limits[1]:g}], '
                          f'got {value!r}')
     return value
 
@@ -114,7 +115,7 @@ def _threshold(name, value):
     """A threshold in m/s^2: a number, or -inf for off."""
     if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value) \
             or value == math.inf:
-        raise ValueError(f'{name}: must be a number of m/s^2 or -.inf (off), got {value!r}')
+        raise ParameterError(f'{name}: must be a number of m/s^2 or -.inf (off), got {value!r}')
     return float(value)
 
 
@@ -122,22 +123,22 @@ def _cpu(name, value):
     """A CPU number of this machine, or None for -1."""
     count = os.cpu_count() or 1
     if isinstance(value, bool) or not isinstance(value, int) or not -1 <= value < count:
-        raise ValueError(f'{name}: must be -1 (any) or a CPU number 0..{count - 1}, '
+        raise ParameterError(f'{name}: must be -1 (any) or a CPU number 0..{count - 1}, '
                          f'got {value!r}')
     return None if value == -1 else value
 
 
 def _choice(name, value, allowed):
     if value not in allowed:
-        raise ValueError(f'{name}: must be one of {", ".join(allowed)}, got {value!r}')
+        raise ParameterError(f'{name}: must be one of {", ".join(allowed)}, got {value!r}')
     return value
 
 
 def _strings(name, value):
     if isinstance(value, str) or not all(isinstance(v, str) for v in value):
-        raise ValueError(f'{name}: must be a list of strings, got {value!r}')
+        raise ParameterError(f'{name}: must be a list of strings, got {value!r}')
     if not value:
-        raise ValueError(f'{name}: must name at least one entry')
+        raise ParameterError(f'{name}: must name at least one entry')
     return tuple(value)
 
 
@@ -145,16 +146,16 @@ def _vector3(name, value):
     try:
         vector = np.array([float(v) for v in value if not isinstance(v, (bool, str))])
     except TypeError:
-        raise ValueError(f'{name}: must be 3 numbers [x, y, z], got {value!r}') from None
+        raise ParameterError(f'{name}: must be 3 numbers [x, y, z], got {value!r}') from None
     if vector.shape != (3,) or len(value) != 3 or not np.all(np.isfinite(vector)):
-        raise ValueError(f'{name}: must be 3 finite numbers [x, y, z] (m/s), got {value!r}')
+        raise ParameterError(f'{name}: must be 3 finite numbers [x, y, z] (m/s), got {value!r}')
     return vector
 
 
 def settings_from(values, arm):
     """MonitorSettings from a {parameter: value} map (every parameter but arm_file), for `arm`."""
     if not isinstance(values['base_frame'], str):
-        raise ValueError(f'base_frame: must be a string, got {values["base_frame"]!r}')
+        raise ParameterError(f'base_frame: must be a string, got {values["base_frame"]!r}')
     try:
         output = OutputConfig.for_arm(
             arm, base_frame=values['base_frame'] or arm.base_frame,
@@ -169,7 +170,7 @@ def settings_from(values, arm):
                                                      values['error_guaranteed_acceleration']),
             stale_timeout_s=_number('stale_timeout_s', values['stale_timeout_s']))
     except TypeError as exc:
-        raise ValueError(f'bad parameter type: {exc}') from None
+        raise ParameterError(f'bad parameter type: {exc}') from None
     return MonitorSettings(rate_hz=_number('rate_hz', values['rate_hz']),
                            reliability=_choice('joint_states_reliability',
                                                values['joint_states_reliability'],

@@ -20,6 +20,7 @@ import numpy as np
 
 from ..model.evaluation import ELLIPSOIDS, MEDIA
 from ..model.outputs import selected
+from .errors import ParameterError
 
 NODE_NAME = 'manipulability_monitor'
 DIAGNOSTICS_TOPIC = '/diagnostics'
@@ -32,7 +33,7 @@ def _choices(name, values, allowed):
     values = tuple(values)
     unknown = [v for v in values if v not in allowed]
     if unknown or len(set(values)) != len(values):
-        raise ValueError(f'{name}: must be distinct values from {", ".join(allowed)}, '
+        raise ParameterError(f'{name}: must be distinct values from {", ".join(allowed)}, '
                          f'got {list(values)}')
     return tuple(v for v in allowed if v in values)        # canonical order
 
@@ -66,23 +67,23 @@ class OutputConfig:
         object.__setattr__(self, 'ellipsoids',
                            _choices('ellipsoids', self.ellipsoids, ELLIPSOIDS))
         if not self.base_frame:
-            raise ValueError('base_frame: must be a non-empty frame id')
+            raise ParameterError('base_frame: must be a non-empty frame id')
         if not np.isfinite(self.marker_scale) or self.marker_scale <= 0.0:
-            raise ValueError(f'marker_scale: must be a positive number of m per m/s^2, '
+            raise ParameterError(f'marker_scale: must be a positive number of m per m/s^2, '
                              f'got {self.marker_scale}')
         for name in ('warn_measure', 'error_measure'):
             value = getattr(self, name)
             if not np.isfinite(value) or value < 0.0:
-                raise ValueError(f'{name}: must be >= 0, got {value}')
+                raise ParameterError(f'{name}: must be >= 0, got {value}')
         if self.error_measure > self.warn_measure:
-            raise ValueError(f'error_measure ({self.error_measure}) must not exceed '
+            raise ParameterError(f'error_measure ({self.error_measure}) must not exceed '
                              f'warn_measure ({self.warn_measure})')
         for name in ('warn_guaranteed_acceleration', 'error_guaranteed_acceleration'):
             value = getattr(self, name)
             if np.isnan(value) or value == np.inf:
-                raise ValueError(f'{name}: must be a number of m/s^2 or -inf (off), got {value}')
+                raise ParameterError(f'{name}: must be a number of m/s^2 or -inf (off), got {value}')
         if self.error_guaranteed_acceleration > self.warn_guaranteed_acceleration:
-            raise ValueError(f'error_guaranteed_acceleration '
+            raise ParameterError(f'error_guaranteed_acceleration '
                              f'({self.error_guaranteed_acceleration}) must not exceed '
                              f'warn_guaranteed_acceleration ({self.warn_guaranteed_acceleration})')
         if self.namespace and not self.namespace.startswith('/'):

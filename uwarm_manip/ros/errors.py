@@ -1,0 +1,9 @@
+"""Errors of the ROS layer: one base class, a subclass per failure family (one line each)."""
+
+
+class RosError(ValueError):
+    """A problem of the monitor's ROS configuration."""
+
+
+class ParameterError(RosError):
+    """A node parameter (or a combination of them) that cannot be used: `<name>: <problem>`."""

@@ -9,7 +9,7 @@ import pytest
 from bag_fixtures import (ALPHA5_CSV, FETCH_BAG, PAPER_ARM, PAPER_BAGS, ROV_ARM, ROV_BAGS,
                           csv_column, files_in, read_csv, read_joint_states, stamp_ns_of)
 from uwarm_manip.description.arm_file import load_arm
-from uwarm_manip.bag.chunks import measure_names
+from uwarm_manip.model.outputs import KEYS
 from uwarm_manip.bag.output import write_joint_state_bag
 from uwarm_manip.bag.replay import replay
 from uwarm_manip.model.evaluation import ELLIPSOIDS, MEDIA, evaluate
@@ -19,7 +19,7 @@ REL = 1e-10        # CSV has 12 significant digits
 
 def expected_measures(arm, q, qd, current=None):
     """name -> (N,) from single-sample evaluate calls (not the batch path replay uses)."""
-    out = {name: [] for name in measure_names()}
+    out = {name: [] for name in KEYS}
     for qk, qdk in zip(q, qd):
         e = evaluate(arm, qk, qdk, current=current)
         out['kinematic/measure'].append(float(e.kinematic_measure))

@@ -23,9 +23,10 @@ from typing import List
 import numpy as np
 
 from ..model.evaluation import evaluate
-from .chunks import measure_columns, measure_names
+from ..model.outputs import KEYS, scalar_columns
 from .errors import BagContentError
-from .source import (SampleExtractor, folded_arm, iter_messages, locked_runs,
+from .samples import Sequencer, decode_messages, folded_arm, locked_runs
+from .source import (iter_messages,
                      open_bag, topic_connections, topic_listing)
 
 DIAGNOSTICS_TYPE = 'diagnostic_msgs/msg/DiagnosticArray'
@@ -117,29 +118,28 @@ class _Recording:
             reader.close()
 
     def _read(self, reader, path, inputs, diagnostics, floats, arm, config):
-        from ..inputs.joint_states import JointStateError
-        extract = SampleExtractor(arm.joint_state_names, arm.locked)
         input_ids = {c.id for c in inputs}
         diag_ids = {c.id for c in diagnostics}
         float_topic = {c.id: c.topic for c in floats}
         status_name = f'{config.node_name}: manipulability'
-        stamps, logs, q, qd, locked = [], [], [], [], []
+        sequencer = Sequencer(arm.dof, arm.locked)
+        messages, logs, parts = [], [], []
+
+        def sequence():          # the node's samples of the inputs so far, as replay makes them
+            decoded = decode_messages(messages, arm.joint_state_names, arm.locked)
+            parts.append((sequencer(decoded), np.array(logs, dtype=np.int64)[decoded.accepted]))
+            messages.clear()
+            logs.clear()
+
         self.ticks = []                   # (stamp_ns, log_ns, values) of diagnostics
         self.floats = {t: [] for t in float_topic.values()}    # topic -> [(log_ns, value)]
-        self.rejected = 0
         connections = inputs + diagnostics + floats
         for con, log_ns, msg in iter_messages(reader, path, connections, with_connection=True):
             if con.id in input_ids:
-                try:
-                    stamp, qk, qdk, _ = extract(msg)
-                except JointStateError:
-                    self.rejected += 1
-                    continue
-                stamps.append(stamp)
-                locked.append(extract.locked_values)
+                messages.append(msg)
                 logs.append(log_ns)
-                q.append(qk)
-                qd.append(qdk)
+                if len(messages) == BATCH:
+                    sequence()
             elif con.id in diag_ids:
                 for status in msg.status:
                     if status.name == status_name and status.level != STALE:
@@ -147,12 +147,13 @@ class _Recording:
                         self.ticks.append((_stamp_ns(msg.header.stamp), log_ns, values))
             else:
                 self.floats[float_topic[con.id]].append((log_ns, float(msg.data)))
-        n = len(arm.joint_names)
-        self.stamps = np.array(stamps, dtype=np.int64)
-        self.log = np.array(logs, dtype=np.int64)
-        self.q = np.array(q).reshape(-1, n)
-        self.qd = np.array(qd).reshape(-1, n)
-        self.locked = np.array(locked).reshape(-1, len(arm.locked)) if arm.locked else None
+        sequence()
+        self.rejected = sequencer.rejections.total
+        self.stamps = np.concatenate([c.stamp_ns for c, _ in parts])
+        self.log = np.concatenate([log for _, log in parts])
+        self.q = np.concatenate([c.q for c, _ in parts])
+        self.qd = np.concatenate([c.qd for c, _ in parts])
+        self.locked = (np.concatenate([c.locked for c, _ in parts]) if arm.locked else None)
 
 
 def _currents(recording):
@@ -173,13 +174,13 @@ def _currents(recording):
 def _recompute(arm, recording):
     """measure name -> (N,) recomputed values for every accepted input sample."""
     current = _currents(recording)
-    columns = {name: [] for name in measure_names()}
+    columns = {key: [] for key in KEYS}
     for start, stop, values in locked_runs(recording.locked, len(recording.stamps)):
         folded = folded_arm(arm, values)
         for first in range(start, stop, BATCH):
             part = slice(first, min(first + BATCH, stop))
-            result = measure_columns(evaluate(folded, recording.q[part], recording.qd[part],
-                                              current=current[part]))
+            result = scalar_columns(evaluate(folded, recording.q[part], recording.qd[part],
+                                             current=current[part]))
             for name in columns:
                 columns[name].append(np.asarray(result[name]))
     return {name: np.concatenate(parts) for name, parts in columns.items()}
@@ -240,7 +241,7 @@ def check(bag, arm, topic='/joint_states', config=None):
         recorded = np.array([_value(ticks[i][2][vector]) for i in keep])
         report.deviations.append(_compare(vector, 'diagnostics vs input', recorded.ravel(),
                                           inputs[rows[keep]].ravel()))
-    for name in measure_names():
+    for name in KEYS:
         keep = [i for i, t in enumerate(ticks) if name in t[2]]
         recorded = np.array([_value(ticks[i][2][name]) for i in keep])
         report.deviations.append(_compare(name, 'diagnostics', recorded,

@@ -38,7 +38,7 @@ class SeriesKeeper:
         self._open = {m: None for m in MEDIA}       # currently open interval
 
     def add(self, stamp_ns, columns):
-        """Append one chunk (stamps in ns, `chunks.measure_columns` of it)."""
+        """Append one chunk (stamps in ns, `model.outputs.scalar_columns` of it)."""
         seconds = np.asarray(stamp_ns, dtype=np.int64) / 1e9
         keep = (np.arange(self._seen, self._seen + len(seconds)) % self.stride) == 0
         self._seen += len(seconds)

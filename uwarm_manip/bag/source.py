@@ -1,106 +1,18 @@
-"""JointState samples from a bag, in chunks, validated like the live node validates them.
+"""Reading bags: opening and validating them, their topics, raw and deserialized messages.
 
 Any bag `rosbags` reads is accepted: a rosbag2 directory (MCAP or SQLite3 storage), a bare
-`.mcap` or `.db3` file, or a ROS 1 `.bag`. Samples are matched to the arm's joints by their
-JointState names (`Arm.joint_state_names`) through the node's own `joint_state_to_sample` (extra
-joints such as a gripper are ignored) and a message without velocities gets the node's
-finite-difference estimate, so replay sees exactly the samples the node would have evaluated.
-The positions of the arm's locked joints (`Arm.locked`, a jaw) are taken from the messages that
-carry them, as the node takes them (`LockedJointReader`). Messages the node would reject are
-skipped and counted per reason.
-
-Stamps: the JointState header stamp, kept as integer nanoseconds (`stamp_ns`) for output and as
-the node's float seconds (`sec + nanosec * 1e-9`) for velocity differencing.
+`.mcap` or `.db3` file, or a ROS 1 `.bag`. Damaged data anywhere becomes one BagReadError line
+naming the bag. `JointStateSource` is the JointState topic of one bag for one arm, streamed as
+chunks of serialized messages (decoded and sequenced as the node would by `samples`).
 """
 from collections import Counter
-from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
-
-from ..inputs.joint_states import (JointStateError, LockedJointReader, VelocityEstimator,
-                                   joint_state_to_sample)
+from ..inputs.joint_states import JointStateError, joint_state_to_sample
 from .errors import BagContentError, BagError, BagReadError
 
 JOINT_STATE_TYPE = 'sensor_msgs/msg/JointState'
 DEFAULT_CHUNK = 2048
-
-
-@dataclass
-class SampleChunk:
-    """Consecutive accepted samples: stamp_ns (N,) int64 header stamps, q, qd (N, n) in the
-    arm's joint order (rad | m, rad/s | m/s), qd_from_message (N,) bool (False: the node's
-    finite-difference estimate), first_index the running index of row 0 among all accepted
-    samples of the bag, rejections the skip counts up to the end of this chunk."""
-    stamp_ns: np.ndarray
-    q: np.ndarray
-    qd: np.ndarray
-    qd_from_message: np.ndarray
-    first_index: int
-    rejections: dict = field(default_factory=dict)
-    last_rejection: str = ''
-    seconds: np.ndarray = None      # the node's float stamps (decoded in a worker only)
-    first_rejection: str = ''
-    locked: np.ndarray = None       # (N, k) the arm's locked joint values per sample, or None
-
-    def __len__(self):
-        return len(self.stamp_ns)
-
-    def runs(self):
-        """See `locked_runs`."""
-        return locked_runs(self.locked, len(self))
-
-
-def locked_runs(locked, count):
-    """(start, stop, values) of the stretches of equal rows of `locked` ((N, k) locked-joint
-    values per sample; values a tuple); one stretch (0, count, None) when `locked` is None."""
-    if locked is None or not count:
-        yield 0, count, None
-        return
-    change = np.flatnonzero(np.any(locked[1:] != locked[:-1], axis=1)) + 1
-    edges = [0, *change.tolist(), count]
-    for start, stop in zip(edges[:-1], edges[1:]):
-        yield start, stop, tuple(locked[start].tolist())
-
-
-def folded_arm(arm, values):
-    """`arm` with its locked joints at `values` (a row of locked_runs; None = as it is)."""
-    if values is None:
-        return arm
-    return arm.with_locked({j.name: v for j, v in zip(arm.locked, values)})
-
-
-@dataclass
-class Rejections:
-    """Messages skipped because the node would reject them: counts per reason and the first
-    problem seen (for the summary line)."""
-    counts: Counter = field(default_factory=Counter)
-    first: str = ''
-
-    last: str = ''
-
-    def add(self, error):
-        if not self.counts:
-            self.first = str(error)
-        self.last = str(error)
-        self.counts[error.reason] += 1
-
-    def merge(self, counts, first, last):
-        """Add the rejections of a chunk decoded elsewhere."""
-        if not counts:
-            return
-        if not self.counts:
-            self.first = first
-        self.last = last
-        self.counts.update(counts)
-
-    @property
-    def total(self):
-        return sum(self.counts.values())
-
-    def summary(self):
-        parts = ', '.join(f'{n} {reason}' for reason, n in sorted(self.counts.items()))
-        return f'{self.total} JointState message(s) skipped ({parts}); first: {self.first}'
 
 
 def open_bag(path):
@@ -210,85 +122,19 @@ def iter_messages(reader, path, connections, with_connection=False):
         yield (con, log_ns, msg) if with_connection else (log_ns, msg)
 
 
-class JointStateDecoder:
-    """JointState message -> (stamp_ns, q, qd or None, stamp seconds) exactly as the node
-    validates it, with a fast path for the common case (the same joint-name list as the
-    previous message, already validated).
-
-    The fast path only skips work whose outcome is known: names already validated by
-    `joint_state_to_sample`, array lengths equal, values finite; anything else goes through
-    `joint_state_to_sample` itself, so both paths return and reject the same things.
-    """
-
-    def __init__(self, joint_names):
-        self._to_sample = joint_state_to_sample
-        self.error = JointStateError
-        self.joint_names = tuple(joint_names)
-        self._names = None          # last validated name list (a list, compared with ==)
-        self._index = None
-
-    def __call__(self, msg):
-        names = msg.name
-        stamp = msg.header.stamp
-        q = qd = None
-        if names == self._names and len(msg.position) == len(names):
-            position = np.asarray(msg.position, dtype=float)[self._index]
-            nvel = len(msg.velocity)
-            if np.isfinite(position).all() and nvel in (0, len(names)) \
-                    and len(msg.effort) in (0, len(names)):
-                velocity = None
-                if nvel:
-                    velocity = np.asarray(msg.velocity, dtype=float)[self._index]
-                    if not np.isfinite(velocity).all():
-                        position = None
-                if position is not None:
-                    q, qd = position, velocity
-        if q is None:
-            q, qd, _ = self._to_sample(msg, self.joint_names)
-            self._names = list(names)
-            lookup = {name: k for k, name in enumerate(self._names)}
-            self._index = np.array([lookup[n] for n in self.joint_names], dtype=np.intp)
-        seconds = stamp.sec + stamp.nanosec * 1e-9     # the node's time_to_seconds
-        return stamp.sec * 1_000_000_000 + stamp.nanosec, q, qd, seconds
-
-
-class SampleExtractor:
-    """JointStateDecoder + the node's VelocityEstimator: message -> (stamp_ns, q, qd,
-    qd_from_message) in message order; raises JointStateError like the node's validation.
-    With `locked` (an arm's LockedJoints), `locked_values` holds the locked joints' values
-    after each accepted message, as the node keeps them."""
-
-    def __init__(self, joint_names, locked=()):
-        self.decode = JointStateDecoder(joint_names)
-        self._error = self.decode.error
-        self.estimator = VelocityEstimator(len(joint_names))
-        self._locked = LockedJointReader(locked) if locked else None
-        self.locked_values = ()
-
-    def __call__(self, msg):
-        stamp_ns, q, qd, seconds = self.decode(msg)
-        qd, source = self.estimator.update(q, qd, seconds)
-        if self._locked is not None:
-            self._locked.update(msg)
-            self.locked_values = self._locked.values
-        return stamp_ns, q, qd, source == 'message'
-
-
 class JointStateSource:
     """The JointState samples of one topic of one bag, for an arm's joints.
 
     Opening validates the bag and the topic and the first message (a bag whose joints are not
-    the arm's fails at once, naming the joints it lacks and those it has). `chunks()` then
-    streams SampleChunks of at most `chunk_size` samples; rejected messages are skipped and
-    counted in `rejections`. Use as a context manager (closes the bag).
+    the arm's fails at once, naming the joints it lacks and those it has). `raw_chunks()` then
+    streams the serialized messages in chunks of at most `chunk_size`. Use as a context manager
+    (closes the bag).
     """
 
-    def __init__(self, path, topic, joint_names, chunk_size=DEFAULT_CHUNK, locked=()):
+    def __init__(self, path, topic, joint_names, chunk_size=DEFAULT_CHUNK):
         self.path, self.topic = str(path), topic
         self.joint_names = tuple(joint_names)
-        self.locked = tuple(locked)
         self.chunk_size = chunk_size
-        self.rejections = Rejections()
         self.reader = open_bag(path)
         try:
             self.connections = topic_connections(self.reader, self.path, topic)
@@ -319,50 +165,15 @@ class JointStateSource:
     def close(self):
         self.reader.close()
 
-    def chunks(self):
-        """SampleChunks in log-time order (the order the node would have received them)."""
-        extract = SampleExtractor(self.joint_names, self.locked)
-        error = extract._error
-        n = len(self.joint_names)
-        size = self.chunk_size
-        stamps = np.empty(size, dtype=np.int64)
-        q, qd = np.empty((size, n)), np.empty((size, n))
-        given = np.empty(size, dtype=bool)
-        locked = np.empty((size, len(self.locked))) if self.locked else None
-        fill, index = 0, 0
-
-        def chunk(rows):
-            return SampleChunk(stamps[:rows].copy(), q[:rows].copy(), qd[:rows].copy(),
-                               given[:rows].copy(), index, dict(self.rejections.counts),
-                               self.rejections.last,
-                               locked=None if locked is None else locked[:rows].copy())
-
-        for _, msg in iter_messages(self.reader, self.path, self.connections):
-            try:
-                stamps[fill], q[fill], qd[fill], given[fill] = extract(msg)
-            except error as exc:
-                self.rejections.add(exc)
-                continue
-            if locked is not None:
-                locked[fill] = extract.locked_values
-            fill += 1
-            if fill == size:
-                yield chunk(fill)
-                index += fill
-                fill = 0
-        if fill:
-            yield chunk(fill)
-        if index + fill == 0:
-            raise self.nothing_usable()
-
-    def nothing_usable(self):
-        """The BagError for a topic none of whose messages the node would accept."""
+    def nothing_usable(self, rejections):
+        """The BagError for a topic none of whose messages the node would accept
+        (`rejections`: a samples.Rejections)."""
         return BagContentError(f'{self.path}: topic {self.topic}: no usable JointState message '
-                        f'({self.rejections.summary()})')
+                               f'({rejections.summary()})')
 
     def raw_chunks(self):
         """Lists of at most `chunk_size` serialized messages in log-time order, to be decoded
-        by `decode_raw_chunk` (in worker processes)."""
+        by `samples.decode_raw` (in worker processes)."""
         batch = []
         for _, _, raw in iter_raw(self.reader, self.path, self.connections):
             batch.append(bytes(raw))
@@ -379,9 +190,6 @@ class JointStateSource:
 
 
 _STORES = {}
-_DECODERS = {}
-
-
 def typestore(cdr=True):
     """rosbags' type store (built once per process) for ROS 2 Jazzy (CDR; also the message
     definitions written into output bags), or ROS 1 Noetic."""
@@ -390,51 +198,3 @@ def typestore(cdr=True):
     if key not in _STORES:
         _STORES[key] = get_typestore(key)
     return _STORES[key]
-
-
-def decode_raw_chunk(raws, joint_names, path, cdr=True):
-    """Serialized JointStates -> a SampleChunk (first_index 0) with `seconds`, the rows whose
-    message had no velocities marked in qd_from_message (their qd is NaN until
-    `fill_velocities`), and the chunk's rejections. Damaged data raises BagError."""
-    store = typestore(cdr)
-    decode = _DECODERS.setdefault(tuple(joint_names), JointStateDecoder(joint_names))
-    rejections = Rejections()
-    n, size = len(joint_names), len(raws)
-    stamps = np.empty(size, dtype=np.int64)
-    seconds = np.empty(size)
-    q, qd = np.empty((size, n)), np.full((size, n), np.nan)
-    given = np.ones(size, dtype=bool)
-    fill = 0
-    for raw in raws:
-        try:
-            msg = deserialize_raw(store, raw, JOINT_STATE_TYPE, cdr)
-        except Exception as exc:
-            raise damaged(path, exc) from None
-        try:
-            stamps[fill], q[fill], velocity, seconds[fill] = decode(msg)
-        except decode.error as exc:
-            rejections.add(exc)
-            continue
-        if velocity is None:
-            given[fill] = False
-        else:
-            qd[fill] = velocity
-        fill += 1
-    return SampleChunk(stamps[:fill], q[:fill], qd[:fill], given[:fill], 0,
-                       dict(rejections.counts), rejections.last, seconds[:fill],
-                       rejections.first)
-
-
-def fill_velocities(estimator, chunk):
-    """Run the node's VelocityEstimator over a decoded chunk in order: rows without message
-    velocities get the estimate; a chunk with velocities throughout only moves the
-    estimator's state to its last sample (what updating with every row would leave)."""
-    if not len(chunk):
-        return
-    if chunk.qd_from_message.all():
-        estimator.update(chunk.q[-1], chunk.qd[-1], chunk.seconds[-1])
-        return
-    for k in range(len(chunk)):
-        given = chunk.qd_from_message[k]
-        chunk.qd[k], _ = estimator.update(chunk.q[k], chunk.qd[k] if given else None,
-                                          chunk.seconds[k])

@@ -38,10 +38,10 @@ struct Input {
   const char* name;
   std::optional<Array> array;
   py::ssize_t width;
-  py::ssize_t rows = 0;       // 0: one sample given as (width,)
+  py::ssize_t rows = -1;      // -1: one sample given as (width,)
   bool given() const { return array.has_value(); }
   const double* data() const { return array ? array->data() : nullptr; }
-  std::size_t count() const { return rows == 0 ? 1 : static_cast<std::size_t>(rows); }
+  std::size_t count() const { return rows < 0 ? 1 : static_cast<std::size_t>(rows); }
 };
 
 void check_shape(Input& in) {
@@ -54,7 +54,7 @@ void check_shape(Input& in) {
                           std::to_string(in.width) + ",) or (N, " + std::to_string(in.width) +
                           "), got " + shape_text(a));
   }
-  in.rows = a.ndim() == 1 ? 0 : a.shape(0);
+  in.rows = a.ndim() == 1 ? -1 : a.shape(0);
   const double* p = a.data();
   for (py::ssize_t k = 0; k < a.size(); ++k) {
     if (!std::isfinite(p[k])) {
@@ -86,10 +86,15 @@ class PyModel {
                        {"gravity", gravity, 3}, {"base_twist", base_twist, 6},
                        {"base_accel", base_accel, 6}};
     if (!q || !qd) throw py::value_error("q and qd are required");
+    for (Input& in : inputs) check_shape(in);
+    // N from the batched inputs (a batch may be empty); 1 when every input is one sample
     std::size_t samples = 1;
-    for (Input& in : inputs) {
-      check_shape(in);
-      samples = std::max(samples, in.count());
+    bool batched = false;
+    for (const Input& in : inputs) {
+      if (in.given() && in.rows >= 0 && in.count() != 1) {
+        samples = batched ? std::max(samples, in.count()) : in.count();
+        batched = true;
+      }
     }
     for (Input& in : inputs) {
       if (in.given() && in.count() != 1 && in.count() != samples) {
@@ -97,8 +102,8 @@ class PyModel {
                               " samples, expected 1 or " + std::to_string(samples));
       }
     }
-    const bool single = inputs[0].rows == 0;
-    if (single && samples > 1) {
+    const bool single = inputs[0].rows < 0;
+    if (single && batched && samples != 1) {
       throw py::value_error("q is one sample but another input has " + std::to_string(samples) +
                             " samples: give q as (N, n)");
     }

@@ -1,0 +1,195 @@
+"""The one replay pipeline: read -> decode -> sequence -> evaluate -> (write), the same in every
+mode, in chunks (bounded memory whatever the bag's size).
+
+- read: the serialized JointStates of the bag, in log-time order (this process);
+- decode: each chunk's messages on their own (`samples.decode_raw`) — in worker processes;
+- sequence: the node's per-message state, in order (`samples.Sequencer`: velocity estimates,
+  locked joints, running indices) — in this process, cheap;
+- produce: the model on each chunk in one batch per stretch of equal locked-joint values, and
+  what the caller asked for: the per-sample scalar columns (CSV, plot, `check`), CSV text, the
+  live node's messages, serialized — in worker processes;
+- the results come back in order, at most `window` chunks in flight per stage.
+With one worker every stage runs in this process (a pool costs more than it saves on a short
+bag). Every sample is evaluated by the same routine whatever the chunking or the number of
+workers, so the results are the same bits.
+
+CSV columns are the keys of `uwarm_manip.model.outputs` ('kinematic/measure',
+'water/scaled/measure', ...): a CSV column, a diagnostics key and a topic name say the same.
+"""
+import multiprocessing
+import sys
+from collections import deque
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from typing import List, Optional, Tuple
+
+import numpy as np
+
+from ..model.evaluation import evaluate
+from ..model.outputs import FLAG, KEYS, SCALARS, scalar_columns
+from .samples import Sequencer, decode_raw, folded_arm
+
+CSV_FLOAT = '%.12g'       # 12 significant digits: far below the model's own accuracy
+
+
+@dataclass(frozen=True)
+class Products:
+    """What to produce per chunk: csv text, the node's messages (with markers on samples whose
+    bag-wide index is a multiple of `every`, for the node output `config`), for the water
+    `current` (m/s, base frame; None: the arm file's)."""
+    csv: bool = False
+    messages: bool = False
+    every: int = 1
+    current: Optional[Tuple[float, float, float]] = None
+    config: object = None
+
+
+@dataclass
+class ChunkResult:
+    """stamp_ns (N,), columns (key -> (N,) of every output scalar), csv_text or None, messages
+    as (topic, stamp_ns, serialized CDR bytes) in publication order."""
+    first_index: int
+    stamp_ns: np.ndarray
+    columns: dict
+    csv_text: Optional[str]
+    messages: List[Tuple[str, int, bytes]]
+
+
+def csv_header(joint_names):
+    return (['stamp'] + [f'q/{name}' for name in joint_names]
+            + [f'qd/{name}' for name in joint_names] + list(KEYS))
+
+
+def stamp_text(stamp_ns):
+    """Integer nanoseconds -> exact decimal seconds text ('1700000000.012345678')."""
+    return [f'{s // 1_000_000_000}.{s % 1_000_000_000:09d}' for s in stamp_ns.tolist()]
+
+
+def csv_rows(stamp_ns, q, qd, columns):
+    """CSV text (no header) of one chunk: stamp, q, qd, every measure; flags 0/1, an undefined
+    optional value (NaN) as an empty cell."""
+    values = np.column_stack([q, qd] + [np.asarray(columns[s.key], dtype=float)
+                                        for s in SCALARS])
+    kinds = [CSV_FLOAT] * (2 * q.shape[1]) + ['%d' if s.kind == FLAG else CSV_FLOAT
+                                               for s in SCALARS]
+    line = '%s,' + ','.join(kinds) + '\n'
+    text = ''.join(line % ((stamp,) + tuple(row))
+                   for stamp, row in zip(stamp_text(stamp_ns), values.tolist()))
+    return text.replace(',nan', ',')      # inputs are finite: only optional values are NaN
+
+
+def produce(arm, chunk, products):
+    """The model on one SampleChunk and what `products` asks for."""
+    if not len(chunk):                       # every message of the chunk was rejected
+        return ChunkResult(chunk.first_index, chunk.stamp_ns, {key: np.zeros(0) for key in KEYS},
+                           '' if products.csv else None, [])
+    parts = []
+    for start, stop, values in chunk.runs():
+        part = slice(start, stop)
+        evaluation = evaluate(folded_arm(arm, values), chunk.q[part], chunk.qd[part],
+                              current=products.current)
+        parts.append((evaluation, scalar_columns(evaluation), start))
+    columns = (parts[0][1] if len(parts) == 1 else
+               {key: np.concatenate([p[1][key] for p in parts]) for key in parts[0][1]})
+    text = csv_rows(chunk.stamp_ns, chunk.q, chunk.qd, columns) if products.csv else None
+    messages = ([m for evaluation, _, start in parts
+                 for m in node_messages(evaluation, chunk, products, start)]
+                if products.messages else [])
+    return ChunkResult(chunk.first_index, chunk.stamp_ns, columns, text, messages)
+
+
+def node_messages(evaluation, chunk, products, offset=0):
+    """The live node's messages for every sample of `evaluation` (rows `offset`... of the
+    chunk), serialized with rclpy. rclpy and the message packages are imported here: only
+    the MCAP output needs them, and a replay without it starts its workers without them."""
+    from builtin_interfaces.msg import Time
+    from rclpy.serialization import serialize_message
+
+    from ..ros.messages import MonitorStatus, build_messages
+    out = []
+    for k in range(evaluation.q.shape[0]):
+        row = offset + k
+        stamp_ns = int(chunk.stamp_ns[row])
+        index = chunk.first_index + row
+        stamp = Time(sec=stamp_ns // 1_000_000_000, nanosec=stamp_ns % 1_000_000_000)
+        status = MonitorStatus(
+            received=index + 1, rejected=chunk.rejections, last_rejection=chunk.last_rejection,
+            velocity_source='message' if chunk.qd_from_message[row] else 'finite_difference')
+        for topic, msg in build_messages(evaluation.sample(k), stamp, products.config, status,
+                                         markers=index % products.every == 0):
+            out.append((topic, stamp_ns, serialize_message(msg)))
+    return out
+
+
+# ---------------------------------------------------------------- the stages
+
+_WORKER = {}
+
+
+def _init_worker(arm, source_args):
+    _WORKER['arm'], _WORKER['source'] = arm, source_args
+
+
+def _decode(raws, source_args=None):
+    joint_names, locked, path, cdr = source_args or _WORKER['source']
+    return decode_raw(raws, joint_names, locked, path, cdr)
+
+
+def _produce(chunk, products, arm=None):
+    return produce(arm or _WORKER['arm'], chunk, products)
+
+
+class Stages:
+    """Runs a stage's function on items in order: in this process for one worker, else in a
+    process pool (`fork` where it is safe: not from a process that may run DDS threads, i.e.
+    rclpy is loaded; else `forkserver`) with at most `window` (default 2 x workers) items in
+    flight per stage. Use as a context manager."""
+
+    def __init__(self, arm, source_args, workers, window=None):
+        self.arm, self.source_args = arm, source_args
+        self.pool = None
+        self.window = window or 2 * workers
+        if workers > 1:
+            methods = multiprocessing.get_all_start_methods()
+            method = 'fork' if 'fork' in methods and 'rclpy' not in sys.modules else None
+            if method is None and 'forkserver' in methods:
+                method = 'forkserver'
+            self.pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context(method),
+                                            initializer=_init_worker,
+                                            initargs=(arm, source_args))
+
+    def decode(self, raw_chunks):
+        if self.pool is None:
+            return (_decode(raws, self.source_args) for raws in raw_chunks)
+        return self._ordered(_decode, ((raws,) for raws in raw_chunks))
+
+    def produce(self, chunks, products):
+        if self.pool is None:
+            return (_produce(chunk, products, self.arm) for chunk in chunks)
+        return self._ordered(_produce, ((chunk, products) for chunk in chunks))
+
+    def _ordered(self, func, argument_tuples):
+        pending = deque()
+        for arguments in argument_tuples:
+            pending.append(self.pool.submit(func, *arguments))
+            if len(pending) >= self.window:
+                yield pending.popleft().result()
+        while pending:
+            yield pending.popleft().result()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        if self.pool is not None:
+            self.pool.shutdown(wait=True, cancel_futures=True)
+
+
+def results(source, arm, products, workers, sequencer=None):
+    """ChunkResults of every JointState of `source` (a JointStateSource) for `arm`, in order.
+    `sequencer` (a samples.Sequencer, made here when None) ends with the rejection counts."""
+    sequencer = sequencer or Sequencer(arm.dof, arm.locked)
+    source_args = (arm.joint_state_names, arm.locked, source.path, source.cdr)
+    with Stages(arm, source_args, workers) as stages:
+        chunks = (sequencer(decoded) for decoded in stages.decode(source.raw_chunks()))
+        yield from stages.produce(chunks, products)

@@ -1,0 +1,249 @@
+"""JointState samples of a bag exactly as the live node sees them, in two steps.
+
+1. `decode_*`: each message on its own, in any process — validated by the node's
+   `joint_state_to_sample` (extra joints such as a gripper ignored; messages the node would
+   reject skipped and counted per reason), q and, when the message has them, qd in the arm's
+   joint order, the stamp, and the locked joints' values the message carries.
+2. `Sequencer`: the chunks in log-time order, with the node's per-message state — the
+   finite-difference velocity of messages without velocities (`VelocityEstimator`), the locked
+   joints' values kept from message to message, the running sample index and rejection counts.
+
+Stamps: the JointState header stamp, kept as integer nanoseconds (`stamp_ns`) for output and as
+the node's float seconds (`sec + nanosec * 1e-9`) for velocity differencing.
+"""
+import math
+from collections import Counter
+from dataclasses import dataclass, field
+from typing import Optional
+
+import numpy as np
+
+from ..inputs.joint_states import JointStateError, VelocityEstimator, joint_state_to_sample
+from .source import JOINT_STATE_TYPE, damaged, deserialize_raw, typestore
+
+
+@dataclass
+class Rejections:
+    """Messages skipped because the node would reject them: counts per reason, the first and
+    the last problem seen (for the summary line and the diagnostics)."""
+    counts: Counter = field(default_factory=Counter)
+    first: str = ''
+    last: str = ''
+
+    def add(self, error):
+        if not self.counts:
+            self.first = str(error)
+        self.last = str(error)
+        self.counts[error.reason] += 1
+
+    def merge(self, other):
+        """Add the rejections counted elsewhere (a later stretch of the same bag)."""
+        if not other.counts:
+            return
+        if not self.counts:
+            self.first = other.first
+        self.last = other.last
+        self.counts.update(other.counts)
+
+    @property
+    def total(self):
+        return sum(self.counts.values())
+
+    def summary(self):
+        parts = ', '.join(f'{n} {reason}' for reason, n in sorted(self.counts.items()))
+        return f'{self.total} JointState message(s) skipped ({parts}); first: {self.first}'
+
+
+class JointStateDecoder:
+    """JointState message -> (stamp_ns, q, qd or None, stamp seconds) exactly as the node
+    validates it, with a fast path for the common case (the same joint-name list as the
+    previous message, already validated), and the values the message carries for the arm's
+    locked joints (`locked`: its LockedJoints; NaN for one not carried or not finite; clamped
+    into the joint's limits as the node's LockedJointReader does).
+
+    The fast path only skips work whose outcome is known: names already validated by
+    `joint_state_to_sample`, array lengths equal, values finite; anything else goes through
+    `joint_state_to_sample` itself, so both paths return and reject the same things.
+    """
+
+    def __init__(self, joint_names, locked=()):
+        self.joint_names = tuple(joint_names)
+        self.locked = tuple(locked)
+        self._names = None          # last validated name list (a list, compared with ==)
+        self._index = None
+        self._locked_index = ()
+
+    def __call__(self, msg):
+        names = msg.name
+        stamp = msg.header.stamp
+        q = qd = None
+        if names == self._names and len(msg.position) == len(names):
+            position = np.asarray(msg.position, dtype=float)[self._index]
+            nvel = len(msg.velocity)
+            if np.isfinite(position).all() and nvel in (0, len(names)) \
+                    and len(msg.effort) in (0, len(names)):
+                velocity = None
+                if nvel:
+                    velocity = np.asarray(msg.velocity, dtype=float)[self._index]
+                    if not np.isfinite(velocity).all():
+                        position = None
+                if position is not None:
+                    q, qd = position, velocity
+        if q is None:
+            q, qd, _ = joint_state_to_sample(msg, self.joint_names)
+            self._names = list(names)
+            lookup = {name: k for k, name in enumerate(self._names)}
+            self._index = np.array([lookup[n] for n in self.joint_names], dtype=np.intp)
+            self._locked_index = tuple(lookup.get(j.state_name) for j in self.locked)
+        seconds = stamp.sec + stamp.nanosec * 1e-9     # the node's time_to_seconds
+        return stamp.sec * 1_000_000_000 + stamp.nanosec, q, qd, seconds
+
+    def locked_values(self, msg):
+        """The locked joints' values `msg` carries (clamped), NaN where it carries none."""
+        position = msg.position
+        return [joint.clamp(position[k]) if k is not None and k < len(position)
+                and math.isfinite(position[k]) else math.nan
+                for joint, k in zip(self.locked, self._locked_index)]
+
+
+@dataclass
+class Decoded:
+    """One chunk's accepted messages, each on its own: stamp_ns (N,) int64, seconds (N,) the
+    node's float stamps, q (N, n), qd (N, n) (NaN rows where `qd_given` is False: the message
+    had no velocities), locked (N, k) the locked joints' carried values (NaN: not carried) or
+    None for an arm without locked joints, rejections of the chunk, accepted (N,) the index of
+    each accepted message among the chunk's messages."""
+    stamp_ns: np.ndarray
+    seconds: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qd_given: np.ndarray
+    locked: Optional[np.ndarray]
+    rejections: Rejections
+    accepted: np.ndarray
+
+    def __len__(self):
+        return len(self.stamp_ns)
+
+
+def decode_messages(messages, joint_names, locked=()):
+    """Deserialized JointState messages -> Decoded."""
+    decode = JointStateDecoder(joint_names, locked)
+    rejections = Rejections()
+    stamps, seconds, q, qd, given, carried, accepted = [], [], [], [], [], [], []
+    n = len(joint_names)
+    for index, msg in enumerate(messages):
+        try:
+            stamp, position, velocity, second = decode(msg)
+        except JointStateError as exc:
+            rejections.add(exc)
+            continue
+        accepted.append(index)
+        stamps.append(stamp)
+        seconds.append(second)
+        q.append(position)
+        given.append(velocity is not None)
+        qd.append(velocity if velocity is not None else np.full(n, np.nan))
+        if locked:
+            carried.append(decode.locked_values(msg))
+    return Decoded(np.array(stamps, dtype=np.int64), np.array(seconds, dtype=float),
+                   np.array(q, dtype=float).reshape(-1, n), np.array(qd, dtype=float).reshape(-1, n),
+                   np.array(given, dtype=bool),
+                   np.array(carried, dtype=float).reshape(-1, len(locked)) if locked else None,
+                   rejections, np.array(accepted, dtype=np.intp))
+
+
+def decode_raw(raws, joint_names, locked, path, cdr=True):
+    """Serialized JointStates (CDR, or ROS 1 when not `cdr`) -> Decoded; damaged data raises
+    BagReadError naming the bag."""
+    store = typestore(cdr)
+
+    def messages():
+        for raw in raws:
+            try:
+                yield deserialize_raw(store, raw, JOINT_STATE_TYPE, cdr)
+            except Exception as exc:
+                raise damaged(path, exc) from None
+    return decode_messages(messages(), joint_names, locked)
+
+
+@dataclass
+class SampleChunk:
+    """Consecutive accepted samples in the node's order: stamp_ns (N,) int64 header stamps,
+    q, qd (N, n) in the arm's joint order (rad | m, rad/s | m/s), qd_from_message (N,) bool
+    (False: the node's finite-difference estimate), first_index the running index of row 0
+    among all accepted samples of the bag, rejections / last_rejection the skip counts and the
+    last problem up to the end of this chunk, locked (N, k) the arm's locked joint values per
+    sample (None without locked joints)."""
+    stamp_ns: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qd_from_message: np.ndarray
+    first_index: int
+    rejections: dict = field(default_factory=dict)
+    last_rejection: str = ''
+    locked: Optional[np.ndarray] = None
+
+    def __len__(self):
+        return len(self.stamp_ns)
+
+    def runs(self):
+        """See `locked_runs`."""
+        return locked_runs(self.locked, len(self))
+
+
+class Sequencer:
+    """Decoded chunks, in log-time order -> SampleChunks: the node's velocity estimate for
+    messages without velocities, the locked joints' values kept from message to message (a
+    joint a message does not carry keeps its last value, from the arm's locked values at the
+    start), the running sample index and rejection counts (`rejections`)."""
+
+    def __init__(self, dof, locked=()):
+        self.estimator = VelocityEstimator(dof)
+        self._locked = np.array([j.value for j in locked], dtype=float)
+        self.index = 0
+        self.rejections = Rejections()
+
+    def __call__(self, decoded):
+        self.rejections.merge(decoded.rejections)
+        qd = decoded.qd
+        if len(decoded) and decoded.qd_given.all():
+            # every row carries its velocity: the estimator only moves to the last sample
+            self.estimator.update(decoded.q[-1], qd[-1], decoded.seconds[-1])
+        elif len(decoded):
+            qd = qd.copy()
+            for k in range(len(decoded)):
+                given = decoded.qd_given[k]
+                qd[k], _ = self.estimator.update(decoded.q[k], qd[k] if given else None,
+                                                 decoded.seconds[k])
+        locked = None
+        if decoded.locked is not None:
+            locked = decoded.locked.copy()
+            for k in range(len(locked)):          # carry the last value where none came
+                row = locked[k]
+                missing = np.isnan(row)
+                row[missing] = self._locked[missing]
+                self._locked = row
+        chunk = SampleChunk(decoded.stamp_ns, decoded.q, qd, decoded.qd_given, self.index,
+                            dict(self.rejections.counts), self.rejections.last, locked)
+        self.index += len(decoded)
+        return chunk
+
+
+def locked_runs(locked, count):
+    """(start, stop, values) of the stretches of equal rows of `locked` ((N, k) locked-joint
+    values per sample; values a tuple); one stretch (0, count, None) when `locked` is None."""
+    if locked is None or not count:
+        yield 0, count, None
+        return
+    change = np.flatnonzero(np.any(locked[1:] != locked[:-1], axis=1)) + 1
+    edges = [0, *change.tolist(), count]
+    for start, stop in zip(edges[:-1], edges[1:]):
+        yield start, stop, tuple(locked[start].tolist())
+
+
+def folded_arm(arm, values):
+    """`arm` with its locked joints at `values` (a row of locked_runs; None = as it is)."""
+    if values is None:
+        return arm
+    return arm.with_locked({j.name: v for j, v in zip(arm.locked, values)})

@@ -21,7 +21,8 @@ import yaml
 
 from uwarm_manip import DescriptionError
 from uwarm_manip.ros.errors import ParameterError
-from uwarm_manip.ros.node import URDF_PARAMETERS, ManipulabilityMonitor
+from uwarm_manip.ros.arm_parameters import URDF_PARAMETERS
+from uwarm_manip.ros.node import ManipulabilityMonitor
 from uwarm_manip.ros.parameters import PARAMETERS
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))

@@ -23,6 +23,7 @@ from uwarm_manip.inputs.joint_states import (JointStateError, VelocityEstimator,
 from uwarm_manip.ros.markers import (FLAT_THICKNESS_M, quaternion_to_rotation,
                                      rotation_to_quaternion, zonogon_polygon, zonotope_triangles)
 from uwarm_manip.ros.messages import (MonitorStatus, build_messages, diagnostic_level,
+                                      diagnostics_message, marker_message, measure_messages,
                                       stale_messages)
 from uwarm_manip.ros.topics import DIAGNOSTICS_TOPIC, OutputConfig, output_topics
 
@@ -181,14 +182,14 @@ def test_output_topics_and_order(rov):
     assert [t for t, _ in built] == list(topics)
     no_markers = build_messages(evaluation, STAMP, config, MonitorStatus(), markers=False)
     assert [t for t, _ in no_markers] == list(topics)[:-1]
-    # The node publishes the measures first, then builds the rate-limited rest: the two parts
-    # are exactly the whole.
-    measures = build_messages(evaluation, STAMP, config, MonitorStatus(), markers=False,
-                              diagnostics=False)
-    rest = build_messages(evaluation, STAMP, config, MonitorStatus(), measures=False)
-    assert [t for t, _ in measures] == list(topics)[:-2]
-    assert [t for t, _ in rest] == list(topics)[-2:]
-    assert [m for _, m in measures + rest][:-2] == [m for _, m in built][:-2]
+    # The node publishes the measures first, then builds the rate-limited rest with one builder
+    # per kind: the parts are exactly the whole.
+    level, text = diagnostic_level(evaluation, config)
+    parts = (measure_messages(evaluation, config)
+             + [diagnostics_message(evaluation, STAMP, config, MonitorStatus(), level, text),
+                marker_message(evaluation, STAMP, config)])
+    assert [t for t, _ in parts] == list(topics)
+    assert [m for _, m in parts] == [m for _, m in built]
 
 
 @pytest.mark.parametrize('kwargs, text', [

@@ -401,7 +401,7 @@ def test_rate_change_at_runtime_keeps_publishing(ros):
     _, monitor, probe = ros
     assert monitor.set_parameters([Parameter('rate_hz', value=20)])[0].successful   # an int
     try:
-        assert monitor.settings.rate_hz == 20.0 and monitor._loop._period == 0.05
+        assert monitor.settings.rate_hz == 20.0 and monitor.loop.period == 0.05
         diag = publish_and_wait(ros, list(monitor.arm.joint_names), Q, QD, settle=0.1)
         assert diag is not None
         assert_published_equal(probe, evaluate(monitor.arm, Q, QD, current=monitor.water_current))
@@ -458,7 +458,7 @@ def test_tick_wait_and_cpu_affinity_at_runtime(ros):
         diag = publish_and_wait(ros, names, Q, QD)
         assert diag is not None
         assert_published_equal(probe, evaluate(monitor.arm, Q, QD, current=monitor.water_current))
-        assert os.sched_getaffinity(monitor._loop._thread.native_id) == {cpu}
+        assert os.sched_getaffinity(monitor.loop.thread_id) == {cpu}
         for name, bad in (('tick_wait', 'busy'), ('tick_wait', 3), ('cpu_affinity', -2),
                           ('cpu_affinity', os.cpu_count()), ('cpu_affinity', 1.0),
                           ('cpu_affinity', True), ('cpu_affinity', 'any')):
@@ -471,25 +471,30 @@ def test_tick_wait_and_cpu_affinity_at_runtime(ros):
                                        Parameter('cpu_affinity', value=-1)])[0].successful
     diag = publish_and_wait(ros, names, Q, 0.5 * QD)
     assert diag is not None and values_of(diag)['qd'] == json.dumps((0.5 * QD).tolist())
-    assert os.sched_getaffinity(monitor._loop._thread.native_id) == os.sched_getaffinity(0)
+    assert os.sched_getaffinity(monitor.loop.thread_id) == os.sched_getaffinity(0)
 
 
 def test_markers_are_built_only_while_someone_subscribes(ros, monkeypatch):
     import uwarm_manip.ros.node as node_module
     executor, monitor, probe = ros
     names = list(monitor.arm.joint_names)
-    built = []
-    original = node_module.build_messages
+    built = []                  # per tick: False, and True where markers were built
+    ticks, markers = node_module.measure_messages, node_module.marker_message
 
-    def recording(*args, **kwargs):
-        built.append(kwargs.get('markers'))
-        return original(*args, **kwargs)
+    def tick(*args, **kwargs):
+        built.append(False)
+        return ticks(*args, **kwargs)
 
-    monkeypatch.setattr(node_module, 'build_messages', recording)
+    def marker(*args, **kwargs):
+        built[-1] = True
+        return markers(*args, **kwargs)
+
+    monkeypatch.setattr(node_module, 'measure_messages', tick)
+    monkeypatch.setattr(node_module, 'marker_message', marker)
     marker_subscription = next(s for s in probe.subscriptions if s.topic_name == MARKERS)
     probe.destroy_subscription(marker_subscription)
     try:
-        spin_until(executor, lambda: monitor._marker_publisher.get_subscription_count() == 0,
+        spin_until(executor, lambda: monitor.publishing.markers.get_subscription_count() == 0,
                    what='the marker subscription gone')
         probe.clear()
         assert publish_and_wait(ros, names, Q, QD) is not None
@@ -497,7 +502,7 @@ def test_markers_are_built_only_while_someone_subscribes(ros, monkeypatch):
     finally:
         probe.create_subscription(MarkerArray, MARKERS,
                                   lambda msg: probe.received[MARKERS].append(msg), 100)
-        spin_until(executor, lambda: monitor._marker_publisher.get_subscription_count() == 1,
+        spin_until(executor, lambda: monitor.publishing.markers.get_subscription_count() == 1,
                    what='the marker subscription back')
     built.clear()
     assert publish_and_wait(ros, names, Q, 0.9 * QD) is not None

@@ -253,31 +253,43 @@ def _check_sample(evaluation, config):
                          f'{"".join(evaluation.task_space)}')
 
 
-def _measure_messages(evaluation, config):
-    """Float64 messages of the configured scalars; an undefined optional value (NaN) is not
-    published."""
+def measure_messages(evaluation, config):
+    """[(topic, std_msgs/Float64)] of the configured scalars of one state; an undefined
+    optional value (NaN) is not published."""
+    _check_sample(evaluation, config)
     scalars = config.topic_scalars
     return [(scalar_topic(config, scalar.key), Float64(data=float(value)))
             for scalar, value in zip(scalars, scalar_values(evaluation, scalars).tolist())
             if value == value]
 
 
-def build_messages(evaluation, stamp, config, status, markers=True, diagnostics=True,
-                   measures=True):
-    """[(topic, message)] for one tick, in `output_topics` order; `stamp` (builtin_interfaces
-    Time, the JointState stamp) goes into the diagnostics and marker headers. markers=False /
-    diagnostics=False leave out the MarkerArray / the DiagnosticArray (rate-limited outputs);
-    measures=False the Float64 measures (the node publishes those first, then builds the
-    rest). `status` (MonitorStatus) is only read for the diagnostics."""
+def diagnostics_message(evaluation, stamp, config, status, level, text):
+    """(/diagnostics, DiagnosticArray) of one state with its `level` and `text` (from
+    `diagnostic_level`), stamped with the JointState `stamp`, with the input bookkeeping
+    `status` (MonitorStatus)."""
     _check_sample(evaluation, config)
-    out = _measure_messages(evaluation, config) if measures else []
-    if diagnostics:
-        level, message = diagnostic_level(evaluation, config)
-        values = [('stamp', time_to_seconds(stamp)), ('level', LEVEL_NAMES[level])]
-        values += _evaluation_values(evaluation) + _status_values(status)
-        out.append((DIAGNOSTICS_TOPIC, _diagnostics(stamp, config, level, message, values)))
+    values = [('stamp', time_to_seconds(stamp)), ('level', LEVEL_NAMES[level])]
+    values += _evaluation_values(evaluation) + _status_values(status)
+    return DIAGNOSTICS_TOPIC, _diagnostics(stamp, config, level, text, values)
+
+
+def marker_message(evaluation, stamp, config):
+    """(~/ellipsoids, MarkerArray) of one state (see `marker_array`)."""
+    _check_sample(evaluation, config)
+    return markers_topic(config), marker_array(evaluation, stamp, config)
+
+
+def build_messages(evaluation, stamp, config, status, markers=True):
+    """Every message of one tick in `output_topics` order, as the node publishes them when its
+    rate limits let everything out (the bag tools write exactly these): the measures, the
+    diagnostics (`status`: MonitorStatus) and, with `markers`, the MarkerArray; `stamp`
+    (builtin_interfaces/Time) is the JointState stamp."""
+    _check_sample(evaluation, config)
+    level, text = diagnostic_level(evaluation, config)
+    out = measure_messages(evaluation, config)
+    out.append(diagnostics_message(evaluation, stamp, config, status, level, text))
     if markers:
-        out.append((markers_topic(config), marker_array(evaluation, stamp, config)))
+        out.append(marker_message(evaluation, stamp, config))
     return out
 
 

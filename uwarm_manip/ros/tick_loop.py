@@ -63,6 +63,16 @@ class TickLoop:
         self._thread = threading.Thread(target=self._run, name=f'{owner.get_name()}_tick',
                                         daemon=True)
 
+    @property
+    def period(self):
+        """The tick period, s (1 / rate_hz)."""
+        return self._period
+
+    @property
+    def thread_id(self):
+        """The tick thread's native (kernel) id, e.g. for os.sched_getaffinity."""
+        return self._thread.native_id
+
     def busy_s(self):
         """Busy time of the last (up to BUSY_HISTORY) ticks, s."""
         return self._busy[:min(self.ticks, BUSY_HISTORY)].copy()

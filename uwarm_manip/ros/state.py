@@ -1,0 +1,118 @@
+"""What the monitor knows of its inputs between ticks (no rclpy: message objects are only read).
+
+JointStates are validated and turned into samples as the bag tools do (`inputs.joint_states`):
+joints matched by their JointState names, a finite-difference velocity where a message has
+none, the arm folded again when a locked joint's value changes; rejected messages are counted
+per reason. The water current comes from the `water_current` topic when one arrived (else the
+parameter). Times: `received_s` on time.monotonic() (staleness), `received_ns` on the system
+clock (latency), stamps as the messages carry them.
+"""
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..inputs.joint_states import (REJECT_REASONS, JointStateError, LockedJointReader,
+                                   VelocityEstimator, joint_state_to_sample)
+from .messages import MonitorStatus
+
+
+@dataclass
+class Sample:
+    """The latest accepted JointState as a model state: q, qd (rad | m, rad/s | m/s), its
+    stamp (builtin_interfaces/Time), arrival at this process (system time, ns) and when it was
+    taken (time.monotonic(), s)."""
+    q: np.ndarray
+    qd: np.ndarray
+    stamp: object
+    received_ns: int
+    received_s: float
+
+
+class MonitorState:
+    """Input bookkeeping of one monitor for `arm`. `warn(text)` reports a rejected input (the
+    node logs it, throttled). `dirty` is set by every new input and by `touch()` (new
+    settings), cleared by `take()`."""
+
+    def __init__(self, arm, warn):
+        self.arm = arm
+        self._warn = warn
+        self._velocity = VelocityEstimator(arm.dof)
+        # Locked joints (a gripper's jaw) the JointState may carry: the arm is folded again only
+        # when one of their values changes (Arm.with_locked, cached by value).
+        self._locked = LockedJointReader(arm.locked) if arm.locked else None
+        self.latest = None
+        self.dirty = False
+        self.current_from_topic = None     # m/s, base frame; overrides the parameter
+        self.received = 0
+        self.rejected = {reason: 0 for reason in REJECT_REASONS}
+        self.last_rejection = ''
+        self.velocity_source = 'message'
+        self.rejected_current = 0
+        self._started = time.monotonic()
+
+    def take_joint_state(self, msg, received_ns):
+        """One JointState (received_ns: its arrival, system time ns)."""
+        received_s = time.monotonic()
+        try:
+            q, qd, stamp_s = joint_state_to_sample(msg, self.arm.joint_state_names)
+        except JointStateError as exc:
+            self.rejected[exc.reason] += 1
+            self.last_rejection = str(exc)
+            self._warn(f'rejected JointState ({sum(self.rejected.values())} so far): {exc}')
+            return
+        if self._locked is not None:
+            values = self._locked.update(msg)
+            if values is not None:
+                self.arm = self.arm.with_locked(values)
+        qd, self.velocity_source = self._velocity.update(q, qd, stamp_s)
+        self.received += 1
+        self.latest = Sample(q, qd, msg.header.stamp, received_ns, received_s)
+        self.dirty = True
+
+    def take_current(self, msg):
+        """One geometry_msgs/Vector3Stamped water current (m/s, in the arm's base frame)."""
+        vector = np.array([msg.vector.x, msg.vector.y, msg.vector.z])
+        frame = msg.header.frame_id
+        problem = None
+        if not np.all(np.isfinite(vector)):
+            problem = 'vector has NaN or infinite components'
+        elif frame and frame != self.arm.base_frame:
+            problem = (f'header.frame_id {frame!r} is not the arm base frame '
+                       f'{self.arm.base_frame!r} (no tf lookup is done)')
+        if problem:
+            self.rejected_current += 1
+            self._warn(f'rejected water_current: {problem}')
+            return
+        self.current_from_topic = vector
+        self.dirty = True
+
+    def fresh(self, now, stale_timeout_s):
+        """The latest sample, or None when there is none taken within `stale_timeout_s` of
+        `now` (time.monotonic())."""
+        sample = self.latest
+        if sample is None or now - sample.received_s > stale_timeout_s:
+            return None
+        return sample
+
+    def touch(self):
+        self.dirty = True
+
+    def take(self):
+        """True once per new input (or new settings) since the last call."""
+        dirty, self.dirty = self.dirty, False
+        return dirty
+
+    def water_current(self, parameter):
+        """The water current in use (m/s, base frame): the topic's if any, else `parameter`."""
+        return self.current_from_topic if self.current_from_topic is not None else parameter
+
+    def status(self, now):
+        """The MonitorStatus reported in the diagnostics (now: time.monotonic())."""
+        last = self.latest.received_s if self.latest is not None else self._started
+        return MonitorStatus(received=self.received, rejected=dict(self.rejected),
+                             last_rejection=self.last_rejection,
+                             velocity_source=self.velocity_source,
+                             current_source='parameter' if self.current_from_topic is None
+                             else 'topic',
+                             rejected_current=self.rejected_current, age_s=now - last)

@@ -14,7 +14,8 @@ $(STAMP): requirements.txt requirements-test.txt requirements-build.txt setup.py
 	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.txt -r requirements-test.txt -r requirements-build.txt
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
 	# setup.cfg puts console scripts in lib/uwarm_manip (where `ros2 run` looks); link them into bin.
-	for s in $(VENV)/lib/uwarm_manip/*; do ln -sf "$$(realpath $$s)" $(VENV)/bin/; done
+	# (A PEP 660 editable install, used once pyproject.toml exists, writes them to bin itself.)
+	for s in $(VENV)/lib/uwarm_manip/*; do [ ! -e "$$s" ] || ln -sf "$$(realpath $$s)" $(VENV)/bin/; done
 	touch $(STAMP)
 
 demo: $(STAMP)

@@ -9,7 +9,7 @@ CORE_SOURCES := $(wildcard uwarm_manip/model/core/src/*.cpp uwarm_manip/model/co
 
 venv: $(STAMP)
 
-$(STAMP): requirements.txt requirements-test.txt requirements-build.txt setup.py $(CORE_SOURCES)
+$(STAMP): requirements.txt requirements-test.txt requirements-build.txt setup.py uwarm_manip/model/build_info.py $(CORE_SOURCES)
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.txt -r requirements-test.txt -r requirements-build.txt
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .

@@ -5,6 +5,7 @@ Eigen and pybind11 are build dependencies only: the system's (Debian libeigen3-d
 pybind11-dev, rosdep keys eigen / pybind11-dev) when present, else the PyPI wheels cmeel-eigen
 and pybind11 (pyproject.toml's [build-system]; `make` installs them from requirements-build.txt).
 """
+import importlib.util
 import os
 import sys
 from glob import glob
@@ -12,8 +13,6 @@ from glob import glob
 from setuptools import find_packages, setup
 
 PACKAGE = 'uwarm_manip'
-CORE = os.path.join(PACKAGE, 'model', 'core')
-EIGEN_SIGNATURE = os.path.join('Eigen', 'Core')
 
 
 def share_tree(folder):
@@ -25,17 +24,15 @@ def share_tree(folder):
     return sorted(entries.items())
 
 
-def eigen_include():
-    """Eigen's include directory: the system's, else the cmeel-eigen wheel's (found through
-    sys.path, not sysconfig: under colcon sysconfig points at the install prefix)."""
-    candidates = [os.environ.get('EIGEN3_INCLUDE_DIR', ''), '/usr/include/eigen3',
-                  '/usr/local/include/eigen3']
-    candidates += [os.path.join(p, 'cmeel.prefix', 'include', 'eigen3') for p in sys.path]
-    for candidate in candidates:
-        if candidate and os.path.isfile(os.path.join(candidate, EIGEN_SIGNATURE)):
-            return candidate
-    sys.exit('uwarm_manip: Eigen 3.4 headers not found: install libeigen3-dev (rosdep key '
-             'eigen) or the PyPI wheel cmeel-eigen, or set EIGEN3_INCLUDE_DIR')
+def load_build_info():
+    """uwarm_manip/model/build_info.py, loaded by path (the package itself is not built yet):
+    the core's sources, Eigen lookup and flags, shared with the Makefile and the C++ tests."""
+    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), PACKAGE, 'model',
+                        'build_info.py')
+    spec = importlib.util.spec_from_file_location('uwarm_manip_build_info', path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
 def core_extension():
@@ -45,10 +42,15 @@ def core_extension():
         sys.exit('uwarm_manip: pybind11 not found: install python3-pybind11 / pybind11-dev '
                  '(rosdep key pybind11-dev) or the PyPI wheel pybind11')
     ParallelCompile('UWARM_BUILD_JOBS', default=0).install()     # 0: every core
+    info = load_build_info()
+    try:
+        include_dirs = info.include_dirs()
+    except LookupError as exc:
+        sys.exit(str(exc))
     return Pybind11Extension(
-        f'{PACKAGE}.model._core', sorted(glob(os.path.join(CORE, 'src', '*.cpp'))),
-        include_dirs=[os.path.join(CORE, 'include'), eigen_include()],
-        cxx_std=17, extra_compile_args=['-O3', '-g0'])
+        f'{PACKAGE}.model._core', [os.path.relpath(s) for s in info.sources(bindings=True)],
+        include_dirs=include_dirs, cxx_std=info.CXX_STD,
+        extra_compile_args=info.EXTRA_COMPILE_ARGS)
 
 
 setup(

@@ -1,0 +1,77 @@
+"""How the compiled core is built: its sources, the Eigen headers and the compiler flags, in one
+place for setup.py (the Python extension), C++ users and the C++ tests.
+
+Plain standard library, no package imports: setup.py loads this file by path before anything is
+built. `python3 uwarm_manip/model/build_info.py --cflags | --sources` prints what a C++ user
+passes to the compiler:
+
+    c++ $(python3 uwarm_manip/model/build_info.py --cflags) my_node.cpp \\
+        $(python3 uwarm_manip/model/build_info.py --sources) -o my_node
+"""
+import argparse
+import os
+import sys
+from glob import glob
+
+CORE = os.path.join(os.path.dirname(os.path.abspath(__file__)), 'core')
+INCLUDE = os.path.join(CORE, 'include')
+BINDINGS = 'bindings.cpp'                # the pybind11 module; everything else is plain C++
+EIGEN_SIGNATURE = os.path.join('Eigen', 'Core')
+EIGEN_MISSING = ('uwarm_manip: Eigen 3.4 headers not found: install libeigen3-dev (rosdep key '
+                 'eigen) or the PyPI wheel cmeel-eigen, or set EIGEN3_INCLUDE_DIR')
+CXX_STD = 17
+# setup.py's extra_compile_args (Pybind11Extension adds -std=c++17, Python's own CFLAGS -DNDEBUG).
+EXTRA_COMPILE_ARGS = ['-O3', '-g0']
+
+
+def eigen_include():
+    """Eigen's include directory: $EIGEN3_INCLUDE_DIR, the system's, else the cmeel-eigen
+    wheel's (found through sys.path, not sysconfig: under colcon sysconfig points at the
+    install prefix); None when there is none."""
+    candidates = [os.environ.get('EIGEN3_INCLUDE_DIR', ''), '/usr/include/eigen3',
+                  '/usr/local/include/eigen3']
+    candidates += [os.path.join(p, 'cmeel.prefix', 'include', 'eigen3') for p in sys.path]
+    for candidate in candidates:
+        if candidate and os.path.isfile(os.path.join(candidate, EIGEN_SIGNATURE)):
+            return candidate
+    return None
+
+
+def sources(bindings=False):
+    """The core's translation units (absolute paths, sorted); the pybind11 bindings only when
+    asked (setup.py's extension)."""
+    found = sorted(glob(os.path.join(CORE, 'src', '*.cpp')))
+    return [s for s in found if bindings or os.path.basename(s) != BINDINGS]
+
+
+def include_dirs():
+    """The public header's directory and Eigen's; LookupError when Eigen is missing."""
+    eigen = eigen_include()
+    if eigen is None:
+        raise LookupError(EIGEN_MISSING)
+    return [INCLUDE, eigen]
+
+
+def compile_flags():
+    """Flags of a standalone C++ build with the extension's code generation: C++17, -O3,
+    NDEBUG, the include directories."""
+    return [f'-std=c++{CXX_STD}', *EXTRA_COMPILE_ARGS, '-DNDEBUG',
+            *(f'-I{d}' for d in include_dirs())]
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    what = parser.add_mutually_exclusive_group(required=True)
+    what.add_argument('--cflags', dest='what', action='store_const', const=compile_flags,
+                      help='compiler flags (standard, optimisation, include directories)')
+    what.add_argument('--sources', dest='what', action='store_const', const=sources,
+                      help="the core's C++ sources, without the Python bindings")
+    try:
+        words = parser.parse_args(argv).what()
+    except LookupError as exc:
+        sys.exit(str(exc))
+    print(' '.join(words))
+
+
+if __name__ == '__main__':
+    main()

@@ -33,15 +33,17 @@ std::string shape_text(const Array& a) {
   return text.str();
 }
 
-// A (width,) or (N, width) input: its row count (0 for one-dimensional) and data.
+// A (width,) or (N, width) input: whether it is a batch, its row count (N, or 1 for a
+// one-dimensional input; N may be 0) and data.
 struct Input {
   const char* name;
   std::optional<Array> array;
   py::ssize_t width;
-  py::ssize_t rows = 0;       // 0: one sample given as (width,)
+  bool batch = false;         // given as (N, width)
+  py::ssize_t rows = 1;
   bool given() const { return array.has_value(); }
   const double* data() const { return array ? array->data() : nullptr; }
-  std::size_t count() const { return rows == 0 ? 1 : static_cast<std::size_t>(rows); }
+  std::size_t count() const { return static_cast<std::size_t>(rows); }
 };
 
 void check_shape(Input& in) {
@@ -54,7 +56,8 @@ void check_shape(Input& in) {
                           std::to_string(in.width) + ",) or (N, " + std::to_string(in.width) +
                           "), got " + shape_text(a));
   }
-  in.rows = a.ndim() == 1 ? 0 : a.shape(0);
+  in.batch = a.ndim() == 2;
+  in.rows = in.batch ? a.shape(0) : 1;
   const double* p = a.data();
   for (py::ssize_t k = 0; k < a.size(); ++k) {
     if (!std::isfinite(p[k])) {
@@ -86,10 +89,10 @@ class PyModel {
                        {"gravity", gravity, 3}, {"base_twist", base_twist, 6},
                        {"base_accel", base_accel, 6}};
     if (!q || !qd) throw py::value_error("q and qd are required");
-    std::size_t samples = 1;
+    std::size_t samples = 1;              // the first row count other than 1 (0: empty batch)
     for (Input& in : inputs) {
       check_shape(in);
-      samples = std::max(samples, in.count());
+      if (in.given() && in.count() != 1 && samples == 1) samples = in.count();
     }
     for (Input& in : inputs) {
       if (in.given() && in.count() != 1 && in.count() != samples) {
@@ -97,8 +100,8 @@ class PyModel {
                               " samples, expected 1 or " + std::to_string(samples));
       }
     }
-    const bool single = inputs[0].rows == 0;
-    if (single && samples > 1) {
+    const bool single = !inputs[0].batch;
+    if (single && samples != 1) {
       throw py::value_error("q is one sample but another input has " + std::to_string(samples) +
                             " samples: give q as (N, n)");
     }

@@ -4,8 +4,10 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 CORE_SOURCES := $(wildcard uwarm_manip/model/core/src/*.cpp uwarm_manip/model/core/src/*.hpp uwarm_manip/model/core/include/uwarm_manip/*.hpp)
+BUILD_INFO := $(PY) uwarm_manip/model/build_info.py
+SANITIZE_ARMS ?= 300
 
-.PHONY: demo test bench bags paper clean venv
+.PHONY: demo test bench bags paper clean venv sanitize
 
 venv: $(STAMP)
 
@@ -23,6 +25,15 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(PY) -m pytest -q test
+
+# The core's C++ sources and the stress driver (random arms, singular poses, batches over 1 and 2
+# threads) under AddressSanitizer and UBSan; any report stops the run with a non-zero status.
+sanitize: $(STAMP)
+	mkdir -p build/sanitize
+	$(CXX) $$($(BUILD_INFO) --cflags) $$($(BUILD_INFO) --sanitize) \
+	    uwarm_manip/model/core/examples/stress.cpp $$($(BUILD_INFO) --sources) \
+	    -pthread -o build/sanitize/stress
+	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 build/sanitize/stress $(SANITIZE_ARMS)
 
 bench: $(STAMP)
 	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements-bench.txt

@@ -1,9 +1,9 @@
 """How the compiled core is built: its sources, the Eigen headers and the compiler flags, in one
-place for setup.py (the Python extension), C++ users and the C++ tests.
+place for setup.py (the Python extension), the Makefile (`make sanitize`) and the C++ tests.
 
 Plain standard library, no package imports: setup.py loads this file by path before anything is
-built. `python3 uwarm_manip/model/build_info.py --cflags | --sources` prints what a C++ user
-passes to the compiler:
+built. `python3 uwarm_manip/model/build_info.py --cflags | --sources | --sanitize`
+prints what a C++ user (or the Makefile) passes to the compiler:
 
     c++ $(python3 uwarm_manip/model/build_info.py --cflags) my_node.cpp \\
         $(python3 uwarm_manip/model/build_info.py --sources) -o my_node
@@ -22,6 +22,12 @@ EIGEN_MISSING = ('uwarm_manip: Eigen 3.4 headers not found: install libeigen3-de
 CXX_STD = 17
 # setup.py's extra_compile_args (Pybind11Extension adds -std=c++17, Python's own CFLAGS -DNDEBUG).
 EXTRA_COMPILE_ARGS = ['-O3', '-g0']
+# Appended to compile_flags() for the AddressSanitizer / UBSan build (`make sanitize`, the C++
+# tests): -O1 as ASan advises, debug information, the first report ends the run, and Eigen's
+# own assertions back on (-UNDEBUG): its index checks see what ASan cannot, a coefficient
+# beyond a matrix's size but inside its fixed-capacity storage.
+SANITIZE_FLAGS = ['-O1', '-g', '-fno-omit-frame-pointer', '-fsanitize=address,undefined',
+                  '-fno-sanitize-recover=all', '-UNDEBUG']
 
 
 def eigen_include():
@@ -66,6 +72,9 @@ def main(argv=None):
                       help='compiler flags (standard, optimisation, include directories)')
     what.add_argument('--sources', dest='what', action='store_const', const=sources,
                       help="the core's C++ sources, without the Python bindings")
+    what.add_argument('--sanitize', dest='what', action='store_const',
+                      const=lambda: SANITIZE_FLAGS,
+                      help='flags to append to --cflags for the AddressSanitizer/UBSan build')
     try:
         words = parser.parse_args(argv).what()
     except LookupError as exc:

@@ -4,18 +4,20 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 CORE_SOURCES := $(wildcard uwarm_manip/model/core/src/*.cpp uwarm_manip/model/core/src/*.hpp uwarm_manip/model/core/include/uwarm_manip/*.hpp)
+BUILD_INFO := $(PY) uwarm_manip/model/build_info.py
+SANITIZE_ARMS ?= 300
 
-.PHONY: demo test bench bags paper clean venv
+.PHONY: demo test bench bags paper clean venv sanitize
 
 venv: $(STAMP)
 
-$(STAMP): requirements.txt requirements-test.txt requirements-build.txt setup.py $(CORE_SOURCES)
+$(STAMP): requirements.txt requirements-test.txt requirements-build.txt setup.py uwarm_manip/model/build_info.py $(CORE_SOURCES)
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.txt -r requirements-test.txt -r requirements-build.txt
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
-	# Under colcon, setup.cfg puts the console scripts in lib/uwarm_manip (where `ros2 run`
-	# looks); a pip (PEP 517) install puts them in bin. Link whatever is in lib/ into bin.
-	for s in $(VENV)/lib/uwarm_manip/*; do [ -e "$$s" ] && ln -sf "$$(realpath $$s)" $(VENV)/bin/ || true; done
+	# setup.cfg puts console scripts in lib/uwarm_manip (where `ros2 run` looks); link them into bin.
+	# (A PEP 660 editable install, used once pyproject.toml exists, writes them to bin itself.)
+	for s in $(VENV)/lib/uwarm_manip/*; do [ ! -e "$$s" ] || ln -sf "$$(realpath $$s)" $(VENV)/bin/; done
 	touch $(STAMP)
 
 demo: $(STAMP)
@@ -24,10 +26,18 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(PY) -m pytest -q test
 
+# The core's C++ sources and the stress driver (random arms, singular poses, batches over 1 and 2
+# threads) under AddressSanitizer and UBSan; any report stops the run with a non-zero status.
+sanitize: $(STAMP)
+	mkdir -p build/sanitize
+	$(CXX) $$($(BUILD_INFO) --cflags) $$($(BUILD_INFO) --sanitize) \
+	    uwarm_manip/model/core/examples/stress.cpp $$($(BUILD_INFO) --sources) \
+	    -pthread -o build/sanitize/stress
+	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 build/sanitize/stress $(SANITIZE_ARMS)
+
 bench: $(STAMP)
 	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements-bench.txt
 	$(PY) bench/bench_model.py
-	$(PY) bench/bench_capability.py
 	$(PY) bench/bench_wake.py
 	$(PY) bench/bench_node.py
 	$(PY) bench/bench_replay.py

@@ -38,6 +38,8 @@ def expected_measures(arm, q, qd, current=None):
             braking = capability.max_deceleration
             out[f'{medium}/capability/max_deceleration'].append(
                 np.nan if braking is None else float(braking))
+            out[f'{medium}/vehicle_bias_fraction'].append(
+                float(e.media[medium].vehicle_bias_fraction))
     return {k: np.array(v) for k, v in out.items()}
 
 

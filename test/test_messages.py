@@ -169,10 +169,12 @@ def test_output_topics_and_order(rov):
                             '/manipulability_monitor/water/scaled/min_acceleration',
                             '/manipulability_monitor/water/capability/guaranteed_acceleration',
                             '/manipulability_monitor/water/capability/max_deceleration',
+                            '/manipulability_monitor/water/vehicle_bias_fraction',
                             '/manipulability_monitor/air/scaled/measure',
                             '/manipulability_monitor/air/scaled/min_acceleration',
                             '/manipulability_monitor/air/capability/guaranteed_acceleration',
                             '/manipulability_monitor/air/capability/max_deceleration',
+                            '/manipulability_monitor/air/vehicle_bias_fraction',
                             '/diagnostics', '/manipulability_monitor/ellipsoids']
     ns = output_topics(OutputConfig.for_arm(rov, namespace='rov1/', ellipsoids=('shifted',)))
     assert '/rov1/manipulability_monitor/air/shifted/measure' in ns

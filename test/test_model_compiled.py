@@ -204,18 +204,10 @@ def test_an_empty_batch_gives_an_empty_result():
 
 
 HUGE = 1e300
-# Velocity-like inputs enter the model squared (C qd, |w_n| w_n, Jdot qd): from about 1e154 on
-# their squares overflow, and evaluate returns inf/NaN in Jdot_qd, C, D, bias and the ellipsoids
-# and capability built on them, without the ValueError its docstring promises for inputs it
-# cannot evaluate (it refuses only NaN/inf inputs). A bug of the core's input validation.
-OVERFLOWS = pytest.mark.xfail(strict=True, reason=(
-    'core bug: a velocity input >= ~1e154 (qd, current, base_twist) overflows to inf/NaN '
-    'outputs with no ValueError'))
+BOUNDS = _core.INPUT_BOUNDS
 
 
-@pytest.mark.parametrize('name', [
-    'q', pytest.param('qd', marks=OVERFLOWS), pytest.param('current', marks=OVERFLOWS),
-    'gravity', pytest.param('base_twist', marks=OVERFLOWS), 'base_accel'])
+@pytest.mark.parametrize('name', ['q', 'qd', 'current', 'gravity', 'base_twist', 'base_accel'])
 @pytest.mark.parametrize('arm_name', ['paper_2link.yaml', 'rov_arm_6dof.yaml'])
 def test_huge_inputs_give_finite_outputs_or_a_value_error(name, arm_name):
     """1e300 in one component of one input: either a ValueError or every output finite
@@ -227,14 +219,15 @@ def test_huge_inputs_give_finite_outputs_or_a_value_error(name, arm_name):
     value = np.zeros(width) if name not in kwargs else kwargs[name].copy()
     value[0] = HUGE
     kwargs[name] = value
-    try:
-        result = evaluate(arm, **kwargs)
-    except ValueError as exc:
-        assert str(exc) and '\n' not in str(exc)
-        return
+    with pytest.raises(ValueError, match=f"^{name} holds 1e\\+300, beyond the model's bound") as error:
+        evaluate(arm, **kwargs)
+    assert '\n' not in str(error.value)
+    # at the bound itself every output is finite (max_deceleration's NaN means undefined)
+    value[0] = BOUNDS[name]
+    result = evaluate(arm, **kwargs)
     bad = [field for field in result.fields if 'max_deceleration' not in field
-           and not np.isfinite(result._view(field)).all()]
-    assert not bad, f'{name} = {HUGE:g}: non-finite {", ".join(bad)}'
+           and not np.isfinite(result.view(field)).all()]
+    assert not bad, f'{name} = {BOUNDS[name]:g}: non-finite {", ".join(bad)}'
 
 
 # ---------------------------------------------------------------------------- near-singular

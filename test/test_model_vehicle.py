@@ -27,6 +27,10 @@ from uwarm_manip.description.arm_file import load_arm
 RTOL = 1e-9                # against the oracles (their own round-off and quadrature)
 ROUND_OFF = 1e-12          # two evaluations of the library that must agree up to rounding
 ECHOES = ('q', 'qd', 'current', 'gravity', 'base_twist', 'base_accel')   # inputs, copied out
+# The part of the bias due to the base's own motion: by definition it tells a moving base from
+# a still one, where every other output is the same (tested in test_vehicle_bias_*).
+VEHICLE_SPLIT = ('water/vehicle_bias', 'water/vehicle_bias_fraction', 'air/vehicle_bias',
+                 'air/vehicle_bias_fraction')
 MEDIA = (('water', True), ('air', False))
 TYPES = {
     'R': ['revolute'],
@@ -68,7 +72,7 @@ def _field(result, name):
 def _outputs(result, prefix=''):
     """Every output field (not the echoed inputs) whose name starts with `prefix`."""
     return {name: _field(result, name) for name in result.fields
-            if name not in ECHOES and name.startswith(prefix)}
+            if name not in ECHOES + VEHICLE_SPLIT and name.startswith(prefix)}
 
 
 def _assert_same_outputs(got, expected, prefix='', rtol=0.0):
@@ -528,3 +532,26 @@ def test_energy_balance_with_the_base_moving_through_still_water(kind):
     assert abs(work) > 1e-2 * scale
     gained, work, scale = balance(ignored)
     assert abs(gained - work) > 1e-4 * scale
+
+
+def test_vehicle_bias_is_the_bias_minus_the_still_base_bias():
+    """vehicle_bias = bias(moving base) - bias(still base, same current and gravity), per
+    medium, and its fraction the largest |share| of a joint's torque limit; exactly 0 (not
+    round-off) for a still base, whatever the current."""
+    rng = np.random.default_rng(31)
+    arm = oracles.random_arm(rng, n=5)
+    count = 6
+    q, qd = rng.uniform(-2, 2, (count, 5)), rng.uniform(-1.5, 1.5, (count, 5))
+    vehicle = _vehicle(rng, count)
+    moving = evaluate(arm, q, qd, **vehicle)
+    still = evaluate(arm, q, qd, current=vehicle['current'], gravity=vehicle['gravity'])
+    limits = np.array([j.effort_limit for j in arm.joints])
+    for medium, _ in MEDIA:
+        a, b = moving.media[medium], still.media[medium]
+        expected = a.bias - b.bias
+        np.testing.assert_allclose(a.vehicle_bias, expected, rtol=0,
+                                   atol=1e-12 * np.abs(a.bias).max())
+        assert np.abs(a.vehicle_bias).max() > 1e-3 * np.abs(a.bias).max()
+        np.testing.assert_allclose(a.vehicle_bias_fraction,
+                                   np.abs(a.vehicle_bias / limits).max(axis=1), rtol=1e-13)
+        assert np.all(b.vehicle_bias == 0.0) and np.all(b.vehicle_bias_fraction == 0.0)

@@ -10,7 +10,9 @@ Shapes (n joints, m task rows, a leading N for a batch): q, qd (n,) rad | m and 
 current, gravity (3,) m/s and m/s^2, base frame; base_twist, base_accel (6,); ee_position
 (3,) m, base frame; J (m, n); Jdot_qd (m,) m/s^2; kinematic_measure (). Per medium
 (`media['water' | 'air']`): M (n, n); C = C(q, qd) qd, D, G, F and bias = C + D + G + F (n,),
-N m | N; the ellipsoids inertia_only, scaled, shifted (task coordinates, m/s^2) and the
+N m | N; vehicle_bias (n,) the part of the bias due to the base's motion (C + D minus their
+still-base values; 0 for a still base) and vehicle_bias_fraction () its largest share of a
+joint's torque limit; the ellipsoids inertia_only, scaled, shifted (task coordinates, m/s^2) and the
 capability zonotope (docs/model.md).
 """
 import math
@@ -42,7 +44,7 @@ class _View:
     def __get__(self, record, owner=None):
         if record is None:
             return self
-        value = record._evaluation._view(record._prefix + self.key)
+        value = record._evaluation.view(record._prefix + self.key)
         if self.kind == 'flag':
             return value != 0.0
         if self.kind == 'optional' and np.ndim(value) == 0:
@@ -100,6 +102,8 @@ class MediumEvaluation(_Part):
     G = _View('G')
     F = _View('F')
     bias = _View('bias')
+    vehicle_bias = _View('vehicle_bias')
+    vehicle_bias_fraction = _View('vehicle_bias_fraction')
 
     def __init__(self, evaluation, prefix):
         super().__init__(evaluation, prefix)
@@ -159,7 +163,8 @@ class Evaluation:
         """Number of samples of a batch Evaluation (None for a single sample)."""
         return None if self.values.ndim == 1 else self.values.shape[0]
 
-    def _view(self, name):
+    def view(self, name):
+        """The read-only view of buffer field `name` (a key of `fields`), e.g. 'water/M'."""
         where, shape = self._views[name]
         values = self.values
         if values.ndim == 1:

@@ -58,6 +58,9 @@ def _medium_scalars(medium):
         Scalar(f'{prefix}capability/volume', f'{prefix}capability/volume', 0, '(m/s^2)^m',
                f'volume of the reachable accelerations in {medium}', medium=medium,
                group='capability', topic=False),
+        Scalar(f'{prefix}vehicle_bias_fraction', f'{prefix}vehicle_bias_fraction', 0, '-',
+               f"largest share of a joint's torque limit that the vehicle's motion takes in "
+               f'{medium} (0 on a still base)', medium=medium),
     ]
     return out
 

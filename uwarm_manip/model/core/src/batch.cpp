@@ -2,6 +2,8 @@
 // contiguous sample ranges over threads (each with its own workspace), so results are the same
 // bits whatever the number of threads.
 #include <algorithm>
+#include <cmath>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -33,6 +35,31 @@ std::size_t run_range(const Model& model, Data& data, const BatchInput& in, doub
 }
 
 }  // namespace
+
+std::string check_sample(const Model& model, const SampleInput& in, const InputBounds& bounds) {
+  const int n = model.dof();
+  const struct {
+    const char* name;
+    const double* values;
+    int count;
+    double bound;
+  } inputs[] = {{"q", in.q, n, bounds.position},          {"qd", in.qd, n, bounds.velocity},
+                {"current", in.current, 3, bounds.current}, {"gravity", in.gravity, 3, bounds.gravity},
+                {"base_twist", in.base_twist, 6, bounds.base_twist},
+                {"base_accel", in.base_accel, 6, bounds.base_accel}};
+  for (const auto& input : inputs) {
+    if (!input.values) continue;
+    for (int k = 0; k < input.count; ++k) {
+      const double value = input.values[k];
+      if (!std::isfinite(value)) return std::string(input.name) + " contains NaN or infinite values";
+      if (std::abs(value) > input.bound) {
+        return std::string(input.name) + "[" + std::to_string(k) + "] = " + std::to_string(value) +
+               " is beyond the model's bound of " + std::to_string(input.bound);
+      }
+    }
+  }
+  return "";
+}
 
 std::size_t evaluate_batch(const Model& model, std::vector<Data>& workspaces,
                            const BatchInput& input, double* out, int threads,

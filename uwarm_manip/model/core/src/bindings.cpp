@@ -39,6 +39,8 @@ struct Input {
   const char* name;
   std::optional<Array> array;
   py::ssize_t width;
+  double bound;               // largest |value| evaluated (uwarm::InputBounds)
+  const char* unit;
   bool batch = false;         // given as (N, width)
   py::ssize_t rows = 1;
   bool given() const { return array.has_value(); }
@@ -63,6 +65,12 @@ void check_shape(Input& in) {
     if (!std::isfinite(p[k])) {
       throw py::value_error(std::string(in.name) + " contains NaN or infinite values");
     }
+    if (std::abs(p[k]) > in.bound) {
+      std::ostringstream text;
+      text << in.name << " holds " << p[k] << ", beyond the model's bound of +-" << in.bound
+           << " " << in.unit << " (no arm operates there)";
+      throw py::value_error(text.str());
+    }
   }
 }
 
@@ -85,9 +93,13 @@ class PyModel {
                      const std::optional<Array>& base_twist,
                      const std::optional<Array>& base_accel, int drag, int threads) {
     const py::ssize_t n = model_.dof();
-    Input inputs[6] = {{"q", q, n},           {"qd", qd, n},          {"current", current, 3},
-                       {"gravity", gravity, 3}, {"base_twist", base_twist, 6},
-                       {"base_accel", base_accel, 6}};
+    const uwarm::InputBounds bounds;
+    Input inputs[6] = {{"q", q, n, bounds.position, "rad | m"},
+                       {"qd", qd, n, bounds.velocity, "rad/s | m/s"},
+                       {"current", current, 3, bounds.current, "m/s"},
+                       {"gravity", gravity, 3, bounds.gravity, "m/s^2"},
+                       {"base_twist", base_twist, 6, bounds.base_twist, "m/s | rad/s"},
+                       {"base_accel", base_accel, 6, bounds.base_accel, "m/s^2 | rad/s^2"}};
     if (!q || !qd) throw py::value_error("q and qd are required");
     std::size_t samples = 1;              // the first row count other than 1 (0: empty batch)
     for (Input& in : inputs) {
@@ -261,6 +273,11 @@ py::array_t<double> moments(const Array& a, const Array& b) {
 PYBIND11_MODULE(_core, module) {
   module.doc() = "uwarm_manip's compiled evaluation core (see uwarm_manip.model.compiled)";
   module.attr("MAX_DOF") = uwarm::kMaxDof;
+  const uwarm::InputBounds bounds;
+  module.attr("INPUT_BOUNDS") = py::dict(
+      py::arg("q") = bounds.position, py::arg("qd") = bounds.velocity,
+      py::arg("current") = bounds.current, py::arg("gravity") = bounds.gravity,
+      py::arg("base_twist") = bounds.base_twist, py::arg("base_accel") = bounds.base_accel);
   py::class_<PyModel>(module, "Model")
       .def(py::init(&build), py::arg("revolute"), py::arg("placement_rotation"),
            py::arg("placement_translation"), py::arg("axis"), py::arg("rigid_inertia"),

@@ -25,13 +25,28 @@ using MapVec = Map<const Eigen::VectorXd>;
 enum Column { kCoriolisWater = 0, kDragWater = 1, kGravityWater = 2, kCoriolisAir = 3,
               kGravityAir = 4 };
 
+// Twists and accelerations relative to the water (body coordinates), the base moving through it
+// with body twist `base_twist` and body-frame rate `base_accel`; needs the frames' placements.
+void water_twists(const Model& model, Data& data, const double* qd, const Vec6& base_twist,
+                  const Vec6& base_accel) {
+  Vec6 twist = base_twist, accel = base_accel;
+  for (int i = 0; i < model.dof(); ++i) {
+    Data::Frame& f = data.frames[i];
+    const Vec6 joint_twist = qd[i] * f.joint_motion;
+    twist = spatial::motion_to_child(f.local_rotation, f.local_translation, twist) + joint_twist;
+    accel = spatial::motion_to_child(f.local_rotation, f.local_translation, accel) +
+            spatial::motion_cross(twist, joint_twist);
+    f.twist = twist;
+    f.accel = accel;
+  }
+}
+
 void forward(const Model& model, Data& data, const double* q, const double* qd,
              const Vec6& base_twist, const Vec6& base_accel) {
   const auto& joints = model.spec().joints;
   Mat3 rotation = Mat3::Identity();
   Vec3 origin = Vec3::Zero();
   Vec6 twist_base = Vec6::Zero(), accel_base = Vec6::Zero();
-  Vec6 twist = base_twist, accel = base_accel;
   // Still water around a still base: both sets are the same, propagate one.
   const bool same = base_twist.isZero(0.0) && base_accel.isZero(0.0);
   for (int i = 0; i < model.dof(); ++i) {
@@ -57,19 +72,16 @@ void forward(const Model& model, Data& data, const double* q, const double* qd,
                  joint_twist;
     accel_base = spatial::motion_to_child(f.local_rotation, f.local_translation, accel_base) +
                  spatial::motion_cross(twist_base, joint_twist);
-    if (same) {
-      twist = twist_base;
-      accel = accel_base;
-    } else {
-      twist = spatial::motion_to_child(f.local_rotation, f.local_translation, twist) +
-              joint_twist;
-      accel = spatial::motion_to_child(f.local_rotation, f.local_translation, accel) +
-              spatial::motion_cross(twist, joint_twist);
-    }
     f.twist_base = twist_base;
     f.accel_base = accel_base;
-    f.twist = twist;
-    f.accel = accel;
+  }
+  if (same) {
+    for (Data::Frame& f : data.frames) {
+      f.twist = f.twist_base;
+      f.accel = f.accel_base;
+    }
+  } else {
+    water_twists(model, data, qd, base_twist, base_accel);
   }
 }
 
@@ -99,14 +111,11 @@ void tool(const Model& model, Data& data, const double* qd, double* out) {
   Map<Eigen::VectorXd>(out + o.jdot_qd, m) = data.jdot_qd;
 }
 
-// Body wrenches of every link: Newton-Euler (Kirchhoff) at qdd = 0 of the rigid body (air)
-// plus the added mass (water), drag (water), gravity minus buoyancy (held, hence negated).
-void link_wrenches(const Model& model, Data& data, const Vec3& gravity, DragModel drag) {
-  const auto& joints = model.spec().joints;
-  const double density = model.spec().fluid_density;
+// Body wrenches of every link from its motion relative to the water: Newton-Euler (Kirchhoff)
+// at qdd = 0 of the rigid body (air) plus the added mass (water), and drag (water).
+void inertial_wrenches(const Model& model, Data& data, DragModel drag) {
   for (int i = 0; i < model.dof(); ++i) {
     Data::Frame& f = data.frames[i];
-    const JointSpec& joint = joints[i];
     const Vec6 rigid = spatial::newton_euler(model.bodies()[i], f.twist, f.accel);
     f.wrench.col(kCoriolisAir) = rigid;
     f.wrench.col(kCoriolisWater) = rigid;
@@ -115,18 +124,29 @@ void link_wrenches(const Model& model, Data& data, const Vec3& gravity, DragMode
                                                             f.accel);
     }
     f.wrench.col(kDragWater).setZero();
+  }
+  add_drag_wrenches(model, data, model.spec().fluid_density, drag, kDragWater);
+}
+
+// Body wrenches that hold gravity minus buoyancy (negated: G holds them), `gravity` in the base
+// frame.
+void gravity_wrenches(const Model& model, Data& data, const Vec3& gravity) {
+  const double density = model.spec().fluid_density;
+  for (int i = 0; i < model.dof(); ++i) {
+    Data::Frame& f = data.frames[i];
+    const JointSpec& joint = model.spec().joints[i];
     const Vec3 g = f.rotation.transpose() * gravity;
     const double net_water = joint.mass - density * joint.volume;
     const Vec3 moment_water = joint.mass_com - density * joint.volume_cob;
     f.wrench.col(kGravityWater) << -net_water * g, -moment_water.cross(g);
     f.wrench.col(kGravityAir) << -joint.mass * g, -joint.mass_com.cross(g);
   }
-  add_drag_wrenches(model, data, density, drag, kDragWater);
 }
 
-// Joint torques of the link wrenches (backward pass) and the composite-rigid-body mass
-// matrices: air from the rigid composites, water = air + the added-mass composites'.
-void backward(const Model& model, Data& data) {
+// Joint torques of the link wrenches (backward pass) and, with `masses`, the
+// composite-rigid-body mass matrices: air from the rigid composites, water = air + the
+// added-mass composites'.
+void backward(const Model& model, Data& data, bool masses) {
   const int n = model.dof();
   const bool added = model.has_added_mass();
   for (int i = 0; i < n; ++i) {
@@ -137,6 +157,13 @@ void backward(const Model& model, Data& data) {
     Data::Frame& f = data.frames[i];
     const Eigen::Matrix<double, 1, 5> torque = f.joint_motion.transpose() * f.wrench;
     for (int c = 0; c < 5; ++c) data.torques[c][i] = torque[c];
+    if (!masses) {
+      if (i > 0) {
+        spatial::add_forces_to_parent<5>(f.local_rotation, f.local_translation, f.wrench,
+                                         data.frames[i - 1].wrench);
+      }
+      continue;
+    }
     // Column i of M: F = I^c_i S_i carried to each ancestor j, M_ji = S_j . F.
     Vec6 air = spatial::times(f.composite_rigid, f.joint_motion);
     Vec6 water = added ? Vec6(air + f.composite_added * f.joint_motion) : air;
@@ -167,6 +194,43 @@ void backward(const Model& model, Data& data) {
       }
     }
   }
+}
+
+// The part of the bias due to the base's motion, per medium: (C + D) minus its value for a
+// still base in the same current (G and F do not depend on the base's motion), and its largest
+// share of a joint's torque limit. Zero, at no cost, when the base is still.
+void vehicle_bias(const Model& model, Data& data, const double* qd, const Vec3& current,
+                  const Vec6& base_twist, const Vec6& base_accel, DragModel drag, double* out) {
+  const int n = model.dof();
+  const Offsets& o = model.offsets();
+  for (int k = 0; k < 2; ++k) {
+    Map<Eigen::VectorXd>(out + o.media[k].vehicle_bias, n).setZero();
+    out[o.media[k].vehicle_fraction] = 0.0;
+  }
+  if (base_twist.isZero(0.0) && base_accel.isZero(0.0)) return;
+  Data::VecN moving[5];
+  for (int c = 0; c < 5; ++c) moving[c] = data.torques[c];
+  Vec6 still = Vec6::Zero();
+  still.head<3>() = -current;
+  water_twists(model, data, qd, still, Vec6::Zero());
+  inertial_wrenches(model, data, drag);
+  for (Data::Frame& f : data.frames) {
+    f.wrench.col(kGravityWater).setZero();
+    f.wrench.col(kGravityAir).setZero();
+  }
+  backward(model, data, false);
+  const Data::VecN part[2] = {moving[kCoriolisWater] + moving[kDragWater] -
+                                  data.torques[kCoriolisWater] - data.torques[kDragWater],
+                              moving[kCoriolisAir] - data.torques[kCoriolisAir]};
+  for (int k = 0; k < 2; ++k) {
+    Map<Eigen::VectorXd>(out + o.media[k].vehicle_bias, n) = part[k];
+    double fraction = 0.0;
+    for (int i = 0; i < n; ++i) {
+      fraction = std::max(fraction, std::abs(part[k][i]) / model.spec().joints[i].effort_limit);
+    }
+    out[o.media[k].vehicle_fraction] = fraction;
+  }
+  for (int c = 0; c < 5; ++c) data.torques[c] = moving[c];
 }
 
 int jacobian_rank_and_pinv(const Model& model, Data& data, double* out) {
@@ -218,8 +282,10 @@ bool evaluate(const Model& model, Data& data, const SampleInput& in, double* out
   water_accel.head<3>() -= base_twist.tail<3>().cross(water_twist.head<3>());
   forward(model, data, in.q, in.qd, water_twist, water_accel);
   tool(model, data, in.qd, out);
-  link_wrenches(model, data, gravity, drag);
-  backward(model, data);
+  inertial_wrenches(model, data, drag);
+  gravity_wrenches(model, data, gravity);
+  backward(model, data, true);
+  vehicle_bias(model, data, in.qd, current, base_twist, base_accel, drag, out);
 
   // Joint friction: the same in both media.
   for (int i = 0; i < n; ++i) {

@@ -65,6 +65,8 @@ Layout::Layout(int n, int m) {
     const std::string md = medium;
     for (const char* term : {"M"}) add(md + "/" + term, {n, n});
     for (const char* term : {"C", "D", "G", "F", "bias"}) add(md + "/" + term, {n});
+    add(md + "/vehicle_bias", {n});
+    add(md + "/vehicle_bias_fraction", {});
     add(md + "/inertia_only/measure", {});
     add(md + "/inertia_only/semi_axes", {m});
     add(md + "/inertia_only/axes", {m, m});
@@ -109,6 +111,8 @@ Offsets::Offsets(const Layout& layout) {
     o.gravity = layout.offset(md + "G");
     o.friction = layout.offset(md + "F");
     o.bias = layout.offset(md + "bias");
+    o.vehicle_bias = layout.offset(md + "vehicle_bias");
+    o.vehicle_fraction = layout.offset(md + "vehicle_bias_fraction");
     o.full.measure = layout.offset(md + "inertia_only/measure");
     o.full.semi_axes = layout.offset(md + "inertia_only/semi_axes");
     o.full.axes = layout.offset(md + "inertia_only/axes");

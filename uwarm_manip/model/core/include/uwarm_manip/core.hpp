@@ -84,7 +84,9 @@ struct ArmSpec {
 // Where each result lives in an output buffer of `size()` doubles (row-major arrays). Names:
 // inputs "q" (n), "qd" (n), "current" (3), "gravity" (3), "base_twist" (6), "base_accel" (6);
 // "ee_position" (3), "J" (m, n), "Jdot_qd" (m), "kinematic_measure" (); per medium
-// <md> = water | air: "<md>/M" (n, n), "<md>/C", "<md>/D", "<md>/G", "<md>/F", "<md>/bias" (n);
+// <md> = water | air: "<md>/M" (n, n), "<md>/C", "<md>/D", "<md>/G", "<md>/F", "<md>/bias" (n),
+// "<md>/vehicle_bias" (n: the part of the bias due to the base's motion, 0 for a still base),
+// "<md>/vehicle_bias_fraction" () (its largest share of a joint's torque limit);
 // per ellipsoid <k> = inertia_only | scaled | shifted: "<md>/<k>/measure" (), "semi_axes" (m),
 // "axes" (m, m: row r = unit direction of semi-axis r), "center" (m), "saturated" () (0 or 1),
 // "torque_margin" (n); the capability zonotope "<md>/capability/center" (m), "generators"
@@ -115,7 +117,8 @@ struct EllipsoidOffsets {
   std::size_t measure = 0, semi_axes = 0, axes = 0, center = 0, saturated = 0, torque_margin = 0;
 };
 struct MediumOffsets {
-  std::size_t mass = 0, coriolis = 0, drag = 0, gravity = 0, friction = 0, bias = 0;
+  std::size_t mass = 0, coriolis = 0, drag = 0, gravity = 0, friction = 0, bias = 0,
+              vehicle_bias = 0, vehicle_fraction = 0;
   EllipsoidOffsets full, scaled;      // full: inertia_only (= shifted's shape)
   std::size_t shifted_center = 0, generators = 0, guaranteed = 0, volume = 0,
               max_deceleration = 0;
@@ -209,6 +212,24 @@ struct SampleInput {
 };
 
 enum class DragModel { kExact = 0, kPaper = 1 };
+
+// The largest magnitude of each input component the model evaluates. Beyond them no arm
+// operates, and products of velocities (C qd, |w_n| w_n) lose all precision on the way to
+// overflow (from ~1e154); the Python binding refuses such inputs with a ValueError, C++ callers
+// check them with `check_sample`.
+struct InputBounds {
+  double position = 1e4;           // |q_i|, rad | m
+  double velocity = 1e3;           // |qd_i|, rad/s | m/s
+  double current = 1e2;            // |c_k|, m/s
+  double gravity = 1e3;            // |g_k|, m/s^2
+  double base_twist = 1e3;         // |v_k| m/s, |w_k| rad/s
+  double base_accel = 1e5;         // |a_k| m/s^2, |alpha_k| rad/s^2
+};
+
+// "" when every component of the sample is finite and within `bounds`, else one line naming the
+// first bad input component and the bound.
+std::string check_sample(const Model& model, const SampleInput& input,
+                         const InputBounds& bounds = InputBounds());
 
 // Evaluate one sample into `out` (layout().size() doubles). Returns false (and fills `out`
 // with NaN) only if a mass matrix is not positive definite, which a validated Model and

@@ -18,6 +18,11 @@ Velocities are the exact time derivatives of the positions. Stamps start at 1 70
   at the recording's own irregular timing (~55 Hz), joint names as recorded (axis_a = jaw,
   prismatic, m; axis_b..axis_e revolute, rad; e = base), positions and velocities as recorded,
   stamps 1 700 000 000 s + time_secs.
+- alpha5_hinsdale2023_traj003-1.mcap: another run of the same arm on its BlueROV2 with the
+  vehicle's motion beside it (data/alpha5_hinsdale2023_traj003-1_{joint_states,imu,mocap}.csv):
+  /joint_states, /imu (sensor_msgs/Imu, frame vehicle_frame) and /odometry (nav_msgs/Odometry,
+  basin -> vehicle_frame, twist by causal smoothed differencing of the motion capture), one clock,
+  stamps 1 700 000 000 s + time_secs (scripts/vehicle_recording.py says how).
 
 Usage: python scripts/make_bags.py [--out bags]
 """
@@ -30,8 +35,12 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / 'scripts'))
 
 from uwarm_manip.bag.output import write_joint_state_bag  # noqa: E402
+from uwarm_manip.bag.source import typestore  # noqa: E402
+from uwarm_manip.files.atomic import AtomicOutputs  # noqa: E402
+from vehicle_recording import read_columns, vehicle_messages  # noqa: E402
 
 T0_NS = 1_700_000_000 * 1_000_000_000
 PAPER_CASES = {'qd_0_0': (0.0, 0.0), 'qd_p07_p07': (0.7, 0.7), 'qd_m07_m07': (-0.7, -0.7),
@@ -116,6 +125,30 @@ def alpha5_recording(path):
     return stamps, ALPHA5_AXES, q, qd
 
 
+ALPHA5_RUN = 'alpha5_hinsdale2023_traj003-1'
+
+
+def write_messages_bag(path, messages):
+    """An MCAP bag of (topic, msgtype, stamp_ns, message) in log-time order, written
+    atomically (log time = header stamp)."""
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    store = typestore()
+    with AtomicOutputs() as outputs:
+        staging = Path(outputs.scratch(path)) / 'bag'
+        staging.parent.mkdir()
+        connections = {}
+        with Writer(staging, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+            for topic, msgtype, stamp, msg in messages:
+                if topic not in connections:
+                    connections[topic] = writer.add_connection(topic, msgtype, typestore=store)
+                writer.write(connections[topic], stamp, store.serialize_cdr(msg, msgtype))
+        os.replace(staging / 'bag.mcap', outputs.add(path))
+    counts = {}
+    for topic, *_ in messages:
+        counts[topic] = counts.get(topic, 0) + 1
+    print(f'wrote {path} (' + ', '.join(f'{n} on {t}' for t, n in counts.items()) + ')')
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--out', default=str(ROOT / 'bags'), help='output folder (default bags/)')
@@ -133,6 +166,11 @@ def main(argv=None):
     write_bag(os.path.join(args.out, 'rov_arm_6dof_task'), 'sqlite3', '/joint_states', *task)
     write_bag(os.path.join(args.out, 'alpha5_hinsdale2023_traj003.mcap'), 'mcap',
               '/joint_states', *alpha5_recording(args.alpha5_csv))
+    data = ROOT / 'data'
+    columns = [read_columns(data / f'{ALPHA5_RUN}_{kind}.csv')
+               for kind in ('joint_states', 'imu', 'mocap')]
+    write_messages_bag(os.path.join(args.out, f'{ALPHA5_RUN}.mcap'),
+                       vehicle_messages(typestore(), T0_NS, *columns, ALPHA5_AXES))
     return 0
 
 

@@ -1,0 +1,188 @@
+"""The vehicle's motion from IMU and odometry samples (uwarm_manip/inputs/vehicle.py) against a
+rigid vehicle whose motion is known in closed form: its sensors are synthesised from the exact
+pose, velocity and acceleration, and what comes out must be the arm base's exact gravity, twist
+and acceleration (docs/model.md section 7)."""
+import math
+
+import numpy as np
+import pytest
+
+from uwarm_manip.inputs.vehicle import (LowPass, Mount, VehicleMotion, quaternion_matrix,
+                                        rpy_rotation)
+
+G_WORLD = np.array([0.0, 0.0, -9.81])
+
+
+def _quaternion(rotation):
+    """(x, y, z, w) of a rotation matrix (Shepperd), w >= 0."""
+    r = rotation
+    trace = np.trace(r)
+    if trace > 0:
+        s = 2.0 * math.sqrt(1.0 + trace)
+        quat = [(r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s, s / 4]
+    else:
+        i = int(np.argmax(np.diag(r)))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = 2.0 * math.sqrt(1.0 + r[i, i] - r[j, j] - r[k, k])
+        quat = [0.0] * 4
+        quat[i] = s / 4
+        quat[j] = (r[j, i] + r[i, j]) / s
+        quat[k] = (r[k, i] + r[i, k]) / s
+        quat[3] = (r[k, j] - r[j, k]) / s
+    quat = np.array(quat)
+    return quat if quat[3] >= 0 else -quat
+
+
+class Vehicle:
+    """A rigid vehicle: world position p(t) and attitude R(t) = Rz(yaw) Ry(pitch) Rx(roll) with
+    sinusoidal angles (a wave-basin motion), derivatives by complex steps (exact)."""
+
+    def __init__(self, rng):
+        self.amplitude = rng.uniform(0.05, 0.3, 6)
+        self.rate = rng.uniform(0.5, 2.0, 6)
+        self.phase = rng.uniform(0, 2 * np.pi, 6)
+
+    def _signals(self, t):
+        return self.amplitude * np.sin(self.rate * t + self.phase)
+
+    def pose(self, t):
+        s = self._signals(t)
+        return s[:3], _rotation(*s[3:])
+
+    def derivatives(self, t):
+        """World velocity, acceleration, and body angular velocity and acceleration at t."""
+        h = 1e-30
+
+        def position(x):
+            return self.amplitude[:3] * np.sin(self.rate[:3] * x + self.phase[:3])
+
+        def velocity(x):
+            return self.amplitude[:3] * self.rate[:3] * np.cos(self.rate[:3] * x + self.phase[:3])
+
+        v = velocity(t)
+        a = np.imag(velocity(t + 1j * h)) / h
+
+        def body_rate(x):
+            rotation = _rotation(*(self.amplitude[3:] * np.sin(self.rate[3:] * x + self.phase[3:])))
+            step = 1e-30
+            dr = np.imag(_rotation(*(self.amplitude[3:] * np.sin(self.rate[3:] * (x + 1j * step)
+                                                                 + self.phase[3:])))) / step
+            skew = rotation.T @ dr
+            return np.array([skew[2, 1], skew[0, 2], skew[1, 0]])
+
+        w = body_rate(t)
+        dt = 1e-5
+        alpha = (body_rate(t + dt) - body_rate(t - dt)) / (2 * dt)   # smooth: 1e-10 accurate
+        return v, a, w, alpha
+
+
+def _rotation(roll, pitch, yaw):
+    """Rz Ry Rx, complex-safe."""
+    cr, sr, cp, sp, cy, sy = (np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch),
+                              np.cos(yaw), np.sin(yaw))
+    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                     [-sp, cp * sr, cp * cr]])
+
+
+def test_quaternion_and_rpy_rotations_agree():
+    rng = np.random.default_rng(1)
+    for _ in range(20):
+        rotation = rpy_rotation(*rng.uniform(-3, 3, 3))
+        np.testing.assert_allclose(rotation @ rotation.T, np.eye(3), atol=1e-14)
+        np.testing.assert_allclose(quaternion_matrix(*_quaternion(rotation)), rotation,
+                                   atol=1e-14)
+    with pytest.raises(ValueError):
+        quaternion_matrix(0, 0, 0, 0)
+
+
+def test_a_tilted_imu_at_rest_gives_gravity_in_the_base_and_no_acceleration():
+    """At rest the specific force is -g: the base's acceleration is 0 and its gravity the
+    world's turned into it, through the mount as well."""
+    attitude = rpy_rotation(0.123, -0.143, 0.5)            # the Hinsdale recording's tilt
+    mount = Mount.from_xyz_rpy([0.25, -0.11, 0.005], [0.0, 0.3, 1.57])
+    motion = VehicleMotion([0, 0, -9.81], imu_mount=mount, cutoff_hz=0.0)
+    gravity_sensor = attitude.T @ G_WORLD
+    motion.update_imu(1.0, _quaternion(attitude), np.zeros(3), -gravity_sensor)
+    state = motion.state(1.0)
+    np.testing.assert_allclose(state.gravity, mount.rotation.T @ gravity_sensor, atol=1e-12)
+    np.testing.assert_allclose(state.base_twist, 0.0, atol=1e-12)
+    np.testing.assert_allclose(state.base_accel, 0.0, atol=1e-12)
+    assert not state.still and state.missing == ()
+
+
+def test_sensors_of_a_moving_vehicle_give_the_base_motion():
+    """A vehicle rolling, pitching, yawing and heaving: IMU (attitude, gyro, specific force)
+    and odometry (twist in its own frame) synthesised at 400 Hz at two mounts; the estimate at
+    the base equals the base's exact gravity, twist and acceleration (the filters are set wide
+    open: only the differencing of alpha lags, by half a sample)."""
+    rng = np.random.default_rng(5)
+    vehicle = Vehicle(rng)
+    imu_mount = Mount.from_xyz_rpy([0.3, -0.1, 0.05], [0.1, -0.2, 0.4])
+    odometry_mount = Mount.from_xyz_rpy([-0.2, 0.0, 0.1], [0.0, 0.0, 3.0])
+    motion = VehicleMotion([0, 0, -9.81], imu_mount=imu_mount, odometry_mount=odometry_mount,
+                           cutoff_hz=0.0, expect=('imu', 'odometry'))
+    dt = 1.0 / 400.0
+    for k in range(800):
+        t = 1.0 + k * dt
+        position, attitude = vehicle.pose(t)
+        v_world, a_world, w_body, alpha_body = vehicle.derivatives(t)
+        # the vehicle body frame is the world-attitude frame; sensors sit rigidly on it at
+        # identity pose here; the mounts put the arm base elsewhere
+        sensor_v = attitude.T @ v_world
+        sensor_f = attitude.T @ (a_world - G_WORLD)
+        motion.update_imu(t, _quaternion(attitude), w_body, sensor_f)
+        # an odometry frame at identity on the vehicle too, with its own mount to the base
+        motion.update_odometry(t, _quaternion(attitude), sensor_v, w_body)
+    state = motion.state(t)
+    # the exact base motion: the base at imu_mount in the vehicle frame (the IMU's)
+    rotation, r = imu_mount.rotation, imu_mount.translation
+    expected_a = rotation.T @ (attitude.T @ a_world + np.cross(alpha_body, r)
+                               + np.cross(w_body, np.cross(w_body, r)))
+    np.testing.assert_allclose(state.gravity, rotation.T @ attitude.T @ G_WORLD, atol=1e-12)
+    np.testing.assert_allclose(state.base_twist[3:], rotation.T @ w_body, atol=1e-12)
+    # alpha by backward differences: one half-step lag, O(dt) of the angular jerk
+    np.testing.assert_allclose(state.base_accel[3:], rotation.T @ alpha_body, atol=5e-3)
+    np.testing.assert_allclose(state.base_accel[:3], expected_a, atol=5e-3)
+    # the velocity comes from the odometry, carried by its own mount
+    o_rot, o_r = odometry_mount.rotation, odometry_mount.translation
+    np.testing.assert_allclose(state.base_twist[:3],
+                               o_rot.T @ (sensor_v + np.cross(w_body, o_r)), atol=1e-12)
+
+
+def test_low_pass_step_response_and_irregular_stamps():
+    filter_ = LowPass(1.0)
+    tau = 1.0 / (2 * math.pi)
+    filter_.update(0.0, [0.0])
+    assert filter_.update(tau, [1.0])[0] == pytest.approx(1.0 - math.exp(-1.0), rel=1e-12)
+    # two half steps = one whole step for a constant input
+    other = LowPass(1.0)
+    other.update(0.0, [0.0])
+    other.update(tau / 2, [1.0])
+    assert other.update(tau, [1.0])[0] == pytest.approx(1.0 - math.exp(-1.0), rel=1e-12)
+    assert other.update(tau / 3, [5.0])[0] == pytest.approx(1.0 - math.exp(-1.0))  # older: ignored
+
+
+def test_stale_inputs_fall_back_to_a_still_base_and_are_named():
+    motion = VehicleMotion([0, -9.81, 0], timeout_s=0.5, expect=('imu', 'odometry'))
+    state = motion.state(0.0)
+    assert state.still and state.missing == ('imu', 'odometry')
+    np.testing.assert_array_equal(state.gravity, [0, -9.81, 0])
+    motion.update_imu(1.0, (0, 0, 0, 1), [0.1, 0, 0], [0, 0, 9.81])
+    state = motion.state(1.2)
+    assert not state.still and state.missing == ('odometry',)
+    np.testing.assert_allclose(state.base_twist[3:], [0.1, 0, 0])
+    late = motion.state(1.6)
+    assert late.still and late.missing == ('imu', 'odometry')
+    np.testing.assert_array_equal(late.base_twist, 0.0)
+
+
+def test_angular_acceleration_is_never_differenced_across_sensors():
+    """Odometry first (no IMU yet), then the IMU with a gyro offset: no spike of offset / dt in
+    alpha; and alpha starts from rest, not from its first noisy difference."""
+    motion = VehicleMotion([0, 0, -9.81], cutoff_hz=1.0, expect=('imu', 'odometry'))
+    for k in range(10):
+        motion.update_odometry(0.01 * k, (0, 0, 0, 1), [0, 0, 0], [0.0, 0.0, 0.2])
+    motion.update_imu(0.1, (0, 0, 0, 1), [0.0, 0.0, 0.25], [0, 0, 9.81])   # 0.05 rad/s offset
+    motion.update_imu(0.15, (0, 0, 0, 1), [0.0, 0.0, 0.25], [0, 0, 9.81])
+    assert np.abs(motion.state(0.15).base_accel[3:]).max() < 1e-12

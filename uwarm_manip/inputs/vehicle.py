@@ -1,0 +1,225 @@
+"""The vehicle's motion as the model wants it (docs/model.md section 7), from its sensors.
+
+Inputs, each optional, each with its own stamp (s):
+- an IMU (sensor_msgs/Imu fields): orientation (x, y, z, w) of the sensor in the world (z up:
+  gravity (0, 0, -g)), angular velocity (rad/s) and linear acceleration (m/s^2, the specific
+  force a - g), both in the sensor frame;
+- odometry (nav_msgs/Odometry fields, REP 105): orientation in its world frame and the twist
+  (linear m/s, angular rad/s) in its child frame.
+Each sensor frame sits at a fixed `Mount` on the vehicle: the pose of the arm's base frame in
+that sensor frame. Out: in the arm's base frame, gravity g_B, the base twist [v_B; w_B] relative
+to the world and the base acceleration [a_B; alpha_B] (classical) — what `evaluate` takes.
+
+Which input gives what: attitude (gravity) from the IMU, else the odometry; w from the IMU's
+gyro, else the odometry; v from the odometry (an IMU cannot tell it); a from the IMU's specific
+force (a = f + g); alpha by differencing w over stamps. The accelerations are low-pass filtered
+(first order, `cutoff_hz`): an IMU's linear acceleration is noisy and often held between
+updates, and differencing a gyro amplifies its noise. An input older than its `timeout_s`
+counts as missing; with nothing usable left the vehicle is taken as still, with the arm file's
+gravity (the documented fallback), and `missing` names what is missing.
+"""
+import math
+from dataclasses import dataclass, field
+from typing import Optional, Tuple
+
+import numpy as np
+
+GRAVITY = 9.80665                 # m/s^2, standard gravity (the world's z points up)
+DEFAULT_CUTOFF_HZ = 1.0           # accelerations' low-pass corner (docs/node.md says why)
+DEFAULT_TIMEOUT_S = 0.5
+
+
+def quaternion_matrix(x, y, z, w):
+    """3x3 rotation of a unit quaternion (x, y, z, w) (normalised first)."""
+    norm = math.sqrt(x * x + y * y + z * z + w * w)
+    if not norm > 0.0:
+        raise ValueError('a zero quaternion is no orientation')
+    x, y, z, w = x / norm, y / norm, z / norm, w / norm
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def rpy_rotation(roll, pitch, yaw):
+    """URDF fixed-axis roll-pitch-yaw: Rz(yaw) Ry(pitch) Rx(roll)."""
+    cr, sr, cp, sp, cy, sy = (math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch),
+                              math.cos(yaw), math.sin(yaw))
+    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                     [-sp, cp * sr, cp * cr]])
+
+
+@dataclass(frozen=True)
+class Mount:
+    """The arm's base frame on the vehicle as seen from a sensor frame: `rotation` (3x3, the
+    base axes in sensor coordinates) and `translation` (m, the base origin in sensor
+    coordinates). A rigid mount carries the sensor's motion to the base (section 7):
+    w_B = R^T w, v_B = R^T (v + w x r), a_B = R^T (a + alpha x r + w x (w x r))."""
+    rotation: np.ndarray = field(default_factory=lambda: np.eye(3))
+    translation: np.ndarray = field(default_factory=lambda: np.zeros(3))
+
+    @classmethod
+    def from_xyz_rpy(cls, xyz, rpy):
+        """The mount of a URDF-style origin: the base at `xyz` (m) and `rpy` (rad) in the
+        sensor frame."""
+        return cls(rpy_rotation(*rpy), np.asarray(xyz, dtype=float))
+
+    @classmethod
+    def from_pose(cls, pose):
+        """The mount of a 4x4 pose of the base in the sensor frame."""
+        pose = np.asarray(pose, dtype=float)
+        return cls(pose[:3, :3].copy(), pose[:3, 3].copy())
+
+    def vector(self, sensor_vector):
+        """A free vector (gravity, angular velocity) from sensor to base coordinates."""
+        return self.rotation.T @ sensor_vector
+
+    def velocity(self, v, w):
+        return self.rotation.T @ (v + np.cross(w, self.translation))
+
+    def acceleration(self, a, w, alpha):
+        r = self.translation
+        return self.rotation.T @ (a + np.cross(alpha, r) + np.cross(w, np.cross(w, r)))
+
+
+class LowPass:
+    """First-order low-pass of a vector on irregular stamps: y += (1 - exp(-dt/tau)) (x - y),
+    tau = 1 / (2 pi cutoff_hz) (0 Hz: no filtering). It starts at `initial` (None: the first
+    sample passes through)."""
+
+    def __init__(self, cutoff_hz, initial=None):
+        self.tau = 1.0 / (2.0 * math.pi * cutoff_hz) if cutoff_hz > 0.0 else 0.0
+        self.initial = None if initial is None else np.asarray(initial, dtype=float)
+        self.value, self.stamp = None, None
+
+    def update(self, stamp, value):
+        """Filter `value` at `stamp` (s); a sample not newer than the last is ignored."""
+        value = np.asarray(value, dtype=float)
+        if self.value is None and self.initial is not None and self.tau > 0.0:
+            self.value, self.stamp = self.initial.copy(), stamp
+        if self.value is None or self.tau == 0.0:
+            self.value, self.stamp = value.copy(), stamp
+        elif stamp > self.stamp:
+            gain = 1.0 - math.exp(-(stamp - self.stamp) / self.tau)
+            self.value = self.value + gain * (value - self.value)
+            self.stamp = stamp
+        return self.value
+
+
+@dataclass(frozen=True)
+class VehicleState:
+    """What `evaluate` takes (arm base frame): gravity (3,) m/s^2, base_twist (6,) [v m/s; w
+    rad/s], base_accel (6,) [a m/s^2; alpha rad/s^2]; `missing`: the inputs that were expected
+    but are missing or stale ('imu', 'odometry'), `still`: no usable input, the fallback."""
+    gravity: np.ndarray
+    base_twist: np.ndarray
+    base_accel: np.ndarray
+    missing: Tuple[str, ...] = ()
+    still: bool = False
+
+
+@dataclass
+class _Imu:
+    stamp: float
+    gravity: Optional[np.ndarray]        # base frame
+    omega: np.ndarray                    # sensor frame
+    specific_force: np.ndarray           # sensor frame
+
+
+@dataclass
+class _Odometry:
+    stamp: float
+    gravity: np.ndarray                  # base frame
+    velocity: np.ndarray                 # base frame (the base origin's)
+    omega: np.ndarray                    # base frame
+
+
+class VehicleMotion:
+    """The vehicle's motion from IMU and odometry samples in stamp order (see the module
+    docstring). `gravity` (3,) is the arm file's (the still-base fallback and the magnitude
+    the world's gravity is given: |gravity|, default GRAVITY when the file's is 0); `expect`
+    names the inputs that are configured (missing ones are reported)."""
+
+    def __init__(self, gravity, imu_mount=Mount(), odometry_mount=Mount(),
+                 cutoff_hz=DEFAULT_CUTOFF_HZ, timeout_s=DEFAULT_TIMEOUT_S, expect=()):
+        self.fallback_gravity = np.asarray(gravity, dtype=float)
+        magnitude = float(np.linalg.norm(self.fallback_gravity))
+        self.world_gravity = np.array([0.0, 0.0, -(magnitude if magnitude > 0 else GRAVITY)])
+        self.imu_mount, self.odometry_mount = imu_mount, odometry_mount
+        self.timeout_s = timeout_s
+        self.expect = tuple(expect)
+        self._imu = self._odometry = None
+        self._accel = LowPass(cutoff_hz)
+        # alpha starts from rest: its first differences (two samples) are mostly noise
+        self._alpha = LowPass(cutoff_hz, initial=np.zeros(3))
+        self._omega = None                   # (source, stamp, w in base frame) for alpha
+
+    # -------------------------------------------------------------- inputs
+
+    def update_imu(self, stamp, orientation, angular_velocity, linear_acceleration):
+        """An IMU sample; `orientation` (x, y, z, w) may be None (an IMU without attitude)."""
+        gravity = None
+        if orientation is not None:
+            world_to_sensor = quaternion_matrix(*orientation).T
+            gravity = self.imu_mount.vector(world_to_sensor @ self.world_gravity)
+        omega = np.asarray(angular_velocity, dtype=float)
+        force = np.asarray(linear_acceleration, dtype=float)
+        self._imu = _Imu(stamp, gravity, omega, force)
+        self._update_alpha('imu', stamp, self.imu_mount.vector(omega))
+        # a_sensor = f + g_sensor; carried to the base with the latest alpha
+        g_sensor = (self.imu_mount.rotation @ gravity if gravity is not None
+                    else self._sensor_gravity_from_odometry())
+        if g_sensor is not None:
+            alpha_sensor = self.imu_mount.rotation @ self._alpha_value()
+            accel = self.imu_mount.acceleration(force + g_sensor, omega, alpha_sensor)
+            self._accel.update(stamp, accel)
+
+    def update_odometry(self, stamp, orientation, linear, angular):
+        """An odometry sample: orientation (x, y, z, w) of the child frame in the world, twist in
+        the child frame (the odometry's sensor frame)."""
+        world_to_sensor = quaternion_matrix(*orientation).T
+        mount = self.odometry_mount
+        v, w = np.asarray(linear, dtype=float), np.asarray(angular, dtype=float)
+        self._odometry = _Odometry(stamp, mount.vector(world_to_sensor @ self.world_gravity),
+                                   mount.velocity(v, w), mount.vector(w))
+        if not self._fresh(self._imu, stamp):        # no gyro: alpha from the odometry's w
+            self._update_alpha('odometry', stamp, self._odometry.omega)
+
+    def _sensor_gravity_from_odometry(self):
+        if self._odometry is None:
+            return None
+        return self.imu_mount.rotation @ self._odometry.gravity
+
+    def _update_alpha(self, source, stamp, omega):
+        """Difference successive angular velocities of one source (never across sources: two
+        sensors' offsets would read as a huge angular acceleration)."""
+        previous = self._omega
+        self._omega = (source, stamp, omega)
+        if previous is not None and previous[0] == source and stamp > previous[1]:
+            self._alpha.update(stamp, (omega - previous[2]) / (stamp - previous[1]))
+
+    def _alpha_value(self):
+        return self._alpha.value if self._alpha.value is not None else np.zeros(3)
+
+    def _fresh(self, sample, stamp):
+        return sample is not None and stamp - sample.stamp <= self.timeout_s
+
+    # -------------------------------------------------------------- output
+
+    def state(self, stamp):
+        """The VehicleState at `stamp` (s) from the inputs received so far (never later ones)."""
+        imu = self._imu if self._fresh(self._imu, stamp) else None
+        odometry = self._odometry if self._fresh(self._odometry, stamp) else None
+        missing = tuple(name for name, sample in (('imu', imu), ('odometry', odometry))
+                        if name in self.expect and sample is None)
+        if imu is None and odometry is None:
+            return VehicleState(self.fallback_gravity.copy(), np.zeros(6), np.zeros(6), missing,
+                                still=True)
+        gravity = (imu.gravity if imu is not None and imu.gravity is not None
+                   else odometry.gravity if odometry is not None else self.fallback_gravity)
+        omega = (self.imu_mount.vector(imu.omega) if imu is not None else odometry.omega)
+        velocity = odometry.velocity if odometry is not None else np.zeros(3)
+        accel = (self._accel.value if imu is not None and self._accel.value is not None
+                 else np.zeros(3))
+        return VehicleState(np.array(gravity, dtype=float), np.concatenate([velocity, omega]),
+                            np.concatenate([accel, self._alpha_value()]), missing)

@@ -20,8 +20,9 @@ from uwarm_manip.files.paths import package_file
 from uwarm_manip.inputs.joint_states import (JointStateError, VelocityEstimator,
                                           joint_state_to_sample, seconds_to_time,
                                           time_to_seconds)
+from uwarm_manip.model.zonotope import zonogon_polygon, zonotope_triangles
 from uwarm_manip.ros.markers import (FLAT_THICKNESS_M, quaternion_to_rotation,
-                                     rotation_to_quaternion, zonogon_polygon, zonotope_triangles)
+                                     rotation_to_quaternion)
 from uwarm_manip.ros.messages import (MonitorStatus, build_messages, diagnostic_level,
                                       diagnostics_message, marker_message, measure_messages,
                                       stale_messages)

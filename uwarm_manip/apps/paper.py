@@ -4,6 +4,7 @@ Writes into DIR (every file via a temporary name, renamed when complete):
   fig03.png ... fig11.png   one per paper figure (velocity figures at 0.7 and 1.5 rad/s)
   summary.png               the measure curves of all cases side by side
   drag_models.png           exact strip drag vs the paper's closed form (eq. 18-20)
+  capability.png            reachable tool accelerations (the capability) vs the ellipse
   paper_sweep.csv           every number the case figures and the summary plot
   drag_models.csv           every number drag_models.png plots, plus the drag torques
 Numbers come from `paper_sweep` (one batch evaluate per case and arm variant).
@@ -88,6 +89,7 @@ def run_paper(out_dir, arm, log=print):
     """Compute the sweep for `arm` (an Arm; the paper's 2-link arm) and write every output into
     `out_dir`. Returns the list of written paths. Raises NotPaperArm for another arm."""
     from . import paper_figures as figures    # matplotlib only when drawing
+    from .capability_figure import capability_figure
     check_paper_arm(arm)
     os.makedirs(out_dir, exist_ok=True)
     exact = sweep_all(arm, PLOT_TIP_X, SPEEDS, drag='exact')
@@ -111,6 +113,9 @@ def run_paper(out_dir, arm, log=print):
     path = os.path.join(out_dir, 'drag_models.png')
     figures.save_png(figures.drag_model_figure(exact, paper, arm.name, scaled_moving, SPEEDS),
                      path)
+    keep(path)
+    path = os.path.join(out_dir, 'capability.png')
+    figures.save_png(capability_figure(arm), path)
     keep(path)
     path = os.path.join(out_dir, 'paper_sweep.csv')
     write_csv(path, SWEEP_HEADER, [row for key in sorted(exact) for row in sweep_rows(exact[key])])

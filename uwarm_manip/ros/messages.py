@@ -19,9 +19,10 @@ from ..description.arm import task_rows
 from ..inputs.joint_states import REJECT_REASONS, time_to_seconds
 from ..model.evaluation import ELLIPSOIDS, MEDIA
 from ..model.outputs import FLAG, OPTIONAL, SCALARS, scalar_values
+from ..model.zonotope import zonogon_polygon, zonotope_triangles
 from .markers import (ARROW_HEAD_M, ARROW_SHAFT_M, CAPABILITY_COLOURS, COLOURS, LINE_WIDTH_M,
                       TEXT_HEIGHT_M, embed, ellipsoid_diameters, ellipsoid_rotation,
-                      rotation_to_quaternion, zonogon_polygon, zonotope_triangles)
+                      rotation_to_quaternion)
 from .topics import DIAGNOSTICS_TOPIC, markers_topic, scalar_topic
 
 LEVEL_NAMES = {DiagnosticStatus.OK: 'OK', DiagnosticStatus.WARN: 'WARN',

@@ -242,7 +242,7 @@ def test_paper_command_writes_every_figure_and_the_numbers(tmp_path, capsys):
     assert main(['paper', '--out', str(out)]) == 0
     names = sorted(os.listdir(out))
     expected = [f'fig{f:02d}.png' for f in range(3, 12)] + [
-        'summary.png', 'drag_models.png', 'paper_sweep.csv', 'drag_models.csv']
+        'summary.png', 'drag_models.png', 'capability.png', 'paper_sweep.csv', 'drag_models.csv']
     assert names == sorted(expected)
     for name in names:
         data = (out / name).read_bytes()

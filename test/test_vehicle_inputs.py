@@ -7,8 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from uwarm_manip.inputs.vehicle import (LowPass, Mount, VehicleMotion, quaternion_matrix,
-                                        rpy_rotation)
+from uwarm_manip.inputs.vehicle import (ImuSample, LowPass, Mount, OdometrySample,
+                                        VehicleMotion, VehicleTimeline, imu_sample,
+                                        odometry_sample, quaternion_matrix, rpy_rotation)
 
 G_WORLD = np.array([0.0, 0.0, -9.81])
 
@@ -186,3 +187,86 @@ def test_angular_acceleration_is_never_differenced_across_sensors():
     motion.update_imu(0.1, (0, 0, 0, 1), [0.0, 0.0, 0.25], [0, 0, 9.81])   # 0.05 rad/s offset
     motion.update_imu(0.15, (0, 0, 0, 1), [0.0, 0.0, 0.25], [0, 0, 9.81])
     assert np.abs(motion.state(0.15).base_accel[3:]).max() < 1e-12
+
+
+def _imu(t, w):
+    return ImuSample((0.0, 0.0, math.sin(0.1 * t), math.cos(0.1 * t)), (0.0, 0.0, w),
+                     (0.1 * t, 0.0, 9.81))
+
+
+def test_the_timeline_applies_samples_in_stamp_order_and_never_looks_ahead():
+    """Samples arriving out of order (two topics, transport jitter) give the same vehicle as
+    the same samples fed in stamp order; a sample stamped after the asked-for time is not used
+    until its time comes."""
+    stamps = np.arange(0.0, 1.0, 0.01)
+    samples = [(t, _imu(t, 0.3 * math.sin(5 * t))) for t in stamps]
+    samples += [(t + 0.005, OdometrySample((0, 0, 0, 1), (0.2, 0.0, 0.0), (0, 0, 0.1)))
+                for t in stamps]
+    reference = VehicleMotion([0, 0, -9.81], cutoff_hz=1.0, expect=('imu', 'odometry'))
+    for stamp, sample in sorted(samples, key=lambda item: item[0]):
+        if isinstance(sample, ImuSample):
+            reference.update_imu(stamp, sample.orientation, sample.angular_velocity,
+                                 sample.linear_acceleration)
+        else:
+            reference.update_odometry(stamp, sample.orientation, sample.linear, sample.angular)
+    shuffled = list(samples)
+    np.random.default_rng(3).shuffle(shuffled)
+    timeline = VehicleTimeline(VehicleMotion([0, 0, -9.81], cutoff_hz=1.0,
+                                             expect=('imu', 'odometry')))
+    early = 0.3
+    for stamp, sample in shuffled:
+        timeline.add(stamp, sample)
+    state = timeline.state(early)
+    expected_early = VehicleMotion([0, 0, -9.81], cutoff_hz=1.0, expect=('imu', 'odometry'))
+    for stamp, sample in sorted(samples, key=lambda item: item[0]):
+        if stamp > early:
+            break
+        if isinstance(sample, ImuSample):
+            expected_early.update_imu(stamp, sample.orientation, sample.angular_velocity,
+                                      sample.linear_acceleration)
+        else:
+            expected_early.update_odometry(stamp, sample.orientation, sample.linear,
+                                           sample.angular)
+    np.testing.assert_array_equal(state.base_accel, expected_early.state(early).base_accel)
+    np.testing.assert_array_equal(state.gravity, expected_early.state(early).gravity)
+    final = timeline.state(1.0)
+    np.testing.assert_array_equal(final.base_accel, reference.state(1.0).base_accel)
+    np.testing.assert_array_equal(final.base_twist, reference.state(1.0).base_twist)
+
+
+class _Vector:
+    def __init__(self, x, y, z, w=None):
+        self.x, self.y, self.z, self.w = x, y, z, w
+
+
+def test_message_readers_name_the_bad_field():
+    class Imu:
+        orientation = _Vector(0, 0, 0, 1)
+        orientation_covariance = [-1.0] + [0.0] * 8
+        angular_velocity = _Vector(0.1, 0, 0)
+        linear_acceleration = _Vector(0, 0, 9.8)
+    assert imu_sample(Imu).orientation is None            # -1: the IMU gives no attitude
+    Imu.orientation_covariance = [0.0] * 9
+    assert imu_sample(Imu).orientation == (0, 0, 0, 1)
+    Imu.linear_acceleration = _Vector(0, math.nan, 9.8)
+    with pytest.raises(ValueError, match='Imu.linear_acceleration'):
+        imu_sample(Imu)
+    Imu.linear_acceleration = _Vector(0, 0, 9.8)
+    Imu.orientation = _Vector(0, 0, 0, 0)
+    with pytest.raises(ValueError, match='Imu.orientation'):
+        imu_sample(Imu)
+
+    class Pose:
+        orientation = _Vector(0, 0, 0, 1)
+
+    class Twist:
+        linear = _Vector(0.1, 0, 0)
+        angular = _Vector(0, 0, math.inf)
+
+    class Odometry:
+        pose = type('PoseWithCovariance', (), {'pose': Pose})
+        twist = type('TwistWithCovariance', (), {'twist': Twist})
+    with pytest.raises(ValueError, match='Odometry.twist.twist.angular'):
+        odometry_sample(Odometry)
+    Twist.angular = _Vector(0, 0, 0.2)
+    assert odometry_sample(Odometry).angular == (0, 0, 0.2)

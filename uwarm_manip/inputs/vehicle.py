@@ -223,3 +223,85 @@ class VehicleMotion:
                  else np.zeros(3))
         return VehicleState(np.array(gravity, dtype=float), np.concatenate([velocity, omega]),
                             np.concatenate([accel, self._alpha_value()]), missing)
+
+
+@dataclass(frozen=True)
+class ImuSample:
+    """sensor_msgs/Imu's fields: orientation (x, y, z, w) or None when the IMU gives none
+    (orientation_covariance[0] == -1), angular_velocity (rad/s), linear_acceleration (m/s^2)."""
+    orientation: Optional[Tuple[float, float, float, float]]
+    angular_velocity: Tuple[float, float, float]
+    linear_acceleration: Tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class OdometrySample:
+    """nav_msgs/Odometry's fields: orientation (x, y, z, w), twist linear (m/s) and angular
+    (rad/s) in the child frame."""
+    orientation: Tuple[float, float, float, float]
+    linear: Tuple[float, float, float]
+    angular: Tuple[float, float, float]
+
+
+def imu_sample(msg):
+    """ImuSample of a sensor_msgs/Imu; ValueError naming the field if it is not finite."""
+    o, w, a = msg.orientation, msg.angular_velocity, msg.linear_acceleration
+    orientation = None if msg.orientation_covariance[0] == -1.0 else (o.x, o.y, o.z, o.w)
+    sample = ImuSample(orientation, (w.x, w.y, w.z), (a.x, a.y, a.z))
+    _check_finite('Imu', sample)
+    if orientation is not None and not sum(v * v for v in orientation) > 0.0:
+        raise ValueError('Imu.orientation: a zero quaternion is no orientation')
+    return sample
+
+
+def odometry_sample(msg):
+    """OdometrySample of a nav_msgs/Odometry; ValueError naming the field if not finite."""
+    o, tw = msg.pose.pose.orientation, msg.twist.twist
+    sample = OdometrySample((o.x, o.y, o.z, o.w), (tw.linear.x, tw.linear.y, tw.linear.z),
+                            (tw.angular.x, tw.angular.y, tw.angular.z))
+    _check_finite('Odometry', sample, {'orientation': 'pose.pose.orientation',
+                                       'linear': 'twist.twist.linear',
+                                       'angular': 'twist.twist.angular'})
+    if not sum(v * v for v in sample.orientation) > 0.0:
+        raise ValueError('Odometry.pose.pose.orientation: a zero quaternion is no orientation')
+    return sample
+
+
+def _check_finite(kind, sample, fields=None):
+    for name, values in vars(sample).items():
+        if values is not None and not all(math.isfinite(v) for v in values):
+            field = (fields or {}).get(name, name)
+            raise ValueError(f'{kind}.{field}: NaN or infinite values')
+
+
+class VehicleTimeline:
+    """VehicleMotion fed in stamp order without looking ahead: samples (IMU, odometry) wait
+    until a state is asked for at a stamp at least theirs, then are applied in stamp order.
+    The live node and the bag tools feed it the same way, so they see the same vehicle."""
+
+    def __init__(self, motion):
+        self.motion = motion
+        self._pending = []               # (stamp, order, kind, sample)
+        self._order = 0
+
+    def add(self, stamp, sample):
+        """An ImuSample or OdometrySample stamped `stamp` (s)."""
+        self._pending.append((stamp, self._order, sample))
+        self._order += 1
+
+    def state(self, stamp):
+        """The VehicleState at `stamp` from the samples stamped up to it."""
+        if self._pending:
+            self._pending.sort(key=lambda item: item[:2])
+            due = 0
+            while due < len(self._pending) and self._pending[due][0] <= stamp:
+                sample_stamp, _, sample = self._pending[due]
+                if isinstance(sample, ImuSample):
+                    self.motion.update_imu(sample_stamp, sample.orientation,
+                                           sample.angular_velocity, sample.linear_acceleration)
+                else:
+                    self.motion.update_odometry(sample_stamp, sample.orientation, sample.linear,
+                                                sample.angular)
+                due += 1
+            del self._pending[:due]
+        return self.motion.state(stamp)

@@ -369,3 +369,22 @@ def test_ignored_elements_are_checked_for_their_attributes():
                                            r"/dynamics: unknown attribute\(s\) stiffness"):
         build(edit('<child link="link2"/>', '<child link="link2"/><dynamics stiffness="1"/>'),
               PAPER_HYDRO, strict=True)
+
+
+def test_frames_fixed_to_the_base_above_and_below_it_are_known_to_the_arm():
+    """A vehicle above the arm's base and an IMU on the vehicle, both by fixed joints, and a
+    mount below the base: their poses in the base frame compose the joints' origins (inverted
+    going up); a link behind a moving joint is no fixed frame."""
+    text = SPLIT_URDF.replace(
+        '<link name="base"/>',
+        f'<link name="base"/><link name="vehicle"/><link name="imu"/>'
+        f"{joint('vehicle_to_base', 'fixed', 'vehicle', 'base', *P['o3'])}"
+        f"{joint('vehicle_to_imu', 'fixed', 'vehicle', 'imu', *P['o5'])}")
+    arm = build(text, SPLIT_HYDRO, warn=lambda line: None)
+    np.testing.assert_allclose(arm.fixed_frame('base'), np.eye(4))
+    np.testing.assert_allclose(arm.fixed_frame('mount'), pose(*P['o0']), atol=1e-15)
+    np.testing.assert_allclose(arm.fixed_frame('vehicle'), np.linalg.inv(pose(*P['o3'])),
+                               atol=1e-15)
+    np.testing.assert_allclose(arm.fixed_frame('imu'),
+                               np.linalg.inv(pose(*P['o3'])) @ pose(*P['o5']), atol=1e-15)
+    assert arm.fixed_frame('link1a') is None and arm.fixed_frame('nowhere') is None

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from uwarm_manip.inputs.vehicle import (ImuSample, LowPass, Mount, OdometrySample,
+from uwarm_manip.inputs.vehicle import (ImuSample, LowPass, Mount, Mounts, OdometrySample,
                                         VehicleMotion, VehicleTimeline, imu_sample,
                                         odometry_sample, quaternion_matrix, rpy_rotation)
 
@@ -270,3 +270,30 @@ def test_message_readers_name_the_bad_field():
         odometry_sample(Odometry)
     Twist.angular = _Vector(0, 0, 0.2)
     assert odometry_sample(Odometry).angular == (0, 0, 0.2)
+
+
+def test_mounts_come_from_the_parameter_else_the_description_else_are_refused():
+    """An IMU in a frame the URDF fixes to the base is carried through that frame's pose; an
+    unknown frame is refused (counted, the reason names the parameter); a configured mount
+    wins over the description."""
+    from test_real_arms import ALPHA5, ALPHA5_HYDRO
+    from uwarm_manip.description.urdf import load_urdf_arm
+    arm = load_urdf_arm(ALPHA5, ALPHA5_HYDRO, warn=lambda line: None)
+    mounts = Mounts(arm)
+    np.testing.assert_array_equal(mounts.mount('imu', 'vehicle_frame').rotation, np.eye(3))
+    np.testing.assert_array_equal(mounts.mount('imu', '').translation, 0.0)
+    # the arm's base link sits at (0.25, -0.10965, 0.005) in vehicle_frame: the base is at
+    # minus that in r5m_base_link
+    np.testing.assert_allclose(mounts.mount('imu', 'r5m_base_link').translation,
+                               [-0.25, 0.10965, -0.005])
+    assert mounts.mount('imu', 'camera_link') is None
+    assert 'imu_mount' in mounts.problem('imu', 'camera_link')
+    given = Mount.from_xyz_rpy([1, 2, 3], [0, 0, 0])
+    assert Mounts(arm, imu=given).mount('imu', 'camera_link') is given
+
+    timeline = VehicleTimeline(VehicleMotion(arm.gravity, expect=('imu',)), mounts)
+    timeline.add(0.0, ImuSample((0, 0, 0, 1), (0, 0, 0.2), (0, 0, 9.81), 'camera_link'))
+    assert timeline.state(0.1).missing == ('imu',) and timeline.rejected['imu'] == 1
+    timeline.add(0.2, ImuSample((0, 0, 0, 1), (0, 0, 0.2), (0, 0, 9.81), 'r5m_base_link'))
+    state = timeline.state(0.3)
+    assert state.missing == () and state.base_twist[5] == pytest.approx(0.2)

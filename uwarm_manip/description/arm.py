@@ -121,7 +121,9 @@ class Arm:
     `state_names`: the joints' names in sensor_msgs/JointState, one per joint (empty = the joint
     names; a URDF arm's hydrodynamics file may map a driver's names). `locked`: the movable
     joints off the chain folded into the links at their values (URDF arms), and `refold(values)`
-    the arm built again with other locked values (see `with_locked`)."""
+    the arm built again with other locked values (see `with_locked`). `fixed_frames`: the
+    frames rigidly attached to the base, ((name, 4x4 pose in the base frame), ...), the base
+    itself included (a URDF's vehicle and sensor links; see `fixed_frame`)."""
     name: str
     base_frame: str
     gravity: np.ndarray
@@ -134,6 +136,8 @@ class Arm:
     state_names: Tuple[str, ...] = ()
     locked: Tuple[LockedJoint, ...] = ()
     refold: Optional[Callable] = field(default=None, compare=False, repr=False)
+    fixed_frames: Tuple[Tuple[str, np.ndarray], ...] = field(default=(), compare=False,
+                                                             repr=False)
 
     def __post_init__(self):
         for name in ('gravity', 'tool', 'current'):
@@ -175,6 +179,16 @@ class Arm:
         if merged == current:
             return self
         return self.refold(merged)
+
+    def fixed_frame(self, name):
+        """The 4x4 pose (in the base frame) of frame `name` rigidly attached to the base, or
+        None when the description has no such frame (a D-H file knows only its base)."""
+        if name == self.base_frame:
+            return np.eye(4)
+        for frame, pose in self.fixed_frames:
+            if frame == name:
+                return pose
+        return None
 
     @property
     def dof(self):

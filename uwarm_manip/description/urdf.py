@@ -47,6 +47,27 @@ def chain_joints(robot, base_link, tip_link):
     return path[::-1]
 
 
+def base_fixed_frames(robot, base_link):
+    """((link name, 4x4 pose in base_link's frame), ...) of every link rigidly attached to
+    `base_link` by fixed joints, above it or below it (the vehicle's frames, sensor links, the
+    arm's mounting plate), base_link itself first: where a sensor whose frame_id is one of them
+    sits on the arm's base."""
+    poses, stack = {base_link: np.eye(4)}, [base_link]
+    while stack:
+        link = stack.pop()
+        neighbours = [(robot.joints[j].child, robot.joints[j].origin)
+                      for j in robot.child_joints[link] if robot.joints[j].type == 'fixed']
+        parent = robot.parent_joint.get(link)
+        if parent is not None and robot.joints[parent].type == 'fixed':
+            neighbours.append((robot.joints[parent].parent,
+                               np.linalg.inv(robot.joints[parent].origin)))
+        for other, relative in neighbours:
+            if other not in poses:
+                poses[other] = poses[link] @ relative
+                stack.append(other)
+    return tuple(poses.items())
+
+
 def default_tip(robot, base_link):
     """The only leaf link below `base_link`; an error naming the candidates otherwise."""
     leaves, stack = [], [base_link]
@@ -216,7 +237,8 @@ def arm_from_urdf(robot, hydrodynamics, base_link=None, tip_link=None, warn=None
                                                  f'stand for two joints')
     refold = refold or _Refold(robot, hydrodynamics, base_link, tip_link)
     return refold.remember(Arm(joints=tuple(joints), locked=locked_joints, refold=refold,
-                               state_names=state_names, **header))
+                               state_names=state_names,
+                               fixed_frames=base_fixed_frames(robot, base_link), **header))
 
 
 def _locked_joint(joint, value, state_name):

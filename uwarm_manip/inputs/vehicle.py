@@ -228,26 +228,31 @@ class VehicleMotion:
 @dataclass(frozen=True)
 class ImuSample:
     """sensor_msgs/Imu's fields: orientation (x, y, z, w) or None when the IMU gives none
-    (orientation_covariance[0] == -1), angular_velocity (rad/s), linear_acceleration (m/s^2)."""
+    (orientation_covariance[0] == -1), angular_velocity (rad/s), linear_acceleration (m/s^2),
+    frame_id the sensor frame they are given in."""
     orientation: Optional[Tuple[float, float, float, float]]
     angular_velocity: Tuple[float, float, float]
     linear_acceleration: Tuple[float, float, float]
+    frame_id: str = ''
 
 
 @dataclass(frozen=True)
 class OdometrySample:
-    """nav_msgs/Odometry's fields: orientation (x, y, z, w), twist linear (m/s) and angular
-    (rad/s) in the child frame."""
+    """nav_msgs/Odometry's fields: orientation (x, y, z, w) of the child frame in the world,
+    twist linear (m/s) and angular (rad/s) in the child frame (REP 105), frame_id the child
+    frame."""
     orientation: Tuple[float, float, float, float]
     linear: Tuple[float, float, float]
     angular: Tuple[float, float, float]
+    frame_id: str = ''
 
 
 def imu_sample(msg):
     """ImuSample of a sensor_msgs/Imu; ValueError naming the field if it is not finite."""
     o, w, a = msg.orientation, msg.angular_velocity, msg.linear_acceleration
     orientation = None if msg.orientation_covariance[0] == -1.0 else (o.x, o.y, o.z, o.w)
-    sample = ImuSample(orientation, (w.x, w.y, w.z), (a.x, a.y, a.z))
+    sample = ImuSample(orientation, (w.x, w.y, w.z), (a.x, a.y, a.z),
+                       getattr(getattr(msg, 'header', None), 'frame_id', ''))
     _check_finite('Imu', sample)
     if orientation is not None and not sum(v * v for v in orientation) > 0.0:
         raise ValueError('Imu.orientation: a zero quaternion is no orientation')
@@ -258,7 +263,8 @@ def odometry_sample(msg):
     """OdometrySample of a nav_msgs/Odometry; ValueError naming the field if not finite."""
     o, tw = msg.pose.pose.orientation, msg.twist.twist
     sample = OdometrySample((o.x, o.y, o.z, o.w), (tw.linear.x, tw.linear.y, tw.linear.z),
-                            (tw.angular.x, tw.angular.y, tw.angular.z))
+                            (tw.angular.x, tw.angular.y, tw.angular.z),
+                            getattr(msg, 'child_frame_id', ''))
     _check_finite('Odometry', sample, {'orientation': 'pose.pose.orientation',
                                        'linear': 'twist.twist.linear',
                                        'angular': 'twist.twist.angular'})
@@ -269,20 +275,52 @@ def odometry_sample(msg):
 
 def _check_finite(kind, sample, fields=None):
     for name, values in vars(sample).items():
-        if values is not None and not all(math.isfinite(v) for v in values):
-            field = (fields or {}).get(name, name)
-            raise ValueError(f'{kind}.{field}: NaN or infinite values')
+        if isinstance(values, tuple) and not all(math.isfinite(v) for v in values):
+            field_name = (fields or {}).get(name, name)
+            raise ValueError(f'{kind}.{field_name}: NaN or infinite values')
+
+
+class Mounts:
+    """Where each sensor frame sits on the arm's base: a configured `Mount` per input ('imu',
+    'odometry'; None: not configured), else the description's frame of that name rigidly
+    attached to the base (a URDF with the vehicle in it), else — for an empty frame_id or the
+    base frame itself — the identity. `mount(kind, frame_id)` is the Mount or None when the
+    frame is unknown; `problem(kind, frame_id)` says why."""
+
+    def __init__(self, arm, imu=None, odometry=None):
+        self.arm = arm
+        self.configured = {'imu': imu, 'odometry': odometry}
+        self._cache = {}
+
+    def mount(self, kind, frame_id):
+        if self.configured[kind] is not None:
+            return self.configured[kind]
+        key = frame_id.lstrip('/')
+        if key not in self._cache:
+            pose = self.arm.fixed_frame(key) if key else np.eye(4)
+            self._cache[key] = None if pose is None else Mount.from_pose(np.linalg.inv(pose))
+        return self._cache[key]
+
+    def problem(self, kind, frame_id):
+        return (f'{kind} frame {frame_id!r} is not a frame fixed to the arm base '
+                f'{self.arm.base_frame!r} in {self.arm.source}: set {kind}_mount (xyz, rpy of '
+                f'the base in that frame)')
 
 
 class VehicleTimeline:
     """VehicleMotion fed in stamp order without looking ahead: samples (IMU, odometry) wait
-    until a state is asked for at a stamp at least theirs, then are applied in stamp order.
-    The live node and the bag tools feed it the same way, so they see the same vehicle."""
+    until a state is asked for at a stamp at least theirs, then are applied in stamp order,
+    each through its frame's mount (`mounts`: a Mounts; None: the motion's own mounts). The
+    live node and the bag tools feed it the same way, so they see the same vehicle. Samples
+    from a frame with no known mount are dropped: `rejected` counts them per input, `problem`
+    is the last reason."""
 
-    def __init__(self, motion):
-        self.motion = motion
-        self._pending = []               # (stamp, order, kind, sample)
+    def __init__(self, motion, mounts=None):
+        self.motion, self.mounts = motion, mounts
+        self._pending = []               # (stamp, order, sample)
         self._order = 0
+        self.rejected = {'imu': 0, 'odometry': 0}
+        self.problem = ''
 
     def add(self, stamp, sample):
         """An ImuSample or OdometrySample stamped `stamp` (s)."""
@@ -295,13 +333,23 @@ class VehicleTimeline:
             self._pending.sort(key=lambda item: item[:2])
             due = 0
             while due < len(self._pending) and self._pending[due][0] <= stamp:
-                sample_stamp, _, sample = self._pending[due]
-                if isinstance(sample, ImuSample):
-                    self.motion.update_imu(sample_stamp, sample.orientation,
-                                           sample.angular_velocity, sample.linear_acceleration)
-                else:
-                    self.motion.update_odometry(sample_stamp, sample.orientation, sample.linear,
-                                                sample.angular)
+                self._apply(*self._pending[due][::2])
                 due += 1
             del self._pending[:due]
         return self.motion.state(stamp)
+
+    def _apply(self, stamp, sample):
+        imu = isinstance(sample, ImuSample)
+        kind = 'imu' if imu else 'odometry'
+        if self.mounts is not None:
+            mount = self.mounts.mount(kind, sample.frame_id)
+            if mount is None:
+                self.rejected[kind] += 1
+                self.problem = self.mounts.problem(kind, sample.frame_id)
+                return
+            setattr(self.motion, f'{kind}_mount', mount)
+        if imu:
+            self.motion.update_imu(stamp, sample.orientation, sample.angular_velocity,
+                                   sample.linear_acceleration)
+        else:
+            self.motion.update_odometry(stamp, sample.orientation, sample.linear, sample.angular)

@@ -37,9 +37,9 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / 'scripts'))
 
+from uwarm_manip.bag import output as bag_output  # noqa: E402
 from uwarm_manip.bag.output import write_joint_state_bag  # noqa: E402
 from uwarm_manip.bag.source import typestore  # noqa: E402
-from uwarm_manip.files.atomic import AtomicOutputs  # noqa: E402
 from vehicle_recording import read_columns, vehicle_messages  # noqa: E402
 
 T0_NS = 1_700_000_000 * 1_000_000_000
@@ -129,23 +129,9 @@ ALPHA5_RUN = 'alpha5_hinsdale2023_traj003-1'
 
 
 def write_messages_bag(path, messages):
-    """An MCAP bag of (topic, msgtype, stamp_ns, message) in log-time order, written
-    atomically (log time = header stamp)."""
-    from rosbags.rosbag2 import StoragePlugin, Writer
-    store = typestore()
-    with AtomicOutputs() as outputs:
-        staging = Path(outputs.scratch(path)) / 'bag'
-        staging.parent.mkdir()
-        connections = {}
-        with Writer(staging, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
-            for topic, msgtype, stamp, msg in messages:
-                if topic not in connections:
-                    connections[topic] = writer.add_connection(topic, msgtype, typestore=store)
-                writer.write(connections[topic], stamp, store.serialize_cdr(msg, msgtype))
-        os.replace(staging / 'bag.mcap', outputs.add(path))
-    counts = {}
-    for topic, *_ in messages:
-        counts[topic] = counts.get(topic, 0) + 1
+    """An MCAP bag of (topic, msgtype, stamp_ns, message) in log-time order (log time = header
+    stamp), written atomically."""
+    counts = bag_output.write_bag(path, messages)
     print(f'wrote {path} (' + ', '.join(f'{n} on {t}' for t, n in counts.items()) + ')')
 
 

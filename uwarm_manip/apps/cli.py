@@ -82,6 +82,47 @@ def _vector_option(text, option, names):
     return values
 
 
+def add_vehicle_arguments(parser):
+    """The vehicle topics of a bag (docs/bags.md, "A moving vehicle"); read back with
+    `_vehicle_topics`."""
+    from ..inputs.vehicle import DEFAULT_CUTOFF_HZ, DEFAULT_TIMEOUT_S
+    group = parser.add_argument_group('a moving vehicle (arm base frame; default: a still base)')
+    group.add_argument('--imu-topic', default='', metavar='TOPIC',
+                       help='sensor_msgs/Imu topic: attitude (gravity), angular velocity, '
+                            'specific force')
+    group.add_argument('--odometry-topic', default='', metavar='TOPIC',
+                       help='nav_msgs/Odometry topic: twist in child_frame_id (REP 105)')
+    for kind in ('imu', 'odometry'):
+        group.add_argument(f'--{kind}-mount', metavar='X,Y,Z,R,P,Y',
+                           help=f'pose of the arm base in the {kind} frame, m and rad (default: '
+                                f'from the URDF by the message frame; identity for the base '
+                                f'frame itself)')
+    group.add_argument('--vehicle-cutoff', type=float, default=DEFAULT_CUTOFF_HZ, metavar='HZ',
+                       help=f'low-pass cutoff of the base accelerations (default '
+                            f'{DEFAULT_CUTOFF_HZ:g} Hz; 0: no filter)')
+    group.add_argument('--vehicle-timeout', type=float, default=DEFAULT_TIMEOUT_S, metavar='S',
+                       help=f'an input older than this is stale (default {DEFAULT_TIMEOUT_S:g} s)')
+
+
+def _vehicle_topics(args):
+    """The VehicleTopics of the vehicle options (None when no vehicle topic is given)."""
+    from ..bag.vehicle import VehicleTopics
+    from ..inputs.vehicle import Mount
+    if not (args.imu_topic or args.odometry_topic):
+        return None
+    mounts = {}
+    for kind in ('imu', 'odometry'):
+        pose = _vector_option(getattr(args, f'{kind}_mount'), f'--{kind}-mount',
+                              'x,y,z m,roll,pitch,yaw rad')
+        mounts[kind] = None if pose is None else Mount.from_xyz_rpy(pose[:3], pose[3:])
+    if not args.vehicle_cutoff >= 0.0:
+        raise UsageError(f'--vehicle-cutoff: must be >= 0 Hz, got {args.vehicle_cutoff}')
+    if not args.vehicle_timeout > 0.0:
+        raise UsageError(f'--vehicle-timeout: must be > 0 s, got {args.vehicle_timeout}')
+    return VehicleTopics(args.imu_topic, args.odometry_topic, mounts['imu'],
+                         mounts['odometry'], args.vehicle_cutoff, args.vehicle_timeout)
+
+
 def _current(args):
     """--current X,Y,Z as three floats (m/s, base frame), or None when not given."""
     return _vector_option(args.current, '--current', 'x,y,z m/s')
@@ -274,7 +315,8 @@ def cmd_replay(args):
         print('uwarm-manip replay: no --out, --csv or --plot given: evaluating only',
               file=sys.stderr)
     summary = replay(args.bag, args.arm_model, topic=args.topic, out=args.out, csv=args.csv,
-                     plot=args.plot, every=args.every, current=args.current, jobs=args.jobs)
+                     plot=args.plot, every=args.every, current=args.current, jobs=args.jobs,
+                     vehicle=_vehicle_topics(args))
     print(f'replayed {summary.samples} samples of {args.bag} in {summary.seconds:.2f} s '
           f'({summary.rate:,.0f} samples/s)' + (f', {summary.rejected} rejected'
                                                   if summary.rejected else ''))
@@ -378,6 +420,7 @@ def add_bag_parsers(sub):
     add_current_argument(p)
     p.add_argument('--jobs', type=int, default=None, metavar='J',
                    help='worker processes (default: the usable cores)')
+    add_vehicle_arguments(p)
     p.set_defaults(func=_bag_command(cmd_replay))
 
     p = sub.add_parser('play', help='publish a bag\'s JointStates with their recorded timing',

@@ -87,38 +87,65 @@ class McapBagWriter:
             pass
 
 
-def write_joint_state_bag(path, messages, topic='/joint_states', storage='mcap'):
-    """Write sensor_msgs/JointState messages to a bag (log time = header stamp).
+def write_bag(path, messages, storage='mcap', declare=()):
+    """Write messages to a new bag, atomically (nothing at `path` unless all were written):
+    for tests and tools that make bags from Python.
 
-    messages: iterable of (stamp_ns, names, position, velocity) (velocity may be empty).
+    messages: iterable of (topic, msgtype, log time ns, message) in log-time order, `message` a
+    rosbags message of the ROS 2 Jazzy type store (`bag.source.typestore().types[msgtype]`).
     storage 'mcap': a single .mcap file at `path`; 'sqlite3': a rosbag2 bag directory `path`
-    (database named after the directory, as rosbag2 names it). Written atomically; returns
-    the number of messages."""
+    (database named after the directory, as rosbag2 names it). `declare`: (topic, msgtype)
+    pairs declared first, with or without messages. Returns {topic: count}."""
     from rosbags.rosbag2 import StoragePlugin, Writer
-    import numpy as np
     store = typestore()
-    js = store.types['sensor_msgs/msg/JointState']
-    header, time = store.types['std_msgs/msg/Header'], store.types['builtin_interfaces/msg/Time']
     plugin = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}[storage]
     if os.path.lexists(path):
         remove_path(path)
-    count = 0
+    counts = {}
     with AtomicOutputs() as outputs:
-        staging = Path(outputs.scratch(path)) / Path(path).name
+        # rosbag2 names the storage file after the bag: <stem>.mcap is the target's own name
+        name = Path(path).stem if storage == 'mcap' else Path(path).name
+        staging = Path(outputs.scratch(path)) / name
         staging.parent.mkdir()
         with Writer(staging, version=9, storage_plugin=plugin) as writer:
-            connection = writer.add_connection(topic, js.__msgtype__, typestore=store)
-            for stamp, names, position, velocity in messages:
-                stamp = int(stamp)
-                msg = js(header=header(stamp=time(sec=stamp // 10**9, nanosec=stamp % 10**9),
-                                       frame_id=''),
-                         name=list(names), position=np.asarray(position, dtype=float),
-                         velocity=np.asarray(velocity, dtype=float), effort=np.zeros(0))
-                writer.write(connection, stamp, store.serialize_cdr(msg, js.__msgtype__))
-                count += 1
+            connections = {topic: writer.add_connection(topic, msgtype, typestore=store)
+                           for topic, msgtype in declare}
+            for topic, msgtype, stamp, msg in messages:
+                if topic not in connections:
+                    connections[topic] = writer.add_connection(topic, msgtype, typestore=store)
+                writer.write(connections[topic], int(stamp), store.serialize_cdr(msg, msgtype))
+                counts[topic] = counts.get(topic, 0) + 1
         target = outputs.add(path)
         if storage == 'mcap':
             os.replace(staging / f'{staging.name}.mcap', target)
         else:
             os.replace(staging, target)
-    return count
+    return counts
+
+
+def header(stamp_ns, frame_id=''):
+    """A rosbags std_msgs/Header stamped `stamp_ns` (integer ns)."""
+    types = typestore().types
+    stamp_ns = int(stamp_ns)
+    return types['std_msgs/msg/Header'](
+        stamp=types['builtin_interfaces/msg/Time'](sec=stamp_ns // 10**9,
+                                                   nanosec=stamp_ns % 10**9),
+        frame_id=frame_id)
+
+
+def write_joint_state_bag(path, messages, topic='/joint_states', storage='mcap'):
+    """Write sensor_msgs/JointState messages to a bag (log time = header stamp), atomically.
+
+    messages: iterable of (stamp_ns, names, position, velocity) (velocity may be empty);
+    storage as in `write_bag`. Returns the number of messages."""
+    import numpy as np
+    js = typestore().types['sensor_msgs/msg/JointState']
+
+    def joint_states():
+        for stamp, names, position, velocity in messages:
+            yield (topic, js.__msgtype__, stamp,
+                   js(header=header(stamp), name=list(names),
+                      position=np.asarray(position, dtype=float),
+                      velocity=np.asarray(velocity, dtype=float), effort=np.zeros(0)))
+    return sum(write_bag(path, joint_states(), storage,
+                         declare=[(topic, js.__msgtype__)]).values())

@@ -55,9 +55,18 @@ class ChunkResult:
     messages: List[Tuple[str, int, bytes]]
 
 
-def csv_header(joint_names):
+VEHICLE_COLUMNS = (['gravity/x', 'gravity/y', 'gravity/z']
+                   + [f'{what}/{part}/{axis}' for what in ('base_twist', 'base_accel')
+                      for part in ('linear', 'angular') for axis in 'xyz'])
+
+
+def csv_header(joint_names, vehicle=False):
+    """stamp, q/<joint>..., qd/<joint>..., with `vehicle` the base's gravity (m/s^2), twist and
+    acceleration (geometry_msgs Twist / Accel field names; arm base frame), then every
+    measure."""
     return (['stamp'] + [f'q/{name}' for name in joint_names]
-            + [f'qd/{name}' for name in joint_names] + list(KEYS))
+            + [f'qd/{name}' for name in joint_names] + (VEHICLE_COLUMNS if vehicle else [])
+            + list(KEYS))
 
 
 def stamp_text(stamp_ns):
@@ -65,17 +74,26 @@ def stamp_text(stamp_ns):
     return [f'{s // 1_000_000_000}.{s % 1_000_000_000:09d}' for s in stamp_ns.tolist()]
 
 
-def csv_rows(stamp_ns, q, qd, columns):
-    """CSV text (no header) of one chunk: stamp, q, qd, every measure; flags 0/1, an undefined
-    optional value (NaN) as an empty cell."""
-    values = np.column_stack([q, qd] + [np.asarray(columns[s.key], dtype=float)
-                                        for s in SCALARS])
-    kinds = [CSV_FLOAT] * (2 * q.shape[1]) + ['%d' if s.kind == FLAG else CSV_FLOAT
-                                               for s in SCALARS]
+def csv_rows(stamp_ns, inputs, columns):
+    """CSV text (no header) of one chunk: stamp, the inputs ((N, m): q, qd and the vehicle's
+    motion if any), every measure; flags 0/1, an undefined optional value (NaN) as an empty
+    cell."""
+    values = np.column_stack([inputs] + [np.asarray(columns[s.key], dtype=float)
+                                         for s in SCALARS])
+    kinds = [CSV_FLOAT] * inputs.shape[1] + ['%d' if s.kind == FLAG else CSV_FLOAT
+                                             for s in SCALARS]
     line = '%s,' + ','.join(kinds) + '\n'
     text = ''.join(line % ((stamp,) + tuple(row))
                    for stamp, row in zip(stamp_text(stamp_ns), values.tolist()))
     return text.replace(',nan', ',')      # inputs are finite: only optional values are NaN
+
+
+def csv_inputs(chunk):
+    """The input columns of a chunk's CSV rows: q, qd, and the vehicle's motion if any."""
+    parts = [chunk.q, chunk.qd]
+    if chunk.vehicle is not None:
+        parts += [chunk.vehicle.gravity, chunk.vehicle.base_twist, chunk.vehicle.base_accel]
+    return np.column_stack(parts)
 
 
 def produce(arm, chunk, products):
@@ -86,12 +104,17 @@ def produce(arm, chunk, products):
     parts = []
     for start, stop, values in chunk.runs():
         part = slice(start, stop)
+        motion = {}
+        if chunk.vehicle is not None:
+            rows = chunk.vehicle.part(part)
+            motion = dict(gravity=rows.gravity, base_twist=rows.base_twist,
+                          base_accel=rows.base_accel)
         evaluation = evaluate(folded_arm(arm, values), chunk.q[part], chunk.qd[part],
-                              current=products.current)
+                              current=products.current, **motion)
         parts.append((evaluation, scalar_columns(evaluation), start))
     columns = (parts[0][1] if len(parts) == 1 else
                {key: np.concatenate([p[1][key] for p in parts]) for key in parts[0][1]})
-    text = csv_rows(chunk.stamp_ns, chunk.q, chunk.qd, columns) if products.csv else None
+    text = csv_rows(chunk.stamp_ns, csv_inputs(chunk), columns) if products.csv else None
     messages = ([m for evaluation, _, start in parts
                  for m in node_messages(evaluation, chunk, products, start)]
                 if products.messages else [])

@@ -21,6 +21,7 @@ from .plot import SeriesKeeper, write_plot
 from .progress import Progress
 from .samples import Sequencer
 from .source import DEFAULT_CHUNK, JointStateSource
+from .vehicle import VehicleStates, vehicle_source
 
 NODE_QOS_DEPTH = 10     # the node's publishers: reliable, volatile, keep last 10 (rclpy default)
 
@@ -54,8 +55,11 @@ def open_output_bag(outputs, path, config):
 
 
 def replay(bag, arm, topic='/joint_states', out=None, csv=None, plot=None, every=1,
-           current=None, jobs=None, chunk_size=DEFAULT_CHUNK, config=None, quiet=False):
+           current=None, jobs=None, chunk_size=DEFAULT_CHUNK, config=None, quiet=False,
+           vehicle=None):
     """Replay `bag` through the model for `arm` (an Arm); returns a ReplaySummary.
+    `vehicle` (a bag.vehicle.VehicleTopics): the bag's IMU / odometry topics give the arm base's
+    gravity, twist and acceleration at each JointState stamp (None: a still base).
     Raises BagError for bad input (nothing is written then)."""
     if every < 1:
         raise BagOptionError(f'--every: must be a positive number of samples, got {every}')
@@ -67,8 +71,9 @@ def replay(bag, arm, topic='/joint_states', out=None, csv=None, plot=None, every
         if target:
             check_target(target, option)
     started = time.perf_counter()
+    vehicle = vehicle if vehicle is not None and vehicle.used else None
     with JointStateSource(bag, topic, arm.joint_state_names, chunk_size) as source, \
-            AtomicOutputs() as outputs:
+            vehicle_source(bag, vehicle) as motion, AtomicOutputs() as outputs:
         workers = jobs or default_jobs()
         if source.message_count <= 2 * chunk_size:
             workers = 1         # a pool costs more than it saves on a short bag
@@ -80,10 +85,11 @@ def replay(bag, arm, topic='/joint_states', out=None, csv=None, plot=None, every
         table = None
         if csv:
             table = open(outputs.add(csv), 'w', newline='')
-            table.write(','.join(csv_header(arm.joint_names)) + '\n')
+            table.write(','.join(csv_header(arm.joint_names, vehicle=bool(motion))) + '\n')
         keeper = SeriesKeeper() if plot else None
         progress = Progress(source.message_count, 'replay')
-        sequencer = Sequencer(arm.dof, arm.locked)
+        states = VehicleStates(motion, arm, vehicle) if motion else None
+        sequencer = Sequencer(arm.dof, arm.locked, states)
         samples = 0
         try:
             for result in results(source, arm, products, workers, sequencer):
@@ -116,5 +122,8 @@ def replay(bag, arm, topic='/joint_states', out=None, csv=None, plot=None, every
         if rejected and not quiet:
             print(f'uwarm-manip replay: warning: {sequencer.rejections.summary()}',
                   file=sys.stderr)
+        if states is not None and not quiet:
+            for line in states.report():
+                print(f'uwarm-manip replay: warning: {line}', file=sys.stderr)
     elapsed = time.perf_counter() - started
     return ReplaySummary(samples, rejected, elapsed, tuple(p for p in (out, csv, plot) if p))

@@ -174,7 +174,8 @@ class SampleChunk:
     (False: the node's finite-difference estimate), first_index the running index of row 0
     among all accepted samples of the bag, rejections / last_rejection the skip counts and the
     last problem up to the end of this chunk, locked (N, k) the arm's locked joint values per
-    sample (None without locked joints)."""
+    sample (None without locked joints), vehicle the vehicle's motion per sample (a
+    bag.vehicle.VehicleRows; None: a still base with the arm file's gravity)."""
     stamp_ns: np.ndarray
     q: np.ndarray
     qd: np.ndarray
@@ -183,6 +184,7 @@ class SampleChunk:
     rejections: dict = field(default_factory=dict)
     last_rejection: str = ''
     locked: Optional[np.ndarray] = None
+    vehicle: Optional[object] = None
 
     def __len__(self):
         return len(self.stamp_ns)
@@ -196,9 +198,11 @@ class Sequencer:
     """Decoded chunks, in log-time order -> SampleChunks: the node's velocity estimate for
     messages without velocities, the locked joints' values kept from message to message (a
     joint a message does not carry keeps its last value, from the arm's locked values at the
-    start), the running sample index and rejection counts (`rejections`)."""
+    start), the running sample index and rejection counts (`rejections`), and with `vehicle`
+    (a bag.vehicle.VehicleStates) the vehicle's motion at each sample's stamp."""
 
-    def __init__(self, dof, locked=()):
+    def __init__(self, dof, locked=(), vehicle=None):
+        self.vehicle = vehicle
         self.estimator = VelocityEstimator(dof)
         self._locked = np.array([j.value for j in locked], dtype=float)
         self.index = 0
@@ -224,8 +228,9 @@ class Sequencer:
                 missing = np.isnan(row)
                 row[missing] = self._locked[missing]
                 self._locked = row
+        vehicle = self.vehicle(decoded.seconds) if self.vehicle is not None else None
         chunk = SampleChunk(decoded.stamp_ns, decoded.q, qd, decoded.qd_given, self.index,
-                            dict(self.rejections.counts), self.rejections.last, locked)
+                            dict(self.rejections.counts), self.rejections.last, locked, vehicle)
         self.index += len(decoded)
         return chunk
 

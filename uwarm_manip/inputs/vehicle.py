@@ -29,6 +29,12 @@ DEFAULT_CUTOFF_HZ = 1.0           # accelerations' low-pass corner (docs/node.md
 DEFAULT_TIMEOUT_S = 0.5
 
 
+def _cross(a, b):
+    """a x b of 3-vectors (numpy's cross costs ~30x more on one pair)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
+
+
 def quaternion_matrix(x, y, z, w):
     """3x3 rotation of a unit quaternion (x, y, z, w) (normalised first)."""
     norm = math.sqrt(x * x + y * y + z * z + w * w)
@@ -75,11 +81,11 @@ class Mount:
         return self.rotation.T @ sensor_vector
 
     def velocity(self, v, w):
-        return self.rotation.T @ (v + np.cross(w, self.translation))
+        return self.rotation.T @ (v + _cross(w, self.translation))
 
     def acceleration(self, a, w, alpha):
         r = self.translation
-        return self.rotation.T @ (a + np.cross(alpha, r) + np.cross(w, np.cross(w, r)))
+        return self.rotation.T @ (a + _cross(alpha, r) + _cross(w, _cross(w, r)))
 
 
 class LowPass:

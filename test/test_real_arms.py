@@ -120,9 +120,12 @@ def test_the_real_recording_replays_through_the_real_urdf(tmp_path):
 def test_demo_real(tmp_path, capsys):
     from uwarm_manip.apps.cli import main
     assert main(['demo', '--real', '--out', str(tmp_path)]) == 0
-    assert sorted(os.listdir(tmp_path)) == [f'alpha5_hinsdale2023_traj003.{x}'
-                                            for x in ('csv', 'mcap', 'png')]
-    assert 'real Reach Alpha 5 recording' in capsys.readouterr().out
+    assert sorted(os.listdir(tmp_path)) == sorted(
+        [f'alpha5_hinsdale2023_traj003-1.{x}' for x in ('csv', 'mcap', 'png')]
+        + ['alpha5_hinsdale2023_traj003-1_vehicle.png'])
+    out = capsys.readouterr().out
+    assert 'real BlueROV2 + Reach Alpha 5 run' in out
+    assert "the vehicle's motion changes the guaranteed acceleration by" in out
 
 
 def test_oberon7_hydro_is_what_hydro_from_urdf_writes(tmp_path):

@@ -297,3 +297,24 @@ def test_mounts_come_from_the_parameter_else_the_description_else_are_refused():
     timeline.add(0.2, ImuSample((0, 0, 0, 1), (0, 0, 0.2), (0, 0, 9.81), 'r5m_base_link'))
     state = timeline.state(0.3)
     assert state.missing == () and state.base_twist[5] == pytest.approx(0.2)
+
+
+def test_odometry_alone_gives_the_acceleration_by_differencing_in_the_rotating_frame():
+    """No IMU: the base's linear acceleration is dv/dt + w x v of the odometry's velocity in
+    the base frame (the rotating frame's term matters: a vehicle turning at constant speed
+    accelerates), and alpha the differenced w; each input has its own timeout."""
+    rng = np.random.default_rng(8)
+    vehicle = Vehicle(rng)
+    motion = VehicleMotion([0, 0, -9.81], cutoff_hz=0.0, expect=('imu', 'odometry'),
+                           timeout_s={'imu': 0.1, 'odometry': 0.05})
+    dt = 1.0 / 1000.0
+    for k in range(500):
+        t = 2.0 + k * dt
+        _, attitude = vehicle.pose(t)
+        v_world, a_world, w, alpha = vehicle.derivatives(t)
+        motion.update_odometry(t, _quaternion(attitude), attitude.T @ v_world, w)
+    state = motion.state(t)
+    assert state.missing == ('imu',)
+    np.testing.assert_allclose(state.base_accel[:3], attitude.T @ a_world, atol=2e-3)
+    np.testing.assert_allclose(state.base_accel[3:], alpha, atol=2e-3)
+    assert motion.state(t + 0.06).still                   # odometry's own 0.05 s timeout

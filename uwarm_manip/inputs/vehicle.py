@@ -12,11 +12,14 @@ to the world and the base acceleration [a_B; alpha_B] (classical) — what `eval
 
 Which input gives what: attitude (gravity) from the IMU, else the odometry; w from the IMU's
 gyro, else the odometry; v from the odometry (an IMU cannot tell it); a from the IMU's specific
-force (a = f + g); alpha by differencing w over stamps. The accelerations are low-pass filtered
-(first order, `cutoff_hz`): an IMU's linear acceleration is noisy and often held between
-updates, and differencing a gyro amplifies its noise. An input older than its `timeout_s`
-counts as missing; with nothing usable left the vehicle is taken as still, with the arm file's
-gravity (the documented fallback), and `missing` names what is missing.
+force (a = f + g), else by differencing the odometry's v over stamps (a = dv/dt + w x v, v in
+the rotating base frame); alpha by differencing w over stamps. Differences are never taken
+across sources (two sensors' offsets would read as a huge acceleration). The accelerations are
+low-pass filtered (first order, `cutoff_hz`): an IMU's linear acceleration is noisy and often
+held between updates, and differencing amplifies noise. An input older than its timeout
+(`timeout_s`: seconds, for both or {'imu': s, 'odometry': s}) counts as missing; with nothing
+usable left the vehicle is taken as still, with the arm file's gravity (the documented
+fallback), and `missing` names what is missing.
 """
 import math
 from dataclasses import dataclass, field
@@ -152,13 +155,17 @@ class VehicleMotion:
         magnitude = float(np.linalg.norm(self.fallback_gravity))
         self.world_gravity = np.array([0.0, 0.0, -(magnitude if magnitude > 0 else GRAVITY)])
         self.imu_mount, self.odometry_mount = imu_mount, odometry_mount
-        self.timeout_s = timeout_s
+        self.timeout_s = (dict(timeout_s) if isinstance(timeout_s, dict)
+                          else {'imu': timeout_s, 'odometry': timeout_s})
         self.expect = tuple(expect)
         self._imu = self._odometry = None
+        self.cutoff_hz = cutoff_hz
         self._accel = LowPass(cutoff_hz)
+        self._accel_source = None            # 'imu' or 'odometry': the filter's input
         # alpha starts from rest: its first differences (two samples) are mostly noise
         self._alpha = LowPass(cutoff_hz, initial=np.zeros(3))
         self._omega = None                   # (source, stamp, w in base frame) for alpha
+        self._velocity = None                # (stamp, v in base frame) for a from odometry
 
     # -------------------------------------------------------------- inputs
 
@@ -178,7 +185,7 @@ class VehicleMotion:
         if g_sensor is not None:
             alpha_sensor = self.imu_mount.rotation @ self._alpha_value()
             accel = self.imu_mount.acceleration(force + g_sensor, omega, alpha_sensor)
-            self._accel.update(stamp, accel)
+            self._filter_accel('imu', stamp, accel)
 
     def update_odometry(self, stamp, orientation, linear, angular):
         """An odometry sample: orientation (x, y, z, w) of the child frame in the world, twist in
@@ -188,8 +195,20 @@ class VehicleMotion:
         v, w = np.asarray(linear, dtype=float), np.asarray(angular, dtype=float)
         self._odometry = _Odometry(stamp, mount.vector(world_to_sensor @ self.world_gravity),
                                    mount.velocity(v, w), mount.vector(w))
-        if not self._fresh(self._imu, stamp):        # no gyro: alpha from the odometry's w
+        previous, self._velocity = self._velocity, (stamp, self._odometry.velocity)
+        if not self._fresh(self._imu, stamp, 'imu'):   # no IMU: a and alpha from the odometry
             self._update_alpha('odometry', stamp, self._odometry.omega)
+            if previous is not None and stamp > previous[0]:
+                v = self._odometry.velocity
+                dv = (v - previous[1]) / (stamp - previous[0])
+                self._filter_accel('odometry', stamp, dv + _cross(self._odometry.omega, v))
+
+    def _filter_accel(self, source, stamp, accel):
+        """Low-pass the base's linear acceleration from one source; a change of source starts
+        the filter afresh (never a blend of two sensors' offsets)."""
+        if source != self._accel_source:
+            self._accel, self._accel_source = LowPass(self.cutoff_hz), source
+        self._accel.update(stamp, accel)
 
     def _sensor_gravity_from_odometry(self):
         if self._odometry is None:
@@ -207,15 +226,15 @@ class VehicleMotion:
     def _alpha_value(self):
         return self._alpha.value if self._alpha.value is not None else np.zeros(3)
 
-    def _fresh(self, sample, stamp):
-        return sample is not None and stamp - sample.stamp <= self.timeout_s
+    def _fresh(self, sample, stamp, kind):
+        return sample is not None and stamp - sample.stamp <= self.timeout_s[kind]
 
     # -------------------------------------------------------------- output
 
     def state(self, stamp):
         """The VehicleState at `stamp` (s) from the inputs received so far (never later ones)."""
-        imu = self._imu if self._fresh(self._imu, stamp) else None
-        odometry = self._odometry if self._fresh(self._odometry, stamp) else None
+        imu = self._imu if self._fresh(self._imu, stamp, 'imu') else None
+        odometry = self._odometry if self._fresh(self._odometry, stamp, 'odometry') else None
         missing = tuple(name for name, sample in (('imu', imu), ('odometry', odometry))
                         if name in self.expect and sample is None)
         if imu is None and odometry is None:
@@ -225,8 +244,9 @@ class VehicleMotion:
                    else odometry.gravity if odometry is not None else self.fallback_gravity)
         omega = (self.imu_mount.vector(imu.omega) if imu is not None else odometry.omega)
         velocity = odometry.velocity if odometry is not None else np.zeros(3)
-        accel = (self._accel.value if imu is not None and self._accel.value is not None
-                 else np.zeros(3))
+        source = 'imu' if imu is not None else 'odometry'
+        accel = (self._accel.value if self._accel_source == source
+                 and self._accel.value is not None else np.zeros(3))
         return VehicleState(np.array(gravity, dtype=float), np.concatenate([velocity, omega]),
                             np.concatenate([accel, self._alpha_value()]), missing)
 

@@ -19,3 +19,6 @@ manipulability_monitor:
     warn_guaranteed_acceleration: -.inf    # m/s^2: WARN below this guaranteed water acceleration
     error_guaranteed_acceleration: -.inf   # m/s^2: ERROR below it (-.inf = off)
     stale_timeout_s: 0.5           # s without a valid JointState -> STALE + markers deleted
+    max_joint_position: 1000.0     # rad | m: beyond +-this a JointState is rejected (implausible)
+    max_joint_speed: 100.0         # rad/s | m/s: the same for velocities, given or by differencing
+    max_water_current: 20.0        # m/s per component: a current beyond it is refused

@@ -126,8 +126,8 @@ class _Recording:
         messages, logs, parts = [], [], []
 
         def sequence():          # the node's samples of the inputs so far, as replay makes them
-            decoded = decode_messages(messages, arm.joint_state_names, arm.locked)
-            parts.append((sequencer(decoded), np.array(logs, dtype=np.int64)[decoded.accepted]))
+            chunk = sequencer(decode_messages(messages, arm.joint_state_names, arm.locked))
+            parts.append((chunk, np.array(logs, dtype=np.int64)[chunk.accepted]))
             messages.clear()
             logs.clear()
 

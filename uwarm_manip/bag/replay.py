@@ -13,6 +13,7 @@ import time
 from dataclasses import dataclass
 
 from ..files.atomic import AtomicOutputs
+from ..inputs.joint_states import DEFAULT_LIMITS
 from ..ros.topics import OutputConfig, output_topics
 from .errors import BagOptionError
 from .output import McapBagWriter, check_mcap_target, check_target, rosbags_qos
@@ -61,6 +62,9 @@ def replay(bag, arm, topic='/joint_states', out=None, csv=None, plot=None, every
         raise BagOptionError(f'--every: must be a positive number of samples, got {every}')
     if jobs is not None and jobs < 1:
         raise BagOptionError(f'--jobs: must be a positive number of processes, got {jobs}')
+    problem = current is not None and DEFAULT_LIMITS.check_current(current, 'the current')
+    if problem:                  # the node refuses the same current (its max_water_current)
+        raise BagOptionError(f'--current: {problem}')
     if out:
         check_mcap_target(out, '--out')
     for option, target in (('--csv', csv), ('--plot', plot)):

@@ -1,12 +1,14 @@
 """JointState samples of a bag exactly as the live node sees them, in two steps.
 
 1. `decode_*`: each message on its own, in any process — validated by the node's
-   `joint_state_to_sample` (extra joints such as a gripper ignored; messages the node would
-   reject skipped and counted per reason), q and, when the message has them, qd in the arm's
-   joint order, the stamp, and the locked joints' values the message carries.
+   `joint_state_to_sample` with the node's default input limits (extra joints such as a
+   gripper ignored; messages the node would reject skipped and counted per reason), q and,
+   when the message has them, qd in the arm's joint order, the stamp, and the locked joints'
+   values the message carries.
 2. `Sequencer`: the chunks in log-time order, with the node's per-message state — the
-   finite-difference velocity of messages without velocities (`VelocityEstimator`), the locked
-   joints' values kept from message to message, the running sample index and rejection counts.
+   finite-difference velocity of messages without velocities (`VelocityEstimator`, which
+   refuses implausible differences as the node does), the locked joints' values kept from
+   message to message, the running sample index and rejection counts.
 
 Stamps: the JointState header stamp, kept as integer nanoseconds (`stamp_ns`) for output and as
 the node's float seconds (`sec + nanosec * 1e-9`) for velocity differencing.
@@ -18,7 +20,8 @@ from typing import Optional
 
 import numpy as np
 
-from ..inputs.joint_states import JointStateError, VelocityEstimator, joint_state_to_sample
+from ..inputs.joint_states import (DEFAULT_LIMITS, JointStateError, VelocityEstimator,
+                                   joint_state_to_sample)
 from .source import JOINT_STATE_TYPE, damaged, deserialize_raw, typestore
 
 
@@ -62,8 +65,9 @@ class JointStateDecoder:
     into the joint's limits as the node's LockedJointReader does).
 
     The fast path only skips work whose outcome is known: names already validated by
-    `joint_state_to_sample`, array lengths equal, values finite; anything else goes through
-    `joint_state_to_sample` itself, so both paths return and reject the same things.
+    `joint_state_to_sample`, array lengths equal, values finite and within DEFAULT_LIMITS;
+    anything else goes through `joint_state_to_sample` itself, so both paths return and reject
+    the same things.
     """
 
     def __init__(self, joint_names, locked=()):
@@ -80,12 +84,13 @@ class JointStateDecoder:
         if names == self._names and len(msg.position) == len(names):
             position = np.asarray(msg.position, dtype=float)[self._index]
             nvel = len(msg.velocity)
-            if np.isfinite(position).all() and nvel in (0, len(names)) \
-                    and len(msg.effort) in (0, len(names)):
+            # NaN compares False: a non-finite value takes the slow path too
+            if (np.abs(position) <= DEFAULT_LIMITS.joint_position).all() \
+                    and nvel in (0, len(names)) and len(msg.effort) in (0, len(names)):
                 velocity = None
                 if nvel:
                     velocity = np.asarray(msg.velocity, dtype=float)[self._index]
-                    if not np.isfinite(velocity).all():
+                    if not (np.abs(velocity) <= DEFAULT_LIMITS.joint_speed).all():
                         position = None
                 if position is not None:
                     q, qd = position, velocity
@@ -174,7 +179,8 @@ class SampleChunk:
     (False: the node's finite-difference estimate), first_index the running index of row 0
     among all accepted samples of the bag, rejections / last_rejection the skip counts and the
     last problem up to the end of this chunk, locked (N, k) the arm's locked joint values per
-    sample (None without locked joints)."""
+    sample (None without locked joints), accepted (N,) the index of each sample among the
+    chunk's messages."""
     stamp_ns: np.ndarray
     q: np.ndarray
     qd: np.ndarray
@@ -183,6 +189,7 @@ class SampleChunk:
     rejections: dict = field(default_factory=dict)
     last_rejection: str = ''
     locked: Optional[np.ndarray] = None
+    accepted: Optional[np.ndarray] = None
 
     def __len__(self):
         return len(self.stamp_ns)
@@ -196,7 +203,9 @@ class Sequencer:
     """Decoded chunks, in log-time order -> SampleChunks: the node's velocity estimate for
     messages without velocities, the locked joints' values kept from message to message (a
     joint a message does not carry keeps its last value, from the arm's locked values at the
-    start), the running sample index and rejection counts (`rejections`)."""
+    start), the running sample index and rejection counts (`rejections`). A message whose
+    positions difference into an implausible velocity is dropped and counted, as the node
+    does."""
 
     def __init__(self, dof, locked=()):
         self.estimator = VelocityEstimator(dof)
@@ -207,6 +216,7 @@ class Sequencer:
     def __call__(self, decoded):
         self.rejections.merge(decoded.rejections)
         qd = decoded.qd
+        keep = np.ones(len(decoded), dtype=bool)
         if len(decoded) and decoded.qd_given.all():
             # every row carries its velocity: the estimator only moves to the last sample
             self.estimator.update(decoded.q[-1], qd[-1], decoded.seconds[-1])
@@ -214,19 +224,25 @@ class Sequencer:
             qd = qd.copy()
             for k in range(len(decoded)):
                 given = decoded.qd_given[k]
-                qd[k], _ = self.estimator.update(decoded.q[k], qd[k] if given else None,
-                                                 decoded.seconds[k])
+                try:
+                    qd[k], _ = self.estimator.update(decoded.q[k], qd[k] if given else None,
+                                                     decoded.seconds[k])
+                except JointStateError as exc:
+                    self.rejections.add(exc)
+                    keep[k] = False
+        rows = slice(None) if keep.all() else keep
         locked = None
         if decoded.locked is not None:
-            locked = decoded.locked.copy()
+            locked = decoded.locked[rows].copy()
             for k in range(len(locked)):          # carry the last value where none came
                 row = locked[k]
                 missing = np.isnan(row)
                 row[missing] = self._locked[missing]
                 self._locked = row
-        chunk = SampleChunk(decoded.stamp_ns, decoded.q, qd, decoded.qd_given, self.index,
-                            dict(self.rejections.counts), self.rejections.last, locked)
-        self.index += len(decoded)
+        chunk = SampleChunk(decoded.stamp_ns[rows], decoded.q[rows], qd[rows],
+                            decoded.qd_given[rows], self.index, dict(self.rejections.counts),
+                            self.rejections.last, locked, decoded.accepted[rows])
+        self.index += len(chunk)
         return chunk
 
 

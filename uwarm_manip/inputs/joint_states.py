@@ -3,21 +3,81 @@
 Shared by the live node and the bag tools so that a replayed bag sees exactly the same samples.
 Joints are matched by name (extra joints such as a gripper are ignored). Positions are rad
 (revolute) or m (prismatic), velocities rad/s or m/s, stamps in seconds (REP 103).
+
+Every check is linear in the message size, and a message with more than MAX_NAMES names is
+refused before any of them is looked at. Values beyond the physical plausibility limits
+(`InputLimits`: positions, speeds given or obtained by differencing, water current) are refused
+too: they are input errors, and the model could not give finite results for them anyway.
 """
 import math
+from collections import Counter
+from dataclasses import dataclass
 
 import numpy as np
 
 # Rejection categories (JointStateError.reason); the node counts rejections per category.
-REJECT_REASONS = ('no_names', 'duplicate_names', 'length_mismatch', 'missing_joint', 'non_finite')
+REJECT_REASONS = ('no_names', 'too_many_names', 'duplicate_names', 'length_mismatch',
+                  'missing_joint', 'non_finite', 'implausible')
+# Names a JointState may carry: a whole vehicle with its arms and grippers has well under a
+# hundred joints; 20 000 names with a duplicate once stalled the node for seconds.
+MAX_NAMES = 1000
+ERROR_CHARS = 200          # a rejection's text is cut to this length (it goes into diagnostics)
+LISTED = 5                 # names quoted in a rejection, at most
+NAME_CHARS = 40            # characters of each quoted name, at most
+
+
+@dataclass(frozen=True)
+class InputLimits:
+    """Physical plausibility limits of the monitor's inputs, applied at the door (the node's
+    `max_joint_position`, `max_joint_speed`, `max_water_current` parameters; the bag tools use
+    the defaults). Each is far beyond any real arm or sea and far below the compiled core's
+    `INPUT_BOUNDS` (q 1e4, qd 1e3, current 100 per component), which it must not exceed.
+
+    joint_position: |q| of each arm joint, rad | m (1000 rad are 160 turns of a continuous
+    joint; subsea arms reach 0.5-3 m); joint_speed: |qd| of each arm joint, given or by
+    differencing, rad/s | m/s (industrial arms' fastest joints turn at about 10 rad/s, subsea
+    arms' at about 1); water_current: |each component| of the current, m/s (the fastest tidal
+    races run at about 10 m/s; the arm files' own bound is 20)."""
+    joint_position: float = 1000.0
+    joint_speed: float = 100.0
+    water_current: float = 20.0
+
+    def check_current(self, vector, what):
+        """None when the current `vector` (m/s) is finite and within the limit, else the
+        problem as text (`what` names the vector)."""
+        vector = np.asarray(vector, dtype=float)
+        if not np.all(np.isfinite(vector)):
+            return f'{what} has NaN or infinite components'
+        largest = float(np.max(np.abs(vector)))
+        if largest > self.water_current:
+            return (f'{what} has a component of {largest:.4g} m/s, beyond max_water_current '
+                    f'{self.water_current:g} m/s')
+        return None
+
+
+DEFAULT_LIMITS = InputLimits()
+
+
+def shorten(text, limit=ERROR_CHARS):
+    """`text` cut to `limit` characters (the cut marked with ...)."""
+    return text if len(text) <= limit else text[:limit - 3] + '...'
+
+
+def listing(names):
+    """At most LISTED names, each cut to NAME_CHARS, comma-separated: a rejection's text stays
+    short whatever the message holds."""
+    names = list(names)
+    shown = ', '.join(shorten(str(n), NAME_CHARS) for n in names[:LISTED])
+    return shown + (f' and {len(names) - LISTED} more' if len(names) > LISTED else '')
 
 
 class JointStateError(ValueError):
     """A JointState that cannot be used: `field` is the message field (name, position, velocity,
-    effort), `problem` what is wrong, `reason` one of REJECT_REASONS."""
+    effort), `problem` what is wrong, `reason` one of REJECT_REASONS. The text is at most
+    ERROR_CHARS long."""
 
     def __init__(self, field, problem, reason):
-        super().__init__(f'JointState.{field}: {problem}')
+        super().__init__(shorten(f'JointState.{field}: {problem}', ERROR_CHARS))
         self.field = field
         self.problem = problem
         self.reason = reason
@@ -35,41 +95,56 @@ def seconds_to_time(seconds):
     return Time(sec=total // 1_000_000_000, nanosec=total % 1_000_000_000)
 
 
-def _select(values, index, field, names):
+def _select(values, index, field, names, limit, parameter, unit):
     selected = np.asarray(values, dtype=float)[index]
     bad = ~np.isfinite(selected)
     if bad.any():
-        which = ', '.join(names[i] for i in np.flatnonzero(bad))
+        which = listing(names[i] for i in np.flatnonzero(bad))
         raise JointStateError(field, f'non-finite value for joint(s) {which}', 'non_finite')
+    beyond = np.abs(selected) > limit
+    if beyond.any():
+        k = int(np.flatnonzero(beyond)[0])
+        raise JointStateError(field, f'{selected[k]:.4g} {unit} for joint {listing([names[k]])} '
+                              f'is beyond {parameter} {limit:g}', 'implausible')
     return selected
 
 
-def joint_state_to_sample(msg, joint_names):
+def joint_state_to_sample(msg, joint_names, limits=DEFAULT_LIMITS):
     """(q, qd or None, stamp seconds) of the arm's `joint_names` from a JointState `msg`.
 
     qd is None when the message carries no velocities (empty `velocity`). Raises
-    JointStateError for no names, duplicate names, an array whose length differs from `name`
-    (an empty velocity/effort is allowed), a missing arm joint, or NaN/inf in a used value.
+    JointStateError for no names, more than MAX_NAMES names, duplicate names, an array whose
+    length differs from `name` (an empty velocity/effort is allowed), a missing arm joint,
+    NaN/inf in an arm joint's position or velocity, or one beyond `limits` (InputLimits).
+    Efforts are not used (the model computes torques; ros2_control's joint_state_broadcaster
+    fills the effort of a joint without an effort interface with NaN), so only their number
+    is checked.
     """
-    names = list(msg.name)
-    if not names:
+    names = msg.name
+    count = len(names)
+    if not count:
         raise JointStateError('name', 'is empty (joints are matched by name)', 'no_names')
-    if len(set(names)) != len(names):
-        duplicates = sorted({n for n in names if names.count(n) > 1})
-        raise JointStateError('name', f'duplicate joint name(s) {", ".join(duplicates)}',
+    if count > MAX_NAMES:
+        raise JointStateError('name', f'has {count} names, more than the {MAX_NAMES} accepted',
+                              'too_many_names')
+    lookup = {name: k for k, name in enumerate(names)}
+    if len(lookup) != count:
+        duplicates = [n for n, c in Counter(names).items() if c > 1]
+        raise JointStateError('name', f'duplicate joint name(s) {listing(duplicates)}',
                               'duplicate_names')
     for field in ('position', 'velocity', 'effort'):
         length = len(getattr(msg, field))
-        if length != len(names) and not (field != 'position' and length == 0):
-            raise JointStateError(field, f'has {length} values for {len(names)} names',
+        if length != count and not (field != 'position' and length == 0):
+            raise JointStateError(field, f'has {length} values for {count} names',
                                   'length_mismatch')
-    lookup = {name: k for k, name in enumerate(names)}
     missing = [name for name in joint_names if name not in lookup]
     if missing:
-        raise JointStateError('name', f'missing joint(s) {", ".join(missing)}', 'missing_joint')
+        raise JointStateError('name', f'missing joint(s) {listing(missing)}', 'missing_joint')
     index = [lookup[name] for name in joint_names]
-    q = _select(msg.position, index, 'position', joint_names)
-    qd = _select(msg.velocity, index, 'velocity', joint_names) if len(msg.velocity) else None
+    q = _select(msg.position, index, 'position', joint_names, limits.joint_position,
+                'max_joint_position', 'rad | m')
+    qd = (_select(msg.velocity, index, 'velocity', joint_names, limits.joint_speed,
+                  'max_joint_speed', 'rad/s | m/s') if len(msg.velocity) else None)
     return q, qd, time_to_seconds(msg.header.stamp)
 
 
@@ -80,14 +155,17 @@ class VelocityEstimator:
     Robust to bad stamps: a repeated stamp (dt = 0) keeps the previous estimate and the previous
     reference; an older stamp (out of order, or a clock jump back) keeps the previous estimate
     and restarts differencing from that sample. Before two usable samples the estimate is zero.
-    A sample that carries velocities is used as is and becomes the new reference.
+    A difference faster than `max_speed` (rad/s | m/s: a position jump, or stamps nanoseconds
+    apart) is refused with JointStateError reason 'implausible' and differencing restarts from
+    that sample, so that a real jump (an encoder re-homed) costs one sample and a single
+    outlier two. A sample that carries velocities is used as is and becomes the new reference.
     """
 
     def __init__(self, n):
         self._reference = None          # (q, stamp) of the last differencing reference
         self._estimate = np.zeros(n)
 
-    def update(self, q, qd, stamp):
+    def update(self, q, qd, stamp, max_speed=DEFAULT_LIMITS.joint_speed):
         """(qd to use, source) for one sample; source is 'message' or 'finite_difference'."""
         if qd is not None:
             self._reference, self._estimate = (q, stamp), np.array(qd, dtype=float)
@@ -98,8 +176,15 @@ class VelocityEstimator:
         q_ref, t_ref = self._reference
         dt = stamp - t_ref
         if dt > 0.0 and math.isfinite(dt):
-            self._estimate = (q - q_ref) / dt
+            with np.errstate(over='ignore'):
+                estimate = (q - q_ref) / dt
             self._reference = (q, stamp)
+            fastest = float(np.max(np.abs(estimate)))
+            if not fastest <= max_speed:
+                raise JointStateError('position', f'differences into {fastest:.4g} rad/s | m/s '
+                                      f'over {dt:.3g} s, beyond max_joint_speed {max_speed:g}',
+                                      'implausible')
+            self._estimate = estimate
         elif dt < 0.0:
             self._reference = (q, stamp)
         return self._estimate.copy(), 'finite_difference'

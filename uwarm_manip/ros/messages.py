@@ -34,7 +34,8 @@ class MonitorStatus:
     reason (REJECT_REASONS) -> count; last_rejection: the last rejection's message;
     velocity_source: 'message' or 'finite_difference'; current_source: 'parameter' or 'topic';
     rejected_current: water_current messages refused; age_s: time since the last accepted
-    JointState (s, receive clock)."""
+    JointState (s, receive clock); tick_errors: ticks that failed, last_tick_error the last
+    one's error."""
     received: int = 0
     rejected: Mapping[str, int] = field(default_factory=dict)
     last_rejection: str = ''
@@ -42,6 +43,8 @@ class MonitorStatus:
     current_source: str = 'parameter'
     rejected_current: int = 0
     age_s: float = 0.0
+    tick_errors: int = 0
+    last_tick_error: str = ''
 
     @property
     def rejected_total(self):
@@ -68,7 +71,8 @@ def _status_values(status):
     values += [('last_rejection', status.last_rejection),
                ('velocity_source', status.velocity_source),
                ('water_current_source', status.current_source),
-               ('rejected_water_current', status.rejected_current)]
+               ('rejected_water_current', status.rejected_current),
+               ('tick_errors', status.tick_errors), ('last_tick_error', status.last_tick_error)]
     return values
 
 
@@ -293,14 +297,28 @@ def build_messages(evaluation, stamp, config, status, markers=True):
     return out
 
 
+def _without_state(stamp, config, status, level, message):
+    """Diagnostics with no evaluated state (the input counts only) and a DELETEALL."""
+    values = [('stamp', time_to_seconds(stamp)), ('level', LEVEL_NAMES[level]),
+              ('age_s', status.age_s)] + _status_values(status)
+    return [(DIAGNOSTICS_TOPIC, _diagnostics(stamp, config, level, message, values)),
+            (markers_topic(config), delete_all_markers(stamp, config))]
+
+
 def stale_messages(stamp, config, status):
     """[(topic, message)] when no valid JointState arrived within the stale timeout: STALE
     diagnostics (with the input counts) and a DELETEALL MarkerArray. `stamp` is the time of
     the check (node clock)."""
-    message = (f'no valid JointState for {status.age_s:.3g} s '
-               f'(stale_timeout_s {config.stale_timeout_s:.3g})')
-    values = [('stamp', time_to_seconds(stamp)), ('level', 'STALE'),
-              ('age_s', status.age_s)] + _status_values(status)
-    return [(DIAGNOSTICS_TOPIC, _diagnostics(stamp, config, DiagnosticStatus.STALE, message,
-                                             values)),
-            (markers_topic(config), delete_all_markers(stamp, config))]
+    return _without_state(stamp, config, status, DiagnosticStatus.STALE,
+                          f'no valid JointState for {status.age_s:.3g} s '
+                          f'(stale_timeout_s {config.stale_timeout_s:.3g})')
+
+
+def failure_messages(stamp, config, status):
+    """[(topic, message)] when a tick failed (`status.tick_errors` so far, the last one's
+    error `status.last_tick_error`): ERROR diagnostics naming the failure and the count, and a
+    DELETEALL MarkerArray (the drawn ellipsoids are no longer the state's). `stamp`: node
+    clock."""
+    return _without_state(stamp, config, status, DiagnosticStatus.ERROR,
+                          f'evaluation failed ({status.tick_errors} tick(s) so far): '
+                          f'{status.last_tick_error}')

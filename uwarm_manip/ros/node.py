@@ -28,8 +28,8 @@ from ..description.errors import DescriptionError
 from ..model.evaluation import evaluate
 from .arm_parameters import load_arm_from_params
 from .errors import ParameterError
-from .messages import (diagnostic_level, diagnostics_message, marker_message,
-                       measure_messages, stale_messages)
+from .messages import (diagnostic_level, diagnostics_message, failure_messages,
+                       marker_message, measure_messages, stale_messages)
 from .parameters import PARAMETERS, default_value, descriptor, settings_from
 from .publishing import Publishing
 from .state import MonitorState
@@ -54,7 +54,10 @@ class ManipulabilityMonitor(Node):
         self.state = MonitorState(arm, self._warn)
         self.publishing = Publishing(self)
         self.published_ticks = 0
-        self._latencies = np.zeros((LATENCY_HISTORY, 2))   # receipt -> measures, -> tick end, s
+        # receipt -> measures, -> tick end, s; a ring. np.full writes every page now: np.zeros'
+        # pages are mapped as they are first written, which showed as 3.2 MB of RSS "growth"
+        # over the first minutes at 1 kHz (bench/README.md, soak).
+        self._latencies = np.full((LATENCY_HISTORY, 2), np.nan)
         self._lock = threading.Lock()
         self._loop = None
         self._apply(self.settings)
@@ -97,6 +100,11 @@ class ManipulabilityMonitor(Node):
         return values
 
     def _on_set_parameters(self, parameters):
+        # rclpy (7.1) lets set_parameters through for an undeclared name '' (its check
+        # any(undeclared names) is False for the name '') and would declare it: refuse it here.
+        if any(not p.name for p in parameters):
+            return SetParametersResult(successful=False,
+                                       reason="a parameter name must not be empty ('')")
         try:
             settings = settings_from(self._parameter_values(parameters), self.arm)
         except ParameterError as exc:
@@ -108,6 +116,7 @@ class ManipulabilityMonitor(Node):
     def _apply(self, settings):
         """Make `settings` current: publishers for its topics, the tick at its rate."""
         self.settings = settings
+        self.state.limits = settings.limits
         self.publishing.apply(settings)
         if self._loop is not None:
             self._loop.set_rate(settings.rate_hz)
@@ -128,7 +137,21 @@ class ManipulabilityMonitor(Node):
 
     def _on_tick(self, now):
         with self._lock:
-            self._tick(now)
+            try:
+                self._tick(now)
+            except Exception as exc:     # inputs are checked at the door: this is a defect
+                self._tick_failed(now, exc)
+
+    def _tick_failed(self, now, exc):
+        """Count the failure, log it (throttled) and publish ERROR diagnostics naming it (at
+        once on the level change, then rate-limited); the next good input recovers."""
+        state, publishing = self.state, self.publishing
+        state.tick_failed(exc)
+        self.get_logger().error(f'tick failed ({state.tick_errors} so far): '
+                                f'{state.last_tick_error}', throttle_duration_sec=WARN_THROTTLE_S)
+        if publishing.diagnostics_due(now, DiagnosticStatus.ERROR):
+            publishing.publish(failure_messages(self.get_clock().now().to_msg(),
+                                                self.settings.output, state.status(now)))
 
     def _tick(self, now):
         """Evaluate and publish the latest sample if it is new, or STALE when there is none."""

@@ -12,6 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 
+from ..inputs.joint_states import DEFAULT_LIMITS, InputLimits
+from ..model._core import INPUT_BOUNDS
 from ..model.evaluation import ELLIPSOIDS, MEDIA
 from .topics import OutputConfig
 from .tick_loop import WAITS
@@ -58,6 +60,17 @@ PARAMETERS = {
                                       'acceleration, m/s^2 (-.inf = off)', None, False),
     'stale_timeout_s': (0.5, 'diagnostics STALE and markers deleted when no valid JointState '
                         'arrived for this long, s', (1e-3, 3600.0), False),
+    # Plausibility limits of the inputs (inputs.joint_states.InputLimits says why these
+    # defaults); the upper ends of the ranges are the compiled core's own input bounds.
+    'max_joint_position': (DEFAULT_LIMITS.joint_position, 'a JointState with an arm joint '
+                           'position beyond +-this (rad | m) is rejected as implausible',
+                           (1e-3, INPUT_BOUNDS['q']), False),
+    'max_joint_speed': (DEFAULT_LIMITS.joint_speed, 'a JointState with an arm joint velocity '
+                        'beyond +-this (rad/s | m/s), given or by differencing positions, is '
+                        'rejected as implausible', (1e-3, INPUT_BOUNDS['qd']), False),
+    'max_water_current': (DEFAULT_LIMITS.water_current, 'a water current (topic or parameter) '
+                          'with a component beyond +-this (m/s) is refused',
+                          (0.0, INPUT_BOUNDS['current']), False),
 }
 
 
@@ -88,7 +101,8 @@ class MonitorSettings:
     """Validated node settings: rate_hz, marker_rate_hz and diagnostics_rate_hz (0 = every
     tick), tick_wait (tick_loop.WAITS), cpu (the tick thread's CPU, None = any),
     reliability of the joint_states subscription (RELIABILITIES), stale_timeout_s (s),
-    water_current (3,) m/s base frame, output (what and how to publish)."""
+    water_current (3,) m/s base frame, limits (InputLimits: plausibility of the inputs),
+    output (what and how to publish)."""
     rate_hz: float
     tick_wait: str
     cpu: object
@@ -97,6 +111,7 @@ class MonitorSettings:
     diagnostics_rate_hz: float
     stale_timeout_s: float
     water_current: np.ndarray
+    limits: InputLimits
     output: OutputConfig
 
 
@@ -152,8 +167,19 @@ def _vector3(name, value):
     return vector
 
 
+def _limits(values):
+    return InputLimits(joint_position=_number('max_joint_position', values['max_joint_position']),
+                       joint_speed=_number('max_joint_speed', values['max_joint_speed']),
+                       water_current=_number('max_water_current', values['max_water_current']))
+
+
 def settings_from(values, arm):
     """MonitorSettings from a {parameter: value} map (every parameter but arm_file), for `arm`."""
+    limits = _limits(values)
+    water_current = _vector3('water_current', values['water_current'])
+    problem = limits.check_current(water_current, 'the water current')
+    if problem:
+        raise ParameterError(f'water_current: {problem}')
     if not isinstance(values['base_frame'], str):
         raise ParameterError(f'base_frame: must be a string, got {values["base_frame"]!r}')
     try:
@@ -181,5 +207,4 @@ def settings_from(values, arm):
                            diagnostics_rate_hz=_number('diagnostics_rate_hz',
                                                        values['diagnostics_rate_hz']),
                            stale_timeout_s=output.stale_timeout_s,
-                           water_current=_vector3('water_current', values['water_current']),
-                           output=output)
+                           water_current=water_current, limits=limits, output=output)

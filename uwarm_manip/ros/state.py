@@ -1,10 +1,11 @@
 """What the monitor knows of its inputs between ticks (no rclpy: message objects are only read).
 
 JointStates are validated and turned into samples as the bag tools do (`inputs.joint_states`):
-joints matched by their JointState names, a finite-difference velocity where a message has
-none, the arm folded again when a locked joint's value changes; rejected messages are counted
-per reason. The water current comes from the `water_current` topic when one arrived (else the
-parameter). Times: `received_s` on time.monotonic() (staleness), `received_ns` on the system
+joints matched by their JointState names, values within the input limits (`InputLimits`, from
+the parameters), a finite-difference velocity where a message has none, the arm folded again
+when a locked joint's value changes; rejected messages are counted per reason. The water
+current comes from the `water_current` topic when one arrived (else the parameter). Ticks that
+failed are counted with their last error. Times: `received_s` on time.monotonic() (staleness), `received_ns` on the system
 clock (latency), stamps as the messages carry them.
 """
 import time
@@ -12,8 +13,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..inputs.joint_states import (REJECT_REASONS, JointStateError, LockedJointReader,
-                                   VelocityEstimator, joint_state_to_sample)
+from ..inputs.joint_states import (DEFAULT_LIMITS, REJECT_REASONS,
+                                   JointStateError, LockedJointReader, VelocityEstimator,
+                                   joint_state_to_sample, shorten)
 from .messages import MonitorStatus
 
 
@@ -31,11 +33,12 @@ class Sample:
 
 class MonitorState:
     """Input bookkeeping of one monitor for `arm`. `warn(text)` reports a rejected input (the
-    node logs it, throttled). `dirty` is set by every new input and by `touch()` (new
-    settings), cleared by `take()`."""
+    node logs it, throttled). `limits` (InputLimits) are the plausibility limits in force.
+    `dirty` is set by every new input and by `touch()` (new settings), cleared by `take()`."""
 
-    def __init__(self, arm, warn):
+    def __init__(self, arm, warn, limits=DEFAULT_LIMITS):
         self.arm = arm
+        self.limits = limits
         self._warn = warn
         self._velocity = VelocityEstimator(arm.dof)
         # Locked joints (a gripper's jaw) the JointState may carry: the arm is folded again only
@@ -49,23 +52,27 @@ class MonitorState:
         self.last_rejection = ''
         self.velocity_source = 'message'
         self.rejected_current = 0
+        self.tick_errors = 0
+        self.last_tick_error = ''
         self._started = time.monotonic()
 
     def take_joint_state(self, msg, received_ns):
         """One JointState (received_ns: its arrival, system time ns)."""
         received_s = time.monotonic()
+        limits = self.limits
         try:
-            q, qd, stamp_s = joint_state_to_sample(msg, self.arm.joint_state_names)
+            q, qd, stamp_s = joint_state_to_sample(msg, self.arm.joint_state_names, limits)
+            qd, source = self._velocity.update(q, qd, stamp_s, limits.joint_speed)
         except JointStateError as exc:
             self.rejected[exc.reason] += 1
-            self.last_rejection = str(exc)
+            self.last_rejection = str(exc)          # at most ERROR_CHARS long
             self._warn(f'rejected JointState ({sum(self.rejected.values())} so far): {exc}')
             return
         if self._locked is not None:
             values = self._locked.update(msg)
             if values is not None:
                 self.arm = self.arm.with_locked(values)
-        qd, self.velocity_source = self._velocity.update(q, qd, stamp_s)
+        self.velocity_source = source
         self.received += 1
         self.latest = Sample(q, qd, msg.header.stamp, received_ns, received_s)
         self.dirty = True
@@ -74,11 +81,9 @@ class MonitorState:
         """One geometry_msgs/Vector3Stamped water current (m/s, in the arm's base frame)."""
         vector = np.array([msg.vector.x, msg.vector.y, msg.vector.z])
         frame = msg.header.frame_id
-        problem = None
-        if not np.all(np.isfinite(vector)):
-            problem = 'vector has NaN or infinite components'
-        elif frame and frame != self.arm.base_frame:
-            problem = (f'header.frame_id {frame!r} is not the arm base frame '
+        problem = self.limits.check_current(vector, 'vector')
+        if problem is None and frame and frame != self.arm.base_frame:
+            problem = (f'header.frame_id {shorten(frame, 60)!r} is not the arm base frame '
                        f'{self.arm.base_frame!r} (no tf lookup is done)')
         if problem:
             self.rejected_current += 1
@@ -86,6 +91,11 @@ class MonitorState:
             return
         self.current_from_topic = vector
         self.dirty = True
+
+    def tick_failed(self, exc):
+        """Count a tick that raised `exc`; its text (cut to ERROR_CHARS characters) is kept."""
+        self.tick_errors += 1
+        self.last_tick_error = shorten(f'{type(exc).__name__}: {exc}')
 
     def fresh(self, now, stale_timeout_s):
         """The latest sample, or None when there is none taken within `stale_timeout_s` of
@@ -115,4 +125,6 @@ class MonitorState:
                              velocity_source=self.velocity_source,
                              current_source='parameter' if self.current_from_topic is None
                              else 'topic',
-                             rejected_current=self.rejected_current, age_s=now - last)
+                             rejected_current=self.rejected_current, age_s=now - last,
+                             tick_errors=self.tick_errors,
+                             last_tick_error=self.last_tick_error)

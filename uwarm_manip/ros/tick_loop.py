@@ -59,7 +59,7 @@ class TickLoop:
         self.dropped = 0
         self.errors = 0
         self._logger = owner.get_logger()
-        self._busy = np.zeros(BUSY_HISTORY)
+        self._busy = np.full(BUSY_HISTORY, np.nan)       # a ring, its pages written now
         self._thread = threading.Thread(target=self._run, name=f'{owner.get_name()}_tick',
                                         daemon=True)
 

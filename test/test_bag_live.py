@@ -151,7 +151,8 @@ def test_float_topics_missing_their_first_messages_still_pass(live_recording, tm
 
 
 def test_record_command_stops_cleanly_on_sigint(tmp_path):
-    """`uwarm-manip record` in a subprocess, a player here, SIGINT: a complete MCAP file."""
+    """`uwarm-manip record` in a subprocess, a player here, SIGINT: a complete MCAP file, and
+    nothing else left."""
     from rosbags.highlevel import AnyReader
     target = tmp_path / 'rec.mcap'
     env = dict(os.environ, PYTHONPATH=ROOT + os.pathsep + os.environ.get('PYTHONPATH', ''))
@@ -168,7 +169,7 @@ def test_record_command_stops_cleanly_on_sigint(tmp_path):
         worker = threading.Thread(target=player.run, args=(stop,), daemon=True)
         worker.start()
         time.sleep(1.5)
-        assert files_in(tmp_path) and 'rec.mcap' not in files_in(tmp_path)   # in progress
+        assert 'rec.mcap' in files_in(tmp_path)      # written where asked, as it comes
         process.send_signal(signal.SIGINT)
         out, err = process.communicate(timeout=20)
     finally:

@@ -22,7 +22,7 @@ from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
-from bag_fixtures import PAPER_ARM, ROV_ARM
+from bag_fixtures import PAPER_ARM, PAPER_BAGS, ROV_ARM
 from test_node import PREFIX, running_monitor, spin_for, spin_until, values_of
 from uwarm_manip.apps.cli import main as cli_main
 from uwarm_manip.bag.output import write_joint_state_bag
@@ -473,7 +473,7 @@ def test_a_failing_tick_publishes_error_diagnostics_and_the_next_input_recovers(
 
 
 def test_replay_refuses_a_current_beyond_the_limit(capsys, tmp_path):
-    code = cli_main(['replay', 'bags/paper_2link_sweep_still.mcap', '--arm', PAPER_ARM,
+    code = cli_main(['replay', PAPER_BAGS[0], '--arm', PAPER_ARM,
                      '--current', '1e300,0,0', '--csv', str(tmp_path / 'out.csv')])
     err = capsys.readouterr().err
     assert code == 2

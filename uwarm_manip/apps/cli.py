@@ -5,7 +5,8 @@ The ROS node and the bag tools (rclpy, rosbags) are imported inside their handle
 loading them costs about half a second, which `evaluate`, `paper` and `hydro-from-urdf` do not
 need to pay. Everything else is imported here.
 
-Exit codes: 0 success, 1 a check failed (e.g. `check` above tolerance), 2 bad input.
+Exit codes: 0 success, 1 a check failed (e.g. `check` above tolerance), 2 bad input, 130
+Ctrl-C, 143 SIGTERM (handled as Ctrl-C is: outputs in progress are removed).
 """
 import argparse
 import json
@@ -15,6 +16,7 @@ import re
 import signal
 import sys
 import threading
+import time
 
 import numpy as np
 
@@ -24,7 +26,7 @@ from ..description.hydro_from_urdf import hydro_from_urdf
 from ..description.plausibility import check_dh_arm
 from ..description.urdf import load_urdf_arm
 from ..description.xacro_files import parse_xacro_args
-from ..files.atomic import AtomicOutputs
+from ..files.atomic import AtomicOutputs, output_problem
 from ..files.paths import package_file, resolve_user_path
 from ..model.evaluation import evaluate
 from .demo import run_demo
@@ -230,6 +232,9 @@ def cmd_monitor(args):
 
 def cmd_hydro_from_urdf(args):
     xacro_args, package_paths = xacro_options(args)
+    problem = args.output and output_problem(args.output, [_input_path(args.file)])
+    if problem:
+        raise UsageError(f'-o {args.output}: {problem}')
     command = ' '.join(['uwarm-manip hydro-from-urdf', args.file]
                        + [f'--xacro-arg {a}' for a in args.xacro_arg]
                        + [f'--package-path {p}' for p in args.package_path])
@@ -268,13 +273,21 @@ def _bag_command(handler):
     return run
 
 
+def _arm_inputs(args):
+    """The description files a sub-command read (--arm, --urdf, --hydro), which no output of
+    it may overwrite."""
+    return [_input_path(getattr(args, option, None)) for option in ('arm', 'urdf', 'hydro')
+            if getattr(args, option, None)]
+
+
 def cmd_replay(args):
     from ..bag.replay import replay
     if not (args.out or args.csv or args.plot):
         print('uwarm-manip replay: no --out, --csv or --plot given: evaluating only',
               file=sys.stderr)
     summary = replay(args.bag, args.arm_model, topic=args.topic, out=args.out, csv=args.csv,
-                     plot=args.plot, every=args.every, current=args.current, jobs=args.jobs)
+                     plot=args.plot, every=args.every, current=args.current, jobs=args.jobs,
+                     inputs=_arm_inputs(args))
     print(f'replayed {summary.samples} samples of {args.bag} in {summary.seconds:.2f} s '
           f'({summary.rate:,.0f} samples/s)' + (f', {summary.rejected} rejected'
                                                   if summary.rejected else ''))
@@ -329,11 +342,25 @@ def cmd_play(args):
 
 
 def cmd_record(args):
+    from ..bag.errors import BagOutputError
+    from ..bag.output import FLUSH_PERIOD_S, RecordingWriter, check_mcap_target, recover_mcap
+    if args.recover:
+        if args.output or args.topics or args.duration is not None:
+            raise UsageError('--recover FILE takes no -o, topics or --duration')
+        counts = recover_mcap(args.recover)
+        print(f'recovered {args.recover}: {sum(counts.values())} messages on {len(counts)} '
+              f'topics')
+        return 0
+    if args.output is None:
+        raise UsageError('give -o OUT.mcap (or --recover FILE)')
+    check_mcap_target(args.output, '-o')
+    if os.path.lexists(args.output):
+        raise BagOutputError(f'-o {args.output}: exists; record does not overwrite a file (a '
+                             f'recording cut short? `uwarm-manip record --recover '
+                             f'{args.output}` finishes it)')
     import rclpy
 
-    from ..bag.output import McapBagWriter, check_mcap_target
     from ..bag.record import Recorder
-    check_mcap_target(args.output, '-o')
     stop = threading.Event()
     rclpy.init(signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
     signal.signal(signal.SIGINT, lambda *_: stop.set())
@@ -341,16 +368,26 @@ def cmd_record(args):
     node = rclpy.create_node('uwarm_bag_record')
     try:
         with AtomicOutputs() as outputs:
-            writer = McapBagWriter(outputs.scratch(args.output))
-            recorder = Recorder(node, writer, args.topics)
-            executor, thread = _spin_in_thread(node)
-            print(f'recording {", ".join(args.topics) or "all topics"} to {args.output} '
-                  f'(Ctrl-C to stop)', file=sys.stderr)
-            stop.wait(args.duration)
-            recorder.stop()
-            executor.shutdown()
-            thread.join(timeout=2.0)
-            writer.close(outputs.add(args.output))
+            # written where asked as it comes, flushed every FLUSH_PERIOD_S: a recording
+            # killed outright keeps what was flushed (`record --recover` finishes the file)
+            writer = RecordingWriter(args.output, outputs.scratch(args.output))
+            executor = thread = None
+            try:
+                recorder = Recorder(node, writer, args.topics)
+                executor, thread = _spin_in_thread(node)
+                print(f'recording {", ".join(args.topics) or "all topics"} to {args.output} '
+                      f'(Ctrl-C to stop)', file=sys.stderr)
+                end = None if args.duration is None else time.monotonic() + args.duration
+                while not stop.wait(FLUSH_PERIOD_S / 4):
+                    writer.flush_if_due()
+                    if end is not None and time.monotonic() >= end:
+                        break
+                recorder.stop()
+            finally:                    # finish the file with what came, whatever happened
+                if executor is not None:
+                    executor.shutdown()
+                    thread.join(timeout=2.0)
+                writer.close()
         total = sum(recorder.counts.values())
         print(f'wrote {args.output}: {total} messages on {len(recorder.counts)} topics')
         for topic, why in sorted(recorder.skipped.items()):
@@ -395,8 +432,13 @@ def add_bag_parsers(sub):
 
     p = sub.add_parser('record', help='record live topics into an MCAP bag',
                        description='Record topics of the live graph into a rosbag2 MCAP file '
-                                   'until Ctrl-C (or --duration).')
-    p.add_argument('-o', '--output', required=True, metavar='OUT.mcap', help='output MCAP file')
+                                   'until Ctrl-C, SIGTERM (or --duration); or finish a '
+                                   'recording that was cut short (--recover).')
+    p.add_argument('-o', '--output', metavar='OUT.mcap',
+                   help='output MCAP file (written as the messages come; must not exist)')
+    p.add_argument('--recover', metavar='FILE',
+                   help='finish FILE, a recording whose process was killed (no footer): its '
+                        'complete chunks become a valid MCAP file in its place')
     p.add_argument('topics', nargs='*', metavar='TOPIC', help='topics to record (default: all)')
     p.add_argument('--duration', type=float, default=None, metavar='S',
                    help='stop after S seconds (default: at Ctrl-C)')
@@ -496,19 +538,35 @@ def build_parser():
     return parser
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread as Ctrl-C raises KeyboardInterrupt, so that every
+    command stops the same way (partial outputs removed, worker processes ended)."""
+
+
+def _on_sigterm(signum, frame):
+    raise Terminated()
+
+
 def main(argv=None):
     parser = build_parser()
     args = parser.parse_args(_attach_negative_lists(sys.argv[1:] if argv is None else argv))
+    in_main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _on_sigterm) if in_main_thread else None
     try:
         return args.func(args)
     except UsageError as exc:
         print(f'uwarm-manip {args.command}: error: {exc}', file=sys.stderr)
         return 2
+    except Terminated:
+        return 128 + signal.SIGTERM
     except KeyboardInterrupt:
         return 130
     except BrokenPipeError:           # e.g. `uwarm-manip evaluate ... | head`: not an error
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == '__main__':

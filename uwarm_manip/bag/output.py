@@ -1,33 +1,43 @@
 """Output checks and rosbag2 MCAP writing through rosbags.
 
-Every tool writes through `atomic_files.AtomicOutputs`, so no half-written output is ever left
-behind. MCAP output is a single `.mcap` file as rosbag2 (Jazzy) writes it:
+Every tool but `record` writes through `atomic_files.AtomicOutputs`, so no half-written output
+is ever left behind. MCAP output is a single `.mcap` file as rosbag2 (Jazzy) writes it:
 rosbags' rosbag2 writer (storage MCAP, metadata version 9: channel QoS metadata, message
-definitions and the rosbag2 metadata record inside the file), moved out of its bag directory.
+definitions and the rosbag2 metadata record inside the file), moved out of its bag directory
+(`McapBagWriter`). `record` writes the same file where it was asked to, as it goes
+(`RecordingWriter`: rosbags' writer on the mcap library's chunked writer, chunks flushed
+regularly), so a recording killed outright keeps what was flushed and `recover_mcap` can finish
+it.
 """
 import os
+import struct
+import threading
+import time
 from pathlib import Path
 
-from ..files.atomic import AtomicOutputs, remove_path
+from ..files.atomic import AtomicOutputs, output_problem, remove_path
 from .errors import BagContentError, BagOutputError
-from .source import typestore
+from .source import MCAP_MAGIC, typestore
 
 MCAP_SUFFIX = '.mcap'
+FLUSH_PERIOD_S = 1.0          # a recording's open chunk is written out at least this often
+RECORD_CHUNK_BYTES = 1 << 20  # and whenever it holds this much
 
 
-def check_mcap_target(path, option):
-    """A usable MCAP output path: ends in .mcap, its folder exists, it is not the input."""
+def check_mcap_target(path, option, inputs=(), others=()):
+    """A usable MCAP output path: ends in .mcap, and `check_target`."""
     if not str(path).endswith(MCAP_SUFFIX):
         raise BagOutputError(f'{option} {path}: an MCAP output file name must end in {MCAP_SUFFIX}')
-    check_target(path, option)
+    check_target(path, option, inputs, others)
 
 
-def check_target(path, option):
-    folder = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(folder):
-        raise BagOutputError(f'{option} {path}: folder {folder} does not exist')
-    if os.path.isdir(path):
-        raise BagOutputError(f'{option} {path}: is a directory')
+def check_target(path, option, inputs=(), others=()):
+    """BagOutputError unless `path` can be written (files.atomic.output_problem: its folder
+    exists and is writable, it is no device, FIFO or directory, not one of `inputs` nor of the
+    `others` outputs)."""
+    problem = output_problem(path, inputs, others)
+    if problem:
+        raise BagOutputError(f'{option} {path}: {problem}')
 
 
 def rosbags_qos(profile):
@@ -85,6 +95,160 @@ class McapBagWriter:
             self._writer.close()
         except Exception:       # already failing; the staging directory is removed anyway
             pass
+
+
+class _McapStream:
+    """rosbags' storage-writer interface (add_msgtype, add_connection, write, close, abort) on
+    the mcap library's writer: one uncompressed, chunked MCAP file at `path`, written as it goes
+    (schemas and channels before the first message that needs them, chunks of at most
+    RECORD_CHUNK_BYTES); `flush()` writes out the open chunk. `close` adds the rosbag2 metadata
+    record, the summary and the footer, as rosbags' own MCAP storage does."""
+
+    def __init__(self, path):
+        from mcap.writer import CompressionType, Writer
+        self.path = Path(path)
+        self._file = open(self.path, 'xb')
+        self._mcap = Writer(self._file, chunk_size=RECORD_CHUNK_BYTES,
+                            compression=CompressionType.NONE)
+        self._mcap.start(profile='ros2', library='uwarm_manip record')
+        self._schemas, self._channels = {}, {}
+
+    def add_msgtype(self, connection):
+        from rosbags.interfaces import MessageDefinitionFormat
+        encoding = ('ros2msg' if connection.msgdef.format == MessageDefinitionFormat.MSG
+                    else 'ros2idl')
+        self._schemas[connection.msgtype] = self._mcap.register_schema(
+            connection.msgtype, encoding, connection.msgdef.data.encode())
+
+    def add_connection(self, connection, offered_qos_profiles):
+        self._channels[connection.id] = self._mcap.register_channel(
+            connection.topic, connection.ext.serialization_format,
+            self._schemas[connection.msgtype], {'offered_qos_profiles': offered_qos_profiles})
+
+    def write(self, connection, timestamp, data):
+        self._mcap.add_message(self._channels[connection.id], log_time=timestamp,
+                               publish_time=timestamp, data=bytes(data))
+
+    def flush(self):
+        self._mcap.flush()
+
+    def close(self, version, metadata):
+        self._mcap.add_metadata('rosbag2', {'serialized_metadata': metadata})
+        self._mcap.finish()
+        self._file.close()
+
+    def abort(self):
+        self._file.close()
+
+
+def _streaming_writer(staging, target):
+    """A rosbags rosbag2 Writer whose storage is an _McapStream at `target`; its metadata.yaml
+    goes to the `staging` directory (a scratch name: the .mcap file carries the same
+    metadata)."""
+    from rosbags.rosbag2 import StoragePlugin, Writer
+
+    class StreamingWriter(Writer):
+        def open(self):
+            self.path.mkdir(mode=0o755)
+            self.storage = _McapStream(target)
+
+    return StreamingWriter(staging, version=9, storage_plugin=StoragePlugin.MCAP)
+
+
+class RecordingWriter:
+    """Serialized (CDR) messages -> a rosbag2 MCAP file at `target`, written as they come (the
+    file exists from the start; `record` refuses an existing one): the open chunk is flushed
+    when it holds RECORD_CHUNK_BYTES, and by `flush_if_due()` once FLUSH_PERIOD_S passed since
+    the last flush. `close()` finishes the file (summary, footer); a process killed before
+    leaves a file without them, which `recover_mcap` finishes. Thread safe (messages come from
+    the executor, flushes from the main thread). `staging` is a scratch directory name."""
+
+    def __init__(self, target, staging):
+        self._store = typestore()
+        self._dir = Path(staging)
+        self._writer = _streaming_writer(self._dir, target)
+        self._writer.open()
+        self._connections = {}
+        self._lock = threading.Lock()
+        self._flushed = time.monotonic()
+
+    def add_topic(self, topic, msgtype, qos=(), msgdef=None):
+        """Declare a topic (ROS type name 'pkg/msg/Type', rosbags Qos list)."""
+        if msgtype not in self._store.types:
+            raise BagContentError(f'topic {topic}: message type {msgtype} is not known to rosbags '
+                                  f'(ROS 2 Jazzy standard messages only)')
+        with self._lock:
+            self._connections[topic] = self._writer.add_connection(
+                topic, msgtype, typestore=self._store, offered_qos_profiles=list(qos))
+
+    def write(self, topic, stamp_ns, data):
+        with self._lock:
+            self._writer.write(self._connections[topic], int(stamp_ns), data)
+
+    def flush_if_due(self, now=None):
+        """Write out the open chunk if FLUSH_PERIOD_S passed since the last flush."""
+        now = time.monotonic() if now is None else now
+        if now - self._flushed >= FLUSH_PERIOD_S:
+            with self._lock:
+                if self._writer.storage is not None:
+                    self._writer.storage.flush()
+            self._flushed = now
+
+    def close(self):
+        with self._lock:
+            self._writer.close()
+
+    def abort(self):
+        """Stop writing; the file keeps what was flushed (and can be recovered)."""
+        with self._lock:
+            self._writer.abort()
+
+
+def recover_mcap(path):
+    """Finish an MCAP recording that was cut short (its writer killed: no summary, no footer,
+    maybe a torn last record): every complete message of its complete chunks is written again,
+    with its channels, schemas and QoS metadata, into a valid rosbag2 MCAP file that replaces
+    `path` atomically. Returns {topic: messages}; BagError for a file that is no MCAP at all.
+    A file that is already complete is rewritten the same way (its messages unchanged)."""
+    from mcap.exceptions import McapError
+    from mcap.records import Channel, Message, Schema
+    from mcap.stream_reader import StreamReader
+    from rosbags.rosbag2.metadata import parse_qos
+
+    from .errors import BagReadError
+    from .source import check_input
+    check_input(path)
+    with open(path, 'rb') as stream:
+        if stream.read(8) != MCAP_MAGIC:
+            raise BagReadError(f'{path}: not an MCAP file (its magic is wrong)')
+    schemas, channels, counts = {}, {}, {}
+    with AtomicOutputs() as outputs:
+        writer = RecordingWriter(outputs.add(path), outputs.scratch(path))
+        try:
+            with open(path, 'rb') as stream:
+                try:
+                    for record in StreamReader(stream, record_size_limit=1 << 30).records:
+                        if isinstance(record, Schema):
+                            schemas[record.id] = record
+                        elif isinstance(record, Channel):
+                            channels[record.id] = record
+                        elif isinstance(record, Message) and record.channel_id in channels:
+                            channel = channels[record.channel_id]
+                            if channel.topic not in counts:
+                                writer.add_topic(channel.topic, schemas[channel.schema_id].name,
+                                                 parse_qos(channel.metadata.get(
+                                                     'offered_qos_profiles', '')))
+                                counts[channel.topic] = 0
+                            writer.write(channel.topic, record.log_time, record.data)
+                            counts[channel.topic] += 1
+                except (McapError, struct.error, EOFError, ValueError, KeyError, IndexError,
+                        UnicodeDecodeError):
+                    pass                    # the torn end of the file: what came before stays
+            writer.close()
+        except BaseException:
+            writer.abort()
+            raise
+    return counts
 
 
 def write_joint_state_bag(path, messages, topic='/joint_states', storage='mcap'):

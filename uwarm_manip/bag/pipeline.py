@@ -16,9 +16,15 @@ workers, so the results are the same bits.
 CSV columns are the keys of `uwarm_manip.model.outputs` ('kinematic/measure',
 'water/scaled/measure', ...): a CSV column, a diagnostics key and a topic name say the same.
 """
+import ctypes
 import multiprocessing
+import os
+import signal
 import sys
+import threading
+import time
 from collections import deque
+from contextlib import contextmanager
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from typing import List, Optional, Tuple
@@ -124,10 +130,53 @@ def node_messages(evaluation, chunk, products, offset=0):
 # ---------------------------------------------------------------- the stages
 
 _WORKER = {}
+PR_SET_PDEATHSIG = 1          # linux/prctl.h
 
 
-def _init_worker(arm, source_args):
+WATCH_PERIOD_S = 0.5          # without PR_SET_PDEATHSIG: how often a worker looks for its parent
+
+
+def _die_with_parent(parent_pid):
+    """End this worker when the replaying process `parent_pid` (its parent) dies, so that a
+    replay killed outright (SIGKILL) leaves no workers behind. Linux: the kernel sends SIGKILL
+    (prctl PR_SET_PDEATHSIG); exit at once if the parent is gone already. Elsewhere (macOS) a
+    daemon thread exits the worker within WATCH_PERIOD_S once it is re-parented; on Windows,
+    where the parent id does not change, nothing is done."""
+    if sys.platform.startswith('linux'):
+        libc = ctypes.CDLL(None, use_errno=True)
+        if libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) == 0:
+            if os.getppid() != parent_pid:      # it died before the prctl took effect
+                os._exit(1)
+            return
+
+    def watch():
+        while os.getppid() == parent_pid:
+            time.sleep(WATCH_PERIOD_S)
+        os._exit(1)
+    if os.name == 'posix':
+        threading.Thread(target=watch, daemon=True, name='parent_watch').start()
+
+
+def _init_worker(arm, source_args, parent_pid):
+    _die_with_parent(parent_pid)
     _WORKER['arm'], _WORKER['source'] = arm, source_args
+
+
+@contextmanager
+def _sigint_held():
+    """SIGINT blocked in this thread while the block runs: processes started meanwhile (the
+    pool's workers, the fork server) inherit it blocked and never see a Ctrl-C, which goes to
+    the whole process group: stopping is the parent's job (it cancels the pending work and
+    removes the partial outputs), and a worker interrupted in an import printed tracebacks. A
+    SIGINT that came meanwhile reaches this process when the block ends."""
+    if not hasattr(signal, 'pthread_sigmask'):
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def _decode(raws, source_args=None):
@@ -142,8 +191,11 @@ def _produce(chunk, products, arm=None):
 class Stages:
     """Runs a stage's function on items in order: in this process for one worker, else in a
     process pool (`fork` where it is safe: not from a process that may run DDS threads, i.e.
-    rclpy is loaded; else `forkserver`) with at most `window` (default 2 x workers) items in
-    flight per stage. Use as a context manager."""
+    rclpy is loaded; else `spawn`) with at most `window` (default 2 x workers) items in flight
+    per stage. The workers are this process's children and die with it (`_die_with_parent`).
+    Not `forkserver`: its workers are the fork server's children, and the fork server waits for
+    them, so after a SIGKILL of this process both lived on (the issue's 4 orphans). Use as a
+    context manager."""
 
     def __init__(self, arm, source_args, workers, window=None):
         self.arm, self.source_args = arm, source_args
@@ -151,12 +203,10 @@ class Stages:
         self.window = window or 2 * workers
         if workers > 1:
             methods = multiprocessing.get_all_start_methods()
-            method = 'fork' if 'fork' in methods and 'rclpy' not in sys.modules else None
-            if method is None and 'forkserver' in methods:
-                method = 'forkserver'
+            method = 'fork' if 'fork' in methods and 'rclpy' not in sys.modules else 'spawn'
             self.pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context(method),
                                             initializer=_init_worker,
-                                            initargs=(arm, source_args))
+                                            initargs=(arm, source_args, os.getpid()))
 
     def decode(self, raw_chunks):
         if self.pool is None:
@@ -171,7 +221,8 @@ class Stages:
     def _ordered(self, func, argument_tuples):
         pending = deque()
         for arguments in argument_tuples:
-            pending.append(self.pool.submit(func, *arguments))
+            with _sigint_held():            # a submit may start the workers
+                pending.append(self.pool.submit(func, *arguments))
             if len(pending) >= self.window:
                 yield pending.popleft().result()
         while pending:

@@ -5,7 +5,9 @@ evaluating in worker processes).
 Outputs, each optional: a rosbag2 MCAP file with exactly the live node's topics, types and
 messages (built by `ros.messages.build_messages`, stamped with the input stamps, markers on
 every `every`-th sample), a CSV with one row per sample, and a PNG plot. All are written to
-temporary names and renamed only when the whole bag has been processed.
+temporary names and renamed only when the whole bag has been processed; an output that is an
+input (the bag, the arm's files), a device, a FIFO or a directory is refused before anything is
+read.
 """
 import os
 import sys
@@ -15,7 +17,7 @@ from dataclasses import dataclass
 from ..files.atomic import AtomicOutputs
 from ..inputs.joint_states import DEFAULT_LIMITS
 from ..ros.topics import OutputConfig, output_topics
-from .errors import BagOptionError
+from .errors import BagOptionError, BagOutputError
 from .output import McapBagWriter, check_mcap_target, check_target, rosbags_qos
 from .pipeline import Products, csv_header, results
 from .plot import SeriesKeeper, write_plot
@@ -55,9 +57,11 @@ def open_output_bag(outputs, path, config):
 
 
 def replay(bag, arm, topic='/joint_states', out=None, csv=None, plot=None, every=1,
-           current=None, jobs=None, chunk_size=DEFAULT_CHUNK, config=None, quiet=False):
+           current=None, jobs=None, chunk_size=DEFAULT_CHUNK, config=None, quiet=False,
+           inputs=()):
     """Replay `bag` through the model for `arm` (an Arm); returns a ReplaySummary.
-    Raises BagError for bad input (nothing is written then)."""
+    `inputs`: further files read (the arm's), which no output may be. Raises BagError for bad
+    input or an output that cannot be written (nothing is written then)."""
     if every < 1:
         raise BagOptionError(f'--every: must be a positive number of samples, got {every}')
     if jobs is not None and jobs < 1:
@@ -65,12 +69,25 @@ def replay(bag, arm, topic='/joint_states', out=None, csv=None, plot=None, every
     problem = current is not None and DEFAULT_LIMITS.check_current(current, 'the current')
     if problem:                  # the node refuses the same current (its max_water_current)
         raise BagOptionError(f'--current: {problem}')
+    read = (bag, *inputs)
     if out:
-        check_mcap_target(out, '--out')
-    for option, target in (('--csv', csv), ('--plot', plot)):
+        check_mcap_target(out, '--out', read, (csv, plot))
+    for option, target, others in (('--csv', csv, (plot,)), ('--plot', plot, ())):
         if target:
-            check_target(target, option)
+            check_target(target, option, read, others)
     started = time.perf_counter()
+    try:
+        samples, rejected = _replay(bag, arm, topic, out, csv, plot, every, current, jobs,
+                                    chunk_size, config, quiet)
+    except OSError as exc:          # e.g. the disk filled up while writing
+        written = ', '.join(p for p in (out, csv, plot) if p)
+        raise BagOutputError(f'writing {written}: {exc.strerror or exc}') from None
+    elapsed = time.perf_counter() - started
+    return ReplaySummary(samples, rejected, elapsed, tuple(p for p in (out, csv, plot) if p))
+
+
+def _replay(bag, arm, topic, out, csv, plot, every, current, jobs, chunk_size, config, quiet):
+    """(samples, rejected) of `replay`, its outputs written."""
     with JointStateSource(bag, topic, arm.joint_state_names, chunk_size) as source, \
             AtomicOutputs() as outputs:
         workers = jobs or default_jobs()
@@ -120,5 +137,4 @@ def replay(bag, arm, topic='/joint_states', out=None, csv=None, plot=None, every
         if rejected and not quiet:
             print(f'uwarm-manip replay: warning: {sequencer.rejections.summary()}',
                   file=sys.stderr)
-    elapsed = time.perf_counter() - started
-    return ReplaySummary(samples, rejected, elapsed, tuple(p for p in (out, csv, plot) if p))
+    return samples, rejected

@@ -5,29 +5,69 @@ Any bag `rosbags` reads is accepted: a rosbag2 directory (MCAP or SQLite3 storag
 naming the bag. `JointStateSource` is the JointState topic of one bag for one arm, streamed as
 chunks of serialized messages (decoded and sequenced as the node would by `samples`).
 """
+import os
+import stat
 from collections import Counter
 from pathlib import Path
 
+from ..files.atomic import file_kind
 from ..inputs.joint_states import JointStateError, joint_state_to_sample
 from .errors import BagContentError, BagError, BagReadError
 
 JOINT_STATE_TYPE = 'sensor_msgs/msg/JointState'
+MCAP_MAGIC = b'\x89MCAP0\r\n'     # the first and the last 8 bytes of an MCAP file
 DEFAULT_CHUNK = 2048
 
 
-def open_bag(path):
-    """An opened rosbags AnyReader for `path`; BagError for a missing path or not-a-bag."""
-    from rosbags.highlevel import AnyReader, AnyReaderError
-    bag = Path(path)
-    if not bag.exists():
-        raise BagReadError(f'{path}: no such file or directory')
+def check_input(path):
+    """BagReadError unless `path` is a regular file, or a directory (a rosbag2 bag) whose
+    entries are regular files or directories: reading a FIFO or a device would block or never
+    end."""
     try:
-        reader = AnyReader([bag])
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        raise BagReadError(f'{path}: no such file or directory') from None
+    except OSError as exc:
+        raise BagReadError(f'{path}: {exc.strerror or exc}') from None
+    if stat.S_ISDIR(mode):
+        try:
+            entries = [(e.name, e.stat().st_mode) for e in os.scandir(path)]
+        except OSError as exc:
+            raise BagReadError(f'{path}: {exc.strerror or exc}') from None
+        for name, entry in entries:
+            if not (stat.S_ISREG(entry) or stat.S_ISDIR(entry)):
+                raise BagReadError(f'{path}: {name} in the bag directory is {file_kind(entry)}, '
+                                   f'not a regular file')
+    elif not stat.S_ISREG(mode):
+        raise BagReadError(f'{path}: is {file_kind(mode)}, not a bag file or directory')
+
+
+def open_bag(path):
+    """An opened rosbags AnyReader for `path`; BagError for a missing path, a non-regular file
+    (`check_input`) or not-a-bag."""
+    from rosbags.highlevel import AnyReader
+    check_input(path)
+    try:
+        reader = AnyReader([Path(path)])
         reader.open()
-    except (AnyReaderError, OSError, ValueError, KeyError, IndexError) as exc:
+    except Exception as exc:    # rosbags raises many types on bad data (YAML, zstd, struct, ...)
         raise BagReadError(f'{path}: not a readable bag, or damaged / truncated '
-                       f'({_reason(exc)})') from None
+                           f'({_reason(exc)}){_recovery_hint(path)}') from None
     return reader
+
+
+def _recovery_hint(path):
+    """For an MCAP file without its footer (a recording killed outright), how to finish it."""
+    try:
+        with open(path, 'rb') as stream:
+            head = stream.read(8)
+            stream.seek(-8, os.SEEK_END)
+            tail = stream.read(8)
+    except OSError:
+        return ''
+    if head == MCAP_MAGIC and tail != MCAP_MAGIC:
+        return f'; a recording cut short? `uwarm-manip record --recover {path}` finishes it'
+    return ''
 
 
 def _reason(exc):

@@ -1,11 +1,103 @@
-"""Output files that appear only when complete.
+"""Output files that appear only when complete, and the checks of an output path.
 
-A tool writes each output to a temporary name beside its target (`.NAME.part-PID`) and renames
-it when everything succeeded; on any error or Ctrl-C the temporaries are removed, so no
-half-written output is ever left behind.
+A tool writes each output to a temporary name beside its target (`.NAME.part-PID`, scratch
+directories `.NAME.scratch-PID`) and renames it when everything succeeded; on any error, Ctrl-C
+or SIGTERM the temporaries are removed, so no half-written output is ever left behind. A tool
+killed outright (SIGKILL) cannot remove them: the next run for the same target removes those of
+processes that no longer exist (`remove_stale`).
+
+`output_problem` refuses what must never be written: an existing non-regular file (a device such
+as /dev/full, a FIFO, a directory), one of the tool's inputs (or a file inside an input
+directory), or a folder that does not exist or cannot be written.
 """
 import os
+import re
 import shutil
+import stat
+import tempfile
+
+import psutil
+
+_TEMPORARY = re.compile(r'^\.(?P<name>.+)\.(?:part|scratch)-(?P<pid>\d+)$')
+
+
+def file_kind(mode):
+    """A st_mode's file type in words ('a FIFO', 'a character device', ...)."""
+    for test, kind in ((stat.S_ISDIR, 'a directory'), (stat.S_ISCHR, 'a character device'),
+                       (stat.S_ISBLK, 'a block device'), (stat.S_ISFIFO, 'a FIFO'),
+                       (stat.S_ISSOCK, 'a socket'), (stat.S_ISREG, 'a regular file')):
+        if test(mode):
+            return kind
+    return 'not a regular file'
+
+
+def _inside(path, folder):
+    return os.path.commonpath([path, folder]) == folder
+
+
+def output_problem(path, inputs=(), others=()):
+    """Why `path` cannot be an output (None when it can): its folder is missing or cannot be
+    written, it exists and is not a regular file, it is (or lies inside) one of `inputs` (files
+    or directories the tool reads), or it is one of `others` (the tool's other outputs)."""
+    target = os.path.realpath(path)
+    folder = os.path.dirname(target)
+    if not os.path.isdir(folder):
+        return f'folder {os.path.dirname(os.path.abspath(path))} does not exist'
+    if os.path.lexists(path):
+        mode = os.stat(path).st_mode if os.path.exists(path) else stat.S_IFREG
+        if not stat.S_ISREG(mode):
+            return f'exists and is {file_kind(mode)}: only regular files are written'
+    for source in inputs:
+        if source is None or not os.path.exists(source):
+            continue
+        real = os.path.realpath(source)
+        if target == real or (os.path.isdir(real) and _inside(target, real)):
+            return f'is an input of this command ({source}): it would be overwritten'
+    for other in others:
+        if other is not None and os.path.realpath(other) == target:
+            return 'is given for two outputs'
+    try:                            # a read-only folder (or file system) fails here, not late
+        with tempfile.TemporaryFile(dir=folder, prefix=f'.{os.path.basename(target)}.probe-'):
+            pass
+    except OSError as exc:
+        return f'cannot write in {folder}: {exc.strerror or exc}'
+    return None
+
+
+def _alive_since(pid, mtime):
+    """True when process `pid` exists and was started before `mtime` (so it may be the one
+    that wrote a file last modified then; a reused PID of a younger process is not)."""
+    try:
+        return psutil.Process(pid).create_time() <= mtime + 1.0
+    except (psutil.NoSuchProcess, psutil.ZombieProcess):
+        return False
+    except psutil.Error:            # not ours to judge (e.g. access denied): keep the file
+        return True
+
+
+def remove_stale(final):
+    """Remove the temporaries of `final` (`.NAME.part-PID`, `.NAME.scratch-PID`) left by
+    processes that no longer exist (a run killed with SIGKILL); returns the removed paths."""
+    final = os.path.abspath(final)
+    folder, name = os.path.dirname(final), os.path.basename(final)
+    removed = []
+    try:
+        entries = os.listdir(folder)
+    except OSError:
+        return removed
+    for entry in entries:
+        match = _TEMPORARY.match(entry)
+        if not match or match['name'] != name or int(match['pid']) == os.getpid():
+            continue
+        path = os.path.join(folder, entry)
+        try:
+            mtime = os.lstat(path).st_mtime
+        except OSError:
+            continue
+        if not _alive_since(int(match['pid']), mtime):
+            remove_path(path)
+            removed.append(path)
+    return removed
 
 
 class AtomicOutputs:
@@ -21,6 +113,7 @@ class AtomicOutputs:
 
     def scratch(self, final):
         """A temporary directory name beside `final`, removed when the block ends."""
+        remove_stale(final)
         path = os.path.abspath(final) + f'.scratch-{os.getpid()}'
         path = os.path.join(os.path.dirname(path), '.' + os.path.basename(path))
         remove_path(path)
@@ -29,6 +122,7 @@ class AtomicOutputs:
 
     def add(self, final):
         final = os.path.abspath(final)
+        remove_stale(final)
         temporary = os.path.join(os.path.dirname(final),
                                  f'.{os.path.basename(final)}.part-{os.getpid()}')
         remove_path(temporary)

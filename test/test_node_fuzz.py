@@ -469,6 +469,33 @@ def test_a_failing_tick_publishes_error_diagnostics_and_the_next_input_recovers(
         monitor.arm, q, q, current=monitor.water_current).kinematic_measure
 
 
+def test_a_flood_of_costly_messages_does_not_stop_the_ticks(fuzz):
+    """Messages that cost more to take than they take to arrive (thousands of names each, on
+    a busy machine) kept the tick thread taking forever: now it takes for at most one period,
+    then ticks."""
+    from uwarm_manip.ros.tick_loop import TickLoop
+    _, monitor, probe, _ = fuzz
+    ticks = []
+    loop = TickLoop(monitor, JointState, '/flood', 200, lambda msg, t: time.sleep(0.002),
+                    ticks.append, 100.0)
+    flood = probe.create_publisher(JointState, '/flood', QoSProfile(depth=1000))
+    msg = joint_state(NAMES, np.zeros(6))
+    loop.start()
+    try:
+        wait_until = time.monotonic() + 10.0
+        while flood.get_subscription_count() == 0 and time.monotonic() < wait_until:
+            time.sleep(0.01)
+        started = time.monotonic()
+        while time.monotonic() - started < 1.5:          # ~1 kHz for 1.5 s, 2 ms to take each
+            flood.publish(msg)
+            time.sleep(0.0005)
+        flooded = [t for t in ticks if t > started + 0.5]
+    finally:
+        loop.stop()
+        probe.destroy_publisher(flood)
+    assert len(flooded) >= 20, len(flooded)          # ~100 Hz: at least a fifth of them
+
+
 # ---------------------------------------------------------------- replay applies the same limits
 
 

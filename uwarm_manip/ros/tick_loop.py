@@ -38,8 +38,10 @@ class TickLoop:
     that is late by less than a period runs at once; ticks more than a period late are
     skipped and counted in `dropped`; `ticks` counts ticks run; `busy_s()` gives each tick's
     busy time (taking the queued messages plus the tick; when spinning, messages are mostly
-    taken before, as they arrive), s. An exception in a tick is logged
-    (throttled) and counted in `errors`, and the loop goes on. `wait`: one of WAITS (see the
+    taken before, as they arrive), s; messages are taken for at most one period before a
+    tick (`_take_all`). An exception in a tick that the owner did not handle (the monitor
+    publishes its own ERROR diagnostics) is logged (throttled) and counted in `errors`, and
+    the loop goes on. `wait`: one of WAITS (see the
     module docstring); it can be changed while running with `set_wait`. `cpu`: the CPU the
     thread runs on (os.sched_setaffinity), None = any; `set_cpu` changes it."""
 
@@ -112,9 +114,12 @@ class TickLoop:
         self.node.destroy_node()
 
     def _take_all(self):
-        """Hand every queued message to on_message; True if there was one."""
+        """Hand the queued messages to on_message, for at most one period (a flood of costly
+        messages, thousands of names each, kept the thread taking forever and no tick ran:
+        the rest waits in the queue, whose depth bounds it); True if there was one."""
         sub = self.subscription
         taken_any = False
+        budget_end = time.perf_counter() + self._period
         while True:
             with sub.handle:
                 taken = sub.handle.take_message(sub.msg_type, False)
@@ -123,6 +128,8 @@ class TickLoop:
             msg, info = taken
             taken_any = True
             self._on_message(msg, info.get('received_timestamp') or time.time_ns())
+            if time.perf_counter() >= budget_end:
+                return True
 
     def _poll(self, deadline):
         """Take messages as they arrive until the tick is due: a message arrived after

@@ -1,0 +1,261 @@
+"""Fuzz of the monitor node: --count (100,000) hostile JointStates and water currents into the
+running node at --rate (1 kHz), and what came out.
+
+The node runs as its own process (the installed console script with config/monitor.yaml at
+rate_hz 1000, in a private DDS domain). This process publishes a random mix of the kinds the
+node must survive — valid messages (any joint order, extra joints with any values, NaN efforts)
+and messages with exactly one defect each: no names, 1001-3000 names, a duplicate, arrays of
+another length, a missing joint, NaN/inf, a position or velocity beyond the plausibility limits,
+positions that difference into an implausible speed — and 5 % water currents (valid, NaN/inf,
+beyond max_water_current, a foreign frame). It listens to every Float64 topic and /diagnostics.
+Printed: messages sent and expected rejected per reason, against the node's own counts in its
+last diagnostics; crashes (the node still running, no traceback, exit code 0 at the end, tick
+errors 0); non-finite Float64 values received; the longest gap between two measures while
+valid input kept coming (max stall) and the measures per second.
+"""
+import argparse
+import math
+import os
+import random
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+from bench_node import ROOT, SCRIPT
+
+KINDS = ('valid', 'valid', 'valid', 'no_names', 'too_many_names', 'duplicate_names',
+         'length_mismatch', 'missing_joint', 'non_finite', 'implausible', 'jump')
+
+
+class Hostile:
+    """Random hostile inputs with their expected outcome, and the node's differencing reference
+    (as in test/test_node_fuzz.py): next() -> ('joint_state', msg, reason or None) or
+    ('current', msg, accepted)."""
+
+    def __init__(self, names, base_frame, limits, seed):
+        from geometry_msgs.msg import Vector3Stamped
+        from sensor_msgs.msg import JointState
+        self.JointState, self.Vector3Stamped = JointState, Vector3Stamped
+        self.names, self.base_frame, self.limits = list(names), base_frame, limits
+        self.rng = random.Random(seed)
+        self.stamp_ns = 1_000 * 10**9
+        self.reference = None
+        self.wide = [f'extra_{k}' for k in range(3000)]
+
+    def _msg(self, names, position, velocity=(), effort=()):
+        msg = self.JointState(name=names, position=[float(v) for v in position],
+                              velocity=[float(v) for v in velocity],
+                              effort=[float(v) for v in effort])
+        self.stamp_ns += 500_000
+        msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(self.stamp_ns, 10**9)
+        return msg
+
+    def next(self):
+        rng, n = self.rng, len(self.names)
+        if rng.random() < 0.05:
+            return self._current()
+        kind = rng.choice(KINDS)
+        order = list(range(n))
+        rng.shuffle(order)
+        names = [self.names[i] for i in order]
+        q = [rng.uniform(-3, 3) for _ in range(n)]
+        qd = [rng.uniform(-2, 2) for _ in range(n)]
+        effort = rng.choice([[], [math.nan] * n])
+        k = rng.randrange(n)
+        bad = rng.choice([math.nan, math.inf, -math.inf])
+        if kind == 'valid':
+            extra = rng.randrange(3)
+            msg = self._msg(names + self.wide[:extra],
+                            q + [rng.choice([math.nan, 1e300, 0.0]) for _ in range(extra)],
+                            qd + [0.0] * extra, effort + [0.0] * extra if effort else [])
+            self.reference = ([q[order.index(i)] for i in range(n)], self.stamp_ns)
+            return 'joint_state', msg, None
+        if kind == 'no_names':
+            return 'joint_state', self._msg([], q), kind
+        if kind == 'too_many_names':
+            count = rng.randrange(1001, 3001)
+            return 'joint_state', self._msg(names + self.wide[:count - n], [0.0] * count), kind
+        if kind == 'duplicate_names':
+            return 'joint_state', self._msg(names + [names[k]], q + [0.0], qd + [0.0]), kind
+        if kind == 'length_mismatch':
+            return 'joint_state', self._msg(names, q[:-1] if rng.random() < 0.5 else q,
+                                            qd if rng.random() < 0.5 else qd[:-1],
+                                            [0.0] * (n + 1)), kind
+        if kind == 'missing_joint':
+            return 'joint_state', self._msg(names[:k] + names[k + 1:], q[:k] + q[k + 1:]), kind
+        if kind == 'non_finite':
+            (q if rng.random() < 0.5 else qd)[k] = bad
+            return 'joint_state', self._msg(names, q, qd, effort), kind
+        if kind == 'implausible':
+            if rng.random() < 0.5:
+                q[k] = rng.choice([-1, 1]) * self.limits.joint_position * rng.uniform(1.001, 1e6)
+            else:
+                qd[k] = rng.choice([-1, 1]) * 10 ** rng.uniform(2.001, 308)
+            return 'joint_state', self._msg(names, q, qd), kind
+        # 'jump': positions only, differencing 10 x faster than max_joint_speed
+        if self.reference is None:
+            msg = self._msg(self.names, q)
+            self.reference = (q, self.stamp_ns)
+            return 'joint_state', msg, None
+        ref_q, ref_stamp = self.reference
+        jumped = list(ref_q)
+        dt = (self.stamp_ns + 500_000 - ref_stamp) * 1e-9
+        jumped[k] += rng.choice([-1, 1]) * 10 * self.limits.joint_speed * dt
+        msg = self._msg(self.names, jumped)
+        self.reference = (jumped, self.stamp_ns)
+        return 'joint_state', msg, 'implausible'
+
+    def _current(self):
+        rng = self.rng
+        msg = self.Vector3Stamped()
+        vector = [rng.uniform(-2, 2) for _ in range(3)]
+        kind = rng.choice(['valid', 'non_finite', 'beyond', 'foreign_frame'])
+        if kind == 'non_finite':
+            vector[rng.randrange(3)] = rng.choice([math.nan, math.inf])
+        elif kind == 'beyond':
+            vector[rng.randrange(3)] = rng.choice([-1, 1]) * 10 ** rng.uniform(1.31, 308)
+        msg.header.frame_id = 'elsewhere' if kind == 'foreign_frame' else self.base_frame
+        msg.vector.x, msg.vector.y, msg.vector.z = vector
+        return 'current', msg, kind == 'valid'
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--count', type=int, default=100_000, help='messages to send (100000)')
+    parser.add_argument('--rate', type=float, default=1000.0, help='messages per second (1000)')
+    parser.add_argument('--seed', type=int, default=16, help='random seed (16)')
+    args = parser.parse_args(argv)
+    if not os.path.exists(SCRIPT):
+        print(f'bench_fuzz: {SCRIPT} missing: run `make venv` first', file=sys.stderr)
+        return 2
+    import rclpy
+    from diagnostic_msgs.msg import DiagnosticArray
+    from geometry_msgs.msg import Vector3Stamped
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.qos import QoSProfile
+    from sensor_msgs.msg import JointState
+    from std_msgs.msg import Float64
+
+    from uwarm_manip.description.arm_file import load_arm
+    from uwarm_manip.files.paths import package_file
+    from uwarm_manip.inputs.joint_states import DEFAULT_LIMITS, REJECT_REASONS
+    from uwarm_manip.ros.topics import FLOAT64, OutputConfig, output_topics
+
+    arm = load_arm(package_file('config/arms/rov_arm_6dof.yaml'))
+    env = dict(os.environ, ROS_DOMAIN_ID=str(random.SystemRandom().randint(101, 200)),
+               ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    os.environ.update(env)
+    node = subprocess.Popen([SCRIPT, '--ros-args', '--params-file', 'config/monitor.yaml',
+                             '-p', 'rate_hz:=1000.0', '-p', 'stale_timeout_s:=3600.0'],
+                            cwd=ROOT, env=env, stderr=subprocess.PIPE, text=True)
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    probe = rclpy.create_node('fuzz_probe', context=context)
+    measure_topic = '/manipulability_monitor/kinematic/measure'
+    floats = [t for t, kind in output_topics(OutputConfig.for_arm(arm)).items() if kind == FLOAT64]
+    out = {'floats': 0, 'non_finite': 0, 'measures': [], 'diagnostics': None}
+
+    def on_float(msg, topic):
+        out['floats'] += 1
+        if not math.isfinite(msg.data):
+            out['non_finite'] += 1
+        if topic == measure_topic:
+            out['measures'].append(time.monotonic())
+
+    for topic in floats:
+        probe.create_subscription(Float64, topic, lambda m, t=topic: on_float(m, t), 1000)
+    probe.create_subscription(DiagnosticArray, '/diagnostics',
+                              lambda m: out.__setitem__('diagnostics', m), 100)
+    joint_states = probe.create_publisher(JointState, '/joint_states', QoSProfile(depth=1000))
+    currents = probe.create_publisher(Vector3Stamped, '/water_current', QoSProfile(depth=1000))
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(probe)
+    spinner = threading.Thread(target=executor.spin, daemon=True)
+    spinner.start()
+    hostile = Hostile(arm.joint_names, arm.base_frame, DEFAULT_LIMITS, args.seed)
+    expected = {reason: 0 for reason in REJECT_REASONS}
+    sent = {'joint_state': 0, 'current': 0}
+    accepted, rejected_current = 0, 0
+    try:
+        deadline = time.monotonic() + 30.0
+        while joint_states.get_subscription_count() == 0 or currents.get_subscription_count() == 0 \
+                or not all(probe.count_publishers(t) for t in floats):
+            if time.monotonic() > deadline or node.poll() is not None:
+                raise RuntimeError('the monitor node did not come up')
+            time.sleep(0.05)
+        time.sleep(1.0)
+        period = 1.0 / args.rate
+        started = next_time = time.monotonic()
+        for _ in range(args.count):
+            channel, msg, outcome = hostile.next()
+            sent[channel] += 1
+            if channel == 'joint_state':
+                joint_states.publish(msg)
+                if outcome is None:
+                    accepted += 1
+                else:
+                    expected[outcome] += 1
+            else:
+                currents.publish(msg)
+                rejected_current += not outcome
+            next_time += period
+            delay = next_time - time.monotonic()
+            if delay > 0:
+                time.sleep(delay)
+            elif delay < -0.05:             # fell behind: no burst to catch up
+                next_time = time.monotonic()
+        sending = time.monotonic() - started
+        hostile.reference = None
+        final = hostile._msg(list(arm.joint_names), [0.1] * arm.dof, [0.1] * arm.dof)
+        joint_states.publish(final)
+        accepted += 1
+        stamp = (final.header.stamp.sec, final.header.stamp.nanosec)
+        deadline = time.monotonic() + 30.0
+        while time.monotonic() < deadline:
+            diag = out['diagnostics']
+            if diag is not None and (diag.header.stamp.sec, diag.header.stamp.nanosec) == stamp:
+                break
+            time.sleep(0.05)
+        alive = node.poll() is None
+    finally:
+        node.send_signal(signal.SIGINT)
+        _, stderr = node.communicate(timeout=60)
+        executor.shutdown()
+        spinner.join(timeout=5)
+        probe.destroy_node()
+        rclpy.shutdown(context=context)
+    values = {kv.key: kv.value for kv in out['diagnostics'].status[0].values} \
+        if out['diagnostics'] is not None else {}
+    gaps = [b - a for a, b in zip(out['measures'], out['measures'][1:])]
+    print(f'monitor fuzz: {args.count} messages at {args.rate:g}/s ({sending:.1f} s), seed '
+          f'{args.seed}, {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f}')
+    print(f'sent: {sent["joint_state"]} JointStates ({accepted} valid incl. the final one), '
+          f'{sent["current"]} water currents ({rejected_current} hostile)')
+    print(f'{"reason":18s} {"expected":>9s} {"node":>9s}')
+    for reason in REJECT_REASONS:
+        print(f'{reason:18s} {expected[reason]:9d} {values.get(f"rejected/" + reason, "-"):>9s}')
+    print(f'{"received":18s} {accepted:9d} {values.get("received", "-"):>9s}')
+    print(f'{"rejected currents":18s} {rejected_current:9d} '
+          f'{values.get("rejected_water_current", "-"):>9s}')
+    taken = sum(int(values.get(k, 0)) for k in values
+                if k.startswith('rejected/')) + int(values.get('received', 0))
+    print(f'JointStates that never reached the node (its queue of 200 overflowed): '
+          f'{sent["joint_state"] + 1 - taken}')
+    crashed = (not alive or node.returncode != 0 or 'Traceback' in stderr
+               or values.get('tick_errors') != '0')
+    print(f'crashes: {int(crashed)} (node alive to the end: {alive}, exit code '
+          f'{node.returncode}, tick_errors {values.get("tick_errors")}, tracebacks '
+          f'{stderr.count("Traceback")})')
+    print(f'Float64 received: {out["floats"]}, non-finite: {out["non_finite"]}')
+    print(f'measures: {len(out["measures"])} ({len(out["measures"]) / sending:.0f}/s), max stall '
+          f'(longest gap between two) {max(gaps) * 1e3:.1f} ms, p99 '
+          f'{sorted(gaps)[int(0.99 * len(gaps))] * 1e3:.1f} ms' if gaps else 'measures: none')
+    summary = [line for line in stderr.splitlines() if 'ticks ' in line]
+    print(f'node: {summary[-1] if summary else stderr.strip()[-300:]}')
+    return 1 if crashed or out['non_finite'] else 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -8,8 +8,11 @@ and messages with exactly one defect each: no names, 1001-3000 names, a duplicat
 another length, a missing joint, NaN/inf, a position or velocity beyond the plausibility limits,
 positions that difference into an implausible speed — and 5 % water currents (valid, NaN/inf,
 beyond max_water_current, a foreign frame). It listens to every Float64 topic and /diagnostics.
-Printed: messages sent and expected rejected per reason, against the node's own counts in its
-last diagnostics; crashes (the node still running, no traceback, exit code 0 at the end, tick
+With --window N (default 150, below the node's queue of 200) the
+sender keeps at most N JointStates ahead of what the node's diagnostics say it took, so none is
+lost in DDS and the counts must agree exactly; --window 0 sends open loop at --rate (a flood:
+what the queue cannot hold is lost before the node). Printed: messages sent and expected
+rejected per reason, against the node's own counts in its last diagnostics; crashes (the node still running, no traceback, exit code 0 at the end, tick
 errors 0); non-finite Float64 values received; the longest gap between two measures while
 valid input kept coming (max stall) and the measures per second.
 """
@@ -121,11 +124,23 @@ class Hostile:
         return 'current', msg, kind == 'valid'
 
 
+def taken_by_node(out):
+    """JointStates the node took (received + rejected) by its last diagnostics."""
+    diag = out['diagnostics']
+    if diag is None:
+        return 0
+    values = {kv.key: kv.value for kv in diag.status[0].values}
+    return int(values.get('received', 0)) + int(values.get('rejected', 0))
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--count', type=int, default=100_000, help='messages to send (100000)')
     parser.add_argument('--rate', type=float, default=1000.0, help='messages per second (1000)')
     parser.add_argument('--seed', type=int, default=16, help='random seed (16)')
+    parser.add_argument('--window', type=int, default=150,
+                        help='JointStates in flight at most, by the node\'s diagnostics (150; '
+                             '0: open loop)')
     args = parser.parse_args(argv)
     if not os.path.exists(SCRIPT):
         print(f'bench_fuzz: {SCRIPT} missing: run `make venv` first', file=sys.stderr)
@@ -148,7 +163,8 @@ def main(argv=None):
                ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
     os.environ.update(env)
     node = subprocess.Popen([SCRIPT, '--ros-args', '--params-file', 'config/monitor.yaml',
-                             '-p', 'rate_hz:=1000.0', '-p', 'stale_timeout_s:=3600.0'],
+                             '-p', 'rate_hz:=1000.0', '-p', 'stale_timeout_s:=3600.0',
+                             '-p', 'diagnostics_rate_hz:=50.0'],       # the window's feedback
                             cwd=ROOT, env=env, stderr=subprocess.PIPE, text=True)
     context = rclpy.Context()
     rclpy.init(context=context)
@@ -188,8 +204,12 @@ def main(argv=None):
         time.sleep(1.0)
         period = 1.0 / args.rate
         started = next_time = time.monotonic()
-        for _ in range(args.count):
+        for index in range(args.count):
+            if index and index % 10_000 == 0:
+                print(f'{index} sent, {time.monotonic() - started:.0f} s', flush=True)
             channel, msg, outcome = hostile.next()
+            while args.window and taken_by_node(out) < sent['joint_state'] - args.window:
+                time.sleep(0.0005)
             sent[channel] += 1
             if channel == 'joint_state':
                 joint_states.publish(msg)
@@ -229,8 +249,9 @@ def main(argv=None):
     values = {kv.key: kv.value for kv in out['diagnostics'].status[0].values} \
         if out['diagnostics'] is not None else {}
     gaps = [b - a for a, b in zip(out['measures'], out['measures'][1:])]
-    print(f'monitor fuzz: {args.count} messages at {args.rate:g}/s ({sending:.1f} s), seed '
-          f'{args.seed}, {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f}')
+    print(f'monitor fuzz: {args.count} messages at {args.rate:g}/s at most '
+          f'({args.count / sending:.0f}/s, {sending:.1f} s), window {args.window or "none"}, '
+          f'seed {args.seed}, {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f}')
     print(f'sent: {sent["joint_state"]} JointStates ({accepted} valid incl. the final one), '
           f'{sent["current"]} water currents ({rejected_current} hostile)')
     print(f'{"reason":18s} {"expected":>9s} {"node":>9s}')

@@ -20,13 +20,11 @@ import argparse
 import math
 import os
 import random
-import signal
 import subprocess
 import sys
-import threading
 import time
 
-from bench_node import ROOT, SCRIPT
+from bench_node import ROOT, SCRIPT, end_run, spin_probe
 
 KINDS = ('valid', 'valid', 'valid', 'no_names', 'too_many_names', 'duplicate_names',
          'length_mismatch', 'missing_joint', 'non_finite', 'implausible', 'jump')
@@ -148,7 +146,6 @@ def main(argv=None):
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import Vector3Stamped
-    from rclpy.executors import SingleThreadedExecutor
     from rclpy.qos import QoSProfile
     from sensor_msgs.msg import JointState
     from std_msgs.msg import Float64
@@ -186,10 +183,7 @@ def main(argv=None):
                               lambda m: out.__setitem__('diagnostics', m), 100)
     joint_states = probe.create_publisher(JointState, '/joint_states', QoSProfile(depth=1000))
     currents = probe.create_publisher(Vector3Stamped, '/water_current', QoSProfile(depth=1000))
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(probe)
-    spinner = threading.Thread(target=executor.spin, daemon=True)
-    spinner.start()
+    executor, spinner = spin_probe(probe, context)
     hostile = Hostile(arm.joint_names, arm.base_frame, DEFAULT_LIMITS, args.seed)
     expected = {reason: 0 for reason in REJECT_REASONS}
     sent = {'joint_state': 0, 'current': 0}
@@ -240,12 +234,7 @@ def main(argv=None):
             time.sleep(0.05)
         alive = node.poll() is None
     finally:
-        node.send_signal(signal.SIGINT)
-        _, stderr = node.communicate(timeout=60)
-        executor.shutdown()
-        spinner.join(timeout=5)
-        probe.destroy_node()
-        rclpy.shutdown(context=context)
+        stderr = end_run(node, executor, spinner, probe, context)
     values = {kv.key: kv.value for kv in out['diagnostics'].status[0].values} \
         if out['diagnostics'] is not None else {}
     gaps = [b - a for a, b in zip(out['measures'], out['measures'][1:])]

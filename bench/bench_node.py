@@ -80,12 +80,43 @@ def _feeder(names, rate_hz, ready, stop):
     rclpy.shutdown(context=context)
 
 
+def start_feeder(names, input_hz):
+    """(process, ready, stop): a `_feeder` process of its own (spawned), started."""
+    spawn = multiprocessing.get_context('spawn')
+    ready, stop = spawn.Event(), spawn.Event()
+    feeder = spawn.Process(target=_feeder, args=(names, input_hz, ready, stop), daemon=True)
+    feeder.start()
+    return feeder, ready, stop
+
+
+def spin_probe(probe, context):
+    """(executor, thread) spinning the listener node `probe` in a thread."""
+    from rclpy.executors import SingleThreadedExecutor
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(probe)
+    spinner = threading.Thread(target=executor.spin, daemon=True)
+    spinner.start()
+    return executor, spinner
+
+
+def end_run(node, executor, spinner, probe, context, timeout=60):
+    """SIGINT the node process (it prints its statistics line), end the listener; returns the
+    node's stderr."""
+    import rclpy
+    node.send_signal(signal.SIGINT)
+    _, stderr = node.communicate(timeout=timeout)
+    executor.shutdown()
+    spinner.join(timeout=5)
+    probe.destroy_node()
+    rclpy.shutdown(context=context)
+    return stderr
+
+
 def run_case(rate_hz, input_hz, duration, warmup=3.0, extra_args=(), pin=False):
     import numpy as np
     import psutil
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-    from rclpy.executors import SingleThreadedExecutor
     from std_msgs.msg import Float64
     from visualization_msgs.msg import MarkerArray
 
@@ -122,15 +153,8 @@ def run_case(rate_hz, input_hz, duration, warmup=3.0, extra_args=(), pin=False):
                               lambda _: recording.is_set() and marker_arrays.append(1), 10)
     probe.create_subscription(Float64, '/manipulability_monitor/kinematic/measure',
                               lambda _: recording.is_set() and measures.append(time.time()), 100)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(probe)
-    spinner = threading.Thread(target=executor.spin, daemon=True)
-    spinner.start()
-    spawn = multiprocessing.get_context('spawn')
-    ready, stop = spawn.Event(), spawn.Event()
-    feeder = spawn.Process(target=_feeder, args=(arm.joint_names, input_hz, ready, stop),
-                           daemon=True)
-    feeder.start()
+    executor, spinner = spin_probe(probe, context)
+    feeder, ready, stop = start_feeder(arm.joint_names, input_hz)
     try:
         deadline = time.monotonic() + 30.0
         while not ready.wait(0.05):
@@ -147,12 +171,7 @@ def run_case(rate_hz, input_hz, duration, warmup=3.0, extra_args=(), pin=False):
         stop.set()
         feeder.join(timeout=30)
         os.sched_setaffinity(0, all_cpus)
-        node.send_signal(signal.SIGINT)
-        _, stderr = node.communicate(timeout=30)
-        executor.shutdown()
-        spinner.join(timeout=5)
-        probe.destroy_node()
-        rclpy.shutdown(context=context)
+        stderr = end_run(node, executor, spinner, probe, context, timeout=30)
     window = t1 - t0
     cpu, feeder_cpu, listener_cpu = [
         ((b.user - a.user) + (b.system - a.system)) / window * 100.0 for a, b in zip(cpu0, cpu1)]

@@ -10,16 +10,13 @@ near zero when the curve has flattened), the measures received per second, and t
 statistics line at the end. --csv writes every RSS sample (elapsed s, RSS bytes).
 """
 import argparse
-import multiprocessing
 import os
 import random
-import signal
 import subprocess
 import sys
-import threading
 import time
 
-from bench_node import ROOT, SCRIPT, _feeder
+from bench_node import ROOT, SCRIPT, end_run, spin_probe, start_feeder
 
 MARKS_MIN = (1, 5, 10, 20, 30, 45, 60, 90, 120)
 
@@ -28,7 +25,6 @@ def soak(duration, rate_hz, input_hz, sample_s, extra_args=()):
     """[(elapsed s, RSS bytes)] of the node, measures received, the node's statistics line."""
     import psutil
     import rclpy
-    from rclpy.executors import SingleThreadedExecutor
     from std_msgs.msg import Float64
     from visualization_msgs.msg import MarkerArray
 
@@ -50,15 +46,8 @@ def soak(duration, rate_hz, input_hz, sample_s, extra_args=()):
                               lambda _: received.__setitem__(0, received[0] + 1), 100)
     probe.create_subscription(MarkerArray, '/manipulability_monitor/ellipsoids',
                               lambda _: None, 10)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(probe)
-    spinner = threading.Thread(target=executor.spin, daemon=True)
-    spinner.start()
-    spawn = multiprocessing.get_context('spawn')
-    ready, stop = spawn.Event(), spawn.Event()
-    feeder = spawn.Process(target=_feeder, args=(arm.joint_names, input_hz, ready, stop),
-                           daemon=True)
-    feeder.start()
+    executor, spinner = spin_probe(probe, context)
+    feeder, ready, stop = start_feeder(arm.joint_names, input_hz)
     samples = []
     try:
         deadline = time.monotonic() + 30.0
@@ -78,12 +67,7 @@ def soak(duration, rate_hz, input_hz, sample_s, extra_args=()):
     finally:
         stop.set()
         feeder.join(timeout=30)
-        node.send_signal(signal.SIGINT)
-        _, stderr = node.communicate(timeout=60)
-        executor.shutdown()
-        spinner.join(timeout=5)
-        probe.destroy_node()
-        rclpy.shutdown(context=context)
+        stderr = end_run(node, executor, spinner, probe, context)
     summary = [line for line in stderr.splitlines() if 'ticks ' in line]
     return samples, count, summary[-1] if summary else stderr.strip()[-500:]
 

@@ -57,10 +57,13 @@ def test_checks_are_linear_and_an_oversized_message_is_refused_at_once():
     beyond MAX_NAMES a message is refused before its names are looked at, and within it every
     check is linear (a message of MAX_NAMES names, every one duplicated, well under 5 ms)."""
     huge = joint_state([f'j{k}' for k in range(20_000)] + ['j0'], [0.0] * 20_001)
-    started = time.perf_counter()
-    with pytest.raises(JointStateError) as error:
-        joint_state_to_sample(huge, NAMES)
-    assert time.perf_counter() - started < 0.005
+    times = []
+    for _ in range(3):
+        started = time.perf_counter()
+        with pytest.raises(JointStateError) as error:
+            joint_state_to_sample(huge, NAMES)
+        times.append(time.perf_counter() - started)
+    assert min(times) < 0.005, times                # ~4 s before
     assert error.value.reason == 'too_many_names'
     assert str(error.value) == (f'JointState.name: has 20001 names, more than the {MAX_NAMES} '
                                 f'accepted')

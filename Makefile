@@ -15,9 +15,8 @@ $(STAMP): requirements.txt requirements-test.txt requirements-build.txt setup.py
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.txt -r requirements-test.txt -r requirements-build.txt
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
-	# setup.cfg puts console scripts in lib/uwarm_manip (where `ros2 run` looks); link them into bin.
-	# (A PEP 660 editable install, used once pyproject.toml exists, writes them to bin itself.)
-	for s in $(VENV)/lib/uwarm_manip/*; do [ ! -e "$$s" ] || ln -sf "$$(realpath $$s)" $(VENV)/bin/; done
+	# The editable install (PEP 660, pyproject.toml) writes the console scripts into .venv/bin;
+	# setup.cfg's lib/uwarm_manip (where `ros2 run` looks) applies to colcon builds only.
 	touch $(STAMP)
 
 demo: $(STAMP)

@@ -1,12 +1,15 @@
 # Parameters of the online monitor node (uwarm_manip/ros/parameters.py describes each; see
 # docs/node.md). Use: manipulability_monitor --ros-args --params-file config/monitor.yaml
-manipulability_monitor:
+# Keyed /** so that it applies under any node name and namespace (-r __ns:=/rov,
+# -r __node:=arm_monitor, a launch file's namespace); key a copy /rov/manipulability_monitor to
+# give one node of several its own values.
+/**:
   ros__parameters:
     arm_file: config/arms/rov_arm_6dof.yaml   # relative: package share dir, then working dir
     rate_hz: 100.0                 # Hz, evaluation + publication of the latest JointState
     tick_wait: sleep               # sleep | spin (one busy core, half the tick time on a VM)
     cpu_affinity: -1               # CPU number for the tick thread; -1 = any
-    joint_states_reliability: reliable   # or best_effort (also matches best-effort publishers)
+    joint_states_reliability: best_effort  # takes reliable and best-effort publishers; or reliable
     base_frame: ""                 # marker frame; "" = the arm file's base_frame
     media: [water, air]
     ellipsoids: [inertia_only, scaled, shifted]

@@ -66,6 +66,25 @@ def test_check_of_a_live_run_passes(live_recording, capsys):
     assert 'PASS' in capsys.readouterr().out
 
 
+def test_check_of_a_namespaced_run_finds_the_node_by_its_recorded_name(tmp_path, capsys):
+    """A monitor in /rov: its outputs, input and status name are /rov/...; check passes with
+    --namespace /rov and, without it, says which node the bag has (exit 2)."""
+    target = tmp_path / 'rov.mcap'
+    counts, _ = record_live_run(PAPER_BAGS[1], target, PAPER_ARM, rate=5.0, namespace='/rov',
+                                parameters=[('rate_hz', 200.0), ('stale_timeout_s', 30.0),
+                                            ('marker_rate_hz', 0.0)])
+    assert counts['/rov/joint_states'] == 101
+    assert counts['/rov/manipulability_monitor/water/scaled/measure'] > 0
+    assert not any(t.startswith('/manipulability_monitor') for t in counts)
+    assert main(['check', str(target), '--arm', PAPER_ARM, '--topic', '/rov/joint_states',
+                 '--namespace', '/rov']) == 0
+    assert 'PASS' in capsys.readouterr().out
+    assert main(['check', str(target), '--arm', PAPER_ARM, '--topic', '/rov/joint_states']) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and 'no diagnostics of node /manipulability_monitor' in err[0], err
+    assert 'the bag has those of /rov/manipulability_monitor' in err[0]
+
+
 def rewrite(source, target, change):
     """Copy a bag message by message; change(topic, index, msg) may modify deserialized
     rclpy messages in place (index counts per topic)."""

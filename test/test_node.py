@@ -31,10 +31,10 @@ TOL = 1e-9
 class Probe(Node):
     """Publishes joint_states / water_current and records every message of `topics`."""
 
-    def __init__(self, topics, context=None):
+    def __init__(self, topics, context=None, input_prefix=''):
         super().__init__('monitor_probe', context=context)
-        self.joint_states = self.create_publisher(JointState, '/joint_states', 10)
-        self.current = self.create_publisher(Vector3Stamped, '/water_current', 10)
+        self.joint_states = self.create_publisher(JointState, f'{input_prefix}/joint_states', 10)
+        self.current = self.create_publisher(Vector3Stamped, f'{input_prefix}/water_current', 10)
         self.received = {topic: [] for topic in topics}
         for topic, type_name in topics.items():
             self.create_subscription(message_class(type_name), topic,
@@ -82,6 +82,27 @@ def spin_for(executor, seconds):
     deadline = time.monotonic() + seconds
     while time.monotonic() < deadline:
         executor.spin_once(timeout_sec=0.005)
+
+
+def record_warnings(monkeypatch, node_class):
+    """The list that every warning logged by a `node_class` node is appended to from now on
+    (the messages still go to the real logger)."""
+    logged = []
+
+    class Logger:
+        def __init__(self, real):
+            self.real = real
+
+        def __getattr__(self, name):
+            return getattr(self.real, name)
+
+        def warning(self, message, **kwargs):
+            logged.append(message)
+            return self.real.warning(message, **kwargs)
+
+    original = node_class.get_logger
+    monkeypatch.setattr(node_class, 'get_logger', lambda self: Logger(original(self)))
+    return logged
 
 
 def values_of(diagnostics):

@@ -14,7 +14,7 @@ import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 
-from test_node import PREFIX, Probe, spin_until, values_of
+from test_node import Probe, spin_until, values_of
 
 from uwarm_manip.description.arm_file import load_arm
 from uwarm_manip.model.evaluation import evaluate
@@ -54,17 +54,30 @@ needs_cli = pytest.mark.skipif(CLI is None, reason=NOT_INSTALLED.format('uwarm-m
 
 
 @needs_script
-@pytest.mark.parametrize('tick_wait', ['sleep', 'spin'])
-def test_console_script_with_params_file_publishes_over_dds(tick_wait):
+@pytest.mark.parametrize('tick_wait,names', [
+    ('sleep', {}), ('spin', {'namespace': '/rov', 'node_name': 'arm_monitor'})])
+def test_console_script_with_params_file_publishes_over_dds(tick_wait, names, tmp_path):
+    """The package's params file (keyed /**) applies under any name: here with rate_hz
+    changed, and (second case) under `-r __ns:=/rov -r __node:=arm_monitor`, where every
+    output and the input follow the name."""
     arm = load_arm(package_file('config/arms/rov_arm_6dof.yaml'))
-    topics = output_topics(OutputConfig.for_arm(arm))
-    process = subprocess.Popen([SCRIPT, '--ros-args', '--params-file', 'config/monitor.yaml',
-                                '-p', f'tick_wait:={tick_wait}'],
+    config = OutputConfig.for_arm(arm, **names)
+    topics = output_topics(config)
+    with open(package_file('config/monitor.yaml'), encoding='utf-8') as f:
+        params = f.read()
+    assert params.count('rate_hz: 100.0') == 1
+    (tmp_path / 'monitor.yaml').write_text(params.replace('rate_hz: 100.0', 'rate_hz: 37.0'))
+    remaps = []
+    if names:
+        remaps = ['-r', f'__ns:={names["namespace"]}', '-r', f'__node:={names["node_name"]}']
+    process = subprocess.Popen([SCRIPT, '--ros-args', *remaps, '--params-file',
+                                str(tmp_path / 'monitor.yaml'), '-p', f'tick_wait:={tick_wait}'],
                                cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                text=True)
     context = rclpy.Context()
     rclpy.init(context=context)
-    probe = Probe(topics, context=context)
+    probe = Probe(topics, context=context,
+                  input_prefix=names.get('namespace', ''))
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(probe)
     try:
@@ -77,16 +90,17 @@ def test_console_script_with_params_file_publishes_over_dds(tick_wait):
         def answered():
             probe.send(arm.joint_names, q, qd, stamp)   # resend: the first may precede matching
             return (probe.diagnostics_for(stamp) is not None
-                    and probe.last(f'{PREFIX}/water/scaled/measure') is not None)
+                    and probe.last(f'{config.prefix}/water/scaled/measure') is not None)
 
         spin_until(executor, answered, timeout=20.0, what='measures from the monitor process')
         expected = evaluate(arm, q, qd)
-        got = probe.last(f'{PREFIX}/water/scaled/measure').data
+        got = probe.last(f'{config.prefix}/water/scaled/measure').data
         assert got == pytest.approx(float(expected.media['water'].scaled.measure), rel=1e-9)
         values = values_of(probe.diagnostics_for(stamp))
         assert float(values['air/shifted/measure']) == pytest.approx(
             float(expected.media['air'].shifted.measure), rel=1e-9)
         assert probe.diagnostics_for(stamp).status[0].hardware_id == 'rov_arm_6dof'
+        assert probe.diagnostics_for(stamp).status[0].name == config.status_name
     finally:
         executor.shutdown()
         probe.destroy_node()
@@ -100,8 +114,8 @@ def test_console_script_with_params_file_publishes_over_dds(tick_wait):
             raise
     assert process.returncode == 0, stderr
     assert 'Traceback' not in stderr, stderr
-    assert 'manipulability_monitor: ticks' in stderr
-    assert f'(tick_wait {tick_wait})' in stderr
+    assert f'{config.prefix}: ticks' in stderr
+    assert f'at 37 Hz (tick_wait {tick_wait})' in stderr
 
 
 @needs_script

@@ -12,7 +12,7 @@ from uwarm_manip import DescriptionError, evaluate, load_arm
 from uwarm_manip.ros.errors import ParameterError
 from uwarm_manip.ros.node import ManipulabilityMonitor
 
-from test_node import assert_published_equal, publish_and_wait, running_monitor
+from test_node import assert_published_equal, publish_and_wait, record_warnings, running_monitor
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 with open(os.path.join(ROOT, 'config', 'urdf', 'rov_arm_6dof.urdf'), encoding='utf-8') as f:
@@ -59,22 +59,7 @@ def _start(overrides):
 
 def test_the_node_logs_description_warnings(monkeypatch):
     """Without strict_description, what urdfdom ignores is logged once and the node starts."""
-    logged = []
-
-    class Recorder:
-        def __init__(self, real):
-            self.real = real
-
-        def __getattr__(self, name):
-            return getattr(self.real, name)
-
-        def warning(self, message, **kwargs):
-            logged.append(message)
-            return self.real.warning(message, **kwargs)
-
-    original = ManipulabilityMonitor.get_logger
-    monkeypatch.setattr(ManipulabilityMonitor, 'get_logger',
-                        lambda self: Recorder(original(self)))
+    logged = record_warnings(monkeypatch, ManipulabilityMonitor)
     arm = _start([Parameter('robot_description',
                             value=DESCRIPTION.replace('<axis', '<foo/><axis', 1)), URDF_ROUTE[1]])
     assert arm.dof == 6

@@ -19,10 +19,12 @@ def _wait_for(predicate, what, timeout=WAIT_S):
         time.sleep(0.02)
 
 
-def record_live_run(bag, target, arm_file, rate=1.0, topic='/joint_states', parameters=()):
-    """Play `bag` into a fresh monitor node and record its input and output to `target`
-    (.mcap, written atomically). parameters: extra (name, value) node parameters. Returns
-    {topic: messages recorded} and the node's latency summary line."""
+def record_live_run(bag, target, arm_file, rate=1.0, topic='/joint_states', parameters=(),
+                    namespace=''):
+    """Play `bag` into a fresh monitor node (in `namespace`, its input then
+    `<namespace>/joint_states`) and record its input and output to `target` (.mcap, written
+    atomically). parameters: extra (name, value) node parameters. Returns {topic: messages
+    recorded} and the node's latency summary line."""
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
@@ -39,7 +41,9 @@ def record_live_run(bag, target, arm_file, rate=1.0, topic='/joint_states', para
     try:
         overrides = [Parameter('arm_file', value=str(arm_file))]
         overrides += [Parameter(name, value=value) for name, value in parameters]
-        monitor = ManipulabilityMonitor(context=context, parameter_overrides=overrides)
+        monitor = ManipulabilityMonitor(context=context, parameter_overrides=overrides,
+                                        namespace=namespace or None)
+        input_topic = monitor.resolve_topic_name('joint_states')
         nodes.append(monitor)
         outputs_wanted = list(output_topics(monitor.settings.output))
         recorder_node = rclpy.create_node('uwarm_live_recorder', context=context)
@@ -53,12 +57,12 @@ def record_live_run(bag, target, arm_file, rate=1.0, topic='/joint_states', para
         with AtomicOutputs() as outputs:
             writer = McapBagWriter(outputs.scratch(target))
             player = BagPlayer(player_node, bag, topic=topic, rate=rate,
-                               publish_topic='/joint_states')
-            recorder = Recorder(recorder_node, writer, ['/joint_states'] + outputs_wanted)
+                               publish_topic=input_topic)
+            recorder = Recorder(recorder_node, writer, [input_topic] + outputs_wanted)
             _wait_for(lambda: set(recorder.counts) >= set(outputs_wanted), 'node output topics')
             if not player.wait_for_subscribers(WAIT_S):
-                raise TimeoutError('nobody subscribed to /joint_states')
-            _wait_for(lambda: '/joint_states' in recorder.counts, 'the recorder on the input')
+                raise TimeoutError(f'nobody subscribed to {input_topic}')
+            _wait_for(lambda: input_topic in recorder.counts, 'the recorder on the input')
             player.run()
             _wait_for(lambda: monitor.published_ticks > 0, 'the first node output')
             time.sleep(SETTLE_S)

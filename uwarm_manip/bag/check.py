@@ -24,6 +24,7 @@ import numpy as np
 
 from ..model.evaluation import evaluate
 from ..model.outputs import KEYS, scalar_columns
+from ..ros.topics import STATUS_TASK
 from .errors import BagContentError
 from .samples import Sequencer, decode_messages, folded_arm, locked_runs
 from .source import (iter_messages,
@@ -121,7 +122,8 @@ class _Recording:
         input_ids = {c.id for c in inputs}
         diag_ids = {c.id for c in diagnostics}
         float_topic = {c.id: c.topic for c in floats}
-        status_name = f'{config.node_name}: manipulability'
+        status_name = config.status_name
+        self.other_monitors = set()       # status names of monitors other than config's
         sequencer = Sequencer(arm.dof, arm.locked)
         messages, logs, parts = [], [], []
 
@@ -142,7 +144,10 @@ class _Recording:
                     sequence()
             elif con.id in diag_ids:
                 for status in msg.status:
-                    if status.name == status_name and status.level != STALE:
+                    if status.name != status_name:
+                        if status.name.endswith(f': {STATUS_TASK}'):
+                            self.other_monitors.add(status.name)
+                    elif status.level != STALE:
                         values = {kv.key: kv.value for kv in status.values}
                         self.ticks.append((_stamp_ns(msg.header.stamp), log_ns, values))
             else:
@@ -227,6 +232,11 @@ def check(bag, arm, topic='/joint_states', config=None):
     from ..ros.topics import OutputConfig, scalar_topic
     config = config or OutputConfig.for_arm(arm)
     recording = _Recording(bag, topic, arm, config)
+    if not recording.ticks and recording.other_monitors:
+        names = ', '.join(sorted(n[:-len(STATUS_TASK) - 2] for n in recording.other_monitors))
+        raise BagContentError(f'{bag}: no diagnostics of node {config.prefix} (status '
+                              f'{config.status_name!r}); the bag has those of {names}: give '
+                              f'--node NAME and --namespace NS of the recorded node')
     report = CheckReport(rejected_inputs=recording.rejected)
     index_of = {stamp: k for k, stamp in enumerate(recording.stamps.tolist())}
     ticks = [t for t in recording.ticks if t[0] in index_of]

@@ -1,12 +1,16 @@
 """The arm the monitor evaluates, chosen by its parameters: `arm_file` (a D-H arm file), or
 `robot_description` (URDF XML) + `hydrodynamics_file` [+ `base_link`, `tip_link`,
-`strict_description`], and `joint_state_names` (a driver's JointState names). All read-only:
-the arm is chosen once, at start-up (docs/node.md, docs/urdf.md)."""
-from dataclasses import replace
+`strict_description`], and `joint_state_names` (a driver's JointState names). With
+`robot_description_source: topic` the URDF comes from the `robot_description` topic instead
+(std_msgs/String, transient local, as robot_state_publisher publishes it) and the node builds the
+arm of each description it receives (`ArmRoute.from_description`). All read-only
+(docs/node.md, docs/urdf.md)."""
+from dataclasses import dataclass, replace
 
 from rcl_interfaces.msg import ParameterDescriptor
 
 from ..description.arm_file import load_arm
+from ..description.hydro_file import load_hydrodynamics
 from ..description.plausibility import check_dh_arm
 from ..description.urdf import parse_urdf, urdf_description_arm
 from ..files.paths import resolve_user_path
@@ -61,16 +65,48 @@ def renamed_arm(arm, mapping):
     return replace(arm, state_names=names)
 
 
+DESCRIPTION_SOURCES = ('parameter', 'topic')
+DESCRIPTION_SOURCE = ('robot_description_source', 'where the URDF of the robot_description '
+                      'route comes from: parameter (robot_description, or arm_file when that is '
+                      'empty) or topic (the robot_description topic, std_msgs/String, transient '
+                      'local as robot_state_publisher publishes it; the node waits for it and '
+                      'rebuilds the arm when it changes; needs hydrodynamics_file)')
+DESCRIPTION_TOPIC = 'robot_description'
+
+
+@dataclass(frozen=True)
+class ArmRoute:
+    """The arm the node evaluates: `arm`, or None while it waits for the robot_description
+    topic (`from_topic`); `current` is the water current of the description files (m/s, base
+    frame), the water_current parameter's default. `from_description(xml)` builds the arm of a
+    URDF string with the route's parameters (raises DescriptionError or ParameterError)."""
+    arm: object
+    from_topic: bool
+    current: tuple
+    hydrodynamics_file: str = ''
+    base_link: str = ''
+    tip_link: str = ''
+    strict: bool = False
+    joint_names: tuple = ()
+    warn: object = None
+
+    def from_description(self, xml, source=f'topic {DESCRIPTION_TOPIC}'):
+        robot = parse_urdf(xml, source=source, warn=self.warn, strict=self.strict)
+        return urdf_description_arm(robot, resolve_user_path(self.hydrodynamics_file),
+                                    self.base_link or None, self.tip_link or None,
+                                    warn=self.warn, joint_names=dict(self.joint_names))
+
+
 STRICT_DESCRIPTION = ('strict_description', 'make the robot_description reader\'s warnings '
                       '(elements and attributes that urdfdom ignores, identical duplicates) '
                       'errors that stop the node at start-up')
 
 
 def load_arm_from_params(node):
-    """The arm the node evaluates, from its parameters: `arm_file`, or `robot_description` +
-    `hydrodynamics_file` [+ `base_link`, `tip_link`, `strict_description`] (joint names are
-    then the URDF's). Warnings are logged; raises ParameterError or
-    DescriptionError."""
+    """The ArmRoute of the node's parameters: `arm_file`, or `robot_description` (parameter or
+    topic, `robot_description_source`) + `hydrodynamics_file` [+ `base_link`, `tip_link`,
+    `strict_description`] (joint names are then the URDF's). Warnings are logged; raises
+    ParameterError or DescriptionError."""
     node.declare_parameter('arm_file', PARAMETERS['arm_file'][0], descriptor('arm_file'))
     for name, description in URDF_PARAMETERS.items():
         node.declare_parameter(name, '', ParameterDescriptor(
@@ -85,18 +121,34 @@ def load_arm_from_params(node):
     strict = node.get_parameter(name).value
     if not isinstance(strict, bool):
         raise ParameterError(f'parameter {name}: must be true or false, got {strict!r}')
+    name, description = DESCRIPTION_SOURCE
+    node.declare_parameter(name, DESCRIPTION_SOURCES[0], ParameterDescriptor(
+        name=name, description=description, read_only=True))
+    source = node.get_parameter(name).value
+    if source not in DESCRIPTION_SOURCES:
+        raise ParameterError(f'parameter {name}: must be one of {", ".join(DESCRIPTION_SOURCES)}, '
+                             f'got {source!r}')
     warn = node.get_logger().warning
     path = node.get_parameter('arm_file').value
     urdf, hydro, base, tip = (node.get_parameter(name).value for name in URDF_PARAMETERS)
-    if urdf:
+    if urdf or source == 'topic':
         if path != PARAMETERS['arm_file'][0]:
             raise ParameterError('parameters arm_file and robot_description: give one, not both')
+        if urdf and source == 'topic':
+            raise ParameterError('parameter robot_description: must be empty with '
+                                 'robot_description_source topic (the URDF comes from the topic)')
         if not hydro:
             raise ParameterError('parameter hydrodynamics_file: required with robot_description '
                                '(the water data a URDF has no place for)')
-        robot = parse_urdf(urdf, source='parameter robot_description', warn=warn, strict=strict)
-        return urdf_description_arm(robot, resolve_user_path(hydro), base or None, tip or None,
-                                    warn=warn, joint_names=mapping)
+        hydro_path = resolve_user_path(hydro)
+        # read now for its water current (and its errors at start-up); the arm name it may lack
+        # comes from the URDF, which may not be here yet
+        current = load_hydrodynamics(hydro_path, default_name=DESCRIPTION_TOPIC).header['current']
+        route = ArmRoute(None, source == 'topic', tuple(current), hydro_path,
+                         base, tip, strict, tuple(mapping.items()), warn)
+        if urdf:
+            route = replace(route, arm=route.from_description(urdf, 'parameter robot_description'))
+        return route
     for name, value in (('hydrodynamics_file', hydro), ('base_link', base), ('tip_link', tip),
                         ('strict_description', strict)):
         if value:
@@ -105,4 +157,5 @@ def load_arm_from_params(node):
         raise ParameterError(f'parameter arm_file: must be a file path, got {path!r}')
     arm = load_arm(resolve_user_path(path))
     check_dh_arm(arm, warn)
-    return renamed_arm(arm, mapping) if mapping else arm
+    arm = renamed_arm(arm, mapping) if mapping else arm
+    return ArmRoute(arm, False, tuple(arm.current))

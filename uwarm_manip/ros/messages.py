@@ -34,7 +34,10 @@ class MonitorStatus:
     reason (REJECT_REASONS) -> count; last_rejection: the last rejection's message;
     velocity_source: 'message' or 'finite_difference'; current_source: 'parameter' or 'topic';
     rejected_current: water_current messages refused; age_s: time since the last accepted
-    JointState (s, receive clock)."""
+    JointState (s, receive clock); waiting_for: what the node waits for before it can evaluate
+    ('' when it has its arm); ignored: JointStates received while it had no arm;
+    incompatible_qos: publishers whose QoS a subscription of the node cannot match;
+    last_incompatible_qos: '<topic>: <policy>' of the last of them."""
     received: int = 0
     rejected: Mapping[str, int] = field(default_factory=dict)
     last_rejection: str = ''
@@ -42,6 +45,10 @@ class MonitorStatus:
     current_source: str = 'parameter'
     rejected_current: int = 0
     age_s: float = 0.0
+    waiting_for: str = ''
+    ignored: int = 0
+    incompatible_qos: int = 0
+    last_incompatible_qos: str = ''
 
     @property
     def rejected_total(self):
@@ -68,7 +75,9 @@ def _status_values(status):
     values += [('last_rejection', status.last_rejection),
                ('velocity_source', status.velocity_source),
                ('water_current_source', status.current_source),
-               ('rejected_water_current', status.rejected_current)]
+               ('rejected_water_current', status.rejected_current),
+               ('incompatible_qos', status.incompatible_qos),
+               ('last_incompatible_qos', status.last_incompatible_qos)]
     return values
 
 
@@ -125,7 +134,7 @@ def diagnostic_level(evaluation, config):
 
 
 def _diagnostics(stamp, config, level, message, values):
-    status = DiagnosticStatus(level=level, name=f'{config.node_name}: manipulability',
+    status = DiagnosticStatus(level=level, name=config.status_name,
                               message=message, hardware_id=config.hardware_id,
                               values=[KeyValue(key=k, value=_text(v)) for k, v in values])
     array = DiagnosticArray(status=[status])
@@ -297,10 +306,15 @@ def stale_messages(stamp, config, status):
     """[(topic, message)] when no valid JointState arrived within the stale timeout: STALE
     diagnostics (with the input counts) and a DELETEALL MarkerArray. `stamp` is the time of
     the check (node clock)."""
-    message = (f'no valid JointState for {status.age_s:.3g} s '
-               f'(stale_timeout_s {config.stale_timeout_s:.3g})')
+    if status.waiting_for:
+        message = f'waiting for {status.waiting_for} ({status.age_s:.3g} s)'
+    else:
+        message = (f'no valid JointState for {status.age_s:.3g} s '
+                   f'(stale_timeout_s {config.stale_timeout_s:.3g})')
     values = [('stamp', time_to_seconds(stamp)), ('level', 'STALE'),
               ('age_s', status.age_s)] + _status_values(status)
+    if status.waiting_for:
+        values += [('waiting_for', status.waiting_for), ('ignored', status.ignored)]
     return [(DIAGNOSTICS_TOPIC, _diagnostics(stamp, config, DiagnosticStatus.STALE, message,
                                              values)),
             (markers_topic(config), delete_all_markers(stamp, config))]

@@ -18,15 +18,18 @@ import rclpy
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import Vector3Stamped
 from rcl_interfaces.msg import SetParametersResult
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import (DurabilityPolicy, QoSProfile, ReliabilityPolicy,
+                       qos_policy_name_from_kind)
 from sensor_msgs.msg import JointState
+from std_msgs.msg import String
 
 from ..description.errors import DescriptionError
 from ..model.evaluation import evaluate
-from .arm_parameters import load_arm_from_params
+from .arm_parameters import DESCRIPTION_TOPIC, load_arm_from_params
 from .errors import ParameterError
 from .messages import (diagnostic_level, diagnostics_message, marker_message,
                        measure_messages, stale_messages)
@@ -39,34 +42,55 @@ from .topics import NODE_NAME
 WARN_THROTTLE_S = 5.0         # rejected-input warnings at most this often, s
 LATENCY_HISTORY = 200_000     # latencies kept for the shutdown statistics
 INPUT_DEPTH = 200             # joint_states queue (KEEP_LAST): 0.2 s of 1 kHz input
+# robot_state_publisher's robot_description: reliable, transient local, keep last 1
+DESCRIPTION_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 class ManipulabilityMonitor(Node):
-    """rclpy node `manipulability_monitor` (see the module docstring and docs/node.md)."""
+    """rclpy node `manipulability_monitor` (see the module docstring and docs/node.md). Its
+    outputs are under its fully qualified name, as resolved by rclpy (`-r __ns:=`, `__node:=`)."""
 
     def __init__(self, **node_kwargs):
         super().__init__(NODE_NAME, **node_kwargs)
-        arm = load_arm_from_params(self)
+        self._names = {'node_name': self.get_name(), 'namespace': self.get_namespace()}
+        self._route = load_arm_from_params(self)
+        arm = self._route.arm
         for name in PARAMETERS:
             if name != 'arm_file':
-                self.declare_parameter(name, default_value(name, arm), descriptor(name))
-        self.settings = settings_from(self._parameter_values(), arm)
+                self.declare_parameter(name, default_value(name, self._route.current),
+                                       descriptor(name))
+        self.settings = settings_from(self._parameter_values(), arm, **self._names)
         self.state = MonitorState(arm, self._warn)
         self.publishing = Publishing(self)
         self.published_ticks = 0
         self._latencies = np.zeros((LATENCY_HISTORY, 2))   # receipt -> measures, -> tick end, s
         self._lock = threading.Lock()
         self._loop = None
+        self._description = None
         self._apply(self.settings)
         reliability = (ReliabilityPolicy.BEST_EFFORT if self.settings.reliability == 'best_effort'
                        else ReliabilityPolicy.RELIABLE)
         self._loop = TickLoop(self, JointState, 'joint_states',
                               QoSProfile(depth=INPUT_DEPTH, reliability=reliability),
-                              self.state.take_joint_state, self._on_tick, self.settings.rate_hz,
-                              self.settings.tick_wait, self.settings.cpu)
-        self.create_subscription(Vector3Stamped, 'water_current', self.state.take_current, 10)
+                              self._take_joint_state, self._on_tick, self.settings.rate_hz,
+                              self.settings.tick_wait, self.settings.cpu,
+                              on_incompatible_qos=self._incompatible_qos('joint_states'))
+        self.create_subscription(Vector3Stamped, 'water_current', self._take_current, 10,
+                                 event_callbacks=self._event_callbacks('water_current'))
+        if self._route.from_topic:
+            topic = self.resolve_topic_name(DESCRIPTION_TOPIC)
+            self.state.waiting_for = f'robot_description on topic {topic}'
+            self.create_subscription(String, DESCRIPTION_TOPIC, self._take_description,
+                                     DESCRIPTION_QOS,
+                                     event_callbacks=self._event_callbacks(DESCRIPTION_TOPIC))
+            self.get_logger().info(f'waiting for the arm\'s URDF on topic {topic}')
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self._loop.start()
+        if arm is not None:
+            self._log_arm(arm)
+
+    def _log_arm(self, arm):
         self.get_logger().info(
             f'monitoring arm {arm.name} ({", ".join(arm.joint_names)}) from {arm.source} at '
             f'{self.settings.rate_hz:g} Hz (tick_wait {self.settings.tick_wait})')
@@ -88,6 +112,53 @@ class ManipulabilityMonitor(Node):
     def _warn(self, text):
         self.get_logger().warning(text, throttle_duration_sec=WARN_THROTTLE_S)
 
+    # ------------------------------------------------------------ inputs
+
+    def _take_joint_state(self, msg, received_ns):
+        with self._lock:            # the arm may be replaced (robot_description topic)
+            self.state.take_joint_state(msg, received_ns)
+
+    def _take_current(self, msg):
+        self.state.take_current(msg)
+
+    def _incompatible_qos(self, topic):
+        """The incompatible-QoS callback of subscription `topic`: counted in the diagnostics,
+        logged once per topic."""
+        resolved = self.resolve_topic_name(topic)
+
+        def callback(info):
+            policy = qos_policy_name_from_kind(info.last_policy_kind)
+            if self.state.take_incompatible_qos(resolved, policy, max(info.total_count_change, 1)):
+                self.get_logger().warning(
+                    f'{resolved}: a publisher offers a QoS this subscription cannot match '
+                    f'(policy {policy}); none of its messages arrive (logged once; counted in '
+                    f'the diagnostics as incompatible_qos)')
+        return callback
+
+    def _event_callbacks(self, topic):
+        return SubscriptionEventCallbacks(incompatible_qos=self._incompatible_qos(topic))
+
+    def _take_description(self, msg):
+        """A robot_description (URDF XML) from the topic: the arm is built again when it
+        differs from the last one; a bad one is logged and the node keeps what it had."""
+        if msg.data == self._description:
+            return
+        self._description = msg.data
+        try:
+            arm = self._route.from_description(msg.data)
+            settings = settings_from(self._parameter_values(), arm, **self._names)
+        except (DescriptionError, ParameterError) as exc:
+            self.get_logger().error(f'robot_description not used: {exc}')
+            if self.state.arm is None:
+                self.state.waiting_for = (f'a usable robot_description on topic '
+                                          f'{self.resolve_topic_name(DESCRIPTION_TOPIC)} (the '
+                                          f'last one: {exc})')
+            return
+        with self._lock:
+            self.state.set_arm(arm)
+            self._apply(settings)
+        self._log_arm(arm)
+
     # ------------------------------------------------------------ parameters
 
     def _parameter_values(self, overrides=()):
@@ -98,7 +169,8 @@ class ManipulabilityMonitor(Node):
 
     def _on_set_parameters(self, parameters):
         try:
-            settings = settings_from(self._parameter_values(parameters), self.arm)
+            settings = settings_from(self._parameter_values(parameters), self.arm,
+                                     **self._names)
         except ParameterError as exc:
             return SetParametersResult(successful=False, reason=str(exc))
         with self._lock:
@@ -201,7 +273,8 @@ def main(args=None):
         pass
     finally:
         if node is not None:
-            print(f'{NODE_NAME}: {node.latency_summary()}', file=sys.stderr)
+            print(f'{node.get_fully_qualified_name()}: {node.latency_summary()}',
+                  file=sys.stderr)
             node.destroy_node()
         rclpy.try_shutdown()
     return code

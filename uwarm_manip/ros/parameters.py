@@ -13,7 +13,7 @@ import numpy as np
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 
 from ..model.evaluation import ELLIPSOIDS, MEDIA
-from .topics import OutputConfig
+from .topics import NODE_NAME, OutputConfig
 from .tick_loop import WAITS
 from .errors import ParameterError
 
@@ -29,9 +29,10 @@ PARAMETERS = {
     'tick_wait': ('sleep', 'how the tick thread waits for the next tick: sleep, or spin (polls '
                   'the input and keeps one core busy; on a virtual machine this halves the '
                   'tick time: use it above ~200 Hz)', None, False),
-    'joint_states_reliability': ('reliable', 'QoS reliability of the joint_states subscription: '
-                                 'reliable (matches reliable publishers only) or best_effort '
-                                 '(matches reliable and best-effort publishers)', None, True),
+    'joint_states_reliability': ('best_effort', 'QoS reliability of the joint_states '
+                                 'subscription: best_effort (matches reliable and best-effort '
+                                 'publishers: ros2_control\'s broadcaster, drivers, simulators) '
+                                 'or reliable (matches reliable publishers only)', None, True),
     'cpu_affinity': (-1, 'CPU number the tick thread runs on (the other threads keep the '
                      "process's CPUs); -1 = the process's CPUs", None, False),
     'base_frame': ('', 'frame of the ellipsoid markers; empty = the arm file\'s base_frame',
@@ -76,10 +77,12 @@ def descriptor(name):
     return desc
 
 
-def default_value(name, arm):
+def default_value(name, current):
+    """The declared default of parameter `name`; `current` is the description files' water
+    current (m/s), the water_current default."""
     default = PARAMETERS[name][0]
     if name == 'water_current':
-        return [float(v) for v in arm.current]
+        return [float(v) for v in current]
     return default
 
 
@@ -152,13 +155,16 @@ def _vector3(name, value):
     return vector
 
 
-def settings_from(values, arm):
-    """MonitorSettings from a {parameter: value} map (every parameter but arm_file), for `arm`."""
+def settings_from(values, arm, node_name=NODE_NAME, namespace=''):
+    """MonitorSettings from a {parameter: value} map (every parameter but arm_file), for `arm`
+    (None while the node waits for its robot_description: the values are checked all the same)
+    and the node's resolved `node_name` and `namespace` (the outputs' topic prefix)."""
     if not isinstance(values['base_frame'], str):
         raise ParameterError(f'base_frame: must be a string, got {values["base_frame"]!r}')
     try:
         output = OutputConfig.for_arm(
-            arm, base_frame=values['base_frame'] or arm.base_frame,
+            arm, node_name=node_name, namespace=namespace,
+            base_frame=values['base_frame'] or (arm.base_frame if arm else 'base_link'),
             media=_strings('media', values['media']),
             ellipsoids=_strings('ellipsoids', values['ellipsoids']),
             marker_scale=_number('marker_scale', values['marker_scale']),

@@ -30,19 +30,19 @@ class Sample:
 
 
 class MonitorState:
-    """Input bookkeeping of one monitor for `arm`. `warn(text)` reports a rejected input (the
-    node logs it, throttled). `dirty` is set by every new input and by `touch()` (new
-    settings), cleared by `take()`."""
+    """Input bookkeeping of one monitor for `arm` (None until the node has one: JointStates
+    are then counted in `ignored` and `waiting_for` says what the node waits for).
+    `warn(text)` reports a rejected input (the node logs it, throttled). `dirty` is set by
+    every new input and by `touch()` (new settings), cleared by `take()`. Subscriptions that
+    saw a publisher with incompatible QoS are counted per topic (`incompatible_qos`)."""
 
     def __init__(self, arm, warn):
-        self.arm = arm
         self._warn = warn
-        self._velocity = VelocityEstimator(arm.dof)
-        # Locked joints (a gripper's jaw) the JointState may carry: the arm is folded again only
-        # when one of their values changes (Arm.with_locked, cached by value).
-        self._locked = LockedJointReader(arm.locked) if arm.locked else None
-        self.latest = None
-        self.dirty = False
+        self.waiting_for = ''
+        self.ignored = 0
+        self.incompatible_qos = {}          # topic -> publishers that offered incompatible QoS
+        self.last_incompatible_qos = ''
+        self.set_arm(arm)
         self.current_from_topic = None     # m/s, base frame; overrides the parameter
         self.received = 0
         self.rejected = {reason: 0 for reason in REJECT_REASONS}
@@ -51,9 +51,34 @@ class MonitorState:
         self.rejected_current = 0
         self._started = time.monotonic()
 
+    def set_arm(self, arm):
+        """Evaluate `arm` from now on (a new robot_description): the velocity estimate and the
+        latest sample start again; the counts go on."""
+        self.arm = arm
+        self.latest = None
+        self.dirty = True
+        if arm is None:
+            return
+        self.waiting_for = ''
+        self._velocity = VelocityEstimator(arm.dof)
+        # Locked joints (a gripper's jaw) the JointState may carry: the arm is folded again only
+        # when one of their values changes (Arm.with_locked, cached by value).
+        self._locked = LockedJointReader(arm.locked) if arm.locked else None
+
+    def take_incompatible_qos(self, topic, policy, count):
+        """`count` more publishers of `topic` offer a QoS this subscription cannot match (the
+        last incompatible policy: `policy`); True the first time for `topic` (log it once)."""
+        first = topic not in self.incompatible_qos
+        self.incompatible_qos[topic] = self.incompatible_qos.get(topic, 0) + count
+        self.last_incompatible_qos = f'{topic}: {policy}'
+        return first
+
     def take_joint_state(self, msg, received_ns):
         """One JointState (received_ns: its arrival, system time ns)."""
         received_s = time.monotonic()
+        if self.arm is None:
+            self.ignored += 1
+            return
         try:
             q, qd, stamp_s = joint_state_to_sample(msg, self.arm.joint_state_names)
         except JointStateError as exc:
@@ -77,7 +102,7 @@ class MonitorState:
         problem = None
         if not np.all(np.isfinite(vector)):
             problem = 'vector has NaN or infinite components'
-        elif frame and frame != self.arm.base_frame:
+        elif frame and self.arm is not None and frame != self.arm.base_frame:
             problem = (f'header.frame_id {frame!r} is not the arm base frame '
                        f'{self.arm.base_frame!r} (no tf lookup is done)')
         if problem:
@@ -115,4 +140,7 @@ class MonitorState:
                              velocity_source=self.velocity_source,
                              current_source='parameter' if self.current_from_topic is None
                              else 'topic',
-                             rejected_current=self.rejected_current, age_s=now - last)
+                             rejected_current=self.rejected_current, age_s=now - last,
+                             waiting_for=self.waiting_for, ignored=self.ignored,
+                             incompatible_qos=sum(self.incompatible_qos.values()),
+                             last_incompatible_qos=self.last_incompatible_qos)

@@ -6,8 +6,11 @@ alone used 18 % of a core here, and a 1 kHz subscription callback costs more), a
 model evaluation. The thread takes the messages itself with the subscription's take, as rclpy's
 own wait_for_message does, in arrival order (for validation counts and velocity differencing).
 The subscription lives on a small companion node (`<name>_input`, same namespace, no parameter
-services) that no executor spins. Parameters, services and the low-rate water_current topic
-stay with the executor on the owner node.
+services) that no executor spins. It takes no command-line arguments (a `-r __node:=other`
+remap would otherwise give it the owner's name): its name follows the owner's resolved name and
+it subscribes to the topic as the owner resolves it (namespace and remaps applied). Its QoS
+events (a publisher with incompatible QoS) are served by the owner's executor. Parameters,
+services and the low-rate water_current topic stay with the executor on the owner node.
 
 How the thread waits between ticks (`wait`):
 - 'sleep' blocks until the deadline, then takes the queued messages and runs the tick.
@@ -25,6 +28,7 @@ import time
 
 import numpy as np
 import rclpy
+from rclpy.event_handler import SubscriptionEventCallbacks
 
 BUSY_HISTORY = 200_000        # per-tick busy times kept for the statistics
 WAITS = ('sleep', 'spin')
@@ -41,14 +45,26 @@ class TickLoop:
     taken before, as they arrive), s. An exception in a tick is logged
     (throttled) and counted in `errors`, and the loop goes on. `wait`: one of WAITS (see the
     module docstring); it can be changed while running with `set_wait`. `cpu`: the CPU the
-    thread runs on (os.sched_setaffinity), None = any; `set_cpu` changes it."""
+    thread runs on (os.sched_setaffinity), None = any; `set_cpu` changes it.
+    `on_incompatible_qos(info)`: called by the owner's executor when a publisher offers a QoS
+    this subscription cannot match (rclpy QoSRequestedIncompatibleQoSInfo)."""
 
     def __init__(self, owner, msg_type, topic, qos, on_message, on_tick, rate_hz,
-                 wait='sleep', cpu=None):
+                 wait='sleep', cpu=None, on_incompatible_qos=None):
+        self._owner = owner
         self.node = rclpy.create_node(f'{owner.get_name()}_input', context=owner.context,
                                       namespace=owner.get_namespace(),
+                                      use_global_arguments=False,
                                       start_parameter_services=False, enable_rosout=False)
-        self.subscription = self.node.create_subscription(msg_type, topic, lambda _: None, qos)
+        self.subscription = self.node.create_subscription(
+            msg_type, owner.resolve_topic_name(topic), lambda _: None, qos,
+            event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
+        self._event_handlers = SubscriptionEventCallbacks(
+            incompatible_qos=on_incompatible_qos, use_default_callbacks=False,
+        ).create_event_handlers(owner.default_callback_group, self.subscription.handle,
+                                self.subscription.topic_name)
+        for handler in self._event_handlers:
+            owner.add_waitable(handler)
         self._wake = threading.Event()
         self._on_message, self._on_tick = on_message, on_tick
         self._period = 1.0 / rate_hz
@@ -109,6 +125,10 @@ class TickLoop:
         self._wake.set()
         if self._thread.is_alive():
             self._thread.join()
+        for handler in self._event_handlers:
+            self._owner.remove_waitable(handler)
+            handler.destroy()
+        self._event_handlers = []
         self.node.destroy_node()
 
     def _take_all(self):

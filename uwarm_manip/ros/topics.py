@@ -1,8 +1,11 @@
 """The monitor's outputs as names: what it publishes, on which topics, with which types.
 
 Plain configuration (no message classes are imported here), shared by the node, the bag tools
-(replay writes the node's topics, check reads them) and the tests. Topics (node
-`manipulability_monitor`, no namespace; `~` is the node's namespace and name):
+(replay writes the node's topics, check reads them) and the tests. Topics (`~` is the node's
+fully qualified name, as rclpy resolves `~/`: `/manipulability_monitor` by default,
+`/rov/manipulability_monitor` under `-r __ns:=/rov`, `/arm_monitor` under
+`-r __node:=arm_monitor`; the node fills `OutputConfig.node_name` / `namespace` from its
+resolved name, so every output follows a remapped name or namespace):
   ~/<key>              std_msgs/Float64 for every `topic` scalar of `uwarm_manip.model.outputs`
                        (the one table of outputs) of the selected media and ellipsoid kinds:
                        ~/kinematic/measure, ~/<medium>/<kind>/measure,
@@ -22,7 +25,8 @@ from ..model.evaluation import ELLIPSOIDS, MEDIA
 from ..model.outputs import selected
 from .errors import ParameterError
 
-NODE_NAME = 'manipulability_monitor'
+NODE_NAME = 'manipulability_monitor'            # the node's default name
+STATUS_TASK = 'manipulability'                   # its DiagnosticStatus is '<node FQN>: <task>'
 DIAGNOSTICS_TOPIC = '/diagnostics'
 FLOAT64 = 'std_msgs/msg/Float64'
 DIAGNOSTICS = 'diagnostic_msgs/msg/DiagnosticArray'
@@ -46,7 +50,8 @@ class OutputConfig:
     water measure (level WARN / ERROR below them; 0 disables); warn_guaranteed_acceleration /
     error_guaranteed_acceleration: the same on the water capability's guaranteed acceleration
     (m/s^2, may be negative; -inf disables); planar: the task space is a plane
-    (flat ellipses); namespace: the node's ROS namespace ('' or '/ns'); hardware_id: the
+    (flat ellipses); node_name / namespace: the node's resolved name and ROS namespace ('' or
+    '/ns'), which make the topic prefix and the diagnostics status name; hardware_id: the
     diagnostics' hardware id (the arm name); stale_timeout_s: used in the STALE message."""
     base_frame: str = 'base_link'
     node_name: str = NODE_NAME
@@ -92,21 +97,32 @@ class OutputConfig:
 
     @classmethod
     def for_arm(cls, arm, **overrides):
-        """The config of an `Arm`: its base frame, name and planarity, plus `overrides`."""
-        values = {'base_frame': arm.base_frame, 'planar': len(arm.task_space) < 3,
-                  'hardware_id': arm.name}
+        """The config of an `Arm`: its base frame, name and planarity, plus `overrides` (`arm`
+        None: the defaults, for an arm not known yet)."""
+        values = ({'base_frame': arm.base_frame, 'planar': len(arm.task_space) < 3,
+                   'hardware_id': arm.name} if arm is not None else {})
         values.update(overrides)
         return cls(**values)
 
     @property
     def prefix(self):
-        """The node's private topic prefix (what `~` resolves to)."""
+        """The node's fully qualified name, its private topic prefix (what `~` resolves to)."""
         return f'{self.namespace}/{self.node_name}'
+
+    @property
+    def status_name(self):
+        """The name of the node's DiagnosticStatus: '<fully qualified name>: manipulability'."""
+        return status_name(self.prefix)
 
     @property
     def topic_scalars(self):
         """The scalars published as Float64 (selected media and ellipsoid kinds, capability)."""
         return selected(self.media, self.ellipsoids + ('capability',), topics_only=True)
+
+
+def status_name(fully_qualified_name):
+    """The DiagnosticStatus name of the monitor node `fully_qualified_name` ('/ns/name')."""
+    return f'{fully_qualified_name}: {STATUS_TASK}'
 
 
 def message_class(type_name):

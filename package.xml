@@ -2,7 +2,7 @@
 <?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
 <package format="3">
   <name>uwarm_manip</name>
-  <version>0.1.0</version>
+  <version>0.2.0</version>
   <description>Live dynamic manipulability of underwater robot arms: added mass, buoyancy and Morison drag,
     water and air side by side, as ROS 2 topics, diagnostics and ellipsoid markers; bag replay and checks.</description>
   <maintainer email="uwarm-manip@example.com">uwarm_manip developers</maintainer>

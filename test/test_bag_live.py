@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from bag_fixtures import PAPER_ARM, PAPER_BAGS, ROOT, files_in
+from bag_fixtures import PAPER_ARM, PAPER_BAGS, ROOT, ROV_BAGS, files_in
 
 rclpy = pytest.importorskip('rclpy')
 
@@ -64,6 +64,16 @@ def test_check_of_a_live_run_passes(live_recording, capsys):
     assert float_counts[0] >= 50                        # every input evaluated once or so
     assert main(['check', str(path), '--arm', PAPER_ARM]) == 0
     assert 'PASS' in capsys.readouterr().out
+
+
+def test_check_of_a_run_with_joints_that_do_not_match_the_arm_is_an_input_error(
+        live_recording, capsys):
+    path, _ = live_recording
+    assert main(['check', str(path), '--arm', 'config/arms/rov_arm_6dof.yaml']) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1, err
+    assert 'no JointState the node would accept for arm rov_arm_6dof' in err[0]
+    assert 'missing_joint' in err[0]
 
 
 def test_check_of_a_namespaced_run_finds_the_node_by_its_recorded_name(tmp_path, capsys):
@@ -203,3 +213,50 @@ def test_record_command_stops_cleanly_on_sigint(tmp_path):
         assert reader.message_count > 10
         assert sum(1 for _ in reader.messages()) == reader.message_count
     assert 'wrote' in out
+
+
+@pytest.mark.parametrize('listener', [True, False], ids=['topic-known-before-play',
+                                                         'topic-appears-with-play'])
+def test_record_started_before_play_misses_no_message(tmp_path, listener):
+    """`uwarm-manip record /joint_states /never/published`, then `play` of the 1500-message
+    task bag: every message recorded, whether the topic was known before play (another node
+    subscribes, as the monitor does: the recorder subscribes before the publisher exists) or
+    appears with the player's publisher (the player waits until the recorder matched). The
+    topic that never appears: a one-line warning and exit 1."""
+    from rosbags.highlevel import AnyReader
+    from sensor_msgs.msg import JointState
+    target = tmp_path / 'rec.mcap'
+    env = dict(os.environ, PYTHONPATH=ROOT + os.pathsep + os.environ.get('PYTHONPATH', ''))
+    process = subprocess.Popen([sys.executable, '-m', 'uwarm_manip.apps.cli', 'record', '-o',
+                                str(target), '/joint_states', '/never/published'], env=env,
+                               cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    node = rclpy.create_node('bag_test_early_player', context=context)
+    try:
+        if listener:
+            node.create_subscription(JointState, '/joint_states', lambda _: None, 10)
+            deadline = time.monotonic() + 20.0
+            while node.count_subscribers('/joint_states') < 2:     # ours and the recorder's
+                assert time.monotonic() < deadline and process.poll() is None, 'no recorder'
+                time.sleep(0.02)
+        player = BagPlayer(node, ROV_BAGS[0], rate=30.0)
+        assert player.wait_for_subscribers(20)
+        published = player.run()
+        time.sleep(0.5)
+        process.send_signal(signal.SIGINT)
+        out, err = process.communicate(timeout=20)
+    finally:
+        node.destroy_node()
+        rclpy.shutdown(context=context)
+        if process.poll() is None:
+            process.kill()
+    assert published == 1500
+    assert process.returncode == 1, err
+    assert err.strip().splitlines()[-1] == \
+        'uwarm-manip record: warning: never published: /never/published'
+    assert 'Traceback' not in err
+    with AnyReader([target]) as reader:
+        assert [c.topic for c in reader.connections] == ['/joint_states']
+        assert reader.message_count == 1500
+    assert '/joint_states: 1500 messages, first seen ' in out, out

@@ -25,13 +25,14 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def installed_script(name):
-    """Path of the installed console script `name`: on PATH, else in <sys.prefix>/lib/uwarm_manip
-    (a venv), else in lib/uwarm_manip of the package's ament prefix (a colcon install); None
-    when none of them has it."""
+    """Path of the installed console script `name`: on PATH, else beside the running Python (a
+    venv's bin, also when the venv is not activated), in <sys.prefix>/lib/uwarm_manip (a venv),
+    else in lib/uwarm_manip of the package's ament prefix (a colcon install); None when none of
+    them has it."""
     found = shutil.which(name)
     if found:
         return found
-    folders = [os.path.join(sys.prefix, 'lib', 'uwarm_manip')]
+    folders = [os.path.dirname(sys.executable), os.path.join(sys.prefix, 'lib', 'uwarm_manip')]
     try:
         from ament_index_python.packages import get_package_prefix
         folders.append(os.path.join(get_package_prefix('uwarm_manip'), 'lib', 'uwarm_manip'))
@@ -46,7 +47,7 @@ def installed_script(name):
 
 SCRIPT = installed_script('manipulability_monitor')
 CLI = installed_script('uwarm-manip')
-NOT_INSTALLED = ('console script {} not installed: not on PATH, not in {}/lib/uwarm_manip, '
+NOT_INSTALLED = ('console script {} not installed: not on PATH, not in {}/bin or lib/uwarm_manip, '
                  'not in the ament index (run make venv, or colcon build and source the workspace)')
 needs_script = pytest.mark.skipif(SCRIPT is None,
                                   reason=NOT_INSTALLED.format('manipulability_monitor', sys.prefix))
@@ -114,7 +115,7 @@ def test_console_script_with_params_file_publishes_over_dds(tick_wait, names, tm
             raise
     assert process.returncode == 0, stderr
     assert 'Traceback' not in stderr, stderr
-    assert f'{config.prefix}: ticks' in stderr
+    assert f'{config.prefix}: ticks' in stderr, stderr
     assert f'at 37 Hz (tick_wait {tick_wait})' in stderr
 
 

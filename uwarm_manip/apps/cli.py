@@ -20,9 +20,11 @@ import numpy as np
 
 from ..description.arm_file import load_arm
 from ..description.errors import DescriptionError
+from ..description.file_reader import evaluate_expression
 from ..description.hydro_from_urdf import hydro_from_urdf
 from ..description.plausibility import check_dh_arm
 from ..description.urdf import load_urdf_arm
+from ..description.urdf_reader import description_text
 from ..description.xacro_files import parse_xacro_args
 from ..files.atomic import AtomicOutputs
 from ..files.paths import package_file, resolve_user_path
@@ -35,10 +37,13 @@ from .report import evaluation_to_dict, format_table
 
 
 def _floats(text, what):
+    """Comma-separated numbers, each a number or an expression of pi as in arm files
+    (`pi/2`, `-pi/4`)."""
     try:
-        values = [float(v) for v in text.split(',') if v.strip() != '']
+        values = [evaluate_expression(v.strip()) for v in text.split(',') if v.strip() != '']
     except ValueError:
-        raise UsageError(f'{what}: expected comma-separated numbers, got {text!r}') from None
+        raise UsageError(f'{what}: expected comma-separated numbers or expressions of pi '
+                         f'(e.g. pi/2), got {text!r}') from None
     if not values:
         raise UsageError(f'{what}: expected comma-separated numbers, got {text!r}')
     if not all(math.isfinite(v) for v in values):
@@ -48,7 +53,7 @@ def _floats(text, what):
 
 # A value like '-0.4,1.1' (a number list starting with a minus): argparse takes it for an
 # option, so `--q -0.4,1.1` is rewritten to `--q=-0.4,1.1` before parsing.
-_NEGATIVE_LIST = re.compile(r'^-(\d|\.\d)[^,]*,')
+_NEGATIVE_LIST = re.compile(r'^-(\d|\.\d|pi\b)[^,]*(,|$)')
 
 
 def _attach_negative_lists(argv):
@@ -216,16 +221,50 @@ def cmd_paper(args):
     return 0
 
 
+def _urdf_parameters(args):
+    """The URDF route's node parameters for `monitor --urdf FILE --hydro FILE`: the file
+    (xacro expanded) checked as the other commands check it, then its XML as
+    robot_description."""
+    from rclpy.parameter import Parameter
+    if args.urdf is None:
+        for option in ('hydro', 'base_link', 'tip_link'):
+            if getattr(args, option) is not None:
+                raise UsageError(f'--{option.replace("_", "-")} goes with --urdf')
+        for option in ('strict', 'xacro_arg', 'package_path'):
+            if getattr(args, option):
+                raise UsageError(f'--{option.replace("_", "-")} goes with --urdf')
+        return []
+    if args.arm is not None:
+        raise UsageError('give --arm or --urdf, not both')
+    load_arm_from_args(args)                      # every problem now, naming the files
+    xacro_args, package_paths = xacro_options(args)
+    try:
+        xml = description_text(_input_path(args.urdf), warning_printer(args.command),
+                               xacro_args, package_paths)
+    except DescriptionError as exc:
+        raise UsageError(str(exc)) from None
+    values = {'robot_description': xml, 'hydrodynamics_file': os.path.abspath(
+        _input_path(args.hydro)), 'strict_description': bool(args.strict)}
+    values.update((name, getattr(args, name)) for name in ('base_link', 'tip_link')
+                  if getattr(args, name) is not None)
+    return [Parameter(name, value=value) for name, value in values.items()]
+
+
 def cmd_monitor(args):
     from ..ros.node import main as node_main
-    ros_args = ['--ros-args', '--params-file',
-                resolve_user_path(args.params_file or package_file('config/monitor.yaml'))]
+    if args.rate is not None and not (math.isfinite(args.rate) and args.rate > 0.0):
+        raise UsageError(f'--rate: must be a positive number of Hz, got {args.rate}')
+    overrides = _urdf_parameters(args)
+    params_file = args.params_file or package_file('config/monitor.yaml')
+    if args.params_file is not None and not os.path.isfile(_input_path(params_file)):
+        raise UsageError(f'--params-file {params_file}: no such file')
+    ros_args = ['--ros-args', '--params-file', os.path.abspath(_input_path(params_file))]
     if args.arm is not None:
         ros_args += ['-p', f'arm_file:={args.arm}']
     if args.rate is not None:
         ros_args += ['-p', f'rate_hz:={args.rate}']
     extra = args.ros_args[1:] if args.ros_args[:1] == ['--'] else args.ros_args
-    return node_main(['uwarm-manip-monitor'] + ros_args + extra)
+    return node_main(['uwarm-manip monitor'] + ros_args + extra, parameter_overrides=overrides)
 
 
 def cmd_hydro_from_urdf(args):
@@ -309,10 +348,18 @@ def _spin_in_thread(node):
     return executor, thread
 
 
+def _seconds(value, option):
+    """A duration option (s): None, or a finite number >= 0."""
+    if value is not None and not (math.isfinite(value) and value >= 0.0):
+        raise UsageError(f'{option}: must be a number of seconds >= 0, got {value:g}')
+    return value
+
+
 def cmd_play(args):
     import rclpy
 
     from ..bag.play import BagPlayer
+    _seconds(args.wait, '--wait')
     rclpy.init()
     node = rclpy.create_node('uwarm_bag_play')
     try:
@@ -333,6 +380,7 @@ def cmd_record(args):
 
     from ..bag.output import McapBagWriter, check_mcap_target
     from ..bag.record import Recorder
+    _seconds(args.duration, '--duration')
     check_mcap_target(args.output, '-o')
     stop = threading.Event()
     rclpy.init(signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
@@ -353,9 +401,16 @@ def cmd_record(args):
             writer.close(outputs.add(args.output))
         total = sum(recorder.counts.values())
         print(f'wrote {args.output}: {total} messages on {len(recorder.counts)} topics')
+        for topic, seconds in sorted(recorder.first_seen.items(), key=lambda item: item[1]):
+            print(f'  {topic}: {recorder.counts[topic]} messages, first seen {seconds:.2f} s '
+                  f'after the start')
         for topic, why in sorted(recorder.skipped.items()):
             print(f'  not recorded: {topic}: {why}', file=sys.stderr)
-        return 0
+        missing = recorder.missing()
+        if missing:
+            print(f'uwarm-manip record: warning: never published: {", ".join(missing)}',
+                  file=sys.stderr)
+        return 1 if missing else 0
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
@@ -422,6 +477,7 @@ def build_parser():
     parser = argparse.ArgumentParser(
         prog='uwarm-manip',
         description='Dynamic manipulability of underwater robot arms (water and air side by side).')
+    parser.add_argument('--version', action='version', version=f'%(prog)s {package_version()}')
     sub = parser.add_subparsers(dest='command', required=True, metavar='COMMAND')
 
     p = sub.add_parser('evaluate', help='evaluate the model at one state and print the result',
@@ -465,7 +521,9 @@ def build_parser():
                        description="Sweep the paper's 2-link arm tip from [0, 0] to [2, 0] and "
                                    'write Figs. 3-11, a summary, a drag-model comparison (PNG) '
                                    'and the plotted numbers (CSV) to OUT.')
-    p.add_argument('--out', required=True, help='output folder (created if missing)')
+    p.add_argument('--out', default=os.path.join('out', 'paper'),
+                   help='output folder, created if missing (default: out/paper; `make paper` '
+                        'writes docs/figures)')
     p.add_argument('--arm', default='config/arms/paper_2link.yaml',
                    help='the 2-link arm file (default: config/arms/paper_2link.yaml, thin-rod '
                         'inertia; config/arms/paper_2link_solid.yaml for solid cylinders)')
@@ -473,13 +531,17 @@ def build_parser():
     p = sub.add_parser('monitor', help='run the online monitor node (JointState in, measures, '
                        'diagnostics and ellipsoid markers out)',
                        description='Run the manipulability_monitor ROS 2 node until Ctrl-C '
-                                   '(see docs/node.md).')
+                                   '(see docs/node.md). --arm overrides the params file\'s '
+                                   'arm_file; --urdf FILE (URDF or .xacro) with --hydro FILE '
+                                   'gives the node robot_description and hydrodynamics_file.')
     p.add_argument('--params-file', metavar='YAML',
                    help='ROS parameter file (default: the package\'s config/monitor.yaml)')
-    p.add_argument('--arm', help='arm file, overrides the parameter file\'s arm_file')
+    add_arm_arguments(p)
     p.add_argument('--rate', type=float, metavar='HZ', help='tick rate, overrides rate_hz')
     p.add_argument('ros_args', nargs=argparse.REMAINDER,
-                   help='further ROS arguments, e.g. -- --ros-args -p marker_scale:=0.01')
+                   help='further ROS arguments, from --ros-args on: --ros-args -p '
+                        'marker_scale:=0.01 -r __ns:=/rov (manipulability_monitor --help lists '
+                        'the parameters)')
     p.set_defaults(func=cmd_monitor)
 
     p = sub.add_parser('hydro-from-urdf', help='write a hydrodynamics file from the simulator '
@@ -496,9 +558,30 @@ def build_parser():
     return parser
 
 
+def package_version():
+    """The installed package's version (setup.py), or that of package.xml in a source tree
+    that was never installed."""
+    from importlib.metadata import PackageNotFoundError, version
+    try:
+        return version('uwarm_manip')
+    except PackageNotFoundError:
+        import xml.etree.ElementTree as ElementTree
+        return ElementTree.parse(package_file('package.xml')).findtext('version')
+
+
+def _split_ros_args(argv):
+    """`monitor ... --ros-args ...`: what follows --ros-args goes to ROS as it is (argparse
+    would take it for options of its own), after a `--` that the REMAINDER argument takes."""
+    if argv[:1] != ['monitor'] or '--ros-args' not in argv:
+        return argv
+    k = argv.index('--ros-args')
+    return argv if '--' in argv[:k] else argv[:k] + ['--'] + argv[k:]
+
+
 def main(argv=None):
     parser = build_parser()
-    args = parser.parse_args(_attach_negative_lists(sys.argv[1:] if argv is None else argv))
+    argv = list(sys.argv[1:] if argv is None else argv)
+    args = parser.parse_args(_attach_negative_lists(_split_ros_args(argv)))
     try:
         return args.func(args)
     except UsageError as exc:

@@ -153,6 +153,9 @@ class _Recording:
             else:
                 self.floats[float_topic[con.id]].append((log_ns, float(msg.data)))
         sequence()
+        if not any(len(c.stamp_ns) for c, _ in parts):
+            raise BagContentError(f'{path}: topic {inputs[0].topic}: no JointState the node would '
+                                  f'accept for arm {arm.name} ({sequencer.rejections.summary()})')
         self.rejected = sequencer.rejections.total
         self.stamps = np.concatenate([c.stamp_ns for c, _ in parts])
         self.log = np.concatenate([log for _, log in parts])

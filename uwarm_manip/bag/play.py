@@ -62,13 +62,20 @@ class BagPlayer:
             topic_connections(reader, str(bag), topic)
         finally:
             reader.close()
+        self._node = node
         self.publisher = node.create_publisher(JointState, publish_topic or topic,
                                                JOINT_STATE_QOS_DEPTH)
 
     def wait_for_subscribers(self, timeout_s, stop=None):
-        """Wait until someone subscribes (DDS discovery), at most `timeout_s`."""
+        """Wait until someone subscribes and every subscription the graph shows on the topic is
+        matched (DDS discovery), at most `timeout_s`; True if someone subscribes. A message
+        published before a subscription matched would never reach it (volatile QoS): a
+        recorder that subscribed before the publisher existed gets the first message too."""
         deadline = time.monotonic() + timeout_s
-        while self.publisher.get_subscription_count() == 0 and time.monotonic() < deadline:
+        while time.monotonic() < deadline:
+            matched = self.publisher.get_subscription_count()
+            if matched and matched >= self._node.count_subscribers(self.publisher.topic_name):
+                return True
             if stop is not None and stop.is_set():
                 return False
             time.sleep(0.02)

@@ -159,3 +159,15 @@ def load_arm_from_params(node):
     check_dh_arm(arm, warn)
     arm = renamed_arm(arm, mapping) if mapping else arm
     return ArmRoute(arm, False, tuple(arm.current))
+
+
+def declared_parameters():
+    """{name: (default, description)} of every parameter the node declares (None: a default
+    taken from the arm description), in the order of `--help`."""
+    out = {'arm_file': PARAMETERS['arm_file'][:2]}
+    out.update((name, ('', text)) for name, text in URDF_PARAMETERS.items())
+    for (name, text), default in ((DESCRIPTION_SOURCE, DESCRIPTION_SOURCES[0]),
+                                  (JOINT_STATE_NAMES, []), (STRICT_DESCRIPTION, False)):
+        out[name] = (default, text)
+    out.update((name, spec[:2]) for name, spec in PARAMETERS.items() if name != 'arm_file')
+    return out

@@ -7,3 +7,8 @@ class RosError(ValueError):
 
 class ParameterError(RosError):
     """A node parameter (or a combination of them) that cannot be used: `<name>: <problem>`."""
+
+
+class RosArgumentError(RosError):
+    """A command-line argument of the node that is not a ROS argument, or that rcl cannot parse
+    (a params file, a parameter override): names the argument or the file."""

@@ -9,6 +9,7 @@ JointState stamp. JointStates and ticks are served by a dedicated thread (`tick_
 which says why); parameters and the water_current topic by the executor. A lock keeps a
 parameter change from landing in the middle of a tick. See docs/node.md.
 """
+import os
 import sys
 import threading
 import time
@@ -29,8 +30,9 @@ from std_msgs.msg import String
 
 from ..description.errors import DescriptionError
 from ..model.evaluation import evaluate
-from .arm_parameters import DESCRIPTION_TOPIC, load_arm_from_params
-from .errors import ParameterError
+from .arm_parameters import DESCRIPTION_TOPIC, declared_parameters, load_arm_from_params
+from .command_line import check_arguments, usage
+from .errors import ParameterError, RosArgumentError
 from .messages import (diagnostic_level, diagnostics_message, marker_message,
                        measure_messages, stale_messages)
 from .parameters import PARAMETERS, default_value, descriptor, settings_from
@@ -256,18 +258,30 @@ class ManipulabilityMonitor(Node):
         return text
 
 
-def main(args=None):
-    """Console script `manipulability_monitor`: spin the node until Ctrl-C or shutdown."""
-    rclpy.init(args=args)
+def main(args=None, parameter_overrides=()):
+    """Console script `manipulability_monitor`: spin the node until Ctrl-C or shutdown. `args`:
+    the command line (default sys.argv; only ROS arguments are taken, see command_line);
+    `parameter_overrides`: rclpy Parameters set over the command line's (`uwarm-manip monitor
+    --urdf`). Returns the exit code: 0, or 2 for bad arguments, parameters or arm files."""
+    argv = list(sys.argv if args is None else args)
+    prog = os.path.basename(argv[0]) if argv else NODE_NAME
+    try:
+        if check_arguments(argv) == 'help':
+            print(usage(prog, declared_parameters()))
+            return 0
+    except RosArgumentError as exc:
+        print(f'{prog}: error: {exc}', file=sys.stderr)
+        return 2
+    rclpy.init(args=argv)
     node = None
     code = 0
     try:
-        node = ManipulabilityMonitor()
+        node = ManipulabilityMonitor(parameter_overrides=list(parameter_overrides))
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         executor.spin()
     except (DescriptionError, ParameterError, ParameterException) as exc:
-        print(f'{NODE_NAME}: error: {exc}', file=sys.stderr)
+        print(f'{prog}: error: {" ".join(str(exc).split())}', file=sys.stderr)
         code = 2
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

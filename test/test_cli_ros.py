@@ -6,7 +6,6 @@ conftest.py); plus the smaller command-line contracts (--version, pi in --q, neg
 durations, paper's default --out)."""
 import json
 import os
-import signal
 import subprocess
 
 import pytest
@@ -14,7 +13,7 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 
 from test_node import Probe, spin_until, values_of
-from test_node_subprocess import CLI, SCRIPT, needs_cli, needs_script
+from test_node_subprocess import CLI, SCRIPT, interrupt, needs_cli, needs_script
 
 from uwarm_manip.apps.cli import build_parser, main, package_version
 from uwarm_manip.description.urdf import load_urdf_arm
@@ -111,13 +110,7 @@ def test_uwarm_manip_monitor_takes_ros_args_and_a_xacro_urdf(tmp_path):
         executor.shutdown()
         probe.destroy_node()
         rclpy.shutdown(context=context)
-        process.send_signal(signal.SIGINT)
-        try:
-            _, stderr = process.communicate(timeout=15)
-        except subprocess.TimeoutExpired:
-            process.kill()
-            _, stderr = process.communicate()
-            raise
+        stderr = interrupt(process)
     assert process.returncode == 0, stderr
     assert 'at 37 Hz' in stderr and 'parameter robot_description' in stderr, stderr
 

@@ -45,6 +45,18 @@ def installed_script(name):
     return None
 
 
+def interrupt(process, timeout=15):
+    """Ctrl-C (SIGINT) to a console script's `process`; its stderr once it ended (killed, and
+    the TimeoutExpired raised, after `timeout` s)."""
+    process.send_signal(signal.SIGINT)
+    try:
+        return process.communicate(timeout=timeout)[1]
+    except subprocess.TimeoutExpired:
+        process.kill()
+        process.communicate()
+        raise
+
+
 SCRIPT = installed_script('manipulability_monitor')
 CLI = installed_script('uwarm-manip')
 NOT_INSTALLED = ('console script {} not installed: not on PATH, not in {}/bin or lib/uwarm_manip, '
@@ -106,13 +118,7 @@ def test_console_script_with_params_file_publishes_over_dds(tick_wait, names, tm
         executor.shutdown()
         probe.destroy_node()
         rclpy.shutdown(context=context)
-        process.send_signal(signal.SIGINT)
-        try:
-            _, stderr = process.communicate(timeout=15)
-        except subprocess.TimeoutExpired:
-            process.kill()
-            _, stderr = process.communicate()
-            raise
+        stderr = interrupt(process)
     assert process.returncode == 0, stderr
     assert 'Traceback' not in stderr, stderr
     assert f'{config.prefix}: ticks' in stderr, stderr

@@ -363,7 +363,8 @@ def cmd_play(args):
     rclpy.init()
     node = rclpy.create_node('uwarm_bag_play')
     try:
-        player = BagPlayer(node, args.bag, topic=args.topic, rate=args.rate, loop=args.loop)
+        player = BagPlayer(node, args.bag, topic=args.topic, rate=args.rate, loop=args.loop,
+                           clock_hz=args.clock)
         player.wait_for_subscribers(args.wait)      # publishing needs no spinning
         count = player.run()
         print(f'published {count} JointState messages on {player.publisher.topic_name}')
@@ -416,6 +417,9 @@ def cmd_record(args):
         rclpy.try_shutdown()
 
 
+DEFAULT_CLOCK_HZ = 40.0      # play --clock: rosbag2's default (bag.play.DEFAULT_CLOCK_HZ too)
+
+
 def add_bag_parsers(sub):
     """replay, play, record, check (docs/bags.md)."""
     p = sub.add_parser('replay', help='evaluate every JointState of a bag offline',
@@ -446,6 +450,10 @@ def add_bag_parsers(sub):
                    help='JointState topic of the bag, published under the same name')
     p.add_argument('--wait', type=float, default=2.0, metavar='S',
                    help='wait up to S seconds for a subscriber before starting (default 2)')
+    p.add_argument('--clock', type=float, nargs='?', const=DEFAULT_CLOCK_HZ, default=None,
+                   metavar='HZ', help='publish the bag\'s time on /clock (rosgraph_msgs/Clock) '
+                                      f'HZ times a second (default {DEFAULT_CLOCK_HZ:g}), for '
+                                      'nodes with use_sim_time')
     p.set_defaults(func=_bag_command(cmd_play))
 
     p = sub.add_parser('record', help='record live topics into an MCAP bag',

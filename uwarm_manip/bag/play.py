@@ -6,6 +6,11 @@ their recorded header stamps (the node evaluates and stamps with those). rosbag2
 published as the recorded CDR bytes; ROS 1 messages are converted field by field to the ROS 2
 JointState (the ROS 1 header's `seq` has no ROS 2 counterpart). The bag is streamed, never
 loaded whole.
+
+With `clock_hz`, /clock (rosgraph_msgs/Clock) carries the bag's time as rosbag2's `--clock` does:
+the log time being played (the first message's before it goes out, then advancing with the
+playback, `rate` times the wall clock, never past the next message's), `clock_hz` times a
+second; nodes with use_sim_time follow it.
 """
 import time
 
@@ -13,6 +18,8 @@ from .errors import BagOptionError
 from .source import iter_messages, iter_raw, open_bag, topic_connections, typestore
 
 JOINT_STATE_QOS_DEPTH = 10
+CLOCK_TOPIC = '/clock'
+DEFAULT_CLOCK_HZ = 40.0      # rosbag2's default --clock rate
 
 
 def _ros2_cdr(store, msg):
@@ -51,10 +58,12 @@ class BagPlayer:
     threading.Event `stop` is set; returns the number of messages published."""
 
     def __init__(self, node, bag, topic='/joint_states', rate=1.0, loop=False,
-                 publish_topic=None):
+                 publish_topic=None, clock_hz=None):
         from sensor_msgs.msg import JointState
         if not rate > 0.0:
             raise BagOptionError(f'--rate: must be positive, got {rate}')
+        if clock_hz is not None and not (0.0 < clock_hz <= 1e4):
+            raise BagOptionError(f'--clock: must be a rate in (0, 10000] Hz, got {clock_hz:g}')
         self.bag, self.topic, self.rate, self.loop = bag, topic, rate, loop
         # validate now (missing bag, topic, type, empty) so errors come before any publishing
         reader = open_bag(bag)
@@ -65,6 +74,11 @@ class BagPlayer:
         self._node = node
         self.publisher = node.create_publisher(JointState, publish_topic or topic,
                                                JOINT_STATE_QOS_DEPTH)
+        self.clock = None
+        if clock_hz is not None:
+            from rosgraph_msgs.msg import Clock
+            self._clock_msg, self._clock_period = Clock(), 1.0 / clock_hz
+            self.clock = node.create_publisher(Clock, CLOCK_TOPIC, 1)
 
     def wait_for_subscribers(self, timeout_s, stop=None):
         """Wait until someone subscribes and every subscription the graph shows on the topic is
@@ -81,6 +95,29 @@ class BagPlayer:
             time.sleep(0.02)
         return self.publisher.get_subscription_count() > 0
 
+    def _publish_clock(self, log_ns):
+        self._clock_msg.clock.sec, self._clock_msg.clock.nanosec = divmod(int(log_ns),
+                                                                         1_000_000_000)
+        self.clock.publish(self._clock_msg)
+
+    def _wait_until(self, due, stop, start_wall, first_log, log_ns):
+        """Sleep until `due` (time.monotonic()), publishing the bag's time on /clock meanwhile
+        (never past `log_ns`, the next message's); False when `stop` was set."""
+        while True:
+            now = time.monotonic()
+            if self.clock is not None:
+                self._publish_clock(min(first_log + (now - start_wall) * self.rate * 1e9, log_ns))
+            delay = due - now
+            if delay <= 0.0:
+                return not (stop is not None and stop.is_set())
+            if self.clock is not None:
+                delay = min(delay, self._clock_period)
+            if stop is not None:
+                if stop.wait(delay):
+                    return False
+            else:
+                time.sleep(delay)
+
     def run(self, stop=None):
         published = 0
         while True:
@@ -89,14 +126,7 @@ class BagPlayer:
                 if first_log is None:
                     first_log = log_ns
                 due = start_wall + (log_ns - first_log) * 1e-9 / self.rate
-                delay = due - time.monotonic()
-                if delay > 0:
-                    if stop is not None:
-                        if stop.wait(delay):
-                            return published
-                    else:
-                        time.sleep(delay)
-                elif stop is not None and stop.is_set():
+                if not self._wait_until(due, stop, start_wall, first_log, log_ns):
                     return published
                 self.publisher.publish(data)
                 published += 1

@@ -149,6 +149,8 @@ def _marker(config, stamp, ns, marker_type, colour):
     marker = Marker(ns=ns, id=0, type=marker_type, action=Marker.ADD)
     marker.header.frame_id = config.base_frame
     marker.header.stamp = stamp
+    seconds, nanoseconds = divmod(round(config.marker_lifetime_s * 1e9), 1_000_000_000)
+    marker.lifetime.sec, marker.lifetime.nanosec = int(seconds), int(nanoseconds)
     marker.color.r, marker.color.g, marker.color.b, marker.color.a = colour
     marker.pose.orientation.w = 1.0
     return marker
@@ -196,11 +198,17 @@ def _ellipsoid_markers(evaluation, stamp, config, medium, kind, label_index):
     label = _marker(config, stamp, f'{ns}/label', Marker.TEXT_VIEW_FACING, colour[:3] + (1.0,))
     label.pose.position = _point(tool + [0.0, 0.0, TEXT_HEIGHT_M * 1.5 * (label_index + 1)])
     label.scale.z = TEXT_HEIGHT_M
-    label.text = f'{medium} {kind} {float(ellipsoid.measure):.4g}'
+    label.text = (f'{medium} {kind}: {float(ellipsoid.measure):.4g} '
+                  f'{measure_unit(len(rows))}')
     if ellipsoid.saturated:
         label.text += ' SATURATED'
     markers.append(label)
     return markers
+
+
+def measure_unit(rows):
+    """The unit of a measure (the product of `rows` semi-axes in m/s^2), as label text."""
+    return 'm/s^2' if rows == 1 else f'(m/s^2)^{rows}'
 
 
 def _capability_marker(evaluation, stamp, config, medium):
@@ -302,10 +310,10 @@ def build_messages(evaluation, stamp, config, status, markers=True):
     return out
 
 
-def stale_messages(stamp, config, status):
+def stale_messages(stamp, config, status, delete_markers=True):
     """[(topic, message)] when no valid JointState arrived within the stale timeout: STALE
-    diagnostics (with the input counts) and a DELETEALL MarkerArray. `stamp` is the time of
-    the check (node clock)."""
+    diagnostics (with the input counts) and, with `delete_markers` (the node: once per stale
+    episode), a DELETEALL MarkerArray. `stamp` is the time of the check (node clock)."""
     if status.waiting_for:
         message = f'waiting for {status.waiting_for} ({status.age_s:.3g} s)'
     else:
@@ -315,6 +323,8 @@ def stale_messages(stamp, config, status):
               ('age_s', status.age_s)] + _status_values(status)
     if status.waiting_for:
         values += [('waiting_for', status.waiting_for), ('ignored', status.ignored)]
-    return [(DIAGNOSTICS_TOPIC, _diagnostics(stamp, config, DiagnosticStatus.STALE, message,
-                                             values)),
-            (markers_topic(config), delete_all_markers(stamp, config))]
+    out = [(DIAGNOSTICS_TOPIC, _diagnostics(stamp, config, DiagnosticStatus.STALE, message,
+                                            values))]
+    if delete_markers:
+        out.append((markers_topic(config), delete_all_markers(stamp, config)))
+    return out

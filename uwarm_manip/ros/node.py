@@ -22,6 +22,7 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.clock_type import ClockType
 from rclpy.node import Node
 from rclpy.qos import (DurabilityPolicy, QoSProfile, ReliabilityPolicy,
                        qos_policy_name_from_kind)
@@ -63,7 +64,7 @@ class ManipulabilityMonitor(Node):
                 self.declare_parameter(name, default_value(name, self._route.current),
                                        descriptor(name))
         self.settings = settings_from(self._parameter_values(), arm, **self._names)
-        self.state = MonitorState(arm, self._warn)
+        self.state = MonitorState(arm, self._warn, self._clock_now)
         self.publishing = Publishing(self)
         self.published_ticks = 0
         self._latencies = np.zeros((LATENCY_HISTORY, 2))   # receipt -> measures, -> tick end, s
@@ -191,9 +192,21 @@ class ManipulabilityMonitor(Node):
 
     # ------------------------------------------------------------ output
 
+    def _sim_time(self):
+        clock = self.get_clock()
+        return clock.clock_type == ClockType.ROS_TIME and clock.ros_time_is_active
+
+    def _clock_now(self):
+        """The time staleness is judged by, s: the node's ROS clock while it follows /clock
+        (use_sim_time; 0 before the first /clock message), else time.monotonic() (no jumps
+        when the system clock is set)."""
+        if self._sim_time():
+            return self.get_clock().now().nanoseconds * 1e-9
+        return time.monotonic()
+
     def status(self, now_s=None):
         """The MonitorStatus reported in the diagnostics."""
-        return self.state.status(time.monotonic() if now_s is None else now_s)
+        return self.state.status(self._clock_now() if now_s is None else now_s)
 
     @property
     def water_current(self):
@@ -205,15 +218,21 @@ class ManipulabilityMonitor(Node):
             self._tick(now)
 
     def _tick(self, now):
-        """Evaluate and publish the latest sample if it is new, or STALE when there is none."""
+        """Evaluate and publish the latest sample if it is new, or STALE when there is none.
+        `now`: the tick's time.monotonic() (rate limits); staleness is judged on _clock_now().
+        In sim time, nothing is published before the first /clock message (no stamp 0)."""
         settings, state, publishing = self.settings, self.state, self.publishing
         config = settings.output
-        sample = state.fresh(now, settings.stale_timeout_s)
+        clock_now = self._clock_now()
+        if clock_now == 0.0 and self._sim_time():
+            return
+        sample = state.fresh(clock_now, settings.stale_timeout_s)
         if sample is None:
-            if publishing.stale_due(now):
+            due, first = publishing.stale_due(now)
+            if due:
                 publishing.last_level = DiagnosticStatus.STALE
                 publishing.publish(stale_messages(self.get_clock().now().to_msg(), config,
-                                                  state.status(now)))
+                                                  state.status(clock_now), first))
             return
         publishing.fresh()
         if not state.take():
@@ -227,7 +246,7 @@ class ManipulabilityMonitor(Node):
         # rate-limited, built after the measures went out
         if publishing.diagnostics_due(now, level):
             publishing.publish([diagnostics_message(evaluation, sample.stamp, config,
-                                                    state.status(now), level, text)])
+                                                    state.status(clock_now), level, text)])
         if publishing.markers_due(now):
             publishing.publish([marker_message(evaluation, sample.stamp, config)])
         self._latencies[slot, 1] = (time.time_ns() - sample.received_ns) * 1e-9

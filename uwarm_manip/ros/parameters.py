@@ -19,6 +19,9 @@ from .errors import ParameterError
 
 DEFAULT_ARM_FILE = 'config/arms/rov_arm_6dof.yaml'
 RELIABILITIES = ('reliable', 'best_effort')
+# Markers outlive their publication by this many marker periods (or the stale timeout, if
+# longer), so that the ellipsoids vanish when the node dies instead of staying on screen.
+MARKER_LIFETIME_PERIODS = 3
 
 # name -> (default, description, (min, max) or None, read_only). Defaults None are taken from the
 # arm file (base_frame, water_current).
@@ -155,6 +158,14 @@ def _vector3(name, value):
     return vector
 
 
+def _marker_lifetime(values):
+    """The markers' lifetime, s: MARKER_LIFETIME_PERIODS marker periods (tick periods when
+    markers go out every tick), at least the stale timeout."""
+    rate = _number('marker_rate_hz', values['marker_rate_hz']) or _number('rate_hz',
+                                                                          values['rate_hz'])
+    return max(MARKER_LIFETIME_PERIODS / rate, _number('stale_timeout_s', values['stale_timeout_s']))
+
+
 def settings_from(values, arm, node_name=NODE_NAME, namespace=''):
     """MonitorSettings from a {parameter: value} map (every parameter but arm_file), for `arm`
     (None while the node waits for its robot_description: the values are checked all the same)
@@ -174,7 +185,8 @@ def settings_from(values, arm, node_name=NODE_NAME, namespace=''):
                                                     values['warn_guaranteed_acceleration']),
             error_guaranteed_acceleration=_threshold('error_guaranteed_acceleration',
                                                      values['error_guaranteed_acceleration']),
-            stale_timeout_s=_number('stale_timeout_s', values['stale_timeout_s']))
+            stale_timeout_s=_number('stale_timeout_s', values['stale_timeout_s']),
+            marker_lifetime_s=_marker_lifetime(values))
     except TypeError as exc:
         raise ParameterError(f'bad parameter type: {exc}') from None
     return MonitorSettings(rate_hz=_number('rate_hz', values['rate_hz']),

@@ -3,7 +3,8 @@
 The Float64 measures go out with every tick that has a new state; diagnostics at most at
 `diagnostics_rate_hz` (a level change at once), markers at most at `marker_rate_hz` and only
 while someone subscribes (building them costs about as much as a tick); STALE diagnostics are
-repeated every `STALE_REPEAT_S` while no input comes.
+repeated every `STALE_REPEAT_S` while no input comes, the markers deleted once per stale
+episode. Rates are judged on time.monotonic() (the tick loop's time), also in sim time.
 """
 import math
 
@@ -60,11 +61,14 @@ class Publishing:
             self.publishers[topic].publish(msg)
 
     def stale_due(self, now):
-        """A STALE publication is due (and counted as made); the next fresh tick resets it."""
-        if self._stale_published is None or now - self._stale_published >= STALE_REPEAT_S:
+        """(due, first): a STALE publication is due (and counted as made), and it is the first
+        of this stale episode (the markers are deleted then); the next fresh tick ends the
+        episode."""
+        first = self._stale_published is None
+        if first or now - self._stale_published >= STALE_REPEAT_S:
             self._stale_published = now
-            return True
-        return False
+            return True, first
+        return False, False
 
     def fresh(self):
         self._stale_published = None

@@ -4,8 +4,9 @@ JointStates are validated and turned into samples as the bag tools do (`inputs.j
 joints matched by their JointState names, a finite-difference velocity where a message has
 none, the arm folded again when a locked joint's value changes; rejected messages are counted
 per reason. The water current comes from the `water_current` topic when one arrived (else the
-parameter). Times: `received_s` on time.monotonic() (staleness), `received_ns` on the system
-clock (latency), stamps as the messages carry them.
+parameter). Times: `received_s` on the clock staleness is judged by (`clock`, the node's:
+time.monotonic(), or ROS time while the node follows /clock), `received_ns` on the system clock
+(latency), stamps as the messages carry them.
 """
 import time
 from dataclasses import dataclass
@@ -21,7 +22,7 @@ from .messages import MonitorStatus
 class Sample:
     """The latest accepted JointState as a model state: q, qd (rad | m, rad/s | m/s), its
     stamp (builtin_interfaces/Time), arrival at this process (system time, ns) and when it was
-    taken (time.monotonic(), s)."""
+    taken (the state's clock, s)."""
     q: np.ndarray
     qd: np.ndarray
     stamp: object
@@ -34,10 +35,12 @@ class MonitorState:
     are then counted in `ignored` and `waiting_for` says what the node waits for).
     `warn(text)` reports a rejected input (the node logs it, throttled). `dirty` is set by
     every new input and by `touch()` (new settings), cleared by `take()`. Subscriptions that
-    saw a publisher with incompatible QoS are counted per topic (`incompatible_qos`)."""
+    saw a publisher with incompatible QoS are counted per topic (`incompatible_qos`). `clock()`:
+    the time in s that staleness is judged by."""
 
-    def __init__(self, arm, warn):
+    def __init__(self, arm, warn, clock=time.monotonic):
         self._warn = warn
+        self._clock = clock
         self.waiting_for = ''
         self.ignored = 0
         self.incompatible_qos = {}          # topic -> publishers that offered incompatible QoS
@@ -49,7 +52,7 @@ class MonitorState:
         self.last_rejection = ''
         self.velocity_source = 'message'
         self.rejected_current = 0
-        self._started = time.monotonic()
+        self._started = clock()
 
     def set_arm(self, arm):
         """Evaluate `arm` from now on (a new robot_description): the velocity estimate and the
@@ -75,7 +78,7 @@ class MonitorState:
 
     def take_joint_state(self, msg, received_ns):
         """One JointState (received_ns: its arrival, system time ns)."""
-        received_s = time.monotonic()
+        received_s = self._clock()
         if self.arm is None:
             self.ignored += 1
             return
@@ -114,7 +117,7 @@ class MonitorState:
 
     def fresh(self, now, stale_timeout_s):
         """The latest sample, or None when there is none taken within `stale_timeout_s` of
-        `now` (time.monotonic())."""
+        `now` (the state's clock, s)."""
         sample = self.latest
         if sample is None or now - sample.received_s > stale_timeout_s:
             return None
@@ -133,7 +136,7 @@ class MonitorState:
         return self.current_from_topic if self.current_from_topic is not None else parameter
 
     def status(self, now):
-        """The MonitorStatus reported in the diagnostics (now: time.monotonic())."""
+        """The MonitorStatus reported in the diagnostics (now: the state's clock, s)."""
         last = self.latest.received_s if self.latest is not None else self._started
         return MonitorStatus(received=self.received, rejected=dict(self.rejected),
                              last_rejection=self.last_rejection,

@@ -52,7 +52,9 @@ class OutputConfig:
     (m/s^2, may be negative; -inf disables); planar: the task space is a plane
     (flat ellipses); node_name / namespace: the node's resolved name and ROS namespace ('' or
     '/ns'), which make the topic prefix and the diagnostics status name; hardware_id: the
-    diagnostics' hardware id (the arm name); stale_timeout_s: used in the STALE message."""
+    diagnostics' hardware id (the arm name); stale_timeout_s: used in the STALE message;
+    marker_lifetime_s: how long a display keeps a marker without a newer one (s; 0 = forever,
+    as replayed bags have them)."""
     base_frame: str = 'base_link'
     node_name: str = NODE_NAME
     media: Tuple[str, ...] = MEDIA
@@ -66,6 +68,7 @@ class OutputConfig:
     namespace: str = ''
     hardware_id: str = ''
     stale_timeout_s: float = 0.5
+    marker_lifetime_s: float = 0.0
 
     def __post_init__(self):
         object.__setattr__(self, 'media', _choices('media', self.media, MEDIA))

@@ -54,16 +54,22 @@ def sim():
         rclpy.shutdown(context=context)
 
 
+def publishers(executor, probe):
+    """The probe's /clock and /joint_states publishers, once the monitor subscribed."""
+    clock = probe.create_publisher(Clock, '/clock', 10)
+    joints = probe.create_publisher(JointState, '/joint_states', 10)
+    spin_until(executor, lambda: clock.get_subscription_count() > 0
+               and joints.get_subscription_count() > 0, what='the monitor subscribed')
+    return clock, joints
+
+
 def stamp_of(msg):
     return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
 
 
 def test_sim_time_staleness_stamps_and_one_deleteall_per_stale_episode(sim):
     executor, monitor, probe, received = sim
-    clock = probe.create_publisher(Clock, '/clock', 10)
-    joints = probe.create_publisher(JointState, '/joint_states', 10)
-    spin_until(executor, lambda: clock.get_subscription_count() > 0
-               and joints.get_subscription_count() > 0, what='the monitor subscribed')
+    clock, joints = publishers(executor, probe)
     spin_for(executor, 0.5)              # no /clock yet: nothing is published (no stamp 0)
     assert received['/diagnostics'] == [] and received[MARKERS] == []
     published = set()
@@ -125,10 +131,7 @@ def test_sim_time_staleness_stamps_and_one_deleteall_per_stale_episode(sim):
 
 def test_markers_have_a_finite_lifetime_and_labels_with_units(sim):
     executor, monitor, probe, received = sim
-    clock = probe.create_publisher(Clock, '/clock', 10)
-    joints = probe.create_publisher(JointState, '/joint_states', 10)
-    spin_until(executor, lambda: clock.get_subscription_count() > 0
-               and joints.get_subscription_count() > 0, what='the monitor subscribed')
+    clock, joints = publishers(executor, probe)
     msg = Clock()
     msg.clock.sec = 50
     clock.publish(msg)

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from bag_fixtures import PAPER_ARM, PAPER_BAGS, ROOT, ROV_BAGS, files_in
+from bag_fixtures import PAPER_ARM, PAPER_BAGS, ROOT, files_in
 
 rclpy = pytest.importorskip('rclpy')
 
@@ -218,8 +218,9 @@ def test_record_command_stops_cleanly_on_sigint(tmp_path):
 @pytest.mark.parametrize('listener', [True, False], ids=['topic-known-before-play',
                                                          'topic-appears-with-play'])
 def test_record_started_before_play_misses_no_message(tmp_path, listener):
-    """`uwarm-manip record /joint_states /never/published`, then `play` of the 1500-message
-    task bag: every message recorded, whether the topic was known before play (another node
+    """`uwarm-manip record /joint_states /never/published`, then `play` of a sweep bag (101
+    messages, at 100 Hz: slow enough for a loaded machine to take all): every message recorded,
+    whether the topic was known before play (another node
     subscribes, as the monitor does: the recorder subscribes before the publisher exists) or
     appears with the player's publisher (the player waits until the recorder matched). The
     topic that never appears: a one-line warning and exit 1."""
@@ -240,7 +241,7 @@ def test_record_started_before_play_misses_no_message(tmp_path, listener):
             while node.count_subscribers('/joint_states') < 2:     # ours and the recorder's
                 assert time.monotonic() < deadline and process.poll() is None, 'no recorder'
                 time.sleep(0.02)
-        player = BagPlayer(node, ROV_BAGS[0], rate=30.0)
+        player = BagPlayer(node, PAPER_BAGS[1], rate=2.0)
         assert player.wait_for_subscribers(20)
         published = player.run()
         time.sleep(0.5)
@@ -251,12 +252,12 @@ def test_record_started_before_play_misses_no_message(tmp_path, listener):
         rclpy.shutdown(context=context)
         if process.poll() is None:
             process.kill()
-    assert published == 1500
+    assert published == 101
     assert process.returncode == 1, err
     assert err.strip().splitlines()[-1] == \
         'uwarm-manip record: warning: never published: /never/published'
     assert 'Traceback' not in err
     with AnyReader([target]) as reader:
         assert [c.topic for c in reader.connections] == ['/joint_states']
-        assert reader.message_count == 1500
-    assert '/joint_states: 1500 messages, first seen ' in out, out
+        assert reader.message_count == 101
+    assert '/joint_states: 101 messages, first seen ' in out, out

@@ -345,7 +345,8 @@ def install(tmp_path_factory):
     subprocess.run([sys.executable, 'setup.py', '-q', 'egg_info', '--egg-base', str(build),
                     'build', '--build-base', str(build), 'install', '--prefix', str(prefix),
                     '--record', str(work / 'files.txt'), '--single-version-externally-managed'],
-                   cwd=ROOT, check=True, capture_output=True, timeout=120)
+                   cwd=ROOT, check=True, capture_output=True,
+                   timeout=280)     # compiles the C++ core: over 120 s on a loaded 2-core machine
     return prefix
 
 

@@ -112,9 +112,12 @@ def values_of(diagnostics):
 def running_monitor(parameters):
     """Generator for a module fixture: (executor, monitor, probe) with the monitor started on
     `parameters` in its own context, the probe subscribed to every output topic; torn down
-    when the generator is closed."""
+    when the generator is closed. joint_states is reliable unless `parameters` say otherwise:
+    these tests send each JointState once (the best-effort default is tested with resending,
+    test_node_names.py)."""
     context = rclpy.Context()
     rclpy.init(context=context)
+    parameters = [Parameter('joint_states_reliability', value='reliable'), *parameters]
     monitor = ManipulabilityMonitor(context=context, parameter_overrides=parameters)
     topics = output_topics(monitor.settings.output)
     probe = Probe(topics, context=context)
@@ -347,11 +350,13 @@ def test_rate_limited_diagnostics_go_out_at_once_when_the_level_changes(ros):
                 for q in (weak, strong)]
     assert measures[0] < measures[1]
     warn = float(np.mean(measures))
-    assert monitor.set_parameters([Parameter('diagnostics_rate_hz', value=0.5),
-                                   Parameter('warn_measure', value=warn)])[0].successful
+    # WARN first, diagnostics on every tick; then the rate limit (a new setting re-evaluates
+    # the latest state: its WARN may go out then, as the first of the new rate)
+    assert monitor.set_parameters([Parameter('warn_measure', value=warn)])[0].successful
     try:
-        diag = publish_and_wait(ros, names, weak, QD, settle=0.05)      # first: WARN
+        diag = publish_and_wait(ros, names, weak, QD, settle=0.05)
         assert diag.status[0].level == DiagnosticStatus.WARN
+        assert monitor.set_parameters([Parameter('diagnostics_rate_hz', value=0.5)])[0].successful
         diag = publish_and_wait(ros, names, strong, QD, settle=0.05)    # level change: at once
         assert diag.status[0].level == DiagnosticStatus.OK
         probe.clear()

@@ -18,8 +18,10 @@ from uwarm_manip.description.arm_file import load_arm
 from uwarm_manip.apps.cli import main
 from uwarm_manip.model.evaluation import evaluate
 from uwarm_manip.apps.paper_sweep import (CASE_BY_FIGURE, CLAIM_TIP_X, FAST_SPEED, PAPER_SPEED,
-                                     NotPaperArm, check_paper_arm, sweep_case, tip_sweep_joints,
-                                     without_drag, without_gravity)
+                                     NotPaperArm, check_paper_arm, major_axis_angle_deg,
+                                     sweep_case, tip_sweep_joints, without_drag, without_gravity)
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 ARMS = ('paper_2link.yaml', 'paper_2link_solid.yaml')
 # docs/model.md 5: solid aluminium rods, r = 0.1 m, l = 1 m, specific gravity 2.7, water
@@ -260,6 +262,42 @@ def test_paper_command_writes_every_figure_and_the_numbers(tmp_path, capsys):
     assert float(row['water_semi_major']) == pytest.approx(float(direct.semi_axes[0]), rel=1e-5)
     figures = {int(r['figure']) for r in rows}
     assert figures == set(range(3, 12))
+    # a fresh run reproduces the committed docs/figures: the numbers to round-off of their
+    # column, the figures byte for byte (no metadata, angles that cannot flip)
+    committed = os.path.join(ROOT, 'docs', 'figures')
+    for name in ('paper_sweep.csv', 'drag_models.csv'):
+        fresh, kept = (_read_csv(os.path.join(folder, name)) for folder in (out, committed))
+        assert fresh[0] == kept[0] and len(fresh[1]) == len(kept[1]), name
+        for column, (got, want) in enumerate(zip(fresh[1].T, kept[1].T)):
+            scale = max(np.max(np.abs(want)), 1.0)
+            np.testing.assert_allclose(got, want, rtol=2e-6, atol=1e-9 * scale,
+                                       err_msg=f'{name} column {fresh[0][column]}')
+    for name in names:
+        if name.endswith('.png'):
+            assert (out / name).read_bytes() == \
+                open(os.path.join(committed, name), 'rb').read(), f'{name}: run make paper'
+
+
+def _read_csv(path):
+    """(header, (rows, columns) float array; the ellipsoid kind column as 0/1) of a CSV."""
+    with open(path, newline='') as stream:
+        header, *rows = list(csv.reader(stream))
+    kinds = {'inertia_only': 0.0, 'scaled': 1.0, 'shifted': 2.0}
+    return header, np.array([[kinds[v] if v in kinds else float(v) for v in row]
+                             for row in rows])
+
+
+@pytest.mark.parametrize('degrees', [-90.0, -89.999, -45.0, -7e-15, 0.0, 3.3, 89.999])
+def test_major_axis_angle_is_one_value_per_ellipse(degrees):
+    """The axis and its opposite, and the angle +-180 deg, give the same angle in [-90, 90)."""
+    expected = round(degrees, 9) + 0.0
+    for turned in (degrees, degrees + 180.0, degrees - 180.0, degrees + 360.0):
+        t = np.radians(turned)
+        axes = np.array([[np.cos(t), np.sin(t)], [-np.sin(t), np.cos(t)]])
+        for sign in (1.0, -1.0):
+            got = float(major_axis_angle_deg(sign * axes))
+            assert -90.0 <= got < 90.0
+            assert got == pytest.approx(expected, abs=1e-9), (turned, sign)
 
 
 @pytest.mark.parametrize('args, message', [

@@ -14,8 +14,8 @@ import os
 import numpy as np
 
 from ..files.atomic import AtomicOutputs
-from .paper_sweep import (CASES, FAST_SPEED, PAPER_SPEED, SERIES, check_paper_arm, sweep_all,
-                          sweep_case)
+from .paper_sweep import (CASES, FAST_SPEED, PAPER_SPEED, SERIES, check_paper_arm,
+                          major_axis_angle_deg, sweep_all, sweep_case)
 
 # The plotted sweep grid, m: includes 0.2, 0.4, ..., 1.8 and the drawn positions.
 PLOT_TIP_X = np.linspace(0.0, 2.0, 41)
@@ -23,7 +23,8 @@ SPEEDS = (PAPER_SPEED, FAST_SPEED)
 
 
 def _g(value):
-    return f'{value:.6g}'
+    """6 significant digits; -0 written as 0 (its sign is round-off)."""
+    return f'{value + 0.0:.6g}'
 
 
 def _ellipse_columns(prefix):
@@ -38,18 +39,19 @@ SWEEP_HEADER = (['figure', 'ellipsoid', 'gravity', 'speed_rad_s', 'qd1_rad_s', '
 
 
 def sweep_rows(sweep):
-    """CSV rows (SWEEP_HEADER) of one CaseSweep: accelerations m/s^2, measures (m/s^2)^2."""
+    """CSV rows (SWEEP_HEADER) of one CaseSweep: accelerations m/s^2, measures (m/s^2)^2,
+    major-axis angles deg in [-90, 90) (`major_axis_angle_deg`)."""
     velocity = sweep.tip_velocity()
     shift = sweep.drag_shift()
     ellipses = [sweep.ellipsoid(s) for s in SERIES]
+    angles = [major_axis_angle_deg(e.axes) for e in ellipses]
     rows = []
     for k, x in enumerate(sweep.x):
         row = [sweep.case.figure, sweep.case.kind, int(sweep.case.gravity), _g(sweep.speed),
                _g(sweep.qd[0]), _g(sweep.qd[1]), _g(x), _g(sweep.q[k, 0]), _g(sweep.q[k, 1]),
                _g(velocity[k, 0]), _g(velocity[k, 1])]
-        for e in ellipses:
-            angle = np.degrees(np.arctan2(e.axes[k, 0, 1], e.axes[k, 0, 0]))
-            row += [_g(e.measure[k]), _g(e.semi_axes[k, 0]), _g(e.semi_axes[k, 1]), _g(angle),
+        for e, angle in zip(ellipses, angles):
+            row += [_g(e.measure[k]), _g(e.semi_axes[k, 0]), _g(e.semi_axes[k, 1]), _g(angle[k]),
                     _g(e.center[k, 0]), _g(e.center[k, 1]), int(e.saturated[k])]
         rows.append(row + [_g(shift[k, 0]), _g(shift[k, 1])])
     return rows

@@ -14,7 +14,7 @@ from mpl_toolkits.axes_grid1.anchored_artists import AnchoredSizeBar
 from PIL import Image
 
 from ..files.atomic import AtomicOutputs
-from .paper_sweep import FAST_SPEED, PAPER_SPEED, SERIES
+from .paper_sweep import FAST_SPEED, PAPER_SPEED, SERIES, major_axis_angle_deg
 
 # Drawing scale of every ellipse and centre: metres of drawing per m/s^2 of tip acceleration.
 ACCEL_SCALE = 0.0033
@@ -62,7 +62,7 @@ def draw_arm_panel(ax, sweep):
             if ellipse.saturated[k]:
                 ax.plot(*centre, 'x', color=style['color'], ms=8, zorder=4)
                 continue
-            angle = np.degrees(np.arctan2(ellipse.axes[k, 0, 1], ellipse.axes[k, 0, 0]))
+            angle = major_axis_angle_deg(ellipse.axes[k])
             width, height = 2 * ACCEL_SCALE * ellipse.semi_axes[k]
             ax.add_patch(Ellipse(centre, width, height, angle=angle, fill=False, lw=1.6,
                                  color=style['color'], linestyle=style.get('linestyle', '-'),
@@ -225,7 +225,8 @@ def drag_model_figure(exact, paper, arm_name, scaled_cases, speeds):
 
 def save_png(fig, path):
     """Write `fig` to `path` as a 256-colour palette PNG (a third of the RGBA size, same look)
-    via a temporary file, renamed when complete."""
+    via a temporary file, renamed when complete. PIL re-encodes it without metadata (no
+    date, no software version): the same figure gives the same bytes."""
     buffer = io.BytesIO()
     fig.savefig(buffer, format='png', dpi=DPI)
     buffer.seek(0)

@@ -29,6 +29,20 @@ SERIES = ('air', 'water', 'water_no_drag')
 TIP_TOLERANCE = 1e-9
 
 
+ANGLE_DECIMALS = 9           # axis angles rounded to 1e-9 deg: below that it is round-off
+
+
+def major_axis_angle_deg(axes):
+    """The angle of an ellipse's major axis from +x, deg, in [-90, 90): `axes` (..., 2, 2)
+    holds the unit axis directions as rows, major first. An axis has no sign (an eigenvector's
+    is arbitrary: the same ellipse came out at -7e-15 deg and at 180 deg), so the angle is taken
+    modulo 180 deg, and rounded to ANGLE_DECIMALS so that round-off cannot flip it either."""
+    axes = np.asarray(axes, dtype=float)
+    angle = np.degrees(np.arctan2(axes[..., 0, 1], axes[..., 0, 0]))
+    angle = np.round((angle + 90.0) % 180.0 - 90.0, ANGLE_DECIMALS) + 0.0
+    return np.where(angle >= 90.0, angle - 180.0, angle)
+
+
 @dataclass(frozen=True)
 class Case:
     """One of the paper's figures: `figure` number, ellipsoid `kind` ('inertia_only' | 'scaled'

@@ -120,5 +120,5 @@ def write_plot(keeper, path, title):
     if keeper.stride > 1:
         title += f' (every {keeper.stride}th sample drawn)'
     axes[0].set_title(title)
-    figure.savefig(path, format='png', dpi=110)
+    figure.savefig(path, format='png', dpi=110, metadata={'Software': None})  # no version
     pyplot.close(figure)

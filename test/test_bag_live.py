@@ -221,9 +221,10 @@ def test_record_started_before_play_misses_no_message(tmp_path, listener):
     """`uwarm-manip record /joint_states /never/published`, then `play` of a sweep bag (101
     messages, at 100 Hz: slow enough for a loaded machine to take all): every message recorded,
     whether the topic was known before play (another node
-    subscribes, as the monitor does: the recorder subscribes before the publisher exists) or
-    appears with the player's publisher (the player waits until the recorder matched). The
-    topic that never appears: a one-line warning and exit 1."""
+    subscribes: the monitor, and the recorder subscribes before the publisher exists) or
+    appears with the player's publisher (the player waits until the recorder matched). Three
+    processes, as a user runs them: a player just started must first discover the recorder.
+    The topic that never appears: a one-line warning and exit 1."""
     from rosbags.highlevel import AnyReader
     from sensor_msgs.msg import JointState
     target = tmp_path / 'rec.mcap'
@@ -233,26 +234,34 @@ def test_record_started_before_play_misses_no_message(tmp_path, listener):
                                cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     context = rclpy.Context()
     rclpy.init(context=context)
-    node = rclpy.create_node('bag_test_early_player', context=context)
+    node = rclpy.create_node('bag_test_graph', context=context)
+    monitor = None
     try:
-        if listener:
-            node.create_subscription(JointState, '/joint_states', lambda _: None, 10)
+        if listener:                 # the monitor, in a process of its own
+            monitor = subprocess.Popen([sys.executable, '-m', 'uwarm_manip.apps.cli', 'monitor'],
+                                       env=env, cwd=ROOT, stdout=subprocess.DEVNULL,
+                                       stderr=subprocess.DEVNULL)
             deadline = time.monotonic() + 20.0
-            while node.count_subscribers('/joint_states') < 2:     # ours and the recorder's
+            while node.count_subscribers('/joint_states') < 2:     # the monitor's, the recorder's
                 assert time.monotonic() < deadline and process.poll() is None, 'no recorder'
                 time.sleep(0.02)
-        player = BagPlayer(node, PAPER_BAGS[1], rate=2.0)
-        assert player.wait_for_subscribers(20)
-        published = player.run()
+        else:
+            time.sleep(1.0)          # the recorder started (no graph sign of it yet)
+        play = subprocess.run([sys.executable, '-m', 'uwarm_manip.apps.cli', 'play',
+                               PAPER_BAGS[1], '--rate', '2', '--wait', '20'], env=env, cwd=ROOT,
+                              capture_output=True, text=True, timeout=60)
+        assert play.returncode == 0, play.stderr
         time.sleep(0.5)
         process.send_signal(signal.SIGINT)
         out, err = process.communicate(timeout=20)
     finally:
         node.destroy_node()
         rclpy.shutdown(context=context)
-        if process.poll() is None:
-            process.kill()
-    assert published == 101
+        for child in (process, monitor):
+            if child is not None and child.poll() is None:
+                child.kill()
+                child.wait()
+    assert 'published 101 JointState messages' in play.stdout
     assert process.returncode == 1, err
     assert err.strip().splitlines()[-1] == \
         'uwarm-manip record: warning: never published: /never/published'

@@ -13,7 +13,7 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 
 from test_node import Probe, spin_until, values_of
-from test_node_subprocess import CLI, SCRIPT, interrupt, needs_cli, needs_script
+from test_node_subprocess import CLI, SCRIPT, interrupt, needs_cli, needs_script, own_current
 
 from uwarm_manip.apps.cli import build_parser, main, package_version
 from uwarm_manip.description.urdf import load_urdf_arm
@@ -82,8 +82,10 @@ def test_uwarm_manip_monitor_takes_ros_args_and_a_xacro_urdf(tmp_path):
                                   1))
     arm = load_urdf_arm(urdf, package_file(hydro))
     config = OutputConfig.for_arm(arm, namespace='/rov')
+    current = [own_current(), 0.0, 0.0]          # told apart from another session's monitor
     process = subprocess.Popen([CLI, 'monitor', '--urdf', str(xacro), '--hydro', hydro,
-                                '--ros-args', '-r', '__ns:=/rov', '-p', 'rate_hz:=37.0'],
+                                '--ros-args', '-r', '__ns:=/rov', '-p', 'rate_hz:=37.0',
+                                '-p', f'water_current:={current!r}'],
                                cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     context = rclpy.Context()
     rclpy.init(context=context)
@@ -98,14 +100,14 @@ def test_uwarm_manip_monitor_takes_ros_args_and_a_xacro_urdf(tmp_path):
 
         def answered():
             probe.send(arm.joint_names, [0.3, 0.4], [0.1, -0.2], stamp)
-            return probe.diagnostics_for(stamp) is not None
+            return probe.diagnostics_for(stamp, current) is not None
 
         spin_until(executor, answered, timeout=20.0, what='diagnostics from the monitor')
-        values = values_of(probe.diagnostics_for(stamp))
-        expected = evaluate(arm, [0.3, 0.4], [0.1, -0.2])
+        values = values_of(probe.diagnostics_for(stamp, current))
+        expected = evaluate(arm, [0.3, 0.4], [0.1, -0.2], current=current)
         assert float(values['water/scaled/measure']) == pytest.approx(
             float(expected.media['water'].scaled.measure), rel=1e-9)
-        assert probe.diagnostics_for(stamp).status[0].name == config.status_name
+        assert probe.diagnostics_for(stamp, current).status[0].name == config.status_name
     finally:
         executor.shutdown()
         probe.destroy_node()

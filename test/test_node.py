@@ -58,12 +58,15 @@ class Probe(Node):
                 and self.current.get_subscription_count() > 0
                 and all(self.count_publishers(t) > 0 for t in topics))
 
-    def diagnostics_for(self, stamp):
-        """The last OK/WARN/ERROR diagnostics whose stamp is `stamp` (sec, nanosec), or None."""
+    def diagnostics_for(self, stamp, current=None):
+        """The last OK/WARN/ERROR diagnostics whose stamp is `stamp` (sec, nanosec) (and whose
+        water_current is `current`, m/s, when given), or None."""
         for msg in reversed(self.received[DIAGNOSTICS_TOPIC]):
             s = msg.header.stamp
             level = msg.status[0].level
-            if (s.sec, s.nanosec) == tuple(stamp) and level != DiagnosticStatus.STALE:
+            if (s.sec, s.nanosec) == tuple(stamp) and level != DiagnosticStatus.STALE and (
+                    current is None
+                    or json.loads(values_of(msg)['water_current']) == list(current)):
                 return msg
         return None
 

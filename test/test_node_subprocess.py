@@ -57,6 +57,11 @@ def interrupt(process, timeout=15):
         raise
 
 
+def own_current():
+    """A water current (m/s) of this process's own, told apart in the diagnostics."""
+    return round(0.01 + (os.getpid() % 997) * 1e-5, 8)
+
+
 SCRIPT = installed_script('manipulability_monitor')
 CLI = installed_script('uwarm-manip')
 NOT_INSTALLED = ('console script {} not installed: not on PATH, not in {}/bin or lib/uwarm_manip, '
@@ -79,7 +84,13 @@ def test_console_script_with_params_file_publishes_over_dds(tick_wait, names, tm
     with open(package_file('config/monitor.yaml'), encoding='utf-8') as f:
         params = f.read()
     assert params.count('rate_hz: 100.0') == 1
-    (tmp_path / 'monitor.yaml').write_text(params.replace('rate_hz: 100.0', 'rate_hz: 37.0'))
+    assert params.count('water_current: [0.0, 0.0, 0.0]') == 1
+    # a current of this run's own: the answer is told from that of a monitor of another test
+    # session that happens to share the DDS domain
+    current = [own_current(), 0.0, 0.0]
+    (tmp_path / 'monitor.yaml').write_text(
+        params.replace('rate_hz: 100.0', 'rate_hz: 37.0').replace(
+            'water_current: [0.0, 0.0, 0.0]', f'water_current: {current!r}'))
     remaps = []
     if names:
         remaps = ['-r', f'__ns:={names["namespace"]}', '-r', f'__node:={names["node_name"]}']
@@ -100,20 +111,21 @@ def test_console_script_with_params_file_publishes_over_dds(tick_wait, names, tm
         qd = np.array([0.3, 0.2, -0.4, 0.1, 0.5, -0.2])
         stamp = (42, 123_000_000)
 
+        expected = evaluate(arm, q, qd, current=current)
+        measure = float(expected.media['water'].scaled.measure)
+
         def answered():
             probe.send(arm.joint_names, q, qd, stamp)   # resend: the first may precede matching
-            return (probe.diagnostics_for(stamp) is not None
-                    and probe.last(f'{config.prefix}/water/scaled/measure') is not None)
+            last = probe.last(f'{config.prefix}/water/scaled/measure')
+            return (probe.diagnostics_for(stamp, current) is not None and last is not None
+                    and last.data == pytest.approx(measure, rel=1e-9))
 
         spin_until(executor, answered, timeout=20.0, what='measures from the monitor process')
-        expected = evaluate(arm, q, qd)
-        got = probe.last(f'{config.prefix}/water/scaled/measure').data
-        assert got == pytest.approx(float(expected.media['water'].scaled.measure), rel=1e-9)
-        values = values_of(probe.diagnostics_for(stamp))
+        values = values_of(probe.diagnostics_for(stamp, current))
         assert float(values['air/shifted/measure']) == pytest.approx(
             float(expected.media['air'].shifted.measure), rel=1e-9)
-        assert probe.diagnostics_for(stamp).status[0].hardware_id == 'rov_arm_6dof'
-        assert probe.diagnostics_for(stamp).status[0].name == config.status_name
+        assert probe.diagnostics_for(stamp, current).status[0].hardware_id == 'rov_arm_6dof'
+        assert probe.diagnostics_for(stamp, current).status[0].name == config.status_name
     finally:
         executor.shutdown()
         probe.destroy_node()

@@ -18,6 +18,10 @@ from .errors import BagOptionError
 from .source import iter_messages, iter_raw, open_bag, topic_connections, typestore
 
 JOINT_STATE_QOS_DEPTH = 10
+# A process just started discovers the other processes' subscriptions over a few hundred ms
+# (DDS participant announcements); playing starts once the matched subscriptions have not
+# changed for this long, so that a recorder in another process gets the first message too.
+SETTLE_S = 0.5
 CLOCK_TOPIC = '/clock'
 DEFAULT_CLOCK_HZ = 40.0      # rosbag2's default --clock rate
 
@@ -81,19 +85,23 @@ class BagPlayer:
             self.clock = node.create_publisher(Clock, CLOCK_TOPIC, 1)
 
     def wait_for_subscribers(self, timeout_s, stop=None):
-        """Wait until someone subscribes and every subscription the graph shows on the topic is
-        matched (DDS discovery), at most `timeout_s`; True if someone subscribes. A message
-        published before a subscription matched would never reach it (volatile QoS): a
-        recorder that subscribed before the publisher existed gets the first message too."""
+        """Wait until someone subscribes, every subscription the graph shows on the topic is
+        matched and none was added for SETTLE_S (DDS discovery), at most `timeout_s`; True if
+        someone subscribes. A message published before a subscription matched would never
+        reach it (volatile QoS): a recorder started before the player gets the first message
+        too."""
         deadline = time.monotonic() + timeout_s
-        while time.monotonic() < deadline:
-            matched = self.publisher.get_subscription_count()
-            if matched and matched >= self._node.count_subscribers(self.publisher.topic_name):
+        last, since = -1, time.monotonic()
+        while True:
+            now, matched = time.monotonic(), self.publisher.get_subscription_count()
+            if matched != last:
+                last, since = matched, now
+            if matched and matched >= self._node.count_subscribers(self.publisher.topic_name) \
+                    and now - since >= SETTLE_S:
                 return True
-            if stop is not None and stop.is_set():
-                return False
+            if now >= deadline or (stop is not None and stop.is_set()):
+                return matched > 0 and not (stop is not None and stop.is_set())
             time.sleep(0.02)
-        return self.publisher.get_subscription_count() > 0
 
     def _publish_clock(self, log_ns):
         self._clock_msg.clock.sec, self._clock_msg.clock.nanosec = divmod(int(log_ns),

@@ -52,9 +52,12 @@ DESCRIPTION_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
 
 class ManipulabilityMonitor(Node):
     """rclpy node `manipulability_monitor` (see the module docstring and docs/node.md). Its
-    outputs are under its fully qualified name, as resolved by rclpy (`-r __ns:=`, `__node:=`)."""
+    outputs are under its fully qualified name, as resolved by rclpy (`-r __ns:=`, `__node:=`).
+    The tick thread starts at the end of the constructor, or with `start()` when `start` is
+    False (the console script: a Ctrl-C while the node is being built then leaves no thread
+    running without a node to stop it)."""
 
-    def __init__(self, **node_kwargs):
+    def __init__(self, start=True, **node_kwargs):
         super().__init__(NODE_NAME, **node_kwargs)
         self._names = {'node_name': self.get_name(), 'namespace': self.get_namespace()}
         self._route = load_arm_from_params(self)
@@ -89,9 +92,14 @@ class ManipulabilityMonitor(Node):
                                      event_callbacks=self._event_callbacks(DESCRIPTION_TOPIC))
             self.get_logger().info(f'waiting for the arm\'s URDF on topic {topic}')
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        if start:
+            self.start()
+
+    def start(self):
+        """Start the tick thread: from now on the node takes JointStates and publishes."""
+        if self.arm is not None:
+            self._log_arm(self.arm)
         self._loop.start()
-        if arm is not None:
-            self._log_arm(arm)
 
     def _log_arm(self, arm):
         self.get_logger().info(
@@ -295,7 +303,8 @@ def main(args=None, parameter_overrides=()):
     node = None
     code = 0
     try:
-        node = ManipulabilityMonitor(parameter_overrides=list(parameter_overrides))
+        node = ManipulabilityMonitor(start=False, parameter_overrides=list(parameter_overrides))
+        node.start()
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         executor.spin()

@@ -154,13 +154,25 @@ def next_stamp():
 
 
 def publish_and_wait(ros, names, q, qd=(), stamp=None, settle=0.15):
-    """Publish one JointState, wait for its diagnostics, let the tick's other topics arrive."""
-    executor, _, probe = ros
+    """Publish one JointState, wait for its diagnostics and for the same tick's Float64
+    measures (each topic's last value is the diagnostics' value of its key: topics carry no
+    stamp, and on a loaded machine one may arrive after the diagnostics), then `settle` s."""
+    executor, monitor, probe = ros
     stamp = stamp or next_stamp()
     probe.clear()
     probe.send(names, q, qd, stamp)
     spin_until(executor, lambda: probe.diagnostics_for(stamp) is not None,
                what=f'diagnostics stamped {stamp}')
+    config = monitor.settings.output
+    floats = [(f'{config.prefix}/{s.key}', s.key) for s in config.topic_scalars]
+
+    def measures_arrived():
+        values = values_of(probe.diagnostics_for(stamp))
+        return all(values.get(key) in (None, 'null') or (
+            probe.received.get(topic) and probe.received[topic][-1].data == float(values[key]))
+            for topic, key in floats)
+
+    spin_until(executor, measures_arrived, what=f'the measures of the state stamped {stamp}')
     spin_for(executor, settle)
     return probe.diagnostics_for(stamp)
 

@@ -31,10 +31,10 @@ TOL = 1e-9
 class Probe(Node):
     """Publishes joint_states / water_current and records every message of `topics`."""
 
-    def __init__(self, topics, context=None):
+    def __init__(self, topics, context=None, input_prefix=''):
         super().__init__('monitor_probe', context=context)
-        self.joint_states = self.create_publisher(JointState, '/joint_states', 10)
-        self.current = self.create_publisher(Vector3Stamped, '/water_current', 10)
+        self.joint_states = self.create_publisher(JointState, f'{input_prefix}/joint_states', 10)
+        self.current = self.create_publisher(Vector3Stamped, f'{input_prefix}/water_current', 10)
         self.received = {topic: [] for topic in topics}
         for topic, type_name in topics.items():
             self.create_subscription(message_class(type_name), topic,
@@ -58,12 +58,15 @@ class Probe(Node):
                 and self.current.get_subscription_count() > 0
                 and all(self.count_publishers(t) > 0 for t in topics))
 
-    def diagnostics_for(self, stamp):
-        """The last OK/WARN/ERROR diagnostics whose stamp is `stamp` (sec, nanosec), or None."""
+    def diagnostics_for(self, stamp, current=None):
+        """The last OK/WARN/ERROR diagnostics whose stamp is `stamp` (sec, nanosec) (and whose
+        water_current is `current`, m/s, when given), or None."""
         for msg in reversed(self.received[DIAGNOSTICS_TOPIC]):
             s = msg.header.stamp
             level = msg.status[0].level
-            if (s.sec, s.nanosec) == tuple(stamp) and level != DiagnosticStatus.STALE:
+            if (s.sec, s.nanosec) == tuple(stamp) and level != DiagnosticStatus.STALE and (
+                    current is None
+                    or json.loads(values_of(msg)['water_current']) == list(current)):
                 return msg
         return None
 
@@ -84,6 +87,27 @@ def spin_for(executor, seconds):
         executor.spin_once(timeout_sec=0.005)
 
 
+def record_warnings(monkeypatch, node_class):
+    """The list that every warning logged by a `node_class` node is appended to from now on
+    (the messages still go to the real logger)."""
+    logged = []
+
+    class Logger:
+        def __init__(self, real):
+            self.real = real
+
+        def __getattr__(self, name):
+            return getattr(self.real, name)
+
+        def warning(self, message, **kwargs):
+            logged.append(message)
+            return self.real.warning(message, **kwargs)
+
+    original = node_class.get_logger
+    monkeypatch.setattr(node_class, 'get_logger', lambda self: Logger(original(self)))
+    return logged
+
+
 def values_of(diagnostics):
     return {kv.key: kv.value for kv in diagnostics.status[0].values}
 
@@ -91,9 +115,12 @@ def values_of(diagnostics):
 def running_monitor(parameters):
     """Generator for a module fixture: (executor, monitor, probe) with the monitor started on
     `parameters` in its own context, the probe subscribed to every output topic; torn down
-    when the generator is closed."""
+    when the generator is closed. joint_states is reliable unless `parameters` say otherwise:
+    these tests send each JointState once (the best-effort default is tested with resending,
+    test_node_names.py)."""
     context = rclpy.Context()
     rclpy.init(context=context)
+    parameters = [Parameter('joint_states_reliability', value='reliable'), *parameters]
     monitor = ManipulabilityMonitor(context=context, parameter_overrides=parameters)
     topics = output_topics(monitor.settings.output)
     probe = Probe(topics, context=context)
@@ -127,13 +154,25 @@ def next_stamp():
 
 
 def publish_and_wait(ros, names, q, qd=(), stamp=None, settle=0.15):
-    """Publish one JointState, wait for its diagnostics, let the tick's other topics arrive."""
-    executor, _, probe = ros
+    """Publish one JointState, wait for its diagnostics and for the same tick's Float64
+    measures (each topic's last value is the diagnostics' value of its key: topics carry no
+    stamp, and on a loaded machine one may arrive after the diagnostics), then `settle` s."""
+    executor, monitor, probe = ros
     stamp = stamp or next_stamp()
     probe.clear()
     probe.send(names, q, qd, stamp)
     spin_until(executor, lambda: probe.diagnostics_for(stamp) is not None,
                what=f'diagnostics stamped {stamp}')
+    config = monitor.settings.output
+    floats = [(f'{config.prefix}/{s.key}', s.key) for s in config.topic_scalars]
+
+    def measures_arrived():
+        values = values_of(probe.diagnostics_for(stamp))
+        return all(values.get(key) in (None, 'null') or (
+            probe.received.get(topic) and probe.received[topic][-1].data == float(values[key]))
+            for topic, key in floats)
+
+    spin_until(executor, measures_arrived, what=f'the measures of the state stamped {stamp}')
     spin_for(executor, settle)
     return probe.diagnostics_for(stamp)
 
@@ -326,11 +365,13 @@ def test_rate_limited_diagnostics_go_out_at_once_when_the_level_changes(ros):
                 for q in (weak, strong)]
     assert measures[0] < measures[1]
     warn = float(np.mean(measures))
-    assert monitor.set_parameters([Parameter('diagnostics_rate_hz', value=0.5),
-                                   Parameter('warn_measure', value=warn)])[0].successful
+    # WARN first, diagnostics on every tick; then the rate limit (a new setting re-evaluates
+    # the latest state: its WARN may go out then, as the first of the new rate)
+    assert monitor.set_parameters([Parameter('warn_measure', value=warn)])[0].successful
     try:
-        diag = publish_and_wait(ros, names, weak, QD, settle=0.05)      # first: WARN
+        diag = publish_and_wait(ros, names, weak, QD, settle=0.05)
         assert diag.status[0].level == DiagnosticStatus.WARN
+        assert monitor.set_parameters([Parameter('diagnostics_rate_hz', value=0.5)])[0].successful
         diag = publish_and_wait(ros, names, strong, QD, settle=0.05)    # level change: at once
         assert diag.status[0].level == DiagnosticStatus.OK
         probe.clear()

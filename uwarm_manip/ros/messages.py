@@ -36,7 +36,10 @@ class MonitorStatus:
     velocity_source: 'message' or 'finite_difference'; current_source: 'parameter' or 'topic';
     rejected_current: water_current messages refused; age_s: time since the last accepted
     JointState (s, receive clock); tick_errors: ticks that failed, last_tick_error the last
-    one's error."""
+    one's error; waiting_for: what the node waits for before it can evaluate ('' when it has
+    its arm); ignored: JointStates received while it had no arm; incompatible_qos: publishers
+    whose QoS a subscription of the node cannot match; last_incompatible_qos: '<topic>:
+    <policy>' of the last of them."""
     received: int = 0
     rejected: Mapping[str, int] = field(default_factory=dict)
     last_rejection: str = ''
@@ -46,6 +49,10 @@ class MonitorStatus:
     age_s: float = 0.0
     tick_errors: int = 0
     last_tick_error: str = ''
+    waiting_for: str = ''
+    ignored: int = 0
+    incompatible_qos: int = 0
+    last_incompatible_qos: str = ''
 
     @property
     def rejected_total(self):
@@ -73,7 +80,9 @@ def _status_values(status):
                ('velocity_source', status.velocity_source),
                ('water_current_source', status.current_source),
                ('rejected_water_current', status.rejected_current),
-               ('tick_errors', status.tick_errors), ('last_tick_error', status.last_tick_error)]
+               ('tick_errors', status.tick_errors), ('last_tick_error', status.last_tick_error),
+               ('incompatible_qos', status.incompatible_qos),
+               ('last_incompatible_qos', status.last_incompatible_qos)]
     return values
 
 
@@ -130,7 +139,7 @@ def diagnostic_level(evaluation, config):
 
 
 def _diagnostics(stamp, config, level, message, values):
-    status = DiagnosticStatus(level=level, name=f'{config.node_name}: manipulability',
+    status = DiagnosticStatus(level=level, name=config.status_name,
                               message=message, hardware_id=config.hardware_id,
                               values=[KeyValue(key=k, value=_text(v)) for k, v in values])
     array = DiagnosticArray(status=[status])
@@ -145,6 +154,8 @@ def _marker(config, stamp, ns, marker_type, colour):
     marker = Marker(ns=ns, id=0, type=marker_type, action=Marker.ADD)
     marker.header.frame_id = config.base_frame
     marker.header.stamp = stamp
+    seconds, nanoseconds = divmod(round(config.marker_lifetime_s * 1e9), 1_000_000_000)
+    marker.lifetime.sec, marker.lifetime.nanosec = int(seconds), int(nanoseconds)
     marker.color.r, marker.color.g, marker.color.b, marker.color.a = colour
     marker.pose.orientation.w = 1.0
     return marker
@@ -192,11 +203,17 @@ def _ellipsoid_markers(evaluation, stamp, config, medium, kind, label_index):
     label = _marker(config, stamp, f'{ns}/label', Marker.TEXT_VIEW_FACING, colour[:3] + (1.0,))
     label.pose.position = _point(tool + [0.0, 0.0, TEXT_HEIGHT_M * 1.5 * (label_index + 1)])
     label.scale.z = TEXT_HEIGHT_M
-    label.text = f'{medium} {kind} {float(ellipsoid.measure):.4g}'
+    label.text = (f'{medium} {kind}: {float(ellipsoid.measure):.4g} '
+                  f'{measure_unit(len(rows))}')
     if ellipsoid.saturated:
         label.text += ' SATURATED'
     markers.append(label)
     return markers
+
+
+def measure_unit(rows):
+    """The unit of a measure (the product of `rows` semi-axes in m/s^2), as label text."""
+    return 'm/s^2' if rows == 1 else f'(m/s^2)^{rows}'
 
 
 def _capability_marker(evaluation, stamp, config, medium):
@@ -298,21 +315,30 @@ def build_messages(evaluation, stamp, config, status, markers=True):
     return out
 
 
-def _without_state(stamp, config, status, level, message):
-    """Diagnostics with no evaluated state (the input counts only) and a DELETEALL."""
+def _without_state(stamp, config, status, level, message, extra=(), delete_markers=True):
+    """Diagnostics with no evaluated state (the input counts, and `extra` values) and, with
+    `delete_markers`, a DELETEALL MarkerArray."""
     values = [('stamp', time_to_seconds(stamp)), ('level', LEVEL_NAMES[level]),
-              ('age_s', status.age_s)] + _status_values(status)
-    return [(DIAGNOSTICS_TOPIC, _diagnostics(stamp, config, level, message, values)),
-            (markers_topic(config), delete_all_markers(stamp, config))]
+              ('age_s', status.age_s)] + _status_values(status) + list(extra)
+    out = [(DIAGNOSTICS_TOPIC, _diagnostics(stamp, config, level, message, values))]
+    if delete_markers:
+        out.append((markers_topic(config), delete_all_markers(stamp, config)))
+    return out
 
 
-def stale_messages(stamp, config, status):
+def stale_messages(stamp, config, status, delete_markers=True):
     """[(topic, message)] when no valid JointState arrived within the stale timeout: STALE
-    diagnostics (with the input counts) and a DELETEALL MarkerArray. `stamp` is the time of
-    the check (node clock)."""
+    diagnostics (with the input counts) and, with `delete_markers` (the node: once per stale
+    episode), a DELETEALL MarkerArray. `stamp` is the time of the check (node clock)."""
+    if status.waiting_for:
+        return _without_state(stamp, config, status, DiagnosticStatus.STALE,
+                              f'waiting for {status.waiting_for} ({status.age_s:.3g} s)',
+                              [('waiting_for', status.waiting_for), ('ignored', status.ignored)],
+                              delete_markers)
     return _without_state(stamp, config, status, DiagnosticStatus.STALE,
                           f'no valid JointState for {status.age_s:.3g} s '
-                          f'(stale_timeout_s {config.stale_timeout_s:.3g})')
+                          f'(stale_timeout_s {config.stale_timeout_s:.3g})',
+                          delete_markers=delete_markers)
 
 
 def failure_messages(stamp, config, status):

@@ -9,6 +9,7 @@ JointState stamp. JointStates and ticks are served by a dedicated thread (`tick_
 which says why); parameters and the water_current topic by the executor. A lock keeps a
 parameter change from landing in the middle of a tick. See docs/node.md.
 """
+import os
 import sys
 import threading
 import time
@@ -18,16 +19,21 @@ import rclpy
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import Vector3Stamped
 from rcl_interfaces.msg import SetParametersResult
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.clock_type import ClockType
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import (DurabilityPolicy, QoSProfile, ReliabilityPolicy,
+                       qos_policy_name_from_kind)
 from sensor_msgs.msg import JointState
+from std_msgs.msg import String
 
 from ..description.errors import DescriptionError
 from ..model.evaluation import evaluate
-from .arm_parameters import load_arm_from_params
-from .errors import ParameterError
+from .arm_parameters import DESCRIPTION_TOPIC, declared_parameters, load_arm_from_params
+from .command_line import check_arguments, usage
+from .errors import ParameterError, RosArgumentError
 from .messages import (diagnostic_level, diagnostics_message, failure_messages,
                        marker_message, measure_messages, stale_messages)
 from .parameters import PARAMETERS, default_value, descriptor, settings_from
@@ -39,19 +45,29 @@ from .topics import NODE_NAME
 WARN_THROTTLE_S = 5.0         # rejected-input warnings at most this often, s
 LATENCY_HISTORY = 200_000     # latencies kept for the shutdown statistics
 INPUT_DEPTH = 200             # joint_states queue (KEEP_LAST): 0.2 s of 1 kHz input
+# robot_state_publisher's robot_description: reliable, transient local, keep last 1
+DESCRIPTION_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 class ManipulabilityMonitor(Node):
-    """rclpy node `manipulability_monitor` (see the module docstring and docs/node.md)."""
+    """rclpy node `manipulability_monitor` (see the module docstring and docs/node.md). Its
+    outputs are under its fully qualified name, as resolved by rclpy (`-r __ns:=`, `__node:=`).
+    The tick thread starts at the end of the constructor, or with `start()` when `start` is
+    False (the console script: a Ctrl-C while the node is being built then leaves no thread
+    running without a node to stop it)."""
 
-    def __init__(self, **node_kwargs):
+    def __init__(self, start=True, **node_kwargs):
         super().__init__(NODE_NAME, **node_kwargs)
-        arm = load_arm_from_params(self)
+        self._names = {'node_name': self.get_name(), 'namespace': self.get_namespace()}
+        self._route = load_arm_from_params(self)
+        arm = self._route.arm
         for name in PARAMETERS:
             if name != 'arm_file':
-                self.declare_parameter(name, default_value(name, arm), descriptor(name))
-        self.settings = settings_from(self._parameter_values(), arm)
-        self.state = MonitorState(arm, self._warn)
+                self.declare_parameter(name, default_value(name, self._route.current),
+                                       descriptor(name))
+        self.settings = settings_from(self._parameter_values(), arm, **self._names)
+        self.state = MonitorState(arm, self._warn, clock=self._clock_now)
         self.publishing = Publishing(self)
         self.published_ticks = 0
         # receipt -> measures, -> tick end, s; a ring. np.full writes every page now: np.zeros'
@@ -60,16 +76,35 @@ class ManipulabilityMonitor(Node):
         self._latencies = np.full((LATENCY_HISTORY, 2), np.nan)
         self._lock = threading.Lock()
         self._loop = None
+        self._description = None
         self._apply(self.settings)
         reliability = (ReliabilityPolicy.BEST_EFFORT if self.settings.reliability == 'best_effort'
                        else ReliabilityPolicy.RELIABLE)
         self._loop = TickLoop(self, JointState, 'joint_states',
                               QoSProfile(depth=INPUT_DEPTH, reliability=reliability),
-                              self.state.take_joint_state, self._on_tick, self.settings.rate_hz,
-                              self.settings.tick_wait, self.settings.cpu)
-        self.create_subscription(Vector3Stamped, 'water_current', self.state.take_current, 10)
+                              self._take_joint_state, self._on_tick, self.settings.rate_hz,
+                              self.settings.tick_wait, self.settings.cpu,
+                              on_incompatible_qos=self._incompatible_qos('joint_states'))
+        self.create_subscription(Vector3Stamped, 'water_current', self._take_current, 10,
+                                 event_callbacks=self._event_callbacks('water_current'))
+        if self._route.from_topic:
+            topic = self.resolve_topic_name(DESCRIPTION_TOPIC)
+            self.state.waiting_for = f'robot_description on topic {topic}'
+            self.create_subscription(String, DESCRIPTION_TOPIC, self._take_description,
+                                     DESCRIPTION_QOS,
+                                     event_callbacks=self._event_callbacks(DESCRIPTION_TOPIC))
+            self.get_logger().info(f'waiting for the arm\'s URDF on topic {topic}')
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        if start:
+            self.start()
+
+    def start(self):
+        """Start the tick thread: from now on the node takes JointStates and publishes."""
+        if self.arm is not None:
+            self._log_arm(self.arm)
         self._loop.start()
+
+    def _log_arm(self, arm):
         self.get_logger().info(
             f'monitoring arm {arm.name} ({", ".join(arm.joint_names)}) from {arm.source} at '
             f'{self.settings.rate_hz:g} Hz (tick_wait {self.settings.tick_wait})')
@@ -91,6 +126,53 @@ class ManipulabilityMonitor(Node):
     def _warn(self, text):
         self.get_logger().warning(text, throttle_duration_sec=WARN_THROTTLE_S)
 
+    # ------------------------------------------------------------ inputs
+
+    def _take_joint_state(self, msg, received_ns):
+        with self._lock:            # the arm may be replaced (robot_description topic)
+            self.state.take_joint_state(msg, received_ns)
+
+    def _take_current(self, msg):
+        self.state.take_current(msg)
+
+    def _incompatible_qos(self, topic):
+        """The incompatible-QoS callback of subscription `topic`: counted in the diagnostics,
+        logged once per topic."""
+        resolved = self.resolve_topic_name(topic)
+
+        def callback(info):
+            policy = qos_policy_name_from_kind(info.last_policy_kind)
+            if self.state.take_incompatible_qos(resolved, policy, max(info.total_count_change, 1)):
+                self.get_logger().warning(
+                    f'{resolved}: a publisher offers a QoS this subscription cannot match '
+                    f'(policy {policy}); none of its messages arrive (logged once; counted in '
+                    f'the diagnostics as incompatible_qos)')
+        return callback
+
+    def _event_callbacks(self, topic):
+        return SubscriptionEventCallbacks(incompatible_qos=self._incompatible_qos(topic))
+
+    def _take_description(self, msg):
+        """A robot_description (URDF XML) from the topic: the arm is built again when it
+        differs from the last one; a bad one is logged and the node keeps what it had."""
+        if msg.data == self._description:
+            return
+        self._description = msg.data
+        try:
+            arm = self._route.from_description(msg.data)
+            settings = settings_from(self._parameter_values(), arm, **self._names)
+        except (DescriptionError, ParameterError) as exc:
+            self.get_logger().error(f'robot_description not used: {exc}')
+            if self.state.arm is None:
+                self.state.waiting_for = (f'a usable robot_description on topic '
+                                          f'{self.resolve_topic_name(DESCRIPTION_TOPIC)} (the '
+                                          f'last one: {exc})')
+            return
+        with self._lock:
+            self.state.set_arm(arm)
+            self._apply(settings)
+        self._log_arm(arm)
+
     # ------------------------------------------------------------ parameters
 
     def _parameter_values(self, overrides=()):
@@ -106,7 +188,8 @@ class ManipulabilityMonitor(Node):
             return SetParametersResult(successful=False,
                                        reason="a parameter name must not be empty ('')")
         try:
-            settings = settings_from(self._parameter_values(parameters), self.arm)
+            settings = settings_from(self._parameter_values(parameters), self.arm,
+                                     **self._names)
         except ParameterError as exc:
             return SetParametersResult(successful=False, reason=str(exc))
         with self._lock:
@@ -126,9 +209,21 @@ class ManipulabilityMonitor(Node):
 
     # ------------------------------------------------------------ output
 
+    def _sim_time(self):
+        clock = self.get_clock()
+        return clock.clock_type == ClockType.ROS_TIME and clock.ros_time_is_active
+
+    def _clock_now(self):
+        """The time staleness is judged by, s: the node's ROS clock while it follows /clock
+        (use_sim_time; 0 before the first /clock message), else time.monotonic() (no jumps
+        when the system clock is set)."""
+        if self._sim_time():
+            return self.get_clock().now().nanoseconds * 1e-9
+        return time.monotonic()
+
     def status(self, now_s=None):
         """The MonitorStatus reported in the diagnostics."""
-        return self.state.status(time.monotonic() if now_s is None else now_s)
+        return self.state.status(self._clock_now() if now_s is None else now_s)
 
     @property
     def water_current(self):
@@ -154,15 +249,21 @@ class ManipulabilityMonitor(Node):
                                                 self.settings.output, state.status(now)))
 
     def _tick(self, now):
-        """Evaluate and publish the latest sample if it is new, or STALE when there is none."""
+        """Evaluate and publish the latest sample if it is new, or STALE when there is none.
+        `now`: the tick's time.monotonic() (rate limits); staleness is judged on _clock_now().
+        In sim time, nothing is published before the first /clock message (no stamp 0)."""
         settings, state, publishing = self.settings, self.state, self.publishing
         config = settings.output
-        sample = state.fresh(now, settings.stale_timeout_s)
+        clock_now = self._clock_now()
+        if clock_now == 0.0 and self._sim_time():
+            return
+        sample = state.fresh(clock_now, settings.stale_timeout_s)
         if sample is None:
-            if publishing.stale_due(now):
+            due, first = publishing.stale_due(now)
+            if due:
                 publishing.last_level = DiagnosticStatus.STALE
                 publishing.publish(stale_messages(self.get_clock().now().to_msg(), config,
-                                                  state.status(now)))
+                                                  state.status(clock_now), first))
             return
         publishing.fresh()
         if not state.take():
@@ -176,7 +277,7 @@ class ManipulabilityMonitor(Node):
         # rate-limited, built after the measures went out
         if publishing.diagnostics_due(now, level):
             publishing.publish([diagnostics_message(evaluation, sample.stamp, config,
-                                                    state.status(now), level, text)])
+                                                    state.status(clock_now), level, text)])
         if publishing.markers_due(now):
             publishing.publish([marker_message(evaluation, sample.stamp, config)])
         self._latencies[slot, 1] = (time.time_ns() - sample.received_ns) * 1e-9
@@ -207,24 +308,38 @@ class ManipulabilityMonitor(Node):
         return text
 
 
-def main(args=None):
-    """Console script `manipulability_monitor`: spin the node until Ctrl-C or shutdown."""
-    rclpy.init(args=args)
+def main(args=None, parameter_overrides=()):
+    """Console script `manipulability_monitor`: spin the node until Ctrl-C or shutdown. `args`:
+    the command line (default sys.argv; only ROS arguments are taken, see command_line);
+    `parameter_overrides`: rclpy Parameters set over the command line's (`uwarm-manip monitor
+    --urdf`). Returns the exit code: 0, or 2 for bad arguments, parameters or arm files."""
+    argv = list(sys.argv if args is None else args)
+    prog = os.path.basename(argv[0]) if argv else NODE_NAME
+    try:
+        if check_arguments(argv) == 'help':
+            print(usage(prog, declared_parameters()))
+            return 0
+    except RosArgumentError as exc:
+        print(f'{prog}: error: {exc}', file=sys.stderr)
+        return 2
+    rclpy.init(args=argv)
     node = None
     code = 0
     try:
-        node = ManipulabilityMonitor()
+        node = ManipulabilityMonitor(start=False, parameter_overrides=list(parameter_overrides))
+        node.start()
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         executor.spin()
     except (DescriptionError, ParameterError, ParameterException) as exc:
-        print(f'{NODE_NAME}: error: {exc}', file=sys.stderr)
+        print(f'{prog}: error: {" ".join(str(exc).split())}', file=sys.stderr)
         code = 2
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
         if node is not None:
-            print(f'{NODE_NAME}: {node.latency_summary()}', file=sys.stderr)
+            print(f'{node.get_fully_qualified_name()}: {node.latency_summary()}',
+                  file=sys.stderr)
             node.destroy_node()
         rclpy.try_shutdown()
     return code

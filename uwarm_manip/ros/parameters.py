@@ -15,12 +15,15 @@ from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from ..inputs.joint_states import DEFAULT_LIMITS, InputLimits
 from ..model._core import INPUT_BOUNDS
 from ..model.evaluation import ELLIPSOIDS, MEDIA
-from .topics import OutputConfig
+from .topics import NODE_NAME, OutputConfig
 from .tick_loop import WAITS
 from .errors import ParameterError
 
 DEFAULT_ARM_FILE = 'config/arms/rov_arm_6dof.yaml'
 RELIABILITIES = ('reliable', 'best_effort')
+# Markers outlive their publication by this many marker periods (or the stale timeout, if
+# longer), so that the ellipsoids vanish when the node dies instead of staying on screen.
+MARKER_LIFETIME_PERIODS = 3
 
 # name -> (default, description, (min, max) or None, read_only). Defaults None are taken from the
 # arm file (base_frame, water_current).
@@ -31,9 +34,10 @@ PARAMETERS = {
     'tick_wait': ('sleep', 'how the tick thread waits for the next tick: sleep, or spin (polls '
                   'the input and keeps one core busy; on a virtual machine this halves the '
                   'tick time: use it above ~200 Hz)', None, False),
-    'joint_states_reliability': ('reliable', 'QoS reliability of the joint_states subscription: '
-                                 'reliable (matches reliable publishers only) or best_effort '
-                                 '(matches reliable and best-effort publishers)', None, True),
+    'joint_states_reliability': ('best_effort', 'QoS reliability of the joint_states '
+                                 'subscription: best_effort (matches reliable and best-effort '
+                                 'publishers: ros2_control\'s broadcaster, drivers, simulators) '
+                                 'or reliable (matches reliable publishers only)', None, True),
     'cpu_affinity': (-1, 'CPU number the tick thread runs on (the other threads keep the '
                      "process's CPUs); -1 = the process's CPUs", None, False),
     'base_frame': ('', 'frame of the ellipsoid markers; empty = the arm file\'s base_frame',
@@ -89,10 +93,12 @@ def descriptor(name):
     return desc
 
 
-def default_value(name, arm):
+def default_value(name, current):
+    """The declared default of parameter `name`; `current` is the description files' water
+    current (m/s), the water_current default."""
     default = PARAMETERS[name][0]
     if name == 'water_current':
-        return [float(v) for v in arm.current]
+        return [float(v) for v in current]
     return default
 
 
@@ -173,8 +179,18 @@ def _limits(values):
                        water_current=_number('max_water_current', values['max_water_current']))
 
 
-def settings_from(values, arm):
-    """MonitorSettings from a {parameter: value} map (every parameter but arm_file), for `arm`."""
+def _marker_lifetime(values):
+    """The markers' lifetime, s: MARKER_LIFETIME_PERIODS marker periods (tick periods when
+    markers go out every tick), at least the stale timeout."""
+    rate = _number('marker_rate_hz', values['marker_rate_hz']) or _number('rate_hz',
+                                                                          values['rate_hz'])
+    return max(MARKER_LIFETIME_PERIODS / rate, _number('stale_timeout_s', values['stale_timeout_s']))
+
+
+def settings_from(values, arm, node_name=NODE_NAME, namespace=''):
+    """MonitorSettings from a {parameter: value} map (every parameter but arm_file), for `arm`
+    (None while the node waits for its robot_description: the values are checked all the same)
+    and the node's resolved `node_name` and `namespace` (the outputs' topic prefix)."""
     limits = _limits(values)
     water_current = _vector3('water_current', values['water_current'])
     problem = limits.check_current(water_current, 'the water current')
@@ -184,7 +200,8 @@ def settings_from(values, arm):
         raise ParameterError(f'base_frame: must be a string, got {values["base_frame"]!r}')
     try:
         output = OutputConfig.for_arm(
-            arm, base_frame=values['base_frame'] or arm.base_frame,
+            arm, node_name=node_name, namespace=namespace,
+            base_frame=values['base_frame'] or (arm.base_frame if arm else 'base_link'),
             media=_strings('media', values['media']),
             ellipsoids=_strings('ellipsoids', values['ellipsoids']),
             marker_scale=_number('marker_scale', values['marker_scale']),
@@ -194,7 +211,8 @@ def settings_from(values, arm):
                                                     values['warn_guaranteed_acceleration']),
             error_guaranteed_acceleration=_threshold('error_guaranteed_acceleration',
                                                      values['error_guaranteed_acceleration']),
-            stale_timeout_s=_number('stale_timeout_s', values['stale_timeout_s']))
+            stale_timeout_s=_number('stale_timeout_s', values['stale_timeout_s']),
+            marker_lifetime_s=_marker_lifetime(values))
     except TypeError as exc:
         raise ParameterError(f'bad parameter type: {exc}') from None
     return MonitorSettings(rate_hz=_number('rate_hz', values['rate_hz']),

@@ -5,8 +5,9 @@ joints matched by their JointState names, values within the input limits (`Input
 the parameters), a finite-difference velocity where a message has none, the arm folded again
 when a locked joint's value changes; rejected messages are counted per reason. The water
 current comes from the `water_current` topic when one arrived (else the parameter). Ticks that
-failed are counted with their last error. Times: `received_s` on time.monotonic() (staleness), `received_ns` on the system
-clock (latency), stamps as the messages carry them.
+failed are counted with their last error. Times: `received_s` on the clock staleness is judged
+by (`clock`, the node's: time.monotonic(), or ROS time while the node follows /clock),
+`received_ns` on the system clock (latency), stamps as the messages carry them.
 """
 import time
 from dataclasses import dataclass
@@ -23,7 +24,7 @@ from .messages import MonitorStatus
 class Sample:
     """The latest accepted JointState as a model state: q, qd (rad | m, rad/s | m/s), its
     stamp (builtin_interfaces/Time), arrival at this process (system time, ns) and when it was
-    taken (time.monotonic(), s)."""
+    taken (the state's clock, s)."""
     q: np.ndarray
     qd: np.ndarray
     stamp: object
@@ -32,20 +33,23 @@ class Sample:
 
 
 class MonitorState:
-    """Input bookkeeping of one monitor for `arm`. `warn(text)` reports a rejected input (the
-    node logs it, throttled). `limits` (InputLimits) are the plausibility limits in force.
-    `dirty` is set by every new input and by `touch()` (new settings), cleared by `take()`."""
+    """Input bookkeeping of one monitor for `arm` (None until the node has one: JointStates
+    are then counted in `ignored` and `waiting_for` says what the node waits for).
+    `warn(text)` reports a rejected input (the node logs it, throttled). `limits` (InputLimits)
+    are the plausibility limits in force. `dirty` is set by every new input and by `touch()`
+    (new settings), cleared by `take()`. Subscriptions that saw a publisher with incompatible
+    QoS are counted per topic (`incompatible_qos`). `clock()`: the time in s that staleness is
+    judged by."""
 
-    def __init__(self, arm, warn, limits=DEFAULT_LIMITS):
-        self.arm = arm
+    def __init__(self, arm, warn, limits=DEFAULT_LIMITS, clock=time.monotonic):
         self.limits = limits
         self._warn = warn
-        self._velocity = VelocityEstimator(arm.dof)
-        # Locked joints (a gripper's jaw) the JointState may carry: the arm is folded again only
-        # when one of their values changes (Arm.with_locked, cached by value).
-        self._locked = LockedJointReader(arm.locked) if arm.locked else None
-        self.latest = None
-        self.dirty = False
+        self._clock = clock
+        self.waiting_for = ''
+        self.ignored = 0
+        self.incompatible_qos = {}          # topic -> publishers that offered incompatible QoS
+        self.last_incompatible_qos = ''
+        self.set_arm(arm)
         self.current_from_topic = None     # m/s, base frame; overrides the parameter
         self.received = 0
         self.rejected = {reason: 0 for reason in REJECT_REASONS}
@@ -54,11 +58,36 @@ class MonitorState:
         self.rejected_current = 0
         self.tick_errors = 0
         self.last_tick_error = ''
-        self._started = time.monotonic()
+        self._started = clock()
+
+    def set_arm(self, arm):
+        """Evaluate `arm` from now on (a new robot_description): the velocity estimate and the
+        latest sample start again; the counts go on."""
+        self.arm = arm
+        self.latest = None
+        self.dirty = True
+        if arm is None:
+            return
+        self.waiting_for = ''
+        self._velocity = VelocityEstimator(arm.dof)
+        # Locked joints (a gripper's jaw) the JointState may carry: the arm is folded again only
+        # when one of their values changes (Arm.with_locked, cached by value).
+        self._locked = LockedJointReader(arm.locked) if arm.locked else None
+
+    def take_incompatible_qos(self, topic, policy, count):
+        """`count` more publishers of `topic` offer a QoS this subscription cannot match (the
+        last incompatible policy: `policy`); True the first time for `topic` (log it once)."""
+        first = topic not in self.incompatible_qos
+        self.incompatible_qos[topic] = self.incompatible_qos.get(topic, 0) + count
+        self.last_incompatible_qos = f'{topic}: {policy}'
+        return first
 
     def take_joint_state(self, msg, received_ns):
         """One JointState (received_ns: its arrival, system time ns)."""
-        received_s = time.monotonic()
+        received_s = self._clock()
+        if self.arm is None:
+            self.ignored += 1
+            return
         limits = self.limits
         try:
             q, qd, stamp_s = joint_state_to_sample(msg, self.arm.joint_state_names, limits)
@@ -82,7 +111,7 @@ class MonitorState:
         vector = np.array([msg.vector.x, msg.vector.y, msg.vector.z])
         frame = msg.header.frame_id
         problem = self.limits.check_current(vector, 'vector')
-        if problem is None and frame and frame != self.arm.base_frame:
+        if problem is None and frame and self.arm is not None and frame != self.arm.base_frame:
             problem = (f'header.frame_id {shorten(frame, 60)!r} is not the arm base frame '
                        f'{self.arm.base_frame!r} (no tf lookup is done)')
         if problem:
@@ -99,7 +128,7 @@ class MonitorState:
 
     def fresh(self, now, stale_timeout_s):
         """The latest sample, or None when there is none taken within `stale_timeout_s` of
-        `now` (time.monotonic())."""
+        `now` (the state's clock, s)."""
         sample = self.latest
         if sample is None or now - sample.received_s > stale_timeout_s:
             return None
@@ -118,7 +147,7 @@ class MonitorState:
         return self.current_from_topic if self.current_from_topic is not None else parameter
 
     def status(self, now):
-        """The MonitorStatus reported in the diagnostics (now: time.monotonic())."""
+        """The MonitorStatus reported in the diagnostics (now: the state's clock, s)."""
         last = self.latest.received_s if self.latest is not None else self._started
         return MonitorStatus(received=self.received, rejected=dict(self.rejected),
                              last_rejection=self.last_rejection,
@@ -127,4 +156,7 @@ class MonitorState:
                              else 'topic',
                              rejected_current=self.rejected_current, age_s=now - last,
                              tick_errors=self.tick_errors,
-                             last_tick_error=self.last_tick_error)
+                             last_tick_error=self.last_tick_error,
+                             waiting_for=self.waiting_for, ignored=self.ignored,
+                             incompatible_qos=sum(self.incompatible_qos.values()),
+                             last_incompatible_qos=self.last_incompatible_qos)

@@ -61,3 +61,29 @@ def files_in(folder):
     for root, dirs, files in os.walk(folder):
         out.update(os.path.relpath(os.path.join(root, f), folder) for f in dirs + files)
     return out
+
+
+def write_raw_joint_states(path, rows, topic='/joint_states'):
+    """An MCAP bag of JointStates whose log times and header stamps are given separately (the
+    project's writer logs at the header stamp): rows of (log_ns, stamp_ns, names, position,
+    velocity), written with rosbags directly."""
+    from pathlib import Path
+
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+    store = get_typestore(Stores.ROS2_JAZZY)
+    js = store.types['sensor_msgs/msg/JointState']
+    header, time = store.types['std_msgs/msg/Header'], store.types['builtin_interfaces/msg/Time']
+    folder = Path(path).with_suffix('.dir')
+    with Writer(folder, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        connection = writer.add_connection(topic, js.__msgtype__, typestore=store)
+        for log_ns, stamp, names, position, velocity in rows:
+            msg = js(header=header(stamp=time(sec=stamp // 10**9, nanosec=stamp % 10**9),
+                                   frame_id=''),
+                     name=list(names), position=np.asarray(position, dtype=float),
+                     velocity=np.asarray(velocity, dtype=float), effort=np.zeros(0))
+            writer.write(connection, int(log_ns), store.serialize_cdr(msg, js.__msgtype__))
+    os.replace(folder / f'{folder.name}.mcap', path)
+    for leftover in folder.iterdir():
+        leftover.unlink()
+    folder.rmdir()

@@ -36,12 +36,14 @@ CSV_FLOAT = '%.12g'       # 12 significant digits: far below the model's own acc
 class Products:
     """What to produce per chunk: csv text, the node's messages (with markers on samples whose
     bag-wide index is a multiple of `every`, for the node output `config`), for the water
-    `current` (m/s, base frame; None: the arm file's)."""
+    `current` (m/s, base frame; None: the arm file's), evaluated on `threads` threads (None:
+    `evaluate`'s default; 1 where each process is given one core, as a Dask worker is)."""
     csv: bool = False
     messages: bool = False
     every: int = 1
     current: Optional[Tuple[float, float, float]] = None
     config: object = None
+    threads: Optional[int] = None
 
 
 @dataclass
@@ -87,7 +89,7 @@ def produce(arm, chunk, products):
     for start, stop, values in chunk.runs():
         part = slice(start, stop)
         evaluation = evaluate(folded_arm(arm, values), chunk.q[part], chunk.qd[part],
-                              current=products.current)
+                              current=products.current, threads=products.threads)
         parts.append((evaluation, scalar_columns(evaluation), start))
     columns = (parts[0][1] if len(parts) == 1 else
                {key: np.concatenate([p[1][key] for p in parts]) for key in parts[0][1]})

@@ -229,6 +229,35 @@ class Sequencer:
         self.index += len(decoded)
         return chunk
 
+    def restart_counts(self):
+        """Count samples and rejections from zero again, keeping the per-message state (the
+        velocity estimate, the locked joints' values): for a time range of a bag whose
+        preceding messages were sequenced only to reach that state (see `history_free`)."""
+        self.index = 0
+        self.rejections = Rejections()
+
+
+def history_free(decoded):
+    """True when a new Sequencer that has been given `decoded` (accepted messages of one stretch
+    of a bag, in order) is in the same state as any Sequencer given the same messages after
+    any others: from there on both give the same samples, so a time range of a bag can start
+    from a short stretch before it exactly as the whole bag would.
+
+    The state is the VelocityEstimator's (its reference (q, stamp) and its estimate) and the
+    locked joints' last carried values. After any message the reference stamp is that
+    message's stamp; a message with velocities sets both reference and estimate; a message at a
+    stamp other than its predecessor's sets the reference, and the next one at a later stamp
+    then sets the estimate from it. So the estimator forgets its past at a message carrying
+    velocities, or at rows k-1, k (k >= 2 within `decoded`) with t[k-2] != t[k-1] < t[k]; the
+    locked values once every locked joint has been carried. A sufficient test: False may
+    only mean "read further back"."""
+    t = decoded.seconds
+    estimator = bool(decoded.qd_given.any()) or bool(
+        len(t) >= 3 and np.any((t[2:] > t[1:-1]) & (t[1:-1] != t[:-2])))
+    if decoded.locked is None or not estimator:
+        return estimator
+    return bool(np.all(np.any(~np.isnan(decoded.locked), axis=0)))
+
 
 def locked_runs(locked, count):
     """(start, stop, values) of the stretches of equal rows of `locked` ((N, k) locked-joint

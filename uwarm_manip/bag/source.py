@@ -100,11 +100,13 @@ def damaged(path, exc):
     return BagReadError(f'{path}: damaged or truncated bag ({_reason(exc)})')
 
 
-def iter_raw(reader, path, connections):
-    """(connection, log time ns, serialized message) of `connections` in log-time order; a
-    truncated or corrupted bag becomes a BagError naming the bag."""
+def iter_raw(reader, path, connections, start=None, stop=None):
+    """(connection, log time ns, serialized message) of `connections` in log-time order, those
+    with log time in [start, stop) when given (ns; rosbags seeks there through the MCAP chunk
+    index, the SQLite3 index or the ROS 1 index); a truncated or corrupted bag becomes a
+    BagError naming the bag."""
     try:
-        yield from reader.messages(connections=connections)
+        yield from reader.messages(connections=connections, start=start, stop=stop)
     except BagError:
         raise
     except Exception as exc:  # rosbags raises many types on damaged data (struct, zstd, sqlite)
@@ -171,17 +173,23 @@ class JointStateSource:
         return BagContentError(f'{self.path}: topic {self.topic}: no usable JointState message '
                                f'({rejections.summary()})')
 
-    def raw_chunks(self):
-        """Lists of at most `chunk_size` serialized messages in log-time order, to be decoded
-        by `samples.decode_raw` (in worker processes)."""
+    def raw_chunks(self, start=None, stop=None):
+        """Lists of at most `chunk_size` serialized messages in log-time order (those with log
+        time in [start, stop) ns when given), to be decoded by `samples.decode_raw` (in worker
+        processes)."""
         batch = []
-        for _, _, raw in iter_raw(self.reader, self.path, self.connections):
+        for _, _, raw in iter_raw(self.reader, self.path, self.connections, start, stop):
             batch.append(bytes(raw))
             if len(batch) == self.chunk_size:
                 yield batch
                 batch = []
         if batch:
             yield batch
+
+    @property
+    def log_span(self):
+        """(first, last) log time of the bag's messages, ns (every topic: the bag's index)."""
+        return self.reader.start_time, self.reader.end_time
 
     @property
     def cdr(self):

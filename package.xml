@@ -28,6 +28,10 @@
        rosdep spells Python packages, so that a workspace with a matching key installs them. -->
   <exec_depend>python3-rosbags</exec_depend>
   <exec_depend>python3-mcap</exec_depend>
+  <!-- `uwarm-manip review` (the archive on Dask, Parquet tables): from PyPI as well. -->
+  <exec_depend>python3-dask</exec_depend>
+  <exec_depend>python3-distributed</exec_depend>
+  <exec_depend>python3-pyarrow</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-mpmath</test_depend>

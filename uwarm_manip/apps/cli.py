@@ -300,6 +300,56 @@ def cmd_check(args):
     return 1 if report.failed(args.tol) else 0
 
 
+def cmd_review(args):
+    from .review import print_result, run_review
+    from .review_summary import parse_thresholds
+    result = run_review(args.bags, args.arm_model, args.out_dir, topic=args.topic,
+                        scheduler=args.scheduler, workers=args.workers,
+                        thresholds=parse_thresholds(args.threshold), fail_fast=args.fail_fast,
+                        current=args.current, messages_per_range=args.split,
+                        report_plots=args.report_plots)
+    print_result(result)
+    return 1 if result.failed else 0
+
+
+def add_review_parser(sub):
+    """review (docs/bags.md)."""
+    from .review import DEFAULT_MESSAGES_PER_RANGE, REPORT_PLOTS
+    p = sub.add_parser('review', help='every bag of an archive through the model on Dask: '
+                       'Parquet tables, a summary and an HTML report',
+                       description='Evaluate every JointState of every bag under BAG_OR_DIR_OR_'
+                                   'GLOB on a Dask cluster (embedded by default) and write per '
+                                   'bag DIR/<bag>.parquet (the replay --csv columns) and .png, '
+                                   'and DIR/summary.csv, summary.parquet and report.html. Bags '
+                                   'whose inputs did not change since the last run into DIR are '
+                                   'not evaluated again. Exit 1 when a bag failed.')
+    p.add_argument('bags', nargs='+', metavar='BAG_OR_DIR_OR_GLOB',
+                   help='bags (rosbag2 folders, .mcap, .db3, ROS 1 .bag), folders searched for '
+                        'them, or glob patterns (quoted; ** for any depth)')
+    add_arm_arguments(p)
+    p.add_argument('--out-dir', required=True, metavar='DIR', help='output folder (created if '
+                   'missing; on a cluster, seen by every worker at the same path)')
+    p.add_argument('--topic', default='/joint_states', help='JointState topic (default '
+                                                            '/joint_states)')
+    add_current_argument(p)
+    p.add_argument('--scheduler', metavar='ADDRESS', help='a running Dask scheduler, e.g. '
+                   'tcp://HOST:8786 (default: an embedded LocalCluster)')
+    p.add_argument('--workers', type=int, metavar='N', help='worker processes of the embedded '
+                   'cluster (default: the usable cores)')
+    p.add_argument('--threshold', action='append', default=[], metavar='KEY=VALUE',
+                   help='count the seconds with KEY (a replay --csv measure column) below VALUE '
+                        '(repeatable; default water/capability/guaranteed_acceleration=0; the '
+                        'first also picks each dive\'s worst moment)')
+    p.add_argument('--fail-fast', action='store_true',
+                   help='stop at the first bag that fails (default: report it and go on)')
+    p.add_argument('--split', type=int, default=DEFAULT_MESSAGES_PER_RANGE, metavar='M',
+                   help=f'messages per task: longer bags are split into time ranges (default '
+                        f'{DEFAULT_MESSAGES_PER_RANGE})')
+    p.add_argument('--report-plots', type=int, default=REPORT_PLOTS, metavar='K',
+                   help=f'plot the K worst dives in report.html (default {REPORT_PLOTS})')
+    p.set_defaults(func=_bag_command(cmd_review))
+
+
 def _spin_in_thread(node):
     from rclpy.executors import SingleThreadedExecutor
     executor = SingleThreadedExecutor()
@@ -493,6 +543,7 @@ def build_parser():
     p.set_defaults(func=cmd_hydro_from_urdf)
 
     add_bag_parsers(sub)
+    add_review_parser(sub)
     return parser
 
 

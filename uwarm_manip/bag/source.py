@@ -124,6 +124,13 @@ def iter_messages(reader, path, connections, with_connection=False):
         yield (con, log_ns, msg) if with_connection else (log_ns, msg)
 
 
+def nothing_usable(path, topic, rejections):
+    """The BagError for a topic of the bag at `path` none of whose messages the node would
+    accept (`rejections`: a samples.Rejections)."""
+    return BagContentError(f'{path}: topic {topic}: no usable JointState message '
+                           f'({rejections.summary()})')
+
+
 class JointStateSource:
     """The JointState samples of one topic of one bag, for an arm's joints.
 
@@ -168,10 +175,8 @@ class JointStateSource:
         self.reader.close()
 
     def nothing_usable(self, rejections):
-        """The BagError for a topic none of whose messages the node would accept
-        (`rejections`: a samples.Rejections)."""
-        return BagContentError(f'{self.path}: topic {self.topic}: no usable JointState message '
-                               f'({rejections.summary()})')
+        """See `nothing_usable`."""
+        return nothing_usable(self.path, self.topic, rejections)
 
     def raw_chunks(self, start=None, stop=None):
         """Lists of at most `chunk_size` serialized messages in log-time order (those with log

@@ -1,0 +1,169 @@
+"""What a `review` reads: the bags under its arguments, each bag's output name, and the digests
+that decide whether a bag must be evaluated again.
+
+Bags: rosbag2 directories (a folder with metadata.yaml, MCAP or SQLite3 storage), bare `.mcap`
+and `.db3` files and ROS 1 `.bag` files, found below folders (hidden entries skipped, a
+rosbag2 directory not searched further) and by glob patterns; each bag once (by real path), in
+the order of the arguments, a folder's bags sorted by path.
+
+Digests (SHA-256, hex): `content_hash` of a bag's bytes (every file of a rosbag2 directory,
+with its relative name), `arm_digest` of the numbers of an Arm, and `inputs_hash` of everything
+a bag's results depend on — its content, the arm, the topic, the water current, the
+thresholds, the output columns and the package's version. Equal `inputs_hash`: equal results.
+"""
+import dataclasses
+import glob
+import hashlib
+import json
+import os
+
+import numpy as np
+
+from ..model.outputs import KEYS
+from .errors import UsageError
+
+BAG_SUFFIXES = ('.mcap', '.db3', '.bag')
+ROSBAG2_METADATA = 'metadata.yaml'
+GLOB_CHARACTERS = set('*?[')
+
+
+def _is_rosbag2_directory(path):
+    return os.path.isfile(os.path.join(path, ROSBAG2_METADATA))
+
+
+def _bags_below(folder):
+    found = []
+    for root, dirs, files in os.walk(folder):
+        dirs[:] = sorted(d for d in dirs if not d.startswith('.'))
+        for d in list(dirs):
+            if _is_rosbag2_directory(os.path.join(root, d)):
+                found.append(os.path.join(root, d))
+                dirs.remove(d)
+        found += [os.path.join(root, f) for f in files
+                  if f.endswith(BAG_SUFFIXES) and not f.startswith('.')]
+    return sorted(found)
+
+
+def _expand(argument):
+    if GLOB_CHARACTERS & set(argument):
+        matches = sorted(glob.glob(argument, recursive=True))
+        if not matches:
+            raise UsageError(f'{argument}: matches no file or folder')
+        return [bag for match in matches for bag in _expand_path(match)]
+    if not os.path.exists(argument):
+        raise UsageError(f'{argument}: no such file or directory')
+    return _expand_path(argument)
+
+
+def _expand_path(path):
+    if os.path.isdir(path) and not _is_rosbag2_directory(path):
+        return _bags_below(path)
+    return [path]       # a bag, or a file named on purpose: its reader says what is wrong
+
+
+def find_bags(arguments):
+    """The bags under `arguments` (paths, folders, glob patterns), each once, in order;
+    UsageError for an argument that names nothing or when no bag is found."""
+    bags, seen = [], set()
+    for argument in arguments:
+        for bag in _expand(argument):
+            real = os.path.realpath(bag)
+            if real not in seen:
+                seen.add(real)
+                bags.append(os.path.abspath(bag))
+    if not bags:
+        raise UsageError(f'no bag (rosbag2 folder, {", ".join(BAG_SUFFIXES)}) under '
+                         f'{" ".join(arguments)}')
+    return bags
+
+
+def bag_stem(path):
+    name = os.path.basename(os.path.normpath(path))
+    for suffix in BAG_SUFFIXES:
+        if name.endswith(suffix):
+            return name[:-len(suffix)]
+    return name
+
+
+def output_names(bags):
+    """{bag: output name} (DIR/<name>.parquet, .png): the bag's name without its suffix; where
+    two bags of the run share that, their names with the suffix; where they share that too,
+    with a digest of the bag's path appended."""
+    def unique(candidates):
+        return {bag: name for bag, name in candidates.items()
+                if list(candidates.values()).count(name) == 1}
+    names = unique({bag: bag_stem(bag) for bag in bags})
+    rest = [bag for bag in bags if bag not in names]
+    names.update(unique({bag: os.path.basename(os.path.normpath(bag)) for bag in rest}))
+    for bag in bags:
+        if bag not in names:
+            digest = hashlib.sha256(bag.encode()).hexdigest()[:8]
+            names[bag] = f'{os.path.basename(os.path.normpath(bag))}-{digest}'
+    return {bag: names[bag] for bag in bags}
+
+
+def bag_files(path):
+    """The files of a bag: itself, or every file below a rosbag2 directory (sorted)."""
+    if not os.path.isdir(path):
+        return [path]
+    return sorted(os.path.join(root, f) for root, _, files in os.walk(path) for f in files)
+
+
+def bag_stat(path):
+    """(total size in bytes, newest modification time in ns) of the bag's files: the quick
+    test before its content is hashed again."""
+    stats = [os.stat(f) for f in bag_files(path)]
+    return sum(s.st_size for s in stats), max((s.st_mtime_ns for s in stats), default=0)
+
+
+def content_hash(path):
+    """SHA-256 of the bag's bytes (a directory: each file's relative name and bytes)."""
+    digest = hashlib.sha256()
+    for name in bag_files(path):
+        if os.path.isdir(path):
+            digest.update(os.path.relpath(name, path).encode() + b'\0')
+        with open(name, 'rb') as stream:
+            digest.update(hashlib.file_digest(stream, 'sha256').digest())
+    return digest.hexdigest()
+
+
+def _feed(digest, value):
+    if dataclasses.is_dataclass(value):
+        digest.update(type(value).__name__.encode())
+        for item in dataclasses.fields(value):
+            if item.compare:
+                digest.update(item.name.encode())
+                _feed(digest, getattr(value, item.name))
+    elif isinstance(value, np.ndarray):
+        digest.update(f'{value.dtype}{value.shape}'.encode() + value.tobytes())
+    elif isinstance(value, (tuple, list)):
+        digest.update(f'[{len(value)}'.encode())
+        for item in value:
+            _feed(digest, item)
+    else:
+        digest.update(repr(value).encode() + b'\0')
+
+
+def arm_digest(arm):
+    """SHA-256 of every number and name of `arm` (not where it was read from): two arms with
+    the same digest give the same results."""
+    digest = hashlib.sha256()
+    _feed(digest, arm)
+    return digest.hexdigest()
+
+
+def package_version():
+    from importlib.metadata import PackageNotFoundError, version
+    try:
+        return version('uwarm_manip')
+    except PackageNotFoundError:        # a plain checkout on the path
+        return 'source'
+
+
+def inputs_hash(content, arm_hash, topic, current, thresholds):
+    """SHA-256 of what a bag's results depend on (see the module docstring)."""
+    inputs = {'bag': content, 'arm': arm_hash, 'topic': topic,
+              'current': None if current is None else [float(v) for v in current],
+              'thresholds': [[k, float(v)] for k, v in thresholds], 'columns': list(KEYS),
+              'version': package_version()}
+    return hashlib.sha256(json.dumps(inputs, sort_keys=True).encode()).hexdigest()

@@ -1,0 +1,198 @@
+"""The work of a review, as the tasks a Dask worker runs. Per bag:
+
+1. `plan_bag`: its digests (`review_inputs`) and, unless its inputs are those of an earlier run
+   whose outputs are still there, its time ranges (the bag opened and checked: topic, type,
+   joints);
+2. `review_range` for each range: the range's samples exactly as the whole bag gives them
+   (`bag.ranges`), evaluated by the one replay pipeline (`bag.pipeline.produce`, one thread),
+   written as one Parquet part into a scratch folder; what it returns is small (a `Part`);
+3. `finish_bag`: the parts, in order, into `<out_dir>/<name>.parquet` (one row group each) and
+   `<name>.png` (the measures over time, `bag.plot`), both appearing only when complete
+   (`files.atomic`), and the bag's summary row (`review_summary`).
+Memory per task: one range (or one column of the bag for the medians). A bag that cannot be
+reviewed is a result, not an exception: each task returns `Failed` with the one-line BagError
+(and `finish_bag` the first of its parts'), so a bad bag is no error on the cluster.
+"""
+import functools
+import os
+from dataclasses import dataclass, replace
+from typing import Optional, Tuple
+
+import numpy as np
+
+from ..bag.errors import BagContentError, BagError, BagReadError
+from ..bag.pipeline import Products, produce
+from ..bag.plot import SeriesKeeper, write_plot
+from ..bag.ranges import RangeSequence, time_ranges
+from ..bag.samples import Rejections
+from ..bag.source import JointStateSource, nothing_usable
+from ..description.arm import Arm
+from ..files.atomic import AtomicOutputs
+from ..model.errors import ModelError
+from ..model.outputs import KEYS
+from .review_inputs import bag_stat, content_hash, inputs_hash
+from .review_summary import BagStatistics, column_statistics
+from .review_table import sample_schema, sample_table
+
+
+@dataclass(frozen=True)
+class Settings:
+    """What every task of a run shares (sent to each worker once): the arm and its digest, the
+    JointState topic, the water current (m/s, base frame; None: the arm file's), the
+    thresholds, about how many messages one range task takes, the decode/evaluate chunk, the
+    output folder (seen by every worker at this path)."""
+    arm: Arm
+    arm_hash: str
+    topic: str
+    current: Optional[Tuple[float, float, float]]
+    thresholds: tuple
+    messages_per_range: int
+    chunk_size: int
+    out_dir: str
+
+
+@dataclass(frozen=True)
+class Known:
+    """A bag's row of an earlier run whose outputs still exist."""
+    size: int
+    mtime_ns: int
+    content_hash: str
+    inputs_hash: str
+
+
+@dataclass(frozen=True)
+class Plan:
+    """One bag to review: `unchanged` when its inputs are those of the earlier run (then no
+    ranges), else its message count and log-time ranges."""
+    index: int
+    path: str
+    name: str
+    content_hash: str
+    inputs_hash: str
+    size: int
+    mtime_ns: int
+    unchanged: bool = False
+    messages: int = 0
+    ranges: tuple = ()
+
+
+@dataclass(frozen=True)
+class Part:
+    """One evaluated range: its Parquet part, samples, rejected messages, messages read."""
+    file: str
+    samples: int
+    rejections: Rejections
+    messages: int
+
+
+@dataclass(frozen=True)
+class Failed:
+    """A bag that cannot be reviewed: its one-line error."""
+    error: str
+
+
+def _failure_returned(func):
+    @functools.wraps(func)
+    def run(*args):
+        try:
+            return func(*args)
+        except BagError as exc:
+            return Failed(str(exc).splitlines()[0])
+    return run
+
+
+@_failure_returned
+def plan_bag(index, path, name, settings, known=None):
+    """The Plan of one bag (`known`: its Known of an earlier run, or None). A bag whose files
+    have the size and modification time of `known` keeps its content hash (as make and rsync
+    decide); any other is hashed again."""
+    try:
+        size, mtime_ns = bag_stat(path)
+        if known is not None and (known.size, known.mtime_ns) == (size, mtime_ns):
+            content = known.content_hash
+        else:
+            content = content_hash(path)
+    except OSError as exc:
+        raise BagReadError(f'{path}: {exc.strerror or exc}') from None
+    inputs = inputs_hash(content, settings.arm_hash, settings.topic, settings.current,
+                         settings.thresholds)
+    plan = Plan(index, path, name, content, inputs, size, mtime_ns)
+    if known is not None and known.inputs_hash == inputs:
+        return replace(plan, unchanged=True)
+    with JointStateSource(path, settings.topic, settings.arm.joint_state_names,
+                          settings.chunk_size) as source:
+        return replace(plan, messages=source.message_count,
+                       ranges=tuple(time_ranges(source, settings.messages_per_range)))
+
+
+@_failure_returned
+def review_range(plan, k, settings, parts_dir):
+    """Range `k` of `plan` evaluated and written to `parts_dir`; a Part."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+    arm = settings.arm
+    schema = sample_schema(arm)
+    products = Products(current=settings.current, threads=1)
+    start, stop = plan.ranges[k]
+    tables = []
+    with JointStateSource(plan.path, settings.topic, arm.joint_state_names,
+                          settings.chunk_size) as source:
+        sequence = RangeSequence(source, arm, start, stop)
+        try:
+            for chunk in sequence.chunks():
+                result = produce(arm, chunk, products)
+                tables.append(sample_table(schema, chunk.stamp_ns, chunk.q, chunk.qd,
+                                           result.columns))
+        except ModelError as exc:
+            raise BagContentError(f'{plan.path}: {exc}') from None
+    table = pa.concat_tables(tables) if tables else schema.empty_table()
+    path = os.path.join(parts_dir, f'{k:06d}.parquet')
+    pq.write_table(table, path)
+    rejections = sequence.sequencer.rejections
+    return Part(path, table.num_rows, rejections, table.num_rows + rejections.total)
+
+
+def _arrays(table, joint_names):
+    """(stamp_ns, q, columns) of a per-sample table."""
+    import pyarrow as pa
+    stamp_ns = table.column('stamp').cast(pa.int64()).to_numpy()
+    q = np.column_stack([table.column(f'q/{name}').to_numpy() for name in joint_names])
+    columns = {key: table.column(key).to_numpy(zero_copy_only=False) for key in KEYS}
+    return stamp_ns, q, columns
+
+
+@_failure_returned
+def finish_bag(plan, parts, settings):
+    """The parts of `plan` into its Parquet file and plot; returns its summary row (a dict)."""
+    import pyarrow.parquet as pq
+    failed = [part for part in parts if isinstance(part, Failed)]
+    if failed:
+        return failed[0]
+    arm = settings.arm
+    rejections = Rejections()
+    for part in parts:
+        rejections.merge(part.rejections)
+    read = sum(part.messages for part in parts)
+    if read != plan.messages:   # rosbags skips some damaged records without a word
+        raise BagReadError(f'{plan.path}: damaged or truncated bag (its index counts '
+                           f'{plan.messages} messages on {settings.topic}, {read} could be read)')
+    if not sum(part.samples for part in parts):
+        raise nothing_usable(plan.path, settings.topic, rejections)
+    statistics, keeper = BagStatistics(settings.thresholds), SeriesKeeper()
+    base = os.path.join(settings.out_dir, plan.name)
+    with AtomicOutputs() as outputs:
+        table_path = outputs.add(base + '.parquet')
+        with pq.ParquetWriter(table_path, sample_schema(arm)) as writer:
+            for part in parts:
+                table = pq.read_table(part.file)
+                writer.write_table(table)
+                stamp_ns, q, columns = _arrays(table, arm.joint_names)
+                statistics.add(stamp_ns, q, columns)
+                keeper.add(stamp_ns, columns)
+        row = column_statistics(table_path)
+        write_plot(keeper, outputs.add(base + '.png'), f'{arm.name}: {plan.name}')
+    row.update(statistics.fields(arm.joint_names))
+    row.update(path=plan.path, name=plan.name, status='ok', rejected=rejections.total,
+               content_hash=plan.content_hash, inputs_hash=plan.inputs_hash, size=plan.size,
+               mtime_ns=plan.mtime_ns)
+    return row

@@ -7,7 +7,7 @@ CORE_SOURCES := $(wildcard uwarm_manip/model/core/src/*.cpp uwarm_manip/model/co
 BUILD_INFO := $(PY) uwarm_manip/model/build_info.py
 SANITIZE_ARMS ?= 300
 
-.PHONY: demo test bench bags paper clean venv sanitize
+.PHONY: demo test bench bags paper clean venv sanitize browser
 
 venv: $(STAMP)
 
@@ -23,8 +23,13 @@ $(STAMP): requirements.txt requirements-test.txt requirements-build.txt setup.py
 demo: $(STAMP)
 	$(VENV)/bin/uwarm-manip demo --out out
 
-test: $(STAMP)
+test: $(STAMP) browser
 	$(PY) -m pytest -q test
+
+# Debian's Chromium for the headless-browser check of `review`'s report.html (test_review.py).
+CHROMIUM := /usr/bin/chromium
+browser:
+	test -x $(CHROMIUM) || (apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y chromium)
 
 # The core's C++ sources and the stress driver (random arms, singular poses, batches over 1 and 2
 # threads) under AddressSanitizer and UBSan; any report stops the run with a non-zero status.

@@ -74,7 +74,7 @@ def dask_client(scheduler=None, workers=None):
             yield client
         return
     with LocalCluster(n_workers=workers or usable_cores(), threads_per_worker=1,
-                      processes=True, dashboard_address=None, silence_logs=logging.CRITICAL) \
+                      processes=True, dashboard_address=':0', silence_logs=logging.CRITICAL) \
             as cluster, Client(cluster) as client:
         yield client
 
@@ -246,6 +246,7 @@ def run_review(arguments, arm, out_dir, topic='/joint_states', scheduler=None, w
         run = _Run(client, bags, names, known, shared, out_dir, fail_fast, progress)
         rows = run.run(scratch)
     columns = summary_columns(arm.joint_names, thresholds)
+    rows = [{name: row.get(name) for name, _ in columns} for row in rows]
     targets = [os.path.join(out_dir, name) for name in SUMMARY_FILES]
     with AtomicOutputs() as outputs:
         write_summary_csv(outputs.add(targets[0]), rows, columns)
@@ -257,8 +258,9 @@ def run_review(arguments, arm, out_dir, topic='/joint_states', scheduler=None, w
                         counts['samples'], time.perf_counter() - started, tuple(targets))
 
 
-def print_result(result, stream=sys.stdout):
+def print_result(result, stream=None):
     """The run's closing lines: counts, then one line per failed bag."""
+    stream = stream or sys.stdout
     print(f'reviewed {len(result.rows)} bags in {result.seconds:.1f} s: {result.evaluated} '
           f'evaluated ({result.samples:,} samples), {result.unchanged} unchanged, '
           f'{result.duplicates} duplicates, {result.failed} failed', file=stream)

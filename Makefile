@@ -46,6 +46,7 @@ bench: $(STAMP)
 	$(PY) bench/bench_wake.py
 	$(PY) bench/bench_node.py
 	$(PY) bench/bench_replay.py
+	$(PY) bench/bench_review.py
 
 bags: $(STAMP)
 	$(PY) scripts/make_bags.py

@@ -34,6 +34,11 @@ from .review_inputs import bag_stat, content_hash, inputs_hash
 from .review_summary import BagStatistics, column_statistics
 from .review_table import sample_schema, sample_table
 
+# Points per curve of a dive's plot: the report shows it ~1100 pixels wide; 20,000 points per
+# curve (`replay --plot`'s default) took 4.5 s to draw on busy curves here, 4,000 about 1 s.
+# Saturated stretches are kept exactly whatever the decimation.
+PLOT_POINTS = 4000
+
 
 @dataclass(frozen=True)
 class Settings:
@@ -127,29 +132,28 @@ def plan_bag(index, path, name, settings, known=None):
 
 @_failure_returned
 def review_range(plan, k, settings, parts_dir):
-    """Range `k` of `plan` evaluated and written to `parts_dir`; a Part."""
-    import pyarrow as pa
+    """Range `k` of `plan` evaluated and written to `parts_dir` chunk by chunk (memory: one
+    chunk); a Part."""
     import pyarrow.parquet as pq
     arm = settings.arm
     schema = sample_schema(arm)
     products = Products(current=settings.current, threads=1)
     start, stop = plan.ranges[k]
-    tables = []
+    path = os.path.join(parts_dir, f'{k:06d}.parquet')
+    samples = 0
     with JointStateSource(plan.path, settings.topic, arm.joint_state_names,
-                          settings.chunk_size) as source:
+                          settings.chunk_size) as source, pq.ParquetWriter(path, schema) as writer:
         sequence = RangeSequence(source, arm, start, stop)
         try:
             for chunk in sequence.chunks():
                 result = produce(arm, chunk, products)
-                tables.append(sample_table(schema, chunk.stamp_ns, chunk.q, chunk.qd,
-                                           result.columns))
+                writer.write_table(sample_table(schema, chunk.stamp_ns, chunk.q, chunk.qd,
+                                                result.columns))
+                samples += len(chunk)
         except ModelError as exc:
             raise BagContentError(f'{plan.path}: {exc}') from None
-    table = pa.concat_tables(tables) if tables else schema.empty_table()
-    path = os.path.join(parts_dir, f'{k:06d}.parquet')
-    pq.write_table(table, path)
     rejections = sequence.sequencer.rejections
-    return Part(path, table.num_rows, rejections, table.num_rows + rejections.total)
+    return Part(path, samples, rejections, samples + rejections.total)
 
 
 def _arrays(table, joint_names):
@@ -178,7 +182,7 @@ def finish_bag(plan, parts, settings):
                            f'{plan.messages} messages on {settings.topic}, {read} could be read)')
     if not sum(part.samples for part in parts):
         raise nothing_usable(plan.path, settings.topic, rejections)
-    statistics, keeper = BagStatistics(settings.thresholds), SeriesKeeper()
+    statistics, keeper = BagStatistics(settings.thresholds), SeriesKeeper(PLOT_POINTS)
     base = os.path.join(settings.out_dir, plan.name)
     with AtomicOutputs() as outputs:
         table_path = outputs.add(base + '.parquet')

@@ -383,3 +383,16 @@ def test_report_opens_in_a_headless_browser(reviewed, tmp_path):
     for colour in ('#1f5fd6', '#e07b10'):                         # the water and air curves
         rgb = np.array([int(colour[k:k + 2], 16) for k in (1, 3, 5)])
         assert (np.abs(image - rgb).sum(axis=2) < 30).sum() > 500, colour
+
+
+def test_a_bag_the_model_refuses_is_a_failed_row(scheduler, tmp_path):
+    """Velocities beyond the model's input bounds (a glitching encoder) stop that bag only."""
+    t = 10**9 + 10_000_000 * np.arange(50)
+    bad = str(tmp_path / 'glitch.mcap')
+    write_joint_state_bag(bad, [(s, ('joint1', 'joint2'), [0.1, 0.2],
+                                 [5e3 if k == 30 else 0.1, 0.0]) for k, s in enumerate(t)])
+    result = run_review([bad, PAPER_BAGS[0]], load_arm(PAPER_ARM), str(tmp_path / 'out'),
+                        scheduler=scheduler)
+    glitch, fine = result.rows
+    assert glitch['status'] == 'error' and glitch['error'].startswith(f'{bad}: ')
+    assert '\n' not in glitch['error'] and fine['status'] == 'ok'

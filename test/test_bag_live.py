@@ -223,8 +223,8 @@ def test_record_started_before_play_misses_no_message(tmp_path, listener):
     messages, at 100 Hz: slow enough for a loaded machine to take all): every message recorded,
     whether the topic was known before play (another node
     subscribes: the monitor, and the recorder subscribes before the publisher exists) or
-    appears with the player's publisher (the player waits until the recorder matched). Three
-    processes, as a user runs them: a player just started must first discover the recorder.
+    appears with the player's publisher. Three processes, as a user runs them: a player just
+    started must first discover the recorder, which can take seconds (`--subscribers N`).
     The topic that never appears: a one-line warning and exit 1."""
     from rosbags.highlevel import AnyReader
     from sensor_msgs.msg import JointState
@@ -249,7 +249,8 @@ def test_record_started_before_play_misses_no_message(tmp_path, listener):
         else:
             time.sleep(1.0)          # the recorder started (no graph sign of it yet)
         play = subprocess.run([sys.executable, '-m', 'uwarm_manip.apps.cli', 'play',
-                               PAPER_BAGS[1], '--rate', '2', '--wait', '20'], env=env, cwd=ROOT,
+                               PAPER_BAGS[1], '--rate', '2', '--wait', '20',
+                               '--subscribers', '2' if listener else '1'], env=env, cwd=ROOT,
                               capture_output=True, text=True, timeout=60)
         assert play.returncode == 0, play.stderr
         time.sleep(0.5)

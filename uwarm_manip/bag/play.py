@@ -17,7 +17,11 @@ import time
 from .errors import BagOptionError
 from .source import iter_messages, iter_raw, open_bag, topic_connections, typestore
 
-JOINT_STATE_QOS_DEPTH = 10
+# Reliable publishing keeps the last this many messages for a subscriber that has not
+# acknowledged them yet (a recorder on a loaded machine falls behind for a while), and the
+# player leaves only once every message was acknowledged or FLUSH_S passed.
+JOINT_STATE_QOS_DEPTH = 1000
+FLUSH_S = 5.0
 # A process just started discovers the other processes' subscriptions over a few hundred ms
 # (DDS participant announcements); playing starts once the matched subscriptions have not
 # changed for this long, so that a recorder in another process gets the first message too.
@@ -84,23 +88,29 @@ class BagPlayer:
             self._clock_msg, self._clock_period = Clock(), 1.0 / clock_hz
             self.clock = node.create_publisher(Clock, CLOCK_TOPIC, 1)
 
-    def wait_for_subscribers(self, timeout_s, stop=None):
+    def wait_for_subscribers(self, timeout_s, stop=None, count=None):
         """Wait until someone subscribes, every subscription the graph shows on the topic is
-        matched and none was added for SETTLE_S (DDS discovery), at most `timeout_s`; True if
-        someone subscribes. A message published before a subscription matched would never
-        reach it (volatile QoS): a recorder started before the player gets the first message
-        too."""
+        matched and none was added for SETTLE_S (DDS discovery), at most `timeout_s`; with
+        `count`, until that many subscriptions matched instead. True if someone subscribes (with
+        `count`: that many). A message published before a subscription matched would never
+        reach it (volatile QoS). Another process's participant is sometimes discovered only at
+        its next announcement, up to about 3 s later (Fast DDS): `count` is the way to be sure
+        that a recorder started before the player gets the first message."""
         deadline = time.monotonic() + timeout_s
         last, since = -1, time.monotonic()
         while True:
             now, matched = time.monotonic(), self.publisher.get_subscription_count()
             if matched != last:
                 last, since = matched, now
-            if matched and matched >= self._node.count_subscribers(self.publisher.topic_name) \
+            if count is not None:
+                if matched >= count:
+                    return True
+            elif matched and matched >= self._node.count_subscribers(self.publisher.topic_name) \
                     and now - since >= SETTLE_S:
                 return True
             if now >= deadline or (stop is not None and stop.is_set()):
-                return matched > 0 and not (stop is not None and stop.is_set())
+                enough = matched >= count if count is not None else matched > 0
+                return enough and not (stop is not None and stop.is_set())
             time.sleep(0.02)
 
     def _publish_clock(self, log_ns):
@@ -139,4 +149,10 @@ class BagPlayer:
                 self.publisher.publish(data)
                 published += 1
             if not self.loop:
+                self._flush()
                 return published
+
+    def _flush(self):
+        """Wait until every reliable subscriber acknowledged every message, at most FLUSH_S."""
+        from rclpy.duration import Duration
+        self.publisher.wait_for_all_acked(Duration(seconds=FLUSH_S))

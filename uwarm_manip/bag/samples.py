@@ -250,6 +250,55 @@ class Sequencer:
         self.index += len(chunk)
         return chunk
 
+    def restart_counts(self):
+        """Count samples and rejections from zero again, keeping the per-message state (the
+        velocity estimate, the locked joints' values): for a time range of a bag whose
+        preceding messages were sequenced only to reach that state (see `history_free`)."""
+        self.index = 0
+        self.rejections = Rejections()
+
+
+def history_free(decoded, max_speed=DEFAULT_LIMITS.joint_speed):
+    """True when a new Sequencer that has been given `decoded` (accepted messages of one stretch
+    of a bag, in order) is in the same state as any Sequencer given the same messages after
+    any others: from there on both give the same samples, so a time range of a bag can start
+    from a short stretch before it exactly as the whole bag would.
+
+    The state is the VelocityEstimator's (its reference (q, stamp) and its estimate) and the
+    locked joints' last carried values. After any message the reference stamp is that
+    message's stamp; a message with velocities sets both reference and estimate; a message at a
+    stamp other than its predecessor's sets the reference, and the next one at a later stamp
+    then sets the estimate from it unless that difference is implausible (beyond
+    `max_speed`, the Sequencer's limit: then the estimate is kept). So the estimator forgets its
+    past at a message carrying velocities, or at rows k-1, k (k >= 2 within `decoded`) with
+    t[k-2] != t[k-1] < t[k] and a plausible difference; the locked values once every locked
+    joint has been carried from there on. A sufficient test: False may only mean "read further back"."""
+    t = decoded.seconds
+    forgets = decoded.qd_given.copy()
+    if len(t) >= 3:
+        with np.errstate(divide='ignore', invalid='ignore'):
+            speed = np.max(np.abs(np.diff(decoded.q[1:], axis=0)), axis=1) / (t[2:] - t[1:-1])
+        forgets[2:] |= (t[2:] > t[1:-1]) & (t[1:-1] != t[:-2]) & (speed <= max_speed)
+    if not forgets.any():
+        return False
+    if decoded.locked is None:
+        return True
+    # Rows before the first forgetting one may be refused after some pasts and not others, and
+    # a refused row carries no locked value; from it on every past refuses the same rows: find
+    # them with a fresh estimator started there.
+    first = int(np.argmax(forgets))
+    start = first if decoded.qd_given[first] else first - 1
+    estimator, kept = VelocityEstimator(decoded.q.shape[1]), []
+    for k in range(start, len(t)):
+        try:
+            estimator.update(decoded.q[k], decoded.qd[k] if decoded.qd_given[k] else None, t[k],
+                             max_speed)
+            kept.append(k >= first)
+        except JointStateError:
+            kept.append(False)
+    carried = decoded.locked[start:][np.array(kept)]
+    return bool(np.all(np.any(~np.isnan(carried), axis=0)))
+
 
 def locked_runs(locked, count):
     """(start, stop, values) of the stretches of equal rows of `locked` ((N, k) locked-joint

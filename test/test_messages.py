@@ -20,6 +20,7 @@ from uwarm_manip.files.paths import package_file
 from uwarm_manip.inputs.joint_states import (JointStateError, VelocityEstimator,
                                           joint_state_to_sample, seconds_to_time,
                                           time_to_seconds)
+from uwarm_manip.bag.samples import JointStateDecoder
 from uwarm_manip.model.zonotope import zonogon_polygon, zonotope_triangles
 from uwarm_manip.ros.markers import (FLAT_THICKNESS_M, quaternion_to_rotation,
                                      rotation_to_quaternion)
@@ -83,6 +84,7 @@ def test_joint_state_matched_by_name_extra_joints_ignored(rov):
     (dict(name=['joint1', 'gripper']), 'missing_joint', 'name'),
     (dict(position=[0.1, float('nan')]), 'non_finite', 'position'),
     (dict(velocity=[float('inf'), 0.0]), 'non_finite', 'velocity'),
+    (dict(velocity=[float('nan'), 0.0]), 'non_finite', 'velocity'),
 ])
 def test_bad_joint_states_are_rejected_with_field_and_reason(paper, change, reason, field):
     values = dict(name=['joint1', 'joint2'], position=[0.1, 0.2], velocity=[], effort=[])
@@ -99,6 +101,21 @@ def test_non_finite_value_of_an_ignored_joint_is_accepted(paper):
     q, qd, _ = joint_state_to_sample(msg, paper.joint_names)
     np.testing.assert_array_equal(q, [0.1, 0.2])
     assert qd is None
+
+
+def test_velocities_nan_for_every_arm_joint_are_absent(paper):
+    """ros2_control's joint_state_broadcaster without velocity interfaces: NaN velocities (and
+    NaN efforts) are no velocities, so they are estimated by differencing, in the node and in
+    a bag alike."""
+    nan = float('nan')
+    msg = joint_state(['joint1', 'joint2', 'gripper'], [0.1, 0.2, 0.0], [nan, nan, 0.5],
+                      [nan, nan, nan])
+    q, qd, _ = joint_state_to_sample(msg, paper.joint_names)
+    np.testing.assert_array_equal(q, [0.1, 0.2])
+    assert qd is None
+    decoded = JointStateDecoder(paper.joint_names)(msg)
+    np.testing.assert_array_equal(decoded[1], [0.1, 0.2])
+    assert decoded[2] is None
 
 
 def test_time_conversion_round_trip():

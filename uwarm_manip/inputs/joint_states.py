@@ -112,7 +112,9 @@ def _select(values, index, field, names, limit, parameter, unit):
 def joint_state_to_sample(msg, joint_names, limits=DEFAULT_LIMITS):
     """(q, qd or None, stamp seconds) of the arm's `joint_names` from a JointState `msg`.
 
-    qd is None when the message carries no velocities (empty `velocity`). Raises
+    qd is None when the message carries no velocities for the arm: an empty `velocity`, or NaN
+    for every arm joint (ros2_control's joint_state_broadcaster publishes NaN for a joint
+    without a velocity interface; NaN for some arm joints only is refused). Raises
     JointStateError for no names, more than MAX_NAMES names, duplicate names, an array whose
     length differs from `name` (an empty velocity/effort is allowed), a missing arm joint,
     NaN/inf in an arm joint's position or velocity, or one beyond `limits` (InputLimits).
@@ -143,8 +145,10 @@ def joint_state_to_sample(msg, joint_names, limits=DEFAULT_LIMITS):
     index = [lookup[name] for name in joint_names]
     q = _select(msg.position, index, 'position', joint_names, limits.joint_position,
                 'max_joint_position', 'rad | m')
-    qd = (_select(msg.velocity, index, 'velocity', joint_names, limits.joint_speed,
-                  'max_joint_speed', 'rad/s | m/s') if len(msg.velocity) else None)
+    qd = None
+    if len(msg.velocity) and not np.isnan(np.asarray(msg.velocity, dtype=float)[index]).all():
+        qd = _select(msg.velocity, index, 'velocity', joint_names, limits.joint_speed,
+                     'max_joint_speed', 'rad/s | m/s')
     return q, qd, time_to_seconds(msg.header.stamp)
 
 

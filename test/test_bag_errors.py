@@ -70,6 +70,19 @@ def test_truncated_or_corrupted_bag(capsys, outdir, tmp_path):
         assert 'damaged' in err or 'truncated' in err or 'not a readable bag' in err
 
 
+@pytest.mark.parametrize('jobs', ['1', '2'])
+def test_zeroed_bytes_inside_a_chunk_are_not_lost_silently(capsys, outdir, tmp_path, jobs):
+    """rosbags skips the records of an MCAP chunk zeroed in the middle without a word: the bag
+    reads as 785 of its 1500 messages; replay compares with the index's count and refuses."""
+    data = bytearray(open(ROV_BAGS[0], 'rb').read())
+    data[len(data) // 2:len(data) // 2 + 4096] = bytes(4096)
+    bag = tmp_path / 'zeroed.mcap'
+    bag.write_bytes(bytes(data))
+    assert_bad_input(capsys, outdir, replay_args(bag, outdir, ROV_ARM, '--jobs', jobs),
+                     'zeroed.mcap: damaged or truncated bag (its index counts 1500 messages '
+                     'on /joint_states, 785 could be read)')
+
+
 def test_topic_not_present_lists_the_topics(capsys, outdir):
     err = assert_bad_input(capsys, outdir, replay_args(FETCH_BAG, outdir),
                            'no topic /joint_states',

@@ -25,7 +25,7 @@ from ..bag.pipeline import Products, produce
 from ..bag.plot import SeriesKeeper, write_plot
 from ..bag.ranges import RangeSequence, time_ranges
 from ..bag.samples import Rejections
-from ..bag.source import JointStateSource, nothing_usable
+from ..bag.source import JointStateSource, nothing_usable, short_read
 from ..description.arm import Arm
 from ..files.atomic import AtomicOutputs
 from ..model.errors import ModelError
@@ -177,9 +177,8 @@ def finish_bag(plan, parts, settings):
     for part in parts:
         rejections.merge(part.rejections)
     read = sum(part.messages for part in parts)
-    if read != plan.messages:   # rosbags skips some damaged records without a word
-        raise BagReadError(f'{plan.path}: damaged or truncated bag (its index counts '
-                           f'{plan.messages} messages on {settings.topic}, {read} could be read)')
+    if read != plan.messages:
+        raise short_read(plan.path, settings.topic, plan.messages, read)
     if not sum(part.samples for part in parts):
         raise nothing_usable(plan.path, settings.topic, rejections)
     statistics, keeper = BagStatistics(settings.thresholds), SeriesKeeper(PLOT_POINTS)

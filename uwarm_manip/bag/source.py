@@ -164,6 +164,14 @@ def iter_messages(reader, path, connections, with_connection=False):
         yield (con, log_ns, msg) if with_connection else (log_ns, msg)
 
 
+def short_read(path, topic, counted, read):
+    """The BagError for a bag whose index counts `counted` messages on `topic` of which only
+    `read` could be read: rosbags skips some damaged records (zeroed bytes inside an MCAP
+    chunk) without a word."""
+    return BagReadError(f'{path}: damaged or truncated bag (its index counts {counted} '
+                        f'messages on {topic}, {read} could be read)')
+
+
 def nothing_usable(path, topic, rejections):
     """The BagError for a topic of the bag at `path` none of whose messages the node would
     accept (`rejections`: a samples.Rejections)."""
@@ -221,15 +229,19 @@ class JointStateSource:
     def raw_chunks(self, start=None, stop=None):
         """Lists of at most `chunk_size` serialized messages in log-time order (those with log
         time in [start, stop) ns when given), to be decoded by `samples.decode_raw` (in worker
-        processes)."""
-        batch = []
+        processes). Reading the whole topic, fewer messages than the bag's index counts is a
+        BagError after the last chunk (see `short_read`)."""
+        batch, read = [], 0
         for _, _, raw in iter_raw(self.reader, self.path, self.connections, start, stop):
             batch.append(bytes(raw))
+            read += 1
             if len(batch) == self.chunk_size:
                 yield batch
                 batch = []
         if batch:
             yield batch
+        if start is None and stop is None and read != self.message_count:
+            raise short_read(self.path, self.topic, self.message_count, read)
 
     @property
     def log_span(self):

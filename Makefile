@@ -42,6 +42,7 @@ sanitize: $(STAMP)
 bench: $(STAMP)
 	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements-bench.txt
 	$(PY) bench/bench_model.py
+	$(PY) bench/bench_capability.py
 	$(PY) bench/bench_wake.py
 	$(PY) bench/bench_node.py
 	$(PY) bench/bench_replay.py

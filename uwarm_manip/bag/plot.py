@@ -10,9 +10,9 @@ import numpy as np
 from ..model.evaluation import MEDIA
 
 MEDIUM_COLOURS = {'water': '#1f5fd6', 'air': '#e07b10'}
-PANELS = (('scaled', 'scaled measure (m/s$^2$)$^m$'),
-          ('inertia_only', 'inertia-only = shifted measure (m/s$^2$)$^m$'),
-          ('min_acceleration', 'min acceleration, scaled (m/s$^2$)'),
+PANELS = (('scaled', 'scaled measure\n(m/s$^2$)$^m$'),
+          ('inertia_only', 'inertia-only = shifted\nmeasure (m/s$^2$)$^m$'),
+          ('min_acceleration', 'min acceleration,\nscaled (m/s$^2$)'),
           ('guaranteed_acceleration', 'guaranteed acceleration,\ncapability (m/s$^2$)'))
 
 

@@ -18,12 +18,10 @@ from uwarm_manip.description.arm_file import load_arm
 from uwarm_manip.model.evaluation import ELLIPSOIDS, MEDIA, evaluate
 from uwarm_manip.files.paths import package_file
 from uwarm_manip.inputs.joint_states import (JointStateError, VelocityEstimator,
-                                          joint_state_to_sample, seconds_to_time,
-                                          time_to_seconds)
+                                          joint_state_to_sample, time_to_seconds)
 from uwarm_manip.bag.samples import JointStateDecoder
 from uwarm_manip.model.zonotope import zonogon_polygon, zonotope_triangles
-from uwarm_manip.ros.markers import (FLAT_THICKNESS_M, quaternion_to_rotation,
-                                     rotation_to_quaternion)
+from uwarm_manip.ros.markers import FLAT_THICKNESS_M, rotation_to_quaternion
 from uwarm_manip.ros.messages import (MonitorStatus, build_messages, diagnostic_level,
                                       diagnostics_message, marker_message, measure_messages,
                                       stale_messages)
@@ -40,6 +38,12 @@ def rov():
 @pytest.fixture(scope='module')
 def paper():
     return load_arm(package_file('config/arms/paper_2link.yaml'))
+
+
+def quaternion_rotation(quat):
+    """3x3 rotation matrix of a quaternion (x, y, z, w): scipy's, an independent oracle."""
+    from scipy.spatial.transform import Rotation
+    return Rotation.from_quat(quat).as_matrix()
 
 
 def joint_state(name, position, velocity=(), effort=(), stamp=STAMP):
@@ -118,11 +122,12 @@ def test_velocities_nan_for_every_arm_joint_are_absent(paper):
     assert decoded[2] is None
 
 
-def test_time_conversion_round_trip():
-    for seconds in (0.0, 1.5, 1234.000000001, 1.7e9 + 0.123456789):
-        t = seconds_to_time(seconds)
-        assert 0 <= t.nanosec < 1_000_000_000
-        assert abs(time_to_seconds(t) - seconds) <= 1e-9 * max(1.0, seconds) * 1e-6 + 5e-10
+def test_time_to_seconds_is_the_nearest_double():
+    from fractions import Fraction
+    for sec, nanosec in ((0, 0), (1, 500_000_000), (1234, 1), (1_700_000_000, 123_456_789)):
+        exact = sec + Fraction(nanosec, 10**9)
+        got = time_to_seconds(Time(sec=sec, nanosec=nanosec))
+        assert abs(Fraction(got) - exact) <= Fraction(abs(got)) * 2**-52 + Fraction(1, 10**18)
 
 
 def test_velocity_by_differences_of_linear_motion():
@@ -173,7 +178,7 @@ def test_quaternion_of_axis_angle_rotation(angle):
         quat = rotation_to_quaternion(rotation)
         expected = np.r_[axis * np.sin(angle / 2), np.cos(angle / 2)]
         assert min(np.abs(quat - expected).max(), np.abs(quat + expected).max()) < 1e-8
-        np.testing.assert_allclose(quaternion_to_rotation(quat), rotation, atol=1e-12)
+        np.testing.assert_allclose(quaternion_rotation(quat), rotation, atol=1e-12)
 
 
 # ------------------------------------------------------------------ build_messages
@@ -328,7 +333,7 @@ def check_markers(arm, evaluation, scale):
             namespaces.add(sphere.ns)
             assert sphere.header.frame_id == arm.base_frame and sphere.header.stamp == STAMP
             o = sphere.pose.orientation
-            rotation = quaternion_to_rotation([o.x, o.y, o.z, o.w])
+            rotation = quaternion_rotation([o.x, o.y, o.z, o.w])
             assert np.linalg.det(rotation) == pytest.approx(1.0, abs=1e-12)
             for k, axis in enumerate(ellipsoid.axes):       # local axis k = ellipsoid axis k
                 embedded = np.zeros(3)

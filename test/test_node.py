@@ -18,8 +18,8 @@ from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import Marker, MarkerArray
 
+from test_messages import quaternion_rotation
 from uwarm_manip.model.evaluation import ELLIPSOIDS, MEDIA, evaluate
-from uwarm_manip.ros.markers import quaternion_to_rotation
 from uwarm_manip.ros.topics import DIAGNOSTICS_TOPIC, message_class, output_topics
 from uwarm_manip.ros.node import ManipulabilityMonitor
 
@@ -324,7 +324,7 @@ def test_marker_pose_and_scale_match_the_ellipsoid(ros):
             ellipsoid = expected.media[medium].ellipsoid(kind)
             sphere = markers[(f'{medium}/{kind}', Marker.SPHERE)]
             o = sphere.pose.orientation
-            rotation = quaternion_to_rotation([o.x, o.y, o.z, o.w])
+            rotation = quaternion_rotation([o.x, o.y, o.z, o.w])
             rebuilt = rotation @ np.diag([sphere.scale.x, sphere.scale.y, sphere.scale.z]) / 2
             # rotation * semi-axes reproduces the ellipsoid's A A^T = axes^T diag(s^2) axes
             gram = ellipsoid.axes.T @ np.diag(ellipsoid.semi_axes ** 2) @ ellipsoid.axes

@@ -88,13 +88,6 @@ def time_to_seconds(stamp):
     return stamp.sec + stamp.nanosec * 1e-9
 
 
-def seconds_to_time(seconds):
-    """float seconds (>= 0) -> builtin_interfaces/Time, nanoseconds rounded to the nearest."""
-    from builtin_interfaces.msg import Time
-    total = int(round(seconds * 1e9))
-    return Time(sec=total // 1_000_000_000, nanosec=total % 1_000_000_000)
-
-
 def _select(values, index, field, names, limit, parameter, unit):
     selected = np.asarray(values, dtype=float)[index]
     bad = ~np.isfinite(selected)

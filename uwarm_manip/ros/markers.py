@@ -71,14 +71,6 @@ def rotation_to_quaternion(rotation):
     return quat if quat[3] >= 0.0 else -quat
 
 
-def quaternion_to_rotation(quat):
-    """3x3 rotation matrix of a quaternion (x, y, z, w) (normalised first)."""
-    x, y, z, w = np.asarray(quat, dtype=float) / np.linalg.norm(quat)
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
-
-
 def ellipsoid_diameters(semi_axes, rows, marker_scale):
     """SPHERE scale (x, y, z) in m: 2 x semi-axis x marker_scale along the task axes (at least
     MIN_DIAMETER_M), FLAT_THICKNESS_M along the non-task axes."""

@@ -159,11 +159,12 @@ def test_negative_durations_are_refused(args, message, capsys):
     assert len(err) == 1 and message in err[0], err
 
 
-def test_paper_writes_to_out_paper_by_default():
+def test_paper_writes_to_out_paper_by_default(capsys):
     args = build_parser().parse_args(['paper'])
     assert args.out == os.path.join('out', 'paper')
-    assert 'default: out/paper' in build_parser()._subparsers._group_actions[0].choices[
-        'paper'].format_help()
+    with pytest.raises(SystemExit):
+        build_parser().parse_args(['paper', '--help'])
+    assert 'default: out/paper' in capsys.readouterr().out
 
 
 def test_a_yaml_syntax_error_is_one_line(tmp_path, capsys):

@@ -15,6 +15,7 @@ import oracles
 from uwarm_manip.description.arm_file import load_arm
 from uwarm_manip.model.compiled import compiled_model
 from uwarm_manip.model.evaluation import ELLIPSOIDS, MEDIA, evaluate
+from uwarm_manip.model.errors import StateError
 
 
 # A singular configuration's measure relative to a regular one's: the eigenvalues of J J^T resolve
@@ -387,17 +388,14 @@ def test_arm_model_input_and_sub_batches():
 
 def test_single_q_with_batched_qd_or_current_loses_no_sample():
     """A single q (n,) with N velocities or currents must not silently return only the first
-    sample: either all N come back, or it is a ValueError."""
+    sample: it is a StateError that says how to give q; q as (N, n) gives all N."""
     arm = _arm('paper_2link.yaml')
     batch_qd = np.array([[0.0, 0.0], [1.0, 1.0], [2.0, -1.0]])
     for kwargs in ({'qd': batch_qd}, {'qd': [0.5, 0.5], 'current': np.eye(3)}):
-        try:
-            result = evaluate(arm, [0.1, 0.2], **kwargs)
-        except ValueError:
-            continue
-        assert result.q.shape == (3, 2)
-        reference = evaluate(arm, np.tile([0.1, 0.2], (3, 1)), **kwargs)
-        np.testing.assert_array_equal(result.media['water'].bias, reference.media['water'].bias)
+        with pytest.raises(StateError, match=r'q is one sample but another input has 3 '
+                                             r'samples: give q as \(N, n\)'):
+            evaluate(arm, [0.1, 0.2], **kwargs)
+        assert evaluate(arm, np.tile([0.1, 0.2], (3, 1)), **kwargs).q.shape == (3, 2)
 
 
 # --------------------------------------------------------------------------- paper claims

@@ -12,9 +12,10 @@ With --window N (default 150, below the node's queue of 200) the
 sender keeps at most N JointStates ahead of what the node's diagnostics say it took, so none is
 lost in DDS and the counts must agree exactly; --window 0 sends open loop at --rate (a flood:
 what the queue cannot hold is lost before the node). Printed: messages sent and expected
-rejected per reason, against the node's own counts in its last diagnostics; crashes (the node still running, no traceback, exit code 0 at the end, tick
-errors 0); non-finite Float64 values received; the longest gap between two measures while
-valid input kept coming (max stall) and the measures per second.
+rejected per reason, against the node's own counts in its last diagnostics; crashes (the node
+still running, no traceback, exit code 0 at the end, tick errors 0); non-finite Float64 values
+received; the longest gap between two measures while valid input kept coming (max stall) and
+the measures per second.
 """
 import argparse
 import math
@@ -245,7 +246,7 @@ def main(argv=None):
           f'{sent["current"]} water currents ({rejected_current} hostile)')
     print(f'{"reason":18s} {"expected":>9s} {"node":>9s}')
     for reason in REJECT_REASONS:
-        print(f'{reason:18s} {expected[reason]:9d} {values.get(f"rejected/" + reason, "-"):>9s}')
+        print(f'{reason:18s} {expected[reason]:9d} {values.get("rejected/" + reason, "-"):>9s}')
     print(f'{"received":18s} {accepted:9d} {values.get("received", "-"):>9s}')
     print(f'{"rejected currents":18s} {rejected_current:9d} '
           f'{values.get("rejected_water_current", "-"):>9s}')

@@ -66,9 +66,10 @@ def read_everything(evaluation):
             getattr(result, term)
         for kind in ELLIPSOIDS:
             e = result.ellipsoid(kind)
-            e.measure, e.semi_axes, e.axes, e.center, e.saturated, e.torque_margin
-        c = result.capability
-        c.guaranteed_acceleration, c.volume, c.max_deceleration, c.generators
+            for name in ('measure', 'semi_axes', 'axes', 'center', 'saturated', 'torque_margin'):
+                getattr(e, name)
+        for name in ('guaranteed_acceleration', 'volume', 'max_deceleration', 'generators'):
+            getattr(result.capability, name)
 
 
 def pinocchio_chain(arm):

@@ -222,7 +222,8 @@ def main(argv=None):
           f'{os.getloadavg()[0]:.2f} at start' + (', markers every tick' if extra else '')
           + (f', tick thread pinned to CPU {NODE_CPU}, feeder and listener to CPU {LOAD_CPU}'
              if args.pin else ''))
-    columns = [('tick_wait', 'tick_wait', 's'), ('rate Hz', 'rate_hz', '.0f'), ('published/s', 'published_hz', '.1f'),
+    columns = [('tick_wait', 'tick_wait', 's'), ('rate Hz', 'rate_hz', '.0f'),
+               ('published/s', 'published_hz', '.1f'),
                ('markers/s', 'markers_hz', '.1f'),
                ('short', 'unpublished_ticks', 'd'), ('dropped', 'dropped_ticks', 'd'),
                ('lat p50 ms', 'node_p50_ms', '.3f'), ('lat p99 ms', 'node_p99_ms', '.3f'),

@@ -15,6 +15,8 @@ import csv
 
 import numpy as np
 
+from uwarm_manip.inputs.vehicle import quaternion_matrix
+
 FIT_WINDOW_S = 0.2
 ROTATION_WINDOW_S = 0.1
 IMU_FRAME = 'vehicle_frame'
@@ -29,13 +31,9 @@ def read_columns(path):
 
 
 def quaternion_matrices(x, y, z, w):
-    """(N, 3, 3) rotations of unit quaternions given component-wise (normalised first)."""
-    norm = np.sqrt(x * x + y * y + z * z + w * w)
-    x, y, z, w = x / norm, y / norm, z / norm, w / norm
-    return np.stack([np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
-                     np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
-                     np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1)],
-                    -2)
+    """(N, 3, 3) rotations of quaternions given component-wise (normalised first), as the
+    node turns an Imu orientation into one."""
+    return np.array([quaternion_matrix(*c) for c in zip(x, y, z, w)]).reshape(-1, 3, 3)
 
 
 def rotation_vector(rotation):

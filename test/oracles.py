@@ -486,7 +486,7 @@ def planar_2link_mass(q, mass, length=1.0, extra_inertia=0.0, inertia_factor=1.0
     `mass`, `length`; `extra_inertia` adds to each link's in-plane inertia about its COM
     (m r^2/4 for a solid cylinder); `inertia_factor` is m_hat/m (1.1 in water with 10 % added
     mass)."""
-    m, l, c2 = mass * inertia_factor, length, np.cos(q[1])
+    m, l, c2 = mass * inertia_factor, length, np.cos(q[1])  # noqa: E741 (the link length)
     e = extra_inertia * inertia_factor
     m11 = m * l * l / 3.0 + m * l * l / 3.0 + m * l * l + m * l * l * c2 + 2.0 * e
     m12 = m * l * l / 3.0 + 0.5 * m * l * l * c2 + e
@@ -499,14 +499,14 @@ def planar_2link_gravity(q, mass, displaced, length=1.0, g=9.81):
     holding torques 1/2 (m1 - V1) g l c1 + (m2 - V2) g (l c1 + 1/2 l c12), 1/2 (m2 - V2) g l c12.
     (The OCR'd eq. (33) carries mixed signs; these are the physical holding torques of docs/model.md
     section 3, G = -sum J_c^T m g + buoyancy, for gravity along -y.)"""
-    net, l = (mass - displaced) * g, length
+    net, l = (mass - displaced) * g, length  # noqa: E741
     c1, c12 = np.cos(q[0]), np.cos(q[0] + q[1])
     return np.array([0.5 * net * l * c1 + net * (l * c1 + 0.5 * l * c12), 0.5 * net * l * c12])
 
 
 def planar_2link_kinematics(q, qd, length=1.0):
     """Tip position (x, y), J (2x2) and Jdot qd (2,) of the planar 2-link arm."""
-    l = length
+    l = length  # noqa: E741
     s1, c1 = np.sin(q[0]), np.cos(q[0])
     s12, c12 = np.sin(q[0] + q[1]), np.cos(q[0] + q[1])
     w1, w12 = qd[0], qd[0] + qd[1]

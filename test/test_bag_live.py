@@ -227,7 +227,6 @@ def test_record_started_before_play_misses_no_message(tmp_path, listener):
     started must first discover the recorder, which can take seconds (`--subscribers N`).
     The topic that never appears: a one-line warning and exit 1."""
     from rosbags.highlevel import AnyReader
-    from sensor_msgs.msg import JointState
     target = tmp_path / 'rec.mcap'
     env = dict(os.environ, PYTHONPATH=ROOT + os.pathsep + os.environ.get('PYTHONPATH', ''))
     process = subprocess.Popen([sys.executable, '-m', 'uwarm_manip.apps.cli', 'record', '-o',

@@ -1,5 +1,5 @@
-"""Hostile arm, hydrodynamics and URDF files: each ends as one DescriptionError line naming the file,
-the key path and the problem, of bounded length, fast and with bounded memory — through
+"""Hostile arm, hydrodynamics and URDF files: each ends as one DescriptionError line naming the
+file, the key path and the problem, of bounded length, fast and with bounded memory — through
 `load_arm`, `load_hydrodynamics`, `read_urdf`, the command line (exit 2) and the node's route.
 
 Generated files live in tmp_path. Memory is measured with tracemalloc (Python allocations: the

@@ -19,7 +19,6 @@ import pytest
 import rclpy
 import yaml
 
-from uwarm_manip import DescriptionError
 from uwarm_manip.ros.errors import ParameterError
 from uwarm_manip.ros.arm_parameters import URDF_PARAMETERS
 from uwarm_manip.ros.node import ManipulabilityMonitor

@@ -219,7 +219,8 @@ def test_huge_inputs_give_finite_outputs_or_a_value_error(name, arm_name):
     value = np.zeros(width) if name not in kwargs else kwargs[name].copy()
     value[0] = HUGE
     kwargs[name] = value
-    with pytest.raises(ValueError, match=f"^{name} holds 1e\\+300, beyond the model's bound") as error:
+    with pytest.raises(ValueError,
+                       match=f"^{name} holds 1e\\+300, beyond the model's bound") as error:
         evaluate(arm, **kwargs)
     assert '\n' not in str(error.value)
     # at the bound itself every output is finite (max_deceleration's NaN means undefined)

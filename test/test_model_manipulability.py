@@ -294,7 +294,8 @@ def test_batch_equals_single_calls():
 def _assert_same_ellipsoids(batch_sample, single, semi_rtol=1e-9):
     for medium in MEDIA:
         for kind in ELLIPSOIDS:
-            ea, eb = batch_sample.media[medium].ellipsoid(kind), single.media[medium].ellipsoid(kind)
+            ea = batch_sample.media[medium].ellipsoid(kind)
+            eb = single.media[medium].ellipsoid(kind)
             scale = max(eb.semi_axes[0], 1e-300)
             np.testing.assert_allclose(ea.semi_axes, eb.semi_axes, rtol=semi_rtol,
                                        atol=1e-7 * scale)

@@ -20,7 +20,6 @@ from hypothesis import strategies as st
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64
 
 from bag_fixtures import PAPER_ARM, PAPER_BAGS, ROV_ARM
 from test_node import PREFIX, running_monitor, spin_for, spin_until, values_of

@@ -5,9 +5,7 @@ publishers whose QoS cannot match, and the arm from the robot_description topic
 Oracles: rclpy's own name resolution (what `ros2 topic list` shows for the node's topics and
 the graph's node names), the core `evaluate` for the published values, the arm of the same URDF
 loaded from its file."""
-import os
 
-import numpy as np
 import pytest
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
@@ -93,7 +91,8 @@ def answered(session, publisher, msg, name):
     """Resend `msg` until diagnostics of status `name` carry its stamp."""
     def seen():
         publisher.publish(msg)
-        return any(values_of(DiagnosticArray(status=[s])).get('stamp') == f'{msg.header.stamp.sec}.0'
+        stamp = f'{msg.header.stamp.sec}.0'
+        return any(values_of(DiagnosticArray(status=[s])).get('stamp') == stamp
                    for s in statuses(session, name))
     return seen
 
@@ -139,7 +138,8 @@ def test_two_monitors_in_left_and_right_share_no_topic():
                                 {'namespace': 'right', 'parameter_overrides': ARM}])
     try:
         left, right = session.monitors
-        left_topics, right_topics = set(left.publishing.publishers), set(right.publishing.publishers)
+        left_topics = set(left.publishing.publishers)
+        right_topics = set(right.publishing.publishers)
         assert left_topics & right_topics == {'/diagnostics'}
         assert '/left/manipulability_monitor/air/shifted/measure' in left_topics
         assert '/right/manipulability_monitor/air/shifted/measure' in right_topics

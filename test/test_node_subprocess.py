@@ -19,7 +19,7 @@ from test_node import Probe, spin_until, values_of
 from uwarm_manip.description.arm_file import load_arm
 from uwarm_manip.model.evaluation import evaluate
 from uwarm_manip.files.paths import package_file
-from uwarm_manip.ros.topics import DIAGNOSTICS_TOPIC, OutputConfig, output_topics
+from uwarm_manip.ros.topics import OutputConfig, output_topics
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 

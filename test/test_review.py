@@ -22,7 +22,7 @@ from uwarm_manip.bag.pipeline import CSV_FLOAT, stamp_text
 from uwarm_manip.bag.replay import replay
 from uwarm_manip.description.arm_file import load_arm
 from uwarm_manip.model.evaluation import MEDIA
-from uwarm_manip.model.outputs import FLAG, OPTIONAL, SCALARS
+from uwarm_manip.model.outputs import FLAG, SCALARS
 
 THRESHOLDS = (('water/capability/guaranteed_acceleration', 5.0), ('air/scaled/measure', 20.0))
 SPLIT = 128

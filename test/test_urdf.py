@@ -315,7 +315,8 @@ BAD_URDF = [
     ('two parents', edit('<child link="paper_2link_tip"/>', '<child link="link2"/>'),
      "link 'link2' is already the child of joint 'joint2' (URDF is a tree)"),
     ('loop', edit('<link name="paper_2link_tip"/>',
-                  '<link name="paper_2link_tip"/><link name="a"/><link name="b"/><joint name="ab" type="fixed"><parent link="a"/><child '
+                  '<link name="paper_2link_tip"/><link name="a"/><link name="b"/>'
+                  '<joint name="ab" type="fixed"><parent link="a"/><child '
                   'link="b"/></joint><joint name="ba" type="fixed"><parent link="b"/><child '
                   'link="a"/></joint>'), "the joints form a loop through link"),
     ('no name', edit('<link name="paper_2link_tip"/>', '<link/>'),

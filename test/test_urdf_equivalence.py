@@ -15,7 +15,8 @@ from uwarm_manip.model.evaluation import ELLIPSOIDS, MEDIA
 from uwarm_manip.description.urdf import load_urdf_arm, read_urdf
 
 # Random arms have random inertias and COMs: the plausibility warnings are expected here.
-pytestmark = pytest.mark.filterwarnings('ignore::uwarm_manip.description.load_warnings.DescriptionWarning')
+pytestmark = pytest.mark.filterwarnings(
+    'ignore::uwarm_manip.description.load_warnings.DescriptionWarning')
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 ARMS = ('paper_2link', 'rov_arm_6dof')

@@ -112,8 +112,9 @@ def test_bad_hydrodynamics_file(hydro, message):
 
 def test_box_collision_needs_a_cylinder_override():
     text = edit('<cylinder radius="0.1" length="1"/>', '<box size="0.2 0.2 1"/>')
-    with pytest.raises(DescriptionError, match=r"links.link1.cylinders: missing: /robot/link\[@name="
-                                           r"'link1'\]/collision\[1\] is a box, not a cylinder"):
+    with pytest.raises(DescriptionError,
+                       match=r"links.link1.cylinders: missing: /robot/link\[@name="
+                             r"'link1'\]/collision\[1\] is a box, not a cylinder"):
         build(text, HYDRO)
     override = [{'from': [0, 0, 0], 'to': [1, 0, 0], 'radius': 0.1, 'cd': 1.1}]
     boxed = build(text, changed(('links.link1.cd', None), ('links.link1.cylinders', override)))

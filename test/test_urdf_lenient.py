@@ -91,7 +91,8 @@ def test_a_warning_never_hides_an_error():
     text = edit('<link name="link1">', '<link name="link1"><foo/>')
     text = text.replace('<origin xyz="1 0 0"', '<origin xyz="1 nan 0"', 1)
     lines = []
-    with pytest.raises(DescriptionError, match=r"joint2'\]/origin/@xyz: '1 nan 0' must be 3 finite"):
+    with pytest.raises(DescriptionError,
+                       match=r"joint2'\]/origin/@xyz: '1 nan 0' must be 3 finite"):
         build(text, PAPER_HYDRO, warn=lines.append)
     assert len(lines) == 1 and 'foo: unknown element' in lines[0]
 

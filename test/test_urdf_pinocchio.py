@@ -11,7 +11,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from uwarm_manip import MediumEvaluation, evaluate
+from uwarm_manip import evaluate
 from uwarm_manip.description.hydro_file import hydrodynamics_from_dict, load_hydrodynamics
 from uwarm_manip.description.hydro_from_urdf import hydro_from_urdf
 from uwarm_manip.description.urdf import arm_from_urdf
@@ -175,7 +175,7 @@ def added_and_buoyancy(model, robot, hydro, arm):
 def test_water_minus_air_is_the_sum_over_pinocchio_frames(arms, name):
     path, robot, hydro, arm = arms[name]
     model = PinocchioArm(path, robot, arm)
-    for q, qd in zip(*states(arm, seed=1)):
+    for q in states(arm, seed=1)[0]:
         result = evaluate(arm, q, np.zeros(arm.dof))
         water, air = result.media['water'], result.media['air']
         model.update(model.q(q))

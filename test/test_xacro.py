@@ -140,7 +140,8 @@ def test_bad_options(workspace, tmp_path):
         parse_xacro_args(['length=2'])
     with pytest.raises(DescriptionError, match=r'--package-path .*nowhere: not a folder'):
         expand_xacro(workspace[1], package_paths=[str(tmp_path / 'nowhere')])
-    with pytest.raises(DescriptionError, match=r'xacro arguments and package paths go with a \.xacro'):
+    with pytest.raises(DescriptionError,
+                       match=r'xacro arguments and package paths go with a \.xacro'):
         read_urdf(PUBLISHED, xacro_args={'a': '1'})
 
 

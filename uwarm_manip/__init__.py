@@ -19,5 +19,6 @@ from .model.evaluation import (DRAG_MODELS, ELLIPSOIDS, MEDIA, Capability, Ellip
 
 __all__ = ['Arm', 'Cylinder', 'Joint', 'Link', 'ArmFileError', 'DescriptionError', 'UrdfError',
            'arm_from_dict', 'load_arm', 'load_urdf_arm',
-           'CompiledModel', 'compiled_model', 'ModelError', 'ModelBuildError', 'StateError', 'DRAG_MODELS', 'ELLIPSOIDS', 'MEDIA', 'Capability',
+           'CompiledModel', 'compiled_model', 'ModelError', 'ModelBuildError', 'StateError',
+           'DRAG_MODELS', 'ELLIPSOIDS', 'MEDIA', 'Capability',
            'Ellipsoid', 'Evaluation', 'MediumEvaluation', 'evaluate']

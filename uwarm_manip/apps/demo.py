@@ -71,7 +71,8 @@ def _real(out_dir, warn):
     change = 100.0 * (moving[key] / still[key] - 1.0)
     share = 100.0 * moving['water/vehicle_bias_fraction']
     print(f'  the vehicle\'s motion changes the guaranteed acceleration by '
-          f'{np.percentile(np.abs(change), 50):.2f} % (median; largest {np.abs(change).max():.1f} %)'
+          f'{np.percentile(np.abs(change), 50):.2f} % '
+          f'(median; largest {np.abs(change).max():.1f} %)'
           f' and takes {np.median(share):.2f} % of a joint torque limit (median; largest '
           f'{share.max():.1f} %)')
     print(f'  CSV  (one row per sample):   {stem}.csv')

@@ -83,7 +83,7 @@ def _joint_table(e):
     header = f'{"joint":<{width}s} {"q":>11s} {"qd":>11s}'
     columns = [e.q, e.qd]
     for medium in MEDIA:
-        for term, label in JOINT_TERMS:
+        for term, _ in JOINT_TERMS:
             header += f' {medium[0] + ":" + term:>11s}'
             columns.append(getattr(e.media[medium], term))
     columns = [_cleaned(c) for c in columns]

@@ -106,8 +106,8 @@ class _Recording:
             outputs = output_topics(config)
             diagnostics = [c for c in reader.connections if c.topic == '/diagnostics']
             if not diagnostics or all(c.msgcount == 0 for c in diagnostics):
-                raise BagContentError(f'{path}: no node output (no /diagnostics messages); topics in '
-                               f'the bag: {topic_listing(reader)}')
+                raise BagContentError(f'{path}: no node output (no /diagnostics messages); '
+                                      f'topics in the bag: {topic_listing(reader)}')
             wrong = [c for c in diagnostics if c.msgtype != DIAGNOSTICS_TYPE]
             if wrong:
                 raise BagContentError(f'{path}: topic /diagnostics has type {wrong[0].msgtype}, '

@@ -154,7 +154,7 @@ def node_messages(evaluation, chunk, products, offset=0):
 
 # ---------------------------------------------------------------- the stages
 
-_WORKER = {}
+_WORKER: dict[str, object] = {}
 PR_SET_PDEATHSIG = 1          # linux/prctl.h
 
 

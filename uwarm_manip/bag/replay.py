@@ -12,8 +12,10 @@ read.
 import os
 import sys
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 
+from ..description.arm import Arm
 from ..files.atomic import AtomicOutputs
 from ..inputs.joint_states import DEFAULT_LIMITS
 from ..ros.topics import OutputConfig, output_topics
@@ -24,7 +26,7 @@ from .plot import SeriesKeeper, write_plot
 from .progress import Progress
 from .samples import Sequencer
 from .source import DEFAULT_CHUNK, JointStateSource
-from .vehicle import VehicleStates, vehicle_source
+from .vehicle import VehicleStates, VehicleTopics, vehicle_source
 
 NODE_QOS_DEPTH = 10     # the node's publishers: reliable, volatile, keep last 10 (rclpy default)
 
@@ -57,9 +59,12 @@ def open_output_bag(outputs, path, config):
     return writer
 
 
-def replay(bag, arm, topic='/joint_states', out=None, csv=None, plot=None, every=1,
-           current=None, jobs=None, chunk_size=DEFAULT_CHUNK, config=None, quiet=False,
-           inputs=(), vehicle=None):
+def replay(bag: str | os.PathLike, arm: Arm, topic: str = '/joint_states',
+           out: str | None = None, csv: str | None = None, plot: str | None = None,
+           every: int = 1, current: Sequence[float] | None = None, jobs: int | None = None,
+           chunk_size: int = DEFAULT_CHUNK, config: OutputConfig | None = None,
+           quiet: bool = False, inputs: Sequence[str] = (),
+           vehicle: VehicleTopics | None = None) -> ReplaySummary:
     """Replay `bag` through the model for `arm` (an Arm); returns a ReplaySummary.
     `inputs`: further files read (the arm's), which no output may be. `vehicle` (a
     bag.vehicle.VehicleTopics): the bag's IMU / odometry topics give the arm base's gravity,

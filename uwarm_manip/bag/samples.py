@@ -152,7 +152,8 @@ def decode_messages(messages, joint_names, locked=()):
         if locked:
             carried.append(decode.locked_values(msg))
     return Decoded(np.array(stamps, dtype=np.int64), np.array(seconds, dtype=float),
-                   np.array(q, dtype=float).reshape(-1, n), np.array(qd, dtype=float).reshape(-1, n),
+                   np.array(q, dtype=float).reshape(-1, n),
+                   np.array(qd, dtype=float).reshape(-1, n),
                    np.array(given, dtype=bool),
                    np.array(carried, dtype=float).reshape(-1, len(locked)) if locked else None,
                    rejections, np.array(accepted, dtype=np.intp))
@@ -272,7 +273,8 @@ def history_free(decoded, max_speed=DEFAULT_LIMITS.joint_speed):
     `max_speed`, the Sequencer's limit: then the estimate is kept). So the estimator forgets its
     past at a message carrying velocities, or at rows k-1, k (k >= 2 within `decoded`) with
     t[k-2] != t[k-1] < t[k] and a plausible difference; the locked values once every locked
-    joint has been carried from there on. A sufficient test: False may only mean "read further back"."""
+    joint has been carried from there on. A sufficient test: False may only mean "read further
+    back"."""
     t = decoded.seconds
     forgets = decoded.qd_given.copy()
     if len(t) >= 3:

@@ -97,10 +97,12 @@ def topic_connections(reader, path, topic, msgtype=JOINT_STATE_TYPE):
     topics there are), has another message type, or holds no messages."""
     connections = [c for c in reader.connections if _same_topic(c.topic, topic)]
     if not connections:
-        raise BagContentError(f'{path}: no topic {topic}; topics in the bag: {topic_listing(reader)}')
+        raise BagContentError(f'{path}: no topic {topic}; topics in the bag: '
+                              f'{topic_listing(reader)}')
     wrong = sorted({c.msgtype for c in connections if c.msgtype != msgtype})
     if wrong:
-        raise BagContentError(f'{path}: topic {topic} has type {", ".join(wrong)}, expected {msgtype}')
+        raise BagContentError(f'{path}: topic {topic} has type {", ".join(wrong)}, '
+                              f'expected {msgtype}')
     if sum(c.msgcount for c in connections) == 0:
         raise BagContentError(f'{path}: topic {topic} holds no messages (empty bag)')
     return connections
@@ -254,7 +256,7 @@ class JointStateSource:
         return self.reader.is2
 
 
-_STORES = {}
+_STORES: dict[object, object] = {}
 def typestore(cdr=True):
     """rosbags' type store (built once per process) for ROS 2 Jazzy (CDR; also the message
     definitions written into output bags), or ROS 1 Noetic."""

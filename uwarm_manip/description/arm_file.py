@@ -3,10 +3,11 @@
 Every problem raises `ArmFileError` naming the file, the key path (e.g. `joints[1].link.mass`) and
 what is wrong (`file_reader`: one bounded line, hostile files refused). The schema is documented
 in the README ("Arm files"), the plausible range of every quantity and the size limits in
-`uwarm_manip.description.limits` (README "Limits of arm files"). Numbers may be written as plain numbers or as
-small expressions with `pi` (e.g. `-pi/2`).
+`uwarm_manip.description.limits` (README "Limits of arm files"). Numbers may be written as plain
+numbers or as small expressions with `pi` (e.g. `-pi/2`).
 """
 import math
+import os
 
 import numpy as np
 
@@ -21,7 +22,7 @@ from .spatial import rigid_body_inertia
 JOINT_PROPERTIES = ('armature', 'damping', 'friction')
 
 
-def load_arm(path):
+def load_arm(path: str | os.PathLike) -> Arm:
     """Load and validate a D-H arm file (see the README for the schema)."""
     return arm_from_dict(read_yaml(path), source=str(path))
 
@@ -78,7 +79,8 @@ def _cylinder_link(reader, spec, path, start, end):
         given = reader.number(spec['length'], f'{path}.length', 'length', positive=True)
         if abs(given - length) > 1e-9 * max(1.0, length):
             raise reader.error(f'{path}.length', f'is {given} but the D-H parameters put the '
-                                                 f'link frame {length:.9g} m from the previous joint')
+                                                 f'link frame {length:.9g} m from the previous '
+                                                 f'joint')
     if ('density' in spec) == ('specific_gravity' in spec):
         raise reader.error(path, 'give exactly one of density (kg/m^3) and specific_gravity')
     if 'density' in spec:
@@ -153,7 +155,7 @@ def read_header(reader, data):
                 source=reader.source)
 
 
-def arm_from_dict(data, source='<dict>'):
+def arm_from_dict(data: dict, source: str = '<dict>') -> Arm:
     """Build an `Arm` from a parsed D-H arm document."""
     reader = FileReader(source)
     reader.mapping(data, '', required=('arm', 'joints'), optional=('fluid',))

@@ -2,7 +2,8 @@
 
 Every problem raises `ArmFileError` naming the file, the key path (`joints[1].link.mass` in YAML,
 an XPath in URDF) and what is wrong, in one line of bounded length: values are quoted by `shown`,
-never rendered whole. Reading is guarded against hostile files (limits in `uwarm_manip.description.limits`):
+never rendered whole. Reading is guarded against hostile files (limits in
+`uwarm_manip.description.limits`):
 - `read_text` / `open_text`: regular files only (a FIFO would block), a size limit checked before
   reading (YAML_FILE or URDF_FILE), UTF-8 with the offending byte and line named;
 - `read_yaml`: libyaml's C parser where PyYAML has it; before the document is built, at most
@@ -23,7 +24,7 @@ from contextlib import contextmanager
 import numpy as np
 import yaml
 
-from .errors import ArmFileError
+from .errors import ArmFileError, DescriptionError
 from .limits import (EXPRESSION, EXPRESSION_DEPTH, NAME, QUANTITIES, SHOWN, YAML_FILE,
                      YAML_NESTING, YAML_SCALAR, YAML_VALUES)
 
@@ -70,7 +71,8 @@ def _key(key):
 class FileReader:
     """Typed, path-tracking access to a parsed YAML document; shared by every strict loader.
     Numbers are checked against the plausible range of their quantity (`limits.QUANTITIES`)."""
-    error_type = ArmFileError     # what `error` raises (UrdfError for the URDF reader)
+    # what `error` raises (UrdfError for the URDF reader)
+    error_type: type[DescriptionError] = ArmFileError
 
     def __init__(self, source):
         self.source = source

@@ -27,10 +27,11 @@ Validated as strictly as arm files (same `FileReader`, same `file: key.path: pro
         cd: 1.1               # drag coefficient of the link's <collision> cylinders
         cylinders: [{from, to, radius, cd}, ...]   # replaces the <collision> shapes ([] = none)
 
-This module only reads and checks the file; `uwarm_manip.description.urdf` combines it with the URDF links
-(which entries are required there, and that entries for links outside the chosen chain are
-allowed and unused, is in docs/urdf.md).
+This module only reads and checks the file; `uwarm_manip.description.urdf` combines it with the
+URDF links (which entries are required there, and that entries for links outside the chosen
+chain are allowed and unused, is in docs/urdf.md).
 """
+import os
 from dataclasses import dataclass, field
 from typing import Dict, Optional, Tuple
 
@@ -120,13 +121,15 @@ class Hydrodynamics:
                                cylinders, self.density)
 
 
-def load_hydrodynamics(path, default_name=None):
+def load_hydrodynamics(path: str | os.PathLike,
+                      default_name: str | None = None) -> Hydrodynamics:
     """Load and validate a hydrodynamics file; `default_name` (e.g. the URDF robot name) is the
     arm name when the file's `arm.name` is absent."""
     return hydrodynamics_from_dict(read_yaml(path), source=str(path), default_name=default_name)
 
 
-def hydrodynamics_from_dict(data, source='<dict>', default_name=None):
+def hydrodynamics_from_dict(data: dict, source: str = '<dict>',
+                            default_name: str | None = None) -> Hydrodynamics:
     """Validate a parsed hydrodynamics document (see the module docstring)."""
     reader = FileReader(source)
     reader.mapping(data, '', required=('links',), optional=TOP_LEVEL)

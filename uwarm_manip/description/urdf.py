@@ -14,7 +14,9 @@ frame).
 Units: SI (m, rad, kg, kg m^2, N m), frames as in the URDF (REP 103). docs/urdf.md says why the
 reader is our own and not urdf_parser_py or yourdfpy.
 """
+import os
 from collections import OrderedDict
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import replace
 
 import numpy as np
@@ -416,8 +418,11 @@ def _check_moves_inertia(robot, bodies, links):
                                           f'singular)')
 
 
-def load_urdf_arm(urdf_path, hydrodynamics_path, base_link=None, tip_link=None, warn=None,
-                  strict=False, xacro_args=None, package_paths=()):
+def load_urdf_arm(urdf_path: str | os.PathLike, hydrodynamics_path: str | os.PathLike,
+                  base_link: str | None = None, tip_link: str | None = None,
+                  warn: Callable[[str], None] | None = None, strict: bool = False,
+                  xacro_args: Mapping[str, str] | None = None,
+                  package_paths: Sequence[str] = ()) -> Arm:
     """The `Arm` of a URDF (or .xacro) file and a hydrodynamics file (see `arm_from_urdf`);
     `warn`, `strict`, `xacro_args` and `package_paths` as in `urdf_reader.read_urdf`."""
     robot = read_urdf(urdf_path, warn, strict, xacro_args, package_paths)

@@ -70,8 +70,10 @@ class CompiledModel:
         self.cylinder_end = np.array(ends, dtype=float).reshape(-1, 3)
         self.cylinder_radius = np.array(radii, dtype=float)
         self.cylinder_cd = np.array(cds, dtype=float)
-        for name in ('effort_limit', 'armature', 'damping', 'friction'):
-            setattr(self, name, np.array([getattr(j, name) for j in arm.joints], dtype=float))
+        self.effort_limit = np.array([j.effort_limit for j in arm.joints], dtype=float)
+        self.armature = np.array([j.armature for j in arm.joints], dtype=float)
+        self.damping = np.array([j.damping for j in arm.joints], dtype=float)
+        self.friction = np.array([j.friction for j in arm.joints], dtype=float)
         self.task_rows = np.array(task_rows(arm.task_space), dtype=int)
         self.gravity = np.array(arm.gravity, dtype=float)
         self.current = np.array(arm.current, dtype=float)
@@ -97,7 +99,7 @@ class CompiledModel:
                 value.setflags(write=False)
 
 
-_MODELS = {}          # id(arm) -> CompiledModel, while the arm lives
+_MODELS: dict[int, CompiledModel] = {}          # id(arm) -> CompiledModel, while the arm lives
 
 
 def compiled_model(arm: Arm) -> CompiledModel:

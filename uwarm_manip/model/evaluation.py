@@ -15,10 +15,14 @@ still-base values; 0 for a still base) and vehicle_bias_fraction () its largest 
 joint's torque limit; the ellipsoids inertia_only, scaled, shifted (task coordinates, m/s^2) and the
 capability zonotope (docs/model.md).
 """
+from __future__ import annotations
+
 import math
 import os
+from collections.abc import Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..description.arm import Arm
 from .compiled import CompiledModel, compiled_model
@@ -140,7 +144,7 @@ class Evaluation:
         self._views = model.views
         values.setflags(write=False)
         self.values = values
-        self._media = None
+        self._media: dict[str, MediumEvaluation] | None = None
 
     @classmethod
     def _like(cls, other, values):
@@ -152,18 +156,20 @@ class Evaluation:
         return record
 
     @property
-    def media(self):
+    def media(self) -> dict[str, MediumEvaluation]:
         """{'water': MediumEvaluation, 'air': MediumEvaluation}."""
-        if self._media is None:
-            self._media = {medium: MediumEvaluation(self, f'{medium}/') for medium in MEDIA}
-        return self._media
+        media = self._media
+        if media is None:
+            media = self._media = {medium: MediumEvaluation(self, f'{medium}/')
+                                   for medium in MEDIA}
+        return media
 
     @property
-    def n_samples(self):
+    def n_samples(self) -> int | None:
         """Number of samples of a batch Evaluation (None for a single sample)."""
         return None if self.values.ndim == 1 else self.values.shape[0]
 
-    def view(self, name):
+    def view(self, name: str) -> np.ndarray:
         """The read-only view of buffer field `name` (a key of `fields`), e.g. 'water/M'."""
         where, shape = self._views[name]
         values = self.values
@@ -173,12 +179,12 @@ class Evaluation:
         part = values[:, where]
         return part.reshape((len(values),) + shape) if len(shape) > 1 else part
 
-    def sample(self, index):
+    def sample(self, index: int | slice) -> Evaluation:
         """The single-sample Evaluation at `index` of a batch (or a sub-batch for a slice)."""
         return Evaluation._like(self, self.values[index])
 
     @staticmethod
-    def concatenate(records):
+    def concatenate(records: Sequence[Evaluation]) -> Evaluation:
         """One batch Evaluation of several batch Evaluations of the same arm, in order."""
         return Evaluation._like(records[0], np.concatenate([r.values for r in records]))
 
@@ -193,8 +199,10 @@ def default_threads(samples):
     return max(1, min(cores or 1, samples // SAMPLES_PER_THREAD))
 
 
-def evaluate(arm, q, qd, current=None, gravity=None, base_twist=None, base_accel=None,
-             drag='exact', threads=None) -> Evaluation:
+def evaluate(arm: Arm | CompiledModel, q: ArrayLike, qd: ArrayLike,
+             current: ArrayLike | None = None, gravity: ArrayLike | None = None,
+             base_twist: ArrayLike | None = None, base_accel: ArrayLike | None = None,
+             drag: str = 'exact', threads: int | None = None) -> Evaluation:
     """Evaluate the underwater and in-air model at joint positions `q` and velocities `qd`.
 
     arm: an `Arm` (its compiled model is built once and cached) or a `CompiledModel`. q, qd:
@@ -214,7 +222,7 @@ def evaluate(arm, q, qd, current=None, gravity=None, base_twist=None, base_accel
     if drag not in DRAG_MODELS:
         raise StateError(f'drag must be one of {DRAG_MODELS}, got {drag!r}')
     if threads is None:
-        threads = default_threads(len(q)) if np.ndim(q) == 2 else 1
+        threads = default_threads(np.shape(q)[0]) if np.ndim(q) == 2 else 1
     try:
         values = model.core.evaluate(q, qd, current, gravity, base_twist, base_accel,
                                      DRAG_MODELS.index(drag), int(threads))

@@ -94,7 +94,7 @@ def scalar_columns(evaluation, scalars=SCALARS):
     return {s.key: values[..., k] for k, s in enumerate(scalars)}
 
 
-_OFFSETS = {}
+_OFFSETS: dict[tuple, np.ndarray] = {}
 
 
 def offsets(fields, scalars=SCALARS):

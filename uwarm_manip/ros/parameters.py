@@ -184,7 +184,8 @@ def _marker_lifetime(values):
     markers go out every tick), at least the stale timeout."""
     rate = _number('marker_rate_hz', values['marker_rate_hz']) or _number('rate_hz',
                                                                           values['rate_hz'])
-    return max(MARKER_LIFETIME_PERIODS / rate, _number('stale_timeout_s', values['stale_timeout_s']))
+    return max(MARKER_LIFETIME_PERIODS / rate,
+               _number('stale_timeout_s', values['stale_timeout_s']))
 
 
 def settings_from(values, arm, node_name=NODE_NAME, namespace=''):

@@ -89,7 +89,8 @@ class OutputConfig:
         for name in ('warn_guaranteed_acceleration', 'error_guaranteed_acceleration'):
             value = getattr(self, name)
             if np.isnan(value) or value == np.inf:
-                raise ParameterError(f'{name}: must be a number of m/s^2 or -inf (off), got {value}')
+                raise ParameterError(f'{name}: must be a number of m/s^2 or -inf (off), '
+                                     f'got {value}')
         if self.error_guaranteed_acceleration > self.warn_guaranteed_acceleration:
             raise ParameterError(f'error_guaranteed_acceleration '
                              f'({self.error_guaranteed_acceleration}) must not exceed '

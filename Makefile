@@ -53,6 +53,8 @@ bags: $(STAMP)
 
 paper: $(STAMP)
 	$(VENV)/bin/uwarm-manip paper --out docs/figures
+	$(VENV)/bin/uwarm-manip demo --real --out out/real
+	cp out/real/alpha5_hinsdale2023_traj003-1.png out/real/alpha5_hinsdale2023_traj003-1_vehicle.png docs/figures/
 
 clean:
 	rm -rf out build *.egg-info .pytest_cache

@@ -25,3 +25,13 @@
     max_joint_position: 1000.0     # rad | m: beyond +-this a JointState is rejected (implausible)
     max_joint_speed: 100.0         # rad/s | m/s: the same for velocities, given or by differencing
     max_water_current: 20.0        # m/s per component: a current beyond it is refused
+    # The vehicle's motion (docs/node.md, "A moving vehicle"); topics "" = not used (a still base)
+    imu_topic: ""                  # sensor_msgs/Imu: attitude, angular velocity, specific force
+    odometry_topic: ""             # nav_msgs/Odometry: twist in child_frame_id (REP 105)
+    imu_qos_reliability: best_effort       # takes reliable and best-effort publishers; or reliable
+    odometry_qos_reliability: best_effort
+    imu_timeout_s: 0.5             # s (by stamp): an older IMU sample is stale -> WARN, fallback
+    odometry_timeout_s: 0.5        # s (by stamp): the same for the odometry
+    imu_mount: []                  # [x, y, z, roll, pitch, yaw] of the arm base in the IMU frame
+    odometry_mount: []             # m, rad; [] = the URDF frame named by the message's frame_id
+    vehicle_cutoff_hz: 1.0         # Hz, low-pass of the vehicle accelerations (0 = none)

@@ -7,7 +7,7 @@ goes on them are named in `uwarm_manip.ros.topics`.
 """
 import json
 from dataclasses import dataclass, field
-from typing import Mapping
+from typing import Mapping, Tuple
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -39,7 +39,11 @@ class MonitorStatus:
     one's error; waiting_for: what the node waits for before it can evaluate ('' when it has
     its arm); ignored: JointStates received while it had no arm; incompatible_qos: publishers
     whose QoS a subscription of the node cannot match; last_incompatible_qos: '<topic>:
-    <policy>' of the last of them."""
+    <policy>' of the last of them. The vehicle: vehicle_inputs the inputs configured ('imu',
+    'odometry'), of them vehicle_missing those never received and vehicle_stale those whose
+    last sample is older than its timeout at the evaluated stamp, vehicle_still: none usable
+    (a still base with the arm file's gravity); rejected_vehicle: input -> messages refused,
+    last_vehicle_rejection the last reason."""
     received: int = 0
     rejected: Mapping[str, int] = field(default_factory=dict)
     last_rejection: str = ''
@@ -53,10 +57,32 @@ class MonitorStatus:
     ignored: int = 0
     incompatible_qos: int = 0
     last_incompatible_qos: str = ''
+    vehicle_inputs: Tuple[str, ...] = ()
+    vehicle_missing: Tuple[str, ...] = ()
+    vehicle_stale: Tuple[str, ...] = ()
+    vehicle_still: bool = False
+    rejected_vehicle: Mapping[str, int] = field(default_factory=dict)
+    last_vehicle_rejection: str = ''
 
     @property
     def rejected_total(self):
         return int(sum(self.rejected.values()))
+
+    def vehicle_problem(self):
+        """'' when every configured vehicle input is in use, else a sentence naming the
+        missing or stale ones and the fallback in force."""
+        if not (self.vehicle_missing or self.vehicle_stale):
+            return ''
+        parts = [f'{kind} {"missing" if kind in self.vehicle_missing else "stale"}'
+                 for kind in self.vehicle_inputs
+                 if kind in self.vehicle_missing or kind in self.vehicle_stale]
+        if self.vehicle_still:
+            fallback = "a still base with the arm file's gravity"
+        elif 'imu' in self.vehicle_missing + self.vehicle_stale:
+            fallback = 'the odometry alone'
+        else:
+            fallback = 'the IMU alone (vehicle velocity 0)'
+        return f'vehicle input {", ".join(parts)}: using {fallback}'
 
 
 # ---------------------------------------------------------------- diagnostics
@@ -83,6 +109,14 @@ def _status_values(status):
                ('tick_errors', status.tick_errors), ('last_tick_error', status.last_tick_error),
                ('incompatible_qos', status.incompatible_qos),
                ('last_incompatible_qos', status.last_incompatible_qos)]
+    if status.vehicle_inputs:
+        values += [('vehicle_inputs', ','.join(status.vehicle_inputs)),
+                   ('vehicle_missing', ','.join(status.vehicle_missing)),
+                   ('vehicle_stale', ','.join(status.vehicle_stale)),
+                   ('vehicle_still', status.vehicle_still)]
+        values += [(f'rejected_{kind}', status.rejected_vehicle.get(kind, 0))
+                   for kind in status.vehicle_inputs]
+        values.append(('last_vehicle_rejection', status.last_vehicle_rejection))
     return values
 
 
@@ -99,7 +133,8 @@ def _evaluation_values(evaluation):
     behind them (bias, semi-axes, centres, torque margins)."""
     e = evaluation
     values = [('joint_names', ','.join(e.joint_names)), ('q', e.q), ('qd', e.qd),
-              ('water_current', e.current), ('ee_position', e.ee_position)]
+              ('water_current', e.current), ('gravity', e.gravity), ('base_twist', e.base_twist),
+              ('base_accel', e.base_accel), ('ee_position', e.ee_position)]
     values += [(s.key, _scalar_text(s, v)) for s, v in zip(SCALARS, scalar_values(e))]
     for medium in MEDIA:
         result = e.media[medium]
@@ -136,6 +171,18 @@ def diagnostic_level(evaluation, config):
             return DiagnosticStatus.WARN, f'{label} {value:.4g} below warn_{name} {warn:.4g}'
     return DiagnosticStatus.OK, (f'scaled water measure {measure:.4g}, guaranteed water '
                                  f'acceleration {guaranteed:.4g} m/s^2')
+
+
+def vehicle_level(level, text, status):
+    """(level, message) of `diagnostic_level` with the vehicle inputs' problem (`status`, a
+    MonitorStatus): at least WARN when a configured vehicle input is missing or stale, the
+    message naming it."""
+    problem = status.vehicle_problem()
+    if not problem:
+        return level, text
+    if level == DiagnosticStatus.OK:
+        return DiagnosticStatus.WARN, problem
+    return level, f'{text}; {problem}'
 
 
 def _diagnostics(stamp, config, level, message, values):
@@ -307,7 +354,7 @@ def build_messages(evaluation, stamp, config, status, markers=True):
     diagnostics (`status`: MonitorStatus) and, with `markers`, the MarkerArray; `stamp`
     (builtin_interfaces/Time) is the JointState stamp."""
     _check_sample(evaluation, config)
-    level, text = diagnostic_level(evaluation, config)
+    level, text = vehicle_level(*diagnostic_level(evaluation, config), status)
     out = measure_messages(evaluation, config)
     out.append(diagnostics_message(evaluation, stamp, config, status, level, text))
     if markers:

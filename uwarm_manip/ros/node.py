@@ -26,7 +26,8 @@ from rclpy.clock_type import ClockType
 from rclpy.node import Node
 from rclpy.qos import (DurabilityPolicy, QoSProfile, ReliabilityPolicy,
                        qos_policy_name_from_kind)
-from sensor_msgs.msg import JointState
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import String
 
 from ..description.errors import DescriptionError
@@ -35,7 +36,7 @@ from .arm_parameters import DESCRIPTION_TOPIC, declared_parameters, load_arm_fro
 from .command_line import check_arguments, usage
 from .errors import ParameterError, RosArgumentError
 from .messages import (diagnostic_level, diagnostics_message, failure_messages,
-                       marker_message, measure_messages, stale_messages)
+                       marker_message, measure_messages, stale_messages, vehicle_level)
 from .parameters import PARAMETERS, default_value, descriptor, settings_from
 from .publishing import Publishing
 from .state import MonitorState
@@ -45,6 +46,8 @@ from .topics import NODE_NAME
 WARN_THROTTLE_S = 5.0         # rejected-input warnings at most this often, s
 LATENCY_HISTORY = 200_000     # latencies kept for the shutdown statistics
 INPUT_DEPTH = 200             # joint_states queue (KEEP_LAST): 0.2 s of 1 kHz input
+VEHICLE_DEPTH = 100           # imu / odometry queues: 0.5 s of a 200 Hz IMU
+VEHICLE_TYPES = {'imu': Imu, 'odometry': Odometry}
 # robot_state_publisher's robot_description: reliable, transient local, keep last 1
 DESCRIPTION_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -87,6 +90,7 @@ class ManipulabilityMonitor(Node):
                               on_incompatible_qos=self._incompatible_qos('joint_states'))
         self.create_subscription(Vector3Stamped, 'water_current', self._take_current, 10,
                                  event_callbacks=self._event_callbacks('water_current'))
+        self._subscribe_vehicle(self.settings.vehicle)
         if self._route.from_topic:
             topic = self.resolve_topic_name(DESCRIPTION_TOPIC)
             self.state.waiting_for = f'robot_description on topic {topic}'
@@ -134,6 +138,23 @@ class ManipulabilityMonitor(Node):
 
     def _take_current(self, msg):
         self.state.take_current(msg)
+
+    def _subscribe_vehicle(self, vehicle):
+        """Subscriptions to the configured vehicle topics (served by the executor; the lock
+        keeps a message from landing in the middle of a tick)."""
+        for kind in vehicle.used:
+            reliability = (ReliabilityPolicy.BEST_EFFORT
+                           if getattr(vehicle, f'{kind}_reliability') == 'best_effort'
+                           else ReliabilityPolicy.RELIABLE)
+            topic = vehicle.topic(kind)
+            self.create_subscription(VEHICLE_TYPES[kind], topic,
+                                     lambda msg, kind=kind: self._take_vehicle(kind, msg),
+                                     QoSProfile(depth=VEHICLE_DEPTH, reliability=reliability),
+                                     event_callbacks=self._event_callbacks(topic))
+
+    def _take_vehicle(self, kind, msg):
+        with self._lock:
+            self.state.take_vehicle(kind, msg)
 
     def _incompatible_qos(self, topic):
         """The incompatible-QoS callback of subscription `topic`: counted in the diagnostics,
@@ -200,6 +221,7 @@ class ManipulabilityMonitor(Node):
         """Make `settings` current: publishers for its topics, the tick at its rate."""
         self.settings = settings
         self.state.limits = settings.limits
+        self.state.set_vehicle(settings.vehicle)
         self.publishing.apply(settings)
         if self._loop is not None:
             self._loop.set_rate(settings.rate_hz)
@@ -269,15 +291,20 @@ class ManipulabilityMonitor(Node):
         if not state.take():
             return
         evaluation = evaluate(state.arm, sample.q, sample.qd,
-                              current=state.water_current(settings.water_current))
+                              current=state.water_current(settings.water_current),
+                              **state.vehicle_at(sample.stamp))
         level, text = diagnostic_level(evaluation, config)
         publishing.publish(measure_messages(evaluation, config))
         slot = self.published_ticks % LATENCY_HISTORY
         self._latencies[slot, 0] = (time.time_ns() - sample.received_ns) * 1e-9
         # rate-limited, built after the measures went out
+        status = state.status(clock_now) if settings.vehicle.used else None
+        if status is not None:
+            level, text = vehicle_level(level, text, status)
         if publishing.diagnostics_due(now, level):
             publishing.publish([diagnostics_message(evaluation, sample.stamp, config,
-                                                    state.status(clock_now), level, text)])
+                                                    status or state.status(clock_now), level,
+                                                    text)])
         if publishing.markers_due(now):
             publishing.publish([marker_message(evaluation, sample.stamp, config)])
         self._latencies[slot, 1] = (time.time_ns() - sample.received_ns) * 1e-9

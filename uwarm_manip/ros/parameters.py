@@ -13,6 +13,7 @@ import numpy as np
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 
 from ..inputs.joint_states import DEFAULT_LIMITS, InputLimits
+from ..inputs.vehicle import DEFAULT_CUTOFF_HZ, DEFAULT_TIMEOUT_S, Mount
 from ..model._core import INPUT_BOUNDS
 from ..model.evaluation import ELLIPSOIDS, MEDIA
 from .topics import NODE_NAME, OutputConfig
@@ -75,7 +76,38 @@ PARAMETERS = {
     'max_water_current': (DEFAULT_LIMITS.water_current, 'a water current (topic or parameter) '
                           'with a component beyond +-this (m/s) is refused',
                           (0.0, INPUT_BOUNDS['current']), False),
+    # The vehicle's motion (docs/node.md, "A moving vehicle"): topics and QoS are fixed at
+    # start-up (as joint_states_reliability is); mounts, timeouts and the cutoff may change.
+    'imu_topic': ('', 'sensor_msgs/Imu topic of the vehicle (attitude -> gravity in the arm '
+                  'base, angular velocity, specific force -> acceleration); empty = not used',
+                  None, True),
+    'odometry_topic': ('', 'nav_msgs/Odometry topic of the vehicle (twist in child_frame_id, '
+                       'REP 105; attitude when there is no IMU); empty = not used', None, True),
+    'imu_qos_reliability': ('best_effort', 'QoS reliability of the imu subscription: '
+                            'best_effort (matches both kinds of publishers) or reliable', None,
+                            True),
+    'odometry_qos_reliability': ('best_effort', 'QoS reliability of the odometry subscription: '
+                                 'best_effort (matches both kinds of publishers) or reliable',
+                                 None, True),
+    'imu_timeout_s': (DEFAULT_TIMEOUT_S, 'an IMU sample older than this (s, by stamp, at the '
+                      'JointState stamp) is stale: diagnostics WARN, the odometry alone or a '
+                      'still base', (1e-3, 3600.0), False),
+    'odometry_timeout_s': (DEFAULT_TIMEOUT_S, 'an odometry sample older than this (s, by stamp) '
+                           'is stale: diagnostics WARN, the IMU alone or a still base',
+                           (1e-3, 3600.0), False),
+    'imu_mount': ([], 'pose of the arm base in the IMU frame [x, y, z, roll, pitch, yaw] (m, '
+                  'rad, URDF rpy); [] = the URDF frame named by the message frame_id', None,
+                  False),
+    'odometry_mount': ([], 'pose of the arm base in the odometry child frame [x, y, z, roll, '
+                       'pitch, yaw] (m, rad); [] = the URDF frame named by child_frame_id',
+                       None, False),
+    'vehicle_cutoff_hz': (DEFAULT_CUTOFF_HZ, 'low-pass cutoff of the vehicle accelerations '
+                          '(first order, Hz; 0 = no filter)', (0.0, 1000.0), False),
 }
+VEHICLE_KINDS = ('imu', 'odometry')
+# parameters typed by their value (YAML integers, an empty list), validated here
+DYNAMIC = ('water_current', 'warn_guaranteed_acceleration', 'error_guaranteed_acceleration',
+           'imu_mount', 'odometry_mount')
 
 
 def descriptor(name):
@@ -88,7 +120,7 @@ def descriptor(name):
         desc.floating_point_range = [FloatingPointRange(from_value=float(limits[0]),
                                                         to_value=float(limits[1]), step=0.0)]
         desc.dynamic_typing = True
-    if name in ('water_current', 'warn_guaranteed_acceleration', 'error_guaranteed_acceleration'):
+    if name in DYNAMIC:
         desc.dynamic_typing = True
     return desc
 
@@ -103,12 +135,41 @@ def default_value(name, current):
 
 
 @dataclass(frozen=True)
+class VehicleSettings:
+    """The vehicle inputs: topics ('' = not used), their QoS reliability (RELIABILITIES),
+    staleness limits (s, per input: (('imu', s), ('odometry', s))), mounts ((x, y, z, roll,
+    pitch, yaw) of the base in each sensor frame, m and rad; None = from the description by
+    frame_id; `mount(kind)` is its inputs.vehicle.Mount) and the accelerations' low-pass cutoff
+    (Hz). Settings compare equal when the values are."""
+    imu_topic: str = ''
+    odometry_topic: str = ''
+    imu_reliability: str = 'best_effort'
+    odometry_reliability: str = 'best_effort'
+    timeout_s: tuple = (('imu', DEFAULT_TIMEOUT_S), ('odometry', DEFAULT_TIMEOUT_S))
+    imu_mount: object = None
+    odometry_mount: object = None
+    cutoff_hz: float = DEFAULT_CUTOFF_HZ
+
+    def topic(self, kind):
+        return getattr(self, f'{kind}_topic')
+
+    def mount(self, kind):
+        pose = getattr(self, f'{kind}_mount')
+        return None if pose is None else Mount.from_xyz_rpy(pose[:3], pose[3:])
+
+    @property
+    def used(self):
+        """The inputs configured ('imu', 'odometry'), in that order."""
+        return tuple(kind for kind in VEHICLE_KINDS if self.topic(kind))
+
+
+@dataclass(frozen=True)
 class MonitorSettings:
     """Validated node settings: rate_hz, marker_rate_hz and diagnostics_rate_hz (0 = every
     tick), tick_wait (tick_loop.WAITS), cpu (the tick thread's CPU, None = any),
     reliability of the joint_states subscription (RELIABILITIES), stale_timeout_s (s),
     water_current (3,) m/s base frame, limits (InputLimits: plausibility of the inputs),
-    output (what and how to publish)."""
+    output (what and how to publish), vehicle (VehicleSettings)."""
     rate_hz: float
     tick_wait: str
     cpu: object
@@ -119,6 +180,7 @@ class MonitorSettings:
     water_current: np.ndarray
     limits: InputLimits
     output: OutputConfig
+    vehicle: VehicleSettings = VehicleSettings()
 
 
 def _number(name, value):
@@ -173,6 +235,44 @@ def _vector3(name, value):
     return vector
 
 
+def _topic(name, value):
+    if not isinstance(value, str) or any(c.isspace() for c in value):
+        raise ParameterError(f'{name}: must be a topic name (or empty: not used), got {value!r}')
+    return value
+
+
+def _mount(name, value):
+    """(x, y, z, roll, pitch, yaw) floats (m, rad) of a mount parameter, or None for [] (rcl
+    reads a params file's `[]` as a parameter without a value: None)."""
+    if value is None:
+        return None
+    if isinstance(value, (str, bytes)) or not hasattr(value, '__len__'):
+        raise ParameterError(f'{name}: must be [] or 6 numbers [x, y, z, roll, pitch, yaw] '
+                             f'(m, rad), got {value!r}')
+    if len(value) == 0:
+        return None
+    numbers = [v for v in value if isinstance(v, (int, float)) and not isinstance(v, bool)]
+    if len(value) != 6 or len(numbers) != 6 or not all(math.isfinite(v) for v in numbers):
+        raise ParameterError(f'{name}: must be [] or 6 finite numbers [x, y, z, roll, pitch, '
+                             f'yaw] (m, rad), got {list(value)!r}')
+    return tuple(float(v) for v in numbers)
+
+
+def _vehicle(values):
+    kinds = VEHICLE_KINDS
+    return VehicleSettings(
+        imu_topic=_topic('imu_topic', values['imu_topic']),
+        odometry_topic=_topic('odometry_topic', values['odometry_topic']),
+        imu_reliability=_choice('imu_qos_reliability', values['imu_qos_reliability'],
+                                RELIABILITIES),
+        odometry_reliability=_choice('odometry_qos_reliability',
+                                     values['odometry_qos_reliability'], RELIABILITIES),
+        timeout_s=tuple((k, _number(f'{k}_timeout_s', values[f'{k}_timeout_s'])) for k in kinds),
+        imu_mount=_mount('imu_mount', values['imu_mount']),
+        odometry_mount=_mount('odometry_mount', values['odometry_mount']),
+        cutoff_hz=_number('vehicle_cutoff_hz', values['vehicle_cutoff_hz']))
+
+
 def _limits(values):
     return InputLimits(joint_position=_number('max_joint_position', values['max_joint_position']),
                        joint_speed=_number('max_joint_speed', values['max_joint_speed']),
@@ -225,4 +325,5 @@ def settings_from(values, arm, node_name=NODE_NAME, namespace=''):
                            diagnostics_rate_hz=_number('diagnostics_rate_hz',
                                                        values['diagnostics_rate_hz']),
                            stale_timeout_s=output.stale_timeout_s,
-                           water_current=water_current, limits=limits, output=output)
+                           water_current=water_current, limits=limits, output=output,
+                           vehicle=_vehicle(values))

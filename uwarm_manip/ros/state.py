@@ -5,10 +5,16 @@ joints matched by their JointState names, values within the input limits (`Input
 the parameters), a finite-difference velocity where a message has none, the arm folded again
 when a locked joint's value changes; rejected messages are counted per reason. The water
 current comes from the `water_current` topic when one arrived (else the parameter). Ticks that
-failed are counted with their last error. Times: `received_s` on the clock staleness is judged
+failed are counted with their last error. The vehicle's IMU and odometry messages (when their
+topics are configured) are read as the bag tools read them (`inputs.vehicle`), wait in stamp
+order until a JointState stamped at or after them is evaluated, and feed a `VehicleTimeline`:
+each evaluated JointState gets the vehicle's state at its own stamp, never a later sample's
+(`vehicle_at`). Refused vehicle messages (non-finite fields, a zero quaternion, a frame with no
+known mount) are counted per input. Times: `received_s` on the clock staleness is judged
 by (`clock`, the node's: time.monotonic(), or ROS time while the node follows /clock),
 `received_ns` on the system clock (latency), stamps as the messages carry them.
 """
+import heapq
 import time
 from dataclasses import dataclass
 
@@ -16,8 +22,17 @@ import numpy as np
 
 from ..inputs.joint_states import (DEFAULT_LIMITS, REJECT_REASONS,
                                    JointStateError, LockedJointReader, VelocityEstimator,
-                                   joint_state_to_sample, shorten)
+                                   joint_state_to_sample, shorten, time_to_seconds)
+from ..inputs.vehicle import (Mounts, OdometrySample, VehicleMotion, VehicleTimeline,
+                              imu_sample, odometry_sample)
 from .messages import MonitorStatus
+from .parameters import VEHICLE_KINDS, VehicleSettings
+
+# Vehicle messages waiting for a JointState stamped at or after them: beyond this many (no
+# JointState for ~10 s of a 200 Hz IMU, or its clock far behind the vehicle's) the oldest is
+# dropped and counted as refused, so that memory stays bounded.
+MAX_PENDING_VEHICLE = 2000
+READERS = {'imu': imu_sample, 'odometry': odometry_sample}
 
 
 @dataclass
@@ -49,6 +64,10 @@ class MonitorState:
         self.ignored = 0
         self.incompatible_qos = {}          # topic -> publishers that offered incompatible QoS
         self.last_incompatible_qos = ''
+        self.vehicle_settings = VehicleSettings()
+        self.vehicle_received = {kind: 0 for kind in VEHICLE_KINDS}
+        self.vehicle_refused = {kind: 0 for kind in VEHICLE_KINDS}
+        self.last_vehicle_rejection = ''
         self.set_arm(arm)
         self.current_from_topic = None     # m/s, base frame; overrides the parameter
         self.received = 0
@@ -61,11 +80,12 @@ class MonitorState:
         self._started = clock()
 
     def set_arm(self, arm):
-        """Evaluate `arm` from now on (a new robot_description): the velocity estimate and the
-        latest sample start again; the counts go on."""
+        """Evaluate `arm` from now on (a new robot_description): the velocity estimate, the
+        vehicle's motion and the latest sample start again; the counts go on."""
         self.arm = arm
         self.latest = None
         self.dirty = True
+        self._make_timeline()
         if arm is None:
             return
         self.waiting_for = ''
@@ -121,6 +141,89 @@ class MonitorState:
         self.current_from_topic = vector
         self.dirty = True
 
+    # ------------------------------------------------------------ the vehicle
+
+    def set_vehicle(self, settings):
+        """Use `settings` (a VehicleSettings) for the vehicle inputs: when they changed, the
+        vehicle's motion is estimated afresh (filters and held samples start again)."""
+        if settings != self.vehicle_settings:
+            self.vehicle_settings = settings
+            self._make_timeline()
+
+    def _make_timeline(self):
+        settings = self.vehicle_settings
+        self._pending = []                  # heap of (stamp s, arrival order, sample)
+        self.vehicle_state = None           # the VehicleState of the last evaluated sample
+        self._order = 0
+        self._timeline_rejected = 0
+        if self.arm is None or not settings.used:
+            self._timeline = None
+            return
+        motion = VehicleMotion(self.arm.gravity, cutoff_hz=settings.cutoff_hz,
+                               timeout_s=dict(settings.timeout_s), expect=settings.used)
+        self._timeline = VehicleTimeline(motion, Mounts(self.arm, settings.mount('imu'),
+                                                        settings.mount('odometry')))
+
+    def take_vehicle(self, kind, msg):
+        """One sensor_msgs/Imu (`kind` 'imu') or nav_msgs/Odometry ('odometry') message."""
+        if self._timeline is None:
+            return
+        try:
+            sample = READERS[kind](msg)
+        except ValueError as exc:
+            self._refuse_vehicle(kind, str(exc))
+            return
+        self.vehicle_received[kind] += 1
+        heapq.heappush(self._pending, (time_to_seconds(msg.header.stamp), self._order, sample))
+        self._order += 1
+        if len(self._pending) > MAX_PENDING_VEHICLE:
+            stamp, _, old = heapq.heappop(self._pending)
+            self._refuse_vehicle(_kind_of(old), f'stamped {stamp:.9f} s: no JointState stamped '
+                                 f'at or after it in {MAX_PENDING_VEHICLE} vehicle messages '
+                                 f'(are the clocks apart?)')
+
+    def _refuse_vehicle(self, kind, problem):
+        self.vehicle_refused[kind] += 1
+        self.last_vehicle_rejection = shorten(f'{kind}: {problem}')
+        self._warn(f'rejected {kind} message ({self.vehicle_refused[kind]} so far): {problem}')
+
+    def vehicle_at(self, stamp):
+        """{gravity, base_twist, base_accel} (arm base frame) at `stamp` (builtin Time of the
+        JointState) for `evaluate`; {} when no vehicle input is configured."""
+        if self._timeline is None:
+            return {}
+        seconds = time_to_seconds(stamp)
+        while self._pending and self._pending[0][0] <= seconds:
+            due, _, sample = heapq.heappop(self._pending)
+            self._timeline.add(due, sample)
+        state = self.vehicle_state = self._timeline.state(seconds)
+        rejected = sum(self._timeline.rejected.values())
+        if rejected > self._timeline_rejected:          # a frame with no known mount
+            self._timeline_rejected = rejected
+            self.last_vehicle_rejection = shorten(self._timeline.problem)
+            self._warn(f'rejected vehicle message(s) ({rejected} so far): '
+                       f'{self._timeline.problem}')
+        return {'gravity': state.gravity, 'base_twist': state.base_twist,
+                'base_accel': state.base_accel}
+
+    def _vehicle_status(self):
+        """MonitorStatus fields of the vehicle inputs."""
+        used = self.vehicle_settings.used if self._timeline is not None else ()
+        rejected = dict(self.vehicle_refused)
+        if self._timeline is not None:
+            for kind, count in self._timeline.rejected.items():
+                rejected[kind] += count
+        missing, stale = [], []
+        state = self.vehicle_state
+        for kind in (state.missing if state is not None else used):
+            accepted = self.vehicle_received[kind] - (self._timeline.rejected[kind]
+                                                      if self._timeline is not None else 0)
+            (stale if accepted > 0 and state is not None else missing).append(kind)
+        return dict(vehicle_inputs=used, vehicle_missing=tuple(missing),
+                    vehicle_stale=tuple(stale),
+                    vehicle_still=bool(used) and (state is None or state.still),
+                    rejected_vehicle=rejected, last_vehicle_rejection=self.last_vehicle_rejection)
+
     def tick_failed(self, exc):
         """Count a tick that raised `exc`; its text (cut to ERROR_CHARS characters) is kept."""
         self.tick_errors += 1
@@ -159,4 +262,9 @@ class MonitorState:
                              last_tick_error=self.last_tick_error,
                              waiting_for=self.waiting_for, ignored=self.ignored,
                              incompatible_qos=sum(self.incompatible_qos.values()),
-                             last_incompatible_qos=self.last_incompatible_qos)
+                             last_incompatible_qos=self.last_incompatible_qos,
+                             **self._vehicle_status())
+
+
+def _kind_of(sample):
+    return 'odometry' if isinstance(sample, OdometrySample) else 'imu'

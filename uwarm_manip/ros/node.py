@@ -5,9 +5,10 @@ The node class only wires ROS to the functions that do the work: the arm from it
 the messages of a state (`messages`), the publishers and rate limits (`publishing`). Each tick,
 at `rate_hz`, evaluates only the latest sample (no backlog) with the core `evaluate` and
 publishes its measures, then (rate-limited) its diagnostics and markers, stamped with the
-JointState stamp. JointStates and ticks are served by a dedicated thread (`tick_loop.TickLoop`,
-which says why); parameters and the water_current topic by the executor. A lock keeps a
-parameter change from landing in the middle of a tick. See docs/node.md.
+JointState stamp. JointStates, the vehicle's IMU and odometry and the ticks are served by a
+dedicated thread (`tick_loop.TickLoop`, which says why); parameters and the water_current topic
+by the executor. A lock keeps a parameter change from landing in the middle of a tick. See
+docs/node.md.
 """
 import os
 import sys
@@ -40,7 +41,7 @@ from .messages import (diagnostic_level, diagnostics_message, failure_messages,
 from .parameters import PARAMETERS, default_value, descriptor, settings_from
 from .publishing import Publishing
 from .state import MonitorState
-from .tick_loop import TickLoop
+from .tick_loop import ExtraInput, TickLoop
 from .topics import NODE_NAME
 
 WARN_THROTTLE_S = 5.0         # rejected-input warnings at most this often, s
@@ -87,10 +88,10 @@ class ManipulabilityMonitor(Node):
                               QoSProfile(depth=INPUT_DEPTH, reliability=reliability),
                               self._take_joint_state, self._on_tick, self.settings.rate_hz,
                               self.settings.tick_wait, self.settings.cpu,
-                              on_incompatible_qos=self._incompatible_qos('joint_states'))
+                              on_incompatible_qos=self._incompatible_qos('joint_states'),
+                              extra=self._vehicle_inputs(self.settings.vehicle))
         self.create_subscription(Vector3Stamped, 'water_current', self._take_current, 10,
                                  event_callbacks=self._event_callbacks('water_current'))
-        self._subscribe_vehicle(self.settings.vehicle)
         if self._route.from_topic:
             topic = self.resolve_topic_name(DESCRIPTION_TOPIC)
             self.state.waiting_for = f'robot_description on topic {topic}'
@@ -139,18 +140,20 @@ class ManipulabilityMonitor(Node):
     def _take_current(self, msg):
         self.state.take_current(msg)
 
-    def _subscribe_vehicle(self, vehicle):
-        """Subscriptions to the configured vehicle topics (served by the executor; the lock
-        keeps a message from landing in the middle of a tick)."""
+    def _vehicle_inputs(self, vehicle):
+        """The configured vehicle topics as inputs of the tick thread (taken in order of arrival
+        with the JointStates: a sample published before a JointState is used for it)."""
+        inputs = []
         for kind in vehicle.used:
             reliability = (ReliabilityPolicy.BEST_EFFORT
                            if getattr(vehicle, f'{kind}_reliability') == 'best_effort'
                            else ReliabilityPolicy.RELIABLE)
             topic = vehicle.topic(kind)
-            self.create_subscription(VEHICLE_TYPES[kind], topic,
-                                     lambda msg, kind=kind: self._take_vehicle(kind, msg),
+            inputs.append(ExtraInput(VEHICLE_TYPES[kind], topic,
                                      QoSProfile(depth=VEHICLE_DEPTH, reliability=reliability),
-                                     event_callbacks=self._event_callbacks(topic))
+                                     lambda msg, _, kind=kind: self._take_vehicle(kind, msg),
+                                     self._incompatible_qos(topic)))
+        return inputs
 
     def _take_vehicle(self, kind, msg):
         with self._lock:

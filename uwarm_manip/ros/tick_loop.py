@@ -5,7 +5,11 @@ Why: rclpy's Python executor costs a few hundred microseconds per callback (a ba
 alone used 18 % of a core here, and a 1 kHz subscription callback costs more), as much as the
 model evaluation. The thread takes the messages itself with the subscription's take, as rclpy's
 own wait_for_message does, in arrival order (for validation counts and velocity differencing).
-The subscription lives on a small companion node (`<name>_input`, same namespace, no parameter
+Further inputs (the vehicle's IMU and odometry) are taken by the same thread and handed over
+merged with the JointStates in order of arrival (their receive timestamps): a vehicle sample
+published before a JointState is in the node's hands when that JointState is evaluated, as the
+bag tools have it (an executor callback could come after the tick). The subscriptions live on a
+small companion node (`<name>_input`, same namespace, no parameter
 services) that no executor spins. It takes no command-line arguments (a `-r __node:=other`
 remap would otherwise give it the owner's name): its name follows the owner's resolved name and
 it subscribes to the topic as the owner resolves it (namespace and remaps applied). Its QoS
@@ -22,9 +26,11 @@ Spinning keeps one core busy, but on a virtual machine a CPU that went idle come
 caches: here a 6-joint `evaluate` run right after a 1 ms sleep takes 0.9 ms instead of 0.5 ms
 (bench/README.md), which alone rules out 500 Hz within a 2 ms latency budget.
 """
+import heapq
 import os
 import threading
 import time
+from dataclasses import dataclass
 
 import numpy as np
 import rclpy
@@ -33,6 +39,18 @@ from rclpy.event_handler import SubscriptionEventCallbacks
 BUSY_HISTORY = 200_000        # per-tick busy times kept for the statistics
 WAITS = ('sleep', 'spin')
 LATEST_WAIT = 0.9             # spin: a tick waits at most this many periods for a new message
+
+
+@dataclass(frozen=True)
+class ExtraInput:
+    """A further subscription served by the tick thread: on_message(msg, arrival_ns) for each
+    message of `topic` (`qos`: a QoSProfile with a depth), merged with the main input in order
+    of arrival; on_incompatible_qos as for the main input."""
+    msg_type: type
+    topic: str
+    qos: object
+    on_message: object
+    on_incompatible_qos: object = None
 
 
 class TickLoop:
@@ -49,26 +67,27 @@ class TickLoop:
     module docstring); it can be changed while running with `set_wait`. `cpu`: the CPU the
     thread runs on (os.sched_setaffinity), None = any; `set_cpu` changes it.
     `on_incompatible_qos(info)`: called by the owner's executor when a publisher offers a QoS
-    this subscription cannot match (rclpy QoSRequestedIncompatibleQoSInfo)."""
+    this subscription cannot match (rclpy QoSRequestedIncompatibleQoSInfo). `extra`:
+    ExtraInputs taken by the same thread, in order of arrival with the main input's messages
+    (a tick is triggered by the main input only)."""
 
     def __init__(self, owner, msg_type, topic, qos, on_message, on_tick, rate_hz,
-                 wait='sleep', cpu=None, on_incompatible_qos=None):
+                 wait='sleep', cpu=None, on_incompatible_qos=None, extra=()):
         self._owner = owner
         self.node = rclpy.create_node(f'{owner.get_name()}_input', context=owner.context,
                                       namespace=owner.get_namespace(),
                                       use_global_arguments=False,
                                       start_parameter_services=False, enable_rosout=False)
-        self.subscription = self.node.create_subscription(
-            msg_type, owner.resolve_topic_name(topic), lambda _: None, qos,
-            event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
-        self._event_handlers = SubscriptionEventCallbacks(
-            incompatible_qos=on_incompatible_qos, use_default_callbacks=False,
-        ).create_event_handlers(owner.default_callback_group, self.subscription.handle,
-                                self.subscription.topic_name)
-        for handler in self._event_handlers:
-            owner.add_waitable(handler)
+        self._event_handlers = []
+        self.subscription = self._subscribe(msg_type, topic, qos, on_incompatible_qos)
+        # (subscription, on_message, at most this many taken per round: its queue depth)
+        self._inputs = [(self.subscription, on_message, _depth(qos))]
+        self._inputs += [(self._subscribe(e.msg_type, e.topic, e.qos, e.on_incompatible_qos),
+                          e.on_message, _depth(e.qos)) for e in extra]
+        self._backlog = []        # heap of (arrival_ns, sequence, main, on_message, msg)
+        self._sequence = 0
         self._wake = threading.Event()
-        self._on_message, self._on_tick = on_message, on_tick
+        self._on_tick = on_tick
         self._period = 1.0 / rate_hz
         self.set_wait(wait)
         self._cpu = self._pinned = cpu
@@ -80,6 +99,20 @@ class TickLoop:
         self._busy = np.full(BUSY_HISTORY, np.nan)       # a ring, its pages written now
         self._thread = threading.Thread(target=self._run, name=f'{owner.get_name()}_tick',
                                         daemon=True)
+
+    def _subscribe(self, msg_type, topic, qos, on_incompatible_qos):
+        owner = self._owner
+        subscription = self.node.create_subscription(
+            msg_type, owner.resolve_topic_name(topic), lambda _: None, qos,
+            event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
+        handlers = SubscriptionEventCallbacks(
+            incompatible_qos=on_incompatible_qos, use_default_callbacks=False,
+        ).create_event_handlers(owner.default_callback_group, subscription.handle,
+                                subscription.topic_name)
+        for handler in handlers:
+            owner.add_waitable(handler)
+        self._event_handlers += handlers
+        return subscription
 
     @property
     def period(self):
@@ -134,22 +167,39 @@ class TickLoop:
         self.node.destroy_node()
 
     def _take_all(self):
-        """Hand the queued messages to on_message, for at most one period (a flood of costly
-        messages, thousands of names each, kept the thread taking forever and no tick ran:
-        the rest waits in the queue, whose depth bounds it); True if there was one."""
-        sub = self.subscription
-        taken_any = False
+        """Hand the queued messages to their on_message in order of arrival, for at most one
+        period (a flood of costly messages, thousands of names each, kept the thread taking
+        forever and no tick ran: the rest waits in the backlog and the queues, whose depths
+        bound them); True if a message of the main input (or a full period's worth) was
+        handed over. New messages are taken only once the backlog is empty: at most a queue
+        depth of each input per round, then merged by arrival time."""
+        if not self._backlog:
+            self._take_round()
+        main_taken = False
         budget_end = time.perf_counter() + self._period
-        while True:
-            with sub.handle:
-                taken = sub.handle.take_message(sub.msg_type, False)
-            if taken is None:
-                return taken_any
-            msg, info = taken
-            taken_any = True
-            self._on_message(msg, info.get('received_timestamp') or time.time_ns())
+        while self._backlog:
+            arrival_ns, _, main, on_message, msg = heapq.heappop(self._backlog)
+            on_message(msg, arrival_ns)
+            main_taken = main_taken or main
             if time.perf_counter() >= budget_end:
                 return True
+            if not self._backlog:
+                self._take_round()
+        return main_taken
+
+    def _take_round(self):
+        """Move what the queues hold now (up to each one's depth) into the backlog."""
+        for index, (sub, on_message, depth) in enumerate(self._inputs):
+            for _ in range(depth):
+                with sub.handle:
+                    taken = sub.handle.take_message(sub.msg_type, False)
+                if taken is None:
+                    break
+                msg, info = taken
+                arrival_ns = info.get('received_timestamp') or time.time_ns()
+                heapq.heappush(self._backlog, (arrival_ns, self._sequence, index == 0,
+                                               on_message, msg))
+                self._sequence += 1
 
     def _poll(self, deadline):
         """Take messages as they arrive until the tick is due: a message arrived after
@@ -208,3 +258,8 @@ class TickLoop:
             if missed > 0:              # more than a period behind: skip, run the next at once
                 self.dropped += missed
                 next_tick += missed * period
+
+
+def _depth(qos):
+    """The queue depth of a QoSProfile or a plain depth."""
+    return max(int(getattr(qos, 'depth', qos)), 1)

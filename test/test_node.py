@@ -112,9 +112,10 @@ def values_of(diagnostics):
     return {kv.key: kv.value for kv in diagnostics.status[0].values}
 
 
-def running_monitor(parameters):
+def running_monitor(parameters, probe_class=Probe):
     """Generator for a module fixture: (executor, monitor, probe) with the monitor started on
-    `parameters` in its own context, the probe subscribed to every output topic; torn down
+    `parameters` in its own context, the probe (a `probe_class`) subscribed to every output
+    topic; torn down
     when the generator is closed. joint_states is reliable unless `parameters` say otherwise:
     these tests send each JointState once (the best-effort default is tested with resending,
     test_node_names.py)."""
@@ -123,7 +124,7 @@ def running_monitor(parameters):
     parameters = [Parameter('joint_states_reliability', value='reliable'), *parameters]
     monitor = ManipulabilityMonitor(context=context, parameter_overrides=parameters)
     topics = output_topics(monitor.settings.output)
-    probe = Probe(topics, context=context)
+    probe = probe_class(topics, context=context)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(monitor)
     executor.add_node(probe)

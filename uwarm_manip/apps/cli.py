@@ -387,7 +387,8 @@ def cmd_check(args):
         config = OutputConfig.for_arm(arm, node_name=args.node, namespace=args.namespace)
     except ValueError as exc:
         raise BagOptionError(str(exc)) from None
-    report = check(args.bag, arm, topic=args.topic, config=config)
+    report = check(args.bag, arm, topic=args.topic, config=config,
+                   vehicle=_vehicle_topics(args))
     for line in report.lines(args.tol):
         print(line)
     return 1 if report.failed(args.tol) else 0
@@ -470,13 +471,16 @@ def cmd_play(args):
     node = rclpy.create_node('uwarm_bag_play')
     try:
         player = BagPlayer(node, args.bag, topic=args.topic, rate=args.rate, loop=args.loop,
-                           clock_hz=args.clock)
+                           clock_hz=args.clock, imu_topic=args.imu_topic,
+                           odometry_topic=args.odometry_topic)
         if not player.wait_for_subscribers(args.wait, count=args.subscribers) and \
                 args.subscribers:
             print(f'uwarm-manip play: warning: fewer than {args.subscribers} subscriptions '
                   f'after {args.wait:g} s, playing anyway', file=sys.stderr)
         count = player.run()
-        print(f'published {count} JointState messages on {player.publisher.topic_name}')
+        others = ''.join(f', {n} on {name}' for name, n in player.published.items()
+                         if name != player.publisher.topic_name)
+        print(f'published {count} JointState messages on {player.publisher.topic_name}{others}')
         return 0
     except KeyboardInterrupt:
         return 0
@@ -573,9 +577,12 @@ def add_bag_parsers(sub):
     add_vehicle_arguments(p)
     p.set_defaults(func=_bag_command(cmd_replay))
 
-    p = sub.add_parser('play', help='publish a bag\'s JointStates with their recorded timing',
-                       description='Publish the JointState messages of a bag into the ROS graph '
-                                   'with their recorded timing (scaled by --rate).')
+    p = sub.add_parser('play', help='publish a bag\'s JointStates (and the vehicle\'s IMU and '
+                       'odometry) with their recorded timing',
+                       description='Publish the JointState messages of a bag, and its '
+                                   'sensor_msgs/Imu and nav_msgs/Odometry topics, into the ROS '
+                                   'graph with their recorded timing (scaled by --rate), in '
+                                   'log-time order.')
     p.add_argument('bag', metavar='BAG', help='input bag')
     p.add_argument('--rate', type=float, default=1.0, metavar='R',
                    help='playback speed factor (default 1)')
@@ -591,6 +598,10 @@ def add_bag_parsers(sub):
                    metavar='HZ', help='publish the bag\'s time on /clock (rosgraph_msgs/Clock) '
                                       f'HZ times a second (default {DEFAULT_CLOCK_HZ:g}), for '
                                       'nodes with use_sim_time')
+    for kind, msgtype in (('imu', 'sensor_msgs/Imu'), ('odometry', 'nav_msgs/Odometry')):
+        p.add_argument(f'--{kind}-topic', default=None, metavar='TOPIC',
+                       help=f'{msgtype} topic of the bag to play under its own name (default: '
+                            f"every {msgtype} topic of the bag; '' = none)")
     p.set_defaults(func=_bag_command(cmd_play))
 
     p = sub.add_parser('record', help='record live topics into an MCAP bag',
@@ -620,6 +631,7 @@ def add_bag_parsers(sub):
                         'differ by ~1e-9)')
     p.add_argument('--node', default='manipulability_monitor', help='name of the recorded node')
     p.add_argument('--namespace', default='', help='namespace of the recorded node')
+    add_vehicle_arguments(p)
     p.set_defaults(func=_bag_command(cmd_check))
 
 

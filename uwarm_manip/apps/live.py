@@ -22,9 +22,11 @@ def _wait_for(predicate, what, timeout=WAIT_S):
 def record_live_run(bag, target, arm_file, rate=1.0, topic='/joint_states', parameters=(),
                     namespace=''):
     """Play `bag` into a fresh monitor node (in `namespace`, its input then
-    `<namespace>/joint_states`) and record its input and output to `target` (.mcap, written
-    atomically). parameters: extra (name, value) node parameters. Returns {topic: messages
-    recorded} and the node's latency summary line."""
+    `<namespace>/joint_states`) and record its input (with the vehicle's IMU and odometry
+    topics the bag has, played beside it) and output to `target` (.mcap, written atomically).
+    `arm_file` None: the arm comes from `parameters` (robot_description and
+    hydrodynamics_file). parameters: extra (name, value) node parameters. Returns {topic:
+    messages recorded} and the node's latency summary line."""
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
@@ -39,7 +41,7 @@ def record_live_run(bag, target, arm_file, rate=1.0, topic='/joint_states', para
     rclpy.init(context=context)
     nodes, executor, thread = [], None, None
     try:
-        overrides = [Parameter('arm_file', value=str(arm_file))]
+        overrides = [Parameter('arm_file', value=str(arm_file))] if arm_file else []
         overrides += [Parameter(name, value=value) for name, value in parameters]
         monitor = ManipulabilityMonitor(context=context, parameter_overrides=overrides,
                                         namespace=namespace or None)
@@ -58,11 +60,13 @@ def record_live_run(bag, target, arm_file, rate=1.0, topic='/joint_states', para
             writer = McapBagWriter(outputs.scratch(target))
             player = BagPlayer(player_node, bag, topic=topic, rate=rate,
                                publish_topic=input_topic)
-            recorder = Recorder(recorder_node, writer, [input_topic] + outputs_wanted)
+            vehicle = [name for name in player.published if name != input_topic]
+            recorder = Recorder(recorder_node, writer, [input_topic] + vehicle + outputs_wanted)
             _wait_for(lambda: set(recorder.counts) >= set(outputs_wanted), 'node output topics')
             if not player.wait_for_subscribers(WAIT_S):
                 raise TimeoutError(f'nobody subscribed to {input_topic}')
-            _wait_for(lambda: input_topic in recorder.counts, 'the recorder on the input')
+            _wait_for(lambda: all(t in recorder.counts for t in [input_topic] + vehicle),
+                      'the recorder on the inputs')
             player.run()
             _wait_for(lambda: monitor.published_ticks > 0, 'the first node output')
             time.sleep(SETTLE_S)

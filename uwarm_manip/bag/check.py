@@ -4,6 +4,10 @@ The bag must hold the node's JointState input and its output. Every input messag
 and given the node's velocity (finite differences when it has none) over the whole input
 sequence, then evaluated again with the water current the node reported (in the diagnostics
 nearest in log time; the node publishes diagnostics at `diagnostics_rate_hz`, not every tick).
+On a moving vehicle (`vehicle`: the node's IMU / odometry topics, mounts, cutoff and timeout,
+as replay takes them) the vehicle's motion at each input stamp is recomputed from the bag's
+vehicle topics as replay does it (no sample stamped after the JointState), and the gravity,
+base twist and base acceleration the node reported are compared with it too.
 
 - Diagnostics (DiagnosticArray, header stamp = the JointState stamp the node evaluated; STALE
   ones skipped) are matched to their input **by stamp** and compared value by value: q and qd
@@ -16,6 +20,7 @@ nearest in log time; the node publishes diagnostics at `diagnostics_rate_hz`, no
 Deviation = |recorded - recomputed| relative to the largest |recomputed| of that measure in the
 run; saturation flags must agree.
 """
+import heapq
 import json
 from dataclasses import dataclass, field
 from typing import List
@@ -25,10 +30,11 @@ import numpy as np
 from ..model.evaluation import evaluate
 from ..model.outputs import KEYS, scalar_columns
 from ..ros.topics import STATUS_TASK
-from .errors import BagContentError
+from .errors import BagContentError, BagOptionError
 from .samples import Sequencer, decode_messages, folded_arm, locked_runs
 from .source import (iter_messages,
                      open_bag, topic_connections, topic_listing)
+from .vehicle import VehicleStates, vehicle_source
 
 DIAGNOSTICS_TYPE = 'diagnostic_msgs/msg/DiagnosticArray'
 FLOAT64_TYPE = 'std_msgs/msg/Float64'
@@ -37,6 +43,8 @@ BATCH = 2048
 TINY = 1e-300
 FLOAT_WINDOW_S = 2.0        # inputs up to this long before a Float64 may be the one it shows
 FLOAT_AHEAD_S = 0.5         # and this long after it (the recorder's receive order jitters)
+VEHICLE_VALUES = ('gravity', 'base_twist', 'base_accel')    # diagnostics keys of the motion
+REORDER_S = 1.0             # a recording's vehicle messages are at most this far out of stamp order
 
 
 @dataclass
@@ -96,9 +104,10 @@ def _value(text):
 
 
 class _Recording:
-    """What check reads from the bag: the inputs (log order), diagnostics, Float64 messages."""
+    """What check reads from the bag: the inputs (log order), diagnostics, Float64 messages,
+    and with `vehicle` (a bag.vehicle.VehicleStates) the vehicle's motion at each input."""
 
-    def __init__(self, path, topic, arm, config):
+    def __init__(self, path, topic, arm, config, vehicle=None):
         from ..ros.topics import output_topics
         reader = open_bag(path)
         try:
@@ -114,17 +123,17 @@ class _Recording:
                                f'expected {DIAGNOSTICS_TYPE}')
             floats = [c for c in reader.connections
                       if outputs.get(c.topic) == FLOAT64_TYPE and c.msgtype == FLOAT64_TYPE]
-            self._read(reader, path, inputs, diagnostics, floats, arm, config)
+            self._read(reader, path, inputs, diagnostics, floats, arm, config, vehicle)
         finally:
             reader.close()
 
-    def _read(self, reader, path, inputs, diagnostics, floats, arm, config):
+    def _read(self, reader, path, inputs, diagnostics, floats, arm, config, vehicle):
         input_ids = {c.id for c in inputs}
         diag_ids = {c.id for c in diagnostics}
         float_topic = {c.id: c.topic for c in floats}
         status_name = config.status_name
         self.other_monitors = set()       # status names of monitors other than config's
-        sequencer = Sequencer(arm.dof, arm.locked)
+        sequencer = Sequencer(arm.dof, arm.locked, vehicle)
         messages, logs, parts = [], [], []
 
         def sequence():          # the node's samples of the inputs so far, as replay makes them
@@ -162,6 +171,39 @@ class _Recording:
         self.q = np.concatenate([c.q for c, _ in parts])
         self.qd = np.concatenate([c.qd for c, _ in parts])
         self.locked = (np.concatenate([c.locked for c, _ in parts]) if arm.locked else None)
+        self.motion = ({name: np.concatenate([getattr(c.vehicle, name) for c, _ in parts])
+                        for name in VEHICLE_VALUES} if vehicle is not None else {})
+
+
+class _StampOrdered:
+    """A VehicleSource whose samples come in stamp order. A recording's log times are its
+    receive times, which interleave the IMU and odometry topics a little differently from
+    their stamps (a burst taken in one round, the recorder's callbacks one by one); replay
+    would then hold a sample back behind a later-stamped one of the other topic, where the
+    node applied it (its input thread merges the topics and applies what is stamped up to the
+    JointState). Samples are held until one stamped REORDER_S later was read."""
+
+    def __init__(self, source):
+        self.source = source
+
+    def samples(self):
+        held = []
+        for order, (stamp, sample) in enumerate(self.source.samples()):
+            heapq.heappush(held, (stamp, order, sample))
+            while held[0][0] < stamp - REORDER_S:
+                first, _, due = heapq.heappop(held)
+                yield first, due
+        while held:
+            first, _, due = heapq.heappop(held)
+            yield first, due
+
+    @property
+    def skipped(self):
+        return self.source.skipped
+
+    @property
+    def problem(self):
+        return self.source.problem
 
 
 def _currents(recording):
@@ -187,8 +229,9 @@ def _recompute(arm, recording):
         folded = folded_arm(arm, values)
         for first in range(start, stop, BATCH):
             part = slice(first, min(first + BATCH, stop))
+            motion = {name: values[part] for name, values in recording.motion.items()}
             result = scalar_columns(evaluate(folded, recording.q[part], recording.qd[part],
-                                             current=current[part]))
+                                             current=current[part], **motion))
             for name in columns:
                 columns[name].append(np.asarray(result[name]))
     return {name: np.concatenate(parts) for name, parts in columns.items()}
@@ -230,11 +273,20 @@ def _closest_recent(log, values, input_log, expected):
     return closest
 
 
-def check(bag, arm, topic='/joint_states', config=None):
-    """CheckReport of a recorded live run in `bag` for `arm`. Raises BagError on bad input."""
-    from ..ros.topics import OutputConfig, scalar_topic
+def check(bag, arm, topic='/joint_states', config=None, vehicle=None):
+    """CheckReport of a recorded live run in `bag` for `arm`; `vehicle` (bag.vehicle.
+    VehicleTopics): the node's vehicle inputs. Raises BagError on bad input."""
+    from ..ros.topics import OutputConfig
     config = config or OutputConfig.for_arm(arm)
-    recording = _Recording(bag, topic, arm, config)
+    vehicle = vehicle if vehicle is not None and vehicle.used else None
+    with vehicle_source(bag, vehicle) as source:
+        states = VehicleStates(_StampOrdered(source), arm, vehicle) if source else None
+        recording = _Recording(bag, topic, arm, config, states)
+    return _report(bag, arm, config, recording)
+
+
+def _report(bag, arm, config, recording):
+    from ..ros.topics import scalar_topic
     if not recording.ticks and recording.other_monitors:
         names = ', '.join(sorted(n[:-len(STATUS_TASK) - 2] for n in recording.other_monitors))
         raise BagContentError(f'{bag}: no diagnostics of node {config.prefix} (status '
@@ -249,10 +301,19 @@ def check(bag, arm, topic='/joint_states', config=None):
         return report
     expected = _recompute(arm, recording)
     rows = np.array([index_of[t[0]] for t in ticks])
-    for vector, inputs in (('q', recording.q), ('qd', recording.qd)):
+    used = sorted({t[2]['vehicle_inputs'] for t in ticks if t[2].get('vehicle_inputs')})
+    if used and not recording.motion:
+        raise BagOptionError(f'{bag}: the recorded node used vehicle inputs ({"; ".join(used)}): '
+                             f'give their topics (--imu-topic, --odometry-topic) and the '
+                             f"node's mounts, cutoff and timeout as replay takes them")
+    vectors = [('q', 'diagnostics vs input', recording.q),
+               ('qd', 'diagnostics vs input', recording.qd)]
+    vectors += [(name, 'diagnostics vs vehicle topics', values)
+                for name, values in recording.motion.items()]
+    for vector, source, inputs in vectors:
         keep = [i for i, t in enumerate(ticks) if vector in t[2]]
         recorded = np.array([_value(ticks[i][2][vector]) for i in keep])
-        report.deviations.append(_compare(vector, 'diagnostics vs input', recorded.ravel(),
+        report.deviations.append(_compare(vector, source, recorded.ravel(),
                                           inputs[rows[keep]].ravel()))
     for name in KEYS:
         keep = [i for i, t in enumerate(ticks) if name in t[2]]

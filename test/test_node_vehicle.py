@@ -370,3 +370,58 @@ def test_play_monitor_and_check_of_the_real_run_equal_replay(tmp_path, capsys):
     assert main(['check', str(target), '--urdf', ALPHA5, '--hydro', ALPHA5_HYDRO,
                  '--imu-topic', '/imu', '--odometry-topic', '/odometry']) == 0
     assert 'PASS' in capsys.readouterr().out
+
+
+def test_default_best_effort_vehicle_subscriptions_connect_to_reliable_publishers():
+    """The probe's publishers are reliable; the node's default best-effort subscriptions match
+    them (the fixture waits for the match), and a sample sent once is used."""
+    gen = monitor([Parameter('imu_topic', value='/imu'),
+                   Parameter('odometry_topic', value='/odometry')])
+    ros = next(gen)
+    try:
+        _, node, probe = ros
+        assert node.settings.vehicle.imu_reliability == 'best_effort'
+        probe.imu.publish(imu_msg(600.0, (0.0, 0.0, 0.0, 1.0), (0.0, 0.0, 0.3), (0.0, 0.0, 9.81)))
+        values = values_of(joint_state(ros, 600.05))
+        assert values['vehicle_missing'] == 'odometry'
+        assert vector(values, 'base_twist')[5] == pytest.approx(0.3, abs=1e-12)
+    finally:
+        gen.close()
+
+
+def test_vehicle_messages_waiting_for_a_joint_state_are_bounded():
+    """Without JointStates (or with their clock far behind) vehicle messages cannot wait for
+    ever: beyond MAX_PENDING_VEHICLE the oldest is dropped and counted, the reason naming it."""
+    from uwarm_manip.description.arm_file import load_arm
+    from uwarm_manip.ros.parameters import VehicleSettings
+    from uwarm_manip.ros.state import MAX_PENDING_VEHICLE, MonitorState
+    warnings = []
+    state = MonitorState(load_arm(ARM), warnings.append)
+    state.set_vehicle(VehicleSettings(imu_topic='/imu'))
+    for k in range(MAX_PENDING_VEHICLE + 3):
+        state.take_vehicle('imu', imu_msg(10.0 + k * 0.01, (0.0, 0.0, 0.0, 1.0), (0.0, 0.0, 0.0),
+                                          (0.0, 0.0, 9.81)))
+    status = state.status(0.0)
+    assert status.rejected_vehicle['imu'] == 3 and len(warnings) == 3
+    assert 'stamped 10.020000000 s' in status.last_vehicle_rejection
+    assert 'are the clocks apart' in status.last_vehicle_rejection
+
+
+def test_play_picks_the_vehicle_topics_of_a_bag(tmp_path):
+    from uwarm_manip.bag.errors import BagContentError
+    from uwarm_manip.bag.play import play_topics
+    bag = os.path.join(BAGS, 'alpha5_hinsdale2023_traj003-1.mcap')
+    assert play_topics(bag, '/joint_states') == {'/joint_states': 'sensor_msgs/msg/JointState',
+                                                 '/imu': 'sensor_msgs/msg/Imu',
+                                                 '/odometry': 'nav_msgs/msg/Odometry'}
+    assert list(play_topics(bag, '/joint_states', imu_topic='', odometry_topic='')) == [
+        '/joint_states']
+    assert list(play_topics(bag, '/joint_states', odometry_topic='')) == ['/joint_states',
+                                                                          '/imu']
+    with pytest.raises(BagContentError, match='/joint_states has type sensor_msgs/msg/JointState'
+                                              ', expected sensor_msgs/msg/Imu'):
+        play_topics(bag, '/joint_states', imu_topic='/joint_states')
+    with pytest.raises(BagContentError, match='no topic /gyro'):
+        play_topics(bag, '/joint_states', imu_topic='/gyro')
+    paper = os.path.join(BAGS, 'paper_2link_sweep_qd_0_0.mcap')
+    assert list(play_topics(paper, '/joint_states')) == ['/joint_states']

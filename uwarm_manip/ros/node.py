@@ -300,14 +300,15 @@ class ManipulabilityMonitor(Node):
         publishing.publish(measure_messages(evaluation, config))
         slot = self.published_ticks % LATENCY_HISTORY
         self._latencies[slot, 0] = (time.time_ns() - sample.received_ns) * 1e-9
-        # rate-limited, built after the measures went out
+        # rate-limited, built after the measures went out; a vehicle input's problem raises
+        # the level at once (the status is built every tick only then)
         status = state.status(clock_now) if settings.vehicle.used else None
         if status is not None:
             level, text = vehicle_level(level, text, status)
         if publishing.diagnostics_due(now, level):
-            publishing.publish([diagnostics_message(evaluation, sample.stamp, config,
-                                                    status or state.status(clock_now), level,
-                                                    text)])
+            status = status if status is not None else state.status(clock_now)
+            publishing.publish([diagnostics_message(evaluation, sample.stamp, config, status,
+                                                    level, text)])
         if publishing.markers_due(now):
             publishing.publish([marker_message(evaluation, sample.stamp, config)])
         self._latencies[slot, 1] = (time.time_ns() - sample.received_ns) * 1e-9

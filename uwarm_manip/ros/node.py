@@ -5,9 +5,10 @@ The node class only wires ROS to the functions that do the work: the arm from it
 the messages of a state (`messages`), the publishers and rate limits (`publishing`). Each tick,
 at `rate_hz`, evaluates only the latest sample (no backlog) with the core `evaluate` and
 publishes its measures, then (rate-limited) its diagnostics and markers, stamped with the
-JointState stamp. JointStates and ticks are served by a dedicated thread (`tick_loop.TickLoop`,
-which says why); parameters and the water_current topic by the executor. A lock keeps a
-parameter change from landing in the middle of a tick. See docs/node.md.
+JointState stamp. JointStates, the vehicle's IMU and odometry and the ticks are served by a
+dedicated thread (`tick_loop.TickLoop`, which says why); parameters and the water_current topic
+by the executor. A lock keeps a parameter change from landing in the middle of a tick. See
+docs/node.md.
 """
 import os
 import sys
@@ -26,7 +27,8 @@ from rclpy.clock_type import ClockType
 from rclpy.node import Node
 from rclpy.qos import (DurabilityPolicy, QoSProfile, ReliabilityPolicy,
                        qos_policy_name_from_kind)
-from sensor_msgs.msg import JointState
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import String
 
 from ..description.errors import DescriptionError
@@ -35,16 +37,18 @@ from .arm_parameters import DESCRIPTION_TOPIC, declared_parameters, load_arm_fro
 from .command_line import check_arguments, usage
 from .errors import ParameterError, RosArgumentError
 from .messages import (diagnostic_level, diagnostics_message, failure_messages,
-                       marker_message, measure_messages, stale_messages)
+                       marker_message, measure_messages, stale_messages, vehicle_level)
 from .parameters import PARAMETERS, default_value, descriptor, settings_from
 from .publishing import Publishing
 from .state import MonitorState
-from .tick_loop import TickLoop
+from .tick_loop import ExtraInput, TickLoop
 from .topics import NODE_NAME
 
 WARN_THROTTLE_S = 5.0         # rejected-input warnings at most this often, s
 LATENCY_HISTORY = 200_000     # latencies kept for the shutdown statistics
 INPUT_DEPTH = 200             # joint_states queue (KEEP_LAST): 0.2 s of 1 kHz input
+VEHICLE_DEPTH = 100           # imu / odometry queues: 0.5 s of a 200 Hz IMU
+VEHICLE_TYPES = {'imu': Imu, 'odometry': Odometry}
 # robot_state_publisher's robot_description: reliable, transient local, keep last 1
 DESCRIPTION_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -84,7 +88,8 @@ class ManipulabilityMonitor(Node):
                               QoSProfile(depth=INPUT_DEPTH, reliability=reliability),
                               self._take_joint_state, self._on_tick, self.settings.rate_hz,
                               self.settings.tick_wait, self.settings.cpu,
-                              on_incompatible_qos=self._incompatible_qos('joint_states'))
+                              on_incompatible_qos=self._incompatible_qos('joint_states'),
+                              extra=self._vehicle_inputs(self.settings.vehicle))
         self.create_subscription(Vector3Stamped, 'water_current', self._take_current, 10,
                                  event_callbacks=self._event_callbacks('water_current'))
         if self._route.from_topic:
@@ -134,6 +139,25 @@ class ManipulabilityMonitor(Node):
 
     def _take_current(self, msg):
         self.state.take_current(msg)
+
+    def _vehicle_inputs(self, vehicle):
+        """The configured vehicle topics as inputs of the tick thread (taken in order of arrival
+        with the JointStates: a sample published before a JointState is used for it)."""
+        inputs = []
+        for kind in vehicle.used:
+            reliability = (ReliabilityPolicy.BEST_EFFORT
+                           if getattr(vehicle, f'{kind}_reliability') == 'best_effort'
+                           else ReliabilityPolicy.RELIABLE)
+            topic = vehicle.topic(kind)
+            inputs.append(ExtraInput(VEHICLE_TYPES[kind], topic,
+                                     QoSProfile(depth=VEHICLE_DEPTH, reliability=reliability),
+                                     lambda msg, _, kind=kind: self._take_vehicle(kind, msg),
+                                     self._incompatible_qos(topic)))
+        return inputs
+
+    def _take_vehicle(self, kind, msg):
+        with self._lock:
+            self.state.take_vehicle(kind, msg)
 
     def _incompatible_qos(self, topic):
         """The incompatible-QoS callback of subscription `topic`: counted in the diagnostics,
@@ -200,6 +224,7 @@ class ManipulabilityMonitor(Node):
         """Make `settings` current: publishers for its topics, the tick at its rate."""
         self.settings = settings
         self.state.limits = settings.limits
+        self.state.set_vehicle(settings.vehicle)
         self.publishing.apply(settings)
         if self._loop is not None:
             self._loop.set_rate(settings.rate_hz)
@@ -269,15 +294,21 @@ class ManipulabilityMonitor(Node):
         if not state.take():
             return
         evaluation = evaluate(state.arm, sample.q, sample.qd,
-                              current=state.water_current(settings.water_current))
+                              current=state.water_current(settings.water_current),
+                              **state.vehicle_at(sample.stamp))
         level, text = diagnostic_level(evaluation, config)
         publishing.publish(measure_messages(evaluation, config))
         slot = self.published_ticks % LATENCY_HISTORY
         self._latencies[slot, 0] = (time.time_ns() - sample.received_ns) * 1e-9
-        # rate-limited, built after the measures went out
+        # rate-limited, built after the measures went out; a vehicle input's problem raises
+        # the level at once (the status is built every tick only then)
+        status = state.status(clock_now) if settings.vehicle.used else None
+        if status is not None:
+            level, text = vehicle_level(level, text, status)
         if publishing.diagnostics_due(now, level):
-            publishing.publish([diagnostics_message(evaluation, sample.stamp, config,
-                                                    state.status(clock_now), level, text)])
+            status = status if status is not None else state.status(clock_now)
+            publishing.publish([diagnostics_message(evaluation, sample.stamp, config, status,
+                                                    level, text)])
         if publishing.markers_due(now):
             publishing.publish([marker_message(evaluation, sample.stamp, config)])
         self._latencies[slot, 1] = (time.time_ns() - sample.received_ns) * 1e-9

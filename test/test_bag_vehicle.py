@@ -223,3 +223,35 @@ def test_the_bundled_real_run_from_the_command_line(tmp_path, capsys):
     np.testing.assert_allclose(np.linalg.norm(gravity, axis=1), 9.81, rtol=1e-9)
     fraction = csv_column(header_row, rows, 'water/vehicle_bias_fraction')
     assert 0.0 < np.median(fraction) < 0.05 and fraction.max() < 0.5
+
+
+def test_replayed_diagnostics_say_what_the_node_says_of_a_vehicle_input(tmp_path):
+    """The odometry stops at 2 s of a 3 s run: replay's /diagnostics (the node's messages) name
+    it stale and the fallback after its timeout, with the node's keys, as the live node does
+    (test_node_vehicle); before, every input is in use."""
+    from rosbags.highlevel import AnyReader
+
+    from test_node import values_of
+    scene = Scene()
+    cut_ns = (T0 + 2) * 10**9
+    bag, out = str(tmp_path / 'vehicle.mcap'), str(tmp_path / 'out.mcap')
+    write_bag(bag, [m for m in scene.messages() if not (m[0] == '/odometry' and m[2] > cut_ns)])
+    topics = VehicleTopics('/imu', '/odometry', imu_mount=IMU_MOUNT, timeout_s=0.5)
+    replay(bag, scene.arm, out=out, vehicle=topics, quiet=True)
+    with AnyReader([tmp_path / 'out.mcap']) as reader:
+        found = [c for c in reader.connections if c.topic == '/diagnostics']
+        statuses = [reader.deserialize(raw, c.msgtype).status[0]
+                    for c, _, raw in reader.messages(connections=found)]
+    assert len(statuses) == 200
+    for k, status in enumerate(statuses):
+        values = values_of(type('D', (), {'status': [status]}))
+        assert (values['vehicle_inputs'], values['rejected_imu'], values['rejected_odometry']) \
+            == ('imu,odometry', '0', '0')
+        t = scene.joint_stamps[k]                # the last odometry is stamped 1.983 s
+        if t <= 2.0:
+            assert values['vehicle_stale'] == values['vehicle_missing'] == '', k
+            assert status.level == 0, (k, status.message)
+        elif t > 1.983 + 0.5 + 0.005:
+            assert values['vehicle_stale'] == 'odometry' and values['vehicle_still'] == 'false'
+            assert status.level == 1
+            assert 'vehicle input odometry stale: using the IMU alone' in status.message

@@ -143,9 +143,11 @@ def node_messages(evaluation, chunk, products, offset=0):
         stamp_ns = int(chunk.stamp_ns[row])
         index = chunk.first_index + row
         stamp = Time(sec=stamp_ns // 1_000_000_000, nanosec=stamp_ns % 1_000_000_000)
+        vehicle = chunk.vehicle.status(row) if chunk.vehicle is not None else {}
         status = MonitorStatus(
             received=index + 1, rejected=chunk.rejections, last_rejection=chunk.last_rejection,
-            velocity_source='message' if chunk.qd_from_message[row] else 'finite_difference')
+            velocity_source='message' if chunk.qd_from_message[row] else 'finite_difference',
+            **vehicle)
         for topic, msg in build_messages(evaluation.sample(k), stamp, products.config, status,
                                          markers=index % products.every == 0):
             out.append((topic, stamp_ns, serialize_message(msg)))

@@ -124,8 +124,10 @@ class BagPlayer:
         self.publisher = node.create_publisher(JointState, publish_topic or topic,
                                                JOINT_STATE_QOS_DEPTH)
         classes = {IMU_TYPE: Imu, ODOMETRY_TYPE: Odometry}
-        self._publishers = {name: (self.publisher if name == topic else node.create_publisher(
-            classes[msgtype], name, JOINT_STATE_QOS_DEPTH)) for name, msgtype in self.topics.items()}
+        self._publishers = {
+            name: self.publisher if name == topic else
+            node.create_publisher(classes[msgtype], name, JOINT_STATE_QOS_DEPTH)
+            for name, msgtype in self.topics.items()}
         self.published = {p.topic_name: 0 for p in self._publishers.values()}
         self.clock = None
         if clock_hz is not None:
@@ -135,10 +137,10 @@ class BagPlayer:
 
     def wait_for_subscribers(self, timeout_s, stop=None, count=None):
         """Wait until someone subscribes to the JointStates, every subscription the graph shows
-        on each played topic is matched and none was added for SETTLE_S (DDS discovery), at most `timeout_s`; with
-        `count`, until that many subscriptions matched instead. True if someone subscribes (with
-        `count`: that many). A message published before a subscription matched would never
-        reach it (volatile QoS). Another process's participant is sometimes discovered only at
+        on each played topic is matched and none was added for SETTLE_S (DDS discovery), at
+        most `timeout_s`; with `count`, until that many subscriptions matched instead. True if
+        someone subscribes (with `count`: that many). A message published before a
+        subscription matched would never reach it (volatile QoS). Another process's participant is sometimes discovered only at
         its next announcement, up to about 3 s later (Fast DDS): `count` is the way to be sure
         that a recorder started before the player gets the first message."""
         deadline = time.monotonic() + timeout_s

@@ -20,7 +20,8 @@ from .output import rosbags_qos
 from .errors import BagError
 
 DISCOVERY_PERIOD_S = 0.05
-RECORD_QOS_DEPTH = 100
+# messages a subscription holds while the writer is busy (a loaded machine, a fast topic)
+RECORD_QOS_DEPTH = 1000
 EXCLUDED = ('/rosout', '/parameter_events')     # recorded only when named explicitly
 
 

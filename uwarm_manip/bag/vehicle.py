@@ -10,12 +10,13 @@ zero quaternion, an unknown frame) are skipped and counted per topic.
 """
 import contextlib
 from collections import Counter
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Optional
 
 import numpy as np
 
-from ..inputs.vehicle import Mounts, VehicleMotion, VehicleTimeline, imu_sample, odometry_sample
+from ..inputs.vehicle import (ImuSample, Mounts, VehicleMotion, VehicleTimeline, imu_sample,
+                              odometry_sample)
 from .errors import BagOptionError
 from .source import damaged, deserialize, iter_raw, open_bag, topic_connections
 
@@ -107,18 +108,35 @@ def vehicle_source(path, topics):
 class VehicleRows:
     """Per JointState sample: gravity (N, 3) m/s^2, base_twist (N, 6), base_accel (N, 6) in the
     arm's base frame; missing (N,) the inputs missing or stale at that sample, as text ('' when
-    none: 'imu', 'odometry' or 'imu,odometry')."""
+    none: 'imu', 'odometry' or 'imu,odometry'), unseen (N,) those of them not received yet
+    (missing, the rest stale), still (N,) no usable input (a still base with the arm's
+    gravity). For the node's diagnostics: inputs the configured inputs, rejected the vehicle
+    messages refused per input so far."""
     gravity: np.ndarray
     base_twist: np.ndarray
     base_accel: np.ndarray
     missing: np.ndarray
+    unseen: np.ndarray
+    still: np.ndarray
+    inputs: tuple = ()
+    rejected: dict = field(default_factory=dict)
 
     def __len__(self):
         return len(self.gravity)
 
     def part(self, rows):
         return VehicleRows(self.gravity[rows], self.base_twist[rows], self.base_accel[rows],
-                           self.missing[rows])
+                           self.missing[rows], self.unseen[rows], self.still[rows], self.inputs,
+                           self.rejected)
+
+    def status(self, row):
+        """The MonitorStatus fields of the vehicle at sample `row` (ros.messages)."""
+        missing = [k for k in self.missing[row].split(',') if k]
+        unseen = self.unseen[row].split(',')
+        return dict(vehicle_inputs=self.inputs,
+                    vehicle_missing=tuple(k for k in missing if k in unseen),
+                    vehicle_stale=tuple(k for k in missing if k not in unseen),
+                    vehicle_still=bool(self.still[row]), rejected_vehicle=self.rejected)
 
 
 class VehicleStates:
@@ -135,20 +153,27 @@ class VehicleStates:
         self._samples = source.samples()
         self._next = None                # the first sample stamped after the last stamp asked
         self.fallbacks = Counter()       # samples by the inputs missing there ('imu', ...)
+        self.inputs = tuple(kind for kind, _, _ in topics.kinds())
+        self._taken = Counter()          # samples given to the timeline, per input
 
     def __call__(self, seconds):
         """VehicleRows at `seconds` ((N,) JointState stamps, s, not decreasing)."""
         count = len(seconds)
         rows = VehicleRows(np.empty((count, 3)), np.empty((count, 6)), np.empty((count, 6)),
-                           np.empty(count, dtype=object))
+                           np.empty(count, dtype=object), np.empty(count, dtype=object),
+                           np.empty(count, dtype=bool), self.inputs)
         for k, stamp in enumerate(seconds.tolist()):
             self._take_until(stamp)
             state = self.timeline.state(stamp)
             rows.gravity[k], rows.base_twist[k], rows.base_accel[k] = (
                 state.gravity, state.base_twist, state.base_accel)
             rows.missing[k] = ','.join(state.missing)
+            rows.unseen[k] = ','.join(kind for kind in state.missing
+                                      if self._taken[kind] <= self.timeline.rejected[kind])
+            rows.still[k] = state.still
             if state.missing:
                 self.fallbacks[rows.missing[k]] += 1
+        rows.rejected = dict(self.skipped)
         return rows
 
     def _take_until(self, stamp):
@@ -158,6 +183,7 @@ class VehicleStates:
             if self._next is False or self._next[0] > stamp:
                 return
             self.timeline.add(*self._next)
+            self._taken['imu' if isinstance(self._next[1], ImuSample) else 'odometry'] += 1
             self._next = None
 
     @property

@@ -140,9 +140,10 @@ class BagPlayer:
         on each played topic is matched and none was added for SETTLE_S (DDS discovery), at
         most `timeout_s`; with `count`, until that many subscriptions matched instead. True if
         someone subscribes (with `count`: that many). A message published before a
-        subscription matched would never reach it (volatile QoS). Another process's participant is sometimes discovered only at
-        its next announcement, up to about 3 s later (Fast DDS): `count` is the way to be sure
-        that a recorder started before the player gets the first message."""
+        subscription matched would never reach it (volatile QoS). Another process's
+        participant is sometimes discovered only at its next announcement, up to about 3 s
+        later (Fast DDS): `count` is the way to be sure that a recorder started before the
+        player gets the first message."""
         deadline = time.monotonic() + timeout_s
         last, since = -1, time.monotonic()
         while True:

@@ -30,9 +30,10 @@ template <int M>
 void zonotope(const Model& model, Data& data, const MediumOffsets& o, int rank, double* out) {
   using Vec = Eigen::Matrix<double, M, 1>;
   const int n = model.dof();
+  const Data::VecN& tau_max = model.effort_limits();
   Eigen::Matrix<double, M, kMaxDof> g;
   for (int i = 0; i < n; ++i) {
-    g.col(i) = model.spec().joints[i].effort_limit * data.jac_minv.col(i).template head<M>();
+    g.col(i) = tau_max[i] * data.solved.row(i).template head<M>().transpose();
     for (int r = 0; r < M; ++r) out[o.generators + i * M + r] = g(r, i);
   }
   const Vec c = Eigen::Map<const Vec>(out + o.shifted_center);
@@ -40,24 +41,34 @@ void zonotope(const Model& model, Data& data, const MediumOffsets& o, int rank, 
   double guaranteed = std::numeric_limits<double>::infinity();
   double volume = 0.0;
   if constexpr (M == 3) {
-    // Facet normal n = g_i x g_j (unnormalised): h = (sum_k |n.g_k| - |n.c|) / |n|; the
-    // volume's triple products n.g_k (k > j) are the same dot products.
+    // Facet normal n_ij = g_i x g_j (unnormalised): h = (sum_k |n_ij.g_k| - |n_ij.c|) / |n_ij|.
+    // The triple products d_ijk = n_ij.g_k (i < j < k, once each) make both the spreads, each
+    // |d_ijk| counting for the pairs ij, ik and jk, and the volume 8 sum |d_ijk|. In pair
+    // order, pair ij has all its terms once its own triples are in: the others came from pairs
+    // ik (k < j) and ki (k < i), both earlier.
     double squared[kMaxDof];
-    for (int i = 0; i < n; ++i) squared[i] = g.col(i).squaredNorm();
+    double spread[kMaxDof][kMaxDof];
+    for (int i = 0; i < n; ++i) {
+      squared[i] = g.col(i).squaredNorm();
+      for (int j = i + 1; j < n; ++j) spread[i][j] = 0.0;
+    }
     for (int i = 0; i < n; ++i) {
       const Vec3 gi = g.col(i);
       for (int j = i + 1; j < n; ++j) {
         const Vec3 normal = gi.cross(g.col(j));
-        double spread = 0.0;
-        for (int k = 0; k < n; ++k) {
+        double own = 0.0;
+        for (int k = j + 1; k < n; ++k) {
           const double dot = std::abs(normal.dot(g.col(k)));
-          spread += dot;
-          if (k > j) volume += dot;
+          own += dot;
+          spread[i][k] += dot;
+          spread[j][k] += dot;
         }
+        volume += own;
+        const double total = spread[i][j] + own;
         const double length2 = normal.squaredNorm();
         if (length2 > 0.0 && length2 > kParallel * kParallel * squared[i] * squared[j]) {
           guaranteed = std::min(guaranteed,
-                                (spread - std::abs(normal.dot(c))) / std::sqrt(length2));
+                                (total - std::abs(normal.dot(c))) / std::sqrt(length2));
         }
       }
     }

@@ -105,7 +105,7 @@ void tool(const Model& model, Data& data, const double* qd, double* out) {
   const Vec3& p = spec.tool;
   const Vec3 accel = last.rotation * (a + alpha.cross(p) + w.cross(v + w.cross(p)));
   for (int r = 0; r < m; ++r) data.jdot_qd[r] = accel[spec.task_rows[r]];
-  data.tool_velocity.noalias() = data.jac * MapVec(qd, n);
+  data.tool_velocity.noalias() = data.jac.lazyProduct(MapVec(qd, n));
   Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
       out + o.jacobian, m, n) = data.jac;
   Map<Eigen::VectorXd>(out + o.jdot_qd, m) = data.jdot_qd;
@@ -233,10 +233,12 @@ void vehicle_bias(const Model& model, Data& data, const double* qd, const Vec3& 
   for (int c = 0; c < 5; ++c) data.torques[c] = moving[c];
 }
 
-int jacobian_rank_and_pinv(const Model& model, Data& data, double* out) {
+// J's SVD: its rank, the kinematic measure, J^+ Jdot qd and J J^+ Jdot qd (the same for both
+// media). Returns the rank.
+int jacobian_rank(const Model& model, Data& data, double* out) {
   const int m = model.task_dim();
-  data.jac_t = data.jac.transpose();
-  task_svd(data.jac_t, data.svd, true);
+  data.map = data.jac.transpose();
+  task_svd(data.map, data.svd, true);
   const double* sigma = data.svd.singular;                  // descending
   int rank = 0;
   const double largest = sigma[0];
@@ -249,11 +251,12 @@ int jacobian_rank_and_pinv(const Model& model, Data& data, double* out) {
   }
   out[model.offsets().kinematic_measure] = measure;
   // J = L S R^T (left, right singular vectors), so J^+ = R S^+ L^T over the kept directions.
-  data.pinv.setZero();
+  data.pinv_jdot.setZero();
   for (int r = 0; r < rank; ++r) {
-    data.pinv.noalias() += (data.svd.right.col(r) / sigma[r]) *
-                           data.svd.left.col(r).head(m).transpose();
+    const double along = data.svd.left.col(r).head(m).dot(data.jdot_qd) / sigma[r];
+    data.pinv_jdot.noalias() += along * data.svd.right.col(r);
   }
+  data.range_jdot.noalias() = data.jac.lazyProduct(data.pinv_jdot);
   return rank;
 }
 
@@ -294,7 +297,7 @@ bool evaluate(const Model& model, Data& data, const SampleInput& in, double* out
     const double sign = rate > 0.0 ? 1.0 : (rate < 0.0 ? -1.0 : 0.0);
     data.joint_work[i] = joint.damping * rate + joint.friction * sign;
   }
-  const int rank = jacobian_rank_and_pinv(model, data, out);
+  const int rank = jacobian_rank(model, data, out);
   bool ok = true;
   for (int k = 0; k < 2; ++k) {
     const MediumOffsets& mo = o.media[k];

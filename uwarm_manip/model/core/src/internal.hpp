@@ -24,19 +24,21 @@ constexpr double kRankTolerance = 1e-10;
 void add_drag_wrenches(const Model& model, Data& data, double density, DragModel drag,
                        int column);
 
-// SVD of the task map A whose transpose is `map_t` (n x m) into `out` (right singular vectors
-// only when `right`). `warm`: start from the left singular vectors already in `out` (those of
-// a similar map: fewer Jacobi sweeps, the same accuracy).
-void task_svd(const Data::MatNM& map_t, Data::TaskSvd& out, bool right, bool warm = false);
+// SVD of the task map A whose transpose is `map_t` (n x m, overwritten: it holds the QR
+// factorization afterwards) into `out` (right singular vectors only when `right`). `warm`:
+// start from the left singular vectors already in `out` (those of a similar map: fewer Jacobi
+// sweeps, the same accuracy).
+void task_svd(Data::MatNM& map_t, Data::TaskSvd& out, bool right, bool warm = false);
 
 // The ellipsoids and the capability zonotope of one medium (0 water, 1 air) from its mass
-// matrix data.mass[medium] and bias data.bias, with data.jac, data.jac_t, data.jdot_qd,
-// data.tool_velocity and J's pseudo-inverse data.pinv of rank `rank`; writes into `out`.
+// matrix data.mass[medium] and bias data.bias, with data.jac (of rank `rank`), data.jdot_qd,
+// data.tool_velocity, J's SVD data.svd, J^+ Jdot qd (data.pinv_jdot) and J J^+ Jdot qd
+// (data.range_jdot); writes into `out`.
 // Returns false if M is not positive definite.
 bool manipulability(const Model& model, Data& data, int medium, int rank, double* out);
 
 // The capability zonotope of one medium: centre the shifted centre already in `out`,
-// generators tau_max_i (J M^-1)[:, i] from data.jac_minv; writes generators, guaranteed
+// generators tau_max_i (J M^-1)[:, i] from data.solved; writes generators, guaranteed
 // acceleration, volume, max deceleration. With J of rank < m the zonotope is flat: volume 0 and
 // guaranteed acceleration <= 0 (round-off of its flat facets must not hold a ball).
 void capability(const Model& model, Data& data, const MediumOffsets& offsets, int rank,

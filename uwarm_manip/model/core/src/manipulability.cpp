@@ -10,22 +10,21 @@ namespace uwarm {
 
 namespace {
 
-using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-
-// Semi-axes, measure and axes of the ellipsoid {A u : |u| <= 1} for A = J M^-1 diag(scale),
-// given as its transpose in data.weighted-sized storage: data.solved rows scaled. Directions
+// Semi-axes, measure and axes of the ellipsoid {A u : |u| <= 1} for A = J M^-1 diag(scale):
+// its transpose, data.solved's rows scaled, is built in data.map and factored there. Directions
 // beyond the Jacobian's rank get semi-axis 0. Axes are rows (unit vectors), each with its
-// largest-magnitude component positive.
+// largest-magnitude component positive. The SVD starts from the left singular vectors in
+// `basis` (a similar map's), which receives this map's.
 double ellipsoid_shape(Data& data, int m, int rank, const Data::VecN& scale,
-                       const EllipsoidOffsets& o, double* out, bool warm) {
-  const Data::MatNM map_t = scale.asDiagonal() * data.solved;  // (J M^-1 diag(scale))^T
-  task_svd(map_t, data.svd, false, warm);
+                       const EllipsoidOffsets& o, double* out, Data::TaskSvd& basis) {
+  data.map.noalias() = scale.asDiagonal() * data.solved;     // (J M^-1 diag(scale))^T
+  task_svd(data.map, basis, false, true);
   double measure = 1.0;
   for (int r = 0; r < m; ++r) {
-    const double semi = r < rank ? data.svd.singular[r] : 0.0;
+    const double semi = r < rank ? basis.singular[r] : 0.0;
     out[o.semi_axes + r] = semi;
     measure *= semi;
-    const auto axis = data.svd.left.col(r).head(m);
+    const auto axis = basis.left.col(r).head(m);
     const double flip = axis.maxCoeff() < -axis.minCoeff() ? -1.0 : 1.0;
     for (int c = 0; c < m; ++c) out[o.axes + r * m + c] = flip * axis[c];
   }
@@ -54,66 +53,80 @@ bool cholesky(const Data::MatN& a, Data::MatN& u, Data::VecN& inverse, int n) {
   return true;
 }
 
-// x = (L L^T)^-1 b for every column of b (n x m), in place (factor as `cholesky` leaves it).
-void cholesky_solve(const Data::MatN& u, const Data::VecN& inverse, Data::MatNM& b, int n,
-                    int m) {
-  for (int c = 0; c < m; ++c) {
-    double* x = &b(0, c);
-    for (int i = 0; i < n; ++i) {                  // L y = b
-      const double* ui = &u(0, i);
-      double value = x[i];
-      for (int k = 0; k < i; ++k) value -= ui[k] * x[k];
-      x[i] = value * inverse[i];
+// x = (L L^T)^-1 b for the M columns of b (n x M), in place (factor as `cholesky` leaves it).
+// The columns advance together, each with the operations of its own substitution.
+template <int M>
+void cholesky_solve(const Data::MatN& u, const Data::VecN& inverse, Data::MatNM& b, int n) {
+  double* x[M];
+  for (int c = 0; c < M; ++c) x[c] = &b(0, c);
+  for (int i = 0; i < n; ++i) {                  // L y = b
+    const double* ui = &u(0, i);
+    double value[M];
+    for (int c = 0; c < M; ++c) value[c] = x[c][i];
+    for (int k = 0; k < i; ++k) {
+      for (int c = 0; c < M; ++c) value[c] -= ui[k] * x[c][k];
     }
-    for (int i = n - 1; i >= 0; --i) {             // L^T x = y
-      const double scaled = x[i] * inverse[i];
-      x[i] = scaled;
-      const double* ui = &u(0, i);
-      for (int k = 0; k < i; ++k) x[k] -= ui[k] * scaled;
+    for (int c = 0; c < M; ++c) x[c][i] = value[c] * inverse[i];
+  }
+  for (int i = n - 1; i >= 0; --i) {             // L^T x = y
+    const double* ui = &u(0, i);
+    double scaled[M];
+    for (int c = 0; c < M; ++c) x[c][i] = scaled[c] = x[c][i] * inverse[i];
+    for (int k = 0; k < i; ++k) {
+      for (int c = 0; c < M; ++c) x[c][k] -= ui[k] * scaled[c];
     }
+  }
+}
+
+void solve_task_columns(const Data::MatN& u, const Data::VecN& inverse, Data::MatNM& b, int n) {
+  switch (b.cols()) {
+    case 1: return cholesky_solve<1>(u, inverse, b, n);
+    case 2: return cholesky_solve<2>(u, inverse, b, n);
+    default: return cholesky_solve<3>(u, inverse, b, n);
   }
 }
 
 }  // namespace
 
 bool manipulability(const Model& model, Data& data, int medium, int rank, double* out) {
-  const ArmSpec& spec = model.spec();
   const MediumOffsets& o = model.offsets().media[medium];
   const int n = model.dof(), m = model.task_dim();
   const Data::MatN& mass = data.mass[medium];
   if (!cholesky(mass, data.factor, data.inverse_pivots, n)) return false;
-  data.solved = data.jac_t;
-  cholesky_solve(data.factor, data.inverse_pivots, data.solved, n, m);   // M^-1 J^T (n x m)
-  data.jac_minv = data.solved.transpose();                     // J M^-1
-  Data::VecN tau_max(n);
-  for (int i = 0; i < n; ++i) tau_max[i] = spec.joints[i].effort_limit;
+  data.solved = data.jac.transpose();
+  solve_task_columns(data.factor, data.inverse_pivots, data.solved, n);   // M^-1 J^T (n x m)
+  const Data::VecN& tau_max = model.effort_limits();
 
-  // Inertia-only (= the shifted ellipsoid's shape): the full torque box.
-  // J's SVD (data.svd) warm-starts the first map's; each map warm-starts the next.
-  out[o.full.measure] = ellipsoid_shape(data, m, rank, tau_max, o.full, out, true);
+  // Inertia-only (= the shifted ellipsoid's shape): the full torque box. Each medium's map
+  // starts from the left singular vectors of the same map in the other medium when there are
+  // some (the media differ by the added mass only), else from J's; the scaled map from the
+  // inertia-only one.
+  Data::TaskSvd& full = data.ellipsoid_svd[0];
+  if (medium == 0) full.left = data.svd.left;
+  out[o.full.measure] = ellipsoid_shape(data, m, rank, tau_max, o.full, out, full);
   out[o.full.saturated] = 0.0;
   Eigen::Map<Eigen::VectorXd>(out + o.full.torque_margin, n) = tau_max;
   Eigen::Map<Eigen::VectorXd>(out + o.full.center, m).setZero();
 
   // Scaled: the margins left after the bias h_s = h - M J^+ Jdot qd.
-  data.pinv_jdot.noalias() = data.pinv * data.jdot_qd;
   data.scaled_bias = data.bias;
-  data.scaled_bias.noalias() -= mass * data.pinv_jdot;
+  data.scaled_bias.noalias() -= mass.lazyProduct(data.pinv_jdot);
   data.margin = tau_max - data.scaled_bias.cwiseAbs();
   const bool saturated = (data.margin.array() <= 0.0).any();
   Eigen::Map<Eigen::VectorXd>(out + o.scaled.torque_margin, n) = data.margin;
-  const Data::VecN usable = data.margin.cwiseMax(0.0);
-  const double measure = ellipsoid_shape(data, m, rank, usable, o.scaled, out, true);
+  data.usable = data.margin.cwiseMax(0.0);
+  Data::TaskSvd& scaled = data.ellipsoid_svd[1];
+  scaled.left = full.left;
+  const double measure = ellipsoid_shape(data, m, rank, data.usable, o.scaled, out, scaled);
   out[o.scaled.measure] = saturated ? 0.0 : measure;
   if (saturated) {
     for (int r = 0; r < m; ++r) out[o.scaled.semi_axes + r] = 0.0;
   }
   out[o.scaled.saturated] = saturated ? 1.0 : 0.0;
-  data.task_work.noalias() = data.jac * data.pinv_jdot;
-  Eigen::Map<Eigen::VectorXd>(out + o.scaled.center, m) = data.jdot_qd - data.task_work;
+  Eigen::Map<Eigen::VectorXd>(out + o.scaled.center, m) = data.jdot_qd - data.range_jdot;
 
   // Shifted centre Jdot qd - J M^-1 h (also the capability zonotope's centre).
-  data.task_work.noalias() = data.jac_minv * data.bias;
+  data.task_work.noalias() = data.solved.transpose().lazyProduct(data.bias);
   Eigen::Map<Eigen::VectorXd>(out + o.shifted_center, m) = data.jdot_qd - data.task_work;
   capability(model, data, o, rank, out);
   return true;

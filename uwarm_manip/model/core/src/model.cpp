@@ -212,6 +212,8 @@ Model::Model(const ArmSpec& spec) : spec_(spec), n_(static_cast<int>(spec.joints
       throw std::invalid_argument("cylinder needs a finite non-zero length, radius > 0, cd >= 0");
     }
   }
+  effort_limits_.resize(n_);
+  for (int i = 0; i < n_; ++i) effort_limits_[i] = spec_.joints[i].effort_limit;
   layout_ = Layout(n_, m);
   offsets_ = Offsets(layout_);
 }
@@ -222,20 +224,15 @@ Data::Data(const Model& model) : frames(model.dof()) {
   factor.setZero(n, n);
   inverse_pivots.setZero(n);
   jac.setZero(m, n);
-  jac_t.setZero(n, m);
-  jac_minv.setZero(m, n);
-  weighted.setZero(m, n);
   solved.setZero(n, m);
-  pinv.setZero(n, m);
+  map.setZero(n, m);
   for (auto& column : torques) column.setZero(n);
-  bias.setZero(n);
-  scaled_bias.setZero(n);
-  margin.setZero(n);
-  pinv_jdot.setZero(n);
-  joint_work.setZero(n);
-  jdot_qd.setZero(m);
-  tool_velocity.setZero(m);
-  task_work.setZero(m);
+  for (VecN* v : {&bias, &scaled_bias, &margin, &usable, &pinv_jdot, &joint_work}) v->setZero(n);
+  for (VecM* v : {&jdot_qd, &tool_velocity, &range_jdot, &task_work}) v->setZero(m);
+  for (TaskSvd* s : {&svd, &ellipsoid_svd[0], &ellipsoid_svd[1]}) {
+    s->left.setIdentity();
+    s->right.setZero(n, m);
+  }
 }
 
 }  // namespace uwarm

@@ -6,7 +6,6 @@
 // one-sided Jacobi accurate to round-off relative to each singular value's own scale
 // (Demmel & Veselic 1992), so near a singular pose the result degrades with cond(A), not
 // cond(A)^2 as an eigen-decomposition of A A^T would.
-#include <algorithm>
 #include <cmath>
 
 #include "internal.hpp"
@@ -21,7 +20,8 @@ constexpr int kMaxSweeps = 60;
 
 // In-place Householder QR of the n x M column-major block `a` (leading dimension n): on return
 // the upper triangle holds R, column k below the diagonal the tail of reflector k (its head is
-// 1), tau[k] its factor (H_k = I - tau_k v_k v_k^T).
+// 1), tau[k] its factor (H_k = I - tau_k v_k v_k^T). Each reflector meets the remaining columns
+// in one pass down the rows.
 template <int M>
 void householder_qr(double* a, int n, double* tau) {
   for (int k = 0; k < M; ++k) {
@@ -39,138 +39,178 @@ void householder_qr(double* a, int n, double* tau) {
     for (int i = k + 1; i < n; ++i) column[i] *= scale;
     tau[k] = (beta - head) / beta;
     column[k] = beta;
-    for (int j = k + 1; j < M; ++j) {    // H_k applied to the remaining columns
-      double* other = a + j * n;
-      double dot = other[k];
-      for (int i = k + 1; i < n; ++i) dot += column[i] * other[i];
-      dot *= tau[k];
-      other[k] -= dot;
-      for (int i = k + 1; i < n; ++i) other[i] -= dot * column[i];
+    double dot[M];                        // H_k applied to the remaining columns j > k
+    for (int j = k + 1; j < M; ++j) dot[j] = a[j * n + k];
+    for (int i = k + 1; i < n; ++i) {
+      for (int j = k + 1; j < M; ++j) dot[j] += column[i] * a[j * n + i];
+    }
+    for (int j = k + 1; j < M; ++j) {
+      dot[j] *= tau[k];
+      a[j * n + k] -= dot[j];
+    }
+    for (int i = k + 1; i < n; ++i) {
+      for (int j = k + 1; j < M; ++j) a[j * n + i] -= dot[j] * column[i];
     }
   }
 }
 
-// One-sided Jacobi on the M rows of `b` (M x M, row r = b.row(r)); accumulates the rotations
-// into `g` so that g_out * b_in = b_out when g_in = I. A warm start (g_in an approximate
-// left-singular basis, b_in already rotated by it) only saves sweeps.
+// [B | G], M x 2M, row-major: one-sided Jacobi (Hestenes) rotates pairs of rows until the rows
+// of B are mutually orthogonal, and the same rotations applied to G accumulate them (G_out B_in
+// = B_out when G_in = I). A warm start (G_in an approximate left-singular basis, B_in already
+// rotated by it) only saves sweeps. The squared norms of B's rows are kept between pairs and
+// recomputed from the rows after each rotation (the values a fresh computation per pair gives).
 template <int M>
-void orthogonalize_rows(Eigen::Matrix<double, M, M>& b, Eigen::Matrix<double, M, M>& g) {
+using Rows = double[M][2 * M];
+
+template <int M>
+double squared_norm(const double* row) {
+  double sum = 0.0;
+  for (int c = 0; c < M; ++c) sum += row[c] * row[c];
+  return sum;
+}
+
+// Rotates rows P and Q of [B | G] so that B's rows P and Q become orthogonal, unless they are
+// already (then returns false). The angle: cot 2 theta = zeta = (|b_q|^2 - |b_p|^2) /
+// (2 b_p . b_q), t = tan theta = sign(zeta) / (|zeta| + sqrt(1 + zeta^2)) (the smaller root;
+// 0 when zeta^2 overflows), cos theta = 1 / sqrt(1 + t^2).
+template <int M, int P, int Q>
+bool rotate_pair(Rows<M>& rows, double* norm2) {
+  const double alpha = norm2[P], beta = norm2[Q];
+  double gamma = 0.0;
+  for (int c = 0; c < M; ++c) gamma += rows[P][c] * rows[Q][c];
+  if (!(gamma * gamma > kOrthogonal * kOrthogonal * alpha * beta)) return false;
+  const double zeta = (beta - alpha) / (2.0 * gamma);
+  const double t = std::copysign(1.0, zeta) / (std::abs(zeta) + std::sqrt(1.0 + zeta * zeta));
+  const double cosine = 1.0 / std::sqrt(1.0 + t * t), sine = cosine * t;
+  for (int c = 0; c < 2 * M; ++c) {
+    const double bp = rows[P][c], bq = rows[Q][c];
+    rows[P][c] = cosine * bp - sine * bq;
+    rows[Q][c] = sine * bp + cosine * bq;
+  }
+  norm2[P] = squared_norm<M>(rows[P]);
+  norm2[Q] = squared_norm<M>(rows[Q]);
+  return true;
+}
+
+// Cyclic sweeps over the pairs (0, 1), (0, 2), (1, 2) until one rotates nothing.
+template <int M>
+void orthogonalize_rows(Rows<M>& rows) {
+  static_assert(M >= 1 && M <= 3, "task maps have 1 to 3 rows");
+  double norm2[M];
+  for (int r = 0; r < M; ++r) norm2[r] = squared_norm<M>(rows[r]);
   for (int sweep = 0; sweep < kMaxSweeps; ++sweep) {
     bool rotated = false;
-    for (int p = 0; p < M; ++p) {
-      for (int q = p + 1; q < M; ++q) {
-        const double alpha = b.row(p).squaredNorm(), beta = b.row(q).squaredNorm();
-        const double gamma = b.row(p).dot(b.row(q));
-        if (!(gamma * gamma > kOrthogonal * kOrthogonal * alpha * beta)) continue;
-        rotated = true;
-        const double zeta = (beta - alpha) / (2.0 * gamma);
-        const double t = std::copysign(1.0, zeta) / (std::abs(zeta) + std::sqrt(1.0 + zeta * zeta));
-        const double c = 1.0 / std::sqrt(1.0 + t * t), s = c * t;
-        const Eigen::Matrix<double, 1, M> bp = b.row(p), gp = g.row(p);
-        b.row(p) = c * bp - s * b.row(q);
-        b.row(q) = s * bp + c * b.row(q);
-        g.row(p) = c * gp - s * g.row(q);
-        g.row(q) = s * gp + c * g.row(q);
-      }
+    if constexpr (M >= 2) rotated = rotate_pair<M, 0, 1>(rows, norm2);
+    if constexpr (M == 3) {
+      rotated = rotate_pair<M, 0, 2>(rows, norm2) || rotated;
+      rotated = rotate_pair<M, 1, 2>(rows, norm2) || rotated;
     }
     if (!rotated) break;
   }
 }
 
-template <int M>
-void svd_of_tall(const Data::MatNM& map_t, Data::TaskSvd& out, bool right, bool warm) {
-  const int n = static_cast<int>(map_t.rows());
-  double work[kMaxDof * M];
-  for (int j = 0; j < M; ++j) {
-    for (int i = 0; i < n; ++i) work[j * n + i] = map_t(i, j);
+// The indices 0..count-1 ordered by descending `key`, ties in index order (insertion sort:
+// count <= 3).
+inline void order_descending(const double* key, int count, int* order) {
+  for (int k = 0; k < count; ++k) {
+    int slot = k;
+    for (; slot > 0 && key[order[slot - 1]] < key[k]; --slot) order[slot] = order[slot - 1];
+    order[slot] = k;
   }
+}
+
+// The singular values (norms of B's rows, descending) and left singular vectors (rows of G) of
+// orthogonalized [B | G] into `out`; the ordering in `order`, the norms in `norms`.
+template <int M>
+void sorted_left(const Rows<M>& rows, int m, Data::TaskSvd& out, double* norms, int* order) {
+  for (int r = 0; r < M; ++r) norms[r] = std::sqrt(squared_norm<M>(rows[r]));
+  order_descending(norms, M, order);
+  out.left.setZero();
+  for (int k = 0; k < M; ++k) {
+    out.singular[k] = norms[order[k]];
+    for (int c = 0; c < m; ++c) out.left(c, k) = rows[order[k]][M + c];
+  }
+}
+
+template <int M>
+void svd_of_tall(Data::MatNM& map_t, Data::TaskSvd& out, bool right, bool warm) {
+  const int n = static_cast<int>(map_t.rows());
+  double* work = map_t.data();             // column-major, leading dimension n: QR in place
   double tau[M];
   householder_qr<M>(work, n, tau);
-  Eigen::Matrix<double, M, M> rows = Eigen::Matrix<double, M, M>::Zero();   // R^T
+  Rows<M> rows;                            // [G R^T | G], G the start basis (rows)
   for (int j = 0; j < M; ++j) {
-    for (int i = 0; i <= j; ++i) rows(j, i) = work[j * n + i];
+    for (int c = 0; c < M; ++c) rows[j][M + c] = warm ? out.left(c, j) : double(c == j);
   }
-  Eigen::Matrix<double, M, M> g;
-  if (warm) {                 // the previous map's left singular vectors, as rows
-    g = out.left.template topLeftCorner<M, M>().transpose();
-    rows = (g * rows).eval();
-  } else {
-    g.setIdentity();
-  }
-  orthogonalize_rows<M>(rows, g);
-  double norms[M];
-  int order[M];
-  for (int r = 0; r < M; ++r) {
-    norms[r] = rows.row(r).norm();
-    order[r] = r;
-  }
-  std::sort(order, order + M, [&](int a, int b) { return norms[a] > norms[b]; });
-  out.left.setZero();
-  if (right) out.right.setZero(n, M);
-  for (int k = 0; k < M; ++k) {
-    const int r = order[k];
-    out.singular[k] = norms[r];
-    out.left.col(k).template head<M>() = g.row(r).transpose();
-    if (right && norms[r] > 0.0) {
-      out.right.col(k).template head<M>() = rows.row(r).transpose() / norms[r];
+  for (int j = 0; j < M; ++j) {
+    for (int i = 0; i < M; ++i) {          // (G R^T)(j, i) = sum_k G(j, k) R(i, k), k >= i
+      double sum = 0.0;
+      for (int k = i; k < M; ++k) sum += rows[j][M + k] * work[k * n + i];
+      rows[j][i] = sum;
     }
   }
+  orthogonalize_rows<M>(rows);
+  double norms[M];
+  int order[M];
+  sorted_left<M>(rows, M, out, norms, order);
   if (!right) return;
-  // Q W: the reflectors applied, last first, to [W; 0].
+  out.right.setZero(n, M);
+  for (int k = 0; k < M; ++k) {
+    const int r = order[k];
+    if (norms[r] > 0.0) {
+      for (int i = 0; i < M; ++i) out.right(i, k) = rows[r][i] / norms[r];
+    }
+  }
+  // Q W: the reflectors applied, last first, to [W; 0], all columns in one pass down the rows.
   for (int k = M - 1; k >= 0; --k) {
     if (tau[k] == 0.0) continue;
     const double* v = work + k * n;
+    double dot[M];
+    for (int j = 0; j < M; ++j) dot[j] = out.right(k, j);
+    for (int i = k + 1; i < n; ++i) {
+      for (int j = 0; j < M; ++j) dot[j] += v[i] * out.right(i, j);
+    }
     for (int j = 0; j < M; ++j) {
-      double dot = out.right(k, j);
-      for (int i = k + 1; i < n; ++i) dot += v[i] * out.right(i, j);
-      dot *= tau[k];
-      out.right(k, j) -= dot;
-      for (int i = k + 1; i < n; ++i) out.right(i, j) -= dot * v[i];
+      dot[j] *= tau[k];
+      out.right(k, j) -= dot[j];
+    }
+    for (int i = k + 1; i < n; ++i) {
+      for (int j = 0; j < M; ++j) out.right(i, j) -= dot[j] * v[i];
     }
   }
 }
 
-// Fewer joints than task rows (n < m): one-sided Jacobi straight on the m rows of A (n long).
+// Fewer joints than task rows (n < m <= 3): one-sided Jacobi straight on the m rows of A (n
+// long, zero-padded to m).
+template <int M>
 void svd_of_wide(const Data::MatNM& map_t, Data::TaskSvd& out, bool right) {
-  const int n = static_cast<int>(map_t.rows()), m = static_cast<int>(map_t.cols());
-  Mat3 rows = Mat3::Zero();                 // A's rows, n <= 2 columns used
-  for (int r = 0; r < m; ++r) {
-    for (int j = 0; j < n; ++j) rows(r, j) = map_t(j, r);
+  const int n = static_cast<int>(map_t.rows());
+  Rows<M> rows;                            // [A | I]
+  for (int r = 0; r < M; ++r) {
+    for (int j = 0; j < M; ++j) rows[r][j] = j < n ? map_t(j, r) : 0.0;
+    for (int c = 0; c < M; ++c) rows[r][M + c] = double(r == c);
   }
-  Mat3 g = Mat3::Identity();
-  if (m == 3) {
-    orthogonalize_rows<3>(rows, g);
-  } else {
-    Eigen::Matrix2d small = rows.topLeftCorner<2, 2>(), g2 = Eigen::Matrix2d::Identity();
-    orthogonalize_rows<2>(small, g2);
-    rows.topLeftCorner<2, 2>() = small;
-    g.setIdentity();
-    g.topLeftCorner<2, 2>() = g2;
-  }
-  double norms[kMaxTask];
-  int order[kMaxTask];
-  for (int r = 0; r < m; ++r) {
-    norms[r] = rows.row(r).norm();
-    order[r] = r;
-  }
-  std::sort(order, order + m, [&](int a, int b) { return norms[a] > norms[b]; });
-  out.left.setZero();
-  if (right) out.right.setZero(n, m);
-  for (int k = 0; k < m; ++k) {
+  orthogonalize_rows<M>(rows);
+  double norms[M];
+  int order[M];
+  sorted_left<M>(rows, M, out, norms, order);
+  if (!right) return;
+  out.right.setZero(n, M);
+  for (int k = 0; k < M; ++k) {
     const int r = order[k];
-    out.singular[k] = norms[r];
-    for (int c = 0; c < m; ++c) out.left(c, k) = g(r, c);
-    if (right && norms[r] > 0.0) {
-      for (int j = 0; j < n; ++j) out.right(j, k) = rows(r, j) / norms[r];
+    if (norms[r] > 0.0) {
+      for (int j = 0; j < n; ++j) out.right(j, k) = rows[r][j] / norms[r];
     }
   }
 }
 
 }  // namespace
 
-void task_svd(const Data::MatNM& map_t, Data::TaskSvd& out, bool right, bool warm) {
+void task_svd(Data::MatNM& map_t, Data::TaskSvd& out, bool right, bool warm) {
   const int n = static_cast<int>(map_t.rows()), m = static_cast<int>(map_t.cols());
-  if (n < m) return svd_of_wide(map_t, out, right);
+  if (n < m) {
+    return m == 3 ? svd_of_wide<3>(map_t, out, right) : svd_of_wide<2>(map_t, out, right);
+  }
   switch (m) {
     case 1: return svd_of_tall<1>(map_t, out, right, warm);
     case 2: return svd_of_tall<2>(map_t, out, right, warm);

@@ -33,6 +33,7 @@ using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
+using VecN = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxDof, 1>;   // n joint values
 
 // A rigid body's 6x6 inertia about a frame origin in its 10 parameters: mass (kg), first
 // moment h = mass x centre of mass (kg m) and the 3x3 inertia about the origin (kg m^2):
@@ -149,6 +150,7 @@ class Model {
   // local rotation = P + sin q (P K) + (1 - cos q) (P K^2), K = [axis]x.
   const std::vector<Mat3>& placed_skew() const { return placed_skew_; }
   const std::vector<Mat3>& placed_skew2() const { return placed_skew2_; }
+  const VecN& effort_limits() const { return effort_limits_; }    // tau_max, N m | N
 
  private:
   ArmSpec spec_;
@@ -159,6 +161,7 @@ class Model {
   std::vector<Mat6> added_;
   bool has_added_mass_ = false;
   std::vector<Mat3> placed_skew_, placed_skew2_;
+  VecN effort_limits_;
 };
 
 // Per-thread workspace (Pinocchio's Data): every intermediate of one evaluation, sized once.
@@ -176,25 +179,25 @@ struct Data {
   };
   std::vector<Frame> frames;
   using MatN = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDof, kMaxDof>;
-  using MatMN = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxTask, kMaxDof>;
   using MatNM = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDof, kMaxTask>;
-  using VecN = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxDof, 1>;
+  using MatMN = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxTask, kMaxDof>;
+  using VecN = uwarm::VecN;
   using VecM = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxTask, 1>;
   MatN mass[2], factor;               // M per medium; Cholesky factor workspace
   VecN inverse_pivots;                 // 1 / diagonal of the Cholesky factor
-  MatNM jac_t, solved, pinv;          // J^T, M^-1 J^T, J^+
-  MatMN jac, jac_minv, weighted;      // J, J M^-1, J M^-1 diag(tau)
-  VecN torques[5], bias, scaled_bias, margin, pinv_jdot, joint_work;
-  using MatM = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxTask, kMaxTask>;
-  VecM jdot_qd, tool_velocity, task_work, singular;
-  MatM axes;
-  // The last SVD of a task map A (m x n): singular values (descending), left singular vectors
+  MatNM solved, map;                  // M^-1 J^T; the transposed task map being factored
+  MatMN jac;                          // J
+  VecN torques[5], bias, scaled_bias, margin, usable, pinv_jdot, joint_work;
+  VecM jdot_qd, tool_velocity, range_jdot, task_work;   // range_jdot: J J^+ Jdot qd
+  // The SVD of a task map A (m x n): singular values (descending), left singular vectors
   // (columns of left, m x m used) and, when asked, the right ones (n x m).
   struct TaskSvd {
     double singular[kMaxTask];
     Mat3 left;
     MatNM right;
-  } svd;
+  };
+  TaskSvd svd;                         // J's
+  TaskSvd ellipsoid_svd[2];            // the last inertia-only and scaled maps' (warm starts)
 };
 
 // One sample. q, qd: n values (rad | m, rad/s | m/s). The rest may be null: current (3, m/s,

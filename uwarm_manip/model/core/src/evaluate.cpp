@@ -21,9 +21,8 @@ namespace {
 using Eigen::Map;
 using MapVec = Map<const Eigen::VectorXd>;
 
-// Wrench columns of Data::Frame::wrench.
-enum Column { kCoriolisWater = 0, kDragWater = 1, kGravityWater = 2, kCoriolisAir = 3,
-              kGravityAir = 4 };
+// Wrench columns of Data::Frame::wrench (and of Data::torques).
+enum Column { kCoriolisWater = 0, kDragWater = 1, kCoriolisAir = 2, kColumns = 3 };
 
 // Twists and accelerations relative to the water (body coordinates), the base moving through it
 // with body twist `base_twist` and body-frame rate `base_accel`; needs the frames' placements.
@@ -67,6 +66,12 @@ void forward(const Model& model, Data& data, const double* q, const double* qd,
     rotation = rotation * f.local_rotation;
     f.rotation = rotation;
     f.origin = origin;
+    if (joint.revolute) {        // base-frame S_i about the base origin: [o x R a; R a]
+      const Vec3 axis = rotation * joint.axis;
+      f.axis_base << origin.cross(axis), axis;
+    } else {
+      f.axis_base << rotation * joint.axis, Vec3::Zero();
+    }
     const Vec6 joint_twist = qd[i] * f.joint_motion;
     twist_base = spatial::motion_to_child(f.local_rotation, f.local_translation, twist_base) +
                  joint_twist;
@@ -93,10 +98,9 @@ void tool(const Model& model, Data& data, const double* qd, double* out) {
   const Data::Frame& last = data.frames[n - 1];
   const Vec3 position = last.origin + last.rotation * spec.tool;
   Map<Vec3>(out + o.ee_position) = position;
-  for (int j = 0; j < n; ++j) {
-    const Data::Frame& f = data.frames[j];
-    const Vec3 axis = f.rotation * spec.joints[j].axis;
-    const Vec3 column = spec.joints[j].revolute ? Vec3(axis.cross(position - f.origin)) : axis;
+  for (int j = 0; j < n; ++j) {       // the tool point's velocity v(0) + w x p per unit qd_j
+    const Vec6& s = data.frames[j].axis_base;
+    const Vec3 column = s.head<3>() + s.tail<3>().cross(position);
     for (int r = 0; r < m; ++r) data.jac(r, j) = column[spec.task_rows[r]];
   }
   // Classical acceleration of the tool point at qdd = 0, relative to the base.
@@ -128,70 +132,56 @@ void inertial_wrenches(const Model& model, Data& data, DragModel drag) {
   add_drag_wrenches(model, data, model.spec().fluid_density, drag, kDragWater);
 }
 
-// Body wrenches that hold gravity minus buoyancy (negated: G holds them), `gravity` in the base
-// frame.
-void gravity_wrenches(const Model& model, Data& data, const Vec3& gravity) {
-  const double density = model.spec().fluid_density;
-  for (int i = 0; i < model.dof(); ++i) {
-    Data::Frame& f = data.frames[i];
-    const JointSpec& joint = model.spec().joints[i];
-    const Vec3 g = f.rotation.transpose() * gravity;
-    const double net_water = joint.mass - density * joint.volume;
-    const Vec3 moment_water = joint.mass_com - density * joint.volume_cob;
-    f.wrench.col(kGravityWater) << -net_water * g, -moment_water.cross(g);
-    f.wrench.col(kGravityAir) << -joint.mass * g, -joint.mass_com.cross(g);
-  }
-}
-
-// Joint torques of the link wrenches (backward pass) and, with `masses`, the
-// composite-rigid-body mass matrices: air from the rigid composites, water = air + the
-// added-mass composites'.
-void backward(const Model& model, Data& data, bool masses) {
+// Joint torques of the link wrenches (backward pass: each link's wrench carried to its parent)
+// and, with `masses`, the composites of the subtree beyond each joint: mass matrices by the
+// composite-rigid-body algorithm (air from the rigid composites, water = air + the added-mass
+// composites') and the torques that hold gravity (air) or gravity minus buoyancy (water) from
+// the composite masses, volumes and first moments, `gravity` in the base frame.
+void backward(const Model& model, Data& data, bool masses, const Vec3& gravity) {
   const int n = model.dof();
   const bool added = model.has_added_mass();
-  for (int i = 0; i < n; ++i) {
-    data.frames[i].composite_rigid = model.bodies()[i];
-    if (added) data.frames[i].composite_added = model.added_inertia()[i];
-  }
+  const double density = model.spec().fluid_density;
   for (int i = n - 1; i >= 0; --i) {
     Data::Frame& f = data.frames[i];
-    const Eigen::Matrix<double, 1, 5> torque = f.joint_motion.transpose() * f.wrench;
-    for (int c = 0; c < 5; ++c) data.torques[c][i] = torque[c];
-    if (!masses) {
-      if (i > 0) {
-        spatial::add_forces_to_parent<5>(f.local_rotation, f.local_translation, f.wrench,
-                                         data.frames[i - 1].wrench);
-      }
-      continue;
-    }
-    // Column i of M: F = I^c_i S_i carried to each ancestor j, M_ji = S_j . F.
-    Vec6 air = spatial::times(f.composite_rigid, f.joint_motion);
-    Vec6 water = added ? Vec6(air + f.composite_added * f.joint_motion) : air;
-    data.mass[1](i, i) = f.joint_motion.dot(air);
-    data.mass[0](i, i) = f.joint_motion.dot(water);
-    for (int j = i; j > 0; --j) {
-      const Data::Frame& child = data.frames[j];
-      const Vec6& s = data.frames[j - 1].joint_motion;
-      air = spatial::force_to_parent(child.local_rotation, child.local_translation, air);
-      data.mass[1](j - 1, i) = data.mass[1](i, j - 1) = s.dot(air);
-      if (added) {
-        water = spatial::force_to_parent(child.local_rotation, child.local_translation, water);
-      } else {
-        water = air;
-      }
-      data.mass[0](j - 1, i) = data.mass[0](i, j - 1) = s.dot(water);
-    }
+    const Eigen::Matrix<double, 1, kColumns> torque = f.joint_motion.transpose() * f.wrench;
+    for (int c = 0; c < kColumns; ++c) data.torques[c][i] = torque[c];
     if (i > 0) {
-      Data::Frame& parent = data.frames[i - 1];
-      spatial::add_forces_to_parent<5>(f.local_rotation, f.local_translation, f.wrench,
-                                       parent.wrench);
-      spatial::add_to_parent(f.local_rotation, f.local_translation, f.composite_rigid,
-                             parent.composite_rigid);
-      if (added) {
-        parent.composite_added += spatial::inertia_to_parent(f.local_rotation,
-                                                             f.local_translation,
-                                                             f.composite_added);
-      }
+      spatial::add_forces_to_parent<kColumns>(f.local_rotation, f.local_translation, f.wrench,
+                                              data.frames[i - 1].wrench);
+    }
+    if (!masses) continue;
+    // The composites of links i..n-1 about origin i: link i's own and its child's carried in.
+    const JointSpec& joint = model.spec().joints[i];
+    f.composite_rigid = model.bodies()[i];
+    f.composite_volume = PointMoment{joint.volume, joint.volume_cob};
+    if (added) f.composite_added = model.added_inertia()[i];
+    if (i + 1 < n) {
+      const Data::Frame& child = data.frames[i + 1];
+      const Mat3& r = child.local_rotation;
+      const Vec3& p = child.local_translation;
+      spatial::add_to_parent(r, p, child.composite_rigid, f.composite_rigid);
+      spatial::add_to_parent(r, p, child.composite_volume, f.composite_volume);
+      if (added) f.composite_added += spatial::inertia_to_parent(r, p, child.composite_added);
+    }
+    const Vec3 g = f.rotation.transpose() * gravity;
+    const RigidBody& body = f.composite_rigid;
+    const PointMoment& volume = f.composite_volume;
+    const double air = spatial::gravity_torque(f.joint_motion, body.mass, body.first_moment, g);
+    data.gravity_torques[1][i] = air;
+    data.gravity_torques[0][i] = air - density * spatial::gravity_torque(
+        f.joint_motion, volume.amount, volume.first_moment, g);
+    // Column i of M: F = I^c_i S_i in base coordinates about the base origin, M_ji = S_j . F
+    // for every ancestor j (the pairing does not depend on the frame).
+    const Vec6 force_air = spatial::times(f.composite_rigid, f.joint_motion);
+    const Vec6 air_base = spatial::force_to_parent(f.rotation, f.origin, force_air);
+    const Vec6 water_base =
+        added ? spatial::force_to_parent(f.rotation, f.origin,
+                                         Vec6(force_air + f.composite_added * f.joint_motion))
+              : air_base;
+    for (int j = i; j >= 0; --j) {
+      const Vec6& s = data.frames[j].axis_base;
+      data.mass[1](j, i) = data.mass[1](i, j) = s.dot(air_base);
+      data.mass[0](j, i) = data.mass[0](i, j) = s.dot(water_base);
     }
   }
 }
@@ -208,17 +198,13 @@ void vehicle_bias(const Model& model, Data& data, const double* qd, const Vec3& 
     out[o.media[k].vehicle_fraction] = 0.0;
   }
   if (base_twist.isZero(0.0) && base_accel.isZero(0.0)) return;
-  Data::VecN moving[5];
-  for (int c = 0; c < 5; ++c) moving[c] = data.torques[c];
+  Data::VecN moving[kColumns];
+  for (int c = 0; c < kColumns; ++c) moving[c] = data.torques[c];
   Vec6 still = Vec6::Zero();
   still.head<3>() = -current;
   water_twists(model, data, qd, still, Vec6::Zero());
   inertial_wrenches(model, data, drag);
-  for (Data::Frame& f : data.frames) {
-    f.wrench.col(kGravityWater).setZero();
-    f.wrench.col(kGravityAir).setZero();
-  }
-  backward(model, data, false);
+  backward(model, data, false, Vec3::Zero());
   const Data::VecN part[2] = {moving[kCoriolisWater] + moving[kDragWater] -
                                   data.torques[kCoriolisWater] - data.torques[kDragWater],
                               moving[kCoriolisAir] - data.torques[kCoriolisAir]};
@@ -230,7 +216,7 @@ void vehicle_bias(const Model& model, Data& data, const double* qd, const Vec3& 
     }
     out[o.media[k].vehicle_fraction] = fraction;
   }
-  for (int c = 0; c < 5; ++c) data.torques[c] = moving[c];
+  for (int c = 0; c < kColumns; ++c) data.torques[c] = moving[c];
 }
 
 // J's SVD: its rank, the kinematic measure, J^+ Jdot qd and J J^+ Jdot qd (the same for both
@@ -286,8 +272,7 @@ bool evaluate(const Model& model, Data& data, const SampleInput& in, double* out
   forward(model, data, in.q, in.qd, water_twist, water_accel);
   tool(model, data, in.qd, out);
   inertial_wrenches(model, data, drag);
-  gravity_wrenches(model, data, gravity);
-  backward(model, data, true);
+  backward(model, data, true, gravity);
   vehicle_bias(model, data, in.qd, current, base_twist, base_accel, drag, out);
 
   // Joint friction: the same in both media.
@@ -301,12 +286,10 @@ bool evaluate(const Model& model, Data& data, const SampleInput& in, double* out
   bool ok = true;
   for (int k = 0; k < 2; ++k) {
     const MediumOffsets& mo = o.media[k];
-    const Eigen::VectorXd::Index columns[2][2] = {{kCoriolisWater, kGravityWater},
-                                                  {kCoriolisAir, kGravityAir}};
     Map<Eigen::VectorXd> coriolis(out + mo.coriolis, n), dragged(out + mo.drag, n),
         held(out + mo.gravity, n), friction(out + mo.friction, n), bias(out + mo.bias, n);
-    coriolis = data.torques[columns[k][0]];
-    held = data.torques[columns[k][1]];
+    coriolis = data.torques[k == 0 ? kCoriolisWater : kCoriolisAir];
+    held = data.gravity_torques[k];
     if (k == 0) dragged = data.torques[kDragWater]; else dragged.setZero();
     friction = data.joint_work;
     bias = coriolis + dragged + held + friction;

@@ -123,5 +123,21 @@ inline void add_to_parent(const Mat3& r, const Vec3& p, const RigidBody& child,
   parent.inertia -= shift;
 }
 
+// An amount and first moment about a child frame placed at (r, p), added about the parent
+// origin in parent axes: amount, r h + amount p.
+inline void add_to_parent(const Mat3& r, const Vec3& p, const PointMoment& child,
+                          PointMoment& parent) {
+  parent.amount += child.amount;
+  parent.first_moment.noalias() += r * child.first_moment;
+  parent.first_moment += child.amount * p;
+}
+
+// S . [-m g; -h x g]: the torque along the joint motion S that holds up mass m with first moment
+// h (about the frame origin) against gravity g, all in one frame's coordinates.
+inline double gravity_torque(const Vec6& s, double mass, const Vec3& first_moment,
+                             const Vec3& g) {
+  return -(mass * s.head<3>().dot(g) + s.tail<3>().dot(first_moment.cross(g)));
+}
+
 }  // namespace spatial
 }  // namespace uwarm

@@ -44,6 +44,13 @@ struct RigidBody {
   Mat3 inertia = Mat3::Zero();
 };
 
+// An amount (a mass, kg, or a displaced volume, m^3) and its first moment about a frame origin
+// (amount x its centre, kg m or m^4): all that gravity and buoyancy see of a body.
+struct PointMoment {
+  double amount = 0.0;
+  Vec3 first_moment = Vec3::Zero();
+};
+
 // One joint and the link it moves, everything in the joint's (moved) frame: the recursion's
 // frame i is the joint frame after its motion, rigidly attached to link i.
 struct JointSpec {
@@ -173,9 +180,11 @@ struct Data {
     Vec6 twist_base, accel_base;       // body twist / rate relative to the base (J, Jdot qd)
     Vec6 twist, accel;                 // relative to the water (dynamics), body coordinates
     Vec6 joint_motion;                 // S_i: unit joint twist in frame i
-    Eigen::Matrix<double, 6, 5> wrench;   // C, D, G water; C, G air (body, about origin)
-    RigidBody composite_rigid;         // composite inertias of the subtree: rigid, added
-    Mat6 composite_added;
+    Vec6 axis_base;                    // S_i in base coordinates, about the base origin
+    Eigen::Matrix<double, 6, 3> wrench;   // C, D water; C air (body, about origin)
+    RigidBody composite_rigid;         // composite inertias of the subtree: rigid, added;
+    Mat6 composite_added;              // its displaced volume
+    PointMoment composite_volume;
   };
   std::vector<Frame> frames;
   using MatN = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDof, kMaxDof>;
@@ -187,7 +196,8 @@ struct Data {
   VecN inverse_pivots;                 // 1 / diagonal of the Cholesky factor
   MatNM solved, map;                  // M^-1 J^T; the transposed task map being factored
   MatMN jac;                          // J
-  VecN torques[5], bias, scaled_bias, margin, usable, pinv_jdot, joint_work;
+  VecN torques[3], gravity_torques[2];   // of the wrench columns; G per medium
+  VecN bias, scaled_bias, margin, usable, pinv_jdot, joint_work;
   VecM jdot_qd, tool_velocity, range_jdot, task_work;   // range_jdot: J J^+ Jdot qd
   // The SVD of a task map A (m x n): singular values (descending), left singular vectors
   // (columns of left, m x m used) and, when asked, the right ones (n x m).

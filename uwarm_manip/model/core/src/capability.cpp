@@ -26,10 +26,11 @@ double facet_support(const Eigen::Matrix<double, M, kMaxDof>& g, int n,
   return spread - std::abs(u.dot(c));
 }
 
-template <int M>
+// N: the joint count if fixed at compile time (internal.hpp).
+template <int N, int M>
 void zonotope(const Model& model, Data& data, const MediumOffsets& o, int rank, double* out) {
   using Vec = Eigen::Matrix<double, M, 1>;
-  const int n = model.dof();
+  const int n = joints<N>(model.dof());
   const Data::VecN& tau_max = model.effort_limits();
   Eigen::Matrix<double, M, kMaxDof> g;
   for (int i = 0; i < n; ++i) {
@@ -110,9 +111,12 @@ void zonotope(const Model& model, Data& data, const MediumOffsets& o, int rank, 
 void capability(const Model& model, Data& data, const MediumOffsets& o, int rank,
                 double* out) {
   switch (model.task_dim()) {
-    case 1: return zonotope<1>(model, data, o, rank, out);
-    case 2: return zonotope<2>(model, data, o, rank, out);
-    default: return zonotope<3>(model, data, o, rank, out);
+    case 1: return zonotope<0, 1>(model, data, o, rank, out);
+    case 2: return zonotope<0, 2>(model, data, o, rank, out);
+    default:
+      return with_joint_count(model.dof(), kMaxTask, [&](auto fixed) {
+        zonotope<decltype(fixed)::value, 3>(model, data, o, rank, out);
+      });
   }
 }
 

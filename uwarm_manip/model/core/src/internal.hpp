@@ -1,11 +1,41 @@
 // Declarations shared by the core's translation units (not part of the public API).
 #pragma once
 
-#include <Eigen/SVD>
+#include <type_traits>
 
 #include "uwarm_manip/core.hpp"
 
 namespace uwarm {
+
+// The kernels of the per-medium work (Cholesky, the task maps' SVDs, the zonotope) are
+// templates on the joint count N: for the common arm sizes, 3 to 7 joints with a 3-row task
+// space, N = n is a compile-time constant and their loops over joints have fixed lengths
+// (unrolled, without the branches of short variable loops); N = 0 runs the same code with the
+// count known at run time. `joints<N>(n)` is the count either way; `with_joint_count` calls
+// body(std::integral_constant<int, N>()) with the N for (n, m).
+template <int N>
+constexpr int joints(int n) {
+  return N > 0 ? N : n;
+}
+
+template <typename Body>
+decltype(auto) with_joint_count(int n, int m, Body&& body) {
+  if (m == kMaxTask) {
+    switch (n) {
+      case 3: return body(std::integral_constant<int, 3>());
+      case 4: return body(std::integral_constant<int, 4>());
+      case 5: return body(std::integral_constant<int, 5>());
+      case 6: return body(std::integral_constant<int, 6>());
+      case 7: return body(std::integral_constant<int, 7>());
+      default: break;
+    }
+  }
+  return body(std::integral_constant<int, 0>());
+}
+
+// Joint-indexed vectors and matrices of compile-time size N (N = 0: dynamic, at most kMaxDof).
+template <int N>
+using JointVec = Eigen::Matrix<double, N ? N : Eigen::Dynamic, 1, 0, N ? N : kMaxDof, 1>;
 
 // Gauss-Legendre nodes of the drag quadrature, used only where the integrand is analytic on a
 // Bernstein ellipse of parameter >= kFarEllipse around [0, 1]: error ~ kFarEllipse^(-2 nodes)

@@ -2,6 +2,7 @@
 // J M^-1 diag(tau_max), scaled (Yoshikawa: torque margins left after the bias) and shifted
 // (Chiacchio: centred at Jdot qd - J M^-1 h). Semi-axes and axes come from an SVD of the m x n
 // map itself (accuracy degrading with cond(J), not cond(J)^2), via a Cholesky solve with M.
+// Templates on the joint count N and the task rows M (internal.hpp, "with_joint_count").
 #include <cmath>
 
 #include "internal.hpp"
@@ -10,23 +11,33 @@ namespace uwarm {
 
 namespace {
 
+template <int N>
+using JointMat = Eigen::Matrix<double, N ? N : Eigen::Dynamic, N ? N : Eigen::Dynamic, 0,
+                               N ? N : kMaxDof, N ? N : kMaxDof>;
+template <int M>
+using TaskVec = Eigen::Matrix<double, M, 1>;
+
 // Semi-axes, measure and axes of the ellipsoid {A u : |u| <= 1} for A = J M^-1 diag(scale):
 // its transpose, data.solved's rows scaled, is built in data.map and factored there. Directions
 // beyond the Jacobian's rank get semi-axis 0. Axes are rows (unit vectors), each with its
-// largest-magnitude component positive. The SVD starts from the left singular vectors in
-// `basis` (a similar map's), which receives this map's.
-double ellipsoid_shape(Data& data, int m, int rank, const Data::VecN& scale,
-                       const EllipsoidOffsets& o, double* out, Data::TaskSvd& basis) {
-  data.map.noalias() = scale.asDiagonal() * data.solved;     // (J M^-1 diag(scale))^T
-  task_svd(data.map, basis, false, true);
+// largest-magnitude component positive. The SVD goes to `basis`; with `warm` it starts from
+// the left singular vectors there (a similar map's).
+template <int N, int M>
+double ellipsoid_shape(Data& data, int rank, const JointVec<N>& scale, const EllipsoidOffsets& o,
+                       double* out, Data::TaskSvd& basis, bool warm) {
+  const int n = joints<N>(static_cast<int>(scale.size()));
+  for (int c = 0; c < M; ++c) {            // (J M^-1 diag(scale))^T
+    for (int i = 0; i < n; ++i) data.map(i, c) = scale[i] * data.solved(i, c);
+  }
+  task_svd(data.map, basis, false, warm);
   double measure = 1.0;
-  for (int r = 0; r < m; ++r) {
+  for (int r = 0; r < M; ++r) {
     const double semi = r < rank ? basis.singular[r] : 0.0;
     out[o.semi_axes + r] = semi;
     measure *= semi;
-    const auto axis = basis.left.col(r).head(m);
+    const TaskVec<M> axis = basis.left.col(r).template head<M>();
     const double flip = axis.maxCoeff() < -axis.minCoeff() ? -1.0 : 1.0;
-    for (int c = 0; c < m; ++c) out[o.axes + r * m + c] = flip * axis[c];
+    for (int c = 0; c < M; ++c) out[o.axes + r * M + c] = flip * axis[c];
   }
   return measure;
 }
@@ -35,7 +46,9 @@ double ellipsoid_shape(Data& data, int m, int rank, const Data::VecN& scale,
 // transposed in the upper triangle of `u` (u(k, i) = L(i, k): every inner loop below runs down
 // a column), with the reciprocals of its diagonal in `inverse`; false if `a` is not positive
 // definite.
-bool cholesky(const Data::MatN& a, Data::MatN& u, Data::VecN& inverse, int n) {
+template <int N>
+bool cholesky(const Data::MatN& a, Data::MatN& u, Data::VecN& inverse) {
+  const int n = joints<N>(static_cast<int>(a.rows()));
   for (int j = 0; j < n; ++j) {
     const double* uj = &u(0, j);
     double pivot = a(j, j);
@@ -55,8 +68,9 @@ bool cholesky(const Data::MatN& a, Data::MatN& u, Data::VecN& inverse, int n) {
 
 // x = (L L^T)^-1 b for the M columns of b (n x M), in place (factor as `cholesky` leaves it).
 // The columns advance together, each with the operations of its own substitution.
-template <int M>
-void cholesky_solve(const Data::MatN& u, const Data::VecN& inverse, Data::MatNM& b, int n) {
+template <int N, int M>
+void cholesky_solve(const Data::MatN& u, const Data::VecN& inverse, Data::MatNM& b) {
+  const int n = joints<N>(static_cast<int>(b.rows()));
   double* x[M];
   for (int c = 0; c < M; ++c) x[c] = &b(0, c);
   for (int i = 0; i < n; ++i) {                  // L y = b
@@ -78,58 +92,67 @@ void cholesky_solve(const Data::MatN& u, const Data::VecN& inverse, Data::MatNM&
   }
 }
 
-void solve_task_columns(const Data::MatN& u, const Data::VecN& inverse, Data::MatNM& b, int n) {
-  switch (b.cols()) {
-    case 1: return cholesky_solve<1>(u, inverse, b, n);
-    case 2: return cholesky_solve<2>(u, inverse, b, n);
-    default: return cholesky_solve<3>(u, inverse, b, n);
+template <int N, int M>
+bool medium_ellipsoids(const Model& model, Data& data, int medium, int rank, double* out) {
+  using Vec = JointVec<N>;
+  using Map = Eigen::Map<Vec>;
+  using Task = Eigen::Map<TaskVec<M>>;
+  const MediumOffsets& o = model.offsets().media[medium];
+  const int n = joints<N>(model.dof());
+  if (!cholesky<N>(data.mass[medium], data.factor, data.inverse_pivots)) return false;
+  data.solved = data.jac.transpose();
+  cholesky_solve<N, M>(data.factor, data.inverse_pivots, data.solved);   // M^-1 J^T (n x m)
+  const Vec tau_max = model.effort_limits();
+
+  // Inertia-only (= the shifted ellipsoid's shape): the full torque box. Air's map starts from
+  // the left singular vectors of water's (the media differ by the added mass only); water's
+  // from none (J's save no sweep); each scaled map from its medium's inertia-only one.
+  Data::TaskSvd& full = data.ellipsoid_svd[0];
+  out[o.full.measure] = ellipsoid_shape<N, M>(data, rank, tau_max, o.full, out, full,
+                                              medium == 1);
+  out[o.full.saturated] = 0.0;
+  Map(out + o.full.torque_margin, n) = tau_max;
+  Task(out + o.full.center).setZero();
+
+  // Scaled: the margins left after the bias h_s = h - M J^+ Jdot qd.
+  const Eigen::Map<const JointMat<N>> mass(data.mass[medium].data(), n, n);
+  const Vec pinv_jdot = data.pinv_jdot;
+  const Vec scaled_bias = Vec(data.bias) - mass.lazyProduct(pinv_jdot);
+  const Vec margin = tau_max - scaled_bias.cwiseAbs();
+  const bool saturated = (margin.array() <= 0.0).any();
+  Map(out + o.scaled.torque_margin, n) = margin;
+  Data::TaskSvd& scaled = data.ellipsoid_svd[1];
+  scaled.left = full.left;
+  const double measure = ellipsoid_shape<N, M>(data, rank, margin.cwiseMax(0.0), o.scaled, out,
+                                               scaled, true);
+  out[o.scaled.measure] = saturated ? 0.0 : measure;
+  if (saturated) {
+    for (int r = 0; r < M; ++r) out[o.scaled.semi_axes + r] = 0.0;
   }
+  out[o.scaled.saturated] = saturated ? 1.0 : 0.0;
+  const TaskVec<M> jdot_qd = data.jdot_qd;
+  Task(out + o.scaled.center) = jdot_qd - TaskVec<M>(data.range_jdot);
+
+  // Shifted centre Jdot qd - J M^-1 h (also the capability zonotope's centre).
+  const Eigen::Map<const Eigen::Matrix<double, Vec::RowsAtCompileTime, M, 0,
+                                       Vec::MaxRowsAtCompileTime, M>>
+      solved(data.solved.data(), n, M);
+  Task(out + o.shifted_center) = jdot_qd - solved.transpose().lazyProduct(Vec(data.bias));
+  capability(model, data, o, rank, out);
+  return true;
 }
 
 }  // namespace
 
 bool manipulability(const Model& model, Data& data, int medium, int rank, double* out) {
-  const MediumOffsets& o = model.offsets().media[medium];
-  const int n = model.dof(), m = model.task_dim();
-  const Data::MatN& mass = data.mass[medium];
-  if (!cholesky(mass, data.factor, data.inverse_pivots, n)) return false;
-  data.solved = data.jac.transpose();
-  solve_task_columns(data.factor, data.inverse_pivots, data.solved, n);   // M^-1 J^T (n x m)
-  const Data::VecN& tau_max = model.effort_limits();
-
-  // Inertia-only (= the shifted ellipsoid's shape): the full torque box. Each medium's map
-  // starts from the left singular vectors of the same map in the other medium when there are
-  // some (the media differ by the added mass only), else from J's; the scaled map from the
-  // inertia-only one.
-  Data::TaskSvd& full = data.ellipsoid_svd[0];
-  if (medium == 0) full.left = data.svd.left;
-  out[o.full.measure] = ellipsoid_shape(data, m, rank, tau_max, o.full, out, full);
-  out[o.full.saturated] = 0.0;
-  Eigen::Map<Eigen::VectorXd>(out + o.full.torque_margin, n) = tau_max;
-  Eigen::Map<Eigen::VectorXd>(out + o.full.center, m).setZero();
-
-  // Scaled: the margins left after the bias h_s = h - M J^+ Jdot qd.
-  data.scaled_bias = data.bias;
-  data.scaled_bias.noalias() -= mass.lazyProduct(data.pinv_jdot);
-  data.margin = tau_max - data.scaled_bias.cwiseAbs();
-  const bool saturated = (data.margin.array() <= 0.0).any();
-  Eigen::Map<Eigen::VectorXd>(out + o.scaled.torque_margin, n) = data.margin;
-  data.usable = data.margin.cwiseMax(0.0);
-  Data::TaskSvd& scaled = data.ellipsoid_svd[1];
-  scaled.left = full.left;
-  const double measure = ellipsoid_shape(data, m, rank, data.usable, o.scaled, out, scaled);
-  out[o.scaled.measure] = saturated ? 0.0 : measure;
-  if (saturated) {
-    for (int r = 0; r < m; ++r) out[o.scaled.semi_axes + r] = 0.0;
+  switch (model.task_dim()) {
+    case 1: return medium_ellipsoids<0, 1>(model, data, medium, rank, out);
+    case 2: return medium_ellipsoids<0, 2>(model, data, medium, rank, out);
+    default:
+      return with_joint_count(model.dof(), kMaxTask, [&](auto fixed) {
+        return medium_ellipsoids<decltype(fixed)::value, 3>(model, data, medium, rank, out);
+      });
   }
-  out[o.scaled.saturated] = saturated ? 1.0 : 0.0;
-  Eigen::Map<Eigen::VectorXd>(out + o.scaled.center, m) = data.jdot_qd - data.range_jdot;
-
-  // Shifted centre Jdot qd - J M^-1 h (also the capability zonotope's centre).
-  data.task_work.noalias() = data.solved.transpose().lazyProduct(data.bias);
-  Eigen::Map<Eigen::VectorXd>(out + o.shifted_center, m) = data.jdot_qd - data.task_work;
-  capability(model, data, o, rank, out);
-  return true;
 }
 
 }  // namespace uwarm

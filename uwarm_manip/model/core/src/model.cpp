@@ -228,8 +228,8 @@ Data::Data(const Model& model) : frames(model.dof()) {
   map.setZero(n, m);
   for (auto& column : torques) column.setZero(n);
   for (auto& column : gravity_torques) column.setZero(n);
-  for (VecN* v : {&bias, &scaled_bias, &margin, &usable, &pinv_jdot, &joint_work}) v->setZero(n);
-  for (VecM* v : {&jdot_qd, &tool_velocity, &range_jdot, &task_work}) v->setZero(m);
+  for (VecN* v : {&bias, &pinv_jdot, &joint_work}) v->setZero(n);
+  for (VecM* v : {&jdot_qd, &tool_velocity, &range_jdot}) v->setZero(m);
   for (TaskSvd* s : {&svd, &ellipsoid_svd[0], &ellipsoid_svd[1]}) {
     s->left.setIdentity();
     s->right.setZero(n, m);

@@ -21,9 +21,10 @@ constexpr int kMaxSweeps = 60;
 // In-place Householder QR of the n x M column-major block `a` (leading dimension n): on return
 // the upper triangle holds R, column k below the diagonal the tail of reflector k (its head is
 // 1), tau[k] its factor (H_k = I - tau_k v_k v_k^T). Each reflector meets the remaining columns
-// in one pass down the rows.
-template <int M>
-void householder_qr(double* a, int n, double* tau) {
+// in one pass down the rows. N: the joint count if fixed at compile time (internal.hpp).
+template <int N, int M>
+void householder_qr(double* a, int rows, double* tau) {
+  const int n = joints<N>(rows);
   for (int k = 0; k < M; ++k) {
     double* column = a + k * n;
     double tail = 0.0;
@@ -132,12 +133,12 @@ void sorted_left(const Rows<M>& rows, int m, Data::TaskSvd& out, double* norms, 
   }
 }
 
-template <int M>
+template <int N, int M>
 void svd_of_tall(Data::MatNM& map_t, Data::TaskSvd& out, bool right, bool warm) {
-  const int n = static_cast<int>(map_t.rows());
+  const int n = joints<N>(static_cast<int>(map_t.rows()));
   double* work = map_t.data();             // column-major, leading dimension n: QR in place
   double tau[M];
-  householder_qr<M>(work, n, tau);
+  householder_qr<N, M>(work, n, tau);
   Rows<M> rows;                            // [G R^T | G], G the start basis (rows)
   for (int j = 0; j < M; ++j) {
     for (int c = 0; c < M; ++c) rows[j][M + c] = warm ? out.left(c, j) : double(c == j);
@@ -212,9 +213,12 @@ void task_svd(Data::MatNM& map_t, Data::TaskSvd& out, bool right, bool warm) {
     return m == 3 ? svd_of_wide<3>(map_t, out, right) : svd_of_wide<2>(map_t, out, right);
   }
   switch (m) {
-    case 1: return svd_of_tall<1>(map_t, out, right, warm);
-    case 2: return svd_of_tall<2>(map_t, out, right, warm);
-    default: return svd_of_tall<3>(map_t, out, right, warm);
+    case 1: return svd_of_tall<0, 1>(map_t, out, right, warm);
+    case 2: return svd_of_tall<0, 2>(map_t, out, right, warm);
+    default:
+      return with_joint_count(n, m, [&](auto fixed) {
+        svd_of_tall<decltype(fixed)::value, 3>(map_t, out, right, warm);
+      });
   }
 }
 

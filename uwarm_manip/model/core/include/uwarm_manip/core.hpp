@@ -197,8 +197,8 @@ struct Data {
   MatNM solved, map;                  // M^-1 J^T; the transposed task map being factored
   MatMN jac;                          // J
   VecN torques[3], gravity_torques[2];   // of the wrench columns; G per medium
-  VecN bias, scaled_bias, margin, usable, pinv_jdot, joint_work;
-  VecM jdot_qd, tool_velocity, range_jdot, task_work;   // range_jdot: J J^+ Jdot qd
+  VecN bias, pinv_jdot, joint_work;   // h of the medium at hand; J^+ Jdot qd; D qd + F
+  VecM jdot_qd, tool_velocity, range_jdot;   // range_jdot: J J^+ Jdot qd
   // The SVD of a task map A (m x n): singular values (descending), left singular vectors
   // (columns of left, m x m used) and, when asked, the right ones (n x m).
   struct TaskSvd {

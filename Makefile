@@ -7,7 +7,7 @@ CORE_SOURCES := $(wildcard uwarm_manip/model/core/src/*.cpp uwarm_manip/model/co
 BUILD_INFO := $(PY) uwarm_manip/model/build_info.py
 SANITIZE_ARMS ?= 300
 
-.PHONY: demo test bench bags paper clean venv sanitize
+.PHONY: demo test bench bags paper clean venv sanitize browser
 
 venv: $(STAMP)
 
@@ -15,16 +15,20 @@ $(STAMP): requirements.txt requirements-test.txt requirements-build.txt setup.py
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.txt -r requirements-test.txt -r requirements-build.txt
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
-	# setup.cfg puts console scripts in lib/uwarm_manip (where `ros2 run` looks); link them into bin.
-	# (A PEP 660 editable install, used once pyproject.toml exists, writes them to bin itself.)
-	for s in $(VENV)/lib/uwarm_manip/*; do [ ! -e "$$s" ] || ln -sf "$$(realpath $$s)" $(VENV)/bin/; done
+	# The editable install (PEP 660, pyproject.toml) writes the console scripts into .venv/bin;
+	# setup.cfg's lib/uwarm_manip (where `ros2 run` looks) applies to colcon builds only.
 	touch $(STAMP)
 
 demo: $(STAMP)
 	$(VENV)/bin/uwarm-manip demo --out out
 
-test: $(STAMP)
+test: $(STAMP) browser
 	$(PY) -m pytest -q test
+
+# Debian's Chromium for the headless-browser check of `review`'s report.html (test_review.py).
+CHROMIUM := /usr/bin/chromium
+browser:
+	test -x $(CHROMIUM) || (apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y chromium)
 
 # The core's C++ sources and the stress driver (random arms, singular poses, batches over 1 and 2
 # threads) under AddressSanitizer and UBSan; any report stops the run with a non-zero status.
@@ -41,6 +45,7 @@ bench: $(STAMP)
 	$(PY) bench/bench_wake.py
 	$(PY) bench/bench_node.py
 	$(PY) bench/bench_replay.py
+	$(PY) bench/bench_review.py
 
 bags: $(STAMP)
 	$(PY) scripts/make_bags.py

@@ -2,7 +2,7 @@
 <?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
 <package format="3">
   <name>uwarm_manip</name>
-  <version>0.1.0</version>
+  <version>0.2.0</version>
   <description>Live dynamic manipulability of underwater robot arms: added mass, buoyancy and Morison drag,
     water and air side by side, as ROS 2 topics, diagnostics and ellipsoid markers; bag replay and checks.</description>
   <maintainer email="uwarm-manip@example.com">uwarm_manip developers</maintainer>
@@ -28,6 +28,10 @@
        rosdep spells Python packages, so that a workspace with a matching key installs them. -->
   <exec_depend>python3-rosbags</exec_depend>
   <exec_depend>python3-mcap</exec_depend>
+  <!-- `uwarm-manip review` (the archive on Dask, Parquet tables): from PyPI as well. -->
+  <exec_depend>python3-dask</exec_depend>
+  <exec_depend>python3-distributed</exec_depend>
+  <exec_depend>python3-pyarrow</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-mpmath</test_depend>

@@ -66,6 +66,35 @@ def test_check_of_a_live_run_passes(live_recording, capsys):
     assert 'PASS' in capsys.readouterr().out
 
 
+def test_check_of_a_run_with_joints_that_do_not_match_the_arm_is_an_input_error(
+        live_recording, capsys):
+    path, _ = live_recording
+    assert main(['check', str(path), '--arm', 'config/arms/rov_arm_6dof.yaml']) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1, err
+    assert 'no JointState the node would accept for arm rov_arm_6dof' in err[0]
+    assert 'missing_joint' in err[0]
+
+
+def test_check_of_a_namespaced_run_finds_the_node_by_its_recorded_name(tmp_path, capsys):
+    """A monitor in /rov: its outputs, input and status name are /rov/...; check passes with
+    --namespace /rov and, without it, says which node the bag has (exit 2)."""
+    target = tmp_path / 'rov.mcap'
+    counts, _ = record_live_run(PAPER_BAGS[1], target, PAPER_ARM, rate=5.0, namespace='/rov',
+                                parameters=[('rate_hz', 200.0), ('stale_timeout_s', 30.0),
+                                            ('marker_rate_hz', 0.0)])
+    assert counts['/rov/joint_states'] == 101
+    assert counts['/rov/manipulability_monitor/water/scaled/measure'] > 0
+    assert not any(t.startswith('/manipulability_monitor') for t in counts)
+    assert main(['check', str(target), '--arm', PAPER_ARM, '--topic', '/rov/joint_states',
+                 '--namespace', '/rov']) == 0
+    assert 'PASS' in capsys.readouterr().out
+    assert main(['check', str(target), '--arm', PAPER_ARM, '--topic', '/rov/joint_states']) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and 'no diagnostics of node /manipulability_monitor' in err[0], err
+    assert 'the bag has those of /rov/manipulability_monitor' in err[0]
+
+
 def rewrite(source, target, change):
     """Copy a bag message by message; change(topic, index, msg) may modify deserialized
     rclpy messages in place (index counts per topic)."""
@@ -151,7 +180,8 @@ def test_float_topics_missing_their_first_messages_still_pass(live_recording, tm
 
 
 def test_record_command_stops_cleanly_on_sigint(tmp_path):
-    """`uwarm-manip record` in a subprocess, a player here, SIGINT: a complete MCAP file."""
+    """`uwarm-manip record` in a subprocess, a player here, SIGINT: a complete MCAP file, and
+    nothing else left."""
     from rosbags.highlevel import AnyReader
     target = tmp_path / 'rec.mcap'
     env = dict(os.environ, PYTHONPATH=ROOT + os.pathsep + os.environ.get('PYTHONPATH', ''))
@@ -168,7 +198,7 @@ def test_record_command_stops_cleanly_on_sigint(tmp_path):
         worker = threading.Thread(target=player.run, args=(stop,), daemon=True)
         worker.start()
         time.sleep(1.5)
-        assert files_in(tmp_path) and 'rec.mcap' not in files_in(tmp_path)   # in progress
+        assert 'rec.mcap' in files_in(tmp_path)      # written where asked, as it comes
         process.send_signal(signal.SIGINT)
         out, err = process.communicate(timeout=20)
     finally:
@@ -184,3 +214,61 @@ def test_record_command_stops_cleanly_on_sigint(tmp_path):
         assert reader.message_count > 10
         assert sum(1 for _ in reader.messages()) == reader.message_count
     assert 'wrote' in out
+
+
+@pytest.mark.parametrize('listener', [True, False], ids=['topic-known-before-play',
+                                                         'topic-appears-with-play'])
+def test_record_started_before_play_misses_no_message(tmp_path, listener):
+    """`uwarm-manip record /joint_states /never/published`, then `play` of a sweep bag (101
+    messages, at 100 Hz: slow enough for a loaded machine to take all): every message recorded,
+    whether the topic was known before play (another node
+    subscribes: the monitor, and the recorder subscribes before the publisher exists) or
+    appears with the player's publisher. Three processes, as a user runs them: a player just
+    started must first discover the recorder, which can take seconds (`--subscribers N`).
+    The topic that never appears: a one-line warning and exit 1."""
+    from rosbags.highlevel import AnyReader
+    from sensor_msgs.msg import JointState
+    target = tmp_path / 'rec.mcap'
+    env = dict(os.environ, PYTHONPATH=ROOT + os.pathsep + os.environ.get('PYTHONPATH', ''))
+    process = subprocess.Popen([sys.executable, '-m', 'uwarm_manip.apps.cli', 'record', '-o',
+                                str(target), '/joint_states', '/never/published'], env=env,
+                               cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    node = rclpy.create_node('bag_test_graph', context=context)
+    monitor = None
+    try:
+        if listener:                 # the monitor, in a process of its own
+            monitor = subprocess.Popen([sys.executable, '-m', 'uwarm_manip.apps.cli', 'monitor'],
+                                       env=env, cwd=ROOT, stdout=subprocess.DEVNULL,
+                                       stderr=subprocess.DEVNULL)
+            deadline = time.monotonic() + 20.0
+            while node.count_subscribers('/joint_states') < 2:     # the monitor's, the recorder's
+                assert time.monotonic() < deadline and process.poll() is None, 'no recorder'
+                time.sleep(0.02)
+        else:
+            time.sleep(1.0)          # the recorder started (no graph sign of it yet)
+        play = subprocess.run([sys.executable, '-m', 'uwarm_manip.apps.cli', 'play',
+                               PAPER_BAGS[1], '--rate', '2', '--wait', '20',
+                               '--subscribers', '2' if listener else '1'], env=env, cwd=ROOT,
+                              capture_output=True, text=True, timeout=60)
+        assert play.returncode == 0, play.stderr
+        time.sleep(0.5)
+        process.send_signal(signal.SIGINT)
+        out, err = process.communicate(timeout=20)
+    finally:
+        node.destroy_node()
+        rclpy.shutdown(context=context)
+        for child in (process, monitor):
+            if child is not None and child.poll() is None:
+                child.kill()
+                child.wait()
+    assert 'published 101 JointState messages' in play.stdout
+    assert process.returncode == 1, err
+    assert err.strip().splitlines()[-1] == \
+        'uwarm-manip record: warning: never published: /never/published'
+    assert 'Traceback' not in err
+    with AnyReader([target]) as reader:
+        assert [c.topic for c in reader.connections] == ['/joint_states']
+        assert reader.message_count == 101
+    assert '/joint_states: 101 messages, first seen ' in out, out

@@ -5,7 +5,8 @@ The ROS node and the bag tools (rclpy, rosbags) are imported inside their handle
 loading them costs about half a second, which `evaluate`, `paper` and `hydro-from-urdf` do not
 need to pay. Everything else is imported here.
 
-Exit codes: 0 success, 1 a check failed (e.g. `check` above tolerance), 2 bad input.
+Exit codes: 0 success, 1 a check failed (e.g. `check` above tolerance), 2 bad input, 130
+Ctrl-C, 143 SIGTERM (handled as Ctrl-C is: outputs in progress are removed).
 """
 import argparse
 import json
@@ -15,16 +16,19 @@ import re
 import signal
 import sys
 import threading
+import time
 
 import numpy as np
 
 from ..description.arm_file import load_arm
 from ..description.errors import DescriptionError
+from ..description.file_reader import evaluate_expression
 from ..description.hydro_from_urdf import hydro_from_urdf
 from ..description.plausibility import check_dh_arm
 from ..description.urdf import load_urdf_arm
+from ..description.urdf_reader import description_text
 from ..description.xacro_files import parse_xacro_args
-from ..files.atomic import AtomicOutputs
+from ..files.atomic import AtomicOutputs, output_problem
 from ..files.paths import package_file, resolve_user_path
 from ..model.evaluation import evaluate
 from .demo import run_demo
@@ -35,10 +39,13 @@ from .report import evaluation_to_dict, format_table
 
 
 def _floats(text, what):
+    """Comma-separated numbers, each a number or an expression of pi as in arm files
+    (`pi/2`, `-pi/4`)."""
     try:
-        values = [float(v) for v in text.split(',') if v.strip() != '']
+        values = [evaluate_expression(v.strip()) for v in text.split(',') if v.strip() != '']
     except ValueError:
-        raise UsageError(f'{what}: expected comma-separated numbers, got {text!r}') from None
+        raise UsageError(f'{what}: expected comma-separated numbers or expressions of pi '
+                         f'(e.g. pi/2), got {text!r}') from None
     if not values:
         raise UsageError(f'{what}: expected comma-separated numbers, got {text!r}')
     if not all(math.isfinite(v) for v in values):
@@ -48,7 +55,7 @@ def _floats(text, what):
 
 # A value like '-0.4,1.1' (a number list starting with a minus): argparse takes it for an
 # option, so `--q -0.4,1.1` is rewritten to `--q=-0.4,1.1` before parsing.
-_NEGATIVE_LIST = re.compile(r'^-(\d|\.\d)[^,]*,')
+_NEGATIVE_LIST = re.compile(r'^-(\d|\.\d|pi\b)[^,]*(,|$)')
 
 
 def _attach_negative_lists(argv):
@@ -257,20 +264,57 @@ def cmd_paper(args):
     return 0
 
 
+def _urdf_parameters(args):
+    """The URDF route's node parameters for `monitor --urdf FILE --hydro FILE`: the file
+    (xacro expanded) checked as the other commands check it, then its XML as
+    robot_description."""
+    from rclpy.parameter import Parameter
+    if args.urdf is None:
+        for option in ('hydro', 'base_link', 'tip_link'):
+            if getattr(args, option) is not None:
+                raise UsageError(f'--{option.replace("_", "-")} goes with --urdf')
+        for option in ('strict', 'xacro_arg', 'package_path'):
+            if getattr(args, option):
+                raise UsageError(f'--{option.replace("_", "-")} goes with --urdf')
+        return []
+    if args.arm is not None:
+        raise UsageError('give --arm or --urdf, not both')
+    load_arm_from_args(args)                      # every problem now, naming the files
+    xacro_args, package_paths = xacro_options(args)
+    try:
+        xml = description_text(_input_path(args.urdf), warning_printer(args.command),
+                               xacro_args, package_paths)
+    except DescriptionError as exc:
+        raise UsageError(str(exc)) from None
+    values = {'robot_description': xml, 'hydrodynamics_file': os.path.abspath(
+        _input_path(args.hydro)), 'strict_description': bool(args.strict)}
+    values.update((name, getattr(args, name)) for name in ('base_link', 'tip_link')
+                  if getattr(args, name) is not None)
+    return [Parameter(name, value=value) for name, value in values.items()]
+
+
 def cmd_monitor(args):
     from ..ros.node import main as node_main
-    ros_args = ['--ros-args', '--params-file',
-                resolve_user_path(args.params_file or package_file('config/monitor.yaml'))]
+    if args.rate is not None and not (math.isfinite(args.rate) and args.rate > 0.0):
+        raise UsageError(f'--rate: must be a positive number of Hz, got {args.rate}')
+    overrides = _urdf_parameters(args)
+    params_file = args.params_file or package_file('config/monitor.yaml')
+    if args.params_file is not None and not os.path.isfile(_input_path(params_file)):
+        raise UsageError(f'--params-file {params_file}: no such file')
+    ros_args = ['--ros-args', '--params-file', os.path.abspath(_input_path(params_file))]
     if args.arm is not None:
         ros_args += ['-p', f'arm_file:={args.arm}']
     if args.rate is not None:
         ros_args += ['-p', f'rate_hz:={args.rate}']
     extra = args.ros_args[1:] if args.ros_args[:1] == ['--'] else args.ros_args
-    return node_main(['uwarm-manip-monitor'] + ros_args + extra)
+    return node_main(['uwarm-manip monitor'] + ros_args + extra, parameter_overrides=overrides)
 
 
 def cmd_hydro_from_urdf(args):
     xacro_args, package_paths = xacro_options(args)
+    problem = args.output and output_problem(args.output, [_input_path(args.file)])
+    if problem:
+        raise UsageError(f'-o {args.output}: {problem}')
     command = ' '.join(['uwarm-manip hydro-from-urdf', args.file]
                        + [f'--xacro-arg {a}' for a in args.xacro_arg]
                        + [f'--package-path {p}' for p in args.package_path])
@@ -309,6 +353,13 @@ def _bag_command(handler):
     return run
 
 
+def _arm_inputs(args):
+    """The description files a sub-command read (--arm, --urdf, --hydro), which no output of
+    it may overwrite."""
+    return [_input_path(getattr(args, option, None)) for option in ('arm', 'urdf', 'hydro')
+            if getattr(args, option, None)]
+
+
 def cmd_replay(args):
     from ..bag.replay import replay
     if not (args.out or args.csv or args.plot):
@@ -316,7 +367,7 @@ def cmd_replay(args):
               file=sys.stderr)
     summary = replay(args.bag, args.arm_model, topic=args.topic, out=args.out, csv=args.csv,
                      plot=args.plot, every=args.every, current=args.current, jobs=args.jobs,
-                     vehicle=_vehicle_topics(args))
+                     inputs=_arm_inputs(args), vehicle=_vehicle_topics(args))
     print(f'replayed {summary.samples} samples of {args.bag} in {summary.seconds:.2f} s '
           f'({summary.rate:,.0f} samples/s)' + (f', {summary.rejected} rejected'
                                                   if summary.rejected else ''))
@@ -342,6 +393,56 @@ def cmd_check(args):
     return 1 if report.failed(args.tol) else 0
 
 
+def cmd_review(args):
+    from .review import print_result, run_review
+    from .review_summary import parse_thresholds
+    result = run_review(args.bags, args.arm_model, args.out_dir, topic=args.topic,
+                        scheduler=args.scheduler, workers=args.workers,
+                        thresholds=parse_thresholds(args.threshold), fail_fast=args.fail_fast,
+                        current=args.current, messages_per_range=args.split,
+                        report_plots=args.report_plots)
+    print_result(result)
+    return 1 if result.failed else 0
+
+
+def add_review_parser(sub):
+    """review (docs/bags.md)."""
+    from .review import DEFAULT_MESSAGES_PER_RANGE, REPORT_PLOTS
+    p = sub.add_parser('review', help='every bag of an archive through the model on Dask: '
+                       'Parquet tables, a summary and an HTML report',
+                       description='Evaluate every JointState of every bag under BAG_OR_DIR_OR_'
+                                   'GLOB on a Dask cluster (embedded by default) and write per '
+                                   'bag DIR/<bag>.parquet (the replay --csv columns) and .png, '
+                                   'and DIR/summary.csv, summary.parquet and report.html. Bags '
+                                   'whose inputs did not change since the last run into DIR are '
+                                   'not evaluated again. Exit 1 when a bag failed.')
+    p.add_argument('bags', nargs='+', metavar='BAG_OR_DIR_OR_GLOB',
+                   help='bags (rosbag2 folders, .mcap, .db3, ROS 1 .bag), folders searched for '
+                        'them, or glob patterns (quoted; ** for any depth)')
+    add_arm_arguments(p)
+    p.add_argument('--out-dir', required=True, metavar='DIR', help='output folder (created if '
+                   'missing; on a cluster, seen by every worker at the same path)')
+    p.add_argument('--topic', default='/joint_states', help='JointState topic (default '
+                                                            '/joint_states)')
+    add_current_argument(p)
+    p.add_argument('--scheduler', metavar='ADDRESS', help='a running Dask scheduler, e.g. '
+                   'tcp://HOST:8786 (default: an embedded LocalCluster)')
+    p.add_argument('--workers', type=int, metavar='N', help='worker processes of the embedded '
+                   'cluster (default: the usable cores)')
+    p.add_argument('--threshold', action='append', default=[], metavar='KEY=VALUE',
+                   help='count the seconds with KEY (a replay --csv measure column) below VALUE '
+                        '(repeatable; default water/capability/guaranteed_acceleration=0; the '
+                        'first also picks each dive\'s worst moment)')
+    p.add_argument('--fail-fast', action='store_true',
+                   help='stop at the first bag that fails (default: report it and go on)')
+    p.add_argument('--split', type=int, default=DEFAULT_MESSAGES_PER_RANGE, metavar='M',
+                   help=f'messages per task: longer bags are split into time ranges (default '
+                        f'{DEFAULT_MESSAGES_PER_RANGE})')
+    p.add_argument('--report-plots', type=int, default=REPORT_PLOTS, metavar='K',
+                   help=f'plot the K worst dives in report.html (default {REPORT_PLOTS})')
+    p.set_defaults(func=_bag_command(cmd_review))
+
+
 def _spin_in_thread(node):
     from rclpy.executors import SingleThreadedExecutor
     executor = SingleThreadedExecutor()
@@ -351,15 +452,29 @@ def _spin_in_thread(node):
     return executor, thread
 
 
+def _seconds(value, option):
+    """A duration option (s): None, or a finite number >= 0."""
+    if value is not None and not (math.isfinite(value) and value >= 0.0):
+        raise UsageError(f'{option}: must be a number of seconds >= 0, got {value:g}')
+    return value
+
+
 def cmd_play(args):
     import rclpy
 
     from ..bag.play import BagPlayer
+    _seconds(args.wait, '--wait')
+    if args.subscribers is not None and args.subscribers < 1:
+        raise UsageError(f'--subscribers: must be at least 1, got {args.subscribers}')
     rclpy.init()
     node = rclpy.create_node('uwarm_bag_play')
     try:
-        player = BagPlayer(node, args.bag, topic=args.topic, rate=args.rate, loop=args.loop)
-        player.wait_for_subscribers(args.wait)      # publishing needs no spinning
+        player = BagPlayer(node, args.bag, topic=args.topic, rate=args.rate, loop=args.loop,
+                           clock_hz=args.clock)
+        if not player.wait_for_subscribers(args.wait, count=args.subscribers) and \
+                args.subscribers:
+            print(f'uwarm-manip play: warning: fewer than {args.subscribers} subscriptions '
+                  f'after {args.wait:g} s, playing anyway', file=sys.stderr)
         count = player.run()
         print(f'published {count} JointState messages on {player.publisher.topic_name}')
         return 0
@@ -371,11 +486,26 @@ def cmd_play(args):
 
 
 def cmd_record(args):
+    from ..bag.errors import BagOutputError
+    from ..bag.output import FLUSH_PERIOD_S, RecordingWriter, check_mcap_target, recover_mcap
+    if args.recover:
+        if args.output or args.topics or args.duration is not None:
+            raise UsageError('--recover FILE takes no -o, topics or --duration')
+        counts = recover_mcap(args.recover)
+        print(f'recovered {args.recover}: {sum(counts.values())} messages on {len(counts)} '
+              f'topics')
+        return 0
+    if args.output is None:
+        raise UsageError('give -o OUT.mcap (or --recover FILE)')
+    _seconds(args.duration, '--duration')
+    check_mcap_target(args.output, '-o')
+    if os.path.lexists(args.output):
+        raise BagOutputError(f'-o {args.output}: exists; record does not overwrite a file (a '
+                             f'recording cut short? `uwarm-manip record --recover '
+                             f'{args.output}` finishes it)')
     import rclpy
 
-    from ..bag.output import McapBagWriter, check_mcap_target
     from ..bag.record import Recorder
-    check_mcap_target(args.output, '-o')
     stop = threading.Event()
     rclpy.init(signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
     signal.signal(signal.SIGINT, lambda *_: stop.set())
@@ -383,24 +513,44 @@ def cmd_record(args):
     node = rclpy.create_node('uwarm_bag_record')
     try:
         with AtomicOutputs() as outputs:
-            writer = McapBagWriter(outputs.scratch(args.output))
-            recorder = Recorder(node, writer, args.topics)
-            executor, thread = _spin_in_thread(node)
-            print(f'recording {", ".join(args.topics) or "all topics"} to {args.output} '
-                  f'(Ctrl-C to stop)', file=sys.stderr)
-            stop.wait(args.duration)
-            recorder.stop()
-            executor.shutdown()
-            thread.join(timeout=2.0)
-            writer.close(outputs.add(args.output))
+            # written where asked as it comes, flushed every FLUSH_PERIOD_S: a recording
+            # killed outright keeps what was flushed (`record --recover` finishes the file)
+            writer = RecordingWriter(args.output, outputs.scratch(args.output))
+            executor = thread = None
+            try:
+                recorder = Recorder(node, writer, args.topics)
+                executor, thread = _spin_in_thread(node)
+                print(f'recording {", ".join(args.topics) or "all topics"} to {args.output} '
+                      f'(Ctrl-C to stop)', file=sys.stderr)
+                end = None if args.duration is None else time.monotonic() + args.duration
+                while not stop.wait(FLUSH_PERIOD_S / 4):
+                    writer.flush_if_due()
+                    if end is not None and time.monotonic() >= end:
+                        break
+                recorder.stop()
+            finally:                    # finish the file with what came, whatever happened
+                if executor is not None:
+                    executor.shutdown()
+                    thread.join(timeout=2.0)
+                writer.close()
         total = sum(recorder.counts.values())
         print(f'wrote {args.output}: {total} messages on {len(recorder.counts)} topics')
+        for topic, seconds in sorted(recorder.first_seen.items(), key=lambda item: item[1]):
+            print(f'  {topic}: {recorder.counts[topic]} messages, first seen {seconds:.2f} s '
+                  f'after the start')
         for topic, why in sorted(recorder.skipped.items()):
             print(f'  not recorded: {topic}: {why}', file=sys.stderr)
-        return 0
+        missing = recorder.missing()
+        if missing:
+            print(f'uwarm-manip record: warning: never published: {", ".join(missing)}',
+                  file=sys.stderr)
+        return 1 if missing else 0
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
+
+
+DEFAULT_CLOCK_HZ = 40.0      # play --clock: rosbag2's default (bag.play.DEFAULT_CLOCK_HZ too)
 
 
 def add_bag_parsers(sub):
@@ -434,12 +584,24 @@ def add_bag_parsers(sub):
                    help='JointState topic of the bag, published under the same name')
     p.add_argument('--wait', type=float, default=2.0, metavar='S',
                    help='wait up to S seconds for a subscriber before starting (default 2)')
+    p.add_argument('--subscribers', type=int, default=None, metavar='N',
+                   help='start once N subscriptions matched (default: once the matched ones '
+                        'stop changing; another process can take up to ~3 s to be discovered)')
+    p.add_argument('--clock', type=float, nargs='?', const=DEFAULT_CLOCK_HZ, default=None,
+                   metavar='HZ', help='publish the bag\'s time on /clock (rosgraph_msgs/Clock) '
+                                      f'HZ times a second (default {DEFAULT_CLOCK_HZ:g}), for '
+                                      'nodes with use_sim_time')
     p.set_defaults(func=_bag_command(cmd_play))
 
     p = sub.add_parser('record', help='record live topics into an MCAP bag',
                        description='Record topics of the live graph into a rosbag2 MCAP file '
-                                   'until Ctrl-C (or --duration).')
-    p.add_argument('-o', '--output', required=True, metavar='OUT.mcap', help='output MCAP file')
+                                   'until Ctrl-C, SIGTERM (or --duration); or finish a '
+                                   'recording that was cut short (--recover).')
+    p.add_argument('-o', '--output', metavar='OUT.mcap',
+                   help='output MCAP file (written as the messages come; must not exist)')
+    p.add_argument('--recover', metavar='FILE',
+                   help='finish FILE, a recording whose process was killed (no footer): its '
+                        'complete chunks become a valid MCAP file in its place')
     p.add_argument('topics', nargs='*', metavar='TOPIC', help='topics to record (default: all)')
     p.add_argument('--duration', type=float, default=None, metavar='S',
                    help='stop after S seconds (default: at Ctrl-C)')
@@ -465,6 +627,7 @@ def build_parser():
     parser = argparse.ArgumentParser(
         prog='uwarm-manip',
         description='Dynamic manipulability of underwater robot arms (water and air side by side).')
+    parser.add_argument('--version', action='version', version=f'%(prog)s {package_version()}')
     sub = parser.add_subparsers(dest='command', required=True, metavar='COMMAND')
 
     p = sub.add_parser('evaluate', help='evaluate the model at one state and print the result',
@@ -508,7 +671,9 @@ def build_parser():
                        description="Sweep the paper's 2-link arm tip from [0, 0] to [2, 0] and "
                                    'write Figs. 3-11, a summary, a drag-model comparison (PNG) '
                                    'and the plotted numbers (CSV) to OUT.')
-    p.add_argument('--out', required=True, help='output folder (created if missing)')
+    p.add_argument('--out', default=os.path.join('out', 'paper'),
+                   help='output folder, created if missing (default: out/paper; `make paper` '
+                        'writes docs/figures)')
     p.add_argument('--arm', default='config/arms/paper_2link.yaml',
                    help='the 2-link arm file (default: config/arms/paper_2link.yaml, thin-rod '
                         'inertia; config/arms/paper_2link_solid.yaml for solid cylinders)')
@@ -516,13 +681,17 @@ def build_parser():
     p = sub.add_parser('monitor', help='run the online monitor node (JointState in, measures, '
                        'diagnostics and ellipsoid markers out)',
                        description='Run the manipulability_monitor ROS 2 node until Ctrl-C '
-                                   '(see docs/node.md).')
+                                   '(see docs/node.md). --arm overrides the params file\'s '
+                                   'arm_file; --urdf FILE (URDF or .xacro) with --hydro FILE '
+                                   'gives the node robot_description and hydrodynamics_file.')
     p.add_argument('--params-file', metavar='YAML',
                    help='ROS parameter file (default: the package\'s config/monitor.yaml)')
-    p.add_argument('--arm', help='arm file, overrides the parameter file\'s arm_file')
+    add_arm_arguments(p)
     p.add_argument('--rate', type=float, metavar='HZ', help='tick rate, overrides rate_hz')
     p.add_argument('ros_args', nargs=argparse.REMAINDER,
-                   help='further ROS arguments, e.g. -- --ros-args -p marker_scale:=0.01')
+                   help='further ROS arguments, from --ros-args on: --ros-args -p '
+                        'marker_scale:=0.01 -r __ns:=/rov (manipulability_monitor --help lists '
+                        'the parameters)')
     p.set_defaults(func=cmd_monitor)
 
     p = sub.add_parser('hydro-from-urdf', help='write a hydrodynamics file from the simulator '
@@ -536,22 +705,60 @@ def build_parser():
     p.set_defaults(func=cmd_hydro_from_urdf)
 
     add_bag_parsers(sub)
+    add_review_parser(sub)
     return parser
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread as Ctrl-C raises KeyboardInterrupt, so that every
+    command stops the same way (partial outputs removed, worker processes ended)."""
+
+
+def _on_sigterm(signum, frame):
+    raise Terminated()
+
+
+def package_version():
+    """The installed package's version (setup.py), or that of package.xml in a source tree
+    that was never installed."""
+    from importlib.metadata import PackageNotFoundError, version
+    try:
+        return version('uwarm_manip')
+    except PackageNotFoundError:
+        import xml.etree.ElementTree as ElementTree
+        return ElementTree.parse(package_file('package.xml')).findtext('version')
+
+
+def _split_ros_args(argv):
+    """`monitor ... --ros-args ...`: what follows --ros-args goes to ROS as it is (argparse
+    would take it for options of its own), after a `--` that the REMAINDER argument takes."""
+    if argv[:1] != ['monitor'] or '--ros-args' not in argv:
+        return argv
+    k = argv.index('--ros-args')
+    return argv if '--' in argv[:k] else argv[:k] + ['--'] + argv[k:]
 
 
 def main(argv=None):
     parser = build_parser()
-    args = parser.parse_args(_attach_negative_lists(sys.argv[1:] if argv is None else argv))
+    argv = list(sys.argv[1:] if argv is None else argv)
+    args = parser.parse_args(_attach_negative_lists(_split_ros_args(argv)))
+    in_main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _on_sigterm) if in_main_thread else None
     try:
         return args.func(args)
     except UsageError as exc:
         print(f'uwarm-manip {args.command}: error: {exc}', file=sys.stderr)
         return 2
+    except Terminated:
+        return 128 + signal.SIGTERM
     except KeyboardInterrupt:
         return 130
     except BrokenPipeError:           # e.g. `uwarm-manip evaluate ... | head`: not an error
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == '__main__':

@@ -5,7 +5,9 @@ evaluating in worker processes).
 Outputs, each optional: a rosbag2 MCAP file with exactly the live node's topics, types and
 messages (built by `ros.messages.build_messages`, stamped with the input stamps, markers on
 every `every`-th sample), a CSV with one row per sample, and a PNG plot. All are written to
-temporary names and renamed only when the whole bag has been processed.
+temporary names and renamed only when the whole bag has been processed; an output that is an
+input (the bag, the arm's files), a device, a FIFO or a directory is refused before anything is
+read.
 """
 import os
 import sys
@@ -13,8 +15,9 @@ import time
 from dataclasses import dataclass
 
 from ..files.atomic import AtomicOutputs
+from ..inputs.joint_states import DEFAULT_LIMITS
 from ..ros.topics import OutputConfig, output_topics
-from .errors import BagOptionError
+from .errors import BagOptionError, BagOutputError
 from .output import McapBagWriter, check_mcap_target, check_target, rosbags_qos
 from .pipeline import Products, csv_header, results
 from .plot import SeriesKeeper, write_plot
@@ -56,22 +59,40 @@ def open_output_bag(outputs, path, config):
 
 def replay(bag, arm, topic='/joint_states', out=None, csv=None, plot=None, every=1,
            current=None, jobs=None, chunk_size=DEFAULT_CHUNK, config=None, quiet=False,
-           vehicle=None):
+           inputs=(), vehicle=None):
     """Replay `bag` through the model for `arm` (an Arm); returns a ReplaySummary.
-    `vehicle` (a bag.vehicle.VehicleTopics): the bag's IMU / odometry topics give the arm base's
-    gravity, twist and acceleration at each JointState stamp (None: a still base).
-    Raises BagError for bad input (nothing is written then)."""
+    `inputs`: further files read (the arm's), which no output may be. `vehicle` (a
+    bag.vehicle.VehicleTopics): the bag's IMU / odometry topics give the arm base's gravity,
+    twist and acceleration at each JointState stamp (None: a still base). Raises BagError for
+    bad input or an output that cannot be written (nothing is written then)."""
     if every < 1:
         raise BagOptionError(f'--every: must be a positive number of samples, got {every}')
     if jobs is not None and jobs < 1:
         raise BagOptionError(f'--jobs: must be a positive number of processes, got {jobs}')
+    problem = current is not None and DEFAULT_LIMITS.check_current(current, 'the current')
+    if problem:                  # the node refuses the same current (its max_water_current)
+        raise BagOptionError(f'--current: {problem}')
+    read = (bag, *inputs)
     if out:
-        check_mcap_target(out, '--out')
-    for option, target in (('--csv', csv), ('--plot', plot)):
+        check_mcap_target(out, '--out', read, (csv, plot))
+    for option, target, others in (('--csv', csv, (plot,)), ('--plot', plot, ())):
         if target:
-            check_target(target, option)
+            check_target(target, option, read, others)
     started = time.perf_counter()
     vehicle = vehicle if vehicle is not None and vehicle.used else None
+    try:
+        samples, rejected = _replay(bag, arm, topic, out, csv, plot, every, current, jobs,
+                                    chunk_size, config, quiet, vehicle)
+    except OSError as exc:          # e.g. the disk filled up while writing
+        written = ', '.join(p for p in (out, csv, plot) if p)
+        raise BagOutputError(f'writing {written}: {exc.strerror or exc}') from None
+    elapsed = time.perf_counter() - started
+    return ReplaySummary(samples, rejected, elapsed, tuple(p for p in (out, csv, plot) if p))
+
+
+def _replay(bag, arm, topic, out, csv, plot, every, current, jobs, chunk_size, config, quiet,
+            vehicle):
+    """(samples, rejected) of `replay`, its outputs written."""
     with JointStateSource(bag, topic, arm.joint_state_names, chunk_size) as source, \
             vehicle_source(bag, vehicle) as motion, AtomicOutputs() as outputs:
         workers = jobs or default_jobs()
@@ -125,5 +146,4 @@ def replay(bag, arm, topic='/joint_states', out=None, csv=None, plot=None, every
         if states is not None and not quiet:
             for line in states.report():
                 print(f'uwarm-manip replay: warning: {line}', file=sys.stderr)
-    elapsed = time.perf_counter() - started
-    return ReplaySummary(samples, rejected, elapsed, tuple(p for p in (out, csv, plot) if p))
+    return samples, rejected

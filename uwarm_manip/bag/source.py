@@ -5,29 +5,69 @@ Any bag `rosbags` reads is accepted: a rosbag2 directory (MCAP or SQLite3 storag
 naming the bag. `JointStateSource` is the JointState topic of one bag for one arm, streamed as
 chunks of serialized messages (decoded and sequenced as the node would by `samples`).
 """
+import os
+import stat
 from collections import Counter
 from pathlib import Path
 
+from ..files.atomic import file_kind
 from ..inputs.joint_states import JointStateError, joint_state_to_sample
 from .errors import BagContentError, BagError, BagReadError
 
 JOINT_STATE_TYPE = 'sensor_msgs/msg/JointState'
+MCAP_MAGIC = b'\x89MCAP0\r\n'     # the first and the last 8 bytes of an MCAP file
 DEFAULT_CHUNK = 2048
 
 
-def open_bag(path):
-    """An opened rosbags AnyReader for `path`; BagError for a missing path or not-a-bag."""
-    from rosbags.highlevel import AnyReader, AnyReaderError
-    bag = Path(path)
-    if not bag.exists():
-        raise BagReadError(f'{path}: no such file or directory')
+def check_input(path):
+    """BagReadError unless `path` is a regular file, or a directory (a rosbag2 bag) whose
+    entries are regular files or directories: reading a FIFO or a device would block or never
+    end."""
     try:
-        reader = AnyReader([bag])
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        raise BagReadError(f'{path}: no such file or directory') from None
+    except OSError as exc:
+        raise BagReadError(f'{path}: {exc.strerror or exc}') from None
+    if stat.S_ISDIR(mode):
+        try:
+            entries = [(e.name, e.stat().st_mode) for e in os.scandir(path)]
+        except OSError as exc:
+            raise BagReadError(f'{path}: {exc.strerror or exc}') from None
+        for name, entry in entries:
+            if not (stat.S_ISREG(entry) or stat.S_ISDIR(entry)):
+                raise BagReadError(f'{path}: {name} in the bag directory is {file_kind(entry)}, '
+                                   f'not a regular file')
+    elif not stat.S_ISREG(mode):
+        raise BagReadError(f'{path}: is {file_kind(mode)}, not a bag file or directory')
+
+
+def open_bag(path):
+    """An opened rosbags AnyReader for `path`; BagError for a missing path, a non-regular file
+    (`check_input`) or not-a-bag."""
+    from rosbags.highlevel import AnyReader
+    check_input(path)
+    try:
+        reader = AnyReader([Path(path)])
         reader.open()
-    except (AnyReaderError, OSError, ValueError, KeyError, IndexError) as exc:
+    except Exception as exc:    # rosbags raises many types on bad data (YAML, zstd, struct, ...)
         raise BagReadError(f'{path}: not a readable bag, or damaged / truncated '
-                       f'({_reason(exc)})') from None
+                           f'({_reason(exc)}){_recovery_hint(path)}') from None
     return reader
+
+
+def _recovery_hint(path):
+    """For an MCAP file without its footer (a recording killed outright), how to finish it."""
+    try:
+        with open(path, 'rb') as stream:
+            head = stream.read(8)
+            stream.seek(-8, os.SEEK_END)
+            tail = stream.read(8)
+    except OSError:
+        return ''
+    if head == MCAP_MAGIC and tail != MCAP_MAGIC:
+        return f'; a recording cut short? `uwarm-manip record --recover {path}` finishes it'
+    return ''
 
 
 def _reason(exc):
@@ -100,11 +140,13 @@ def damaged(path, exc):
     return BagReadError(f'{path}: damaged or truncated bag ({_reason(exc)})')
 
 
-def iter_raw(reader, path, connections):
-    """(connection, log time ns, serialized message) of `connections` in log-time order; a
-    truncated or corrupted bag becomes a BagError naming the bag."""
+def iter_raw(reader, path, connections, start=None, stop=None):
+    """(connection, log time ns, serialized message) of `connections` in log-time order, those
+    with log time in [start, stop) when given (ns; rosbags seeks there through the MCAP chunk
+    index, the SQLite3 index or the ROS 1 index); a truncated or corrupted bag becomes a
+    BagError naming the bag."""
     try:
-        yield from reader.messages(connections=connections)
+        yield from reader.messages(connections=connections, start=start, stop=stop)
     except BagError:
         raise
     except Exception as exc:  # rosbags raises many types on damaged data (struct, zstd, sqlite)
@@ -120,6 +162,13 @@ def iter_messages(reader, path, connections, with_connection=False):
         except Exception as exc:
             raise damaged(path, exc) from None
         yield (con, log_ns, msg) if with_connection else (log_ns, msg)
+
+
+def nothing_usable(path, topic, rejections):
+    """The BagError for a topic of the bag at `path` none of whose messages the node would
+    accept (`rejections`: a samples.Rejections)."""
+    return BagContentError(f'{path}: topic {topic}: no usable JointState message '
+                           f'({rejections.summary()})')
 
 
 class JointStateSource:
@@ -166,22 +215,26 @@ class JointStateSource:
         self.reader.close()
 
     def nothing_usable(self, rejections):
-        """The BagError for a topic none of whose messages the node would accept
-        (`rejections`: a samples.Rejections)."""
-        return BagContentError(f'{self.path}: topic {self.topic}: no usable JointState message '
-                               f'({rejections.summary()})')
+        """See `nothing_usable`."""
+        return nothing_usable(self.path, self.topic, rejections)
 
-    def raw_chunks(self):
-        """Lists of at most `chunk_size` serialized messages in log-time order, to be decoded
-        by `samples.decode_raw` (in worker processes)."""
+    def raw_chunks(self, start=None, stop=None):
+        """Lists of at most `chunk_size` serialized messages in log-time order (those with log
+        time in [start, stop) ns when given), to be decoded by `samples.decode_raw` (in worker
+        processes)."""
         batch = []
-        for _, _, raw in iter_raw(self.reader, self.path, self.connections):
+        for _, _, raw in iter_raw(self.reader, self.path, self.connections, start, stop):
             batch.append(bytes(raw))
             if len(batch) == self.chunk_size:
                 yield batch
                 batch = []
         if batch:
             yield batch
+
+    @property
+    def log_span(self):
+        """(first, last) log time of the bag's messages, ns (every topic: the bag's index)."""
+        return self.reader.start_time, self.reader.end_time
 
     @property
     def cdr(self):

@@ -12,13 +12,18 @@ from dataclasses import dataclass
 import numpy as np
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 
+from ..inputs.joint_states import DEFAULT_LIMITS, InputLimits
+from ..model._core import INPUT_BOUNDS
 from ..model.evaluation import ELLIPSOIDS, MEDIA
-from .topics import OutputConfig
+from .topics import NODE_NAME, OutputConfig
 from .tick_loop import WAITS
 from .errors import ParameterError
 
 DEFAULT_ARM_FILE = 'config/arms/rov_arm_6dof.yaml'
 RELIABILITIES = ('reliable', 'best_effort')
+# Markers outlive their publication by this many marker periods (or the stale timeout, if
+# longer), so that the ellipsoids vanish when the node dies instead of staying on screen.
+MARKER_LIFETIME_PERIODS = 3
 
 # name -> (default, description, (min, max) or None, read_only). Defaults None are taken from the
 # arm file (base_frame, water_current).
@@ -29,9 +34,10 @@ PARAMETERS = {
     'tick_wait': ('sleep', 'how the tick thread waits for the next tick: sleep, or spin (polls '
                   'the input and keeps one core busy; on a virtual machine this halves the '
                   'tick time: use it above ~200 Hz)', None, False),
-    'joint_states_reliability': ('reliable', 'QoS reliability of the joint_states subscription: '
-                                 'reliable (matches reliable publishers only) or best_effort '
-                                 '(matches reliable and best-effort publishers)', None, True),
+    'joint_states_reliability': ('best_effort', 'QoS reliability of the joint_states '
+                                 'subscription: best_effort (matches reliable and best-effort '
+                                 'publishers: ros2_control\'s broadcaster, drivers, simulators) '
+                                 'or reliable (matches reliable publishers only)', None, True),
     'cpu_affinity': (-1, 'CPU number the tick thread runs on (the other threads keep the '
                      "process's CPUs); -1 = the process's CPUs", None, False),
     'base_frame': ('', 'frame of the ellipsoid markers; empty = the arm file\'s base_frame',
@@ -58,6 +64,17 @@ PARAMETERS = {
                                       'acceleration, m/s^2 (-.inf = off)', None, False),
     'stale_timeout_s': (0.5, 'diagnostics STALE and markers deleted when no valid JointState '
                         'arrived for this long, s', (1e-3, 3600.0), False),
+    # Plausibility limits of the inputs (inputs.joint_states.InputLimits says why these
+    # defaults); the upper ends of the ranges are the compiled core's own input bounds.
+    'max_joint_position': (DEFAULT_LIMITS.joint_position, 'a JointState with an arm joint '
+                           'position beyond +-this (rad | m) is rejected as implausible',
+                           (1e-3, INPUT_BOUNDS['q']), False),
+    'max_joint_speed': (DEFAULT_LIMITS.joint_speed, 'a JointState with an arm joint velocity '
+                        'beyond +-this (rad/s | m/s), given or by differencing positions, is '
+                        'rejected as implausible', (1e-3, INPUT_BOUNDS['qd']), False),
+    'max_water_current': (DEFAULT_LIMITS.water_current, 'a water current (topic or parameter) '
+                          'with a component beyond +-this (m/s) is refused',
+                          (0.0, INPUT_BOUNDS['current']), False),
 }
 
 
@@ -76,10 +93,12 @@ def descriptor(name):
     return desc
 
 
-def default_value(name, arm):
+def default_value(name, current):
+    """The declared default of parameter `name`; `current` is the description files' water
+    current (m/s), the water_current default."""
     default = PARAMETERS[name][0]
     if name == 'water_current':
-        return [float(v) for v in arm.current]
+        return [float(v) for v in current]
     return default
 
 
@@ -88,7 +107,8 @@ class MonitorSettings:
     """Validated node settings: rate_hz, marker_rate_hz and diagnostics_rate_hz (0 = every
     tick), tick_wait (tick_loop.WAITS), cpu (the tick thread's CPU, None = any),
     reliability of the joint_states subscription (RELIABILITIES), stale_timeout_s (s),
-    water_current (3,) m/s base frame, output (what and how to publish)."""
+    water_current (3,) m/s base frame, limits (InputLimits: plausibility of the inputs),
+    output (what and how to publish)."""
     rate_hz: float
     tick_wait: str
     cpu: object
@@ -97,6 +117,7 @@ class MonitorSettings:
     diagnostics_rate_hz: float
     stale_timeout_s: float
     water_current: np.ndarray
+    limits: InputLimits
     output: OutputConfig
 
 
@@ -152,13 +173,35 @@ def _vector3(name, value):
     return vector
 
 
-def settings_from(values, arm):
-    """MonitorSettings from a {parameter: value} map (every parameter but arm_file), for `arm`."""
+def _limits(values):
+    return InputLimits(joint_position=_number('max_joint_position', values['max_joint_position']),
+                       joint_speed=_number('max_joint_speed', values['max_joint_speed']),
+                       water_current=_number('max_water_current', values['max_water_current']))
+
+
+def _marker_lifetime(values):
+    """The markers' lifetime, s: MARKER_LIFETIME_PERIODS marker periods (tick periods when
+    markers go out every tick), at least the stale timeout."""
+    rate = _number('marker_rate_hz', values['marker_rate_hz']) or _number('rate_hz',
+                                                                          values['rate_hz'])
+    return max(MARKER_LIFETIME_PERIODS / rate, _number('stale_timeout_s', values['stale_timeout_s']))
+
+
+def settings_from(values, arm, node_name=NODE_NAME, namespace=''):
+    """MonitorSettings from a {parameter: value} map (every parameter but arm_file), for `arm`
+    (None while the node waits for its robot_description: the values are checked all the same)
+    and the node's resolved `node_name` and `namespace` (the outputs' topic prefix)."""
+    limits = _limits(values)
+    water_current = _vector3('water_current', values['water_current'])
+    problem = limits.check_current(water_current, 'the water current')
+    if problem:
+        raise ParameterError(f'water_current: {problem}')
     if not isinstance(values['base_frame'], str):
         raise ParameterError(f'base_frame: must be a string, got {values["base_frame"]!r}')
     try:
         output = OutputConfig.for_arm(
-            arm, base_frame=values['base_frame'] or arm.base_frame,
+            arm, node_name=node_name, namespace=namespace,
+            base_frame=values['base_frame'] or (arm.base_frame if arm else 'base_link'),
             media=_strings('media', values['media']),
             ellipsoids=_strings('ellipsoids', values['ellipsoids']),
             marker_scale=_number('marker_scale', values['marker_scale']),
@@ -168,7 +211,8 @@ def settings_from(values, arm):
                                                     values['warn_guaranteed_acceleration']),
             error_guaranteed_acceleration=_threshold('error_guaranteed_acceleration',
                                                      values['error_guaranteed_acceleration']),
-            stale_timeout_s=_number('stale_timeout_s', values['stale_timeout_s']))
+            stale_timeout_s=_number('stale_timeout_s', values['stale_timeout_s']),
+            marker_lifetime_s=_marker_lifetime(values))
     except TypeError as exc:
         raise ParameterError(f'bad parameter type: {exc}') from None
     return MonitorSettings(rate_hz=_number('rate_hz', values['rate_hz']),
@@ -181,5 +225,4 @@ def settings_from(values, arm):
                            diagnostics_rate_hz=_number('diagnostics_rate_hz',
                                                        values['diagnostics_rate_hz']),
                            stale_timeout_s=output.stale_timeout_s,
-                           water_current=_vector3('water_current', values['water_current']),
-                           output=output)
+                           water_current=water_current, limits=limits, output=output)

@@ -219,10 +219,15 @@ void vehicle_bias(const Model& model, Data& data, const double* qd, const Vec3& 
   for (int c = 0; c < kColumns; ++c) data.torques[c] = moving[c];
 }
 
-// J's SVD: its rank, the kinematic measure, J^+ Jdot qd and J J^+ Jdot qd (the same for both
-// media). Returns the rank.
+// J's rank, the kinematic measure, J^+ Jdot qd and J J^+ Jdot qd (the same for both media): from
+// J's QR when it is far from singular, else from its SVD. Returns the rank.
 int jacobian_rank(const Model& model, Data& data, double* out) {
   const int m = model.task_dim();
+  double& measure = out[model.offsets().kinematic_measure];
+  if (full_rank_jacobian(data, measure)) {
+    data.range_jdot.noalias() = data.jac.lazyProduct(data.pinv_jdot);
+    return m;
+  }
   data.map = data.jac.transpose();
   task_svd(data.map, data.svd, true);
   const double* sigma = data.svd.singular;                  // descending
@@ -231,11 +236,10 @@ int jacobian_rank(const Model& model, Data& data, double* out) {
   for (int r = 0; r < m; ++r) {
     if (sigma[r] > kRankTolerance * largest) ++rank;
   }
-  double measure = rank == m ? 1.0 : 0.0;
+  measure = rank == m ? 1.0 : 0.0;
   if (rank == m) {
     for (int r = 0; r < m; ++r) measure *= sigma[r];
   }
-  out[model.offsets().kinematic_measure] = measure;
   // J = L S R^T (left, right singular vectors), so J^+ = R S^+ L^T over the kept directions.
   data.pinv_jdot.setZero();
   for (int r = 0; r < rank; ++r) {

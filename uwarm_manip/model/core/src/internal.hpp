@@ -60,6 +60,15 @@ void add_drag_wrenches(const Model& model, Data& data, double density, DragModel
 // sweeps, the same accuracy).
 void task_svd(Data::MatNM& map_t, Data::TaskSvd& out, bool right, bool warm = false);
 
+// J's QR tells that it is far from singular when cond_F(R) = |R|_F |R^-1|_F (an upper bound
+// of cond_2(J)) is below this: no singular value is then near the rank tolerance.
+constexpr double kSureFullRank = 1e-2 / kRankTolerance;
+
+// For data.jac (m x n) far from singular by that test: true, `measure` = the product of its
+// singular values = |det R|, data.pinv_jdot = J^+ data.jdot_qd = Q R^-T Jdot qd (J^T = Q R).
+// Else false (J's SVD decides; also for n < m). Uses data.map.
+bool full_rank_jacobian(Data& data, double& measure);
+
 // The ellipsoids and the capability zonotope of one medium (0 water, 1 air) from its mass
 // matrix data.mass[medium] and bias data.bias, with data.jac (of rank `rank`), data.jdot_qd,
 // data.tool_velocity, J's SVD data.svd, J^+ Jdot qd (data.pinv_jdot) and J J^+ Jdot qd

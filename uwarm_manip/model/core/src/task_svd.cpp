@@ -205,7 +205,68 @@ void svd_of_wide(const Data::MatNM& map_t, Data::TaskSvd& out, bool right) {
   }
 }
 
+// The products of a full-row-rank J (m x n, n >= m) from the QR of J^T = Q R when R shows
+// that J is far from singular (see full_rank_jacobian in internal.hpp).
+template <int N, int M>
+bool full_rank_products(Data& data, double& measure) {
+  const int n = joints<N>(static_cast<int>(data.jac.cols()));
+  data.map = data.jac.transpose();
+  double* work = data.map.data();
+  double tau[M];
+  householder_qr<N, M>(work, n, tau);
+  const auto r = [&](int i, int k) { return work[k * n + i]; };   // R, upper triangle
+  double inverse[M][M] = {};               // R^-1, upper triangle, by back substitution
+  double norm2 = 0.0, inverse_norm2 = 0.0;
+  for (int k = M - 1; k >= 0; --k) {
+    if (!(r(k, k) != 0.0)) return false;
+    inverse[k][k] = 1.0 / r(k, k);
+    for (int i = k - 1; i >= 0; --i) {
+      double sum = 0.0;
+      for (int j = i + 1; j <= k; ++j) sum += r(i, j) * inverse[j][k];
+      inverse[i][k] = -sum / r(i, i);
+    }
+    for (int i = 0; i <= k; ++i) {
+      norm2 += r(i, k) * r(i, k);
+      inverse_norm2 += inverse[i][k] * inverse[i][k];
+    }
+  }
+  if (!(norm2 * inverse_norm2 < kSureFullRank * kSureFullRank)) return false;
+  measure = 1.0;
+  for (int k = 0; k < M; ++k) measure *= r(k, k);
+  measure = std::abs(measure);
+  // J^+ = J^T (J J^T)^-1 = Q R^-T: J^+ Jdot qd = Q [R^-T Jdot qd; 0], the reflectors applied
+  // last first.
+  double* x = data.pinv_jdot.data();
+  for (int i = 0; i < n; ++i) x[i] = 0.0;
+  for (int i = 0; i < M; ++i) {
+    for (int k = 0; k <= i; ++k) x[i] += inverse[k][i] * data.jdot_qd[k];
+  }
+  for (int k = M - 1; k >= 0; --k) {
+    if (tau[k] == 0.0) continue;
+    const double* v = work + k * n;
+    double dot = x[k];
+    for (int i = k + 1; i < n; ++i) dot += v[i] * x[i];
+    dot *= tau[k];
+    x[k] -= dot;
+    for (int i = k + 1; i < n; ++i) x[i] -= dot * v[i];
+  }
+  return true;
+}
+
 }  // namespace
+
+bool full_rank_jacobian(Data& data, double& measure) {
+  const int n = static_cast<int>(data.jac.cols()), m = static_cast<int>(data.jac.rows());
+  if (n < m) return false;
+  switch (m) {
+    case 1: return full_rank_products<0, 1>(data, measure);
+    case 2: return full_rank_products<0, 2>(data, measure);
+    default:
+      return with_joint_count(n, m, [&](auto fixed) {
+        return full_rank_products<decltype(fixed)::value, 3>(data, measure);
+      });
+  }
+}
 
 void task_svd(Data::MatNM& map_t, Data::TaskSvd& out, bool right, bool warm) {
   const int n = static_cast<int>(map_t.rows()), m = static_cast<int>(map_t.cols());

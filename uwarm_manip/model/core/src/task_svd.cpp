@@ -71,18 +71,32 @@ double squared_norm(const double* row) {
 }
 
 // Rotates rows P and Q of [B | G] so that B's rows P and Q become orthogonal, unless they are
-// already (then returns false). The angle: cot 2 theta = zeta = (|b_q|^2 - |b_p|^2) /
-// (2 b_p . b_q), t = tan theta = sign(zeta) / (|zeta| + sqrt(1 + zeta^2)) (the smaller root;
-// 0 when zeta^2 overflows), cos theta = 1 / sqrt(1 + t^2).
+// already (then returns false). The angle: cot 2 theta = zeta = d / g with d = |b_q|^2 - |b_p|^2,
+// g = 2 b_p . b_q, and t = tan theta = sign(zeta) / (|zeta| + sqrt(1 + zeta^2)) (the smaller
+// root) = sign(d) g / e with e = |d| + sqrt(d^2 + g^2); cos theta = 1 / sqrt(1 + t^2) =
+// e / sqrt(e^2 + g^2), sin theta = t cos theta. This form has one division and two square
+// roots in its chain of dependent operations (the zeta form: three and two); the zeta form
+// (t = 0 when zeta^2 overflows) is kept for squared norms beyond ~1e150, where d^2 overflows.
 template <int M, int P, int Q>
 bool rotate_pair(Rows<M>& rows, double* norm2) {
   const double alpha = norm2[P], beta = norm2[Q];
   double gamma = 0.0;
   for (int c = 0; c < M; ++c) gamma += rows[P][c] * rows[Q][c];
   if (!(gamma * gamma > kOrthogonal * kOrthogonal * alpha * beta)) return false;
-  const double zeta = (beta - alpha) / (2.0 * gamma);
-  const double t = std::copysign(1.0, zeta) / (std::abs(zeta) + std::sqrt(1.0 + zeta * zeta));
-  const double cosine = 1.0 / std::sqrt(1.0 + t * t), sine = cosine * t;
+  const double d = beta - alpha, g = 2.0 * gamma;
+  const double e = std::abs(d) + std::sqrt(d * d + g * g);
+  const double h2 = e * e + g * g;
+  double cosine, sine;
+  if (std::isfinite(h2)) {
+    const double scale = 1.0 / std::sqrt(h2);
+    cosine = e * scale;
+    sine = std::copysign(scale, d) * g;
+  } else {
+    const double zeta = d / g;
+    const double t = std::copysign(1.0, zeta) / (std::abs(zeta) + std::sqrt(1.0 + zeta * zeta));
+    cosine = 1.0 / std::sqrt(1.0 + t * t);
+    sine = cosine * t;
+  }
   for (int c = 0; c < 2 * M; ++c) {
     const double bp = rows[P][c], bq = rows[Q][c];
     rows[P][c] = cosine * bp - sine * bq;

@@ -60,6 +60,12 @@ void add_drag_wrenches(const Model& model, Data& data, double density, DragModel
 // sweeps, the same accuracy).
 void task_svd(Data::MatNM& map_t, Data::TaskSvd& out, bool right, bool warm = false);
 
+// task_svd of two maps of the same size (left vectors only), their Jacobi sweeps in lockstep:
+// the same results as two calls, in less time (the rotations' chains of divisions and square
+// roots overlap).
+void two_task_svds(Data::MatNM& map_a, Data::TaskSvd& out_a, Data::MatNM& map_b,
+                   Data::TaskSvd& out_b, bool warm);
+
 // J's QR tells that it is far from singular when cond_F(R) = |R|_F |R^-1|_F (an upper bound
 // of cond_2(J)) is below this: no singular value is then near the rank tolerance.
 constexpr double kSureFullRank = 1e-2 / kRankTolerance;

@@ -17,19 +17,21 @@ using JointMat = Eigen::Matrix<double, N ? N : Eigen::Dynamic, N ? N : Eigen::Dy
 template <int M>
 using TaskVec = Eigen::Matrix<double, M, 1>;
 
-// Semi-axes, measure and axes of the ellipsoid {A u : |u| <= 1} for A = J M^-1 diag(scale):
-// its transpose, data.solved's rows scaled, is built in data.map and factored there. Directions
-// beyond the Jacobian's rank get semi-axis 0. Axes are rows (unit vectors), each with its
-// largest-magnitude component positive. The SVD goes to `basis`; with `warm` it starts from
-// the left singular vectors there (a similar map's).
+// The transpose of A = J M^-1 diag(scale) into `map`: data.solved's rows scaled.
 template <int N, int M>
-double ellipsoid_shape(Data& data, int rank, const JointVec<N>& scale, const EllipsoidOffsets& o,
-                       double* out, Data::TaskSvd& basis, bool warm) {
+void fill_map(const Data::MatNM& solved, const JointVec<N>& scale, Data::MatNM& map) {
   const int n = joints<N>(static_cast<int>(scale.size()));
-  for (int c = 0; c < M; ++c) {            // (J M^-1 diag(scale))^T
-    for (int i = 0; i < n; ++i) data.map(i, c) = scale[i] * data.solved(i, c);
+  for (int c = 0; c < M; ++c) {
+    for (int i = 0; i < n; ++i) map(i, c) = scale[i] * solved(i, c);
   }
-  task_svd(data.map, basis, false, warm);
+}
+
+// Semi-axes, measure and axes of the ellipsoid {A u : |u| <= 1} from the SVD of A in `basis`.
+// Directions beyond the Jacobian's rank get semi-axis 0. Axes are rows (unit vectors), each
+// with its largest-magnitude component positive.
+template <int M>
+double ellipsoid_shape(const Data::TaskSvd& basis, int rank, const EllipsoidOffsets& o,
+                       double* out) {
   double measure = 1.0;
   for (int r = 0; r < M; ++r) {
     const double semi = r < rank ? basis.singular[r] : 0.0;
@@ -104,27 +106,29 @@ bool medium_ellipsoids(const Model& model, Data& data, int medium, int rank, dou
   cholesky_solve<N, M>(data.factor, data.inverse_pivots, data.solved);   // M^-1 J^T (n x m)
   const Vec tau_max = model.effort_limits();
 
-  // Inertia-only (= the shifted ellipsoid's shape): the full torque box. Air's map starts from
-  // the left singular vectors of water's (the media differ by the added mass only); water's
-  // from none (J's save no sweep); each scaled map from its medium's inertia-only one.
-  Data::TaskSvd& full = data.ellipsoid_svd[0];
-  out[o.full.measure] = ellipsoid_shape<N, M>(data, rank, tau_max, o.full, out, full,
-                                              medium == 1);
-  out[o.full.saturated] = 0.0;
-  Map(out + o.full.torque_margin, n) = tau_max;
-  Task(out + o.full.center).setZero();
-
-  // Scaled: the margins left after the bias h_s = h - M J^+ Jdot qd.
+  // The scaled ellipsoid's torques: the margins left after the bias h_s = h - M J^+ Jdot qd.
   const Eigen::Map<const JointMat<N>> mass(data.mass[medium].data(), n, n);
   const Vec pinv_jdot = data.pinv_jdot;
   const Vec scaled_bias = Vec(data.bias) - mass.lazyProduct(pinv_jdot);
   const Vec margin = tau_max - scaled_bias.cwiseAbs();
   const bool saturated = (margin.array() <= 0.0).any();
-  Map(out + o.scaled.torque_margin, n) = margin;
+
+  // The SVDs of the inertia-only map (the full torque box; also the shifted ellipsoid's shape)
+  // and the scaled one, together. Water's start from I; air's from water's (the media differ
+  // by the added mass only).
+  fill_map<N, M>(data.solved, tau_max, data.map);
+  fill_map<N, M>(data.solved, Vec(margin.cwiseMax(0.0)), data.scaled_map);
+  Data::TaskSvd& full = data.ellipsoid_svd[0];
   Data::TaskSvd& scaled = data.ellipsoid_svd[1];
-  scaled.left = full.left;
-  const double measure = ellipsoid_shape<N, M>(data, rank, margin.cwiseMax(0.0), o.scaled, out,
-                                               scaled, true);
+  two_task_svds(data.map, full, data.scaled_map, scaled, medium == 1);
+
+  out[o.full.measure] = ellipsoid_shape<M>(full, rank, o.full, out);
+  out[o.full.saturated] = 0.0;
+  Map(out + o.full.torque_margin, n) = tau_max;
+  Task(out + o.full.center).setZero();
+
+  Map(out + o.scaled.torque_margin, n) = margin;
+  const double measure = ellipsoid_shape<M>(scaled, rank, o.scaled, out);
   out[o.scaled.measure] = saturated ? 0.0 : measure;
   if (saturated) {
     for (int r = 0; r < M; ++r) out[o.scaled.semi_axes + r] = 0.0;

@@ -226,6 +226,7 @@ Data::Data(const Model& model) : frames(model.dof()) {
   jac.setZero(m, n);
   solved.setZero(n, m);
   map.setZero(n, m);
+  scaled_map.setZero(n, m);
   for (auto& column : torques) column.setZero(n);
   for (auto& column : gravity_torques) column.setZero(n);
   for (VecN* v : {&bias, &pinv_jdot, &joint_work}) v->setZero(n);

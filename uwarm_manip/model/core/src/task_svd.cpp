@@ -107,20 +107,32 @@ bool rotate_pair(Rows<M>& rows, double* norm2) {
   return true;
 }
 
-// Cyclic sweeps over the pairs (0, 1), (0, 2), (1, 2) until one rotates nothing.
-template <int M>
-void orthogonalize_rows(Rows<M>& rows) {
+// Cyclic sweeps over the pairs (0, 1), (0, 2), (1, 2) until one rotates nothing, for K
+// independent sets of rows at once: each set gets exactly the rotations it would get alone,
+// and the sets' chains of dependent divisions and square roots overlap.
+template <int M, int K = 1>
+void orthogonalize_rows(Rows<M>* sets) {
   static_assert(M >= 1 && M <= 3, "task maps have 1 to 3 rows");
-  double norm2[M];
-  for (int r = 0; r < M; ++r) norm2[r] = squared_norm<M>(rows[r]);
+  double norm2[K][M];
+  bool active[K];
+  for (int s = 0; s < K; ++s) {
+    for (int r = 0; r < M; ++r) norm2[s][r] = squared_norm<M>(sets[s][r]);
+    active[s] = true;
+  }
   for (int sweep = 0; sweep < kMaxSweeps; ++sweep) {
-    bool rotated = false;
-    if constexpr (M >= 2) rotated = rotate_pair<M, 0, 1>(rows, norm2);
-    if constexpr (M == 3) {
-      rotated = rotate_pair<M, 0, 2>(rows, norm2) || rotated;
-      rotated = rotate_pair<M, 1, 2>(rows, norm2) || rotated;
+    bool any = false;
+    for (int s = 0; s < K; ++s) {
+      if (!active[s]) continue;
+      bool rotated = false;
+      if constexpr (M >= 2) rotated = rotate_pair<M, 0, 1>(sets[s], norm2[s]);
+      if constexpr (M == 3) {
+        rotated = rotate_pair<M, 0, 2>(sets[s], norm2[s]) || rotated;
+        rotated = rotate_pair<M, 1, 2>(sets[s], norm2[s]) || rotated;
+      }
+      active[s] = rotated;
+      any = any || rotated;
     }
-    if (!rotated) break;
+    if (!any) break;
   }
 }
 
@@ -147,13 +159,14 @@ void sorted_left(const Rows<M>& rows, int m, Data::TaskSvd& out, double* norms, 
   }
 }
 
+// The first half of a tall map's SVD: the QR of map_t in place (reflector factors in `tau`)
+// and [G R^T | G] in `rows`, G the start basis (out.left's rows with `warm`, else I).
 template <int N, int M>
-void svd_of_tall(Data::MatNM& map_t, Data::TaskSvd& out, bool right, bool warm) {
+void start_tall(Data::MatNM& map_t, const Data::TaskSvd& out, bool warm, Rows<M>& rows,
+                double* tau) {
   const int n = joints<N>(static_cast<int>(map_t.rows()));
   double* work = map_t.data();             // column-major, leading dimension n: QR in place
-  double tau[M];
   householder_qr<N, M>(work, n, tau);
-  Rows<M> rows;                            // [G R^T | G], G the start basis (rows)
   for (int j = 0; j < M; ++j) {
     for (int c = 0; c < M; ++c) rows[j][M + c] = warm ? out.left(c, j) : double(c == j);
   }
@@ -164,11 +177,19 @@ void svd_of_tall(Data::MatNM& map_t, Data::TaskSvd& out, bool right, bool warm) 
       rows[j][i] = sum;
     }
   }
-  orthogonalize_rows<M>(rows);
+}
+
+// The second half, from the orthogonalized rows: singular values, left singular vectors and,
+// with `right`, the right ones Q W.
+template <int N, int M>
+void finish_tall(const Data::MatNM& map_t, const Rows<M>& rows, const double* tau,
+                 Data::TaskSvd& out, bool right) {
   double norms[M];
   int order[M];
   sorted_left<M>(rows, M, out, norms, order);
   if (!right) return;
+  const int n = joints<N>(static_cast<int>(map_t.rows()));
+  const double* work = map_t.data();
   out.right.setZero(n, M);
   for (int k = 0; k < M; ++k) {
     const int r = order[k];
@@ -195,6 +216,28 @@ void svd_of_tall(Data::MatNM& map_t, Data::TaskSvd& out, bool right, bool warm) 
   }
 }
 
+template <int N, int M>
+void svd_of_tall(Data::MatNM& map_t, Data::TaskSvd& out, bool right, bool warm) {
+  Rows<M> rows;
+  double tau[M];
+  start_tall<N, M>(map_t, out, warm, rows, tau);
+  orthogonalize_rows<M>(&rows);
+  finish_tall<N, M>(map_t, rows, tau, out, right);
+}
+
+// Two tall maps' SVDs (left vectors only) with their Jacobi sweeps in lockstep.
+template <int N, int M>
+void two_svds_of_tall(Data::MatNM& map_a, Data::TaskSvd& out_a, Data::MatNM& map_b,
+                      Data::TaskSvd& out_b, bool warm) {
+  Rows<M> rows[2];
+  double tau[2][M];
+  start_tall<N, M>(map_a, out_a, warm, rows[0], tau[0]);
+  start_tall<N, M>(map_b, out_b, warm, rows[1], tau[1]);
+  orthogonalize_rows<M, 2>(rows);
+  finish_tall<N, M>(map_a, rows[0], tau[0], out_a, false);
+  finish_tall<N, M>(map_b, rows[1], tau[1], out_b, false);
+}
+
 // Fewer joints than task rows (n < m <= 3): one-sided Jacobi straight on the m rows of A (n
 // long, zero-padded to m).
 template <int M>
@@ -205,7 +248,7 @@ void svd_of_wide(const Data::MatNM& map_t, Data::TaskSvd& out, bool right) {
     for (int j = 0; j < M; ++j) rows[r][j] = j < n ? map_t(j, r) : 0.0;
     for (int c = 0; c < M; ++c) rows[r][M + c] = double(r == c);
   }
-  orthogonalize_rows<M>(rows);
+  orthogonalize_rows<M>(&rows);
   double norms[M];
   int order[M];
   sorted_left<M>(rows, M, out, norms, order);
@@ -293,6 +336,24 @@ void task_svd(Data::MatNM& map_t, Data::TaskSvd& out, bool right, bool warm) {
     default:
       return with_joint_count(n, m, [&](auto fixed) {
         svd_of_tall<decltype(fixed)::value, 3>(map_t, out, right, warm);
+      });
+  }
+}
+
+void two_task_svds(Data::MatNM& map_a, Data::TaskSvd& out_a, Data::MatNM& map_b,
+                   Data::TaskSvd& out_b, bool warm) {
+  const int n = static_cast<int>(map_a.rows()), m = static_cast<int>(map_a.cols());
+  if (n < m) {
+    task_svd(map_a, out_a, false, warm);
+    task_svd(map_b, out_b, false, warm);
+    return;
+  }
+  switch (m) {
+    case 1: return two_svds_of_tall<0, 1>(map_a, out_a, map_b, out_b, warm);
+    case 2: return two_svds_of_tall<0, 2>(map_a, out_a, map_b, out_b, warm);
+    default:
+      return with_joint_count(n, m, [&](auto fixed) {
+        two_svds_of_tall<decltype(fixed)::value, 3>(map_a, out_a, map_b, out_b, warm);
       });
   }
 }

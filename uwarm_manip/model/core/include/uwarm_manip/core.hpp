@@ -194,7 +194,7 @@ struct Data {
   using VecM = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxTask, 1>;
   MatN mass[2], factor;               // M per medium; Cholesky factor workspace
   VecN inverse_pivots;                 // 1 / diagonal of the Cholesky factor
-  MatNM solved, map;                  // M^-1 J^T; the transposed task map being factored
+  MatNM solved, map, scaled_map;      // M^-1 J^T; transposed task maps being factored
   MatMN jac;                          // J
   VecN torques[3], gravity_torques[2];   // of the wrench columns; G per medium
   VecN bias, pinv_jdot, joint_work;   // h of the medium at hand; J^+ Jdot qd; D qd + F

@@ -1,11 +1,41 @@
 // Declarations shared by the core's translation units (not part of the public API).
 #pragma once
 
-#include <Eigen/SVD>
+#include <type_traits>
 
 #include "uwarm_manip/core.hpp"
 
 namespace uwarm {
+
+// The kernels of the per-medium work (Cholesky, the task maps' SVDs, the zonotope) are
+// templates on the joint count N: for the common arm sizes, 3 to 7 joints with a 3-row task
+// space, N = n is a compile-time constant and their loops over joints have fixed lengths
+// (unrolled, without the branches of short variable loops); N = 0 runs the same code with the
+// count known at run time. `joints<N>(n)` is the count either way; `with_joint_count` calls
+// body(std::integral_constant<int, N>()) with the N for (n, m).
+template <int N>
+constexpr int joints(int n) {
+  return N > 0 ? N : n;
+}
+
+template <typename Body>
+decltype(auto) with_joint_count(int n, int m, Body&& body) {
+  if (m == kMaxTask) {
+    switch (n) {
+      case 3: return body(std::integral_constant<int, 3>());
+      case 4: return body(std::integral_constant<int, 4>());
+      case 5: return body(std::integral_constant<int, 5>());
+      case 6: return body(std::integral_constant<int, 6>());
+      case 7: return body(std::integral_constant<int, 7>());
+      default: break;
+    }
+  }
+  return body(std::integral_constant<int, 0>());
+}
+
+// Joint-indexed vectors and matrices of compile-time size N (N = 0: dynamic, at most kMaxDof).
+template <int N>
+using JointVec = Eigen::Matrix<double, N ? N : Eigen::Dynamic, 1, 0, N ? N : kMaxDof, 1>;
 
 // Gauss-Legendre nodes of the drag quadrature, used only where the integrand is analytic on a
 // Bernstein ellipse of parameter >= kFarEllipse around [0, 1]: error ~ kFarEllipse^(-2 nodes)
@@ -24,19 +54,36 @@ constexpr double kRankTolerance = 1e-10;
 void add_drag_wrenches(const Model& model, Data& data, double density, DragModel drag,
                        int column);
 
-// SVD of the task map A whose transpose is `map_t` (n x m) into `out` (right singular vectors
-// only when `right`). `warm`: start from the left singular vectors already in `out` (those of
-// a similar map: fewer Jacobi sweeps, the same accuracy).
-void task_svd(const Data::MatNM& map_t, Data::TaskSvd& out, bool right, bool warm = false);
+// SVD of the task map A whose transpose is `map_t` (n x m, overwritten: it holds the QR
+// factorization afterwards) into `out` (right singular vectors only when `right`). `warm`:
+// start from the left singular vectors already in `out` (those of a similar map: fewer Jacobi
+// sweeps, the same accuracy).
+void task_svd(Data::MatNM& map_t, Data::TaskSvd& out, bool right, bool warm = false);
+
+// task_svd of two maps of the same size (left vectors only), their Jacobi sweeps in lockstep:
+// the same results as two calls, in less time (the rotations' chains of divisions and square
+// roots overlap).
+void two_task_svds(Data::MatNM& map_a, Data::TaskSvd& out_a, Data::MatNM& map_b,
+                   Data::TaskSvd& out_b, bool warm);
+
+// J's QR tells that it is far from singular when cond_F(R) = |R|_F |R^-1|_F (an upper bound
+// of cond_2(J)) is below this: no singular value is then near the rank tolerance.
+constexpr double kSureFullRank = 1e-2 / kRankTolerance;
+
+// For data.jac (m x n) far from singular by that test: true, `measure` = the product of its
+// singular values = |det R|, data.pinv_jdot = J^+ data.jdot_qd = Q R^-T Jdot qd (J^T = Q R).
+// Else false (J's SVD decides; also for n < m). Uses data.map.
+bool full_rank_jacobian(Data& data, double& measure);
 
 // The ellipsoids and the capability zonotope of one medium (0 water, 1 air) from its mass
-// matrix data.mass[medium] and bias data.bias, with data.jac, data.jac_t, data.jdot_qd,
-// data.tool_velocity and J's pseudo-inverse data.pinv of rank `rank`; writes into `out`.
+// matrix data.mass[medium] and bias data.bias, with data.jac (of rank `rank`), data.jdot_qd,
+// data.tool_velocity, J's SVD data.svd, J^+ Jdot qd (data.pinv_jdot) and J J^+ Jdot qd
+// (data.range_jdot); writes into `out`.
 // Returns false if M is not positive definite.
 bool manipulability(const Model& model, Data& data, int medium, int rank, double* out);
 
 // The capability zonotope of one medium: centre the shifted centre already in `out`,
-// generators tau_max_i (J M^-1)[:, i] from data.jac_minv; writes generators, guaranteed
+// generators tau_max_i (J M^-1)[:, i] from data.solved; writes generators, guaranteed
 // acceleration, volume, max deceleration. With J of rank < m the zonotope is flat: volume 0 and
 // guaranteed acceleration <= 0 (round-off of its flat facets must not hold a ball).
 void capability(const Model& model, Data& data, const MediumOffsets& offsets, int rank,

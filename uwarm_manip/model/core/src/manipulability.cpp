@@ -2,6 +2,7 @@
 // J M^-1 diag(tau_max), scaled (Yoshikawa: torque margins left after the bias) and shifted
 // (Chiacchio: centred at Jdot qd - J M^-1 h). Semi-axes and axes come from an SVD of the m x n
 // map itself (accuracy degrading with cond(J), not cond(J)^2), via a Cholesky solve with M.
+// Templates on the joint count N and the task rows M (internal.hpp, "with_joint_count").
 #include <cmath>
 
 #include "internal.hpp"
@@ -10,24 +11,35 @@ namespace uwarm {
 
 namespace {
 
-using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+template <int N>
+using JointMat = Eigen::Matrix<double, N ? N : Eigen::Dynamic, N ? N : Eigen::Dynamic, 0,
+                               N ? N : kMaxDof, N ? N : kMaxDof>;
+template <int M>
+using TaskVec = Eigen::Matrix<double, M, 1>;
 
-// Semi-axes, measure and axes of the ellipsoid {A u : |u| <= 1} for A = J M^-1 diag(scale),
-// given as its transpose in data.weighted-sized storage: data.solved rows scaled. Directions
-// beyond the Jacobian's rank get semi-axis 0. Axes are rows (unit vectors), each with its
-// largest-magnitude component positive.
-double ellipsoid_shape(Data& data, int m, int rank, const Data::VecN& scale,
-                       const EllipsoidOffsets& o, double* out, bool warm) {
-  const Data::MatNM map_t = scale.asDiagonal() * data.solved;  // (J M^-1 diag(scale))^T
-  task_svd(map_t, data.svd, false, warm);
+// The transpose of A = J M^-1 diag(scale) into `map`: data.solved's rows scaled.
+template <int N, int M>
+void fill_map(const Data::MatNM& solved, const JointVec<N>& scale, Data::MatNM& map) {
+  const int n = joints<N>(static_cast<int>(scale.size()));
+  for (int c = 0; c < M; ++c) {
+    for (int i = 0; i < n; ++i) map(i, c) = scale[i] * solved(i, c);
+  }
+}
+
+// Semi-axes, measure and axes of the ellipsoid {A u : |u| <= 1} from the SVD of A in `basis`.
+// Directions beyond the Jacobian's rank get semi-axis 0. Axes are rows (unit vectors), each
+// with its largest-magnitude component positive.
+template <int M>
+double ellipsoid_shape(const Data::TaskSvd& basis, int rank, const EllipsoidOffsets& o,
+                       double* out) {
   double measure = 1.0;
-  for (int r = 0; r < m; ++r) {
-    const double semi = r < rank ? data.svd.singular[r] : 0.0;
+  for (int r = 0; r < M; ++r) {
+    const double semi = r < rank ? basis.singular[r] : 0.0;
     out[o.semi_axes + r] = semi;
     measure *= semi;
-    const auto axis = data.svd.left.col(r).head(m);
+    const TaskVec<M> axis = basis.left.col(r).template head<M>();
     const double flip = axis.maxCoeff() < -axis.minCoeff() ? -1.0 : 1.0;
-    for (int c = 0; c < m; ++c) out[o.axes + r * m + c] = flip * axis[c];
+    for (int c = 0; c < M; ++c) out[o.axes + r * M + c] = flip * axis[c];
   }
   return measure;
 }
@@ -36,7 +48,9 @@ double ellipsoid_shape(Data& data, int m, int rank, const Data::VecN& scale,
 // transposed in the upper triangle of `u` (u(k, i) = L(i, k): every inner loop below runs down
 // a column), with the reciprocals of its diagonal in `inverse`; false if `a` is not positive
 // definite.
-bool cholesky(const Data::MatN& a, Data::MatN& u, Data::VecN& inverse, int n) {
+template <int N>
+bool cholesky(const Data::MatN& a, Data::MatN& u, Data::VecN& inverse) {
+  const int n = joints<N>(static_cast<int>(a.rows()));
   for (int j = 0; j < n; ++j) {
     const double* uj = &u(0, j);
     double pivot = a(j, j);
@@ -54,69 +68,95 @@ bool cholesky(const Data::MatN& a, Data::MatN& u, Data::VecN& inverse, int n) {
   return true;
 }
 
-// x = (L L^T)^-1 b for every column of b (n x m), in place (factor as `cholesky` leaves it).
-void cholesky_solve(const Data::MatN& u, const Data::VecN& inverse, Data::MatNM& b, int n,
-                    int m) {
-  for (int c = 0; c < m; ++c) {
-    double* x = &b(0, c);
-    for (int i = 0; i < n; ++i) {                  // L y = b
-      const double* ui = &u(0, i);
-      double value = x[i];
-      for (int k = 0; k < i; ++k) value -= ui[k] * x[k];
-      x[i] = value * inverse[i];
+// x = (L L^T)^-1 b for the M columns of b (n x M), in place (factor as `cholesky` leaves it).
+// The columns advance together, each with the operations of its own substitution.
+template <int N, int M>
+void cholesky_solve(const Data::MatN& u, const Data::VecN& inverse, Data::MatNM& b) {
+  const int n = joints<N>(static_cast<int>(b.rows()));
+  double* x[M];
+  for (int c = 0; c < M; ++c) x[c] = &b(0, c);
+  for (int i = 0; i < n; ++i) {                  // L y = b
+    const double* ui = &u(0, i);
+    double value[M];
+    for (int c = 0; c < M; ++c) value[c] = x[c][i];
+    for (int k = 0; k < i; ++k) {
+      for (int c = 0; c < M; ++c) value[c] -= ui[k] * x[c][k];
     }
-    for (int i = n - 1; i >= 0; --i) {             // L^T x = y
-      const double scaled = x[i] * inverse[i];
-      x[i] = scaled;
-      const double* ui = &u(0, i);
-      for (int k = 0; k < i; ++k) x[k] -= ui[k] * scaled;
+    for (int c = 0; c < M; ++c) x[c][i] = value[c] * inverse[i];
+  }
+  for (int i = n - 1; i >= 0; --i) {             // L^T x = y
+    const double* ui = &u(0, i);
+    double scaled[M];
+    for (int c = 0; c < M; ++c) x[c][i] = scaled[c] = x[c][i] * inverse[i];
+    for (int k = 0; k < i; ++k) {
+      for (int c = 0; c < M; ++c) x[c][k] -= ui[k] * scaled[c];
     }
   }
+}
+
+template <int N, int M>
+bool medium_ellipsoids(const Model& model, Data& data, int medium, int rank, double* out) {
+  using Vec = JointVec<N>;
+  using Map = Eigen::Map<Vec>;
+  using Task = Eigen::Map<TaskVec<M>>;
+  const MediumOffsets& o = model.offsets().media[medium];
+  const int n = joints<N>(model.dof());
+  if (!cholesky<N>(data.mass[medium], data.factor, data.inverse_pivots)) return false;
+  data.solved = data.jac.transpose();
+  cholesky_solve<N, M>(data.factor, data.inverse_pivots, data.solved);   // M^-1 J^T (n x m)
+  const Vec tau_max = model.effort_limits();
+
+  // The scaled ellipsoid's torques: the margins left after the bias h_s = h - M J^+ Jdot qd.
+  const Eigen::Map<const JointMat<N>> mass(data.mass[medium].data(), n, n);
+  const Vec pinv_jdot = data.pinv_jdot;
+  const Vec scaled_bias = Vec(data.bias) - mass.lazyProduct(pinv_jdot);
+  const Vec margin = tau_max - scaled_bias.cwiseAbs();
+  const bool saturated = (margin.array() <= 0.0).any();
+
+  // The SVDs of the inertia-only map (the full torque box; also the shifted ellipsoid's shape)
+  // and the scaled one, together. Water's start from I; air's from water's (the media differ
+  // by the added mass only).
+  fill_map<N, M>(data.solved, tau_max, data.map);
+  fill_map<N, M>(data.solved, Vec(margin.cwiseMax(0.0)), data.scaled_map);
+  Data::TaskSvd& full = data.ellipsoid_svd[0];
+  Data::TaskSvd& scaled = data.ellipsoid_svd[1];
+  two_task_svds(data.map, full, data.scaled_map, scaled, medium == 1);
+
+  out[o.full.measure] = ellipsoid_shape<M>(full, rank, o.full, out);
+  out[o.full.saturated] = 0.0;
+  Map(out + o.full.torque_margin, n) = tau_max;
+  Task(out + o.full.center).setZero();
+
+  Map(out + o.scaled.torque_margin, n) = margin;
+  const double measure = ellipsoid_shape<M>(scaled, rank, o.scaled, out);
+  out[o.scaled.measure] = saturated ? 0.0 : measure;
+  if (saturated) {
+    for (int r = 0; r < M; ++r) out[o.scaled.semi_axes + r] = 0.0;
+  }
+  out[o.scaled.saturated] = saturated ? 1.0 : 0.0;
+  const TaskVec<M> jdot_qd = data.jdot_qd;
+  Task(out + o.scaled.center) = jdot_qd - TaskVec<M>(data.range_jdot);
+
+  // Shifted centre Jdot qd - J M^-1 h (also the capability zonotope's centre).
+  const Eigen::Map<const Eigen::Matrix<double, Vec::RowsAtCompileTime, M, 0,
+                                       Vec::MaxRowsAtCompileTime, M>>
+      solved(data.solved.data(), n, M);
+  Task(out + o.shifted_center) = jdot_qd - solved.transpose().lazyProduct(Vec(data.bias));
+  capability(model, data, o, rank, out);
+  return true;
 }
 
 }  // namespace
 
 bool manipulability(const Model& model, Data& data, int medium, int rank, double* out) {
-  const ArmSpec& spec = model.spec();
-  const MediumOffsets& o = model.offsets().media[medium];
-  const int n = model.dof(), m = model.task_dim();
-  const Data::MatN& mass = data.mass[medium];
-  if (!cholesky(mass, data.factor, data.inverse_pivots, n)) return false;
-  data.solved = data.jac_t;
-  cholesky_solve(data.factor, data.inverse_pivots, data.solved, n, m);   // M^-1 J^T (n x m)
-  data.jac_minv = data.solved.transpose();                     // J M^-1
-  Data::VecN tau_max(n);
-  for (int i = 0; i < n; ++i) tau_max[i] = spec.joints[i].effort_limit;
-
-  // Inertia-only (= the shifted ellipsoid's shape): the full torque box.
-  // J's SVD (data.svd) warm-starts the first map's; each map warm-starts the next.
-  out[o.full.measure] = ellipsoid_shape(data, m, rank, tau_max, o.full, out, true);
-  out[o.full.saturated] = 0.0;
-  Eigen::Map<Eigen::VectorXd>(out + o.full.torque_margin, n) = tau_max;
-  Eigen::Map<Eigen::VectorXd>(out + o.full.center, m).setZero();
-
-  // Scaled: the margins left after the bias h_s = h - M J^+ Jdot qd.
-  data.pinv_jdot.noalias() = data.pinv * data.jdot_qd;
-  data.scaled_bias = data.bias;
-  data.scaled_bias.noalias() -= mass * data.pinv_jdot;
-  data.margin = tau_max - data.scaled_bias.cwiseAbs();
-  const bool saturated = (data.margin.array() <= 0.0).any();
-  Eigen::Map<Eigen::VectorXd>(out + o.scaled.torque_margin, n) = data.margin;
-  const Data::VecN usable = data.margin.cwiseMax(0.0);
-  const double measure = ellipsoid_shape(data, m, rank, usable, o.scaled, out, true);
-  out[o.scaled.measure] = saturated ? 0.0 : measure;
-  if (saturated) {
-    for (int r = 0; r < m; ++r) out[o.scaled.semi_axes + r] = 0.0;
+  switch (model.task_dim()) {
+    case 1: return medium_ellipsoids<0, 1>(model, data, medium, rank, out);
+    case 2: return medium_ellipsoids<0, 2>(model, data, medium, rank, out);
+    default:
+      return with_joint_count(model.dof(), kMaxTask, [&](auto fixed) {
+        return medium_ellipsoids<decltype(fixed)::value, 3>(model, data, medium, rank, out);
+      });
   }
-  out[o.scaled.saturated] = saturated ? 1.0 : 0.0;
-  data.task_work.noalias() = data.jac * data.pinv_jdot;
-  Eigen::Map<Eigen::VectorXd>(out + o.scaled.center, m) = data.jdot_qd - data.task_work;
-
-  // Shifted centre Jdot qd - J M^-1 h (also the capability zonotope's centre).
-  data.task_work.noalias() = data.jac_minv * data.bias;
-  Eigen::Map<Eigen::VectorXd>(out + o.shifted_center, m) = data.jdot_qd - data.task_work;
-  capability(model, data, o, rank, out);
-  return true;
 }
 
 }  // namespace uwarm

@@ -6,7 +6,6 @@
 // one-sided Jacobi accurate to round-off relative to each singular value's own scale
 // (Demmel & Veselic 1992), so near a singular pose the result degrades with cond(A), not
 // cond(A)^2 as an eigen-decomposition of A A^T would.
-#include <algorithm>
 #include <cmath>
 
 #include "internal.hpp"
@@ -21,9 +20,11 @@ constexpr int kMaxSweeps = 60;
 
 // In-place Householder QR of the n x M column-major block `a` (leading dimension n): on return
 // the upper triangle holds R, column k below the diagonal the tail of reflector k (its head is
-// 1), tau[k] its factor (H_k = I - tau_k v_k v_k^T).
-template <int M>
-void householder_qr(double* a, int n, double* tau) {
+// 1), tau[k] its factor (H_k = I - tau_k v_k v_k^T). Each reflector meets the remaining columns
+// in one pass down the rows. N: the joint count if fixed at compile time (internal.hpp).
+template <int N, int M>
+void householder_qr(double* a, int rows, double* tau) {
+  const int n = joints<N>(rows);
   for (int k = 0; k < M; ++k) {
     double* column = a + k * n;
     double tail = 0.0;
@@ -39,142 +40,321 @@ void householder_qr(double* a, int n, double* tau) {
     for (int i = k + 1; i < n; ++i) column[i] *= scale;
     tau[k] = (beta - head) / beta;
     column[k] = beta;
-    for (int j = k + 1; j < M; ++j) {    // H_k applied to the remaining columns
-      double* other = a + j * n;
-      double dot = other[k];
-      for (int i = k + 1; i < n; ++i) dot += column[i] * other[i];
-      dot *= tau[k];
-      other[k] -= dot;
-      for (int i = k + 1; i < n; ++i) other[i] -= dot * column[i];
+    double dot[M];                        // H_k applied to the remaining columns j > k
+    for (int j = k + 1; j < M; ++j) dot[j] = a[j * n + k];
+    for (int i = k + 1; i < n; ++i) {
+      for (int j = k + 1; j < M; ++j) dot[j] += column[i] * a[j * n + i];
+    }
+    for (int j = k + 1; j < M; ++j) {
+      dot[j] *= tau[k];
+      a[j * n + k] -= dot[j];
+    }
+    for (int i = k + 1; i < n; ++i) {
+      for (int j = k + 1; j < M; ++j) a[j * n + i] -= dot[j] * column[i];
     }
   }
 }
 
-// One-sided Jacobi on the M rows of `b` (M x M, row r = b.row(r)); accumulates the rotations
-// into `g` so that g_out * b_in = b_out when g_in = I. A warm start (g_in an approximate
-// left-singular basis, b_in already rotated by it) only saves sweeps.
+// [B | G], M x 2M, row-major: one-sided Jacobi (Hestenes) rotates pairs of rows until the rows
+// of B are mutually orthogonal, and the same rotations applied to G accumulate them (G_out B_in
+// = B_out when G_in = I). A warm start (G_in an approximate left-singular basis, B_in already
+// rotated by it) only saves sweeps. The squared norms of B's rows are kept between pairs and
+// recomputed from the rows after each rotation (the values a fresh computation per pair gives).
 template <int M>
-void orthogonalize_rows(Eigen::Matrix<double, M, M>& b, Eigen::Matrix<double, M, M>& g) {
-  for (int sweep = 0; sweep < kMaxSweeps; ++sweep) {
-    bool rotated = false;
-    for (int p = 0; p < M; ++p) {
-      for (int q = p + 1; q < M; ++q) {
-        const double alpha = b.row(p).squaredNorm(), beta = b.row(q).squaredNorm();
-        const double gamma = b.row(p).dot(b.row(q));
-        if (!(gamma * gamma > kOrthogonal * kOrthogonal * alpha * beta)) continue;
-        rotated = true;
-        const double zeta = (beta - alpha) / (2.0 * gamma);
-        const double t = std::copysign(1.0, zeta) / (std::abs(zeta) + std::sqrt(1.0 + zeta * zeta));
-        const double c = 1.0 / std::sqrt(1.0 + t * t), s = c * t;
-        const Eigen::Matrix<double, 1, M> bp = b.row(p), gp = g.row(p);
-        b.row(p) = c * bp - s * b.row(q);
-        b.row(q) = s * bp + c * b.row(q);
-        g.row(p) = c * gp - s * g.row(q);
-        g.row(q) = s * gp + c * g.row(q);
-      }
-    }
-    if (!rotated) break;
-  }
-}
+using Rows = double[M][2 * M];
 
 template <int M>
-void svd_of_tall(const Data::MatNM& map_t, Data::TaskSvd& out, bool right, bool warm) {
-  const int n = static_cast<int>(map_t.rows());
-  double work[kMaxDof * M];
-  for (int j = 0; j < M; ++j) {
-    for (int i = 0; i < n; ++i) work[j * n + i] = map_t(i, j);
-  }
-  double tau[M];
-  householder_qr<M>(work, n, tau);
-  Eigen::Matrix<double, M, M> rows = Eigen::Matrix<double, M, M>::Zero();   // R^T
-  for (int j = 0; j < M; ++j) {
-    for (int i = 0; i <= j; ++i) rows(j, i) = work[j * n + i];
-  }
-  Eigen::Matrix<double, M, M> g;
-  if (warm) {                 // the previous map's left singular vectors, as rows
-    g = out.left.template topLeftCorner<M, M>().transpose();
-    rows = (g * rows).eval();
+double squared_norm(const double* row) {
+  double sum = 0.0;
+  for (int c = 0; c < M; ++c) sum += row[c] * row[c];
+  return sum;
+}
+
+// Rotates rows P and Q of [B | G] so that B's rows P and Q become orthogonal, unless they are
+// already (then returns false). The angle: cot 2 theta = zeta = d / g with d = |b_q|^2 - |b_p|^2,
+// g = 2 b_p . b_q, and t = tan theta = sign(zeta) / (|zeta| + sqrt(1 + zeta^2)) (the smaller
+// root) = sign(d) g / e with e = |d| + sqrt(d^2 + g^2); cos theta = 1 / sqrt(1 + t^2) =
+// e / sqrt(e^2 + g^2), sin theta = t cos theta. This form has one division and two square
+// roots in its chain of dependent operations (the zeta form: three and two); the zeta form
+// (t = 0 when zeta^2 overflows) is kept for squared norms beyond ~1e150, where d^2 overflows.
+template <int M, int P, int Q>
+bool rotate_pair(Rows<M>& rows, double* norm2) {
+  const double alpha = norm2[P], beta = norm2[Q];
+  double gamma = 0.0;
+  for (int c = 0; c < M; ++c) gamma += rows[P][c] * rows[Q][c];
+  if (!(gamma * gamma > kOrthogonal * kOrthogonal * alpha * beta)) return false;
+  const double d = beta - alpha, g = 2.0 * gamma;
+  const double e = std::abs(d) + std::sqrt(d * d + g * g);
+  const double h2 = e * e + g * g;
+  double cosine, sine;
+  if (std::isfinite(h2)) {
+    const double scale = 1.0 / std::sqrt(h2);
+    cosine = e * scale;
+    sine = std::copysign(scale, d) * g;
   } else {
-    g.setIdentity();
+    const double zeta = d / g;
+    const double t = std::copysign(1.0, zeta) / (std::abs(zeta) + std::sqrt(1.0 + zeta * zeta));
+    cosine = 1.0 / std::sqrt(1.0 + t * t);
+    sine = cosine * t;
   }
-  orthogonalize_rows<M>(rows, g);
+  for (int c = 0; c < 2 * M; ++c) {
+    const double bp = rows[P][c], bq = rows[Q][c];
+    rows[P][c] = cosine * bp - sine * bq;
+    rows[Q][c] = sine * bp + cosine * bq;
+  }
+  norm2[P] = squared_norm<M>(rows[P]);
+  norm2[Q] = squared_norm<M>(rows[Q]);
+  return true;
+}
+
+// Cyclic sweeps over the pairs (0, 1), (0, 2), (1, 2) until one rotates nothing, for K
+// independent sets of rows at once: each set gets exactly the rotations it would get alone,
+// and the sets' chains of dependent divisions and square roots overlap.
+template <int M, int K = 1>
+void orthogonalize_rows(Rows<M>* sets) {
+  static_assert(M >= 1 && M <= 3, "task maps have 1 to 3 rows");
+  double norm2[K][M];
+  bool active[K];
+  for (int s = 0; s < K; ++s) {
+    for (int r = 0; r < M; ++r) norm2[s][r] = squared_norm<M>(sets[s][r]);
+    active[s] = true;
+  }
+  for (int sweep = 0; sweep < kMaxSweeps; ++sweep) {
+    bool any = false;
+    for (int s = 0; s < K; ++s) {
+      if (!active[s]) continue;
+      bool rotated = false;
+      if constexpr (M >= 2) rotated = rotate_pair<M, 0, 1>(sets[s], norm2[s]);
+      if constexpr (M == 3) {
+        rotated = rotate_pair<M, 0, 2>(sets[s], norm2[s]) || rotated;
+        rotated = rotate_pair<M, 1, 2>(sets[s], norm2[s]) || rotated;
+      }
+      active[s] = rotated;
+      any = any || rotated;
+    }
+    if (!any) break;
+  }
+}
+
+// The indices 0..count-1 ordered by descending `key`, ties in index order (insertion sort:
+// count <= 3).
+inline void order_descending(const double* key, int count, int* order) {
+  for (int k = 0; k < count; ++k) {
+    int slot = k;
+    for (; slot > 0 && key[order[slot - 1]] < key[k]; --slot) order[slot] = order[slot - 1];
+    order[slot] = k;
+  }
+}
+
+// The singular values (norms of B's rows, descending) and left singular vectors (rows of G) of
+// orthogonalized [B | G] into `out`; the ordering in `order`, the norms in `norms`.
+template <int M>
+void sorted_left(const Rows<M>& rows, int m, Data::TaskSvd& out, double* norms, int* order) {
+  for (int r = 0; r < M; ++r) norms[r] = std::sqrt(squared_norm<M>(rows[r]));
+  order_descending(norms, M, order);
+  out.left.setZero();
+  for (int k = 0; k < M; ++k) {
+    out.singular[k] = norms[order[k]];
+    for (int c = 0; c < m; ++c) out.left(c, k) = rows[order[k]][M + c];
+  }
+}
+
+// The first half of a tall map's SVD: the QR of map_t in place (reflector factors in `tau`)
+// and [G R^T | G] in `rows`, G the start basis (out.left's rows with `warm`, else I).
+template <int N, int M>
+void start_tall(Data::MatNM& map_t, const Data::TaskSvd& out, bool warm, Rows<M>& rows,
+                double* tau) {
+  const int n = joints<N>(static_cast<int>(map_t.rows()));
+  double* work = map_t.data();             // column-major, leading dimension n: QR in place
+  householder_qr<N, M>(work, n, tau);
+  for (int j = 0; j < M; ++j) {
+    for (int c = 0; c < M; ++c) rows[j][M + c] = warm ? out.left(c, j) : double(c == j);
+  }
+  for (int j = 0; j < M; ++j) {
+    for (int i = 0; i < M; ++i) {          // (G R^T)(j, i) = sum_k G(j, k) R(i, k), k >= i
+      double sum = 0.0;
+      for (int k = i; k < M; ++k) sum += rows[j][M + k] * work[k * n + i];
+      rows[j][i] = sum;
+    }
+  }
+}
+
+// The second half, from the orthogonalized rows: singular values, left singular vectors and,
+// with `right`, the right ones Q W.
+template <int N, int M>
+void finish_tall(const Data::MatNM& map_t, const Rows<M>& rows, const double* tau,
+                 Data::TaskSvd& out, bool right) {
   double norms[M];
   int order[M];
-  for (int r = 0; r < M; ++r) {
-    norms[r] = rows.row(r).norm();
-    order[r] = r;
-  }
-  std::sort(order, order + M, [&](int a, int b) { return norms[a] > norms[b]; });
-  out.left.setZero();
-  if (right) out.right.setZero(n, M);
+  sorted_left<M>(rows, M, out, norms, order);
+  if (!right) return;
+  const int n = joints<N>(static_cast<int>(map_t.rows()));
+  const double* work = map_t.data();
+  out.right.setZero(n, M);
   for (int k = 0; k < M; ++k) {
     const int r = order[k];
-    out.singular[k] = norms[r];
-    out.left.col(k).template head<M>() = g.row(r).transpose();
-    if (right && norms[r] > 0.0) {
-      out.right.col(k).template head<M>() = rows.row(r).transpose() / norms[r];
+    if (norms[r] > 0.0) {
+      for (int i = 0; i < M; ++i) out.right(i, k) = rows[r][i] / norms[r];
     }
   }
-  if (!right) return;
-  // Q W: the reflectors applied, last first, to [W; 0].
+  // Q W: the reflectors applied, last first, to [W; 0], all columns in one pass down the rows.
   for (int k = M - 1; k >= 0; --k) {
     if (tau[k] == 0.0) continue;
     const double* v = work + k * n;
+    double dot[M];
+    for (int j = 0; j < M; ++j) dot[j] = out.right(k, j);
+    for (int i = k + 1; i < n; ++i) {
+      for (int j = 0; j < M; ++j) dot[j] += v[i] * out.right(i, j);
+    }
     for (int j = 0; j < M; ++j) {
-      double dot = out.right(k, j);
-      for (int i = k + 1; i < n; ++i) dot += v[i] * out.right(i, j);
-      dot *= tau[k];
-      out.right(k, j) -= dot;
-      for (int i = k + 1; i < n; ++i) out.right(i, j) -= dot * v[i];
+      dot[j] *= tau[k];
+      out.right(k, j) -= dot[j];
+    }
+    for (int i = k + 1; i < n; ++i) {
+      for (int j = 0; j < M; ++j) out.right(i, j) -= dot[j] * v[i];
     }
   }
 }
 
-// Fewer joints than task rows (n < m): one-sided Jacobi straight on the m rows of A (n long).
+template <int N, int M>
+void svd_of_tall(Data::MatNM& map_t, Data::TaskSvd& out, bool right, bool warm) {
+  Rows<M> rows;
+  double tau[M];
+  start_tall<N, M>(map_t, out, warm, rows, tau);
+  orthogonalize_rows<M>(&rows);
+  finish_tall<N, M>(map_t, rows, tau, out, right);
+}
+
+// Two tall maps' SVDs (left vectors only) with their Jacobi sweeps in lockstep.
+template <int N, int M>
+void two_svds_of_tall(Data::MatNM& map_a, Data::TaskSvd& out_a, Data::MatNM& map_b,
+                      Data::TaskSvd& out_b, bool warm) {
+  Rows<M> rows[2];
+  double tau[2][M];
+  start_tall<N, M>(map_a, out_a, warm, rows[0], tau[0]);
+  start_tall<N, M>(map_b, out_b, warm, rows[1], tau[1]);
+  orthogonalize_rows<M, 2>(rows);
+  finish_tall<N, M>(map_a, rows[0], tau[0], out_a, false);
+  finish_tall<N, M>(map_b, rows[1], tau[1], out_b, false);
+}
+
+// Fewer joints than task rows (n < m <= 3): one-sided Jacobi straight on the m rows of A (n
+// long, zero-padded to m).
+template <int M>
 void svd_of_wide(const Data::MatNM& map_t, Data::TaskSvd& out, bool right) {
-  const int n = static_cast<int>(map_t.rows()), m = static_cast<int>(map_t.cols());
-  Mat3 rows = Mat3::Zero();                 // A's rows, n <= 2 columns used
-  for (int r = 0; r < m; ++r) {
-    for (int j = 0; j < n; ++j) rows(r, j) = map_t(j, r);
+  const int n = static_cast<int>(map_t.rows());
+  Rows<M> rows;                            // [A | I]
+  for (int r = 0; r < M; ++r) {
+    for (int j = 0; j < M; ++j) rows[r][j] = j < n ? map_t(j, r) : 0.0;
+    for (int c = 0; c < M; ++c) rows[r][M + c] = double(r == c);
   }
-  Mat3 g = Mat3::Identity();
-  if (m == 3) {
-    orthogonalize_rows<3>(rows, g);
-  } else {
-    Eigen::Matrix2d small = rows.topLeftCorner<2, 2>(), g2 = Eigen::Matrix2d::Identity();
-    orthogonalize_rows<2>(small, g2);
-    rows.topLeftCorner<2, 2>() = small;
-    g.setIdentity();
-    g.topLeftCorner<2, 2>() = g2;
-  }
-  double norms[kMaxTask];
-  int order[kMaxTask];
-  for (int r = 0; r < m; ++r) {
-    norms[r] = rows.row(r).norm();
-    order[r] = r;
-  }
-  std::sort(order, order + m, [&](int a, int b) { return norms[a] > norms[b]; });
-  out.left.setZero();
-  if (right) out.right.setZero(n, m);
-  for (int k = 0; k < m; ++k) {
+  orthogonalize_rows<M>(&rows);
+  double norms[M];
+  int order[M];
+  sorted_left<M>(rows, M, out, norms, order);
+  if (!right) return;
+  out.right.setZero(n, M);
+  for (int k = 0; k < M; ++k) {
     const int r = order[k];
-    out.singular[k] = norms[r];
-    for (int c = 0; c < m; ++c) out.left(c, k) = g(r, c);
-    if (right && norms[r] > 0.0) {
-      for (int j = 0; j < n; ++j) out.right(j, k) = rows(r, j) / norms[r];
+    if (norms[r] > 0.0) {
+      for (int j = 0; j < n; ++j) out.right(j, k) = rows[r][j] / norms[r];
     }
   }
+}
+
+// The products of a full-row-rank J (m x n, n >= m) from the QR of J^T = Q R when R shows
+// that J is far from singular (see full_rank_jacobian in internal.hpp).
+template <int N, int M>
+bool full_rank_products(Data& data, double& measure) {
+  const int n = joints<N>(static_cast<int>(data.jac.cols()));
+  data.map = data.jac.transpose();
+  double* work = data.map.data();
+  double tau[M];
+  householder_qr<N, M>(work, n, tau);
+  const auto r = [&](int i, int k) { return work[k * n + i]; };   // R, upper triangle
+  double inverse[M][M] = {};               // R^-1, upper triangle, by back substitution
+  double norm2 = 0.0, inverse_norm2 = 0.0;
+  for (int k = M - 1; k >= 0; --k) {
+    if (!(r(k, k) != 0.0)) return false;
+    inverse[k][k] = 1.0 / r(k, k);
+    for (int i = k - 1; i >= 0; --i) {
+      double sum = 0.0;
+      for (int j = i + 1; j <= k; ++j) sum += r(i, j) * inverse[j][k];
+      inverse[i][k] = -sum / r(i, i);
+    }
+    for (int i = 0; i <= k; ++i) {
+      norm2 += r(i, k) * r(i, k);
+      inverse_norm2 += inverse[i][k] * inverse[i][k];
+    }
+  }
+  if (!(norm2 * inverse_norm2 < kSureFullRank * kSureFullRank)) return false;
+  measure = 1.0;
+  for (int k = 0; k < M; ++k) measure *= r(k, k);
+  measure = std::abs(measure);
+  // J^+ = J^T (J J^T)^-1 = Q R^-T: J^+ Jdot qd = Q [R^-T Jdot qd; 0], the reflectors applied
+  // last first.
+  double* x = data.pinv_jdot.data();
+  for (int i = 0; i < n; ++i) x[i] = 0.0;
+  for (int i = 0; i < M; ++i) {
+    for (int k = 0; k <= i; ++k) x[i] += inverse[k][i] * data.jdot_qd[k];
+  }
+  for (int k = M - 1; k >= 0; --k) {
+    if (tau[k] == 0.0) continue;
+    const double* v = work + k * n;
+    double dot = x[k];
+    for (int i = k + 1; i < n; ++i) dot += v[i] * x[i];
+    dot *= tau[k];
+    x[k] -= dot;
+    for (int i = k + 1; i < n; ++i) x[i] -= dot * v[i];
+  }
+  return true;
 }
 
 }  // namespace
 
-void task_svd(const Data::MatNM& map_t, Data::TaskSvd& out, bool right, bool warm) {
-  const int n = static_cast<int>(map_t.rows()), m = static_cast<int>(map_t.cols());
-  if (n < m) return svd_of_wide(map_t, out, right);
+bool full_rank_jacobian(Data& data, double& measure) {
+  const int n = static_cast<int>(data.jac.cols()), m = static_cast<int>(data.jac.rows());
+  if (n < m) return false;
   switch (m) {
-    case 1: return svd_of_tall<1>(map_t, out, right, warm);
-    case 2: return svd_of_tall<2>(map_t, out, right, warm);
-    default: return svd_of_tall<3>(map_t, out, right, warm);
+    case 1: return full_rank_products<0, 1>(data, measure);
+    case 2: return full_rank_products<0, 2>(data, measure);
+    default:
+      return with_joint_count(n, m, [&](auto fixed) {
+        return full_rank_products<decltype(fixed)::value, 3>(data, measure);
+      });
+  }
+}
+
+void task_svd(Data::MatNM& map_t, Data::TaskSvd& out, bool right, bool warm) {
+  const int n = static_cast<int>(map_t.rows()), m = static_cast<int>(map_t.cols());
+  if (n < m) {
+    return m == 3 ? svd_of_wide<3>(map_t, out, right) : svd_of_wide<2>(map_t, out, right);
+  }
+  switch (m) {
+    case 1: return svd_of_tall<0, 1>(map_t, out, right, warm);
+    case 2: return svd_of_tall<0, 2>(map_t, out, right, warm);
+    default:
+      return with_joint_count(n, m, [&](auto fixed) {
+        svd_of_tall<decltype(fixed)::value, 3>(map_t, out, right, warm);
+      });
+  }
+}
+
+void two_task_svds(Data::MatNM& map_a, Data::TaskSvd& out_a, Data::MatNM& map_b,
+                   Data::TaskSvd& out_b, bool warm) {
+  const int n = static_cast<int>(map_a.rows()), m = static_cast<int>(map_a.cols());
+  if (n < m) {
+    task_svd(map_a, out_a, false, warm);
+    task_svd(map_b, out_b, false, warm);
+    return;
+  }
+  switch (m) {
+    case 1: return two_svds_of_tall<0, 1>(map_a, out_a, map_b, out_b, warm);
+    case 2: return two_svds_of_tall<0, 2>(map_a, out_a, map_b, out_b, warm);
+    default:
+      return with_joint_count(n, m, [&](auto fixed) {
+        two_svds_of_tall<decltype(fixed)::value, 3>(map_a, out_a, map_b, out_b, warm);
+      });
   }
 }
 

@@ -12,9 +12,15 @@ bag tools have it (an executor callback could come after the tick). The subscrip
 small companion node (`<name>_input`, same namespace, no parameter
 services) that no executor spins. It takes no command-line arguments (a `-r __node:=other`
 remap would otherwise give it the owner's name): its name follows the owner's resolved name and
-it subscribes to the topic as the owner resolves it (namespace and remaps applied). Its QoS
-events (a publisher with incompatible QoS) are served by the owner's executor. Parameters,
+it subscribes to the topic as the owner resolves it (namespace and remaps applied). Parameters,
 services and the low-rate water_current topic stay with the executor on the owner node.
+
+Publishers whose QoS an input cannot match are found by a look at the graph every
+QOS_CHECK_PERIOD_S (a timer on the owner's executor; rclpy's `qos_check_compatible`), not with
+QoS events: with Fast DDS a wait set that holds a subscription's event wakes on every message
+of that subscription, so the executor rebuilt its wait set a thousand times a second for a
+1 kHz input (a core busy in Python, holding the GIL: at 100 Hz the tick thread published 38
+ticks/s and skipped the rest).
 
 How the thread waits between ticks (`wait`):
 - 'sleep' blocks until the deadline, then takes the queued messages and runs the tick.
@@ -32,13 +38,18 @@ import threading
 import time
 from dataclasses import dataclass
 
+from types import SimpleNamespace
+
 import numpy as np
 import rclpy
 from rclpy.event_handler import SubscriptionEventCallbacks
+from rclpy.qos import (DurabilityPolicy, QoSCompatibility, QoSPolicyKind, ReliabilityPolicy,
+                       qos_check_compatible)
 
 BUSY_HISTORY = 200_000        # per-tick busy times kept for the statistics
 WAITS = ('sleep', 'spin')
 LATEST_WAIT = 0.9             # spin: a tick waits at most this many periods for a new message
+QOS_CHECK_PERIOD_S = 1.0      # how often the graph is looked at for incompatible publishers
 
 
 @dataclass(frozen=True)
@@ -66,8 +77,9 @@ class TickLoop:
     the loop goes on. `wait`: one of WAITS (see the
     module docstring); it can be changed while running with `set_wait`. `cpu`: the CPU the
     thread runs on (os.sched_setaffinity), None = any; `set_cpu` changes it.
-    `on_incompatible_qos(info)`: called by the owner's executor when a publisher offers a QoS
-    this subscription cannot match (rclpy QoSRequestedIncompatibleQoSInfo). `extra`:
+    `on_incompatible_qos(info)`: called by the owner's executor, once per publisher, when a
+    publisher offers a QoS this subscription cannot match (`info` as rclpy's
+    QoSRequestedIncompatibleQoSInfo: last_policy_kind, total_count_change). `extra`:
     ExtraInputs taken by the same thread, in order of arrival with the main input's messages
     (a tick is triggered by the main input only)."""
 
@@ -78,12 +90,17 @@ class TickLoop:
                                       namespace=owner.get_namespace(),
                                       use_global_arguments=False,
                                       start_parameter_services=False, enable_rosout=False)
-        self._event_handlers = []
-        self.subscription = self._subscribe(msg_type, topic, qos, on_incompatible_qos)
+        self.subscription = self._subscribe(msg_type, topic, qos)
         # (subscription, on_message, at most this many taken per round: its queue depth)
         self._inputs = [(self.subscription, on_message, _depth(qos))]
-        self._inputs += [(self._subscribe(e.msg_type, e.topic, e.qos, e.on_incompatible_qos),
-                          e.on_message, _depth(e.qos)) for e in extra]
+        self._inputs += [(self._subscribe(e.msg_type, e.topic, e.qos), e.on_message,
+                          _depth(e.qos)) for e in extra]
+        # (subscription, on_incompatible_qos, endpoint gids of the publishers looked at)
+        callbacks = [on_incompatible_qos] + [e.on_incompatible_qos for e in extra]
+        self._qos_checks = [(sub, callback, set()) for (sub, _, _), callback
+                            in zip(self._inputs, callbacks) if callback is not None]
+        self._qos_timer = owner.create_timer(QOS_CHECK_PERIOD_S, self._check_qos) \
+            if self._qos_checks else None
         self._backlog = []        # heap of (arrival_ns, sequence, main, on_message, msg)
         self._sequence = 0
         self._wake = threading.Event()
@@ -100,19 +117,25 @@ class TickLoop:
         self._thread = threading.Thread(target=self._run, name=f'{owner.get_name()}_tick',
                                         daemon=True)
 
-    def _subscribe(self, msg_type, topic, qos, on_incompatible_qos):
-        owner = self._owner
-        subscription = self.node.create_subscription(
-            msg_type, owner.resolve_topic_name(topic), lambda _: None, qos,
+    def _subscribe(self, msg_type, topic, qos):
+        return self.node.create_subscription(
+            msg_type, self._owner.resolve_topic_name(topic), lambda _: None, qos,
             event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
-        handlers = SubscriptionEventCallbacks(
-            incompatible_qos=on_incompatible_qos, use_default_callbacks=False,
-        ).create_event_handlers(owner.default_callback_group, subscription.handle,
-                                subscription.topic_name)
-        for handler in handlers:
-            owner.add_waitable(handler)
-        self._event_handlers += handlers
-        return subscription
+
+    def _check_qos(self):
+        """Each publisher of an input's topic not looked at before whose QoS the input cannot
+        match: on_incompatible_qos with the first policy that differs."""
+        for subscription, callback, seen in self._qos_checks:
+            wanted = subscription.qos_profile
+            for info in self.node.get_publishers_info_by_topic(subscription.topic_name):
+                gid = bytes(info.endpoint_gid)
+                if gid in seen:
+                    continue
+                seen.add(gid)
+                compatibility, _ = qos_check_compatible(info.qos_profile, wanted)
+                if compatibility == QoSCompatibility.ERROR:
+                    callback(SimpleNamespace(last_policy_kind=_policy(info.qos_profile, wanted),
+                                             total_count_change=1))
 
     @property
     def period(self):
@@ -160,10 +183,9 @@ class TickLoop:
         self._wake.set()
         if self._thread.is_alive():
             self._thread.join()
-        for handler in self._event_handlers:
-            self._owner.remove_waitable(handler)
-            handler.destroy()
-        self._event_handlers = []
+        if self._qos_timer is not None:
+            self._owner.destroy_timer(self._qos_timer)
+            self._qos_timer = None
         self.node.destroy_node()
 
     def _take_all(self):
@@ -258,6 +280,21 @@ class TickLoop:
             if missed > 0:              # more than a period behind: skip, run the next at once
                 self.dropped += missed
                 next_tick += missed * period
+
+
+def _policy(offered, requested):
+    """The QoSPolicyKind that makes publisher QoS `offered` incompatible with subscription QoS
+    `requested` (the ones a ROS subscription meets: reliability, durability, else deadline /
+    liveliness)."""
+    if offered.reliability == ReliabilityPolicy.BEST_EFFORT and \
+            requested.reliability == ReliabilityPolicy.RELIABLE:
+        return QoSPolicyKind.RELIABILITY
+    if offered.durability == DurabilityPolicy.VOLATILE and \
+            requested.durability == DurabilityPolicy.TRANSIENT_LOCAL:
+        return QoSPolicyKind.DURABILITY
+    if offered.deadline > requested.deadline:
+        return QoSPolicyKind.DEADLINE
+    return QoSPolicyKind.LIVELINESS
 
 
 def _depth(qos):

@@ -29,7 +29,7 @@ import numpy as np
 
 from ..model.evaluation import evaluate
 from ..model.outputs import KEYS, scalar_columns
-from ..ros.topics import STATUS_TASK
+from ..ros.topics import STATUS_TASK, OutputConfig, output_topics, scalar_topic
 from .errors import BagContentError, BagOptionError
 from .samples import Sequencer, decode_messages, folded_arm, locked_runs
 from .source import (iter_messages,
@@ -108,7 +108,6 @@ class _Recording:
     and with `vehicle` (a bag.vehicle.VehicleStates) the vehicle's motion at each input."""
 
     def __init__(self, path, topic, arm, config, vehicle=None):
-        from ..ros.topics import output_topics
         reader = open_bag(path)
         try:
             inputs = topic_connections(reader, path, topic)
@@ -276,7 +275,6 @@ def _closest_recent(log, values, input_log, expected):
 def check(bag, arm, topic='/joint_states', config=None, vehicle=None):
     """CheckReport of a recorded live run in `bag` for `arm`; `vehicle` (bag.vehicle.
     VehicleTopics): the node's vehicle inputs. Raises BagError on bad input."""
-    from ..ros.topics import OutputConfig
     config = config or OutputConfig.for_arm(arm)
     vehicle = vehicle if vehicle is not None and vehicle.used else None
     with vehicle_source(bag, vehicle) as source:
@@ -286,7 +284,6 @@ def check(bag, arm, topic='/joint_states', config=None, vehicle=None):
 
 
 def _report(bag, arm, config, recording):
-    from ..ros.topics import scalar_topic
     if not recording.ticks and recording.other_monitors:
         names = ', '.join(sorted(n[:-len(STATUS_TASK) - 2] for n in recording.other_monitors))
         raise BagContentError(f'{bag}: no diagnostics of node {config.prefix} (status '

@@ -15,9 +15,20 @@ import threading
 import time
 from pathlib import Path
 
+import numpy as np
+from mcap.exceptions import McapError
+from mcap.records import Channel, Message, Schema
+from mcap.stream_reader import StreamReader
+from mcap.writer import CompressionType
+from mcap.writer import Writer as McapWriter
+from rosbags.interfaces import (MessageDefinitionFormat, Qos, QosDurability, QosHistory,
+                                QosLiveliness, QosReliability, QosTime)
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.rosbag2.metadata import parse_qos
+
 from ..files.atomic import AtomicOutputs, output_problem, remove_path
-from .errors import BagContentError, BagOutputError
-from .source import MCAP_MAGIC, typestore
+from .errors import BagContentError, BagOutputError, BagReadError
+from .source import MCAP_MAGIC, check_input, typestore
 
 MCAP_SUFFIX = '.mcap'
 FLUSH_PERIOD_S = 1.0          # a recording's open chunk is written out at least this often
@@ -42,9 +53,6 @@ def check_target(path, option, inputs=(), others=()):
 
 def rosbags_qos(profile):
     """rclpy QoSProfile -> rosbags Qos (the offered_qos_profiles metadata), enums by name."""
-    from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,
-                                    QosReliability, QosTime)
-
     def enum(kind, value):
         return kind.__members__.get(getattr(value, 'name', str(value)).upper(), kind.UNKNOWN)
 
@@ -66,7 +74,6 @@ class McapBagWriter:
     the file and moves it to `target` (a temporary name from AtomicOutputs.add)."""
 
     def __init__(self, staging):
-        from rosbags.rosbag2 import StoragePlugin, Writer
         self._store = typestore()
         self._dir = Path(staging)
         self._dir.mkdir()
@@ -105,16 +112,14 @@ class _McapStream:
     record, the summary and the footer, as rosbags' own MCAP storage does."""
 
     def __init__(self, path):
-        from mcap.writer import CompressionType, Writer
         self.path = Path(path)
         self._file = open(self.path, 'xb')
-        self._mcap = Writer(self._file, chunk_size=RECORD_CHUNK_BYTES,
+        self._mcap = McapWriter(self._file, chunk_size=RECORD_CHUNK_BYTES,
                             compression=CompressionType.NONE)
         self._mcap.start(profile='ros2', library='uwarm_manip record')
         self._schemas, self._channels = {}, {}
 
     def add_msgtype(self, connection):
-        from rosbags.interfaces import MessageDefinitionFormat
         encoding = ('ros2msg' if connection.msgdef.format == MessageDefinitionFormat.MSG
                     else 'ros2idl')
         self._schemas[connection.msgtype] = self._mcap.register_schema(
@@ -145,8 +150,6 @@ def _streaming_writer(staging, target):
     """A rosbags rosbag2 Writer whose storage is an _McapStream at `target`; its metadata.yaml
     goes to the `staging` directory (a scratch name: the .mcap file carries the same
     metadata)."""
-    from rosbags.rosbag2 import StoragePlugin, Writer
-
     class StreamingWriter(Writer):
         def open(self):
             self.path.mkdir(mode=0o755)
@@ -210,13 +213,6 @@ def recover_mcap(path):
     with its channels, schemas and QoS metadata, into a valid rosbag2 MCAP file that replaces
     `path` atomically. Returns {topic: messages}; BagError for a file that is no MCAP at all.
     A file that is already complete is rewritten the same way (its messages unchanged)."""
-    from mcap.exceptions import McapError
-    from mcap.records import Channel, Message, Schema
-    from mcap.stream_reader import StreamReader
-    from rosbags.rosbag2.metadata import parse_qos
-
-    from .errors import BagReadError
-    from .source import check_input
     check_input(path)
     with open(path, 'rb') as stream:
         if stream.read(8) != MCAP_MAGIC:
@@ -260,7 +256,6 @@ def write_bag(path, messages, storage='mcap', declare=()):
     storage 'mcap': a single .mcap file at `path`; 'sqlite3': a rosbag2 bag directory `path`
     (database named after the directory, as rosbag2 names it). `declare`: (topic, msgtype)
     pairs declared first, with or without messages. Returns {topic: count}."""
-    from rosbags.rosbag2 import StoragePlugin, Writer
     store = typestore()
     plugin = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}[storage]
     if os.path.lexists(path):
@@ -302,7 +297,6 @@ def write_joint_state_bag(path, messages, topic='/joint_states', storage='mcap')
 
     messages: iterable of (stamp_ns, names, position, velocity) (velocity may be empty);
     storage as in `write_bag`. Returns the number of messages."""
-    import numpy as np
     js = typestore().types['sensor_msgs/msg/JointState']
 
     def joint_states():

@@ -22,6 +22,11 @@ second; nodes with use_sim_time follow it.
 import dataclasses
 import time
 
+from nav_msgs.msg import Odometry
+from rclpy.duration import Duration
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import Imu, JointState
+
 from .errors import BagOptionError
 from .source import (JOINT_STATE_TYPE, iter_messages, iter_raw, open_bag, topic_connections,
                      typestore)
@@ -111,8 +116,6 @@ class BagPlayer:
 
     def __init__(self, node, bag, topic='/joint_states', rate=1.0, loop=False,
                  publish_topic=None, clock_hz=None, imu_topic=None, odometry_topic=None):
-        from nav_msgs.msg import Odometry
-        from sensor_msgs.msg import Imu, JointState
         if not rate > 0.0:
             raise BagOptionError(f'--rate: must be positive, got {rate}')
         if clock_hz is not None and not (0.0 < clock_hz <= 1e4):
@@ -131,7 +134,6 @@ class BagPlayer:
         self.published = {p.topic_name: 0 for p in self._publishers.values()}
         self.clock = None
         if clock_hz is not None:
-            from rosgraph_msgs.msg import Clock
             self._clock_msg, self._clock_period = Clock(), 1.0 / clock_hz
             self.clock = node.create_publisher(Clock, CLOCK_TOPIC, 1)
 
@@ -209,7 +211,6 @@ class BagPlayer:
     def _flush(self):
         """Wait until every reliable subscriber acknowledged every message, at most FLUSH_S
         (all publishers together)."""
-        from rclpy.duration import Duration
         deadline = time.monotonic() + FLUSH_S
         for publisher in self._publishers.values():
             publisher.wait_for_all_acked(

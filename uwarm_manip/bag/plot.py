@@ -95,7 +95,7 @@ class SeriesKeeper:
 
 def write_plot(keeper, path, title):
     """Render the kept series to a PNG at `path` (any name; format forced to PNG)."""
-    import matplotlib
+    import matplotlib      # deferred: ~0.3 s to import, paid only when a plot is asked for
     matplotlib.use('Agg')
     from matplotlib import pyplot
 

@@ -16,6 +16,9 @@ finishes the file, which then appears under its name.
 import threading
 import time
 
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+from ..ros.topics import message_class
 from .output import rosbags_qos
 from .errors import BagError
 
@@ -28,7 +31,6 @@ EXCLUDED = ('/rosout', '/parameter_events')     # recorded only when named expli
 def _qos(offered):
     """The subscription QoS for publishers offering `offered` (QoSProfiles; none: reliable,
     volatile)."""
-    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
     reliable = all(p.reliability == ReliabilityPolicy.RELIABLE for p in offered)
     latched = bool(offered) and all(p.durability == DurabilityPolicy.TRANSIENT_LOCAL
                                     for p in offered)
@@ -84,7 +86,6 @@ class Recorder:
                 self._settle(topic, offered)
 
     def _subscribe(self, topic, msgtype, offered):
-        from ..ros.topics import message_class
         try:
             msg_class = message_class(msgtype)
         except (ImportError, AttributeError, ValueError) as exc:

@@ -10,6 +10,9 @@ import stat
 from collections import Counter
 from pathlib import Path
 
+from rosbags.highlevel import AnyReader
+from rosbags.typesys import Stores, get_typestore
+
 from ..files.atomic import file_kind
 from ..inputs.joint_states import JointStateError, joint_state_to_sample
 from .errors import BagContentError, BagError, BagReadError
@@ -45,7 +48,6 @@ def check_input(path):
 def open_bag(path):
     """An opened rosbags AnyReader for `path`; BagError for a missing path, a non-regular file
     (`check_input`) or not-a-bag."""
-    from rosbags.highlevel import AnyReader
     check_input(path)
     try:
         reader = AnyReader([Path(path)])
@@ -260,7 +262,6 @@ _STORES: dict[object, object] = {}
 def typestore(cdr=True):
     """rosbags' type store (built once per process) for ROS 2 Jazzy (CDR; also the message
     definitions written into output bags), or ROS 1 Noetic."""
-    from rosbags.typesys import Stores, get_typestore
     key = Stores.ROS2_JAZZY if cdr else Stores.ROS1_NOETIC
     if key not in _STORES:
         _STORES[key] = get_typestore(key)

@@ -18,9 +18,9 @@ services and the low-rate water_current topic stay with the executor on the owne
 Publishers whose QoS an input cannot match are found by a look at the graph every
 QOS_CHECK_PERIOD_S (a timer on the owner's executor; rclpy's `qos_check_compatible`), not with
 QoS events: with Fast DDS a wait set that holds a subscription's event wakes on every message
-of that subscription, so the executor rebuilt its wait set a thousand times a second for a
-1 kHz input (a core busy in Python, holding the GIL: at 100 Hz the tick thread published 38
-ticks/s and skipped the rest).
+of that subscription, so the executor rebuilt its wait set for every message of a fast input
+(a core busy in Python, holding the GIL, and the tick thread starved; bench/README.md,
+"Monitor node").
 
 How the thread waits between ticks (`wait`):
 - 'sleep' blocks until the deadline, then takes the queued messages and runs the tick.
@@ -28,9 +28,9 @@ How the thread waits between ticks (`wait`):
   the CPU) and takes each message as it arrives; a tick whose deadline has passed waits for the
   next message (at most LATEST_WAIT periods, then it runs anyway), so it publishes a state
   received microseconds ago instead of up to an input period ago. The schedule stays fixed.
-Spinning keeps one core busy, but on a virtual machine a CPU that went idle comes back with cold
-caches: here a 6-joint `evaluate` run right after a 1 ms sleep takes 0.9 ms instead of 0.5 ms
-(bench/README.md), which alone rules out 500 Hz within a 2 ms latency budget.
+Spinning keeps one core busy, but on a virtual machine a CPU that went idle comes back slowly
+with cold caches, so the first work after a sleep takes longer (bench/README.md, "Monitor node",
+measures both modes).
 """
 import heapq
 import os

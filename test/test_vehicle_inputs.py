@@ -7,9 +7,10 @@ import math
 import numpy as np
 import pytest
 
+from uwarm_manip.description.spatial import rpy_matrix
 from uwarm_manip.inputs.vehicle import (ImuSample, LowPass, Mount, Mounts, OdometrySample,
                                         VehicleMotion, VehicleTimeline, imu_sample,
-                                        odometry_sample, quaternion_matrix, rpy_rotation)
+                                        odometry_sample, quaternion_matrix)
 
 G_WORLD = np.array([0.0, 0.0, -9.81])
 
@@ -89,7 +90,7 @@ def _rotation(roll, pitch, yaw):
 def test_quaternion_and_rpy_rotations_agree():
     rng = np.random.default_rng(1)
     for _ in range(20):
-        rotation = rpy_rotation(*rng.uniform(-3, 3, 3))
+        rotation = rpy_matrix(*rng.uniform(-3, 3, 3))
         np.testing.assert_allclose(rotation @ rotation.T, np.eye(3), atol=1e-14)
         np.testing.assert_allclose(quaternion_matrix(*_quaternion(rotation)), rotation,
                                    atol=1e-14)
@@ -100,7 +101,7 @@ def test_quaternion_and_rpy_rotations_agree():
 def test_a_tilted_imu_at_rest_gives_gravity_in_the_base_and_no_acceleration():
     """At rest the specific force is -g: the base's acceleration is 0 and its gravity the
     world's turned into it, through the mount as well."""
-    attitude = rpy_rotation(0.123, -0.143, 0.5)            # the Hinsdale recording's tilt
+    attitude = rpy_matrix(0.123, -0.143, 0.5)            # the Hinsdale recording's tilt
     mount = Mount.from_xyz_rpy([0.25, -0.11, 0.005], [0.0, 0.3, 1.57])
     motion = VehicleMotion([0, 0, -9.81], imu_mount=mount, cutoff_hz=0.0)
     gravity_sensor = attitude.T @ G_WORLD

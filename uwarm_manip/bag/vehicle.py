@@ -145,15 +145,14 @@ class VehicleStates:
     def __init__(self, source, arm, topics):
         self.source = source
         self.timeout_s = topics.timeout_s
+        self.inputs = tuple(kind for kind, _, _ in topics.kinds())
         motion = VehicleMotion(arm.gravity, cutoff_hz=topics.cutoff_hz,
-                               timeout_s=topics.timeout_s,
-                               expect=tuple(kind for kind, _, _ in topics.kinds()))
+                               timeout_s=topics.timeout_s, expect=self.inputs)
         self.timeline = VehicleTimeline(motion, Mounts(arm, topics.imu_mount,
                                                         topics.odometry_mount))
         self._samples = source.samples()
         self._next = None                # the first sample stamped after the last stamp asked
         self.fallbacks = Counter()       # samples by the inputs missing there ('imu', ...)
-        self.inputs = tuple(kind for kind, _, _ in topics.kinds())
         self._taken = Counter()          # samples given to the timeline, per input
 
     def __call__(self, seconds):

@@ -88,8 +88,8 @@ def time_to_seconds(stamp):
     return stamp.sec + stamp.nanosec * 1e-9
 
 
-def _select(values, index, field, names, limit, parameter, unit):
-    selected = np.asarray(values, dtype=float)[index]
+def _checked(selected, field, names, limit, parameter, unit):
+    """`selected` (the arm joints' values of one field) if finite and within `limit`."""
     bad = ~np.isfinite(selected)
     if bad.any():
         which = listing(names[i] for i in np.flatnonzero(bad))
@@ -136,12 +136,14 @@ def joint_state_to_sample(msg, joint_names, limits=DEFAULT_LIMITS):
     if missing:
         raise JointStateError('name', f'missing joint(s) {listing(missing)}', 'missing_joint')
     index = [lookup[name] for name in joint_names]
-    q = _select(msg.position, index, 'position', joint_names, limits.joint_position,
-                'max_joint_position', 'rad | m')
+    q = _checked(np.asarray(msg.position, dtype=float)[index], 'position', joint_names,
+                 limits.joint_position, 'max_joint_position', 'rad | m')
     qd = None
-    if len(msg.velocity) and not np.isnan(np.asarray(msg.velocity, dtype=float)[index]).all():
-        qd = _select(msg.velocity, index, 'velocity', joint_names, limits.joint_speed,
-                     'max_joint_speed', 'rad/s | m/s')
+    if len(msg.velocity):
+        velocity = np.asarray(msg.velocity, dtype=float)[index]
+        if not np.isnan(velocity).all():      # all NaN: no velocity interfaces (ros2_control)
+            qd = _checked(velocity, 'velocity', joint_names, limits.joint_speed,
+                          'max_joint_speed', 'rad/s | m/s')
     return q, qd, time_to_seconds(msg.header.stamp)
 
 

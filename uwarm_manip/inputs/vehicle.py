@@ -27,6 +27,8 @@ from typing import Optional, Tuple
 
 import numpy as np
 
+from ..description.spatial import rpy_matrix
+
 GRAVITY = 9.80665                 # m/s^2, standard gravity (the world's z points up)
 DEFAULT_CUTOFF_HZ = 1.0           # accelerations' low-pass corner (docs/node.md says why)
 DEFAULT_TIMEOUT_S = 0.5
@@ -49,15 +51,6 @@ def quaternion_matrix(x, y, z, w):
                      [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
 
 
-def rpy_rotation(roll, pitch, yaw):
-    """URDF fixed-axis roll-pitch-yaw: Rz(yaw) Ry(pitch) Rx(roll)."""
-    cr, sr, cp, sp, cy, sy = (math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch),
-                              math.cos(yaw), math.sin(yaw))
-    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-                     [-sp, cp * sr, cp * cr]])
-
-
 @dataclass(frozen=True)
 class Mount:
     """The arm's base frame on the vehicle as seen from a sensor frame: `rotation` (3x3, the
@@ -71,7 +64,7 @@ class Mount:
     def from_xyz_rpy(cls, xyz, rpy):
         """The mount of a URDF-style origin: the base at `xyz` (m) and `rpy` (rad) in the
         sensor frame."""
-        return cls(rpy_rotation(*rpy), np.asarray(xyz, dtype=float))
+        return cls(rpy_matrix(*rpy), np.asarray(xyz, dtype=float))
 
     @classmethod
     def from_pose(cls, pose):

@@ -230,8 +230,6 @@ def test_replayed_diagnostics_say_what_the_node_says_of_a_vehicle_input(tmp_path
     it stale and the fallback after its timeout, with the node's keys, as the live node does
     (test_node_vehicle); before, every input is in use."""
     from rosbags.highlevel import AnyReader
-
-    from test_node import values_of
     scene = Scene()
     cut_ns = (T0 + 2) * 10**9
     bag, out = str(tmp_path / 'vehicle.mcap'), str(tmp_path / 'out.mcap')
@@ -244,7 +242,7 @@ def test_replayed_diagnostics_say_what_the_node_says_of_a_vehicle_input(tmp_path
                     for c, _, raw in reader.messages(connections=found)]
     assert len(statuses) == 200
     for k, status in enumerate(statuses):
-        values = values_of(type('D', (), {'status': [status]}))
+        values = {kv.key: kv.value for kv in status.values}
         assert (values['vehicle_inputs'], values['rejected_imu'], values['rejected_odometry']) \
             == ('imu,odometry', '0', '0')
         t = scene.joint_stamps[k]                # the last odometry is stamped 1.983 s

@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from ..model.evaluation import ELLIPSOIDS, MEDIA
+from ..model.outputs import CAPABILITY, ELLIPSOIDS, MEDIA, part_fields
 
 # Entries below this fraction of their vector's (or matrix's) largest are printed as 0 in the
 # table: round-off of a zero, not a number.
@@ -27,36 +27,39 @@ def _plain(value):
     return value
 
 
+def _part_dict(record, part):
+    """{field: value} of one sample's `record` (an Evaluation or a part of it): the fields of
+    `part` in the table of outputs (`model.outputs.part_fields`)."""
+    return {f.attribute: _plain(getattr(record, f.attribute)) for f in part_fields(part)}
+
+
 def ellipsoid_to_dict(ellipsoid):
     """{"measure", "semi_axes", "axes" (unit vectors, one per semi-axis), "center",
     "saturated", "torque_margin"} of one sample's ellipsoid (task coordinates, m/s^2, N m)."""
-    return {name: _plain(getattr(ellipsoid, name))
-            for name in ('measure', 'semi_axes', 'axes', 'center', 'saturated', 'torque_margin')}
+    return _part_dict(ellipsoid, 'ellipsoid')
 
 
 def capability_to_dict(capability):
     """{"center", "generators", "guaranteed_acceleration", "volume", "max_deceleration"} of one
     sample's capability zonotope (m/s^2; max_deceleration null while the tool is still)."""
-    return {name: _plain(getattr(capability, name))
-            for name in ('center', 'generators', 'guaranteed_acceleration', 'volume',
-                         'max_deceleration')}
+    return _part_dict(capability, CAPABILITY)
 
 
 def evaluation_to_dict(evaluation):
-    """The JSON object of `uwarm-manip evaluate --json` for one sample (C is C(q, qd) qd)."""
+    """The JSON object of `uwarm-manip evaluate --json` for one sample: every field of the
+    table of outputs, per medium under "media" (C is C(q, qd) qd)."""
     if evaluation.q.ndim != 1:
         raise ValueError('evaluation_to_dict takes a single-sample Evaluation')
     media = {}
     for name in MEDIA:
         medium = evaluation.media[name]
-        record = {term: _plain(getattr(medium, term)) for term in ('M', 'C', 'D', 'G', 'F', 'bias')}
+        record = _part_dict(medium, 'medium')
         record.update({kind: ellipsoid_to_dict(medium.ellipsoid(kind)) for kind in ELLIPSOIDS})
-        record['capability'] = capability_to_dict(medium.capability)
+        record[CAPABILITY] = capability_to_dict(medium.capability)
         media[name] = record
     out = {'joint_names': list(evaluation.joint_names), 'task_space': list(evaluation.task_space)}
-    out.update({name: _plain(getattr(evaluation, name))
-                for name in ('q', 'qd', 'current', 'gravity', 'base_twist', 'base_accel',
-                             'ee_position', 'J', 'Jdot_qd', 'kinematic_measure')})
+    out.update(_part_dict(evaluation, 'state'))
+    out.update(_part_dict(evaluation, 'kinematics'))
     out['media'] = media
     return out
 

@@ -21,14 +21,14 @@ Deviation = |recorded - recomputed| relative to the largest |recomputed| of that
 run; saturation flags must agree.
 """
 import heapq
-import json
 from dataclasses import dataclass, field
 from typing import List
 
 import numpy as np
 
 from ..model.evaluation import evaluate
-from ..model.outputs import KEYS, scalar_columns
+from ..model.outputs import (BY_KEY, FLAG, SCALARS, decode_diagnostic, diagnostics_key,
+                             scalar_columns)
 from ..ros.topics import STATUS_TASK, OutputConfig, output_topics, scalar_topic
 from .errors import BagContentError, BagOptionError
 from .samples import Sequencer, decode_messages, folded_arm, locked_runs
@@ -43,7 +43,8 @@ BATCH = 2048
 TINY = 1e-300
 FLOAT_WINDOW_S = 2.0        # inputs up to this long before a Float64 may be the one it shows
 FLOAT_AHEAD_S = 0.5         # and this long after it (the recorder's receive order jitters)
-VEHICLE_VALUES = ('gravity', 'base_twist', 'base_accel')    # diagnostics keys of the motion
+VEHICLE_VALUES = ('gravity', 'base_twist', 'base_accel')    # the motion's buffer fields
+COMPARED = tuple(s.key for s in SCALARS if s.diagnostics)   # the scalars diagnostics carry
 REORDER_S = 1.0             # a recording's vehicle messages are at most this far out of stamp order
 
 
@@ -90,17 +91,6 @@ class CheckReport:
 
 def _stamp_ns(stamp):
     return stamp.sec * 1_000_000_000 + stamp.nanosec
-
-
-def _value(text):
-    """A diagnostics value text -> float (NaN for 'null': undefined), bool or float array."""
-    if text in ('true', 'false'):
-        return text == 'true'
-    if text == 'null':
-        return float('nan')
-    if text.startswith('['):
-        return np.array(json.loads(text), dtype=float)
-    return float(text)
 
 
 class _Recording:
@@ -209,7 +199,8 @@ def _currents(recording):
     """(N, 3) water current per input: the one reported by the diagnostics nearest in log
     time (exactly its own for an input a diagnostics message was published for)."""
     tick_log = np.array([t[1] for t in recording.ticks])
-    tick_current = np.array([_value(t[2].get('water_current', '[0, 0, 0]'))
+    key = diagnostics_key('current')
+    tick_current = np.array([decode_diagnostic(t[2].get(key, '[0, 0, 0]'))
                              for t in recording.ticks]).reshape(-1, 3)
     current = tick_current[_nearest(tick_log, recording.log)] if len(tick_log) else \
         np.zeros((len(recording.log), 3))
@@ -223,7 +214,7 @@ def _currents(recording):
 def _recompute(arm, recording):
     """measure name -> (N,) recomputed values for every accepted input sample."""
     current = _currents(recording)
-    columns = {key: [] for key in KEYS}
+    columns = {key: [] for key in COMPARED}
     for start, stop, values in locked_runs(recording.locked, len(recording.stamps)):
         folded = folded_arm(arm, values)
         for first in range(start, stop, BATCH):
@@ -241,7 +232,7 @@ def _compare(measure, source, recorded, expected):
     if not len(recorded):
         return d
     recorded, expected = np.asarray(recorded), np.asarray(expected)
-    if measure.endswith('saturated'):
+    if measure in BY_KEY and BY_KEY[measure].kind == FLAG:
         d.mismatches = int(np.sum(recorded.astype(bool) != expected.astype(bool)))
         return d
     recorded, expected = recorded.astype(float), expected.astype(float)
@@ -303,18 +294,18 @@ def _report(bag, arm, config, recording):
         raise BagOptionError(f'{bag}: the recorded node used vehicle inputs ({"; ".join(used)}): '
                              f'give their topics (--imu-topic, --odometry-topic) and the '
                              f"node's mounts, cutoff and timeout as replay takes them")
-    vectors = [('q', 'diagnostics vs input', recording.q),
-               ('qd', 'diagnostics vs input', recording.qd)]
-    vectors += [(name, 'diagnostics vs vehicle topics', values)
+    vectors = [(diagnostics_key('q'), 'diagnostics vs input', recording.q),
+               (diagnostics_key('qd'), 'diagnostics vs input', recording.qd)]
+    vectors += [(diagnostics_key(name), 'diagnostics vs vehicle topics', values)
                 for name, values in recording.motion.items()]
     for vector, source, inputs in vectors:
         keep = [i for i, t in enumerate(ticks) if vector in t[2]]
-        recorded = np.array([_value(ticks[i][2][vector]) for i in keep])
+        recorded = np.array([decode_diagnostic(ticks[i][2][vector]) for i in keep])
         report.deviations.append(_compare(vector, source, recorded.ravel(),
                                           inputs[rows[keep]].ravel()))
-    for name in KEYS:
+    for name in COMPARED:
         keep = [i for i, t in enumerate(ticks) if name in t[2]]
-        recorded = np.array([_value(ticks[i][2][name]) for i in keep])
+        recorded = np.array([decode_diagnostic(ticks[i][2][name]) for i in keep])
         report.deviations.append(_compare(name, 'diagnostics', recorded,
                                           expected[name][rows[keep]]))
     topic_measure = {scalar_topic(config, s.key): s.key for s in config.topic_scalars}

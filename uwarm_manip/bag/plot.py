@@ -7,21 +7,22 @@ plot can show.
 """
 import numpy as np
 
-from ..model.evaluation import MEDIA
+from ..model.outputs import BY_KEY, MEDIA
 
 MEDIUM_COLOURS = {'water': '#1f5fd6', 'air': '#e07b10'}
-PANELS = (('scaled', 'scaled measure\n(m/s$^2$)$^m$'),
-          ('inertia_only', 'inertia-only = shifted\nmeasure (m/s$^2$)$^m$'),
-          ('min_acceleration', 'min acceleration,\nscaled (m/s$^2$)'),
-          ('guaranteed_acceleration', 'guaranteed acceleration,\ncapability (m/s$^2$)'))
+# The plotted keys of the table of outputs ({medium}: each medium), top to bottom.
+PANELS = (('{medium}/scaled/measure', 'scaled measure\n(m/s$^2$)$^m$'),
+          ('{medium}/inertia_only/measure', 'inertia-only = shifted\nmeasure (m/s$^2$)$^m$'),
+          ('{medium}/scaled/min_acceleration', 'min acceleration,\nscaled (m/s$^2$)'),
+          ('{medium}/capability/guaranteed_acceleration',
+           'guaranteed acceleration,\ncapability (m/s$^2$)'))
+SHADED = '{medium}/scaled/saturated'      # the flag whose stretches are shaded
 
 
 def _column(medium, panel):
-    if panel == 'min_acceleration':
-        return f'{medium}/scaled/min_acceleration'
-    if panel == 'guaranteed_acceleration':
-        return f'{medium}/capability/guaranteed_acceleration'
-    return f'{medium}/{panel}/measure'
+    """The scalar key of `panel` (a PANELS or SHADED pattern) for `medium`; KeyError if the
+    table of outputs has no such scalar."""
+    return BY_KEY[panel.format(medium=medium)].key
 
 
 class SeriesKeeper:
@@ -53,7 +54,7 @@ class SeriesKeeper:
                 self.values[name] = self.values[name][::2]
         for medium in MEDIA:
             self._intervals(medium, seconds,
-                            np.asarray(columns[f'{medium}/scaled/saturated'], dtype=bool))
+                            np.asarray(columns[_column(medium, SHADED)], dtype=bool))
 
     def _intervals(self, medium, seconds, flags):
         """Extend the saturated intervals with one chunk: a stretch runs from its first
@@ -107,11 +108,11 @@ def write_plot(keeper, path, title):
             colour = MEDIUM_COLOURS[medium]
             axis.plot(keeper.time - t0, keeper.values[_column(medium, panel)], color=colour,
                       lw=1.2, label=medium)
-            if panel != 'inertia_only':
+            if panel != PANELS[1][0]:             # not on the inertia-only measure
                 for k, (start, end) in enumerate(keeper.stretches(medium)):
                     axis.axvspan(start - t0, max(end, start) - t0, color=colour, alpha=0.15,
                                  lw=0, label=f'{medium} saturated' if k == 0 else None)
-        if panel == 'guaranteed_acceleration':      # below 0: zero acceleration unreachable
+        if panel == PANELS[3][0]:      # guaranteed: below 0 zero acceleration is unreachable
             axis.axhline(0.0, color='k', lw=0.8)
         axis.set_ylabel(label)
         axis.grid(alpha=0.3)

@@ -6,20 +6,20 @@ result lives); the record's attributes are read-only numpy views into that buffe
 first read, so building a record costs nothing beyond the evaluation itself. A batch runs the
 same per-sample routine as a single sample: batch and single results are the same bits.
 
-Shapes (n joints, m task rows, a leading N for a batch): q, qd (n,) rad | m and rad/s | m/s;
-current, gravity (3,) m/s and m/s^2, base frame; base_twist, base_accel (6,); ee_position
-(3,) m, base frame; J (m, n); Jdot_qd (m,) m/s^2; kinematic_measure (). Per medium
-(`media['water' | 'air']`): M (n, n); C = C(q, qd) qd, D, G, F and bias = C + D + G + F (n,),
-N m | N; vehicle_bias (n,) the part of the bias due to the base's motion (C + D minus their
-still-base values; 0 for a still base) and vehicle_bias_fraction () its largest share of a
-joint's torque limit; the ellipsoids inertia_only, scaled, shifted (task coordinates, m/s^2) and the
-capability zonotope (docs/model.md).
+The attributes are the fields of the core's table of outputs (`uwarm_manip.model.outputs`,
+docs/model.md "Outputs"), with a leading N for a batch: on the record the state (q, qd,
+current, gravity, base_twist, base_accel) and the kinematics (ee_position, J, Jdot_qd,
+kinematic_measure); per medium (`media['water' | 'air']`) the equation-of-motion terms (M, C,
+D, G, F, bias, vehicle_bias, vehicle_bias_fraction), the ellipsoids inertia_only, scaled,
+shifted (`Ellipsoid`) and the capability zonotope (`Capability`). A flag reads as bool, an
+undefined optional scalar of a single sample as None (NaN in a batch).
 """
 from __future__ import annotations
 
 import math
 import os
 from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -27,9 +27,8 @@ from numpy.typing import ArrayLike
 from ..description.arm import Arm
 from .compiled import CompiledModel, compiled_model
 from .errors import StateError
+from .outputs import CAPABILITY, ELLIPSOIDS, FLAG, MEDIA, OPTIONAL, part_fields
 
-MEDIA = ('water', 'air')
-ELLIPSOIDS = ('inertia_only', 'scaled', 'shifted')
 DRAG_MODELS = ('exact', 'paper')
 # Batches of at least this many samples per thread are split over threads (thread start-up
 # costs about as much as evaluating a few hundred samples).
@@ -39,21 +38,32 @@ SAMPLES_PER_THREAD = 512
 class _View:
     """A field of a record: the buffer's view at `<record prefix><key>`."""
 
-    def __init__(self, key, kind='array'):
-        self.key, self.kind = key, kind
-
-    def __set_name__(self, owner, name):
-        self.__doc__ = f'{name}: buffer field {self.key!r}'
+    def __init__(self, field):
+        self.key, self.kind = field.attribute, field.kind
+        shape = ', '.join(str(d) for d in field.shape)
+        self.__doc__ = f'{self.key} ({shape}) {field.unit}: {field.description}'
 
     def __get__(self, record, owner=None):
         if record is None:
             return self
         value = record._evaluation.view(record._prefix + self.key)
-        if self.kind == 'flag':
+        if self.kind == FLAG:
             return value != 0.0
-        if self.kind == 'optional' and np.ndim(value) == 0:
+        if self.kind == OPTIONAL and np.ndim(value) == 0:
             return None if math.isnan(value) else value
         return value
+
+
+def _with_fields(*parts):
+    """Class decorator: a `_View` per field of the core's table of `parts`, and their docs."""
+    def install(cls):
+        fields = [f for part in parts for f in part_fields(part)]
+        for field in fields:
+            setattr(cls, field.attribute, _View(field))
+        cls.__doc__ = (cls.__doc__ or '') + '\n\n    ' + '\n    '.join(
+            getattr(cls, f.attribute).__doc__ for f in fields)
+        return cls
+    return install
 
 
 class _Part:
@@ -66,76 +76,50 @@ class _Part:
     def __repr__(self):
         return f'<{type(self).__name__} {self._prefix.rstrip("/")}>'
 
+    if TYPE_CHECKING:        # the views are made from the core's table at import
+        def __getattr__(self, name: str) -> Any: ...
 
+
+@_with_fields('ellipsoid')
 class Ellipsoid(_Part):
-    """measure () (m/s^2)^m; semi_axes (m,) m/s^2, descending; axes (m, m), row k the unit
-    direction of semi-axis k (largest-magnitude component positive); center (m,) m/s^2;
-    saturated () bool; torque_margin (n,) N m | N: the torque left for acceleration per joint
-    (tau_max, or tau_max - |h_s| when scaled)."""
+    """One dynamic-manipulability ellipsoid of one medium (task coordinates)."""
     __slots__ = ()
-    measure = _View('measure')
-    semi_axes = _View('semi_axes')
-    axes = _View('axes')
-    center = _View('center')
-    saturated = _View('saturated', 'flag')
-    torque_margin = _View('torque_margin')
 
 
+@_with_fields(CAPABILITY)
 class Capability(_Part):
     """The exact acceleration capability: the zonotope of tool accelerations reachable within
-    the torque box. center (m,) m/s^2 (= the shifted ellipsoid's centre); generators (n, m),
-    row i = tau_max_i (J M^-1)[:, i]; guaranteed_acceleration () m/s^2, the smallest support
-    value over the facet normals (> 0: the radius of the largest ball around zero acceleration
-    inside the set); volume () (m/s^2)^m; max_deceleration () m/s^2, the support value against
-    the tool velocity (None for a single sample and NaN in a batch where the tool is still,
-    |J qd| < 1e-9 m/s)."""
+    the torque box (docs/model.md)."""
     __slots__ = ()
-    center = _View('center')
-    generators = _View('generators')
-    guaranteed_acceleration = _View('guaranteed_acceleration')
-    volume = _View('volume')
-    max_deceleration = _View('max_deceleration', 'optional')
 
 
+@_with_fields('medium')
 class MediumEvaluation(_Part):
-    """Equation-of-motion terms and measures in one medium (see the module docstring)."""
-    __slots__ = ('inertia_only', 'scaled', 'shifted', 'capability')
-    M = _View('M')
-    C = _View('C')
-    D = _View('D')
-    G = _View('G')
-    F = _View('F')
-    bias = _View('bias')
-    vehicle_bias = _View('vehicle_bias')
-    vehicle_bias_fraction = _View('vehicle_bias_fraction')
+    """Equation-of-motion terms and measures in one medium; its ellipsoids (`inertia_only`,
+    `scaled`, `shifted`, `ellipsoid(kind)`) and `capability`."""
+    __slots__ = ELLIPSOIDS + (CAPABILITY,)
 
     def __init__(self, evaluation, prefix):
         super().__init__(evaluation, prefix)
         for kind in ELLIPSOIDS:
             setattr(self, kind, Ellipsoid(evaluation, f'{prefix}{kind}/'))
-        self.capability = Capability(evaluation, f'{prefix}capability/')
+        setattr(self, CAPABILITY, Capability(evaluation, f'{prefix}{CAPABILITY}/'))
 
-    def ellipsoid(self, kind):
+    def ellipsoid(self, kind) -> Ellipsoid:
         return getattr(self, kind)
 
 
+@_with_fields('state', 'kinematics')
 class Evaluation:
     """Everything the model says about one state or a batch of states, water and air side by
     side (fields in the module docstring). `values` is the read-only (size,) or (N, size)
     buffer; `fields` maps names to (offset, shape) in it."""
     __slots__ = ('joint_names', 'task_space', 'values', 'fields', '_views', '_media')
-    q = _View('q')
-    qd = _View('qd')
-    current = _View('current')
-    gravity = _View('gravity')
-    base_twist = _View('base_twist')
-    base_accel = _View('base_accel')
-    ee_position = _View('ee_position')
-    J = _View('J')
-    Jdot_qd = _View('Jdot_qd')
-    kinematic_measure = _View('kinematic_measure')
     _evaluation = property(lambda self: self)
     _prefix = ''
+
+    if TYPE_CHECKING:        # the views are made from the core's table at import
+        def __getattr__(self, name: str) -> Any: ...
 
     def __init__(self, model: CompiledModel, values):
         self.joint_names = model.joint_names

@@ -1,77 +1,106 @@
-"""The one table of the per-state numbers every adapter reports.
+"""The one table of outputs, as the compiled core declares it (core/include/uwarm_manip/
+outputs.hpp, exported by the bindings as `_core.SCHEMA`); nothing here names an output.
 
-Each `Scalar` is one number per evaluated state. Its `key` ('water/scaled/measure') is at once
-the CSV column of `replay --csv`, the diagnostics key of the node, the name of its
-std_msgs/Float64 topic under the node's private namespace (`~/water/scaled/measure`) when
-`topic` is set, and what `check` compares. Values come straight from an `Evaluation`'s buffer
-(each scalar is one entry of one of its fields), so all of them are read in one indexing
-operation. Kinds: 'number'; 'flag' (0 or 1, e.g. saturation); 'optional' (NaN where undefined:
+- `FIELDS`: every field of an evaluation's buffer (name 'water/scaled/semi_axes', shape in n
+  joints and m task rows, kind, unit, description), what `Evaluation`'s views are made of.
+- `REPORTS`: the values the adapters report, each under one `key` that is at once its CSV /
+  Parquet column (`column`), its diagnostics key (`diagnostics`) and, with `topic`, the name of
+  its std_msgs/Float64 topic under the node's private namespace (`~/water/scaled/measure`).
+  `index` is the entry of its field's flattened values (-1 the last; None: the whole field, a
+  vector diagnostics value).
+- `SCALARS`: the one-number reports (the CSV columns, what `check` compares), read from an
+  Evaluation's buffer in one indexing operation (`scalar_values`).
+
+Kinds: 'number'; 'flag' (0 or 1, e.g. saturation); 'optional' (NaN where undefined or absent:
 an empty CSV cell, a JSON null, no Float64 message).
 """
+import json
+import re
 from dataclasses import dataclass
-from typing import Optional, Tuple
+from typing import Optional, Tuple, Union
 
 import numpy as np
 
-from .evaluation import ELLIPSOIDS, MEDIA
+from . import _core
 
 NUMBER, FLAG, OPTIONAL = 'number', 'flag', 'optional'
+SCHEMA = _core.SCHEMA
+MEDIA: Tuple[str, ...] = tuple(SCHEMA['media'])
+ELLIPSOIDS: Tuple[str, ...] = tuple(SCHEMA['ellipsoids'])
+CAPABILITY = 'capability'
+GROUPS = ELLIPSOIDS + (CAPABILITY,)
+
+
+@dataclass(frozen=True)
+class Field:
+    """One field of an evaluation's buffer. part: 'state', 'kinematics', 'medium', 'ellipsoid'
+    or 'capability'; medium, ellipsoid: which (None: none); shape: extents 'n', 'm' or counts;
+    alias: its values are another field's (the shifted ellipsoid's shape, the capability's
+    centre)."""
+    name: str
+    part: str
+    medium: Optional[str]
+    ellipsoid: Optional[str]
+    shape: Tuple[Union[str, int], ...]
+    kind: str
+    unit: str
+    alias: bool
+    description: str
+
+    @property
+    def attribute(self):
+        """Its attribute on the Evaluation view of its part ('semi_axes')."""
+        return self.name.rsplit('/', 1)[-1]
 
 
 @dataclass(frozen=True)
 class Scalar:
-    """One reported number. field / index: where it sits in an Evaluation (the buffer field and
-    the index into its flattened values; -1 = the last); medium: 'water', 'air' or None; group:
-    the ellipsoid kind or 'capability' it belongs to (what the node's `ellipsoids` parameter
-    selects), or None; topic: published as std_msgs/Float64."""
+    """One reported value. field / index: where it sits in an Evaluation (the buffer field and
+    the index into its flattened values; -1 = the last; None = all of them); medium: 'water',
+    'air' or None; group: the ellipsoid kind or 'capability' its field belongs to (what the
+    node's `ellipsoids` parameter selects), or None; topic: published as std_msgs/Float64;
+    column: a CSV / Parquet column; diagnostics: a diagnostics key."""
     key: str
     field: str
-    index: int
+    index: Optional[int]
     unit: str
     description: str
     kind: str = NUMBER
     medium: Optional[str] = None
     group: Optional[str] = None
     topic: bool = True
+    column: bool = True
+    diagnostics: bool = True
 
 
-def _medium_scalars(medium):
-    prefix = f'{medium}/'
-    out = [Scalar(f'{prefix}{kind}/measure', f'{prefix}{kind}/measure', 0, '(m/s^2)^m',
-                  f'{kind.replace("_", "-")} dynamic manipulability measure in {medium}',
-                  medium=medium, group=kind) for kind in ELLIPSOIDS]
-    out += [
-        Scalar(f'{prefix}scaled/min_acceleration', f'{prefix}scaled/semi_axes', -1, 'm/s^2',
-               f'smallest semi-axis of the scaled ellipsoid in {medium}: the acceleration the '
-               f'tool can still reach in its weakest direction (0 when saturated)',
-               medium=medium, group='scaled'),
-        Scalar(f'{prefix}scaled/saturated', f'{prefix}scaled/saturated', 0, '-',
-               f'a joint cannot hold the bias torque in {medium}', FLAG, medium, 'scaled',
-               topic=False),
-        Scalar(f'{prefix}capability/guaranteed_acceleration',
-               f'{prefix}capability/guaranteed_acceleration', 0, 'm/s^2',
-               f'acceleration the tool can reach in every direction in {medium} (<= 0: it '
-               f'cannot hold zero acceleration)', medium=medium, group='capability'),
-        Scalar(f'{prefix}capability/max_deceleration', f'{prefix}capability/max_deceleration',
-               0, 'm/s^2', f'largest acceleration against the tool velocity in {medium} '
-               f'(undefined while the tool is still)', OPTIONAL, medium, 'capability'),
-        Scalar(f'{prefix}capability/volume', f'{prefix}capability/volume', 0, '(m/s^2)^m',
-               f'volume of the reachable accelerations in {medium}', medium=medium,
-               group='capability', topic=False),
-        Scalar(f'{prefix}vehicle_bias_fraction', f'{prefix}vehicle_bias_fraction', 0, '-',
-               f"largest share of a joint's torque limit that the vehicle's motion takes in "
-               f'{medium} (0 on a still base)', medium=medium),
-    ]
-    return out
-
-
-SCALARS: Tuple[Scalar, ...] = tuple(
-    [Scalar('kinematic/measure', 'kinematic_measure', 0, 'm^m',
-            'kinematic manipulability sqrt(det(J J^T))')]
-    + [s for medium in MEDIA for s in _medium_scalars(medium)])
+FIELDS: Tuple[Field, ...] = tuple(Field(**{**f, 'shape': tuple(f['shape'])})
+                                  for f in SCHEMA['fields'])
+FIELD = {f.name: f for f in FIELDS}
+REPORTS: Tuple[Scalar, ...] = tuple(
+    Scalar(r['key'], r['field'], r['element'], r['unit'], r['description'], r['kind'],
+           r['medium'], r['group'], r['topic'], r['column'], r['diagnostics'])
+    for r in SCHEMA['reports'])
+SCALARS: Tuple[Scalar, ...] = tuple(r for r in REPORTS if r.index is not None and r.column)
 KEYS = tuple(s.key for s in SCALARS)
 BY_KEY = {s.key: s for s in SCALARS}
-GROUPS = ELLIPSOIDS + ('capability',)
+DIAGNOSTICS: Tuple[Scalar, ...] = tuple(r for r in REPORTS if r.diagnostics)
+
+
+def diagnostics_key(field):
+    """The diagnostics key of the whole of buffer field `field` ('current' -> 'water_current')."""
+    for report in DIAGNOSTICS:
+        if report.field == field and report.index is None:
+            return report.key
+    raise KeyError(f'no diagnostics value of field {field!r}')
+
+
+def part_fields(part, medium=None, ellipsoid=None):
+    """The fields of one part ('state', 'kinematics', 'medium', 'ellipsoid', 'capability'), of
+    `medium` and `ellipsoid` (default: the first of them), in table order."""
+    medium = medium or (MEDIA[0] if part in ('medium', 'ellipsoid', CAPABILITY) else None)
+    ellipsoid = ellipsoid or (ELLIPSOIDS[0] if part == 'ellipsoid' else None)
+    return tuple(f for f in FIELDS
+                 if f.part == part and f.medium == medium and f.ellipsoid == ellipsoid)
 
 
 def selected(media=MEDIA, groups=GROUPS, topics_only=False):
@@ -110,3 +139,107 @@ def offsets(fields, scalars=SCALARS):
             positions.append(offset + (scalar.index % size))
         found = _OFFSETS[cache_key] = np.array(positions, dtype=np.intp)
     return found
+
+
+def diagnostic_value(report, value):
+    """The diagnostics value of `report` from its value in a single-sample Evaluation: a bool
+    for a flag, None for an undefined optional one, else the float or the array."""
+    if report.index is None:
+        return value
+    if report.kind == FLAG:
+        return value != 0.0
+    if report.kind == OPTIONAL and value != value:
+        return None
+    return float(value)
+
+
+def diagnostic_text(value):
+    """A diagnostics value's text: shortest round-trip repr; bools 'true' / 'false'; None
+    'null'; arrays JSON lists. `decode_diagnostic` reads it back."""
+    if value is None:
+        return 'null'
+    if isinstance(value, (bool, np.bool_)):
+        return 'true' if value else 'false'
+    if isinstance(value, np.ndarray):
+        return json.dumps(value.tolist())
+    if isinstance(value, (float, np.floating)):
+        return repr(float(value))
+    return str(value)
+
+
+def decode_diagnostic(text):
+    """A `diagnostic_text` -> float (NaN for 'null'), bool or float array."""
+    if text in ('true', 'false'):
+        return text == 'true'
+    if text == 'null':
+        return float('nan')
+    if text.startswith('['):
+        return np.array(json.loads(text), dtype=float)
+    return float(text)
+
+
+# ---------------------------------------------------------------- documentation tables
+
+def _shape_text(shape):
+    return '()' if not shape else '(' + ', '.join(str(d) for d in shape) + (',)' if len(shape) == 1
+                                                                          else ')')
+
+
+def _generic(name):
+    """'water/scaled/measure' -> '<medium>/scaled/measure': one docs row for both media."""
+    parts = name.split('/')
+    if parts[0] in MEDIA:
+        parts[0] = '<medium>'
+    return '/'.join(parts)
+
+
+def _rows(entries, name, columns):
+    seen, rows = set(), []
+    for entry in entries:
+        key = _generic(name(entry))
+        if key not in seen:
+            seen.add(key)
+            rows.append(columns(key, entry))
+    return rows
+
+
+def docs_table(which):
+    """The Markdown table `which` of docs/ ('fields', 'topics', 'columns', 'diagnostics'), as
+    the schema makes it (test/test_docs_tables.py checks docs/ against these)."""
+    def table(header, rows):
+        lines = ['| ' + ' | '.join(header) + ' |', '| ' + ' | '.join('---' for _ in header) + ' |']
+        lines += ['| ' + ' | '.join(cell.replace('|', '\\|') for cell in row) + ' |'
+                  for row in rows]
+        return '\n'.join(lines)
+
+    if which == 'fields':
+        rows = _rows([f for f in FIELDS if f.medium in (None, MEDIA[0])], lambda f: f.name,
+                     lambda key, f: (f'`{key}`', _shape_text(f.shape), f.kind, f.unit,
+                                     f.description + (' (shared)' if f.alias else '')))
+        return table(('field', 'shape', 'kind', 'unit', 'what'), rows)
+    pick = {'topics': lambda r: r.topic, 'columns': lambda r: r.column and r.index is not None,
+            'diagnostics': lambda r: r.diagnostics}[which]
+    entries = [r for r in REPORTS if pick(r) and r.medium in (None, MEDIA[0])]
+    prefix = '~/' if which == 'topics' else ''
+    def columns(key, r):
+        shape = () if r.index is not None else FIELD[r.field].shape
+        return ((f'`{prefix}{key}`',) + ((_shape_text(shape),) if which == 'diagnostics' else ())
+                + (r.kind, r.unit, r.description.replace(f'in {MEDIA[0]}', 'in the medium')))
+
+    header = ('topic' if which == 'topics' else 'key',) + (
+        ('shape',) if which == 'diagnostics' else ()) + ('kind', 'unit', 'what')
+    return table(header, _rows(entries, lambda r: r.key, columns))
+
+
+_TABLE_MARK = re.compile(r'(<!-- outputs:(\w+) -->\n)(.*?)(<!-- /outputs -->)', re.S)
+
+
+def render_docs(text):
+    """`text` (a docs/ Markdown page) with every table between '<!-- outputs:WHICH -->' and
+    '<!-- /outputs -->' made from the schema (`docs_table(WHICH)`)."""
+    return _TABLE_MARK.sub(lambda m: f'{m.group(1)}{docs_table(m.group(2))}\n{m.group(4)}', text)
+
+
+def docs_marks(text):
+    """The WHICH of every outputs table marked in `text`, in order."""
+    return [m.group(2) for m in _TABLE_MARK.finditer(text)]

@@ -5,7 +5,6 @@ so a replayed bag can be compared topic by topic with a recorded live run. Nothi
 a node: it is plain message construction from a single-sample `Evaluation`; the topics and what
 goes on them are named in `uwarm_manip.ros.topics`.
 """
-import json
 from dataclasses import dataclass, field
 from typing import Mapping, Tuple
 
@@ -17,8 +16,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from ..description.arm import task_rows
 from ..inputs.joint_states import REJECT_REASONS, time_to_seconds
-from ..model.evaluation import ELLIPSOIDS, MEDIA
-from ..model.outputs import FLAG, OPTIONAL, SCALARS, scalar_values
+from ..model.outputs import DIAGNOSTICS, diagnostic_text, diagnostic_value, scalar_values
 from ..model.zonotope import zonogon_polygon, zonotope_triangles
 from .markers import (ARROW_HEAD_M, ARROW_SHAFT_M, CAPABILITY_COLOURS, COLOURS, LINE_WIDTH_M,
                       TEXT_HEIGHT_M, embed, ellipsoid_diameters, ellipsoid_rotation,
@@ -88,17 +86,6 @@ class MonitorStatus:
 # ---------------------------------------------------------------- diagnostics
 
 
-def _text(value):
-    """Diagnostic value text: shortest round-trip repr; arrays as JSON lists."""
-    if isinstance(value, (bool, np.bool_)):
-        return 'true' if value else 'false'
-    if isinstance(value, np.ndarray):
-        return json.dumps(value.tolist())
-    if isinstance(value, (float, np.floating)):
-        return repr(float(value))
-    return str(value)
-
-
 def _status_values(status):
     values = [('received', status.received), ('rejected', status.rejected_total)]
     values += [(f'rejected/{reason}', status.rejected.get(reason, 0)) for reason in REJECT_REASONS]
@@ -120,30 +107,15 @@ def _status_values(status):
     return values
 
 
-def _scalar_text(scalar, value):
-    if scalar.kind == FLAG:
-        return value != 0.0
-    if scalar.kind == OPTIONAL and np.isnan(value):
-        return 'null'
-    return float(value)
-
-
 def _evaluation_values(evaluation):
-    """Diagnostics values: the state, every scalar of the output table, and the vectors
-    behind them (bias, semi-axes, centres, torque margins)."""
-    e = evaluation
-    values = [('joint_names', ','.join(e.joint_names)), ('q', e.q), ('qd', e.qd),
-              ('water_current', e.current), ('gravity', e.gravity), ('base_twist', e.base_twist),
-              ('base_accel', e.base_accel), ('ee_position', e.ee_position)]
-    values += [(s.key, _scalar_text(s, v)) for s, v in zip(SCALARS, scalar_values(e))]
-    for medium in MEDIA:
-        result = e.media[medium]
-        values.append((f'{medium}/bias', result.bias))
-        for kind in ELLIPSOIDS:
-            ellipsoid = result.ellipsoid(kind)
-            values += [(f'{medium}/{kind}/semi_axes', ellipsoid.semi_axes),
-                       (f'{medium}/{kind}/center', ellipsoid.center)]
-        values.append((f'{medium}/scaled/torque_margin', result.scaled.torque_margin))
+    """Diagnostics values: the joint names, then every diagnostics entry of the table of
+    outputs (`model.outputs.DIAGNOSTICS`: the state, the scalars and the vectors behind them)."""
+    values = [('joint_names', ','.join(evaluation.joint_names))]
+    for report in DIAGNOSTICS:
+        value = evaluation.view(report.field)
+        if report.index is not None and np.ndim(value):
+            value = value.reshape(-1)[report.index]
+        values.append((report.key, diagnostic_value(report, value)))
     return values
 
 
@@ -188,7 +160,8 @@ def vehicle_level(level, text, status):
 def _diagnostics(stamp, config, level, message, values):
     status = DiagnosticStatus(level=level, name=config.status_name,
                               message=message, hardware_id=config.hardware_id,
-                              values=[KeyValue(key=k, value=_text(v)) for k, v in values])
+                              values=[KeyValue(key=k, value=diagnostic_text(v))
+                                      for k, v in values])
     array = DiagnosticArray(status=[status])
     array.header.stamp = stamp
     return array

@@ -7,11 +7,9 @@ fully qualified name, as rclpy resolves `~/`: `/manipulability_monitor` by defau
 `-r __node:=arm_monitor`; the node fills `OutputConfig.node_name` / `namespace` from its
 resolved name, so every output follows a remapped name or namespace):
   ~/<key>              std_msgs/Float64 for every `topic` scalar of `uwarm_manip.model.outputs`
-                       (the one table of outputs) of the selected media and ellipsoid kinds:
-                       ~/kinematic/measure, ~/<medium>/<kind>/measure,
-                       ~/<medium>/scaled/min_acceleration (m/s^2, 0 when saturated),
-                       ~/<medium>/capability/guaranteed_acceleration and .../max_deceleration
-                       (m/s^2, the latter absent while the tool is still)
+                       (the core's one table of outputs; docs/node.md lists them) of the
+                       selected media and ellipsoid kinds; an optional one is not published
+                       while it is undefined
   /diagnostics         diagnostic_msgs/DiagnosticArray
   ~/ellipsoids         visualization_msgs/MarkerArray
 Measures are in the units of the ellipsoid's volume (product of semi-axes, (m/s^2)^m).
@@ -21,8 +19,7 @@ from typing import Tuple
 
 import numpy as np
 
-from ..model.evaluation import ELLIPSOIDS, MEDIA
-from ..model.outputs import selected
+from ..model.outputs import ELLIPSOIDS, MEDIA, selected
 from .errors import ParameterError
 
 NODE_NAME = 'manipulability_monitor'            # the node's default name
@@ -139,18 +136,6 @@ def message_class(type_name):
 def scalar_topic(config, key):
     """The Float64 topic of an output key such as 'water/scaled/measure'."""
     return f'{config.prefix}/{key}'
-
-
-def measure_topic(config, medium, kind):
-    return scalar_topic(config, f'{medium}/{kind}/measure')
-
-
-def min_acceleration_topic(config, medium):
-    return scalar_topic(config, f'{medium}/scaled/min_acceleration')
-
-
-def kinematic_topic(config):
-    return scalar_topic(config, 'kinematic/measure')
 
 
 def markers_topic(config):

@@ -268,11 +268,61 @@ py::array_t<double> moments(const Array& a, const Array& b) {
   return out;
 }
 
+const char* const kKindText[] = {"number", "flag", "optional"};
+const char* const kPartText[] = {"state", "kinematics", "medium", "ellipsoid", "capability"};
+
+py::object extent_name(int dim) {
+  if (dim == uwarm::kJoints) return py::str("n");
+  if (dim == uwarm::kTaskRows) return py::str("m");
+  return py::int_(dim);
+}
+
+py::object optional_text(const std::string& text) {
+  return text.empty() ? py::object(py::none()) : py::object(py::str(text));
+}
+
+// The tables of outputs.hpp as plain Python data (uwarm_manip.model.outputs reads them).
+py::dict schema() {
+  py::list media, kinds, fields, reports;
+  for (int k = 0; k < uwarm::kMediaCount; ++k) {
+    media.append(uwarm::medium_name(static_cast<uwarm::Medium>(k)));
+  }
+  for (int k = 0; k < uwarm::kEllipsoidKinds; ++k) {
+    kinds.append(uwarm::ellipsoid_name(static_cast<uwarm::EllipsoidKind>(k)));
+  }
+  for (const uwarm::FieldInfo& f : uwarm::field_table()) {
+    py::list shape;
+    for (int d = 0; d < f.shape.rank; ++d) shape.append(extent_name(f.shape.dims[d]));
+    fields.append(py::dict(
+        py::arg("name") = f.name, py::arg("part") = kPartText[static_cast<int>(f.part)],
+        py::arg("medium") = f.medium < 0 ? py::object(py::none()) : media[f.medium],
+        py::arg("ellipsoid") = f.ellipsoid < 0 ? py::object(py::none()) : kinds[f.ellipsoid],
+        py::arg("shape") = py::tuple(shape), py::arg("kind") = kKindText[static_cast<int>(f.kind)],
+        py::arg("unit") = f.unit, py::arg("alias") = f.alias,
+        py::arg("description") = f.description));
+  }
+  for (const uwarm::ReportInfo& r : uwarm::report_table()) {
+    reports.append(py::dict(
+        py::arg("key") = r.key, py::arg("field") = r.field,
+        py::arg("element") = r.element == uwarm::kWhole ? py::object(py::none())
+                                                        : py::object(py::int_(r.element)),
+        py::arg("topic") = (r.where & uwarm::kTopic) != 0,
+        py::arg("column") = (r.where & uwarm::kColumn) != 0,
+        py::arg("diagnostics") = (r.where & uwarm::kDiagnostics) != 0,
+        py::arg("kind") = kKindText[static_cast<int>(r.kind)], py::arg("unit") = r.unit,
+        py::arg("description") = r.description, py::arg("medium") = optional_text(r.medium),
+        py::arg("group") = optional_text(r.group)));
+  }
+  return py::dict(py::arg("media") = py::tuple(media), py::arg("ellipsoids") = py::tuple(kinds),
+                  py::arg("fields") = py::tuple(fields), py::arg("reports") = py::tuple(reports));
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_core, module) {
   module.doc() = "uwarm_manip's compiled evaluation core (see uwarm_manip.model.compiled)";
   module.attr("MAX_DOF") = uwarm::kMaxDof;
+  module.attr("SCHEMA") = schema();
   const uwarm::InputBounds bounds;
   module.attr("INPUT_BOUNDS") = py::dict(
       py::arg("q") = bounds.position, py::arg("qd") = bounds.velocity,

@@ -35,9 +35,9 @@ void zonotope(const Model& model, Data& data, const MediumOffsets& o, int rank, 
   Eigen::Matrix<double, M, kMaxDof> g;
   for (int i = 0; i < n; ++i) {
     g.col(i) = tau_max[i] * data.solved.row(i).template head<M>().transpose();
-    for (int r = 0; r < M; ++r) out[o.generators + i * M + r] = g(r, i);
+    for (int r = 0; r < M; ++r) out[o.capability.generators + i * M + r] = g(r, i);
   }
-  const Vec c = Eigen::Map<const Vec>(out + o.shifted_center);
+  const Vec c = Eigen::Map<const Vec>(out + o.shifted.center);
   // The smallest support value over Z's facet normals, and the volume 2^m sum |det(g_S)|.
   double guaranteed = std::numeric_limits<double>::infinity();
   double volume = 0.0;
@@ -92,17 +92,17 @@ void zonotope(const Model& model, Data& data, const MediumOffsets& o, int rank, 
   // ball: its guaranteed acceleration is at most 0 and its volume 0 (never NaN).
   if (!std::isfinite(guaranteed)) guaranteed = 0.0;
   const bool flat = rank < M;
-  out[o.guaranteed] = flat ? std::min(guaranteed, 0.0) : guaranteed;
-  out[o.volume] = flat ? 0.0 : volume;
+  out[o.capability.guaranteed_acceleration] = flat ? std::min(guaranteed, 0.0) : guaranteed;
+  out[o.capability.volume] = flat ? 0.0 : volume;
   const Vec v = data.tool_velocity.template head<M>();
   const double speed = v.norm();
   if (speed < kStill) {
-    out[o.max_deceleration] = std::numeric_limits<double>::quiet_NaN();
+    out[o.capability.max_deceleration] = std::numeric_limits<double>::quiet_NaN();
   } else {
     const Vec u = -v / speed;
     double spread = 0.0;
     for (int i = 0; i < n; ++i) spread += std::abs(u.dot(g.col(i)));
-    out[o.max_deceleration] = u.dot(c) + spread;
+    out[o.capability.max_deceleration] = u.dot(c) + spread;
   }
 }
 

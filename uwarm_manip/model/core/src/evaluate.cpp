@@ -40,14 +40,12 @@ void water_twists(const Model& model, Data& data, const double* qd, const Vec6& 
   }
 }
 
-void forward(const Model& model, Data& data, const double* q, const double* qd,
-             const Vec6& base_twist, const Vec6& base_accel) {
+// The frames' placements and the twists and accelerations relative to the base.
+void forward(const Model& model, Data& data, const double* q, const double* qd) {
   const auto& joints = model.spec().joints;
   Mat3 rotation = Mat3::Identity();
   Vec3 origin = Vec3::Zero();
   Vec6 twist_base = Vec6::Zero(), accel_base = Vec6::Zero();
-  // Still water around a still base: both sets are the same, propagate one.
-  const bool same = base_twist.isZero(0.0) && base_accel.isZero(0.0);
   for (int i = 0; i < model.dof(); ++i) {
     const JointSpec& joint = joints[i];
     Data::Frame& f = data.frames[i];
@@ -80,7 +78,13 @@ void forward(const Model& model, Data& data, const double* q, const double* qd,
     f.twist_base = twist_base;
     f.accel_base = accel_base;
   }
-  if (same) {
+}
+
+// The twists relative to the water, the base moving through it with body twist `base_twist`
+// and rate `base_accel`: still water around a still base makes them those relative to the base.
+void relative_to_water(const Model& model, Data& data, const double* qd, const Vec6& base_twist,
+                       const Vec6& base_accel) {
+  if (base_twist.isZero(0.0) && base_accel.isZero(0.0)) {
     for (Data::Frame& f : data.frames) {
       f.twist = f.twist_base;
       f.accel = f.accel_base;
@@ -111,8 +115,8 @@ void tool(const Model& model, Data& data, const double* qd, double* out) {
   for (int r = 0; r < m; ++r) data.jdot_qd[r] = accel[spec.task_rows[r]];
   data.tool_velocity.noalias() = data.jac.lazyProduct(MapVec(qd, n));
   Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
-      out + o.jacobian, m, n) = data.jac;
-  Map<Eigen::VectorXd>(out + o.jdot_qd, m) = data.jdot_qd;
+      out + o.J, m, n) = data.jac;
+  Map<Eigen::VectorXd>(out + o.Jdot_qd, m) = data.jdot_qd;
 }
 
 // Body wrenches of every link from its motion relative to the water: Newton-Euler (Kirchhoff)
@@ -195,7 +199,7 @@ void vehicle_bias(const Model& model, Data& data, const double* qd, const Vec3& 
   const Offsets& o = model.offsets();
   for (int k = 0; k < 2; ++k) {
     Map<Eigen::VectorXd>(out + o.media[k].vehicle_bias, n).setZero();
-    out[o.media[k].vehicle_fraction] = 0.0;
+    out[o.media[k].vehicle_bias_fraction] = 0.0;
   }
   if (base_twist.isZero(0.0) && base_accel.isZero(0.0)) return;
   Data::VecN moving[kColumns];
@@ -214,7 +218,7 @@ void vehicle_bias(const Model& model, Data& data, const double* qd, const Vec3& 
     for (int i = 0; i < n; ++i) {
       fraction = std::max(fraction, std::abs(part[k][i]) / model.spec().joints[i].effort_limit);
     }
-    out[o.media[k].vehicle_fraction] = fraction;
+    out[o.media[k].vehicle_bias_fraction] = fraction;
   }
   for (int c = 0; c < kColumns; ++c) data.torques[c] = moving[c];
 }
@@ -252,56 +256,91 @@ int jacobian_rank(const Model& model, Data& data, double* out) {
 
 }  // namespace
 
-bool evaluate(const Model& model, Data& data, const SampleInput& in, double* out,
-              DragModel drag) {
+void evaluate_kinematics(const Model& model, Data& data, const SampleInput& in, double* out) {
   const ArmSpec& spec = model.spec();
   const Offsets& o = model.offsets();
   const int n = model.dof();
   std::copy(in.q, in.q + n, out + o.q);
   std::copy(in.qd, in.qd + n, out + o.qd);
-  const Vec3 current = in.current ? Vec3(Map<const Vec3>(in.current)) : spec.current;
-  const Vec3 gravity = in.gravity ? Vec3(Map<const Vec3>(in.gravity)) : spec.gravity;
-  const Vec6 base_twist = in.base_twist ? Vec6(Map<const Vec6>(in.base_twist)) : Vec6::Zero();
-  const Vec6 base_accel = in.base_accel ? Vec6(Map<const Vec6>(in.base_accel)) : Vec6::Zero();
-  Map<Vec3>(out + o.current) = current;
-  Map<Vec3>(out + o.gravity) = gravity;
-  Map<Vec6>(out + o.base_twist) = base_twist;
-  Map<Vec6>(out + o.base_accel) = base_accel;
+  Map<Vec3>(out + o.current) = in.current ? Vec3(Map<const Vec3>(in.current)) : spec.current;
+  Map<Vec3>(out + o.gravity) = in.gravity ? Vec3(Map<const Vec3>(in.gravity)) : spec.gravity;
+  Map<Vec6>(out + o.base_twist) =
+      in.base_twist ? Vec6(Map<const Vec6>(in.base_twist)) : Vec6::Zero();
+  Map<Vec6>(out + o.base_accel) =
+      in.base_accel ? Vec6(Map<const Vec6>(in.base_accel)) : Vec6::Zero();
+  forward(model, data, out + o.q, out + o.qd);
+  tool(model, data, out + o.qd, out);
+  data.rank = jacobian_rank(model, data, out);
+  data.ellipsoid_medium = -1;
+}
 
+void evaluate_dynamics(const Model& model, Data& data, double* out, DragModel drag) {
+  const ArmSpec& spec = model.spec();
+  const Offsets& o = model.offsets();
+  const int n = model.dof();
+  const double* qd = out + o.qd;
+  const Vec3 current = Map<const Vec3>(out + o.current);
+  const Vec3 gravity = Map<const Vec3>(out + o.gravity);
+  const Vec6 base_twist = Map<const Vec6>(out + o.base_twist);
+  const Vec6 base_accel = Map<const Vec6>(out + o.base_accel);
   // The base through the water: twist nu_B - [c; 0], body-frame rate [a_B - w x (v - c); alpha].
   Vec6 water_twist = base_twist;
   water_twist.head<3>() -= current;
   Vec6 water_accel = base_accel;
   water_accel.head<3>() -= base_twist.tail<3>().cross(water_twist.head<3>());
-  forward(model, data, in.q, in.qd, water_twist, water_accel);
-  tool(model, data, in.qd, out);
+  relative_to_water(model, data, qd, water_twist, water_accel);
   inertial_wrenches(model, data, drag);
   backward(model, data, true, gravity);
-  vehicle_bias(model, data, in.qd, current, base_twist, base_accel, drag, out);
+  vehicle_bias(model, data, qd, current, base_twist, base_accel, drag, out);
 
   // Joint friction: the same in both media.
   for (int i = 0; i < n; ++i) {
     const JointSpec& joint = spec.joints[i];
-    const double rate = in.qd[i];
+    const double rate = qd[i];
     const double sign = rate > 0.0 ? 1.0 : (rate < 0.0 ? -1.0 : 0.0);
     data.joint_work[i] = joint.damping * rate + joint.friction * sign;
   }
-  const int rank = jacobian_rank(model, data, out);
-  bool ok = true;
-  for (int k = 0; k < 2; ++k) {
+  for (int k = 0; k < kMediaCount; ++k) {
     const MediumOffsets& mo = o.media[k];
-    Map<Eigen::VectorXd> coriolis(out + mo.coriolis, n), dragged(out + mo.drag, n),
-        held(out + mo.gravity, n), friction(out + mo.friction, n), bias(out + mo.bias, n);
+    Map<Eigen::VectorXd> coriolis(out + mo.C, n), dragged(out + mo.D, n),
+        held(out + mo.G, n), friction(out + mo.F, n), bias(out + mo.bias, n);
     coriolis = data.torques[k == 0 ? kCoriolisWater : kCoriolisAir];
     held = data.gravity_torques[k];
     if (k == 0) dragged = data.torques[kDragWater]; else dragged.setZero();
     friction = data.joint_work;
     bias = coriolis + dragged + held + friction;
-    data.bias = bias;
     for (int i = 0; i < n; ++i) data.mass[k](i, i) += spec.joints[i].armature;
     Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
-        out + mo.mass, n, n) = data.mass[k];
-    ok = manipulability(model, data, k, rank, out) && ok;
+        out + mo.M, n, n) = data.mass[k];
+  }
+  data.ellipsoid_medium = -1;
+}
+
+bool evaluate_ellipsoids(const Model& model, Data& data, Medium medium, double* out) {
+  const int k = static_cast<int>(medium);
+  data.bias = Map<const Eigen::VectorXd>(out + model.offsets().media[k].bias, model.dof());
+  data.ellipsoid_medium = -1;
+  if (!manipulability(model, data, k, data.rank, out)) return false;
+  data.ellipsoid_medium = k;
+  return true;
+}
+
+bool evaluate_capability(const Model& model, Data& data, Medium medium, double* out) {
+  const int k = static_cast<int>(medium);
+  if (data.ellipsoid_medium != k && !evaluate_ellipsoids(model, data, medium, out)) return false;
+  capability(model, data, model.offsets().media[k], data.rank, out);
+  return true;
+}
+
+bool evaluate(const Model& model, Data& data, const SampleInput& in, double* out,
+              DragModel drag) {
+  evaluate_kinematics(model, data, in, out);
+  evaluate_dynamics(model, data, out, drag);
+  bool ok = true;
+  for (int k = 0; k < kMediaCount; ++k) {
+    const Medium medium = static_cast<Medium>(k);
+    ok = evaluate_ellipsoids(model, data, medium, out) &&
+         evaluate_capability(model, data, medium, out) && ok;
   }
   if (!ok) {
     std::fill(out, out + model.layout().size(), std::numeric_limits<double>::quiet_NaN());

@@ -78,7 +78,7 @@ bool full_rank_jacobian(Data& data, double& measure);
 // The ellipsoids and the capability zonotope of one medium (0 water, 1 air) from its mass
 // matrix data.mass[medium] and bias data.bias, with data.jac (of rank `rank`), data.jdot_qd,
 // data.tool_velocity, J's SVD data.svd, J^+ Jdot qd (data.pinv_jdot) and J J^+ Jdot qd
-// (data.range_jdot); writes into `out`.
+// (data.range_jdot); writes into `out` and leaves M^-1 J^T in data.solved for `capability`.
 // Returns false if M is not positive definite.
 bool manipulability(const Model& model, Data& data, int medium, int rank, double* out);
 

@@ -122,10 +122,10 @@ bool medium_ellipsoids(const Model& model, Data& data, int medium, int rank, dou
   Data::TaskSvd& scaled = data.ellipsoid_svd[1];
   two_task_svds(data.map, full, data.scaled_map, scaled, medium == 1);
 
-  out[o.full.measure] = ellipsoid_shape<M>(full, rank, o.full, out);
-  out[o.full.saturated] = 0.0;
-  Map(out + o.full.torque_margin, n) = tau_max;
-  Task(out + o.full.center).setZero();
+  out[o.inertia_only.measure] = ellipsoid_shape<M>(full, rank, o.inertia_only, out);
+  out[o.inertia_only.saturated] = 0.0;
+  Map(out + o.inertia_only.torque_margin, n) = tau_max;
+  Task(out + o.inertia_only.center).setZero();
 
   Map(out + o.scaled.torque_margin, n) = margin;
   const double measure = ellipsoid_shape<M>(scaled, rank, o.scaled, out);
@@ -141,8 +141,7 @@ bool medium_ellipsoids(const Model& model, Data& data, int medium, int rank, dou
   const Eigen::Map<const Eigen::Matrix<double, Vec::RowsAtCompileTime, M, 0,
                                        Vec::MaxRowsAtCompileTime, M>>
       solved(data.solved.data(), n, M);
-  Task(out + o.shifted_center) = jdot_qd - solved.transpose().lazyProduct(Vec(data.bias));
-  capability(model, data, o, rank, out);
+  Task(out + o.shifted.center) = jdot_qd - solved.transpose().lazyProduct(Vec(data.bias));
   return true;
 }
 

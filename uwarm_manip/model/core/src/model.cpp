@@ -1,9 +1,12 @@
-// The compiled model: validation of an ArmSpec, the output layout, the per-medium inertias and
+// The compiled model: validation of an ArmSpec, the output layout from the tables of
+// outputs.hpp, the per-medium inertias and
 // the Gauss-Legendre rule of the drag integral; the workspace sized for a model.
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "internal.hpp"
 #include "spatial.hpp"
@@ -13,7 +16,16 @@ namespace uwarm {
 
 namespace {
 
-const char* const kMedia[2] = {"water", "air"};
+const char* const kMediumNames[] = {
+#define UWARM_NAME(id, name) name,
+    UWARM_MEDIA(UWARM_NAME)
+#undef UWARM_NAME
+};
+const char* const kKindNames[] = {
+#define UWARM_NAME(kind) #kind,
+    UWARM_ELLIPSOID_KINDS(UWARM_NAME)
+#undef UWARM_NAME
+};
 
 bool finite(const Eigen::Ref<const Eigen::MatrixXd>& m) { return m.allFinite(); }
 
@@ -21,116 +33,202 @@ std::invalid_argument bad(int joint, const std::string& what) {
   return std::invalid_argument("joint " + std::to_string(joint) + ": " + what);
 }
 
+// The field table: every row of outputs.hpp's tables with its full name, in buffer order.
+std::vector<FieldInfo> build_field_table() {
+  std::vector<FieldInfo> table;
+  auto add = [&](const std::string& name, Part part, int medium, int kind, Shape shape,
+                 Kind value, const char* unit, Alias alias, const char* description) {
+    const bool shared = alias == Alias::kShiftedCenter ||
+                        (alias == Alias::kInertiaOnly &&
+                         kind == static_cast<int>(EllipsoidKind::shifted));
+    table.push_back({name, part, medium, kind, shape, value, unit, shared, description});
+  };
+#define UWARM_ROW(part, medium, kind, prefix)                                      \
+  [&](const char* name, Shape shape, Kind value, const char* unit, Alias alias,   \
+      const char* description) {                                                  \
+    add(prefix + std::string(name), part, medium, kind, shape, value, unit, alias, \
+        description);                                                             \
+  }
+#define UWARM_ADD(name, shape, kind, unit, alias, description) \
+  row(#name, shape, Kind::kind, unit, Alias::alias, description);
+  {
+    auto row = UWARM_ROW(Part::kState, -1, -1, "");
+    UWARM_STATE_FIELDS(UWARM_ADD)
+  }
+  {
+    auto row = UWARM_ROW(Part::kKinematics, -1, -1, "");
+    UWARM_KINEMATIC_FIELDS(UWARM_ADD)
+  }
+  for (int md = 0; md < kMediaCount; ++md) {
+    const std::string medium = std::string(kMediumNames[md]) + "/";
+    {
+      auto row = UWARM_ROW(Part::kMedium, md, -1, medium);
+      UWARM_MEDIUM_FIELDS(UWARM_ADD)
+    }
+    for (int k = 0; k < kEllipsoidKinds; ++k) {
+      auto row = UWARM_ROW(Part::kEllipsoid, md, k, medium + kKindNames[k] + "/");
+      UWARM_ELLIPSOID_FIELDS(UWARM_ADD)
+    }
+    {
+      auto row = UWARM_ROW(Part::kCapability, md, -1, medium + "capability/");
+      UWARM_CAPABILITY_FIELDS(UWARM_ADD)
+    }
+  }
+#undef UWARM_ADD
+#undef UWARM_ROW
+  return table;
+}
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  for (std::size_t at = text.find(from); at != std::string::npos; at = text.find(from, at)) {
+    text.replace(at, from.size(), to);
+    at += to.size();
+  }
+  return text;
+}
+
+const FieldInfo& find_field(const std::string& name) {
+  for (const FieldInfo& field : field_table()) {
+    if (field.name == name) return field;
+  }
+  throw std::logic_error("outputs.hpp: a report names no field " + name);
+}
+
+// kReports expanded: the common rows, then per medium its rows (each per ellipsoid kind where
+// it says {kind}).
+std::vector<ReportInfo> build_report_table() {
+  std::vector<ReportInfo> table;
+  auto expand = [&](const Report& report, const std::string& medium, const std::string& kind) {
+    auto text = [&](const char* pattern) {
+      std::string label = kind;
+      std::replace(label.begin(), label.end(), '_', '-');
+      return replaced(replaced(replaced(pattern, "{medium}", medium), "{kind_label}", label),
+                      "{kind}", kind);
+    };
+    const FieldInfo& field = find_field(text(report.field));
+    std::string group;
+    if (field.part == Part::kEllipsoid) group = kKindNames[field.ellipsoid];
+    if (field.part == Part::kCapability) group = "capability";
+    table.push_back({text(report.key), field.name, report.element, report.where, field.kind,
+                     *report.unit ? report.unit : field.unit,
+                     *report.description ? text(report.description) : field.description,
+                     medium, group});
+  };
+  auto per_medium = [](const Report& r) { return std::strstr(r.key, "{medium}") != nullptr; };
+  for (const Report& report : kReports) {
+    if (!per_medium(report)) expand(report, "", "");
+  }
+  for (const char* medium : kMediumNames) {
+    for (const Report& report : kReports) {
+      if (!per_medium(report)) continue;
+      if (std::strstr(report.key, "{kind}") == nullptr) {
+        expand(report, medium, "");
+      } else {
+        for (const char* kind : kKindNames) expand(report, medium, kind);
+      }
+    }
+  }
+  return table;
+}
+
 }  // namespace
+
+const char* medium_name(Medium medium) { return kMediumNames[static_cast<int>(medium)]; }
+const char* ellipsoid_name(EllipsoidKind kind) { return kKindNames[static_cast<int>(kind)]; }
+
+const std::vector<FieldInfo>& field_table() {
+  static const std::vector<FieldInfo> table = build_field_table();
+  return table;
+}
+
+const std::vector<ReportInfo>& report_table() {
+  static const std::vector<ReportInfo> table = build_report_table();
+  return table;
+}
 
 // ------------------------------------------------------------------------------- Layout
 
-std::size_t Layout::add(const std::string& name, std::vector<int> shape) {
-  std::size_t count = 1;
-  for (int extent : shape) count *= static_cast<std::size_t>(extent);
-  fields_.push_back({name, size_, std::move(shape)});
-  size_ += count;
-  return fields_.back().offset;
-}
-
-void Layout::alias(const std::string& name, const std::string& target) {
-  for (const Field& field : fields_) {
-    if (field.name == target) {
-      fields_.push_back({name, field.offset, field.shape});
-      return;
+Layout::Layout(int n, int m) {
+  for (const FieldInfo& info : field_table()) {
+    std::vector<int> shape;
+    std::size_t count = 1;
+    for (int d = 0; d < info.shape.rank; ++d) {
+      shape.push_back(extent(info.shape.dims[d], n, m));
+      count *= static_cast<std::size_t>(shape.back());
     }
+    std::size_t offset = size_;
+    if (info.alias) {          // the shifted ellipsoid's shared fields, the capability's centre
+      const std::string& name = info.name;
+      const std::string medium = name.substr(0, name.find('/') + 1);
+      const std::string field = name.substr(name.rfind('/') + 1);
+      const char* kind = ellipsoid_name(info.part == Part::kCapability
+                                            ? EllipsoidKind::shifted
+                                            : EllipsoidKind::inertia_only);
+      offset = this->field(medium + kind + "/" + field).offset;
+    } else {
+      size_ += count;
+    }
+    fields_.push_back({info.name, offset, std::move(shape), &info});
   }
-  throw std::logic_error("layout: no field " + target);
 }
 
-std::size_t Layout::offset(const std::string& name) const {
+const Layout::Field& Layout::field(const std::string& name) const {
   for (const Field& field : fields_) {
-    if (field.name == name) return field.offset;
+    if (field.name == name) return field;
   }
   throw std::out_of_range("no output named " + name);
 }
 
-Layout::Layout(int n, int m) {
-  add("q", {n});
-  add("qd", {n});
-  add("current", {3});
-  add("gravity", {3});
-  add("base_twist", {6});
-  add("base_accel", {6});
-  add("ee_position", {3});
-  add("J", {m, n});
-  add("Jdot_qd", {m});
-  add("kinematic_measure", {});
-  for (const char* medium : kMedia) {
-    const std::string md = medium;
-    for (const char* term : {"M"}) add(md + "/" + term, {n, n});
-    for (const char* term : {"C", "D", "G", "F", "bias"}) add(md + "/" + term, {n});
-    add(md + "/vehicle_bias", {n});
-    add(md + "/vehicle_bias_fraction", {});
-    add(md + "/inertia_only/measure", {});
-    add(md + "/inertia_only/semi_axes", {m});
-    add(md + "/inertia_only/axes", {m, m});
-    add(md + "/inertia_only/center", {m});
-    add(md + "/inertia_only/saturated", {});
-    add(md + "/inertia_only/torque_margin", {n});
-    add(md + "/scaled/measure", {});
-    add(md + "/scaled/semi_axes", {m});
-    add(md + "/scaled/axes", {m, m});
-    add(md + "/scaled/center", {m});
-    add(md + "/scaled/saturated", {});
-    add(md + "/scaled/torque_margin", {n});
-    for (const char* shared : {"measure", "semi_axes", "axes", "saturated", "torque_margin"}) {
-      alias(md + "/shifted/" + shared, md + "/inertia_only/" + shared);
-    }
-    add(md + "/shifted/center", {m});
-    alias(md + "/capability/center", md + "/shifted/center");
-    add(md + "/capability/generators", {n, m});
-    add(md + "/capability/guaranteed_acceleration", {});
-    add(md + "/capability/volume", {});
-    add(md + "/capability/max_deceleration", {});
+const EllipsoidOffsets& MediumOffsets::ellipsoid(EllipsoidKind kind) const {
+  switch (kind) {
+#define UWARM_CASE(kind) \
+  case EllipsoidKind::kind: return kind;
+    UWARM_ELLIPSOID_KINDS(UWARM_CASE)
+#undef UWARM_CASE
   }
+  return inertia_only;
+}
+
+const EllipsoidResult& MediumResult::ellipsoid(EllipsoidKind kind) const {
+  switch (kind) {
+#define UWARM_CASE(kind) \
+  case EllipsoidKind::kind: return kind;
+    UWARM_ELLIPSOID_KINDS(UWARM_CASE)
+#undef UWARM_CASE
+  }
+  return inertia_only;
 }
 
 Offsets::Offsets(const Layout& layout) {
-  q = layout.offset("q");
-  qd = layout.offset("qd");
-  current = layout.offset("current");
-  gravity = layout.offset("gravity");
-  base_twist = layout.offset("base_twist");
-  base_accel = layout.offset("base_accel");
-  ee_position = layout.offset("ee_position");
-  jacobian = layout.offset("J");
-  jdot_qd = layout.offset("Jdot_qd");
-  kinematic_measure = layout.offset("kinematic_measure");
-  for (int k = 0; k < 2; ++k) {
-    const std::string md = std::string(kMedia[k]) + "/";
-    MediumOffsets& o = media[k];
-    o.mass = layout.offset(md + "M");
-    o.coriolis = layout.offset(md + "C");
-    o.drag = layout.offset(md + "D");
-    o.gravity = layout.offset(md + "G");
-    o.friction = layout.offset(md + "F");
-    o.bias = layout.offset(md + "bias");
-    o.vehicle_bias = layout.offset(md + "vehicle_bias");
-    o.vehicle_fraction = layout.offset(md + "vehicle_bias_fraction");
-    o.full.measure = layout.offset(md + "inertia_only/measure");
-    o.full.semi_axes = layout.offset(md + "inertia_only/semi_axes");
-    o.full.axes = layout.offset(md + "inertia_only/axes");
-    o.full.center = layout.offset(md + "inertia_only/center");
-    o.full.saturated = layout.offset(md + "inertia_only/saturated");
-    o.full.torque_margin = layout.offset(md + "inertia_only/torque_margin");
-    o.scaled.measure = layout.offset(md + "scaled/measure");
-    o.scaled.semi_axes = layout.offset(md + "scaled/semi_axes");
-    o.scaled.axes = layout.offset(md + "scaled/axes");
-    o.scaled.center = layout.offset(md + "scaled/center");
-    o.scaled.saturated = layout.offset(md + "scaled/saturated");
-    o.scaled.torque_margin = layout.offset(md + "scaled/torque_margin");
-    o.shifted_center = layout.offset(md + "shifted/center");
-    o.generators = layout.offset(md + "capability/generators");
-    o.guaranteed = layout.offset(md + "capability/guaranteed_acceleration");
-    o.volume = layout.offset(md + "capability/volume");
-    o.max_deceleration = layout.offset(md + "capability/max_deceleration");
+#define UWARM_RESOLVE(name, ...) target.name = layout.offset(prefix + #name);
+  {
+    Offsets& target = *this;
+    const std::string prefix;
+    UWARM_STATE_FIELDS(UWARM_RESOLVE)
+    UWARM_KINEMATIC_FIELDS(UWARM_RESOLVE)
   }
+  for (int md = 0; md < kMediaCount; ++md) {
+    const std::string medium = std::string(kMediumNames[md]) + "/";
+    {
+      MediumOffsets& target = media[md];
+      const std::string& prefix = medium;
+      UWARM_MEDIUM_FIELDS(UWARM_RESOLVE)
+    }
+#define UWARM_KIND_ADDRESS(kind) &media[md].kind,
+    EllipsoidOffsets* kinds[] = {UWARM_ELLIPSOID_KINDS(UWARM_KIND_ADDRESS)};
+#undef UWARM_KIND_ADDRESS
+    for (int k = 0; k < kEllipsoidKinds; ++k) {
+      EllipsoidOffsets& target = *kinds[k];
+      const std::string prefix = medium + kKindNames[k] + "/";
+      UWARM_ELLIPSOID_FIELDS(UWARM_RESOLVE)
+    }
+    {
+      CapabilityOffsets& target = media[md].capability;
+      const std::string prefix = medium + "capability/";
+      UWARM_CAPABILITY_FIELDS(UWARM_RESOLVE)
+    }
+  }
+#undef UWARM_RESOLVE
 }
 
 // -------------------------------------------------------------------------------- Model

@@ -9,7 +9,8 @@
 //   std::vector<double> out(model.layout().size());
 //   uwarm::SampleInput in{q, qd};          // pointers to n joint positions and velocities
 //   uwarm::evaluate(model, data, in, out.data());
-//   double w = out[model.layout().offset("water/scaled/measure")];
+//   const uwarm::Result result(model, out.data());   // named views into `out`
+//   double w = result.medium(uwarm::Medium::kWater).scaled.measure;
 //
 // One evaluation allocates nothing. Units SI: m, kg, s, rad, N, N m. Frames: the arm's base
 // frame (REP 103) for gravity, current, base motion, J and every task-space result; twists
@@ -23,6 +24,8 @@
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "uwarm_manip/outputs.hpp"
 
 namespace uwarm {
 
@@ -89,55 +92,104 @@ struct ArmSpec {
   Vec3 current = Vec3::Zero();           // default water velocity, m/s, base frame
 };
 
-// Where each result lives in an output buffer of `size()` doubles (row-major arrays). Names:
-// inputs "q" (n), "qd" (n), "current" (3), "gravity" (3), "base_twist" (6), "base_accel" (6);
-// "ee_position" (3), "J" (m, n), "Jdot_qd" (m), "kinematic_measure" (); per medium
-// <md> = water | air: "<md>/M" (n, n), "<md>/C", "<md>/D", "<md>/G", "<md>/F", "<md>/bias" (n),
-// "<md>/vehicle_bias" (n: the part of the bias due to the base's motion, 0 for a still base),
-// "<md>/vehicle_bias_fraction" () (its largest share of a joint's torque limit);
-// per ellipsoid <k> = inertia_only | scaled | shifted: "<md>/<k>/measure" (), "semi_axes" (m),
-// "axes" (m, m: row r = unit direction of semi-axis r), "center" (m), "saturated" () (0 or 1),
-// "torque_margin" (n); the capability zonotope "<md>/capability/center" (m), "generators"
-// (n, m), "guaranteed_acceleration" (), "volume" (), "max_deceleration" () (NaN: undefined).
-// inertia_only and shifted share their shape fields, as the definitions say.
+// Media and ellipsoid kinds (outputs.hpp).
+enum class Medium : int {
+#define UWARM_MEDIUM_ENUM(id, name) id,
+  UWARM_MEDIA(UWARM_MEDIUM_ENUM)
+#undef UWARM_MEDIUM_ENUM
+};
+enum class EllipsoidKind : int {
+#define UWARM_KIND_ENUM(kind) kind,
+  UWARM_ELLIPSOID_KINDS(UWARM_KIND_ENUM)
+#undef UWARM_KIND_ENUM
+};
+#define UWARM_COUNT(...) +1
+constexpr int kMediaCount = 0 UWARM_MEDIA(UWARM_COUNT);
+constexpr int kEllipsoidKinds = 0 UWARM_ELLIPSOID_KINDS(UWARM_COUNT);
+#undef UWARM_COUNT
+const char* medium_name(Medium medium);            // "water", "air"
+const char* ellipsoid_name(EllipsoidKind kind);    // "inertia_only", ...
+
+// One field of the output tables (outputs.hpp) with its full buffer name: "q", "J",
+// "water/M", "water/scaled/semi_axes", "air/capability/volume". medium, ellipsoid: indices
+// (-1: none); shape in symbolic extents (kJoints, kTaskRows or a count).
+struct FieldInfo {
+  std::string name;
+  Part part;
+  int medium;
+  int ellipsoid;
+  Shape shape;
+  Kind kind;
+  std::string unit;
+  bool alias;                  // its values are another field's (Alias)
+  std::string description;
+};
+// Every field in buffer order (the state, the kinematics, then per medium its terms, its
+// ellipsoids and its capability), model-independent.
+const std::vector<FieldInfo>& field_table();
+
+// One reported value of kReports, expanded to its media and ellipsoid kinds: its key, the field
+// and the element of it (0, kLast or kWhole), where it goes (Where bits), the field's kind,
+// unit and description (the report's own where it has them), its medium ("" if common) and
+// group (the ellipsoid kind or "capability" its field belongs to, else "").
+struct ReportInfo {
+  std::string key, field;
+  int element;
+  unsigned where;
+  Kind kind;
+  std::string unit, description, medium, group;
+};
+const std::vector<ReportInfo>& report_table();
+
+// Where each field lives in an output buffer of `size()` doubles for an arm of n joints and m
+// task rows: field_table() with its shapes resolved, offsets in table order; an alias field has
+// the offset of the field it shares.
 class Layout {
  public:
   struct Field {
     std::string name;
     std::size_t offset;
     std::vector<int> shape;
+    const FieldInfo* info;
   };
   Layout() = default;
   Layout(int n, int m);
   std::size_t size() const { return size_; }
   const std::vector<Field>& fields() const { return fields_; }
-  std::size_t offset(const std::string& name) const;   // throws std::out_of_range
+  const Field& field(const std::string& name) const;   // throws std::out_of_range
+  std::size_t offset(const std::string& name) const { return field(name).offset; }
 
  private:
-  std::size_t add(const std::string& name, std::vector<int> shape);
-  void alias(const std::string& name, const std::string& target);
   std::vector<Field> fields_;
   std::size_t size_ = 0;
 };
 
-// The layout's offsets resolved once, for the evaluation (no name look-ups per sample).
+// The layout's offsets resolved once, one member per field of the tables (no name look-ups per
+// sample): offsets().media[medium].scaled.semi_axes.
+#define UWARM_OFFSET_MEMBER(name, ...) std::size_t name = 0;
 struct EllipsoidOffsets {
-  std::size_t measure = 0, semi_axes = 0, axes = 0, center = 0, saturated = 0, torque_margin = 0;
+  UWARM_ELLIPSOID_FIELDS(UWARM_OFFSET_MEMBER)
+};
+struct CapabilityOffsets {
+  UWARM_CAPABILITY_FIELDS(UWARM_OFFSET_MEMBER)
 };
 struct MediumOffsets {
-  std::size_t mass = 0, coriolis = 0, drag = 0, gravity = 0, friction = 0, bias = 0,
-              vehicle_bias = 0, vehicle_fraction = 0;
-  EllipsoidOffsets full, scaled;      // full: inertia_only (= shifted's shape)
-  std::size_t shifted_center = 0, generators = 0, guaranteed = 0, volume = 0,
-              max_deceleration = 0;
+  UWARM_MEDIUM_FIELDS(UWARM_OFFSET_MEMBER)
+#define UWARM_KIND_MEMBER(kind) EllipsoidOffsets kind;
+  UWARM_ELLIPSOID_KINDS(UWARM_KIND_MEMBER)
+#undef UWARM_KIND_MEMBER
+  CapabilityOffsets capability;
+  const EllipsoidOffsets& ellipsoid(EllipsoidKind kind) const;
 };
 struct Offsets {
   Offsets() = default;
   explicit Offsets(const Layout& layout);
-  std::size_t q = 0, qd = 0, current = 0, gravity = 0, base_twist = 0, base_accel = 0,
-              ee_position = 0, jacobian = 0, jdot_qd = 0, kinematic_measure = 0;
-  MediumOffsets media[2];             // water, air
+  UWARM_STATE_FIELDS(UWARM_OFFSET_MEMBER)
+  UWARM_KINEMATIC_FIELDS(UWARM_OFFSET_MEMBER)
+  MediumOffsets media[kMediaCount];
+  const MediumOffsets& medium(Medium medium) const { return media[static_cast<int>(medium)]; }
 };
+#undef UWARM_OFFSET_MEMBER
 
 // The immutable compiled model (Pinocchio's Model): per-joint constants, media inertias,
 // buoyancy terms, cylinders, limits. Built once from an ArmSpec; validates it.
@@ -208,6 +260,9 @@ struct Data {
   };
   TaskSvd svd;                         // J's
   TaskSvd ellipsoid_svd[2];            // the last inertia-only and scaled maps' (warm starts)
+  int rank = 0;                        // J's rank (evaluate_kinematics)
+  int ellipsoid_medium = -1;           // the medium whose ellipsoids ran last (-1: none since
+                                       // the dynamics): `solved` holds its M^-1 J^T
 };
 
 // One sample. q, qd: n values (rad | m, rad/s | m/s). The rest may be null: current (3, m/s,
@@ -244,11 +299,28 @@ struct InputBounds {
 std::string check_sample(const Model& model, const SampleInput& input,
                          const InputBounds& bounds = InputBounds());
 
-// Evaluate one sample into `out` (layout().size() doubles). Returns false (and fills `out`
-// with NaN) only if a mass matrix is not positive definite, which a validated Model and
-// finite inputs never give.
+// Evaluate one sample into `out` (layout().size() doubles): the four stages below, both media.
+// Returns false (and fills `out` with NaN) only if a mass matrix is not positive definite,
+// which a validated Model and finite inputs never give.
 bool evaluate(const Model& model, Data& data, const SampleInput& input, double* out,
               DragModel drag = DragModel::kExact);
+
+// The stages `evaluate` composes, for a caller that needs only part of the result (the water
+// medium's scaled measure at 1 kHz: kinematics, dynamics, ellipsoids of Medium::kWater). Each
+// writes its fields of `out` and reads what the earlier stages left in `out` and `data`; run
+// them in this order on one workspace, the same bits as `evaluate` gives.
+//  - kinematics: the state fields (the inputs with their defaults), ee_position, J, Jdot_qd,
+//    kinematic_measure (and J's rank, its pseudo-inverse terms in `data`);
+//  - dynamics: per medium M, C, D, G, F, bias, vehicle_bias, vehicle_bias_fraction;
+//  - ellipsoids: one medium's inertia_only, scaled and shifted ellipsoids; false if its M is not
+//    positive definite (nothing else is written then);
+//  - capability: one medium's capability zonotope, from the ellipsoids of that medium (run
+//    first when they were not the last stage on `data`); false as for ellipsoids.
+void evaluate_kinematics(const Model& model, Data& data, const SampleInput& input, double* out);
+void evaluate_dynamics(const Model& model, Data& data, double* out,
+                       DragModel drag = DragModel::kExact);
+bool evaluate_ellipsoids(const Model& model, Data& data, Medium medium, double* out);
+bool evaluate_capability(const Model& model, Data& data, Medium medium, double* out);
 
 // A batch: row k of each input array at `row + k * stride` (stride 0: the same row for every
 // sample; null pointer: the default above). Samples are split into `threads` contiguous
@@ -266,6 +338,89 @@ struct BatchInput {
 std::size_t evaluate_batch(const Model& model, std::vector<Data>& workspaces,
                            const BatchInput& input, double* out, int threads,
                            DragModel drag = DragModel::kExact);
+
+// ------------------------------------------------------------------------- typed results
+// Named, typed read-only views of one output buffer (Pinocchio-style results; no name look-ups):
+//   const uwarm::Result result(model, out.data());
+//   double w = result.medium(uwarm::Medium::kWater).scaled.measure;
+//   Eigen::VectorXd axes = result.medium(uwarm::Medium::kAir).scaled.semi_axes;
+// A scalar field is a `const double&`, a vector an Eigen::Map of a column vector, a matrix an
+// Eigen::Map of a row-major matrix, all into the buffer: they see every later evaluation into
+// it. One member per field of the tables (outputs.hpp), the same names.
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+template <int Rank>
+struct FieldView;
+template <>
+struct FieldView<0> {
+  using type = const double&;
+  static type make(const double* p, int, int) { return *p; }
+};
+template <>
+struct FieldView<1> {
+  using type = Eigen::Map<const Eigen::VectorXd>;
+  static type make(const double* p, int rows, int) { return type(p, rows); }
+};
+template <>
+struct FieldView<2> {
+  using type = Eigen::Map<const RowMatrix>;
+  static type make(const double* p, int rows, int cols) { return type(p, rows, cols); }
+};
+constexpr int extent(int dim, int n, int m) {
+  return dim == kJoints ? n : (dim == kTaskRows ? m : dim);
+}
+
+#define UWARM_VIEW_MEMBER(name, shape, ...) FieldView<(shape).rank>::type name;
+#define UWARM_VIEW_INIT(name, shape, ...)                                              \
+  , name(FieldView<(shape).rank>::make(out + o.name, extent((shape).dims[0], n, m), \
+                                       extent((shape).dims[1], n, m)))
+struct ViewBase {};
+
+struct EllipsoidResult : ViewBase {
+  EllipsoidResult(const EllipsoidOffsets& o, const double* out, int n, int m)
+      : ViewBase() UWARM_ELLIPSOID_FIELDS(UWARM_VIEW_INIT) {}
+  UWARM_ELLIPSOID_FIELDS(UWARM_VIEW_MEMBER)
+};
+
+struct CapabilityResult : ViewBase {
+  CapabilityResult(const CapabilityOffsets& o, const double* out, int n, int m)
+      : ViewBase() UWARM_CAPABILITY_FIELDS(UWARM_VIEW_INIT) {}
+  UWARM_CAPABILITY_FIELDS(UWARM_VIEW_MEMBER)
+};
+
+#define UWARM_KIND_INIT(kind) , kind(o.kind, out, n, m)
+#define UWARM_KIND_MEMBER(kind) EllipsoidResult kind;
+struct MediumResult : ViewBase {
+  MediumResult(const MediumOffsets& o, const double* out, int n, int m)
+      : ViewBase() UWARM_MEDIUM_FIELDS(UWARM_VIEW_INIT) UWARM_ELLIPSOID_KINDS(UWARM_KIND_INIT),
+        capability(o.capability, out, n, m) {}
+  UWARM_MEDIUM_FIELDS(UWARM_VIEW_MEMBER)
+  UWARM_ELLIPSOID_KINDS(UWARM_KIND_MEMBER)
+  CapabilityResult capability;
+  const EllipsoidResult& ellipsoid(EllipsoidKind kind) const;
+};
+#undef UWARM_KIND_INIT
+#undef UWARM_KIND_MEMBER
+
+class Result : ViewBase {
+ public:
+  // `out`: an output buffer of model.layout().size() doubles (an evaluation's, or one row of a
+  // batch's); `model` only lends its offsets and sizes.
+  Result(const Model& model, const double* out) : Result(model.offsets(), out, model.dof(),
+                                                         model.task_dim()) {}
+#define UWARM_MEDIUM_INIT(id, name) MediumResult(o.media[static_cast<int>(Medium::id)], out, n, m),
+  Result(const Offsets& o, const double* out, int n, int m)
+      : ViewBase() UWARM_STATE_FIELDS(UWARM_VIEW_INIT) UWARM_KINEMATIC_FIELDS(UWARM_VIEW_INIT),
+        media_{UWARM_MEDIA(UWARM_MEDIUM_INIT)} {}
+#undef UWARM_MEDIUM_INIT
+  UWARM_STATE_FIELDS(UWARM_VIEW_MEMBER)
+  UWARM_KINEMATIC_FIELDS(UWARM_VIEW_MEMBER)
+  const MediumResult& medium(Medium medium) const { return media_[static_cast<int>(medium)]; }
+
+ private:
+  MediumResult media_[kMediaCount];
+};
+#undef UWARM_VIEW_MEMBER
+#undef UWARM_VIEW_INIT
 
 // I_k = integral over s in [0, 1] of s^k |a + s b| (a + s b), k = 0, 1 (the drag moments of a
 // cylinder whose normal relative velocity is a + s b), exact to round-off.

@@ -28,7 +28,7 @@ from .errors import UsageError
 
 TEXT, INT, FLOAT, STAMP = 'text', 'int', 'float', 'stamp'
 MEASURE_KEYS = tuple(s.key for s in SCALARS if s.kind != FLAG)
-SATURATED = {medium: f'{medium}/scaled/saturated' for medium in MEDIA}
+SATURATED = {medium: BY_KEY[f'{medium}/scaled/saturated'].key for medium in MEDIA}
 DEFAULT_THRESHOLDS = (('water/capability/guaranteed_acceleration', 0.0),)
 
 

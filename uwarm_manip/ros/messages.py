@@ -107,15 +107,16 @@ def _status_values(status):
     return values
 
 
+_DIAGNOSTIC_SCALARS = tuple(r for r in DIAGNOSTICS if r.index is not None)
+
+
 def _evaluation_values(evaluation):
     """Diagnostics values: the joint names, then every diagnostics entry of the table of
     outputs (`model.outputs.DIAGNOSTICS`: the state, the scalars and the vectors behind them)."""
+    numbers = iter(scalar_values(evaluation, _DIAGNOSTIC_SCALARS).tolist())
     values = [('joint_names', ','.join(evaluation.joint_names))]
-    for report in DIAGNOSTICS:
-        value = evaluation.view(report.field)
-        if report.index is not None and np.ndim(value):
-            value = value.reshape(-1)[report.index]
-        values.append((report.key, diagnostic_value(report, value)))
+    values += [(r.key, diagnostic_value(r, evaluation.view(r.field) if r.index is None
+                                        else next(numbers))) for r in DIAGNOSTICS]
     return values
 
 

@@ -1,6 +1,7 @@
 // The compiled core from C++, without Python: the paper's 2-link arm (docs/model.md section 5,
 // the same arm as config/arms/paper_2link.yaml) built by hand as an ArmSpec, one state
-// evaluated, a few named outputs printed as "name: value ..." (17 significant digits).
+// evaluated, a few outputs read through the typed result (`uwarm::Result`) and printed as
+// "name: value ..." (17 significant digits).
 //
 // Build from the repository root (README, "Using the core from C++"):
 //   c++ $(python3 uwarm_manip/model/build_info.py --cflags) \
@@ -115,16 +116,16 @@ uwarm::ArmSpec paper_arm() {
   return spec;
 }
 
-void print_field(const uwarm::Model& model, const std::vector<double>& out,
-                 const std::string& name) {
-  std::size_t count = 1;
-  for (const auto& field : model.layout().fields()) {
-    if (field.name != name) continue;
-    for (int extent : field.shape) count *= static_cast<std::size_t>(extent);
+// "name: value ..." of one field of the typed result (a scalar, a vector or a row-major
+// matrix, its entries in buffer order).
+void print(const char* name, double value) { std::printf("%s: %.17g\n", name, value); }
+
+template <typename Derived>
+void print(const char* name, const Eigen::DenseBase<Derived>& values) {
+  std::printf("%s:", name);
+  for (Eigen::Index r = 0; r < values.rows(); ++r) {
+    for (Eigen::Index c = 0; c < values.cols(); ++c) std::printf(" %.17g", values(r, c));
   }
-  const std::size_t offset = model.layout().offset(name);
-  std::printf("%s:", name.c_str());
-  for (std::size_t k = 0; k < count; ++k) std::printf(" %.17g", out[offset + k]);
   std::printf("\n");
 }
 
@@ -148,15 +149,32 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "evaluation failed: a mass matrix is not positive definite\n");
       return 1;
     }
-    for (const char* name : {"ee_position", "J", "Jdot_qd", "kinematic_measure", "water/M",
-                             "water/C", "water/D", "water/G", "water/bias", "air/M", "air/bias",
-                             "water/inertia_only/semi_axes", "water/scaled/measure",
-                             "water/scaled/semi_axes", "water/scaled/axes",
-                             "water/shifted/center", "air/scaled/measure",
-                             "air/shifted/center", "water/capability/guaranteed_acceleration",
-                             "water/capability/volume", "water/capability/max_deceleration"}) {
-      print_field(model, out, name);
-    }
+    // Named, typed views of the buffer (no name look-ups): result.medium(...).scaled.measure.
+    const uwarm::Result result(model, out.data());
+    const uwarm::MediumResult& water = result.medium(uwarm::Medium::kWater);
+    const uwarm::MediumResult& air = result.medium(uwarm::Medium::kAir);
+    print("ee_position", result.ee_position);
+    print("J", result.J);
+    print("Jdot_qd", result.Jdot_qd);
+    print("kinematic_measure", result.kinematic_measure);
+    print("water/M", water.M);
+    print("water/C", water.C);
+    print("water/D", water.D);
+    print("water/G", water.G);
+    print("water/bias", water.bias);
+    print("air/M", air.M);
+    print("air/bias", air.bias);
+    print("water/inertia_only/semi_axes", water.inertia_only.semi_axes);
+    print("water/scaled/measure", water.scaled.measure);
+    print("water/scaled/semi_axes", water.scaled.semi_axes);
+    print("water/scaled/axes", water.scaled.axes);
+    print("water/shifted/center", water.shifted.center);
+    print("air/scaled/measure", air.ellipsoid(uwarm::EllipsoidKind::scaled).measure);
+    print("air/shifted/center", air.shifted.center);
+    print("water/capability/guaranteed_acceleration", water.capability.guaranteed_acceleration);
+    print("water/capability/volume", water.capability.volume);
+    print("water/capability/max_deceleration", water.capability.max_deceleration);
+    print("air/capability/generators", air.capability.generators);
   } catch (const std::exception& exc) {
     std::fprintf(stderr, "%s\n", exc.what());
     return 1;

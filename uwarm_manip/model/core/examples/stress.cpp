@@ -18,6 +18,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "uwarm_manip/core.hpp"
@@ -271,7 +272,7 @@ void check_finite(const uwarm::Model& model, const double* out, const std::strin
   for (const auto& field : model.layout().fields()) {
     std::size_t count = 1;
     for (int extent : field.shape) count *= static_cast<std::size_t>(extent);
-    const bool optional = field.name.find("max_deceleration") != std::string::npos;
+    const bool optional = field.info->kind == uwarm::Kind::kOptional;
     for (std::size_t k = 0; k < count; ++k) {
       const double value = out[field.offset + k];
       if (!std::isfinite(value) && !(optional && std::isnan(value))) {
@@ -284,6 +285,106 @@ void check_finite(const uwarm::Model& model, const double* out, const std::strin
 
 bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+// The typed result's views sit where the layout puts each field by name, with its shape.
+#define UWARM_CHECK_VIEW(name, shape, ...) check_view(layout, prefix + #name, view.name, out, where);
+template <typename View>
+void check_view(const uwarm::Layout& layout, const std::string& name, const View& view,
+                const double* out, const std::string& where) {
+  const auto& field = layout.field(name);
+  std::size_t count = 1;
+  for (int extent : field.shape) count *= static_cast<std::size_t>(extent);
+  if constexpr (std::is_same_v<View, double>) {
+    if (&view != out + field.offset || count != 1) fail(where + ": typed view of " + name);
+  } else {
+    if (view.data() != out + field.offset || static_cast<std::size_t>(view.size()) != count ||
+        (field.shape.size() == 2 && view.rows() != field.shape[0])) {
+      fail(where + ": typed view of " + name);
+    }
+  }
+}
+
+void check_typed_result(const uwarm::Model& model, const double* out, const std::string& where) {
+  const uwarm::Layout& layout = model.layout();
+  const uwarm::Result result(model, out);
+  {
+    const uwarm::Result& view = result;
+    const std::string prefix;
+    UWARM_STATE_FIELDS(UWARM_CHECK_VIEW)
+    UWARM_KINEMATIC_FIELDS(UWARM_CHECK_VIEW)
+  }
+  for (int md = 0; md < uwarm::kMediaCount; ++md) {
+    const uwarm::Medium medium = static_cast<uwarm::Medium>(md);
+    const std::string prefix = std::string(uwarm::medium_name(medium)) + "/";
+    {
+      const uwarm::MediumResult& view = result.medium(medium);
+      UWARM_MEDIUM_FIELDS(UWARM_CHECK_VIEW)
+    }
+    for (int k = 0; k < uwarm::kEllipsoidKinds; ++k) {
+      const uwarm::EllipsoidKind kind = static_cast<uwarm::EllipsoidKind>(k);
+      const uwarm::EllipsoidResult& view = result.medium(medium).ellipsoid(kind);
+      const std::string prefix = std::string(uwarm::medium_name(medium)) + "/" +
+                                 uwarm::ellipsoid_name(kind) + "/";
+      UWARM_ELLIPSOID_FIELDS(UWARM_CHECK_VIEW)
+    }
+    {
+      const uwarm::CapabilityResult& view = result.medium(medium).capability;
+      const std::string prefix = std::string(uwarm::medium_name(medium)) + "/capability/";
+      UWARM_CAPABILITY_FIELDS(UWARM_CHECK_VIEW)
+    }
+  }
+}
+#undef UWARM_CHECK_VIEW
+
+// The stages evaluate composes: run in its order on one workspace they give its bits; the water
+// medium alone (kinematics, dynamics, water ellipsoids) gives its bits for what it writes and
+// leaves the rest untouched; the capability stage runs its medium's ellipsoids when they were
+// not the last stage.
+void check_stages(const uwarm::Model& model, uwarm::Data& data, const uwarm::SampleInput& in,
+                  const double* expected, uwarm::DragModel drag, const std::string& where) {
+  const std::size_t width = model.layout().size();
+  const uwarm::Medium water = uwarm::Medium::kWater, air = uwarm::Medium::kAir;
+  std::vector<double> staged(width, NAN);
+  uwarm::evaluate_kinematics(model, data, in, staged.data());
+  uwarm::evaluate_dynamics(model, data, staged.data(), drag);
+  bool ok = uwarm::evaluate_ellipsoids(model, data, water, staged.data()) &&
+            uwarm::evaluate_capability(model, data, water, staged.data()) &&
+            uwarm::evaluate_ellipsoids(model, data, air, staged.data()) &&
+            uwarm::evaluate_capability(model, data, air, staged.data());
+  if (!ok || std::memcmp(staged.data(), expected, width * sizeof(double)) != 0) {
+    fail(where + ": the stages in order differ from evaluate");
+  }
+  std::vector<double> part(width, NAN);
+  uwarm::evaluate_kinematics(model, data, in, part.data());
+  uwarm::evaluate_dynamics(model, data, part.data(), drag);
+  ok = uwarm::evaluate_ellipsoids(model, data, water, part.data());
+  for (const auto& field : model.layout().fields()) {
+    const uwarm::FieldInfo& info = *field.info;
+    // The water ellipsoids write their fields (the capability's centre is the shifted one's).
+    const bool written = info.part == uwarm::Part::kState ||
+                         info.part == uwarm::Part::kKinematics ||
+                         info.part == uwarm::Part::kMedium ||
+                         (info.medium == 0 && (info.part == uwarm::Part::kEllipsoid ||
+                                               (info.part == uwarm::Part::kCapability &&
+                                                info.alias)));
+    std::size_t count = 1;
+    for (int extent : field.shape) count *= static_cast<std::size_t>(extent);
+    for (std::size_t k = 0; k < count; ++k) {
+      const double value = part[field.offset + k];
+      const bool same = std::memcmp(&value, expected + field.offset + k, sizeof(double)) == 0;
+      if (!ok || (written ? !same : !std::isnan(value))) {
+        fail(where + ": the water stages alone, field " + field.name);
+        return;
+      }
+    }
+  }
+  ok = uwarm::evaluate_capability(model, data, air, part.data());    // runs air's ellipsoids
+  const auto& capability = model.offsets().medium(air).capability;
+  if (!ok || std::memcmp(&part[capability.volume], expected + capability.volume,
+                         sizeof(double)) != 0) {
+    fail(where + ": the capability stage without its ellipsoids");
+  }
 }
 
 void stress_arm(Rng& rng, int index, std::size_t samples) {
@@ -305,6 +406,11 @@ void stress_arm(Rng& rng, int index, std::size_t samples) {
         fail(name + ": evaluate refused sample " + std::to_string(k));
       }
       check_finite(model, &single[k * width], name);
+      if (k % 8 == 0) {
+        uwarm::Data fresh(model);
+        check_stages(model, fresh, states.sample(k), &single[k * width], drag, name);
+        check_typed_result(model, &single[k * width], name);
+      }
       ++g_samples;
       if (single[k * width + model.offsets().kinematic_measure] == 0.0) ++g_singular_samples;
     }

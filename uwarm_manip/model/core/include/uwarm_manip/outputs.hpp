@@ -110,9 +110,12 @@ enum class Part { kState = 0, kKinematics = 1, kMedium = 2, kEllipsoid = 3, kCap
 // The values the adapters report, each under one key that is at once its CSV / Parquet column,
 // its diagnostics key and (with kTopic) the name of its std_msgs/Float64 topic under the node's
 // namespace. `field` names the buffer field ({medium} and {kind} expand to every medium and
-// ellipsoid kind, medium first); `element` the entry of its flattened values (kLast = the last
+// ellipsoid kind: the rows without {medium} first, then per medium its rows; {kind_label} is
+// the kind with '-' for '_'); `element` the entry of its flattened values (kLast = the last
 // one; kWhole = the whole field, a vector diagnostics value); unit and description empty: the
-// field's. Table order is the CSV's, the diagnostics' (after the state) and the topics'.
+// field's; the kind is the field's. Table order is the CSV's, the diagnostics' and the
+// topics'. A new output is a row in its part's field table above and, if it is reported, a row
+// here; one that a task space does not have is kOptional and NaN (absent).
 enum Where : unsigned { kTopic = 1u, kColumn = 2u, kDiagnostics = 4u };
 constexpr int kLast = -1;
 constexpr int kWhole = INT_MIN;

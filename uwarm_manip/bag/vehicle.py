@@ -15,8 +15,10 @@ from typing import Optional
 
 import numpy as np
 
-from ..inputs.vehicle import (ImuSample, Mounts, VehicleMotion, VehicleTimeline, imu_sample,
-                              odometry_sample)
+from ..inputs.joint_states import shorten
+from ..inputs.vehicle import (DEFAULT_VEHICLE_LIMITS, ImuSample, Mounts, VehicleLimits,
+                              VehicleMotion, VehicleTimeline, imu_sample, odometry_sample)
+from ..model._core import INPUT_BOUNDS
 from .errors import BagOptionError
 from .source import damaged, deserialize, iter_raw, open_bag, topic_connections
 
@@ -28,13 +30,15 @@ ODOMETRY_TYPE = 'nav_msgs/msg/Odometry'
 class VehicleTopics:
     """The vehicle inputs of a bag: topic names ('' = not used), mounts (inputs.vehicle.Mount;
     None: from the description by frame_id), the accelerations' low-pass cutoff (Hz) and the
-    staleness limit (s) — the node's parameters of the same names."""
+    staleness limit (s) and the plausibility limits (inputs.vehicle.VehicleLimits) — the
+    node's parameters of the same names."""
     imu_topic: str = ''
     odometry_topic: str = ''
     imu_mount: Optional[object] = None
     odometry_mount: Optional[object] = None
     cutoff_hz: float = 1.0
     timeout_s: float = 0.5
+    limits: VehicleLimits = DEFAULT_VEHICLE_LIMITS
 
     @property
     def used(self):
@@ -68,17 +72,18 @@ class VehicleSource:
         self.connections = [c for c in self.reader.connections if c.id in self.kind_of]
         self.skipped = Counter()
         self.problem = ''
+        self.limits = topics.limits
 
     def samples(self):
         read = {'imu': imu_sample, 'odometry': odometry_sample}
-        for connection, _, raw in iter_raw(self.reader, self.path, self.connections):
+        for connection, log_ns, raw in iter_raw(self.reader, self.path, self.connections):
             kind = self.kind_of[connection.id]
             try:
                 msg = deserialize(self.reader, raw, connection.msgtype)
             except Exception as exc:
                 raise damaged(self.path, exc) from None
             try:
-                sample = read[kind](msg)
+                sample = read[kind](msg, self.limits, log_ns * 1e-9)
             except ValueError as exc:
                 self.skipped[kind] += 1
                 self.problem = f'{connection.topic}: {exc}'
@@ -110,14 +115,17 @@ class VehicleRows:
     arm's base frame; missing (N,) the inputs missing or stale at that sample, as text ('' when
     none: 'imu', 'odometry' or 'imu,odometry'), unseen (N,) those of them not received yet
     (missing, the rest stale), still (N,) no usable input (a still base with the arm's
-    gravity). For the node's diagnostics: inputs the configured inputs, rejected the vehicle
-    messages refused per input so far."""
+    gravity), restarts (N,) the times the estimate started afresh up to that sample and
+    last_restart (N,) the reason of the last of them. For the node's diagnostics: inputs the
+    configured inputs, rejected the vehicle messages refused per input so far."""
     gravity: np.ndarray
     base_twist: np.ndarray
     base_accel: np.ndarray
     missing: np.ndarray
     unseen: np.ndarray
     still: np.ndarray
+    restarts: np.ndarray
+    last_restart: np.ndarray
     inputs: tuple = ()
     rejected: dict = field(default_factory=dict)
 
@@ -126,7 +134,8 @@ class VehicleRows:
 
     def part(self, rows):
         return VehicleRows(self.gravity[rows], self.base_twist[rows], self.base_accel[rows],
-                           self.missing[rows], self.unseen[rows], self.still[rows], self.inputs,
+                           self.missing[rows], self.unseen[rows], self.still[rows],
+                           self.restarts[rows], self.last_restart[rows], self.inputs,
                            self.rejected)
 
     def status(self, row):
@@ -136,7 +145,9 @@ class VehicleRows:
         return dict(vehicle_inputs=self.inputs,
                     vehicle_missing=tuple(k for k in missing if k in unseen),
                     vehicle_stale=tuple(k for k in missing if k not in unseen),
-                    vehicle_still=bool(self.still[row]), rejected_vehicle=self.rejected)
+                    vehicle_still=bool(self.still[row]), rejected_vehicle=self.rejected,
+                    vehicle_restarts=int(self.restarts[row]),
+                    last_vehicle_restart=self.last_restart[row])
 
 
 class VehicleStates:
@@ -147,7 +158,8 @@ class VehicleStates:
         self.timeout_s = topics.timeout_s
         self.inputs = tuple(kind for kind, _, _ in topics.kinds())
         motion = VehicleMotion(arm.gravity, cutoff_hz=topics.cutoff_hz,
-                               timeout_s=topics.timeout_s, expect=self.inputs)
+                               timeout_s=topics.timeout_s, expect=self.inputs,
+                               limits=topics.limits, bounds=INPUT_BOUNDS)
         self.timeline = VehicleTimeline(motion, Mounts(arm, topics.imu_mount,
                                                         topics.odometry_mount))
         self._samples = source.samples()
@@ -160,7 +172,9 @@ class VehicleStates:
         count = len(seconds)
         rows = VehicleRows(np.empty((count, 3)), np.empty((count, 6)), np.empty((count, 6)),
                            np.empty(count, dtype=object), np.empty(count, dtype=object),
-                           np.empty(count, dtype=bool), self.inputs)
+                           np.empty(count, dtype=bool), np.empty(count, dtype=np.int64),
+                           np.empty(count, dtype=object), self.inputs)
+        motion = self.timeline.motion
         for k, stamp in enumerate(seconds.tolist()):
             self._take_until(stamp)
             state = self.timeline.state(stamp)
@@ -170,6 +184,7 @@ class VehicleStates:
             rows.unseen[k] = ','.join(kind for kind in state.missing
                                       if self._taken[kind] <= self.timeline.rejected[kind])
             rows.still[k] = state.still
+            rows.restarts[k], rows.last_restart[k] = motion.restarts, shorten(motion.last_restart)
             if state.missing:
                 self.fallbacks[rows.missing[k]] += 1
         rows.rejected = dict(self.skipped)

@@ -20,9 +20,17 @@ held between updates, and differencing amplifies noise. An input older than its 
 (`timeout_s`: seconds, for both or {'imu': s, 'odometry': s}) counts as missing; with nothing
 usable left the vehicle is taken as still, with the arm file's gravity (the documented
 fallback), and `missing` names what is missing.
+
+Hostile or broken inputs (docs/node.md, "Vehicle inputs"): a message beyond the plausibility
+limits (`VehicleLimits`: speed, angular speed, acceleration) or stamped far ahead of the
+receiver's clock (`FUTURE_TOLERANCE_S`) is refused at the door; a difference beyond the limits
+(two samples a microsecond apart) keeps the old estimate; time going back by more than an
+input's timeout (a bag loop, a restart, a sim-time reset) starts the estimate afresh and is
+counted (`VehicleMotion.restarts`). Whatever passes the door, the filters stay finite and the
+state within the model's input bounds.
 """
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Optional, Tuple
 
 import numpy as np
@@ -32,6 +40,32 @@ from ..description.spatial import rpy_matrix
 GRAVITY = 9.80665                 # m/s^2, standard gravity (the world's z points up)
 DEFAULT_CUTOFF_HZ = 1.0           # accelerations' low-pass corner (docs/node.md says why)
 DEFAULT_TIMEOUT_S = 0.5
+# A vehicle sample stamped more than this after the receiver's clock (the node's ROS time, a
+# bag's log time) is refused: a glitched clock must not be adopted (s).
+FUTURE_TOLERANCE_S = 5.0
+
+
+@dataclass(frozen=True)
+class VehicleLimits:
+    """Plausibility limits of the vehicle inputs, as magnitudes of 3-vectors (the node's
+    max_vehicle_* parameters). max_speed (m/s): the odometry's linear twist; max_angular_speed
+    (rad/s): the IMU's gyro and the odometry's angular twist (35 rad/s is the full scale of a
+    2000 deg/s MEMS gyro); max_acceleration (m/s^2): the IMU's specific force (a +-16 g
+    accelerometer reads at most 157) and the acceleration differenced from the odometry;
+    max_angular_acceleration (rad/s^2): the angular acceleration differenced from the angular
+    velocity. No ROV comes near them; a value beyond one is a broken or hostile message."""
+    max_speed: float = 20.0
+    max_angular_speed: float = 35.0
+    max_acceleration: float = 200.0
+    max_angular_acceleration: float = 500.0
+
+
+DEFAULT_VEHICLE_LIMITS = VehicleLimits()
+
+
+def _magnitude(vector):
+    """|vector| of a finite 3-vector, inf when it is not finite."""
+    return float(np.linalg.norm(vector)) if np.isfinite(vector).all() else math.inf
 
 
 def _cross(a, b):
@@ -40,12 +74,21 @@ def _cross(a, b):
                      a[0] * b[1] - a[1] * b[0]])
 
 
+def normalised_quaternion(x, y, z, w):
+    """(x, y, z, w) scaled to unit length without overflow or underflow (components of 1e300
+    or 1e-300 are as good as any: divided by the largest first); ValueError for a zero or
+    non-finite quaternion."""
+    largest = max(abs(x), abs(y), abs(z), abs(w))
+    if not (largest > 0.0 and math.isfinite(largest)):
+        raise ValueError('a zero quaternion is no orientation')
+    x, y, z, w = x / largest, y / largest, z / largest, w / largest
+    norm = math.sqrt(x * x + y * y + z * z + w * w)          # in [1, 2]
+    return x / norm, y / norm, z / norm, w / norm
+
+
 def quaternion_matrix(x, y, z, w):
     """3x3 rotation of a unit quaternion (x, y, z, w) (normalised first)."""
-    norm = math.sqrt(x * x + y * y + z * z + w * w)
-    if not norm > 0.0:
-        raise ValueError('a zero quaternion is no orientation')
-    x, y, z, w = x / norm, y / norm, z / norm, w / norm
+    x, y, z, w = normalised_quaternion(x, y, z, w)
     return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
                      [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
                      [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
@@ -87,7 +130,8 @@ class Mount:
 class LowPass:
     """First-order low-pass of a vector on irregular stamps: y += (1 - exp(-dt/tau)) (x - y),
     tau = 1 / (2 pi cutoff_hz) (0 Hz: no filtering). It starts at `initial` (None: the first
-    sample passes through)."""
+    sample passes through). Each step is a convex combination of the state and the input, so the
+    state never leaves the range of the finite inputs; a non-finite input is ignored."""
 
     def __init__(self, cutoff_hz, initial=None):
         self.tau = 1.0 / (2.0 * math.pi * cutoff_hz) if cutoff_hz > 0.0 else 0.0
@@ -97,6 +141,8 @@ class LowPass:
     def update(self, stamp, value):
         """Filter `value` at `stamp` (s); a sample not newer than the last is ignored."""
         value = np.asarray(value, dtype=float)
+        if not np.isfinite(value).all():
+            return self.value
         if self.value is None and self.initial is not None and self.tau > 0.0:
             self.value, self.stamp = self.initial.copy(), stamp
         if self.value is None or self.tau == 0.0:
@@ -140,10 +186,18 @@ class VehicleMotion:
     """The vehicle's motion from IMU and odometry samples in stamp order (see the module
     docstring). `gravity` (3,) is the arm file's (the still-base fallback and the magnitude
     the world's gravity is given: |gravity|, default GRAVITY when the file's is 0); `expect`
-    names the inputs that are configured (missing ones are reported)."""
+    names the inputs that are configured (missing ones are reported); `limits` bound the
+    differenced accelerations (a difference beyond them keeps the old estimate). A sample
+    stamped more than its input's timeout before the latest one applied means that time went
+    back: the estimate starts afresh, `restarts` counts it and `last_restart` says why.
+    `bounds` ({'base_twist': m/s | rad/s, 'base_accel': m/s^2 | rad/s^2}, the model's input
+    bounds) are a last guard: a state beyond them (a mount far from the base turning fast) is
+    never returned: the estimate starts afresh (counted as a restart) and the still-base
+    fallback is returned."""
 
     def __init__(self, gravity, imu_mount=Mount(), odometry_mount=Mount(),
-                 cutoff_hz=DEFAULT_CUTOFF_HZ, timeout_s=DEFAULT_TIMEOUT_S, expect=()):
+                 cutoff_hz=DEFAULT_CUTOFF_HZ, timeout_s=DEFAULT_TIMEOUT_S, expect=(),
+                 limits=DEFAULT_VEHICLE_LIMITS, bounds=None):
         self.fallback_gravity = np.asarray(gravity, dtype=float)
         magnitude = float(np.linalg.norm(self.fallback_gravity))
         self.world_gravity = np.array([0.0, 0.0, -(magnitude if magnitude > 0 else GRAVITY)])
@@ -151,19 +205,43 @@ class VehicleMotion:
         self.timeout_s = (dict(timeout_s) if isinstance(timeout_s, dict)
                           else {'imu': timeout_s, 'odometry': timeout_s})
         self.expect = tuple(expect)
-        self._imu = self._odometry = None
+        self.limits = limits
+        self.bounds = dict(bounds or {})
         self.cutoff_hz = cutoff_hz
-        self._accel = LowPass(cutoff_hz)
+        self.restarts = 0
+        self.last_restart = ''
+        self._start_afresh()
+
+    def _start_afresh(self):
+        """Forget every sample and filter state (at the start, and when time went back)."""
+        self._imu = self._odometry = None
+        self._latest = None                  # stamp of the latest sample applied, s
+        self._accel = LowPass(self.cutoff_hz)
         self._accel_source = None            # 'imu' or 'odometry': the filter's input
         # alpha starts from rest: its first differences (two samples) are mostly noise
-        self._alpha = LowPass(cutoff_hz, initial=np.zeros(3))
+        self._alpha = LowPass(self.cutoff_hz, initial=np.zeros(3))
         self._omega = None                   # (source, stamp, w in base frame) for alpha
         self._velocity = None                # (stamp, v in base frame) for a from odometry
+
+    def _restart(self, reason):
+        self.restarts += 1
+        self.last_restart = f'{reason}; the vehicle estimate starts afresh'
+        self._start_afresh()
+
+    def _arrive(self, kind, stamp):
+        """Book a sample of `kind` stamped `stamp`; start afresh first when it lies more than
+        the input's timeout before the latest sample applied (time went back)."""
+        if self._latest is not None and stamp < self._latest - self.timeout_s[kind]:
+            self._restart(f'{kind} stamped {stamp:.9f} s, {self._latest - stamp:.3f} s before '
+                          f'the latest vehicle sample: time went back (a bag loop, a restart, a '
+                          f'sim-time reset)')
+        self._latest = stamp if self._latest is None else max(self._latest, stamp)
 
     # -------------------------------------------------------------- inputs
 
     def update_imu(self, stamp, orientation, angular_velocity, linear_acceleration):
         """An IMU sample; `orientation` (x, y, z, w) may be None (an IMU without attitude)."""
+        self._arrive('imu', stamp)
         gravity = None
         if orientation is not None:
             world_to_sensor = quaternion_matrix(*orientation).T
@@ -183,6 +261,7 @@ class VehicleMotion:
     def update_odometry(self, stamp, orientation, linear, angular):
         """An odometry sample: orientation (x, y, z, w) of the child frame in the world, twist in
         the child frame (the odometry's sensor frame)."""
+        self._arrive('odometry', stamp)
         world_to_sensor = quaternion_matrix(*orientation).T
         mount = self.odometry_mount
         v, w = np.asarray(linear, dtype=float), np.asarray(angular, dtype=float)
@@ -194,7 +273,9 @@ class VehicleMotion:
             if previous is not None and stamp > previous[0]:
                 v = self._odometry.velocity
                 dv = (v - previous[1]) / (stamp - previous[0])
-                self._filter_accel('odometry', stamp, dv + _cross(self._odometry.omega, v))
+                accel = dv + _cross(self._odometry.omega, v)
+                if _magnitude(accel) <= self.limits.max_acceleration:
+                    self._filter_accel('odometry', stamp, accel)
 
     def _filter_accel(self, source, stamp, accel):
         """Low-pass the base's linear acceleration from one source; a change of source starts
@@ -214,13 +295,17 @@ class VehicleMotion:
         previous = self._omega
         self._omega = (source, stamp, omega)
         if previous is not None and previous[0] == source and stamp > previous[1]:
-            self._alpha.update(stamp, (omega - previous[2]) / (stamp - previous[1]))
+            alpha = (omega - previous[2]) / (stamp - previous[1])
+            if _magnitude(alpha) <= self.limits.max_angular_acceleration:
+                self._alpha.update(stamp, alpha)
 
     def _alpha_value(self):
         return self._alpha.value if self._alpha.value is not None else np.zeros(3)
 
     def _fresh(self, sample, stamp, kind):
-        return sample is not None and stamp - sample.stamp <= self.timeout_s[kind]
+        """`sample` within its input's timeout of `stamp`, on either side (a sample far after
+        the stamp asked for is from before time went back)."""
+        return sample is not None and abs(stamp - sample.stamp) <= self.timeout_s[kind]
 
     # -------------------------------------------------------------- output
 
@@ -231,8 +316,7 @@ class VehicleMotion:
         missing = tuple(name for name, sample in (('imu', imu), ('odometry', odometry))
                         if name in self.expect and sample is None)
         if imu is None and odometry is None:
-            return VehicleState(self.fallback_gravity.copy(), np.zeros(6), np.zeros(6), missing,
-                                still=True)
+            return self._still(missing)
         gravity = (imu.gravity if imu is not None and imu.gravity is not None
                    else odometry.gravity if odometry is not None else self.fallback_gravity)
         omega = (self.imu_mount.vector(imu.omega) if imu is not None else odometry.omega)
@@ -240,8 +324,27 @@ class VehicleMotion:
         source = 'imu' if imu is not None else 'odometry'
         accel = (self._accel.value if self._accel_source == source
                  and self._accel.value is not None else np.zeros(3))
-        return VehicleState(np.array(gravity, dtype=float), np.concatenate([velocity, omega]),
-                            np.concatenate([accel, self._alpha_value()]), missing)
+        state = VehicleState(np.array(gravity, dtype=float), np.concatenate([velocity, omega]),
+                             np.concatenate([accel, self._alpha_value()]), missing)
+        beyond = self._beyond_bounds(state)
+        if beyond:
+            self._restart(beyond)
+            return self._still(missing)
+        return state
+
+    def _still(self, missing):
+        return VehicleState(self.fallback_gravity.copy(), np.zeros(6), np.zeros(6), missing,
+                            still=True)
+
+    def _beyond_bounds(self, state):
+        """'' when the state is finite and within `bounds`, else what is not."""
+        for name in ('gravity', 'base_twist', 'base_accel'):
+            values = getattr(state, name)
+            bound = self.bounds.get(name, math.inf)
+            if not (np.isfinite(values).all() and np.abs(values).max() <= bound):
+                return (f'{name} {np.array2string(values, precision=4)} is beyond the '
+                        f"model's bound of +-{bound:g} (check the mounts): a still base is used")
+        return ''
 
 
 @dataclass(frozen=True)
@@ -266,20 +369,28 @@ class OdometrySample:
     frame_id: str = ''
 
 
-def imu_sample(msg):
-    """ImuSample of a sensor_msgs/Imu; ValueError naming the field if it is not finite."""
+def imu_sample(msg, limits=DEFAULT_VEHICLE_LIMITS, now_s=None):
+    """ImuSample of a sensor_msgs/Imu (orientation normalised); ValueError naming the field when
+    it is not finite, a zero quaternion, beyond `limits`, or the stamp lies more than
+    FUTURE_TOLERANCE_S after `now_s` (the receiver's clock, s; None: not checked)."""
     o, w, a = msg.orientation, msg.angular_velocity, msg.linear_acceleration
-    orientation = None if msg.orientation_covariance[0] == -1.0 else (o.x, o.y, o.z, o.w)
-    sample = ImuSample(orientation, (w.x, w.y, w.z), (a.x, a.y, a.z),
-                       getattr(getattr(msg, 'header', None), 'frame_id', ''))
+    given = msg.orientation_covariance[0] != -1.0
+    sample = ImuSample((o.x, o.y, o.z, o.w) if given else None, (w.x, w.y, w.z),
+                       (a.x, a.y, a.z), getattr(getattr(msg, 'header', None), 'frame_id', ''))
     _check_finite('Imu', sample)
-    if orientation is not None and not sum(v * v for v in orientation) > 0.0:
-        raise ValueError('Imu.orientation: a zero quaternion is no orientation')
-    return sample
+    _check_limit('Imu.angular_velocity', sample.angular_velocity, limits.max_angular_speed,
+                 'max_vehicle_angular_speed', 'rad/s')
+    _check_limit('Imu.linear_acceleration', sample.linear_acceleration, limits.max_acceleration,
+                 'max_vehicle_acceleration', 'm/s^2')
+    _check_stamp('Imu', msg, now_s)
+    if not given:
+        return sample
+    return replace(sample, orientation=_unit('Imu.orientation', sample.orientation))
 
 
-def odometry_sample(msg):
-    """OdometrySample of a nav_msgs/Odometry; ValueError naming the field if not finite."""
+def odometry_sample(msg, limits=DEFAULT_VEHICLE_LIMITS, now_s=None):
+    """OdometrySample of a nav_msgs/Odometry (orientation normalised); ValueError naming the
+    field as `imu_sample` does."""
     o, tw = msg.pose.pose.orientation, msg.twist.twist
     sample = OdometrySample((o.x, o.y, o.z, o.w), (tw.linear.x, tw.linear.y, tw.linear.z),
                             (tw.angular.x, tw.angular.y, tw.angular.z),
@@ -287,9 +398,13 @@ def odometry_sample(msg):
     _check_finite('Odometry', sample, {'orientation': 'pose.pose.orientation',
                                        'linear': 'twist.twist.linear',
                                        'angular': 'twist.twist.angular'})
-    if not sum(v * v for v in sample.orientation) > 0.0:
-        raise ValueError('Odometry.pose.pose.orientation: a zero quaternion is no orientation')
-    return sample
+    _check_limit('Odometry.twist.twist.linear', sample.linear, limits.max_speed,
+                 'max_vehicle_speed', 'm/s')
+    _check_limit('Odometry.twist.twist.angular', sample.angular, limits.max_angular_speed,
+                 'max_vehicle_angular_speed', 'rad/s')
+    _check_stamp('Odometry', msg, now_s)
+    return replace(sample, orientation=_unit('Odometry.pose.pose.orientation',
+                                             sample.orientation))
 
 
 def _check_finite(kind, sample, fields=None):
@@ -297,6 +412,30 @@ def _check_finite(kind, sample, fields=None):
         if isinstance(values, tuple) and not all(math.isfinite(v) for v in values):
             field_name = (fields or {}).get(name, name)
             raise ValueError(f'{kind}.{field_name}: NaN or infinite values')
+
+
+def _check_limit(field_name, vector, limit, parameter, unit):
+    magnitude = math.hypot(*vector)
+    if magnitude > limit:
+        raise ValueError(f'{field_name}: magnitude {magnitude:.6g} {unit} is beyond '
+                         f'{parameter} ({limit:g} {unit})')
+
+
+def _check_stamp(kind, msg, now_s):
+    if now_s is None:
+        return
+    stamp = msg.header.stamp
+    ahead = stamp.sec + stamp.nanosec * 1e-9 - now_s
+    if ahead > FUTURE_TOLERANCE_S:
+        raise ValueError(f'{kind}.header.stamp: {ahead:.6g} s after the clock of this receiver '
+                         f'(more than {FUTURE_TOLERANCE_S:g} s ahead: are the clocks apart?)')
+
+
+def _unit(field_name, quaternion):
+    try:
+        return normalised_quaternion(*quaternion)
+    except ValueError as exc:
+        raise ValueError(f'{field_name}: {exc}') from None
 
 
 class Mounts:

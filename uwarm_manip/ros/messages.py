@@ -43,7 +43,9 @@ class MonitorStatus:
     'odometry'), of them vehicle_missing those never received and vehicle_stale those whose
     last sample is older than its timeout at the evaluated stamp, vehicle_still: none usable
     (a still base with the arm file's gravity); rejected_vehicle: input -> messages refused,
-    last_vehicle_rejection the last reason."""
+    last_vehicle_rejection the last reason; vehicle_restarts: times the vehicle estimate
+    started afresh (time went back, a state beyond the model's bounds), last_vehicle_restart
+    the last reason."""
     received: int = 0
     rejected: Mapping[str, int] = field(default_factory=dict)
     last_rejection: str = ''
@@ -63,6 +65,8 @@ class MonitorStatus:
     vehicle_still: bool = False
     rejected_vehicle: Mapping[str, int] = field(default_factory=dict)
     last_vehicle_rejection: str = ''
+    vehicle_restarts: int = 0
+    last_vehicle_restart: str = ''
 
     @property
     def rejected_total(self):
@@ -116,7 +120,9 @@ def _status_values(status):
                    ('vehicle_still', status.vehicle_still)]
         values += [(f'rejected_{kind}', status.rejected_vehicle.get(kind, 0))
                    for kind in status.vehicle_inputs]
-        values.append(('last_vehicle_rejection', status.last_vehicle_rejection))
+        values += [('last_vehicle_rejection', status.last_vehicle_rejection),
+                   ('vehicle_restarts', status.vehicle_restarts),
+                   ('last_vehicle_restart', status.last_vehicle_restart)]
     return values
 
 

@@ -157,7 +157,13 @@ class ManipulabilityMonitor(Node):
 
     def _take_vehicle(self, kind, msg):
         with self._lock:
-            self.state.take_vehicle(kind, msg)
+            self.state.take_vehicle(kind, msg, self._stamp_clock())
+
+    def _stamp_clock(self):
+        """Now on the clock the input stamps are on (s): the node's ROS clock (system time, or
+        /clock under use_sim_time); None under sim time before the first /clock message."""
+        now = self.get_clock().now().nanoseconds
+        return None if now == 0 else now * 1e-9
 
     def _incompatible_qos(self, topic):
         """The incompatible-QoS callback of subscription `topic`: counted in the diagnostics,

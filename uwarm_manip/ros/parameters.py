@@ -13,7 +13,8 @@ import numpy as np
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 
 from ..inputs.joint_states import DEFAULT_LIMITS, InputLimits
-from ..inputs.vehicle import DEFAULT_CUTOFF_HZ, DEFAULT_TIMEOUT_S, Mount
+from ..inputs.vehicle import (DEFAULT_CUTOFF_HZ, DEFAULT_TIMEOUT_S, DEFAULT_VEHICLE_LIMITS,
+                              Mount, VehicleLimits)
 from ..model._core import INPUT_BOUNDS
 from ..model.evaluation import ELLIPSOIDS, MEDIA
 from .topics import NODE_NAME, OutputConfig
@@ -103,6 +104,18 @@ PARAMETERS = {
                        None, False),
     'vehicle_cutoff_hz': (DEFAULT_CUTOFF_HZ, 'low-pass cutoff of the vehicle accelerations '
                           '(first order, Hz; 0 = no filter)', (0.0, 1000.0), False),
+    'max_vehicle_speed': (DEFAULT_VEHICLE_LIMITS.max_speed, 'an odometry message whose linear '
+                          'twist is faster than this (m/s) is refused', (1e-3, 100.0), False),
+    'max_vehicle_angular_speed': (DEFAULT_VEHICLE_LIMITS.max_angular_speed, 'an IMU or odometry '
+                                  'message turning faster than this (rad/s) is refused',
+                                  (1e-3, 100.0), False),
+    'max_vehicle_acceleration': (DEFAULT_VEHICLE_LIMITS.max_acceleration, 'an IMU message whose '
+                                 'linear acceleration is beyond this (m/s^2) is refused; an '
+                                 'odometry difference beyond it keeps the old estimate',
+                                 (1e-3, 1e4), False),
+    'max_vehicle_angular_acceleration': (DEFAULT_VEHICLE_LIMITS.max_angular_acceleration,
+                                         'an angular-velocity difference beyond this (rad/s^2) '
+                                         'keeps the old estimate', (1e-3, 1e4), False),
 }
 VEHICLE_KINDS = ('imu', 'odometry')
 # parameters typed by their value (YAML integers, an empty list), validated here
@@ -139,8 +152,9 @@ class VehicleSettings:
     """The vehicle inputs: topics ('' = not used), their QoS reliability (RELIABILITIES),
     staleness limits (s, per input: (('imu', s), ('odometry', s))), mounts ((x, y, z, roll,
     pitch, yaw) of the base in each sensor frame, m and rad; None = from the description by
-    frame_id; `mount(kind)` is its inputs.vehicle.Mount) and the accelerations' low-pass cutoff
-    (Hz). Settings compare equal when the values are."""
+    frame_id; `mount(kind)` is its inputs.vehicle.Mount), the accelerations' low-pass cutoff
+    (Hz) and the plausibility limits (inputs.vehicle.VehicleLimits). Settings compare equal when
+    the values are."""
     imu_topic: str = ''
     odometry_topic: str = ''
     imu_reliability: str = 'best_effort'
@@ -149,6 +163,7 @@ class VehicleSettings:
     imu_mount: object = None
     odometry_mount: object = None
     cutoff_hz: float = DEFAULT_CUTOFF_HZ
+    limits: VehicleLimits = DEFAULT_VEHICLE_LIMITS
 
     def topic(self, kind):
         return getattr(self, f'{kind}_topic')
@@ -270,7 +285,10 @@ def _vehicle(values):
         timeout_s=tuple((k, _number(f'{k}_timeout_s', values[f'{k}_timeout_s'])) for k in kinds),
         imu_mount=_mount('imu_mount', values['imu_mount']),
         odometry_mount=_mount('odometry_mount', values['odometry_mount']),
-        cutoff_hz=_number('vehicle_cutoff_hz', values['vehicle_cutoff_hz']))
+        cutoff_hz=_number('vehicle_cutoff_hz', values['vehicle_cutoff_hz']),
+        limits=VehicleLimits(*(_number(f'max_vehicle_{name}', values[f'max_vehicle_{name}'])
+                               for name in ('speed', 'angular_speed', 'acceleration',
+                                            'angular_acceleration'))))
 
 
 def _limits(values):

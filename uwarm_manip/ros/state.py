@@ -25,6 +25,7 @@ from ..inputs.joint_states import (DEFAULT_LIMITS, REJECT_REASONS,
                                    joint_state_to_sample, shorten, time_to_seconds)
 from ..inputs.vehicle import (Mounts, OdometrySample, VehicleMotion, VehicleTimeline,
                               imu_sample, odometry_sample)
+from ..model._core import INPUT_BOUNDS
 from .messages import MonitorStatus
 from .parameters import VEHICLE_KINDS, VehicleSettings
 
@@ -156,20 +157,23 @@ class MonitorState:
         self.vehicle_state = None           # the VehicleState of the last evaluated sample
         self._order = 0
         self._timeline_rejected = 0
+        self._timeline_restarts = 0
         if self.arm is None or not settings.used:
             self._timeline = None
             return
         motion = VehicleMotion(self.arm.gravity, cutoff_hz=settings.cutoff_hz,
-                               timeout_s=dict(settings.timeout_s), expect=settings.used)
+                               timeout_s=dict(settings.timeout_s), expect=settings.used,
+                               limits=settings.limits, bounds=INPUT_BOUNDS)
         self._timeline = VehicleTimeline(motion, Mounts(self.arm, settings.mount('imu'),
                                                         settings.mount('odometry')))
 
-    def take_vehicle(self, kind, msg):
-        """One sensor_msgs/Imu (`kind` 'imu') or nav_msgs/Odometry ('odometry') message."""
+    def take_vehicle(self, kind, msg, now_s=None):
+        """One sensor_msgs/Imu (`kind` 'imu') or nav_msgs/Odometry ('odometry') message,
+        received at `now_s` (s, the node's ROS clock, the stamps' time base; None: unknown)."""
         if self._timeline is None:
             return
         try:
-            sample = READERS[kind](msg)
+            sample = READERS[kind](msg, self.vehicle_settings.limits, now_s)
         except ValueError as exc:
             self._refuse_vehicle(kind, str(exc))
             return
@@ -203,6 +207,11 @@ class MonitorState:
             self.last_vehicle_rejection = shorten(self._timeline.problem)
             self._warn(f'rejected vehicle message(s) ({rejected} so far): '
                        f'{self._timeline.problem}')
+        motion = self._timeline.motion
+        if motion.restarts > self._timeline_restarts:
+            self._timeline_restarts = motion.restarts
+            self._warn(f'vehicle estimate restarted ({motion.restarts} so far): '
+                       f'{motion.last_restart}')
         return {'gravity': state.gravity, 'base_twist': state.base_twist,
                 'base_accel': state.base_accel}
 
@@ -222,7 +231,8 @@ class MonitorState:
         return dict(vehicle_inputs=used, vehicle_missing=tuple(missing),
                     vehicle_stale=tuple(stale),
                     vehicle_still=bool(used) and (state is None or state.still),
-                    rejected_vehicle=rejected, last_vehicle_rejection=self.last_vehicle_rejection)
+                    rejected_vehicle=rejected, last_vehicle_rejection=self.last_vehicle_rejection,
+                    **_restart_status(self._timeline))
 
     def tick_failed(self, exc):
         """Count a tick that raised `exc`; its text (cut to ERROR_CHARS characters) is kept."""
@@ -268,3 +278,11 @@ class MonitorState:
 
 def _kind_of(sample):
     return 'odometry' if isinstance(sample, OdometrySample) else 'imu'
+
+
+def _restart_status(timeline):
+    """MonitorStatus fields of the vehicle estimate's restarts (inputs.vehicle.VehicleMotion)."""
+    if timeline is None:
+        return {}
+    return dict(vehicle_restarts=timeline.motion.restarts,
+                last_vehicle_restart=shorten(timeline.motion.last_restart))

@@ -7,7 +7,10 @@ node must survive — valid messages (any joint order, extra joints with any val
 and messages with exactly one defect each: no names, 1001-3000 names, a duplicate, arrays of
 another length, a missing joint, NaN/inf, a position or velocity beyond the plausibility limits,
 positions that difference into an implausible speed — and 5 % water currents (valid, NaN/inf,
-beyond max_water_current, a foreign frame). It listens to every Float64 topic and /diagnostics.
+beyond max_water_current, a foreign frame) and 10 % vehicle messages on /imu and /odometry
+(valid, a quaternion of 1e200 components, NaN/inf, a zero quaternion, beyond the max_vehicle_*
+limits up to 1.7e308, stamped in 2038, stamped 10 s back: time going back, which restarts the
+estimate: more than the 2 s vehicle timeouts). It listens to every Float64 topic and /diagnostics.
 With --window N (default 150, below the node's queue of 200) the
 sender keeps at most N JointStates ahead of what the node's diagnostics say it took, so none is
 lost in DDS and the counts must agree exactly; --window 0 sends open loop at --rate (a flood:
@@ -29,6 +32,10 @@ from bench_node import ROOT, SCRIPT, end_run, spin_probe
 
 KINDS = ('valid', 'valid', 'valid', 'no_names', 'too_many_names', 'duplicate_names',
          'length_mismatch', 'missing_joint', 'non_finite', 'implausible', 'jump')
+
+
+VEHICLE_KINDS = ('valid', 'valid', 'valid', 'huge_quaternion', 'non_finite', 'zero_quaternion',
+                 'beyond', 'future', 'back')
 
 
 class Hostile:
@@ -56,8 +63,11 @@ class Hostile:
 
     def next(self):
         rng, n = self.rng, len(self.names)
-        if rng.random() < 0.05:
+        draw = rng.random()
+        if draw < 0.05:
             return self._current()
+        if draw < 0.15:
+            return self._vehicle()
         kind = rng.choice(KINDS)
         order = list(range(n))
         rng.shuffle(order)
@@ -109,6 +119,45 @@ class Hostile:
         self.reference = (jumped, self.stamp_ns)
         return 'joint_state', msg, 'implausible'
 
+    def _vehicle(self):
+        """('imu' | 'odometry', msg, kind): kind 'valid', 'back' (used: a restart) or the
+        defect the node refuses it for."""
+        from nav_msgs.msg import Odometry
+        from sensor_msgs.msg import Imu
+        rng = self.rng
+        kind = rng.choice(VEHICLE_KINDS)
+        imu = rng.random() < 0.5
+        msg = Imu() if imu else Odometry()
+        stamp_ns = self.stamp_ns
+        if kind == 'future':
+            stamp_ns = 2_147_483_000 * 10**9
+        elif kind == 'back':
+            stamp_ns -= 10 * 10**9
+        msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(stamp_ns, 10**9)
+        quaternion = [0.0, 0.0, 0.0, 1.0]
+        rates = [rng.uniform(-0.5, 0.5) for _ in range(3)]
+        linear = ([rng.uniform(-1, 1) for _ in range(2)] + [9.81 + rng.uniform(-1, 1)] if imu
+                  else [rng.uniform(-1, 1) for _ in range(3)])
+        if kind == 'huge_quaternion':
+            quaternion = [1e200, 0.0, 0.0, 1e200]
+        elif kind == 'zero_quaternion':
+            quaternion = [0.0] * 4
+        elif kind == 'non_finite':
+            (rates if rng.random() < 0.5 else linear)[rng.randrange(3)] = rng.choice(
+                [math.nan, math.inf, -math.inf])
+        elif kind == 'beyond':
+            (rates if rng.random() < 0.5 else linear)[rng.randrange(3)] = rng.choice(
+                [-1, 1]) * 10 ** rng.uniform(2.7, 308.2)
+        if imu:
+            o, w, a = msg.orientation, msg.angular_velocity, msg.linear_acceleration
+        else:
+            o, w, a = (msg.pose.pose.orientation, msg.twist.twist.angular,
+                       msg.twist.twist.linear)
+        o.x, o.y, o.z, o.w = quaternion
+        w.x, w.y, w.z = rates
+        a.x, a.y, a.z = linear
+        return ('imu' if imu else 'odometry'), msg, kind
+
     def _current(self):
         rng = self.rng
         msg = self.Vector3Stamped()
@@ -148,7 +197,8 @@ def main(argv=None):
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import Vector3Stamped
     from rclpy.qos import QoSProfile
-    from sensor_msgs.msg import JointState
+    from nav_msgs.msg import Odometry
+    from sensor_msgs.msg import Imu, JointState
     from std_msgs.msg import Float64
 
     from uwarm_manip.description.arm_file import load_arm
@@ -162,7 +212,11 @@ def main(argv=None):
     os.environ.update(env)
     node = subprocess.Popen([SCRIPT, '--ros-args', '--params-file', 'config/monitor.yaml',
                              '-p', 'rate_hz:=1000.0', '-p', 'stale_timeout_s:=3600.0',
-                             '-p', 'diagnostics_rate_hz:=50.0'],       # the window's feedback
+                             '-p', 'diagnostics_rate_hz:=50.0',        # the window's feedback
+                             '-p', 'imu_topic:=/imu', '-p', 'odometry_topic:=/odometry',
+                             '-p', 'imu_qos_reliability:=reliable',
+                             '-p', 'odometry_qos_reliability:=reliable',
+                             '-p', 'imu_timeout_s:=2.0', '-p', 'odometry_timeout_s:=2.0'],
                             cwd=ROOT, env=env, stderr=subprocess.PIPE, text=True)
     context = rclpy.Context()
     rclpy.init(context=context)
@@ -184,14 +238,18 @@ def main(argv=None):
                               lambda m: out.__setitem__('diagnostics', m), 100)
     joint_states = probe.create_publisher(JointState, '/joint_states', QoSProfile(depth=1000))
     currents = probe.create_publisher(Vector3Stamped, '/water_current', QoSProfile(depth=1000))
+    vehicle = {'imu': probe.create_publisher(Imu, '/imu', QoSProfile(depth=1000)),
+               'odometry': probe.create_publisher(Odometry, '/odometry', QoSProfile(depth=1000))}
     executor, spinner = spin_probe(probe, context)
     hostile = Hostile(arm.joint_names, arm.base_frame, DEFAULT_LIMITS, args.seed)
     expected = {reason: 0 for reason in REJECT_REASONS}
-    sent = {'joint_state': 0, 'current': 0}
+    sent = {'joint_state': 0, 'current': 0, 'imu': 0, 'odometry': 0}
     accepted, rejected_current = 0, 0
+    refused_vehicle, back = {'imu': 0, 'odometry': 0}, 0
     try:
         deadline = time.monotonic() + 30.0
         while joint_states.get_subscription_count() == 0 or currents.get_subscription_count() == 0 \
+                or not all(p.get_subscription_count() for p in vehicle.values()) \
                 or not all(probe.count_publishers(t) for t in floats):
             if time.monotonic() > deadline or node.poll() is not None:
                 raise RuntimeError('the monitor node did not come up')
@@ -212,9 +270,13 @@ def main(argv=None):
                     accepted += 1
                 else:
                     expected[outcome] += 1
-            else:
+            elif channel == 'current':
                 currents.publish(msg)
                 rejected_current += not outcome
+            else:
+                vehicle[channel].publish(msg)
+                refused_vehicle[channel] += outcome not in ('valid', 'back', 'huge_quaternion')
+                back += outcome == 'back'
             next_time += period
             delay = next_time - time.monotonic()
             if delay > 0:
@@ -243,13 +305,20 @@ def main(argv=None):
           f'({args.count / sending:.0f}/s, {sending:.1f} s), window {args.window or "none"}, '
           f'seed {args.seed}, {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f}')
     print(f'sent: {sent["joint_state"]} JointStates ({accepted} valid incl. the final one), '
-          f'{sent["current"]} water currents ({rejected_current} hostile)')
+          f'{sent["current"]} water currents ({rejected_current} hostile), {sent["imu"]} Imu, '
+          f'{sent["odometry"]} Odometry ({refused_vehicle["imu"]} + '
+          f'{refused_vehicle["odometry"]} to refuse, {back} stamped 10 s back)')
     print(f'{"reason":18s} {"expected":>9s} {"node":>9s}')
     for reason in REJECT_REASONS:
         print(f'{reason:18s} {expected[reason]:9d} {values.get("rejected/" + reason, "-"):>9s}')
     print(f'{"received":18s} {accepted:9d} {values.get("received", "-"):>9s}')
     print(f'{"rejected currents":18s} {rejected_current:9d} '
           f'{values.get("rejected_water_current", "-"):>9s}')
+    for kind in ('imu', 'odometry'):
+        print(f'{"rejected " + kind:18s} {refused_vehicle[kind]:9d} '
+              f'{values.get("rejected_" + kind, "-"):>9s}')
+    print(f'{"vehicle restarts":18s} {"<=" + str(back):>9s} '
+          f'{values.get("vehicle_restarts", "-"):>9s}  (time going back; two in one tick are one)')
     taken = sum(int(values.get(k, 0)) for k in values
                 if k.startswith('rejected/')) + int(values.get('received', 0))
     print(f'JointStates that never reached the node (its queue of 200 overflowed): '

@@ -63,6 +63,13 @@ def joint_state_message(stamp_ns, names, q, qd):
                                                 effort=np.zeros(0)))
 
 
+def _seconds(t):
+    """Stamp t (s after T0) as the readers see it: whole ns, then sec + nanosec * 1e-9 (near
+    T0 a float second resolves 2.4e-7 s, 5e-5 of a 200 Hz period: it shows in a difference)."""
+    sec, nanosec = divmod(int(round(t * 1e9)) + T0 * 10**9, 10**9)
+    return sec + nanosec * 1e-9
+
+
 class Scene:
     """A vehicle rolling, pitching, yawing and heaving (test_vehicle_inputs.Vehicle) carrying
     the ROV arm: the IMU at the vehicle's origin (the arm base at IMU_MOUNT in it) at 200 Hz,
@@ -92,6 +99,25 @@ class Scene:
                 np.concatenate([rotation.T @ (a + np.cross(alpha, r)
                                               + np.cross(w, np.cross(w, r))),
                                 rotation.T @ alpha]))
+
+    def imu_estimate(self, t):
+        """What the unfiltered estimate must give at IMU stamp t, worked out here from the
+        exact motion and the rigid-body formula (not inputs.vehicle's Mount): alpha is the last
+        difference of the IMU's body rates (sensor frame), the base acceleration
+        R^T (a + alpha x r + w x (w x r)) with a = the IMU's exact acceleration (its specific
+        force plus gravity, both in the IMU frame) and r the base origin in the IMU frame."""
+        earlier = self.imu_stamps[self.imu_stamps < t - 1e-12]
+        _, attitude = self.vehicle.pose(t)
+        _, a_world, w, _ = self.vehicle.derivatives(t)
+        alpha = np.zeros(3)                      # the first sample: no difference yet
+        if len(earlier):
+            previous = earlier.max()
+            dt = _seconds(t) - _seconds(previous)
+            alpha = (w - self.vehicle.derivatives(previous)[2]) / dt
+        rotation, r = IMU_MOUNT.rotation, IMU_MOUNT.translation
+        centripetal = w * np.dot(w, r) - r * np.dot(w, w)       # w x (w x r), expanded
+        linear = rotation.T @ (attitude.T @ a_world + np.cross(alpha, r) + centripetal)
+        return np.concatenate([linear, rotation.T @ alpha])
 
     def messages(self):
         out = []
@@ -132,6 +158,7 @@ def test_replay_gives_the_base_motion_at_each_stamp_from_earlier_samples(tmp_pat
                              for a in 'xyz'])
     accel = np.column_stack([columns[f'base_accel/{p}/{a}'] for p in ('linear', 'angular')
                              for a in 'xyz'])
+    want = {'gravity': [], 'base_twist': [], 'base_accel': []}
     for k, t in enumerate(scene.joint_stamps):
         t_imu = scene.imu_stamps[scene.imu_stamps <= t + 1e-12].max()
         t_odometry = scene.odometry_stamps[scene.odometry_stamps <= t + 1e-12].max()
@@ -140,10 +167,16 @@ def test_replay_gives_the_base_motion_at_each_stamp_from_earlier_samples(tmp_pat
         np.testing.assert_allclose(gravity[k], g_imu, atol=1e-9)
         np.testing.assert_allclose(twist[k, 3:], twist_imu[3:], atol=1e-9)
         np.testing.assert_allclose(twist[k, :3], twist_odometry[:3], atol=1e-9)
-        if t_imu > 1.02:          # after the first two IMU samples (alpha needs two)
-            np.testing.assert_allclose(accel[k], accel_imu, atol=0.05)
-    evaluation = evaluate(scene.arm, scene.q, scene.qd, gravity=gravity, base_twist=twist,
-                          base_accel=accel)
+        estimate = scene.imu_estimate(t_imu)
+        np.testing.assert_allclose(accel[k], estimate, rtol=0, atol=1e-9)
+        if t_imu > 1.004:   # from the second IMU sample on, off the exact motion by alpha's lag
+            assert np.abs(accel[k] - accel_imu).max() < 0.05
+        want['gravity'].append(g_imu)
+        want['base_twist'].append(np.concatenate([twist_odometry[:3], twist_imu[3:]]))
+        want['base_accel'].append(estimate)
+    # the measures: the model at the inputs worked out here, not at the CSV's own columns
+    evaluation = evaluate(scene.arm, scene.q, scene.qd,
+                          **{name: np.array(rows) for name, rows in want.items()})
     expected = scalar_columns(evaluation)
     for key in KEYS:
         np.testing.assert_allclose(csv_column(header_row, rows, key), expected[key],

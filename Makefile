@@ -23,7 +23,8 @@ demo: $(STAMP)
 	$(VENV)/bin/uwarm-manip demo --out out
 
 test: $(STAMP) browser
-	$(PY) -m pytest -q test
+	# UWARM_NO_SKIPS=1: every test dependency is installed here, so a skip is a failure (conftest.py)
+	UWARM_NO_SKIPS=1 $(PY) -m pytest -q test
 
 # Debian's Chromium for the headless-browser check of `review`'s report.html (test_review.py).
 CHROMIUM := /usr/bin/chromium

@@ -148,6 +148,7 @@ def test_a_bag_of_absurd_velocities_is_one_line(capsys, tmp_path):
     assert files_in(tmp_path) == {'fast.mcap'}
 
 
+@pytest.mark.may_skip      # chattr +i needs a file system with the immutable flag
 def test_a_read_only_output_folder_is_one_line(capsys, bag, tmp_path):
     """PermissionError was a traceback. The folder is made immutable (chattr +i: root too gets
     EPERM) when run as root, else read-only (chmod 555)."""

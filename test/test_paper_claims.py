@@ -272,10 +272,70 @@ def test_paper_command_writes_every_figure_and_the_numbers(tmp_path, capsys):
             scale = max(np.max(np.abs(want)), 1.0)
             np.testing.assert_allclose(got, want, rtol=2e-6, atol=1e-9 * scale,
                                        err_msg=f'{name} column {fresh[0][column]}')
+    # A drift alarm, not a check of the physics (the code regenerates these files): a changed
+    # pixel says "run make paper and look"; test_committed_figure_numbers_hold_the_claims
+    # checks what the figures show.
     for name in names:
         if name.endswith('.png'):
             assert (out / name).read_bytes() == \
                 open(os.path.join(committed, name), 'rb').read(), f'{name}: run make paper'
+
+
+def _committed_sweep():
+    """docs/figures/paper_sweep.csv (what the figures plot; the thin-rod arm) as {(figure,
+    speed rad/s): {column: (N,) values along CLAIM_TIP_X}}."""
+    with open(os.path.join(ROOT, 'docs', 'figures', 'paper_sweep.csv'), newline='') as stream:
+        rows = list(csv.DictReader(stream))
+    out = {}
+    for key in {(int(r['figure']), float(r['speed_rad_s'])) for r in rows}:
+        chosen = {float(r['x_m']): r for r in rows
+                  if (int(r['figure']), float(r['speed_rad_s'])) == key}
+        picked = [chosen[float(x)] for x in CLAIM_TIP_X]
+        out[key] = {column: np.array([float(r[column]) for r in picked])
+                    for column in picked[0] if column != 'ellipsoid'}
+    return out
+
+
+def test_committed_figure_numbers_hold_the_claims():
+    """The numbers of docs/figures (6 significant digits) against the closed forms of eq. (31)
+    and (33) and against docs/model.md section 5's claims, as a reader of the figures sees
+    them: independent of the code that drew them."""
+    sweep = _committed_sweep()
+    digits = 2e-5                                         # %g: 6 significant digits
+    fig = {f: sweep[(f, 0.0 if f <= 5 else PAPER_SPEED)] for f in range(3, 12)}
+    for k, x in enumerate(CLAIM_TIP_X):
+        q = tip_sweep_joints(x)
+        _, jac, _ = oracles.planar_2link_kinematics(q, np.zeros(2))
+        for medium, factor, displaced in (('air', 1.0, 0.0), ('water', ADDED_FACTOR, DISPLACED)):
+            mass = oracles.planar_2link_mass(q, MASS, LENGTH, 0.0, factor)
+            gravity = oracles.planar_2link_gravity(q, MASS, displaced, LENGTH)
+            free = oracles.ellipsoid_matrices(jac, mass, TAU_MAX, np.zeros(2), np.zeros(2))
+            held = oracles.ellipsoid_matrices(jac, mass, TAU_MAX, gravity, np.zeros(2))
+            assert fig[3][f'{medium}_measure'][k] == pytest.approx(
+                oracles.gram_measure(free['a0']), rel=digits)
+            assert fig[4][f'{medium}_measure'][k] == pytest.approx(
+                oracles.gram_measure(held['a_s']), rel=digits)
+            assert fig[5][f'{medium}_center_y'][k] == pytest.approx(
+                held['shifted_center'][1], rel=digits)
+    air, water = ({f: fig[f][f'{m}_measure'] for f in fig} for m in ('air', 'water'))
+    bare = {f: fig[f]['water_no_drag_measure'] for f in fig}
+    assert np.all(water[3] < air[3])                                      # Fig. 3
+    assert np.all(air[4] < air[3]) and np.all(water[4] < water[3])        # Fig. 4
+    assert np.all(np.abs(air[4] - water[4]) < air[3] - water[3])
+    assert np.all(np.diff(water[4][CLAIM_TIP_X >= 0.8 - 1e-12]) < 0.0)
+    np.testing.assert_allclose(water[5], water[3], rtol=digits)          # Fig. 5
+    assert np.all(fig[5]['water_center_y'] < 0.0) and np.all(fig[5]['air_center_y'] < 0.0)
+    np.testing.assert_allclose(air[6], air[8], rtol=digits)              # Figs. 6 and 8
+    assert np.all(np.abs(water[6] - water[8]) > 1e-4 * water[6])
+    assert np.all((water[6] < bare[6])[CLAIM_TIP_X >= 0.4 - 1e-12])
+    assert np.all((water[8] > bare[8])[CLAIM_TIP_X >= 0.6 - 1e-12])
+    assert np.all(air[10] > air[6]) and np.all(air[10] > air[8])         # Fig. 10
+    for f in (7, 9, 11):                                                  # Figs. 7, 9, 11
+        shift = np.stack([fig[f]['drag_shift_x'], fig[f]['drag_shift_y']], 1)
+        velocity = np.stack([fig[f]['tip_vx_m_s'], fig[f]['tip_vy_m_s']], 1)
+        cosine = np.sum(shift * velocity, 1) / (np.linalg.norm(shift, axis=1)
+                                                * np.linalg.norm(velocity, axis=1))
+        assert np.all(cosine < -0.85), (f, cosine)
 
 
 def _read_csv(path):

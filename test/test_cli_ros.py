@@ -19,7 +19,7 @@ from uwarm_manip.apps.cli import build_parser, main, package_version
 from uwarm_manip.description.urdf import load_urdf_arm
 from uwarm_manip.files.paths import package_file
 from uwarm_manip.model.evaluation import evaluate
-from uwarm_manip.ros.arm_parameters import declared_parameters
+from uwarm_manip.ros.parameter_table import PARAMETERS
 from uwarm_manip.ros.topics import OutputConfig, output_topics
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -44,9 +44,10 @@ def test_node_help_lists_every_parameter_with_its_description():
     assert process.returncode == 0, process.stderr
     text = ' '.join(process.stdout.split())
     assert text.startswith('usage: manipulability_monitor')
-    for name, (_, description) in declared_parameters().items():
-        assert f' {name} (' in text, name
-        assert ' '.join(description.split()) in text, name
+    for param in PARAMETERS:
+        assert f' {param.name} ({param.type}; default ' in text, param.name
+        assert ' '.join(param.description.split()) in text, param.name
+        assert param.constraints() in text, param.name
 
 
 @needs_script

@@ -20,9 +20,8 @@ import rclpy
 import yaml
 
 from uwarm_manip.ros.errors import ParameterError
-from uwarm_manip.ros.arm_parameters import URDF_PARAMETERS
 from uwarm_manip.ros.node import ManipulabilityMonitor
-from uwarm_manip.ros.parameters import PARAMETERS
+from uwarm_manip.ros.parameter_table import BY_NAME
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PY_LAUNCH = os.path.join(ROOT, 'launch', 'monitor.launch.py')
@@ -317,7 +316,7 @@ def test_both_files_pass_only_parameters_the_node_declares(py_tree, xml_root):
           for key in node.keys if key is not None}
     xml = {param.get('name') for param in xml_root.iter('param') if 'name' in param.attrib}
     assert py == xml == LAUNCH_PARAMETERS | {'arm_file'}
-    node_parameters = set(PARAMETERS) | set(URDF_PARAMETERS) | {'use_sim_time'}  # rclpy's own
+    node_parameters = set(BY_NAME) | {'use_sim_time'}  # rclpy's own
     assert py <= node_parameters
 
 

@@ -33,7 +33,7 @@ from uwarm_manip.inputs.joint_states import (DEFAULT_LIMITS, ERROR_CHARS, MAX_NA
 from uwarm_manip.model._core import INPUT_BOUNDS
 from uwarm_manip.model.evaluation import evaluate
 from uwarm_manip.model.outputs import scalar_columns, scalar_values
-from uwarm_manip.ros.parameters import PARAMETERS
+from uwarm_manip.ros.parameter_table import BY_NAME
 from uwarm_manip.ros.topics import DIAGNOSTICS_TOPIC, scalar_topic
 
 ROV = load_arm(ROV_ARM)
@@ -159,7 +159,7 @@ def test_implausible_differences_are_refused_and_differencing_restarts():
 def test_limits_lie_within_the_cores_bounds_and_evaluate_to_finite_numbers():
     for name, core in (('max_joint_position', 'q'), ('max_joint_speed', 'qd'),
                        ('max_water_current', 'current')):
-        default, _, (low, high), _ = PARAMETERS[name]
+        default, (low, high) = BY_NAME[name].default, BY_NAME[name].range
         assert low <= default <= high == INPUT_BOUNDS[core], name
     rng = np.random.default_rng(16)
     for arm in (ROV, load_arm(PAPER_ARM)):

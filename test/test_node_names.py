@@ -278,7 +278,7 @@ def test_arm_from_the_robot_description_topic_waits_then_rebuilds_on_change(tmp_
     ([Parameter('robot_description_source', value='topic')],
      'parameter hydrodynamics_file: required with robot_description'),
     ([Parameter('robot_description_source', value='file')],
-     "parameter robot_description_source: must be one of parameter, topic, got 'file'"),
+     "robot_description_source: must be one of parameter, topic, got 'file'"),
     ([Parameter('robot_description_source', value='topic'),
       Parameter('hydrodynamics_file', value=HYDRO), Parameter('robot_description', value='<x/>')],
      'parameter robot_description: must be empty with robot_description_source topic'),

@@ -257,7 +257,7 @@ def test_vehicle_parameters_at_runtime(ros):
     assert node.settings.vehicle.used == ('imu', 'odometry')
     refused = node.set_parameters([Parameter('imu_topic', value='/other')])[0]
     assert not refused.successful and 'read-only' in refused.reason
-    for name, value, words in (('imu_mount', [1.0, 2.0], 'imu_mount: must be [] or 6'),
+    for name, value, words in (('imu_mount', [1.0, 2.0], 'imu_mount: must be an array of numbers'),
                                ('odometry_mount', [0.0] * 5 + [math.nan], 'odometry_mount'),
                                ('imu_timeout_s', 0.0, 'imu_timeout_s'),
                                ('vehicle_cutoff_hz', -1.0, 'vehicle_cutoff_hz')):

@@ -7,32 +7,15 @@ arm of each description it receives (`ArmRoute.from_description`). All read-only
 (docs/node.md, docs/urdf.md)."""
 from dataclasses import dataclass, replace
 
-from rcl_interfaces.msg import ParameterDescriptor
-
 from ..description.arm_file import load_arm
 from ..description.hydro_file import load_hydrodynamics
 from ..description.plausibility import check_dh_arm
 from ..description.urdf import parse_urdf, urdf_description_arm
 from ..files.paths import resolve_user_path
 from .errors import ParameterError
-from .parameters import PARAMETERS, descriptor
+from .parameter_table import ARM_PARAMETERS, BY_NAME, DEFAULT_ARM_FILE
 
-# The URDF route (docs/urdf.md), read-only string parameters; '' = not given.
-URDF_PARAMETERS = {
-    'robot_description': 'URDF XML of the arm (the string robot_state_publisher is given); '
-                         'with hydrodynamics_file, instead of arm_file',
-    'hydrodynamics_file': 'hydrodynamics file (YAML) of the robot_description arm; a relative '
-                          'path is looked up like arm_file',
-    'base_link': "first link of the robot_description chain; empty = the hydrodynamics file's "
-                 'chain.base_link, else the URDF root',
-    'tip_link': "end-effector link of the robot_description chain; empty = the hydrodynamics "
-                "file's chain.tip_link, else the only leaf link",
-}
-
-
-JOINT_STATE_NAMES = ('joint_state_names', 'JointState names of the arm\'s joints as '
-                     '"<JointState name>=<joint name>" strings, e.g. ["axis_e=r5m_joint5"] (a '
-                     'driver\'s names); added to a hydrodynamics file\'s joint_names')
+URDF_PARAMETERS = ('robot_description', 'hydrodynamics_file', 'base_link', 'tip_link')
 
 
 def joint_name_map(values):
@@ -65,12 +48,6 @@ def renamed_arm(arm, mapping):
     return replace(arm, state_names=names)
 
 
-DESCRIPTION_SOURCES = ('parameter', 'topic')
-DESCRIPTION_SOURCE = ('robot_description_source', 'where the URDF of the robot_description '
-                      'route comes from: parameter (robot_description, or arm_file when that is '
-                      'empty) or topic (the robot_description topic, std_msgs/String, transient '
-                      'local as robot_state_publisher publishes it; the node waits for it and '
-                      'rebuilds the arm when it changes; needs hydrodynamics_file)')
 DESCRIPTION_TOPIC = 'robot_description'
 
 
@@ -97,42 +74,30 @@ class ArmRoute:
                                     warn=self.warn, joint_names=dict(self.joint_names))
 
 
-STRICT_DESCRIPTION = ('strict_description', 'make the robot_description reader\'s warnings '
-                      '(elements and attributes that urdfdom ignores, identical duplicates) '
-                      'errors that stop the node at start-up')
+def declare_arm_parameters(node):
+    """Declare the arm's parameters (parameter_table, part 'arm') on `node`; their checked
+    values {name: value} (ParameterError for a bad one)."""
+    for name in ARM_PARAMETERS:
+        param = BY_NAME[name]
+        node.declare_parameter(name, param.default_value(), param.descriptor())
+    return {name: BY_NAME[name].check(node.get_parameter(name).value)
+            for name in ARM_PARAMETERS}
 
 
 def load_arm_from_params(node):
     """The ArmRoute of the node's parameters: `arm_file`, or `robot_description` (parameter or
     topic, `robot_description_source`) + `hydrodynamics_file` [+ `base_link`, `tip_link`,
-    `strict_description`] (joint names are then the URDF's). Warnings are logged; raises
-    ParameterError or DescriptionError."""
-    node.declare_parameter('arm_file', PARAMETERS['arm_file'][0], descriptor('arm_file'))
-    for name, description in URDF_PARAMETERS.items():
-        node.declare_parameter(name, '', ParameterDescriptor(
-            name=name, description=description, read_only=True))
-    name, description = JOINT_STATE_NAMES
-    node.declare_parameter(name, [], ParameterDescriptor(
-        name=name, description=description, read_only=True, dynamic_typing=True))
-    mapping = joint_name_map(node.get_parameter(name).value)
-    name, description = STRICT_DESCRIPTION
-    node.declare_parameter(name, False, ParameterDescriptor(
-        name=name, description=description, read_only=True))
-    strict = node.get_parameter(name).value
-    if not isinstance(strict, bool):
-        raise ParameterError(f'parameter {name}: must be true or false, got {strict!r}')
-    name, description = DESCRIPTION_SOURCE
-    node.declare_parameter(name, DESCRIPTION_SOURCES[0], ParameterDescriptor(
-        name=name, description=description, read_only=True))
-    source = node.get_parameter(name).value
-    if source not in DESCRIPTION_SOURCES:
-        raise ParameterError(f'parameter {name}: must be one of {", ".join(DESCRIPTION_SOURCES)}, '
-                             f'got {source!r}')
+    `strict_description`] (joint names are then the URDF's). Declares them (read-only).
+    Warnings are logged; raises ParameterError or DescriptionError."""
+    values = declare_arm_parameters(node)
+    mapping = joint_name_map(values['joint_state_names'])
+    strict = values['strict_description']
+    source = values['robot_description_source']
     warn = node.get_logger().warning
-    path = node.get_parameter('arm_file').value
-    urdf, hydro, base, tip = (node.get_parameter(name).value for name in URDF_PARAMETERS)
+    path = values['arm_file']
+    urdf, hydro, base, tip = (values[name] for name in URDF_PARAMETERS)
     if urdf or source == 'topic':
-        if path != PARAMETERS['arm_file'][0]:
+        if path != DEFAULT_ARM_FILE:
             raise ParameterError('parameters arm_file and robot_description: give one, not both')
         if urdf and source == 'topic':
             raise ParameterError('parameter robot_description: must be empty with '
@@ -153,21 +118,9 @@ def load_arm_from_params(node):
                         ('strict_description', strict)):
         if value:
             raise ParameterError(f'parameter {name}: only used with robot_description')
-    if not isinstance(path, str) or not path:
-        raise ParameterError(f'parameter arm_file: must be a file path, got {path!r}')
+    if not path:
+        raise ParameterError('parameter arm_file: must be a file path, got an empty string')
     arm = load_arm(resolve_user_path(path))
     check_dh_arm(arm, warn)
     arm = renamed_arm(arm, mapping) if mapping else arm
     return ArmRoute(arm, False, tuple(arm.current))
-
-
-def declared_parameters():
-    """{name: (default, description)} of every parameter the node declares (None: a default
-    taken from the arm description), in the order of `--help`."""
-    out = {'arm_file': PARAMETERS['arm_file'][:2]}
-    out.update((name, ('', text)) for name, text in URDF_PARAMETERS.items())
-    for (name, text), default in ((DESCRIPTION_SOURCE, DESCRIPTION_SOURCES[0]),
-                                  (JOINT_STATE_NAMES, []), (STRICT_DESCRIPTION, False)):
-        out[name] = (default, text)
-    out.update((name, spec[:2]) for name, spec in PARAMETERS.items() if name != 'arm_file')
-    return out

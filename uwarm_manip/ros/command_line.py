@@ -19,7 +19,7 @@ markers out, under the node's name (docs/node.md). Every setting is a ROS parame
   {prog} --ros-args -r __ns:=/rov -p arm_file:=config/arms/paper_2link.yaml
   uwarm-manip monitor --urdf arm.urdf.xacro --hydro arm_hydro.yaml --ros-args ...
 
-parameters (name, default: description):"""
+parameters (name (type; default; unit; range; read-only): description):"""
 
 _PARAMS_FILE = re.compile(r"Couldn't parse params file: '--params-file (?P<path>.*?)'\. "
                           r"Error: (?P<why>.*?)(?:, at /|$)", re.S)
@@ -28,11 +28,11 @@ _OVERRIDE = re.compile(r"Couldn't parse parameter override rule: '(?P<rule>.*?)'
 
 
 def usage(prog, parameters):
-    """The --help text: usage, examples and `parameters` ({name: (default, description)})."""
+    """The --help text: usage, examples and `parameters` ((name, text) pairs, as
+    parameter_table.help_lines gives them)."""
     lines = [USAGE.format(prog=prog)]
-    for name, (default, description) in parameters.items():
-        shown = 'the arm description\'s' if default is None else repr(default)
-        lines.append(textwrap.fill(f'{name} ({shown}): {description}', width=96,
+    for _, text in parameters:
+        lines.append(textwrap.fill(text, width=96,
                                    initial_indent='  ', subsequent_indent='      ',
                                    break_on_hyphens=False, break_long_words=False))
     return '\n'.join(lines)

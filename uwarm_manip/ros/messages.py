@@ -43,7 +43,8 @@ class MonitorStatus:
     'odometry'), of them vehicle_missing those never received and vehicle_stale those whose
     last sample is older than its timeout at the evaluated stamp, vehicle_still: none usable
     (a still base with the arm file's gravity); rejected_vehicle: input -> messages refused,
-    last_vehicle_rejection the last reason."""
+    last_vehicle_rejection the last reason. descriptions_refused: robot_description messages
+    not used (too large, not a usable URDF), last_description_error the last reason."""
     received: int = 0
     rejected: Mapping[str, int] = field(default_factory=dict)
     last_rejection: str = ''
@@ -63,6 +64,8 @@ class MonitorStatus:
     vehicle_still: bool = False
     rejected_vehicle: Mapping[str, int] = field(default_factory=dict)
     last_vehicle_rejection: str = ''
+    descriptions_refused: int = 0
+    last_description_error: str = ''
 
     @property
     def rejected_total(self):
@@ -117,6 +120,9 @@ def _status_values(status):
         values += [(f'rejected_{kind}', status.rejected_vehicle.get(kind, 0))
                    for kind in status.vehicle_inputs]
         values.append(('last_vehicle_rejection', status.last_vehicle_rejection))
+    if status.descriptions_refused:
+        values += [('descriptions_refused', status.descriptions_refused),
+                   ('last_description_error', status.last_description_error)]
     return values
 
 

@@ -25,6 +25,7 @@ from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.clock_type import ClockType
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.qos import (DurabilityPolicy, QoSProfile, ReliabilityPolicy,
                        qos_policy_name_from_kind)
 from nav_msgs.msg import Odometry
@@ -33,12 +34,15 @@ from std_msgs.msg import String
 
 from ..description.errors import DescriptionError
 from ..model.evaluation import evaluate
-from .arm_parameters import DESCRIPTION_TOPIC, declared_parameters, load_arm_from_params
+from .arm_parameters import DESCRIPTION_TOPIC, load_arm_from_params
 from .command_line import check_arguments, usage
 from .errors import ParameterError, RosArgumentError
 from .messages import (diagnostic_level, diagnostics_message, failure_messages,
                        marker_message, measure_messages, stale_messages, vehicle_level)
-from .parameters import PARAMETERS, default_value, descriptor, settings_from
+from .latest_worker import LatestWorker
+from .parameter_table import BY_NAME, help_lines, nearest
+from .parameters import SETTINGS_PARAMETERS, settings_from
+from .params_files import params_file_warnings, undeclared_overrides
 from .publishing import Publishing
 from .state import MonitorState
 from .tick_loop import ExtraInput, TickLoop
@@ -52,6 +56,9 @@ VEHICLE_TYPES = {'imu': Imu, 'odometry': Odometry}
 # robot_state_publisher's robot_description: reliable, transient local, keep last 1
 DESCRIPTION_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
+# A robot_description longer than this (characters) is refused before it is parsed: a real
+# arm's URDF is tens of kB (Alpha 5: ~20 kB); parsing happens off the executor all the same.
+MAX_DESCRIPTION_CHARS = 4_000_000
 
 
 class ManipulabilityMonitor(Node):
@@ -66,11 +73,18 @@ class ManipulabilityMonitor(Node):
         self._names = {'node_name': self.get_name(), 'namespace': self.get_namespace()}
         self._route = load_arm_from_params(self)
         arm = self._route.arm
-        for name in PARAMETERS:
-            if name != 'arm_file':
-                self.declare_parameter(name, default_value(name, self._route.current),
-                                       descriptor(name))
-        self.settings = settings_from(self._parameter_values(), arm, **self._names)
+        for name in SETTINGS_PARAMETERS:
+            param = BY_NAME[name]
+            self.declare_parameter(name, param.default_value(self._route.current),
+                                   param.descriptor())
+        for name in undeclared_overrides(self):
+            near = nearest(name)
+            self.get_logger().warning(
+                f'parameter {name!r} given (params file or -p) is not a parameter of this node '
+                f'and is ignored{f"; did you mean {near!r}?" if near else ""}')
+        # the parameters' values in force, as rclpy gives them (the executor changes them)
+        self._values = {name: self.get_parameter(name).value for name in SETTINGS_PARAMETERS}
+        self.settings = settings_from(self._values, arm, **self._names)
         self.state = MonitorState(arm, self._warn, clock=self._clock_now)
         self.publishing = Publishing(self)
         self.published_ticks = 0
@@ -81,6 +95,7 @@ class ManipulabilityMonitor(Node):
         self._lock = threading.Lock()
         self._loop = None
         self._description = None
+        self._descriptions = None
         self._apply(self.settings)
         reliability = (ReliabilityPolicy.BEST_EFFORT if self.settings.reliability == 'best_effort'
                        else ReliabilityPolicy.RELIABLE)
@@ -93,6 +108,9 @@ class ManipulabilityMonitor(Node):
         self.create_subscription(Vector3Stamped, 'water_current', self._take_current, 10,
                                  event_callbacks=self._event_callbacks('water_current'))
         if self._route.from_topic:
+            self._descriptions = LatestWorker(f'{self.get_name()}_description',
+                                              self._build_description,
+                                              self._description_failed)
             topic = self.resolve_topic_name(DESCRIPTION_TOPIC)
             self.state.waiting_for = f'robot_description on topic {topic}'
             self.create_subscription(String, DESCRIPTION_TOPIC, self._take_description,
@@ -138,7 +156,8 @@ class ManipulabilityMonitor(Node):
             self.state.take_joint_state(msg, received_ns)
 
     def _take_current(self, msg):
-        self.state.take_current(msg)
+        with self._lock:
+            self.state.take_current(msg)
 
     def _vehicle_inputs(self, vehicle):
         """The configured vehicle topics as inputs of the tick thread (taken in order of arrival
@@ -177,46 +196,111 @@ class ManipulabilityMonitor(Node):
         return SubscriptionEventCallbacks(incompatible_qos=self._incompatible_qos(topic))
 
     def _take_description(self, msg):
-        """A robot_description (URDF XML) from the topic: the arm is built again when it
-        differs from the last one; a bad one is logged and the node keeps what it had."""
-        if msg.data == self._description:
+        """A robot_description (URDF XML) from the topic (executor): handed to the description
+        thread, which builds the arm (`_build_description`); one beyond MAX_DESCRIPTION_CHARS is
+        refused at once. Parameter requests are answered meanwhile."""
+        if len(msg.data) > MAX_DESCRIPTION_CHARS:
+            self._refuse_description(f'{len(msg.data)} characters, more than the '
+                                     f'{MAX_DESCRIPTION_CHARS} a description may have')
             return
-        self._description = msg.data
+        self._descriptions.submit(msg.data)
+
+    def descriptions_idle(self):
+        """True when no robot_description waits or is being built (tests)."""
+        return self._descriptions is None or self._descriptions.idle()
+
+    def _build_description(self, xml):
+        """Build the arm of `xml` (the description thread) and make it current when it differs
+        from the last one; a bad one is refused (logged, counted in the diagnostics) and the
+        node keeps what it had."""
+        if xml == self._description:
+            return
+        self._description = xml
         try:
-            arm = self._route.from_description(msg.data)
-            settings = settings_from(self._parameter_values(), arm, **self._names)
+            arm = self._route.from_description(xml)
         except (DescriptionError, ParameterError) as exc:
-            self.get_logger().error(f'robot_description not used: {exc}')
+            self._refuse_description(str(exc))
+            return
+        with self._lock:
+            try:
+                settings = settings_from(self._values, arm, **self._names)
+            except ParameterError as exc:
+                settings = exc
+            if not isinstance(settings, ParameterError):
+                self.state.set_arm(arm)
+                self._apply(settings)
+        if isinstance(settings, ParameterError):
+            self._refuse_description(str(settings))
+            return
+        self._log_arm(arm)
+
+    def _description_failed(self, exc):
+        """A defect while building a description's arm: refused like a bad one, named."""
+        self._refuse_description(f'{type(exc).__name__}: {exc}')
+
+    def _refuse_description(self, problem):
+        problem = ' '.join(str(problem).split())
+        self.get_logger().error(f'robot_description not used: {problem[:500]}')
+        with self._lock:
+            self.state.description_refused(problem)
             if self.state.arm is None:
                 self.state.waiting_for = (f'a usable robot_description on topic '
                                           f'{self.resolve_topic_name(DESCRIPTION_TOPIC)} (the '
-                                          f'last one: {exc})')
-            return
-        with self._lock:
-            self.state.set_arm(arm)
-            self._apply(settings)
-        self._log_arm(arm)
+                                          f'last one: {self.state.last_description_error})')
 
     # ------------------------------------------------------------ parameters
 
-    def _parameter_values(self, overrides=()):
-        values = {name: self.get_parameter(name).value for name in PARAMETERS
-                  if name != 'arm_file'}
-        values.update({p.name: p.value for p in overrides})
-        return values
+    def set_parameters_atomically(self, parameter_list):
+        """As rclpy's (both parameter services call it), but a request naming an undeclared
+        parameter is refused with its name and the nearest declared one (rclpy 7.1 says
+        `Invalid access to undeclared parameter(s): []`: it lists an exhausted generator)."""
+        unknown = [p.name for p in parameter_list if p.name and not self.has_parameter(p.name)]
+        if unknown:
+            hints = [f'{name!r}' + (f' (did you mean {nearest(name)!r}?)' if nearest(name)
+                                    else '') for name in unknown]
+            return SetParametersResult(
+                successful=False, reason=f'not a parameter of this node: {", ".join(hints)}')
+        return super().set_parameters_atomically(parameter_list)
 
     def _on_set_parameters(self, parameters):
+        """rclpy's on-set callback: the new values are checked against the declaration and
+        become settings as one, or the request is refused with a reason. Nothing raises out of
+        here (an exception would end the executor's spin: the node would die)."""
+        try:
+            return self._set_parameters(parameters)
+        except Exception as exc:            # noqa: BLE001 - a defect: refuse, log, live on
+            reason = f'refused: {type(exc).__name__}: {" ".join(str(exc).split())[:300]}'
+            self.get_logger().error(f'parameter request {[p.name for p in parameters]} '
+                                    f'failed: {reason}')
+            return SetParametersResult(successful=False, reason=reason)
+
+    def _set_parameters(self, parameters):
         # rclpy (7.1) lets set_parameters through for an undeclared name '' (its check
         # any(undeclared names) is False for the name '') and would declare it: refuse it here.
         if any(not p.name for p in parameters):
             return SetParametersResult(successful=False,
                                        reason="a parameter name must not be empty ('')")
-        try:
-            settings = settings_from(self._parameter_values(parameters), self.arm,
-                                     **self._names)
-        except ParameterError as exc:
-            return SetParametersResult(successful=False, reason=str(exc))
+        # a value of type PARAMETER_NOT_SET deletes (undeclares) a parameter (ros2 param
+        # delete): the node needs every one of its parameters
+        deleted = [p.name for p in parameters if p.type_ == Parameter.Type.NOT_SET]
+        if deleted:
+            return SetParametersResult(successful=False, reason=(
+                f'{", ".join(deleted)}: parameters of this node cannot be deleted (set a value '
+                f'instead)'))
+        unknown = [p.name for p in parameters if p.name not in BY_NAME]
+        if unknown:
+            return SetParametersResult(successful=False, reason=(
+                f'not a parameter of this node: {", ".join(unknown)}'))
         with self._lock:
+            values = dict(self._values)
+            values.update((p.name, p.value) for p in parameters if p.name in values)
+            try:
+                for p in parameters:                # the arm's (read-only, but checked)
+                    BY_NAME[p.name].check(p.value)
+                settings = settings_from(values, self.arm, **self._names)
+            except ParameterError as exc:
+                return SetParametersResult(successful=False, reason=str(exc))
+            self._values = values
             self._apply(settings)
         return SetParametersResult(successful=True)
 
@@ -315,6 +399,8 @@ class ManipulabilityMonitor(Node):
         self.published_ticks += 1
 
     def destroy_node(self):
+        if self._descriptions is not None:
+            self._descriptions.stop()
         if self._loop is not None:
             self._loop.stop()
         return super().destroy_node()
@@ -348,7 +434,7 @@ def main(args=None, parameter_overrides=()):
     prog = os.path.basename(argv[0]) if argv else NODE_NAME
     try:
         if check_arguments(argv) == 'help':
-            print(usage(prog, declared_parameters()))
+            print(usage(prog, help_lines()))
             return 0
     except RosArgumentError as exc:
         print(f'{prog}: error: {exc}', file=sys.stderr)
@@ -358,6 +444,8 @@ def main(args=None, parameter_overrides=()):
     code = 0
     try:
         node = ManipulabilityMonitor(start=False, parameter_overrides=list(parameter_overrides))
+        for warning in params_file_warnings(argv, node.get_fully_qualified_name()):
+            node.get_logger().warning(warning)
         node.start()
         executor = SingleThreadedExecutor()
         executor.add_node(node)

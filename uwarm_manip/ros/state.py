@@ -77,6 +77,8 @@ class MonitorState:
         self.rejected_current = 0
         self.tick_errors = 0
         self.last_tick_error = ''
+        self.descriptions_refused = 0
+        self.last_description_error = ''
         self._started = clock()
 
     def set_arm(self, arm):
@@ -229,6 +231,12 @@ class MonitorState:
         self.tick_errors += 1
         self.last_tick_error = shorten(f'{type(exc).__name__}: {exc}')
 
+    def description_refused(self, problem):
+        """Count a robot_description that was not used; `problem` (cut to ERROR_CHARS
+        characters) is reported in the diagnostics."""
+        self.descriptions_refused += 1
+        self.last_description_error = shorten(problem)
+
     def fresh(self, now, stale_timeout_s):
         """The latest sample, or None when there is none taken within `stale_timeout_s` of
         `now` (the state's clock, s)."""
@@ -263,6 +271,8 @@ class MonitorState:
                              waiting_for=self.waiting_for, ignored=self.ignored,
                              incompatible_qos=sum(self.incompatible_qos.values()),
                              last_incompatible_qos=self.last_incompatible_qos,
+                             descriptions_refused=self.descriptions_refused,
+                             last_description_error=self.last_description_error,
                              **self._vehicle_status())
 
 

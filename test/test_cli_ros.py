@@ -7,6 +7,7 @@ durations, paper's default --out)."""
 import json
 import os
 import subprocess
+import time
 
 import pytest
 import rclpy
@@ -116,6 +117,34 @@ def test_uwarm_manip_monitor_takes_ros_args_and_a_xacro_urdf(tmp_path):
         stderr = interrupt(process)
     assert process.returncode == 0, stderr
     assert 'at 37 Hz' in stderr and 'parameter robot_description' in stderr, stderr
+
+
+@needs_script
+@pytest.mark.parametrize('override', ['imu_topic:=//x', 'imu_topic:=~~', 'imu_topic:=1abc',
+                                      'odometry_topic:=/odom/', "base_frame:='a b'",
+                                      'imu_mount:=[1e300,0.0,0.0,0.0,0.0,0.0]'])
+def test_bad_topic_names_frames_and_mounts_at_start_up_are_one_line(override):
+    """Issue 25 item 7: an invalid topic name was an RCLError traceback, exit 1."""
+    name = override.split(':=')[0]
+    one_line_error(run(SCRIPT, '--ros-args', '-p', override), f'error: {name}: ')
+
+
+@needs_script
+def test_a_misspelt_parameter_and_a_file_for_another_node_are_warned_about(tmp_path):
+    """Issue 23: `rate_hzz: 100.0` in a params file and a file keyed for another node were
+    ignored in silence."""
+    mine = tmp_path / 'mine.yaml'
+    mine.write_text('/**:\n  ros__parameters:\n    rate_hzz: 100.0\n')
+    other = tmp_path / 'other.yaml'
+    other.write_text('/arm_monitor:\n  ros__parameters:\n    rate_hz: 10.0\n')
+    process = subprocess.Popen([SCRIPT, '--ros-args', '--params-file', str(mine),
+                                '--params-file', str(other)], cwd=ROOT, text=True,
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    time.sleep(4.0)
+    stderr = interrupt(process)
+    assert "parameter 'rate_hzz'" in stderr and "did you mean 'rate_hz'?" in stderr, stderr
+    assert f'--params-file {other}: no entry for this node /manipulability_monitor' in stderr
+    assert str(mine) + ':' not in stderr, stderr
 
 
 @needs_cli

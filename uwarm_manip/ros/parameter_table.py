@@ -56,11 +56,14 @@ def _short(value, limit=80):
 def topic_name(name, value):
     """A topic name rclpy accepts (relative, absolute or `~/`; '' = not used)."""
     from rclpy.exceptions import InvalidTopicNameException
+    from rclpy.expand_topic_name import expand_topic_name
+    from rclpy.validate_full_topic_name import validate_full_topic_name
     from rclpy.validate_topic_name import validate_topic_name
     if value == '':
         return value
-    try:
+    try:                   # as rcl resolves it (a node name and namespace that are valid)
         validate_topic_name(value)
+        validate_full_topic_name(expand_topic_name(value, 'node', '/'))
     except InvalidTopicNameException as exc:
         why = str(exc).splitlines()[0].removeprefix('Invalid topic name: ').rstrip(':')
         raise ParameterError(f'{name}: {_short(value)} is not a topic name: {why}') from None

@@ -399,3 +399,87 @@ def test_a_node_without_the_topic_route_has_no_description_thread(ros):
     assert monitor.descriptions_idle()
     assert not any(t.name.endswith('_description') and t.is_alive()
                    for t in threading.enumerate() if t.name.startswith('manipulability'))
+
+
+# ---------------------------------------------------------------- defaults that warn
+
+# The task bag's (bags/rov_arm_6dof_task.mcap) lowest guaranteed water acceleration, sample 353
+# of `uwarm-manip replay --csv`: near-singular, 2.59 m/s^2.
+TASK_LOW_Q = [0.331673184359, 0.0838649906855, -0.25199286157, 0.221115456239,
+              -0.00557728119502, 0.442230912478]
+TASK_LOW_QD = [0.0911757885425, -0.334311224656, 0.617969233455, 0.0607838590283,
+               -0.303919295142, 0.121567718057]
+
+
+def test_the_defaults_warn_at_the_task_bags_near_singular_moment(ros):
+    """Issue 23 "Defaults never warn": the thresholds shipped were all off, so /diagnostics
+    stayed OK at 2.6 m/s^2. By default the node warns below a quarter of the arm's still-water
+    guaranteed acceleration at its home pose (q = 0: 13.4 m/s^2 for this arm)."""
+    import numpy as np
+    from diagnostic_msgs.msg import DiagnosticStatus
+    from uwarm_manip.model.evaluation import evaluate
+    _, monitor, _ = ros
+    arm = monitor.arm
+    home = float(evaluate(arm, np.zeros(6), np.zeros(6), current=np.zeros(3))
+                 .media['water'].capability.guaranteed_acceleration)
+    assert home == pytest.approx(13.39, abs=0.01)
+    output = monitor.settings.output
+    assert output.warn_guaranteed_acceleration == pytest.approx(0.25 * home, rel=1e-12)
+    assert output.error_guaranteed_acceleration == pytest.approx(0.05 * home, rel=1e-12)
+    low = float(evaluate(arm, TASK_LOW_Q, TASK_LOW_QD, current=monitor.water_current)
+                .media['water'].capability.guaranteed_acceleration)
+    assert 0.05 * home < low < 0.25 * home, low
+    diagnostics = publish_and_wait(ros, list(arm.joint_names), TASK_LOW_Q, TASK_LOW_QD)
+    status = diagnostics.status[0]
+    assert status.level == DiagnosticStatus.WARN, status.message
+    assert 'guaranteed water acceleration' in status.message
+    diagnostics = publish_and_wait(ros, list(arm.joint_names), Q, QD)
+    assert diagnostics.status[0].level == DiagnosticStatus.OK, diagnostics.status[0].message
+
+
+def test_home_position_and_fractions_at_runtime(ros, requester):
+    import numpy as np
+    from uwarm_manip.model.evaluation import evaluate
+    _, monitor, _ = ros
+    home_q = [0.3, -0.4, 0.8, 0.1, -0.6, 0.2]
+    result, = requester.send(('home_position', value('doubles', home_q)))
+    assert result.successful, result.reason
+    home = float(evaluate(monitor.arm, home_q, np.zeros(6), current=np.zeros(3))
+                 .media['water'].capability.guaranteed_acceleration)
+    assert monitor.settings.home.guaranteed == home
+    assert monitor.settings.output.warn_guaranteed_acceleration == pytest.approx(0.25 * home)
+    for name, kind, payload, words in (
+            ('home_position', 'doubles', [0.0] * 5, 'home_position: 5 values for arm'),
+            ('error_fraction_of_home', 'double', 0.5, 'must not exceed warn_fraction_of_home'),
+            ('warn_fraction_of_home', 'double', 1.5, 'warn_fraction_of_home')):
+        result, = requester.send((name, value(kind, payload)))
+        assert not result.successful and words in result.reason, result.reason
+    # off: the absolute parameter alone is in force
+    atomic = Requester(ros[0], ros[2], '/manipulability_monitor/set_parameters_atomically',
+                       SetParametersAtomically)
+    result, = atomic.send(('warn_fraction_of_home', value('double', 0.0)),
+                          ('error_fraction_of_home', value('double', 0.0)))
+    assert result.successful, result.reason
+    assert monitor.settings.output.warn_guaranteed_acceleration == -float('inf')
+    result, = atomic.send(('warn_fraction_of_home', value('double', 0.25)),
+                          ('error_fraction_of_home', value('double', 0.05)),
+                          ('home_position', value('doubles', [])))
+    assert result.successful, result.reason
+
+
+def test_a_singular_home_pose_turns_the_relative_thresholds_off_and_says_so(monkeypatch):
+    from test_node import record_warnings
+    logged = record_warnings(monkeypatch, ManipulabilityMonitor)
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    try:
+        node = ManipulabilityMonitor(context=context, parameter_overrides=[
+            Parameter('arm_file', value='config/arms/paper_2link.yaml')])
+        try:
+            assert node.settings.home.guaranteed == 0.0       # stretched: singular
+            assert node.settings.output.warn_guaranteed_acceleration == -float('inf')
+        finally:
+            node.destroy_node()
+    finally:
+        rclpy.shutdown(context=context)
+    assert any('not positive' in m and 'set home_position' in m for m in logged), logged

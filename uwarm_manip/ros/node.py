@@ -131,6 +131,10 @@ class ManipulabilityMonitor(Node):
         self.get_logger().info(
             f'monitoring arm {arm.name} ({", ".join(arm.joint_names)}) from {arm.source} at '
             f'{self.settings.rate_hz:g} Hz (tick_wait {self.settings.tick_wait})')
+        home = self.settings.home
+        if home is not None:
+            log = self.get_logger().info if home.guaranteed > 0.0 else self.get_logger().warning
+            log(f'arm {arm.name}: {home.describe()}')
 
     @property
     def arm(self):

@@ -45,6 +45,7 @@ FROM_ARM = object()     # a default taken from the arm description (the water cu
 MAX_STRING = 4096       # characters of any string parameter but robot_description
 MAX_FRAME_ID = 256      # characters of a frame id
 MAX_ARRAY = 256         # entries of an array parameter
+MAX_CPU = 1023          # the highest CPU number Linux's CPU sets hold (CPU_SETSIZE 1024)
 _FRAME_ID = re.compile(r'[A-Za-z0-9_]+(?:[./-][A-Za-z0-9_]+)*')
 
 
@@ -67,6 +68,15 @@ def topic_name(name, value):
     except InvalidTopicNameException as exc:
         why = str(exc).splitlines()[0].removeprefix('Invalid topic name: ').rstrip(':')
         raise ParameterError(f'{name}: {_short(value)} is not a topic name: {why}') from None
+    return value
+
+
+def cpu_number(name, value):
+    """-1 (the process's CPUs) or a CPU number of this machine."""
+    count = os.cpu_count() or 1
+    if value >= count:
+        raise ParameterError(f'{name}: must be -1 (any) or a CPU number 0..{count - 1} of this '
+                             f'machine, got {value!r}')
     return value
 
 
@@ -233,7 +243,6 @@ def _p(*args, **kwargs):
     return Param(*args, **kwargs)
 
 
-_CPUS = os.cpu_count() or 1
 _RELIABILITY = ('QoS reliability of the {} subscription: best_effort (matches reliable and '
                 'best-effort publishers) or reliable (matches reliable publishers only)')
 _MOUNT = ('pose of the arm base in the {} [x, y, z, roll, pitch, yaw] (m, rad, URDF rpy); [] = '
@@ -272,7 +281,8 @@ PARAMETERS = (
        'spin (polls the input and keeps one core busy; on a virtual machine this halves the '
        'tick time: use it above ~200 Hz)', 'tick', choices=WAITS),
     _p('cpu_affinity', 'integer', -1, "CPU number the tick thread runs on (the other threads "
-       "keep the process's CPUs); -1 = the process's CPUs", 'tick', range=(-1, _CPUS - 1)),
+       "keep the process's CPUs); -1 = the process's CPUs", 'tick', range=(-1, MAX_CPU),
+       form=cpu_number),
     # --- the joint_states input
     _p('joint_states_reliability', 'string', 'best_effort', _RELIABILITY.format('joint_states')
        + " (ros2_control's broadcaster, drivers and simulators are reliable)", 'inputs',
@@ -305,6 +315,16 @@ PARAMETERS = (
     _p('error_guaranteed_acceleration', 'double', -math.inf, 'diagnostics ERROR below this '
        'guaranteed water acceleration (-.inf = off; at most the warning level)', 'diagnostics',
        'm/s^2', (-1e300, 1e300), off=-math.inf),
+    _p('home_position', 'double_array', (), "the arm's home pose, one value per joint in "
+       "joint order ([] = every joint at 0): warn_ and error_fraction_of_home are fractions of "
+       'the still-water guaranteed acceleration there (computed at start-up and for each new '
+       'arm, logged)', 'diagnostics', 'rad | m', (-1e4, 1e4)),
+    _p('warn_fraction_of_home', 'double', 0.25, 'diagnostics WARN below this fraction of the '
+       'guaranteed water acceleration at home_position, still (0 = off; where that is not '
+       'positive, off, and logged)', 'diagnostics', '', (0.0, 1.0)),
+    _p('error_fraction_of_home', 'double', 0.05, 'diagnostics ERROR below this fraction of the '
+       'guaranteed water acceleration at home_position (0 = off; at most warn_fraction_of_home)',
+       'diagnostics', '', (0.0, 1.0)),
     _p('stale_timeout_s', 'double', 0.5, 'diagnostics STALE and markers deleted when no valid '
        'JointState arrived for this long', 'diagnostics', 's', (1e-3, 3600.0)),
     # --- plausibility of the inputs (inputs.joint_states.InputLimits says why these defaults;

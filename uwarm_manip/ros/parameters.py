@@ -12,6 +12,7 @@ import numpy as np
 
 from ..inputs.joint_states import InputLimits
 from ..inputs.vehicle import DEFAULT_CUTOFF_HZ, DEFAULT_TIMEOUT_S, Mount
+from ..model.evaluation import evaluate
 from .errors import ParameterError
 from .parameter_table import ARM_PARAMETERS, BY_NAME, checked
 from .topics import NODE_NAME, OutputConfig
@@ -64,7 +65,8 @@ class MonitorSettings:
     tick), tick_wait (tick_loop.WAITS), cpu (the tick thread's CPU, None = any),
     reliability of the joint_states subscription (RELIABILITIES), stale_timeout_s (s),
     water_current (3,) m/s base frame, limits (InputLimits: plausibility of the inputs),
-    output (what and how to publish), vehicle (VehicleSettings)."""
+    output (what and how to publish; its guaranteed-acceleration thresholds are those in
+    force), vehicle (VehicleSettings), home (HomeFigures, None without an arm)."""
     rate_hz: float
     tick_wait: str
     cpu: object
@@ -76,6 +78,7 @@ class MonitorSettings:
     limits: InputLimits
     output: OutputConfig
     vehicle: VehicleSettings = VehicleSettings()
+    home: object = None
 
 
 def _vehicle(v):
@@ -97,6 +100,47 @@ def _marker_lifetime(v):
     return max(MARKER_LIFETIME_PERIODS / rate, v['stale_timeout_s'])
 
 
+@dataclass(frozen=True)
+class HomeFigures:
+    """The arm's still-water figures at its home pose (`home_position`, rad | m): the
+    guaranteed water acceleration there (m/s^2; still joints, still water, still base, the
+    arm's gravity) and the diagnostics thresholds derived from it (m/s^2; -inf = off)."""
+    q: tuple
+    guaranteed: float
+    warn: float
+    error: float
+
+    def describe(self):
+        """One line for the log."""
+        at = f'home_position [{", ".join(f"{v:g}" for v in self.q)}]'
+        if self.guaranteed <= 0.0:
+            return (f'guaranteed water acceleration {self.guaranteed:.4g} m/s^2 at {at}: not '
+                    f'positive (a singular or overloaded pose), so warn_/error_fraction_of_home '
+                    f'are off; set home_position to a pose the arm works in')
+        return (f'guaranteed water acceleration {self.guaranteed:.4g} m/s^2 at {at}, still: '
+                f'diagnostics WARN below {self.warn:.4g}, ERROR below {self.error:.4g} m/s^2')
+
+
+def home_figures(arm, v):
+    """HomeFigures of `arm` for the checked values `v` (None without an arm)."""
+    if arm is None:
+        return None
+    q = v['home_position'] or (0.0,) * arm.dof
+    if len(q) != arm.dof:
+        raise ParameterError(f'home_position: {len(q)} values for arm {arm.name} of {arm.dof} '
+                             f'joints ({", ".join(arm.joint_names)})')
+    if v['error_fraction_of_home'] > v['warn_fraction_of_home']:
+        raise ParameterError(f'error_fraction_of_home ({v["error_fraction_of_home"]:g}) must not '
+                             f'exceed warn_fraction_of_home ({v["warn_fraction_of_home"]:g})')
+    evaluation = evaluate(arm, np.array(q), np.zeros(arm.dof), current=np.zeros(3))
+    guaranteed = float(evaluation.media['water'].capability.guaranteed_acceleration)
+
+    def threshold(fraction):
+        return fraction * guaranteed if fraction > 0.0 and guaranteed > 0.0 else -np.inf
+    return HomeFigures(tuple(q), guaranteed, threshold(v['warn_fraction_of_home']),
+                       threshold(v['error_fraction_of_home']))
+
+
 def settings_from(values, arm, node_name=NODE_NAME, namespace=''):
     """MonitorSettings from a {parameter: value} map (every one of SETTINGS_PARAMETERS, as
     rclpy gives the values), for `arm` (None while the node waits for its robot_description:
@@ -113,13 +157,17 @@ def settings_from(values, arm, node_name=NODE_NAME, namespace=''):
     problem = limits.check_current(water_current, 'the water current')
     if problem:
         raise ParameterError(f'water_current: {problem}')
+    home = home_figures(arm, v)
+    # the guaranteed-acceleration thresholds in force: the stricter of the absolute parameter
+    # and the fraction of the home figure; WARN at least where ERROR is
+    error = max(v['error_guaranteed_acceleration'], home.error if home else -np.inf)
+    warn = max(v['warn_guaranteed_acceleration'], home.warn if home else -np.inf, error)
     output = OutputConfig.for_arm(
         arm, node_name=node_name, namespace=namespace,
         base_frame=v['base_frame'] or (arm.base_frame if arm else 'base_link'),
         media=v['media'], ellipsoids=v['ellipsoids'], marker_scale=v['marker_scale'],
         warn_measure=v['warn_measure'], error_measure=v['error_measure'],
-        warn_guaranteed_acceleration=v['warn_guaranteed_acceleration'],
-        error_guaranteed_acceleration=v['error_guaranteed_acceleration'],
+        warn_guaranteed_acceleration=warn, error_guaranteed_acceleration=error,
         stale_timeout_s=v['stale_timeout_s'], marker_lifetime_s=_marker_lifetime(v))
     return MonitorSettings(rate_hz=v['rate_hz'], reliability=v['joint_states_reliability'],
                            tick_wait=v['tick_wait'],
@@ -128,4 +176,4 @@ def settings_from(values, arm, node_name=NODE_NAME, namespace=''):
                            diagnostics_rate_hz=v['diagnostics_rate_hz'],
                            stale_timeout_s=v['stale_timeout_s'],
                            water_current=water_current, limits=limits, output=output,
-                           vehicle=_vehicle(v))
+                           vehicle=_vehicle(v), home=home)

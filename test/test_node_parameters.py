@@ -20,6 +20,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
 
 from test_node import Q, QD, publish_and_wait, running_monitor, spin_until
+import test_node
 from uwarm_manip.files.paths import package_file
 from uwarm_manip.ros import node as node_module
 from uwarm_manip.ros.errors import ParameterError
@@ -27,6 +28,7 @@ from uwarm_manip.ros.node import MAX_DESCRIPTION_CHARS, ManipulabilityMonitor
 from uwarm_manip.ros.parameter_table import BY_NAME, PARAMETERS
 from uwarm_manip.ros.params_files import key_matches, params_file_warnings
 
+ros = test_node.ros          # the module fixture: the 6-joint arm at 50 Hz
 SERVICE = '/manipulability_monitor/set_parameters'
 URDF = 'config/urdf/paper_2link.urdf'
 HYDRO = 'config/urdf/paper_2link_hydro.yaml'
@@ -67,14 +69,6 @@ class Requester:
         spin_until(self.executor, future.done, timeout, what='the SetParameters answer')
         response = future.result()
         return response.results if self.kind is SetParameters else [response.result]
-
-
-@pytest.fixture(scope='module')
-def ros():
-    yield from running_monitor([
-        Parameter('arm_file', value='config/arms/rov_arm_6dof.yaml'),
-        Parameter('rate_hz', value=50.0), Parameter('stale_timeout_s', value=30.0),
-        Parameter('marker_rate_hz', value=0.0), Parameter('diagnostics_rate_hz', value=0.0)])
 
 
 @pytest.fixture(scope='module')

@@ -477,3 +477,48 @@ def test_a_singular_home_pose_turns_the_relative_thresholds_off_and_says_so(monk
     finally:
         rclpy.shutdown(context=context)
     assert any('not positive' in m and 'set home_position' in m for m in logged), logged
+
+
+# ---------------------------------------------------------------- a hostile stream
+
+# ROS's parameter types each declared type accepts (an integer stands for a double, as
+# documented; an empty array of any type is [] and not generated here).
+ACCEPTED = {'bool': {'bool'}, 'integer': {'integer'}, 'double': {'double', 'integer'},
+            'string': {'string'}, 'double_array': {'doubles', 'integers'},
+            'string_array': {'strings'}}
+PAYLOADS = {'bool': lambda r: r.choice([True, False]),
+            'integer': lambda r: r.choice([0, -1, 1, 2**62, -2**63]),
+            'double': lambda r: r.choice([0.0, -1.5, 1e300, float('nan'), float('-inf')]),
+            'string': lambda r: r.choice(['', 'x', '1.0', 'a b', '\x00', 'w' * 5000]),
+            'bytes': lambda r: [bytes([r.randrange(256)]) for _ in range(r.randint(1, 8))],
+            'bools': lambda r: [r.choice([True, False]) for _ in range(r.randint(1, 8))],
+            'integers': lambda r: [r.randint(-5, 5) for _ in range(r.randint(1, 8))],
+            'doubles': lambda r: [r.uniform(-1, 1) for _ in range(r.randint(1, 8))],
+            'strings': lambda r: [r.choice(['water', '1', '']) for _ in range(r.randint(1, 4))]}
+
+
+def test_a_stream_of_wrongly_typed_and_deleting_requests_is_refused_to_the_last(ros, requester):
+    """400 requests, each a declared parameter with a value of a ROS type it does not accept
+    (or PARAMETER_NOT_SET), on both services: every one answered and refused, no value changed,
+    and the node goes on publishing (issue 25: 0 crashes, exact counts)."""
+    import random
+    _, monitor, _ = ros
+    rng = random.Random(25)
+    atomic = Requester(ros[0], ros[2], '/manipulability_monitor/set_parameters_atomically',
+                       SetParametersAtomically)
+    before = {p.name: monitor.get_parameter(p.name).value for p in PARAMETERS}
+    refused = 0
+    for _ in range(400):
+        param = rng.choice(PARAMETERS)
+        kinds = [k for k in PAYLOADS if k not in ACCEPTED[param.type]] + ['not_set']
+        kind = rng.choice(kinds)
+        payload = PAYLOADS[kind](rng) if kind != 'not_set' else None
+        service = rng.choice([requester, atomic])
+        result, = service.send((param.name, value(kind, payload)))
+        assert not result.successful, (param.name, kind, payload)
+        assert result.reason, (param.name, kind)
+        refused += 1
+    assert refused == 400
+    after = {p.name: monitor.get_parameter(p.name).value for p in PARAMETERS}
+    assert after == before
+    assert_alive(ros, requester)

@@ -182,6 +182,14 @@ def test_an_undeclared_name_is_answered_with_the_name_and_the_nearest(ros, reque
     assert "'zzzz'" in result.reason and 'did you mean' not in result.reason, result.reason
 
 
+def test_rclpys_own_parameters_still_take_their_values(ros, requester):
+    _, monitor, _ = ros
+    result, = requester.send(('use_sim_time', value('bool', False)))
+    assert result.successful, result.reason
+    result, = requester.send(('use_sim_time', value('not_set')))
+    assert not result.successful and monitor.has_parameter('use_sim_time')
+
+
 def test_frame_ids_and_mounts_beyond_their_bounds_are_refused(ros, requester):
     """Issue 25 item 7: base_frame 'a b', '//x', 100 000 characters and imu_mount 1e300 were
     accepted."""

@@ -291,16 +291,15 @@ class ManipulabilityMonitor(Node):
             return SetParametersResult(successful=False, reason=(
                 f'{", ".join(deleted)}: parameters of this node cannot be deleted (set a value '
                 f'instead)'))
-        unknown = [p.name for p in parameters if p.name not in BY_NAME]
-        if unknown:
-            return SetParametersResult(successful=False, reason=(
-                f'not a parameter of this node: {", ".join(unknown)}'))
+        # (names the table does not declare are rclpy's own, e.g. use_sim_time: rclpy checks
+        # them; undeclared names never get here, see set_parameters_atomically)
         with self._lock:
             values = dict(self._values)
             values.update((p.name, p.value) for p in parameters if p.name in values)
             try:
                 for p in parameters:                # the arm's (read-only, but checked)
-                    BY_NAME[p.name].check(p.value)
+                    if p.name in BY_NAME:
+                        BY_NAME[p.name].check(p.value)
                 settings = settings_from(values, self.arm, **self._names)
             except ParameterError as exc:
                 return SetParametersResult(successful=False, reason=str(exc))

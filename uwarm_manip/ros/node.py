@@ -244,7 +244,8 @@ class ManipulabilityMonitor(Node):
 
     def _refuse_description(self, problem):
         problem = ' '.join(str(problem).split())
-        self.get_logger().error(f'robot_description not used: {problem[:500]}')
+        self.get_logger().error(f'robot_description not used: {problem[:500]}',
+                                throttle_duration_sec=WARN_THROTTLE_S)
         with self._lock:
             self.state.description_refused(problem)
             if self.state.arm is None:

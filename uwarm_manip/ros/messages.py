@@ -43,7 +43,8 @@ class MonitorStatus:
     (a still base with the arm file's gravity); rejected_vehicle: input -> messages refused,
     last_vehicle_rejection the last reason; vehicle_restarts: times the vehicle estimate
     started afresh (time went back, a state beyond the model's bounds), last_vehicle_restart
-    the last reason."""
+    the last reason. descriptions_refused: robot_description messages not used (too large, not
+    a usable URDF), last_description_error the last reason."""
     received: int = 0
     rejected: Mapping[str, int] = field(default_factory=dict)
     last_rejection: str = ''
@@ -65,6 +66,8 @@ class MonitorStatus:
     last_vehicle_rejection: str = ''
     vehicle_restarts: int = 0
     last_vehicle_restart: str = ''
+    descriptions_refused: int = 0
+    last_description_error: str = ''
 
     @property
     def rejected_total(self):
@@ -110,6 +113,9 @@ def _status_values(status):
         values += [('last_vehicle_rejection', status.last_vehicle_rejection),
                    ('vehicle_restarts', status.vehicle_restarts),
                    ('last_vehicle_restart', status.last_vehicle_restart)]
+    if status.descriptions_refused:
+        values += [('descriptions_refused', status.descriptions_refused),
+                   ('last_description_error', status.last_description_error)]
     return values
 
 

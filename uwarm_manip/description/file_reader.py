@@ -275,23 +275,33 @@ def open_text(path, bound=YAML_FILE, error=ArmFileError):
 
 def read_yaml(path):
     """Parse a YAML file of at most `limits.YAML_FILE`; every problem (unreadable, not YAML,
-    too many values, too deep, a too long value) becomes an ArmFileError naming the file."""
-    loader = _LOADER(read_text(path, YAML_FILE))
+    too many values, too deep, a too long value, a key given twice) becomes an ArmFileError
+    naming the file."""
+    return parse_yaml(read_text(path, YAML_FILE), str(path))
+
+
+def parse_yaml(text, source, loader_type=_LOADER, error=ArmFileError):
+    """The document of the YAML `text` (from `source`), checked as `read_yaml` says, with
+    `loader_type` (a PyYAML safe loader class: xacro's adds its unit tags); problems are `error`
+    (an errors.DescriptionError class) naming `source`."""
+    loader = loader_type(text)
     try:
         node = loader.get_single_node()
         if node is None:
             return None
-        _check_nodes(FileReader(str(path)), node)
+        reader = FileReader(source)
+        reader.error_type = error
+        _check_nodes(reader, node)
         return loader.construct_document(node)
     except yaml.YAMLError as exc:
-        raise ArmFileError(f'{path}: not valid YAML: {_yaml_problem(exc)}') from None
-    except ArmFileError:
+        raise error(f'{source}: not valid YAML: {_yaml_problem(exc)}') from None
+    except DescriptionError:
         raise
     except RecursionError:                  # only the pure-Python parser recurses
-        raise ArmFileError(f'{path}: not valid YAML: nested deeper than '
-                           f'{YAML_NESTING.text}') from None
+        raise error(f'{source}: not valid YAML: nested deeper than '
+                    f'{YAML_NESTING.text}') from None
     except ValueError as exc:               # a constructor's, e.g. a date with month 13
-        raise ArmFileError(f'{path}: not valid YAML: {_one_line(str(exc))}') from None
+        raise error(f'{source}: not valid YAML: {_one_line(str(exc))}') from None
     finally:
         loader.dispose()
 
@@ -316,8 +326,10 @@ def _check_nodes(reader, root):
     more than `limits.YAML_VALUES` values once aliases are expanded (a "billion laughs" bomb
     expands a few aliases into ~1e9 values; PyYAML's own dumper writes aliases for repeated
     lists, so aliases as such are fine), an alias to itself, nesting deeper than
-    `limits.YAML_NESTING` and values longer than `limits.YAML_SCALAR`. Linear in the number of
-    distinct nodes; errors name the key path of the node."""
+    `limits.YAML_NESTING`, values longer than `limits.YAML_SCALAR`, and a mapping that gives a
+    key twice (PyYAML keeps the last silently: a second `volume` would replace the first),
+    naming both lines. Linear in the number of distinct nodes; errors name the key path of the
+    node."""
     shape = {}      # id(collection node) -> (values once expanded, levels); None: being measured
 
     def measure(node, path, depth):
@@ -328,6 +340,8 @@ def _check_nodes(reader, root):
             if depth >= YAML_NESTING.limit:
                 raise reader.error(path, f'nested deeper than {YAML_NESTING.text}')
             shape[id(node)] = None
+            if isinstance(node, yaml.MappingNode):
+                _check_keys(reader, node, path)
             values, levels = 1, 0
             for label, child in _labelled(node):
                 if isinstance(child, yaml.ScalarNode):
@@ -349,6 +363,19 @@ def _check_nodes(reader, root):
         measure(root, '', 0)
     elif len(root.value) > YAML_SCALAR.limit:
         _long_scalar(reader, root, '')
+
+
+def _check_keys(reader, node, path):
+    """Refuse a mapping node that holds one scalar key twice, naming both lines."""
+    first = {}
+    for key, _ in node.value:
+        if not isinstance(key, yaml.ScalarNode) or key.tag == 'tag:yaml.org,2002:merge':
+            continue
+        line = first.setdefault((key.tag, key.value), key.start_mark.line + 1)
+        if line != key.start_mark.line + 1:
+            raise reader.error(path, f'key {_key(key.value)!r} appears twice, on lines {line} '
+                                     f'and {key.start_mark.line + 1} (a YAML mapping holds each '
+                                     f'key once)')
 
 
 def _long_scalar(reader, node, path):

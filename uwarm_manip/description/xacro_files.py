@@ -7,16 +7,34 @@ package.xml) or a folder searched for packages, and is put in front of the ament
 expansion (a temporary ament prefix whose share/<name> links to the package folder). What xacro
 prints to stderr (deprecations, its own warnings) comes back as warning lines; an error of
 xacro (or a package it cannot find) is one UrdfError line naming the file.
+
+A description file is not trusted (issue 25 item 8): xacro's expressions are Python and
+upstream xacro evaluates them with `eval`. Here the expansion runs in a child process
+(`python -m uwarm_manip.description.xacro_files`) in which xacro evaluates every `${...}`,
+`$(eval ...)` and YAML unit tag with the restricted interpreter of `xacro_eval` (no Python code
+of the file runs), `xacro.load_yaml` reads through the package's bounded YAML reader, and the
+child has a budget: at most `XACRO_SECONDS` of wall time and `XACRO_MEMORY` of memory, its
+output at most `limits.URDF_FILE`. Past the budget it is stopped and the expansion is one
+UrdfError line.
 """
 import io
+import json
 import os
+import subprocess
+import sys
 import tempfile
 import xml.etree.ElementTree as ElementTree
 from contextlib import contextmanager, redirect_stderr, redirect_stdout
 
 from .errors import UrdfError
+from .limits import MIB, SHOWN, URDF_FILE, YAML_FILE, Bound
 from .load_warnings import resolve_warn
 
+XACRO_SECONDS = Bound('wall time of one xacro expansion', 30, 'seconds',
+                      "Reach's Alpha 5 and the uuv Oberon 7 expand in under 1 s; a macro that "
+                      'calls itself twice per level doubles its work at every level')
+XACRO_MEMORY = Bound('memory of one xacro expansion (above the interpreter)', 1024 * MIB,
+                     'bytes', 'the 58-link DAVE RexROV + Oberon 7 description needs a few MB')
 PACKAGE_SEARCH_DEPTH = 4          # folders below a --package-path searched for package.xml
 
 
@@ -89,34 +107,142 @@ def _ament_prefix(package_paths):
 
 
 def _one_line(text):
-    return ' '.join(str(text).split())
+    """`text` on one line, cut to three times `limits.SHOWN` characters (an error may quote a
+    whole file: `${xacro.load_yaml('/etc/passwd')}` as a link name)."""
+    text = ' '.join(str(text).split())
+    width = 3 * SHOWN.limit
+    return text if len(text) <= width else f'{text[:width]}... ({len(text)} characters)'
 
 
 def expand_xacro(path, args=None, package_paths=(), warn=None):
     """The URDF XML text of the .xacro file `path` (see the module docstring)."""
-    import xacro
     warn = resolve_warn(warn)
     if not os.path.isfile(path):
         raise UrdfError(f'{path}: cannot read: no such file')
-    printed = io.StringIO()
+    request = json.dumps({'path': str(path), 'args': dict(args or {}),
+                          'memory': XACRO_MEMORY.limit})
+    with _ament_prefix(package_paths):
+        env = dict(os.environ, OPENBLAS_NUM_THREADS='1', OMP_NUM_THREADS='1')
+        try:
+            done = subprocess.run([sys.executable, '-m', 'uwarm_manip.description.xacro_files'],
+                                  input=request, capture_output=True, text=True, env=env,
+                                  timeout=XACRO_SECONDS.limit)
+        except subprocess.TimeoutExpired:
+            raise UrdfError(f'{path}: xacro: the expansion took longer than '
+                            f'{XACRO_SECONDS.text} and was stopped (a macro that calls itself '
+                            f'twice per level?)') from None
     try:
-        with _ament_prefix(package_paths), redirect_stderr(printed), redirect_stdout(printed):
-            document = xacro.process_file(str(path), mappings=dict(args or {}))
-            text = document.toxml()
-    except UrdfError:
-        raise
-    except Exception as exc:  # xacro raises XacroException, NameError, KeyError, expat errors...
-        problem = _one_line(exc) or type(exc).__name__
-        if 'AMENT_PREFIX_PATH' in problem:      # ament_index_python: no index at all
-            problem = ('$(find ...): no ament index to find packages in (AMENT_PREFIX_PATH is '
-                       'not set)')
-        if 'AMENT_PREFIX_PATH' in problem or type(exc).__name__ == 'PackageNotFoundError':
-            problem += ' (give --package-path DIR, or source the workspace that has it)'
-        raise UrdfError(f'{path}: xacro: {problem}') from None
-    for line in printed.getvalue().splitlines():
+        answer = json.loads(done.stdout)
+    except ValueError:
+        last = (done.stderr.strip().splitlines() or ['no message'])[-1]
+        raise UrdfError(f'{path}: xacro: the expansion failed (exit {done.returncode}): '
+                        f'{_one_line(last)}') from None
+    for line in answer.get('printed', '').splitlines():
         if line.strip():
             warn(f'{path}: xacro: {_one_line(line)}')
-    return text
+    if 'error' in answer:
+        raise UrdfError(f'{path}: xacro: {answer["error"]}')
+    return answer['xml']
 
 
-__all__ = ['expand_xacro', 'parse_xacro_args', 'is_xacro', 'find_packages']
+def _problem(exc):
+    """One line for an exception of the expansion."""
+    inner, seen = exc, 0
+    while inner is not None and seen < 10:            # xacro wraps what it caught
+        if isinstance(inner, (MemoryError, RecursionError)):
+            exc = inner
+            break
+        inner, seen = getattr(inner, 'exc', None) or inner.__context__, seen + 1
+    if isinstance(exc, MemoryError):
+        return (f'the expansion needs more than {XACRO_MEMORY.text} of memory and was stopped '
+                f'({XACRO_MEMORY.reason})')
+    if isinstance(exc, RecursionError):
+        return 'macros or properties nested too deeply (a macro that calls itself?)'
+    problem = _one_line(exc) or type(exc).__name__
+    if 'AMENT_PREFIX_PATH' in problem:      # ament_index_python: no index at all
+        problem = ('$(find ...): no ament index to find packages in (AMENT_PREFIX_PATH is '
+                   'not set)')
+    if 'AMENT_PREFIX_PATH' in problem or type(exc).__name__ == 'PackageNotFoundError':
+        problem += ' (give --package-path DIR, or source the workspace that has it)'
+    return problem
+
+
+def _restricted_xacro():
+    """xacro, its expressions evaluated by `xacro_eval` and its load_yaml bounded (in the
+    child process only: this changes the imported module)."""
+    import builtins
+    import math
+
+    import xacro
+    import xacro.substitution_args as substitution
+    import yaml
+
+    from .file_reader import parse_yaml, read_text
+    from .xacro_eval import _SAFE_BUILTINS, Evaluator
+
+    class Loader(yaml.SafeLoader):
+        """PyYAML's safe loader with xacro's unit tags (!degrees, !millimeters, ...)."""
+
+    for unit in xacro.ConstructUnits:
+        Loader.add_constructor(unit.value.tag, unit.constructor)
+
+    def load_yaml(filename):
+        filename = xacro.abs_filename_spec(filename)
+        text = read_text(filename, YAML_FILE, UrdfError)
+        data = parse_yaml(text, filename, Loader, UrdfError)
+        xacro.all_includes.append(filename)
+        return xacro.YamlListWrapper.wrap(data)
+
+    symbols = xacro._global_symbols
+    replacements = {symbols['xacro']['load_yaml']: load_yaml, symbols['load_yaml']: load_yaml}
+    evaluator = Evaluator(symbols, xacro.NameSpace, xacro.YamlDictWrapper, replacements)
+    xacro.safe_eval = lambda expr, globals, locals=None: evaluator.evaluate(expr, globals)
+
+    def substitution_eval(text, context):           # $(eval ...)
+        names = {name: getattr(builtins, name) for name in _SAFE_BUILTINS}
+        names.update((k, v) for k, v in math.__dict__.items() if not k.startswith('_'))
+        names.update(env=substitution._eval_env,
+                     optenv=substitution._eval_optenv, find=substitution._eval_find,
+                     dirname=lambda: substitution._eval_dirname(context['filename']),
+                     arg=lambda name: substitution.convert_value(
+                         substitution._eval_arg(name, args=context['arg']), 'auto'))
+        local = Evaluator(names, xacro.NameSpace, xacro.YamlDictWrapper,
+                          allowed=('env', 'optenv', 'find', 'dirname', 'arg'))
+        return str(local.evaluate(text, substitution._DictWrapper(context['arg'], names)))
+
+    substitution._eval = substitution_eval
+    return xacro
+
+
+def _child():
+    """The child process: read the request (JSON on stdin), expand, answer JSON on stdout."""
+    import resource
+    request = json.load(sys.stdin)
+    with open('/proc/self/statm') as stream:          # the interpreter's own address space
+        used = int(stream.read().split()[0]) * os.sysconf('SC_PAGE_SIZE')
+    resource.setrlimit(resource.RLIMIT_AS, (used + request['memory'],) * 2)
+    printed = io.StringIO()
+    answer = {}
+    try:
+        with redirect_stderr(printed), redirect_stdout(printed):
+            xacro = _restricted_xacro()
+            text = xacro.process_file(request['path'], mappings=request['args']).toxml()
+        if len(text.encode()) > URDF_FILE.limit:
+            answer['error'] = (f'expands to {len(text.encode())} bytes, more than the '
+                               f'{URDF_FILE.text} of a URDF file ({URDF_FILE.reason})')
+        else:
+            answer['xml'] = text
+    except UrdfError as exc:                # the bounded load_yaml's, already one line
+        answer['error'] = _one_line(exc)
+    except BaseException as exc:  # noqa: B036 - xacro raises XacroException, NameError, ...
+        answer['error'] = _problem(exc)
+    answer['printed'] = printed.getvalue()
+    json.dump(answer, sys.stdout)
+
+
+if __name__ == '__main__':
+    _child()
+
+
+__all__ = ['expand_xacro', 'parse_xacro_args', 'is_xacro', 'find_packages', 'XACRO_SECONDS',
+           'XACRO_MEMORY']

@@ -30,6 +30,7 @@ import xml.etree.ElementTree as ElementTree
 import numpy as np
 
 from .errors import UrdfError
+from .file_reader import FileReader
 from .spatial import inertia_to_parent
 from .urdf_reader import description_text, parse_urdf
 
@@ -91,16 +92,21 @@ def drag_cylinders(coefficients, centre, extents, density):
 # ------------------------------------------------------------------------------ reading
 
 
-class _Numbers:
-    """Numbers from plugin XML text; a malformed one is an UrdfError naming the element."""
+class _Numbers(FileReader):
+    """Numbers from plugin XML text; a malformed one, one given twice or one outside the
+    plausible range of its quantity (`limits.QUANTITIES`, as for every description) is an
+    UrdfError naming the element."""
 
-    def __init__(self, source):
-        self.source = source
+    error_type = UrdfError
 
-    def values(self, element, tag, path, count=None):
-        child = element.find(tag)
-        if child is None:
+    def values(self, element, tag, path, count=None, quantity=None, positive=False):
+        found = element.findall(tag)
+        if not found:
             return None
+        if len(found) > 1:
+            raise UrdfError(f'{self.source}: {path}/{tag}: given {len(found)} times (at most '
+                            f'once)')
+        child = found[0]
         try:
             values = [float(v) for v in (child.text or '').split()]
         except ValueError:
@@ -109,10 +115,13 @@ class _Numbers:
                 or not np.all(np.isfinite(values)):
             raise UrdfError(f'{self.source}: {path}/{tag}: {(child.text or "").strip()[:60]!r} '
                                f'must be {count} finite number(s)')
+        if quantity is not None:
+            for value in values:
+                self.plausible(value, f'{path}/{tag}', quantity, positive=positive)
         return np.array(values)
 
-    def value(self, element, tag, path):
-        found = self.values(element, tag, path, 1)
+    def value(self, element, tag, path, quantity=None, positive=False):
+        found = self.values(element, tag, path, 1, quantity, positive)
         return None if found is None else float(found[0])
 
 
@@ -132,7 +141,7 @@ def read_plugins(root, robot):
         for plugin in gazebo.findall('plugin'):
             where = f"/robot/gazebo[{g + 1}]/plugin[@name='{plugin.get('name')}']"
             if _is_uuv(plugin):
-                given = numbers.value(plugin, 'fluid_density', where)
+                given = numbers.value(plugin, 'fluid_density', where, 'fluid_density')
                 block_density = 1028.0 if given is None else given
                 notes.append(f'{where}: uuv underwater_object_plugin, fluid_density '
                              f'{block_density:g} kg/m^3' + (' (its default)' if given is None
@@ -150,11 +159,13 @@ def read_plugins(root, robot):
 
 
 def _keep(out, link, notes, robot):
+    """Keep `link`; two blocks for one link are refused (which one a simulator uses depends
+    on the plugin's order of loading: neither is "the" value)."""
     if link.name not in robot.links:
         notes.append(f'{link.source}: link {link.name!r} is not a link of the URDF: skipped')
     elif link.name in out:
-        notes.append(f'{link.source}: link {link.name!r} again: skipped (the first block, '
-                     f'{out[link.name].source}, is used)')
+        raise UrdfError(f'{robot.source}: {link.source}: a second plugin block for link '
+                        f'{link.name!r} (the first is {out[link.name].source}): keep one')
     else:
         out[link.name] = link
 
@@ -170,18 +181,22 @@ def _uuv_link(numbers, element, plugin_path, robot, density):
     where = f"{plugin_path}/link[@name='{name}']"
     link = LinkHydro(name, where)
     com, mass = _inertial_origin(robot, name)
-    model = element.find('hydrodynamic_model')
+    models = element.findall('hydrodynamic_model')
+    if len(models) > 1:
+        raise UrdfError(f'{robot.source}: {where}/hydrodynamic_model: given {len(models)} times '
+                        f'(at most once)')
+    model = models[0] if models else None
     kind = model.findtext('type', '').strip() if model is not None else ''
     mpath = f'{where}/hydrodynamic_model'
     # buoyancy (BuoyantObject)
-    volume = numbers.value(element, 'volume', where)
+    volume = numbers.value(element, 'volume', where, 'volume')
     link.volume, link.notes['volume'] = (volume or 0.0), ('<volume>, m^3' if volume is not None
                                                          else 'no <volume>: uuv uses 0')
     if (element.findtext('neutrally_buoyant') or '').strip() in ('1', 'true', 'True'):
         link.volume = (mass or 0.0) / UUV_BUILD_DENSITY
         link.notes['volume'] = (f'<neutrally_buoyant>: uuv sets volume = mass / '
                                 f'{UUV_BUILD_DENSITY:g} (mass {mass or 0.0:g} kg)')
-    cob = numbers.values(element, 'center_of_buoyancy', where, 3)
+    cob = numbers.values(element, 'center_of_buoyancy', where, 3, 'length')
     if cob is not None:
         link.cob, link.notes['cob'] = cob, '<center_of_buoyancy>, m, link frame'
     else:
@@ -194,7 +209,7 @@ def _uuv_link(numbers, element, plugin_path, robot, density):
     box = element.find('box')
     bbox = None
     if box is not None:
-        bbox = np.array([numbers.value(box, tag, f'{where}/box') or 0.0
+        bbox = np.array([numbers.value(box, tag, f'{where}/box', 'length', True) or 0.0
                          for tag in ('width', 'length', 'height')])
     for tag in ('metacentric_width', 'metacentric_length', 'submerged_height'):
         if element.find(tag) is not None:
@@ -203,11 +218,11 @@ def _uuv_link(numbers, element, plugin_path, robot, density):
         link.missing.append('no <hydrodynamic_model>: uuv refuses the link (GZ_ASSERT)')
         return link
     # Fossen part, read by every model type (HMFossen's constructor)
-    added = numbers.values(model, 'added_mass', mpath, 36)
+    added = numbers.values(model, 'added_mass', mpath, 36, 'added_mass')
     ma = np.zeros((6, 6)) if added is None else added.reshape(6, 6)
-    lin = numbers.values(model, 'linear_damping', mpath, (6, 36))
-    quad = numbers.values(model, 'quadratic_damping', mpath, (6, 36))
-    forward = numbers.values(model, 'linear_damping_forward_speed', mpath, (6, 36))
+    lin = numbers.values(model, 'linear_damping', mpath, (6, 36), 'damping')
+    quad = numbers.values(model, 'quadratic_damping', mpath, (6, 36), 'damping')
+    forward = numbers.values(model, 'linear_damping_forward_speed', mpath, (6, 36), 'damping')
     dquad = np.zeros((6, 6)) if quad is None else (np.diag(quad) if len(quad) == 6
                                                    else quad.reshape(6, 6))
     added_note = ('<added_mass> (Fossen body frame, y and z flipped to x forward / z up), about '
@@ -267,8 +282,8 @@ def _uuv_shape(numbers, model, path, kind, bbox, link):
     = dissipative, as uuv stores it), body extents along x, y, z, description) of uuv's cylinder
     or sphere model (HydrodynamicModel.cc), with 1028 kg/m^3."""
     rho = UUV_BUILD_DENSITY
-    radius = numbers.value(model, 'radius', path)
-    length = numbers.value(model, 'length', path)
+    radius = numbers.value(model, 'radius', path, 'length', True)
+    length = numbers.value(model, 'length', path, 'length', True)
     if (radius is None or (kind == 'cylinder' and length is None)) and bbox is None:
         link.missing.append(f'{kind} model without radius/length or <box>: Gazebo\'s bounding '
                             f'box is not in the description; not translated')
@@ -330,15 +345,16 @@ def _gz_link(numbers, plugin, where, robot):
     others = []
     for i, force in enumerate(SNAME_FORCE):
         for j, velocity in enumerate(SNAME_VELOCITY):
-            value = numbers.value(plugin, f'{force}Dot{velocity}', where)
+            value = numbers.value(plugin, f'{force}Dot{velocity}', where, 'added_mass')
             ma[i, j] = value or 0.0
             for k, second in enumerate(SNAME_VELOCITY):
-                abs_value = numbers.value(plugin, f'{force}{velocity}abs{second}', where)
+                abs_value = numbers.value(plugin, f'{force}{velocity}abs{second}', where,
+                                          'damping')
                 quad[i, j, k] = abs_value or 0.0
-                plain = numbers.value(plugin, f'{force}{velocity}{second}', where)
+                plain = numbers.value(plugin, f'{force}{velocity}{second}', where, 'damping')
                 if plain:
                     others.append(f'<{force}{velocity}{second}> {plain:g}')
-            linear = numbers.value(plugin, f'{force}{velocity}', where)
+            linear = numbers.value(plugin, f'{force}{velocity}', where, 'damping')
             if linear:
                 others.append(f'<{force}{velocity}> {linear:g}')
     link.added = _symmetric_psd(-ma, link, 'added mass')
@@ -428,7 +444,11 @@ def _compare_with_body(link, mass, density):
 
 
 def _num(value):
-    """The shortest text that reads back as exactly `value`, a float to YAML 1.1 too."""
+    """The shortest text that reads back as exactly `value`, a float to YAML 1.1 too; a
+    non-finite value (an estimate that overflowed) is an UrdfError, never written."""
+    if not np.isfinite(value):
+        raise UrdfError(f'a translated value is {value}: the plugin block\'s numbers are '
+                        f'beyond what the model can take')
     text = repr(float(value) + 0.0)
     mantissa, _, exponent = text.partition('e')
     if '.' not in mantissa:

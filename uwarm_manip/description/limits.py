@@ -39,6 +39,9 @@ YAML_FILE = Bound('size of an arm or hydrodynamics file (YAML)', MIB, 'bytes',
 URDF_FILE = Bound('size of a URDF file', 16 * MIB, 'bytes',
                   'the 58-link RexROV + Oberon 7 description of the DAVE simulator, '
                   'xacro-expanded, is 79 KB')
+URDF_ELEMENTS = Bound('links, and joints, of a URDF description', 2000, 'of each',
+                      'the 58-link RexROV + Oberon 7 description of the DAVE simulator has 57 '
+                      'joints; a humanoid has about 100')
 YAML_NESTING = Bound('nesting of YAML lists and mappings', 20, 'levels',
                      'an arm file needs 7 (joints, joint, link, added_mass, matrix, row)')
 YAML_VALUES = Bound('values of a YAML document, aliases expanded', 200_000, 'values',
@@ -59,7 +62,7 @@ CYLINDERS = Bound('drag cylinders of one link', 100, 'cylinders',
 SHOWN = Bound('length of a value quoted in an error message', 60, 'characters',
               'the message stays one readable line whatever the value')
 
-BOUNDS = (YAML_FILE, URDF_FILE, YAML_VALUES, YAML_NESTING, YAML_SCALAR, NAME, EXPRESSION,
+BOUNDS = (YAML_FILE, URDF_FILE, URDF_ELEMENTS, YAML_VALUES, YAML_NESTING, YAML_SCALAR, NAME, EXPRESSION,
           EXPRESSION_DEPTH, JOINTS, CYLINDERS, SHOWN)
 
 

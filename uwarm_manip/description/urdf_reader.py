@@ -23,7 +23,7 @@ import numpy as np
 
 from .errors import UrdfError
 from .file_reader import FileReader, open_text
-from .limits import URDF_FILE
+from .limits import URDF_ELEMENTS, URDF_FILE
 from .load_warnings import resolve_warn
 from .spatial import homogeneous, rigid_body_inertia, rpy_matrix, skew
 
@@ -173,7 +173,14 @@ def description_text(path, warn=None, xacro_args=None, package_paths=()):
 def parse_urdf(text, source='<string>', warn=None, strict=False):
     """Parse URDF XML text (a file's content or a `robot_description` string) into a `Robot`.
     `warn(line)` receives the warnings (default: Python DescriptionWarnings); with `strict`
-    they are ArmFileErrors."""
+    they are ArmFileErrors. At most `limits.URDF_FILE` bytes and `limits.URDF_ELEMENTS` links
+    and joints (checked before they are read); the tree checks are linear in their number."""
+    size = len(text)                        # characters: at most the bytes of UTF-8
+    if 4 * size > URDF_FILE.limit >= size:  # could be over in bytes: count them
+        size = len(text.encode('utf-8', 'replace'))
+    if size > URDF_FILE.limit:
+        raise UrdfError(f'{source}: the description is {size} bytes, more than the '
+                        f'{URDF_FILE.text} accepted ({URDF_FILE.reason})')
     try:
         root = ElementTree.fromstring(text)
     except ElementTree.ParseError as exc:
@@ -182,6 +189,12 @@ def parse_urdf(text, source='<string>', warn=None, strict=False):
     reader = _Reader(source, resolve_warn(warn), strict)
     if root.tag != 'robot':
         raise reader.error(f'/{root.tag}', 'the root element must be <robot>')
+    for tag in ('link', 'joint'):
+        count = sum(1 for element in root if element.tag == tag)
+        if count > URDF_ELEMENTS.limit:
+            raise reader.error('/robot', f'has {count} <{tag}> elements, more than the '
+                                         f'{URDF_ELEMENTS.limit} accepted '
+                                         f'({URDF_ELEMENTS.reason})')
     reader.check(root, '/robot', required=('name',), optional=('version',),
                  children=('link', 'joint') + _SKIPPED_ROBOT)
     links, joints = {}, {}
@@ -207,20 +220,30 @@ def parse_urdf(text, source='<string>', warn=None, strict=False):
                                            f'{parent_joint[joint.child]!r} (URDF is a tree)')
         parent_joint[joint.child] = joint.name
         child_joints[joint.parent].append(joint.name)
-    for name in links:                  # one parent per link: a loop is the only non-tree
-        seen, link = set(), name
-        while link in parent_joint:
-            if link in seen:
-                raise reader.error(joints[parent_joint[link]].path,
-                                   f'the joints form a loop through link {link!r}')
-            seen.add(link)
-            link = joints[parent_joint[link]].parent
+    _check_no_loop(reader, links, joints, parent_joint)
     for joint in joints.values():
         if joint.mimic is not None and joint.mimic.joint not in joints:
             raise reader.error(f'{joint.path}/mimic/@joint',
                                f'no <joint> named {joint.mimic.joint!r}')
     return Robot(root.get('name'), source, links, joints, parent_joint,
                  {k: tuple(v) for k, v in child_joints.items()})
+
+
+def _check_no_loop(reader, links, joints, parent_joint):
+    """Refuse joints that form a loop. Every link has at most one parent (checked before), so
+    following parents from a link either reaches a root or comes back to a link of the same
+    walk; links known to reach a root end later walks: linear in the number of links."""
+    reaches_root = set()
+    for name in links:
+        walk, on_walk, link = [], set(), name
+        while link in parent_joint and link not in reaches_root:
+            if link in on_walk:
+                raise reader.error(joints[parent_joint[link]].path,
+                                   f'the joints form a loop through link {link!r}')
+            walk.append(link)
+            on_walk.add(link)
+            link = joints[parent_joint[link]].parent
+        reaches_root.update(walk)
 
 
 def _canonical(element):
@@ -283,9 +306,12 @@ class _Reader(FileReader):
                                           f'({len(found)} in all), ignored')
         return found[0] if found else None
 
-    def numbers(self, element, attribute, path, count, default=None):
-        """Attribute `attribute` as `count` whitespace-separated finite numbers; errors name it
-        XPath-style as `path/@attribute`."""
+    def numbers(self, element, attribute, path, count, default=None, quantity=None,
+                positive=False):
+        """Attribute `attribute` as `count` whitespace-separated finite numbers, each within
+        the plausible range of `quantity` (a `limits.QUANTITIES` name, the table every
+        description route shares; with `positive`, > 0 and at least its smallest); errors name
+        it XPath-style as `path/@attribute`."""
         text = element.get(attribute)
         if text is None:
             if default is None:
@@ -299,16 +325,23 @@ class _Reader(FileReader):
             hint = ' (unexpanded xacro expression?)' if '$' in text else ''
             raise self.error(f'{path}/@{attribute}',
                              f'{text[:60]!r} must be {count} finite number(s){hint}')
+        if positive and not np.all(values > 0):
+            raise self.error(f'{path}/@{attribute}', f'must be {count} positive number(s), got '
+                                                     f'{text[:60]!r}')
+        if quantity is not None:
+            for value in values:
+                self.plausible(float(value), f'{path}/@{attribute}', quantity, positive=positive)
         return values
 
-    def scalar(self, element, attribute, path, minimum=None, positive=False):
+    def scalar(self, element, attribute, path, minimum=None, positive=False, quantity=None):
         value = float(self.numbers(element, attribute, path, 1)[0])
-        return self.number(value, f'{path}/@{attribute}', minimum=minimum, positive=positive)
+        return self.number(value, f'{path}/@{attribute}', quantity, minimum=minimum,
+                           positive=positive)
 
-    def optional_scalar(self, element, attribute, path, minimum=None):
+    def optional_scalar(self, element, attribute, path, minimum=None, quantity=None):
         if element is None or attribute not in element.attrib:
             return None
-        return self.scalar(element, attribute, path, minimum=minimum)
+        return self.scalar(element, attribute, path, minimum=minimum, quantity=quantity)
 
     def origin(self, element, path):
         """The 4x4 transform of the optional <origin xyz rpy> child (identity if absent)."""
@@ -317,8 +350,8 @@ class _Reader(FileReader):
             return np.eye(4)
         where = f'{path}/origin'
         self.check(origin, where, optional=('xyz', 'rpy'))
-        xyz = self.numbers(origin, 'xyz', where, 3, default=(0.0, 0.0, 0.0))
-        rpy = self.numbers(origin, 'rpy', where, 3, default=(0.0, 0.0, 0.0))
+        xyz = self.numbers(origin, 'xyz', where, 3, default=(0.0, 0.0, 0.0), quantity='length')
+        rpy = self.numbers(origin, 'rpy', where, 3, default=(0.0, 0.0, 0.0), quantity='angle')
         return homogeneous(rpy_matrix(*rpy), xyz)
 
 
@@ -340,11 +373,11 @@ def _parse_inertial(reader, element, path):
     if mass_element is None or inertia_element is None:
         raise reader.error(path, 'needs <mass> and <inertia>')
     reader.check(mass_element, f'{path}/mass', required=('value',))
-    mass = reader.scalar(mass_element, 'value', f'{path}/mass', minimum=0.0)
+    mass = reader.scalar(mass_element, 'value', f'{path}/mass', minimum=0.0, quantity='mass')
     names = ('ixx', 'ixy', 'ixz', 'iyy', 'iyz', 'izz')
     reader.check(inertia_element, f'{path}/inertia', required=names)
-    ixx, ixy, ixz, iyy, iyz, izz = (reader.scalar(inertia_element, n, f'{path}/inertia')
-                                    for n in names)
+    ixx, ixy, ixz, iyy, iyz, izz = (reader.scalar(inertia_element, n, f'{path}/inertia',
+                                                  quantity='inertia') for n in names)
     tensor = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
     reader.symmetric(tensor, f'{path}/inertia', definite=False)
     rotation = frame[:3, :3]
@@ -373,15 +406,12 @@ def _parse_collision(reader, element, path):
         return Collision(path, kind, frame)
     reader.check(shape, where, required=GEOMETRIES[kind])
     if kind == 'box':
-        size = reader.numbers(shape, 'size', where, 3)
-        if not np.all(size > 0):
-            raise reader.error(f'{where}/@size', f'must be 3 positive numbers, got '
-                                                 f'{shape.get("size")!r}')
+        size = reader.numbers(shape, 'size', where, 3, quantity='length', positive=True)
         return Collision(path, kind, frame, tuple(map(float, size)))
-    radius = reader.scalar(shape, 'radius', where, positive=True)
+    radius = reader.scalar(shape, 'radius', where, positive=True, quantity='length')
     if kind == 'sphere':
         return Collision(path, kind, frame, (radius,))
-    length = reader.scalar(shape, 'length', where, positive=True)
+    length = reader.scalar(shape, 'length', where, positive=True, quantity='length')
     half = 0.5 * length * frame[:3, 2]
     return Collision(path, kind, frame, (radius, length), frame[:3, 3] - half,
                      frame[:3, 3] + half, radius)
@@ -414,8 +444,10 @@ def _parse_joint(reader, element, path):
     if limit is not None:
         reader.check(limit, where, optional=('lower', 'upper', 'effort', 'velocity'))
         reader.optional_scalar(limit, 'velocity', where)
-    lower, upper, effort = (reader.optional_scalar(limit, name, where)
-                            for name in ('lower', 'upper', 'effort'))
+    position = {'revolute': 'angle', 'prismatic': 'length'}.get(kind)    # continuous: unused
+    lower, upper = (reader.optional_scalar(limit, name, where, quantity=position)
+                    for name in ('lower', 'upper'))
+    effort = reader.optional_scalar(limit, 'effort', where, quantity='effort')
     if lower is not None and upper is not None and lower > upper and kind in MOVING:
         raise reader.error(where, f'lower {lower:g} is above upper {upper:g}')
     mimic_element, mimic = reader.only(element, 'mimic', path), None
@@ -429,8 +461,8 @@ def _parse_joint(reader, element, path):
     dynamics = reader.only(element, 'dynamics', path)
     if dynamics is not None:
         reader.check(dynamics, f'{path}/dynamics', optional=('damping', 'friction'))
-    damping, friction = (reader.optional_scalar(dynamics, name, f'{path}/dynamics', minimum=0.0)
-                         for name in ('damping', 'friction'))
+    damping, friction = (reader.optional_scalar(dynamics, name, f'{path}/dynamics', minimum=0.0,
+                                                quantity=name) for name in ('damping', 'friction'))
     for tag, attributes in _JOINT_IGNORED.items():
         item = reader.only(element, tag, path)
         if item is not None:

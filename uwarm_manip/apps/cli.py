@@ -23,6 +23,7 @@ import numpy as np
 from ..description.arm_file import load_arm
 from ..description.errors import DescriptionError
 from ..description.file_reader import evaluate_expression
+from ..description.hydro_from_geometry import hydro_from_geometry
 from ..description.hydro_from_urdf import hydro_from_urdf
 from ..description.plausibility import check_dh_arm
 from ..description.urdf import load_urdf_arm
@@ -318,10 +319,12 @@ def cmd_hydro_from_urdf(args):
     command = ' '.join(['uwarm-manip hydro-from-urdf', args.file]
                        + [f'--xacro-arg {a}' for a in args.xacro_arg]
                        + [f'--package-path {p}' for p in args.package_path])
+    translate = hydro_from_geometry if args.from_geometry else hydro_from_urdf
+    if args.from_geometry:
+        command = command.replace('hydro-from-urdf', 'hydro-from-urdf --from-geometry', 1)
     try:
-        text = hydro_from_urdf(_input_path(args.file), warn=warning_printer(args.command),
-                               xacro_args=xacro_args, package_paths=package_paths,
-                               command=command)
+        text = translate(_input_path(args.file), warn=warning_printer(args.command),
+                         xacro_args=xacro_args, package_paths=package_paths, command=command)
     except DescriptionError as exc:
         raise UsageError(str(exc)) from None
     if args.output is None:
@@ -332,8 +335,9 @@ def cmd_hydro_from_urdf(args):
             stream.write(text)
     except OSError as exc:
         raise UsageError(f'-o {args.output}: {exc.strerror or exc}') from None
-    print(f'wrote {args.output}: review its "implausible" and "not represented" notes',
-          file=sys.stderr)
+    notes = ('every estimate marked CHECK' if args.from_geometry
+             else 'its "implausible" and "not represented" notes')
+    print(f'wrote {args.output}: review {notes}', file=sys.stderr)
     return 0
 
 
@@ -713,6 +717,10 @@ def build_parser():
                                    'hydrodynamics file, every value commented (docs/urdf.md).')
     p.add_argument('file', metavar='FILE', help='URDF or .xacro description')
     p.add_argument('-o', '--output', metavar='HYDRO.yaml', help='output file (default: stdout)')
+    p.add_argument('--from-geometry', action='store_true',
+                   help='a dry description (no simulator block): write a starter file estimated '
+                        'from the collision shapes (volumes, drag and strip cylinders, the '
+                        'chain, the fluid), every estimate commented to check')
     add_xacro_arguments(p)
     p.set_defaults(func=cmd_hydro_from_urdf)
 

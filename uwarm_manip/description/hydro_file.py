@@ -17,6 +17,7 @@ Validated as strictly as arm files (same `FileReader`, same `file: key.path: pro
                                   # from the URDF's <dynamics>
     joint_names: {<JointState name>: <URDF joint name>}      # a driver's names
     defaults: {cd, added_mass}                                # used by links that omit them
+                                  # (a default strip added mass: by the links with cylinders)
     links:
       <URDF link name>:
         volume: 1.0e-3        # m^3 displaced (required; 0 for a link that displaces nothing)
@@ -117,6 +118,9 @@ class Hydrodynamics:
         cylinders (for `strip`)."""
         if link.added_mass is None:
             raise self.error(f'{link.path}.added_mass', 'missing (and no defaults.added_mass)')
+        if link.added_mass_path == 'defaults.added_mass' and not cylinders and \
+                isinstance(link.added_mass, dict) and list(link.added_mass) == ['strip']:
+            return np.zeros((6, 6))     # a default applies where it can: strip needs cylinders
         return read_added_mass(self.reader, link.added_mass, link.added_mass_path, rigid_inertia,
                                cylinders, self.density)
 

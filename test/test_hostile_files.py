@@ -134,7 +134,9 @@ def test_alias_bomb_is_refused_fast_with_bounded_memory(tmp_path, site):
 
 def test_alias_bomb_in_a_hydrodynamics_file(tmp_path):
     text = open(PAPER_HYDRO, encoding='utf-8').read()
-    path = _write(tmp_path, f'{text}\narm: {{name: {_bomb()}}}\n', 'hydro.yaml')
+    assert '  name: paper_2link\n' in text          # the bomb replaces the arm's name
+    path = _write(tmp_path, text.replace('  name: paper_2link\n', f'  name: {_bomb()}\n', 1),
+                  'hydro.yaml')
     assert _one_line_error(load_hydrodynamics, path) == (
         'arm.name[5]: holds 597871 values (YAML aliases expanded), more than the 200000 values '
         'accepted')

@@ -58,18 +58,13 @@ def test_a_warning_never_hides_an_error():
         build(text, PAPER_HYDRO, warn=lambda line: None)
 
 
-def test_urdf_mass_with_the_added_mass_in_it():
+def test_the_bundled_alpha5_loads_quietly():
+    """Its URDF masses hold the added mass and its hydrodynamics file puts the actual masses
+    back (`mass`): resolved, so no warning (`demo --real` printed four, issue 23)."""
     lines = []
     from uwarm_manip.description.urdf import load_urdf_arm
     load_urdf_arm(ALPHA5, ALPHA5_HYDRO, warn=lines.append)
-    assert len(lines) == 4
-    assert lines[1] == (f"{ALPHA5}: /robot/link[@name='r5m_upper_arm_link']/inertial: <inertial> "
-                        f"mass 0.63 kg equals the hydrodynamics entry's mass 0.429 kg + its added "
-                        f"mass 0.201 kg: the URDF holds the added mass too (the entry's mass is "
-                        f"used, nothing is counted twice)")
-    hydro = copy.deepcopy(PAPER_HYDRO)                         # a mass that does not add up
-    hydro['links']['link1'].update(mass=80.0, added_mass={'ratio': 0.01})
-    assert warnings_of(PAPER, hydro) == []
+    assert lines == []
 
 
 def test_distance_outside_by_hand():

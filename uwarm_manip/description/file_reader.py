@@ -280,11 +280,11 @@ def read_yaml(path):
     return parse_yaml(read_text(path, YAML_FILE), str(path))
 
 
-def parse_yaml(text, source, loader_type=_LOADER, error=ArmFileError):
+def parse_yaml(text, source, loader_type=None, error=ArmFileError):
     """The document of the YAML `text` (from `source`), checked as `read_yaml` says, with
-    `loader_type` (a PyYAML safe loader class: xacro's adds its unit tags); problems are `error`
-    (an errors.DescriptionError class) naming `source`."""
-    loader = loader_type(text)
+    `loader_type` (a PyYAML safe loader class, default the module's: xacro's adds its unit
+    tags); problems are `error` (an errors.DescriptionError class) naming `source`."""
+    loader = (loader_type or _LOADER)(text)
     try:
         node = loader.get_single_node()
         if node is None:

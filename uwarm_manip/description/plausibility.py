@@ -5,10 +5,10 @@ errors (the model can be evaluated), one `warn` line each (see load_warnings):
   holds for every rigid body: I1 + I2 - I3 = 2 * sum m z^2 >= 0);
 - a placeholder mass (<= 1 g: simulators' "0.001", URDF generators' "0");
 - a centre of mass far outside the link's collision shapes (farther from all of them than
-  half the shapes' largest size, and 2 cm at least): a COM in the wrong frame;
-- a URDF mass that equals the hydrodynamics entry's mass + its added mass: the URDF's
-  <inertial> holds the added mass too (the model uses the entry's mass, so nothing is counted
-  twice, but the URDF's mass is not the link's).
+  half the shapes' largest size, and 2 cm at least): a COM in the wrong frame.
+A URDF whose <inertial> mass holds the added mass too (the published Alpha 5) is not warned
+about: the hydrodynamics entry's `mass` that puts the actual mass back says the file's author
+knew, and nothing is counted twice; a warning there would be noise on every clean run.
 Used by the URDF route (per URDF link folded into the arm, named by element path) and the D-H
 route (per joint's link, named by key path).
 """
@@ -61,17 +61,6 @@ def com_problem(com, shapes):
     return None
 
 
-def added_mass_in_urdf_problem(urdf_mass, mass, added_mass):
-    """The problem of a URDF mass equal to the entry's `mass` + the translational added mass
-    (the mean of the 6x6 matrix's linear diagonal), or None."""
-    added = float(np.mean(np.diag(added_mass)[:3]))
-    if added > 0 and abs(urdf_mass - (mass + added)) <= 1e-9 * urdf_mass:
-        return (f'<inertial> mass {urdf_mass:g} kg equals the hydrodynamics entry\'s mass '
-                f'{mass:g} kg + its added mass {added:.6g} kg: the URDF holds the added mass too '
-                f'(the entry\'s mass is used, nothing is counted twice)')
-    return None
-
-
 def _vec(values):
     return '[' + ', '.join(f'{v:.4g}' for v in values) + ']'
 
@@ -103,5 +92,4 @@ def _cylinder_pose(start, end):
     return pose
 
 
-__all__ = ['inertia_problems', 'com_problem', 'added_mass_in_urdf_problem', 'distance_outside',
-           'check_dh_arm']
+__all__ = ['inertia_problems', 'com_problem', 'distance_outside', 'check_dh_arm']

@@ -24,7 +24,7 @@ import numpy as np
 from .arm import Arm, Cylinder, Joint, LockedJoint, Link
 from .hydro_file import load_hydrodynamics
 from .load_warnings import resolve_warn
-from .plausibility import added_mass_in_urdf_problem, com_problem, inertia_problems
+from .plausibility import com_problem, inertia_problems
 from .spatial import inertia_to_parent, skew
 from .urdf_reader import (MOVING, Collision, Inertial, Robot, UrdfJoint, UrdfLink, parse_urdf,
                           read_urdf)
@@ -216,8 +216,7 @@ def arm_from_urdf(robot, hydrodynamics, base_link=None, tip_link=None, warn=None
     used = {}
     links = [_merged_link(robot, hydrodynamics, members, used) for _, members, _ in bodies]
     _check_unused(robot, hydrodynamics, used)
-    _warn_implausible(robot, hydrodynamics, [m for _, members, _ in bodies for m, _ in members],
-                      used, locks.warn)
+    _warn_implausible(robot, [m for _, members, _ in bodies for m, _ in members], locks.warn)
     _check_moves_inertia(robot, bodies, links)
     _check_joint_entries(robot, hydrodynamics)
     joints = [Joint(joint.name, MOVING[joint.type], placement, joint.axis, np.eye(4),
@@ -377,10 +376,10 @@ def _split_spatial_inertia(spatial):
     return float(mass), com, 0.5 * (inertia + inertia.T)
 
 
-def _warn_implausible(robot, hydro, names, added_of, warn):
+def _warn_implausible(robot, names, warn):
     """Plausibility warnings (see `plausibility`) for the URDF links folded into the arm."""
     for name in names:
-        link, entry = robot.links[name], hydro.links.get(name)
+        link = robot.links[name]
         inertial = link.inertial
         if inertial is None:
             continue
@@ -389,9 +388,6 @@ def _warn_implausible(robot, hydro, names, added_of, warn):
         if all(c.kind != 'mesh' for c in link.collisions):
             problems.append(com_problem(inertial.com, [(c.kind, c.pose, c.size)
                                                        for c in link.collisions]))
-        if entry is not None and entry.mass is not None and name in added_of:
-            problems.append(added_mass_in_urdf_problem(inertial.mass, entry.mass,
-                                                       added_of[name]))
         for problem in problems:
             if problem:
                 warn(f'{where}: {problem}')

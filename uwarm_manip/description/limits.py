@@ -62,8 +62,8 @@ CYLINDERS = Bound('drag cylinders of one link', 100, 'cylinders',
 SHOWN = Bound('length of a value quoted in an error message', 60, 'characters',
               'the message stays one readable line whatever the value')
 
-BOUNDS = (YAML_FILE, URDF_FILE, URDF_ELEMENTS, YAML_VALUES, YAML_NESTING, YAML_SCALAR, NAME, EXPRESSION,
-          EXPRESSION_DEPTH, JOINTS, CYLINDERS, SHOWN)
+BOUNDS = (YAML_FILE, URDF_FILE, URDF_ELEMENTS, YAML_VALUES, YAML_NESTING, YAML_SCALAR, NAME,
+          EXPRESSION, EXPRESSION_DEPTH, JOINTS, CYLINDERS, SHOWN)
 
 
 @dataclass(frozen=True)

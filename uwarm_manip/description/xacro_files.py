@@ -122,7 +122,10 @@ def expand_xacro(path, args=None, package_paths=(), warn=None):
     request = json.dumps({'path': str(path), 'args': dict(args or {}),
                           'memory': XACRO_MEMORY.limit})
     with _ament_prefix(package_paths):
-        env = dict(os.environ, OPENBLAS_NUM_THREADS='1', OMP_NUM_THREADS='1')
+        # the child imports this very package, wherever this process found it
+        here = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+        path = os.pathsep.join(p for p in (here, os.environ.get('PYTHONPATH')) if p)
+        env = dict(os.environ, PYTHONPATH=path, OPENBLAS_NUM_THREADS='1', OMP_NUM_THREADS='1')
         try:
             done = subprocess.run([sys.executable, '-m', 'uwarm_manip.description.xacro_files'],
                                   input=request, capture_output=True, text=True, env=env,

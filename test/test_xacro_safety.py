@@ -177,3 +177,17 @@ def test_a_memory_bomb_is_stopped_by_the_memory_budget(tmp_path):
     with pytest.raises(UrdfError, match=r'arm.xacro: xacro: the expansion needs more than 1024 '
                                         r'MiB of memory and was stopped'):
         _expand(tmp_path, body)
+
+
+@pytest.mark.parametrize('command', ['evaluate', 'hydro-from-urdf'])
+def test_the_reported_bypass_through_the_command_line(tmp_path, capsys, command):
+    marker = tmp_path / MARKER
+    path = tmp_path / 'bypass.xacro'
+    path.write_text(_robot(ESCAPES['globals via vars and type'].replace('MARKER', str(marker))))
+    hydro = os.path.join(ROOT, 'config', 'urdf', 'paper_2link_hydro.yaml')
+    extra = (['--hydro', hydro, '--q', '0,0', '--qd', '0,0'] if command == 'evaluate' else [])
+    args = [command, '--urdf', str(path)] if command == 'evaluate' else [command, str(path)]
+    assert main(args + extra) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and 'calling type is not allowed' in err[0], err
+    assert not marker.exists()

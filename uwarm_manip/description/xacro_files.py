@@ -124,8 +124,9 @@ def expand_xacro(path, args=None, package_paths=(), warn=None):
     with _ament_prefix(package_paths):
         # the child imports this very package, wherever this process found it
         here = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-        path = os.pathsep.join(p for p in (here, os.environ.get('PYTHONPATH')) if p)
-        env = dict(os.environ, PYTHONPATH=path, OPENBLAS_NUM_THREADS='1', OMP_NUM_THREADS='1')
+        python_path = os.pathsep.join(p for p in (here, os.environ.get('PYTHONPATH')) if p)
+        env = dict(os.environ, PYTHONPATH=python_path, OPENBLAS_NUM_THREADS='1',
+                   OMP_NUM_THREADS='1')
         try:
             done = subprocess.run([sys.executable, '-m', 'uwarm_manip.description.xacro_files'],
                                   input=request, capture_output=True, text=True, env=env,
@@ -219,11 +220,14 @@ def _restricted_xacro():
 
 def _child():
     """The child process: read the request (JSON on stdin), expand, answer JSON on stdout."""
-    import resource
     request = json.load(sys.stdin)
-    with open('/proc/self/statm') as stream:          # the interpreter's own address space
-        used = int(stream.read().split()[0]) * os.sysconf('SC_PAGE_SIZE')
-    resource.setrlimit(resource.RLIMIT_AS, (used + request['memory'],) * 2)
+    try:                                              # Linux: the interpreter's address space
+        import resource
+        with open('/proc/self/statm') as stream:
+            used = int(stream.read().split()[0]) * os.sysconf('SC_PAGE_SIZE')
+        resource.setrlimit(resource.RLIMIT_AS, (used + request['memory'],) * 2)
+    except (ImportError, OSError, ValueError):        # elsewhere: the time budget only
+        pass
     printed = io.StringIO()
     answer = {}
     try:

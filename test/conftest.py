@@ -1,7 +1,15 @@
-"""Test-session set-up: DDS isolation for every in-process or subprocess ROS node.
+"""Test-session set-up: which uwarm_manip the tests run against, and DDS isolation.
+
+The package under test: a uwarm_manip on PYTHONPATH other than this source tree — what
+`colcon test` sets up from the workspace's install, with the core colcon compiled — else this
+source tree (a venv's editable install, or PYTHONPATH=<clone>, with the core built in place).
+The source tree is put first or taken off sys.path accordingly (`python -m pytest`, which
+colcon runs in the source folder, puts it first), and PYTHONPATH (and PYTHONSAFEPATH, for a
+`python -m` started in the source folder) is set the same way for the tests' subprocesses. The pytest header names the choice.
 
 A random ROS_DOMAIN_ID (1-100) per session and localhost-only discovery, set before anything
 imports rclpy, so concurrent test runs on one machine never see each other's topics."""
+import importlib.machinery
 import os
 import random
 import sys
@@ -11,5 +19,40 @@ os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.pop('ROS_STATIC_PEERS', None)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-if ROOT not in sys.path:
-    sys.path.insert(0, ROOT)
+
+
+def _same(path, other):
+    return os.path.realpath(path or os.curdir) == os.path.realpath(other)
+
+
+def installed_package_dir():
+    """The folder of the first uwarm_manip on PYTHONPATH outside this source tree, or None."""
+    entries = [p for p in os.environ.get('PYTHONPATH', '').split(os.pathsep)
+               if p and not _same(p, ROOT)]
+    spec = importlib.machinery.PathFinder.find_spec('uwarm_manip', entries)
+    if spec is None or not spec.submodule_search_locations:
+        return None
+    return os.path.dirname(list(spec.submodule_search_locations)[0])
+
+
+INSTALLED = installed_package_dir()
+if INSTALLED is None:
+    PACKAGE_PATH = ROOT
+    if ROOT not in sys.path:
+        sys.path.insert(0, ROOT)
+else:
+    PACKAGE_PATH = INSTALLED
+    sys.path[:] = [p for p in sys.path if not _same(p, ROOT)]
+    # and not first in subprocesses started as `python -m uwarm_manip...` with cwd=ROOT
+    os.environ['PYTHONSAFEPATH'] = '1'
+    if 'uwarm_manip' in sys.modules:        # imported from the source tree before this ran
+        raise RuntimeError(f'uwarm_manip was imported from {sys.modules["uwarm_manip"].__file__} '
+                           f'before test/conftest.py chose {INSTALLED}')
+os.environ['PYTHONPATH'] = os.pathsep.join(
+    [PACKAGE_PATH] + [p for p in os.environ.get('PYTHONPATH', '').split(os.pathsep)
+                      if p and not _same(p, PACKAGE_PATH) and not _same(p, ROOT)])
+
+
+def pytest_report_header(config):
+    where = 'installed' if INSTALLED else 'source tree'
+    return f'uwarm_manip under test: {PACKAGE_PATH} ({where})'

@@ -184,7 +184,7 @@ def test_record_command_stops_cleanly_on_sigint(tmp_path):
     nothing else left."""
     from rosbags.highlevel import AnyReader
     target = tmp_path / 'rec.mcap'
-    env = dict(os.environ, PYTHONPATH=ROOT + os.pathsep + os.environ.get('PYTHONPATH', ''))
+    env = dict(os.environ)     # PYTHONPATH: the package under test (test/conftest.py)
     process = subprocess.Popen([sys.executable, '-m', 'uwarm_manip.apps.cli', 'record', '-o',
                                 str(target), '/joint_states'], env=env, cwd=ROOT,
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -228,7 +228,7 @@ def test_record_started_before_play_misses_no_message(tmp_path, listener):
     The topic that never appears: a one-line warning and exit 1."""
     from rosbags.highlevel import AnyReader
     target = tmp_path / 'rec.mcap'
-    env = dict(os.environ, PYTHONPATH=ROOT + os.pathsep + os.environ.get('PYTHONPATH', ''))
+    env = dict(os.environ)     # PYTHONPATH: the package under test (test/conftest.py)
     process = subprocess.Popen([sys.executable, '-m', 'uwarm_manip.apps.cli', 'record', '-o',
                                 str(target), '/joint_states', '/never/published'], env=env,
                                cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)

@@ -31,7 +31,7 @@ def _command():
 
 
 def _run(*args):
-    env = dict(os.environ, PYTHONPATH=ROOT + os.pathsep + os.environ.get('PYTHONPATH', ''))
+    env = dict(os.environ)     # PYTHONPATH: the package under test (test/conftest.py)
     return subprocess.run(_command() + ['evaluate', *args], capture_output=True, text=True,
                           env=env, cwd=ROOT, timeout=60)
 
@@ -135,6 +135,15 @@ def test_paper_drag_option_and_saturated_table(capsys, tmp_path):
     (['--q', 'nan,0.2', '--qd', '0,0'], ['--q']),
     (['--q', '0.1,0.2', '--qd', 'inf,0'], ['--qd']),
     (['--q', '0.1,0.2', '--qd', '0,0', '--current', '0,1e999,0'], ['--current']),
+    # finite, but beyond the core's bounds: its StateError, named by option (issue 23)
+    (['--q', '1e155,0', '--qd', '0,0'], ['--q: q holds 1e+155', 'bound']),
+    (['--q', '0,0', '--qd', '0,-1e155'], ['--qd: qd holds -1e+155', 'bound']),
+    (['--q', '0,0', '--qd', '0,0', '--current', '1e155,0,0'], ['--current: current', 'm/s']),
+    (['--q', '0,0', '--qd', '0,0', '--gravity', '0,0,1e155'], ['--gravity: gravity']),
+    (['--q', '0,0', '--qd', '0,0', '--base-twist', '0,0,0,0,0,1e155'],
+     ['--base-twist: base_twist']),
+    (['--q', '0,0', '--qd', '0,0', '--base-accel', '1e155,0,0,0,0,0'],
+     ['--base-accel: base_accel']),
 ])
 def test_bad_numbers_exit_2_with_one_line(capsys, args, words):
     assert main(['evaluate', '--arm', PAPER] + args) == 2
@@ -145,6 +154,26 @@ def test_bad_numbers_exit_2_with_one_line(capsys, args, words):
     assert lines[0].startswith('uwarm-manip evaluate: error: ')
     for word in words:
         assert word in lines[0], lines[0]
+
+
+def test_console_script_gives_a_model_refusal_as_one_line_not_a_traceback():
+    process = _run('--arm', PAPER, '--q', '0,0', '--qd', '0,0', '--current', '1e155,0,0')
+    assert process.returncode == 2 and process.stdout == ''
+    assert process.stderr.splitlines() == [
+        "uwarm-manip evaluate: error: --current: current holds 1e+155, beyond the model's "
+        "bound of +-100 m/s (no arm operates there)"]
+
+
+def test_a_model_error_no_handler_names_still_exits_2_with_one_line(capsys, monkeypatch):
+    from uwarm_manip.apps import cli
+    from uwarm_manip.model.errors import ModelBuildError
+
+    def refuse(*args, **kwargs):
+        raise ModelBuildError('the core holds at most 12 joints, got 13')
+    monkeypatch.setattr(cli, 'evaluate', refuse)
+    assert main(['evaluate', '--arm', PAPER, '--q', '0,0', '--qd', '0,0']) == 2
+    assert capsys.readouterr().err.splitlines() == [
+        'uwarm-manip evaluate: error: the core holds at most 12 joints, got 13']
 
 
 def test_missing_and_bad_arm_files_exit_2(capsys, tmp_path):

@@ -49,6 +49,26 @@ def test_node_help_lists_every_parameter_with_its_description():
         assert ' '.join(description.split()) in text, name
 
 
+def _closed_stdout_run(command, *args):
+    """`command args | head -0`, deterministically: stdout is a pipe whose reader is gone."""
+    reader, writer = os.pipe()
+    os.close(reader)
+    try:
+        return subprocess.run([command, *args], cwd=ROOT, stdout=writer, stderr=subprocess.PIPE,
+                              text=True, timeout=60)
+    finally:
+        os.close(writer)
+
+
+@needs_script
+@needs_cli
+@pytest.mark.parametrize('which, args', [('node', ['--help']), ('cli', ['--help']),
+                                         ('cli', ['evaluate', '--help'])])
+def test_help_into_a_closed_pipe_is_quiet_and_exits_0(which, args):
+    process = _closed_stdout_run(SCRIPT if which == 'node' else CLI, *args)
+    assert (process.returncode, process.stderr) == (0, '')
+
+
 @needs_script
 def test_node_refuses_arguments_that_are_not_ros_arguments():
     one_line_error(run(SCRIPT, '--rate', '20'), 'unrecognized argument(s) --rate 20',

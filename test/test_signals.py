@@ -22,7 +22,7 @@ from bag_fixtures import PAPER_ARM, PAPER_BAGS, ROOT, files_in
 from uwarm_manip.bag.output import write_joint_state_bag
 from uwarm_manip.bag.play import BagPlayer, bag_joint_states
 
-ENV = dict(os.environ, PYTHONPATH=ROOT + os.pathsep + os.environ.get('PYTHONPATH', ''))
+ENV = dict(os.environ)     # PYTHONPATH: the package under test (test/conftest.py)
 MESSAGES = 30_000
 
 

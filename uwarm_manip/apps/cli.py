@@ -30,6 +30,8 @@ from ..description.urdf_reader import description_text
 from ..description.xacro_files import parse_xacro_args
 from ..files.atomic import AtomicOutputs, output_problem
 from ..files.paths import package_file, resolve_user_path
+from ..files.pipes import stdout_closed
+from ..model.errors import ModelError, StateError
 from ..model.evaluation import evaluate
 from .demo import run_demo
 from .errors import UsageError
@@ -227,18 +229,35 @@ def cmd_evaluate(args):
         if len(values) != arm.dof:
             raise UsageError(f'{name}: arm {arm.name} has {arm.dof} joints '
                              f'({", ".join(arm.joint_names)}), got {len(values)} values')
-    result = evaluate(arm, np.array(q), np.array(qd), current=_current(args),
-                      gravity=_vector_option(args.gravity, '--gravity', 'x,y,z m/s^2'),
-                      base_twist=_vector_option(args.base_twist, '--base-twist',
-                                                'vx,vy,vz m/s,wx,wy,wz rad/s'),
-                      base_accel=_vector_option(args.base_accel, '--base-accel',
-                                                'ax,ay,az m/s^2,alx,aly,alz rad/s^2'),
-                      drag=args.drag)
+    try:
+        result = evaluate(arm, np.array(q), np.array(qd), current=_current(args),
+                          gravity=_vector_option(args.gravity, '--gravity', 'x,y,z m/s^2'),
+                          base_twist=_vector_option(args.base_twist, '--base-twist',
+                                                    'vx,vy,vz m/s,wx,wy,wz rad/s'),
+                          base_accel=_vector_option(args.base_accel, '--base-accel',
+                                                    'ax,ay,az m/s^2,alx,aly,alz rad/s^2'),
+                          drag=args.drag)
+    except StateError as exc:           # '<input>: <problem>' or '<input> holds ...'
+        raise UsageError(_state_problem(str(exc))) from None
     if args.json:
         print(json.dumps(evaluation_to_dict(result)))
     else:
         print(format_table(result, arm.name))
     return 0
+
+
+# The evaluate() inputs the core names in its StateErrors, and the options that give them.
+EVALUATE_INPUTS = {'q': '--q', 'qd': '--qd', 'current': '--current', 'gravity': '--gravity',
+                   'base_twist': '--base-twist', 'base_accel': '--base-accel',
+                   'drag': '--drag'}
+
+
+def _state_problem(message):
+    """A StateError's message with the option that carried the offending input in front
+    (`q holds 1e+155, ...` -> `--q: q holds 1e+155, ...`)."""
+    name = re.match(r'\w+', message)
+    option = name and EVALUATE_INPUTS.get(name.group())
+    return f'{option}: {message}' if option else message
 
 
 def cmd_demo(args):
@@ -758,7 +777,9 @@ def main(argv=None):
     previous = signal.signal(signal.SIGTERM, _on_sigterm) if in_main_thread else None
     try:
         return args.func(args)
-    except UsageError as exc:
+    except (UsageError, ModelError) as exc:
+        # ModelError: a state or an arm the model refuses that a handler did not name an
+        # option for (evaluate's StateErrors are UsageErrors by then); bad input all the same
         print(f'uwarm-manip {args.command}: error: {exc}', file=sys.stderr)
         return 2
     except Terminated:
@@ -766,8 +787,7 @@ def main(argv=None):
     except KeyboardInterrupt:
         return 130
     except BrokenPipeError:           # e.g. `uwarm-manip evaluate ... | head`: not an error
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        return 0
+        return stdout_closed()
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)

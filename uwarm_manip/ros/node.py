@@ -32,6 +32,7 @@ from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import String
 
 from ..description.errors import DescriptionError
+from ..files.pipes import stdout_closed
 from ..model.evaluation import evaluate
 from .arm_parameters import DESCRIPTION_TOPIC, declared_parameters, load_arm_from_params
 from .command_line import check_arguments, usage
@@ -348,8 +349,10 @@ def main(args=None, parameter_overrides=()):
     prog = os.path.basename(argv[0]) if argv else NODE_NAME
     try:
         if check_arguments(argv) == 'help':
-            print(usage(prog, declared_parameters()))
+            print(usage(prog, declared_parameters()), flush=True)
             return 0
+    except BrokenPipeError:           # `manipulability_monitor --help | head -1`
+        return stdout_closed()
     except RosArgumentError as exc:
         print(f'{prog}: error: {exc}', file=sys.stderr)
         return 2

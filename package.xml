@@ -8,6 +8,10 @@
   <maintainer email="uwarm-manip@example.com">uwarm_manip developers</maintainer>
   <license>Apache-2.0</license>
 
+  <!-- The compiled core (setup.py): Eigen 3.4 and pybind11 headers. -->
+  <build_depend>pybind11-dev</build_depend>
+  <build_depend>eigen</build_depend>
+
   <exec_depend>rclpy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
@@ -25,18 +29,24 @@
   <exec_depend>launch_ros</exec_depend>
   <exec_depend>launch_xml</exec_depend>
   <exec_depend>xacro</exec_depend>
-  <!-- rosbags and mcap come from PyPI (requirements.txt pins them); name them here the way
-       rosdep spells Python packages, so that a workspace with a matching key installs them. -->
-  <exec_depend>python3-rosbags</exec_depend>
-  <exec_depend>python3-mcap</exec_depend>
-  <!-- `uwarm-manip review` (the archive on Dask, Parquet tables): from PyPI as well. -->
-  <exec_depend>python3-dask</exec_depend>
-  <exec_depend>python3-distributed</exec_depend>
-  <exec_depend>python3-pyarrow</exec_depend>
+  <!-- Every key here is a rosdep key of ros/rosdistro (test/test_package_xml.py checks them
+       against test/data/rosdistro_keys.yaml). rosbags: rosdep installs it with pip. mcap: the
+       key mcap-ros2-support (pip) brings the mcap library the bag output uses. -->
+  <exec_depend>python3-rosbags-pip</exec_depend>
+  <exec_depend>mcap-ros2-support</exec_depend>
+  <!-- No rosdep key exists for dask, distributed and pyarrow (`uwarm-manip review`) nor for
+       mpmath (a test oracle): pip install -r requirements-ros.txt (README, "In a ROS 2
+       workspace"); the keys we would propose upstream are in docs/rosdep.md. -->
 
   <test_depend>python3-pytest</test_depend>
-  <test_depend>python3-mpmath</test_depend>
   <test_depend>python3-psutil</test_depend>
+  <test_depend>python3-pytest-timeout</test_depend>
+  <test_depend>python3-scipy</test_depend>
+  <test_depend>python3-hypothesis</test_depend>
+  <test_depend>python3-lark-parser</test_depend>
+  <test_depend>pinocchio</test_depend>
+  <test_depend>python3-mypy</test_depend>
+  <test_depend>python3-ruff-pip</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

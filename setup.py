@@ -2,8 +2,11 @@
 compiled evaluation core: a C++17 extension (Eigen 3.4, pybind11), `uwarm_manip.model._core`.
 
 Eigen and pybind11 are build dependencies only: the system's (Debian libeigen3-dev /
-pybind11-dev, rosdep keys eigen / pybind11-dev) when present, else the PyPI wheels cmeel-eigen
-and pybind11 (pyproject.toml's [build-system]; `make` installs them from requirements-build.txt).
+pybind11-dev, rosdep keys eigen / pybind11-dev; Debian's pybind11-dev has the headers without
+the Python module, which is enough) when present, else the PyPI wheels cmeel-eigen and pybind11
+(pyproject.toml's [build-system]; `make` installs them from requirements-build.txt). When one is
+missing, reading the metadata still works (colcon's package discovery) and the build stops with
+a line naming it.
 """
 import importlib.util
 import os
@@ -11,6 +14,7 @@ import sys
 from glob import glob
 
 from setuptools import find_packages, setup
+from setuptools.command.build_ext import build_ext
 
 PACKAGE = 'uwarm_manip'
 
@@ -35,29 +39,80 @@ def load_build_info():
     return module
 
 
-def core_extension():
+PYBIND11_HEADER = os.path.join('pybind11', 'pybind11.h')
+PYBIND11_MISSING = ('uwarm_manip: pybind11 not found: install pybind11-dev (rosdep key '
+                    'pybind11-dev) or the PyPI wheel pybind11, or set PYBIND11_INCLUDE_DIR')
+# Build-time problems found while setup.py is read; reported when an extension is built, so that
+# reading the metadata (colcon's package discovery runs setup.py inside distutils' run_setup,
+# which swallows a sys.exit message) still works and the build then fails with the message.
+MISSING = []
+
+
+def pybind11_system_include():
+    """The folder holding pybind11/pybind11.h outside Python: $PYBIND11_INCLUDE_DIR, or the
+    system's (Debian/Ubuntu pybind11-dev ships headers without the Python module); None."""
+    for folder in (os.environ.get('PYBIND11_INCLUDE_DIR', ''), '/usr/include', '/usr/local/include'):
+        if folder and os.path.isfile(os.path.join(folder, PYBIND11_HEADER)):
+            return folder
+    return None
+
+
+def pybind11_extension(name, sources, include_dirs, cxx_std, extra_compile_args):
+    """A pybind11 extension: pybind11's own Pybind11Extension when its Python module is there,
+    else a plain setuptools Extension over the system's pybind11 headers with the flags
+    Pybind11Extension would add (C++ standard, hidden symbols). Missing headers are noted in
+    MISSING (the build stops with the message)."""
     try:
         from pybind11.setup_helpers import ParallelCompile, Pybind11Extension
     except ImportError:
-        sys.exit('uwarm_manip: pybind11 not found: install python3-pybind11 / pybind11-dev '
-                 '(rosdep key pybind11-dev) or the PyPI wheel pybind11')
-    ParallelCompile('UWARM_BUILD_JOBS', default=0).install()     # 0: every core
+        pass
+    else:
+        ParallelCompile('UWARM_BUILD_JOBS', default=0).install()     # 0: every core
+        return Pybind11Extension(name, sources, include_dirs=include_dirs, cxx_std=cxx_std,
+                                 extra_compile_args=extra_compile_args)
+    from setuptools import Extension
+    system = pybind11_system_include()
+    if system is None:
+        MISSING.append(PYBIND11_MISSING)
+    return Extension(name, sources, include_dirs=[*include_dirs, *filter(None, [system])],
+                     language='c++',
+                     extra_compile_args=[f'-std=c++{cxx_std}', '-fvisibility=hidden',
+                                         *extra_compile_args])
+
+
+def core_extension():
     info = load_build_info()
     try:
         include_dirs = info.include_dirs()
     except LookupError as exc:
-        sys.exit(str(exc))
-    return Pybind11Extension(
+        MISSING.append(str(exc))
+        include_dirs = [info.INCLUDE]
+    return pybind11_extension(
         f'{PACKAGE}.model._core', [os.path.relpath(s) for s in info.sources(bindings=True)],
         include_dirs=include_dirs, cxx_std=info.CXX_STD,
         extra_compile_args=info.EXTRA_COMPILE_ARGS)
+
+
+class BuildExt(build_ext):
+    """build_ext that stops first, with one line per missing build dependency."""
+
+    def run(self):
+        if MISSING:
+            sys.exit('\n'.join(MISSING))
+        super().run()
+
+
+EXTENSIONS = [core_extension()]
+for problem in MISSING:     # also visible while colcon (or pip) only reads the metadata
+    print(f'{problem} (needed to build the compiled core)', file=sys.stderr)
 
 
 setup(
     name=PACKAGE,
     version='0.2.0',
     packages=find_packages(exclude=['test', 'test.*']),
-    ext_modules=[core_extension()],
+    ext_modules=EXTENSIONS,
+    cmdclass={'build_ext': BuildExt},
     package_data={PACKAGE: ['model/core/include/uwarm_manip/*.hpp']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),

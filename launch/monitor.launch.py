@@ -3,7 +3,10 @@
     ros2 launch uwarm_manip monitor.launch.py namespace:=rov arm_file:=/path/to/arm.yaml
     ros2 launch uwarm_manip monitor.launch.py urdf:=arm.urdf.xacro hydrodynamics_file:=arm_hydro.yaml
 
-Arguments: arm_file, params_file, namespace, urdf, hydrodynamics_file, use_sim_time (see
+    ros2 launch uwarm_manip monitor.launch.py node_name:=left_monitor joint_states:=/left/joint_states
+
+Arguments: arm_file, params_file, namespace, node_name, joint_states, urdf, hydrodynamics_file,
+use_sim_time (see
 `ros2 launch uwarm_manip monitor.launch.py --show-args` and docs/node.md). monitor.launch.xml is
 the same launch description in the XML frontend. Needs launch_ros (a ROS 2 install) and, for
 `urdf`, xacro.
@@ -21,8 +24,9 @@ from launch_ros.substitutions import FindPackageShare
 def monitor_node(parameters, condition):
     """The node with the params file first and `parameters` after it (later values win)."""
     return Node(package='uwarm_manip', executable='manipulability_monitor',
-                namespace=LaunchConfiguration('namespace'),
+                name=LaunchConfiguration('node_name'), namespace=LaunchConfiguration('namespace'),
                 parameters=[LaunchConfiguration('params_file'), parameters],
+                remappings=[('joint_states', LaunchConfiguration('joint_states'))],
                 output='screen', condition=condition)
 
 
@@ -54,6 +58,13 @@ def generate_launch_description():
         DeclareLaunchArgument(
             'namespace', default_value='',
             description='namespace of the node and its topics (e.g. rov)'),
+        DeclareLaunchArgument(
+            'node_name', default_value='manipulability_monitor',
+            description='name of the node (two monitors in one namespace need two names)'),
+        DeclareLaunchArgument(
+            'joint_states', default_value='joint_states',
+            description='the JointState topic the node reads (remapped from joint_states; '
+                        'relative names are in the namespace)'),
         DeclareLaunchArgument(
             'urdf', default_value='',
             description='URDF or xacro file of the arm, expanded with xacro into the '

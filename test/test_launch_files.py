@@ -23,6 +23,7 @@ from uwarm_manip.ros.errors import ParameterError
 from uwarm_manip.ros.arm_parameters import URDF_PARAMETERS
 from uwarm_manip.ros.node import ManipulabilityMonitor
 from uwarm_manip.ros.parameters import PARAMETERS
+from uwarm_manip.ros.topics import NODE_NAME
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PY_LAUNCH = os.path.join(ROOT, 'launch', 'monitor.launch.py')
@@ -30,8 +31,8 @@ XML_LAUNCH = os.path.join(ROOT, 'launch', 'monitor.launch.xml')
 GRAMMAR = os.path.join(ROOT, 'test', 'data', 'launch_frontend_grammar.lark')
 PACKAGE = 'uwarm_manip'
 EXECUTABLE = 'manipulability_monitor'
-ARGUMENTS = {'arm_file', 'params_file', 'namespace', 'urdf', 'hydrodynamics_file',
-             'use_sim_time'}
+ARGUMENTS = {'arm_file', 'params_file', 'namespace', 'node_name', 'joint_states', 'urdf',
+             'hydrodynamics_file', 'use_sim_time'}
 # Parameters every node variant gets after the params file; arm_file only when it is given.
 LAUNCH_PARAMETERS = {'robot_description', 'hydrodynamics_file', 'use_sim_time'}
 
@@ -277,7 +278,7 @@ def test_xml_node_variants_pass_arm_file_only_when_given(xml_root):
         assert {p.get('name') for p in params[1:]} == LAUNCH_PARAMETERS | extra
         assert all(p.get('type') == ('bool' if p.get('name') == 'use_sim_time' else 'str')
                    for p in params[1:])
-    for attribute in ('pkg', 'exec', 'namespace', 'output'):
+    for attribute in ('pkg', 'exec', 'name', 'namespace', 'output'):
         assert given.get(attribute) == not_given.get(attribute)
 
 
@@ -319,6 +320,24 @@ def test_both_files_pass_only_parameters_the_node_declares(py_tree, xml_root):
     assert py == xml == LAUNCH_PARAMETERS | {'arm_file'}
     node_parameters = set(PARAMETERS) | set(URDF_PARAMETERS) | {'use_sim_time'}  # rclpy's own
     assert py <= node_parameters
+
+
+def test_both_files_name_the_node_and_remap_joint_states_from_their_arguments(py_tree,
+                                                                              xml_root):
+    calls = _calls(py_tree, 'Node')         # one, in monitor_node(): both variants
+    assert calls
+    for call in calls:
+        keywords = {k.arg: k.value for k in call.keywords}
+        assert ast.unparse(keywords['name']) == "LaunchConfiguration('node_name')"
+        assert ast.unparse(keywords['remappings']) == \
+            "[('joint_states', LaunchConfiguration('joint_states'))]"
+    for node in xml_root.iter('node'):
+        assert node.get('name') == '$(var node_name)'
+        assert [r.attrib for r in node.iter('remap')] == [
+            {'from': 'joint_states', 'to': '$(var joint_states)'}]
+    defaults = {name: _literal(keywords['default_value']) for name, keywords
+                in _py_arguments(py_tree).items() if name in ('node_name', 'joint_states')}
+    assert defaults == {'node_name': NODE_NAME, 'joint_states': 'joint_states'}
 
 
 def test_both_files_start_the_installed_console_script(py_tree, xml_root):
@@ -375,8 +394,9 @@ def test_install_holds_the_executable_where_launch_ros_looks(install):
 
 
 # -------------------------------------------------------- the node, as launch_ros starts it
-def _launch_ros_start(tmp_path, launch_parameters, ros_args=()):
-    """(namespace, arm, use_sim_time) of a monitor started as launch_ros starts it, or its
+def _launch_ros_start(tmp_path, launch_parameters, ros_args=(), inspect=None):
+    """(namespace, arm, use_sim_time) of a monitor started as launch_ros starts it (or what
+    `inspect(node)` returns), or its
     DescriptionError: the params file, then the launch's parameter dict written to a YAML file
     keyed /** (launch_ros/launch_ros/actions/node.py: _create_params_file_from_dict for a node
     without a name), in this order."""
@@ -389,6 +409,8 @@ def _launch_ros_start(tmp_path, launch_parameters, ros_args=()):
     try:
         node = ManipulabilityMonitor(context=context)
         try:
+            if inspect is not None:
+                return inspect(node)
             return node.get_namespace(), node.arm, node.get_parameter('use_sim_time').value
         finally:
             node.destroy_node()
@@ -408,6 +430,18 @@ def test_node_takes_arm_file_over_the_params_file_under_a_namespace(tmp_path):
     namespace, arm, _ = _launch_ros_start(
         tmp_path, {**NO_URDF, 'arm_file': 'config/arms/paper_2link.yaml'}, ['-r', '__ns:=/rov'])
     assert arm.name == 'paper_2link' and namespace == '/rov'
+
+
+def test_node_takes_the_launch_files_name_and_joint_states_remap(tmp_path):
+    # launch_ros turns Node(name=...) into -r __node:=NAME and remappings into -r FROM:=TO
+    def names(node):
+        topics = {s.topic_name for n in (node, node._loop.node) for s in n.subscriptions}
+        return node.get_fully_qualified_name(), topics
+    name, topics = _launch_ros_start(
+        tmp_path, NO_URDF, ['-r', '__ns:=/rov', '-r', '__node:=left_monitor',
+                            '-r', 'joint_states:=/left/joint_states'], inspect=names)
+    assert name == '/rov/left_monitor'
+    assert '/left/joint_states' in topics and '/rov/joint_states' not in topics
 
 
 def test_node_takes_the_urdf_route_and_sim_time(tmp_path):

@@ -7,7 +7,7 @@ CORE_SOURCES := $(wildcard uwarm_manip/model/core/src/*.cpp uwarm_manip/model/co
 BUILD_INFO := $(PY) uwarm_manip/model/build_info.py
 SANITIZE_ARMS ?= 300
 
-.PHONY: demo test bench bags paper clean venv sanitize browser
+.PHONY: demo test bench bags paper clean venv sanitize browser workspace-build workspace-smoke workspace-test test-py312
 
 venv: $(STAMP)
 
@@ -24,6 +24,40 @@ demo: $(STAMP)
 
 test: $(STAMP) browser
 	$(PY) -m pytest -q test
+	$(MAKE) workspace-smoke
+
+# The package in a ROS 2 workspace: colcon (requirements-workspace.txt, into .venv: colcon tests
+# with its own Python) builds a copy of the tracked files in build/workspace, and `colcon test`
+# runs tests against what it built (test/conftest.py). CI runs a subset (workspace-smoke, about
+# 2 minutes beside the full suite above); workspace-test runs the whole suite there.
+WORKSPACE := build/workspace
+COLCON := env -u PYTHONPATH $(abspath $(VENV))/bin/colcon
+SMOKE_TESTS := test/test_package_xml.py test/test_setup_py.py test/test_cli_evaluate.py \
+    test/test_node_subprocess.py test/test_model_compiled.py
+workspace-build: $(STAMP)
+	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements-workspace.txt
+	rm -rf $(WORKSPACE) && mkdir -p $(WORKSPACE)/src/uwarm_manip
+	git ls-files -z | tar --null -T - -cf - | tar -xf - -C $(WORKSPACE)/src/uwarm_manip
+	cd $(WORKSPACE) && $(COLCON) build
+
+workspace-smoke: workspace-build
+	cd $(WORKSPACE) && $(COLCON) test --pytest-args $(SMOKE_TESTS) && $(COLCON) test-result --verbose
+
+workspace-test: workspace-build browser
+	cd $(WORKSPACE) && $(COLCON) test && $(COLCON) test-result --verbose
+
+# The package on Python 3.12 (ROS 2 Jazzy's on Ubuntu 24.04): the same pins from PyPI (every one
+# has a cp312 wheel) into build/venv312, the package installed into it (non-editable), and the
+# tests run against that install (PYTHONPATH: test/conftest.py). PY312_TESTS= for all of them.
+PYTHON312 ?= python3.12
+VENV312 := build/venv312
+PY312_TESTS ?= $(SMOKE_TESTS) test/test_node.py test/test_bag_replay.py
+test-py312:
+	test -x $(VENV312)/bin/python || $(PYTHON312) -m venv $(VENV312)
+	$(VENV312)/bin/python -m pip install --quiet --disable-pip-version-check -r requirements.txt -r requirements-test.txt -r requirements-build.txt
+	$(VENV312)/bin/python -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation --force-reinstall .
+	PYTHONPATH=$$($(VENV312)/bin/python -c 'import sysconfig; print(sysconfig.get_path("purelib"))') \
+	    $(VENV312)/bin/python -m pytest -q $(or $(PY312_TESTS),test)
 
 # Debian's Chromium for the headless-browser check of `review`'s report.html (test_review.py).
 CHROMIUM := /usr/bin/chromium

@@ -694,7 +694,7 @@ def build_parser():
                         'and check it')
     p.add_argument('--real', action='store_true',
                    help='replay the real Reach Alpha 5 recording (bags/alpha5_hinsdale2023_'
-                        'traj003.mcap) through its published URDF (config/urdf/'
+                        'traj003-1.mcap) through its published URDF (config/urdf/'
                         'alpha5_bluerov.urdf) instead')
     p.set_defaults(func=cmd_demo)
 

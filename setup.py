@@ -51,7 +51,8 @@ MISSING = []
 def pybind11_system_include():
     """The folder holding pybind11/pybind11.h outside Python: $PYBIND11_INCLUDE_DIR, or the
     system's (Debian/Ubuntu pybind11-dev ships headers without the Python module); None."""
-    for folder in (os.environ.get('PYBIND11_INCLUDE_DIR', ''), '/usr/include', '/usr/local/include'):
+    folders = (os.environ.get('PYBIND11_INCLUDE_DIR', ''), '/usr/include', '/usr/local/include')
+    for folder in folders:
         if folder and os.path.isfile(os.path.join(folder, PYBIND11_HEADER)):
             return folder
     return None

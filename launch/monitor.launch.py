@@ -3,7 +3,7 @@
     ros2 launch uwarm_manip monitor.launch.py namespace:=rov arm_file:=/path/to/arm.yaml
     ros2 launch uwarm_manip monitor.launch.py urdf:=arm.urdf.xacro hydrodynamics_file:=arm_hydro.yaml
 
-    ros2 launch uwarm_manip monitor.launch.py node_name:=left_monitor joint_states:=/left/joint_states
+    ros2 launch uwarm_manip monitor.launch.py node_name:=left joint_states:=/left/joint_states
 
 Arguments: arm_file, params_file, namespace, node_name, joint_states, urdf, hydrodynamics_file,
 use_sim_time (see

@@ -5,7 +5,8 @@ The package under test: a uwarm_manip on PYTHONPATH other than this source tree 
 source tree (a venv's editable install, or PYTHONPATH=<clone>, with the core built in place).
 The source tree is put first or taken off sys.path accordingly (`python -m pytest`, which
 colcon runs in the source folder, puts it first), and PYTHONPATH (and PYTHONSAFEPATH, for a
-`python -m` started in the source folder) is set the same way for the tests' subprocesses. The pytest header names the choice.
+`python -m` started in the source folder) is set the same way for the tests' subprocesses.
+The pytest header names the choice.
 
 A random ROS_DOMAIN_ID (1-100) per session and localhost-only discovery, set before anything
 imports rclpy, so concurrent test runs on one machine never see each other's topics."""

@@ -111,6 +111,21 @@ def test_find_through_the_ament_index(workspace, monkeypatch):
     assert load_urdf_arm(xacro, hydro, tip_link='link2').dof == 2
 
 
+def test_a_package_missing_from_a_sourced_workspace_is_named_once_with_the_hint(
+        workspace, monkeypatch, tmp_path):
+    # a sourced workspace (colcon test, or `source install/setup.bash`) whose index lacks it
+    prefix = tmp_path / 'other_install'
+    (prefix / 'share' / 'ament_index' / 'resource_index' / 'packages').mkdir(parents=True)
+    monkeypatch.setenv('AMENT_PREFIX_PATH', str(prefix))
+    _, xacro, _ = workspace
+    with pytest.raises(DescriptionError) as error:
+        expand_xacro(xacro)
+    assert str(error.value) == (
+        f"{xacro}: xacro: $(find two_description): no package two_description in the ament "
+        f"index (searched ['{prefix}']) (give --package-path DIR, or source the workspace that "
+        f"has it)")
+
+
 @pytest.mark.parametrize('edit,message', [
     (None, None),
     (('${l} 0 0', '${missing} 0 0'), "name 'missing' is not defined"),

@@ -10,6 +10,7 @@ xacro (or a package it cannot find) is one UrdfError line naming the file.
 """
 import io
 import os
+import re
 import tempfile
 import xml.etree.ElementTree as ElementTree
 from contextlib import contextmanager, redirect_stderr, redirect_stdout
@@ -107,10 +108,17 @@ def expand_xacro(path, args=None, package_paths=(), warn=None):
         raise
     except Exception as exc:  # xacro raises XacroException, NameError, KeyError, expat errors...
         problem = _one_line(exc) or type(exc).__name__
+        # xacro hands ament_index_python's PackageNotFoundError on as its own exception whose
+        # text repeats the original's, class name and all: say it once
+        missing = re.search(r"package '([^']+)' not found, searching: (\[[^\]]*\])", problem)
+        if missing:
+            problem = (f'$(find {missing.group(1)}): no package {missing.group(1)} in the ament '
+                       f'index (searched {missing.group(2)})')
         if 'AMENT_PREFIX_PATH' in problem:      # ament_index_python: no index at all
             problem = ('$(find ...): no ament index to find packages in (AMENT_PREFIX_PATH is '
                        'not set)')
-        if 'AMENT_PREFIX_PATH' in problem or type(exc).__name__ == 'PackageNotFoundError':
+        if 'AMENT_PREFIX_PATH' in problem or missing \
+                or type(exc).__name__ == 'PackageNotFoundError':
             problem += ' (give --package-path DIR, or source the workspace that has it)'
         raise UrdfError(f'{path}: xacro: {problem}') from None
     for line in printed.getvalue().splitlines():

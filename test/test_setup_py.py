@@ -57,11 +57,14 @@ def test_system_headers_alone_set_the_extension_up_with_pybind11s_flags(without_
                                                                       tmp_path):
     pybind11 = pytest.importorskip('pybind11')     # its headers stand in for the system's
     env = dict(without_pybind11, PYBIND11_INCLUDE_DIR=pybind11.get_include())
-    build = tmp_path / 'build'
-    process = run(['setup.py', '--dry-run', 'build_ext', '-f', '-b', str(build), '-t',
-                   str(build)], env, tmp_path)
+    read = METADATA_READ.replace('print(d.get_name(), d.get_version())',
+                                 "e = next(x for x in d.ext_modules if x.name.endswith('._core')); "
+                                 'print(e.name); print(*e.include_dirs); '
+                                 'print(*e.extra_compile_args)')
+    process = run(['-c', read], env, tmp_path)
     assert process.returncode == 0, process.stderr
-    (bindings,) = [line for line in process.stdout.splitlines() + process.stderr.splitlines()
-                   if ' -c ' in line and 'bindings.cpp' in line]
-    for flag in (f'-I{pybind11.get_include()}', '-std=c++17', '-fvisibility=hidden'):
-        assert flag in bindings.split(), flag
+    name, include_dirs, flags = process.stdout.splitlines()
+    assert name == 'uwarm_manip.model._core'
+    assert pybind11.get_include() in include_dirs.split()
+    assert {'-std=c++17', '-fvisibility=hidden'} <= set(flags.split())
+    assert MISSING not in process.stderr

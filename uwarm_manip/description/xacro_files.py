@@ -20,6 +20,7 @@ UrdfError line.
 import io
 import json
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -163,10 +164,17 @@ def _problem(exc):
     if isinstance(exc, RecursionError):
         return 'macros or properties nested too deeply (a macro that calls itself?)'
     problem = _one_line(exc) or type(exc).__name__
+    # xacro hands ament_index_python's PackageNotFoundError on as its own exception whose text
+    # repeats the original's, class name and all: say it once
+    missing = re.search(r"package '([^']+)' not found, searching: (\[[^\]]*\])", problem)
+    if missing:
+        problem = (f'$(find {missing.group(1)}): no package {missing.group(1)} in the ament '
+                   f'index (searched {missing.group(2)})')
     if 'AMENT_PREFIX_PATH' in problem:      # ament_index_python: no index at all
         problem = ('$(find ...): no ament index to find packages in (AMENT_PREFIX_PATH is '
                    'not set)')
-    if 'AMENT_PREFIX_PATH' in problem or type(exc).__name__ == 'PackageNotFoundError':
+    if 'AMENT_PREFIX_PATH' in problem or missing \
+            or type(exc).__name__ == 'PackageNotFoundError':
         problem += ' (give --package-path DIR, or source the workspace that has it)'
     return problem
 

@@ -33,6 +33,7 @@ from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import String
 
 from ..description.errors import DescriptionError
+from ..files.pipes import stdout_closed
 from ..model.evaluation import evaluate
 from .arm_parameters import DESCRIPTION_TOPIC, load_arm_from_params
 from .command_line import check_arguments, usage
@@ -444,8 +445,10 @@ def main(args=None, parameter_overrides=()):
     prog = os.path.basename(argv[0]) if argv else NODE_NAME
     try:
         if check_arguments(argv) == 'help':
-            print(usage(prog, help_lines()))
+            print(usage(prog, help_lines()), flush=True)
             return 0
+    except BrokenPipeError:           # `manipulability_monitor --help | head -1`
+        return stdout_closed()
     except RosArgumentError as exc:
         print(f'{prog}: error: {exc}', file=sys.stderr)
         return 2

@@ -7,6 +7,7 @@ worker processes that outlive their parent (none may), and for a recording cut s
 own messages: what `record --recover` keeps is a run of them, byte for byte, in order.
 """
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -181,7 +182,8 @@ def test_a_recording_killed_outright_is_recovered_with_the_messages_written(tmp_
     assert code == 2 and f'`uwarm-manip record --recover {target}` finishes it' in err, err
     assert main(['record', '--recover', str(target)]) == 0
     out = capsys.readouterr().out
-    assert out.startswith(f'recovered {target}: ') and out.endswith(' on 1 topics\n'), out
+    assert re.fullmatch(rf'recovered {re.escape(str(target))}: \d+ messages on 1 topics'
+                        rf'( \(\d+ of them from the chunk cut at byte \d+\))?\n', out), out
     assert files_in(tmp_path) == {'rec.mcap'}       # the killed run's scratch directory too
     played = [data for _, data in bag_joint_states(PAPER_BAGS[0], '/joint_states')]
     with AnyReader([target]) as reader:

@@ -495,9 +495,11 @@ def cmd_record(args):
     if args.recover:
         if args.output or args.topics or args.duration is not None:
             raise UsageError('--recover FILE takes no -o, topics or --duration')
-        counts = recover_mcap(args.recover)
+        salvage, counts = recover_mcap(args.recover)
+        torn = (f' ({salvage.torn_chunk_messages} of them from the chunk cut at byte '
+                f'{salvage.cut_at})' if salvage.torn_chunk_messages else '')
         print(f'recovered {args.recover}: {sum(counts.values())} messages on {len(counts)} '
-              f'topics')
+              f'topics{torn}')
         return 0
     if args.output is None:
         raise UsageError('give -o OUT.mcap (or --recover FILE)')
@@ -612,7 +614,8 @@ def add_bag_parsers(sub):
                    help='output MCAP file (written as the messages come; must not exist)')
     p.add_argument('--recover', metavar='FILE',
                    help='finish FILE, a recording whose process was killed (no footer): its '
-                        'complete chunks become a valid MCAP file in its place')
+                        'complete messages become a valid MCAP file in its place (left as it was '
+                        'when there is nothing to recover)')
     p.add_argument('topics', nargs='*', metavar='TOPIC', help='topics to record (default: all)')
     p.add_argument('--duration', type=float, default=None, metavar='S',
                    help='stop after S seconds (default: at Ctrl-C)')

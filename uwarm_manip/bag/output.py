@@ -10,13 +10,11 @@ regularly), so a recording killed outright keeps what was flushed and `recover_m
 it.
 """
 import os
-import struct
 import threading
 import time
 from pathlib import Path
 
 import numpy as np
-from mcap.exceptions import McapError
 from mcap.records import Channel, Message, Schema
 from mcap.stream_reader import StreamReader
 from mcap.writer import CompressionType
@@ -28,6 +26,7 @@ from rosbags.rosbag2.metadata import parse_qos
 
 from ..files.atomic import AtomicOutputs, output_problem, remove_path
 from .errors import BagContentError, BagOutputError, BagReadError
+from .salvage import McapSalvage
 from .source import MCAP_MAGIC, check_input, typestore
 
 MCAP_SUFFIX = '.mcap'
@@ -209,42 +208,71 @@ class RecordingWriter:
 
 def recover_mcap(path):
     """Finish an MCAP recording that was cut short (its writer killed: no summary, no footer,
-    maybe a torn last record): every complete message of its complete chunks is written again,
-    with its channels, schemas and QoS metadata, into a valid rosbag2 MCAP file that replaces
-    `path` atomically. Returns {topic: messages}; BagError for a file that is no MCAP at all.
-    A file that is already complete is rewritten the same way (its messages unchanged)."""
+    maybe a torn last record): every complete message, also those of a chunk that was cut
+    (`salvage.McapSalvage`), is written again with its channel, schema and QoS metadata into a
+    valid rosbag2 MCAP file, which is read back and replaces `path` atomically only if it holds
+    every message that was read. Returns (McapSalvage, {topic: messages}). BagError, the file
+    left as it was, for a file that is no MCAP, that is complete (it has its footer), that holds
+    no complete message, or that holds records a rewrite would lose (attachments, metadata)."""
     check_input(path)
     with open(path, 'rb') as stream:
         if stream.read(8) != MCAP_MAGIC:
             raise BagReadError(f'{path}: not an MCAP file (its magic is wrong)')
+    salvage = McapSalvage(path)
     schemas, channels, counts = {}, {}, {}
     with AtomicOutputs() as outputs:
-        writer = RecordingWriter(outputs.add(path), outputs.scratch(path))
+        target = outputs.add(path)
+        writer = RecordingWriter(target, outputs.scratch(path))
         try:
-            with open(path, 'rb') as stream:
-                try:
-                    for record in StreamReader(stream, record_size_limit=1 << 30).records:
-                        if isinstance(record, Schema):
-                            schemas[record.id] = record
-                        elif isinstance(record, Channel):
-                            channels[record.id] = record
-                        elif isinstance(record, Message) and record.channel_id in channels:
-                            channel = channels[record.channel_id]
-                            if channel.topic not in counts:
-                                writer.add_topic(channel.topic, schemas[channel.schema_id].name,
-                                                 parse_qos(channel.metadata.get(
-                                                     'offered_qos_profiles', '')))
-                                counts[channel.topic] = 0
-                            writer.write(channel.topic, record.log_time, record.data)
-                            counts[channel.topic] += 1
-                except (McapError, struct.error, EOFError, ValueError, KeyError, IndexError,
-                        UnicodeDecodeError):
-                    pass                    # the torn end of the file: what came before stays
+            for record in salvage.records():
+                if isinstance(record, Schema):
+                    schemas[record.id] = record
+                elif isinstance(record, Channel):
+                    channels[record.id] = record
+                elif isinstance(record, Message) and record.channel_id in channels:
+                    channel = channels[record.channel_id]
+                    if channel.topic not in counts:
+                        writer.add_topic(channel.topic, schemas[channel.schema_id].name,
+                                         parse_qos(channel.metadata.get(
+                                             'offered_qos_profiles', '')))
+                        counts[channel.topic] = 0
+                    writer.write(channel.topic, record.log_time, record.data)
+                    counts[channel.topic] += 1
             writer.close()
         except BaseException:
             writer.abort()
             raise
-    return counts
+        _check_recovery(path, salvage, counts, target)
+    return salvage, counts
+
+
+def _check_recovery(path, salvage, counts, written):
+    """BagContentError (the original kept) unless the recovered file `written` may replace
+    `path`: something was cut, nothing a rewrite drops is in it, and `written` reads back
+    complete with `counts` messages per topic."""
+    left = 'left as it was'
+    if salvage.complete:
+        raise BagContentError(f'{path}: a complete MCAP file (it has its footer): nothing to '
+                              f'recover, {left}')
+    if salvage.uncarried:
+        raise BagContentError(f'{path}: holds {", ".join(sorted(set(salvage.uncarried)))}, which '
+                              f'a recovery would not keep: {left}')
+    if not counts:
+        raise BagContentError(f'{path}: no complete message before the cut at byte '
+                              f'{salvage.cut_at}: nothing to recover, {left}')
+    found = {}
+    with open(written, 'rb') as stream:
+        reader = StreamReader(stream, validate_crcs=True)
+        channels = {}
+        for record in reader.records:
+            if isinstance(record, Channel):
+                channels[record.id] = record.topic
+            elif isinstance(record, Message):
+                topic = channels[record.channel_id]
+                found[topic] = found.get(topic, 0) + 1
+    if found != counts:
+        raise BagContentError(f'{path}: the recovered file holds {found} messages, not the '
+                              f'{counts} read: {left}')
 
 
 def write_bag(path, messages, storage='mcap', declare=()):

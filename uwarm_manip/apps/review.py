@@ -26,15 +26,17 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 
 from ..bag.errors import BagError, BagOptionError, BagOutputError
+from ..bag.output import check_target
 from ..bag.progress import Progress
 from ..bag.source import DEFAULT_CHUNK
-from ..files.atomic import AtomicOutputs
+from ..files.atomic import AtomicOutputs, remove_stale_in
 from .errors import UsageError
 from .review_inputs import arm_digest, find_bags, output_names
 from .review_report import write_report
 from .review_summary import (DEFAULT_THRESHOLDS, read_summary_parquet, summary_columns,
                              write_summary_csv, write_summary_parquet)
-from .review_tasks import Failed, Known, Settings, finish_bag, plan_bag, review_range
+from .review_tasks import (Failed, Known, Settings, finish_bag, outputs_produced_by, plan_bag,
+                           produced_by, review_range)
 
 DEFAULT_MESSAGES_PER_RANGE = 50_000     # ~1-3 s of one worker: small enough to spread a dive
 REPORT_PLOTS = 100                      # dives plotted in report.html (the worst first)
@@ -88,14 +90,16 @@ def one_line(exc, path):
 
 
 def _known_rows(out_dir, names):
-    """{bag: (Known, row)} of the earlier summary in `out_dir` whose outputs still exist."""
+    """{bag: (Known, row)} of the earlier summary in `out_dir` whose outputs are still those
+    of that summary: both exist and record the row's bag content and inputs hashes (outputs
+    that a later run, killed before its summary, replaced are not)."""
     known = {}
     for row in read_summary_parquet(os.path.join(out_dir, 'summary.parquet')):
         path = row.get('path')
         if row.get('status') != 'ok' or names.get(path) != row.get('name'):
             continue
-        base = os.path.join(out_dir, row['name'])
-        if os.path.isfile(base + '.parquet') and os.path.isfile(base + '.png'):
+        expected = produced_by(row.get('content_hash'), row.get('inputs_hash'))
+        if outputs_produced_by(os.path.join(out_dir, row['name'])) == (expected, expected):
             known[path] = (Known(row['size'], row['mtime_ns'], row['content_hash'],
                                  row['inputs_hash']), row)
     return known
@@ -208,12 +212,16 @@ class _Run:
 
 
 def _check_out_dir(out_dir):
+    """BagOutputError unless `out_dir` is (or can be made) a folder this process can write
+    its summary files in (`bag.output.check_target`: probed by creating a file there)."""
     if os.path.exists(out_dir) and not os.path.isdir(out_dir):
         raise BagOutputError(f'--out-dir {out_dir}: exists and is not a directory')
     try:
         os.makedirs(out_dir, exist_ok=True)
     except OSError as exc:
         raise BagOutputError(f'--out-dir {out_dir}: {exc.strerror or exc}') from None
+    for name in SUMMARY_FILES:
+        check_target(os.path.join(out_dir, name), '--out-dir')
 
 
 def run_review(arguments, arm, out_dir, topic='/joint_states', scheduler=None, workers=None,
@@ -235,6 +243,7 @@ def run_review(arguments, arm, out_dir, topic='/joint_states', scheduler=None, w
     started = time.perf_counter()
     out_dir = os.path.abspath(out_dir)
     _check_out_dir(out_dir)
+    remove_stale_in(out_dir)            # a killed run's scratch folders and partial files
     bags = find_bags(arguments)
     names = output_names(bags)
     known = _known_rows(out_dir, names)

@@ -3,8 +3,10 @@ that decide whether a bag must be evaluated again.
 
 Bags: rosbag2 directories (a folder with metadata.yaml, MCAP or SQLite3 storage), bare `.mcap`
 and `.db3` files and ROS 1 `.bag` files, found below folders (hidden entries skipped, a
-rosbag2 directory not searched further) and by glob patterns; each bag once (by real path), in
-the order of the arguments, a folder's bags sorted by path.
+rosbag2 directory not searched further; symbolic links to folders not followed) and by glob
+patterns (`**` does not follow links to folders either: a link loop cannot make it endless);
+each bag once (by real path), in the order of the arguments, a folder's bags sorted by path. A
+bag that is no regular file or directory (a FIFO, a device) is refused before anything runs.
 
 Digests (SHA-256, hex): `content_hash` of a bag's bytes (every file of a rosbag2 directory,
 with its relative name), `arm_digest` of the numbers of an Arm, and `inputs_hash` of everything
@@ -12,13 +14,14 @@ a bag's results depend on — its content, the arm, the topic, the water current
 thresholds, the output columns and the package's version. Equal `inputs_hash`: equal results.
 """
 import dataclasses
-import glob
 import hashlib
 import json
 import os
+from pathlib import Path
 
 import numpy as np
 
+from ..bag.source import check_input
 from ..model.outputs import KEYS
 from .errors import UsageError
 
@@ -44,9 +47,27 @@ def _bags_below(folder):
     return sorted(found)
 
 
+def _glob(pattern):
+    """The paths matching `pattern` (`**`: any depth), as `glob.glob(recursive=True)` gives
+    them but without following symbolic links to directories at `**` (a link loop made
+    glob.glob run for minutes): pathlib's glob from the pattern's literal part. Hidden entries
+    match only a pattern part that starts with '.', as in glob."""
+    parts = Path(pattern).parts
+    literal = next(k for k, part in enumerate(parts) if GLOB_CHARACTERS & set(part))
+    base = Path(*parts[:literal]) if literal else Path()
+    rest = parts[literal:]
+    shown_hidden = any(part.startswith('.') for part in rest)
+    matches = []
+    for match in base.glob(str(Path(*rest))):
+        tail = match.relative_to(base).parts
+        if shown_hidden or not any(part.startswith('.') for part in tail):
+            matches.append(str(match))
+    return sorted(matches)
+
+
 def _expand(argument):
     if GLOB_CHARACTERS & set(argument):
-        matches = sorted(glob.glob(argument, recursive=True))
+        matches = _glob(argument)
         if not matches:
             raise UsageError(f'{argument}: matches no file or folder')
         return [bag for match in matches for bag in _expand_path(match)]
@@ -63,10 +84,12 @@ def _expand_path(path):
 
 def find_bags(arguments):
     """The bags under `arguments` (paths, folders, glob patterns), each once, in order;
-    UsageError for an argument that names nothing or when no bag is found."""
+    UsageError for an argument that names nothing or when no bag is found, BagReadError for a
+    bag that is no regular file or directory (`bag.source.check_input`)."""
     bags, seen = [], set()
     for argument in arguments:
         for bag in _expand(argument):
+            check_input(bag)            # a FIFO or a device (/dev/zero) would block or not end
             real = os.path.realpath(bag)
             if real not in seen:
                 seen.add(real)

@@ -8,12 +8,14 @@
    written as one Parquet part into a scratch folder; what it returns is small (a `Part`);
 3. `finish_bag`: the parts, in order, into `<out_dir>/<name>.parquet` (one row group each) and
    `<name>.png` (the measures over time, `bag.plot`), both appearing only when complete
-   (`files.atomic`), and the bag's summary row (`review_summary`).
+   (`files.atomic`) and both recording what produced them (`PRODUCED_BY`: the bag's content
+   hash and the inputs hash), and the bag's summary row (`review_summary`).
 Memory per task: one range (or one column of the bag for the medians). A bag that cannot be
 reviewed is a result, not an exception: each task returns `Failed` with the one-line BagError
 (and `finish_bag` the first of its parts'), so a bad bag is no error on the cluster.
 """
 import functools
+import json
 import os
 from dataclasses import dataclass, replace
 from typing import Optional, Tuple
@@ -38,6 +40,35 @@ from .review_table import sample_schema, sample_table
 # curve (`replay --plot`'s default) took 4.5 s to draw on busy curves here, 4,000 about 1 s.
 # Saturated stretches are kept exactly whatever the decimation.
 PLOT_POINTS = 4000
+
+
+# The key under which each per-bag output (Parquet schema metadata, PNG text chunk) records
+# what produced it: the bag's content hash and the run's inputs hash (`produced_by`).
+PRODUCED_BY = 'uwarm_manip.review'
+
+
+def produced_by(content_hash, inputs_hash):
+    """The text a bag's outputs carry: its content hash and inputs hash (JSON)."""
+    return json.dumps({'content_hash': content_hash, 'inputs_hash': inputs_hash},
+                      sort_keys=True)
+
+
+def outputs_produced_by(base):
+    """What produced the outputs `base`.parquet and `base`.png (the `produced_by` text of
+    each), None for a file that is missing, unreadable or carries none."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+    from PIL import Image, UnidentifiedImageError
+    try:
+        table = (pq.read_schema(base + '.parquet').metadata or {}).get(PRODUCED_BY.encode())
+    except (OSError, pa.ArrowException):
+        table = None
+    try:
+        with Image.open(base + '.png') as image:
+            plot = image.text.get(PRODUCED_BY) if hasattr(image, 'text') else None
+    except (OSError, UnidentifiedImageError, ValueError):
+        plot = None
+    return (table.decode() if table is not None else None), plot
 
 
 @dataclass(frozen=True)
@@ -183,9 +214,11 @@ def finish_bag(plan, parts, settings):
         raise nothing_usable(plan.path, settings.topic, rejections)
     statistics, keeper = BagStatistics(settings.thresholds), SeriesKeeper(PLOT_POINTS)
     base = os.path.join(settings.out_dir, plan.name)
+    stamp = produced_by(plan.content_hash, plan.inputs_hash)
     with AtomicOutputs() as outputs:
         table_path = outputs.add(base + '.parquet')
-        with pq.ParquetWriter(table_path, sample_schema(arm)) as writer:
+        schema = sample_schema(arm).with_metadata({PRODUCED_BY: stamp})
+        with pq.ParquetWriter(table_path, schema) as writer:
             for part in parts:
                 table = pq.read_table(part.file)
                 writer.write_table(table)
@@ -193,7 +226,8 @@ def finish_bag(plan, parts, settings):
                 statistics.add(stamp_ns, q, columns)
                 keeper.add(stamp_ns, columns)
         row = column_statistics(table_path)
-        write_plot(keeper, outputs.add(base + '.png'), f'{arm.name}: {plan.name}')
+        write_plot(keeper, outputs.add(base + '.png'), f'{arm.name}: {plan.name}',
+                   {PRODUCED_BY: stamp})
     row.update(statistics.fields(arm.joint_names))
     row.update(path=plan.path, name=plan.name, status='ok', rejected=rejections.total,
                content_hash=plan.content_hash, inputs_hash=plan.inputs_hash, size=plan.size,

@@ -93,8 +93,9 @@ class SeriesKeeper:
         return out
 
 
-def write_plot(keeper, path, title):
-    """Render the kept series to a PNG at `path` (any name; format forced to PNG)."""
+def write_plot(keeper, path, title, metadata=None):
+    """Render the kept series to a PNG at `path` (any name; format forced to PNG); `metadata`:
+    {key: text} written as the PNG's text chunks."""
     import matplotlib      # deferred: ~0.3 s to import, paid only when a plot is asked for
     matplotlib.use('Agg')
     from matplotlib import pyplot
@@ -120,5 +121,6 @@ def write_plot(keeper, path, title):
     if keeper.stride > 1:
         title += f' (every {keeper.stride}th sample drawn)'
     axes[0].set_title(title)
-    figure.savefig(path, format='png', dpi=110, metadata={'Software': None})  # no version
+    figure.savefig(path, format='png', dpi=110,
+                   metadata={'Software': None, **(metadata or {})})   # no version
     pyplot.close(figure)

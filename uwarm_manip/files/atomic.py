@@ -68,7 +68,9 @@ def _alive_since(pid, mtime):
     """True when process `pid` exists and was started before `mtime` (so it may be the one
     that wrote a file last modified then; a reused PID of a younger process is not)."""
     try:
-        return psutil.Process(pid).create_time() <= mtime + 1.0
+        process = psutil.Process(pid)
+        return (process.status() != psutil.STATUS_ZOMBIE      # killed, not yet reaped
+                and process.create_time() <= mtime + 1.0)
     except (psutil.NoSuchProcess, psutil.ZombieProcess):
         return False
     except psutil.Error:            # not ours to judge (e.g. access denied): keep the file
@@ -79,7 +81,17 @@ def remove_stale(final):
     """Remove the temporaries of `final` (`.NAME.part-PID`, `.NAME.scratch-PID`) left by
     processes that no longer exist (a run killed with SIGKILL); returns the removed paths."""
     final = os.path.abspath(final)
-    folder, name = os.path.dirname(final), os.path.basename(final)
+    return _remove_stale(os.path.dirname(final), os.path.basename(final))
+
+
+def remove_stale_in(folder):
+    """Remove the temporaries of every output in `folder` left by processes that no longer
+    exist (for a tool whose outputs there are not all written again); the removed paths."""
+    return _remove_stale(os.path.abspath(folder), None)
+
+
+def _remove_stale(folder, name):
+    """The stale temporaries in `folder` of the output `name` (None: of any) removed."""
     removed = []
     try:
         entries = os.listdir(folder)
@@ -87,7 +99,7 @@ def remove_stale(final):
         return removed
     for entry in entries:
         match = _TEMPORARY.match(entry)
-        if not match or match['name'] != name or int(match['pid']) == os.getpid():
+        if not match or name not in (None, match['name']) or int(match['pid']) == os.getpid():
             continue
         path = os.path.join(folder, entry)
         try:

@@ -208,7 +208,7 @@ def test_record_refuses_an_existing_file_and_recover_refuses_a_non_mcap(capsys, 
                    f'{existing}: not an MCAP file (its magic is wrong)')
     assert existing.read_bytes() == b'keep me'
     one_line_error(capsys, ['record', '--recover', existing, '-o', tmp_path / 'x.mcap'],
-                   '--recover FILE takes no -o, topics or --duration')
+                   '--recover FILE takes no -o, topics, --duration or remaps')
     one_line_error(capsys, ['record'], 'give -o OUT.mcap (or --recover FILE)')
     assert files_in(tmp_path) == {'rec.mcap'}
 

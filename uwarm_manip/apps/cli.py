@@ -464,10 +464,11 @@ def cmd_play(args):
     import rclpy
 
     from ..bag.play import BagPlayer
+    from ..bag.remap import rcl_arguments
     _seconds(args.wait, '--wait')
     if args.subscribers is not None and args.subscribers < 1:
         raise UsageError(f'--subscribers: must be at least 1, got {args.subscribers}')
-    rclpy.init()
+    rclpy.init(args=_bag_rcl_arguments('play', rcl_arguments(args.remap, args.ros_args)))
     node = rclpy.create_node('uwarm_bag_play')
     try:
         player = BagPlayer(node, args.bag, topic=args.topic, rate=args.rate, loop=args.loop,
@@ -493,8 +494,9 @@ def cmd_record(args):
     from ..bag.errors import BagOutputError
     from ..bag.output import FLUSH_PERIOD_S, RecordingWriter, check_mcap_target, recover_mcap
     if args.recover:
-        if args.output or args.topics or args.duration is not None:
-            raise UsageError('--recover FILE takes no -o, topics or --duration')
+        if args.output or args.topics or args.duration is not None or args.remap \
+                or args.ros_args:
+            raise UsageError('--recover FILE takes no -o, topics, --duration or remaps')
         salvage, counts = recover_mcap(args.recover)
         torn = (f' ({salvage.torn_chunk_messages} of them from the chunk cut at byte '
                 f'{salvage.cut_at})' if salvage.torn_chunk_messages else '')
@@ -512,8 +514,11 @@ def cmd_record(args):
     import rclpy
 
     from ..bag.record import Recorder
+    from ..bag.remap import split_topic_rules
+    remaps, rcl_args = split_topic_rules(args.remap, args.ros_args)
+    rcl_args = _bag_rcl_arguments('record', rcl_args)
     stop = threading.Event()
-    rclpy.init(signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+    rclpy.init(args=rcl_args, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
     signal.signal(signal.SIGINT, lambda *_: stop.set())
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
     node = rclpy.create_node('uwarm_bag_record')
@@ -524,7 +529,7 @@ def cmd_record(args):
             writer = RecordingWriter(args.output, outputs.scratch(args.output))
             executor = thread = None
             try:
-                recorder = Recorder(node, writer, args.topics)
+                recorder = Recorder(node, writer, args.topics, remaps)
                 executor, thread = _spin_in_thread(node)
                 print(f'recording {", ".join(args.topics) or "all topics"} to {args.output} '
                       f'(Ctrl-C to stop)', file=sys.stderr)
@@ -542,8 +547,10 @@ def cmd_record(args):
         total = sum(recorder.counts.values())
         print(f'wrote {args.output}: {total} messages on {len(recorder.counts)} topics')
         for topic, seconds in sorted(recorder.first_seen.items(), key=lambda item: item[1]):
-            print(f'  {topic}: {recorder.counts[topic]} messages, first seen {seconds:.2f} s '
-                  f'after the start')
+            name = recorder.name_in_bag(topic)
+            print(f'  {name}: {recorder.counts[topic]} messages'
+                  + (f' (from {topic})' if name != topic else '')
+                  + f', first seen {seconds:.2f} s after the start')
         for topic, why in sorted(recorder.skipped.items()):
             print(f'  not recorded: {topic}: {why}', file=sys.stderr)
         missing = recorder.missing()
@@ -554,6 +561,29 @@ def cmd_record(args):
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
+
+
+def _add_remap_arguments(parser, what):
+    """play's and record's `--remap FROM:=TO ...` (as `ros2 bag play` has) and the ROS
+    arguments after `--ros-args` (`main` puts them in `ros_args`; `bag.remap`)."""
+    parser.add_argument('--remap', nargs='+', action='extend', default=[],
+                        metavar='FROM:=TO', help=f'{what}; also as `--ros-args -r FROM:=TO`, '
+                                                 f'with any other ROS argument')
+    parser.set_defaults(ros_args=[])
+
+
+def _bag_rcl_arguments(command, ros_args):
+    """`ros_args` checked by rcl's own parser (one line for what it cannot take), as
+    rclpy.init's args."""
+    from ..ros.command_line import check_arguments
+    from ..ros.errors import RosArgumentError
+    argv = [f'uwarm-manip {command}', *ros_args]
+    try:
+        if ros_args and check_arguments(argv) == 'help':
+            raise UsageError('--help goes before --ros-args')
+    except RosArgumentError as exc:
+        raise UsageError(str(exc)) from None
+    return argv
 
 
 DEFAULT_CLOCK_HZ = 40.0      # play --clock: rosbag2's default (bag.play.DEFAULT_CLOCK_HZ too)
@@ -604,6 +634,8 @@ def add_bag_parsers(sub):
         p.add_argument(f'--{kind}-topic', default=None, metavar='TOPIC',
                        help=f'{msgtype} topic of the bag to play under its own name (default: '
                             f"every {msgtype} topic of the bag; '' = none)")
+    _add_remap_arguments(p, 'publish the bag\'s topic FROM on TO (e.g. /joint_states:='
+                            '/rov2/joint_states, to feed a second monitor)')
     p.set_defaults(func=_bag_command(cmd_play))
 
     p = sub.add_parser('record', help='record live topics into an MCAP bag',
@@ -619,6 +651,8 @@ def add_bag_parsers(sub):
     p.add_argument('topics', nargs='*', metavar='TOPIC', help='topics to record (default: all)')
     p.add_argument('--duration', type=float, default=None, metavar='S',
                    help='stop after S seconds (default: at Ctrl-C)')
+    _add_remap_arguments(p, 'record the graph\'s topic TO under the name FROM (a named '
+                            'topic FROM is then subscribed as TO)')
     p.set_defaults(func=_bag_command(cmd_record))
 
     p = sub.add_parser('check', help='check a recorded live run against the model',
@@ -753,10 +787,22 @@ def _split_ros_args(argv):
     return argv if '--' in argv[:k] else argv[:k] + ['--'] + argv[k:]
 
 
+def _split_bag_ros_args(argv):
+    """`play|record ... --ros-args ...`: (the arguments before --ros-args, it and those after
+    it, for rcl), so that argparse never sees ROS's own options."""
+    if argv[:1] in (['play'], ['record']) and '--ros-args' in argv:
+        k = argv.index('--ros-args')
+        return argv[:k], argv[k:]
+    return argv, None
+
+
 def main(argv=None):
     parser = build_parser()
     argv = list(sys.argv[1:] if argv is None else argv)
+    argv, bag_ros_args = _split_bag_ros_args(argv)
     args = parser.parse_args(_attach_negative_lists(_split_ros_args(argv)))
+    if bag_ros_args is not None:
+        args.ros_args = bag_ros_args
     in_main_thread = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGTERM, _on_sigterm) if in_main_thread else None
     try:

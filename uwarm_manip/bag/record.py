@@ -11,7 +11,8 @@ first messages. Such an early subscription is reliable and volatile; when the fi
 is known, the subscription follows the publishers' QoS (best effort if any publisher is, transient
 local only if all are), being made again if it differs and received nothing yet. A topic enters
 the bag (and `counts`, `first_seen`) with its first publisher. Stopping (Ctrl-C or `stop()`)
-finishes the file, which then appears under its name.
+finishes the file, which then appears under its name. Topic remaps (`bag.remap`) record a
+graph topic under another name.
 """
 import threading
 import time
@@ -42,14 +43,19 @@ def _qos(offered):
 
 
 class Recorder:
-    """Subscribes `node` to `topics` (empty: all) and writes into an McapBagWriter. `counts`:
-    topic -> messages recorded; `first_seen`: topic -> seconds from the start to its first
-    publisher; `skipped`: topic -> why it is not recorded; `missing()`: named topics that never
-    had a publisher."""
+    """Subscribes `node` to `topics` (empty: all) and writes into an McapBagWriter. `remaps`:
+    {bag name: graph name} (`bag.remap.split_topic_rules`): the graph's topic recorded under
+    the bag's name, the graph's topic of that name not recorded. `counts`: graph topic ->
+    messages recorded; `first_seen`: graph topic -> seconds from the start to its first
+    publisher; `skipped`: graph topic -> why it is not recorded; `missing()`: named topics (as
+    named) that never had a publisher; `name_in_bag(topic)`: a graph topic's name in the bag."""
 
-    def __init__(self, node, writer, topics=()):
+    def __init__(self, node, writer, topics=(), remaps=None):
         self.node, self.writer = node, writer
-        self.topics = tuple(_absolute(t) for t in topics)
+        self.remaps = {_absolute(a): _absolute(b) for a, b in (remaps or {}).items()}
+        self._bag_names = {graph: name for name, graph in self.remaps.items()}
+        self.named = tuple(_absolute(t) for t in topics)
+        self.topics = tuple(self.remaps.get(t, t) for t in self.named)
         self.counts = {}
         self.first_seen = {}
         self.skipped = {}                # topic -> why it is not recorded
@@ -62,7 +68,11 @@ class Recorder:
         self.discover()
 
     def missing(self):
-        return [t for t in self.topics if t not in self.counts and t not in self.skipped]
+        return [name for name, t in zip(self.named, self.topics)
+                if t not in self.counts and t not in self.skipped]
+
+    def name_in_bag(self, topic):
+        return self._bag_names.get(topic, topic)
 
     def discover(self):
         with self._lock:
@@ -75,6 +85,10 @@ class Recorder:
             if self.topics and topic not in self.topics:
                 continue
             if not self.topics and topic in EXCLUDED:
+                continue
+            if topic in self.remaps and topic not in self._bag_names:
+                self.skipped[topic] = (f'remapped: {topic} in the bag is '
+                                       f'{self.remaps[topic]} of the graph')
                 continue
             if len(types) != 1:
                 self.skipped[topic] = f'several types {types}'
@@ -95,7 +109,8 @@ class Recorder:
             with self._lock:
                 if topic not in self.counts and not self._add(topic):
                     return
-                self.writer.write(topic, self.node.get_clock().now().nanoseconds, data)
+                self.writer.write(self.name_in_bag(topic),
+                                  self.node.get_clock().now().nanoseconds, data)
                 self.counts[topic] += 1
 
         self._subscriptions[topic] = (self.node.create_subscription(
@@ -118,7 +133,7 @@ class Recorder:
         if offered is None:
             offered = [p.qos_profile for p in self.node.get_publishers_info_by_topic(topic)]
         try:
-            self.writer.add_topic(topic, self._subscriptions[topic][1],
+            self.writer.add_topic(self.name_in_bag(topic), self._subscriptions[topic][1],
                                   [rosbags_qos(p) for p in offered])
         except BagError as exc:
             self._skip(topic, exc)

@@ -401,7 +401,7 @@ def cmd_review(args):
                         scheduler=args.scheduler, workers=args.workers,
                         thresholds=parse_thresholds(args.threshold), fail_fast=args.fail_fast,
                         current=args.current, messages_per_range=args.split,
-                        report_plots=args.report_plots)
+                        report_plots=args.report_plots, vehicle=_vehicle_topics(args))
     print_result(result)
     return 1 if result.failed else 0
 
@@ -441,6 +441,7 @@ def add_review_parser(sub):
                         f'{DEFAULT_MESSAGES_PER_RANGE})')
     p.add_argument('--report-plots', type=int, default=REPORT_PLOTS, metavar='K',
                    help=f'plot the K worst dives in report.html (default {REPORT_PLOTS})')
+    add_vehicle_arguments(p)
     p.set_defaults(func=_bag_command(cmd_review))
 
 

@@ -227,11 +227,13 @@ def _check_out_dir(out_dir):
 def run_review(arguments, arm, out_dir, topic='/joint_states', scheduler=None, workers=None,
                thresholds=DEFAULT_THRESHOLDS, fail_fast=False, current=None,
                messages_per_range=DEFAULT_MESSAGES_PER_RANGE, chunk_size=DEFAULT_CHUNK,
-               report_plots=REPORT_PLOTS):
+               report_plots=REPORT_PLOTS, vehicle=None):
     """Review the bags under `arguments` (paths, folders, globs) for `arm` into `out_dir`
     (created if missing); returns a ReviewResult. `thresholds`: ((key, value), ...) of
     `uwarm_manip.model.outputs` keys (the first also picks the worst moment); `current`: the
-    water velocity (m/s, base frame; None: the arm file's). Raises UsageError / BagError for
+    water velocity (m/s, base frame; None: the arm file's); `vehicle`: the bags' vehicle topics
+    (bag.vehicle.VehicleTopics: each bag then one range, its filters run from its start; None:
+    a still base). Raises UsageError / BagError for
     bad arguments, and with `fail_fast` for the first bag that fails."""
     if workers is not None and workers < 1:
         raise BagOptionError(f'--workers: must be a positive number of processes, got {workers}')
@@ -248,7 +250,8 @@ def run_review(arguments, arm, out_dir, topic='/joint_states', scheduler=None, w
     names = output_names(bags)
     known = _known_rows(out_dir, names)
     settings = Settings(arm, arm_digest(arm), topic, None if current is None else tuple(current),
-                        tuple(thresholds), messages_per_range, chunk_size, out_dir)
+                        tuple(thresholds), messages_per_range, chunk_size, out_dir,
+                        vehicle if vehicle is not None and vehicle.used else None)
     progress = Progress(0, 'review')
     with dask_client(scheduler, workers) as client, AtomicOutputs() as scratch:
         shared = client.scatter(settings, broadcast=True)

@@ -10,8 +10,8 @@ bag that is no regular file or directory (a FIFO, a device) is refused before an
 
 Digests (SHA-256, hex): `content_hash` of a bag's bytes (every file of a rosbag2 directory,
 with its relative name), `arm_digest` of the numbers of an Arm, and `inputs_hash` of everything
-a bag's results depend on — its content, the arm, the topic, the water current, the
-thresholds, the output columns and the package's version. Equal `inputs_hash`: equal results.
+a bag's results depend on — its content, the arm, the topic, the vehicle topics and their
+settings, the water current, the thresholds, the output columns and the package's version. Equal `inputs_hash`: equal results.
 """
 import dataclasses
 import hashlib
@@ -183,9 +183,15 @@ def package_version():
         return 'source'
 
 
-def inputs_hash(content, arm_hash, topic, current, thresholds):
-    """SHA-256 of what a bag's results depend on (see the module docstring)."""
-    inputs = {'bag': content, 'arm': arm_hash, 'topic': topic,
+def inputs_hash(content, arm_hash, topic, current, thresholds, vehicle=None):
+    """SHA-256 of what a bag's results depend on (see the module docstring); `vehicle`: the
+    bag.vehicle.VehicleTopics in use, or None."""
+    vehicle_hash = None
+    if vehicle is not None:
+        digest = hashlib.sha256()
+        _feed(digest, vehicle)
+        vehicle_hash = digest.hexdigest()
+    inputs = {'bag': content, 'arm': arm_hash, 'topic': topic, 'vehicle': vehicle_hash,
               'current': None if current is None else [float(v) for v in current],
               'thresholds': [[k, float(v)] for k, v in thresholds], 'columns': list(KEYS),
               'version': package_version()}

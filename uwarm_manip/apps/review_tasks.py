@@ -28,6 +28,7 @@ from ..bag.plot import SeriesKeeper, write_plot
 from ..bag.ranges import RangeSequence, time_ranges
 from ..bag.samples import Rejections
 from ..bag.source import JointStateSource, nothing_usable, short_read
+from ..bag.vehicle import VehicleStates, VehicleTopics, vehicle_source
 from ..description.arm import Arm
 from ..files.atomic import AtomicOutputs
 from ..model.errors import ModelError
@@ -76,7 +77,8 @@ class Settings:
     """What every task of a run shares (sent to each worker once): the arm and its digest, the
     JointState topic, the water current (m/s, base frame; None: the arm file's), the
     thresholds, about how many messages one range task takes, the decode/evaluate chunk, the
-    output folder (seen by every worker at this path)."""
+    output folder (seen by every worker at this path), the vehicle topics (a
+    bag.vehicle.VehicleTopics; None: a still base)."""
     arm: Arm
     arm_hash: str
     topic: str
@@ -85,6 +87,7 @@ class Settings:
     messages_per_range: int
     chunk_size: int
     out_dir: str
+    vehicle: Optional[VehicleTopics] = None
 
 
 @dataclass(frozen=True)
@@ -151,14 +154,16 @@ def plan_bag(index, path, name, settings, known=None):
     except OSError as exc:
         raise BagReadError(f'{path}: {exc.strerror or exc}') from None
     inputs = inputs_hash(content, settings.arm_hash, settings.topic, settings.current,
-                         settings.thresholds)
+                         settings.thresholds, settings.vehicle)
     plan = Plan(index, path, name, content, inputs, size, mtime_ns)
     if known is not None and known.inputs_hash == inputs:
         return replace(plan, unchanged=True)
     with JointStateSource(path, settings.topic, settings.arm.joint_state_names,
                           settings.chunk_size) as source:
-        return replace(plan, messages=source.message_count,
-                       ranges=tuple(time_ranges(source, settings.messages_per_range)))
+        # the vehicle's filters run across the whole bag: with vehicle topics, one range
+        ranges = ((None, None),) if settings.vehicle else tuple(
+            time_ranges(source, settings.messages_per_range))
+        return replace(plan, messages=source.message_count, ranges=ranges)
 
 
 @_failure_returned
@@ -173,8 +178,10 @@ def review_range(plan, k, settings, parts_dir):
     path = os.path.join(parts_dir, f'{k:06d}.parquet')
     samples = 0
     with JointStateSource(plan.path, settings.topic, arm.joint_state_names,
-                          settings.chunk_size) as source, pq.ParquetWriter(path, schema) as writer:
-        sequence = RangeSequence(source, arm, start, stop)
+                          settings.chunk_size) as source, pq.ParquetWriter(path, schema) as writer, \
+            vehicle_source(plan.path, settings.vehicle) as motion:
+        states = VehicleStates(motion, arm, settings.vehicle) if motion else None
+        sequence = RangeSequence(source, arm, start, stop, states)
         try:
             for chunk in sequence.chunks():
                 result = produce(arm, chunk, products)

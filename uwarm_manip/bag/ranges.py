@@ -39,12 +39,16 @@ class RangeSequence:
     """The SampleChunks of the messages of `source` with log time in [start, stop), as the
     whole bag's Sequencer gives them. `chunks()` yields them; `sequencer.rejections` then
     counts the range's own rejected messages. `first_index` of the chunks counts from the
-    range's first sample (the bag-wide index needs the sample counts of the earlier ranges)."""
+    range's first sample (the bag-wide index needs the sample counts of the earlier ranges).
+    `vehicle` (a bag.vehicle.VehicleStates, whose filters run from the bag's start): only for
+    a range that starts with the bag."""
 
-    def __init__(self, source, arm, start=None, stop=None):
+    def __init__(self, source, arm, start=None, stop=None, vehicle=None):
+        if vehicle is not None and start is not None:
+            raise ValueError('the vehicle\'s motion is sequenced from the bag\'s start only')
         self.source, self.arm = source, arm
         self.start, self.stop = start, stop
-        self.sequencer = Sequencer(arm.dof, arm.locked)
+        self.sequencer = Sequencer(arm.dof, arm.locked, vehicle)
         self.overlap_messages = 0       # messages read before `start` (for the benchmark)
 
     def _decode(self, raws):

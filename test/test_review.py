@@ -366,7 +366,7 @@ def test_report_opens_in_a_headless_browser(reviewed, tmp_path):
     assert all(i['src'].startswith('data:image/png;base64,') for i in source.images)
     assert '<link' not in (out / 'report.html').read_text()           # nothing to fetch
     assert source.bags == [row['path'] for row in worst_first(result.rows)]
-    assert source.bags[:3] == [row['path'] for row in result.rows if row['status'] != 'ok']
+    assert source.bags[-3:] == [row['path'] for row in result.rows if row['status'] != 'ok']
 
     dom = FleetTable(chromium(tmp_path / 'dom', '--dump-dom', page + '#sort=-samples'))
     by_samples = sorted(worst_first(result.rows),

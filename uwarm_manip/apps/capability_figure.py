@@ -13,6 +13,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Polygon
 
+from ..bag.plot import MEDIUM_COLOURS
 from ..model.evaluation import evaluate
 from ..model.zonotope import zonogon_polygon
 from .paper_sweep import tip_sweep_joints
@@ -20,8 +21,8 @@ from .paper_sweep import tip_sweep_joints
 SNAPSHOT_X = (0.6, 1.2, 1.8)               # m, tip positions drawn
 MOVING_QD = (0.7, 0.7)                     # rad/s, the paper's velocity case
 SWEEP_X = np.linspace(0.2, 1.8, 81)        # m
-MEDIUM_STYLE = {'water': dict(color='#1f5fd6', label='water'),
-                'air': dict(color='#e07b10', label='air')}
+MEDIUM_STYLE = {'water': dict(color=MEDIUM_COLOURS['water'], label='water'),
+                'air': dict(color=MEDIUM_COLOURS['air'], label='air')}
 
 
 def _ellipse(center, axes, semi_axes, points=200):

@@ -13,6 +13,7 @@ from matplotlib.patches import Ellipse
 from mpl_toolkits.axes_grid1.anchored_artists import AnchoredSizeBar
 from PIL import Image
 
+from ..bag.plot import MEDIUM_COLOURS
 from ..files.atomic import AtomicOutputs
 from .paper_sweep import FAST_SPEED, PAPER_SPEED, SERIES, major_axis_angle_deg
 
@@ -21,8 +22,8 @@ ACCEL_SCALE = 0.0033
 SCALE_BAR = 50.0                     # m/s^2
 DRAWN_TIP_X = (0.2, 0.6, 1.0, 1.4, 1.8)
 VELOCITY_ARROW = 0.12                # m of drawing: tip-velocity direction arrows
-STYLE = {'air': dict(color='tab:blue', label='air'),
-         'water': dict(color='tab:red', label='water'),
+STYLE = {'air': dict(color=MEDIUM_COLOURS['air'], label='air'),
+         'water': dict(color=MEDIUM_COLOURS['water'], label='water'),
          'water_no_drag': dict(color='0.45', linestyle='--', label='water, no drag')}
 KIND_TEXT = {'inertia_only': 'inertia-only', 'scaled': 'scaled', 'shifted': 'shifted'}
 DPI = 100
@@ -126,7 +127,8 @@ def draw_centre_panel(ax, sweep):
         ax.plot(sweep.x, centre[:, 1], lw=1.8,
                 **dict(STYLE[series], label=f'centre y, {STYLE[series]["label"]}'))
     if sweep.case.moving:
-        ax.plot(sweep.x, np.linalg.norm(sweep.drag_shift(), axis=1), color='tab:red', lw=1.4,
+        ax.plot(sweep.x, np.linalg.norm(sweep.drag_shift(), axis=1),
+                color=MEDIUM_COLOURS['water'], lw=1.4,
                 linestyle=':', label='|drag part $-JM^{-1}D$|, water')
     ax.axhline(0.0, color='0.3', lw=0.8)
     _finish_sweep_axes(ax, 'centre (m/s$^2$)', f'shifted-ellipse centre, {_speed_text(sweep)}')
@@ -203,7 +205,8 @@ def drag_model_figure(exact, paper, arm_name, scaled_cases, speeds):
         for c, case in enumerate(scaled_cases):
             ax = axes[r, c]
             e, p = exact[case.figure, speed], paper[case.figure, speed]
-            ax.plot(e.x, e.measure('water'), color='tab:red', lw=1.8, label='exact strip drag')
+            ax.plot(e.x, e.measure('water'), color=MEDIUM_COLOURS['water'], lw=1.8,
+                    label='exact strip drag')
             ax.plot(p.x, p.measure('water'), color='tab:purple', lw=1.6, linestyle='-.',
                     label='paper closed form')
             ax.plot(e.x, e.measure('water_no_drag'), color='0.45', lw=1.4, linestyle='--',

@@ -11,7 +11,8 @@ bag that is no regular file or directory (a FIFO, a device) is refused before an
 Digests (SHA-256, hex): `content_hash` of a bag's bytes (every file of a rosbag2 directory,
 with its relative name), `arm_digest` of the numbers of an Arm, and `inputs_hash` of everything
 a bag's results depend on — its content, the arm, the topic, the vehicle topics and their
-settings, the water current, the thresholds, the output columns and the package's version. Equal `inputs_hash`: equal results.
+settings, the water current, the thresholds, the output columns and the package's version.
+Equal `inputs_hash`: equal results.
 """
 import dataclasses
 import hashlib

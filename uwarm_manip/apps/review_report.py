@@ -1,12 +1,14 @@
 """`report.html` of a review: one self-contained page (no file or network access: the plots are
 PNGs inlined as base64, the style and the few lines of script are inline).
 
-- The fleet table, one row per bag: failed bags first, then the worst dives first (smallest
-  value of the first threshold's key); any column sorts on a click of its heading (again:
-  the other way), and `report.html#sort=COLUMN` (`#sort=-COLUMN`: descending) opens sorted.
+- The fleet table, one row per bag, headings in words with their units: the dives, worst first
+  (smallest value of the first threshold's key), then the failed bags, whose rows a checkbox
+  hides; any column sorts on a click of its heading (again: the other way), and
+  `report.html#sort=COLUMN` (`#sort=-COLUMN`: descending) opens sorted. The table scrolls
+  sideways inside the page when it is wider than the window; error lines wrap.
 - Per dive, for the `plots` worst dives: its numbers and its measures over time, water beside
-  air, saturated stretches shaded (the PNG `finish_bag` drew, `bag.plot`); every dive's PNG is
-  in the output folder beside its Parquet table.
+  air, saturated stretches shaded, the worst moment marked (the PNG `finish_bag` drew,
+  `bag.plot`); every dive's PNG is in the output folder beside its Parquet table.
 """
 import base64
 import datetime
@@ -14,15 +16,20 @@ import html
 import math
 import os
 
-from .review_summary import below_column
+from .review_summary import below_column, key_text
 
 STYLE = '''
 body { font-family: sans-serif; margin: 1.5em; color: #222; }
+div.fleet { overflow-x: auto; max-width: 100%; }
 table { border-collapse: collapse; font-size: 0.85em; }
 th, td { border: 1px solid #bbb; padding: 0.25em 0.5em; text-align: right; }
-th { background: #e8eef8; cursor: pointer; position: sticky; top: 0; }
+th { background: #e8eef8; cursor: pointer; position: sticky; top: 0; font-weight: 600;
+     min-width: 4em; max-width: 9em; vertical-align: bottom; }
 td.text { text-align: left; }
-tr.error td { background: #fbe3e3; }
+td.error { text-align: left; min-width: 18em; max-width: 36em; overflow-wrap: anywhere; }
+table.hide-failed tr.failed { display: none; }
+code { overflow-wrap: anywhere; }
+tr.failed td { background: #fbe3e3; }
 tr.saturated td.worst { background: #fff1d6; }
 section { margin-top: 2em; border-top: 1px solid #bbb; }
 img { max-width: 100%; }
@@ -59,6 +66,12 @@ SCRIPT = '''
     var cell = document.getElementById('col-' + wanted[2]);
     if (cell) { sortBy(cell.cellIndex, wanted[1] === '-'); }
   }
+  var failed = document.getElementById('show-failed');
+  if (failed) {
+    failed.addEventListener('change', function () {
+      table.className = failed.checked ? '' : 'hide-failed';
+    });
+  }
   Array.prototype.forEach.call(document.images, function (image) {
     image.addEventListener('error', function () { image.className = 'broken'; });
   });
@@ -81,6 +94,17 @@ def _seconds_text(stamp_ns):
     return f'{seconds:.3f} s'
 
 
+def key_words(key):
+    """A `model.outputs` key in words with its unit (HTML): 'guaranteed acceleration in water
+    (m/s²)'."""
+    words, unit = key_text(key)
+    return html.escape(words) + (f' ({_unit(unit)})' if unit else '')
+
+
+def _unit(unit):
+    return html.escape(unit).replace(')^m', ')<sup>m</sup>')
+
+
 def _number(value, digits=4):
     return '' if _missing(value) else f'{value:.{digits}g}'
 
@@ -100,38 +124,40 @@ def _table_columns(thresholds):
         ('dive', 'dive', lambda row: (row['name'], f'<a href="#dive-{html.escape(row["name"])}">'
                                       f'{html.escape(row["name"])}</a>', 'text')),
         ('status', 'status', lambda row: (row['status'], html.escape(row['status']), 'text')),
-        ('start', 'start', lambda row: (row.get('start'), _seconds_text(row.get('start')),
-                                        'text')),
+        ('start', 'start (UTC)', lambda row: (row.get('start'), _seconds_text(row.get('start')),
+                                              'text')),
         ('duration', 'duration (s)', plain('duration', 5)),
         ('samples', 'samples', lambda row: (row.get('samples'), _number(row.get('samples'), 12),
                                             '')),
-        ('rejected', 'rejected', lambda row: (row.get('rejected'),
-                                              _number(row.get('rejected'), 12), '')),
-        ('saturated-water', 'saturated in water (s)', plain('seconds_saturated/water')),
-        ('saturated-air', 'saturated in air (s)', plain('seconds_saturated/air')),
+        ('rejected', 'rejected messages', lambda row: (row.get('rejected'),
+                                                       _number(row.get('rejected'), 12), '')),
+        ('saturated-water', 'time saturated in water (s)', plain('seconds_saturated/water')),
+        ('saturated-air', 'time saturated in air (s)', plain('seconds_saturated/air')),
     ]
     for k, (key, value) in enumerate(thresholds):
-        columns.append((f'below-{k}', f'{html.escape(key)} &lt; {value:g} (s)',
+        words, unit = key_text(key)
+        columns.append((f'below-{k}', f'time with {html.escape(words)} &lt; {value:g} '
+                                      f'{_unit(unit)} (s)',
                         plain(below_column(key, value))))
-    worst_key = html.escape(thresholds[0][0])
     columns += [
-        ('worst', f'worst {worst_key}', lambda row: (row.get('worst/value'),
-                                                     _number(row.get('worst/value')), 'worst')),
+        ('worst', f'worst {key_words(thresholds[0][0])}',
+         lambda row: (row.get('worst/value'), _number(row.get('worst/value')), 'worst')),
         ('worst-at', 'worst at (s into the dive)', worst_after),
         ('error', 'error', lambda row: (row.get('error') or '',
-                                        html.escape(row.get('error') or ''), 'text')),
+                                        html.escape(row.get('error') or ''), 'error')),
     ]
     return columns
 
 
 def worst_first(rows):
-    """Failed bags, then the others by their worst value (smallest first), in a stable order."""
+    """The dives by their worst value (smallest first), then the failed bags, in a stable
+    order."""
     def key(item):
         index, row = item
         if row['status'] != 'ok':
-            return (0, 0.0, index)
+            return (1, 0.0, index)
         value = row.get('worst/value')
-        return (1, math.inf if _missing(value) else value, index)
+        return (0, math.inf if _missing(value) else value, index)
     return [row for _, row in sorted(enumerate(rows), key=key)]
 
 
@@ -145,12 +171,12 @@ def _fleet_table(rows, thresholds):
             value, text, css = cell(row)
             sort_value = '' if _missing(value) else html.escape(str(value))
             cells.append(f'<td class="{css}" data-v="{sort_value}">{text}</td>')
-        css = 'error' if row['status'] != 'ok' else (
+        css = 'failed' if row['status'] != 'ok' else (
             'saturated' if (row.get('seconds_saturated/water') or 0) > 0 else '')
         lines.append(f'<tr class="{css}" data-bag="{html.escape(row["path"])}">'
                      f'{"".join(cells)}</tr>')
-    return (f'<table id="fleet"><thead><tr>{head}</tr></thead><tbody>\n' + '\n'.join(lines)
-            + '\n</tbody></table>')
+    return (f'<div class="fleet"><table id="fleet"><thead><tr>{head}</tr></thead><tbody>\n'
+            + '\n'.join(lines) + '\n</tbody></table></div>')
 
 
 def _dive_section(row, out_dir, with_plot):
@@ -161,7 +187,7 @@ def _dive_section(row, out_dir, with_plot):
     else:
         facts.append(f'{row["samples"]} samples over {_number(row.get("duration"), 5)} s from '
                      f'{_seconds_text(row.get("start"))}, {row.get("rejected", 0)} messages '
-                     f'rejected; worst {html.escape(row.get("worst/key") or "")} '
+                     f'rejected; worst {key_words(row.get("worst/key") or "")}: '
                      f'{_number(row.get("worst/value"))}')
         if row.get('duplicate_of'):
             facts.append(f'same inputs as <code>{html.escape(row["duplicate_of"])}</code>')
@@ -178,11 +204,18 @@ def _dive_section(row, out_dir, with_plot):
     return f'<section id="dive-{name}"><h2>{name}</h2><p>{body}</p></section>'
 
 
+def _failed_filter(failed):
+    if not failed:
+        return ''
+    return (f'<label><input type="checkbox" id="show-failed" checked> show the {failed} '
+            f'failed bag{"s" if failed > 1 else ""}</label>')
+
+
 def write_report(path, rows, out_dir, arm, thresholds, plots):
     """Write the page for the summary `rows` (PNGs read from `out_dir`) to `path`."""
     ordered = worst_first(rows)
     failed = sum(row['status'] != 'ok' for row in rows)
-    limits = ', '.join(f'{html.escape(k)} &lt; {v:g}' for k, v in thresholds)
+    limits = ', '.join(f'{key_words(k)} &lt; {v:g}' for k, v in thresholds)
     sections, plotted = [], 0
     for row in ordered:
         with_plot = row['status'] == 'ok' and plotted < plots
@@ -190,12 +223,14 @@ def write_report(path, rows, out_dir, arm, thresholds, plots):
         sections.append(_dive_section(row, out_dir, with_plot))
     page = f'''<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8">
+<meta name="viewport" content="width=device-width, initial-scale=1">
 <title>uwarm-manip review: {len(rows)} dives, arm {html.escape(arm.name)}</title>
 <style>{STYLE}</style></head>
 <body>
 <h1>Review of {len(rows)} dives &mdash; arm {html.escape(arm.name)}</h1>
 <p id="counts">{len(rows) - failed} reviewed, {failed} failed. Thresholds: {limits}.
-Times hold each sample until the next one. Click a heading to sort.</p>
+Times hold each sample until the next one. Click a heading to sort.
+{_failed_filter(failed)}</p>
 {_fleet_table(ordered, thresholds)}
 {''.join(sections)}
 <script>{SCRIPT}</script>

@@ -32,6 +32,19 @@ SATURATED = {medium: f'{medium}/scaled/saturated' for medium in MEDIA}
 DEFAULT_THRESHOLDS = (('water/capability/guaranteed_acceleration', 0.0),)
 
 
+def key_text(key):
+    """A `model.outputs` key in words, and its unit: ('guaranteed acceleration in water',
+    'm/s²')."""
+    scalar = BY_KEY.get(key)
+    if scalar is None:
+        return key, ''
+    parts = [p for p in key.split('/')[1:] if p not in ('capability', 'measure')]
+    if key.endswith('/measure'):
+        parts.append('measure')
+    medium = f' in {scalar.medium}' if scalar.medium else ''
+    return ' '.join(parts).replace('_', ' ') + medium, scalar.unit.replace('^2', '²')
+
+
 def parse_thresholds(texts):
     """--threshold KEY=VALUE options -> ((key, value), ...); DEFAULT_THRESHOLDS when none."""
     out = []
@@ -109,6 +122,13 @@ class BagStatistics:
                 offset = len(stamp_ns) - len(values)        # the held sample leads
                 self.worst = (float(values[k]), int(stamp_ns[offset + k]), q[k].tolist())
         self.samples += len(values)
+
+    def worst_mark(self):
+        """(stamp s, text) of the worst moment for a plot, None without one."""
+        if self.worst is None:
+            return None
+        words, unit = key_text(self.worst_key)
+        return self.worst[1] / 1e9, f'worst {words}: {self.worst[0]:.4g} {unit}'
 
     def fields(self, joint_names):
         """The row's streamed columns."""

@@ -178,7 +178,8 @@ def review_range(plan, k, settings, parts_dir):
     path = os.path.join(parts_dir, f'{k:06d}.parquet')
     samples = 0
     with JointStateSource(plan.path, settings.topic, arm.joint_state_names,
-                          settings.chunk_size) as source, pq.ParquetWriter(path, schema) as writer, \
+                          settings.chunk_size) as source, \
+            pq.ParquetWriter(path, schema) as writer, \
             vehicle_source(plan.path, settings.vehicle) as motion:
         states = VehicleStates(motion, arm, settings.vehicle) if motion else None
         sequence = RangeSequence(source, arm, start, stop, states)
@@ -234,7 +235,7 @@ def finish_bag(plan, parts, settings):
                 keeper.add(stamp_ns, columns)
         row = column_statistics(table_path)
         write_plot(keeper, outputs.add(base + '.png'), f'{arm.name}: {plan.name}',
-                   {PRODUCED_BY: stamp})
+                   {PRODUCED_BY: stamp}, statistics.worst_mark())
     row.update(statistics.fields(arm.joint_names))
     row.update(path=plan.path, name=plan.name, status='ok', rejected=rejections.total,
                content_hash=plan.content_hash, inputs_hash=plan.inputs_hash, size=plan.size,

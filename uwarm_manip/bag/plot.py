@@ -1,4 +1,7 @@
-"""PNG plot of the measures over time, water beside air, saturated stretches shaded.
+"""PNG plot of the measures over time, water beside air: the guaranteed acceleration (the figure
+a pilot can use) first, saturated stretches shaded (and named in the legend only when there are
+any), the worst moment marked; the time axis in seconds from the first sample, whose wall-clock
+date and time (UTC) the axis label gives when the stamps are wall-clock time.
 
 Memory stays bounded whatever the bag's length: `SeriesKeeper` keeps at most `max_points`
 samples per series (when full it drops every other kept sample and doubles its stride), and
@@ -9,11 +12,13 @@ import numpy as np
 
 from ..model.evaluation import MEDIA
 
+# One colour per medium in every figure of the package (plots, report, paper figures).
 MEDIUM_COLOURS = {'water': '#1f5fd6', 'air': '#e07b10'}
-PANELS = (('scaled', 'scaled measure\n(m/s$^2$)$^m$'),
+PANELS = (('guaranteed_acceleration', 'guaranteed acceleration,\ncapability (m/s$^2$)'),
+          ('scaled', 'scaled measure\n(m/s$^2$)$^m$'),
           ('inertia_only', 'inertia-only = shifted\nmeasure (m/s$^2$)$^m$'),
-          ('min_acceleration', 'min acceleration,\nscaled (m/s$^2$)'),
-          ('guaranteed_acceleration', 'guaranteed acceleration,\ncapability (m/s$^2$)'))
+          ('min_acceleration', 'min acceleration,\nscaled (m/s$^2$)'))
+WALL_CLOCK_S = 1e8      # stamps beyond this (after 1973) are wall-clock time, not a sim clock
 
 
 def _column(medium, panel):
@@ -93,9 +98,28 @@ class SeriesKeeper:
         return out
 
 
-def write_plot(keeper, path, title, metadata=None):
+def time_origin_text(t0):
+    """The time axis's origin `t0` (s) in words: a UTC date and time for wall-clock stamps."""
+    if t0 > WALL_CLOCK_S:
+        import datetime
+        moment = datetime.datetime.fromtimestamp(t0, datetime.timezone.utc)
+        return moment.strftime('%Y-%m-%d %H:%M:%S.%f')[:-3] + ' UTC'
+    return f't0 = {t0:.3f} s'
+
+
+def write_plot(keeper, path, title, metadata=None, worst=None):
     """Render the kept series to a PNG at `path` (any name; format forced to PNG); `metadata`:
-    {key: text} written as the PNG's text chunks."""
+    {key: text} written as the PNG's text chunks; `worst`: (stamp s, text) of the worst moment,
+    marked on every panel."""
+    from matplotlib import pyplot
+    figure = plot_figure(keeper, title, worst)
+    figure.savefig(path, format='png', dpi=110,
+                   metadata={'Software': None, **(metadata or {})})   # no version
+    pyplot.close(figure)
+
+
+def plot_figure(keeper, title, worst=None):
+    """The figure of `write_plot` (a pyplot figure: close it)."""
     import matplotlib      # deferred: ~0.3 s to import, paid only when a plot is asked for
     matplotlib.use('Agg')
     from matplotlib import pyplot
@@ -109,18 +133,20 @@ def write_plot(keeper, path, title, metadata=None):
             axis.plot(keeper.time - t0, keeper.values[_column(medium, panel)], color=colour,
                       lw=1.2, label=medium)
             if panel != 'inertia_only':
-                for k, (start, end) in enumerate(keeper.stretches(medium)):
+                for k, (start, end) in enumerate(keeper.stretches(medium)):   # none: no legend
                     axis.axvspan(start - t0, max(end, start) - t0, color=colour, alpha=0.15,
                                  lw=0, label=f'{medium} saturated' if k == 0 else None)
         if panel == 'guaranteed_acceleration':      # below 0: zero acceleration unreachable
             axis.axhline(0.0, color='k', lw=0.8)
+        if worst is not None:
+            axis.axvline(worst[0] - t0, color='#c00000', lw=1.0, ls='--',
+                         label=worst[1] if axis is axes[0] else None)
         axis.set_ylabel(label)
         axis.grid(alpha=0.3)
         axis.legend(loc='best', fontsize=8)
-    axes[-1].set_xlabel(f'time since first sample (s), t0 = {t0:.3f} s')
+    axes[-1].set_xlabel(f'time since the first sample (s); first sample at '
+                        f'{time_origin_text(t0)}')
     if keeper.stride > 1:
         title += f' (every {keeper.stride}th sample drawn)'
     axes[0].set_title(title)
-    figure.savefig(path, format='png', dpi=110,
-                   metadata={'Software': None, **(metadata or {})})   # no version
-    pyplot.close(figure)
+    return figure

@@ -4,9 +4,9 @@ that wraps, a table that scrolls inside the page) and the plots (the guaranteed 
 first, the first sample's date and time instead of a raw epoch, "saturated" in the legend only
 when something saturates, the worst moment marked, one colour per medium in every figure).
 
-The looks themselves were checked in headless Chromium at 1,400 px and at a phone's 390 px
-(docs/bags.md, "report.html"); here what makes them: the page's HTML through the standard
-parser and the figures' own artists."""
+The looks themselves were checked in headless Chromium at 1,400 px and at a phone's width
+(500 px, headless Chromium's narrowest; docs/bags.md); here what makes them: the page's HTML
+through the standard parser and the figures' own artists."""
 import re
 from html.parser import HTMLParser
 

@@ -88,8 +88,10 @@ def test_a_file_cut_inside_its_one_chunk_keeps_every_complete_message(one_chunk,
     assert 500 < expected < MESSAGES
     assert main(['record', '--recover', str(cut)]) == 0
     out = capsys.readouterr().out
-    assert out.startswith(f'recovered {cut}: {expected} messages on 1 topics ({expected} of '
-                          f'them from the chunk cut at byte '), out
+    with open(full, 'rb') as stream:
+        chunk_at = make_reader(stream).get_summary().chunk_indexes[0].chunk_start_offset
+    assert out == (f'recovered {cut}: {expected} messages on 1 topics ({expected} of them from '
+                   f'the chunk at byte {chunk_at}, which the file\'s end cuts short)\n'), out
     recovered = messages_of(cut)
     assert [raw for _, _, raw in recovered] == data[:expected]
     assert [stamp for _, stamp, _ in recovered] == [10**9 + k * 10**6 for k in range(expected)]

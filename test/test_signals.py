@@ -183,7 +183,8 @@ def test_a_recording_killed_outright_is_recovered_with_the_messages_written(tmp_
     assert main(['record', '--recover', str(target)]) == 0
     out = capsys.readouterr().out
     assert re.fullmatch(rf'recovered {re.escape(str(target))}: \d+ messages on 1 topics'
-                        rf'( \(\d+ of them from the chunk cut at byte \d+\))?\n', out), out
+                        rf"( \(\d+ of them from the chunk at byte \d+, which the file's end cuts "
+                        rf"short\))?\n", out), out
     assert files_in(tmp_path) == {'rec.mcap'}       # the killed run's scratch directory too
     played = [data for _, data in bag_joint_states(PAPER_BAGS[0], '/joint_states')]
     with AnyReader([target]) as reader:

@@ -499,8 +499,9 @@ def cmd_record(args):
                 or args.ros_args:
             raise UsageError('--recover FILE takes no -o, topics, --duration or remaps')
         salvage, counts = recover_mcap(args.recover)
-        torn = (f' ({salvage.torn_chunk_messages} of them from the chunk cut at byte '
-                f'{salvage.cut_at})' if salvage.torn_chunk_messages else '')
+        torn = (f' ({salvage.torn_chunk_messages} of them from the chunk at byte '
+                f'{salvage.cut_at}, which the file\'s end cuts short)'
+                if salvage.torn_chunk_messages else '')
         print(f'recovered {args.recover}: {sum(counts.values())} messages on {len(counts)} '
               f'topics{torn}')
         return 0

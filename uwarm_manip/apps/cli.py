@@ -424,7 +424,7 @@ def cmd_review(args):
                         scheduler=args.scheduler, workers=args.workers,
                         thresholds=parse_thresholds(args.threshold), fail_fast=args.fail_fast,
                         current=args.current, messages_per_range=args.split,
-                        report_plots=args.report_plots)
+                        report_plots=args.report_plots, vehicle=_vehicle_topics(args))
     print_result(result)
     return 1 if result.failed else 0
 
@@ -464,6 +464,7 @@ def add_review_parser(sub):
                         f'{DEFAULT_MESSAGES_PER_RANGE})')
     p.add_argument('--report-plots', type=int, default=REPORT_PLOTS, metavar='K',
                    help=f'plot the K worst dives in report.html (default {REPORT_PLOTS})')
+    add_vehicle_arguments(p)
     p.set_defaults(func=_bag_command(cmd_review))
 
 
@@ -487,10 +488,11 @@ def cmd_play(args):
     import rclpy
 
     from ..bag.play import BagPlayer
+    from ..bag.remap import rcl_arguments
     _seconds(args.wait, '--wait')
     if args.subscribers is not None and args.subscribers < 1:
         raise UsageError(f'--subscribers: must be at least 1, got {args.subscribers}')
-    rclpy.init()
+    rclpy.init(args=_bag_rcl_arguments('play', rcl_arguments(args.remap, args.ros_args)))
     node = rclpy.create_node('uwarm_bag_play')
     try:
         player = BagPlayer(node, args.bag, topic=args.topic, rate=args.rate, loop=args.loop,
@@ -516,11 +518,15 @@ def cmd_record(args):
     from ..bag.errors import BagOutputError
     from ..bag.output import FLUSH_PERIOD_S, RecordingWriter, check_mcap_target, recover_mcap
     if args.recover:
-        if args.output or args.topics or args.duration is not None:
-            raise UsageError('--recover FILE takes no -o, topics or --duration')
-        counts = recover_mcap(args.recover)
+        if args.output or args.topics or args.duration is not None or args.remap \
+                or args.ros_args:
+            raise UsageError('--recover FILE takes no -o, topics, --duration or remaps')
+        salvage, counts = recover_mcap(args.recover)
+        torn = (f' ({salvage.torn_chunk_messages} of them from the chunk at byte '
+                f'{salvage.cut_at}, which the file\'s end cuts short)'
+                if salvage.torn_chunk_messages else '')
         print(f'recovered {args.recover}: {sum(counts.values())} messages on {len(counts)} '
-              f'topics')
+              f'topics{torn}')
         return 0
     if args.output is None:
         raise UsageError('give -o OUT.mcap (or --recover FILE)')
@@ -533,8 +539,11 @@ def cmd_record(args):
     import rclpy
 
     from ..bag.record import Recorder
+    from ..bag.remap import split_topic_rules
+    remaps, rcl_args = split_topic_rules(args.remap, args.ros_args)
+    rcl_args = _bag_rcl_arguments('record', rcl_args)
     stop = threading.Event()
-    rclpy.init(signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+    rclpy.init(args=rcl_args, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
     signal.signal(signal.SIGINT, lambda *_: stop.set())
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
     node = rclpy.create_node('uwarm_bag_record')
@@ -545,7 +554,7 @@ def cmd_record(args):
             writer = RecordingWriter(args.output, outputs.scratch(args.output))
             executor = thread = None
             try:
-                recorder = Recorder(node, writer, args.topics)
+                recorder = Recorder(node, writer, args.topics, remaps)
                 executor, thread = _spin_in_thread(node)
                 print(f'recording {", ".join(args.topics) or "all topics"} to {args.output} '
                       f'(Ctrl-C to stop)', file=sys.stderr)
@@ -563,8 +572,10 @@ def cmd_record(args):
         total = sum(recorder.counts.values())
         print(f'wrote {args.output}: {total} messages on {len(recorder.counts)} topics')
         for topic, seconds in sorted(recorder.first_seen.items(), key=lambda item: item[1]):
-            print(f'  {topic}: {recorder.counts[topic]} messages, first seen {seconds:.2f} s '
-                  f'after the start')
+            name = recorder.name_in_bag(topic)
+            print(f'  {name}: {recorder.counts[topic]} messages'
+                  + (f' (from {topic})' if name != topic else '')
+                  + f', first seen {seconds:.2f} s after the start')
         for topic, why in sorted(recorder.skipped.items()):
             print(f'  not recorded: {topic}: {why}', file=sys.stderr)
         missing = recorder.missing()
@@ -575,6 +586,29 @@ def cmd_record(args):
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
+
+
+def _add_remap_arguments(parser, what):
+    """play's and record's `--remap FROM:=TO ...` (as `ros2 bag play` has) and the ROS
+    arguments after `--ros-args` (`main` puts them in `ros_args`; `bag.remap`)."""
+    parser.add_argument('--remap', nargs='+', action='extend', default=[],
+                        metavar='FROM:=TO', help=f'{what}; also as `--ros-args -r FROM:=TO`, '
+                                                 f'with any other ROS argument')
+    parser.set_defaults(ros_args=[])
+
+
+def _bag_rcl_arguments(command, ros_args):
+    """`ros_args` checked by rcl's own parser (one line for what it cannot take), as
+    rclpy.init's args."""
+    from ..ros.command_line import check_arguments
+    from ..ros.errors import RosArgumentError
+    argv = [f'uwarm-manip {command}', *ros_args]
+    try:
+        if ros_args and check_arguments(argv) == 'help':
+            raise UsageError('--help goes before --ros-args')
+    except RosArgumentError as exc:
+        raise UsageError(str(exc)) from None
+    return argv
 
 
 DEFAULT_CLOCK_HZ = 40.0      # play --clock: rosbag2's default (bag.play.DEFAULT_CLOCK_HZ too)
@@ -625,6 +659,8 @@ def add_bag_parsers(sub):
         p.add_argument(f'--{kind}-topic', default=None, metavar='TOPIC',
                        help=f'{msgtype} topic of the bag to play under its own name (default: '
                             f"every {msgtype} topic of the bag; '' = none)")
+    _add_remap_arguments(p, 'publish the bag\'s topic FROM on TO (e.g. /joint_states:='
+                            '/rov2/joint_states, to feed a second monitor)')
     p.set_defaults(func=_bag_command(cmd_play))
 
     p = sub.add_parser('record', help='record live topics into an MCAP bag',
@@ -635,10 +671,13 @@ def add_bag_parsers(sub):
                    help='output MCAP file (written as the messages come; must not exist)')
     p.add_argument('--recover', metavar='FILE',
                    help='finish FILE, a recording whose process was killed (no footer): its '
-                        'complete chunks become a valid MCAP file in its place')
+                        'complete messages become a valid MCAP file in its place (left as it was '
+                        'when there is nothing to recover)')
     p.add_argument('topics', nargs='*', metavar='TOPIC', help='topics to record (default: all)')
     p.add_argument('--duration', type=float, default=None, metavar='S',
                    help='stop after S seconds (default: at Ctrl-C)')
+    _add_remap_arguments(p, 'record the graph\'s topic TO under the name FROM (a named '
+                            'topic FROM is then subscribed as TO)')
     p.set_defaults(func=_bag_command(cmd_record))
 
     p = sub.add_parser('check', help='check a recorded live run against the model',
@@ -777,10 +816,22 @@ def _split_ros_args(argv):
     return argv if '--' in argv[:k] else argv[:k] + ['--'] + argv[k:]
 
 
+def _split_bag_ros_args(argv):
+    """`play|record ... --ros-args ...`: (the arguments before --ros-args, it and those after
+    it, for rcl), so that argparse never sees ROS's own options."""
+    if argv[:1] in (['play'], ['record']) and '--ros-args' in argv:
+        k = argv.index('--ros-args')
+        return argv[:k], argv[k:]
+    return argv, None
+
+
 def main(argv=None):
     parser = build_parser()
     argv = list(sys.argv[1:] if argv is None else argv)
+    argv, bag_ros_args = _split_bag_ros_args(argv)
     args = parser.parse_args(_attach_negative_lists(_split_ros_args(argv)))
+    if bag_ros_args is not None:
+        args.ros_args = bag_ros_args
     in_main_thread = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGTERM, _on_sigterm) if in_main_thread else None
     try:

@@ -8,12 +8,14 @@
    written as one Parquet part into a scratch folder; what it returns is small (a `Part`);
 3. `finish_bag`: the parts, in order, into `<out_dir>/<name>.parquet` (one row group each) and
    `<name>.png` (the measures over time, `bag.plot`), both appearing only when complete
-   (`files.atomic`), and the bag's summary row (`review_summary`).
+   (`files.atomic`) and both recording what produced them (`PRODUCED_BY`: the bag's content
+   hash and the inputs hash), and the bag's summary row (`review_summary`).
 Memory per task: one range (or one column of the bag for the medians). A bag that cannot be
 reviewed is a result, not an exception: each task returns `Failed` with the one-line BagError
 (and `finish_bag` the first of its parts'), so a bad bag is no error on the cluster.
 """
 import functools
+import json
 import os
 from dataclasses import dataclass, replace
 from typing import Optional, Tuple
@@ -26,6 +28,7 @@ from ..bag.plot import SeriesKeeper, write_plot
 from ..bag.ranges import RangeSequence, time_ranges
 from ..bag.samples import Rejections
 from ..bag.source import JointStateSource, nothing_usable, short_read
+from ..bag.vehicle import VehicleStates, VehicleTopics, vehicle_source
 from ..description.arm import Arm
 from ..files.atomic import AtomicOutputs
 from ..model.errors import ModelError
@@ -40,12 +43,42 @@ from .review_table import sample_schema, sample_table
 PLOT_POINTS = 4000
 
 
+# The key under which each per-bag output (Parquet schema metadata, PNG text chunk) records
+# what produced it: the bag's content hash and the run's inputs hash (`produced_by`).
+PRODUCED_BY = 'uwarm_manip.review'
+
+
+def produced_by(content_hash, inputs_hash):
+    """The text a bag's outputs carry: its content hash and inputs hash (JSON)."""
+    return json.dumps({'content_hash': content_hash, 'inputs_hash': inputs_hash},
+                      sort_keys=True)
+
+
+def outputs_produced_by(base):
+    """What produced the outputs `base`.parquet and `base`.png (the `produced_by` text of
+    each), None for a file that is missing, unreadable or carries none."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+    from PIL import Image, UnidentifiedImageError
+    try:
+        table = (pq.read_schema(base + '.parquet').metadata or {}).get(PRODUCED_BY.encode())
+    except (OSError, pa.ArrowException):
+        table = None
+    try:
+        with Image.open(base + '.png') as image:
+            plot = image.text.get(PRODUCED_BY) if hasattr(image, 'text') else None
+    except (OSError, UnidentifiedImageError, ValueError):
+        plot = None
+    return (table.decode() if table is not None else None), plot
+
+
 @dataclass(frozen=True)
 class Settings:
     """What every task of a run shares (sent to each worker once): the arm and its digest, the
     JointState topic, the water current (m/s, base frame; None: the arm file's), the
     thresholds, about how many messages one range task takes, the decode/evaluate chunk, the
-    output folder (seen by every worker at this path)."""
+    output folder (seen by every worker at this path), the vehicle topics (a
+    bag.vehicle.VehicleTopics; None: a still base)."""
     arm: Arm
     arm_hash: str
     topic: str
@@ -54,6 +87,7 @@ class Settings:
     messages_per_range: int
     chunk_size: int
     out_dir: str
+    vehicle: Optional[VehicleTopics] = None
 
 
 @dataclass(frozen=True)
@@ -120,14 +154,16 @@ def plan_bag(index, path, name, settings, known=None):
     except OSError as exc:
         raise BagReadError(f'{path}: {exc.strerror or exc}') from None
     inputs = inputs_hash(content, settings.arm_hash, settings.topic, settings.current,
-                         settings.thresholds)
+                         settings.thresholds, settings.vehicle)
     plan = Plan(index, path, name, content, inputs, size, mtime_ns)
     if known is not None and known.inputs_hash == inputs:
         return replace(plan, unchanged=True)
     with JointStateSource(path, settings.topic, settings.arm.joint_state_names,
                           settings.chunk_size) as source:
-        return replace(plan, messages=source.message_count,
-                       ranges=tuple(time_ranges(source, settings.messages_per_range)))
+        # the vehicle's filters run across the whole bag: with vehicle topics, one range
+        ranges = ((None, None),) if settings.vehicle else tuple(
+            time_ranges(source, settings.messages_per_range))
+        return replace(plan, messages=source.message_count, ranges=ranges)
 
 
 @_failure_returned
@@ -142,8 +178,11 @@ def review_range(plan, k, settings, parts_dir):
     path = os.path.join(parts_dir, f'{k:06d}.parquet')
     samples = 0
     with JointStateSource(plan.path, settings.topic, arm.joint_state_names,
-                          settings.chunk_size) as source, pq.ParquetWriter(path, schema) as writer:
-        sequence = RangeSequence(source, arm, start, stop)
+                          settings.chunk_size) as source, \
+            pq.ParquetWriter(path, schema) as writer, \
+            vehicle_source(plan.path, settings.vehicle) as motion:
+        states = VehicleStates(motion, arm, settings.vehicle) if motion else None
+        sequence = RangeSequence(source, arm, start, stop, states)
         try:
             for chunk in sequence.chunks():
                 result = produce(arm, chunk, products)
@@ -183,9 +222,11 @@ def finish_bag(plan, parts, settings):
         raise nothing_usable(plan.path, settings.topic, rejections)
     statistics, keeper = BagStatistics(settings.thresholds), SeriesKeeper(PLOT_POINTS)
     base = os.path.join(settings.out_dir, plan.name)
+    stamp = produced_by(plan.content_hash, plan.inputs_hash)
     with AtomicOutputs() as outputs:
         table_path = outputs.add(base + '.parquet')
-        with pq.ParquetWriter(table_path, sample_schema(arm)) as writer:
+        schema = sample_schema(arm).with_metadata({PRODUCED_BY: stamp})
+        with pq.ParquetWriter(table_path, schema) as writer:
             for part in parts:
                 table = pq.read_table(part.file)
                 writer.write_table(table)
@@ -193,7 +234,8 @@ def finish_bag(plan, parts, settings):
                 statistics.add(stamp_ns, q, columns)
                 keeper.add(stamp_ns, columns)
         row = column_statistics(table_path)
-        write_plot(keeper, outputs.add(base + '.png'), f'{arm.name}: {plan.name}')
+        write_plot(keeper, outputs.add(base + '.png'), f'{arm.name}: {plan.name}',
+                   {PRODUCED_BY: stamp}, statistics.worst_mark())
     row.update(statistics.fields(arm.joint_names))
     row.update(path=plan.path, name=plan.name, status='ok', rejected=rejections.total,
                content_hash=plan.content_hash, inputs_hash=plan.inputs_hash, size=plan.size,

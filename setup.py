@@ -24,12 +24,15 @@ def share_tree(folder):
     return sorted(entries.items())
 
 
-def load_build_info():
-    """uwarm_manip/model/build_info.py, loaded by path (the package itself is not built yet):
-    the core's sources, Eigen lookup and flags, shared with the Makefile and the C++ tests."""
-    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), PACKAGE, 'model',
+def load_build_info(*where):
+    """uwarm_manip/model/build_info.py (or uwarm_manip/<where>/build_info.py), loaded by path
+    (the package itself is not built yet): the core's sources, Eigen lookup and flags, shared
+    with the Makefile and the C++ tests."""
+    where = where or ('model',)
+    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), PACKAGE, *where,
                         'build_info.py')
-    spec = importlib.util.spec_from_file_location('uwarm_manip_build_info', path)
+    spec = importlib.util.spec_from_file_location('uwarm_manip_build_info_' + '_'.join(where),
+                                                  path)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
@@ -53,11 +56,28 @@ def core_extension():
         extra_compile_args=info.EXTRA_COMPILE_ARGS)
 
 
+def codec_extension():
+    """The compiled message layer, `uwarm_manip.ros._codec`: the monitor's messages serialized
+    by the ROS message packages' generated Fast CDR code, linked from the ROS installation
+    ($AMENT_PREFIX_PATH) or the ROS 2 wheels of this Python environment."""
+    from pybind11.setup_helpers import Pybind11Extension
+    info = load_build_info('ros', 'codec')
+    try:
+        include_dirs, library_dirs, libraries = info.locate()
+    except LookupError as exc:
+        sys.exit(str(exc))
+    return Pybind11Extension(
+        f'{PACKAGE}.ros._codec', [os.path.relpath(s) for s in info.sources()],
+        include_dirs=include_dirs, library_dirs=library_dirs, libraries=libraries,
+        cxx_std=17, extra_compile_args=['-O2', '-g0', '-ffp-contract=off'],
+        extra_link_args=info.link_args(library_dirs))
+
+
 setup(
     name=PACKAGE,
     version='0.2.0',
     packages=find_packages(exclude=['test', 'test.*']),
-    ext_modules=[core_extension()],
+    ext_modules=[core_extension(), codec_extension()],
     package_data={PACKAGE: ['model/core/include/uwarm_manip/*.hpp']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),

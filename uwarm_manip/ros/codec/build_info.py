@@ -1,0 +1,85 @@
+"""How the compiled message layer (`uwarm_manip.ros._codec`) is built: its sources, and where the
+ROS message packages' C++ headers and generated Fast CDR serializers are.
+
+The layer links the message packages' own code (`<pkg>__rosidl_typesupport_fastrtps_cpp`, Fast
+CDR): no CDR is written by hand. The packages are looked up under every prefix of
+$AMENT_PREFIX_PATH (a sourced ROS installation, colcon) and then under the Python prefix (the
+ROS 2 wheels of a plain venv ship `include/<pkg>/<pkg>/...` and `lib/lib<pkg>__...so`); a
+prefix must hold all of a package's pieces. Plain standard library: setup.py loads this file
+by path before anything is built.
+"""
+import os
+import sys
+from glob import glob
+
+SOURCES_DIR = os.path.dirname(os.path.abspath(__file__))
+# the message packages whose serializers are linked
+MESSAGE_PACKAGES = ('builtin_interfaces', 'std_msgs', 'geometry_msgs', 'diagnostic_msgs',
+                    'visualization_msgs', 'sensor_msgs', 'nav_msgs')
+# header-only or runtime packages the generated headers include
+SUPPORT_PACKAGES = ('rosidl_runtime_cpp', 'rosidl_runtime_c', 'rosidl_typesupport_interface',
+                    'rosidl_typesupport_fastrtps_cpp', 'rcutils', 'fastcdr')
+TYPESUPPORT = '__rosidl_typesupport_fastrtps_cpp'
+
+
+def prefixes():
+    """Install prefixes searched, in order: $AMENT_PREFIX_PATH's, then sys.prefix's."""
+    found = [p for p in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep) if p]
+    return found + [sys.prefix]
+
+
+def _package_prefix(package):
+    """(include dir, lib dir) of `package` in the first prefix that has its headers (and, for a
+    message package, its serializer library); None when none has."""
+    for prefix in prefixes():
+        include = os.path.join(prefix, 'include', package)
+        lib = os.path.join(prefix, 'lib')
+        if not os.path.isdir(include):
+            continue
+        if package in MESSAGE_PACKAGES and \
+                not os.path.isfile(os.path.join(lib, f'lib{package}{TYPESUPPORT}.so')):
+            continue
+        return include, lib
+    return None
+
+
+def locate():
+    """(include_dirs, library_dirs, libraries) for the extension; LookupError naming every
+    missing package and where it was looked for."""
+    includes, lib_dirs, libraries, missing = [], [], [], []
+    for package in SUPPORT_PACKAGES + MESSAGE_PACKAGES:
+        found = _package_prefix(package)
+        if found is None:
+            missing.append(package)
+            continue
+        include, lib = found
+        # Jazzy installs headers in include/<pkg>/<pkg>/...; fastcdr in include/fastcdr/
+        root = include if package != 'fastcdr' else os.path.dirname(include)
+        if root not in includes:
+            includes.append(root)
+        if package in MESSAGE_PACKAGES:
+            libraries.append(package + TYPESUPPORT)
+            if lib not in lib_dirs:
+                lib_dirs.append(lib)
+        elif package == 'fastcdr':
+            libraries.append('fastcdr')
+            if lib not in lib_dirs:
+                lib_dirs.append(lib)
+    if missing:
+        raise LookupError(
+            f'uwarm_manip: the compiled message layer needs the C++ headers and Fast CDR '
+            f'serializers of ROS 2 package(s) {", ".join(missing)}, not found under '
+            f'{os.pathsep.join(prefixes())} (source the ROS installation, or install the ROS 2 '
+            f'wheels into this Python environment)')
+    return includes, lib_dirs, libraries
+
+
+def sources():
+    """The layer's translation units (absolute paths, sorted)."""
+    return sorted(glob(os.path.join(SOURCES_DIR, '*.cpp')))
+
+
+def link_args(lib_dirs):
+    """Linker flags: an RPATH (not RUNPATH) on every library directory, because the ROS
+    wheels' libraries find each other only through the loading object's RPATH."""
+    return ['-Wl,--disable-new-dtags'] + [f'-Wl,-rpath,{d}' for d in lib_dirs]

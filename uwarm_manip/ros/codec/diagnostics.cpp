@@ -1,0 +1,93 @@
+#include "diagnostics.hpp"
+
+#include <cmath>
+
+#include "cdr.hpp"
+#include "diagnostic_msgs/msg/detail/diagnostic_array__rosidl_typesupport_fastrtps_cpp.hpp"
+#include "pyrepr.hpp"
+#include "std_msgs/msg/detail/float64__rosidl_typesupport_fastrtps_cpp.hpp"
+#include "std_msgs/msg/float64.hpp"
+
+namespace uwarm_codec {
+
+DiagnosticsEncoder::DiagnosticsEncoder(std::string name, std::string hardware_id,
+                                       std::vector<ValueSpec> values, std::size_t buffer_size)
+    : name_(std::move(name)), hardware_id_(std::move(hardware_id)), values_(std::move(values)),
+      buffer_size_(buffer_size) {
+  array_.status.resize(1);
+}
+
+const std::string& DiagnosticsEncoder::encode(const double* row, std::int32_t sec,
+                                              std::uint32_t nanosec, std::uint8_t level,
+                                              const std::string& message, const Pairs& before,
+                                              const Pairs& after) {
+  array_.header.stamp.sec = sec;
+  array_.header.stamp.nanosec = nanosec;
+  auto& status = array_.status[0];
+  status.level = level;
+  status.name = name_;
+  status.message = message;
+  status.hardware_id = hardware_id_;
+  auto& out = status.values;
+  out.resize(before.size() + values_.size() + after.size());
+  std::size_t k = 0;
+  for (const auto& [key, value] : before) {
+    out[k].key = key;
+    out[k++].value = value;
+  }
+  for (const ValueSpec& spec : values_) {
+    auto& entry = out[k++];
+    entry.key = spec.key;
+    std::string& text = entry.value;
+    text.clear();
+    const double v = row[spec.offset];
+    switch (spec.kind) {
+      case ValueKind::Text: text = spec.text; break;
+      case ValueKind::Flag: text = v != 0.0 ? "true" : "false"; break;
+      case ValueKind::Optional:
+        if (std::isnan(v)) {
+          text = "null";
+          break;
+        }
+        append_repr(text, v);
+        break;
+      case ValueKind::Number: append_repr(text, v); break;
+      case ValueKind::List: append_json_list(text, row + spec.offset, spec.size); break;
+    }
+  }
+  for (const auto& [key, value] : after) {
+    out[k].key = key;
+    out[k++].value = value;
+  }
+  serialize(array_, bytes_,
+            [](const auto& msg, std::size_t alignment) {
+              return diagnostic_msgs::msg::typesupport_fastrtps_cpp::get_serialized_size(
+                  msg, alignment);
+            },
+            [](const auto& msg, eprosima::fastcdr::Cdr& cdr) {
+              diagnostic_msgs::msg::typesupport_fastrtps_cpp::cdr_serialize(msg, cdr);
+            });
+  return bytes_;
+}
+
+void encode_measures(const double* row, const std::vector<std::size_t>& offsets,
+                     std::vector<std::string>& out) {
+  out.resize(offsets.size());
+  std_msgs::msg::Float64 msg;
+  for (std::size_t k = 0; k < offsets.size(); ++k) {
+    msg.data = row[offsets[k]];
+    if (std::isnan(msg.data)) {
+      out[k].clear();
+      continue;
+    }
+    serialize(msg, out[k],
+              [](const auto& m, std::size_t alignment) {
+                return std_msgs::msg::typesupport_fastrtps_cpp::get_serialized_size(m, alignment);
+              },
+              [](const auto& m, eprosima::fastcdr::Cdr& cdr) {
+                std_msgs::msg::typesupport_fastrtps_cpp::cdr_serialize(m, cdr);
+              });
+  }
+}
+
+}  // namespace uwarm_codec

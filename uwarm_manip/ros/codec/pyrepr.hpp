@@ -1,0 +1,13 @@
+// Python's text of numbers, for the diagnostics values: repr(float) (the shortest text that
+// reads back to the same double, fixed notation for decimal exponents -4..15, else
+// d.ddde+XX) and json.dumps of a list of floats ('NaN', 'Infinity', '-Infinity').
+#pragma once
+
+#include <string>
+
+namespace uwarm_codec {
+
+void append_repr(std::string& out, double value);        // repr(float(value))
+void append_json_list(std::string& out, const double* values, std::size_t count);
+
+}  // namespace uwarm_codec

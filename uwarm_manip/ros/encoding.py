@@ -1,0 +1,131 @@
+"""The monitor's messages of one evaluated state as serialized CDR bytes, from the evaluation
+buffer, by the compiled message layer (`uwarm_manip.ros._codec`, the ROS message packages' own
+generated serializers): what the node hands to `Publisher.publish(bytes)` and the bag tools
+write into MCAP. The messages are those `ros.messages` builds as Python objects (field by
+field, test/test_encoding.py), without creating one.
+
+`Encoders(evaluation, config)` looks every buffer offset up by name in the model's field table
+(the core's Layout) once; its methods then take a sample's buffer row (`Evaluation.values`,
+(size,) float64). Stamps are builtin_interfaces/Time (sec, nanosec).
+"""
+import numpy as np
+
+from ..description.arm import task_rows
+from ..model.evaluation import ELLIPSOIDS, MEDIA
+from ..model.outputs import FLAG, OPTIONAL, SCALARS, offsets
+from . import _codec
+from .markers import (ARROW_HEAD_M, ARROW_SHAFT_M, CAPABILITY_COLOURS, COLOURS,
+                      FLAT_THICKNESS_M, LINE_WIDTH_M, MIN_DIAMETER_M, TEXT_HEIGHT_M)
+from .messages import LEVEL_NAMES, _status_values, _text, measure_unit
+from .topics import DIAGNOSTICS_TOPIC, markers_topic, scalar_topic
+
+TEXT, NUMBER, FLAG_TEXT, OPTIONAL_TEXT, LIST = range(5)      # _codec.VALUE_KINDS
+# the state's vectors in the diagnostics, before the scalars: key -> buffer field
+STATE_VECTORS = (('q', 'q'), ('qd', 'qd'), ('water_current', 'current'), ('gravity', 'gravity'),
+                 ('base_twist', 'base_twist'), ('base_accel', 'base_accel'),
+                 ('ee_position', 'ee_position'))
+
+
+def _size(shape):
+    return int(np.prod(shape)) if shape else 1
+
+
+class Encoders:
+    """The serializers of one arm's evaluations (`evaluation`: any Evaluation of it, for its
+    field table, joint names and task space) under one OutputConfig."""
+
+    def __init__(self, evaluation, config):
+        fields = evaluation.fields
+        self.fields, self.config = fields, config
+        size = self.size = int(evaluation.values.shape[-1])
+        self._check(evaluation, config)
+        topic_scalars = config.topic_scalars
+        self._measure_topics = [scalar_topic(config, s.key) for s in topic_scalars]
+        self._measures = _codec.MeasureEncoder(offsets(fields, topic_scalars).tolist(), size)
+        self._diagnostics = _codec.DiagnosticsEncoder(
+            config.status_name, config.hardware_id, self._value_specs(evaluation), size)
+        self._markers = self._marker_encoder(evaluation, config, size)
+        self._markers_topic = markers_topic(config)
+
+    @staticmethod
+    def _check(evaluation, config):
+        planar = len(evaluation.task_space) < 3
+        if planar != config.planar:
+            raise ValueError(f'OutputConfig.planar is {config.planar} but the task space is '
+                             f'{"".join(evaluation.task_space)}')
+
+    def _field(self, name):
+        offset, shape = self.fields[name]
+        return offset, _size(shape)
+
+    def _value_specs(self, evaluation):
+        """(key, kind, offset, size, text) of the state's diagnostics values, in the order of
+        ros.messages: joint names, the state's vectors, every scalar, per medium the bias, the
+        ellipsoids' semi-axes and centres and the scaled torque margin."""
+        specs = [('joint_names', TEXT, 0, 0, ','.join(evaluation.joint_names))]
+        specs += [(key, LIST, *self._field(field), '') for key, field in STATE_VECTORS]
+        kinds = {FLAG: FLAG_TEXT, OPTIONAL: OPTIONAL_TEXT}
+        specs += [(s.key, kinds.get(s.kind, NUMBER), int(offset), 1, '')
+                  for s, offset in zip(SCALARS, offsets(self.fields, SCALARS))]
+        for medium in MEDIA:
+            specs.append((f'{medium}/bias', LIST, *self._field(f'{medium}/bias'), ''))
+            for kind in ELLIPSOIDS:
+                for part in ('semi_axes', 'center'):
+                    key = f'{medium}/{kind}/{part}'
+                    specs.append((key, LIST, *self._field(key), ''))
+            key = f'{medium}/scaled/torque_margin'
+            specs.append((key, LIST, *self._field(key), ''))
+        return specs
+
+    def _marker_encoder(self, evaluation, config, size):
+        rows = task_rows(evaluation.task_space)
+        pairs = [(m, k) for m in config.media for k in config.ellipsoids]
+        ellipsoids = []
+        for medium, kind in pairs:
+            prefix = f'{medium}/{kind}/'
+            ellipsoids.append((
+                f'{medium}/{kind}', f'{medium}/shifted/shift', f'{medium}/{kind}/label',
+                f'{medium} {kind}: ', kind == 'shifted', COLOURS[(medium, kind)],
+                *(self._field(prefix + part)[0]
+                  for part in ('measure', 'semi_axes', 'axes', 'center', 'saturated'))))
+        capabilities = [(f'{medium}/capability', CAPABILITY_COLOURS[medium],
+                         self._field(f'{medium}/capability/center')[0],
+                         self._field(f'{medium}/capability/generators')[0])
+                        for medium in config.media]
+        seconds, nanoseconds = divmod(round(config.marker_lifetime_s * 1e9), 1_000_000_000)
+        return _codec.MarkerEncoder(
+            config.base_frame, int(seconds), int(nanoseconds), float(config.marker_scale),
+            list(rows), len(evaluation.joint_names), self._field('ee_position')[0], size,
+            ellipsoids, capabilities,
+            (TEXT_HEIGHT_M, ARROW_SHAFT_M, ARROW_HEAD_M, LINE_WIDTH_M, FLAT_THICKNESS_M,
+             MIN_DIAMETER_M), measure_unit(len(rows)))
+
+    def measures(self, values):
+        """[(topic, serialized std_msgs/Float64)] of the configured scalars of the state in
+        `values`; an undefined optional value (NaN) is not published."""
+        return [(topic, data) for topic, data in
+                zip(self._measure_topics, self._measures.encode(values)) if data is not None]
+
+    def diagnostics(self, values, stamp, status, level, text):
+        """(/diagnostics, serialized DiagnosticArray) of the state in `values`, stamped `stamp`
+        (the JointState's), with `level` and `text` (ros.messages.diagnostic_level) and the
+        input bookkeeping `status` (a MonitorStatus)."""
+        stamp_text = repr(stamp.sec + stamp.nanosec * 1e-9)      # messages.time_to_seconds
+        before = [('stamp', stamp_text), ('level', LEVEL_NAMES[level])]
+        after = [(key, _text(value)) for key, value in _status_values(status)]
+        return DIAGNOSTICS_TOPIC, self._diagnostics.encode(
+            values, stamp.sec, stamp.nanosec, ord(level) if isinstance(level, bytes) else level,
+            text, before, after)
+
+    def markers(self, values, stamp):
+        """(~/ellipsoids, serialized MarkerArray) of the state in `values` (ros.messages
+        .marker_array)."""
+        return self._markers_topic, self._markers.encode(values, stamp.sec, stamp.nanosec)
+
+
+def encoders_for(evaluation, config, cached=None):
+    """`cached` if it serves `evaluation`'s arm (the same field table) and `config`, else new
+    Encoders."""
+    if cached is not None and cached.fields is evaluation.fields and cached.config is config:
+        return cached
+    return Encoders(evaluation, config)

@@ -8,6 +8,17 @@
   <maintainer email="uwarm-manip@example.com">uwarm_manip developers</maintainer>
   <license>Apache-2.0</license>
 
+  <!-- the compiled message layer (ros/codec) links these packages' C++ serializers -->
+  <build_depend>builtin_interfaces</build_depend>
+  <build_depend>std_msgs</build_depend>
+  <build_depend>geometry_msgs</build_depend>
+  <build_depend>diagnostic_msgs</build_depend>
+  <build_depend>visualization_msgs</build_depend>
+  <build_depend>sensor_msgs</build_depend>
+  <build_depend>nav_msgs</build_depend>
+  <build_depend>rosidl_typesupport_fastrtps_cpp</build_depend>
+  <build_depend>fastcdr</build_depend>
+
   <exec_depend>rclpy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>

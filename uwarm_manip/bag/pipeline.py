@@ -131,12 +131,13 @@ def produce(arm, chunk, products):
 
 def node_messages(evaluation, chunk, products, offset=0):
     """The live node's messages for every sample of `evaluation` (rows `offset`... of the
-    chunk), serialized with rclpy. rclpy and the message packages are imported here: only
-    the MCAP output needs them, and a replay without it starts its workers without them."""
+    chunk), serialized by the compiled message layer (`ros.encoding`) as the node publishes
+    them. rclpy and the message packages are imported here: only the MCAP output needs them,
+    and a replay without it starts its workers without them."""
     from builtin_interfaces.msg import Time
-    from rclpy.serialization import serialize_message
 
-    from ..ros.messages import MonitorStatus, build_messages
+    from ..ros.encoding import build_messages
+    from ..ros.messages import MonitorStatus
     out = []
     for k in range(evaluation.q.shape[0]):
         row = offset + k
@@ -148,9 +149,9 @@ def node_messages(evaluation, chunk, products, offset=0):
             received=index + 1, rejected=chunk.rejections, last_rejection=chunk.last_rejection,
             velocity_source='message' if chunk.qd_from_message[row] else 'finite_difference',
             **vehicle)
-        for topic, msg in build_messages(evaluation.sample(k), stamp, products.config, status,
-                                         markers=index % products.every == 0):
-            out.append((topic, stamp_ns, serialize_message(msg)))
+        for topic, data in build_messages(evaluation.sample(k), stamp, products.config, status,
+                                          markers=index % products.every == 0):
+            out.append((topic, stamp_ns, data))
     return out
 
 

@@ -16,10 +16,16 @@ def zonotope_triangles(center, generators, parallel=1e-12):
     lengths = np.linalg.norm(g, axis=1)
     keep = np.linalg.norm(normals, axis=1) > parallel * lengths[i] * lengths[j]
     i, j, normals = i[keep], j[keep], normals[keep]
-    signs = np.sign(normals @ g.T)                                   # (K, n)
+    # u.g_k and the shifts summed term by term in a fixed order (not by BLAS, whose order and
+    # FMA use vary): a generator in the face's plane has u.g_k at rounding level, and its sign
+    # must not depend on the machine (the compiled marker layer, ros/codec, sums the same way)
+    dots = normals[:, :1] * g[:, 0] + normals[:, 1:2] * g[:, 1] + normals[:, 2:] * g[:, 2]
+    signs = np.sign(dots)                                            # (K, n)
     pairs = np.arange(len(i))
     signs[pairs, i] = signs[pairs, j] = 0.0
-    shift = signs @ g                                                # (K, 3)
+    shift = np.zeros((len(i), 3))                                    # (K, 3)
+    for k in range(len(g)):
+        shift += signs[:, k, None] * g[k]
     # corners (-,-), (+,-), (+,+), (-,+) in the (g_i, g_j) plane: counter-clockwise about +u
     a = np.array([-1.0, 1.0, 1.0, -1.0])[None, :, None]
     b = np.array([-1.0, -1.0, 1.0, 1.0])[None, :, None]

@@ -16,7 +16,8 @@ from ..model.outputs import FLAG, OPTIONAL, SCALARS, offsets
 from . import _codec
 from .markers import (ARROW_HEAD_M, ARROW_SHAFT_M, CAPABILITY_COLOURS, COLOURS,
                       FLAT_THICKNESS_M, LINE_WIDTH_M, MIN_DIAMETER_M, TEXT_HEIGHT_M)
-from .messages import LEVEL_NAMES, _status_values, _text, measure_unit
+from .messages import (LEVEL_NAMES, _status_values, _text, diagnostic_level, measure_unit,
+                       vehicle_level)
 from .topics import DIAGNOSTICS_TOPIC, markers_topic, scalar_topic
 
 TEXT, NUMBER, FLAG_TEXT, OPTIONAL_TEXT, LIST = range(5)      # _codec.VALUE_KINDS
@@ -129,3 +130,52 @@ def encoders_for(evaluation, config, cached=None):
     if cached is not None and cached.fields is evaluation.fields and cached.config is config:
         return cached
     return Encoders(evaluation, config)
+
+
+# ---------------------------------------------------------------- ros.messages' interface, as bytes
+
+_CACHE: dict[tuple[int, int], Encoders] = {}
+CACHE_SIZE = 16               # (arm layout, config) pairs kept; a new one beyond drops them all
+
+
+def _encoders(evaluation, config):
+    """The cached Encoders of `evaluation`'s field table and `config` (by identity: the node
+    and the bag tools keep both for as long as they encode with them)."""
+    key = (id(evaluation.fields), id(config))
+    found = _CACHE.get(key)
+    if found is None or found.fields is not evaluation.fields or found.config is not config:
+        if len(_CACHE) >= CACHE_SIZE:
+            _CACHE.clear()
+        found = _CACHE[key] = Encoders(evaluation, config)
+    return found
+
+
+def measure_messages(evaluation, config):
+    """ros.messages.measure_messages serialized: [(topic, Float64 bytes)] of a single-sample
+    Evaluation."""
+    return _encoders(evaluation, config).measures(evaluation.values)
+
+
+def diagnostics_message(evaluation, stamp, config, status, level, text):
+    """ros.messages.diagnostics_message serialized: (/diagnostics, DiagnosticArray bytes)."""
+    return _encoders(evaluation, config).diagnostics(evaluation.values, stamp, status, level,
+                                                     text)
+
+
+def marker_message(evaluation, stamp, config):
+    """ros.messages.marker_message serialized: (~/ellipsoids, MarkerArray bytes)."""
+    return _encoders(evaluation, config).markers(evaluation.values, stamp)
+
+
+def build_messages(evaluation, stamp, config, status, markers=True):
+    """ros.messages.build_messages serialized: every message of one tick in `output_topics`
+    order as (topic, CDR bytes): the measures, the diagnostics and, with `markers`, the
+    MarkerArray."""
+    encoders = _encoders(evaluation, config)
+    values = evaluation.values
+    level, text = vehicle_level(*diagnostic_level(evaluation, config), status)
+    out = encoders.measures(values)
+    out.append(encoders.diagnostics(values, stamp, status, level, text))
+    if markers:
+        out.append(encoders.markers(values, stamp))
+    return out

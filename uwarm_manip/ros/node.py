@@ -2,7 +2,8 @@
 
 The node class only wires ROS to the functions that do the work: the arm from its parameters
 (`arm_parameters`), the settings (`parameters`), the input bookkeeping (`state.MonitorState`),
-the messages of a state (`messages`), the publishers and rate limits (`publishing`). Each tick,
+the messages of a state (`messages`; the hot path's serialized in compiled code by
+`encoding`), the publishers and rate limits (`publishing`). Each tick,
 at `rate_hz`, evaluates only the latest sample (no backlog) with the core `evaluate` and
 publishes its measures, then (rate-limited) its diagnostics and markers, stamped with the
 JointState stamp. JointStates, the vehicle's IMU and odometry and the ticks are served by a
@@ -36,8 +37,8 @@ from ..model.evaluation import evaluate
 from .arm_parameters import DESCRIPTION_TOPIC, declared_parameters, load_arm_from_params
 from .command_line import check_arguments, usage
 from .errors import ParameterError, RosArgumentError
-from .messages import (diagnostic_level, diagnostics_message, failure_messages,
-                       marker_message, measure_messages, stale_messages, vehicle_level)
+from .encoding import diagnostics_message, marker_message, measure_messages   # CDR bytes
+from .messages import diagnostic_level, failure_messages, stale_messages, vehicle_level
 from .parameters import PARAMETERS, default_value, descriptor, settings_from
 from .publishing import Publishing
 from .state import MonitorState

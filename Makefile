@@ -5,6 +5,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 CORE_SOURCES := $(wildcard uwarm_manip/model/core/src/*.cpp uwarm_manip/model/core/src/*.hpp uwarm_manip/model/core/include/uwarm_manip/*.hpp)
 BUILD_INFO := $(PY) uwarm_manip/model/build_info.py
+CODEC_INFO := $(PY) uwarm_manip/ros/codec/build_info.py
 SANITIZE_ARMS ?= 300
 
 .PHONY: demo test bench bags paper clean venv sanitize browser
@@ -38,6 +39,12 @@ sanitize: $(STAMP)
 	    uwarm_manip/model/core/examples/stress.cpp $$($(BUILD_INFO) --sources) \
 	    -pthread -o build/sanitize/stress
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 build/sanitize/stress $(SANITIZE_ARMS)
+	# the compiled JointState decoder (ros/codec) on a fuzz corpus and its mutations
+	$(PY) uwarm_manip/ros/codec/fuzz/make_corpus.py build/sanitize/corpus
+	$(CXX) $$($(CODEC_INFO) --cflags) $$($(BUILD_INFO) --sanitize) \
+	    uwarm_manip/ros/codec/fuzz/fuzz_joint_states.cpp uwarm_manip/ros/codec/joint_states.cpp \
+	    $$($(CODEC_INFO) --libs) -o build/sanitize/fuzz_joint_states
+	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 build/sanitize/fuzz_joint_states build/sanitize/corpus/*.cdr
 
 bench: $(STAMP)
 	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements-bench.txt

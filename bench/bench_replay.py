@@ -106,6 +106,40 @@ def read_deserialize(path):
     return count, time.perf_counter() - start
 
 
+def raw_read(path):
+    """mcap's reader alone: every message's raw bytes, no decoding; returns (count, seconds)."""
+    from mcap.reader import make_reader
+    start, count = time.perf_counter(), 0
+    with open(path, 'rb') as stream:
+        for _ in make_reader(stream).iter_messages():
+            count += 1
+    return count, time.perf_counter() - start
+
+
+def decode_costs(path, arm, limit=20_000):
+    """Per-message decoding of the bag's first `limit` JointStates, one process: rosbags'
+    deserializer + the Python validation (the route before the compiled decoder) against the
+    compiled decoder (ros.decoding) on the same bytes; (python us, compiled us)."""
+    from mcap.reader import make_reader
+
+    from uwarm_manip.bag.samples import decode_messages
+    from uwarm_manip.bag.source import JOINT_STATE_TYPE, typestore
+    from uwarm_manip.ros.decoding import RawJointStates
+    with open(path, 'rb') as stream:
+        messages = (message for _, _, message in make_reader(stream).iter_messages())
+        raws = [message.data for _, message in zip(range(limit), messages)]
+    store = typestore()
+    start = time.perf_counter()
+    decode_messages([store.deserialize_cdr(r, JOINT_STATE_TYPE) for r in raws],
+                    arm.joint_state_names, arm.locked)
+    python = (time.perf_counter() - start) / len(raws)
+    decoder = RawJointStates(arm.joint_state_names, arm.locked)
+    start = time.perf_counter()
+    decoder.decode_many(raws)
+    compiled = (time.perf_counter() - start) / len(raws)
+    return python * 1e6, compiled * 1e6
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--messages', type=int, default=1_000_000)
@@ -132,18 +166,29 @@ def main(argv=None):
         count, seconds = read_deserialize(big)
         print(f'ceiling  rosbags read + deserialize: {count / seconds:10,.0f} msgs/s '
               f'({count} in {seconds:.1f} s, one process)')
+        count, raw_seconds = raw_read(big)
+        print(f'ceiling  mcap raw read (no decoding): {count / raw_seconds:10,.0f} msgs/s '
+              f'({count} in {raw_seconds:.1f} s, one process)')
+        python_us, compiled_us = decode_costs(big, arm)
+        print(f'decode   rosbags + Python checks: {python_us:.1f} us/msg, compiled decoder: '
+              f'{compiled_us:.2f} us/msg (ratio {python_us / compiled_us:.0f})')
         with PeakMemory() as memory, CpuTime() as cpu:
             summary = replay(big, arm, jobs=jobs, quiet=True)
+        print(f'ratio    replay / rosbags read + deserialize: '
+              f'{summary.rate / (count / seconds):.2f}, replay / mcap raw read: '
+              f'{summary.rate / (count / raw_seconds):.2f}')
         print(f'replay   no output:                  {summary.rate:10,.0f} samples/s '
               f'({summary.samples} in {summary.seconds:.1f} s), peak memory '
               f'{memory.peak / 1e6:.0f} MB, {cpu.seconds:.1f} CPU s = '
               f'{summary.samples / cpu.seconds:,.0f} samples per CPU second')
         out = os.path.join(folder, 'replay_out.mcap')
+        no_output_rate = replay(small, arm, jobs=jobs, quiet=True).rate     # the same bag
         with PeakMemory() as memory:
             summary = replay(small, arm, out=out, every=10, jobs=jobs, quiet=True)
         print(f'replay   MCAP output (every 10):     {summary.rate:10,.0f} samples/s '
               f'({summary.samples} in {summary.seconds:.1f} s, {os.path.getsize(out) / 1e6:.0f} '
-              f'MB written), peak memory {memory.peak / 1e6:.0f} MB')
+              f'MB written), peak memory {memory.peak / 1e6:.0f} MB; ratio to replay of '
+              f'the same bag without output {summary.rate / no_output_rate:.2f}')
         start = time.perf_counter()
         from uwarm_manip.model.evaluation import evaluate
         rows = np.random.default_rng(0).uniform(-1, 1, (20_000, 2 * arm.dof))

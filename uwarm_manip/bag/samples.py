@@ -161,7 +161,10 @@ def decode_messages(messages, joint_names, locked=()):
 
 def decode_raw(raws, joint_names, locked, path, cdr=True):
     """Serialized JointStates (CDR, or ROS 1 when not `cdr`) -> Decoded; damaged data raises
-    BagReadError naming the bag."""
+    BagReadError naming the bag. CDR goes straight to the compiled decoder (`ros.decoding`:
+    no Python message objects); ROS 1 data through rosbags and `decode_messages`."""
+    if cdr:
+        return _decode_cdr(raws, joint_names, locked, path)
     store = typestore(cdr)
 
     def messages():
@@ -171,6 +174,25 @@ def decode_raw(raws, joint_names, locked, path, cdr=True):
             except Exception as exc:
                 raise damaged(path, exc) from None
     return decode_messages(messages(), joint_names, locked)
+
+
+_DECODERS: dict = {}          # (joint names, locked joints) -> RawJointStates of this process
+
+
+def _decode_cdr(raws, joint_names, locked, path):
+    from ..ros.decoding import DamagedMessage, RawJointStates
+    key = (tuple(joint_names), tuple(locked))
+    decoder = _DECODERS.get(key)
+    if decoder is None:
+        decoder = _DECODERS[key] = RawJointStates(joint_names, locked)
+    accepted, stamp_ns, seconds, q, qd, given, carried, problems = decoder.decode_many(raws)
+    rejections = Rejections()
+    for _, problem in problems:
+        if isinstance(problem, DamagedMessage):
+            raise damaged(path, problem)
+        rejections.add(problem)
+    return Decoded(stamp_ns.astype(np.int64), seconds, q, qd, given,
+                   carried if locked else None, rejections, accepted.astype(np.intp))
 
 
 @dataclass

@@ -87,18 +87,47 @@ def time_to_seconds(stamp):
     """builtin_interfaces/Time (or anything with sec, nanosec) -> float seconds."""
     return stamp.sec + stamp.nanosec * 1e-9
 
+# per checked field: (the InputLimits attribute, its node parameter, the unit of its values)
+FIELD_LIMITS = {'position': ('joint_position', 'max_joint_position', 'rad | m'),
+                'velocity': ('joint_speed', 'max_joint_speed', 'rad/s | m/s')}
 
-def _checked(selected, field, names, limit, parameter, unit):
-    """`selected` (the arm joints' values of one field) if finite and within `limit`."""
+
+def refusal(reason, field, names=(), count=0, length=0, value=0.0, limits=DEFAULT_LIMITS):
+    """The JointStateError of a refused JointState, its text the one documented for `reason`
+    (REJECT_REASONS) and `field`: `names` the duplicate, missing or non-finite joints (or the
+    implausible one), `count` the message's names, `length` the field's values, `value` the
+    implausible value. The compiled decoder (ros.decoding) and joint_state_to_sample both
+    refuse through it."""
+    if reason == 'no_names':
+        problem = 'is empty (joints are matched by name)'
+    elif reason == 'too_many_names':
+        problem = f'has {count} names, more than the {MAX_NAMES} accepted'
+    elif reason == 'duplicate_names':
+        problem = f'duplicate joint name(s) {listing(names)}'
+    elif reason == 'length_mismatch':
+        problem = f'has {length} values for {count} names'
+    elif reason == 'missing_joint':
+        problem = f'missing joint(s) {listing(names)}'
+    elif reason == 'non_finite':
+        problem = f'non-finite value for joint(s) {listing(names)}'
+    elif reason == 'implausible':
+        attribute, parameter, unit = FIELD_LIMITS[field]
+        problem = (f'{value:.4g} {unit} for joint {listing(names)} is beyond {parameter} '
+                   f'{getattr(limits, attribute):g}')
+    else:
+        raise ValueError(f'unknown JointState refusal {reason!r}')
+    return JointStateError(field, problem, reason)
+
+
+def _checked(selected, field, names, limits):
+    """`selected` (the arm joints' values of one field) if finite and within `limits`."""
     bad = ~np.isfinite(selected)
     if bad.any():
-        which = listing(names[i] for i in np.flatnonzero(bad))
-        raise JointStateError(field, f'non-finite value for joint(s) {which}', 'non_finite')
-    beyond = np.abs(selected) > limit
+        raise refusal('non_finite', field, [names[i] for i in np.flatnonzero(bad)])
+    beyond = np.abs(selected) > getattr(limits, FIELD_LIMITS[field][0])
     if beyond.any():
         k = int(np.flatnonzero(beyond)[0])
-        raise JointStateError(field, f'{selected[k]:.4g} {unit} for joint {listing([names[k]])} '
-                              f'is beyond {parameter} {limit:g}', 'implausible')
+        raise refusal('implausible', field, [names[k]], value=selected[k], limits=limits)
     return selected
 
 
@@ -118,32 +147,27 @@ def joint_state_to_sample(msg, joint_names, limits=DEFAULT_LIMITS):
     names = msg.name
     count = len(names)
     if not count:
-        raise JointStateError('name', 'is empty (joints are matched by name)', 'no_names')
+        raise refusal('no_names', 'name')
     if count > MAX_NAMES:
-        raise JointStateError('name', f'has {count} names, more than the {MAX_NAMES} accepted',
-                              'too_many_names')
+        raise refusal('too_many_names', 'name', count=count)
     lookup = {name: k for k, name in enumerate(names)}
     if len(lookup) != count:
-        duplicates = [n for n, c in Counter(names).items() if c > 1]
-        raise JointStateError('name', f'duplicate joint name(s) {listing(duplicates)}',
-                              'duplicate_names')
+        raise refusal('duplicate_names', 'name',
+                      [n for n, c in Counter(names).items() if c > 1])
     for field in ('position', 'velocity', 'effort'):
         length = len(getattr(msg, field))
         if length != count and not (field != 'position' and length == 0):
-            raise JointStateError(field, f'has {length} values for {count} names',
-                                  'length_mismatch')
+            raise refusal('length_mismatch', field, count=count, length=length)
     missing = [name for name in joint_names if name not in lookup]
     if missing:
-        raise JointStateError('name', f'missing joint(s) {listing(missing)}', 'missing_joint')
+        raise refusal('missing_joint', 'name', missing)
     index = [lookup[name] for name in joint_names]
-    q = _checked(np.asarray(msg.position, dtype=float)[index], 'position', joint_names,
-                 limits.joint_position, 'max_joint_position', 'rad | m')
+    q = _checked(np.asarray(msg.position, dtype=float)[index], 'position', joint_names, limits)
     qd = None
     if len(msg.velocity):
         velocity = np.asarray(msg.velocity, dtype=float)[index]
         if not np.isnan(velocity).all():      # all NaN: no velocity interfaces (ros2_control)
-            qd = _checked(velocity, 'velocity', joint_names, limits.joint_speed,
-                          'max_joint_speed', 'rad/s | m/s')
+            qd = _checked(velocity, 'velocity', joint_names, limits)
     return q, qd, time_to_seconds(msg.header.stamp)
 
 

@@ -83,3 +83,29 @@ def link_args(lib_dirs):
     """Linker flags: an RPATH (not RUNPATH) on every library directory, because the ROS
     wheels' libraries find each other only through the loading object's RPATH."""
     return ['-Wl,--disable-new-dtags'] + [f'-Wl,-rpath,{d}' for d in lib_dirs]
+
+
+def main(argv=None):
+    """`python3 uwarm_manip/ros/codec/build_info.py --cflags | --libs`: the compiler and
+    linker flags of a standalone build against the layer's message packages (`make
+    sanitize`)."""
+    import argparse
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    what = parser.add_mutually_exclusive_group(required=True)
+    what.add_argument('--cflags', action='store_true')
+    what.add_argument('--libs', action='store_true')
+    args = parser.parse_args(argv)
+    try:
+        includes, lib_dirs, libraries = locate()
+    except LookupError as exc:
+        sys.exit(str(exc))
+    if args.cflags:
+        words = ['-std=c++17', *(f'-I{d}' for d in includes)]
+    else:
+        words = [*(f'-L{d}' for d in lib_dirs), *(f'-l{lib}' for lib in libraries),
+                 *link_args(lib_dirs)]
+    print(' '.join(words))
+
+
+if __name__ == '__main__':
+    main()

@@ -6,10 +6,13 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
+#include <limits>
 #include <stdexcept>
 #include <tuple>
 
 #include "diagnostics.hpp"
+#include "joint_states.hpp"
 #include "markers.hpp"
 
 namespace py = pybind11;
@@ -121,6 +124,28 @@ DiagnosticsEncoder make_diagnostics(std::string name, std::string hardware_id,
   return DiagnosticsEncoder(std::move(name), std::move(hardware_id), std::move(specs), size);
 }
 
+
+py::str utf8(const std::string& text) {       // as rclpy would show it; invalid bytes replaced
+  PyObject* object = PyUnicode_DecodeUTF8(text.data(), static_cast<Py_ssize_t>(text.size()),
+                                          "replace");
+  if (!object) throw py::error_already_set();
+  return py::reinterpret_steal<py::str>(object);
+}
+
+// (code, field, names, count, length, value, problem) of a refused message
+py::tuple refusal(const JointStateOutcome& out) {
+  py::list names;
+  for (const auto& name : out.names) names.append(utf8(name));
+  return py::make_tuple(static_cast<int>(out.refusal), out.field, names, out.count, out.length,
+                        out.value, utf8(out.problem));
+}
+
+py::array_t<double> array(const std::vector<double>& values) {
+  py::array_t<double> out(static_cast<py::ssize_t>(values.size()));
+  std::copy(values.begin(), values.end(), out.mutable_data());
+  return out;
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_codec, m) {
@@ -156,5 +181,75 @@ PYBIND11_MODULE(_codec, m) {
           py::arg("row"), py::arg("sec"), py::arg("nanosec"), py::arg("level"),
           py::arg("message"), py::arg("before"), py::arg("after"),
           "the serialized diagnostic_msgs/DiagnosticArray of one state");
+  py::class_<JointStateDecoder>(m, "JointStateDecoder")
+      .def(py::init<std::vector<std::string>, std::vector<std::string>, double, double,
+                    std::size_t>(),
+           py::arg("joint_names"), py::arg("locked_names"), py::arg("max_position"),
+           py::arg("max_speed"), py::arg("max_names"))
+      .def(
+          "decode",
+          [](JointStateDecoder& self, py::buffer data) -> py::tuple {
+            py::buffer_info info = data.request();
+            JointStateOutcome out;
+            self.decode(static_cast<const char*>(info.ptr),
+                        static_cast<std::size_t>(info.size * info.itemsize), out);
+            if (out.refusal != Refusal::None) return refusal(out);
+            return py::make_tuple(0, out.sec, out.nanosec, array(out.q),
+                                  out.qd.empty() ? py::object(py::none())
+                                                 : py::object(array(out.qd)),
+                                  array(out.locked));
+          },
+          py::arg("data"),
+          "(0, sec, nanosec, q, qd or None, locked) of an accepted serialized JointState, "
+          "else (code, field, names, count, length, value, problem)")
+      .def(
+          "decode_many",
+          [](JointStateDecoder& self, const py::list& raws) {
+            const std::size_t n = self.joints(), k = self.locked();
+            std::vector<std::int64_t> accepted, sec, nanosec;
+            std::vector<double> q, qd, locked;
+            std::vector<bool> given;
+            py::list refused;
+            JointStateOutcome out;
+            std::int64_t index = 0;
+            for (const py::handle raw : raws) {
+              py::buffer_info info = py::reinterpret_borrow<py::buffer>(raw).request();
+              self.decode(static_cast<const char*>(info.ptr),
+                          static_cast<std::size_t>(info.size * info.itemsize), out);
+              if (out.refusal != Refusal::None) {
+                refused.append(py::make_tuple(index++, refusal(out)));
+                continue;
+              }
+              accepted.push_back(index++);
+              sec.push_back(out.sec);
+              nanosec.push_back(out.nanosec);
+              q.insert(q.end(), out.q.begin(), out.q.end());
+              given.push_back(!out.qd.empty());
+              if (out.qd.empty())
+                qd.insert(qd.end(), n, std::numeric_limits<double>::quiet_NaN());
+              else
+                qd.insert(qd.end(), out.qd.begin(), out.qd.end());
+              locked.insert(locked.end(), out.locked.begin(), out.locked.end());
+            }
+            const auto rows = static_cast<py::ssize_t>(accepted.size());
+            auto matrix = [rows](const std::vector<double>& v, std::size_t columns) {
+              py::array_t<double> a({rows, static_cast<py::ssize_t>(columns)});
+              std::copy(v.begin(), v.end(), a.mutable_data());
+              return a;
+            };
+            auto integers = [](const std::vector<std::int64_t>& v) {
+              py::array_t<std::int64_t> a(static_cast<py::ssize_t>(v.size()));
+              std::copy(v.begin(), v.end(), a.mutable_data());
+              return a;
+            };
+            py::array_t<bool> flags(rows);
+            std::copy(given.begin(), given.end(), flags.mutable_data());
+            return py::make_tuple(integers(accepted), integers(sec), integers(nanosec),
+                                  matrix(q, n), matrix(qd, n), flags, matrix(locked, k),
+                                  refused);
+          },
+          py::arg("raws"),
+          "(accepted, sec, nanosec, q, qd, qd_given, locked, [(index, refusal)]) of a list of "
+          "serialized JointStates");
   m.attr("VALUE_KINDS") = py::make_tuple("text", "number", "flag", "optional", "list");
 }

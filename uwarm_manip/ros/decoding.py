@@ -14,7 +14,7 @@ middleware does.
 import numpy as np
 
 from ..inputs.joint_states import DEFAULT_LIMITS, MAX_NAMES, REJECT_REASONS, refusal
-from . import _codec
+from . import _codec  # type: ignore[attr-defined]  # compiled (ros/codec), no stubs
 
 DAMAGED = 1                   # _codec's refusal codes: 0 accepted, 1 damaged, then REASONS
 REASONS = dict(enumerate(REJECT_REASONS, start=2))

@@ -13,7 +13,7 @@ import numpy as np
 from ..description.arm import task_rows
 from ..model.evaluation import ELLIPSOIDS, MEDIA
 from ..model.outputs import FLAG, OPTIONAL, SCALARS, offsets
-from . import _codec
+from . import _codec  # type: ignore[attr-defined]  # compiled (ros/codec), no stubs
 from .markers import (ARROW_HEAD_M, ARROW_SHAFT_M, CAPABILITY_COLOURS, COLOURS,
                       FLAT_THICKNESS_M, LINE_WIDTH_M, MIN_DIAMETER_M, TEXT_HEIGHT_M)
 from .messages import (LEVEL_NAMES, _status_values, _text, diagnostic_level, measure_unit,

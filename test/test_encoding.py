@@ -189,3 +189,24 @@ def test_wrong_buffers_are_refused(paper):
     with pytest.raises(ValueError, match='offset beyond'):
         _codec.MeasureEncoder([evaluation.values.shape[0]], evaluation.values.shape[0])
     assert encoders_for(evaluation, encoders.config, encoders) is encoders
+
+
+def test_build_names_the_missing_message_packages(tmp_path, monkeypatch):
+    """setup.py's lookup of the message packages (ros/codec/build_info.py) stops with one line
+    naming every package it cannot find and where it looked."""
+    import importlib.util
+    import sys
+    from pathlib import Path
+    path = Path(_codec.__file__).parent / 'codec' / 'build_info.py'
+    spec = importlib.util.spec_from_file_location('codec_build_info', path)
+    info = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(info)
+    assert info.locate()[2]                                  # here: the venv's ROS wheels
+    (tmp_path / 'include' / 'std_msgs').mkdir(parents=True)  # headers without the library
+    monkeypatch.setenv('AMENT_PREFIX_PATH', str(tmp_path))
+    monkeypatch.setattr(sys, 'prefix', str(tmp_path))
+    with pytest.raises(LookupError) as error:
+        info.locate()
+    text = str(error.value)
+    assert 'visualization_msgs' in text and 'std_msgs' in text and 'fastcdr' in text
+    assert str(tmp_path) in text and '\n' not in text

@@ -233,10 +233,16 @@ class LockedJointReader:
             lookup = {name: k for k, name in enumerate(self._names)}
             self._index = tuple(lookup.get(j.state_name) for j in self.joints)
         position = msg.position
-        values = tuple(
-            old if k is None or k >= len(position) or not math.isfinite(position[k])
-            else joint.clamp(position[k])
-            for joint, old, k in zip(self.joints, self.values, self._index))
+        return self.update_carried([
+            math.nan if k is None or k >= len(position) or not math.isfinite(position[k])
+            else joint.clamp(position[k]) for joint, k in zip(self.joints, self._index)])
+
+    def update_carried(self, carried):
+        """`update` from the values a message carries for the locked joints, in their order
+        (clamped into their limits; NaN: not carried, or not finite): those keep their last
+        value."""
+        values = tuple(old if math.isnan(value) else float(value)
+                       for old, value in zip(self.values, carried))
         if values == self.values:
             return None
         self.values = values

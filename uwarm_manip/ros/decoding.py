@@ -11,6 +11,8 @@ that order. Bytes that are no JointState (truncated, a sequence longer than the 
 plain CDR) raise DamagedMessage. Trailing bytes after a complete message are ignored, as the
 middleware does.
 """
+from typing import NamedTuple
+
 import numpy as np
 
 from ..inputs.joint_states import DEFAULT_LIMITS, MAX_NAMES, REJECT_REASONS, refusal
@@ -18,6 +20,12 @@ from . import _codec  # type: ignore[attr-defined]  # compiled (ros/codec), no s
 
 DAMAGED = 1                   # _codec's refusal codes: 0 accepted, 1 damaged, then REASONS
 REASONS = dict(enumerate(REJECT_REASONS, start=2))
+
+
+class Stamp(NamedTuple):
+    """A decoded header stamp (builtin_interfaces/Time's fields, without the message object)."""
+    sec: int
+    nanosec: int
 
 
 class DamagedMessage(ValueError):

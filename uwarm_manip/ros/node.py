@@ -90,7 +90,7 @@ class ManipulabilityMonitor(Node):
                               self._take_joint_state, self._on_tick, self.settings.rate_hz,
                               self.settings.tick_wait, self.settings.cpu,
                               on_incompatible_qos=self._incompatible_qos('joint_states'),
-                              extra=self._vehicle_inputs(self.settings.vehicle))
+                              extra=self._vehicle_inputs(self.settings.vehicle), raw=True)
         self.create_subscription(Vector3Stamped, 'water_current', self._take_current, 10,
                                  event_callbacks=self._event_callbacks('water_current'))
         if self._route.from_topic:

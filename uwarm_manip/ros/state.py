@@ -22,9 +22,10 @@ import numpy as np
 
 from ..inputs.joint_states import (DEFAULT_LIMITS, REJECT_REASONS,
                                    JointStateError, LockedJointReader, VelocityEstimator,
-                                   joint_state_to_sample, shorten, time_to_seconds)
+                                   shorten, time_to_seconds)
 from ..inputs.vehicle import (Mounts, OdometrySample, VehicleMotion, VehicleTimeline,
                               imu_sample, odometry_sample)
+from .decoding import RawJointStates, Stamp
 from .messages import MonitorStatus
 from .parameters import VEHICLE_KINDS, VehicleSettings
 
@@ -38,7 +39,7 @@ READERS = {'imu': imu_sample, 'odometry': odometry_sample}
 @dataclass
 class Sample:
     """The latest accepted JointState as a model state: q, qd (rad | m, rad/s | m/s), its
-    stamp (builtin_interfaces/Time), arrival at this process (system time, ns) and when it was
+    stamp (sec, nanosec: a decoding.Stamp), arrival at this process (system time, ns) and when it was
     taken (the state's clock, s)."""
     q: np.ndarray
     qd: np.ndarray
@@ -85,6 +86,7 @@ class MonitorState:
         self.arm = arm
         self.latest = None
         self.dirty = True
+        self._decoder = None                # RawJointStates of this arm and the limits
         self._make_timeline()
         if arm is None:
             return
@@ -102,28 +104,34 @@ class MonitorState:
         self.last_incompatible_qos = f'{topic}: {policy}'
         return first
 
-    def take_joint_state(self, msg, received_ns):
-        """One JointState (received_ns: its arrival, system time ns)."""
+    def take_joint_state(self, data, received_ns):
+        """One serialized JointState (CDR bytes, decoded and checked by ros.decoding;
+        received_ns: its arrival, system time ns). Bytes that are no JointState raise
+        DamagedMessage (the tick loop counts and logs it)."""
         received_s = self._clock()
         if self.arm is None:
             self.ignored += 1
             return
         limits = self.limits
+        decoder = self._decoder
+        if decoder is None or decoder.limits is not limits:
+            decoder = self._decoder = RawJointStates(self.arm.joint_state_names,
+                                                     self.arm.locked, limits)
         try:
-            q, qd, stamp_s = joint_state_to_sample(msg, self.arm.joint_state_names, limits)
-            qd, source = self._velocity.update(q, qd, stamp_s, limits.joint_speed)
+            sec, nanosec, q, qd, carried = decoder.decode(data)
+            qd, source = self._velocity.update(q, qd, sec + nanosec * 1e-9, limits.joint_speed)
         except JointStateError as exc:
             self.rejected[exc.reason] += 1
             self.last_rejection = str(exc)          # at most ERROR_CHARS long
             self._warn(f'rejected JointState ({sum(self.rejected.values())} so far): {exc}')
             return
         if self._locked is not None:
-            values = self._locked.update(msg)
+            values = self._locked.update_carried(carried)
             if values is not None:
                 self.arm = self.arm.with_locked(values)
         self.velocity_source = source
         self.received += 1
-        self.latest = Sample(q, qd, msg.header.stamp, received_ns, received_s)
+        self.latest = Sample(q, qd, Stamp(sec, nanosec), received_ns, received_s)
         self.dirty = True
 
     def take_current(self, msg):

@@ -81,16 +81,17 @@ class TickLoop:
     publisher offers a QoS this subscription cannot match (`info` as rclpy's
     QoSRequestedIncompatibleQoSInfo: last_policy_kind, total_count_change). `extra`:
     ExtraInputs taken by the same thread, in order of arrival with the main input's messages
-    (a tick is triggered by the main input only)."""
+    (a tick is triggered by the main input only). `raw`: the main input's messages are handed
+    over serialized (CDR bytes, rclpy's raw subscription: no Python message object)."""
 
     def __init__(self, owner, msg_type, topic, qos, on_message, on_tick, rate_hz,
-                 wait='sleep', cpu=None, on_incompatible_qos=None, extra=()):
+                 wait='sleep', cpu=None, on_incompatible_qos=None, extra=(), raw=False):
         self._owner = owner
         self.node = rclpy.create_node(f'{owner.get_name()}_input', context=owner.context,
                                       namespace=owner.get_namespace(),
                                       use_global_arguments=False,
                                       start_parameter_services=False, enable_rosout=False)
-        self.subscription = self._subscribe(msg_type, topic, qos)
+        self.subscription = self._subscribe(msg_type, topic, qos, raw)
         # (subscription, on_message, at most this many taken per round: its queue depth)
         self._inputs = [(self.subscription, on_message, _depth(qos))]
         self._inputs += [(self._subscribe(e.msg_type, e.topic, e.qos), e.on_message,
@@ -117,10 +118,10 @@ class TickLoop:
         self._thread = threading.Thread(target=self._run, name=f'{owner.get_name()}_tick',
                                         daemon=True)
 
-    def _subscribe(self, msg_type, topic, qos):
+    def _subscribe(self, msg_type, topic, qos, raw=False):
         return self.node.create_subscription(
             msg_type, self._owner.resolve_topic_name(topic), lambda _: None, qos,
-            event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
+            event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False), raw=raw)
 
     def _check_qos(self):
         """Each publisher of an input's topic not looked at before whose QoS the input cannot
@@ -214,7 +215,7 @@ class TickLoop:
         for index, (sub, on_message, depth) in enumerate(self._inputs):
             for _ in range(depth):
                 with sub.handle:
-                    taken = sub.handle.take_message(sub.msg_type, False)
+                    taken = sub.handle.take_message(sub.msg_type, sub.raw)
                 if taken is None:
                     break
                 msg, info = taken

@@ -242,3 +242,55 @@ def test_many_at_once_equals_one_by_one():
         else:
             assert np.isnan(qd[row]).all()
         assert np.isnan(locked[row]).all() and np.isnan(locked1).all()
+
+
+# ------------------------------------------------------------------ the decoder under sanitizers
+
+def test_decoder_is_clean_under_address_and_undefined_behaviour_sanitizers(tmp_path):
+    """`make sanitize`'s fuzz driver (ros/codec/fuzz): the seed corpus and its mutations
+    (truncations, byte changes, hostile lengths) through the C++ decoder built with
+    AddressSanitizer + UBSan; any report fails, and every refusal kind is reached."""
+    import hashlib
+    import importlib.util
+    import os
+    import re
+    import shutil
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from uwarm_manip.model import build_info
+    compiler = shutil.which('g++') or shutil.which('c++')
+    if compiler is None:
+        pytest.skip('no C++ compiler')
+    codec = Path(__file__).resolve().parent.parent / 'uwarm_manip' / 'ros' / 'codec'
+    spec = importlib.util.spec_from_file_location('codec_build_info', codec / 'build_info.py')
+    info = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(info)
+    includes, lib_dirs, libraries = info.locate()
+    sources = [codec / 'fuzz' / 'fuzz_joint_states.cpp', codec / 'joint_states.cpp']
+    flags = ['-std=c++17', *(f'-I{d}' for d in includes), *build_info.SANITIZE_FLAGS]
+    links = [*(f'-L{d}' for d in lib_dirs), *(f'-l{lib}' for lib in libraries),
+             *info.link_args(lib_dirs)]
+    digest = hashlib.sha256(b''.join(p.read_bytes() for p in sources + [codec / 'joint_states.hpp'])
+                            + ' '.join(flags + links).encode()).hexdigest()[:16]
+    build = Path(__file__).resolve().parent.parent / 'build' / 'codec-test'
+    build.mkdir(parents=True, exist_ok=True)
+    driver = build / f'fuzz_joint_states-{digest}'
+    if not driver.exists():
+        partial = build / f'{driver.name}.{os.getpid()}.partial'
+        done = subprocess.run([compiler, *flags, *map(str, sources), *links, '-o', str(partial)],
+                              capture_output=True, text=True, timeout=1200)
+        if done.returncode != 0:
+            pytest.skip(f'cannot build with the sanitizers: {done.stderr.strip()[-300:]}')
+        partial.rename(driver)
+    corpus = tmp_path / 'corpus'
+    subprocess.run([sys.executable, str(codec / 'fuzz' / 'make_corpus.py'), str(corpus)],
+                   check=True, timeout=300)
+    env = dict(os.environ, ASAN_OPTIONS='detect_leaks=1', UBSAN_OPTIONS='print_stacktrace=1')
+    done = subprocess.run([str(driver), *sorted(map(str, corpus.glob('*.cdr')))], env=env,
+                          capture_output=True, text=True, timeout=600)
+    assert 'Sanitizer' not in done.stderr and 'runtime error' not in done.stderr, done.stderr
+    assert done.returncode == 0, done.stdout + done.stderr
+    found = dict(map(int, pair) for pair in re.findall(r'outcome (\d+) x (\d+)', done.stdout))
+    assert set(found) == set(range(9)), done.stdout       # accepted, damaged, every reason

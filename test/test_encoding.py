@@ -48,6 +48,11 @@ def paper():
     return load_arm(package_file('config/arms/paper_2link.yaml'))
 
 
+@pytest.fixture(scope='module')
+def solid():
+    return load_arm(package_file('config/arms/paper_2link_solid.yaml'))
+
+
 def wire(msg):
     """The builder's message as it goes on the wire (float32 fields rounded)."""
     return deserialize_message(serialize_message(msg), type(msg))
@@ -155,8 +160,8 @@ def test_saturated_and_singular_poses(rov, paper):
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow,
                                                                   HealthCheck.function_scoped_fixture])
 @given(data=st.data())
-def test_hypothesis_states(rov, paper, data):
-    arm = data.draw(st.sampled_from([rov, paper]))
+def test_hypothesis_states(rov, paper, solid, data):
+    arm = data.draw(st.sampled_from([rov, paper, solid]))
     angle = st.floats(-3.2, 3.2, allow_nan=False)
     q = np.array(data.draw(st.lists(angle, min_size=arm.dof, max_size=arm.dof)))
     qd = np.array(data.draw(st.lists(st.floats(-15, 15), min_size=arm.dof, max_size=arm.dof)))

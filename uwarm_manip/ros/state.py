@@ -39,8 +39,8 @@ READERS = {'imu': imu_sample, 'odometry': odometry_sample}
 @dataclass
 class Sample:
     """The latest accepted JointState as a model state: q, qd (rad | m, rad/s | m/s), its
-    stamp (sec, nanosec: a decoding.Stamp), arrival at this process (system time, ns) and when it was
-    taken (the state's clock, s)."""
+    stamp (sec, nanosec: a decoding.Stamp), arrival at this process (system time, ns) and when
+    it was taken (the state's clock, s)."""
     q: np.ndarray
     qd: np.ndarray
     stamp: object

@@ -1,7 +1,8 @@
 """Write the seed corpus of `make sanitize`'s JointState fuzzing into the folder given:
 serialized sensor_msgs/JointState messages (rclpy's serializer) of the shapes the decoder
 meets: the arm's joints with and without velocities and efforts, a locked joint, extra and
-duplicate names, NaN / inf values, no names, mismatched lengths, long names."""
+duplicate names, NaN / inf values, no names, mismatched lengths, long names, one name more
+than MAX_NAMES."""
 import math
 import os
 import sys
@@ -18,6 +19,7 @@ SEEDS = {
     'no_names': ([], [], [], []),
     'mismatch': (['shoulder', 'elbow', 'wrist'], [0.0] * 3, [0.0] * 2, [0.0]),
     'long_names': (['shoulder', 'elbow', 'wrist', 'n' * 300, 'é' * 10], [0.0] * 5, [], []),
+    'too_many': ([f'j{k}' for k in range(1001)], [0.0] * 1001, [], []),   # MAX_NAMES + 1
 }
 
 

@@ -294,3 +294,65 @@ def test_decoder_is_clean_under_address_and_undefined_behaviour_sanitizers(tmp_p
     assert done.returncode == 0, done.stdout + done.stderr
     found = dict(map(int, pair) for pair in re.findall(r'outcome (\d+) x (\d+)', done.stdout))
     assert set(found) == set(range(9)), done.stdout       # accepted, damaged, every reason
+
+
+# --------------------------------------------------- the vehicle's inputs and the water current
+
+def _vehicle_outcome(read, data):
+    try:
+        return read(data)
+    except ValueError as exc:
+        return str(exc)
+
+
+number = st.one_of(st.floats(-1e3, 1e3), st.sampled_from([0.0, math.nan, math.inf, -math.inf]))
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(number, min_size=13, max_size=13), st.sampled_from([-1.0, 0.0, 0.5]),
+       st.integers(-2**31, 2**31 - 1), st.integers(0, 999_999_999), st.text(max_size=20))
+def test_vehicle_messages_decode_as_rclpy_and_the_python_readers(values, covariance, sec,
+                                                                 nanosec, frame):
+    """Imu, Odometry and Vector3Stamped through the compiled deserializer equal rclpy's
+    deserialization followed by inputs.vehicle's readers (samples, stamps and refusals)."""
+    from geometry_msgs.msg import Vector3Stamped
+    from nav_msgs.msg import Odometry
+    from sensor_msgs.msg import Imu
+
+    from uwarm_manip.inputs import vehicle
+    from uwarm_manip.ros import decoding
+    imu = Imu()
+    imu.header.stamp.sec, imu.header.stamp.nanosec, imu.header.frame_id = sec, nanosec, frame
+    o = imu.orientation
+    o.x, o.y, o.z, o.w = values[:4]
+    imu.orientation_covariance[0] = covariance
+    w, a = imu.angular_velocity, imu.linear_acceleration
+    w.x, w.y, w.z, a.x, a.y, a.z = values[4:10]
+    odometry = Odometry(child_frame_id=frame)
+    odometry.header.stamp = imu.header.stamp
+    p = odometry.pose.pose.orientation
+    p.x, p.y, p.z, p.w = values[9:13]
+    t = odometry.twist.twist
+    t.linear.x, t.linear.y, t.linear.z, t.angular.x, t.angular.y, t.angular.z = values[:6]
+    stamp = sec + nanosec * 1e-9
+    for msg, read, python in ((imu, decoding.imu_sample, vehicle.imu_sample),
+                              (odometry, decoding.odometry_sample, vehicle.odometry_sample)):
+        data = serialize_message(msg)
+        back = deserialize_message(data, type(msg))
+        want = _vehicle_outcome(lambda m: (stamp, python(m)), back)
+        got = _vehicle_outcome(read, data)
+        if isinstance(want, str):
+            assert got == want
+        else:
+            assert got[0] == want[0]
+            assert repr(got[1]) == repr(want[1])          # NaN-safe field equality
+        assert _vehicle_outcome(read, data[:len(data) // 2]).startswith('not a serialized')
+        assert _vehicle_outcome(read, b'\x00\x07\x00\x00' + data[4:]).startswith(
+            'not a serialized')
+    current = Vector3Stamped()
+    current.header.frame_id = frame
+    current.vector.x, current.vector.y, current.vector.z = values[:3]
+    data = serialize_message(current)
+    back = deserialize_message(data, Vector3Stamped)
+    assert repr(decoding.current_vector(data)) == \
+        repr((back.header.frame_id, (back.vector.x, back.vector.y, back.vector.z)))

@@ -70,9 +70,22 @@ class VehicleSource:
         self.problem = ''
 
     def samples(self):
+        """(stamp s, ImuSample | OdometrySample) of every usable message in log order; a CDR
+        bag's bytes go to the compiled decoder (ros.decoding), a ROS 1 bag's through rosbags."""
+        from ..ros.decoding import VEHICLE_READERS
         read = {'imu': imu_sample, 'odometry': odometry_sample}
+        cdr = self.reader.is2
         for connection, _, raw in iter_raw(self.reader, self.path, self.connections):
             kind = self.kind_of[connection.id]
+            if cdr:
+                try:
+                    yield VEHICLE_READERS[kind](raw)
+                except ValueError as exc:
+                    if str(exc).startswith('not a serialized'):
+                        raise damaged(self.path, exc) from None
+                    self.skipped[kind] += 1
+                    self.problem = f'{connection.topic}: {exc}'
+                continue
             try:
                 msg = deserialize(self.reader, raw, connection.msgtype)
             except Exception as exc:

@@ -269,11 +269,19 @@ class OdometrySample:
 def imu_sample(msg):
     """ImuSample of a sensor_msgs/Imu; ValueError naming the field if it is not finite."""
     o, w, a = msg.orientation, msg.angular_velocity, msg.linear_acceleration
-    orientation = None if msg.orientation_covariance[0] == -1.0 else (o.x, o.y, o.z, o.w)
-    sample = ImuSample(orientation, (w.x, w.y, w.z), (a.x, a.y, a.z),
-                       getattr(getattr(msg, 'header', None), 'frame_id', ''))
+    return imu_fields_sample((o.x, o.y, o.z, o.w), msg.orientation_covariance[0],
+                             (w.x, w.y, w.z), (a.x, a.y, a.z),
+                             getattr(getattr(msg, 'header', None), 'frame_id', ''))
+
+
+def imu_fields_sample(orientation, covariance0, angular, linear, frame_id):
+    """ImuSample of an Imu's fields (orientation x, y, z, w; orientation_covariance[0], -1:
+    no orientation; angular_velocity, linear_acceleration; header.frame_id), checked as
+    `imu_sample` says (the compiled decoder, ros.decoding, hands the fields here)."""
+    sample = ImuSample(None if covariance0 == -1.0 else tuple(orientation), tuple(angular),
+                       tuple(linear), frame_id)
     _check_finite('Imu', sample)
-    if orientation is not None and not sum(v * v for v in orientation) > 0.0:
+    if sample.orientation is not None and not sum(v * v for v in sample.orientation) > 0.0:
         raise ValueError('Imu.orientation: a zero quaternion is no orientation')
     return sample
 
@@ -281,9 +289,15 @@ def imu_sample(msg):
 def odometry_sample(msg):
     """OdometrySample of a nav_msgs/Odometry; ValueError naming the field if not finite."""
     o, tw = msg.pose.pose.orientation, msg.twist.twist
-    sample = OdometrySample((o.x, o.y, o.z, o.w), (tw.linear.x, tw.linear.y, tw.linear.z),
-                            (tw.angular.x, tw.angular.y, tw.angular.z),
-                            getattr(msg, 'child_frame_id', ''))
+    return odometry_fields_sample((o.x, o.y, o.z, o.w), (tw.linear.x, tw.linear.y, tw.linear.z),
+                                  (tw.angular.x, tw.angular.y, tw.angular.z),
+                                  getattr(msg, 'child_frame_id', ''))
+
+
+def odometry_fields_sample(orientation, linear, angular, child_frame_id):
+    """OdometrySample of an Odometry's fields (pose.pose.orientation x, y, z, w; twist.twist
+    linear and angular; child_frame_id), checked as `odometry_sample` says."""
+    sample = OdometrySample(tuple(orientation), tuple(linear), tuple(angular), child_frame_id)
     _check_finite('Odometry', sample, {'orientation': 'pose.pose.orientation',
                                        'linear': 'twist.twist.linear',
                                        'angular': 'twist.twist.angular'})

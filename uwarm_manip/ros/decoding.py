@@ -10,12 +10,18 @@ or effort is allowed), a missing arm joint, NaN / inf in an arm joint's position
 that order. Bytes that are no JointState (truncated, a sequence longer than the buffer, not
 plain CDR) raise DamagedMessage. Trailing bytes after a complete message are ignored, as the
 middleware does.
+
+The vehicle's sensor_msgs/Imu and nav_msgs/Odometry and the water current's
+geometry_msgs/Vector3Stamped are deserialized the same way (`imu_sample`, `odometry_sample`,
+`current_vector`); their checks stay those of `inputs.vehicle` and the node's state, and bytes
+that are no such message raise ValueError, the vehicle inputs' refusal.
 """
 from typing import NamedTuple
 
 import numpy as np
 
 from ..inputs.joint_states import DEFAULT_LIMITS, MAX_NAMES, REJECT_REASONS, refusal
+from ..inputs.vehicle import imu_fields_sample, odometry_fields_sample
 from . import _codec  # type: ignore[attr-defined]  # compiled (ros/codec), no stubs
 
 DAMAGED = 1                   # _codec's refusal codes: 0 accepted, 1 damaged, then REASONS
@@ -83,3 +89,29 @@ class RawJointStates:
             return values
         return np.where(np.isnan(values), np.nan,
                         np.minimum(np.maximum(values, self._lower), self._upper))
+
+
+def imu_sample(data):
+    """(stamp s, inputs.vehicle.ImuSample) of a serialized sensor_msgs/Imu; ValueError for
+    bytes that are none or values the input contract refuses."""
+    sec, nanosec, frame_id, orientation, covariance0, angular, linear = _codec.decode_imu(data)
+    return sec + nanosec * 1e-9, imu_fields_sample(orientation, covariance0, angular, linear,
+                                                   frame_id)
+
+
+def odometry_sample(data):
+    """(stamp s, inputs.vehicle.OdometrySample) of a serialized nav_msgs/Odometry; ValueError
+    as for `imu_sample`."""
+    sec, nanosec, child_frame_id, orientation, linear, angular = _codec.decode_odometry(data)
+    return sec + nanosec * 1e-9, odometry_fields_sample(orientation, linear, angular,
+                                                        child_frame_id)
+
+
+VEHICLE_READERS = {'imu': imu_sample, 'odometry': odometry_sample}
+
+
+def current_vector(data):
+    """(frame_id, (x, y, z) m/s) of a serialized geometry_msgs/Vector3Stamped; ValueError for
+    bytes that are none."""
+    _, _, frame_id, vector = _codec.decode_vector3_stamped(data)
+    return frame_id, vector

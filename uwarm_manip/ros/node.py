@@ -92,7 +92,7 @@ class ManipulabilityMonitor(Node):
                               on_incompatible_qos=self._incompatible_qos('joint_states'),
                               extra=self._vehicle_inputs(self.settings.vehicle), raw=True)
         self.create_subscription(Vector3Stamped, 'water_current', self._take_current, 10,
-                                 event_callbacks=self._event_callbacks('water_current'))
+                                 event_callbacks=self._event_callbacks('water_current'), raw=True)
         if self._route.from_topic:
             topic = self.resolve_topic_name(DESCRIPTION_TOPIC)
             self.state.waiting_for = f'robot_description on topic {topic}'
@@ -153,7 +153,7 @@ class ManipulabilityMonitor(Node):
             inputs.append(ExtraInput(VEHICLE_TYPES[kind], topic,
                                      QoSProfile(depth=VEHICLE_DEPTH, reliability=reliability),
                                      lambda msg, _, kind=kind: self._take_vehicle(kind, msg),
-                                     self._incompatible_qos(topic)))
+                                     self._incompatible_qos(topic), raw=True))
         return inputs
 
     def _take_vehicle(self, kind, msg):

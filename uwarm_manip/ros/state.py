@@ -25,7 +25,7 @@ from ..inputs.joint_states import (DEFAULT_LIMITS, REJECT_REASONS,
                                    shorten, time_to_seconds)
 from ..inputs.vehicle import (Mounts, OdometrySample, VehicleMotion, VehicleTimeline,
                               imu_sample, odometry_sample)
-from .decoding import RawJointStates, Stamp
+from .decoding import VEHICLE_READERS, RawJointStates, Stamp, current_vector
 from .messages import MonitorStatus
 from .parameters import VEHICLE_KINDS, VehicleSettings
 
@@ -33,7 +33,7 @@ from .parameters import VEHICLE_KINDS, VehicleSettings
 # JointState for ~10 s of a 200 Hz IMU, or its clock far behind the vehicle's) the oldest is
 # dropped and counted as refused, so that memory stays bounded.
 MAX_PENDING_VEHICLE = 2000
-READERS = {'imu': imu_sample, 'odometry': odometry_sample}
+MESSAGE_READERS = {'imu': imu_sample, 'odometry': odometry_sample}
 
 
 @dataclass
@@ -134,11 +134,16 @@ class MonitorState:
         self.latest = Sample(q, qd, Stamp(sec, nanosec), received_ns, received_s)
         self.dirty = True
 
-    def take_current(self, msg):
-        """One geometry_msgs/Vector3Stamped water current (m/s, in the arm's base frame)."""
-        vector = np.array([msg.vector.x, msg.vector.y, msg.vector.z])
-        frame = msg.header.frame_id
-        problem = self.limits.check_current(vector, 'vector')
+    def take_current(self, data):
+        """One serialized geometry_msgs/Vector3Stamped water current (m/s, in the arm's base
+        frame)."""
+        try:
+            frame, vector = current_vector(data)
+        except ValueError as exc:
+            frame, vector, problem = '', None, str(exc)
+        else:
+            vector = np.array(vector)
+            problem = self.limits.check_current(vector, 'vector')
         if problem is None and frame and self.arm is not None and frame != self.arm.base_frame:
             problem = (f'header.frame_id {shorten(frame, 60)!r} is not the arm base frame '
                        f'{self.arm.base_frame!r} (no tf lookup is done)')
@@ -172,17 +177,23 @@ class MonitorState:
         self._timeline = VehicleTimeline(motion, Mounts(self.arm, settings.mount('imu'),
                                                         settings.mount('odometry')))
 
-    def take_vehicle(self, kind, msg):
-        """One sensor_msgs/Imu (`kind` 'imu') or nav_msgs/Odometry ('odometry') message."""
+    def take_vehicle(self, kind, data):
+        """One sensor_msgs/Imu (`kind` 'imu') or nav_msgs/Odometry ('odometry'), serialized
+        (the node's raw subscriptions) or as a message object (the same checks,
+        inputs.vehicle's readers)."""
         if self._timeline is None:
             return
         try:
-            sample = READERS[kind](msg)
+            if isinstance(data, (bytes, bytearray, memoryview)):
+                stamp_s, sample = VEHICLE_READERS[kind](data)
+            else:
+                stamp_s = time_to_seconds(data.header.stamp)
+                sample = MESSAGE_READERS[kind](data)
         except ValueError as exc:
             self._refuse_vehicle(kind, str(exc))
             return
         self.vehicle_received[kind] += 1
-        heapq.heappush(self._pending, (time_to_seconds(msg.header.stamp), self._order, sample))
+        heapq.heappush(self._pending, (stamp_s, self._order, sample))
         self._order += 1
         if len(self._pending) > MAX_PENDING_VEHICLE:
             stamp, _, old = heapq.heappop(self._pending)

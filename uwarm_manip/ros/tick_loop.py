@@ -62,6 +62,7 @@ class ExtraInput:
     qos: object
     on_message: object
     on_incompatible_qos: object = None
+    raw: bool = False             # hand the messages over serialized (CDR bytes)
 
 
 class TickLoop:
@@ -94,7 +95,7 @@ class TickLoop:
         self.subscription = self._subscribe(msg_type, topic, qos, raw)
         # (subscription, on_message, at most this many taken per round: its queue depth)
         self._inputs = [(self.subscription, on_message, _depth(qos))]
-        self._inputs += [(self._subscribe(e.msg_type, e.topic, e.qos), e.on_message,
+        self._inputs += [(self._subscribe(e.msg_type, e.topic, e.qos, e.raw), e.on_message,
                           _depth(e.qos)) for e in extra]
         # (subscription, on_incompatible_qos, endpoint gids of the publishers looked at)
         callbacks = [on_incompatible_qos] + [e.on_incompatible_qos for e in extra]

@@ -18,6 +18,10 @@
 namespace py = pybind11;
 using namespace uwarm_codec;
 
+namespace uwarm_codec {
+void bind_vehicle(py::module_& m);   // vehicle.cpp
+}
+
 namespace {
 
 using Row = py::array_t<double, py::array::c_style>;
@@ -251,5 +255,6 @@ PYBIND11_MODULE(_codec, m) {
           py::arg("raws"),
           "(accepted, sec, nanosec, q, qd, qd_given, locked, [(index, refusal)]) of a list of "
           "serialized JointStates");
+  bind_vehicle(m);
   m.attr("VALUE_KINDS") = py::make_tuple("text", "number", "flag", "optional", "list");
 }

@@ -11,6 +11,16 @@
   <!-- The compiled core (setup.py): Eigen 3.4 and pybind11 headers. -->
   <build_depend>pybind11-dev</build_depend>
   <build_depend>eigen</build_depend>
+  <!-- the compiled message layer (ros/codec) links these packages' C++ serializers -->
+  <build_depend>builtin_interfaces</build_depend>
+  <build_depend>std_msgs</build_depend>
+  <build_depend>geometry_msgs</build_depend>
+  <build_depend>diagnostic_msgs</build_depend>
+  <build_depend>visualization_msgs</build_depend>
+  <build_depend>sensor_msgs</build_depend>
+  <build_depend>nav_msgs</build_depend>
+  <build_depend>rosidl_typesupport_fastrtps_cpp</build_depend>
+  <build_depend>fastcdr</build_depend>
 
   <exec_depend>rclpy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>

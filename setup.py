@@ -28,12 +28,15 @@ def share_tree(folder):
     return sorted(entries.items())
 
 
-def load_build_info():
-    """uwarm_manip/model/build_info.py, loaded by path (the package itself is not built yet):
-    the core's sources, Eigen lookup and flags, shared with the Makefile and the C++ tests."""
-    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), PACKAGE, 'model',
+def load_build_info(*where):
+    """uwarm_manip/model/build_info.py (or uwarm_manip/<where>/build_info.py), loaded by path
+    (the package itself is not built yet): the core's sources, Eigen lookup and flags, shared
+    with the Makefile and the C++ tests."""
+    where = where or ('model',)
+    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), PACKAGE, *where,
                         'build_info.py')
-    spec = importlib.util.spec_from_file_location('uwarm_manip_build_info', path)
+    spec = importlib.util.spec_from_file_location('uwarm_manip_build_info_' + '_'.join(where),
+                                                  path)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
@@ -58,7 +61,7 @@ def pybind11_system_include():
     return None
 
 
-def pybind11_extension(name, sources, include_dirs, cxx_std, extra_compile_args):
+def pybind11_extension(name, sources, include_dirs, cxx_std, extra_compile_args, **link):
     """A pybind11 extension: pybind11's own Pybind11Extension when its Python module is there,
     else a plain setuptools Extension over the system's pybind11 headers with the flags
     Pybind11Extension would add (C++ standard, hidden symbols). Missing headers are noted in
@@ -70,7 +73,7 @@ def pybind11_extension(name, sources, include_dirs, cxx_std, extra_compile_args)
     else:
         ParallelCompile('UWARM_BUILD_JOBS', default=0).install()     # 0: every core
         return Pybind11Extension(name, sources, include_dirs=include_dirs, cxx_std=cxx_std,
-                                 extra_compile_args=extra_compile_args)
+                                 extra_compile_args=extra_compile_args, **link)
     from setuptools import Extension
     system = pybind11_system_include()
     if system is None:
@@ -78,7 +81,7 @@ def pybind11_extension(name, sources, include_dirs, cxx_std, extra_compile_args)
     return Extension(name, sources, include_dirs=[*include_dirs, *filter(None, [system])],
                      language='c++',
                      extra_compile_args=[f'-std=c++{cxx_std}', '-fvisibility=hidden',
-                                         *extra_compile_args])
+                                         *extra_compile_args], **link)
 
 
 def core_extension():
@@ -94,6 +97,24 @@ def core_extension():
         extra_compile_args=info.EXTRA_COMPILE_ARGS)
 
 
+def codec_extension():
+    """The compiled message layer, `uwarm_manip.ros._codec`: the monitor's messages serialized
+    by the ROS message packages' generated Fast CDR code, linked from the ROS installation
+    ($AMENT_PREFIX_PATH) or the ROS 2 wheels of this Python environment. Packages not found are
+    noted in MISSING (the build stops with the message)."""
+    info = load_build_info('ros', 'codec')
+    try:
+        include_dirs, library_dirs, libraries = info.locate()
+    except LookupError as exc:
+        MISSING.append(str(exc))
+        include_dirs, library_dirs, libraries = [], [], []
+    return pybind11_extension(
+        f'{PACKAGE}.ros._codec', [os.path.relpath(s) for s in info.sources()],
+        include_dirs=include_dirs, cxx_std=17, extra_compile_args=['-O2', '-g0', '-ffp-contract=off'],
+        library_dirs=library_dirs, libraries=libraries,
+        extra_link_args=info.link_args(library_dirs))
+
+
 class BuildExt(build_ext):
     """build_ext that stops first, with one line per missing build dependency."""
 
@@ -103,9 +124,9 @@ class BuildExt(build_ext):
         super().run()
 
 
-EXTENSIONS = [core_extension()]
+EXTENSIONS = [core_extension(), codec_extension()]
 for problem in MISSING:     # also visible while colcon (or pip) only reads the metadata
-    print(f'{problem} (needed to build the compiled core)', file=sys.stderr)
+    print(f'{problem} (needed to build the compiled extensions)', file=sys.stderr)
 
 
 setup(

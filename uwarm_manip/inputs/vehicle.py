@@ -369,20 +369,37 @@ class OdometrySample:
     frame_id: str = ''
 
 
+def _stamp_seconds(msg):
+    """The message's header stamp, s; None for a message object without a header."""
+    header = getattr(msg, 'header', None)
+    return None if header is None else header.stamp.sec + header.stamp.nanosec * 1e-9
+
+
 def imu_sample(msg, limits=DEFAULT_VEHICLE_LIMITS, now_s=None):
     """ImuSample of a sensor_msgs/Imu (orientation normalised); ValueError naming the field when
     it is not finite, a zero quaternion, beyond `limits`, or the stamp lies more than
     FUTURE_TOLERANCE_S after `now_s` (the receiver's clock, s; None: not checked)."""
     o, w, a = msg.orientation, msg.angular_velocity, msg.linear_acceleration
-    given = msg.orientation_covariance[0] != -1.0
-    sample = ImuSample((o.x, o.y, o.z, o.w) if given else None, (w.x, w.y, w.z),
-                       (a.x, a.y, a.z), getattr(getattr(msg, 'header', None), 'frame_id', ''))
+    return imu_fields_sample((o.x, o.y, o.z, o.w), msg.orientation_covariance[0],
+                             (w.x, w.y, w.z), (a.x, a.y, a.z),
+                             getattr(getattr(msg, 'header', None), 'frame_id', ''), limits,
+                             _stamp_seconds(msg), now_s)
+
+
+def imu_fields_sample(orientation, covariance0, angular, linear, frame_id,
+                      limits=DEFAULT_VEHICLE_LIMITS, stamp_s=None, now_s=None):
+    """ImuSample of an Imu's fields (orientation x, y, z, w; orientation_covariance[0], -1:
+    no orientation; angular_velocity, linear_acceleration; header.frame_id; the stamp, s),
+    checked as `imu_sample` says (the compiled decoder, ros.decoding, hands the fields here)."""
+    given = covariance0 != -1.0
+    sample = ImuSample(tuple(orientation) if given else None, tuple(angular), tuple(linear),
+                       frame_id)
     _check_finite('Imu', sample)
     _check_limit('Imu.angular_velocity', sample.angular_velocity, limits.max_angular_speed,
                  'max_vehicle_angular_speed', 'rad/s')
     _check_limit('Imu.linear_acceleration', sample.linear_acceleration, limits.max_acceleration,
                  'max_vehicle_acceleration', 'm/s^2')
-    _check_stamp('Imu', msg, now_s)
+    _check_stamp('Imu', stamp_s, now_s)
     if not given:
         return sample
     return replace(sample, orientation=_unit('Imu.orientation', sample.orientation))
@@ -392,9 +409,17 @@ def odometry_sample(msg, limits=DEFAULT_VEHICLE_LIMITS, now_s=None):
     """OdometrySample of a nav_msgs/Odometry (orientation normalised); ValueError naming the
     field as `imu_sample` does."""
     o, tw = msg.pose.pose.orientation, msg.twist.twist
-    sample = OdometrySample((o.x, o.y, o.z, o.w), (tw.linear.x, tw.linear.y, tw.linear.z),
-                            (tw.angular.x, tw.angular.y, tw.angular.z),
-                            getattr(msg, 'child_frame_id', ''))
+    return odometry_fields_sample((o.x, o.y, o.z, o.w), (tw.linear.x, tw.linear.y, tw.linear.z),
+                                  (tw.angular.x, tw.angular.y, tw.angular.z),
+                                  getattr(msg, 'child_frame_id', ''), limits,
+                                  _stamp_seconds(msg), now_s)
+
+
+def odometry_fields_sample(orientation, linear, angular, child_frame_id,
+                           limits=DEFAULT_VEHICLE_LIMITS, stamp_s=None, now_s=None):
+    """OdometrySample of an Odometry's fields (pose.pose.orientation x, y, z, w; twist.twist
+    linear and angular; child_frame_id; the stamp, s), checked as `odometry_sample` says."""
+    sample = OdometrySample(tuple(orientation), tuple(linear), tuple(angular), child_frame_id)
     _check_finite('Odometry', sample, {'orientation': 'pose.pose.orientation',
                                        'linear': 'twist.twist.linear',
                                        'angular': 'twist.twist.angular'})
@@ -402,7 +427,7 @@ def odometry_sample(msg, limits=DEFAULT_VEHICLE_LIMITS, now_s=None):
                  'max_vehicle_speed', 'm/s')
     _check_limit('Odometry.twist.twist.angular', sample.angular, limits.max_angular_speed,
                  'max_vehicle_angular_speed', 'rad/s')
-    _check_stamp('Odometry', msg, now_s)
+    _check_stamp('Odometry', stamp_s, now_s)
     return replace(sample, orientation=_unit('Odometry.pose.pose.orientation',
                                              sample.orientation))
 
@@ -421,11 +446,10 @@ def _check_limit(field_name, vector, limit, parameter, unit):
                          f'{parameter} ({limit:g} {unit})')
 
 
-def _check_stamp(kind, msg, now_s):
-    if now_s is None:
+def _check_stamp(kind, stamp_s, now_s):
+    if now_s is None or stamp_s is None:
         return
-    stamp = msg.header.stamp
-    ahead = stamp.sec + stamp.nanosec * 1e-9 - now_s
+    ahead = stamp_s - now_s
     if ahead > FUTURE_TOLERANCE_S:
         raise ValueError(f'{kind}.header.stamp: {ahead:.6g} s after the clock of this receiver '
                          f'(more than {FUTURE_TOLERANCE_S:g} s ahead: are the clocks apart?)')

@@ -2,7 +2,8 @@
 
 The node class only wires ROS to the functions that do the work: the arm from its parameters
 (`arm_parameters`), the settings (`parameters`), the input bookkeeping (`state.MonitorState`),
-the messages of a state (`messages`), the publishers and rate limits (`publishing`). Each tick,
+the messages of a state (`messages`; the hot path's serialized in compiled code by
+`encoding`), the publishers and rate limits (`publishing`). Each tick,
 at `rate_hz`, evaluates only the latest sample (no backlog) with the core `evaluate` and
 publishes its measures, then (rate-limited) its diagnostics and markers, stamped with the
 JointState stamp. JointStates, the vehicle's IMU and odometry and the ticks are served by a
@@ -38,9 +39,9 @@ from ..model.evaluation import evaluate
 from .arm_parameters import DESCRIPTION_TOPIC, load_arm_from_params
 from .command_line import check_arguments, usage
 from .errors import ParameterError, RosArgumentError
-from .messages import (diagnostic_level, diagnostics_message, failure_messages,
-                       marker_message, measure_messages, stale_messages, vehicle_level)
+from .encoding import diagnostics_message, marker_message, measure_messages   # CDR bytes
 from .latest_worker import LatestWorker
+from .messages import diagnostic_level, failure_messages, stale_messages, vehicle_level
 from .parameter_table import BY_NAME, help_lines, nearest
 from .parameters import SETTINGS_PARAMETERS, settings_from
 from .params_files import params_file_warnings, undeclared_overrides
@@ -105,9 +106,9 @@ class ManipulabilityMonitor(Node):
                               self._take_joint_state, self._on_tick, self.settings.rate_hz,
                               self.settings.tick_wait, self.settings.cpu,
                               on_incompatible_qos=self._incompatible_qos('joint_states'),
-                              extra=self._vehicle_inputs(self.settings.vehicle))
+                              extra=self._vehicle_inputs(self.settings.vehicle), raw=True)
         self.create_subscription(Vector3Stamped, 'water_current', self._take_current, 10,
-                                 event_callbacks=self._event_callbacks('water_current'))
+                                 event_callbacks=self._event_callbacks('water_current'), raw=True)
         if self._route.from_topic:
             self._descriptions = LatestWorker(f'{self.get_name()}_description',
                                               self._build_description,
@@ -176,7 +177,7 @@ class ManipulabilityMonitor(Node):
             inputs.append(ExtraInput(VEHICLE_TYPES[kind], topic,
                                      QoSProfile(depth=VEHICLE_DEPTH, reliability=reliability),
                                      lambda msg, _, kind=kind: self._take_vehicle(kind, msg),
-                                     self._incompatible_qos(topic)))
+                                     self._incompatible_qos(topic), raw=True))
         return inputs
 
     def _take_vehicle(self, kind, msg):

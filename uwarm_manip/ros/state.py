@@ -22,10 +22,11 @@ import numpy as np
 
 from ..inputs.joint_states import (DEFAULT_LIMITS, REJECT_REASONS,
                                    JointStateError, LockedJointReader, VelocityEstimator,
-                                   joint_state_to_sample, shorten, time_to_seconds)
+                                   shorten, time_to_seconds)
 from ..inputs.vehicle import (Mounts, OdometrySample, VehicleMotion, VehicleTimeline,
                               imu_sample, odometry_sample)
 from ..model._core import INPUT_BOUNDS
+from .decoding import VEHICLE_READERS, RawJointStates, Stamp, current_vector
 from .messages import MonitorStatus
 from .parameters import VEHICLE_KINDS, VehicleSettings
 
@@ -33,14 +34,14 @@ from .parameters import VEHICLE_KINDS, VehicleSettings
 # JointState for ~10 s of a 200 Hz IMU, or its clock far behind the vehicle's) the oldest is
 # dropped and counted as refused, so that memory stays bounded.
 MAX_PENDING_VEHICLE = 2000
-READERS = {'imu': imu_sample, 'odometry': odometry_sample}
+MESSAGE_READERS = {'imu': imu_sample, 'odometry': odometry_sample}
 
 
 @dataclass
 class Sample:
     """The latest accepted JointState as a model state: q, qd (rad | m, rad/s | m/s), its
-    stamp (builtin_interfaces/Time), arrival at this process (system time, ns) and when it was
-    taken (the state's clock, s)."""
+    stamp (sec, nanosec: a decoding.Stamp), arrival at this process (system time, ns) and when
+    it was taken (the state's clock, s)."""
     q: np.ndarray
     qd: np.ndarray
     stamp: object
@@ -88,6 +89,7 @@ class MonitorState:
         self.arm = arm
         self.latest = None
         self.dirty = True
+        self._decoder = None                # RawJointStates of this arm and the limits
         self._make_timeline()
         if arm is None:
             return
@@ -105,35 +107,46 @@ class MonitorState:
         self.last_incompatible_qos = f'{topic}: {policy}'
         return first
 
-    def take_joint_state(self, msg, received_ns):
-        """One JointState (received_ns: its arrival, system time ns)."""
+    def take_joint_state(self, data, received_ns):
+        """One serialized JointState (CDR bytes, decoded and checked by ros.decoding;
+        received_ns: its arrival, system time ns). Bytes that are no JointState raise
+        DamagedMessage (the tick loop counts and logs it)."""
         received_s = self._clock()
         if self.arm is None:
             self.ignored += 1
             return
         limits = self.limits
+        decoder = self._decoder
+        if decoder is None or decoder.limits is not limits:
+            decoder = self._decoder = RawJointStates(self.arm.joint_state_names,
+                                                     self.arm.locked, limits)
         try:
-            q, qd, stamp_s = joint_state_to_sample(msg, self.arm.joint_state_names, limits)
-            qd, source = self._velocity.update(q, qd, stamp_s, limits.joint_speed)
+            sec, nanosec, q, qd, carried = decoder.decode(data)
+            qd, source = self._velocity.update(q, qd, sec + nanosec * 1e-9, limits.joint_speed)
         except JointStateError as exc:
             self.rejected[exc.reason] += 1
             self.last_rejection = str(exc)          # at most ERROR_CHARS long
             self._warn(f'rejected JointState ({sum(self.rejected.values())} so far): {exc}')
             return
         if self._locked is not None:
-            values = self._locked.update(msg)
+            values = self._locked.update_carried(carried)
             if values is not None:
                 self.arm = self.arm.with_locked(values)
         self.velocity_source = source
         self.received += 1
-        self.latest = Sample(q, qd, msg.header.stamp, received_ns, received_s)
+        self.latest = Sample(q, qd, Stamp(sec, nanosec), received_ns, received_s)
         self.dirty = True
 
-    def take_current(self, msg):
-        """One geometry_msgs/Vector3Stamped water current (m/s, in the arm's base frame)."""
-        vector = np.array([msg.vector.x, msg.vector.y, msg.vector.z])
-        frame = msg.header.frame_id
-        problem = self.limits.check_current(vector, 'vector')
+    def take_current(self, data):
+        """One serialized geometry_msgs/Vector3Stamped water current (m/s, in the arm's base
+        frame)."""
+        try:
+            frame, vector = current_vector(data)
+        except ValueError as exc:
+            frame, vector, problem = '', None, str(exc)
+        else:
+            vector = np.array(vector)
+            problem = self.limits.check_current(vector, 'vector')
         if problem is None and frame and self.arm is not None and frame != self.arm.base_frame:
             problem = (f'header.frame_id {shorten(frame, 60)!r} is not the arm base frame '
                        f'{self.arm.base_frame!r} (no tf lookup is done)')
@@ -169,18 +182,25 @@ class MonitorState:
         self._timeline = VehicleTimeline(motion, Mounts(self.arm, settings.mount('imu'),
                                                         settings.mount('odometry')))
 
-    def take_vehicle(self, kind, msg, now_s=None):
-        """One sensor_msgs/Imu (`kind` 'imu') or nav_msgs/Odometry ('odometry') message,
-        received at `now_s` (s, the node's ROS clock, the stamps' time base; None: unknown)."""
+    def take_vehicle(self, kind, data, now_s=None):
+        """One sensor_msgs/Imu (`kind` 'imu') or nav_msgs/Odometry ('odometry'), serialized
+        (the node's raw subscriptions) or as a message object (the same checks,
+        inputs.vehicle's readers), received at `now_s` (s, the node's ROS clock, the stamps'
+        time base; None: unknown)."""
         if self._timeline is None:
             return
+        limits = self.vehicle_settings.limits
         try:
-            sample = READERS[kind](msg, self.vehicle_settings.limits, now_s)
+            if isinstance(data, (bytes, bytearray, memoryview)):
+                stamp_s, sample = VEHICLE_READERS[kind](data, limits, now_s)
+            else:
+                stamp_s = time_to_seconds(data.header.stamp)
+                sample = MESSAGE_READERS[kind](data, limits, now_s)
         except ValueError as exc:
             self._refuse_vehicle(kind, str(exc))
             return
         self.vehicle_received[kind] += 1
-        heapq.heappush(self._pending, (time_to_seconds(msg.header.stamp), self._order, sample))
+        heapq.heappush(self._pending, (stamp_s, self._order, sample))
         self._order += 1
         if len(self._pending) > MAX_PENDING_VEHICLE:
             stamp, _, old = heapq.heappop(self._pending)

@@ -1,0 +1,260 @@
+// uwarm_manip.ros._codec: the monitor's ROS messages serialized from an evaluation buffer in
+// compiled code (the message packages' own generated serializers), for the node's
+// Publisher.publish(bytes) and the bag tools' MCAP output. Python builds the encoders once per
+// configuration (ros/encoding.py) with the buffer offsets of the fields they read.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <algorithm>
+#include <limits>
+#include <stdexcept>
+#include <tuple>
+
+#include "diagnostics.hpp"
+#include "joint_states.hpp"
+#include "markers.hpp"
+
+namespace py = pybind11;
+using namespace uwarm_codec;
+
+namespace uwarm_codec {
+void bind_vehicle(py::module_& m);   // vehicle.cpp
+}
+
+namespace {
+
+using Row = py::array_t<double, py::array::c_style>;
+
+const double* checked(const Row& row, std::size_t size) {
+  if (row.ndim() != 1 || static_cast<std::size_t>(row.shape(0)) != size)
+    throw std::invalid_argument("the encoder takes one sample's evaluation buffer of " +
+                                std::to_string(size) + " doubles");
+  return row.data();
+}
+
+void check_offset(std::size_t offset, std::size_t count, std::size_t size, const char* what) {
+  if (offset + count > size || offset + count < offset)
+    throw std::invalid_argument(std::string(what) + ": offset beyond the evaluation buffer");
+}
+
+Colour colour(const std::tuple<float, float, float, float>& c) {
+  return {std::get<0>(c), std::get<1>(c), std::get<2>(c), std::get<3>(c)};
+}
+
+class MeasureEncoder {
+ public:
+  MeasureEncoder(std::vector<std::size_t> offsets, std::size_t size)
+      : offsets_(std::move(offsets)), size_(size) {
+    for (std::size_t o : offsets_) check_offset(o, 1, size_, "measure");
+  }
+  py::list encode(const Row& row) {
+    encode_measures(checked(row, size_), offsets_, bytes_);
+    py::list out;
+    for (const std::string& b : bytes_)
+      out.append(b.empty() ? py::object(py::none()) : py::object(py::bytes(b)));
+    return out;
+  }
+
+ private:
+  std::vector<std::size_t> offsets_;
+  std::size_t size_;
+  std::vector<std::string> bytes_;
+};
+
+using EllipsoidTuple = std::tuple<std::string, std::string, std::string, std::string, bool,
+                                  std::tuple<float, float, float, float>, std::size_t,
+                                  std::size_t, std::size_t, std::size_t, std::size_t>;
+using CapabilityTuple = std::tuple<std::string, std::tuple<float, float, float, float>,
+                                   std::size_t, std::size_t>;
+using ValueTuple = std::tuple<std::string, int, std::size_t, std::size_t, std::string>;
+
+MarkerEncoder make_markers(std::string frame, std::int32_t lifetime_sec,
+                           std::uint32_t lifetime_nanosec, double scale, std::vector<int> rows,
+                           int joints, std::size_t ee_position, std::size_t size,
+                           const std::vector<EllipsoidTuple>& ellipsoids,
+                           const std::vector<CapabilityTuple>& capabilities,
+                           std::tuple<double, double, double, double, double, double> sizes,
+                           std::string unit) {
+  const std::size_t m = rows.size();
+  if (m < 1 || m > 3) throw std::invalid_argument("task rows: 1 to 3 of x, y, z");
+  for (int r : rows)
+    if (r < 0 || r > 2) throw std::invalid_argument("task rows: 1 to 3 of x, y, z");
+  if (joints < 0) throw std::invalid_argument("joints: must be >= 0");
+  check_offset(ee_position, 3, size, "ee_position");
+  std::vector<EllipsoidSpec> e;
+  for (const auto& t : ellipsoids) {
+    EllipsoidSpec s;
+    std::tie(s.ns, s.arrow_ns, s.label_ns, s.label_prefix, s.shifted, std::ignore, s.measure,
+             s.semi_axes, s.axes, s.center, s.saturated) = t;
+    s.colour = colour(std::get<5>(t));
+    check_offset(s.measure, 1, size, "measure");
+    check_offset(s.semi_axes, m, size, "semi_axes");
+    check_offset(s.axes, m * m, size, "axes");
+    check_offset(s.center, m, size, "center");
+    check_offset(s.saturated, 1, size, "saturated");
+    e.push_back(std::move(s));
+  }
+  std::vector<CapabilitySpec> c;
+  for (const auto& t : capabilities) {
+    CapabilitySpec s;
+    std::tie(s.ns, std::ignore, s.center, s.generators) = t;
+    s.colour = colour(std::get<1>(t));
+    check_offset(s.center, m, size, "capability center");
+    check_offset(s.generators, m * static_cast<std::size_t>(joints), size, "generators");
+    c.push_back(std::move(s));
+  }
+  MarkerSizes z;
+  std::tie(z.text_height, z.arrow_shaft, z.arrow_head, z.line_width, z.flat_thickness,
+           z.min_diameter) = sizes;
+  return MarkerEncoder(std::move(frame), lifetime_sec, lifetime_nanosec, scale, std::move(rows),
+                       joints, ee_position, size, std::move(e), std::move(c), z,
+                       std::move(unit));
+}
+
+DiagnosticsEncoder make_diagnostics(std::string name, std::string hardware_id,
+                                    const std::vector<ValueTuple>& values, std::size_t size) {
+  std::vector<ValueSpec> specs;
+  for (const auto& t : values) {
+    ValueSpec s;
+    int kind = 0;
+    std::tie(s.key, kind, s.offset, s.size, s.text) = t;
+    if (kind < 0 || kind > static_cast<int>(ValueKind::List))
+      throw std::invalid_argument("value " + s.key + ": unknown kind");
+    s.kind = static_cast<ValueKind>(kind);
+    if (s.kind != ValueKind::Text) check_offset(s.offset, s.size, size, s.key.c_str());
+    specs.push_back(std::move(s));
+  }
+  return DiagnosticsEncoder(std::move(name), std::move(hardware_id), std::move(specs), size);
+}
+
+
+py::str utf8(const std::string& text) {       // as rclpy would show it; invalid bytes replaced
+  PyObject* object = PyUnicode_DecodeUTF8(text.data(), static_cast<Py_ssize_t>(text.size()),
+                                          "replace");
+  if (!object) throw py::error_already_set();
+  return py::reinterpret_steal<py::str>(object);
+}
+
+// (code, field, names, count, length, value, problem) of a refused message
+py::tuple refusal(const JointStateOutcome& out) {
+  py::list names;
+  for (const auto& name : out.names) names.append(utf8(name));
+  return py::make_tuple(static_cast<int>(out.refusal), out.field, names, out.count, out.length,
+                        out.value, utf8(out.problem));
+}
+
+py::array_t<double> array(const std::vector<double>& values) {
+  py::array_t<double> out(static_cast<py::ssize_t>(values.size()));
+  std::copy(values.begin(), values.end(), out.mutable_data());
+  return out;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_codec, m) {
+  m.doc() = "The monitor's ROS messages serialized from an evaluation buffer (rosidl Fast CDR).";
+  py::class_<MeasureEncoder>(m, "MeasureEncoder")
+      .def(py::init<std::vector<std::size_t>, std::size_t>(), py::arg("offsets"),
+           py::arg("size"))
+      .def("encode", &MeasureEncoder::encode, py::arg("row"),
+           "[serialized std_msgs/Float64 or None (NaN: not published)] per offset");
+  py::class_<MarkerEncoder>(m, "MarkerEncoder")
+      .def(py::init(&make_markers), py::arg("frame"), py::arg("lifetime_sec"),
+           py::arg("lifetime_nanosec"), py::arg("scale"), py::arg("rows"), py::arg("joints"),
+           py::arg("ee_position"), py::arg("size"), py::arg("ellipsoids"),
+           py::arg("capabilities"), py::arg("sizes"), py::arg("unit"))
+      .def(
+          "encode",
+          [](MarkerEncoder& self, const Row& row, std::int32_t sec, std::uint32_t nanosec) {
+            return py::bytes(self.encode(checked(row, self.buffer_size()), sec, nanosec));
+          },
+          py::arg("row"), py::arg("sec"), py::arg("nanosec"),
+          "the serialized visualization_msgs/MarkerArray of one state");
+  py::class_<DiagnosticsEncoder>(m, "DiagnosticsEncoder")
+      .def(py::init(&make_diagnostics), py::arg("name"), py::arg("hardware_id"),
+           py::arg("values"), py::arg("size"))
+      .def(
+          "encode",
+          [](DiagnosticsEncoder& self, const Row& row, std::int32_t sec, std::uint32_t nanosec,
+             std::uint8_t level, const std::string& message, const Pairs& before,
+             const Pairs& after) {
+            return py::bytes(self.encode(checked(row, self.buffer_size()), sec, nanosec, level,
+                                         message, before, after));
+          },
+          py::arg("row"), py::arg("sec"), py::arg("nanosec"), py::arg("level"),
+          py::arg("message"), py::arg("before"), py::arg("after"),
+          "the serialized diagnostic_msgs/DiagnosticArray of one state");
+  py::class_<JointStateDecoder>(m, "JointStateDecoder")
+      .def(py::init<std::vector<std::string>, std::vector<std::string>, double, double,
+                    std::size_t>(),
+           py::arg("joint_names"), py::arg("locked_names"), py::arg("max_position"),
+           py::arg("max_speed"), py::arg("max_names"))
+      .def(
+          "decode",
+          [](JointStateDecoder& self, py::buffer data) -> py::tuple {
+            py::buffer_info info = data.request();
+            JointStateOutcome out;
+            self.decode(static_cast<const char*>(info.ptr),
+                        static_cast<std::size_t>(info.size * info.itemsize), out);
+            if (out.refusal != Refusal::None) return refusal(out);
+            return py::make_tuple(0, out.sec, out.nanosec, array(out.q),
+                                  out.qd.empty() ? py::object(py::none())
+                                                 : py::object(array(out.qd)),
+                                  array(out.locked));
+          },
+          py::arg("data"),
+          "(0, sec, nanosec, q, qd or None, locked) of an accepted serialized JointState, "
+          "else (code, field, names, count, length, value, problem)")
+      .def(
+          "decode_many",
+          [](JointStateDecoder& self, const py::list& raws) {
+            const std::size_t n = self.joints(), k = self.locked();
+            std::vector<std::int64_t> accepted, sec, nanosec;
+            std::vector<double> q, qd, locked;
+            std::vector<bool> given;
+            py::list refused;
+            JointStateOutcome out;
+            std::int64_t index = 0;
+            for (const py::handle raw : raws) {
+              py::buffer_info info = py::reinterpret_borrow<py::buffer>(raw).request();
+              self.decode(static_cast<const char*>(info.ptr),
+                          static_cast<std::size_t>(info.size * info.itemsize), out);
+              if (out.refusal != Refusal::None) {
+                refused.append(py::make_tuple(index++, refusal(out)));
+                continue;
+              }
+              accepted.push_back(index++);
+              sec.push_back(out.sec);
+              nanosec.push_back(out.nanosec);
+              q.insert(q.end(), out.q.begin(), out.q.end());
+              given.push_back(!out.qd.empty());
+              if (out.qd.empty())
+                qd.insert(qd.end(), n, std::numeric_limits<double>::quiet_NaN());
+              else
+                qd.insert(qd.end(), out.qd.begin(), out.qd.end());
+              locked.insert(locked.end(), out.locked.begin(), out.locked.end());
+            }
+            const auto rows = static_cast<py::ssize_t>(accepted.size());
+            auto matrix = [rows](const std::vector<double>& v, std::size_t columns) {
+              py::array_t<double> a({rows, static_cast<py::ssize_t>(columns)});
+              std::copy(v.begin(), v.end(), a.mutable_data());
+              return a;
+            };
+            auto integers = [](const std::vector<std::int64_t>& v) {
+              py::array_t<std::int64_t> a(static_cast<py::ssize_t>(v.size()));
+              std::copy(v.begin(), v.end(), a.mutable_data());
+              return a;
+            };
+            py::array_t<bool> flags(rows);
+            std::copy(given.begin(), given.end(), flags.mutable_data());
+            return py::make_tuple(integers(accepted), integers(sec), integers(nanosec),
+                                  matrix(q, n), matrix(qd, n), flags, matrix(locked, k),
+                                  refused);
+          },
+          py::arg("raws"),
+          "(accepted, sec, nanosec, q, qd, qd_given, locked, [(index, refusal)]) of a list of "
+          "serialized JointStates");
+  bind_vehicle(m);
+  m.attr("VALUE_KINDS") = py::make_tuple("text", "number", "flag", "optional", "list");
+}

@@ -74,6 +74,9 @@ void check_shape(Input& in) {
   }
 }
 
+// The largest |qdd| component inverse_dynamics takes (rad/s^2 | m/s^2): far beyond any arm.
+constexpr double kAccelerationBound = 1e8;
+
 class PyModel {
  public:
   explicit PyModel(const uwarm::ArmSpec& spec) : model_(spec), single_(model_) {}
@@ -157,6 +160,58 @@ class PyModel {
       failed = uwarm::evaluate_batch(model_, pool_, batch, target, parts, model_drag);
     }
     if (failed) throw py::value_error("the mass matrix is not positive definite");
+    return out;
+  }
+
+  // tau = M qdd + h per medium of a batch ((N, n) q, qd, qdd; the rest (3,)/(6,) or (N, .))
+  // -> (N, 2, n): [:, 0] water, [:, 1] air. One thread, the GIL released.
+  py::array inverse_dynamics(const Array& q, const Array& qd, const Array& qdd,
+                             const std::optional<Array>& current,
+                             const std::optional<Array>& gravity,
+                             const std::optional<Array>& base_twist,
+                             const std::optional<Array>& base_accel, int drag) {
+    const py::ssize_t n = model_.dof();
+    const uwarm::InputBounds bounds;
+    Input inputs[7] = {{"q", q, n, bounds.position, "rad | m"},
+                       {"qd", qd, n, bounds.velocity, "rad/s | m/s"},
+                       {"qdd", qdd, n, kAccelerationBound, "rad/s^2 | m/s^2"},
+                       {"current", current, 3, bounds.current, "m/s"},
+                       {"gravity", gravity, 3, bounds.gravity, "m/s^2"},
+                       {"base_twist", base_twist, 6, bounds.base_twist, "m/s | rad/s"},
+                       {"base_accel", base_accel, 6, bounds.base_accel, "m/s^2 | rad/s^2"}};
+    for (Input& in : inputs) check_shape(in);
+    const std::size_t samples = inputs[0].count();
+    for (Input& in : inputs) {
+      const bool joint_input = &in - inputs < 3;
+      if (in.given() && (joint_input ? !in.batch || in.count() != samples
+                                     : in.count() != 1 && in.count() != samples)) {
+        throw py::value_error(std::string(in.name) + " must have " + std::to_string(samples) +
+                              " rows like q" + (joint_input ? " (N, n)" : " (or one)"));
+      }
+    }
+    const uwarm::DragModel model_drag = drag == 1 ? uwarm::DragModel::kPaper
+                                                  : uwarm::DragModel::kExact;
+    py::array_t<double> out({static_cast<py::ssize_t>(samples), py::ssize_t{2}, n});
+    double* target = out.mutable_data();
+    auto row = [](const Input& in, std::size_t k) {
+      return in.given() ? in.data() + (in.count() == 1 ? 0 : k * in.width) : nullptr;
+    };
+    {
+      py::gil_scoped_release release;
+      std::lock_guard<std::mutex> lock(pool_mutex_);
+      if (pool_.empty()) pool_.emplace_back(model_);
+      for (std::size_t k = 0; k < samples; ++k) {
+        uwarm::SampleInput sample;
+        sample.q = row(inputs[0], k);
+        sample.qd = row(inputs[1], k);
+        sample.current = row(inputs[3], k);
+        sample.gravity = row(inputs[4], k);
+        sample.base_twist = row(inputs[5], k);
+        sample.base_accel = row(inputs[6], k);
+        uwarm::inverse_dynamics(model_, pool_[0], sample, row(inputs[2], k), target + k * 2 * n,
+                                model_drag);
+      }
+    }
     return out;
   }
 
@@ -295,7 +350,12 @@ PYBIND11_MODULE(_core, module) {
            py::arg("current") = py::none(), py::arg("gravity") = py::none(),
            py::arg("base_twist") = py::none(), py::arg("base_accel") = py::none(),
            py::arg("drag") = 0, py::arg("threads") = 1,
-           "One sample ((n,) inputs) -> (size,) buffer; a batch ((N, n)) -> (N, size).");
+           "One sample ((n,) inputs) -> (size,) buffer; a batch ((N, n)) -> (N, size).")
+      .def("inverse_dynamics", &PyModel::inverse_dynamics, py::arg("q"), py::arg("qd"),
+           py::arg("qdd"), py::arg("current") = py::none(), py::arg("gravity") = py::none(),
+           py::arg("base_twist") = py::none(), py::arg("base_accel") = py::none(),
+           py::arg("drag") = 0,
+           "tau = M qdd + h of a batch ((N, n) q, qd, qdd) -> (N, 2, n): water, air.");
   module.def("normal_flow_moments", &moments, py::arg("a"), py::arg("b"),
              "I_0, I_1 = int_0^1 s^k |a + s b| (a + s b) ds for vectors a, b (..., 3) -> (..., 2, 3)");
 }

@@ -310,3 +310,40 @@ bool evaluate(const Model& model, Data& data, const SampleInput& in, double* out
 }
 
 }  // namespace uwarm
+
+namespace uwarm {
+
+void inverse_dynamics(const Model& model, Data& data, const SampleInput& in, const double* qdd,
+                      double* out, DragModel drag) {
+  const ArmSpec& spec = model.spec();
+  const int n = model.dof();
+  const Vec3 current = in.current ? Vec3(Map<const Vec3>(in.current)) : spec.current;
+  const Vec3 gravity = in.gravity ? Vec3(Map<const Vec3>(in.gravity)) : spec.gravity;
+  const Vec6 base_twist = in.base_twist ? Vec6(Map<const Vec6>(in.base_twist)) : Vec6::Zero();
+  const Vec6 base_accel = in.base_accel ? Vec6(Map<const Vec6>(in.base_accel)) : Vec6::Zero();
+  // The same terms as `evaluate`: the base through the water, Newton-Euler and drag wrenches,
+  // the composite-rigid-body mass matrices and the gravity-minus-buoyancy torques.
+  Vec6 water_twist = base_twist;
+  water_twist.head<3>() -= current;
+  Vec6 water_accel = base_accel;
+  water_accel.head<3>() -= base_twist.tail<3>().cross(water_twist.head<3>());
+  forward(model, data, in.q, in.qd, water_twist, water_accel);
+  inertial_wrenches(model, data, drag);
+  backward(model, data, true, gravity);
+  const Map<const Eigen::VectorXd> accel(qdd, n);
+  for (int k = 0; k < 2; ++k) {
+    Map<Eigen::VectorXd> tau(out + k * n, n);
+    for (int i = 0; i < n; ++i) data.mass[k](i, i) += spec.joints[i].armature;
+    tau.noalias() = data.mass[k] * accel;
+    tau += data.torques[k == 0 ? kCoriolisWater : kCoriolisAir] + data.gravity_torques[k];
+    if (k == 0) tau += data.torques[kDragWater];
+    for (int i = 0; i < n; ++i) {
+      const JointSpec& joint = spec.joints[i];
+      const double rate = in.qd[i];
+      const double sign = rate > 0.0 ? 1.0 : (rate < 0.0 ? -1.0 : 0.0);
+      tau[i] += joint.damping * rate + joint.friction * sign;
+    }
+  }
+}
+
+}  // namespace uwarm

@@ -250,6 +250,13 @@ std::string check_sample(const Model& model, const SampleInput& input,
 bool evaluate(const Model& model, Data& data, const SampleInput& input, double* out,
               DragModel drag = DragModel::kExact);
 
+// The joint torques a motion needs, tau = M(q) qdd + h(q, qd) (N m | N), per medium into `out`
+// (2n doubles: water, then air), with the same inputs and terms as `evaluate` but none of its
+// other outputs (for plan checks, docs/model.md "A planned trajectory"). qdd: n values
+// (rad/s^2 | m/s^2).
+void inverse_dynamics(const Model& model, Data& data, const SampleInput& input, const double* qdd,
+                      double* out, DragModel drag = DragModel::kExact);
+
 // A batch: row k of each input array at `row + k * stride` (stride 0: the same row for every
 // sample; null pointer: the default above). Samples are split into `threads` contiguous
 // ranges, each with its own workspace from `workspaces` (at least `threads` of them); results

@@ -169,7 +169,12 @@ def sample_times(plan: Plan, dt: float) -> np.ndarray:
     if count + plan.n_points > MAX_SAMPLES:
         raise PlanError(f'dt: {dt:g} s gives {count} samples over the plan\'s '
                         f'{plan.duration:g} s, more than the {MAX_SAMPLES} accepted')
-    return np.union1d(np.arange(count) * dt, np.concatenate([[0.0], plan.times]))
+    grid = np.arange(count) * dt
+    knots = np.concatenate([[0.0], plan.times])
+    # grid times within round-off of a waypoint are that waypoint's
+    right = np.clip(np.searchsorted(knots, grid), 1, len(knots) - 1)
+    nearest = np.minimum(np.abs(grid - knots[right - 1]), np.abs(grid - knots[right]))
+    return np.union1d(grid[nearest > 1e-9 * max(1.0, plan.duration)], knots)
 
 
 def sample_plan(plan: Plan, times, start=None) -> Samples:

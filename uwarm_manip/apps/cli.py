@@ -635,6 +635,99 @@ def add_bag_parsers(sub):
     p.set_defaults(func=_bag_command(cmd_check))
 
 
+# ------------------------------------------------------------------ plan-check (issue 22)
+def _plot_targets(path, count):
+    """One PNG per plan: `path` itself for one plan, `<stem>_<k><ext>` for several."""
+    if count == 1:
+        return [path]
+    stem, ext = os.path.splitext(path)
+    return [f'{stem}_{k}{ext or ".png"}' for k in range(count)]
+
+
+def cmd_plan_check(args):
+    from ..model.plan import check_plan
+    from ..model.spline import PlanError
+    from .plan_check import check_to_dict, format_check, plot_check, read_plan_file
+    arm = load_arm_from_args(args)
+    current = _current(args)
+    gravity = _vector_option(args.gravity, '--gravity', 'x,y,z m/s^2')
+    if not (math.isfinite(args.dt) and args.dt > 0.0):
+        raise UsageError(f'--dt: must be a positive number of seconds, got {args.dt}')
+    plan_path = _input_path(args.plan)
+    if args.topic is None:
+        try:
+            plans = [(args.plan, read_plan_file(plan_path, arm), '')]
+        except (DescriptionError, PlanError) as exc:
+            message = str(exc)
+            raise UsageError(message if message.startswith(str(plan_path))
+                             else f'{args.plan}: {message}') from None
+    else:
+        from ..bag.errors import BagError
+        from ..bag.plans import read_plans
+        try:
+            recorded = read_plans(plan_path, args.topic, arm)
+        except BagError as exc:
+            raise UsageError(str(exc)) from None
+        plans = [(f'{args.topic} #{r.index} (log time {r.stamp:.3f} s)', r.plan, r.problem)
+                 for r in recorded]
+    targets = _plot_targets(args.plot, sum(p is not None for _, p, _ in plans)) \
+        if args.plot else []
+    for target in targets:
+        problem = output_problem(target, inputs=[plan_path] + _arm_inputs(args))
+        if problem:
+            raise UsageError(f'--plot: {target}: {problem}')
+    results, failed = [], False
+    for label, plan, problem in plans:
+        if plan is None:
+            results.append((label, None, problem))
+            failed = True
+            continue
+        try:
+            check = check_plan(arm, plan, current=current, gravity=gravity, dt=args.dt)
+        except ValueError as exc:          # PlanError (dt), StateError (inputs the model refuses)
+            raise UsageError(f'{label}: {exc}') from None
+        results.append((label, check, ''))
+        failed = failed or not check.media['water'].feasible
+    if args.json:
+        records = [dict(plan=label, refused=problem) if check is None else
+                   dict(plan=label, **check_to_dict(check)) for label, check, problem in results]
+        print(json.dumps(records[0] if args.topic is None else {'plans': records}))
+    else:
+        for label, check, problem in results:
+            print(f'{label}: refused: {problem}' if check is None else format_check(check, label))
+    if targets:
+        with AtomicOutputs() as outputs:
+            drawn = [(label, check) for label, check, _ in results if check is not None]
+            for target, (label, check) in zip(targets, drawn):
+                plot_check(check, outputs.add(target), f'{arm.name}: {label}')
+        for target in targets:
+            print(f'wrote {target}', file=sys.stderr if args.json else sys.stdout)
+    return 1 if failed else 0
+
+
+def add_plan_check_parser(sub):
+    """plan-check (docs/model.md "A planned trajectory")."""
+    p = sub.add_parser('plan-check', help='check a planned joint trajectory against the torque '
+                       'limits in water and in air, and the slow-down it needs',
+                       description='Sample a JointTrajectory (YAML/JSON file, or every one on '
+                                   '--topic of a bag) along the joint trajectory controller\'s '
+                                   'spline and check its torques in water and in air. Exit 0 '
+                                   'feasible in water, 1 not, 2 bad input.')
+    p.add_argument('plan', metavar='PLAN', help='YAML or JSON file with the JointTrajectory '
+                   'fields (joint_names, points), or a bag with --topic')
+    add_arm_arguments(p)
+    p.add_argument('--topic', help='JointTrajectory topic of the bag PLAN (every message on it)')
+    add_current_argument(p)
+    p.add_argument('--gravity', metavar='GX,GY,GZ',
+                   help="gravity in the base frame, m/s^2 (default: the arm file's)")
+    p.add_argument('--dt', type=float, default=0.01, metavar='S',
+                   help='sampling step, s (default 0.01; every waypoint is sampled too)')
+    p.add_argument('--json', action='store_true', help='print one JSON object instead of text')
+    p.add_argument('--plot', metavar='OUT.png', help='torque ratios and guaranteed acceleration '
+                   'over time, water and air (one file per plan of a bag: OUT_<k>.png)')
+    p.set_defaults(func=cmd_plan_check)
+
+
 def build_parser():
     parser = argparse.ArgumentParser(
         prog='uwarm-manip',
@@ -718,6 +811,7 @@ def build_parser():
 
     add_bag_parsers(sub)
     add_review_parser(sub)
+    add_plan_check_parser(sub)
     return parser
 
 

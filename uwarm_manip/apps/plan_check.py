@@ -92,6 +92,10 @@ def check_to_dict(check: PlanCheck) -> dict:
             'media': media, 'verdict': verdict(check)}
 
 
+def _lowest_text(lowest):
+    return f'{lowest.value:.4g} (t = {lowest.time:.3f} s)'
+
+
 def format_check(check: PlanCheck, label: str) -> str:
     """The verdict and a table of both media."""
     lines = [f'{label}: {verdict(check)}',
@@ -106,10 +110,9 @@ def format_check(check: PlanCheck, label: str) -> str:
              f't = {p.first_violation.time:.3f} s)'),
             ('slowdown', lambda p: 'none (infeasible at any speed)' if p.slowdown is None
              else f'{p.slowdown:.6g}'),
-            ('lowest guaranteed accel. m/s^2', lambda p: f'{p.lowest_guaranteed_acceleration.value:.4g} '
-                                                         f'(t = {p.lowest_guaranteed_acceleration.time:.3f} s)'),
-            ('lowest scaled measure', lambda p: f'{p.lowest_scaled_measure.value:.4g} '
-                                                f'(t = {p.lowest_scaled_measure.time:.3f} s)')]
+            ('lowest guaranteed accel. m/s^2',
+             lambda p: _lowest_text(p.lowest_guaranteed_acceleration)),
+            ('lowest scaled measure', lambda p: _lowest_text(p.lowest_scaled_measure))]
     width = max(len(name) for name, _ in rows)
     lines.append(f'  {"":{width}}  {"water":40s}  air')
     for name, cell in rows:

@@ -8,7 +8,7 @@ import numpy as np
 
 from ..description.file_reader import read_yaml
 from ..inputs.plans import plan_from_data
-from ..model.plan import PlanCheck
+from ..model.plan import PlanCheck, verdict
 
 MEDIA_WORDS = {'water': 'in water', 'air': 'in air'}
 
@@ -17,39 +17,6 @@ def read_plan_file(path, arm):
     """The Plan of a YAML or JSON file with a JointTrajectory's fields (ArmFileError for an
     unreadable file, PlanError for a bad plan, both naming what is wrong)."""
     return plan_from_data(read_yaml(path), arm)
-
-
-def _percent(ratio):
-    return f'{100.0 * ratio:.0f} %'
-
-
-def _speed(slowdown):
-    """'run it 1.42x slower' / 'it could run 1.20x faster' / 'infeasible at any speed'."""
-    if slowdown is None:
-        return 'infeasible at any speed (the torques at rest already exceed a limit)'
-    if slowdown > 1.0:
-        return f'run it {slowdown:.3g}x slower'
-    return f'it could run {1.0 / slowdown:.3g}x faster'
-
-
-def _where(violation, verb='needs'):
-    return (f'joint {violation.joint} at t = {violation.time:.3f} s {verb} '
-            f'{_percent(violation.ratio)} of its limit')
-
-
-def verdict(check: PlanCheck) -> str:
-    """The result in one sentence, e.g. 'feasible in air, not in water: joint j2 at t = 1.230 s
-    needs 131 % of its limit; run it 1.42x slower'."""
-    water, air = check.media['water'], check.media['air']
-    if water.feasible and air.feasible:
-        return (f'feasible in water and in air: at most {_where(water.worst)} in water; '
-                f'{_speed(water.slowdown)}')
-    if water.feasible:
-        return (f'feasible in water, not in air: {_where(air.first_violation)} in air; '
-                f'in water {_speed(water.slowdown)}')
-    head = 'feasible in air, not in water' if air.feasible else 'feasible neither in water ' \
-        'nor in air'
-    return f'{head}: {_where(water.first_violation)}; {_speed(water.slowdown)}'
 
 
 def _figure(value):

@@ -75,10 +75,12 @@ class MediumCheck:
 
 @dataclass(frozen=True)
 class PlanCheck:
-    """A plan checked: joint_names (the arm's), samples (time, q, qd, qdd, velocity jumps) and
+    """A plan checked: joint_names (the arm's), samples (time, q, qd, qdd, velocity jumps),
+    tool_position (N, 3) m, the end-effector point in the base frame at every sample, and
     media {'water': MediumCheck, 'air': MediumCheck}."""
     joint_names: tuple
     samples: Samples
+    tool_position: np.ndarray
     media: dict
 
     @property
@@ -237,4 +239,38 @@ def check_plan(arm: Arm | CompiledModel, plan: Plan, current=None, gravity=None,
         media[medium] = MediumCheck(
             tau, joint_ratio, ratio, not len(over), first, worst, slowdown, guaranteed, measure,
             _lowest(guaranteed, samples.time), _lowest(measure, samples.time))
-    return PlanCheck(model.joint_names, samples, media)
+    return PlanCheck(model.joint_names, samples, record.ee_position, media)
+
+
+# ------------------------------------------------------------------ the result in words
+def _percent(ratio):
+    return f'{100.0 * ratio:.0f} %'
+
+
+def _speed(slowdown):
+    """'run it 1.42x slower' / 'it could run 1.20x faster' / 'infeasible at any speed'."""
+    if slowdown is None:
+        return 'infeasible at any speed (the torques at rest already exceed a limit)'
+    if slowdown > 1.0:
+        return f'run it {slowdown:.3g}x slower'
+    return f'it could run {1.0 / slowdown:.3g}x faster'
+
+
+def _where(violation, verb='needs'):
+    return (f'joint {violation.joint} at t = {violation.time:.3f} s {verb} '
+            f'{_percent(violation.ratio)} of its limit')
+
+
+def verdict(check: PlanCheck) -> str:
+    """The result in one sentence, e.g. 'feasible in air, not in water: joint j2 at t = 1.230 s
+    needs 131 % of its limit; run it 1.42x slower'."""
+    water, air = check.media['water'], check.media['air']
+    if water.feasible and air.feasible:
+        return (f'feasible in water and in air: at most {_where(water.worst)} in water; '
+                f'{_speed(water.slowdown)}')
+    if water.feasible:
+        return (f'feasible in water, not in air: {_where(air.first_violation)} in air; '
+                f'in water {_speed(water.slowdown)}')
+    head = 'feasible in air, not in water' if air.feasible else 'feasible neither in water ' \
+        'nor in air'
+    return f'{head}: {_where(water.first_violation)}; {_speed(water.slowdown)}'

@@ -39,6 +39,7 @@ from .errors import ParameterError, RosArgumentError
 from .messages import (diagnostic_level, diagnostics_message, failure_messages,
                        marker_message, measure_messages, stale_messages, vehicle_level)
 from .parameters import PARAMETERS, default_value, descriptor, settings_from
+from .plan_checker import PlanChecker
 from .publishing import Publishing
 from .state import MonitorState
 from .tick_loop import ExtraInput, TickLoop
@@ -100,6 +101,8 @@ class ManipulabilityMonitor(Node):
                                      event_callbacks=self._event_callbacks(DESCRIPTION_TOPIC))
             self.get_logger().info(f'waiting for the arm\'s URDF on topic {topic}')
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.plans = (PlanChecker(self, self.settings.plan_topic, self._lock)
+                      if self.settings.plan_topic else None)
         if start:
             self.start()
 
@@ -317,6 +320,8 @@ class ManipulabilityMonitor(Node):
     def destroy_node(self):
         if self._loop is not None:
             self._loop.stop()
+        if getattr(self, 'plans', None) is not None:
+            self.plans.stop()
         return super().destroy_node()
 
     def latency_summary(self):

@@ -103,6 +103,10 @@ PARAMETERS = {
                        None, False),
     'vehicle_cutoff_hz': (DEFAULT_CUTOFF_HZ, 'low-pass cutoff of the vehicle accelerations '
                           '(first order, Hz; 0 = no filter)', (0.0, 1000.0), False),
+    # Plan checks (issue 22, docs/node.md "Plans"): fixed at start-up, as the vehicle topics.
+    'plan_topic': ('', 'trajectory_msgs/JointTrajectory topic whose plans are checked against '
+                   'the torque limits (e.g. a joint_trajectory_controller\'s joint_trajectory); '
+                   'empty = off', None, True),
 }
 VEHICLE_KINDS = ('imu', 'odometry')
 # parameters typed by their value (YAML integers, an empty list), validated here
@@ -169,7 +173,8 @@ class MonitorSettings:
     tick), tick_wait (tick_loop.WAITS), cpu (the tick thread's CPU, None = any),
     reliability of the joint_states subscription (RELIABILITIES), stale_timeout_s (s),
     water_current (3,) m/s base frame, limits (InputLimits: plausibility of the inputs),
-    output (what and how to publish), vehicle (VehicleSettings)."""
+    output (what and how to publish), vehicle (VehicleSettings), plan_topic (JointTrajectory
+    plans checked; '' = off)."""
     rate_hz: float
     tick_wait: str
     cpu: object
@@ -181,6 +186,7 @@ class MonitorSettings:
     limits: InputLimits
     output: OutputConfig
     vehicle: VehicleSettings = VehicleSettings()
+    plan_topic: str = ''
 
 
 def _number(name, value):
@@ -327,4 +333,5 @@ def settings_from(values, arm, node_name=NODE_NAME, namespace=''):
                                                        values['diagnostics_rate_hz']),
                            stale_timeout_s=output.stale_timeout_s,
                            water_current=water_current, limits=limits, output=output,
-                           vehicle=_vehicle(values))
+                           vehicle=_vehicle(values),
+                           plan_topic=_topic('plan_topic', values['plan_topic']))

@@ -35,3 +35,5 @@
     imu_mount: []                  # [x, y, z, roll, pitch, yaw] of the arm base in the IMU frame
     odometry_mount: []             # m, rad; [] = the URDF frame named by the message's frame_id
     vehicle_cutoff_hz: 1.0         # Hz, low-pass of the vehicle accelerations (0 = none)
+    # Plans checked before they run (docs/node.md, "Plans"); "" = off
+    plan_topic: ""                 # trajectory_msgs/JointTrajectory, e.g. /arm_controller/joint_trajectory

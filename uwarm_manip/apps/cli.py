@@ -367,13 +367,25 @@ def cmd_replay(args):
               file=sys.stderr)
     summary = replay(args.bag, args.arm_model, topic=args.topic, out=args.out, csv=args.csv,
                      plot=args.plot, every=args.every, current=args.current, jobs=args.jobs,
-                     inputs=_arm_inputs(args), vehicle=_vehicle_topics(args))
+                     inputs=_arm_inputs(args), vehicle=_vehicle_topics(args),
+                     plan_topic=args.plan_topic)
     print(f'replayed {summary.samples} samples of {args.bag} in {summary.seconds:.2f} s '
           f'({summary.rate:,.0f} samples/s)' + (f', {summary.rejected} rejected'
                                                   if summary.rejected else ''))
     for path in summary.outputs:
         print(f'wrote {path}')
+    _print_plans(args.plan_topic, summary.plans)
     return 0
+
+
+def _print_plans(topic, plans):
+    """The plans recorded on --plan-topic, one line each after a count (replay, issue 22)."""
+    if topic is None:
+        return
+    infeasible = sum(p.infeasible for p in plans)
+    print(f'{len(plans)} plans on {topic}, {infeasible} not feasible in water (or refused)')
+    for plan in plans:
+        print(f'  {plan.line()}')
 
 
 def cmd_check(args):
@@ -401,7 +413,7 @@ def cmd_review(args):
                         scheduler=args.scheduler, workers=args.workers,
                         thresholds=parse_thresholds(args.threshold), fail_fast=args.fail_fast,
                         current=args.current, messages_per_range=args.split,
-                        report_plots=args.report_plots)
+                        report_plots=args.report_plots, plan_topic=args.plan_topic)
     print_result(result)
     return 1 if result.failed else 0
 
@@ -441,6 +453,7 @@ def add_review_parser(sub):
                         f'{DEFAULT_MESSAGES_PER_RANGE})')
     p.add_argument('--report-plots', type=int, default=REPORT_PLOTS, metavar='K',
                    help=f'plot the K worst dives in report.html (default {REPORT_PLOTS})')
+    add_plan_topic_argument(p)
     p.set_defaults(func=_bag_command(cmd_review))
 
 
@@ -575,6 +588,7 @@ def add_bag_parsers(sub):
     p.add_argument('--jobs', type=int, default=None, metavar='J',
                    help='worker processes (default: the usable cores)')
     add_vehicle_arguments(p)
+    add_plan_topic_argument(p)
     p.set_defaults(func=_bag_command(cmd_replay))
 
     p = sub.add_parser('play', help='publish a bag\'s JointStates (and the vehicle\'s IMU and '
@@ -703,6 +717,14 @@ def cmd_plan_check(args):
         for target in targets:
             print(f'wrote {target}', file=sys.stderr if args.json else sys.stdout)
     return 1 if failed else 0
+
+
+def add_plan_topic_argument(parser):
+    """--plan-topic T of replay and review: the JointTrajectory plans recorded there are checked
+    (docs/bags.md, "Plans")."""
+    parser.add_argument('--plan-topic', metavar='T',
+                        help='JointTrajectory topic whose recorded plans are checked against the '
+                             'torque limits and reported beside the run')
 
 
 def add_plan_check_parser(sub):

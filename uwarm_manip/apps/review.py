@@ -219,12 +219,14 @@ def _check_out_dir(out_dir):
 def run_review(arguments, arm, out_dir, topic='/joint_states', scheduler=None, workers=None,
                thresholds=DEFAULT_THRESHOLDS, fail_fast=False, current=None,
                messages_per_range=DEFAULT_MESSAGES_PER_RANGE, chunk_size=DEFAULT_CHUNK,
-               report_plots=REPORT_PLOTS):
+               report_plots=REPORT_PLOTS, plan_topic=None):
     """Review the bags under `arguments` (paths, folders, globs) for `arm` into `out_dir`
     (created if missing); returns a ReviewResult. `thresholds`: ((key, value), ...) of
     `uwarm_manip.model.outputs` keys (the first also picks the worst moment); `current`: the
     water velocity (m/s, base frame; None: the arm file's). Raises UsageError / BagError for
-    bad arguments, and with `fail_fast` for the first bag that fails."""
+    bad arguments, and with `fail_fast` for the first bag that fails. `plan_topic`: the
+    JointTrajectory plans recorded there are checked (their counts and the infeasible ones in
+    each bag's row and report section)."""
     if workers is not None and workers < 1:
         raise BagOptionError(f'--workers: must be a positive number of processes, got {workers}')
     if scheduler and workers is not None:
@@ -239,13 +241,13 @@ def run_review(arguments, arm, out_dir, topic='/joint_states', scheduler=None, w
     names = output_names(bags)
     known = _known_rows(out_dir, names)
     settings = Settings(arm, arm_digest(arm), topic, None if current is None else tuple(current),
-                        tuple(thresholds), messages_per_range, chunk_size, out_dir)
+                        tuple(thresholds), messages_per_range, chunk_size, out_dir, plan_topic)
     progress = Progress(0, 'review')
     with dask_client(scheduler, workers) as client, AtomicOutputs() as scratch:
         shared = client.scatter(settings, broadcast=True)
         run = _Run(client, bags, names, known, shared, out_dir, fail_fast, progress)
         rows = run.run(scratch)
-    columns = summary_columns(arm.joint_names, thresholds)
+    columns = summary_columns(arm.joint_names, thresholds, plans=plan_topic is not None)
     rows = [{name: row.get(name) for name, _ in columns} for row in rows]
     targets = [os.path.join(out_dir, name) for name in SUMMARY_FILES]
     with AtomicOutputs() as outputs:

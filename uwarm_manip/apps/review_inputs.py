@@ -160,10 +160,13 @@ def package_version():
         return 'source'
 
 
-def inputs_hash(content, arm_hash, topic, current, thresholds):
-    """SHA-256 of what a bag's results depend on (see the module docstring)."""
+def inputs_hash(content, arm_hash, topic, current, thresholds, plan_topic=None):
+    """SHA-256 of what a bag's results depend on (see the module docstring; `plan_topic`, when
+    given, too)."""
     inputs = {'bag': content, 'arm': arm_hash, 'topic': topic,
               'current': None if current is None else [float(v) for v in current],
               'thresholds': [[k, float(v)] for k, v in thresholds], 'columns': list(KEYS),
               'version': package_version()}
+    if plan_topic is not None:
+        inputs['plan_topic'] = plan_topic
     return hashlib.sha256(json.dumps(inputs, sort_keys=True).encode()).hexdigest()

@@ -165,6 +165,12 @@ def _dive_section(row, out_dir, with_plot):
                      f'{_number(row.get("worst/value"))}')
         if row.get('duplicate_of'):
             facts.append(f'same inputs as <code>{html.escape(row["duplicate_of"])}</code>')
+        if row.get('plans') is not None:
+            facts.append(f'{row["plans"]} recorded plans, {row.get("infeasible_plans") or 0} not '
+                         'feasible in water' + ''.join(
+                             f'<br>&nbsp;&nbsp;{html.escape(line)}'
+                             for line in (row.get('infeasible_plan_list') or '').splitlines()
+                             if line))
     body = '<br>'.join(facts)
     if row['status'] == 'ok':
         png = os.path.join(out_dir, row['name'] + '.png')

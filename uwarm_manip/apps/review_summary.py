@@ -59,8 +59,21 @@ def below_column(key, value):
     return f'seconds_below/{key}<{value!r}'
 
 
-def summary_columns(joint_names, thresholds):
-    """[(name, kind)] of the summary of an arm with `joint_names` and `thresholds`."""
+# The recorded plans of a bag (review --plan-topic): how many, how many not feasible in water
+# (or refused), and those, one line each.
+PLAN_COLUMNS = (('plans', INT), ('infeasible_plans', INT), ('infeasible_plan_list', TEXT))
+
+
+def plan_fields(outcomes):
+    """The PLAN_COLUMNS of a bag's row from its bag.plans.PlanOutcome list."""
+    bad = [o for o in outcomes if o.infeasible]
+    return {'plans': len(outcomes), 'infeasible_plans': len(bad),
+            'infeasible_plan_list': '\n'.join(o.line() for o in bad)}
+
+
+def summary_columns(joint_names, thresholds, plans=False):
+    """[(name, kind)] of the summary of an arm with `joint_names` and `thresholds` (with
+    `plans`: the PLAN_COLUMNS too)."""
     columns = [('path', TEXT), ('name', TEXT), ('status', TEXT), ('error', TEXT),
                ('duplicate_of', TEXT), ('start', STAMP), ('end', STAMP), ('duration', FLOAT),
                ('samples', INT), ('rejected', INT)]
@@ -70,6 +83,8 @@ def summary_columns(joint_names, thresholds):
     columns += [(f'worst/q/{name}', FLOAT) for name in joint_names]
     columns += [(f'{stat}/{key}', FLOAT) for stat in ('min', 'median') for key in MEASURE_KEYS]
     columns += [('content_hash', TEXT), ('inputs_hash', TEXT), ('size', INT), ('mtime_ns', INT)]
+    if plans:
+        columns += list(PLAN_COLUMNS)
     return columns
 
 

@@ -22,6 +22,7 @@ import numpy as np
 
 from ..bag.errors import BagContentError, BagError, BagReadError
 from ..bag.pipeline import Products, produce
+from ..bag.plans import check_recorded_plans
 from ..bag.plot import SeriesKeeper, write_plot
 from ..bag.ranges import RangeSequence, time_ranges
 from ..bag.samples import Rejections
@@ -31,7 +32,7 @@ from ..files.atomic import AtomicOutputs
 from ..model.errors import ModelError
 from ..model.outputs import KEYS
 from .review_inputs import bag_stat, content_hash, inputs_hash
-from .review_summary import BagStatistics, column_statistics
+from .review_summary import BagStatistics, column_statistics, plan_fields
 from .review_table import sample_schema, sample_table
 
 # Points per curve of a dive's plot: the report shows it ~1100 pixels wide; 20,000 points per
@@ -54,6 +55,7 @@ class Settings:
     messages_per_range: int
     chunk_size: int
     out_dir: str
+    plan_topic: Optional[str] = None     # JointTrajectory plans checked beside the run
 
 
 @dataclass(frozen=True)
@@ -120,7 +122,7 @@ def plan_bag(index, path, name, settings, known=None):
     except OSError as exc:
         raise BagReadError(f'{path}: {exc.strerror or exc}') from None
     inputs = inputs_hash(content, settings.arm_hash, settings.topic, settings.current,
-                         settings.thresholds)
+                         settings.thresholds, settings.plan_topic)
     plan = Plan(index, path, name, content, inputs, size, mtime_ns)
     if known is not None and known.inputs_hash == inputs:
         return replace(plan, unchanged=True)
@@ -195,6 +197,9 @@ def finish_bag(plan, parts, settings):
         row = column_statistics(table_path)
         write_plot(keeper, outputs.add(base + '.png'), f'{arm.name}: {plan.name}')
     row.update(statistics.fields(arm.joint_names))
+    if settings.plan_topic:
+        row.update(plan_fields(check_recorded_plans(plan.path, settings.plan_topic, arm,
+                                                    settings.current, missing_ok=True)))
     row.update(path=plan.path, name=plan.name, status='ok', rejected=rejections.total,
                content_hash=plan.content_hash, inputs_hash=plan.inputs_hash, size=plan.size,
                mtime_ns=plan.mtime_ns)

@@ -20,6 +20,7 @@ from ..files.atomic import AtomicOutputs
 from ..inputs.joint_states import DEFAULT_LIMITS
 from ..ros.topics import OutputConfig, output_topics
 from .errors import BagOptionError, BagOutputError
+from .plans import check_recorded_plans
 from .output import McapBagWriter, check_mcap_target, check_target, rosbags_qos
 from .pipeline import Products, csv_header, results
 from .plot import SeriesKeeper, write_plot
@@ -37,6 +38,7 @@ class ReplaySummary:
     rejected: int
     seconds: float
     outputs: tuple
+    plans: tuple = ()          # bag.plans.PlanOutcome of the plans on plan_topic
 
     @property
     def rate(self):
@@ -64,12 +66,15 @@ def replay(bag: str | os.PathLike, arm: Arm, topic: str = '/joint_states',
            every: int = 1, current: Sequence[float] | None = None, jobs: int | None = None,
            chunk_size: int = DEFAULT_CHUNK, config: OutputConfig | None = None,
            quiet: bool = False, inputs: Sequence[str] = (),
-           vehicle: VehicleTopics | None = None) -> ReplaySummary:
+           vehicle: VehicleTopics | None = None,
+           plan_topic: str | None = None) -> ReplaySummary:
     """Replay `bag` through the model for `arm` (an Arm); returns a ReplaySummary.
     `inputs`: further files read (the arm's), which no output may be. `vehicle` (a
     bag.vehicle.VehicleTopics): the bag's IMU / odometry topics give the arm base's gravity,
     twist and acceleration at each JointState stamp (None: a still base). Raises BagError for
-    bad input or an output that cannot be written (nothing is written then)."""
+    bad input or an output that cannot be written (nothing is written then). `plan_topic`: every
+    JointTrajectory recorded there is checked too (`bag.plans.check_recorded_plans`; the
+    summary's `plans`)."""
     if every < 1:
         raise BagOptionError(f'--every: must be a positive number of samples, got {every}')
     if jobs is not None and jobs < 1:
@@ -84,6 +89,7 @@ def replay(bag: str | os.PathLike, arm: Arm, topic: str = '/joint_states',
         if target:
             check_target(target, option, read, others)
     started = time.perf_counter()
+    plans = tuple(check_recorded_plans(bag, plan_topic, arm, current)) if plan_topic else ()
     vehicle = vehicle if vehicle is not None and vehicle.used else None
     try:
         samples, rejected = _replay(bag, arm, topic, out, csv, plot, every, current, jobs,
@@ -92,7 +98,8 @@ def replay(bag: str | os.PathLike, arm: Arm, topic: str = '/joint_states',
         written = ', '.join(p for p in (out, csv, plot) if p)
         raise BagOutputError(f'writing {written}: {exc.strerror or exc}') from None
     elapsed = time.perf_counter() - started
-    return ReplaySummary(samples, rejected, elapsed, tuple(p for p in (out, csv, plot) if p))
+    return ReplaySummary(samples, rejected, elapsed, tuple(p for p in (out, csv, plot) if p),
+                         plans)
 
 
 def _replay(bag, arm, topic, out, csv, plot, every, current, jobs, chunk_size, config, quiet,

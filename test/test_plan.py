@@ -316,3 +316,17 @@ def test_times_in_sec_nanosec_and_the_name_order_of_the_plan():
         {'positions': [0.2, 0.1], 'time_from_start': {'sec': 1, 'nanosec': 500_000_000}}]}, ARM)
     assert plan.times[0] == 1.5
     np.testing.assert_array_equal(plan.positions[0], [0.1, 0.2])
+
+
+def test_joint_torques_refuses_bad_shapes_and_values_with_one_line():
+    from uwarm_manip.model.errors import StateError
+    q = np.zeros((3, ARM.dof))
+    for args, text in (((q, q, q[:, :1]), 'qdd must have shape'),
+                       ((q, q[:2], q), 'qd must have 3 rows'),
+                       ((q, q, np.full_like(q, np.nan)), 'qdd contains NaN'),
+                       ((q, q, np.full_like(q, 1e9)), 'beyond the model')):
+        with pytest.raises(StateError) as error:
+            joint_torques(ARM, *args)
+        assert text in str(error.value) and '\n' not in str(error.value)
+    with pytest.raises(StateError):
+        joint_torques(ARM, q, q, q, current=[1.0, 2.0])

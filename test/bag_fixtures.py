@@ -87,3 +87,50 @@ def write_raw_joint_states(path, rows, topic='/joint_states'):
     for leftover in folder.iterdir():
         leftover.unlink()
     folder.rmdir()
+
+
+def write_trajectory_bag(path, plans, topic, states=(), first_ns=10**9, step_ns=10**9):
+    """An MCAP bag of trajectory_msgs/JointTrajectory `plans` (dicts of the message's fields,
+    time_from_start in seconds or {sec, nanosec}) on `topic`, logged at first_ns + k step_ns,
+    and of JointStates `states` ((log_ns, names, position) rows, zero velocities) on
+    /joint_states, written with rosbags directly."""
+    from pathlib import Path
+
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+    store = get_typestore(Stores.ROS2_JAZZY)
+    types = store.types
+    js, traj = types['sensor_msgs/msg/JointState'], types['trajectory_msgs/msg/JointTrajectory']
+    point, duration = (types['trajectory_msgs/msg/JointTrajectoryPoint'],
+                       types['builtin_interfaces/msg/Duration'])
+    header, time = types['std_msgs/msg/Header'], types['builtin_interfaces/msg/Time']
+    folder = Path(path).with_suffix('.dir')
+    with Writer(folder, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        if states:
+            joints = writer.add_connection('/joint_states', js.__msgtype__, typestore=store)
+        trajectories = writer.add_connection(topic, traj.__msgtype__, typestore=store)
+        for ns, names, position in states:
+            msg = js(header=header(stamp=time(sec=ns // 10**9, nanosec=ns % 10**9), frame_id=''),
+                     name=list(names), position=np.asarray(position, dtype=float),
+                     velocity=np.zeros(len(names)), effort=np.zeros(0))
+            writer.write(joints, ns, store.serialize_cdr(msg, js.__msgtype__))
+        for k, data in enumerate(plans):
+            points = []
+            for p in data['points']:
+                t = p['time_from_start']
+                seconds = t if not isinstance(t, dict) else t['sec'] + t['nanosec'] * 1e-9
+                points.append(point(
+                    positions=np.asarray(p['positions'], float),
+                    velocities=np.asarray(p.get('velocities', []), float),
+                    accelerations=np.asarray(p.get('accelerations', []), float),
+                    effort=np.zeros(0),
+                    time_from_start=duration(sec=int(seconds),
+                                             nanosec=int(round((seconds % 1) * 1e9)))))
+            msg = traj(header=header(stamp=time(sec=0, nanosec=0), frame_id=''),
+                       joint_names=list(data['joint_names']), points=points)
+            writer.write(trajectories, first_ns + k * step_ns,
+                         store.serialize_cdr(msg, traj.__msgtype__))
+    os.replace(folder / f'{folder.name}.mcap', path)
+    for leftover in folder.iterdir():
+        leftover.unlink()
+    folder.rmdir()

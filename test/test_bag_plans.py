@@ -1,14 +1,13 @@
 """Recorded plans beside a run (issue 22): `replay --plan-topic` and `review --plan-topic` check
 every JointTrajectory of a bag as `check_plan` does, and a dive's report lists the infeasible
 ones."""
-import os
 
 import numpy as np
 import pytest
-import yaml
 
 import oracles
-from test_cli_plan import EXAMPLE, ROV
+from bag_fixtures import write_trajectory_bag
+from test_cli_plan import ROV, recorded_plans
 from uwarm_manip.apps.cli import main
 from uwarm_manip.apps.review import run_review
 from uwarm_manip.bag.replay import replay
@@ -20,69 +19,14 @@ PLAN_TOPIC = '/arm_controller/joint_trajectory'
 ARM = load_arm(ROV)
 
 
-def _plans():
-    with open(EXAMPLE) as f:
-        good = yaml.safe_load(f)
-    fast = yaml.safe_load(yaml.safe_dump(good))
-    for p, t in zip(fast['points'], (0.0, 0.3, 0.6)):
-        p['time_from_start'] = t
-        p['velocities'] = [v * 2.5 for v in p['velocities']]
-    unknown = yaml.safe_load(yaml.safe_dump(good))
-    unknown['joint_names'][0] = 'jaw'
-    return [good, fast, unknown]
-
-
-def _write_bag(path, plans):
-    """An MCAP bag of 200 JointStates of the 6-joint arm at 100 Hz and `plans` (dicts of the
-    JointTrajectory fields) on PLAN_TOPIC, one a second."""
-    from pathlib import Path
-
-    from rosbags.rosbag2 import StoragePlugin, Writer
-    from rosbags.typesys import Stores, get_typestore
-    store = get_typestore(Stores.ROS2_JAZZY)
-    types = store.types
-    js, traj = types['sensor_msgs/msg/JointState'], types['trajectory_msgs/msg/JointTrajectory']
-    point, duration = (types['trajectory_msgs/msg/JointTrajectoryPoint'],
-                       types['builtin_interfaces/msg/Duration'])
-    header, time = types['std_msgs/msg/Header'], types['builtin_interfaces/msg/Time']
-    folder = Path(path).with_suffix('.dir')
-    base = 1_700_000_000 * 10**9
-    with Writer(folder, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
-        states = writer.add_connection('/joint_states', js.__msgtype__, typestore=store)
-        trajectories = writer.add_connection(PLAN_TOPIC, traj.__msgtype__, typestore=store)
-        for k in range(200):
-            ns = base + k * 10_000_000
-            q = 0.3 * np.sin(0.05 * k + np.arange(ARM.dof))
-            msg = js(header=header(stamp=time(sec=ns // 10**9, nanosec=ns % 10**9), frame_id=''),
-                     name=list(ARM.joint_state_names), position=q, velocity=np.zeros(ARM.dof),
-                     effort=np.zeros(0))
-            writer.write(states, ns, store.serialize_cdr(msg, js.__msgtype__))
-        for k, data in enumerate(plans):
-            points = []
-            for p in data['points']:
-                t = p['time_from_start']
-                seconds = t if not isinstance(t, dict) else t['sec'] + t['nanosec'] * 1e-9
-                points.append(point(
-                    positions=np.asarray(p['positions'], float),
-                    velocities=np.asarray(p.get('velocities', []), float),
-                    accelerations=np.asarray(p.get('accelerations', []), float),
-                    effort=np.zeros(0),
-                    time_from_start=duration(sec=int(seconds),
-                                             nanosec=int(round((seconds % 1) * 1e9)))))
-            msg = traj(header=header(stamp=time(sec=0, nanosec=0), frame_id=''),
-                       joint_names=list(data['joint_names']), points=points)
-            writer.write(trajectories, base + (k + 1) * 500_000_000,
-                         store.serialize_cdr(msg, traj.__msgtype__))
-    os.replace(folder / f'{folder.name}.mcap', path)
-    for leftover in folder.iterdir():
-        leftover.unlink()
-    folder.rmdir()
-
-
 @pytest.fixture(scope='module')
 def dive(tmp_path_factory):
     path = tmp_path_factory.mktemp('plans') / 'dive.mcap'
-    _write_bag(path, _plans())
+    base = 1_700_000_000 * 10**9
+    states = [(base + k * 10_000_000, ARM.joint_state_names,
+               0.3 * np.sin(0.05 * k + np.arange(ARM.dof))) for k in range(200)]
+    write_trajectory_bag(path, recorded_plans(), PLAN_TOPIC, states, first_ns=base + 500_000_000,
+                         step_ns=500_000_000)
     return str(path)
 
 
@@ -90,7 +34,7 @@ def test_replay_checks_every_recorded_plan(dive):
     summary = replay(dive, ARM, plan_topic=PLAN_TOPIC, quiet=True, jobs=1)
     assert summary.samples == 200
     good, fast, unknown = summary.plans
-    for outcome, data in ((good, _plans()[0]), (fast, _plans()[1])):
+    for outcome, data in ((good, recorded_plans()[0]), (fast, recorded_plans()[1])):
         expected = check_plan(ARM, plan_from_data(data, ARM)).media
         assert outcome.feasible_water == expected['water'].feasible
         assert outcome.feasible_air == expected['air'].feasible

@@ -9,6 +9,7 @@ import pytest
 import yaml
 
 import oracles
+from bag_fixtures import write_trajectory_bag
 from uwarm_manip.apps.cli import main
 from uwarm_manip.description.arm_file import load_arm
 from uwarm_manip.inputs.plans import plan_from_data
@@ -99,42 +100,9 @@ def test_bad_options_exit_2(capsys):
     assert code == 2 and 'plan.yaml' in err
 
 
-def _write_trajectory_bag(path, plans, topic='/arm_controller/joint_trajectory'):
-    from pathlib import Path
-
-    from rosbags.rosbag2 import StoragePlugin, Writer
-    from rosbags.typesys import Stores, get_typestore
-    store = get_typestore(Stores.ROS2_JAZZY)
-    types = store.types
-    traj = types['trajectory_msgs/msg/JointTrajectory']
-    point = types['trajectory_msgs/msg/JointTrajectoryPoint']
-    duration = types['builtin_interfaces/msg/Duration']
-    header, time = types['std_msgs/msg/Header'], types['builtin_interfaces/msg/Time']
-    folder = Path(path).with_suffix('.dir')
-    with Writer(folder, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
-        connection = writer.add_connection(topic, traj.__msgtype__, typestore=store)
-        for k, data in enumerate(plans):
-            points = []
-            for p in data['points']:
-                t = p['time_from_start']
-                seconds = t if not isinstance(t, dict) else t['sec'] + t['nanosec'] * 1e-9
-                points.append(point(
-                    positions=np.asarray(p['positions'], float),
-                    velocities=np.asarray(p.get('velocities', []), float),
-                    accelerations=np.asarray(p.get('accelerations', []), float),
-                    effort=np.zeros(0),
-                    time_from_start=duration(sec=int(seconds),
-                                             nanosec=int(round((seconds % 1) * 1e9)))))
-            msg = traj(header=header(stamp=time(sec=0, nanosec=0), frame_id=''),
-                       joint_names=list(data['joint_names']), points=points)
-            writer.write(connection, (k + 1) * 10**9, store.serialize_cdr(msg, traj.__msgtype__))
-    os.replace(folder / f'{folder.name}.mcap', path)
-    for leftover in folder.iterdir():
-        leftover.unlink()
-    folder.rmdir()
-
-
-def test_every_plan_of_a_bag_topic_is_checked(capsys, tmp_path):
+def recorded_plans():
+    """Three plans as a bag would hold them: the example (feasible), the same path 2.5 times
+    faster (not feasible in water), one with a joint the arm does not have (refused)."""
     with open(EXAMPLE) as f:
         good = yaml.safe_load(f)
     fast = yaml.safe_load(yaml.safe_dump(good))
@@ -143,8 +111,12 @@ def test_every_plan_of_a_bag_topic_is_checked(capsys, tmp_path):
         p['velocities'] = [v * 2.5 for v in p['velocities']]
     unknown = yaml.safe_load(yaml.safe_dump(good))
     unknown['joint_names'][0] = 'jaw'
+    return [good, fast, unknown]
+
+
+def test_every_plan_of_a_bag_topic_is_checked(capsys, tmp_path):
     bag = tmp_path / 'plans.mcap'
-    _write_trajectory_bag(bag, [good, fast, unknown])
+    write_trajectory_bag(bag, recorded_plans(), '/arm_controller/joint_trajectory')
     code, out, _ = _run(capsys, 'plan-check', str(bag), '--arm', ROV, '--topic',
                         '/arm_controller/joint_trajectory', '--json')
     assert code == 1

@@ -124,3 +124,7 @@
     # an angular acceleration differenced from two angular velocities beyond this is not
     # used (two samples a microsecond apart) ([rad/s^2]; 0 < value <= 10000)
     max_vehicle_angular_acceleration: 500.0
+    # trajectory_msgs/JointTrajectory topic whose plans are checked against the torque
+    # limits (e.g. a joint_trajectory_controller's joint_trajectory); empty = off
+    # (read-only)
+    plan_topic: ""

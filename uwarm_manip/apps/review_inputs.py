@@ -184,9 +184,9 @@ def package_version():
         return 'source'
 
 
-def inputs_hash(content, arm_hash, topic, current, thresholds, vehicle=None):
+def inputs_hash(content, arm_hash, topic, current, thresholds, vehicle=None, plan_topic=None):
     """SHA-256 of what a bag's results depend on (see the module docstring); `vehicle`: the
-    bag.vehicle.VehicleTopics in use, or None."""
+    bag.vehicle.VehicleTopics in use, or None; `plan_topic`, when given, too."""
     vehicle_hash = None
     if vehicle is not None:
         digest = hashlib.sha256()
@@ -196,4 +196,6 @@ def inputs_hash(content, arm_hash, topic, current, thresholds, vehicle=None):
               'current': None if current is None else [float(v) for v in current],
               'thresholds': [[k, float(v)] for k, v in thresholds], 'columns': list(KEYS),
               'version': package_version()}
+    if plan_topic is not None:
+        inputs['plan_topic'] = plan_topic
     return hashlib.sha256(json.dumps(inputs, sort_keys=True).encode()).hexdigest()

@@ -45,6 +45,7 @@ from .messages import diagnostic_level, failure_messages, stale_messages, vehicl
 from .parameter_table import BY_NAME, help_lines, nearest
 from .parameters import SETTINGS_PARAMETERS, settings_from
 from .params_files import params_file_warnings, undeclared_overrides
+from .plan_checker import PlanChecker
 from .publishing import Publishing
 from .state import MonitorState
 from .tick_loop import ExtraInput, TickLoop
@@ -120,6 +121,8 @@ class ManipulabilityMonitor(Node):
                                      event_callbacks=self._event_callbacks(DESCRIPTION_TOPIC))
             self.get_logger().info(f'waiting for the arm\'s URDF on topic {topic}')
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.plans = (PlanChecker(self, self.settings.plan_topic, self._lock)
+                      if self.settings.plan_topic else None)
         if start:
             self.start()
 
@@ -415,6 +418,8 @@ class ManipulabilityMonitor(Node):
             self._descriptions.stop()
         if self._loop is not None:
             self._loop.stop()
+        if getattr(self, 'plans', None) is not None:
+            self.plans.stop()
         return super().destroy_node()
 
     def latency_summary(self):

@@ -377,6 +377,10 @@ PARAMETERS = (
        DEFAULT_VEHICLE_LIMITS.max_angular_acceleration, 'an angular acceleration differenced '
        'from two angular velocities beyond this is not used (two samples a microsecond apart)',
        'vehicle', 'rad/s^2', (0.0, 1e4), open_low=True),
+    # --- plans checked before they run (docs/node.md, "Plans"): fixed at start-up
+    _p('plan_topic', 'string', '', 'trajectory_msgs/JointTrajectory topic whose plans are '
+       'checked against the torque limits (e.g. a joint_trajectory_controller\'s '
+       'joint_trajectory); empty = off', 'inputs', read_only=True, form=topic_name),
 )
 BY_NAME = {p.name: p for p in PARAMETERS}
 assert len(BY_NAME) == len(PARAMETERS)

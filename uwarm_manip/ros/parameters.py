@@ -64,7 +64,8 @@ class MonitorSettings:
     reliability of the joint_states subscription (RELIABILITIES), stale_timeout_s (s),
     water_current (3,) m/s base frame, limits (InputLimits: plausibility of the inputs),
     output (what and how to publish; its guaranteed-acceleration thresholds are those in
-    force), vehicle (VehicleSettings), home (HomeFigures, None without an arm)."""
+    force), vehicle (VehicleSettings), home (HomeFigures, None without an arm), plan_topic
+    (JointTrajectory plans checked; '' = off)."""
     rate_hz: float
     tick_wait: str
     cpu: object
@@ -77,6 +78,7 @@ class MonitorSettings:
     output: OutputConfig
     vehicle: VehicleSettings = VehicleSettings()
     home: object = None
+    plan_topic: str = ''
 
 
 def _vehicle(v):
@@ -174,4 +176,4 @@ def settings_from(values, arm, node_name=NODE_NAME, namespace=''):
                            diagnostics_rate_hz=v['diagnostics_rate_hz'],
                            stale_timeout_s=v['stale_timeout_s'],
                            water_current=water_current, limits=limits, output=output,
-                           vehicle=_vehicle(v), home=home)
+                           vehicle=_vehicle(v), home=home, plan_topic=v['plan_topic'])

@@ -321,6 +321,12 @@ void evaluate_dynamics(const Model& model, Data& data, double* out,
                        DragModel drag = DragModel::kExact);
 bool evaluate_ellipsoids(const Model& model, Data& data, Medium medium, double* out);
 bool evaluate_capability(const Model& model, Data& data, Medium medium, double* out);
+// The joint torques a motion needs, tau = M(q) qdd + h(q, qd) (N m | N), per medium into `out`
+// (2n doubles: water, then air), with the same inputs and terms as `evaluate` but none of its
+// other outputs (for plan checks, docs/model.md "A planned trajectory"). qdd: n values
+// (rad/s^2 | m/s^2).
+void inverse_dynamics(const Model& model, Data& data, const SampleInput& input, const double* qdd,
+                      double* out, DragModel drag = DragModel::kExact);
 
 // A batch: row k of each input array at `row + k * stride` (stride 0: the same row for every
 // sample; null pointer: the default above). Samples are split into `threads` contiguous

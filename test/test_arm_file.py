@@ -123,7 +123,12 @@ CASES = [
     (_set(J1 + ['link', 'added_mass'], {'matrix': (-np.eye(6)).tolist()}),
      'joints[1].link.added_mass.matrix', 'must be positive semi-definite'),
     (_set(J1 + ['name'], 'shoulder'), 'joints[1].name', "joint name 'shoulder' is used twice"),
-    (_set(['arm', 'task_space'], ['x', 'w']), 'arm.task_space[1]', 'must be one of x, y, z'),
+    (_set(['arm', 'task_space'], ['x', 'w']), 'arm.task_space[1]',
+     "must be one of x, y, z, rx, ry, rz, got 'w'"),
+    (_set(['arm', 'task_space'], ['x', 'Rz']), 'arm.task_space[1]', 'must be one of'),
+    (_set(['arm', 'task_space'], ['rx', 'y', 'rx']), 'arm.task_space', 'repeats an axis'),
+    (_set(['arm', 'task_space'], ['x', 'y', 'z', 'rx', 'ry', 'rz', 'rz']), 'arm.task_space',
+     'has 7 rows, at most 6 (x, y, z, rx, ry, rz)'),
     (_set(['arm', 'task_space'], ['x', 'x']), 'arm.task_space', 'repeats an axis'),
     (_set(['arm', 'task_space'], []), 'arm.task_space', 'at least 1'),
     (_set(['arm', 'task_space'], 'xy'), 'arm.task_space', 'must be a list'),
@@ -184,6 +189,14 @@ def test_valid_document_loads_with_derived_values(tmp_path):
     np.testing.assert_allclose(arm.joints[1].parent_to_joint[:3, :3], np.eye(3), atol=1e-15)
     np.testing.assert_allclose(arm.joints[1].joint_to_link[:3, :3],
                                [[1, 0, 0], [0, 0, -1], [0, 1, 0]], atol=1e-15)   # alpha = pi/2
+
+
+def test_task_space_is_any_ordered_selection_of_the_six_rows(tmp_path):
+    for task in (['rz', 'x'], ['x', 'y', 'z', 'rx', 'ry', 'rz'], ['ry']):
+        document = copy.deepcopy(VALID)
+        _set(['arm', 'task_space'], task)(document)
+        arm = load_arm(str(_write(tmp_path, document)))
+        assert arm.task_space == tuple(task)
 
 
 def test_joint_properties_fill_the_joint_and_default_to_zero(tmp_path):

@@ -211,7 +211,8 @@ BOUNDS = _core.INPUT_BOUNDS
 @pytest.mark.parametrize('arm_name', ['paper_2link.yaml', 'rov_arm_6dof.yaml'])
 def test_huge_inputs_give_finite_outputs_or_a_value_error(name, arm_name):
     """1e300 in one component of one input: either a ValueError or every output finite
-    (max_deceleration aside: NaN is its documented 'undefined')."""
+    (the braking figures and, without angular task rows, the angular figures aside: NaN is
+    their documented 'undefined')."""
     arm = load_arm(oracles.arm_path(arm_name))
     n = arm.dof
     kwargs = dict(q=np.full(n, 0.3), qd=np.full(n, 0.2))
@@ -226,7 +227,9 @@ def test_huge_inputs_give_finite_outputs_or_a_value_error(name, arm_name):
     # at the bound itself every output is finite (max_deceleration's NaN means undefined)
     value[0] = BOUNDS[name]
     result = evaluate(arm, **kwargs)
-    bad = [field for field in result.fields if 'max_deceleration' not in field
+    undefined = ('max_deceleration', 'max_angular_deceleration',
+                 'guaranteed_angular_acceleration')      # absent: no angular task rows
+    bad = [field for field in result.fields if not field.endswith(undefined)
            and not np.isfinite(result.view(field)).all()]
     assert not bad, f'{name} = {BOUNDS[name]:g}: non-finite {", ".join(bad)}'
 

@@ -18,12 +18,23 @@ import numpy as np
 
 from .spatial import homogeneous, rigid_body_inertia, rot_x, rot_z
 
-TASK_AXES = ('x', 'y', 'z')
+# The rows of the tool's 6 x n geometric Jacobian [J_v; J_w] in the base frame that a task space
+# selects from: the tool point's linear velocity (m/s) and the last link's angular velocity
+# (rad/s).
+LINEAR_AXES = ('x', 'y', 'z')
+ANGULAR_AXES = ('rx', 'ry', 'rz')
+TASK_AXES = LINEAR_AXES + ANGULAR_AXES
+DEFAULT_TASK_SPACE = LINEAR_AXES
 
 
 def task_rows(task_space):
-    """Base-frame row indices (0 = x, 1 = y, 2 = z) of a task space such as ('x', 'y')."""
+    """Row indices (0-2 = x, y, z; 3-5 = rx, ry, rz) of a task space such as ('x', 'y')."""
     return [TASK_AXES.index(axis) for axis in task_space]
+
+
+def angular_rows(task_space):
+    """Per task row: whether it is angular (rx, ry, rz: rad/s, rad/s^2) rather than linear."""
+    return [axis in ANGULAR_AXES for axis in task_space]
 
 
 def _frozen(array):
@@ -115,8 +126,10 @@ class LockedJoint:
 @dataclass(frozen=True)
 class Arm:
     """A serial underwater arm. `gravity` (m/s^2) and `current` (m/s) in the base frame, `tool`
-    (m) in the last link's frame, `fluid_density` in kg/m^3 (0 = air), `task_space` a tuple of
-    axis names ('x', 'y', 'z') selecting rows of the translational Jacobian.
+    (m) in the last link's frame, `fluid_density` in kg/m^3 (0 = air), `task_space` an ordered
+    tuple of up to six of the names in TASK_AXES ('x', 'y', 'z': the tool point's linear
+    velocity; 'rx', 'ry', 'rz': the last link's angular velocity, base frame) selecting rows of
+    the tool's geometric Jacobian.
 
     `state_names`: the joints' names in sensor_msgs/JointState, one per joint (empty = the joint
     names; a URDF arm's hydrodynamics file may map a driver's names). `locked`: the movable

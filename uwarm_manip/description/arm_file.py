@@ -11,7 +11,7 @@ import os
 
 import numpy as np
 
-from .arm import TASK_AXES, Arm, Cylinder, Joint, Link, dh_joint_transforms
+from .arm import DEFAULT_TASK_SPACE, TASK_AXES, Arm, Cylinder, Joint, Link, dh_joint_transforms
 from .file_reader import FileReader, read_yaml, shown
 from .added_mass import strip_added_mass
 from .limits import CYLINDERS, JOINTS
@@ -136,7 +136,10 @@ def read_header(reader, data):
     arm = reader.mapping(data.get('arm', {}), 'arm', required=('name',),
                          optional=('base_frame', 'gravity', 'task_space', 'tool'))
     fluid = reader.mapping(data.get('fluid', {}), 'fluid', optional=('density', 'current'))
-    task = reader.sequence(arm.get('task_space', list(TASK_AXES)), 'arm.task_space', 1)
+    task = reader.sequence(arm.get('task_space', list(DEFAULT_TASK_SPACE)), 'arm.task_space', 1)
+    if len(task) > len(TASK_AXES):
+        raise reader.error('arm.task_space', f'has {len(task)} rows, at most {len(TASK_AXES)} '
+                                             f'({", ".join(TASK_AXES)})')
     for k, axis in enumerate(task):
         reader.string(axis, f'arm.task_space[{k}]', TASK_AXES)
     if len(set(task)) != len(task):

@@ -8,12 +8,14 @@ same per-sample routine as a single sample: batch and single results are the sam
 
 Shapes (n joints, m task rows, a leading N for a batch): q, qd (n,) rad | m and rad/s | m/s;
 current, gravity (3,) m/s and m/s^2, base frame; base_twist, base_accel (6,); ee_position
-(3,) m, base frame; J (m, n); Jdot_qd (m,) m/s^2; kinematic_measure (). Per medium
+(3,) m, base frame; J (m, n), the task rows (`task_space`: x, y, z m/s and rx, ry, rz rad/s
+per unit qd) of the tool's geometric Jacobian in the base frame; Jdot_qd (m,) m/s^2 | rad/s^2;
+kinematic_measure (). Per medium
 (`media['water' | 'air']`): M (n, n); C = C(q, qd) qd, D, G, F and bias = C + D + G + F (n,),
 N m | N; vehicle_bias (n,) the part of the bias due to the base's motion (C + D minus their
 still-base values; 0 for a still base) and vehicle_bias_fraction () its largest share of a
-joint's torque limit; the ellipsoids inertia_only, scaled, shifted (task coordinates, m/s^2) and the
-capability zonotope (docs/model.md).
+joint's torque limit; the ellipsoids inertia_only, scaled, shifted (task coordinates: m/s^2 on
+linear rows, rad/s^2 on angular rows) and the capability zonotope (docs/model.md).
 """
 from __future__ import annotations
 
@@ -83,18 +85,24 @@ class Ellipsoid(_Part):
 
 class Capability(_Part):
     """The exact acceleration capability: the zonotope of tool accelerations reachable within
-    the torque box. center (m,) m/s^2 (= the shifted ellipsoid's centre); generators (n, m),
-    row i = tau_max_i (J M^-1)[:, i]; guaranteed_acceleration () m/s^2, the smallest support
-    value over the facet normals (> 0: the radius of the largest ball around zero acceleration
-    inside the set); volume () (m/s^2)^m; max_deceleration () m/s^2, the support value against
-    the tool velocity (None for a single sample and NaN in a batch where the tool is still,
-    |J qd| < 1e-9 m/s)."""
+    the torque box. center (m,) (= the shifted ellipsoid's centre); generators (n, m), row i =
+    tau_max_i (J M^-1)[:, i]; m/s^2 on linear rows, rad/s^2 on angular rows (rx, ry, rz).
+    guaranteed_acceleration () m/s^2: the radius of the largest ball about zero inside the
+    slice at zero angular acceleration (a translational task: inside the set itself; <= 0:
+    zero acceleration is outside); guaranteed_angular_acceleration () rad/s^2: the same over
+    the angular rows at zero linear acceleration; volume () (mixed units); max_deceleration ()
+    m/s^2 and max_angular_deceleration () rad/s^2: the support value against the tool point's
+    velocity (against the last link's angular velocity), the other rows free. An optional
+    figure is None for a single sample and NaN in a batch where the task lacks its rows or the
+    tool is still (|L J qd| < 1e-9 m/s, |A J qd| < 1e-9 rad/s)."""
     __slots__ = ()
     center = _View('center')
     generators = _View('generators')
-    guaranteed_acceleration = _View('guaranteed_acceleration')
+    guaranteed_acceleration = _View('guaranteed_acceleration', 'optional')
+    guaranteed_angular_acceleration = _View('guaranteed_angular_acceleration', 'optional')
     volume = _View('volume')
     max_deceleration = _View('max_deceleration', 'optional')
+    max_angular_deceleration = _View('max_angular_deceleration', 'optional')
 
 
 class MediumEvaluation(_Part):

@@ -23,7 +23,8 @@ class Scalar:
     """One reported number. field / index: where it sits in an Evaluation (the buffer field and
     the index into its flattened values; -1 = the last); medium: 'water', 'air' or None; group:
     the ellipsoid kind or 'capability' it belongs to (what the node's `ellipsoids` parameter
-    selects), or None; topic: published as std_msgs/Float64."""
+    selects), or None; topic: published as std_msgs/Float64; rows: 'linear' | 'angular' when
+    the number exists only for task spaces with such rows (docs/model.md section 8), else None."""
     key: str
     field: str
     index: int
@@ -33,6 +34,7 @@ class Scalar:
     medium: Optional[str] = None
     group: Optional[str] = None
     topic: bool = True
+    rows: Optional[str] = None
 
 
 def _medium_scalars(medium):
@@ -50,11 +52,23 @@ def _medium_scalars(medium):
                topic=False),
         Scalar(f'{prefix}capability/guaranteed_acceleration',
                f'{prefix}capability/guaranteed_acceleration', 0, 'm/s^2',
-               f'acceleration the tool can reach in every direction in {medium} (<= 0: it '
-               f'cannot hold zero acceleration)', medium=medium, group='capability'),
+               f'acceleration the tool point can reach in every direction in {medium} while '
+               f'it keeps its orientation (<= 0: it cannot hold zero acceleration; undefined '
+               f'without linear task rows)', OPTIONAL, medium, 'capability', rows='linear'),
+        Scalar(f'{prefix}capability/guaranteed_angular_acceleration',
+               f'{prefix}capability/guaranteed_angular_acceleration', 0, 'rad/s^2',
+               f'angular acceleration the tool can reach about every axis in {medium} while '
+               f'its point holds still (undefined without angular task rows)', OPTIONAL,
+               medium, 'capability', rows='angular'),
         Scalar(f'{prefix}capability/max_deceleration', f'{prefix}capability/max_deceleration',
                0, 'm/s^2', f'largest acceleration against the tool velocity in {medium} '
-               f'(undefined while the tool is still)', OPTIONAL, medium, 'capability'),
+               f'(undefined while the tool is still)', OPTIONAL, medium, 'capability',
+               rows='linear'),
+        Scalar(f'{prefix}capability/max_angular_deceleration',
+               f'{prefix}capability/max_angular_deceleration', 0, 'rad/s^2',
+               f'largest angular acceleration against the tool angular velocity in {medium} '
+               f'(undefined while it does not turn)', OPTIONAL, medium, 'capability',
+               rows='angular'),
         Scalar(f'{prefix}capability/volume', f'{prefix}capability/volume', 0, '(m/s^2)^m',
                f'volume of the reachable accelerations in {medium}', medium=medium,
                group='capability', topic=False),
@@ -74,12 +88,16 @@ BY_KEY = {s.key: s for s in SCALARS}
 GROUPS = ELLIPSOIDS + ('capability',)
 
 
-def selected(media=MEDIA, groups=GROUPS, topics_only=False):
-    """The scalars of the chosen media and groups (kinematic/measure always), in table order."""
+def selected(media=MEDIA, groups=GROUPS, topics_only=False, task_space=None):
+    """The scalars of the chosen media and groups (kinematic/measure always), in table order;
+    with `task_space`, only those it can define (`Scalar.rows`)."""
+    kinds = None if task_space is None else {'angular' if axis.startswith('r') else 'linear'
+                                             for axis in task_space}
     return tuple(s for s in SCALARS
                  if (s.medium is None or s.medium in media)
                  and (s.group is None or s.group in groups)
-                 and (s.topic or not topics_only))
+                 and (s.topic or not topics_only)
+                 and (kinds is None or s.rows is None or s.rows in kinds))
 
 
 def scalar_values(evaluation, scalars=SCALARS):

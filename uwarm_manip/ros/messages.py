@@ -15,7 +15,7 @@ from geometry_msgs.msg import Point
 from std_msgs.msg import Float64
 from visualization_msgs.msg import Marker, MarkerArray
 
-from ..description.arm import task_rows
+from ..description.arm import ANGULAR_AXES, LINEAR_AXES
 from ..inputs.joint_states import REJECT_REASONS, time_to_seconds
 from ..model.evaluation import ELLIPSOIDS, MEDIA
 from ..model.outputs import FLAG, OPTIONAL, SCALARS, scalar_values
@@ -149,28 +149,36 @@ def _evaluation_values(evaluation):
 
 def diagnostic_level(evaluation, config):
     """(level, message) from saturation, the thresholds on the scaled water measure and those
-    on the water capability's guaranteed acceleration (the worst of them)."""
+    on the water capability's guaranteed linear and angular accelerations (the worst of them;
+    a figure the task space lacks is not checked)."""
     water = evaluation.media['water']
+    capability = water.capability
     measure = float(water.scaled.measure)
-    guaranteed = float(water.capability.guaranteed_acceleration)
     if water.scaled.saturated:
         joints = [name for name, margin in zip(evaluation.joint_names,
                                                water.scaled.torque_margin) if margin <= 0.0]
         return DiagnosticStatus.ERROR, (f'saturated in water: joint(s) {", ".join(joints)} '
                                         f'cannot hold the bias torque')
-    checks = ((measure, config.error_measure, config.warn_measure, 'scaled water measure',
-               'measure'),
-              (guaranteed, config.error_guaranteed_acceleration,
-               config.warn_guaranteed_acceleration, 'guaranteed water acceleration',
-               'guaranteed_acceleration'))
+    checks = [(measure, config.error_measure, config.warn_measure, 'scaled water measure',
+               'measure')]
+    summary = [f'scaled water measure {measure:.4g}']
+    for value, name, label, unit in (
+            (capability.guaranteed_acceleration, 'guaranteed_acceleration',
+             'guaranteed water acceleration', 'm/s^2'),
+            (capability.guaranteed_angular_acceleration, 'guaranteed_angular_acceleration',
+             'guaranteed water angular acceleration', 'rad/s^2')):
+        if value is None:
+            continue
+        checks.append((float(value), getattr(config, f'error_{name}'),
+                       getattr(config, f'warn_{name}'), label, name))
+        summary.append(f'{label} {float(value):.4g} {unit}')
     for value, error, _, label, name in checks:
         if value < error:
             return DiagnosticStatus.ERROR, f'{label} {value:.4g} below error_{name} {error:.4g}'
     for value, _, warn, label, name in checks:
         if value < warn:
             return DiagnosticStatus.WARN, f'{label} {value:.4g} below warn_{name} {warn:.4g}'
-    return DiagnosticStatus.OK, (f'scaled water measure {measure:.4g}, guaranteed water '
-                                 f'acceleration {guaranteed:.4g} m/s^2')
+    return DiagnosticStatus.OK, ', '.join(summary)
 
 
 def vehicle_level(level, text, status):
@@ -219,86 +227,133 @@ def _point(vector):
     return Point(x=float(vector[0]), y=float(vector[1]), z=float(vector[2]))
 
 
+def _task_parts(task_space, config):
+    """The parts a task space is drawn in: [(namespace suffix, indices of its rows in the task
+    vector, their base axes 0-2, metres per unit)]: the linear rows ('', marker_scale, m per
+    m/s^2) and the angular rows ('/angular', marker_angular_scale, m per rad/s^2), each part
+    only if the task has such rows."""
+    parts = []
+    for suffix, names, scale in (('', LINEAR_AXES, config.marker_scale),
+                                 ('/angular', ANGULAR_AXES, config.marker_angular_scale)):
+        index = [k for k, axis in enumerate(task_space) if axis in names]
+        if index:
+            parts.append((suffix, index, [names.index(task_space[k]) for k in index], scale))
+    return parts
+
+
+def _projected(ellipsoid, index, whole):
+    """(semi-axes, axes (rows), centre) of the projection of {A u : |u| <= 1} onto the task rows
+    `index`: {A_R u : |u| <= 1}, from the SVD of A_R = (axes^T diag(semi-axes))[index] (the
+    ellipsoid's own fields when `whole`)."""
+    if whole:
+        return ellipsoid.semi_axes, ellipsoid.axes, ellipsoid.center
+    shape = (np.asarray(ellipsoid.axes).T * np.asarray(ellipsoid.semi_axes))[index]
+    left, singular, _ = np.linalg.svd(shape)
+    return singular, left.T, np.asarray(ellipsoid.center)[index]
+
+
 def _ellipsoid_markers(evaluation, stamp, config, medium, kind, label_index):
-    """SPHERE (+ ARROW for the shifted kind) + TEXT for one ellipsoid."""
+    """SPHERE (+ ARROW for the shifted kind) per drawn part of the task space (linear rows:
+    namespace '<medium>/<kind>'; angular rows: '<medium>/<kind>/angular', both at the tool) and
+    one TEXT label, for one ellipsoid."""
     ellipsoid = evaluation.media[medium].ellipsoid(kind)
-    rows = task_rows(evaluation.task_space)
+    parts = _task_parts(evaluation.task_space, config)
     tool = np.asarray(evaluation.ee_position, dtype=float)
-    centre = tool + embed(ellipsoid.center, rows) * config.marker_scale
     colour = COLOURS[(medium, kind)]
     ns = f'{medium}/{kind}'
-    if ellipsoid.saturated:
-        shape = _delete(config, stamp, ns)
-    else:
-        shape = _marker(config, stamp, ns, Marker.SPHERE, colour)
-        shape.pose.position = _point(centre)
-        x, y, z, w = rotation_to_quaternion(ellipsoid_rotation(ellipsoid.axes, rows))
-        o = shape.pose.orientation
-        o.x, o.y, o.z, o.w = float(x), float(y), float(z), float(w)
-        s = ellipsoid_diameters(ellipsoid.semi_axes, rows, config.marker_scale)
-        shape.scale.x, shape.scale.y, shape.scale.z = (float(v) for v in s)
-    markers = [shape]
-    if kind == 'shifted':
-        arrow_ns = f'{medium}/shifted/shift'
-        if np.linalg.norm(centre - tool) > 0.0:
-            arrow = _marker(config, stamp, arrow_ns, Marker.ARROW, colour[:3] + (1.0,))
-            arrow.points = [_point(tool), _point(centre)]
-            arrow.scale.x, arrow.scale.y = ARROW_SHAFT_M, ARROW_HEAD_M
-            markers.append(arrow)
+    markers = []
+    for suffix, index, rows, scale in parts:
+        whole = len(index) == len(evaluation.task_space)
+        semi_axes, axes, center = _projected(ellipsoid, index, whole)
+        centre = tool + embed(center, rows) * scale
+        if ellipsoid.saturated:
+            shape = _delete(config, stamp, ns + suffix)
         else:
-            markers.append(_delete(config, stamp, arrow_ns))
+            shape = _marker(config, stamp, ns + suffix, Marker.SPHERE, colour)
+            shape.pose.position = _point(centre)
+            x, y, z, w = rotation_to_quaternion(ellipsoid_rotation(axes, rows))
+            o = shape.pose.orientation
+            o.x, o.y, o.z, o.w = float(x), float(y), float(z), float(w)
+            size = ellipsoid_diameters(semi_axes, rows, scale)
+            shape.scale.x, shape.scale.y, shape.scale.z = (float(v) for v in size)
+        markers.append(shape)
+        if kind == 'shifted':
+            arrow_ns = f'{medium}/shifted/shift{suffix}'
+            if np.linalg.norm(centre - tool) > 0.0:
+                arrow = _marker(config, stamp, arrow_ns, Marker.ARROW, colour[:3] + (1.0,))
+                arrow.points = [_point(tool), _point(centre)]
+                arrow.scale.x, arrow.scale.y = ARROW_SHAFT_M, ARROW_HEAD_M
+                markers.append(arrow)
+            else:
+                markers.append(_delete(config, stamp, arrow_ns))
     label = _marker(config, stamp, f'{ns}/label', Marker.TEXT_VIEW_FACING, colour[:3] + (1.0,))
     label.pose.position = _point(tool + [0.0, 0.0, TEXT_HEIGHT_M * 1.5 * (label_index + 1)])
     label.scale.z = TEXT_HEIGHT_M
     label.text = (f'{medium} {kind}: {float(ellipsoid.measure):.4g} '
-                  f'{measure_unit(len(rows))}')
+                  f'{measure_unit(evaluation.task_space)}')
     if ellipsoid.saturated:
         label.text += ' SATURATED'
     markers.append(label)
     return markers
 
 
-def measure_unit(rows):
-    """The unit of a measure (the product of `rows` semi-axes in m/s^2), as label text."""
-    return 'm/s^2' if rows == 1 else f'(m/s^2)^{rows}'
+def measure_unit(task_space):
+    """The unit of a measure (the product of the semi-axes: m/s^2 per linear row, rad/s^2 per
+    angular row) of a task space, as label text."""
+    units = []
+    for unit, names in (('m/s^2', LINEAR_AXES), ('rad/s^2', ANGULAR_AXES)):
+        count = sum(axis in names for axis in task_space)
+        if count:
+            units.append(unit if count == 1 else f'({unit})^{count}')
+    return ' '.join(units)
 
 
 def _capability_marker(evaluation, stamp, config, medium):
-    """The capability zonotope at the tool point, `marker_scale` metres per m/s^2: a
-    TRIANGLE_LIST mesh of its parallelogram faces (spatial task space) or a LINE_STRIP polygon
-    (planar), namespace '<medium>/capability'."""
+    """The capability zonotope's projections at the tool point, one per drawn part of the task
+    space (linear rows: namespace '<medium>/capability', `marker_scale` metres per m/s^2;
+    angular rows: '<medium>/capability/angular', `marker_angular_scale` metres per rad/s^2): a
+    TRIANGLE_LIST mesh of its parallelogram faces (three rows) or a LINE_STRIP polygon (two
+    rows; one row: DELETE). A zonotope's projection is the zonotope of the projected centre
+    and generators."""
     capability = evaluation.media[medium].capability
-    rows = task_rows(evaluation.task_space)
     tool = np.asarray(evaluation.ee_position, dtype=float)
     colour = CAPABILITY_COLOURS[medium]
-    ns = f'{medium}/capability'
-    if len(rows) == 3:
-        marker = _marker(config, stamp, ns, Marker.TRIANGLE_LIST, colour)
-        vertices = zonotope_triangles(capability.center, capability.generators).reshape(-1, 3)
-        marker.scale.x = marker.scale.y = marker.scale.z = 1.0
-    elif len(rows) == 2:
-        marker = _marker(config, stamp, ns, Marker.LINE_STRIP, colour[:3] + (1.0,))
-        polygon = zonogon_polygon(capability.center, capability.generators)
-        vertices = np.zeros((len(polygon), 3))
-        vertices[:, rows] = polygon
-        marker.scale.x = LINE_WIDTH_M
-    else:
-        return _delete(config, stamp, ns)
-    placed = tool + vertices * config.marker_scale
-    marker.points = [Point(x=x, y=y, z=z) for x, y, z in placed.tolist()]
-    return marker
+    markers = []
+    for suffix, index, rows, scale in _task_parts(evaluation.task_space, config):
+        ns = f'{medium}/capability{suffix}'
+        center = np.asarray(capability.center)[index]
+        generators = np.asarray(capability.generators)[:, index]
+        if len(rows) == 3:
+            marker = _marker(config, stamp, ns, Marker.TRIANGLE_LIST, colour)
+            corners = zonotope_triangles(center, generators).reshape(-1, 3)
+            marker.scale.x = marker.scale.y = marker.scale.z = 1.0
+        elif len(rows) == 2:
+            marker = _marker(config, stamp, ns, Marker.LINE_STRIP, colour[:3] + (1.0,))
+            corners = zonogon_polygon(center, generators)
+            marker.scale.x = LINE_WIDTH_M
+        else:
+            markers.append(_delete(config, stamp, ns))
+            continue
+        vertices = np.zeros((len(corners), 3))
+        vertices[:, rows] = corners
+        placed = tool + vertices * scale
+        marker.points = [Point(x=x, y=y, z=z) for x, y, z in placed.tolist()]
+        markers.append(marker)
+    return markers
 
 
 def marker_array(evaluation, stamp, config):
     """The MarkerArray of one state: per selected medium and kind a SPHERE (namespace
     '<medium>/<kind>', DELETE when saturated), for 'shifted' an ARROW from the tool point to the
     shifted centre ('<medium>/shifted/shift'), and a TEXT label ('<medium>/<kind>/label'); per
-    medium the capability zonotope ('<medium>/capability')."""
+    medium the capability zonotope ('<medium>/capability'). Angular task rows add the
+    projections onto them, in namespaces ending '/angular'."""
     markers = []
     pairs = [(m, k) for m in config.media for k in config.ellipsoids]
     for index, (medium, kind) in enumerate(pairs):
         markers += _ellipsoid_markers(evaluation, stamp, config, medium, kind, index)
-    markers += [_capability_marker(evaluation, stamp, config, medium) for medium in config.media]
+    for medium in config.media:
+        markers += _capability_marker(evaluation, stamp, config, medium)
     return MarkerArray(markers=markers)
 
 

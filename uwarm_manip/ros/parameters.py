@@ -47,6 +47,8 @@ PARAMETERS = {
     'ellipsoids': (list(ELLIPSOIDS), 'ellipsoid kinds to publish: inertia_only, scaled, shifted',
                    None, False),
     'marker_scale': (0.002, 'metres drawn per m/s^2 of ellipsoid semi-axis', (1e-9, 1e3), False),
+    'marker_angular_scale': (0.002, 'metres drawn per rad/s^2 of the projections onto angular '
+                             'task rows (rx, ry, rz)', (1e-9, 1e3), False),
     'marker_rate_hz': (30.0, 'ellipsoid MarkerArray rate, Hz (markers go out with every tick '
                        'at most; 0 = every tick)', (0.0, 2000.0), False),
     'diagnostics_rate_hz': (10.0, '/diagnostics rate while the level stays the same, Hz (a '
@@ -63,6 +65,12 @@ PARAMETERS = {
                                      '-.inf = off)', None, False),
     'error_guaranteed_acceleration': (-math.inf, 'diagnostics ERROR below this guaranteed water '
                                       'acceleration, m/s^2 (-.inf = off)', None, False),
+    'warn_guaranteed_angular_acceleration': (-math.inf, 'diagnostics WARN below this guaranteed '
+                                             'water angular acceleration (tasks with rx, ry, '
+                                             'rz rows), rad/s^2 (-.inf = off)', None, False),
+    'error_guaranteed_angular_acceleration': (-math.inf, 'diagnostics ERROR below this '
+                                              'guaranteed water angular acceleration, rad/s^2 '
+                                              '(-.inf = off)', None, False),
     'stale_timeout_s': (0.5, 'diagnostics STALE and markers deleted when no valid JointState '
                         'arrived for this long, s', (1e-3, 3600.0), False),
     # Plausibility limits of the inputs (inputs.joint_states.InputLimits says why these
@@ -107,6 +115,7 @@ PARAMETERS = {
 VEHICLE_KINDS = ('imu', 'odometry')
 # parameters typed by their value (YAML integers, an empty list), validated here
 DYNAMIC = ('water_current', 'warn_guaranteed_acceleration', 'error_guaranteed_acceleration',
+           'warn_guaranteed_angular_acceleration', 'error_guaranteed_angular_acceleration',
            'imu_mount', 'odometry_mount')
 
 
@@ -194,11 +203,11 @@ def _number(name, value):
     return value
 
 
-def _threshold(name, value):
-    """A threshold in m/s^2: a number, or -inf for off."""
+def _threshold(name, value, unit='m/s^2'):
+    """A threshold in `unit`: a number, or -inf for off."""
     if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value) \
             or value == math.inf:
-        raise ParameterError(f'{name}: must be a number of m/s^2 or -.inf (off), got {value!r}')
+        raise ParameterError(f'{name}: must be a number of {unit} or -.inf (off), got {value!r}')
     return float(value)
 
 
@@ -312,6 +321,13 @@ def settings_from(values, arm, node_name=NODE_NAME, namespace=''):
                                                     values['warn_guaranteed_acceleration']),
             error_guaranteed_acceleration=_threshold('error_guaranteed_acceleration',
                                                      values['error_guaranteed_acceleration']),
+            warn_guaranteed_angular_acceleration=_threshold(
+                'warn_guaranteed_angular_acceleration',
+                values['warn_guaranteed_angular_acceleration'], 'rad/s^2'),
+            error_guaranteed_angular_acceleration=_threshold(
+                'error_guaranteed_angular_acceleration',
+                values['error_guaranteed_angular_acceleration'], 'rad/s^2'),
+            marker_angular_scale=_number('marker_angular_scale', values['marker_angular_scale']),
             stale_timeout_s=_number('stale_timeout_s', values['stale_timeout_s']),
             marker_lifetime_s=_marker_lifetime(values))
     except TypeError as exc:

@@ -11,7 +11,9 @@ resolved name, so every output follows a remapped name or namespace):
                        ~/kinematic/measure, ~/<medium>/<kind>/measure,
                        ~/<medium>/scaled/min_acceleration (m/s^2, 0 when saturated),
                        ~/<medium>/capability/guaranteed_acceleration and .../max_deceleration
-                       (m/s^2, the latter absent while the tool is still)
+                       (m/s^2, the latter absent while the tool is still; tasks with linear
+                       rows), .../guaranteed_angular_acceleration and
+                       .../max_angular_deceleration (rad/s^2; tasks with angular rows)
   /diagnostics         diagnostic_msgs/DiagnosticArray
   ~/ellipsoids         visualization_msgs/MarkerArray
 Measures are in the units of the ellipsoid's volume (product of semi-axes, (m/s^2)^m).
@@ -49,7 +51,11 @@ class OutputConfig:
     metres drawn per m/s^2; warn_measure / error_measure: diagnostic thresholds on the scaled
     water measure (level WARN / ERROR below them; 0 disables); warn_guaranteed_acceleration /
     error_guaranteed_acceleration: the same on the water capability's guaranteed acceleration
-    (m/s^2, may be negative; -inf disables); planar: the task space is a plane
+    (m/s^2, may be negative; -inf disables); warn_guaranteed_angular_acceleration /
+    error_guaranteed_angular_acceleration: the same on its guaranteed angular acceleration
+    (rad/s^2; tasks with angular rows); marker_angular_scale: metres drawn per rad/s^2 of the
+    projections onto angular task rows; task_space: the arm's task rows (which capability
+    figures exist); planar: the task space is a plane
     (flat ellipses); node_name / namespace: the node's resolved name and ROS namespace ('' or
     '/ns'), which make the topic prefix and the diagnostics status name; hardware_id: the
     diagnostics' hardware id (the arm name); stale_timeout_s: used in the STALE message;
@@ -64,6 +70,10 @@ class OutputConfig:
     error_measure: float = 0.0
     warn_guaranteed_acceleration: float = -np.inf
     error_guaranteed_acceleration: float = -np.inf
+    warn_guaranteed_angular_acceleration: float = -np.inf
+    error_guaranteed_angular_acceleration: float = -np.inf
+    marker_angular_scale: float = 0.002
+    task_space: Tuple[str, ...] = ('x', 'y', 'z')
     planar: bool = False
     namespace: str = ''
     hardware_id: str = ''
@@ -86,15 +96,20 @@ class OutputConfig:
         if self.error_measure > self.warn_measure:
             raise ParameterError(f'error_measure ({self.error_measure}) must not exceed '
                              f'warn_measure ({self.warn_measure})')
-        for name in ('warn_guaranteed_acceleration', 'error_guaranteed_acceleration'):
-            value = getattr(self, name)
-            if np.isnan(value) or value == np.inf:
-                raise ParameterError(f'{name}: must be a number of m/s^2 or -inf (off), '
-                                     f'got {value}')
-        if self.error_guaranteed_acceleration > self.warn_guaranteed_acceleration:
-            raise ParameterError(f'error_guaranteed_acceleration '
-                             f'({self.error_guaranteed_acceleration}) must not exceed '
-                             f'warn_guaranteed_acceleration ({self.warn_guaranteed_acceleration})')
+        if not np.isfinite(self.marker_angular_scale) or self.marker_angular_scale <= 0.0:
+            raise ParameterError(f'marker_angular_scale: must be a positive number of m per '
+                                 f'rad/s^2, got {self.marker_angular_scale}')
+        for name, unit in (('guaranteed_acceleration', 'm/s^2'),
+                           ('guaranteed_angular_acceleration', 'rad/s^2')):
+            for level in ('warn', 'error'):
+                value = getattr(self, f'{level}_{name}')
+                if np.isnan(value) or value == np.inf:
+                    raise ParameterError(f'{level}_{name}: must be a number of {unit} or -inf '
+                                         f'(off), got {value}')
+            error, warn = getattr(self, f'error_{name}'), getattr(self, f'warn_{name}')
+            if error > warn:
+                raise ParameterError(f'error_{name} ({error}) must not exceed warn_{name} '
+                                     f'({warn})')
         if self.namespace and not self.namespace.startswith('/'):
             object.__setattr__(self, 'namespace', '/' + self.namespace)
         object.__setattr__(self, 'namespace', self.namespace.rstrip('/'))
@@ -104,7 +119,8 @@ class OutputConfig:
         """The config of an `Arm`: its base frame, name and planarity, plus `overrides` (`arm`
         None: the defaults, for an arm not known yet)."""
         values = ({'base_frame': arm.base_frame, 'planar': len(arm.task_space) < 3,
-                   'hardware_id': arm.name} if arm is not None else {})
+                   'task_space': tuple(arm.task_space), 'hardware_id': arm.name}
+                  if arm is not None else {})
         values.update(overrides)
         return cls(**values)
 
@@ -121,7 +137,8 @@ class OutputConfig:
     @property
     def topic_scalars(self):
         """The scalars published as Float64 (selected media and ellipsoid kinds, capability)."""
-        return selected(self.media, self.ellipsoids + ('capability',), topics_only=True)
+        return selected(self.media, self.ellipsoids + ('capability',), topics_only=True,
+                        task_space=self.task_space)
 
 
 def status_name(fully_qualified_name):

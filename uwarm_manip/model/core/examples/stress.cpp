@@ -145,7 +145,8 @@ uwarm::ArmSpec random_arm(Rng& rng) {
   const int kind = integer(rng, 0, 5);       // 0: planar, 1: J = 0, else general
   const int n = kind == 1 ? 1 : integer(rng, 1, uwarm::kMaxDof);
   const int m = kind == 0 ? 3 : integer(rng, 1, uwarm::kMaxTask);
-  std::vector<int> rows = {0, 1, 2};
+  std::vector<int> rows = {0, 1, 2, 3, 4, 5};
+  if (kind == 0) rows.resize(3);
   std::shuffle(rows.begin(), rows.end(), rng);
   spec.task_rows.assign(rows.begin(), rows.begin() + m);
   for (int i = 0; i < n; ++i) {
@@ -351,8 +352,9 @@ void invalid_specs(Rng& rng) {
   variant([](uwarm::ArmSpec& s) { s.joints.clear(); });
   variant([](uwarm::ArmSpec& s) { s.joints.resize(uwarm::kMaxDof + 1, s.joints[0]); });
   variant([](uwarm::ArmSpec& s) { s.task_rows = {}; });
+  variant([](uwarm::ArmSpec& s) { s.task_rows = {0, 1, 2, 3, 4, 5, 0}; });
   variant([](uwarm::ArmSpec& s) { s.task_rows = {0, 1, 2, 0}; });
-  variant([](uwarm::ArmSpec& s) { s.task_rows = {3}; });
+  variant([](uwarm::ArmSpec& s) { s.task_rows = {6}; });
   variant([](uwarm::ArmSpec& s) { s.task_rows = {1, 1}; });
   variant([](uwarm::ArmSpec& s) { s.fluid_density = -1.0; });
   variant([](uwarm::ArmSpec& s) { s.tool.x() = NAN; });

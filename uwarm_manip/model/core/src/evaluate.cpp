@@ -90,7 +90,8 @@ void forward(const Model& model, Data& data, const double* q, const double* qd,
   }
 }
 
-// Tool point, task Jacobian and Jdot qd (base frame, task rows).
+// Tool point, task Jacobian and Jdot qd (base frame, task rows): the rows of the 6 x n
+// geometric Jacobian [J_v; J_w] of the tool point and the last link, and of its rate.
 void tool(const Model& model, Data& data, const double* qd, double* out) {
   const ArmSpec& spec = model.spec();
   const Offsets& o = model.offsets();
@@ -98,16 +99,21 @@ void tool(const Model& model, Data& data, const double* qd, double* out) {
   const Data::Frame& last = data.frames[n - 1];
   const Vec3 position = last.origin + last.rotation * spec.tool;
   Map<Vec3>(out + o.ee_position) = position;
-  for (int j = 0; j < n; ++j) {       // the tool point's velocity v(0) + w x p per unit qd_j
-    const Vec6& s = data.frames[j].axis_base;
-    const Vec3 column = s.head<3>() + s.tail<3>().cross(position);
+  Vec6 column;
+  for (int j = 0; j < n; ++j) {       // the tool point's velocity v(0) + w x p per unit qd_j,
+    const Vec6& s = data.frames[j].axis_base;           // and the last link's rate w
+    column.head<3>() = s.head<3>() + s.tail<3>().cross(position);
+    column.tail<3>() = s.tail<3>();
     for (int r = 0; r < m; ++r) data.jac(r, j) = column[spec.task_rows[r]];
   }
-  // Classical acceleration of the tool point at qdd = 0, relative to the base.
+  // Classical acceleration of the tool point at qdd = 0, relative to the base, and the last
+  // link's angular acceleration (its body-frame rate alpha is R^T dw/dt: w x w = 0).
   const Vec3 v = last.twist_base.head<3>(), w = last.twist_base.tail<3>();
   const Vec3 a = last.accel_base.head<3>(), alpha = last.accel_base.tail<3>();
   const Vec3& p = spec.tool;
-  const Vec3 accel = last.rotation * (a + alpha.cross(p) + w.cross(v + w.cross(p)));
+  Vec6 accel;
+  accel.head<3>() = last.rotation * (a + alpha.cross(p) + w.cross(v + w.cross(p)));
+  accel.tail<3>() = last.rotation * alpha;
   for (int r = 0; r < m; ++r) data.jdot_qd[r] = accel[spec.task_rows[r]];
   data.tool_velocity.noalias() = data.jac.lazyProduct(MapVec(qd, n));
   Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(

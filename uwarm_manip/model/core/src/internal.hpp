@@ -1,6 +1,7 @@
 // Declarations shared by the core's translation units (not part of the public API).
 #pragma once
 
+#include <cmath>
 #include <type_traits>
 
 #include "uwarm_manip/core.hpp"
@@ -8,34 +9,85 @@
 namespace uwarm {
 
 // The kernels of the per-medium work (Cholesky, the task maps' SVDs, the zonotope) are
-// templates on the joint count N: for the common arm sizes, 3 to 7 joints with a 3-row task
-// space, N = n is a compile-time constant and their loops over joints have fixed lengths
-// (unrolled, without the branches of short variable loops); N = 0 runs the same code with the
-// count known at run time. `joints<N>(n)` is the count either way; `with_joint_count` calls
-// body(std::integral_constant<int, N>()) with the N for (n, m).
+// templates on the joint count N and the task rows M (1 to kMaxTask). For the common sizes
+// (3 to 7 joints with a 3-row task, 6 or 7 joints with a 6-row task) N = n is a compile-time
+// constant and their loops over joints have fixed lengths (unrolled, without the branches of
+// short variable loops); N = 0 runs the same code with the count known at run time.
+// `joints<N>(n)` is the count either way; `with_sizes` calls
+// body(std::integral_constant<int, N>(), std::integral_constant<int, M>()) for (n, m).
 template <int N>
 constexpr int joints(int n) {
   return N > 0 ? N : n;
 }
 
+template <int N>
+using Fixed = std::integral_constant<int, N>;
+
 template <typename Body>
-decltype(auto) with_joint_count(int n, int m, Body&& body) {
-  if (m == kMaxTask) {
-    switch (n) {
-      case 3: return body(std::integral_constant<int, 3>());
-      case 4: return body(std::integral_constant<int, 4>());
-      case 5: return body(std::integral_constant<int, 5>());
-      case 6: return body(std::integral_constant<int, 6>());
-      case 7: return body(std::integral_constant<int, 7>());
-      default: break;
-    }
+decltype(auto) with_sizes(int n, int m, Body&& body) {
+  switch (m) {
+    case 1: return body(Fixed<0>(), Fixed<1>());
+    case 2: return body(Fixed<0>(), Fixed<2>());
+    case 3:
+      switch (n) {
+        case 3: return body(Fixed<3>(), Fixed<3>());
+        case 4: return body(Fixed<4>(), Fixed<3>());
+        case 5: return body(Fixed<5>(), Fixed<3>());
+        case 6: return body(Fixed<6>(), Fixed<3>());
+        case 7: return body(Fixed<7>(), Fixed<3>());
+        default: return body(Fixed<0>(), Fixed<3>());
+      }
+    case 4: return body(Fixed<0>(), Fixed<4>());
+    case 5: return body(Fixed<0>(), Fixed<5>());
+    default:
+      switch (n) {
+        case 6: return body(Fixed<6>(), Fixed<6>());
+        case 7: return body(Fixed<7>(), Fixed<6>());
+        default: return body(Fixed<0>(), Fixed<6>());
+      }
   }
-  return body(std::integral_constant<int, 0>());
 }
 
 // Joint-indexed vectors and matrices of compile-time size N (N = 0: dynamic, at most kMaxDof).
 template <int N>
 using JointVec = Eigen::Matrix<double, N ? N : Eigen::Dynamic, 1, 0, N ? N : kMaxDof, 1>;
+
+// In-place Householder QR of the n x M column-major block `a` (leading dimension n): on return
+// the upper triangle holds R, column k below the diagonal the tail of reflector k (its head is
+// 1), tau[k] its factor (H_k = I - tau_k v_k v_k^T). Each reflector meets the remaining columns
+// in one pass down the rows. N: the joint count if fixed at compile time (internal.hpp).
+template <int N, int M>
+inline void householder_qr(double* a, int rows, double* tau) {
+  const int n = joints<N>(rows);
+  for (int k = 0; k < M; ++k) {
+    double* column = a + k * n;
+    double tail = 0.0;
+    for (int i = k + 1; i < n; ++i) tail += column[i] * column[i];
+    const double head = column[k];
+    if (tail == 0.0) {                    // already triangular in this column
+      tau[k] = 0.0;
+      continue;
+    }
+    const double norm = std::sqrt(head * head + tail);
+    const double beta = head >= 0.0 ? -norm : norm;
+    const double scale = 1.0 / (head - beta);
+    for (int i = k + 1; i < n; ++i) column[i] *= scale;
+    tau[k] = (beta - head) / beta;
+    column[k] = beta;
+    double dot[M];                        // H_k applied to the remaining columns j > k
+    for (int j = k + 1; j < M; ++j) dot[j] = a[j * n + k];
+    for (int i = k + 1; i < n; ++i) {
+      for (int j = k + 1; j < M; ++j) dot[j] += column[i] * a[j * n + i];
+    }
+    for (int j = k + 1; j < M; ++j) {
+      dot[j] *= tau[k];
+      a[j * n + k] -= dot[j];
+    }
+    for (int i = k + 1; i < n; ++i) {
+      for (int j = k + 1; j < M; ++j) a[j * n + i] -= dot[j] * column[i];
+    }
+  }
+}
 
 // Gauss-Legendre nodes of the drag quadrature, used only where the integrand is analytic on a
 // Bernstein ellipse of parameter >= kFarEllipse around [0, 1]: error ~ kFarEllipse^(-2 nodes)
@@ -83,9 +135,11 @@ bool full_rank_jacobian(Data& data, double& measure);
 bool manipulability(const Model& model, Data& data, int medium, int rank, double* out);
 
 // The capability zonotope of one medium: centre the shifted centre already in `out`,
-// generators tau_max_i (J M^-1)[:, i] from data.solved; writes generators, guaranteed
-// acceleration, volume, max deceleration. With J of rank < m the zonotope is flat: volume 0 and
-// guaranteed acceleration <= 0 (round-off of its flat facets must not hold a ball).
+// generators tau_max_i (J M^-1)[:, i] from data.solved; writes generators, the guaranteed
+// linear and angular accelerations (slices), volume, the linear and angular max
+// decelerations (NaN where the task lacks those rows). With J of rank < m the zonotope is
+// flat: volume 0 and guaranteed accelerations <= 0 (round-off of its flat facets must not hold
+// a ball).
 void capability(const Model& model, Data& data, const MediumOffsets& offsets, int rank,
                 double* out);
 

@@ -2,7 +2,7 @@
 // J M^-1 diag(tau_max), scaled (Yoshikawa: torque margins left after the bias) and shifted
 // (Chiacchio: centred at Jdot qd - J M^-1 h). Semi-axes and axes come from an SVD of the m x n
 // map itself (accuracy degrading with cond(J), not cond(J)^2), via a Cholesky solve with M.
-// Templates on the joint count N and the task rows M (internal.hpp, "with_joint_count").
+// Templates on the joint count N and the task rows M (internal.hpp, "with_sizes").
 #include <cmath>
 
 #include "internal.hpp"
@@ -149,14 +149,10 @@ bool medium_ellipsoids(const Model& model, Data& data, int medium, int rank, dou
 }  // namespace
 
 bool manipulability(const Model& model, Data& data, int medium, int rank, double* out) {
-  switch (model.task_dim()) {
-    case 1: return medium_ellipsoids<0, 1>(model, data, medium, rank, out);
-    case 2: return medium_ellipsoids<0, 2>(model, data, medium, rank, out);
-    default:
-      return with_joint_count(model.dof(), kMaxTask, [&](auto fixed) {
-        return medium_ellipsoids<decltype(fixed)::value, 3>(model, data, medium, rank, out);
-      });
-  }
+  return with_sizes(model.dof(), model.task_dim(), [&](auto fixed, auto rows) {
+    return medium_ellipsoids<decltype(fixed)::value, decltype(rows)::value>(model, data, medium,
+                                                                            rank, out);
+  });
 }
 
 }  // namespace uwarm

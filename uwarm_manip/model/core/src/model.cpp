@@ -88,6 +88,8 @@ Layout::Layout(int n, int m) {
     add(md + "/capability/guaranteed_acceleration", {});
     add(md + "/capability/volume", {});
     add(md + "/capability/max_deceleration", {});
+    add(md + "/capability/guaranteed_angular_acceleration", {});
+    add(md + "/capability/max_angular_deceleration", {});
   }
 }
 
@@ -130,6 +132,8 @@ Offsets::Offsets(const Layout& layout) {
     o.guaranteed = layout.offset(md + "capability/guaranteed_acceleration");
     o.volume = layout.offset(md + "capability/volume");
     o.max_deceleration = layout.offset(md + "capability/max_deceleration");
+    o.guaranteed_angular = layout.offset(md + "capability/guaranteed_angular_acceleration");
+    o.max_angular_deceleration = layout.offset(md + "capability/max_angular_deceleration");
   }
 }
 
@@ -141,10 +145,12 @@ Model::Model(const ArmSpec& spec) : spec_(spec), n_(static_cast<int>(spec.joints
                                 " joints, got " + std::to_string(n_));
   }
   const int m = task_dim();
-  if (m < 1 || m > kMaxTask) throw std::invalid_argument("task space needs 1 to 3 rows");
+  if (m < 1 || m > kMaxTask) throw std::invalid_argument("task space needs 1 to 6 rows");
   for (int r = 0; r < m; ++r) {
     const int row = spec.task_rows[r];
-    if (row < 0 || row > 2) throw std::invalid_argument("task rows must be 0, 1 or 2");
+    if (row < 0 || row > 5) {
+      throw std::invalid_argument("task rows must be 0 to 5 (x, y, z, rx, ry, rz)");
+    }
     for (int s = 0; s < r; ++s) {
       if (spec.task_rows[s] == row) throw std::invalid_argument("task rows repeat");
     }

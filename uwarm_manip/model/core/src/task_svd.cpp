@@ -1,4 +1,4 @@
-// The SVD of an m x n task map A (m <= 3 rows, n joints), given as its transpose A^T (n x m).
+// The SVD of an m x n task map A (m <= kMaxTask = 6 rows, n joints), given as its transpose A^T (n x m).
 // A Householder QR A^T = Q R reduces it to the m x m triangle R (A = R^T Q^T), and one-sided
 // Jacobi (Hestenes) rotates the rows of R^T until they are mutually orthogonal:
 // G R^T = S W^T. Then A = G^T S (Q W)^T: the rows of G are A's left singular vectors, Q W its
@@ -17,43 +17,6 @@ namespace {
 // Rows count as orthogonal when |b_p . b_q| <= kOrthogonal |b_p| |b_q|.
 constexpr double kOrthogonal = 1e-15;
 constexpr int kMaxSweeps = 60;
-
-// In-place Householder QR of the n x M column-major block `a` (leading dimension n): on return
-// the upper triangle holds R, column k below the diagonal the tail of reflector k (its head is
-// 1), tau[k] its factor (H_k = I - tau_k v_k v_k^T). Each reflector meets the remaining columns
-// in one pass down the rows. N: the joint count if fixed at compile time (internal.hpp).
-template <int N, int M>
-void householder_qr(double* a, int rows, double* tau) {
-  const int n = joints<N>(rows);
-  for (int k = 0; k < M; ++k) {
-    double* column = a + k * n;
-    double tail = 0.0;
-    for (int i = k + 1; i < n; ++i) tail += column[i] * column[i];
-    const double head = column[k];
-    if (tail == 0.0) {                    // already triangular in this column
-      tau[k] = 0.0;
-      continue;
-    }
-    const double norm = std::sqrt(head * head + tail);
-    const double beta = head >= 0.0 ? -norm : norm;
-    const double scale = 1.0 / (head - beta);
-    for (int i = k + 1; i < n; ++i) column[i] *= scale;
-    tau[k] = (beta - head) / beta;
-    column[k] = beta;
-    double dot[M];                        // H_k applied to the remaining columns j > k
-    for (int j = k + 1; j < M; ++j) dot[j] = a[j * n + k];
-    for (int i = k + 1; i < n; ++i) {
-      for (int j = k + 1; j < M; ++j) dot[j] += column[i] * a[j * n + i];
-    }
-    for (int j = k + 1; j < M; ++j) {
-      dot[j] *= tau[k];
-      a[j * n + k] -= dot[j];
-    }
-    for (int i = k + 1; i < n; ++i) {
-      for (int j = k + 1; j < M; ++j) a[j * n + i] -= dot[j] * column[i];
-    }
-  }
-}
 
 // [B | G], M x 2M, row-major: one-sided Jacobi (Hestenes) rotates pairs of rows until the rows
 // of B are mutually orthogonal, and the same rotations applied to G accumulate them (G_out B_in
@@ -107,12 +70,30 @@ bool rotate_pair(Rows<M>& rows, double* norm2) {
   return true;
 }
 
-// Cyclic sweeps over the pairs (0, 1), (0, 2), (1, 2) until one rotates nothing, for K
-// independent sets of rows at once: each set gets exactly the rotations it would get alone,
-// and the sets' chains of dependent divisions and square roots overlap.
+// One cyclic sweep: every pair (P, Q), P < Q < M, in row order ((0, 1), (0, 2), ..., (M-2,
+// M-1)), each rotated as rotate_pair says; true if any was.
+template <int M, int P = 0, int Q = 1>
+bool sweep_pairs(Rows<M>& rows, double* norm2) {
+  if constexpr (M < 2) {
+    return false;
+  } else {
+    const bool rotated = rotate_pair<M, P, Q>(rows, norm2);
+    if constexpr (Q + 1 < M) {
+      return sweep_pairs<M, P, Q + 1>(rows, norm2) || rotated;
+    } else if constexpr (P + 2 < M) {
+      return sweep_pairs<M, P + 1, P + 2>(rows, norm2) || rotated;
+    } else {
+      return rotated;
+    }
+  }
+}
+
+// Cyclic sweeps until one rotates nothing, for K independent sets of rows at once: each set
+// gets exactly the rotations it would get alone, and the sets' chains of dependent divisions
+// and square roots overlap.
 template <int M, int K = 1>
 void orthogonalize_rows(Rows<M>* sets) {
-  static_assert(M >= 1 && M <= 3, "task maps have 1 to 3 rows");
+  static_assert(M >= 1 && M <= kMaxTask, "task maps have 1 to kMaxTask rows");
   double norm2[K][M];
   bool active[K];
   for (int s = 0; s < K; ++s) {
@@ -123,12 +104,7 @@ void orthogonalize_rows(Rows<M>* sets) {
     bool any = false;
     for (int s = 0; s < K; ++s) {
       if (!active[s]) continue;
-      bool rotated = false;
-      if constexpr (M >= 2) rotated = rotate_pair<M, 0, 1>(sets[s], norm2[s]);
-      if constexpr (M == 3) {
-        rotated = rotate_pair<M, 0, 2>(sets[s], norm2[s]) || rotated;
-        rotated = rotate_pair<M, 1, 2>(sets[s], norm2[s]) || rotated;
-      }
+      const bool rotated = sweep_pairs<M>(sets[s], norm2[s]);
       active[s] = rotated;
       any = any || rotated;
     }
@@ -137,7 +113,7 @@ void orthogonalize_rows(Rows<M>* sets) {
 }
 
 // The indices 0..count-1 ordered by descending `key`, ties in index order (insertion sort:
-// count <= 3).
+// count <= 6).
 inline void order_descending(const double* key, int count, int* order) {
   for (int k = 0; k < count; ++k) {
     int slot = k;
@@ -152,7 +128,7 @@ template <int M>
 void sorted_left(const Rows<M>& rows, int m, Data::TaskSvd& out, double* norms, int* order) {
   for (int r = 0; r < M; ++r) norms[r] = std::sqrt(squared_norm<M>(rows[r]));
   order_descending(norms, M, order);
-  out.left.setZero();
+  out.left.template topLeftCorner<M, M>().setZero();
   for (int k = 0; k < M; ++k) {
     out.singular[k] = norms[order[k]];
     for (int c = 0; c < m; ++c) out.left(c, k) = rows[order[k]][M + c];
@@ -238,7 +214,7 @@ void two_svds_of_tall(Data::MatNM& map_a, Data::TaskSvd& out_a, Data::MatNM& map
   finish_tall<N, M>(map_b, rows[1], tau[1], out_b, false);
 }
 
-// Fewer joints than task rows (n < m <= 3): one-sided Jacobi straight on the m rows of A (n
+// Fewer joints than task rows (n < m <= 6): one-sided Jacobi straight on the m rows of A (n
 // long, zero-padded to m).
 template <int M>
 void svd_of_wide(const Data::MatNM& map_t, Data::TaskSvd& out, bool right) {
@@ -315,29 +291,21 @@ bool full_rank_products(Data& data, double& measure) {
 bool full_rank_jacobian(Data& data, double& measure) {
   const int n = static_cast<int>(data.jac.cols()), m = static_cast<int>(data.jac.rows());
   if (n < m) return false;
-  switch (m) {
-    case 1: return full_rank_products<0, 1>(data, measure);
-    case 2: return full_rank_products<0, 2>(data, measure);
-    default:
-      return with_joint_count(n, m, [&](auto fixed) {
-        return full_rank_products<decltype(fixed)::value, 3>(data, measure);
-      });
-  }
+  return with_sizes(n, m, [&](auto fixed, auto rows) {
+    return full_rank_products<decltype(fixed)::value, decltype(rows)::value>(data, measure);
+  });
 }
 
 void task_svd(Data::MatNM& map_t, Data::TaskSvd& out, bool right, bool warm) {
   const int n = static_cast<int>(map_t.rows()), m = static_cast<int>(map_t.cols());
   if (n < m) {
-    return m == 3 ? svd_of_wide<3>(map_t, out, right) : svd_of_wide<2>(map_t, out, right);
+    return with_sizes(0, m, [&](auto, auto rows) {
+      svd_of_wide<decltype(rows)::value>(map_t, out, right);
+    });
   }
-  switch (m) {
-    case 1: return svd_of_tall<0, 1>(map_t, out, right, warm);
-    case 2: return svd_of_tall<0, 2>(map_t, out, right, warm);
-    default:
-      return with_joint_count(n, m, [&](auto fixed) {
-        svd_of_tall<decltype(fixed)::value, 3>(map_t, out, right, warm);
-      });
-  }
+  return with_sizes(n, m, [&](auto fixed, auto rows) {
+    svd_of_tall<decltype(fixed)::value, decltype(rows)::value>(map_t, out, right, warm);
+  });
 }
 
 void two_task_svds(Data::MatNM& map_a, Data::TaskSvd& out_a, Data::MatNM& map_b,
@@ -348,14 +316,10 @@ void two_task_svds(Data::MatNM& map_a, Data::TaskSvd& out_a, Data::MatNM& map_b,
     task_svd(map_b, out_b, false, warm);
     return;
   }
-  switch (m) {
-    case 1: return two_svds_of_tall<0, 1>(map_a, out_a, map_b, out_b, warm);
-    case 2: return two_svds_of_tall<0, 2>(map_a, out_a, map_b, out_b, warm);
-    default:
-      return with_joint_count(n, m, [&](auto fixed) {
-        two_svds_of_tall<decltype(fixed)::value, 3>(map_a, out_a, map_b, out_b, warm);
-      });
-  }
+  return with_sizes(n, m, [&](auto fixed, auto rows) {
+    two_svds_of_tall<decltype(fixed)::value, decltype(rows)::value>(map_a, out_a, map_b, out_b,
+                                                                    warm);
+  });
 }
 
 }  // namespace uwarm

@@ -27,7 +27,7 @@
 namespace uwarm {
 
 constexpr int kMaxDof = 16;   // joints per arm (the fixed-capacity workspaces)
-constexpr int kMaxTask = 3;   // task rows (x, y, z)
+constexpr int kMaxTask = 6;   // task rows (x, y, z, rx, ry, rz)
 
 using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
@@ -83,7 +83,10 @@ struct ArmSpec {
   std::vector<JointSpec> joints;
   std::vector<CylinderSpec> cylinders;
   Vec3 tool = Vec3::Zero();     // tool point in the last joint frame, m
-  std::vector<int> task_rows;   // base-frame rows of the task space: 0 = x, 1 = y, 2 = z
+  // Rows of the tool's 6 x n geometric Jacobian [J_v; J_w] (base frame) that make the task
+  // space, in order: 0, 1, 2 = x, y, z (the tool point's linear velocity, m/s), 3, 4, 5 =
+  // rx, ry, rz (the last link's angular velocity, rad/s).
+  std::vector<int> task_rows;
   double fluid_density = 1000.0;       // kg/m^3 of the water medium
   Vec3 gravity = Vec3(0.0, 0.0, -9.81);  // default gravity, m/s^2, base frame
   Vec3 current = Vec3::Zero();           // default water velocity, m/s, base frame
@@ -98,7 +101,11 @@ struct ArmSpec {
 // per ellipsoid <k> = inertia_only | scaled | shifted: "<md>/<k>/measure" (), "semi_axes" (m),
 // "axes" (m, m: row r = unit direction of semi-axis r), "center" (m), "saturated" () (0 or 1),
 // "torque_margin" (n); the capability zonotope "<md>/capability/center" (m), "generators"
-// (n, m), "guaranteed_acceleration" (), "volume" (), "max_deceleration" () (NaN: undefined).
+// (n, m), "guaranteed_acceleration" () (the slice at zero angular acceleration, m/s^2),
+// "guaranteed_angular_acceleration" () (the slice at zero linear acceleration, rad/s^2),
+// "volume" (), "max_deceleration" () (m/s^2), "max_angular_deceleration" () (rad/s^2); NaN:
+// undefined (no such rows in the task, or a still tool). Task-space fields carry m/s^2 on
+// linear rows and rad/s^2 on angular rows.
 // inertia_only and shifted share their shape fields, as the definitions say.
 class Layout {
  public:
@@ -129,7 +136,7 @@ struct MediumOffsets {
               vehicle_bias = 0, vehicle_fraction = 0;
   EllipsoidOffsets full, scaled;      // full: inertia_only (= shifted's shape)
   std::size_t shifted_center = 0, generators = 0, guaranteed = 0, volume = 0,
-              max_deceleration = 0;
+              max_deceleration = 0, guaranteed_angular = 0, max_angular_deceleration = 0;
 };
 struct Offsets {
   Offsets() = default;
@@ -203,7 +210,7 @@ struct Data {
   // (columns of left, m x m used) and, when asked, the right ones (n x m).
   struct TaskSvd {
     double singular[kMaxTask];
-    Mat3 left;
+    Eigen::Matrix<double, kMaxTask, kMaxTask> left;   // the top-left m x m block used
     MatNM right;
   };
   TaskSvd svd;                         // J's

@@ -14,6 +14,7 @@
     media: [water, air]
     ellipsoids: [inertia_only, scaled, shifted]
     marker_scale: 0.002            # m drawn per m/s^2 (the 6-DOF arm reaches ~20-250 m/s^2)
+    marker_angular_scale: 0.002    # m drawn per rad/s^2 (angular task rows rx, ry, rz)
     marker_rate_hz: 30.0           # MarkerArray rate, Hz (0 = every tick); RViz needs no more
     diagnostics_rate_hz: 10.0      # /diagnostics rate, Hz (0 = every tick); level changes go at once
     water_current: [0.0, 0.0, 0.0] # m/s, base frame; the water_current topic overrides it
@@ -21,6 +22,8 @@
     error_measure: 0.0             # diagnostics ERROR below it; saturation is always ERROR
     warn_guaranteed_acceleration: -.inf    # m/s^2: WARN below this guaranteed water acceleration
     error_guaranteed_acceleration: -.inf   # m/s^2: ERROR below it (-.inf = off)
+    warn_guaranteed_angular_acceleration: -.inf   # rad/s^2: the same on the angular figure
+    error_guaranteed_angular_acceleration: -.inf  # (tasks with rx, ry, rz rows)
     stale_timeout_s: 0.5           # s without a valid JointState -> STALE + markers deleted
     max_joint_position: 1000.0     # rad | m: beyond +-this a JointState is rejected (implausible)
     max_joint_speed: 100.0         # rad/s | m/s: the same for velocities, given or by differencing

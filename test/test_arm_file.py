@@ -248,12 +248,27 @@ def test_missing_file(tmp_path):
 
 
 @pytest.mark.parametrize('name, dof', [('paper_2link.yaml', 2), ('paper_2link_solid.yaml', 2),
-                                       ('rov_arm_6dof.yaml', 6)])
+                                       ('rov_arm_6dof.yaml', 6), ('rov_arm_6dof_pose.yaml', 6)])
 def test_bundled_arm_files_load(name, dof):
     arm = load_arm(oracles.arm_path(name))
     assert arm.dof == dof
     assert all(j.link.cylinders for j in arm.joints)
     assert len(set(arm.joint_names)) == dof
+
+
+def test_the_pose_arm_is_the_rov_arm_with_a_six_row_task():
+    """rov_arm_6dof_pose.yaml copies rov_arm_6dof.yaml: the same arm, only its name and task
+    space differ (the copy must not drift)."""
+    documents = []
+    for name in ('rov_arm_6dof_pose.yaml', 'rov_arm_6dof.yaml'):
+        with open(oracles.arm_path(name), encoding='utf-8') as handle:
+            documents.append(yaml.safe_load(handle))
+    pose, rov = documents
+    assert pose['arm'].pop('task_space') == ['x', 'y', 'z', 'rx', 'ry', 'rz']
+    assert rov['arm'].pop('task_space') == ['x', 'y', 'z']
+    assert (pose['arm'].pop('name'), rov['arm'].pop('name')) == ('rov_arm_6dof_pose',
+                                                                 'rov_arm_6dof')
+    assert pose == rov
 
 
 def test_rov_arm_numbers_match_its_comments():

@@ -21,7 +21,10 @@ TOP_KEYS = {'ee_position', 'J', 'Jdot_qd', 'kinematic_measure', 'media'}
 MEDIUM_KEYS = {'M', 'C', 'D', 'G', 'F', 'bias', 'inertia_only', 'scaled', 'shifted',
                'capability'}
 CAPABILITY_KEYS = {'center', 'generators', 'guaranteed_acceleration', 'volume',
-                   'max_deceleration'}
+                   'max_deceleration', 'guaranteed_angular_acceleration',
+                   'max_angular_deceleration'}
+OPTIONAL_KEYS = {'guaranteed_acceleration', 'max_deceleration',
+                 'guaranteed_angular_acceleration', 'max_angular_deceleration'}
 ELLIPSOID_KEYS = {'measure', 'semi_axes', 'axes', 'center', 'saturated'}
 
 
@@ -54,9 +57,10 @@ def _check_json_against_library(data, result):
             np.testing.assert_array_equal(record[key], getattr(terms, key))
         capability = record['capability']
         assert set(capability) == CAPABILITY_KEYS
-        for key in CAPABILITY_KEYS - {'max_deceleration'}:
+        for key in CAPABILITY_KEYS - OPTIONAL_KEYS:
             np.testing.assert_array_equal(capability[key], getattr(terms.capability, key))
-        assert capability['max_deceleration'] == terms.capability.max_deceleration
+        for key in OPTIONAL_KEYS:             # null where absent (None in the library)
+            assert capability[key] == getattr(terms.capability, key), key
         for kind in ('inertia_only', 'scaled', 'shifted'):
             ellipsoid, expected = record[kind], terms.ellipsoid(kind)
             assert ELLIPSOID_KEYS <= set(ellipsoid)
@@ -67,8 +71,7 @@ def _check_json_against_library(data, result):
             axes = np.array(ellipsoid['axes'])
             np.testing.assert_array_equal(axes, expected.axes)
             np.testing.assert_allclose(np.linalg.norm(axes, axis=1), 1.0, rtol=1e-12)
-            assert axes.shape == (len(ellipsoid['semi_axes']), len(data['ee_position'][:len(
-                ellipsoid['center'])]))
+            assert axes.shape == (len(ellipsoid['semi_axes']), len(ellipsoid['center']))
 
 
 def test_console_script_json_equals_library_with_current():
@@ -98,6 +101,26 @@ def test_in_process_json_equals_library(capsys):
     assert main(['evaluate', '--arm', PAPER, '--q', _join(q), '--qd', _join(qd), '--json']) == 0
     data = json.loads(capsys.readouterr().out)
     _check_json_against_library(data, evaluate(load_arm(PAPER), np.array(q), np.array(qd)))
+
+
+def test_six_row_task_json_and_table(capsys):
+    """The pose arm (x, y, z, rx, ry, rz): every figure in the JSON as the library has it (the
+    angular braking figure a number while the wrist turns, null while the arm is still), and
+    the table's capability rows for both kinds."""
+    pose = oracles.arm_path('rov_arm_6dof_pose.yaml')
+    q, qd = [0.1, 0.5, -0.9, 0.2, 0.6, -0.3], [0.0, 0.0, 0.0, 0.0, 0.0, 0.8]
+    assert main(['evaluate', '--arm', pose, '--q', _join(q), '--qd', _join(qd), '--json']) == 0
+    data = json.loads(capsys.readouterr().out)
+    _check_json_against_library(data, evaluate(load_arm(pose), np.array(q), np.array(qd)))
+    assert data['task_space'] == ['x', 'y', 'z', 'rx', 'ry', 'rz']
+    capability = data['media']['water']['capability']
+    assert capability['max_angular_deceleration'] > 0
+    assert capability['guaranteed_angular_acceleration'] is not None
+    assert main(['evaluate', '--arm', pose, '--q', _join(q), '--qd', _join([0.0] * 6)]) == 0
+    table = capsys.readouterr().out
+    assert 'task space x, y, z, rx, ry, rz' in table
+    assert 'capability guaranteed angular acceleration' in table
+    assert 'undefined (tool not turning)' in table and 'undefined (tool still)' in table
 
 
 def test_negative_leading_value_is_accepted(capsys):

@@ -25,6 +25,7 @@ from uwarm_manip.ros.markers import FLAT_THICKNESS_M, rotation_to_quaternion
 from uwarm_manip.ros.messages import (MonitorStatus, build_messages, diagnostic_level,
                                       diagnostics_message, marker_message, measure_messages,
                                       stale_messages)
+from uwarm_manip.ros.errors import ParameterError
 from uwarm_manip.ros.topics import DIAGNOSTICS_TOPIC, OutputConfig, output_topics
 
 STAMP = Time(sec=1234, nanosec=500_000_000)
@@ -478,3 +479,72 @@ def test_guaranteed_acceleration_thresholds(rov):
                 {'warn_guaranteed_acceleration': 1.0, 'error_guaranteed_acceleration': 2.0}):
         with pytest.raises(ValueError, match='guaranteed_acceleration'):
             OutputConfig.for_arm(rov, **bad)
+
+
+# ------------------------------------------------------------------ orientation rows
+
+def _by_ns(array):
+    return {marker.ns: marker for marker in array.markers}
+
+
+def test_six_row_task_draws_linear_and_angular_projections(rov):
+    """The pose arm's markers: the projections onto the linear rows are the 3-row arm's own
+    ellipsoids and zonotope (J's linear rows are the same; the projection of {A u} onto rows R
+    is {A_R u}); the angular projections are the SVD of the angular rows of J M^-1 diag(tau)
+    (numpy), drawn at the tool with marker_angular_scale; the angular topics carry the
+    figures."""
+    import dataclasses
+    six = dataclasses.replace(rov, task_space=('x', 'y', 'z', 'rx', 'ry', 'rz'))
+    q, qd = np.array([0.1, 0.5, -0.9, 0.2, 0.6, -0.3]), np.full(6, 0.2)
+    config6 = OutputConfig.for_arm(six, marker_angular_scale=0.01)
+    config3 = OutputConfig.for_arm(rov)
+    e6, e3 = evaluate(six, q, qd), evaluate(rov, q, qd)
+    m6 = _by_ns(marker_message(e6, STAMP, config6)[1])
+    m3 = _by_ns(marker_message(e3, STAMP, config3)[1])
+    tool = e6.ee_position
+    tau = np.array([j.effort_limit for j in six.joints])
+    for medium in MEDIA:
+        ns = f'{medium}/inertia_only'
+        a, b = m6[ns], m3[ns]
+        np.testing.assert_allclose(sorted([a.scale.x, a.scale.y, a.scale.z]),
+                                   sorted([b.scale.x, b.scale.y, b.scale.z]), rtol=1e-9)
+        angular = m6[ns + '/angular']
+        gain = e6.J[3:] @ np.linalg.inv(e6.media[medium].M) * tau
+        sigma = np.linalg.svd(gain, compute_uv=False)
+        np.testing.assert_allclose(sorted([angular.scale.x, angular.scale.y, angular.scale.z]),
+                                   sorted(2 * sigma * 0.01), rtol=1e-9)
+        np.testing.assert_allclose([angular.pose.position.x, angular.pose.position.y,
+                                    angular.pose.position.z], tool, atol=1e-12)
+        shifted = m6[f'{medium}/shifted/angular']
+        centre = tool + 0.01 * e6.media[medium].shifted.center[3:]
+        np.testing.assert_allclose([shifted.pose.position.x, shifted.pose.position.y,
+                                    shifted.pose.position.z], centre, rtol=1e-12)
+        linear, own = m6[f'{medium}/capability'], m3[f'{medium}/capability']
+        np.testing.assert_allclose([[p.x, p.y, p.z] for p in linear.points],
+                                   [[p.x, p.y, p.z] for p in own.points], rtol=1e-9, atol=1e-12)
+        assert m6[f'{medium}/capability/angular'].type == Marker.TRIANGLE_LIST
+    topics = dict(build_messages(e6, STAMP, config6, MonitorStatus()))
+    prefix = '/manipulability_monitor/water/capability/'
+    assert topics[prefix + 'guaranteed_angular_acceleration'].data == \
+        e6.media['water'].capability.guaranteed_angular_acceleration
+    assert topics[prefix + 'max_angular_deceleration'].data == \
+        e6.media['water'].capability.max_angular_deceleration
+    assert prefix + 'max_angular_deceleration' not in output_topics(config3)
+
+
+def test_angular_threshold_sets_the_diagnostics_level(rov):
+    import dataclasses
+    six = dataclasses.replace(rov, task_space=('rx', 'ry', 'rz'))
+    evaluation = evaluate(six, np.full(6, 0.3), np.zeros(6))
+    figure = evaluation.media['water'].capability.guaranteed_angular_acceleration
+    assert evaluation.media['water'].capability.guaranteed_acceleration is None
+    level, text = diagnostic_level(evaluation, OutputConfig.for_arm(six))
+    assert level == DiagnosticStatus.OK and 'angular acceleration' in text
+    config = OutputConfig.for_arm(six, warn_guaranteed_angular_acceleration=figure + 1.0)
+    level, text = diagnostic_level(evaluation, config)
+    assert level == DiagnosticStatus.WARN and 'warn_guaranteed_angular_acceleration' in text
+    config = OutputConfig.for_arm(six, warn_guaranteed_angular_acceleration=figure + 2.0,
+                                  error_guaranteed_angular_acceleration=figure + 1.0)
+    assert diagnostic_level(evaluation, config)[0] == DiagnosticStatus.ERROR
+    with pytest.raises(ParameterError, match='error_guaranteed_angular_acceleration'):
+        OutputConfig.for_arm(six, error_guaranteed_angular_acceleration=1.0)

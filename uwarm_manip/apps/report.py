@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 
+from ..description.arm import ANGULAR_AXES, LINEAR_AXES
 from ..model.evaluation import ELLIPSOIDS, MEDIA
 
 # Entries below this fraction of their vector's (or matrix's) largest are printed as 0 in the
@@ -34,12 +35,17 @@ def ellipsoid_to_dict(ellipsoid):
             for name in ('measure', 'semi_axes', 'axes', 'center', 'saturated', 'torque_margin')}
 
 
+CAPABILITY_FIELDS = ('center', 'generators', 'guaranteed_acceleration',
+                     'guaranteed_angular_acceleration', 'volume', 'max_deceleration',
+                     'max_angular_deceleration')
+
+
 def capability_to_dict(capability):
-    """{"center", "generators", "guaranteed_acceleration", "volume", "max_deceleration"} of one
-    sample's capability zonotope (m/s^2; max_deceleration null while the tool is still)."""
-    return {name: _plain(getattr(capability, name))
-            for name in ('center', 'generators', 'guaranteed_acceleration', 'volume',
-                         'max_deceleration')}
+    """{"center", "generators", "guaranteed_acceleration", "guaranteed_angular_acceleration",
+    "volume", "max_deceleration", "max_angular_deceleration"} of one sample's capability
+    zonotope (m/s^2 on linear rows, rad/s^2 on angular ones; a figure is null where the task
+    lacks its rows or the tool is still, docs/model.md section 8)."""
+    return {name: _plain(getattr(capability, name)) for name in CAPABILITY_FIELDS}
 
 
 def evaluation_to_dict(evaluation):
@@ -96,7 +102,8 @@ def _joint_table(e):
 
 
 def _task_rows(e):
-    """Per medium (columns) every ellipsoid and the capability (task space, m/s^2)."""
+    """Per medium (columns) every ellipsoid and the capability (task space: m/s^2 on linear
+    rows, rad/s^2 on angular ones); the capability figures the task has rows for."""
     rows = []
     for kind in ELLIPSOIDS:
         for label, attr in (('measure', 'measure'), ('semi-axes', 'semi_axes'),
@@ -112,14 +119,19 @@ def _task_rows(e):
                     text += ' SATURATED'
                 cells.append(text)
             rows.append((f'{kind} {label}', cells))
-    for label, attr in (('guaranteed acceleration', 'guaranteed_acceleration'),
-                        ('max deceleration', 'max_deceleration'), ('volume', 'volume'),
-                        ('centre', 'center')):
+    linear = any(axis in LINEAR_AXES for axis in e.task_space)
+    angular = any(axis in ANGULAR_AXES for axis in e.task_space)
+    figures = ((('guaranteed acceleration', 'guaranteed_acceleration', ''),
+                ('max deceleration', 'max_deceleration', 'tool still')) if linear else ())
+    figures += ((('guaranteed angular acceleration', 'guaranteed_angular_acceleration', ''),
+                 ('max angular deceleration', 'max_angular_deceleration', 'tool not turning'))
+                if angular else ())
+    for label, attr, still in figures + (('volume', 'volume', ''), ('centre', 'center', '')):
         cells = []
         for medium in MEDIA:
             value = getattr(e.media[medium].capability, attr)
             if value is None:
-                cells.append('undefined (tool still)')
+                cells.append(f'undefined ({still})')
             elif np.ndim(value) == 0:
                 cells.append(_number(float(value), 0).strip())
             else:
@@ -136,8 +148,11 @@ def format_table(evaluation, arm_name=''):
     """A human-readable summary of one sample: the state, the joint-space terms of the equation
     of motion per joint, and every ellipsoid and the capability, water beside air."""
     e = evaluation
-    lines = [f'arm {arm_name}: {len(e.joint_names)} joints, task space {"".join(e.task_space)}',
-             f'tool {_vector(e.ee_position)} m   Jdot qd {_vector(e.Jdot_qd)} m/s^2   '
+    translational = all(axis in LINEAR_AXES for axis in e.task_space)
+    task = ''.join(e.task_space) if translational else ', '.join(e.task_space)
+    unit = 'm/s^2' if translational else '(m/s^2 | rad/s^2 per row)'
+    lines = [f'arm {arm_name}: {len(e.joint_names)} joints, task space {task}',
+             f'tool {_vector(e.ee_position)} m   Jdot qd {_vector(e.Jdot_qd)} {unit}   '
              f'kinematic measure {float(e.kinematic_measure):.6g}',
              f'current {_vector(e.current)} m/s   gravity {_vector(e.gravity)} m/s^2   base '
              f'twist {_vector(e.base_twist)}   base acceleration {_vector(e.base_accel)}', '']

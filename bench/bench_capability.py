@@ -16,6 +16,8 @@ What it measures:
   of the same states, and whether its vertex set equals ours (the hull vertices of the 2^n
   torque-box corners, test/oracles.py) shifted by Jdot qd, which pycapacity leaves out; and the
   guaranteed acceleration from its half-spaces against ours.
+- the same for a six-row task (x, y, z, rx, ry, rz; issue 21) with n = 6 (rov_arm_6dof_pose.yaml)
+  and n = 7 (a random 7-joint arm): whole evaluation per sample and the capability's share.
 Target (issue 11): the capability <= 2 us per sample for n = 6. Prints figures; no pass/fail.
 """
 import argparse
@@ -39,17 +41,33 @@ import oracles  # noqa: E402
 from uwarm_manip import evaluate, load_arm  # noqa: E402
 
 ARM = os.path.join(ROOT, 'config', 'arms', 'rov_arm_6dof.yaml')
-# The child run under callgrind: one batch of `n` random states, one thread.
+POSE_ARM = os.path.join(ROOT, 'config', 'arms', 'rov_arm_6dof_pose.yaml')
+SIX = ('x', 'y', 'z', 'rx', 'ry', 'rz')
+# The child run under callgrind: one batch of `n` random states of `arm` (an arm file, or
+# 'random7': the 7-joint random arm of six_row_arms), one thread.
 CALLGRIND_CHILD = """
 import sys
 import numpy as np
 sys.path.insert(0, {root!r})
-from uwarm_manip import evaluate, load_arm
-arm = load_arm({arm!r})
+sys.path.insert(0, {bench!r})
+from bench_capability import arm_named
+from uwarm_manip import evaluate
+arm = arm_named({arm!r})
 rng = np.random.default_rng(1)
 q, qd = rng.uniform(-np.pi, np.pi, ({n}, arm.dof)), rng.uniform(-1.0, 1.0, ({n}, arm.dof))
 evaluate(arm, q, qd, threads=1)
 """
+
+
+def arm_named(name):
+    """An arm file, or 'random7': a 7-joint spatial arm (test/oracles.py's random arm, all
+    revolute, seed 7) with the six-row task."""
+    import dataclasses
+    if name != 'random7':
+        return load_arm(name)
+    rng = np.random.default_rng(7)
+    arm = oracles.random_arm(rng, n=7, types=['revolute'] * 7)
+    return dataclasses.replace(arm, task_space=SIX)
 
 
 def random_states(arm, count, rng):
@@ -67,15 +85,17 @@ def batch_seconds_per_sample(arm, q, qd, repeats):
     return best / len(q)
 
 
-def callgrind_share(samples):
-    """Instructions of uwarm::capability / uwarm::evaluate on a `samples` batch, or a sentence
-    saying why not. The ROS wheels re-execute the interpreter, hence --trace-children."""
+def callgrind_share(samples, arm=ARM):
+    """Instructions of uwarm::capability / uwarm::evaluate on a `samples` batch of `arm`
+    (arm_named), or a sentence saying why not. The ROS wheels re-execute the interpreter, hence
+    --trace-children."""
     if shutil.which('valgrind') is None or shutil.which('callgrind_annotate') is None:
         return None, 'valgrind (callgrind) not installed: capability share not measured'
     with tempfile.TemporaryDirectory() as folder:
         script = os.path.join(folder, 'child.py')
         with open(script, 'w', encoding='utf-8') as handle:
-            handle.write(CALLGRIND_CHILD.format(root=ROOT, arm=ARM, n=samples))
+            handle.write(CALLGRIND_CHILD.format(root=ROOT, bench=os.path.dirname(__file__),
+                                                arm=arm, n=samples))
         subprocess.run(['valgrind', '--tool=callgrind', '--trace-children=yes',
                         f'--callgrind-out-file={folder}/callgrind.%p', sys.executable, script],
                        check=True, capture_output=True)
@@ -129,6 +149,8 @@ def main():
     parser.add_argument('--polytopes', type=int, default=200, help='pycapacity calls')
     parser.add_argument('--callgrind', type=int, default=100,
                         help='batch size counted under callgrind (0: skip)')
+    parser.add_argument('--no-pycapacity', action='store_true',
+                        help='skip the pycapacity yardstick (when it is not installed)')
     args = parser.parse_args()
     arm = load_arm(ARM)
     rng = np.random.default_rng(0)
@@ -152,6 +174,9 @@ def main():
               f'target <= 2 us)')
     else:
         print(f'  {why}')
+    if args.no_pycapacity:
+        six_row_costs(args, rng)
+        return
     result = evaluate(arm, q[:args.polytopes], qd[:args.polytopes], threads=1)
     median, equal, distance, guaranteed = pycapacity_figures(arm, result, args.polytopes)
     print(f'pycapacity acceleration_polytope (air), {args.polytopes} states: '
@@ -162,6 +187,30 @@ def main():
     print(f'ratio pycapacity / our whole evaluation: {median / per_sample:,.0f}')
     if capability:
         print(f'ratio pycapacity / our capability: {median / capability:,.0f}')
+    six_row_costs(args, rng)
+
+
+def six_row_costs(args, rng):
+    """The capability of a six-row task (x, y, z, rx, ry, rz: facets from the 5-subsets of the
+    generators) for n = 6 (the pose arm) and n = 7, against the same evaluation's whole cost and
+    the 3-row arm's capability."""
+    print('six-row task (x, y, z, rx, ry, rz):')
+    for label, name in (('n = 6, rov_arm_6dof_pose', POSE_ARM), ('n = 7, random arm', 'random7')):
+        arm = arm_named(name)
+        q, qd = random_states(arm, args.batch, rng)
+        per_sample = batch_seconds_per_sample(arm, q, qd, args.repeats)
+        line = f'  {label}: evaluate {per_sample * 1e6:.2f} us/sample'
+        counts, why = (callgrind_share(args.callgrind, name) if args.callgrind
+                       else (None, 'callgrind skipped'))
+        if counts:
+            share = counts['capability'] / counts['evaluate']
+            line += (f'; callgrind: uwarm::evaluate {counts["evaluate"] / args.callgrind:,.0f} '
+                     f'Ir/sample, uwarm::capability {counts["capability"] / args.callgrind:,.0f}'
+                     f' Ir/sample (both media), share {share:.3f}, capability estimated '
+                     f'{share * per_sample * 1e6:.2f} us/sample')
+        else:
+            line += f' ({why})'
+        print(line)
 
 
 if __name__ == '__main__':

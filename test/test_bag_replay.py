@@ -32,12 +32,12 @@ def expected_measures(arm, q, qd, current=None):
             out[f'{medium}/scaled/min_acceleration'].append(
                 0.0 if scaled.saturated else float(np.min(scaled.semi_axes)))
             capability = e.media[medium].capability
-            out[f'{medium}/capability/guaranteed_acceleration'].append(
-                float(capability.guaranteed_acceleration))
             out[f'{medium}/capability/volume'].append(float(capability.volume))
-            braking = capability.max_deceleration
-            out[f'{medium}/capability/max_deceleration'].append(
-                np.nan if braking is None else float(braking))
+            for name in ('guaranteed_acceleration', 'max_deceleration',
+                         'guaranteed_angular_acceleration', 'max_angular_deceleration'):
+                value = getattr(capability, name)      # None: absent (an empty CSV cell)
+                out[f'{medium}/capability/{name}'].append(np.nan if value is None
+                                                          else float(value))
             out[f'{medium}/vehicle_bias_fraction'].append(
                 float(e.media[medium].vehicle_bias_fraction))
     return {k: np.array(v) for k, v in out.items()}

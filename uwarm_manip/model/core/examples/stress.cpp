@@ -267,12 +267,22 @@ struct States {
   }
 };
 
-// Every output finite, except max_deceleration (NaN exactly when the tool is still).
+// Every output finite, except the braking figures (NaN when the tool is still) and the
+// guaranteed figures of the rows the task lacks (NaN exactly then: linear rows 0-2, angular
+// rows 3-5).
 void check_finite(const uwarm::Model& model, const double* out, const std::string& where) {
+  bool linear = false, angular = false;
+  for (int row : model.spec().task_rows) (row < 3 ? linear : angular) = true;
+  const auto ends = [](const std::string& name, const std::string& tail) {
+    return name.size() >= tail.size() && name.compare(name.size() - tail.size(), tail.size(),
+                                                      tail) == 0;
+  };
   for (const auto& field : model.layout().fields()) {
     std::size_t count = 1;
     for (int extent : field.shape) count *= static_cast<std::size_t>(extent);
-    const bool optional = field.name.find("max_deceleration") != std::string::npos;
+    const bool optional = field.name.find("deceleration") != std::string::npos ||
+                          (!linear && ends(field.name, "/guaranteed_acceleration")) ||
+                          (!angular && ends(field.name, "/guaranteed_angular_acceleration"));
     for (std::size_t k = 0; k < count; ++k) {
       const double value = out[field.offset + k];
       if (!std::isfinite(value) && !(optional && std::isnan(value))) {

@@ -32,7 +32,7 @@ from uwarm_manip.inputs.joint_states import (DEFAULT_LIMITS, ERROR_CHARS, MAX_NA
                                              joint_state_to_sample)
 from uwarm_manip.model._core import INPUT_BOUNDS
 from uwarm_manip.model.evaluation import evaluate
-from uwarm_manip.model.outputs import scalar_columns, scalar_values
+from uwarm_manip.model.outputs import scalar_columns, scalar_values, selected
 from uwarm_manip.ros.parameters import PARAMETERS
 from uwarm_manip.ros.topics import DIAGNOSTICS_TOPIC, scalar_topic
 
@@ -169,7 +169,9 @@ def test_limits_lie_within_the_cores_bounds_and_evaluate_to_finite_numbers():
         q[0] = L.joint_position
         qd = sign() * L.joint_speed
         current = rng.choice([-1.0, 1.0], (count, 3)) * L.water_current
-        for key, column in scalar_columns(evaluate(arm, q, qd, current=current)).items():
+        scalars = selected(task_space=arm.task_space)        # the figures this task has
+        for key, column in scalar_columns(evaluate(arm, q, qd, current=current),
+                                          scalars).items():
             assert np.all(np.isfinite(column)), (arm.name, key)
 
 

@@ -218,6 +218,8 @@ def test_cli_evaluate_urdf_gives_the_arm_file_numbers(capsys):
                 walk(a[key], b[key], f'{where}.{key}')
         elif isinstance(a, list) and a and isinstance(a[0], str) or isinstance(a, (str, bool)):
             assert a == b, where
+        elif a is None or b is None:       # an absent figure (no angular task rows): null
+            assert a is None and b is None, where
         elif 'axes' not in where:          # axes: sign-free comparison is done above
             close(a, b, where)
     walk(by_dh, by_urdf, 'json')

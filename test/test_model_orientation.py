@@ -123,15 +123,25 @@ def test_translational_rows_are_the_same_bits_in_a_six_row_task():
 pin = pytest.importorskip('pinocchio')
 
 
-@pytest.mark.parametrize('which', ['oberon7', 'alpha5'])
+@pytest.mark.parametrize('which', ['oberon7', 'alpha5', 'bravo7'])
 def test_angular_rows_against_pinocchio_frame_jacobian(which):
+    import copy
+
+    from test_real_arms import BRAVO7, BRAVO_HYDRO
     from test_urdf_pinocchio import PinocchioArm
-    from uwarm_manip.description.hydro_file import load_hydrodynamics
+    from uwarm_manip.description.hydro_file import hydrodynamics_from_dict, load_hydrodynamics
     from uwarm_manip.description.urdf import arm_from_urdf
     from uwarm_manip.description.urdf_reader import read_urdf
-    path, hydro_path = (OBERON7, OBERON7_HYDRO) if which == 'oberon7' else (ALPHA5, ALPHA5_HYDRO)
+    if which == 'bravo7':
+        path = BRAVO7
+        hydro = hydrodynamics_from_dict(copy.deepcopy(BRAVO_HYDRO), 'b.yaml',
+                                        default_name='bravo7')
+    else:
+        path, hydro_path = ((OBERON7, OBERON7_HYDRO) if which == 'oberon7'
+                            else (ALPHA5, ALPHA5_HYDRO))
+        hydro = load_hydrodynamics(hydro_path)
     robot = read_urdf(path, warn=_quiet)
-    arm = arm_from_urdf(robot, load_hydrodynamics(hydro_path), warn=_quiet)
+    arm = arm_from_urdf(robot, hydro, warn=_quiet)
     arm = dataclasses.replace(arm, task_space=('rx', 'ry', 'rz', 'x'))
     model = PinocchioArm(path, robot, arm)
     rng = np.random.default_rng(5)

@@ -34,6 +34,9 @@
     ellipsoids: [inertia_only, scaled, shifted]
     # metres drawn per m/s^2 of ellipsoid semi-axis ([m per m/s^2]; 1e-09 <= value <= 1000)
     marker_scale: 0.002
+    # metres drawn per rad/s^2 of the ellipsoids' projections onto the angular task rows
+    # (rx, ry, rz), drawn at the tool ([m per rad/s^2]; 1e-09 <= value <= 1000)
+    marker_angular_scale: 0.002
     # ellipsoid MarkerArray rate (markers go out with every tick at most; 0 = every tick)
     # ([Hz]; 0 <= value <= 2000)
     marker_rate_hz: 30.0
@@ -56,6 +59,13 @@
     # diagnostics ERROR below this guaranteed water acceleration (-.inf = off; at most the
     # warning level) ([m/s^2]; -1e+300 <= value <= 1e+300, or -inf (off))
     error_guaranteed_acceleration: -.inf
+    # diagnostics WARN below this guaranteed water angular acceleration of the capability
+    # set (tasks with rx, ry, rz rows; may be negative; -.inf = off) ([rad/s^2]; -1e+300 <=
+    # value <= 1e+300, or -inf (off))
+    warn_guaranteed_angular_acceleration: -.inf
+    # diagnostics ERROR below this guaranteed water angular acceleration (-.inf = off; at
+    # most the warning level) ([rad/s^2]; -1e+300 <= value <= 1e+300, or -inf (off))
+    error_guaranteed_angular_acceleration: -.inf
     # the arm's home pose, one value per joint in joint order ([] = every joint at 0): warn_
     # and error_fraction_of_home are fractions of the still-water guaranteed acceleration
     # there (computed at start-up and for each new arm, logged) ([rad | m]; each entry

@@ -123,7 +123,12 @@ CASES = [
     (_set(J1 + ['link', 'added_mass'], {'matrix': (-np.eye(6)).tolist()}),
      'joints[1].link.added_mass.matrix', 'must be positive semi-definite'),
     (_set(J1 + ['name'], 'shoulder'), 'joints[1].name', "joint name 'shoulder' is used twice"),
-    (_set(['arm', 'task_space'], ['x', 'w']), 'arm.task_space[1]', 'must be one of x, y, z'),
+    (_set(['arm', 'task_space'], ['x', 'w']), 'arm.task_space[1]',
+     "must be one of x, y, z, rx, ry, rz, got 'w'"),
+    (_set(['arm', 'task_space'], ['x', 'Rz']), 'arm.task_space[1]', 'must be one of'),
+    (_set(['arm', 'task_space'], ['rx', 'y', 'rx']), 'arm.task_space', 'repeats an axis'),
+    (_set(['arm', 'task_space'], ['x', 'y', 'z', 'rx', 'ry', 'rz', 'rz']), 'arm.task_space',
+     'has 7 rows, at most 6 (x, y, z, rx, ry, rz)'),
     (_set(['arm', 'task_space'], ['x', 'x']), 'arm.task_space', 'repeats an axis'),
     (_set(['arm', 'task_space'], []), 'arm.task_space', 'at least 1'),
     (_set(['arm', 'task_space'], 'xy'), 'arm.task_space', 'must be a list'),
@@ -186,6 +191,14 @@ def test_valid_document_loads_with_derived_values(tmp_path):
                                [[1, 0, 0], [0, 0, -1], [0, 1, 0]], atol=1e-15)   # alpha = pi/2
 
 
+def test_task_space_is_any_ordered_selection_of_the_six_rows(tmp_path):
+    for task in (['rz', 'x'], ['x', 'y', 'z', 'rx', 'ry', 'rz'], ['ry']):
+        document = copy.deepcopy(VALID)
+        _set(['arm', 'task_space'], task)(document)
+        arm = load_arm(str(_write(tmp_path, document)))
+        assert arm.task_space == tuple(task)
+
+
 def test_joint_properties_fill_the_joint_and_default_to_zero(tmp_path):
     """armature (kg m^2 | kg), damping (N m s/rad | N s/m), friction (N m | N) per joint,
     each optional; an expression is allowed as for every number."""
@@ -235,12 +248,27 @@ def test_missing_file(tmp_path):
 
 
 @pytest.mark.parametrize('name, dof', [('paper_2link.yaml', 2), ('paper_2link_solid.yaml', 2),
-                                       ('rov_arm_6dof.yaml', 6)])
+                                       ('rov_arm_6dof.yaml', 6), ('rov_arm_6dof_pose.yaml', 6)])
 def test_bundled_arm_files_load(name, dof):
     arm = load_arm(oracles.arm_path(name))
     assert arm.dof == dof
     assert all(j.link.cylinders for j in arm.joints)
     assert len(set(arm.joint_names)) == dof
+
+
+def test_the_pose_arm_is_the_rov_arm_with_a_six_row_task():
+    """rov_arm_6dof_pose.yaml copies rov_arm_6dof.yaml: the same arm, only its name and task
+    space differ (the copy must not drift)."""
+    documents = []
+    for name in ('rov_arm_6dof_pose.yaml', 'rov_arm_6dof.yaml'):
+        with open(oracles.arm_path(name), encoding='utf-8') as handle:
+            documents.append(yaml.safe_load(handle))
+    pose, rov = documents
+    assert pose['arm'].pop('task_space') == ['x', 'y', 'z', 'rx', 'ry', 'rz']
+    assert rov['arm'].pop('task_space') == ['x', 'y', 'z']
+    assert (pose['arm'].pop('name'), rov['arm'].pop('name')) == ('rov_arm_6dof_pose',
+                                                                 'rov_arm_6dof')
+    assert pose == rov
 
 
 def test_rov_arm_numbers_match_its_comments():

@@ -60,11 +60,20 @@ def arm():
     return load_arm(oracles.arm_path('paper_2link.yaml'))
 
 
-def test_the_topics_table_names_the_node_s_float64_topics(arm):
+def _published(arm):
     config = OutputConfig.for_arm(arm)
-    published = {topic.removeprefix(config.prefix + '/') for topic, kind
-                 in output_topics(config).items() if kind == FLOAT64}
-    assert sorted(_names('node.md', 'topics')) == sorted(published)
+    return {topic.removeprefix(config.prefix + '/') for topic, kind
+            in output_topics(config).items() if kind == FLOAT64}
+
+
+def test_the_topics_table_names_the_node_s_float64_topics(arm):
+    """The table names every topic of a task with linear and angular rows; a translational
+    task publishes all but the angular figures (docs/model.md section 8)."""
+    pose = load_arm(oracles.arm_path('rov_arm_6dof_pose.yaml'))
+    assert sorted(_names('node.md', 'topics')) == sorted(_published(pose))
+    angular = {name for name in _names('node.md', 'topics') if '_angular_' in name}
+    assert len(angular) == 4
+    assert sorted(_published(arm)) == sorted(set(_names('node.md', 'topics')) - angular)
 
 
 def test_the_columns_table_names_the_csv_columns(arm):

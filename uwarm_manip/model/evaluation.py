@@ -11,8 +11,10 @@ docs/model.md "Outputs"), with a leading N for a batch: on the record the state 
 current, gravity, base_twist, base_accel) and the kinematics (ee_position, J, Jdot_qd,
 kinematic_measure); per medium (`media['water' | 'air']`) the equation-of-motion terms (M, C,
 D, G, F, bias, vehicle_bias, vehicle_bias_fraction), the ellipsoids inertia_only, scaled,
-shifted (`Ellipsoid`) and the capability zonotope (`Capability`). A flag reads as bool, an
-undefined optional scalar of a single sample as None (NaN in a batch).
+shifted (`Ellipsoid`) and the capability zonotope (`Capability`). Task-space fields are over
+the rows of `task_space` (x, y, z: the tool point, m/s^2; rx, ry, rz: the last link's angular
+acceleration, rad/s^2). A flag reads as bool, an undefined optional scalar of a single sample
+as None (NaN in a batch), e.g. a figure whose rows the task lacks.
 """
 from __future__ import annotations
 

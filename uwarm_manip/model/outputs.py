@@ -59,7 +59,9 @@ class Scalar:
     the index into its flattened values; -1 = the last; None = all of them); medium: 'water',
     'air' or None; group: the ellipsoid kind or 'capability' its field belongs to (what the
     node's `ellipsoids` parameter selects), or None; topic: published as std_msgs/Float64;
-    column: a CSV / Parquet column; diagnostics: a diagnostics key."""
+    column: a CSV / Parquet column; diagnostics: a diagnostics key; rows: 'linear' | 'angular'
+    when the value exists only for task spaces with such rows (docs/model.md section 8), else
+    None."""
     key: str
     field: str
     index: Optional[int]
@@ -71,6 +73,7 @@ class Scalar:
     topic: bool = True
     column: bool = True
     diagnostics: bool = True
+    rows: Optional[str] = None
 
 
 FIELDS: Tuple[Field, ...] = tuple(Field(**{**f, 'shape': tuple(f['shape'])})
@@ -78,7 +81,7 @@ FIELDS: Tuple[Field, ...] = tuple(Field(**{**f, 'shape': tuple(f['shape'])})
 FIELD = {f.name: f for f in FIELDS}
 REPORTS: Tuple[Scalar, ...] = tuple(
     Scalar(r['key'], r['field'], r['element'], r['unit'], r['description'], r['kind'],
-           r['medium'], r['group'], r['topic'], r['column'], r['diagnostics'])
+           r['medium'], r['group'], r['topic'], r['column'], r['diagnostics'], r['rows'])
     for r in SCHEMA['reports'])
 SCALARS: Tuple[Scalar, ...] = tuple(r for r in REPORTS if r.index is not None and r.column)
 KEYS = tuple(s.key for s in SCALARS)
@@ -103,12 +106,16 @@ def part_fields(part, medium=None, ellipsoid=None):
                  if f.part == part and f.medium == medium and f.ellipsoid == ellipsoid)
 
 
-def selected(media=MEDIA, groups=GROUPS, topics_only=False):
-    """The scalars of the chosen media and groups (kinematic/measure always), in table order."""
+def selected(media=MEDIA, groups=GROUPS, topics_only=False, task_space=None):
+    """The scalars of the chosen media and groups (kinematic/measure always), in table order;
+    with `task_space`, only those it can define (`Scalar.rows`)."""
+    kinds = None if task_space is None else {'angular' if axis.startswith('r') else 'linear'
+                                             for axis in task_space}
     return tuple(s for s in SCALARS
                  if (s.medium is None or s.medium in media)
                  and (s.group is None or s.group in groups)
-                 and (s.topic or not topics_only))
+                 and (s.topic or not topics_only)
+                 and (kinds is None or s.rows is None or s.rows in kinds))
 
 
 def scalar_values(evaluation, scalars=SCALARS):

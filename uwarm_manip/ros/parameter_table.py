@@ -295,6 +295,9 @@ PARAMETERS = (
        choices=ELLIPSOIDS),
     _p('marker_scale', 'double', 0.002, 'metres drawn per m/s^2 of ellipsoid semi-axis',
        'outputs', 'm per m/s^2', (1e-9, 1e3)),
+    _p('marker_angular_scale', 'double', 0.002, 'metres drawn per rad/s^2 of the ellipsoids\' '
+       'projections onto the angular task rows (rx, ry, rz), drawn at the tool', 'outputs',
+       'm per rad/s^2', (1e-9, 1e3)),
     _p('marker_rate_hz', 'double', 30.0, 'ellipsoid MarkerArray rate (markers go out with '
        'every tick at most; 0 = every tick)', 'outputs', 'Hz', (0.0, 2000.0)),
     # --- diagnostics
@@ -315,6 +318,13 @@ PARAMETERS = (
     _p('error_guaranteed_acceleration', 'double', -math.inf, 'diagnostics ERROR below this '
        'guaranteed water acceleration (-.inf = off; at most the warning level)', 'diagnostics',
        'm/s^2', (-1e300, 1e300), off=-math.inf),
+    _p('warn_guaranteed_angular_acceleration', 'double', -math.inf, 'diagnostics WARN below '
+       'this guaranteed water angular acceleration of the capability set (tasks with rx, ry, rz '
+       'rows; may be negative; -.inf = off)', 'diagnostics', 'rad/s^2', (-1e300, 1e300),
+       off=-math.inf),
+    _p('error_guaranteed_angular_acceleration', 'double', -math.inf, 'diagnostics ERROR below '
+       'this guaranteed water angular acceleration (-.inf = off; at most the warning level)',
+       'diagnostics', 'rad/s^2', (-1e300, 1e300), off=-math.inf),
     _p('home_position', 'double_array', (), "the arm's home pose, one value per joint in "
        "joint order ([] = every joint at 0): warn_ and error_fraction_of_home are fractions of "
        'the still-water guaranteed acceleration there (computed at start-up and for each new '

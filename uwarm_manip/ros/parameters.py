@@ -6,6 +6,7 @@ declaration and builds the settings, or raises `ParameterError('<parameter>: <pr
 node uses it at start-up and in its parameter callback, so a bad runtime value is refused with
 that reason and the old settings stay. Settings are immutable: the node hands a new one over.
 """
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -113,6 +114,9 @@ class HomeFigures:
     def describe(self):
         """One line for the log."""
         at = f'home_position [{", ".join(f"{v:g}" for v in self.q)}]'
+        if math.isnan(self.guaranteed):
+            return (f'no guaranteed water acceleration at {at}: the task space has no linear '
+                    f'rows, so warn_/error_fraction_of_home are off')
         if self.guaranteed <= 0.0:
             return (f'guaranteed water acceleration {self.guaranteed:.4g} m/s^2 at {at}: not '
                     f'positive (a singular or overloaded pose), so warn_/error_fraction_of_home '
@@ -133,7 +137,8 @@ def home_figures(arm, v):
         raise ParameterError(f'error_fraction_of_home ({v["error_fraction_of_home"]:g}) must not '
                              f'exceed warn_fraction_of_home ({v["warn_fraction_of_home"]:g})')
     evaluation = evaluate(arm, np.array(q), np.zeros(arm.dof), current=np.zeros(3))
-    guaranteed = float(evaluation.media['water'].capability.guaranteed_acceleration)
+    figure = evaluation.media['water'].capability.guaranteed_acceleration
+    guaranteed = math.nan if figure is None else float(figure)     # None: no linear task rows
 
     def threshold(fraction):
         return fraction * guaranteed if fraction > 0.0 and guaranteed > 0.0 else -np.inf
@@ -162,12 +167,17 @@ def settings_from(values, arm, node_name=NODE_NAME, namespace=''):
     # and the fraction of the home figure; WARN at least where ERROR is
     error = max(v['error_guaranteed_acceleration'], home.error if home else -np.inf)
     warn = max(v['warn_guaranteed_acceleration'], home.warn if home else -np.inf, error)
+    error_angular = v['error_guaranteed_angular_acceleration']
+    warn_angular = max(v['warn_guaranteed_angular_acceleration'], error_angular)
     output = OutputConfig.for_arm(
         arm, node_name=node_name, namespace=namespace,
         base_frame=v['base_frame'] or (arm.base_frame if arm else 'base_link'),
         media=v['media'], ellipsoids=v['ellipsoids'], marker_scale=v['marker_scale'],
         warn_measure=v['warn_measure'], error_measure=v['error_measure'],
         warn_guaranteed_acceleration=warn, error_guaranteed_acceleration=error,
+        warn_guaranteed_angular_acceleration=warn_angular,
+        error_guaranteed_angular_acceleration=error_angular,
+        marker_angular_scale=v['marker_angular_scale'],
         stale_timeout_s=v['stale_timeout_s'], marker_lifetime_s=_marker_lifetime(v))
     return MonitorSettings(rate_hz=v['rate_hz'], reliability=v['joint_states_reliability'],
                            tick_wait=v['tick_wait'],

@@ -146,7 +146,8 @@ uwarm::ArmSpec random_arm(Rng& rng) {
   const int kind = integer(rng, 0, 5);       // 0: planar, 1: J = 0, else general
   const int n = kind == 1 ? 1 : integer(rng, 1, uwarm::kMaxDof);
   const int m = kind == 0 ? 3 : integer(rng, 1, uwarm::kMaxTask);
-  std::vector<int> rows = {0, 1, 2};
+  std::vector<int> rows = {0, 1, 2, 3, 4, 5};
+  if (kind == 0) rows.resize(3);
   std::shuffle(rows.begin(), rows.end(), rng);
   spec.task_rows.assign(rows.begin(), rows.begin() + m);
   for (int i = 0; i < n; ++i) {
@@ -267,12 +268,26 @@ struct States {
   }
 };
 
-// Every output finite, except max_deceleration (NaN exactly when the tool is still).
+// Every output finite, except the optional ones (the braking figures: NaN when the tool is
+// still); the guaranteed figures only for the rows the task lacks (linear rows 0-2, angular
+// rows 3-5).
 void check_finite(const uwarm::Model& model, const double* out, const std::string& where) {
+  bool linear = false, angular = false;
+  for (int row : model.spec().task_rows) (row < 3 ? linear : angular) = true;
+  const auto ends = [](const std::string& name, const std::string& tail) {
+    return name.size() >= tail.size() && name.compare(name.size() - tail.size(), tail.size(),
+                                                      tail) == 0;
+  };
   for (const auto& field : model.layout().fields()) {
     std::size_t count = 1;
     for (int extent : field.shape) count *= static_cast<std::size_t>(extent);
-    const bool optional = field.info->kind == uwarm::Kind::kOptional;
+    // An optional field may be NaN, but a guaranteed figure only without its rows.
+    const bool guaranteed = ends(field.name, "/guaranteed_acceleration") ||
+                            ends(field.name, "/guaranteed_angular_acceleration");
+    const bool lacks_rows = (!linear && ends(field.name, "/guaranteed_acceleration")) ||
+                            (!angular && ends(field.name, "/guaranteed_angular_acceleration"));
+    const bool optional =
+        field.info->kind == uwarm::Kind::kOptional && (!guaranteed || lacks_rows);
     for (std::size_t k = 0; k < count; ++k) {
       const double value = out[field.offset + k];
       if (!std::isfinite(value) && !(optional && std::isnan(value))) {
@@ -457,8 +472,9 @@ void invalid_specs(Rng& rng) {
   variant([](uwarm::ArmSpec& s) { s.joints.clear(); });
   variant([](uwarm::ArmSpec& s) { s.joints.resize(uwarm::kMaxDof + 1, s.joints[0]); });
   variant([](uwarm::ArmSpec& s) { s.task_rows = {}; });
+  variant([](uwarm::ArmSpec& s) { s.task_rows = {0, 1, 2, 3, 4, 5, 0}; });
   variant([](uwarm::ArmSpec& s) { s.task_rows = {0, 1, 2, 0}; });
-  variant([](uwarm::ArmSpec& s) { s.task_rows = {3}; });
+  variant([](uwarm::ArmSpec& s) { s.task_rows = {6}; });
   variant([](uwarm::ArmSpec& s) { s.task_rows = {1, 1}; });
   variant([](uwarm::ArmSpec& s) { s.fluid_density = -1.0; });
   variant([](uwarm::ArmSpec& s) { s.tool.x() = NAN; });

@@ -366,7 +366,7 @@ py::dict schema() {
         py::arg("diagnostics") = (r.where & uwarm::kDiagnostics) != 0,
         py::arg("kind") = kKindText[static_cast<int>(r.kind)], py::arg("unit") = r.unit,
         py::arg("description") = r.description, py::arg("medium") = optional_text(r.medium),
-        py::arg("group") = optional_text(r.group)));
+        py::arg("group") = optional_text(r.group), py::arg("rows") = optional_text(r.rows)));
   }
   return py::dict(py::arg("media") = py::tuple(media), py::arg("ellipsoids") = py::tuple(kinds),
                   py::arg("fields") = py::tuple(fields), py::arg("reports") = py::tuple(reports));

@@ -112,7 +112,7 @@ std::vector<ReportInfo> build_report_table() {
     table.push_back({text(report.key), field.name, report.element, report.where, field.kind,
                      *report.unit ? report.unit : field.unit,
                      *report.description ? text(report.description) : field.description,
-                     medium, group});
+                     medium, group, report.rows});
   };
   auto per_medium = [](const Report& r) { return std::strstr(r.key, "{medium}") != nullptr; };
   for (const Report& report : kReports) {
@@ -239,10 +239,12 @@ Model::Model(const ArmSpec& spec) : spec_(spec), n_(static_cast<int>(spec.joints
                                 " joints, got " + std::to_string(n_));
   }
   const int m = task_dim();
-  if (m < 1 || m > kMaxTask) throw std::invalid_argument("task space needs 1 to 3 rows");
+  if (m < 1 || m > kMaxTask) throw std::invalid_argument("task space needs 1 to 6 rows");
   for (int r = 0; r < m; ++r) {
     const int row = spec.task_rows[r];
-    if (row < 0 || row > 2) throw std::invalid_argument("task rows must be 0, 1 or 2");
+    if (row < 0 || row > 5) {
+      throw std::invalid_argument("task rows must be 0 to 5 (x, y, z, rx, ry, rz)");
+    }
     for (int s = 0; s < r; ++s) {
       if (spec.task_rows[s] == row) throw std::invalid_argument("task rows repeat");
     }

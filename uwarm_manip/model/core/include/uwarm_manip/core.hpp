@@ -30,7 +30,7 @@
 namespace uwarm {
 
 constexpr int kMaxDof = 16;   // joints per arm (the fixed-capacity workspaces)
-constexpr int kMaxTask = 3;   // task rows (x, y, z)
+constexpr int kMaxTask = 6;   // task rows (x, y, z, rx, ry, rz)
 
 using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
@@ -86,7 +86,10 @@ struct ArmSpec {
   std::vector<JointSpec> joints;
   std::vector<CylinderSpec> cylinders;
   Vec3 tool = Vec3::Zero();     // tool point in the last joint frame, m
-  std::vector<int> task_rows;   // base-frame rows of the task space: 0 = x, 1 = y, 2 = z
+  // Rows of the tool's 6 x n geometric Jacobian [J_v; J_w] (base frame) that make the task
+  // space, in order: 0, 1, 2 = x, y, z (the tool point's linear velocity, m/s), 3, 4, 5 =
+  // rx, ry, rz (the last link's angular velocity, rad/s).
+  std::vector<int> task_rows;
   double fluid_density = 1000.0;       // kg/m^3 of the water medium
   Vec3 gravity = Vec3(0.0, 0.0, -9.81);  // default gravity, m/s^2, base frame
   Vec3 current = Vec3::Zero();           // default water velocity, m/s, base frame
@@ -138,6 +141,7 @@ struct ReportInfo {
   unsigned where;
   Kind kind;
   std::string unit, description, medium, group;
+  std::string rows;            // "linear" | "angular": needs such task rows; "" any task
 };
 const std::vector<ReportInfo>& report_table();
 
@@ -255,7 +259,7 @@ struct Data {
   // (columns of left, m x m used) and, when asked, the right ones (n x m).
   struct TaskSvd {
     double singular[kMaxTask];
-    Mat3 left;
+    Eigen::Matrix<double, kMaxTask, kMaxTask> left;   // the top-left m x m block used
     MatNM right;
   };
   TaskSvd svd;                         // J's

@@ -63,10 +63,12 @@ enum class Part { kState = 0, kKinematics = 1, kMedium = 2, kEllipsoid = 3, kCap
 
 #define UWARM_KINEMATIC_FIELDS(X)                                                              \
   X(ee_position, vec(3), kNumber, "m", kOwn, "tool point, base frame")                      \
-  X(J, mat(kTaskRows, kJoints), kNumber, "m/rad | 1", kOwn,                                 \
-    "task Jacobian: the task rows of the tool point's velocity per unit joint velocity")       \
-  X(Jdot_qd, vec(kTaskRows), kNumber, "m/s^2", kOwn,                                        \
-    "tool acceleration at zero joint acceleration, relative to the base")                     \
+  X(J, mat(kTaskRows, kJoints), kNumber, "m/rad | 1 (angular rows: 1 | rad/m)", kOwn,      \
+    "task Jacobian: the task rows of the tool's geometric Jacobian [J_v; J_w] (the tool "      \
+    "point's velocity, the last link's angular velocity) per unit joint velocity")             \
+  X(Jdot_qd, vec(kTaskRows), kNumber, "m/s^2 | rad/s^2", kOwn,                              \
+    "tool acceleration (linear rows) and last link's angular acceleration (angular rows) at "  \
+    "zero joint acceleration, relative to the base")                                          \
   X(kinematic_measure, scalar(), kNumber, "m^m", kOwn,                                         \
     "kinematic manipulability sqrt(det(J J^T))")
 
@@ -99,12 +101,21 @@ enum class Part { kState = 0, kKinematics = 1, kMedium = 2, kEllipsoid = 3, kCap
     "centre of the zonotope of reachable tool accelerations (the shifted centre)")            \
   X(generators, mat(kJoints, kTaskRows), kNumber, "m/s^2", kOwn,                            \
     "row i: tau_max_i (J M^-1)[:, i]")                                                         \
-  X(guaranteed_acceleration, scalar(), kNumber, "m/s^2", kOwn,                                 \
-    "smallest support value over the facet normals: the acceleration reachable in every "     \
-    "direction (<= 0: the tool cannot hold zero acceleration)")                               \
-  X(volume, scalar(), kNumber, "(m/s^2)^m", kOwn, "volume of the reachable accelerations")     \
+  X(guaranteed_acceleration, scalar(), kOptional, "m/s^2", kOwn,                               \
+    "radius of the largest ball about zero in the slice at zero angular acceleration (a "     \
+    "translational task: in the set; <= 0: the tool cannot hold zero acceleration; "          \
+    "undefined without linear rows)")                                                         \
+  X(volume, scalar(), kNumber, "(m/s^2)^m", kOwn,                                              \
+    "volume of the reachable accelerations (rad/s^2 on angular rows)")                        \
   X(max_deceleration, scalar(), kOptional, "m/s^2", kOwn,                                      \
-    "largest acceleration against the tool velocity (undefined while the tool is still)")
+    "largest acceleration against the tool point's velocity, angular rows free (undefined "   \
+    "while the point is still or without linear rows)")                                       \
+  X(guaranteed_angular_acceleration, scalar(), kOptional, "rad/s^2", kOwn,                     \
+    "the same radius over the angular rows in the slice at zero linear acceleration "         \
+    "(undefined without angular rows)")                                                       \
+  X(max_angular_deceleration, scalar(), kOptional, "rad/s^2", kOwn,                            \
+    "largest angular acceleration against the last link's angular velocity, linear rows "     \
+    "free (undefined while it does not turn or without angular rows)")
 
 // ------------------------------------------------------------------------- what is reported
 // The values the adapters report, each under one key that is at once its CSV / Parquet column,
@@ -115,7 +126,8 @@ enum class Part { kState = 0, kKinematics = 1, kMedium = 2, kEllipsoid = 3, kCap
 // one; kWhole = the whole field, a vector diagnostics value); unit and description empty: the
 // field's; the kind is the field's. Table order is the CSV's, the diagnostics' and the
 // topics'. A new output is a row in its part's field table above and, if it is reported, a row
-// here; one that a task space does not have is kOptional and NaN (absent).
+// here; one that a task space does not have is kOptional and NaN (absent), and its `rows`
+// ("linear" | "angular") say which task rows it needs (docs/model.md section 8; "" for any).
 enum Where : unsigned { kTopic = 1u, kColumn = 2u, kDiagnostics = 4u };
 constexpr int kLast = -1;
 constexpr int kWhole = INT_MIN;
@@ -128,6 +140,7 @@ struct Report {
   unsigned where;
   const char* unit;
   const char* description;
+  const char* rows = "";
 };
 
 constexpr Report kReports[] = {
@@ -148,12 +161,24 @@ constexpr Report kReports[] = {
      "a joint cannot hold the bias torque in {medium}"},
     {"{medium}/capability/guaranteed_acceleration", "{medium}/capability/guaranteed_acceleration",
      0, kScalarOutput, "",
-     "acceleration the tool can reach in every direction in {medium} (<= 0: it cannot hold zero "
-     "acceleration)"},
+     "acceleration the tool point can reach in every direction in {medium} while it keeps its "
+     "orientation (<= 0: it cannot hold zero acceleration; undefined without linear task rows)",
+     "linear"},
+    {"{medium}/capability/guaranteed_angular_acceleration",
+     "{medium}/capability/guaranteed_angular_acceleration", 0, kScalarOutput, "",
+     "angular acceleration the tool can reach about every axis in {medium} while its point "
+     "holds still (undefined without angular task rows)",
+     "angular"},
     {"{medium}/capability/max_deceleration", "{medium}/capability/max_deceleration", 0,
      kScalarOutput, "",
      "largest acceleration against the tool velocity in {medium} (undefined while the tool is "
-     "still)"},
+     "still)",
+     "linear"},
+    {"{medium}/capability/max_angular_deceleration",
+     "{medium}/capability/max_angular_deceleration", 0, kScalarOutput, "",
+     "largest angular acceleration against the tool angular velocity in {medium} (undefined "
+     "while it does not turn)",
+     "angular"},
     {"{medium}/capability/volume", "{medium}/capability/volume", 0, kColumn | kDiagnostics, "",
      "volume of the reachable accelerations in {medium}"},
     {"{medium}/vehicle_bias_fraction", "{medium}/vehicle_bias_fraction", 0, kScalarOutput, "",

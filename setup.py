@@ -108,6 +108,8 @@ def codec_extension():
     except LookupError as exc:
         MISSING.append(str(exc))
         include_dirs, library_dirs, libraries = [], [], []
+    eigen = load_build_info().eigen_include()   # the markers' projections: an SVD (missing:
+    include_dirs = [*include_dirs, *filter(None, [eigen])]     # noted by core_extension)
     return pybind11_extension(
         f'{PACKAGE}.ros._codec', [os.path.relpath(s) for s in info.sources()],
         include_dirs=include_dirs, cxx_std=17, extra_compile_args=['-O2', '-g0', '-ffp-contract=off'],

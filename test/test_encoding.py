@@ -5,10 +5,14 @@ Every encoded message, read back with rclpy's deserializer, equals the builder's
 the same state field by field (numbers to 1e-12 relative: the capability mesh's sums may
 round in another order than numpy's BLAS; texts, integers, flags exactly), and its bytes equal
 rclpy's serialization of the builder's message except in alignment padding (rclpy leaves
-padding bytes and a short tail uninitialized; the layer writes zeros). States: the bundled
-arms (spatial 6-joint, planar 2-link), hypothesis-generated positions, velocities and
+padding bytes and a short tail uninitialized; the layer writes zeros); the markers of a task
+with linear and angular rows come from an SVD and equal the builder's to 1e-12. States: the bundled
+arms (spatial 6-joint, planar 2-link, the 6-joint arm with the full pose as its task: six rows,
+drawn as projections onto the linear and the angular rows; angular-only and mixed 2-row tasks),
+hypothesis-generated positions, velocities and
 currents, saturated and singular poses; every marker kind (SPHERE, ARROW, TEXT, TRIANGLE_LIST,
 LINE_STRIP, DELETE)."""
+import dataclasses
 import math
 
 import numpy as np
@@ -41,6 +45,11 @@ REL = 1e-12
 @pytest.fixture(scope='module')
 def rov():
     return load_arm(package_file('config/arms/rov_arm_6dof.yaml'))
+
+
+@pytest.fixture(scope='module')
+def pose():
+    return load_arm(package_file('config/arms/rov_arm_6dof_pose.yaml'))
 
 
 @pytest.fixture(scope='module')
@@ -120,8 +129,13 @@ def check_state(evaluation, config, status=STATUS, stamp=STAMP):
     topic, msg = marker_message(evaluation, stamp, config)
     got_topic, data = encoders.markers(values, stamp)
     assert got_topic == topic
-    assert_same(deserialize_message(data, MarkerArray), wire(msg))
-    assert_bytes_match(data, msg)
+    decoded = deserialize_message(data, MarkerArray)
+    assert_same(decoded, wire(msg))
+    # A task with linear and angular rows draws projections from an SVD (Eigen's here, LAPACK's
+    # in the oracle): equal to REL, not to the bit; then the bytes are checked against rclpy's
+    # serialization of the decoded message (the layout), the values above.
+    projected = len({axis.startswith('r') for axis in evaluation.task_space}) == 2
+    assert_bytes_match(data, decoded if projected else msg)
     return msg
 
 
@@ -145,6 +159,29 @@ def test_bundled_arms_every_marker_kind(rov, paper):
     assert any(action == Marker.DELETE for _, action in kinds)
 
 
+def test_six_row_and_angular_tasks(rov, pose):
+    """A six-row task draws every ellipsoid twice (its projections onto the linear rows and,
+    in namespaces ending '/angular', onto the angular rows, marker_angular_scale) and both
+    projections of the capability; angular-only and mixed tasks likewise."""
+    q, qd = np.linspace(-0.5, 0.7, 6), np.linspace(0.3, -0.2, 6)
+    namespaces = set()
+    for arm in (pose, dataclasses.replace(rov, task_space=('rx', 'ry', 'rz')),
+                dataclasses.replace(rov, task_space=('z', 'rx', 'y', 'rz')),
+                dataclasses.replace(rov, task_space=('ry', 'x'))):
+        evaluation = evaluate(arm, q, qd, current=np.array([0.5, -0.2, 0.1]))
+        for overrides in ({}, {'marker_angular_scale': 0.05, 'marker_scale': 0.01},
+                          {'media': ('air',), 'ellipsoids': ('shifted',)}):
+            msg = check_state(evaluation, OutputConfig.for_arm(arm, **overrides))
+            namespaces |= {m.ns for m in msg.markers}
+    assert {'water/scaled/angular', 'water/shifted/shift/angular', 'water/capability/angular',
+            'water/scaled', 'water/capability', 'air/shifted/angular'} <= namespaces
+    for seed in range(20):               # states of the six-row arm, currents, a moving base
+        rng = np.random.default_rng(seed)
+        evaluation = evaluate(pose, rng.uniform(-3, 3, 6), rng.uniform(-2, 2, 6),
+                              current=rng.uniform(-1, 1, 3))
+        check_state(evaluation, OutputConfig.for_arm(pose))
+
+
 def test_saturated_and_singular_poses(rov, paper):
     fast = evaluate(paper, np.array([-0.6, 1.2]), np.array([12.0, 12.0]))
     assert fast.media['water'].scaled.saturated
@@ -160,8 +197,8 @@ def test_saturated_and_singular_poses(rov, paper):
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow,
                                                                   HealthCheck.function_scoped_fixture])
 @given(data=st.data())
-def test_hypothesis_states(rov, paper, solid, data):
-    arm = data.draw(st.sampled_from([rov, paper, solid]))
+def test_hypothesis_states(rov, paper, solid, pose, data):
+    arm = data.draw(st.sampled_from([rov, paper, solid, pose]))
     angle = st.floats(-3.2, 3.2, allow_nan=False)
     q = np.array(data.draw(st.lists(angle, min_size=arm.dof, max_size=arm.dof)))
     qd = np.array(data.draw(st.lists(st.floats(-15, 15), min_size=arm.dof, max_size=arm.dof)))

@@ -10,12 +10,12 @@ field, test/test_encoding.py), without creating one.
 """
 import numpy as np
 
-from ..description.arm import task_rows
 from ..model.outputs import DIAGNOSTICS, FLAG, OPTIONAL, diagnostic_text, offsets
 from . import _codec  # type: ignore[attr-defined]  # compiled (ros/codec), no stubs
 from .markers import (ARROW_HEAD_M, ARROW_SHAFT_M, CAPABILITY_COLOURS, COLOURS,
                       FLAT_THICKNESS_M, LINE_WIDTH_M, MIN_DIAMETER_M, TEXT_HEIGHT_M)
-from .messages import LEVEL_NAMES, _status_values, diagnostic_level, measure_unit, vehicle_level
+from .messages import (LEVEL_NAMES, _status_values, _task_parts, diagnostic_level, measure_unit,
+                       vehicle_level)
 from .topics import DIAGNOSTICS_TOPIC, markers_topic, scalar_topic
 
 TEXT, NUMBER, FLAG_TEXT, OPTIONAL_TEXT, LIST = range(5)      # _codec.VALUE_KINDS
@@ -70,7 +70,11 @@ class Encoders:
         return specs
 
     def _marker_encoder(self, evaluation, config, size):
-        rows = task_rows(evaluation.task_space)
+        """The MarkerEncoder of ros.messages.marker_array: per drawn part of the task space
+        (linear rows, angular rows: `_task_parts`) each ellipsoid's projection and the
+        capability's."""
+        parts = [(suffix, list(index), list(rows), float(scale))
+                 for suffix, index, rows, scale in _task_parts(evaluation.task_space, config)]
         pairs = [(m, k) for m in config.media for k in config.ellipsoids]
         ellipsoids = []
         for medium, kind in pairs:
@@ -86,11 +90,11 @@ class Encoders:
                         for medium in config.media]
         seconds, nanoseconds = divmod(round(config.marker_lifetime_s * 1e9), 1_000_000_000)
         return _codec.MarkerEncoder(
-            config.base_frame, int(seconds), int(nanoseconds), float(config.marker_scale),
-            list(rows), len(evaluation.joint_names), self._field('ee_position')[0], size,
+            config.base_frame, int(seconds), int(nanoseconds), len(evaluation.task_space), parts,
+            len(evaluation.joint_names), self._field('ee_position')[0], size,
             ellipsoids, capabilities,
             (TEXT_HEIGHT_M, ARROW_SHAFT_M, ARROW_HEAD_M, LINE_WIDTH_M, FLAT_THICKNESS_M,
-             MIN_DIAMETER_M), measure_unit(len(rows)))
+             MIN_DIAMETER_M), measure_unit(evaluation.task_space))
 
     def measures(self, values):
         """[(topic, serialized std_msgs/Float64)] of the configured scalars of the state in

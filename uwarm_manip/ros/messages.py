@@ -230,11 +230,15 @@ def _task_parts(task_space, config):
 def _projected(ellipsoid, index, whole):
     """(semi-axes, axes (rows), centre) of the projection of {A u : |u| <= 1} onto the task rows
     `index`: {A_R u : |u| <= 1}, from the SVD of A_R = (axes^T diag(semi-axes))[index] (the
-    ellipsoid's own fields when `whole`)."""
+    ellipsoid's own fields when `whole`). Each axis is signed as the core signs the
+    ellipsoids' (its largest-magnitude component positive; the first of equal ones), so that
+    the drawn rotation does not depend on the SVD routine's sign choice."""
     if whole:
         return ellipsoid.semi_axes, ellipsoid.axes, ellipsoid.center
     shape = (np.asarray(ellipsoid.axes).T * np.asarray(ellipsoid.semi_axes))[index]
     left, singular, _ = np.linalg.svd(shape)
+    columns = np.arange(left.shape[1])
+    left = left * np.where(left[np.argmax(np.abs(left), axis=0), columns] < 0.0, -1.0, 1.0)
     return singular, left.T, np.asarray(ellipsoid.center)[index]
 
 

@@ -6,6 +6,8 @@
 #include <numeric>
 #include <utility>
 
+#include <Eigen/SVD>
+
 #include "cdr.hpp"
 #include "visualization_msgs/msg/detail/marker_array__rosidl_typesupport_fastrtps_cpp.hpp"
 
@@ -72,16 +74,54 @@ std::string short_number(double value) {
   return text;
 }
 
+// One ellipsoid {A u : |u| <= 1} (A = axes^T diag(semi_axes), m task rows) seen in one drawn
+// part: its semi-axes, axes (axes[b] = direction b, part coordinates) and centre. The part
+// holding every task row draws the ellipsoid's own fields; another the projection onto its rows
+// {A_R u : |u| <= 1} from the SVD of A_R, each direction's largest-magnitude component
+// positive (ros/messages._projected).
+struct Projection {
+  std::size_t k = 0;
+  double semi[3] = {}, axes[3][3] = {}, center[3] = {};
+};
+
+Projection project(const double* row, const EllipsoidSpec& spec, const TaskPart& part,
+                   std::size_t m) {
+  Projection p;
+  p.k = part.index.size();
+  for (std::size_t a = 0; a < p.k; ++a) p.center[a] = row[spec.center + part.index[a]];
+  if (p.k == m) {
+    for (std::size_t b = 0; b < m; ++b) {
+      p.semi[b] = row[spec.semi_axes + b];
+      for (std::size_t a = 0; a < m; ++a) p.axes[b][a] = row[spec.axes + b * m + a];
+    }
+    return p;
+  }
+  Eigen::MatrixXd shape(p.k, m);
+  for (std::size_t a = 0; a < p.k; ++a)
+    for (std::size_t b = 0; b < m; ++b)
+      shape(a, b) = row[spec.axes + b * m + part.index[a]] * row[spec.semi_axes + b];
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(shape, Eigen::ComputeFullU);
+  for (std::size_t b = 0; b < p.k; ++b) {
+    p.semi[b] = svd.singularValues()[b];
+    std::size_t largest = 0;
+    for (std::size_t a = 1; a < p.k; ++a)
+      if (std::abs(svd.matrixU()(a, b)) > std::abs(svd.matrixU()(largest, b))) largest = a;
+    const double flip = svd.matrixU()(largest, b) < 0.0 ? -1.0 : 1.0;
+    for (std::size_t a = 0; a < p.k; ++a) p.axes[b][a] = flip * svd.matrixU()(a, b);
+  }
+  return p;
+}
+
 }  // namespace
 
 MarkerEncoder::MarkerEncoder(std::string frame, std::int32_t lifetime_sec,
-                             std::uint32_t lifetime_nanosec, double scale, std::vector<int> rows,
-                             int joints, std::size_t ee_position, std::size_t buffer_size,
+                             std::uint32_t lifetime_nanosec, int task_rows,
+                             std::vector<TaskPart> parts, int joints, std::size_t ee_position, std::size_t buffer_size,
                              std::vector<EllipsoidSpec> ellipsoids,
                              std::vector<CapabilitySpec> capabilities, MarkerSizes sizes,
                              std::string unit)
     : frame_(std::move(frame)), lifetime_sec_(lifetime_sec), lifetime_nanosec_(lifetime_nanosec),
-      scale_(scale), rows_(std::move(rows)), joints_(joints), ee_position_(ee_position),
+      task_rows_(task_rows), parts_(std::move(parts)), joints_(joints), ee_position_(ee_position),
       buffer_size_(buffer_size), ellipsoids_(std::move(ellipsoids)),
       capabilities_(std::move(capabilities)), sizes_(sizes), unit_(std::move(unit)) {}
 
@@ -116,47 +156,52 @@ void MarkerEncoder::add(Marker& marker, std::uint8_t type, const Colour& colour)
 
 void MarkerEncoder::ellipsoid(const double* row, const EllipsoidSpec& spec,
                               std::size_t label_index, std::int32_t sec, std::uint32_t nanosec) {
-  const std::size_t m = rows_.size();
+  const std::size_t m = static_cast<std::size_t>(task_rows_);
   const bool saturated = row[spec.saturated] != 0.0;
-  Vec3 embedded{0.0, 0.0, 0.0};
-  for (std::size_t a = 0; a < m; ++a) embedded[rows_[a]] = row[spec.center + a];
-  Vec3 centre;
-  for (int i = 0; i < 3; ++i) centre[i] = tool_[i] + embedded[i] * scale_;
   const Colour opaque{spec.colour[0], spec.colour[1], spec.colour[2], 1.0f};
+  for (const TaskPart& part : parts_) {
+    const std::vector<int>& rows = part.rows;
+    const Projection p = project(row, spec, part, m);
+    const std::size_t k = p.k;
+    Vec3 embedded{0.0, 0.0, 0.0};
+    for (std::size_t a = 0; a < k; ++a) embedded[rows[a]] = p.center[a];
+    Vec3 centre;
+    for (int i = 0; i < 3; ++i) centre[i] = tool_[i] + embedded[i] * part.scale;
 
-  Marker& shape = next(spec.ns, sec, nanosec);
-  if (!saturated) {
-    add(shape, Marker::SPHERE, spec.colour);
-    shape.pose.position = point(centre);
-    double r[3][3] = {};
-    for (std::size_t a = 0; a < m; ++a)          // column b = axis b (row b of `axes`)
-      for (std::size_t b = 0; b < m; ++b) r[rows_[a]][b] = row[spec.axes + b * m + a];
-    std::size_t column = m;
-    for (int i = 0; i < 3; ++i)
-      if (std::find(rows_.begin(), rows_.end(), i) == rows_.end()) r[i][column++] = 1.0;
-    if (det3(r) < 0.0)
-      for (auto& line : r) line[2] = -line[2];
-    const auto q = quaternion(r);
-    shape.pose.orientation.x = q[0];
-    shape.pose.orientation.y = q[1];
-    shape.pose.orientation.z = q[2];
-    shape.pose.orientation.w = q[3];
-    double diameters[3] = {sizes_.flat_thickness, sizes_.flat_thickness, sizes_.flat_thickness};
-    for (std::size_t a = 0; a < m; ++a)
-      diameters[a] = std::max(2.0 * row[spec.semi_axes + a] * scale_, sizes_.min_diameter);
-    shape.scale.x = diameters[0];
-    shape.scale.y = diameters[1];
-    shape.scale.z = diameters[2];
-  }
-  if (spec.shifted) {
-    Marker& arrow = next(spec.arrow_ns, sec, nanosec);
-    const double d[3] = {centre[0] - tool_[0], centre[1] - tool_[1], centre[2] - tool_[2]};
-    if (norm3(d) > 0.0) {
-      add(arrow, Marker::ARROW, opaque);
-      arrow.points.push_back(point(tool_));
-      arrow.points.push_back(point(centre));
-      arrow.scale.x = sizes_.arrow_shaft;
-      arrow.scale.y = sizes_.arrow_head;
+    Marker& shape = next(spec.ns + part.suffix, sec, nanosec);
+    if (!saturated) {
+      add(shape, Marker::SPHERE, spec.colour);
+      shape.pose.position = point(centre);
+      double r[3][3] = {};
+      for (std::size_t a = 0; a < k; ++a)          // column b = axis b
+        for (std::size_t b = 0; b < k; ++b) r[rows[a]][b] = p.axes[b][a];
+      std::size_t column = k;
+      for (int i = 0; i < 3; ++i)
+        if (std::find(rows.begin(), rows.end(), i) == rows.end()) r[i][column++] = 1.0;
+      if (det3(r) < 0.0)
+        for (auto& line : r) line[2] = -line[2];
+      const auto q = quaternion(r);
+      shape.pose.orientation.x = q[0];
+      shape.pose.orientation.y = q[1];
+      shape.pose.orientation.z = q[2];
+      shape.pose.orientation.w = q[3];
+      double diameters[3] = {sizes_.flat_thickness, sizes_.flat_thickness, sizes_.flat_thickness};
+      for (std::size_t a = 0; a < k; ++a)
+        diameters[a] = std::max(2.0 * p.semi[a] * part.scale, sizes_.min_diameter);
+      shape.scale.x = diameters[0];
+      shape.scale.y = diameters[1];
+      shape.scale.z = diameters[2];
+    }
+    if (spec.shifted) {
+      Marker& arrow = next(spec.arrow_ns + part.suffix, sec, nanosec);
+      const double d[3] = {centre[0] - tool_[0], centre[1] - tool_[1], centre[2] - tool_[2]};
+      if (norm3(d) > 0.0) {
+        add(arrow, Marker::ARROW, opaque);
+        arrow.points.push_back(point(tool_));
+        arrow.points.push_back(point(centre));
+        arrow.scale.x = sizes_.arrow_shaft;
+        arrow.scale.y = sizes_.arrow_head;
+      }
     }
   }
   Marker& label = next(spec.label_ns, sec, nanosec);
@@ -171,14 +216,32 @@ void MarkerEncoder::ellipsoid(const double* row, const EllipsoidSpec& spec,
 
 void MarkerEncoder::capability(const double* row, const CapabilitySpec& spec, std::int32_t sec,
                                std::uint32_t nanosec) {
-  const std::size_t m = rows_.size();
+  for (const TaskPart& part : parts_) part_capability(row, spec, part, sec, nanosec);
+}
+
+// The projection of the zonotope onto one drawn part: the zonotope of its rows of the centre
+// and generators, (vertices embedded at the part's base axes) x scale at the tool.
+void MarkerEncoder::part_capability(const double* row, const CapabilitySpec& spec,
+                                    const TaskPart& part, std::int32_t sec,
+                                    std::uint32_t nanosec) {
+  const std::size_t all = static_cast<std::size_t>(task_rows_);
+  const std::size_t m = part.index.size();
   const std::size_t n = static_cast<std::size_t>(joints_);
-  const double* c = row + spec.center;
-  const double* g = row + spec.generators;        // (n, m)
-  Marker& marker = next(spec.ns, sec, nanosec);
-  auto place = [&](const Vec3& v) {
-    marker.points.push_back(point({tool_[0] + v[0] * scale_, tool_[1] + v[1] * scale_,
-                                   tool_[2] + v[2] * scale_}));
+  const std::vector<int>& rows = part.rows;
+  double c[3] = {};
+  projected_.resize(n * m);
+  for (std::size_t a = 0; a < m; ++a) {
+    c[a] = row[spec.center + part.index[a]];
+    for (std::size_t i = 0; i < n; ++i)
+      projected_[i * m + a] = row[spec.generators + i * all + part.index[a]];
+  }
+  const double* g = projected_.data();            // (n, m)
+  Marker& marker = next(spec.ns + part.suffix, sec, nanosec);
+  auto place = [&](const Vec3& corner) {
+    Vec3 v{0.0, 0.0, 0.0};
+    for (std::size_t a = 0; a < m; ++a) v[rows[a]] = corner[a];
+    marker.points.push_back(point({tool_[0] + v[0] * part.scale, tool_[1] + v[1] * part.scale,
+                                   tool_[2] + v[2] * part.scale}));
   };
   if (m == 3) {                     // model/zonotope.zonotope_triangles
     add(marker, Marker::TRIANGLE_LIST, spec.colour);
@@ -234,12 +297,7 @@ void MarkerEncoder::capability(const double* row, const CapabilitySpec& spec, st
     for (std::size_t k : order) total[0] += upper[k][0], total[1] += upper[k][1];
     const double start[2] = {c[0] - total[0], c[1] - total[1]};
     double run[2] = {0.0, 0.0};       // numpy: start + cumsum(steps), not a running vertex
-    auto emit = [&](double x, double y) {
-      Vec3 v{0.0, 0.0, 0.0};
-      v[rows_[0]] = x;
-      v[rows_[1]] = y;
-      place(v);
-    };
+    auto emit = [&](double x, double y) { place({x, y, 0.0}); };
     emit(start[0], start[1]);
     for (double direction : {2.0, -2.0})
       for (std::size_t k : order) {

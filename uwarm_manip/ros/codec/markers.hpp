@@ -1,7 +1,8 @@
 // visualization_msgs/MarkerArray of one evaluated state, built from the evaluation buffer and
 // serialized with the package's generated code. The geometry is the one ros/markers.py
 // documents (base frame, metres; an ellipsoid drawn at the tool point, marker_scale metres per
-// m/s^2) and the capability zonotope's boundary is model/zonotope.py's, computed the same way.
+// m/s^2, and its projection onto the angular task rows, marker_angular_scale metres per
+// rad/s^2) and the capability zonotope's boundary is model/zonotope.py's, computed the same way.
 #pragma once
 
 #include <array>
@@ -33,6 +34,16 @@ struct CapabilitySpec {
   std::size_t center = 0, generators = 0;
 };
 
+// One drawn part of the task space (ros/messages._task_parts): the linear rows (suffix "",
+// marker_scale m per m/s^2) or the angular rows (suffix "/angular", marker_angular_scale m per
+// rad/s^2): the positions of its rows in the task vector (`index`), their base axes 0-2
+// (`rows`) and the metres drawn per unit.
+struct TaskPart {
+  std::string suffix;
+  std::vector<int> index, rows;
+  double scale = 0;
+};
+
 // Drawing constants (m), from ros/markers.py.
 struct MarkerSizes {
   double text_height = 0, arrow_shaft = 0, arrow_head = 0, line_width = 0, flat_thickness = 0,
@@ -42,7 +53,7 @@ struct MarkerSizes {
 class MarkerEncoder {
  public:
   MarkerEncoder(std::string frame, std::int32_t lifetime_sec, std::uint32_t lifetime_nanosec,
-                double scale, std::vector<int> rows, int joints, std::size_t ee_position,
+                int task_rows, std::vector<TaskPart> parts, int joints, std::size_t ee_position,
                 std::size_t buffer_size, std::vector<EllipsoidSpec> ellipsoids,
                 std::vector<CapabilitySpec> capabilities, MarkerSizes sizes, std::string unit);
 
@@ -60,12 +71,14 @@ class MarkerEncoder {
                  std::int32_t sec, std::uint32_t nanosec);
   void capability(const double* row, const CapabilitySpec& spec, std::int32_t sec,
                   std::uint32_t nanosec);
+  void part_capability(const double* row, const CapabilitySpec& spec, const TaskPart& part,
+                       std::int32_t sec, std::uint32_t nanosec);
 
   std::string frame_;
   std::int32_t lifetime_sec_;
   std::uint32_t lifetime_nanosec_;
-  double scale_;
-  std::vector<int> rows_;
+  int task_rows_;
+  std::vector<TaskPart> parts_;
   int joints_;
   std::size_t ee_position_, buffer_size_;
   std::vector<EllipsoidSpec> ellipsoids_;
@@ -73,6 +86,7 @@ class MarkerEncoder {
   MarkerSizes sizes_;
   std::string unit_;
   std::array<double, 3> tool_{};
+  std::vector<double> projected_;     // one part's generators (n x its rows)
   std::size_t used_ = 0;
   visualization_msgs::msg::MarkerArray array_;
   std::string bytes_;

@@ -7,6 +7,7 @@
 #include <pybind11/stl.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <tuple>
@@ -68,18 +69,34 @@ using EllipsoidTuple = std::tuple<std::string, std::string, std::string, std::st
 using CapabilityTuple = std::tuple<std::string, std::tuple<float, float, float, float>,
                                    std::size_t, std::size_t>;
 using ValueTuple = std::tuple<std::string, int, std::size_t, std::size_t, std::string>;
+using PartTuple = std::tuple<std::string, std::vector<int>, std::vector<int>, double>;
 
 MarkerEncoder make_markers(std::string frame, std::int32_t lifetime_sec,
-                           std::uint32_t lifetime_nanosec, double scale, std::vector<int> rows,
-                           int joints, std::size_t ee_position, std::size_t size,
+                           std::uint32_t lifetime_nanosec, int task_rows,
+                           const std::vector<PartTuple>& parts, int joints,
+                           std::size_t ee_position, std::size_t size,
                            const std::vector<EllipsoidTuple>& ellipsoids,
                            const std::vector<CapabilityTuple>& capabilities,
                            std::tuple<double, double, double, double, double, double> sizes,
                            std::string unit) {
-  const std::size_t m = rows.size();
-  if (m < 1 || m > 3) throw std::invalid_argument("task rows: 1 to 3 of x, y, z");
-  for (int r : rows)
-    if (r < 0 || r > 2) throw std::invalid_argument("task rows: 1 to 3 of x, y, z");
+  if (task_rows < 1 || task_rows > 6) throw std::invalid_argument("task_rows: 1 to 6");
+  const std::size_t m = static_cast<std::size_t>(task_rows);
+  std::vector<TaskPart> drawn;
+  for (const auto& t : parts) {
+    TaskPart part;
+    std::tie(part.suffix, part.index, part.rows, part.scale) = t;
+    const std::size_t k = part.index.size();
+    if (k < 1 || k > 3 || part.rows.size() != k)
+      throw std::invalid_argument("parts: 1 to 3 task rows, each with its base axis");
+    for (std::size_t a = 0; a < k; ++a) {
+      if (part.index[a] < 0 || part.index[a] >= task_rows || part.rows[a] < 0 ||
+          part.rows[a] > 2)
+        throw std::invalid_argument("parts: task rows 0 to task_rows - 1, base axes 0 to 2");
+    }
+    if (!(std::isfinite(part.scale) && part.scale > 0.0))
+      throw std::invalid_argument("parts: the scale must be a positive number");
+    drawn.push_back(std::move(part));
+  }
   if (joints < 0) throw std::invalid_argument("joints: must be >= 0");
   check_offset(ee_position, 3, size, "ee_position");
   std::vector<EllipsoidSpec> e;
@@ -107,8 +124,8 @@ MarkerEncoder make_markers(std::string frame, std::int32_t lifetime_sec,
   MarkerSizes z;
   std::tie(z.text_height, z.arrow_shaft, z.arrow_head, z.line_width, z.flat_thickness,
            z.min_diameter) = sizes;
-  return MarkerEncoder(std::move(frame), lifetime_sec, lifetime_nanosec, scale, std::move(rows),
-                       joints, ee_position, size, std::move(e), std::move(c), z,
+  return MarkerEncoder(std::move(frame), lifetime_sec, lifetime_nanosec, task_rows,
+                       std::move(drawn), joints, ee_position, size, std::move(e), std::move(c), z,
                        std::move(unit));
 }
 
@@ -161,7 +178,8 @@ PYBIND11_MODULE(_codec, m) {
            "[serialized std_msgs/Float64 or None (NaN: not published)] per offset");
   py::class_<MarkerEncoder>(m, "MarkerEncoder")
       .def(py::init(&make_markers), py::arg("frame"), py::arg("lifetime_sec"),
-           py::arg("lifetime_nanosec"), py::arg("scale"), py::arg("rows"), py::arg("joints"),
+           py::arg("lifetime_nanosec"), py::arg("task_rows"), py::arg("parts"),
+           py::arg("joints"),
            py::arg("ee_position"), py::arg("size"), py::arg("ellipsoids"),
            py::arg("capabilities"), py::arg("sizes"), py::arg("unit"))
       .def(

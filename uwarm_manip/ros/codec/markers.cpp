@@ -116,7 +116,8 @@ Projection project(const double* row, const EllipsoidSpec& spec, const TaskPart&
 
 MarkerEncoder::MarkerEncoder(std::string frame, std::int32_t lifetime_sec,
                              std::uint32_t lifetime_nanosec, int task_rows,
-                             std::vector<TaskPart> parts, int joints, std::size_t ee_position, std::size_t buffer_size,
+                             std::vector<TaskPart> parts, int joints, std::size_t ee_position,
+                             std::size_t buffer_size,
                              std::vector<EllipsoidSpec> ellipsoids,
                              std::vector<CapabilitySpec> capabilities, MarkerSizes sizes,
                              std::string unit)

@@ -252,8 +252,10 @@ void zonotope(const Model& model, Data& data, const MediumOffsets& o, int rank, 
   out[o.capability.guaranteed_angular_acceleration] = turning.figure(turning_rows > 0, flat);
   out[o.capability.volume] = flat ? 0.0 : volume;
   const Vec v = data.tool_velocity.template head<M>();
-  out[o.capability.max_deceleration] = braking<M>(g, n, c, v, angular, false, turning_rows < M);
-  out[o.capability.max_angular_deceleration] = braking<M>(g, n, c, v, angular, true, turning_rows > 0);
+  out[o.capability.max_deceleration] =
+      braking<M>(g, n, c, v, angular, false, turning_rows < M);
+  out[o.capability.max_angular_deceleration] =
+      braking<M>(g, n, c, v, angular, true, turning_rows > 0);
 }
 
 }  // namespace

@@ -10,7 +10,14 @@ positions that difference into an implausible speed — and 5 % water currents (
 beyond max_water_current, a foreign frame) and 10 % vehicle messages on /imu and /odometry
 (valid, a quaternion of 1e200 components, NaN/inf, a zero quaternion, beyond the max_vehicle_*
 limits up to 1.7e308, stamped in 2038, stamped 10 s back: time going back, which restarts the
-estimate: more than the 2 s vehicle timeouts). It listens to every Float64 topic and /diagnostics.
+estimate: more than the 2 s vehicle timeouts) and 1 % SetParameters requests (byte arrays for
+doubles, deletions, wrong types, NaN, out of range, undeclared names, bad frames; and harmless
+valid ones), each answered as expected or counted as a mismatch. It listens to every Float64 topic
+and /diagnostics. A second phase (--descriptions N, default 60) restarts the node with
+robot_description_source: topic (the bundled Alpha 5) and publishes N hostile descriptions one
+after the other (not XML, empty, 10,000 joints, 5 MB, a mass of 1e300, a joint loop) while the
+arm's JointStates flow at 100 Hz: every one refused and counted, the measures never silent, the
+parameter service answering meanwhile.
 With --window N (default 150, below the node's queue of 200) the
 sender keeps at most N JointStates ahead of what the node's diagnostics say it took, so none is
 lost in DDS and the counts must agree exactly; --window 0 sends open loop at --rate (a flood:
@@ -24,6 +31,7 @@ import argparse
 import math
 import os
 import random
+import re
 import subprocess
 import sys
 import time
@@ -32,6 +40,36 @@ from bench_node import ROOT, SCRIPT, end_run, spin_probe
 
 KINDS = ('valid', 'valid', 'valid', 'no_names', 'too_many_names', 'duplicate_names',
          'length_mismatch', 'missing_joint', 'non_finite', 'implausible', 'jump')
+
+
+def _parameter_requests():
+    """(name, ParameterValue, accepted) of the hostile and valid SetParameters requests."""
+    from rcl_interfaces.msg import ParameterType, ParameterValue
+
+    def value(field, code, payload=None):
+        msg = ParameterValue(type=code)
+        if field is not None:
+            setattr(msg, field, payload)
+        return msg
+    t = ParameterType
+    return [
+        ('water_current', value('byte_array_value', t.PARAMETER_BYTE_ARRAY, [b'a', b'b', b'c']),
+         False),
+        ('water_current', value('byte_array_value', t.PARAMETER_BYTE_ARRAY, [b'1', b'2', b'3']),
+         False),
+        ('imu_mount', value(None, t.PARAMETER_NOT_SET), False),             # ros2 param delete
+        ('rate_hz', value('string_value', t.PARAMETER_STRING, 'fast'), False),
+        ('marker_scale', value('double_value', t.PARAMETER_DOUBLE, math.nan), False),
+        ('marker_scale', value('double_value', t.PARAMETER_DOUBLE, 1e300), False),
+        ('no_such_parameter', value('double_value', t.PARAMETER_DOUBLE, 1.0), False),
+        ('base_frame', value('string_value', t.PARAMETER_STRING, 'a b'), False),
+        ('imu_mount', value('double_array_value', t.PARAMETER_DOUBLE_ARRAY, [1e300] * 6), False),
+        ('media', value('string_array_value', t.PARAMETER_STRING_ARRAY, ['water', 'water']),
+         False),
+        ('max_vehicle_speed', value('bool_value', t.PARAMETER_BOOL, True), False),
+        ('marker_scale', value('double_value', t.PARAMETER_DOUBLE, 0.002), True),
+        ('diagnostics_rate_hz', value('integer_value', t.PARAMETER_INTEGER, 50), True),
+    ]
 
 
 VEHICLE_KINDS = ('valid', 'valid', 'valid', 'huge_quaternion', 'non_finite', 'zero_quaternion',
@@ -52,6 +90,7 @@ class Hostile:
         self.stamp_ns = 1_000 * 10**9
         self.reference = None
         self.wide = [f'extra_{k}' for k in range(3000)]
+        self.requests = _parameter_requests()
 
     def _msg(self, names, position, velocity=(), effort=()):
         msg = self.JointState(name=names, position=[float(v) for v in position],
@@ -68,6 +107,9 @@ class Hostile:
             return self._current()
         if draw < 0.15:
             return self._vehicle()
+        if draw < 0.16:
+            name, value, accepted = rng.choice(self.requests)
+            return 'parameter', (name, value), accepted
         kind = rng.choice(KINDS)
         order = list(range(n))
         rng.shuffle(order)
@@ -189,6 +231,9 @@ def main(argv=None):
     parser.add_argument('--window', type=int, default=150,
                         help='JointStates in flight at most, by the node\'s diagnostics (150; '
                              '0: open loop)')
+    parser.add_argument('--descriptions', type=int, default=60,
+                        help='hostile robot_description messages of the second phase (60; 0: '
+                             'none)')
     args = parser.parse_args(argv)
     if not os.path.exists(SCRIPT):
         print(f'bench_fuzz: {SCRIPT} missing: run `make venv` first', file=sys.stderr)
@@ -243,13 +288,18 @@ def main(argv=None):
     executor, spinner = spin_probe(probe, context)
     hostile = Hostile(arm.joint_names, arm.base_frame, DEFAULT_LIMITS, args.seed)
     expected = {reason: 0 for reason in REJECT_REASONS}
-    sent = {'joint_state': 0, 'current': 0, 'imu': 0, 'odometry': 0}
+    sent = {'joint_state': 0, 'current': 0, 'imu': 0, 'odometry': 0, 'parameter': 0}
+    answers = []                       # (future, accepted expected)
+    from rcl_interfaces.msg import Parameter as ParameterMsg
+    from rcl_interfaces.srv import SetParameters
+    setter = probe.create_client(SetParameters, '/manipulability_monitor/set_parameters')
     accepted, rejected_current = 0, 0
     refused_vehicle, back = {'imu': 0, 'odometry': 0}, 0
     try:
         deadline = time.monotonic() + 30.0
         while joint_states.get_subscription_count() == 0 or currents.get_subscription_count() == 0 \
                 or not all(p.get_subscription_count() for p in vehicle.values()) \
+                or not setter.service_is_ready() \
                 or not all(probe.count_publishers(t) for t in floats):
             if time.monotonic() > deadline or node.poll() is not None:
                 raise RuntimeError('the monitor node did not come up')
@@ -270,6 +320,10 @@ def main(argv=None):
                     accepted += 1
                 else:
                     expected[outcome] += 1
+            elif channel == 'parameter':
+                name, value = msg
+                request = SetParameters.Request(parameters=[ParameterMsg(name=name, value=value)])
+                answers.append((setter.call_async(request), outcome))
             elif channel == 'current':
                 currents.publish(msg)
                 rejected_current += not outcome
@@ -295,6 +349,9 @@ def main(argv=None):
             if diag is not None and (diag.header.stamp.sec, diag.header.stamp.nanosec) == stamp:
                 break
             time.sleep(0.05)
+        deadline = time.monotonic() + 30.0
+        while not all(future.done() for future, _ in answers) and time.monotonic() < deadline:
+            time.sleep(0.05)
         alive = node.poll() is None
     finally:
         stderr = end_run(node, executor, spinner, probe, context)
@@ -319,6 +376,12 @@ def main(argv=None):
               f'{values.get("rejected_" + kind, "-"):>9s}')
     print(f'{"vehicle restarts":18s} {"<=" + str(back):>9s} '
           f'{values.get("vehicle_restarts", "-"):>9s}  (time going back; two in one tick are one)')
+    unanswered = sum(not future.done() for future, _ in answers)
+    mismatched = sum(future.done() and future.result().results[0].successful != accepted
+                     for future, accepted in answers)
+    print(f'{"parameter requests":18s} {sent["parameter"]:9d} sent, '
+          f'{sum(not a for _, a in answers)} hostile: {mismatched} answered otherwise than '
+          f'expected, {unanswered} unanswered')
     taken = sum(int(values.get(k, 0)) for k in values
                 if k.startswith('rejected/')) + int(values.get('received', 0))
     print(f'JointStates that never reached the node (its queue of 200 overflowed): '
@@ -334,7 +397,130 @@ def main(argv=None):
           f'{sorted(gaps)[int(0.99 * len(gaps))] * 1e3:.1f} ms' if gaps else 'measures: none')
     summary = [line for line in stderr.splitlines() if 'ticks ' in line]
     print(f'node: {summary[-1] if summary else stderr.strip()[-300:]}')
-    return 1 if crashed or out['non_finite'] else 0
+    failed = crashed or out['non_finite'] or mismatched or unanswered
+    if args.descriptions:
+        failed = description_phase(args, env) or failed
+    return 1 if failed else 0
+
+
+def _hostile_descriptions(urdf):
+    """(label, XML text) of descriptions the node must refuse, `urdf` a valid one to vary."""
+    chain = ['<robot name="long"><link name="l0"/>']
+    for k in range(10_000):
+        chain.append(f'<link name="l{k + 1}"/><joint name="j{k}" type="revolute"><parent '
+                     f'link="l{k}"/><child link="l{k + 1}"/><axis xyz="0 0 1"/><limit '
+                     f'effort="1" velocity="1" lower="-1" upper="1"/></joint>')
+    chain.append('</robot>')
+    heavy = re.sub(r'<mass value="[^"]*"', '<mass value="1e300"', urdf, count=1)
+    looped = ('<robot name="loop"><link name="a"/><link name="b"/>'
+              '<joint name="ab" type="fixed"><parent link="a"/><child link="b"/></joint>'
+              '<joint name="ba" type="fixed"><parent link="b"/><child link="a"/></joint></robot>')
+    return [('not XML', 'not xml <<<'), ('empty', ''), ('10,000 joints', ''.join(chain)),
+            ('5 MB', urdf + ' ' * 5_000_000), ('a mass of 1e300', heavy),
+            ('a joint loop', looped)]
+
+
+def description_phase(args, env):
+    """The second phase (see the module docstring); True when something failed."""
+    import rclpy
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rcl_interfaces.msg import Parameter as ParameterMsg
+    from rcl_interfaces.msg import ParameterType, ParameterValue
+    from rcl_interfaces.srv import SetParameters
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from sensor_msgs.msg import JointState
+    from std_msgs.msg import Float64, String
+
+    from uwarm_manip.description.urdf import load_urdf_arm
+    from uwarm_manip.files.paths import package_file
+
+    urdf_path = package_file('config/urdf/alpha5_bluerov.urdf')
+    hydro = package_file('config/urdf/alpha5_bluerov_hydro.yaml')
+    arm = load_urdf_arm(urdf_path, hydro)
+    with open(urdf_path) as stream:
+        urdf = stream.read()
+    node = subprocess.Popen([SCRIPT, '--ros-args', '-p', 'robot_description_source:=topic',
+                             '-p', f'hydrodynamics_file:={hydro}', '-p', 'rate_hz:=100.0',
+                             '-p', 'stale_timeout_s:=3600.0', '-p', 'diagnostics_rate_hz:=20.0'],
+                            cwd=ROOT, env=env, stderr=subprocess.PIPE, text=True)
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    probe = rclpy.create_node('fuzz_descriptions', context=context)
+    out = {'measures': [], 'refused': 0, 'diagnostics': 0}
+
+    def on_diagnostics(msg):
+        for status in msg.status:
+            values = {kv.key: kv.value for kv in status.values}
+            if 'received' in values:
+                out['diagnostics'] += 1
+                out['refused'] = int(values.get('descriptions_refused', 0))
+
+    probe.create_subscription(Float64, '/manipulability_monitor/kinematic/measure',
+                              lambda m: out['measures'].append(time.monotonic()), 1000)
+    probe.create_subscription(DiagnosticArray, '/diagnostics', on_diagnostics, 100)
+    description = probe.create_publisher(String, '/robot_description', QoSProfile(
+        depth=1, reliability=ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL))
+    joint_states = probe.create_publisher(JointState, '/joint_states', QoSProfile(depth=100))
+    setter = probe.create_client(SetParameters, '/manipulability_monitor/set_parameters')
+    executor, spinner = spin_probe(probe, context)
+    hostile = _hostile_descriptions(urdf)
+    names = list(arm.joint_state_names)
+    stamp_ns = [2_000 * 10**9]
+
+    def feed(seconds):
+        """JointStates at 100 Hz for `seconds`."""
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            stamp_ns[0] += 10_000_000
+            msg = JointState(name=names, position=[0.1] * len(names),
+                             velocity=[0.05] * len(names))
+            msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(stamp_ns[0], 10**9)
+            joint_states.publish(msg)
+            time.sleep(0.01)
+
+    answers, refused_expected, waits = [], 0, []
+    try:
+        description.publish(String(data=urdf))
+        deadline = time.monotonic() + 60.0
+        while not out['measures']:
+            if time.monotonic() > deadline or node.poll() is not None:
+                raise RuntimeError('the monitor node did not evaluate the Alpha 5')
+            feed(0.1)
+        started = time.monotonic()
+        for k in range(args.descriptions):
+            label, text = hostile[k % len(hostile)]
+            before = out['refused']
+            description.publish(String(data=text))
+            refused_expected += 1
+            sent = time.monotonic()
+            request = SetParameters.Request(parameters=[ParameterMsg(
+                name='marker_scale', value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
+                                                          double_value=0.002))])
+            answers.append((sent, setter.call_async(request)))
+            while out['refused'] <= before and time.monotonic() < sent + 120.0:
+                feed(0.05)
+            waits.append((time.monotonic() - sent, label))
+        feed(1.0)
+        elapsed = time.monotonic() - started
+        alive = node.poll() is None
+    finally:
+        stderr = end_run(node, executor, spinner, probe, context)
+    gaps = [b - a for a, b in zip(out['measures'], out['measures'][1:])]
+    answered = [future.done() and future.result().results[0].successful for _, future in answers]
+    slowest = max(waits)
+    crashed = not alive or node.returncode != 0 or 'Traceback' in stderr
+    print(f'descriptions: {args.descriptions} hostile robot_description messages in '
+          f'{elapsed:.1f} s ({", ".join(label for label, _ in hostile)}), JointStates at 100 Hz')
+    print(f'refused: expected {refused_expected}, node {out["refused"]}; slowest refusal '
+          f'{slowest[0]:.2f} s ({slowest[1]}); parameter requests answered meanwhile '
+          f'{sum(answered)}/{len(answers)}')
+    print(f'measures: {len(out["measures"])}, max stall {max(gaps) * 1e3:.1f} ms' if gaps
+          else 'measures: none')
+    print(f'crashes: {int(crashed)} (node alive to the end: {alive}, exit code {node.returncode}, '
+          f'tracebacks {stderr.count("Traceback")})')
+    return (crashed or out['refused'] != refused_expected or not all(answered)
+            or not gaps or max(gaps) > 1.0)
 
 
 if __name__ == '__main__':

@@ -12,6 +12,7 @@ content of the source and of the core's headers, so they cost time only after a 
 Without g++/c++ every test skips; without sanitizer run-time libraries the sanitizer test skips.
 """
 import hashlib
+import importlib.util
 import math
 import os
 import platform
@@ -27,9 +28,22 @@ import pytest
 
 import oracles
 from uwarm_manip import evaluate, load_arm
-from uwarm_manip.model import build_info
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def _source_build_info():
+    """The source tree's uwarm_manip/model/build_info.py, loaded by path as setup.py loads it:
+    the C++ sources and examples are in the source tree (an install, e.g. colcon's, ships the
+    headers only), also when the tests run against an install (test/conftest.py)."""
+    path = os.path.join(ROOT, 'uwarm_manip', 'model', 'build_info.py')
+    spec = importlib.util.spec_from_file_location('uwarm_manip_source_build_info', path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+build_info = _source_build_info()
 BUILD = os.path.join(ROOT, 'build', 'cpp-test')
 EXAMPLES = os.path.join(build_info.CORE, 'examples')
 EXAMPLE = os.path.join(EXAMPLES, 'evaluate_arm.cpp')

@@ -10,6 +10,7 @@ a line naming it.
 """
 import importlib.util
 import os
+import re
 import sys
 from glob import glob
 
@@ -42,6 +43,12 @@ def load_build_info():
 PYBIND11_HEADER = os.path.join('pybind11', 'pybind11.h')
 PYBIND11_MISSING = ('uwarm_manip: pybind11 not found: install pybind11-dev (rosdep key '
                     'pybind11-dev) or the PyPI wheel pybind11, or set PYBIND11_INCLUDE_DIR')
+# pybind11 3.1 builds the core as tested; Debian's 2.10.3 headers compile it too but into a core
+# whose results are wrong (ellipsoid axes that are not unit vectors), so older ones are refused.
+PYBIND11_OLDEST = (3, 0)
+PYBIND11_TOO_OLD = ('uwarm_manip: pybind11 {found} ({where}) is older than the {oldest} the core '
+                    'needs: pip install pybind11==3.1.0 (requirements-build.txt), or set '
+                    'PYBIND11_INCLUDE_DIR')
 # Build-time problems found while setup.py is read; reported when an extension is built, so that
 # reading the metadata (colcon's package discovery runs setup.py inside distutils' run_setup,
 # which swallows a sys.exit message) still works and the build then fails with the message.
@@ -58,6 +65,21 @@ def pybind11_system_include():
     return None
 
 
+def header_version(folder):
+    """(major, minor) of the pybind11 headers in `folder` (pybind11/detail/common.h)."""
+    with open(os.path.join(folder, 'pybind11', 'detail', 'common.h'), encoding='utf-8') as stream:
+        text = stream.read()
+    return tuple(int(re.search(rf'#define PYBIND11_VERSION_{part} (\d+)', text).group(1))
+                 for part in ('MAJOR', 'MINOR'))
+
+
+def check_pybind11_version(version, where):
+    """Note in MISSING a pybind11 older than PYBIND11_OLDEST."""
+    if tuple(version[:2]) < PYBIND11_OLDEST:
+        MISSING.append(PYBIND11_TOO_OLD.format(found='.'.join(map(str, version)), where=where,
+                                               oldest='.'.join(map(str, PYBIND11_OLDEST))))
+
+
 def pybind11_extension(name, sources, include_dirs, cxx_std, extra_compile_args):
     """A pybind11 extension: pybind11's own Pybind11Extension when its Python module is there,
     else a plain setuptools Extension over the system's pybind11 headers with the flags
@@ -68,6 +90,8 @@ def pybind11_extension(name, sources, include_dirs, cxx_std, extra_compile_args)
     except ImportError:
         pass
     else:
+        import pybind11
+        check_pybind11_version(pybind11.version_info, 'the Python module')
         ParallelCompile('UWARM_BUILD_JOBS', default=0).install()     # 0: every core
         return Pybind11Extension(name, sources, include_dirs=include_dirs, cxx_std=cxx_std,
                                  extra_compile_args=extra_compile_args)
@@ -75,6 +99,8 @@ def pybind11_extension(name, sources, include_dirs, cxx_std, extra_compile_args)
     system = pybind11_system_include()
     if system is None:
         MISSING.append(PYBIND11_MISSING)
+    else:
+        check_pybind11_version(header_version(system), f'headers in {system}')
     return Extension(name, sources, include_dirs=[*include_dirs, *filter(None, [system])],
                      language='c++',
                      extra_compile_args=[f'-std=c++{cxx_std}', '-fvisibility=hidden',

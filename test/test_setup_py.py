@@ -68,3 +68,24 @@ def test_system_headers_alone_set_the_extension_up_with_pybind11s_flags(without_
     assert pybind11.get_include() in include_dirs.split()
     assert {'-std=c++17', '-fvisibility=hidden'} <= set(flags.split())
     assert MISSING not in process.stderr
+
+
+def test_headers_older_than_the_core_needs_stop_the_build(without_pybind11, tmp_path):
+    # Debian bookworm's pybind11-dev 2.10.3 builds a core whose ellipsoid axes are not unit
+    # vectors (checked once by hand): such headers are refused, naming the version and the fix
+    old = tmp_path / 'include' / 'pybind11'
+    (old / 'detail').mkdir(parents=True)
+    (old / 'pybind11.h').write_text('')
+    (old / 'detail' / 'common.h').write_text('#define PYBIND11_VERSION_MAJOR 2\n'
+                                             '#define PYBIND11_VERSION_MINOR 10\n'
+                                             '#define PYBIND11_VERSION_PATCH 3\n')
+    env = dict(without_pybind11, PYBIND11_INCLUDE_DIR=str(old.parent))
+    build = tmp_path / 'build'
+    process = run(['setup.py', '-q', 'build_ext', '-b', str(build), '-t', str(build)], env,
+                  tmp_path)
+    assert process.returncode == 1
+    assert process.stderr.strip().splitlines()[-1] == (
+        f'uwarm_manip: pybind11 2.10 (headers in {old.parent}) is older than the 3.0 the core '
+        f'needs: pip install pybind11==3.1.0 (requirements-build.txt), or set '
+        f'PYBIND11_INCLUDE_DIR')
+    assert not list(build.rglob('*.o'))

@@ -34,7 +34,9 @@
 #   OF THIS SOFTWARE, EVEN IF ADVISED OF THE POSSIBILITY OF SUCH DAMAGE.
 jazzy:
   ament_index_python: ament_index
+  builtin_interfaces: rcl_interfaces
   diagnostic_msgs: common_interfaces
+  fastcdr: fastcdr
   geometry_msgs: common_interfaces
   launch: launch
   launch_ros: launch_ros
@@ -43,6 +45,7 @@ jazzy:
   pinocchio: pinocchio
   rclpy: rclpy
   ros2launch: launch_ros
+  rosidl_typesupport_fastrtps_cpp: rosidl_typesupport_fastrtps
   sensor_msgs: common_interfaces
   std_msgs: common_interfaces
   visualization_msgs: common_interfaces

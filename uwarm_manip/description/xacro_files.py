@@ -166,7 +166,7 @@ def _problem(exc):
     problem = _one_line(exc) or type(exc).__name__
     # xacro hands ament_index_python's PackageNotFoundError on as its own exception whose text
     # repeats the original's, class name and all: say it once
-    missing = re.search(r"package '([^']+)' not found, searching: (\[[^\]]*\])", problem)
+    missing = re.search(r"package '([^']+)' not found, searching: (\[[^\]]*\])", str(exc))
     if missing:
         problem = (f'$(find {missing.group(1)}): no package {missing.group(1)} in the ament '
                    f'index (searched {missing.group(2)})')

@@ -1,6 +1,7 @@
 """The online monitor: sensor_msgs/JointState in; measures, diagnostics and ellipsoid markers out.
 
-The node class only wires ROS to the functions that do the work: the arm from its parameters
+The node class wires ROS to the functions that do the work (and keeps the parameter callback
+and the description hand-over, docs/architecture.md): the arm from its parameters
 (`arm_parameters`), the settings (`parameters`), the input bookkeeping (`state.MonitorState`),
 the messages of a state (`messages`; the hot path's serialized in compiled code by
 `encoding`), the publishers and rate limits (`publishing`). Each tick,

@@ -432,6 +432,15 @@ void stress_arm(Rng& rng, int index, std::size_t samples) {
     uwarm::SampleInput defaults;
     defaults.q = states.q.data();
     defaults.qd = states.qd.data();
+    // check_sample: the states evaluated are within the bounds; a speed beyond them is named
+    if (!uwarm::check_sample(model, states.sample(0)).empty()) fail(name + ": check_sample");
+    std::vector<double> fast(states.qd.begin(), states.qd.begin() + model.dof());
+    fast[0] = 2e3;
+    uwarm::SampleInput beyond = defaults;
+    beyond.qd = fast.data();
+    if (uwarm::check_sample(model, beyond).rfind("qd holds 2000, beyond", 0) != 0) {
+      fail(name + ": check_sample of qd[0] = 2000: " + uwarm::check_sample(model, beyond));
+    }
     std::vector<double> one(width);
     if (!uwarm::evaluate(model, data, defaults, one.data(), drag)) fail(name + ": defaults");
     check_finite(model, one.data(), name + " with defaults");

@@ -3,6 +3,7 @@
 // bits whatever the number of threads.
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -36,27 +37,39 @@ std::size_t run_range(const Model& model, Data& data, const BatchInput& in, doub
 
 }  // namespace
 
+std::string check_values(const char* name, const double* values, std::size_t count, double bound,
+                         const char* unit) {
+  for (std::size_t k = 0; k < count; ++k) {
+    if (!std::isfinite(values[k])) return std::string(name) + " contains NaN or infinite values";
+    if (std::abs(values[k]) > bound) {
+      std::ostringstream text;
+      text << name << " holds " << values[k] << ", beyond the model's bound of +-" << bound << " "
+           << unit << " (no arm operates there)";
+      return text.str();
+    }
+  }
+  return "";
+}
+
 std::string check_sample(const Model& model, const SampleInput& in, const InputBounds& bounds) {
-  const int n = model.dof();
+  const std::size_t n = static_cast<std::size_t>(model.dof());
   const struct {
     const char* name;
     const double* values;
-    int count;
+    std::size_t count;
     double bound;
-  } inputs[] = {{"q", in.q, n, bounds.position},          {"qd", in.qd, n, bounds.velocity},
-                {"current", in.current, 3, bounds.current}, {"gravity", in.gravity, 3, bounds.gravity},
-                {"base_twist", in.base_twist, 6, bounds.base_twist},
-                {"base_accel", in.base_accel, 6, bounds.base_accel}};
+    const char* unit;
+  } inputs[] = {{"q", in.q, n, bounds.position, "rad | m"},
+                {"qd", in.qd, n, bounds.velocity, "rad/s | m/s"},
+                {"current", in.current, 3, bounds.current, "m/s"},
+                {"gravity", in.gravity, 3, bounds.gravity, "m/s^2"},
+                {"base_twist", in.base_twist, 6, bounds.base_twist, "m/s | rad/s"},
+                {"base_accel", in.base_accel, 6, bounds.base_accel, "m/s^2 | rad/s^2"}};
   for (const auto& input : inputs) {
     if (!input.values) continue;
-    for (int k = 0; k < input.count; ++k) {
-      const double value = input.values[k];
-      if (!std::isfinite(value)) return std::string(input.name) + " contains NaN or infinite values";
-      if (std::abs(value) > input.bound) {
-        return std::string(input.name) + "[" + std::to_string(k) + "] = " + std::to_string(value) +
-               " is beyond the model's bound of " + std::to_string(input.bound);
-      }
-    }
+    std::string problem = check_values(input.name, input.values, input.count, input.bound,
+                                       input.unit);
+    if (!problem.empty()) return problem;
   }
   return "";
 }

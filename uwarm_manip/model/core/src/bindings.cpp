@@ -60,18 +60,10 @@ void check_shape(Input& in) {
   }
   in.batch = a.ndim() == 2;
   in.rows = in.batch ? a.shape(0) : 1;
-  const double* p = a.data();
-  for (py::ssize_t k = 0; k < a.size(); ++k) {
-    if (!std::isfinite(p[k])) {
-      throw py::value_error(std::string(in.name) + " contains NaN or infinite values");
-    }
-    if (std::abs(p[k]) > in.bound) {
-      std::ostringstream text;
-      text << in.name << " holds " << p[k] << ", beyond the model's bound of +-" << in.bound
-           << " " << in.unit << " (no arm operates there)";
-      throw py::value_error(text.str());
-    }
-  }
+  const std::string problem = uwarm::check_values(in.name, a.data(),
+                                                  static_cast<std::size_t>(a.size()), in.bound,
+                                                  in.unit);
+  if (!problem.empty()) throw py::value_error(problem);
 }
 
 // The largest |qdd| component inverse_dynamics takes (rad/s^2 | m/s^2): far beyond any arm.

@@ -239,8 +239,8 @@ struct Data {
     Vec6 axis_base;                    // S_i in base coordinates, about the base origin
     Eigen::Matrix<double, 6, 3> wrench;   // C, D water; C air (body, about origin)
     RigidBody composite_rigid;         // composite inertias of the subtree: rigid, added;
-    Mat6 composite_added;              // its displaced volume
-    PointMoment composite_volume;
+    Mat6 composite_added;
+    PointMoment composite_volume;      // its displaced volume
   };
   std::vector<Frame> frames;
   using MatN = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDof, kMaxDof>;
@@ -253,7 +253,7 @@ struct Data {
   MatNM solved, map, scaled_map;      // M^-1 J^T; transposed task maps being factored
   MatMN jac;                          // J
   VecN torques[3], gravity_torques[2];   // of the wrench columns; G per medium
-  VecN bias, pinv_jdot, joint_work;   // h of the medium at hand; J^+ Jdot qd; D qd + F
+  VecN bias, pinv_jdot, joint_work;   // h of the medium at hand; J^+ Jdot qd; damping qd + F
   VecM jdot_qd, tool_velocity, range_jdot;   // range_jdot: J J^+ Jdot qd
   // The SVD of a task map A (m x n): singular values (descending), left singular vectors
   // (columns of left, m x m used) and, when asked, the right ones (n x m).
@@ -298,8 +298,14 @@ struct InputBounds {
   double base_accel = 1e5;         // |a_k| m/s^2, |alpha_k| rad/s^2
 };
 
-// "" when every component of the sample is finite and within `bounds`, else one line naming the
-// first bad input component and the bound.
+// "" when `count` values of input `name` are finite and within +-`bound` (`unit`), else one line
+// naming the input, the first bad value and the bound. The one check of an input's values:
+// `check_sample` and the Python binding use it.
+std::string check_values(const char* name, const double* values, std::size_t count, double bound,
+                         const char* unit);
+
+// "" when every component of the sample is finite and within `bounds`, else the line of
+// `check_values` for the first bad input.
 std::string check_sample(const Model& model, const SampleInput& input,
                          const InputBounds& bounds = InputBounds());
 

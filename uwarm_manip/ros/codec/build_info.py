@@ -3,8 +3,8 @@ ROS message packages' C++ headers and generated Fast CDR serializers are.
 
 The layer links the message packages' own code (`<pkg>__rosidl_typesupport_fastrtps_cpp`, Fast
 CDR): no CDR is written by hand. The packages are looked up under every prefix of
-$AMENT_PREFIX_PATH (a sourced ROS installation, colcon) and then under the Python prefix (the
-ROS 2 wheels of a plain venv ship `include/<pkg>/<pkg>/...` and `lib/lib<pkg>__...so`); a
+$AMENT_PREFIX_PATH (a sourced ROS installation, colcon) and then under the Python environment's
+prefix (the ROS 2 wheels of a plain venv ship `include/<pkg>/<pkg>/...` and `lib/lib<pkg>__...so`); a
 prefix must hold all of a package's pieces. Plain standard library: setup.py loads this file
 by path before anything is built.
 """
@@ -23,9 +23,15 @@ TYPESUPPORT = '__rosidl_typesupport_fastrtps_cpp'
 
 
 def prefixes():
-    """Install prefixes searched, in order: $AMENT_PREFIX_PATH's, then sys.prefix's."""
+    """Install prefixes searched, in order: $AMENT_PREFIX_PATH's, then the Python environment's
+    (sys.prefix, and the folder above the interpreter's bin/: colcon's build sets sys.prefix to
+    the package's install prefix through its prefix_override sitecustomize)."""
     found = [p for p in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep) if p]
-    return found + [sys.prefix]
+    interpreter = os.path.dirname(os.path.dirname(os.path.abspath(sys.executable)))
+    for prefix in (sys.prefix, interpreter):
+        if prefix not in found:
+            found.append(prefix)
+    return found
 
 
 def _package_prefix(package):

@@ -247,6 +247,7 @@ def test_build_names_the_missing_message_packages(tmp_path, monkeypatch):
     (tmp_path / 'include' / 'std_msgs').mkdir(parents=True)  # headers without the library
     monkeypatch.setenv('AMENT_PREFIX_PATH', str(tmp_path))
     monkeypatch.setattr(sys, 'prefix', str(tmp_path))
+    monkeypatch.setattr(sys, 'executable', str(tmp_path / 'bin' / 'python3'))
     with pytest.raises(LookupError) as error:
         info.locate()
     text = str(error.value)

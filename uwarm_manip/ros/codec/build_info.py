@@ -3,10 +3,10 @@ ROS message packages' C++ headers and generated Fast CDR serializers are.
 
 The layer links the message packages' own code (`<pkg>__rosidl_typesupport_fastrtps_cpp`, Fast
 CDR): no CDR is written by hand. The packages are looked up under every prefix of
-$AMENT_PREFIX_PATH (a sourced ROS installation, colcon) and then under the Python environment's
-prefix (the ROS 2 wheels of a plain venv ship `include/<pkg>/<pkg>/...` and `lib/lib<pkg>__...so`); a
-prefix must hold all of a package's pieces. Plain standard library: setup.py loads this file
-by path before anything is built.
+$AMENT_PREFIX_PATH (a sourced ROS installation, colcon) and then under the Python
+environment's prefix (the ROS 2 wheels of a plain venv ship `include/<pkg>/<pkg>/...` and
+`lib/lib<pkg>__...so`); a prefix must hold all of a package's pieces. Plain standard library:
+setup.py loads this file by path before anything is built.
 """
 import os
 import sys

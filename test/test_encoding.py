@@ -239,7 +239,8 @@ def test_build_names_the_missing_message_packages(tmp_path, monkeypatch):
     import importlib.util
     import sys
     from pathlib import Path
-    path = Path(_codec.__file__).parent / 'codec' / 'build_info.py'
+    # the source tree's (setup.py loads it by path; an install ships no build_info.py)
+    path = Path(__file__).resolve().parents[1] / 'uwarm_manip' / 'ros' / 'codec' / 'build_info.py'
     spec = importlib.util.spec_from_file_location('codec_build_info', path)
     info = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(info)

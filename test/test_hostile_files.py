@@ -588,14 +588,14 @@ def test_node_refuses_a_hostile_arm_file_with_one_line(tmp_path):
         assert message.startswith(f'{path}: {problem}') and '\n' not in message, message
 
 
-SCRIPT = os.path.join(ROOT, '.venv', 'bin', 'manipulability_monitor')
-
-
-@pytest.mark.skipif(not os.path.exists(SCRIPT), reason='console script not installed (make venv)')
 def test_console_script_prints_one_line_and_exits_2(tmp_path):
+    from test_node_subprocess import installed_script   # the venv's, or a colcon install's
+    script = installed_script('manipulability_monitor')
+    if script is None:
+        pytest.skip('console script not installed (make venv)')
     text = yaml.safe_dump(_document(), sort_keys=False)
     path = _write(tmp_path, text.replace('base_frame: base_link', f'base_frame: {_bomb()}'))
-    process = subprocess.run([SCRIPT, '--ros-args', '-p', f'arm_file:={path}'], cwd=ROOT,
+    process = subprocess.run([script, '--ros-args', '-p', f'arm_file:={path}'], cwd=ROOT,
                              capture_output=True, text=True, timeout=60)
     assert process.returncode == 2, process.stderr
     lines = process.stderr.strip().splitlines()

@@ -115,15 +115,7 @@ void subset_facets(const Eigen::Matrix<double, M, kMaxDof>& g, int n,
     // u = Q e_M = H_0 ... H_{M-2} e_M, the reflectors applied last first.
     Vec u = Vec::Zero();
     u[M - 1] = 1.0;
-    for (int k = kSize - 1; k >= 0; --k) {
-      if (tau[k] == 0.0) continue;
-      const double* v = span + k * M;
-      double dot = u[k];
-      for (int i = k + 1; i < M; ++i) dot += v[i] * u[i];
-      dot *= tau[k];
-      u[k] -= dot;
-      for (int i = k + 1; i < M; ++i) u[i] -= dot * v[i];
-    }
+    apply_reflectors(span, tau, kSize, M, u.data());
     double spread = 0.0, beyond = 0.0;
     for (int k = 0; k < n; ++k) {
       const double dot = std::abs(u.dot(g.col(k)));

@@ -89,6 +89,22 @@ inline void householder_qr(double* a, int rows, double* tau) {
   }
 }
 
+// x <- Q x = H_0 ... H_{count-1} x (the reflectors applied last first): the `count` reflectors
+// householder_qr left in the column-major block `reflectors` (leading dimension `length`, the
+// length of x).
+inline void apply_reflectors(const double* reflectors, const double* tau, int count, int length,
+                             double* x) {
+  for (int k = count - 1; k >= 0; --k) {
+    if (tau[k] == 0.0) continue;
+    const double* v = reflectors + k * length;
+    double dot = x[k];
+    for (int i = k + 1; i < length; ++i) dot += v[i] * x[i];
+    dot *= tau[k];
+    x[k] -= dot;
+    for (int i = k + 1; i < length; ++i) x[i] -= dot * v[i];
+  }
+}
+
 // Gauss-Legendre nodes of the drag quadrature, used only where the integrand is analytic on a
 // Bernstein ellipse of parameter >= kFarEllipse around [0, 1]: error ~ kFarEllipse^(-2 nodes)
 // = 6^-24 ~ 5e-19 of the integrand's scale.

@@ -274,15 +274,7 @@ bool full_rank_products(Data& data, double& measure) {
   for (int i = 0; i < M; ++i) {
     for (int k = 0; k <= i; ++k) x[i] += inverse[k][i] * data.jdot_qd[k];
   }
-  for (int k = M - 1; k >= 0; --k) {
-    if (tau[k] == 0.0) continue;
-    const double* v = work + k * n;
-    double dot = x[k];
-    for (int i = k + 1; i < n; ++i) dot += v[i] * x[i];
-    dot *= tau[k];
-    x[k] -= dot;
-    for (int i = k + 1; i < n; ++i) x[i] -= dot * v[i];
-  }
+  apply_reflectors(work, tau, M, n, x);
   return true;
 }
 

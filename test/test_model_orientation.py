@@ -161,6 +161,37 @@ def test_angular_rows_against_pinocchio_frame_jacobian(which):
         np.testing.assert_allclose(result.Jdot_qd[:3], rotation.T @ alpha, rtol=0, atol=1e-11)
 
 
+def test_bravo7_route_six_rows_against_pinocchio_frame_jacobian():
+    """The bundled Bravo 7 route (config/urdf/bravo7.urdf + bravo7_hydro.yaml) with its own task
+    (x, y, z, rx, ry, rz): the angular rows are Pinocchio's LOCAL_WORLD_ALIGNED frame Jacobian
+    of the tip link, the linear rows its Jacobian of the tool point, Jdot qd's angular part its
+    frame acceleration at qdd = 0."""
+    from test_real_arms import BRAVO7_ROUTE, BRAVO7_ROUTE_HYDRO
+    from test_urdf_pinocchio import PinocchioArm
+    from uwarm_manip.description.urdf_reader import read_urdf
+    robot = read_urdf(BRAVO7_ROUTE, warn=_quiet)
+    arm = load_urdf_arm(BRAVO7_ROUTE, BRAVO7_ROUTE_HYDRO, warn=_quiet)
+    assert arm.task_space == SIX
+    model = PinocchioArm(BRAVO7_ROUTE, robot, arm)
+    rng = np.random.default_rng(17)
+    for _ in range(8):
+        q, qd = rng.uniform(-3, 3, arm.dof), rng.uniform(-1, 1, arm.dof)
+        pq = model.q(q)
+        rotation = model.update(pq)
+        angular = pin.getFrameJacobian(model.model, model.data, model.tip,
+                                       pin.LOCAL_WORLD_ALIGNED)[3:]
+        result = evaluate(arm, q, qd)
+        np.testing.assert_allclose(result.J[3:], rotation.T @ angular, rtol=0, atol=TOL)
+        np.testing.assert_allclose(result.J[:3],
+                                   rotation.T @ model.point_jacobian(model.tip, arm.tool),
+                                   rtol=0, atol=TOL)
+        pin.forwardKinematics(model.model, model.data, pq, qd, np.zeros(arm.dof))
+        pin.updateFramePlacements(model.model, model.data)
+        alpha = pin.getFrameAcceleration(model.model, model.data, model.tip,
+                                         pin.LOCAL_WORLD_ALIGNED).angular
+        np.testing.assert_allclose(result.Jdot_qd[3:], rotation.T @ alpha, rtol=0, atol=1e-11)
+
+
 # ----------------------------------------------------------------------------- ellipsoids
 @pytest.mark.parametrize('n, task', [(7, SIX), (6, SIX), (4, ('x', 'rz', 'y')),
                                      (5, ('rx', 'x', 'ry', 'rz', 'z'))],

@@ -30,6 +30,7 @@ from ..bag.output import check_target
 from ..bag.progress import Progress
 from ..bag.source import DEFAULT_CHUNK
 from ..files.atomic import AtomicOutputs, remove_stale_in
+from ..model.outputs import BY_KEY, selected
 from .errors import UsageError
 from .review_inputs import arm_digest, find_bags, output_names
 from .review_report import write_report
@@ -243,6 +244,7 @@ def run_review(arguments, arm, out_dir, topic='/joint_states', scheduler=None, w
     if messages_per_range < 1:
         raise BagOptionError(f'--split: must be a positive number of messages, got '
                              f'{messages_per_range}')
+    _check_thresholds_defined(arm, thresholds)
     started = time.perf_counter()
     out_dir = os.path.abspath(out_dir)
     _check_out_dir(out_dir)
@@ -270,6 +272,18 @@ def run_review(arguments, arm, out_dir, topic='/joint_states', scheduler=None, w
     return ReviewResult(rows, counts['evaluated'], counts['unchanged'], len(run.duplicates),
                         counts['failed'] + sum(rows[i]['status'] != 'ok' for i in run.duplicates),
                         counts['samples'], time.perf_counter() - started, tuple(targets))
+
+
+def _check_thresholds_defined(arm, thresholds):
+    """A threshold on a figure `arm`'s task space has no rows for (an angular one for x, y, z;
+    docs/model.md section 8) would count no time below it: refused."""
+    defined = {s.key for s in selected(task_space=arm.task_space)}
+    for key, value in thresholds:
+        if key not in defined:
+            raise BagOptionError(f'threshold {key}={value:g}: arm {arm.name} has no '
+                                 f'{BY_KEY[key].rows} task rows (task space '
+                                 f'{", ".join(arm.task_space)}): that figure is never defined;'
+                                 f' give --threshold with one it has')
 
 
 def print_result(result, stream=None):

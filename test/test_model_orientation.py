@@ -388,6 +388,56 @@ def test_rank_deficient_alpha5_asked_for_six_rows():
             assert cap.max_deceleration is not None and np.isfinite(cap.max_deceleration)
 
 
+def _strict_json(text):
+    """JSON as the standard has it: NaN / Infinity tokens refused."""
+    import json
+
+    def refuse(token):
+        raise AssertionError(f'{token} in the JSON')
+    return json.loads(text, parse_constant=refuse)
+
+
+def test_rank_deficient_alpha5_six_rows_through_evaluate_json(tmp_path, capsys):
+    """The same through the command line: `evaluate --json` of the Alpha 5 with a hydrodynamics
+    file asking for x, y, z, rx, ry, rz gives measures 0, volume 0, guaranteed figures <= 0
+    (numbers, not null), braking figures that are numbers while the tool moves and null while
+    it is still, and no NaN anywhere (the table neither)."""
+    import yaml
+
+    from uwarm_manip.apps.cli import main
+    with open(ALPHA5_HYDRO) as stream:
+        data = yaml.safe_load(stream)
+    data['arm']['task_space'] = list(SIX)
+    hydro = tmp_path / 'alpha5_six_hydro.yaml'
+    hydro.write_text(yaml.safe_dump(data))
+    rng = np.random.default_rng(8)
+    for k in range(4):
+        q = rng.uniform(-1, 1, 4)
+        qd = rng.uniform(-0.5, 0.5, 4) if k else np.zeros(4)
+        args = ['evaluate', '--urdf', ALPHA5, '--hydro', str(hydro),
+                '--q', ','.join(map(repr, q.tolist())), '--qd',
+                ','.join(map(repr, qd.tolist()))]
+        assert main(args + ['--json']) == 0
+        out = _strict_json(capsys.readouterr().out)
+        assert out['task_space'] == list(SIX)
+        assert np.linalg.matrix_rank(np.array(out['J'])) == 4
+        assert out['kinematic_measure'] == 0.0
+        for medium in MEDIA:
+            terms = out['media'][medium]
+            assert [terms[kind]['measure'] for kind in ('inertia_only', 'scaled', 'shifted')] \
+                == [0.0, 0.0, 0.0]
+            cap = terms['capability']
+            assert cap['volume'] == 0.0
+            assert cap['guaranteed_acceleration'] <= 0.0
+            assert cap['guaranteed_angular_acceleration'] <= 0.0
+            for name in ('max_deceleration', 'max_angular_deceleration'):
+                assert (cap[name] is None) == (k == 0), name
+                assert cap[name] is None or cap[name] > 0.0
+        assert main(args) == 0
+        table = capsys.readouterr().out
+        assert 'nan' not in table.lower() and 'capability guaranteed angular acceleration' in table
+
+
 def test_redundant_arm_six_rows_full_rank_and_at_a_wrist_singularity():
     arm, rng = _random(70, 7, SIX)
     batch = evaluate(arm, rng.uniform(-2, 2, (10, 7)), rng.uniform(-1, 1, (10, 7)))

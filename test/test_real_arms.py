@@ -232,14 +232,19 @@ def test_bravo7_route_is_the_datasheet_arm():
     np.testing.assert_allclose(arm.tool, [0.0, 0.0, 0.21], atol=1e-12)
 
 
-def test_bravo7_route_evaluates_with_water_below_air():
+@pytest.mark.parametrize('urdf, hydro, low, high', [
+    (BRAVO7_ROUTE, BRAVO7_ROUTE_HYDRO, [-3, 0.2, 0.2, -3, 0.2, -3], [3, 3.3, 3.3, 3, 3.3, 3]),
+    (OBERON7, OBERON7_POSE_HYDRO, [-1.5] * 6, [1.5] * 6)], ids=['bravo7', 'oberon7_pose'])
+def test_six_row_routes_evaluate_with_water_below_air(urdf, hydro, low, high):
     """Finite everywhere (braking figures aside, NaN only while still), and, J being square, the
     inertia-only measure |det(J M^-1 T)| and the capability's volume 2^6 |det(J M^-1 T)| are
     smaller in water, where M gains the (positive semi-definite) added mass (paper, Section
-    IV): the determinant oracle computed here from J and M."""
-    arm = bravo7_route()
+    IV): the determinant oracle computed here from J and M. `low`, `high`: the joints' range
+    (the Bravo 7's limits on joints 2, 3, 5)."""
+    arm = load_urdf_arm(urdf, hydro, warn=lambda line: None)
+    assert arm.task_space == ('x', 'y', 'z', 'rx', 'ry', 'rz') and arm.dof == 6
     rng = np.random.default_rng(21)
-    q = rng.uniform([-3, 0.2, 0.2, -3, 0.2, -3], [3, 3.3, 3.3, 3, 3.3, 3], (20, 6))
+    q = rng.uniform(low, high, (20, 6))
     qd = rng.uniform(-0.5, 0.5, (20, 6))
     batch = evaluate(arm, q, qd)
     tau = np.diag([j.effort_limit for j in arm.joints])
@@ -297,10 +302,10 @@ README_FIGURES = {
     'uwarm-manip evaluate --urdf config/urdf/oberon7.urdf --hydro config/urdf/oberon7_hydro.yaml '
     '--q 0,0.5,-1,0,0.5,0 --qd 0,0,0,0,0,0': ((None, '13.5'), (None, None)),
     'uwarm-manip evaluate --urdf config/urdf/bravo7.urdf --hydro config/urdf/bravo7_hydro.yaml '
-    '--q 0,1.57,2.2,0,1.2,0 --qd 0,0,0,0,0,0': (('65.1', '24.5'), ('88.8', '27.0')),
+    '--q 0,2,2,0,2,0 --qd 0,0,0,0,0,0': (('69.4', '23.0'), ('101', '25.4')),
     'uwarm-manip evaluate --urdf config/urdf/bravo7.urdf --hydro config/urdf/bravo7_hydro.yaml '
-    '--q 0,1.57,2.2,0,1.2,0 --qd 0,0,0,0,0,0 --current 0,0.5,0':
-        (('62.8', '23.7'), ('88.8', '27.0')),
+    '--q 0,2,2,0,2,0 --qd 0,0,0,0,0,0 --current 0,0.5,0':
+        (('66.8', '22.1'), ('101', '25.4')),
 }
 
 

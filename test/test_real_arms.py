@@ -232,6 +232,16 @@ def test_bravo7_route_is_the_datasheet_arm():
     np.testing.assert_allclose(arm.tool, [0.0, 0.0, 0.21], atol=1e-12)
 
 
+def test_bravo7_collision_shapes_give_no_estimate():
+    """What bravo7_hydro.yaml says of `hydro-from-urdf --from-geometry`: the description's
+    collision meshes give no volume and no cylinder for the arm's links, so the file's cylinders
+    had to come from the datasheet's volumes."""
+    from uwarm_manip.description.hydro_from_geometry import hydro_from_geometry
+    starter = yaml.safe_load(hydro_from_geometry(BRAVO7_ROUTE, warn=lambda line: None))
+    for link in BRAVO_DATASHEET:
+        assert starter['links'][link] == {'volume': 0.0, 'cylinders': []}, link
+
+
 @pytest.mark.parametrize('urdf, hydro, low, high', [
     (BRAVO7_ROUTE, BRAVO7_ROUTE_HYDRO, [-3, 0.2, 0.2, -3, 0.2, -3], [3, 3.3, 3.3, 3, 3.3, 3]),
     (OBERON7, OBERON7_POSE_HYDRO, [-1.5] * 6, [1.5] * 6)], ids=['bravo7', 'oberon7_pose'])

@@ -24,7 +24,7 @@
 #
 # What is taken as given [DS]: every link's mass (`mass` scales the URDF's <inertial>: its
 # inertia about its COM scaled alike) and its volume. Total 8.46 kg and 4.65 L on the moving
-# links (10.95 kg and 5.62 L with base and jaw, as the datasheet sums).
+# links (10.95 kg and 5.62 L with the base and the jaw: the sums of the datasheet rows).
 # ESTIMATED, from what:
 # - COMs and inertia directions: the URDF's (a hydrodynamics file has no key for them; [DS]
 #   gives COMs and inertias in its own D-H frames, whose axes were not reconciled with the URDF's

@@ -5,12 +5,15 @@ radius r, Ca rho pi r^2 acting on the velocity normal to its axis and none along
 exactly along the cylinder into a 6x6 matrix about the link origin ([v; w] twist order, link
 frame). The evaluation itself (drag included) runs in the compiled core.
 """
+from collections.abc import Iterable
+
 import numpy as np
 
-from .spatial import skew
+from .arm import Cylinder
+from .spatial import FloatArray, skew
 
 
-def strip_added_mass(cylinders, density, ca=1.0):
+def strip_added_mass(cylinders: Iterable[Cylinder], density: float, ca: float = 1.0) -> FloatArray:
     """6x6 added-mass matrix about the link origin (link frame) from slender-body strip theory:
     per unit length Ca rho pi r^2 on the velocity normal to each cylinder axis, none along it.
     The integrand is quadratic along the axis, so two Gauss points integrate it exactly."""

@@ -11,33 +11,39 @@ that joint frame; the link frame sits at `joint_to_link` in the moved joint fram
 Gonzalez & Lee) is parent_to_joint = RotZ(theta_offset) TransZ(d_offset), axis z,
 joint_to_link = TransX(a) RotX(alpha); a URDF joint is parent_to_joint = origin, joint_to_link = I.
 """
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Callable, Optional, Tuple
+from typing import Literal, TypeAlias
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from .spatial import homogeneous, rigid_body_inertia, rot_x, rot_z
+from .spatial import FloatArray, homogeneous, rigid_body_inertia, rot_x, rot_z
 
 # The rows of the tool's 6 x n geometric Jacobian [J_v; J_w] in the base frame that a task space
 # selects from: the tool point's linear velocity (m/s) and the last link's angular velocity
 # (rad/s).
-LINEAR_AXES = ('x', 'y', 'z')
-ANGULAR_AXES = ('rx', 'ry', 'rz')
-TASK_AXES = LINEAR_AXES + ANGULAR_AXES
+TaskAxis: TypeAlias = Literal['x', 'y', 'z', 'rx', 'ry', 'rz']
+LINEAR_AXES: tuple[TaskAxis, ...] = ('x', 'y', 'z')
+ANGULAR_AXES: tuple[TaskAxis, ...] = ('rx', 'ry', 'rz')
+TASK_AXES: tuple[TaskAxis, ...] = LINEAR_AXES + ANGULAR_AXES
 DEFAULT_TASK_SPACE = LINEAR_AXES
+# What a joint does: turn about its axis or slide along it.
+JointType: TypeAlias = Literal['revolute', 'prismatic']
+JOINT_TYPES: tuple[JointType, ...] = ('revolute', 'prismatic')
 
 
-def task_rows(task_space):
+def task_rows(task_space: Sequence[str]) -> list[int]:
     """Row indices (0-2 = x, y, z; 3-5 = rx, ry, rz) of a task space such as ('x', 'y')."""
     return [TASK_AXES.index(axis) for axis in task_space]
 
 
-def angular_rows(task_space):
+def angular_rows(task_space: Sequence[str]) -> list[bool]:
     """Per task row: whether it is angular (rx, ry, rz: rad/s, rad/s^2) rather than linear."""
     return [axis in ANGULAR_AXES for axis in task_space]
 
 
-def _frozen(array):
+def _frozen(array: ArrayLike) -> FloatArray:
     out = np.array(array, dtype=float)
     out.setflags(write=False)
     return out
@@ -47,12 +53,12 @@ def _frozen(array):
 class Cylinder:
     """A drag (and strip added-mass) cylinder: axis from `start` to `end` (m, link frame),
     `radius` (m), cross-flow drag coefficient `cd` (-)."""
-    start: np.ndarray
-    end: np.ndarray
+    start: FloatArray
+    end: FloatArray
     radius: float
     cd: float
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         object.__setattr__(self, 'start', _frozen(self.start))
         object.__setattr__(self, 'end', _frozen(self.end))
 
@@ -66,20 +72,20 @@ class Link:
     order, kg / kg m / kg m^2; already resolved from ratio | strip | matrix), cylinders for drag.
     """
     mass: float
-    com: np.ndarray
-    inertia: np.ndarray
+    com: FloatArray
+    inertia: FloatArray
     volume: float
-    cob: np.ndarray
-    added_mass: np.ndarray
-    cylinders: Tuple[Cylinder, ...] = ()
+    cob: FloatArray
+    added_mass: FloatArray
+    cylinders: tuple[Cylinder, ...] = ()
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for name in ('com', 'inertia', 'cob', 'added_mass'):
             object.__setattr__(self, name, _frozen(getattr(self, name)))
         object.__setattr__(self, 'cylinders', tuple(self.cylinders))
 
     @property
-    def spatial_inertia(self):
+    def spatial_inertia(self) -> FloatArray:
         """6x6 rigid-body inertia about the link-frame origin."""
         return rigid_body_inertia(self.mass, self.com, self.inertia)
 
@@ -92,17 +98,17 @@ class Joint:
     (kg m^2 or kg, reflected rotor inertia added to M's diagonal), `damping` (N m s/rad or
     N s/m, viscous) and `friction` (N m or N, Coulomb): F = damping qd + friction sign(qd)."""
     name: str
-    type: str
-    parent_to_joint: np.ndarray
-    axis: np.ndarray
-    joint_to_link: np.ndarray
+    type: JointType
+    parent_to_joint: FloatArray
+    axis: FloatArray
+    joint_to_link: FloatArray
     effort_limit: float
     link: Link
     armature: float = 0.0
     damping: float = 0.0
     friction: float = 0.0
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for name in ('parent_to_joint', 'axis', 'joint_to_link'):
             object.__setattr__(self, name, _frozen(getattr(self, name)))
 
@@ -119,7 +125,7 @@ class LockedJoint:
     lower: float = -np.inf
     upper: float = np.inf
 
-    def clamp(self, value):
+    def clamp(self, value: float) -> float:
         return float(min(max(value, self.lower), self.upper))
 
 
@@ -139,20 +145,21 @@ class Arm:
     itself included (a URDF's vehicle and sensor links; see `fixed_frame`)."""
     name: str
     base_frame: str
-    gravity: np.ndarray
-    task_space: Tuple[str, ...]
-    tool: np.ndarray
+    gravity: FloatArray
+    task_space: tuple[TaskAxis, ...]
+    tool: FloatArray
     fluid_density: float
-    current: np.ndarray
-    joints: Tuple[Joint, ...]
+    current: FloatArray
+    joints: tuple[Joint, ...]
     source: str = field(default='<memory>', compare=False)
-    state_names: Tuple[str, ...] = ()
-    locked: Tuple[LockedJoint, ...] = ()
-    refold: Optional[Callable] = field(default=None, compare=False, repr=False)
-    fixed_frames: Tuple[Tuple[str, np.ndarray], ...] = field(default=(), compare=False,
+    state_names: tuple[str, ...] = ()
+    locked: tuple[LockedJoint, ...] = ()
+    refold: Callable[[Mapping[str, float]], 'Arm'] | None = field(default=None, compare=False,
+                                                                  repr=False)
+    fixed_frames: tuple[tuple[str, FloatArray], ...] = field(default=(), compare=False,
                                                              repr=False)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for name in ('gravity', 'tool', 'current'):
             object.__setattr__(self, name, _frozen(getattr(self, name)))
         for name in ('joints', 'task_space', 'state_names', 'locked'):
@@ -162,20 +169,20 @@ class Arm:
                              f'{len(self.joints)} joints')
 
     @property
-    def joint_names(self):
+    def joint_names(self) -> tuple[str, ...]:
         return tuple(j.name for j in self.joints)
 
     @property
-    def joint_state_names(self):
+    def joint_state_names(self) -> tuple[str, ...]:
         """The names to look up in sensor_msgs/JointState, in joint order."""
         return self.state_names or self.joint_names
 
     @property
-    def locked_values(self):
+    def locked_values(self) -> dict[str, float]:
         """{locked joint name: value (rad | m)}."""
         return {j.name: j.value for j in self.locked}
 
-    def with_locked(self, values):
+    def with_locked(self, values: Mapping[str, float]) -> 'Arm':
         """The same arm with locked joints at other `values` ({name: rad | m}; the others keep
         theirs), folded again from the description (cached by value); self when unchanged."""
         current = self.locked_values
@@ -191,9 +198,12 @@ class Arm:
                                  f'[{joint.lower:g}, {joint.upper:g}]')
         if merged == current:
             return self
+        if self.refold is None:         # built by hand, not by a loader that can fold again
+            raise ValueError(f'arm {self.name}: its locked joints cannot be moved (the arm '
+                             f'was built without the description that folds them)')
         return self.refold(merged)
 
-    def fixed_frame(self, name):
+    def fixed_frame(self, name: str) -> FloatArray | None:
         """The 4x4 pose (in the base frame) of frame `name` rigidly attached to the base, or
         None when the description has no such frame (a D-H file knows only its base)."""
         if name == self.base_frame:
@@ -204,11 +214,12 @@ class Arm:
         return None
 
     @property
-    def dof(self):
+    def dof(self) -> int:
         return len(self.joints)
 
 
-def dh_joint_transforms(a, alpha, d, theta):
+def dh_joint_transforms(a: float, alpha: float, d: float,
+                        theta: float) -> tuple[FloatArray, FloatArray, FloatArray]:
     """(parent_to_joint, axis, joint_to_link) of a standard D-H joint with offsets d, theta."""
     return (homogeneous(rot_z(theta), [0.0, 0.0, d]), np.array([0.0, 0.0, 1.0]),
             homogeneous(rot_x(alpha), [a, 0.0, 0.0]))

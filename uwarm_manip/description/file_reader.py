@@ -19,23 +19,36 @@ import math
 import operator
 import os
 import stat
+from collections.abc import Callable, Collection, Iterator, Sequence
 from contextlib import contextmanager
+from typing import NoReturn, TypeAlias, TypeVar
 
 import numpy as np
 import yaml
 
 from .errors import ArmFileError, DescriptionError
 from .limits import (EXPRESSION, EXPRESSION_DEPTH, NAME, QUANTITIES, SHOWN, YAML_FILE,
-                     YAML_NESTING, YAML_SCALAR, YAML_VALUES)
+                     YAML_NESTING, YAML_SCALAR, YAML_VALUES, Bound, QuantityName)
+from .spatial import FloatArray
 
-_OPERATORS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
-              ast.Div: operator.truediv, ast.USub: operator.neg, ast.UAdd: operator.pos}
+# A file's path as the loaders take it.
+PathArg: TypeAlias = str | os.PathLike[str]
+# A parsed YAML mapping: keys are what the YAML wrote (mostly strings, but `1:` is an int),
+# values anything YAML builds; `FileReader` checks each one before it is used.
+YamlMapping: TypeAlias = dict[object, object]
+# A safe PyYAML loader class, libyaml's (C) or the pure-Python one.
+LoaderClass: TypeAlias = type[yaml.SafeLoader] | type[yaml.CSafeLoader]
+_Choice = TypeVar('_Choice', bound=str)
+
+_OPERATORS: dict[type[ast.operator | ast.unaryop], Callable[..., float]] = {
+    ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
+    ast.Div: operator.truediv, ast.USub: operator.neg, ast.UAdd: operator.pos}
 # libyaml's parser (C) where PyYAML was built with it: a 1 MB arm file loads in ~1.5 s instead of
 # 5-8 s with the pure-Python parser (development VM; building the values is Python either way).
-_LOADER = getattr(yaml, 'CSafeLoader', yaml.SafeLoader)
+_LOADER: LoaderClass = getattr(yaml, 'CSafeLoader', yaml.SafeLoader)
 
 
-def shown(value):
+def shown(value: object) -> str:
     """`value` quoted for an error message, at most about `limits.SHOWN` characters: a long
     string is cut (its length said), a collection or a huge integer described, never rendered
     whole."""
@@ -51,7 +64,7 @@ def shown(value):
     return text if len(text) <= width else f'{text[:width]}...'
 
 
-def _listed(names):
+def _listed(names: Sequence[str]) -> str:
     """`names` joined by commas, as many as fit in twice `limits.SHOWN` (at least one), then
     'and N more'."""
     count = 1
@@ -61,7 +74,7 @@ def _listed(names):
     return ', '.join(names[:count]) + (f' and {more} more' if more else '')
 
 
-def _key(key):
+def _key(key: object) -> str:
     """A mapping key as it appears in a key path or a list of keys (cut like `shown`)."""
     if isinstance(key, str) and len(key) <= SHOWN.limit:
         return key
@@ -74,13 +87,14 @@ class FileReader:
     # what `error` raises (UrdfError for the URDF reader)
     error_type: type[DescriptionError] = ArmFileError
 
-    def __init__(self, source):
+    def __init__(self, source: str) -> None:
         self.source = source
 
-    def error(self, path, problem):
+    def error(self, path: str, problem: str) -> DescriptionError:
         return self.error_type(f'{self.source}: {path or "<top level>"}: {problem}')
 
-    def mapping(self, value, path, required=(), optional=()):
+    def mapping(self, value: object, path: str, required: Collection[str] = (),
+                optional: Collection[str] = ()) -> YamlMapping:
         if not isinstance(value, dict):
             raise self.error(path, f'must be a mapping, got {type(value).__name__}')
         allowed = set(required) | set(optional)
@@ -93,7 +107,8 @@ class FileReader:
             raise self.error(path, f'missing required key(s) {", ".join(missing)}')
         return value
 
-    def sequence(self, value, path, min_length=0, bound=None):
+    def sequence(self, value: object, path: str, min_length: int = 0,
+                 bound: Bound | None = None) -> list[object]:
         """A list of at least `min_length` items and, with `bound` (a `limits.Bound`), at most
         `bound.limit`."""
         if not isinstance(value, list):
@@ -105,7 +120,7 @@ class FileReader:
                                    f'accepted ({bound.reason})')
         return value
 
-    def string(self, value, path, choices=None):
+    def string(self, value: object, path: str, choices: Collection[str] | None = None) -> str:
         if not isinstance(value, str) or not value:
             raise self.error(path, f'must be a non-empty string, got {shown(value)}')
         if len(value) > NAME.limit:
@@ -114,7 +129,13 @@ class FileReader:
             raise self.error(path, f'must be one of {", ".join(choices)}, got {shown(value)}')
         return value
 
-    def number(self, value, path, quantity=None, minimum=None, positive=False):
+    def choice(self, value: object, path: str, choices: Sequence[_Choice]) -> _Choice:
+        """`string` with `choices`, typed as the choice it is (one of a Literal's values)."""
+        text = self.string(value, path, choices)
+        return next(choice for choice in choices if choice == text)
+
+    def number(self, value: object, path: str, quantity: QuantityName | None = None,
+               minimum: float | None = None, positive: bool = False) -> float:
         """A finite number (or expression, see `evaluate_expression`), > 0 with `positive`,
         >= `minimum`, and within the plausible range of `quantity` (a `limits.QUANTITIES`
         name; None: no range, for callers that have not named their quantities)."""
@@ -127,7 +148,8 @@ class FileReader:
             self.plausible(number, path, quantity, minimum, positive)
         return number
 
-    def plausible(self, number, path, quantity, minimum=None, positive=False, what=''):
+    def plausible(self, number: float, path: str, quantity: QuantityName,
+                  minimum: float | None = None, positive: bool = False, what: str = '') -> float:
         """Refuse `number` outside the plausible range of `quantity`: magnitude at most its
         `largest`, and at least its `smallest` where it must be positive (else at least
         `minimum`); `what` names a derived value in the message."""
@@ -140,7 +162,7 @@ class FileReader:
         raise self.error(path, f'{what}{number:g}{unit} is outside the plausible range '
                                f'{low:g} to {spec.largest:g}{unit} ({spec.reason})')
 
-    def _number(self, value, path):
+    def _number(self, value: object, path: str) -> float:
         if isinstance(value, bool):
             raise self.error(path, f'must be a number, got {value!r}')
         if isinstance(value, int):
@@ -162,20 +184,22 @@ class FileReader:
             raise self.error(path, f'must be finite, got {number}')
         return number
 
-    def vector(self, value, path, length, quantity):
+    def vector(self, value: object, path: str, length: int,
+               quantity: QuantityName) -> FloatArray:
         items = self.sequence(value, path)
         if len(items) != length:
             raise self.error(path, f'must have {length} numbers, got {len(items)}')
         return np.array([self.number(v, f'{path}[{k}]', quantity) for k, v in enumerate(items)])
 
-    def matrix(self, value, path, rows, cols, quantity):
+    def matrix(self, value: object, path: str, rows: int, cols: int,
+               quantity: QuantityName) -> FloatArray:
         items = self.sequence(value, path)
         if len(items) != rows:
             raise self.error(path, f'must have {rows} rows, got {len(items)}')
         return np.array([self.vector(r, f'{path}[{k}]', cols, quantity)
                          for k, r in enumerate(items)])
 
-    def inertia(self, value, path):
+    def inertia(self, value: object, path: str) -> FloatArray:
         """3x3 inertia about the COM (kg m^2) from [ixx, ixy, ixz, iyy, iyz, izz] or a 3x3 list;
         must be symmetric positive definite, its smallest principal moment plausible."""
         items = self.sequence(value, path)
@@ -189,13 +213,13 @@ class FileReader:
                        what='the smallest principal moment, ')
         return tensor
 
-    def symmetric(self, tensor, path, definite):
+    def symmetric(self, tensor: FloatArray, path: str, definite: bool) -> float:
         """Check that `tensor` is symmetric and positive (semi-)definite; returns its smallest
         eigenvalue."""
         scale = max(np.abs(tensor).max(), 1e-300)
         if not np.allclose(tensor, tensor.T, rtol=0, atol=1e-12 * scale):
             raise self.error(path, 'must be symmetric')
-        smallest = np.linalg.eigvalsh(tensor).min()
+        smallest = float(np.linalg.eigvalsh(tensor).min())
         if definite and not smallest > 0:
             raise self.error(path, f'must be positive definite (smallest eigenvalue {smallest:g})')
         if not definite and smallest < -1e-12 * scale:
@@ -204,7 +228,7 @@ class FileReader:
         return smallest
 
 
-def evaluate_expression(text):
+def evaluate_expression(text: str) -> float:
     """The value of an arithmetic expression of numbers and `pi` with + - * / and parentheses
     (e.g. '-pi/2'), as a float. ValueError, with the reason, when it is not one, is longer than
     `limits.EXPRESSION` or nests operators deeper than `limits.EXPRESSION_DEPTH`."""
@@ -222,7 +246,7 @@ def evaluate_expression(text):
         raise ValueError('too large') from None
 
 
-def _evaluate(node, depth):
+def _evaluate(node: ast.expr, depth: int) -> float:
     """`node` (an ast expression) evaluated, at most `depth` operators deep."""
     if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)) \
             and not isinstance(node.value, bool):
@@ -237,7 +261,8 @@ def _evaluate(node, depth):
     raise ValueError('not an arithmetic expression')
 
 
-def read_text(path, bound=YAML_FILE, error=ArmFileError):
+def read_text(path: PathArg, bound: Bound = YAML_FILE,
+              error: type[DescriptionError] = ArmFileError) -> str:
     """The content of the regular file `path`, UTF-8, at most `bound.limit` bytes (a
     `limits.Bound`: YAML_FILE, URDF_FILE); a missing, unreadable, non-regular (FIFO, device,
     directory), too large or non-UTF-8 file is an `error` (an errors.DescriptionError class)
@@ -268,19 +293,21 @@ def read_text(path, bound=YAML_FILE, error=ArmFileError):
 
 
 @contextmanager
-def open_text(path, bound=YAML_FILE, error=ArmFileError):
+def open_text(path: PathArg, bound: Bound = YAML_FILE,
+              error: type[DescriptionError] = ArmFileError) -> Iterator[io.StringIO]:
     """`path` as a text stream (see `read_text`)."""
     yield io.StringIO(read_text(path, bound, error))
 
 
-def read_yaml(path):
+def read_yaml(path: PathArg) -> object:
     """Parse a YAML file of at most `limits.YAML_FILE`; every problem (unreadable, not YAML,
     too many values, too deep, a too long value, a key given twice) becomes an ArmFileError
     naming the file."""
     return parse_yaml(read_text(path, YAML_FILE), str(path))
 
 
-def parse_yaml(text, source, loader_type=None, error=ArmFileError):
+def parse_yaml(text: str, source: str, loader_type: LoaderClass | None = None,
+               error: type[DescriptionError] = ArmFileError) -> object:
     """The document of the YAML `text` (from `source`), checked as `read_yaml` says, with
     `loader_type` (a PyYAML safe loader class, default the module's: xacro's adds its unit
     tags); problems are `error` (an errors.DescriptionError class) naming `source`."""
@@ -306,7 +333,7 @@ def parse_yaml(text, source, loader_type=None, error=ArmFileError):
         loader.dispose()
 
 
-def _yaml_problem(exc):
+def _yaml_problem(exc: yaml.YAMLError) -> str:
     """A YAMLError as one short line: what is wrong, and where."""
     mark = getattr(exc, 'problem_mark', None)
     if isinstance(exc, yaml.MarkedYAMLError) and exc.problem and mark is not None:
@@ -315,13 +342,13 @@ def _yaml_problem(exc):
     return _one_line(str(exc))
 
 
-def _one_line(text):
+def _one_line(text: str) -> str:
     """`text` (a parser's message) on one line, cut to three times `limits.SHOWN`."""
     text = ' '.join(text.split())
     return text if len(text) <= 3 * SHOWN.limit else f'{text[:3 * SHOWN.limit]}...'
 
 
-def _check_nodes(reader, root):
+def _check_nodes(reader: FileReader, root: yaml.Node) -> None:
     """Refuse, before the document is built, what could make building or checking it explode:
     more than `limits.YAML_VALUES` values once aliases are expanded (a "billion laughs" bomb
     expands a few aliases into ~1e9 values; PyYAML's own dumper writes aliases for repeated
@@ -330,13 +357,15 @@ def _check_nodes(reader, root):
     key twice (PyYAML keeps the last silently: a second `volume` would replace the first),
     naming both lines. Linear in the number of distinct nodes; errors name the key path of the
     node."""
-    shape = {}      # id(collection node) -> (values once expanded, levels); None: being measured
+    # id(collection node) -> (values once expanded, levels); None: being measured
+    shape: dict[int, tuple[int, int] | None] = {}
 
-    def measure(node, path, depth):
-        known = shape.get(id(node), False)
-        if known is None:
-            raise reader.error(path, 'contains itself (a recursive YAML alias)')
-        if known is False:
+    def measure(node: yaml.Node, path: str, depth: int) -> tuple[int, int]:
+        if id(node) in shape:
+            known = shape[id(node)]
+            if known is None:
+                raise reader.error(path, 'contains itself (a recursive YAML alias)')
+        else:
             if depth >= YAML_NESTING.limit:
                 raise reader.error(path, f'nested deeper than {YAML_NESTING.text}')
             shape[id(node)] = None
@@ -365,9 +394,9 @@ def _check_nodes(reader, root):
         _long_scalar(reader, root, '')
 
 
-def _check_keys(reader, node, path):
+def _check_keys(reader: FileReader, node: yaml.MappingNode, path: str) -> None:
     """Refuse a mapping node that holds one scalar key twice, naming both lines."""
-    first = {}
+    first: dict[tuple[str, str], int] = {}
     for key, _ in node.value:
         if not isinstance(key, yaml.ScalarNode) or key.tag == 'tag:yaml.org,2002:merge':
             continue
@@ -378,12 +407,12 @@ def _check_keys(reader, node, path):
                                      f'key once)')
 
 
-def _long_scalar(reader, node, path):
+def _long_scalar(reader: FileReader, node: yaml.ScalarNode, path: str) -> NoReturn:
     raise reader.error(path, f'a value of {len(node.value)} characters, more than the '
                              f'{YAML_SCALAR.text} accepted')
 
 
-def _labelled(node):
+def _labelled(node: yaml.Node) -> Iterator[tuple[int | str | None, yaml.Node]]:
     """(label, child) of a collection node: label = index in a sequence; for a mapping, None
     for a key (it sits at the mapping's path), the key's text for its value."""
     if isinstance(node, yaml.SequenceNode):
@@ -394,7 +423,7 @@ def _labelled(node):
         yield (key.value if isinstance(key, yaml.ScalarNode) else '<key>'), value
 
 
-def _join(path, label):
+def _join(path: str, label: int | str | None) -> str:
     """The key path of a child (`_labelled` label) of the node at `path`."""
     if label is None:
         return path

@@ -13,6 +13,7 @@ The README ("Limits of arm files") shows both tables; a test checks that it matc
 """
 import math
 from dataclasses import dataclass
+from typing import Literal, TypeAlias
 
 MIB = 2 ** 20
 
@@ -26,7 +27,7 @@ class Bound:
     reason: str
 
     @property
-    def text(self):
+    def text(self) -> str:
         """The limit as a reader would write it, e.g. '1 MiB' or '200 characters'."""
         if self.unit == 'bytes':
             return f'{self.limit / MIB:g} MiB'
@@ -76,9 +77,15 @@ class Quantity:
     reason: str
 
 
+# The names of the quantities of QUANTITIES (what a loader says a number is).
+QuantityName: TypeAlias = Literal[
+    'length', 'angle', 'mass', 'inertia', 'added_mass', 'added_mass_ratio',
+    'added_mass_coefficient', 'volume', 'drag_coefficient', 'fluid_density', 'material_density',
+    'specific_gravity', 'gravity', 'current', 'effort', 'armature', 'damping', 'friction']
+
 # name: Quantity(unit, largest magnitude, smallest positive value, reason). An arm with every value
 # at these bounds still evaluates to finite numbers (test/test_hostile_files.py checks it).
-QUANTITIES = {
+QUANTITIES: dict[QuantityName, Quantity] = {
     'length': Quantity('m', 100.0, 1e-6,
                        'subsea arms reach 0.5-3 m; a micrometre is no radius'),
     'angle': Quantity('rad', 4 * math.pi, 0.0,

@@ -5,10 +5,17 @@ origin, in that frame's coordinates; a 6x6 inertia about a frame's origin adds `
 to the kinetic energy. Lengths in metres, angles in radians, masses in kg. All functions accept
 leading batch dimensions where noted and are pure numpy.
 """
+from collections.abc import Sequence
+from typing import TypeAlias
+
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+# A float64 array: a vector, matrix or batch of them (the shapes are in each docstring).
+FloatArray: TypeAlias = NDArray[np.float64]
 
 
-def stack(arrays, axis=0):
+def stack(arrays: Sequence[FloatArray], axis: int = 0) -> FloatArray:
     """np.stack for arrays of one shape, without np.stack's per-call Python overhead (it matters
     on the single-sample hot path)."""
     axis = axis if axis >= 0 else arrays[0].ndim + 1 + axis
@@ -22,10 +29,11 @@ _LEVI_CIVITA[0, 2, 1] = _LEVI_CIVITA[2, 1, 0] = _LEVI_CIVITA[1, 0, 2] = -1.0
 _SMALL = 64          # below this many elements one einsum call beats the component formula
 
 
-def cross(a, b):
+def cross(a: FloatArray, b: FloatArray) -> FloatArray:
     """Cross product over the last axis (length 3) with broadcasting; a faster np.cross."""
     if a.size < _SMALL and b.size < _SMALL:
-        return np.einsum('ijk,...j,...k->...i', _LEVI_CIVITA, a, b)
+        product: FloatArray = np.einsum('ijk,...j,...k->...i', _LEVI_CIVITA, a, b)
+        return product
     a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
     b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
     x = a1 * b2 - a2 * b1
@@ -36,7 +44,7 @@ def cross(a, b):
     return out
 
 
-def skew(v):
+def skew(v: ArrayLike) -> FloatArray:
     """Skew-symmetric matrix [v]x with [v]x @ w == cross(v, w); v has shape (..., 3)."""
     v = np.asarray(v)
     out = np.zeros(v.shape[:-1] + (3, 3), dtype=v.dtype)
@@ -46,26 +54,26 @@ def skew(v):
     return out
 
 
-def rot_x(angle):
+def rot_x(angle: float) -> FloatArray:
     """Rotation matrix about x by `angle` (rad)."""
     c, s = np.cos(angle), np.sin(angle)
     return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
 
 
-def rot_z(angle):
+def rot_z(angle: float) -> FloatArray:
     """Rotation matrix about z by `angle` (rad)."""
     c, s = np.cos(angle), np.sin(angle)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-def rpy_matrix(roll, pitch, yaw):
+def rpy_matrix(roll: float, pitch: float, yaw: float) -> FloatArray:
     """URDF fixed-axis roll-pitch-yaw: R = Rz(yaw) @ Ry(pitch) @ Rx(roll)."""
     cp, sp = np.cos(pitch), np.sin(pitch)
-    r_y = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
+    r_y: FloatArray = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
     return rot_z(yaw) @ r_y @ rot_x(roll)
 
 
-def homogeneous(rotation, translation):
+def homogeneous(rotation: ArrayLike, translation: ArrayLike) -> FloatArray:
     """4x4 homogeneous transform from a 3x3 rotation and a 3-vector translation."""
     out = np.eye(4)
     out[:3, :3] = rotation
@@ -73,7 +81,7 @@ def homogeneous(rotation, translation):
     return out
 
 
-def rigid_body_inertia(mass, com, inertia_com):
+def rigid_body_inertia(mass: float, com: ArrayLike, inertia_com: ArrayLike) -> FloatArray:
     """6x6 spatial inertia about the frame origin of a body with `mass` (kg), centre of mass `com`
     (m, frame coordinates) and 3x3 `inertia_com` (kg m^2, about the COM, frame axes)."""
     c = skew(np.asarray(com, dtype=float))
@@ -85,7 +93,7 @@ def rigid_body_inertia(mass, com, inertia_com):
     return out
 
 
-def twist_map(rotation, translation):
+def twist_map(rotation: ArrayLike, translation: ArrayLike) -> FloatArray:
     """6x6 map T with nu_child = T @ nu_parent for a child frame placed at (`rotation`,
     `translation`) in the parent frame and rigidly attached to it."""
     r_t = np.asarray(rotation, dtype=float).T
@@ -96,7 +104,8 @@ def twist_map(rotation, translation):
     return out
 
 
-def inertia_to_parent(inertia_child, rotation, translation):
+def inertia_to_parent(inertia_child: FloatArray, rotation: ArrayLike,
+                      translation: ArrayLike) -> FloatArray:
     """Re-express a 6x6 inertia about a child frame's origin as one about the parent frame's
     origin, the child being placed at (`rotation`, `translation`) in the parent."""
     t = twist_map(rotation, translation)

@@ -32,21 +32,26 @@ This module only reads and checks the file; `uwarm_manip.description.urdf` combi
 URDF links (which entries are required there, and that entries for links outside the chosen
 chain are allowed and unused, is in docs/urdf.md).
 """
-import os
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Dict, Optional, Tuple
+from typing import Literal, TypeAlias
 
 import numpy as np
 
 from .arm import Cylinder
-from .arm_file import read_added_mass, read_cylinders, read_header
-from .file_reader import FileReader, read_yaml
+from .arm_file import ArmHeader, read_added_mass, read_cylinders, read_header
+from .errors import DescriptionError
+from .file_reader import FileReader, PathArg, read_yaml
+from .spatial import FloatArray
 
 TOP_LEVEL = ('arm', 'fluid', 'chain', 'locked_joints', 'joints', 'joint_friction', 'joint_names',
              'defaults', 'links')
 LINK_KEYS = ('volume', 'mass', 'cob', 'added_mass', 'cd', 'cylinders')
-JOINT_KEYS = ('effort', 'armature', 'damping', 'friction')
-JOINT_FRICTION = ('file', 'urdf')
+JOINT_KEYS: tuple[Literal['effort', 'armature', 'damping', 'friction'], ...] = (
+    'effort', 'armature', 'damping', 'friction')
+# Where a chain joint's damping and friction come from: this file only, or also the URDF.
+JointFriction: TypeAlias = Literal['file', 'urdf']
+JOINT_FRICTION: tuple[JointFriction, ...] = ('file', 'urdf')
 
 
 @dataclass(frozen=True)
@@ -55,13 +60,13 @@ class JointProperties:
     the URDF's <limit effort>; armature (kg m^2 | kg), damping (N m s/rad | N s/m) and friction
     (N m | N) fill Joint.armature / damping / friction (>= 0)."""
     name: str
-    effort: Optional[float] = None
-    armature: Optional[float] = None
-    damping: Optional[float] = None
-    friction: Optional[float] = None
+    effort: float | None = None
+    armature: float | None = None
+    damping: float | None = None
+    friction: float | None = None
 
     @property
-    def path(self):
+    def path(self) -> str:
         return f'joints.{self.name}'
 
 
@@ -69,18 +74,19 @@ class JointProperties:
 class LinkHydrodynamics:
     """One `links.<name>` entry. cob None = the link's COM; cd None = `defaults.cd`; cylinders
     None = the link's <collision> cylinders; added_mass the raw (validated on use) specification
-    found at `added_mass_path` (None = no specification anywhere); mass None = the URDF's."""
+    found at `added_mass_path` (None = no specification anywhere: any other value is as the file
+    wrote it); mass None = the URDF's."""
     name: str
     volume: float
-    cob: Optional[np.ndarray]
-    cd: Optional[float]
-    cylinders: Optional[Tuple[Cylinder, ...]]
-    added_mass: Optional[dict]
+    cob: FloatArray | None
+    cd: float | None
+    cylinders: tuple[Cylinder, ...] | None
+    added_mass: object
     added_mass_path: str
-    mass: Optional[float] = None
+    mass: float | None = None
 
     @property
-    def path(self):
+    def path(self) -> str:
         return f'links.{self.name}'
 
 
@@ -90,29 +96,30 @@ class Hydrodynamics:
     `arm_file.read_header` returns them); base_link / tip_link from `chain` (None = not given);
     base_frame_given: whether `arm.base_frame` was written; links by URDF link name."""
     reader: FileReader
-    header: dict
-    base_link: Optional[str]
-    tip_link: Optional[str]
+    header: ArmHeader
+    base_link: str | None
+    tip_link: str | None
     base_frame_given: bool
-    links: Dict[str, LinkHydrodynamics]
-    locked_joints: Dict[str, float] = field(default_factory=dict)
-    joints: Dict[str, JointProperties] = field(default_factory=dict)
-    joint_friction: str = 'file'
-    joint_names: Dict[str, str] = field(default_factory=dict)
+    links: dict[str, LinkHydrodynamics]
+    locked_joints: dict[str, float] = field(default_factory=dict)
+    joints: dict[str, JointProperties] = field(default_factory=dict)
+    joint_friction: JointFriction = 'file'
+    joint_names: dict[str, str] = field(default_factory=dict)
 
     @property
-    def source(self):
+    def source(self) -> str:
         return self.reader.source
 
     @property
-    def density(self):
+    def density(self) -> float:
         return self.header['fluid_density']
 
-    def error(self, path, problem):
+    def error(self, path: str, problem: str) -> DescriptionError:
         """An ArmFileError naming this file and `path`."""
         return self.reader.error(path, problem)
 
-    def added_mass(self, link, rigid_inertia, cylinders):
+    def added_mass(self, link: LinkHydrodynamics, rigid_inertia: FloatArray,
+                   cylinders: Sequence[Cylinder]) -> FloatArray:
         """The 6x6 added mass of `link` (link frame, about its origin) from its specification,
         `rigid_inertia` being the link's 6x6 rigid-body inertia and `cylinders` its drag
         cylinders (for `strip`)."""
@@ -125,62 +132,69 @@ class Hydrodynamics:
                                cylinders, self.density)
 
 
-def load_hydrodynamics(path: str | os.PathLike,
-                      default_name: str | None = None) -> Hydrodynamics:
+def load_hydrodynamics(path: PathArg, default_name: str | None = None) -> Hydrodynamics:
     """Load and validate a hydrodynamics file; `default_name` (e.g. the URDF robot name) is the
     arm name when the file's `arm.name` is absent."""
     return hydrodynamics_from_dict(read_yaml(path), source=str(path), default_name=default_name)
 
 
-def hydrodynamics_from_dict(data: dict, source: str = '<dict>',
+def hydrodynamics_from_dict(data: object, source: str = '<dict>',
                             default_name: str | None = None) -> Hydrodynamics:
-    """Validate a parsed hydrodynamics document (see the module docstring)."""
+    """Validate a parsed hydrodynamics document (see the module docstring; a dict as YAML gives
+    it, any other value is refused as a file's would be)."""
     reader = FileReader(source)
-    reader.mapping(data, '', required=('links',), optional=TOP_LEVEL)
-    arm = data.get('arm', {})
+    document = reader.mapping(data, '', required=('links',), optional=TOP_LEVEL)
+    arm = document.get('arm', {})
     if isinstance(arm, dict) and 'name' not in arm and default_name:
-        data = {**data, 'arm': {**arm, 'name': default_name}}
-    header = read_header(reader, data)
-    chain = reader.mapping(data.get('chain', {}), 'chain', optional=('base_link', 'tip_link'))
+        document = {**document, 'arm': {**arm, 'name': default_name}}
+    header = read_header(reader, document)
+    arm = document['arm']                           # a mapping with a name: read_header says so
+    chain = reader.mapping(document.get('chain', {}), 'chain',
+                           optional=('base_link', 'tip_link'))
     base, tip = (reader.string(chain[k], f'chain.{k}') if k in chain else None
                  for k in ('base_link', 'tip_link'))
-    defaults = reader.mapping(data.get('defaults', {}), 'defaults', optional=('cd', 'added_mass'))
+    defaults = reader.mapping(document.get('defaults', {}), 'defaults',
+                              optional=('cd', 'added_mass'))
     default_cd = (reader.number(defaults['cd'], 'defaults.cd', 'drag_coefficient', minimum=0.0)
                   if 'cd' in defaults else None)
-    links, entries = {}, data['links']
+    links: dict[str, LinkHydrodynamics] = {}
+    entries = document['links']
     names = tuple(map(str, entries)) if isinstance(entries, dict) else ()
-    for name, entry in reader.mapping(entries, 'links', optional=names).items():
-        name = reader.string(str(name), 'links')            # a key: its length is checked
+    for label, entry in reader.mapping(entries, 'links', optional=names).items():
+        name = reader.string(str(label), 'links')             # a key: its length is checked
         links[name] = _read_link(reader, name, entry, default_cd, defaults.get('added_mass'))
-    locked = data.get('locked_joints', {})
-    names = tuple(map(str, locked)) if isinstance(locked, dict) else ()
+    given = document.get('locked_joints', {})
+    names = tuple(map(str, given)) if isinstance(given, dict) else ()
     locked = {reader.string(str(name), 'locked_joints'):
               reader.number(value, f'locked_joints.{name}', 'length')
-              for name, value in reader.mapping(locked, 'locked_joints', optional=names).items()}
-    joints = {}
-    entries = data.get('joints', {})
+              for name, value in reader.mapping(given, 'locked_joints', optional=names).items()}
+    joints: dict[str, JointProperties] = {}
+    entries = document.get('joints', {})
     names = tuple(map(str, entries)) if isinstance(entries, dict) else ()
-    for name, entry in reader.mapping(entries, 'joints', optional=names).items():
-        name = reader.string(str(name), 'joints')
+    for label, value in reader.mapping(entries, 'joints', optional=names).items():
+        name = reader.string(str(label), 'joints')
         where = f'joints.{name}'
-        reader.mapping(entry, where, optional=JOINT_KEYS)
+        entry = reader.mapping(value, where, optional=JOINT_KEYS)
         values = {key: reader.number(entry[key], f'{where}.{key}', key, minimum=0.0,
                                      positive=key == 'effort')
                   for key in JOINT_KEYS if key in entry}
-        joints[str(name)] = JointProperties(str(name), **values)
-    friction = reader.string(data.get('joint_friction', 'file'), 'joint_friction', JOINT_FRICTION)
-    return Hydrodynamics(reader, header, base, tip, 'base_frame' in data['arm'], links, locked,
-                         joints, friction, read_joint_names(reader, data.get('joint_names', {}),
-                                                            'joint_names'))
+        joints[name] = JointProperties(name, **values)
+    friction = reader.choice(document.get('joint_friction', 'file'), 'joint_friction',
+                             JOINT_FRICTION)
+    return Hydrodynamics(reader, header, base, tip,
+                         isinstance(arm, dict) and 'base_frame' in arm, links, locked, joints,
+                         friction, read_joint_names(reader, document.get('joint_names', {}),
+                                                    'joint_names'))
 
 
-def read_joint_names(reader, value, path):
+def read_joint_names(reader: FileReader, value: object, path: str) -> dict[str, str]:
     """{JointState name: description joint name} of a `joint_names` mapping; two names for one
     joint are an error."""
     names = tuple(map(str, value)) if isinstance(value, dict) else ()
-    out, seen = {}, {}
-    for state, joint in reader.mapping(value, path, optional=names).items():
-        joint = reader.string(joint, f'{path}.{state}')
+    out: dict[str, str] = {}
+    seen: dict[str, str] = {}
+    for state, given in reader.mapping(value, path, optional=names).items():
+        joint = reader.string(given, f'{path}.{state}')
         if joint in seen:
             raise reader.error(f'{path}.{state}', f'joint {joint!r} already has the JointState '
                                                   f'name {seen[joint]!r}')
@@ -189,9 +203,10 @@ def read_joint_names(reader, value, path):
     return out
 
 
-def _read_link(reader, name, entry, default_cd, default_added_mass):
+def _read_link(reader: FileReader, name: str, value: object, default_cd: float | None,
+               default_added_mass: object) -> LinkHydrodynamics:
     path = f'links.{name}'
-    reader.mapping(entry, path, required=('volume',), optional=LINK_KEYS)
+    entry = reader.mapping(value, path, required=('volume',), optional=LINK_KEYS)
     if 'cd' in entry and 'cylinders' in entry:
         raise reader.error(path, 'give cd (for the <collision> cylinders) or cylinders (each with '
                                  'its own cd), not both')

@@ -15,22 +15,32 @@ this model uses are skipped: <visual>, <material>, <transmission>, <gazebo>, <ro
 a joint's <calibration>, <safety_controller>; a joint's <dynamics> is read (damping, friction)
 and used only when the hydrodynamics file asks for it. Units SI, frames as in the URDF.
 """
+from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Dict, Optional, Tuple
+from typing import Literal, TypeAlias, TypeGuard
 import xml.etree.ElementTree as ElementTree
+from xml.etree.ElementTree import Element
 
 import numpy as np
 
+from .arm import JointType
 from .errors import UrdfError
-from .file_reader import FileReader, open_text
-from .limits import URDF_ELEMENTS, URDF_FILE
-from .load_warnings import resolve_warn
-from .spatial import homogeneous, rigid_body_inertia, rpy_matrix, skew
+from .file_reader import FileReader, PathArg, open_text
+from .limits import URDF_ELEMENTS, URDF_FILE, QuantityName
+from .load_warnings import Warn, resolve_warn
+from .spatial import FloatArray, homogeneous, rigid_body_inertia, rpy_matrix, skew
 
-JOINT_TYPES = ('revolute', 'continuous', 'prismatic', 'fixed', 'floating', 'planar')
-MOVING = {'revolute': 'revolute', 'continuous': 'revolute', 'prismatic': 'prismatic'}
-GEOMETRIES = {'cylinder': ('radius', 'length'), 'box': ('size',), 'sphere': ('radius',),
-              'mesh': ('filename', 'scale')}
+UrdfJointType: TypeAlias = Literal['revolute', 'continuous', 'prismatic', 'fixed', 'floating',
+                                   'planar']
+JOINT_TYPES: tuple[UrdfJointType, ...] = ('revolute', 'continuous', 'prismatic', 'fixed',
+                                          'floating', 'planar')
+# The URDF joint types that move, and the `Joint.type` each becomes.
+MOVING: dict[UrdfJointType, JointType] = {'revolute': 'revolute', 'continuous': 'revolute',
+                                          'prismatic': 'prismatic'}
+GeometryKind: TypeAlias = Literal['cylinder', 'box', 'sphere', 'mesh']
+GEOMETRIES: dict[GeometryKind, tuple[str, ...]] = {
+    'cylinder': ('radius', 'length'), 'box': ('size',), 'sphere': ('radius',),
+    'mesh': ('filename', 'scale')}
 XACRO_NAMESPACE = '{http://www.ros.org/wiki/xacro}'
 # Elements of URDF that carry nothing this model uses (skipped with their contents).
 _SKIPPED_ROBOT = ('material', 'transmission', 'gazebo', 'ros2_control')
@@ -39,7 +49,15 @@ _JOINT_IGNORED = {'calibration': ('rising', 'falling', 'reference_position'),
                                         'k_velocity')}
 
 
-def joint_motion(kind, axis, value):
+def _is_joint_type(text: str | None) -> TypeGuard[UrdfJointType]:
+    return text in JOINT_TYPES
+
+
+def _is_geometry(text: str) -> TypeGuard[GeometryKind]:
+    return text in GEOMETRIES
+
+
+def joint_motion(kind: str, axis: FloatArray, value: float) -> FloatArray:
     """4x4 motion of a joint of `kind` ('revolute' | 'continuous' | 'prismatic') by `value`
     (rad | m) about / along the unit `axis`, in the joint frame."""
     out = np.eye(4)
@@ -55,11 +73,11 @@ def joint_motion(kind, axis, value):
 class Inertial:
     """<inertial>: mass (kg) and inertia (kg m^2, about the COM) in the link frame."""
     mass: float
-    com: np.ndarray
-    inertia: np.ndarray
+    com: FloatArray
+    inertia: FloatArray
 
     @property
-    def spatial_inertia(self):
+    def spatial_inertia(self) -> FloatArray:
         return rigid_body_inertia(self.mass, self.com, self.inertia)
 
 
@@ -70,20 +88,20 @@ class Collision:
     cylinder, its axis end points (m, link frame) and radius (the URDF cylinder lies along its
     collision frame's z, centred on its origin)."""
     path: str
-    kind: str
-    pose: np.ndarray
-    size: Tuple[float, ...] = ()
-    start: Optional[np.ndarray] = None
-    end: Optional[np.ndarray] = None
-    radius: Optional[float] = None
+    kind: GeometryKind
+    pose: FloatArray
+    size: tuple[float, ...] = ()
+    start: FloatArray | None = None
+    end: FloatArray | None = None
+    radius: float | None = None
 
 
 @dataclass(frozen=True)
 class UrdfLink:
     name: str
     path: str
-    inertial: Optional[Inertial]
-    collisions: Tuple[Collision, ...]
+    inertial: Inertial | None
+    collisions: tuple[Collision, ...]
 
 
 @dataclass(frozen=True)
@@ -103,24 +121,24 @@ class UrdfJoint:
     keeps the URDF's type."""
     name: str
     path: str
-    type: str
+    type: UrdfJointType
     parent: str
     child: str
-    origin: np.ndarray
-    axis: np.ndarray
-    effort: Optional[float]
-    mimic: Optional[Mimic]
-    lower: Optional[float] = None
-    upper: Optional[float] = None
-    damping: Optional[float] = None
-    friction: Optional[float] = None
+    origin: FloatArray
+    axis: FloatArray
+    effort: float | None
+    mimic: Mimic | None
+    lower: float | None = None
+    upper: float | None = None
+    damping: float | None = None
+    friction: float | None = None
     declared_type: str = ''
 
     @property
-    def movable(self):
+    def movable(self) -> bool:
         return self.type in MOVING
 
-    def clamp(self, value):
+    def clamp(self, value: float) -> float:
         """`value` clamped into [lower, upper] (continuous joints: unchanged)."""
         if self.type == 'continuous':
             return value
@@ -128,7 +146,7 @@ class UrdfJoint:
         upper = np.inf if self.upper is None else self.upper
         return float(min(max(value, lower), upper))
 
-    def motion(self, value):
+    def motion(self, value: float) -> FloatArray:
         """The 4x4 child frame in the parent frame with the joint at `value` (rad | m)."""
         return self.origin @ joint_motion(self.type, self.axis, value)
 
@@ -139,27 +157,31 @@ class Robot:
     `child_joints[link]` the joints it is the parent of (document order)."""
     name: str
     source: str
-    links: Dict[str, UrdfLink]
-    joints: Dict[str, UrdfJoint]
-    parent_joint: Dict[str, str]
-    child_joints: Dict[str, Tuple[str, ...]]
+    links: dict[str, UrdfLink]
+    joints: dict[str, UrdfJoint]
+    parent_joint: dict[str, str]
+    child_joints: dict[str, tuple[str, ...]]
 
-    def error(self, path, problem):
+    def error(self, path: str, problem: str) -> UrdfError:
         return UrdfError(f'{self.source}: {path}: {problem}')
 
     @property
-    def roots(self):
+    def roots(self) -> list[str]:
         return [name for name in self.links if name not in self.parent_joint]
 
 
-def read_urdf(path, warn=None, strict=False, xacro_args=None, package_paths=()):
+def read_urdf(path: PathArg, warn: Warn | None = None, strict: bool = False,
+              xacro_args: Mapping[str, str] | None = None,
+              package_paths: Sequence[PathArg] = ()) -> Robot:
     """Parse a URDF file (see `parse_urdf`); a `.xacro` file is expanded first with
     `xacro_args` ({name: value}) and `package_paths` (see `xacro_files.expand_xacro`)."""
     text = description_text(path, warn, xacro_args, package_paths)
     return parse_urdf(text, source=str(path), warn=warn, strict=strict)
 
 
-def description_text(path, warn=None, xacro_args=None, package_paths=()):
+def description_text(path: PathArg, warn: Warn | None = None,
+                     xacro_args: Mapping[str, str] | None = None,
+                     package_paths: Sequence[PathArg] = ()) -> str:
     """The URDF XML text of a URDF file, or of a `.xacro` file expanded (see `read_urdf`)."""
     from .xacro_files import expand_xacro, is_xacro
     if is_xacro(path):
@@ -170,7 +192,8 @@ def description_text(path, warn=None, xacro_args=None, package_paths=()):
         return stream.read()
 
 
-def parse_urdf(text, source='<string>', warn=None, strict=False):
+def parse_urdf(text: str, source: str = '<string>', warn: Warn | None = None,
+               strict: bool = False) -> Robot:
     """Parse URDF XML text (a file's content or a `robot_description` string) into a `Robot`.
     `warn(line)` receives the warnings (default: Python DescriptionWarnings); with `strict`
     they are ArmFileErrors. At most `limits.URDF_FILE` bytes and `limits.URDF_ELEMENTS` links
@@ -197,19 +220,23 @@ def parse_urdf(text, source='<string>', warn=None, strict=False):
                                          f'({URDF_ELEMENTS.reason})')
     reader.check(root, '/robot', required=('name',), optional=('version',),
                  children=('link', 'joint') + _SKIPPED_ROBOT)
-    links, joints = {}, {}
+    links: dict[str, UrdfLink] = {}
+    joints: dict[str, UrdfJoint] = {}
     for index, element in enumerate(root):
         if element.tag in ('link', 'joint'):
-            table, parse = ((links, _parse_link) if element.tag == 'link'
-                            else (joints, _parse_joint))
             name = element.get('name')
             path = (f"/robot/{element.tag}[@name='{name}']" if name
                     else f'/robot/*[{index + 1}]')
-            item = parse(reader, element, path)
-            if item.name in table:
+            item = (_parse_link(reader, element, path) if element.tag == 'link'
+                    else _parse_joint(reader, element, path))
+            if item.name in (links if element.tag == 'link' else joints):
                 raise reader.error(path, f'a second <{element.tag}> named {item.name!r}')
-            table[item.name] = item
-    parent_joint, child_joints = {}, {name: [] for name in links}
+            if isinstance(item, UrdfLink):
+                links[item.name] = item
+            else:
+                joints[item.name] = item
+    parent_joint: dict[str, str] = {}
+    child_joints: dict[str, list[str]] = {name: [] for name in links}
     for joint in joints.values():
         for role in ('parent', 'child'):
             if getattr(joint, role) not in links:
@@ -225,17 +252,20 @@ def parse_urdf(text, source='<string>', warn=None, strict=False):
         if joint.mimic is not None and joint.mimic.joint not in joints:
             raise reader.error(f'{joint.path}/mimic/@joint',
                                f'no <joint> named {joint.mimic.joint!r}')
-    return Robot(root.get('name'), source, links, joints, parent_joint,
+    return Robot(root.attrib['name'], source, links, joints, parent_joint,
                  {k: tuple(v) for k, v in child_joints.items()})
 
 
-def _check_no_loop(reader, links, joints, parent_joint):
+def _check_no_loop(reader: FileReader, links: Mapping[str, UrdfLink],
+                   joints: Mapping[str, UrdfJoint], parent_joint: Mapping[str, str]) -> None:
     """Refuse joints that form a loop. Every link has at most one parent (checked before), so
     following parents from a link either reaches a root or comes back to a link of the same
     walk; links known to reach a root end later walks: linear in the number of links."""
-    reaches_root = set()
+    reaches_root: set[str] = set()
     for name in links:
-        walk, on_walk, link = [], set(), name
+        walk: list[str] = []
+        on_walk: set[str] = set()
+        link = name
         while link in parent_joint and link not in reaches_root:
             if link in on_walk:
                 raise reader.error(joints[parent_joint[link]].path,
@@ -246,7 +276,11 @@ def _check_no_loop(reader, links, joints, parent_joint):
         reaches_root.update(walk)
 
 
-def _canonical(element):
+# An element as `_canonical` compares it: tag, attributes, text, children.
+_Canonical: TypeAlias = tuple[object, tuple[tuple[str, str], ...], str, tuple['_Canonical', ...]]
+
+
+def _canonical(element: Element) -> _Canonical:
     """A comparable form of an element: tag, attributes (whitespace-normalised), text, children."""
     return (element.tag, tuple(sorted((k, ' '.join(v.split())) for k, v in element.attrib.items())),
             (element.text or '').strip(), tuple(_canonical(child) for child in element))
@@ -258,18 +292,19 @@ class _Reader(FileReader):
 
     error_type = UrdfError
 
-    def __init__(self, source, warn, strict):
+    def __init__(self, source: str, warn: Warn, strict: bool) -> None:
         super().__init__(source)
         self._warn = warn
         self.strict = strict
 
-    def warn(self, path, problem):
+    def warn(self, path: str, problem: str) -> None:
         line = f'{self.source}: {path}: {problem}'
         if self.strict:
             raise UrdfError(f'{line} (an error in strict mode)')
         self._warn(line)
 
-    def check(self, element, path, required=(), optional=(), children=()):
+    def check(self, element: Element, path: str, required: Collection[str] = (),
+              optional: Collection[str] = (), children: Collection[str] = ()) -> None:
         """Warn about (and so skip) child elements, attributes and text that are not in the
         given lists; refuse xacro elements and missing required attributes."""
         for tag in (child.tag for child in element):
@@ -291,10 +326,11 @@ class _Reader(FileReader):
         missing = [a for a in required if a not in element.attrib]
         if missing:
             raise self.error(path, f'missing attribute(s) {", ".join(missing)}')
-        if (element.text or '').strip():
-            self.warn(path, f'unexpected text {element.text.strip()[:40]!r}, ignored')
+        text = (element.text or '').strip()
+        if text:
+            self.warn(path, f'unexpected text {text[:40]!r}, ignored')
 
-    def only(self, element, tag, path):
+    def only(self, element: Element, tag: str, path: str) -> Element | None:
         """The child <tag> of `element` (None if absent). Identical repetitions are a warning
         (the first is used, as urdfdom does); repetitions that differ are an error."""
         found = element.findall(tag)
@@ -306,8 +342,9 @@ class _Reader(FileReader):
                                           f'({len(found)} in all), ignored')
         return found[0] if found else None
 
-    def numbers(self, element, attribute, path, count, default=None, quantity=None,
-                positive=False):
+    def numbers(self, element: Element, attribute: str, path: str, count: int,
+                default: Sequence[float] | None = None, quantity: QuantityName | None = None,
+                positive: bool = False) -> FloatArray:
         """Attribute `attribute` as `count` whitespace-separated finite numbers, each within
         the plausible range of `quantity` (a `limits.QUANTITIES` name, the table every
         description route shares; with `positive`, > 0 and at least its smallest); errors name
@@ -317,6 +354,7 @@ class _Reader(FileReader):
             if default is None:
                 raise self.error(path, f'missing attribute {attribute}')
             return np.array(default, dtype=float)
+        values: FloatArray | None
         try:
             values = np.array([float(v) for v in text.split()])
         except ValueError:
@@ -333,17 +371,20 @@ class _Reader(FileReader):
                 self.plausible(float(value), f'{path}/@{attribute}', quantity, positive=positive)
         return values
 
-    def scalar(self, element, attribute, path, minimum=None, positive=False, quantity=None):
+    def scalar(self, element: Element, attribute: str, path: str, minimum: float | None = None,
+               positive: bool = False, quantity: QuantityName | None = None) -> float:
         value = float(self.numbers(element, attribute, path, 1)[0])
         return self.number(value, f'{path}/@{attribute}', quantity, minimum=minimum,
                            positive=positive)
 
-    def optional_scalar(self, element, attribute, path, minimum=None, quantity=None):
+    def optional_scalar(self, element: Element | None, attribute: str, path: str,
+                        minimum: float | None = None,
+                        quantity: QuantityName | None = None) -> float | None:
         if element is None or attribute not in element.attrib:
             return None
         return self.scalar(element, attribute, path, minimum=minimum, quantity=quantity)
 
-    def origin(self, element, path):
+    def origin(self, element: Element, path: str) -> FloatArray:
         """The 4x4 transform of the optional <origin xyz rpy> child (identity if absent)."""
         origin = self.only(element, 'origin', path)
         if origin is None:
@@ -355,17 +396,17 @@ class _Reader(FileReader):
         return homogeneous(rpy_matrix(*rpy), xyz)
 
 
-def _parse_link(reader, element, path):
+def _parse_link(reader: _Reader, element: Element, path: str) -> UrdfLink:
     reader.check(element, path, required=('name',), children=('inertial', 'visual', 'collision'))
-    inertial = reader.only(element, 'inertial', path)
-    if inertial is not None:
-        inertial = _parse_inertial(reader, inertial, f'{path}/inertial')
+    inertial_element = reader.only(element, 'inertial', path)
+    inertial = (None if inertial_element is None
+                else _parse_inertial(reader, inertial_element, f'{path}/inertial'))
     collisions = tuple(_parse_collision(reader, item, f'{path}/collision[{k + 1}]')
                        for k, item in enumerate(element.findall('collision')))
-    return UrdfLink(element.get('name'), path, inertial, collisions)
+    return UrdfLink(element.attrib['name'], path, inertial, collisions)
 
 
-def _parse_inertial(reader, element, path):
+def _parse_inertial(reader: _Reader, element: Element, path: str) -> Inertial:
     reader.check(element, path, children=('origin', 'mass', 'inertia'))
     frame = reader.origin(element, path)
     mass_element, inertia_element = (reader.only(element, tag, path)
@@ -384,7 +425,7 @@ def _parse_inertial(reader, element, path):
     return Inertial(mass, frame[:3, 3], rotation @ tensor @ rotation.T)
 
 
-def _parse_collision(reader, element, path):
+def _parse_collision(reader: _Reader, element: Element, path: str) -> Collision:
     reader.check(element, path, optional=('name',), children=('origin', 'geometry'))
     frame = reader.origin(element, path)
     geometry = reader.only(element, 'geometry', path)
@@ -401,6 +442,8 @@ def _parse_collision(reader, element, path):
         raise reader.error(where, f'must hold exactly one shape, got {len(shapes)}')
     shape = shapes[0]
     kind, where = shape.tag, f'{where}/{shape.tag}'
+    if not _is_geometry(kind):
+        raise AssertionError(kind)      # refused above as an unknown geometry
     if kind == 'mesh':
         reader.check(shape, where, required=('filename',), optional=('scale',))
         return Collision(path, kind, frame)
@@ -417,20 +460,24 @@ def _parse_collision(reader, element, path):
                      frame[:3, 3] + half, radius)
 
 
-def _parse_joint(reader, element, path):
+_POSITIONS: dict[str, QuantityName] = {'revolute': 'angle', 'prismatic': 'length'}
+_DYNAMICS: tuple[Literal['damping', 'friction'], ...] = ('damping', 'friction')
+
+
+def _parse_joint(reader: _Reader, element: Element, path: str) -> UrdfJoint:
     reader.check(element, path, required=('name', 'type'),
                  children=('origin', 'parent', 'child', 'axis', 'limit', 'mimic', 'dynamics')
                  + tuple(_JOINT_IGNORED))
     kind = element.get('type')
-    if kind not in JOINT_TYPES:
+    if not _is_joint_type(kind):
         raise reader.error(path, f'type must be one of {", ".join(JOINT_TYPES)}, got {kind!r}')
-    ends = {}
+    ends: dict[str, str] = {}
     for role in ('parent', 'child'):
         item = reader.only(element, role, path)
         if item is None:
             raise reader.error(path, f'needs a <{role} link="..."/>')
         reader.check(item, f'{path}/{role}', required=('link',))
-        ends[role] = item.get('link')
+        ends[role] = item.attrib['link']
     axis_element = reader.only(element, 'axis', path)
     axis = np.array([1.0, 0.0, 0.0])                           # the URDF default
     if axis_element is not None:
@@ -444,7 +491,7 @@ def _parse_joint(reader, element, path):
     if limit is not None:
         reader.check(limit, where, optional=('lower', 'upper', 'effort', 'velocity'))
         reader.optional_scalar(limit, 'velocity', where)
-    position = {'revolute': 'angle', 'prismatic': 'length'}.get(kind)    # continuous: unused
+    position = _POSITIONS.get(kind)                                      # continuous: unused
     lower, upper = (reader.optional_scalar(limit, name, where, quantity=position)
                     for name in ('lower', 'upper'))
     effort = reader.optional_scalar(limit, 'effort', where, quantity='effort')
@@ -456,24 +503,26 @@ def _parse_joint(reader, element, path):
         reader.check(mimic_element, where, required=('joint',), optional=('multiplier', 'offset'))
         multiplier, offset = (reader.optional_scalar(mimic_element, name, where)
                               for name in ('multiplier', 'offset'))
-        mimic = Mimic(mimic_element.get('joint'), 1.0 if multiplier is None else multiplier,
+        mimic = Mimic(mimic_element.attrib['joint'], 1.0 if multiplier is None else multiplier,
                       0.0 if offset is None else offset)
     dynamics = reader.only(element, 'dynamics', path)
     if dynamics is not None:
         reader.check(dynamics, f'{path}/dynamics', optional=('damping', 'friction'))
     damping, friction = (reader.optional_scalar(dynamics, name, f'{path}/dynamics', minimum=0.0,
-                                                quantity=name) for name in ('damping', 'friction'))
+                                                quantity=name) for name in _DYNAMICS)
     for tag, attributes in _JOINT_IGNORED.items():
         item = reader.only(element, tag, path)
         if item is not None:
             reader.check(item, f'{path}/{tag}', optional=attributes)
     origin = reader.origin(element, path)
-    declared = kind
+    declared, joint_type = kind, kind
     if kind in ('revolute', 'prismatic') and lower is not None and lower == upper:
-        origin, kind = origin @ joint_motion(kind, axis, lower), 'fixed'   # cannot move
-    return UrdfJoint(element.get('name'), path, kind, ends['parent'], ends['child'], origin,
-                     axis, effort, mimic, lower, upper, damping, friction, declared)
+        origin = origin @ joint_motion(kind, axis, lower)                 # cannot move
+        joint_type = 'fixed'
+    return UrdfJoint(element.attrib['name'], path, joint_type, ends['parent'], ends['child'],
+                     origin, axis, effort, mimic, lower, upper, damping, friction, declared)
 
 
 __all__ = ['Robot', 'UrdfLink', 'UrdfJoint', 'Inertial', 'Collision', 'Mimic', 'read_urdf',
-           'parse_urdf', 'joint_motion', 'MOVING', 'JOINT_TYPES']
+           'parse_urdf', 'description_text', 'joint_motion', 'MOVING', 'JOINT_TYPES',
+           'UrdfJointType', 'GeometryKind', 'GEOMETRIES']

@@ -25,11 +25,15 @@ import subprocess
 import sys
 import tempfile
 import xml.etree.ElementTree as ElementTree
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager, redirect_stderr, redirect_stdout
+from types import ModuleType
+from typing import Any
 
 from .errors import UrdfError
+from .file_reader import PathArg
 from .limits import MIB, SHOWN, URDF_FILE, YAML_FILE, Bound
-from .load_warnings import resolve_warn
+from .load_warnings import Warn, resolve_warn
 
 XACRO_SECONDS = Bound('wall time of one xacro expansion', 30, 'seconds',
                       "Reach's Alpha 5 and the uuv Oberon 7 expand in under 1 s; a macro that "
@@ -39,13 +43,14 @@ XACRO_MEMORY = Bound('memory of one xacro expansion (above the interpreter)', 10
 PACKAGE_SEARCH_DEPTH = 4          # folders below a --package-path searched for package.xml
 
 
-def is_xacro(path):
+def is_xacro(path: PathArg) -> bool:
     return str(path).endswith('.xacro')
 
 
-def parse_xacro_args(values, option='--xacro-arg'):
+def parse_xacro_args(values: Iterable[str] | None,
+                     option: str = '--xacro-arg') -> dict[str, str]:
     """{name: value} of `name:=value` strings; a malformed one is an UrdfError."""
-    out = {}
+    out: dict[str, str] = {}
     for text in values or ():
         name, separator, value = text.partition(':=')
         if not separator or not name.strip():
@@ -54,9 +59,9 @@ def parse_xacro_args(values, option='--xacro-arg'):
     return out
 
 
-def find_packages(folder):
+def find_packages(folder: PathArg) -> dict[str, str]:
     """{package name: folder} of the packages at or below `folder` (package.xml <name>)."""
-    found = {}
+    found: dict[str, str] = {}
     root_depth = os.path.abspath(folder).rstrip(os.sep).count(os.sep)
     for current, dirs, files in os.walk(folder):
         dirs[:] = sorted(d for d in dirs if not d.startswith('.'))
@@ -76,9 +81,9 @@ def find_packages(folder):
 
 
 @contextmanager
-def _ament_prefix(package_paths):
+def _ament_prefix(package_paths: Sequence[PathArg] | None) -> Iterator[None]:
     """AMENT_PREFIX_PATH with a temporary prefix of `package_paths`' packages in front."""
-    packages = {}
+    packages: dict[str, str] = {}
     for folder in package_paths or ():
         if not os.path.isdir(folder):
             raise UrdfError(f'--package-path {folder}: not a folder')
@@ -107,7 +112,7 @@ def _ament_prefix(package_paths):
                 os.environ['AMENT_PREFIX_PATH'] = old
 
 
-def _one_line(text):
+def _one_line(text: object) -> str:
     """`text` on one line, cut to three times `limits.SHOWN` characters (an error may quote a
     whole file: `${xacro.load_yaml('/etc/passwd')}` as a link name)."""
     text = ' '.join(str(text).split())
@@ -115,7 +120,8 @@ def _one_line(text):
     return text if len(text) <= width else f'{text[:width]}... ({len(text)} characters)'
 
 
-def expand_xacro(path, args=None, package_paths=(), warn=None):
+def expand_xacro(path: PathArg, args: Mapping[str, str] | None = None,
+                 package_paths: Sequence[PathArg] = (), warn: Warn | None = None) -> str:
     """The URDF XML text of the .xacro file `path` (see the module docstring)."""
     warn = resolve_warn(warn)
     if not os.path.isfile(path):
@@ -136,8 +142,8 @@ def expand_xacro(path, args=None, package_paths=(), warn=None):
             raise UrdfError(f'{path}: xacro: the expansion took longer than '
                             f'{XACRO_SECONDS.text} and was stopped (a macro that calls itself '
                             f'twice per level?)') from None
-    try:
-        answer = json.loads(done.stdout)
+    try:                    # the child's answer (`_child`): xml or error, and what it printed
+        answer: dict[str, str] = json.loads(done.stdout)
     except ValueError:
         last = (done.stderr.strip().splitlines() or ['no message'])[-1]
         raise UrdfError(f'{path}: xacro: the expansion failed (exit {done.returncode}): '
@@ -150,9 +156,10 @@ def expand_xacro(path, args=None, package_paths=(), warn=None):
     return answer['xml']
 
 
-def _problem(exc):
+def _problem(exc: BaseException) -> str:
     """One line for an exception of the expansion."""
-    inner, seen = exc, 0
+    inner: BaseException | None = exc
+    seen = 0
     while inner is not None and seen < 10:            # xacro wraps what it caught
         if isinstance(inner, (MemoryError, RecursionError)):
             exc = inner
@@ -179,7 +186,7 @@ def _problem(exc):
     return problem
 
 
-def _restricted_xacro():
+def _restricted_xacro() -> ModuleType:
     """xacro, its expressions evaluated by `xacro_eval` and its load_yaml bounded (in the
     child process only: this changes the imported module)."""
     import builtins
@@ -198,7 +205,7 @@ def _restricted_xacro():
     for unit in xacro.ConstructUnits:
         Loader.add_constructor(unit.value.tag, unit.constructor)
 
-    def load_yaml(filename):
+    def load_yaml(filename: str) -> object:
         filename = xacro.abs_filename_spec(filename)
         text = read_text(filename, YAML_FILE, UrdfError)
         data = parse_yaml(text, filename, Loader, UrdfError)
@@ -210,7 +217,7 @@ def _restricted_xacro():
     evaluator = Evaluator(symbols, xacro.NameSpace, xacro.YamlDictWrapper, replacements)
     xacro.safe_eval = lambda expr, globals, locals=None: evaluator.evaluate(expr, globals)
 
-    def substitution_eval(text, context):           # $(eval ...)
+    def substitution_eval(text: str, context: dict[str, Any]) -> str:   # $(eval ...)
         names = {name: getattr(builtins, name) for name in _SAFE_BUILTINS}
         names.update((k, v) for k, v in math.__dict__.items() if not k.startswith('_'))
         names.update(env=substitution._eval_env,
@@ -223,10 +230,11 @@ def _restricted_xacro():
         return str(local.evaluate(text, substitution._DictWrapper(context['arg'], names)))
 
     substitution._eval = substitution_eval
-    return xacro
+    restricted: ModuleType = xacro
+    return restricted
 
 
-def _child():
+def _child() -> None:
     """The child process: read the request (JSON on stdin), expand, answer JSON on stdout."""
     request = json.load(sys.stdin)
     try:                                              # Linux: the interpreter's address space
@@ -237,7 +245,7 @@ def _child():
     except (ImportError, OSError, ValueError):        # elsewhere: the time budget only
         pass
     printed = io.StringIO()
-    answer = {}
+    answer: dict[str, str] = {}
     try:
         with redirect_stderr(printed), redirect_stdout(printed):
             xacro = _restricted_xacro()

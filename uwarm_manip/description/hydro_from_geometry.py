@@ -18,9 +18,13 @@ Estimated (link frame, the URDF's units):
 and each link's mass / volume is compared with the densities of what arms are made of.
 Links fixed to the root are not part of the model and get no entry.
 """
+from collections.abc import Mapping, Sequence
+
 from .errors import UrdfError
+from .file_reader import PathArg
 from .hydro_from_urdf import LinkHydro, _collision_volume, _key, _num, _vec
-from .urdf_reader import MOVING, description_text, parse_urdf
+from .load_warnings import Warn
+from .urdf_reader import MOVING, Robot, UrdfJoint, UrdfLink, description_text, parse_urdf
 
 SEA_WATER = 1025.0               # kg/m^3
 CYLINDER_CD = 1.0                # cross-flow drag coefficient of a circular cylinder
@@ -28,14 +32,14 @@ STRIP_CA = 1.0                   # potential-flow added-mass coefficient of a ci
 DENSITY_RANGE = (500.0, 9000.0)  # kg/m^3: foam-filled housings to bronze; outside: say so
 
 
-def starter_chain(robot):
+def starter_chain(robot: Robot) -> tuple[str, str]:
     """(base link, tip link) of a description (see the module docstring)."""
     roots = robot.roots
     if len(roots) != 1:
         raise UrdfError(f'{robot.source}: /robot: {len(roots)} root links; one is needed')
-    moving_below = {}
+    moving_below: dict[str, bool] = {}
 
-    def moves(link):                        # does the subtree below `link` hold a movable joint
+    def moves(link: str) -> bool:       # does the subtree below `link` hold a movable joint
         if link not in moving_below:
             moving_below[link] = any(robot.joints[j].type in MOVING or
                                      moves(robot.joints[j].child)
@@ -53,9 +57,10 @@ def starter_chain(robot):
         link = robot.joints[branches[0]].child
 
 
-def _moving_links(robot, base, tip):
+def _moving_links(robot: Robot, base: str, tip: str) -> list[str]:
     """The links below the first movable joint between `base` and `tip`, in file order."""
-    path, link = [], tip
+    path: list[UrdfJoint] = []
+    link = tip
     while link != base:
         joint = robot.joints[robot.parent_joint[link]]
         path.append(joint)
@@ -63,7 +68,8 @@ def _moving_links(robot, base, tip):
     first = next((j for j in reversed(path) if j.type in MOVING), None)
     if first is None:
         raise UrdfError(f'{robot.source}: no movable joint between {base!r} and {tip!r}')
-    below, stack = set(), [first.child]
+    below: set[str] = set()
+    stack = [first.child]
     while stack:
         link = stack.pop()
         below.add(link)
@@ -71,7 +77,7 @@ def _moving_links(robot, base, tip):
     return [name for name in robot.links if name in below]
 
 
-def starter_yaml(robot, command):
+def starter_yaml(robot: Robot, command: str) -> str:
     """The starter hydrodynamics file's text for `robot` (a parsed description)."""
     base, tip = starter_chain(robot)
     out = [f'# Starter hydrodynamics of {robot.name} for uwarm_manip, written by `{command}`',
@@ -93,7 +99,7 @@ def starter_yaml(robot, command):
     return '\n'.join(out) + '\n'
 
 
-def _link_lines(urdf_link):
+def _link_lines(urdf_link: UrdfLink) -> list[str]:
     if urdf_link.inertial is None and not urdf_link.collisions:
         return []
     notes = LinkHydro(urdf_link.name, urdf_link.path)
@@ -114,7 +120,7 @@ def _link_lines(urdf_link):
         out.append(f'    # mass {mass:.4g} kg / volume {volume:.4g} m^3 = {mass / volume:.4g} '
                    f'kg/m^3, outside the {DENSITY_RANGE[0]:g}-{DENSITY_RANGE[1]:g} of what arms '
                    f'are made of: a placeholder mass, or shapes that are not the body? CHECK')
-    cylinders = [c for c in urdf_link.collisions if c.kind == 'cylinder']
+    cylinders = [c.cylinder(CYLINDER_CD) for c in urdf_link.collisions if c.kind == 'cylinder']
     others = [c for c in counted if c.kind != 'cylinder']
     if cylinders:
         out.append(f'    cylinders:   # the collision cylinders, Cd {_num(CYLINDER_CD)} across the '
@@ -131,7 +137,9 @@ def _link_lines(urdf_link):
     return out
 
 
-def hydro_from_geometry(path, warn=None, xacro_args=None, package_paths=(), command=None):
+def hydro_from_geometry(path: PathArg, warn: Warn | None = None,
+                        xacro_args: Mapping[str, str] | None = None,
+                        package_paths: Sequence[PathArg] = (), command: str | None = None) -> str:
     """The starter hydrodynamics file text of the description at `path` (URDF or .xacro)."""
     text = description_text(path, warn, xacro_args, package_paths)
     robot = parse_urdf(text, source=str(path), warn=warn)

@@ -23,16 +23,21 @@ whose cross-flow drag matches c along each link axis (`drag_cylinders`). What th
 represent (linear damping, rotational or cross damping terms, surface-vessel terms) is listed in
 the comments with its values, never silently dropped.
 """
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import List, Optional
+from typing import TypeAlias, TypedDict
 import xml.etree.ElementTree as ElementTree
+from xml.etree.ElementTree import Element
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .errors import UrdfError
-from .file_reader import FileReader
-from .spatial import inertia_to_parent
-from .urdf_reader import description_text, parse_urdf
+from .file_reader import FileReader, PathArg
+from .limits import QuantityName
+from .load_warnings import Warn
+from .spatial import FloatArray, inertia_to_parent
+from .urdf_reader import Robot, UrdfLink, description_text, parse_urdf
 
 UUV_BUILD_DENSITY = 1028.0          # BuoyantObject's default, used by the shape models' formulas
 GZ_BUOYANCY_DENSITY = 1000.0        # gz-sim Buoyancy system: uniform_fluid_density default
@@ -55,13 +60,22 @@ class LinkHydro:
     added: np.ndarray = field(default_factory=lambda: np.zeros((6, 6)))
     drag: np.ndarray = field(default_factory=lambda: np.zeros(3))
     centre: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    extents: Optional[np.ndarray] = None
-    notes: dict = field(default_factory=dict)
-    missing: List[str] = field(default_factory=list)
-    implausible: List[str] = field(default_factory=list)
+    extents: FloatArray | None = None
+    notes: dict[str, str] = field(default_factory=dict)
+    missing: list[str] = field(default_factory=list)
+    implausible: list[str] = field(default_factory=list)
 
 
-def drag_cylinders(coefficients, centre, extents, density):
+# A drag cylinder as the hydrodynamics file writes it (m, link frame; cd -).
+DragCylinder = TypedDict('DragCylinder', {'from': FloatArray, 'to': FloatArray, 'radius': float,
+                                          'cd': float})
+# uuv's shape model of a body: added-mass diagonal (6, None = the SDF value kept), quadratic
+# damping diagonal (3), extents along x, y, z (m), description (see `_uuv_shape`).
+_ShapeModel: TypeAlias = tuple[list[float | None], list[float | None], FloatArray, str]
+
+
+def drag_cylinders(coefficients: ArrayLike, centre: FloatArray, extents: ArrayLike,
+                   density: float) -> tuple[list[DragCylinder], FloatArray]:
     """Orthogonal drag cylinders through `centre` whose Morison cross-flow drag along each link
     axis equals the per-axis quadratic law `coefficients` (c_x, c_y, c_z, N s^2/m^2).
 
@@ -74,17 +88,17 @@ def drag_cylinders(coefficients, centre, extents, density):
     the per-axis coefficients the cylinders give)."""
     c = np.asarray(coefficients, dtype=float)
     k = np.maximum(0.5 * (c.sum() - 2.0 * c), 0.0)
-    extents = np.asarray(extents, dtype=float)
-    cylinders = []
+    sizes = np.asarray(extents, dtype=float)
+    cylinders: list[DragCylinder] = []
     for i in range(3):
         if not k[i] > 0:
             continue
         j, m = [a for a in range(3) if a != i]
-        length, radius = extents[i], 0.25 * (extents[j] + extents[m])
+        length, radius = float(sizes[i]), 0.25 * float(sizes[j] + sizes[m])
         half = np.zeros(3)
         half[i] = 0.5 * length
         cylinders.append({'from': centre - half, 'to': centre + half, 'radius': radius,
-                          'cd': k[i] / (density * radius * length)})
+                          'cd': float(k[i] / (density * radius * length))})
     achieved = np.array([k[1] + k[2], k[0] + k[2], k[0] + k[1]])
     return cylinders, achieved
 
@@ -99,7 +113,9 @@ class _Numbers(FileReader):
 
     error_type = UrdfError
 
-    def values(self, element, tag, path, count=None, quantity=None, positive=False):
+    def values(self, element: Element, tag: str, path: str,
+               count: int | tuple[int, ...] | None = None, quantity: QuantityName | None = None,
+               positive: bool = False) -> FloatArray | None:
         found = element.findall(tag)
         if not found:
             return None
@@ -107,6 +123,7 @@ class _Numbers(FileReader):
             raise UrdfError(f'{self.source}: {path}/{tag}: given {len(found)} times (at most '
                             f'once)')
         child = found[0]
+        values: list[float] | None
         try:
             values = [float(v) for v in (child.text or '').split()]
         except ValueError:
@@ -120,23 +137,28 @@ class _Numbers(FileReader):
                 self.plausible(value, f'{path}/{tag}', quantity, positive=positive)
         return np.array(values)
 
-    def value(self, element, tag, path, quantity=None, positive=False):
+    def value(self, element: Element, tag: str, path: str, quantity: QuantityName | None = None,
+              positive: bool = False) -> float | None:
         found = self.values(element, tag, path, 1, quantity, positive)
         return None if found is None else float(found[0])
 
 
-def _is_uuv(plugin):
+def _is_uuv(plugin: Element) -> bool:
     return 'underwater_object' in (plugin.get('filename') or '')
 
 
-def _is_gz(plugin):
+def _is_gz(plugin: Element) -> bool:
     return ('hydrodynamics-system' in (plugin.get('filename') or '')
             or (plugin.get('name') or '').endswith('Hydrodynamics'))
 
 
-def read_plugins(root, robot):
+def read_plugins(root: Element,
+                 robot: Robot) -> tuple[dict[str, LinkHydro], float | None, list[str]]:
     """({link name: LinkHydro}, fluid density or None, header notes) of the plugin blocks."""
-    numbers, out, notes, density = _Numbers(robot.source), {}, [], None
+    numbers = _Numbers(robot.source)
+    out: dict[str, LinkHydro] = {}
+    notes: list[str] = []
+    density: float | None = None
     for g, gazebo in enumerate(root.findall('gazebo')):
         for plugin in gazebo.findall('plugin'):
             where = f"/robot/gazebo[{g + 1}]/plugin[@name='{plugin.get('name')}']"
@@ -158,7 +180,7 @@ def read_plugins(root, robot):
     return out, density, notes
 
 
-def _keep(out, link, notes, robot):
+def _keep(out: dict[str, LinkHydro], link: LinkHydro, notes: list[str], robot: Robot) -> None:
     """Keep `link`; two blocks for one link are refused (which one a simulator uses depends
     on the plugin's order of loading: neither is "the" value)."""
     if link.name not in robot.links:
@@ -170,13 +192,14 @@ def _keep(out, link, notes, robot):
         out[link.name] = link
 
 
-def _inertial_origin(robot, name):
+def _inertial_origin(robot: Robot, name: str) -> tuple[FloatArray | None, float | None]:
     link = robot.links.get(name)
     return (None, None) if link is None or link.inertial is None else (link.inertial.com,
                                                                         link.inertial.mass)
 
 
-def _uuv_link(numbers, element, plugin_path, robot, density):
+def _uuv_link(numbers: _Numbers, element: Element, plugin_path: str, robot: Robot,
+              density: float) -> LinkHydro:
     name = element.get('name') or ''
     where = f"{plugin_path}/link[@name='{name}']"
     link = LinkHydro(name, where)
@@ -277,28 +300,32 @@ def _uuv_link(numbers, element, plugin_path, robot, density):
     return link
 
 
-def _uuv_shape(numbers, model, path, kind, bbox, link):
+def _uuv_shape(numbers: _Numbers, model: Element, path: str, kind: str, bbox: FloatArray | None,
+               link: LinkHydro) -> _ShapeModel | None:
     """(added-mass diagonal (6, None = SDF value kept), quadratic damping diagonal (3, negative
     = dissipative, as uuv stores it), body extents along x, y, z, description) of uuv's cylinder
     or sphere model (HydrodynamicModel.cc), with 1028 kg/m^3."""
     rho = UUV_BUILD_DENSITY
     radius = numbers.value(model, 'radius', path, 'length', True)
     length = numbers.value(model, 'length', path, 'length', True)
-    if (radius is None or (kind == 'cylinder' and length is None)) and bbox is None:
-        link.missing.append(f'{kind} model without radius/length or <box>: Gazebo\'s bounding '
-                            f'box is not in the description; not translated')
-        return None
     if radius is None:
+        if bbox is None:
+            _untranslated(kind, link)
+            return None
         radius = float(bbox.min())
         link.implausible.append(f'uuv takes the smallest <box> side {radius:g} m as the '
                                 f'radius (not half of it): the body is modelled 2x too fat')
     if kind == 'sphere':
-        ma = 2.0 / 3.0 * rho * np.pi * radius ** 3
-        dq = -0.5 * rho * 0.5 * np.pi * radius ** 2
+        added = 2.0 / 3.0 * rho * np.pi * radius ** 3
+        damping = -0.5 * rho * 0.5 * np.pi * radius ** 2
         text = (f'uuv sphere model, r = {radius:g} m, rho {rho:g}: added mass 2/3 rho pi r^3 on '
                 f'x, y, z, drag Cd 0.5 on pi r^2')
-        return [ma] * 3 + [None] * 3, [dq] * 3, np.full(3, 2 * radius), text
+        return ([added, added, added, None, None, None], [damping, damping, damping],
+                np.full(3, 2 * radius), text)
     if length is None:
+        if bbox is None:
+            _untranslated(kind, link)
+            return None
         length = float(bbox.max())
     axis = (model.findtext('axis') or '').strip()
     if not axis:
@@ -316,8 +343,8 @@ def _uuv_shape(numbers, model, path, kind, bbox, link):
         link.implausible.append(f'length / diameter {ratio:.3g} > 7: uuv leaves the axial drag '
                                 f'coefficient uninitialised; taken as 0.99')
         cd_circ = 0.99
-    ma = [None] * 6
-    dq = [None] * 3
+    ma: list[float | None] = [None] * 6
+    dq: list[float | None] = [None] * 3
     for i in range(3):
         ma[i] = rho * np.pi * radius ** 2 * (1.0 if i == a else length)
         dq[i] = (-0.5 * cd_circ * np.pi * radius ** 2 * rho if i == a
@@ -335,14 +362,19 @@ def _uuv_shape(numbers, model, path, kind, bbox, link):
     return ma, dq, extents, text
 
 
-def _gz_link(numbers, plugin, where, robot):
+def _untranslated(kind: str, link: LinkHydro) -> None:
+    link.missing.append(f'{kind} model without radius/length or <box>: Gazebo\'s bounding '
+                        f'box is not in the description; not translated')
+
+
+def _gz_link(numbers: _Numbers, plugin: Element, where: str, robot: Robot) -> LinkHydro:
     name = (plugin.findtext('link_name') or '').strip()
     if not name:
         raise UrdfError(f'{robot.source}: {where}: needs a <link_name>')
     link = LinkHydro(name, where)
     ma = np.zeros((6, 6))
     quad = np.zeros((6, 6, 6))
-    others = []
+    others: list[str] = []
     for i, force in enumerate(SNAME_FORCE):
         for j, velocity in enumerate(SNAME_VELOCITY):
             value = numbers.value(plugin, f'{force}Dot{velocity}', where, 'added_mass')
@@ -384,15 +416,18 @@ def _gz_link(numbers, plugin, where, robot):
     return link
 
 
-def _collision_volume(urdf_link, link):
+def _collision_volume(urdf_link: UrdfLink | None,
+                      link: LinkHydro) -> tuple[float, FloatArray, FloatArray | None]:
     """(volume, centroid, extents) of a link's box / cylinder / sphere collisions."""
-    volumes, centres, corners = [], [], []
+    volumes: list[float] = []
+    centres: list[FloatArray] = []
+    corners: list[FloatArray] = []
     for collision in (urdf_link.collisions if urdf_link is not None else ()):
         if collision.kind == 'mesh':
             link.missing.append(f'{collision.path}: a mesh: its volume is not counted')
             continue
         size = collision.size
-        volume = (np.prod(size) if collision.kind == 'box' else
+        volume = (float(np.prod(size)) if collision.kind == 'box' else
                   4.0 / 3.0 * np.pi * size[0] ** 3 if collision.kind == 'sphere' else
                   np.pi * size[0] ** 2 * size[1])
         half = (np.array(size) / 2 if collision.kind == 'box' else
@@ -406,11 +441,11 @@ def _collision_volume(urdf_link, link):
     if not volumes:
         return 0.0, np.zeros(3), None
     total = float(sum(volumes))
-    centroid = sum(v * c for v, c in zip(volumes, centres)) / total
+    centroid = sum((v * c for v, c in zip(volumes, centres)), np.zeros(3)) / total
     return total, centroid, np.max(corners, axis=0) - np.min(corners, axis=0)
 
 
-def _symmetric_psd(matrix, link, what):
+def _symmetric_psd(matrix: FloatArray, link: LinkHydro, what: str) -> FloatArray:
     """`matrix` made symmetric and positive semi-definite, saying so when it was not."""
     asymmetry = np.abs(matrix - matrix.T).max()
     out = 0.5 * (matrix + matrix.T)
@@ -426,7 +461,7 @@ def _symmetric_psd(matrix, link, what):
     return out
 
 
-def _compare_with_body(link, mass, density):
+def _compare_with_body(link: LinkHydro, mass: float | None, density: float) -> None:
     """Implausible: an added mass several times the link's mass or its displaced water."""
     translational = np.diag(link.added)[:3]
     largest = float(translational.max()) if translational.size else 0.0
@@ -443,7 +478,7 @@ def _compare_with_body(link, mass, density):
 # ------------------------------------------------------------------------------ writing
 
 
-def _num(value):
+def _num(value: float) -> str:
     """The shortest text that reads back as exactly `value`, a float to YAML 1.1 too; a
     non-finite value (an estimate that overflowed) is an UrdfError, never written."""
     if not np.isfinite(value):
@@ -456,11 +491,12 @@ def _num(value):
     return mantissa + ('e' + exponent if exponent else '')
 
 
-def _vec(values):
+def _vec(values: ArrayLike) -> str:
     return '[' + ', '.join(_num(v) for v in np.ravel(values)) + ']'
 
 
-def hydrodynamics_yaml(robot, links, density, notes, command):
+def hydrodynamics_yaml(robot: Robot, links: Mapping[str, LinkHydro], density: float | None,
+                       notes: Sequence[str], command: str) -> str:
     """The hydrodynamics file text (see the module docstring)."""
     density = density or GZ_BUOYANCY_DENSITY
     out = [f'# Hydrodynamics of {robot.name} for uwarm_manip, written by `{command}` from the',
@@ -507,13 +543,15 @@ def hydrodynamics_yaml(robot, links, density, notes, command):
     return '\n'.join(out) + '\n'
 
 
-def _key(name):
+def _key(name: str) -> str:
     """A YAML mapping key for a link name (quoted when it needs it)."""
     plain = name and all(ch.isalnum() or ch in '_-./' for ch in name) and name[0] not in '-.'
     return name if plain else '"' + name.replace('"', '\\"') + '"'
 
 
-def hydro_from_urdf(path, warn=None, xacro_args=None, package_paths=(), command=None):
+def hydro_from_urdf(path: PathArg, warn: Warn | None = None,
+                    xacro_args: Mapping[str, str] | None = None,
+                    package_paths: Sequence[PathArg] = (), command: str | None = None) -> str:
     """The hydrodynamics file text of the description at `path` (URDF or .xacro)."""
     text = description_text(path, warn, xacro_args, package_paths)
     robot = parse_urdf(text, source=str(path), warn=warn)

@@ -12,14 +12,27 @@ knew, and nothing is counted twice; a warning there would be noise on every clea
 Used by the URDF route (per URDF link folded into the arm, named by element path) and the D-H
 route (per joint's link, named by key path).
 """
+from collections.abc import Iterable, Sequence
+from typing import TypeAlias
+
 import numpy as np
+from numpy.typing import ArrayLike
+
+from .arm import Arm
+from .load_warnings import Warn
+from .spatial import FloatArray
+from .urdf_reader import GeometryKind
+
+# A collision shape as the checks take it: (kind, 4x4 pose in the link frame, sizes in m; see
+# `distance_outside`).
+Shape: TypeAlias = tuple[GeometryKind, FloatArray, Sequence[float]]
 
 PLACEHOLDER_MASS = 1e-3          # kg
 COM_MARGIN = 0.02                # m, least distance called "far"
 TRIANGLE_TOLERANCE = 1e-9        # relative to the largest principal moment
 
 
-def inertia_problems(mass, inertia):
+def inertia_problems(mass: float, inertia: FloatArray) -> list[str]:
     """Problems of a rigid body (mass kg, inertia kg m^2 about the COM), as text."""
     out = []
     if mass <= PLACEHOLDER_MASS:
@@ -33,7 +46,7 @@ def inertia_problems(mass, inertia):
     return out
 
 
-def distance_outside(point, shape):
+def distance_outside(point: ArrayLike, shape: Shape) -> float:
     """Distance (m) of `point` (link frame) outside a collision shape: ('box', pose, size),
     ('cylinder', pose, (radius, length)) along the pose's z, ('sphere', pose, (radius,));
     0 inside."""
@@ -47,7 +60,7 @@ def distance_outside(point, shape):
     return float(np.hypot(radial, max(abs(local[2]) - size[1] / 2, 0.0)))
 
 
-def com_problem(com, shapes):
+def com_problem(com: FloatArray, shapes: Sequence[Shape]) -> str | None:
     """The problem of a COM (m, link frame) far outside all `shapes` (see distance_outside),
     or None; None too when there is no shape to judge by."""
     if not shapes:
@@ -61,26 +74,26 @@ def com_problem(com, shapes):
     return None
 
 
-def _vec(values):
+def _vec(values: Iterable[float]) -> str:
     return '[' + ', '.join(f'{v:.4g}' for v in values) + ']'
 
 
-def check_dh_arm(arm, warn):
+def check_dh_arm(arm: Arm, warn: Warn) -> None:
     """Warn about the links of a D-H `arm` (arm_file route): inertia and mass, and a COM far
     outside the link's drag cylinders."""
     for i, joint in enumerate(arm.joints):
         link = joint.link
         where = f'{arm.source}: joints[{i}].link'
         problems = inertia_problems(link.mass, link.inertia)
-        shapes = [('cylinder', _cylinder_pose(c.start, c.end), (c.radius,
-                                                                np.linalg.norm(c.end - c.start)))
-                  for c in link.cylinders]
+        shapes: list[Shape] = [
+            ('cylinder', _cylinder_pose(c.start, c.end),
+             (c.radius, float(np.linalg.norm(c.end - c.start)))) for c in link.cylinders]
         problem = com_problem(link.com, shapes)
         for text in problems + ([problem] if problem else []):
             warn(f'{where}: {text}')
 
 
-def _cylinder_pose(start, end):
+def _cylinder_pose(start: FloatArray, end: FloatArray) -> FloatArray:
     """A 4x4 pose whose z runs from `start` to `end`, centred between them."""
     axis = (end - start) / np.linalg.norm(end - start)
     helper = np.eye(3)[int(np.argmin(np.abs(axis)))]

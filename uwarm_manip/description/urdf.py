@@ -14,26 +14,41 @@ frame).
 Units: SI (m, rad, kg, kg m^2, N m), frames as in the URDF (REP 103). docs/urdf.md says why the
 reader is our own and not urdf_parser_py or yourdfpy.
 """
-import os
 from collections import OrderedDict
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Collection, Iterable, Mapping, Sequence
 from dataclasses import replace
+from typing import TypeAlias, TypedDict
 
 import numpy as np
 
 from .arm import Arm, Cylinder, Joint, LockedJoint, Link
-from .hydro_file import load_hydrodynamics
-from .load_warnings import resolve_warn
-from .plausibility import com_problem, inertia_problems
-from .spatial import inertia_to_parent, skew
+from .arm_file import JointProperty
+from .file_reader import PathArg
+from .hydro_file import Hydrodynamics, LinkHydrodynamics, load_hydrodynamics
+from .load_warnings import Warn, resolve_warn
+from .plausibility import Shape, com_problem, inertia_problems
+from .spatial import FloatArray, inertia_to_parent, skew
 from .urdf_reader import (MOVING, Collision, Inertial, Robot, UrdfJoint, UrdfLink, parse_urdf,
                           read_urdf)
+
+# (URDF link name, 4x4 pose in the frame of the moving link it is folded into)
+Member: TypeAlias = tuple[str, FloatArray]
+# A moving joint of the chain, the links it carries, and its placement (4x4) in the frame of the
+# previous moving link.
+_Body: TypeAlias = tuple[UrdfJoint, list[Member], FloatArray]
+
+
+class _JointTerms(TypedDict):
+    """`Joint`'s armature, damping and friction (see `_joint_properties`)."""
+    armature: float
+    damping: float
+    friction: float
 
 
 # ---------------------------------------------------------------------------- the chain
 
 
-def chain_joints(robot, base_link, tip_link):
+def chain_joints(robot: Robot, base_link: str, tip_link: str) -> list[UrdfJoint]:
     """The URDF joints from `base_link` down to `tip_link`, in order."""
     for role, name in (('base_link', base_link), ('tip_link', tip_link)):
         if name not in robot.links:
@@ -49,7 +64,7 @@ def chain_joints(robot, base_link, tip_link):
     return path[::-1]
 
 
-def base_fixed_frames(robot, base_link):
+def base_fixed_frames(robot: Robot, base_link: str) -> tuple[tuple[str, FloatArray], ...]:
     """((link name, 4x4 pose in base_link's frame), ...) of every link rigidly attached to
     `base_link` by fixed joints, above it or below it (the vehicle's frames, sensor links, the
     arm's mounting plate), base_link itself first: where a sensor whose frame_id is one of them
@@ -62,7 +77,8 @@ def base_fixed_frames(robot, base_link):
         parent = robot.parent_joint.get(link)
         if parent is not None and robot.joints[parent].type == 'fixed':
             neighbours.append((robot.joints[parent].parent,
-                               np.linalg.inv(robot.joints[parent].origin)))
+                               np.linalg.inv(robot.joints[parent].origin).astype(np.float64,
+                                                                                 copy=False)))
         for other, relative in neighbours:
             if other not in poses:
                 poses[other] = poses[link] @ relative
@@ -70,9 +86,10 @@ def base_fixed_frames(robot, base_link):
     return tuple(poses.items())
 
 
-def default_tip(robot, base_link):
+def default_tip(robot: Robot, base_link: str) -> str:
     """The only leaf link below `base_link`; an error naming the candidates otherwise."""
-    leaves, stack = [], [base_link]
+    leaves: list[str] = []
+    stack = [base_link]
     while stack:
         link = stack.pop()
         children = [robot.joints[j].child for j in robot.child_joints[link]]
@@ -91,7 +108,8 @@ class _Locks:
     else the hydrodynamics file's `locked_joints`, else 0 clamped into the joint's limits. A
     mimic joint follows its joint (multiplier * value + offset)."""
 
-    def __init__(self, robot, hydro, chain, values, warn):
+    def __init__(self, robot: Robot, hydro: Hydrodynamics, chain: Sequence[UrdfJoint],
+                 values: Mapping[str, float] | None, warn: Warn) -> None:
         self.robot, self.chain, self.warn = robot, {j.name for j in chain}, warn
         for name, value in hydro.locked_joints.items():
             where = f'locked_joints.{name}'
@@ -111,7 +129,7 @@ class _Locks:
                 raise hydro.error(where, problem)
         self.values = {**hydro.locked_joints, **(values or {})}
 
-    def value(self, joint):
+    def value(self, joint: UrdfJoint) -> float:
         if joint.mimic is not None:
             if joint.mimic.joint in self.chain:
                 raise self.robot.error(joint.path, f'follows chain joint {joint.mimic.joint!r} '
@@ -122,11 +140,12 @@ class _Locks:
         return float(self.values.get(joint.name, joint.clamp(0.0)))
 
 
-def _rigid_members(robot, link, transform, on_path, locks, folded):
+def _rigid_members(robot: Robot, link: str, transform: FloatArray, on_path: Collection[str],
+                   locks: _Locks, folded: dict[str, float]) -> list[Member]:
     """(link name, 4x4 pose in the moving link's frame) of `link` and every link attached to
     it off the path (`on_path`: links handled by the walk): through fixed joints, and through
     movable joints at their locked value (recorded in `folded`: joint name -> value)."""
-    members = [(link, transform)]
+    members: list[Member] = [(link, transform)]
     for name in robot.child_joints[link]:
         joint = robot.joints[name]
         if joint.child in on_path:
@@ -148,11 +167,12 @@ class _Refold:
     (the last CACHE arms). Rebuilding gives no warnings (the first build gave them)."""
     CACHE = 32
 
-    def __init__(self, robot, hydro, base_link, tip_link):
+    def __init__(self, robot: Robot, hydro: Hydrodynamics, base_link: str,
+                 tip_link: str) -> None:
         self.robot, self.hydro, self.chain = robot, hydro, (base_link, tip_link)
-        self.cache = OrderedDict()
+        self.cache: OrderedDict[tuple[tuple[str, float], ...], Arm] = OrderedDict()
 
-    def __call__(self, values):
+    def __call__(self, values: Mapping[str, float]) -> Arm:
         key = tuple(sorted(values.items()))
         if key in self.cache:
             self.cache.move_to_end(key)
@@ -160,19 +180,20 @@ class _Refold:
         return arm_from_urdf(self.robot, self.hydro, *self.chain, warn=_ignore, locked=values,
                              refold=self)
 
-    def remember(self, arm):
+    def remember(self, arm: Arm) -> Arm:
         self.cache[tuple(sorted(arm.locked_values.items()))] = arm
         if len(self.cache) > self.CACHE:
             self.cache.popitem(last=False)
         return arm
 
 
-def _ignore(message):
+def _ignore(message: str) -> None:
     """A `warn` that drops the message."""
 
 
-def arm_from_urdf(robot, hydrodynamics, base_link=None, tip_link=None, warn=None, locked=None,
-                  refold=None):
+def arm_from_urdf(robot: Robot, hydrodynamics: Hydrodynamics, base_link: str | None = None,
+                  tip_link: str | None = None, warn: Warn | None = None,
+                  locked: Mapping[str, float] | None = None, refold: _Refold | None = None) -> Arm:
     """The `Arm` of `robot` from base_link to tip_link with `hydrodynamics` (a
     `hydro_file.Hydrodynamics`). base_link / tip_link: arguments, else the hydrodynamics file's
     `chain`, else the URDF root / its only leaf. Movable joints off the chain are locked
@@ -185,15 +206,16 @@ def arm_from_urdf(robot, hydrodynamics, base_link=None, tip_link=None, warn=None
             raise robot.error('/robot', f'several root links ({", ".join(roots)}): give base_link')
         base_link = roots[0]
     tip_link = tip_link or hydrodynamics.tip_link or default_tip(robot, base_link)
-    header = dict(hydrodynamics.header)
+    header = hydrodynamics.header.copy()
     if hydrodynamics.base_frame_given and header['base_frame'] != base_link:
         raise hydrodynamics.error('arm.base_frame', f'is {header["base_frame"]!r} but the chain '
                                                     f'starts at base_link {base_link!r}')
     path = chain_joints(robot, base_link, tip_link)
     locks = _Locks(robot, hydrodynamics, path, locked, resolve_warn(warn))
     on_path = {base_link} | {j.child for j in path}
-    bodies, pending = [], np.eye(4)       # pending: next parent link in the current moving frame
-    folded = {}
+    bodies: list[_Body] = []
+    pending = np.eye(4)                   # next parent link in the current moving frame
+    folded: dict[str, float] = {}
     for joint in path:
         if joint.type in ('floating', 'planar') or joint.mimic:
             what = 'a mimic joint' if joint.mimic else f'a {joint.type} joint'
@@ -213,7 +235,7 @@ def arm_from_urdf(robot, hydrodynamics, base_link=None, tip_link=None, warn=None
     if not bodies:
         raise robot.error('/robot', f'no revolute, continuous or prismatic joint between '
                                     f'{base_link!r} and {tip_link!r}')
-    used = {}
+    used: dict[str, FloatArray] = {}
     links = [_merged_link(robot, hydrodynamics, members, used) for _, members, _ in bodies]
     _check_unused(robot, hydrodynamics, used)
     _warn_implausible(robot, [m for _, members, _ in bodies for m, _ in members], locks.warn)
@@ -224,8 +246,8 @@ def arm_from_urdf(robot, hydrodynamics, base_link=None, tip_link=None, warn=None
                     **_joint_properties(hydrodynamics, joint))
               for (joint, _, placement), link in zip(bodies, links)]
     tool = pending[:3, :3] @ header['tool'] + pending[:3, 3]
-    header.update(base_frame=base_link, tool=tool,
-                  source=f'{robot.source} + {hydrodynamics.source}')
+    header['base_frame'], header['tool'] = base_link, tool
+    header['source'] = f'{robot.source} + {hydrodynamics.source}'
     state_name = _state_names(hydrodynamics)
     locked_joints = tuple(_locked_joint(robot.joints[name], value, state_name(name))
                           for name, value in folded.items()
@@ -242,20 +264,20 @@ def arm_from_urdf(robot, hydrodynamics, base_link=None, tip_link=None, warn=None
                                fixed_frames=base_fixed_frames(robot, base_link), **header))
 
 
-def _locked_joint(joint, value, state_name):
+def _locked_joint(joint: UrdfJoint, value: float, state_name: str) -> LockedJoint:
     lower, upper = ((-np.inf, np.inf) if joint.type == 'continuous' else
                     (-np.inf if joint.lower is None else joint.lower,
                      np.inf if joint.upper is None else joint.upper))
     return LockedJoint(joint.name, state_name, value, lower, upper)
 
 
-def _state_names(hydro):
+def _state_names(hydro: Hydrodynamics) -> Callable[[str], str]:
     """URDF joint name -> its JointState name (the file's joint_names, else the name itself)."""
     by_joint = {joint: state for state, joint in hydro.joint_names.items()}
     return lambda name: by_joint.get(name, name)
 
 
-def _effort(robot, hydro, joint):
+def _effort(robot: Robot, hydro: Hydrodynamics, joint: UrdfJoint) -> float:
     """The torque (force) limit of a chain joint: joints.<name>.effort, else <limit effort>."""
     entry = hydro.joints.get(joint.name)
     if entry is not None and entry.effort is not None:
@@ -270,20 +292,21 @@ def _effort(robot, hydro, joint):
     return joint.effort
 
 
-def _joint_properties(hydro, joint):
+def _joint_properties(hydro: Hydrodynamics, joint: UrdfJoint) -> _JointTerms:
     """armature, damping, friction of a chain joint: the file's `joints` entry, else (damping,
     friction with `joint_friction: urdf`) the URDF's <dynamics>, else 0."""
     entry = hydro.joints.get(joint.name)
-    urdf = {'damping': joint.damping, 'friction': joint.friction} \
+    urdf: dict[str, float | None] = {'damping': joint.damping, 'friction': joint.friction} \
         if hydro.joint_friction == 'urdf' else {}
-    out = {}
-    for key in ('armature', 'damping', 'friction'):
+
+    def term(key: JointProperty) -> float:
         value = getattr(entry, key) if entry is not None else None
-        out[key] = float(value if value is not None else urdf.get(key) or 0.0)
-    return out
+        return float(value if value is not None else urdf.get(key) or 0.0)
+    return _JointTerms(armature=term('armature'), damping=term('damping'),
+                       friction=term('friction'))
 
 
-def _check_joint_entries(robot, hydro):
+def _check_joint_entries(robot: Robot, hydro: Hydrodynamics) -> None:
     """`joints` and `joint_names` must name URDF joints (entries for joints off the chain are
     allowed and unused)."""
     entries = [(f'joints.{name}', name) for name in hydro.joints]
@@ -293,12 +316,14 @@ def _check_joint_entries(robot, hydro):
             raise hydro.error(where, f'no joint named {name!r} in {robot.source}')
 
 
-def _merged_link(robot, hydro, members, used):
+def _merged_link(robot: Robot, hydro: Hydrodynamics, members: Sequence[Member],
+                 used: dict[str, FloatArray]) -> Link:
     """One moving link: every member's rigid body, added mass, buoyancy and cylinders summed in
     the moving link's frame (members: (URDF link name, 4x4 pose in that frame)). `used` gets
     each member's name -> its own added mass (6x6, its frame)."""
     rigid, added = np.zeros((6, 6)), np.zeros((6, 6))
-    volume, volume_cob, cylinders = 0.0, np.zeros(3), []
+    volume, volume_cob = 0.0, np.zeros(3)
+    cylinders: list[Cylinder] = []
     for name, pose in members:
         urdf_link = robot.links[name]
         entry = hydro.links.get(name)
@@ -336,7 +361,8 @@ def _merged_link(robot, hydro, members, used):
                 tuple(cylinders))
 
 
-def _rigid_inertia(hydro, urdf_link, entry):
+def _rigid_inertia(hydro: Hydrodynamics, urdf_link: UrdfLink,
+                   entry: LinkHydrodynamics) -> FloatArray:
     """The link's 6x6 rigid-body inertia: its <inertial>, scaled to the entry's `mass` (same
     COM, inertia about it scaled alike) when given."""
     inertial = urdf_link.inertial
@@ -348,7 +374,8 @@ def _rigid_inertia(hydro, urdf_link, entry):
     return inertial.spatial_inertia * (entry.mass / inertial.mass)
 
 
-def _link_cylinders(hydro, urdf_link, entry):
+def _link_cylinders(hydro: Hydrodynamics, urdf_link: UrdfLink,
+                    entry: LinkHydrodynamics) -> tuple[Cylinder, ...]:
     """A URDF link's drag cylinders (link frame): the hydrodynamics file's override, else its
     <collision> cylinders with the entry's (or the default) cd."""
     if entry.cylinders is not None:
@@ -358,13 +385,15 @@ def _link_cylinders(hydro, urdf_link, entry):
             raise hydro.error(f'{entry.path}.cylinders',
                               f'missing: {collision.path} is a {collision.kind}, not a cylinder; '
                               f'describe the link\'s drag with cylinders (or cylinders: [])')
-    if urdf_link.collisions and entry.cd is None:
+    if not urdf_link.collisions:
+        return ()
+    if entry.cd is None:
         raise hydro.error(f'{entry.path}.cd', 'missing (and no defaults.cd): the drag coefficient '
                                               'of the link\'s <collision> cylinders')
-    return tuple(Cylinder(c.start, c.end, c.radius, entry.cd) for c in urdf_link.collisions)
+    return tuple(c.cylinder(entry.cd) for c in urdf_link.collisions)
 
 
-def _split_spatial_inertia(spatial):
+def _split_spatial_inertia(spatial: FloatArray) -> tuple[float, FloatArray, FloatArray]:
     """(mass, com, inertia about the COM) of a 6x6 rigid-body inertia about a frame origin."""
     mass = spatial[0, 0]
     if not mass > 0:
@@ -376,7 +405,7 @@ def _split_spatial_inertia(spatial):
     return float(mass), com, 0.5 * (inertia + inertia.T)
 
 
-def _warn_implausible(robot, names, warn):
+def _warn_implausible(robot: Robot, names: Iterable[str], warn: Warn) -> None:
     """Plausibility warnings (see `plausibility`) for the URDF links folded into the arm."""
     for name in names:
         link = robot.links[name]
@@ -386,14 +415,15 @@ def _warn_implausible(robot, names, warn):
         where = f'{robot.source}: {link.path}/inertial'
         problems = inertia_problems(inertial.mass, inertial.inertia)
         if all(c.kind != 'mesh' for c in link.collisions):
-            problems.append(com_problem(inertial.com, [(c.kind, c.pose, c.size)
-                                                       for c in link.collisions]))
-        for problem in problems:
+            shapes: list[Shape] = [(c.kind, c.pose, c.size) for c in link.collisions]
+            problem = com_problem(inertial.com, shapes)
             if problem:
-                warn(f'{where}: {problem}')
+                problems.append(problem)
+        for text in problems:
+            warn(f'{where}: {text}')
 
 
-def _check_unused(robot, hydro, used):
+def _check_unused(robot: Robot, hydro: Hydrodynamics, used: Mapping[str, FloatArray]) -> None:
     """Entries must name URDF links (typos are errors); entries for links outside this chain
     (fixed to the base, beyond tip_link, on another branch) are allowed and unused, so that one
     file serves every base_link / tip_link choice."""
@@ -402,11 +432,12 @@ def _check_unused(robot, hydro, used):
             raise hydro.error(f'links.{name}', f'no link named {name!r} in {robot.source}')
 
 
-def _check_moves_inertia(robot, bodies, links):
+def _check_moves_inertia(robot: Robot, bodies: Sequence[_Body], links: Sequence[Link]) -> None:
     """Every moving joint must carry some inertia beyond it, or M is singular."""
     carried = False
     for (joint, members, _), link in reversed(list(zip(bodies, links))):
-        carried = carried or link.mass > 0 or np.any(link.inertia) or np.any(link.added_mass)
+        carried = carried or link.mass > 0 or bool(np.any(link.inertia)) \
+            or bool(np.any(link.added_mass))
         if not carried:
             names = ', '.join(m for m, _ in members)
             raise robot.error(joint.path, f'moves no mass: links {names} and those after them '
@@ -414,19 +445,21 @@ def _check_moves_inertia(robot, bodies, links):
                                           f'singular)')
 
 
-def load_urdf_arm(urdf_path: str | os.PathLike, hydrodynamics_path: str | os.PathLike,
+def load_urdf_arm(urdf_path: PathArg, hydrodynamics_path: PathArg,
                   base_link: str | None = None, tip_link: str | None = None,
-                  warn: Callable[[str], None] | None = None, strict: bool = False,
+                  warn: Warn | None = None, strict: bool = False,
                   xacro_args: Mapping[str, str] | None = None,
-                  package_paths: Sequence[str] = ()) -> Arm:
+                  package_paths: Sequence[PathArg] = ()) -> Arm:
     """The `Arm` of a URDF (or .xacro) file and a hydrodynamics file (see `arm_from_urdf`);
     `warn`, `strict`, `xacro_args` and `package_paths` as in `urdf_reader.read_urdf`."""
     robot = read_urdf(urdf_path, warn, strict, xacro_args, package_paths)
     return urdf_description_arm(robot, hydrodynamics_path, base_link, tip_link, warn)
 
 
-def urdf_description_arm(robot, hydrodynamics_path, base_link=None, tip_link=None, warn=None,
-                         joint_names=None):
+def urdf_description_arm(robot: Robot, hydrodynamics_path: PathArg,
+                         base_link: str | None = None, tip_link: str | None = None,
+                         warn: Warn | None = None,
+                         joint_names: Mapping[str, str] | None = None) -> Arm:
     """The `Arm` of a parsed URDF (`Robot`, e.g. from a robot_description string) and a
     hydrodynamics file; the robot name is the default arm name. `joint_names` ({JointState
     name: URDF joint name}) are added to (and replace for the same joint) the file's."""

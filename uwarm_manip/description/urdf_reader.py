@@ -23,7 +23,7 @@ from xml.etree.ElementTree import Element
 
 import numpy as np
 
-from .arm import JointType
+from .arm import Cylinder, JointType
 from .errors import UrdfError
 from .file_reader import FileReader, PathArg, open_text
 from .limits import URDF_ELEMENTS, URDF_FILE, QuantityName
@@ -94,6 +94,12 @@ class Collision:
     start: FloatArray | None = None
     end: FloatArray | None = None
     radius: float | None = None
+
+    def cylinder(self, cd: float) -> Cylinder:
+        """This cylinder as a drag cylinder of coefficient `cd` (ValueError for another kind)."""
+        if self.start is None or self.end is None or self.radius is None:
+            raise ValueError(f'{self.path}: a {self.kind}, not a cylinder')
+        return Cylinder(self.start, self.end, self.radius, cd)
 
 
 @dataclass(frozen=True)

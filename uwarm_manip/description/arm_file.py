@@ -14,7 +14,8 @@ import numpy as np
 
 from .arm import (DEFAULT_TASK_SPACE, JOINT_TYPES, TASK_AXES, Arm, Cylinder, Joint, Link,
                   TaskAxis, dh_joint_transforms)
-from .file_reader import FileReader, PathArg, YamlMapping, read_yaml, shown
+from ..files.paths import PathArg
+from .file_reader import FileReader, YamlMapping, read_yaml, shown
 from .added_mass import strip_added_mass
 from .limits import CYLINDERS, JOINTS, QuantityName
 from .spatial import FloatArray, rigid_body_inertia

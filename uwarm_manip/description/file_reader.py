@@ -26,13 +26,12 @@ from typing import NoReturn, TypeAlias, TypeVar
 import numpy as np
 import yaml
 
+from ..files.paths import PathArg
 from .errors import ArmFileError, DescriptionError
 from .limits import (EXPRESSION, EXPRESSION_DEPTH, NAME, QUANTITIES, SHOWN, YAML_FILE,
                      YAML_NESTING, YAML_SCALAR, YAML_VALUES, Bound, QuantityName)
 from .spatial import FloatArray
 
-# A file's path as the loaders take it.
-PathArg: TypeAlias = str | os.PathLike[str]
 # A parsed YAML mapping: keys are what the YAML wrote (mostly strings, but `1:` is an int),
 # values anything YAML builds; `FileReader` checks each one before it is used.
 YamlMapping: TypeAlias = dict[object, object]

@@ -41,7 +41,8 @@ import numpy as np
 from .arm import Cylinder
 from .arm_file import ArmHeader, read_added_mass, read_cylinders, read_header
 from .errors import DescriptionError
-from .file_reader import FileReader, PathArg, read_yaml
+from ..files.paths import PathArg
+from .file_reader import FileReader, read_yaml
 from .spatial import FloatArray
 
 TOP_LEVEL = ('arm', 'fluid', 'chain', 'locked_joints', 'joints', 'joint_friction', 'joint_names',

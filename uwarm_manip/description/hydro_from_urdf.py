@@ -33,7 +33,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .errors import UrdfError
-from .file_reader import FileReader, PathArg
+from ..files.paths import PathArg
+from .file_reader import FileReader
 from .limits import QuantityName
 from .load_warnings import Warn
 from .spatial import FloatArray, inertia_to_parent

@@ -23,7 +23,7 @@ import numpy as np
 
 from .arm import Arm, Cylinder, Joint, LockedJoint, Link
 from .arm_file import JointProperty
-from .file_reader import PathArg
+from ..files.paths import PathArg
 from .hydro_file import Hydrodynamics, LinkHydrodynamics, load_hydrodynamics
 from .load_warnings import Warn, resolve_warn
 from .plausibility import Shape, com_problem, inertia_problems

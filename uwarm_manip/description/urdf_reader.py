@@ -25,7 +25,8 @@ import numpy as np
 
 from .arm import Cylinder, JointType
 from .errors import UrdfError
-from .file_reader import FileReader, PathArg, open_text
+from ..files.paths import PathArg
+from .file_reader import FileReader, open_text
 from .limits import URDF_ELEMENTS, URDF_FILE, QuantityName
 from .load_warnings import Warn, resolve_warn
 from .spatial import FloatArray, homogeneous, rigid_body_inertia, rpy_matrix, skew

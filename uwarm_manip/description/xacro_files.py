@@ -27,11 +27,12 @@ import tempfile
 import xml.etree.ElementTree as ElementTree
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager, redirect_stderr, redirect_stdout
+from pathlib import Path
 from types import ModuleType
 from typing import Any
 
+from ..files.paths import PathArg, absolute
 from .errors import UrdfError
-from .file_reader import PathArg
 from .limits import MIB, SHOWN, URDF_FILE, YAML_FILE, Bound
 from .load_warnings import Warn, resolve_warn
 
@@ -62,20 +63,20 @@ def parse_xacro_args(values: Iterable[str] | None,
 def find_packages(folder: PathArg) -> dict[str, str]:
     """{package name: folder} of the packages at or below `folder` (package.xml <name>)."""
     found: dict[str, str] = {}
-    root_depth = os.path.abspath(folder).rstrip(os.sep).count(os.sep)
+    root_depth = str(absolute(folder)).rstrip(os.sep).count(os.sep)
     for current, dirs, files in os.walk(folder):
         dirs[:] = sorted(d for d in dirs if not d.startswith('.'))
         if current.count(os.sep) - root_depth >= PACKAGE_SEARCH_DEPTH:
             dirs[:] = []
         if 'package.xml' in files:
-            manifest = os.path.join(current, 'package.xml')
+            manifest = str(Path(current) / 'package.xml')
             try:
                 name = ElementTree.parse(manifest).getroot().findtext('name')
             except (ElementTree.ParseError, OSError) as exc:
                 raise UrdfError(f'{manifest}: not a readable package.xml ({exc})') from None
             if not name:
                 raise UrdfError(f'{manifest}: /package/name: missing')
-            found.setdefault(name.strip(), os.path.abspath(current))
+            found.setdefault(name.strip(), str(absolute(current)))
             dirs[:] = []                  # a package does not contain packages
     return found
 
@@ -85,7 +86,7 @@ def _ament_prefix(package_paths: Sequence[PathArg] | None) -> Iterator[None]:
     """AMENT_PREFIX_PATH with a temporary prefix of `package_paths`' packages in front."""
     packages: dict[str, str] = {}
     for folder in package_paths or ():
-        if not os.path.isdir(folder):
+        if not Path(folder).is_dir():
             raise UrdfError(f'--package-path {folder}: not a folder')
         found = find_packages(folder)
         if not found:
@@ -97,11 +98,11 @@ def _ament_prefix(package_paths: Sequence[PathArg] | None) -> Iterator[None]:
         return
     old = os.environ.get('AMENT_PREFIX_PATH')
     with tempfile.TemporaryDirectory(prefix='uwarm_ament_') as prefix:
-        index = os.path.join(prefix, 'share', 'ament_index', 'resource_index', 'packages')
-        os.makedirs(index)
+        index = Path(prefix, 'share', 'ament_index', 'resource_index', 'packages')
+        index.mkdir(parents=True)
         for name, where in packages.items():
-            open(os.path.join(index, name), 'w').close()
-            os.symlink(where, os.path.join(prefix, 'share', name))
+            (index / name).touch()
+            Path(prefix, 'share', name).symlink_to(where)
         os.environ['AMENT_PREFIX_PATH'] = os.pathsep.join(p for p in (prefix, old) if p)
         try:
             yield
@@ -124,13 +125,13 @@ def expand_xacro(path: PathArg, args: Mapping[str, str] | None = None,
                  package_paths: Sequence[PathArg] = (), warn: Warn | None = None) -> str:
     """The URDF XML text of the .xacro file `path` (see the module docstring)."""
     warn = resolve_warn(warn)
-    if not os.path.isfile(path):
+    if not Path(path).is_file():
         raise UrdfError(f'{path}: cannot read: no such file')
     request = json.dumps({'path': str(path), 'args': dict(args or {}),
                           'memory': XACRO_MEMORY.limit})
     with _ament_prefix(package_paths):
         # the child imports this very package, wherever this process found it
-        here = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+        here = str(absolute(__file__).parents[2])
         python_path = os.pathsep.join(p for p in (here, os.environ.get('PYTHONPATH')) if p)
         env = dict(os.environ, PYTHONPATH=python_path, OPENBLAS_NUM_THREADS='1',
                    OMP_NUM_THREADS='1')
@@ -239,8 +240,7 @@ def _child() -> None:
     request = json.load(sys.stdin)
     try:                                              # Linux: the interpreter's address space
         import resource
-        with open('/proc/self/statm') as stream:
-            used = int(stream.read().split()[0]) * os.sysconf('SC_PAGE_SIZE')
+        used = int(Path('/proc/self/statm').read_text().split()[0]) * os.sysconf('SC_PAGE_SIZE')
         resource.setrlimit(resource.RLIMIT_AS, (used + request['memory'],) * 2)
     except (ImportError, OSError, ValueError):        # elsewhere: the time budget only
         pass

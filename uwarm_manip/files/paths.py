@@ -1,40 +1,55 @@
 """Where the package's own files are: the ament share directory when installed in a ROS
 workspace, else the source tree next to this package (pip install -e / plain checkout)."""
 import os
+from collections.abc import Iterable
+from pathlib import Path
+from typing import TypeAlias
+
+# A path as the package's functions take it.
+PathArg: TypeAlias = str | os.PathLike[str]
 
 PACKAGE = 'uwarm_manip'
+
+
+def absolute(path: PathArg) -> Path:
+    """`path` made absolute and normalised ('a/../b' is 'b') without following symbolic links,
+    as os.path.abspath does (Path.resolve follows them, Path.absolute keeps '..')."""
+    return Path(os.path.normpath(Path(path).absolute()))
+
+
 # uwarm_manip/files/paths.py -> the repository (or install) root
-_SOURCE_ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+_SOURCE_ROOT = str(absolute(__file__).parents[2])
 
 
-def share_directory():
+def share_directory() -> str:
     """The package's share directory (ament index), or the source root when not installed."""
     try:
         from ament_index_python.packages import get_package_share_directory
-        return get_package_share_directory(PACKAGE)
+        directory: str = get_package_share_directory(PACKAGE)
+        return directory
     except Exception:  # no AMENT_PREFIX_PATH, package not indexed, or ament_index missing
         return _SOURCE_ROOT
 
 
-def _first_existing(relative, roots):
+def _first_existing(relative: str, roots: Iterable[str]) -> str | None:
     """roots[k]/relative for the first root where it exists, else None."""
     for root in roots:
-        candidate = os.path.join(root, relative)
-        if os.path.exists(candidate):
+        candidate = str(Path(root) / relative)
+        if Path(candidate).exists():
             return candidate
     return None
 
 
-def package_file(relative):
+def package_file(relative: str) -> str:
     """Absolute path of a file shipped with the package (e.g. 'config/arms/x.yaml')."""
     return (_first_existing(relative, (share_directory(), _SOURCE_ROOT))
-            or os.path.join(_SOURCE_ROOT, relative))
+            or str(Path(_SOURCE_ROOT) / relative))
 
 
-def resolve_user_path(path):
+def resolve_user_path(path: str) -> str:
     """A user-given path: absolute as is; relative looked up in the package share directory,
     the source tree, then the working directory (returned unchanged when found nowhere, for
     the error message)."""
-    if os.path.isabs(path):
+    if Path(path).is_absolute():
         return path
-    return _first_existing(path, (share_directory(), _SOURCE_ROOT, os.getcwd())) or path
+    return _first_existing(path, (share_directory(), _SOURCE_ROOT, str(Path.cwd()))) or path

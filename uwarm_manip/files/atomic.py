@@ -76,8 +76,8 @@ def _alive_since(pid: int, mtime: float) -> bool:
     that wrote a file last modified then; a reused PID of a younger process is not)."""
     try:
         process = psutil.Process(pid)
-        return (process.status() != psutil.STATUS_ZOMBIE      # killed, not yet reaped
-                and process.create_time() <= mtime + 1.0)
+        return bool(process.status() != psutil.STATUS_ZOMBIE      # killed, not yet reaped
+                    and process.create_time() <= mtime + 1.0)
     except (psutil.NoSuchProcess, psutil.ZombieProcess):
         return False
     except psutil.Error:            # not ours to judge (e.g. access denied): keep the file

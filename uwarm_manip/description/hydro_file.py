@@ -38,10 +38,10 @@ from typing import Literal, TypeAlias
 
 import numpy as np
 
+from ..files.paths import PathArg
 from .arm import Cylinder
 from .arm_file import ArmHeader, read_added_mass, read_cylinders, read_header
 from .errors import DescriptionError
-from ..files.paths import PathArg
 from .file_reader import FileReader, read_yaml
 from .spatial import FloatArray
 

@@ -20,8 +20,8 @@ Links fixed to the root are not part of the model and get no entry.
 """
 from collections.abc import Mapping, Sequence
 
-from .errors import UrdfError
 from ..files.paths import PathArg
+from .errors import UrdfError
 from .hydro_from_urdf import LinkHydro, _collision_volume, _key, _num, _vec
 from .load_warnings import Warn
 from .urdf_reader import MOVING, Robot, UrdfJoint, UrdfLink, description_text, parse_urdf

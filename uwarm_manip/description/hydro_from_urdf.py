@@ -32,8 +32,8 @@ from xml.etree.ElementTree import Element
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .errors import UrdfError
 from ..files.paths import PathArg
+from .errors import UrdfError
 from .file_reader import FileReader
 from .limits import QuantityName
 from .load_warnings import Warn

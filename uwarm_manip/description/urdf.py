@@ -21,9 +21,9 @@ from typing import TypeAlias, TypedDict
 
 import numpy as np
 
+from ..files.paths import PathArg
 from .arm import Arm, Cylinder, Joint, LockedJoint, Link
 from .arm_file import JointProperty
-from ..files.paths import PathArg
 from .hydro_file import Hydrodynamics, LinkHydrodynamics, load_hydrodynamics
 from .load_warnings import Warn, resolve_warn
 from .plausibility import Shape, com_problem, inertia_problems

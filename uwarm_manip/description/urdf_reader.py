@@ -23,9 +23,9 @@ from xml.etree.ElementTree import Element
 
 import numpy as np
 
+from ..files.paths import PathArg
 from .arm import Cylinder, JointType
 from .errors import UrdfError
-from ..files.paths import PathArg
 from .file_reader import FileReader, open_text
 from .limits import URDF_ELEMENTS, URDF_FILE, QuantityName
 from .load_warnings import Warn, resolve_warn

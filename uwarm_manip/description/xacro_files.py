@@ -200,7 +200,8 @@ def _restricted_xacro() -> ModuleType:
     from .file_reader import parse_yaml, read_text
     from .xacro_eval import _SAFE_BUILTINS, Evaluator
 
-    class Loader(yaml.SafeLoader):
+    # Without types-PyYAML (a ROS workspace's mypy) yaml is untyped and SafeLoader is Any.
+    class Loader(yaml.SafeLoader):  # type: ignore[misc,unused-ignore]
         """PyYAML's safe loader with xacro's unit tags (!degrees, !millimeters, ...)."""
 
     for unit in xacro.ConstructUnits:

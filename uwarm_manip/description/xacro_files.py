@@ -25,11 +25,16 @@ import subprocess
 import sys
 import tempfile
 import xml.etree.ElementTree as ElementTree
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager, redirect_stderr, redirect_stdout
+from pathlib import Path
+from types import ModuleType
+from typing import Any
 
+from ..files.paths import PathArg, absolute
 from .errors import UrdfError
 from .limits import MIB, SHOWN, URDF_FILE, YAML_FILE, Bound
-from .load_warnings import resolve_warn
+from .load_warnings import Warn, resolve_warn
 
 XACRO_SECONDS = Bound('wall time of one xacro expansion', 30, 'seconds',
                       "Reach's Alpha 5 and the uuv Oberon 7 expand in under 1 s; a macro that "
@@ -39,13 +44,14 @@ XACRO_MEMORY = Bound('memory of one xacro expansion (above the interpreter)', 10
 PACKAGE_SEARCH_DEPTH = 4          # folders below a --package-path searched for package.xml
 
 
-def is_xacro(path):
+def is_xacro(path: PathArg) -> bool:
     return str(path).endswith('.xacro')
 
 
-def parse_xacro_args(values, option='--xacro-arg'):
+def parse_xacro_args(values: Iterable[str] | None,
+                     option: str = '--xacro-arg') -> dict[str, str]:
     """{name: value} of `name:=value` strings; a malformed one is an UrdfError."""
-    out = {}
+    out: dict[str, str] = {}
     for text in values or ():
         name, separator, value = text.partition(':=')
         if not separator or not name.strip():
@@ -54,33 +60,33 @@ def parse_xacro_args(values, option='--xacro-arg'):
     return out
 
 
-def find_packages(folder):
+def find_packages(folder: PathArg) -> dict[str, str]:
     """{package name: folder} of the packages at or below `folder` (package.xml <name>)."""
-    found = {}
-    root_depth = os.path.abspath(folder).rstrip(os.sep).count(os.sep)
+    found: dict[str, str] = {}
+    root_depth = str(absolute(folder)).rstrip(os.sep).count(os.sep)
     for current, dirs, files in os.walk(folder):
         dirs[:] = sorted(d for d in dirs if not d.startswith('.'))
         if current.count(os.sep) - root_depth >= PACKAGE_SEARCH_DEPTH:
             dirs[:] = []
         if 'package.xml' in files:
-            manifest = os.path.join(current, 'package.xml')
+            manifest = str(Path(current) / 'package.xml')
             try:
                 name = ElementTree.parse(manifest).getroot().findtext('name')
             except (ElementTree.ParseError, OSError) as exc:
                 raise UrdfError(f'{manifest}: not a readable package.xml ({exc})') from None
             if not name:
                 raise UrdfError(f'{manifest}: /package/name: missing')
-            found.setdefault(name.strip(), os.path.abspath(current))
+            found.setdefault(name.strip(), str(absolute(current)))
             dirs[:] = []                  # a package does not contain packages
     return found
 
 
 @contextmanager
-def _ament_prefix(package_paths):
+def _ament_prefix(package_paths: Sequence[PathArg] | None) -> Iterator[None]:
     """AMENT_PREFIX_PATH with a temporary prefix of `package_paths`' packages in front."""
-    packages = {}
+    packages: dict[str, str] = {}
     for folder in package_paths or ():
-        if not os.path.isdir(folder):
+        if not Path(folder).is_dir():
             raise UrdfError(f'--package-path {folder}: not a folder')
         found = find_packages(folder)
         if not found:
@@ -92,11 +98,11 @@ def _ament_prefix(package_paths):
         return
     old = os.environ.get('AMENT_PREFIX_PATH')
     with tempfile.TemporaryDirectory(prefix='uwarm_ament_') as prefix:
-        index = os.path.join(prefix, 'share', 'ament_index', 'resource_index', 'packages')
-        os.makedirs(index)
+        index = Path(prefix, 'share', 'ament_index', 'resource_index', 'packages')
+        index.mkdir(parents=True)
         for name, where in packages.items():
-            open(os.path.join(index, name), 'w').close()
-            os.symlink(where, os.path.join(prefix, 'share', name))
+            (index / name).touch()
+            Path(prefix, 'share', name).symlink_to(where)
         os.environ['AMENT_PREFIX_PATH'] = os.pathsep.join(p for p in (prefix, old) if p)
         try:
             yield
@@ -107,7 +113,7 @@ def _ament_prefix(package_paths):
                 os.environ['AMENT_PREFIX_PATH'] = old
 
 
-def _one_line(text):
+def _one_line(text: object) -> str:
     """`text` on one line, cut to three times `limits.SHOWN` characters (an error may quote a
     whole file: `${xacro.load_yaml('/etc/passwd')}` as a link name)."""
     text = ' '.join(str(text).split())
@@ -115,16 +121,17 @@ def _one_line(text):
     return text if len(text) <= width else f'{text[:width]}... ({len(text)} characters)'
 
 
-def expand_xacro(path, args=None, package_paths=(), warn=None):
+def expand_xacro(path: PathArg, args: Mapping[str, str] | None = None,
+                 package_paths: Sequence[PathArg] = (), warn: Warn | None = None) -> str:
     """The URDF XML text of the .xacro file `path` (see the module docstring)."""
     warn = resolve_warn(warn)
-    if not os.path.isfile(path):
+    if not Path(path).is_file():
         raise UrdfError(f'{path}: cannot read: no such file')
     request = json.dumps({'path': str(path), 'args': dict(args or {}),
                           'memory': XACRO_MEMORY.limit})
     with _ament_prefix(package_paths):
         # the child imports this very package, wherever this process found it
-        here = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+        here = str(absolute(__file__).parents[2])
         python_path = os.pathsep.join(p for p in (here, os.environ.get('PYTHONPATH')) if p)
         env = dict(os.environ, PYTHONPATH=python_path, OPENBLAS_NUM_THREADS='1',
                    OMP_NUM_THREADS='1')
@@ -136,8 +143,8 @@ def expand_xacro(path, args=None, package_paths=(), warn=None):
             raise UrdfError(f'{path}: xacro: the expansion took longer than '
                             f'{XACRO_SECONDS.text} and was stopped (a macro that calls itself '
                             f'twice per level?)') from None
-    try:
-        answer = json.loads(done.stdout)
+    try:                    # the child's answer (`_child`): xml or error, and what it printed
+        answer: dict[str, str] = json.loads(done.stdout)
     except ValueError:
         last = (done.stderr.strip().splitlines() or ['no message'])[-1]
         raise UrdfError(f'{path}: xacro: the expansion failed (exit {done.returncode}): '
@@ -150,9 +157,10 @@ def expand_xacro(path, args=None, package_paths=(), warn=None):
     return answer['xml']
 
 
-def _problem(exc):
+def _problem(exc: BaseException) -> str:
     """One line for an exception of the expansion."""
-    inner, seen = exc, 0
+    inner: BaseException | None = exc
+    seen = 0
     while inner is not None and seen < 10:            # xacro wraps what it caught
         if isinstance(inner, (MemoryError, RecursionError)):
             exc = inner
@@ -179,7 +187,7 @@ def _problem(exc):
     return problem
 
 
-def _restricted_xacro():
+def _restricted_xacro() -> ModuleType:
     """xacro, its expressions evaluated by `xacro_eval` and its load_yaml bounded (in the
     child process only: this changes the imported module)."""
     import builtins
@@ -192,13 +200,14 @@ def _restricted_xacro():
     from .file_reader import parse_yaml, read_text
     from .xacro_eval import _SAFE_BUILTINS, Evaluator
 
-    class Loader(yaml.SafeLoader):
+    # Without types-PyYAML (a ROS workspace's mypy) yaml is untyped and SafeLoader is Any.
+    class Loader(yaml.SafeLoader):  # type: ignore[misc,unused-ignore]
         """PyYAML's safe loader with xacro's unit tags (!degrees, !millimeters, ...)."""
 
     for unit in xacro.ConstructUnits:
         Loader.add_constructor(unit.value.tag, unit.constructor)
 
-    def load_yaml(filename):
+    def load_yaml(filename: str) -> object:
         filename = xacro.abs_filename_spec(filename)
         text = read_text(filename, YAML_FILE, UrdfError)
         data = parse_yaml(text, filename, Loader, UrdfError)
@@ -210,7 +219,7 @@ def _restricted_xacro():
     evaluator = Evaluator(symbols, xacro.NameSpace, xacro.YamlDictWrapper, replacements)
     xacro.safe_eval = lambda expr, globals, locals=None: evaluator.evaluate(expr, globals)
 
-    def substitution_eval(text, context):           # $(eval ...)
+    def substitution_eval(text: str, context: dict[str, Any]) -> str:   # $(eval ...)
         names = {name: getattr(builtins, name) for name in _SAFE_BUILTINS}
         names.update((k, v) for k, v in math.__dict__.items() if not k.startswith('_'))
         names.update(env=substitution._eval_env,
@@ -223,21 +232,21 @@ def _restricted_xacro():
         return str(local.evaluate(text, substitution._DictWrapper(context['arg'], names)))
 
     substitution._eval = substitution_eval
-    return xacro
+    restricted: ModuleType = xacro
+    return restricted
 
 
-def _child():
+def _child() -> None:
     """The child process: read the request (JSON on stdin), expand, answer JSON on stdout."""
     request = json.load(sys.stdin)
     try:                                              # Linux: the interpreter's address space
         import resource
-        with open('/proc/self/statm') as stream:
-            used = int(stream.read().split()[0]) * os.sysconf('SC_PAGE_SIZE')
+        used = int(Path('/proc/self/statm').read_text().split()[0]) * os.sysconf('SC_PAGE_SIZE')
         resource.setrlimit(resource.RLIMIT_AS, (used + request['memory'],) * 2)
     except (ImportError, OSError, ValueError):        # elsewhere: the time budget only
         pass
     printed = io.StringIO()
-    answer = {}
+    answer: dict[str, str] = {}
     try:
         with redirect_stderr(printed), redirect_stdout(printed):
             xacro = _restricted_xacro()

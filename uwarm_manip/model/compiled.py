@@ -11,6 +11,7 @@ through `joint_to_link`. The tool point is in the last frame. SI units.
 import weakref
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ..description.arm import Arm, task_rows
 from ..description.spatial import inertia_to_parent
@@ -30,23 +31,28 @@ class CompiledModel:
     output name to (offset, shape) in an evaluation buffer of `size` doubles.
     """
 
-    def __init__(self, arm: Arm):
-        n = arm.dof
+    def __init__(self, arm: Arm) -> None:
+        n: int = arm.dof
         self.arm_ref = weakref.ref(arm)       # no strong reference: the cache dies with the arm
-        self.name = arm.name
+        self.name: str = arm.name
         self.n = n
-        self.joint_names = arm.joint_names
-        self.task_space = arm.task_space
+        self.joint_names: tuple[str, ...] = arm.joint_names
+        self.task_space: tuple[str, ...] = arm.task_space
         self.placement = np.zeros((n, 4, 4))
-        self.axis = np.array([j.axis / np.linalg.norm(j.axis) for j in arm.joints])
-        self.revolute = np.array([j.type == 'revolute' for j in arm.joints])
+        self.axis: NDArray[np.float64] = np.array([j.axis / np.linalg.norm(j.axis)
+                                                   for j in arm.joints])
+        self.revolute: NDArray[np.bool_] = np.array([j.type == 'revolute' for j in arm.joints])
         self.rigid_inertia = np.zeros((n, 6, 6))
         self.added_inertia = np.zeros((n, 6, 6))
         self.mass = np.array([j.link.mass for j in arm.joints], dtype=float)
         self.mass_com = np.zeros((n, 3))
         self.volume = np.array([j.link.volume for j in arm.joints], dtype=float)
         self.volume_cob = np.zeros((n, 3))
-        links, starts, ends, radii, cds = [], [], [], [], []
+        links: list[int] = []
+        starts: list[NDArray[np.float64]] = []
+        ends: list[NDArray[np.float64]] = []
+        radii: list[float] = []
+        cds: list[float] = []
         previous_post = np.eye(4)
         for i, joint in enumerate(arm.joints):
             post = joint.joint_to_link
@@ -89,11 +95,13 @@ class CompiledModel:
         except ValueError as exc:
             raise ModelBuildError(f'arm {arm.name} ({arm.source}): {exc}') from None
         self.size = self.core.size
-        self.fields = {name: (offset, tuple(shape)) for name, offset, shape in self.core.layout}
+        self.fields: dict[str, tuple[int, tuple[int, ...]]] = {
+            name: (offset, tuple(shape)) for name, offset, shape in self.core.layout}
         # name -> (index or slice into a sample's row, shape of the field), for the views
-        self.views = {name: (offset, shape) if not shape else
-                      (slice(offset, offset + int(np.prod(shape))), shape)
-                      for name, (offset, shape) in self.fields.items()}
+        self.views: dict[str, tuple[int | slice, tuple[int, ...]]] = {
+            name: (offset, shape) if not shape else
+            (slice(offset, offset + int(np.prod(shape))), shape)
+            for name, (offset, shape) in self.fields.items()}
         for value in vars(self).values():
             if isinstance(value, np.ndarray):
                 value.setflags(write=False)

@@ -20,32 +20,46 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any
+from collections.abc import Callable, Sequence
+from typing import Literal, TypeVar
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from ..description.arm import Arm
 from .compiled import CompiledModel, compiled_model
 from .errors import StateError
-from .outputs import CAPABILITY, ELLIPSOIDS, FLAG, MEDIA, OPTIONAL, part_fields
+from .outputs import CAPABILITY, ELLIPSOIDS, FLAG, MEDIA, OPTIONAL, Field, Part, part_fields
 
-DRAG_MODELS = ('exact', 'paper')
+__all__ = ['DRAG_MODELS', 'ELLIPSOIDS', 'MEDIA', 'SAMPLES_PER_THREAD', 'Capability', 'DragModel',
+           'Ellipsoid', 'Evaluation', 'MediumEvaluation', 'default_threads', 'evaluate']
+
+DragModel = Literal['exact', 'paper']
+DRAG_MODELS: tuple[DragModel, ...] = ('exact', 'paper')
 # Batches of at least this many samples per thread are split over threads (thread start-up
 # costs about as much as evaluating a few hundred samples).
 SAMPLES_PER_THREAD = 512
+
+# What a record's field reads as (the annotations below; test/test_model_outputs.py holds them
+# to the core's table): an array field is (shape) of one sample, (N, shape) of a batch; a
+# one-number field a float (numpy float64) of one sample, (N,) of a batch; a flag a numpy
+# bool, (N,) of a batch; an optional number None where undefined in one sample (NaN in a batch).
+FieldArray = NDArray[np.float64]
+FieldNumber = float | NDArray[np.float64]
+FieldFlag = np.bool_ | NDArray[np.bool_]
+FieldOptional = float | None | NDArray[np.float64]
 
 
 class _View:
     """A field of a record: the buffer's view at `<record prefix><key>`."""
 
-    def __init__(self, field):
+    def __init__(self, field: Field) -> None:
         self.key, self.kind = field.attribute, field.kind
         shape = ', '.join(str(d) for d in field.shape)
         self.__doc__ = f'{self.key} ({shape}) {field.unit}: {field.description}'
 
-    def __get__(self, record, owner=None):
+    def __get__(self, record: _Part | Evaluation | None,
+                owner: type | None = None) -> _View | FieldArray | FieldFlag | FieldOptional:
         if record is None:
             return self
         value = record._evaluation.view(record._prefix + self.key)
@@ -56,9 +70,12 @@ class _View:
         return value
 
 
-def _with_fields(*parts):
+_Record = TypeVar('_Record', bound=type)
+
+
+def _with_fields(*parts: Part) -> Callable[[_Record], _Record]:
     """Class decorator: a `_View` per field of the core's table of `parts`, and their docs."""
-    def install(cls):
+    def install(cls: _Record) -> _Record:
         fields = [f for part in parts for f in part_fields(part)]
         for field in fields:
             setattr(cls, field.attribute, _View(field))
@@ -72,20 +89,26 @@ class _Part:
     """A part of an Evaluation (a medium, an ellipsoid, the capability) under a name prefix."""
     __slots__ = ('_evaluation', '_prefix')
 
-    def __init__(self, evaluation, prefix):
+    def __init__(self, evaluation: Evaluation, prefix: str) -> None:
         self._evaluation, self._prefix = evaluation, prefix
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f'<{type(self).__name__} {self._prefix.rstrip("/")}>'
 
-    if TYPE_CHECKING:        # the views are made from the core's table at import
-        def __getattr__(self, name: str) -> Any: ...
 
+# The field annotations of the classes below are what the core's table makes (`_with_fields`
+# installs a `_View` per field at import).
 
 @_with_fields('ellipsoid')
 class Ellipsoid(_Part):
     """One dynamic-manipulability ellipsoid of one medium (task coordinates)."""
     __slots__ = ()
+    measure: FieldNumber
+    semi_axes: FieldArray
+    axes: FieldArray
+    center: FieldArray
+    saturated: FieldFlag
+    torque_margin: FieldArray
 
 
 @_with_fields(CAPABILITY)
@@ -93,6 +116,13 @@ class Capability(_Part):
     """The exact acceleration capability: the zonotope of tool accelerations reachable within
     the torque box (docs/model.md)."""
     __slots__ = ()
+    center: FieldArray
+    generators: FieldArray
+    guaranteed_acceleration: FieldOptional
+    volume: FieldNumber
+    max_deceleration: FieldOptional
+    guaranteed_angular_acceleration: FieldOptional
+    max_angular_deceleration: FieldOptional
 
 
 @_with_fields('medium')
@@ -100,15 +130,28 @@ class MediumEvaluation(_Part):
     """Equation-of-motion terms and measures in one medium; its ellipsoids (`inertia_only`,
     `scaled`, `shifted`, `ellipsoid(kind)`) and `capability`."""
     __slots__ = ELLIPSOIDS + (CAPABILITY,)
+    M: FieldArray
+    C: FieldArray
+    D: FieldArray
+    G: FieldArray
+    F: FieldArray
+    bias: FieldArray
+    vehicle_bias: FieldArray
+    vehicle_bias_fraction: FieldNumber
+    inertia_only: Ellipsoid
+    scaled: Ellipsoid
+    shifted: Ellipsoid
+    capability: Capability
 
-    def __init__(self, evaluation, prefix):
+    def __init__(self, evaluation: Evaluation, prefix: str) -> None:
         super().__init__(evaluation, prefix)
         for kind in ELLIPSOIDS:
             setattr(self, kind, Ellipsoid(evaluation, f'{prefix}{kind}/'))
         setattr(self, CAPABILITY, Capability(evaluation, f'{prefix}{CAPABILITY}/'))
 
-    def ellipsoid(self, kind) -> Ellipsoid:
-        return getattr(self, kind)
+    def ellipsoid(self, kind: str) -> Ellipsoid:
+        found: Ellipsoid = getattr(self, kind)
+        return found
 
 
 @_with_fields('state', 'kinematics')
@@ -117,13 +160,19 @@ class Evaluation:
     side (fields in the module docstring). `values` is the read-only (size,) or (N, size)
     buffer; `fields` maps names to (offset, shape) in it."""
     __slots__ = ('joint_names', 'task_space', 'values', 'fields', '_views', '_media')
-    _evaluation = property(lambda self: self)
     _prefix = ''
+    q: FieldArray
+    qd: FieldArray
+    current: FieldArray
+    gravity: FieldArray
+    base_twist: FieldArray
+    base_accel: FieldArray
+    ee_position: FieldArray
+    J: FieldArray
+    Jdot_qd: FieldArray
+    kinematic_measure: FieldNumber
 
-    if TYPE_CHECKING:        # the views are made from the core's table at import
-        def __getattr__(self, name: str) -> Any: ...
-
-    def __init__(self, model: CompiledModel, values):
+    def __init__(self, model: CompiledModel, values: NDArray[np.float64]) -> None:
         self.joint_names = model.joint_names
         self.task_space = model.task_space
         self.fields = model.fields
@@ -132,8 +181,12 @@ class Evaluation:
         self.values = values
         self._media: dict[str, MediumEvaluation] | None = None
 
+    @property
+    def _evaluation(self) -> Evaluation:
+        return self
+
     @classmethod
-    def _like(cls, other, values):
+    def _like(cls, other: Evaluation, values: NDArray[np.float64]) -> Evaluation:
         record = object.__new__(cls)
         record.joint_names, record.task_space = other.joint_names, other.task_space
         record.fields, record._views = other.fields, other._views
@@ -155,15 +208,19 @@ class Evaluation:
         """Number of samples of a batch Evaluation (None for a single sample)."""
         return None if self.values.ndim == 1 else self.values.shape[0]
 
-    def view(self, name: str) -> np.ndarray:
-        """The read-only view of buffer field `name` (a key of `fields`), e.g. 'water/M'."""
+    def view(self, name: str) -> float | NDArray[np.float64]:
+        """The read-only view of buffer field `name` (a key of `fields`), e.g. 'water/M': an
+        array, or for a one-number field of a single sample its float (numpy float64)."""
         where, shape = self._views[name]
         values = self.values
         if values.ndim == 1:
-            part = values[where]
-            return part.reshape(shape) if len(shape) > 1 else part
-        part = values[:, where]
-        return part.reshape((len(values),) + shape) if len(shape) > 1 else part
+            if len(shape) > 1:
+                block: NDArray[np.float64] = values[where]
+                return block.reshape(shape)
+            single: float | NDArray[np.float64] = values[where]
+            return single
+        rows: NDArray[np.float64] = values[:, where]
+        return rows.reshape((len(values),) + shape) if len(shape) > 1 else rows
 
     def sample(self, index: int | slice) -> Evaluation:
         """The single-sample Evaluation at `index` of a batch (or a sub-batch for a slice)."""
@@ -174,12 +231,12 @@ class Evaluation:
         """One batch Evaluation of several batch Evaluations of the same arm, in order."""
         return Evaluation._like(records[0], np.concatenate([r.values for r in records]))
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         count = 'one sample' if self.n_samples is None else f'{self.n_samples} samples'
         return f'<Evaluation of {count}, joints {", ".join(self.joint_names)}>'
 
 
-def default_threads(samples):
+def default_threads(samples: int) -> int:
     """Threads for a batch: one per SAMPLES_PER_THREAD samples, at most the usable cores."""
     cores = len(os.sched_getaffinity(0)) if hasattr(os, 'sched_getaffinity') else os.cpu_count()
     return max(1, min(cores or 1, samples // SAMPLES_PER_THREAD))
@@ -188,7 +245,7 @@ def default_threads(samples):
 def evaluate(arm: Arm | CompiledModel, q: ArrayLike, qd: ArrayLike,
              current: ArrayLike | None = None, gravity: ArrayLike | None = None,
              base_twist: ArrayLike | None = None, base_accel: ArrayLike | None = None,
-             drag: str = 'exact', threads: int | None = None) -> Evaluation:
+             drag: DragModel = 'exact', threads: int | None = None) -> Evaluation:
     """Evaluate the underwater and in-air model at joint positions `q` and velocities `qd`.
 
     arm: an `Arm` (its compiled model is built once and cached) or a `CompiledModel`. q, qd:

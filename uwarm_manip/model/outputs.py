@@ -16,18 +16,30 @@ an empty CSV cell, a JSON null, no Float64 message).
 """
 import json
 import re
+from collections.abc import Callable, Collection, Iterable, Mapping
 from dataclasses import dataclass
-from typing import Optional, Tuple, Union
+from typing import Final, Literal, Protocol, TypeVar
 
 import numpy as np
+from numpy.typing import NDArray
 
 from . import _core
 
-NUMBER, FLAG, OPTIONAL = 'number', 'flag', 'optional'
-SCHEMA = _core.SCHEMA
-MEDIA: Tuple[str, ...] = tuple(SCHEMA['media'])
-ELLIPSOIDS: Tuple[str, ...] = tuple(SCHEMA['ellipsoids'])
-CAPABILITY = 'capability'
+Kind = Literal['number', 'flag', 'optional']
+Part = Literal['state', 'kinematics', 'medium', 'ellipsoid', 'capability']
+Rows = Literal['linear', 'angular']
+# A model's field table: buffer field name -> (offset, shape) (CompiledModel.fields).
+FieldTable = Mapping[str, tuple[int, tuple[int, ...]]]
+# A diagnostics value: a flag, an undefined optional one (None), a number or a vector.
+DiagnosticValue = bool | float | None | NDArray[np.float64]
+
+NUMBER: Final = 'number'
+FLAG: Final = 'flag'
+OPTIONAL: Final = 'optional'
+SCHEMA: Final = _core.SCHEMA
+MEDIA: tuple[str, ...] = tuple(SCHEMA['media'])
+ELLIPSOIDS: tuple[str, ...] = tuple(SCHEMA['ellipsoids'])
+CAPABILITY: Final = 'capability'
 GROUPS = ELLIPSOIDS + (CAPABILITY,)
 
 
@@ -38,17 +50,17 @@ class Field:
     alias: its values are another field's (the shifted ellipsoid's shape, the capability's
     centre)."""
     name: str
-    part: str
-    medium: Optional[str]
-    ellipsoid: Optional[str]
-    shape: Tuple[Union[str, int], ...]
-    kind: str
+    part: Part
+    medium: str | None
+    ellipsoid: str | None
+    shape: tuple[str | int, ...]
+    kind: Kind
     unit: str
     alias: bool
     description: str
 
     @property
-    def attribute(self):
+    def attribute(self) -> str:
         """Its attribute on the Evaluation view of its part ('semi_axes')."""
         return self.name.rsplit('/', 1)[-1]
 
@@ -64,32 +76,42 @@ class Scalar:
     None."""
     key: str
     field: str
-    index: Optional[int]
+    index: int | None
     unit: str
     description: str
-    kind: str = NUMBER
-    medium: Optional[str] = None
-    group: Optional[str] = None
+    kind: Kind = NUMBER
+    medium: str | None = None
+    group: str | None = None
     topic: bool = True
     column: bool = True
     diagnostics: bool = True
-    rows: Optional[str] = None
+    rows: Rows | None = None
 
 
-FIELDS: Tuple[Field, ...] = tuple(Field(**{**f, 'shape': tuple(f['shape'])})
-                                  for f in SCHEMA['fields'])
+class EvaluationBuffer(Protocol):
+    """What the scalars are read from: an `Evaluation` (its read-only (size,) or (N, size)
+    buffer and its model's field table)."""
+
+    @property
+    def values(self) -> NDArray[np.float64]: ...
+
+    @property
+    def fields(self) -> FieldTable: ...
+
+
+FIELDS: tuple[Field, ...] = tuple(Field(**f) for f in SCHEMA['fields'])
 FIELD = {f.name: f for f in FIELDS}
-REPORTS: Tuple[Scalar, ...] = tuple(
+REPORTS: tuple[Scalar, ...] = tuple(
     Scalar(r['key'], r['field'], r['element'], r['unit'], r['description'], r['kind'],
            r['medium'], r['group'], r['topic'], r['column'], r['diagnostics'], r['rows'])
     for r in SCHEMA['reports'])
-SCALARS: Tuple[Scalar, ...] = tuple(r for r in REPORTS if r.index is not None and r.column)
+SCALARS: tuple[Scalar, ...] = tuple(r for r in REPORTS if r.index is not None and r.column)
 KEYS = tuple(s.key for s in SCALARS)
 BY_KEY = {s.key: s for s in SCALARS}
-DIAGNOSTICS: Tuple[Scalar, ...] = tuple(r for r in REPORTS if r.diagnostics)
+DIAGNOSTICS: tuple[Scalar, ...] = tuple(r for r in REPORTS if r.diagnostics)
 
 
-def diagnostics_key(field):
+def diagnostics_key(field: str) -> str:
     """The diagnostics key of the whole of buffer field `field` ('current' -> 'water_current')."""
     for report in DIAGNOSTICS:
         if report.field == field and report.index is None:
@@ -97,7 +119,8 @@ def diagnostics_key(field):
     raise KeyError(f'no diagnostics value of field {field!r}')
 
 
-def part_fields(part, medium=None, ellipsoid=None):
+def part_fields(part: Part, medium: str | None = None,
+                ellipsoid: str | None = None) -> tuple[Field, ...]:
     """The fields of one part ('state', 'kinematics', 'medium', 'ellipsoid', 'capability'), of
     `medium` and `ellipsoid` (default: the first of them), in table order."""
     medium = medium or (MEDIA[0] if part in ('medium', 'ellipsoid', CAPABILITY) else None)
@@ -106,7 +129,9 @@ def part_fields(part, medium=None, ellipsoid=None):
                  if f.part == part and f.medium == medium and f.ellipsoid == ellipsoid)
 
 
-def selected(media=MEDIA, groups=GROUPS, topics_only=False, task_space=None):
+def selected(media: Collection[str] = MEDIA, groups: Collection[str] = GROUPS,
+             topics_only: bool = False,
+             task_space: Iterable[str] | None = None) -> tuple[Scalar, ...]:
     """The scalars of the chosen media and groups (kinematic/measure always), in table order;
     with `task_space`, only those it can define (`Scalar.rows`)."""
     kinds = None if task_space is None else {'angular' if axis.startswith('r') else 'linear'
@@ -118,29 +143,35 @@ def selected(media=MEDIA, groups=GROUPS, topics_only=False, task_space=None):
                  and (kinds is None or s.rows is None or s.rows in kinds))
 
 
-def scalar_values(evaluation, scalars=SCALARS):
+def scalar_values(evaluation: EvaluationBuffer,
+                  scalars: tuple[Scalar, ...] = SCALARS) -> NDArray[np.float64]:
     """(len(scalars),) or (N, len(scalars)) float array of the scalars of a single or batch
     Evaluation (flags 0.0/1.0, NaN where an optional one is undefined)."""
     return evaluation.values[..., offsets(evaluation.fields, scalars)]
 
 
-def scalar_columns(evaluation, scalars=SCALARS):
+def scalar_columns(evaluation: EvaluationBuffer,
+                   scalars: tuple[Scalar, ...] = SCALARS) -> dict[str, NDArray[np.float64]]:
     """key -> (N,) array of a batch Evaluation (a dict view of `scalar_values`)."""
     values = scalar_values(evaluation, scalars)
     return {s.key: values[..., k] for k, s in enumerate(scalars)}
 
 
-_OFFSETS: dict[tuple, np.ndarray] = {}
+_OFFSETS: dict[tuple[tuple[int, ...], tuple[int, ...], tuple[Scalar, ...]],
+               NDArray[np.intp]] = {}
 
 
-def offsets(fields, scalars=SCALARS):
+def offsets(fields: FieldTable, scalars: tuple[Scalar, ...] = SCALARS) -> NDArray[np.intp]:
     """Buffer offsets of `scalars` in a model's field table (which depends only on the numbers
-    of joints and task rows: cached by those)."""
+    of joints and task rows: cached by those). ValueError for a report of a whole field
+    (`index` None: DIAGNOSTICS holds such vectors), which has no one offset."""
     cache_key = (fields['q'][1], fields['Jdot_qd'][1], scalars)
     found = _OFFSETS.get(cache_key)
     if found is None:
         positions = []
         for scalar in scalars:
+            if scalar.index is None:
+                raise ValueError(f'{scalar.key}: the whole of field {scalar.field} is no scalar')
             offset, shape = fields[scalar.field]
             size = int(np.prod(shape)) if shape else 1
             positions.append(offset + (scalar.index % size))
@@ -148,19 +179,21 @@ def offsets(fields, scalars=SCALARS):
     return found
 
 
-def diagnostic_value(report, value):
-    """The diagnostics value of `report` from its value in a single-sample Evaluation: a bool
-    for a flag, None for an undefined optional one, else the float or the array."""
+def diagnostic_value(report: Scalar, value: float | NDArray[np.float64]) -> DiagnosticValue:
+    """The diagnostics value of `report` from its value in a single-sample Evaluation (the
+    whole field's array when `report.index` is None, else its element): a bool for a flag,
+    None for an undefined optional one, else the float or the array."""
     if report.index is None:
         return value
+    number = float(value)
     if report.kind == FLAG:
-        return value != 0.0
-    if report.kind == OPTIONAL and value != value:
+        return number != 0.0
+    if report.kind == OPTIONAL and number != number:
         return None
-    return float(value)
+    return number
 
 
-def diagnostic_text(value):
+def diagnostic_text(value: object) -> str:
     """A diagnostics value's text: shortest round-trip repr; bools 'true' / 'false'; None
     'null'; arrays JSON lists. `decode_diagnostic` reads it back."""
     if value is None:
@@ -174,7 +207,7 @@ def diagnostic_text(value):
     return str(value)
 
 
-def decode_diagnostic(text):
+def decode_diagnostic(text: str) -> bool | float | NDArray[np.float64]:
     """A `diagnostic_text` -> float (NaN for 'null'), bool or float array."""
     if text in ('true', 'false'):
         return text == 'true'
@@ -187,12 +220,12 @@ def decode_diagnostic(text):
 
 # ---------------------------------------------------------------- documentation tables
 
-def _shape_text(shape):
+def _shape_text(shape: tuple[str | int, ...]) -> str:
     return '()' if not shape else '(' + ', '.join(str(d) for d in shape) + (',)' if len(shape) == 1
                                                                           else ')')
 
 
-def _generic(name):
+def _generic(name: str) -> str:
     """'water/scaled/measure' -> '<medium>/scaled/measure': one docs row for both media."""
     parts = name.split('/')
     if parts[0] in MEDIA:
@@ -200,8 +233,13 @@ def _generic(name):
     return '/'.join(parts)
 
 
-def _rows(entries, name, columns):
-    seen, rows = set(), []
+_Entry = TypeVar('_Entry', Field, Scalar)
+
+
+def _rows(entries: Iterable[_Entry], name: Callable[[_Entry], str],
+          columns: Callable[[str, _Entry], tuple[str, ...]]) -> list[tuple[str, ...]]:
+    seen: set[str] = set()
+    rows: list[tuple[str, ...]] = []
     for entry in entries:
         key = _generic(name(entry))
         if key not in seen:
@@ -210,10 +248,10 @@ def _rows(entries, name, columns):
     return rows
 
 
-def docs_table(which):
+def docs_table(which: str) -> str:
     """The Markdown table `which` of docs/ ('fields', 'topics', 'columns', 'diagnostics'), as
     the schema makes it (test/test_docs_tables.py checks docs/ against these)."""
-    def table(header, rows):
+    def table(header: tuple[str, ...], rows: list[tuple[str, ...]]) -> str:
         lines = ['| ' + ' | '.join(header) + ' |', '| ' + ' | '.join('---' for _ in header) + ' |']
         lines += ['| ' + ' | '.join(cell.replace('|', '\\|') for cell in row) + ' |'
                   for row in rows]
@@ -224,16 +262,18 @@ def docs_table(which):
                      lambda key, f: (f'`{key}`', _shape_text(f.shape), f.kind, f.unit,
                                      f.description + (' (shared)' if f.alias else '')))
         return table(('field', 'shape', 'kind', 'unit', 'what'), rows)
-    pick = {'topics': lambda r: r.topic, 'columns': lambda r: r.column and r.index is not None,
-            'diagnostics': lambda r: r.diagnostics}[which]
+    picks: dict[str, Callable[[Scalar], bool]] = {
+        'topics': lambda r: r.topic, 'columns': lambda r: r.column and r.index is not None,
+        'diagnostics': lambda r: r.diagnostics}
+    pick = picks[which]
     entries = [r for r in REPORTS if pick(r) and r.medium in (None, MEDIA[0])]
     prefix = '~/' if which == 'topics' else ''
-    def columns(key, r):
+    def columns(key: str, r: Scalar) -> tuple[str, ...]:
         shape = () if r.index is not None else FIELD[r.field].shape
         return ((f'`{prefix}{key}`',) + ((_shape_text(shape),) if which == 'diagnostics' else ())
                 + (r.kind, r.unit, r.description.replace(f'in {MEDIA[0]}', 'in the medium')))
 
-    header = ('topic' if which == 'topics' else 'key',) + (
+    header: tuple[str, ...] = ('topic' if which == 'topics' else 'key',) + (
         ('shape',) if which == 'diagnostics' else ()) + ('kind', 'unit', 'what')
     return table(header, _rows(entries, lambda r: r.key, columns))
 
@@ -241,12 +281,12 @@ def docs_table(which):
 _TABLE_MARK = re.compile(r'(<!-- outputs:(\w+) -->\n)(.*?)(<!-- /outputs -->)', re.S)
 
 
-def render_docs(text):
+def render_docs(text: str) -> str:
     """`text` (a docs/ Markdown page) with every table between '<!-- outputs:WHICH -->' and
     '<!-- /outputs -->' made from the schema (`docs_table(WHICH)`)."""
     return _TABLE_MARK.sub(lambda m: f'{m.group(1)}{docs_table(m.group(2))}\n{m.group(4)}', text)
 
 
-def docs_marks(text):
+def docs_marks(text: str) -> list[str]:
     """The WHICH of every outputs table marked in `text`, in order."""
     return [m.group(2) for m in _TABLE_MARK.finditer(text)]

@@ -18,14 +18,19 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TypedDict
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from ..description.arm import Arm
 from .compiled import CompiledModel, compiled_model
 from .errors import StateError
 from .evaluation import MEDIA, evaluate
 from .spline import Plan, Samples, sample_plan, sample_times
+
+FloatArray = NDArray[np.float64]
+IndexArray = NDArray[np.intp]
 
 K_MAX = 1000.0          # slowest trial: beyond it the plan is taken as infeasible at any speed
 K_MIN = 1e-3            # fastest trial (and no faster than the core's joint-speed bound)
@@ -60,15 +65,15 @@ class MediumCheck:
     slowdown: the smallest uniform k (None: infeasible at any speed, i.e. at k = K_MAX);
     guaranteed_acceleration (N,) m/s^2 and scaled_measure (N,) at the planned (q, qd), and their
     lowest values."""
-    tau: np.ndarray
-    joint_ratio: np.ndarray
-    torque_ratio: np.ndarray
+    tau: FloatArray
+    joint_ratio: FloatArray
+    torque_ratio: FloatArray
     feasible: bool
     first_violation: Violation | None
     worst: Violation
     slowdown: float | None
-    guaranteed_acceleration: np.ndarray
-    scaled_measure: np.ndarray
+    guaranteed_acceleration: FloatArray
+    scaled_measure: FloatArray
     lowest_guaranteed_acceleration: Lowest
     lowest_scaled_measure: Lowest
 
@@ -78,18 +83,28 @@ class PlanCheck:
     """A plan checked: joint_names (the arm's), samples (time, q, qd, qdd, velocity jumps),
     tool_position (N, 3) m, the end-effector point in the base frame at every sample, and
     media {'water': MediumCheck, 'air': MediumCheck}."""
-    joint_names: tuple
+    joint_names: tuple[str, ...]
     samples: Samples
-    tool_position: np.ndarray
-    media: dict
+    tool_position: FloatArray
+    media: dict[str, MediumCheck]
 
     @property
-    def time(self):
+    def time(self) -> FloatArray:
         return self.samples.time
 
 
-def joint_torques(arm: Arm | CompiledModel, q, qd, qdd, current=None, gravity=None,
-                  base_twist=None, base_accel=None) -> dict:
+class VehicleInputs(TypedDict):
+    """The inputs `evaluate` takes besides the joints' (held constant over a plan)."""
+    current: ArrayLike | None
+    gravity: ArrayLike | None
+    base_twist: ArrayLike | None
+    base_accel: ArrayLike | None
+
+
+def joint_torques(arm: Arm | CompiledModel, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike,
+                  current: ArrayLike | None = None, gravity: ArrayLike | None = None,
+                  base_twist: ArrayLike | None = None,
+                  base_accel: ArrayLike | None = None) -> dict[str, FloatArray]:
     """{'water': tau, 'air': tau}, (N, n) N m | N: the torques the motion (q, qd, qdd), (N, n)
     each, needs, tau = M(q) qdd + h(q, qd), with the terms of `evaluate` (same inputs) from the
     compiled core's inverse dynamics. Raises StateError for inputs the model refuses."""
@@ -107,24 +122,26 @@ def joint_torques(arm: Arm | CompiledModel, q, qd, qdd, current=None, gravity=No
 class _Trials:
     """Torques of chosen samples run k times slower, both media from one evaluation."""
 
-    def __init__(self, model, samples, limits, inputs):
+    def __init__(self, model: CompiledModel, samples: Samples, limits: FloatArray,
+                 inputs: VehicleInputs) -> None:
         self.model, self.limits, self.inputs = model, limits, inputs
         self.q, self.qd, self.qdd = samples.q, samples.qd, samples.qdd
 
-    def torques(self, k, index):
+    def torques(self, k: float, index: IndexArray) -> dict[str, FloatArray]:
         """{medium: (len(index), n) tau} at slow-down k for the samples `index`."""
         return joint_torques(self.model, self.q[index], self.qd[index] / k,
                              self.qdd[index] / (k * k), **self.inputs)
 
-    def over(self, k, index, medium):
+    def over(self, k: float, index: IndexArray, medium: str) -> IndexArray:
         """The entries of `index` over a limit in `medium` at slow-down k."""
         if len(index) == 0:
             return index
         ratio = np.abs(self.torques(k, index)[medium]) / self.limits
-        return index[ratio.max(axis=1) > 1.0]
+        over: IndexArray = index[ratio.max(axis=1) > 1.0]
+        return over
 
 
-def _estimate(tau, tau_static, limits):
+def _estimate(tau: FloatArray, tau_static: FloatArray, limits: FloatArray) -> float:
     """The slow-down if the torque were tau_static + (tau - tau_static) / k^2 (the inertial and
     drag parts homogeneous of degree 2): per sample and joint the root of
     |a / k^2 + b| = tau_max, the largest over them (0 when nothing moves)."""
@@ -135,14 +152,17 @@ def _estimate(tau, tau_static, limits):
     return float(math.sqrt(np.max(k2))) if k2.size else 0.0
 
 
-def _slowdown(trials, medium, over_at_one, guess, k_min):
+def _slowdown(trials: _Trials, medium: str, over_at_one: IndexArray, guess: float,
+              k_min: float) -> float:
     """The smallest k in [k_min, K_MAX] at which no sample is over a limit, given the samples
     over it at k = 1 and a first estimate (the caller has checked that none is over at K_MAX)."""
     every = np.arange(len(trials.q))
     # lo: a k with samples over a limit (`low`: those); hi: a k with every sample within.
+    lo: float | None
+    low: IndexArray | None
     lo, low, hi = (1.0, over_at_one, K_MAX) if len(over_at_one) else (None, None, 1.0)
 
-    def probe(k):
+    def probe(k: float) -> None:
         nonlocal lo, low, hi
         failing = trials.over(k, every, medium)
         if len(failing):
@@ -165,6 +185,7 @@ def _slowdown(trials, medium, over_at_one, guess, k_min):
         probe(down)
         down /= 4.0
     verified = hi                     # every sample within the limits there
+    assert low is not None            # set with lo, which the bracket has found
     for _ in range(64):
         while hi / lo - 1.0 > RELATIVE_WIDTH:
             middle = math.sqrt(lo * hi)
@@ -182,20 +203,23 @@ def _slowdown(trials, medium, over_at_one, guess, k_min):
     return verified
 
 
-def _violation(joint_names, time, joint_ratio, index):
+def _violation(joint_names: tuple[str, ...], time: FloatArray, joint_ratio: FloatArray,
+               index: int) -> Violation:
     j = int(np.argmax(joint_ratio[index]))
     return Violation(float(time[index]), joint_names[j], float(joint_ratio[index, j]),
                      int(index))
 
 
-def _lowest(values, time):
+def _lowest(values: FloatArray, time: FloatArray) -> Lowest:
     finite = np.where(np.isfinite(values), values, np.inf)
     k = int(np.argmin(finite))
     return Lowest(float(values[k]), float(time[k]), k)
 
 
-def check_plan(arm: Arm | CompiledModel, plan: Plan, current=None, gravity=None,
-               base_twist=None, base_accel=None, dt: float = 0.01, start=None) -> PlanCheck:
+def check_plan(arm: Arm | CompiledModel, plan: Plan, current: ArrayLike | None = None,
+               gravity: ArrayLike | None = None, base_twist: ArrayLike | None = None,
+               base_accel: ArrayLike | None = None, dt: float = 0.01,
+               start: tuple[ArrayLike, ArrayLike | None] | None = None) -> PlanCheck:
     """Check `plan` (a `Plan` in the arm's joint order) against the arm's torque limits.
 
     current (3,) m/s, gravity (3,) m/s^2, base_twist, base_accel (6,): as `evaluate` (base
@@ -206,8 +230,8 @@ def check_plan(arm: Arm | CompiledModel, plan: Plan, current=None, gravity=None,
     """
     model = compiled_model(arm) if isinstance(arm, Arm) else arm
     samples = sample_plan(plan, sample_times(plan, dt), start)
-    inputs = dict(current=current, gravity=gravity, base_twist=base_twist,
-                  base_accel=base_accel)
+    inputs = VehicleInputs(current=current, gravity=gravity, base_twist=base_twist,
+                           base_accel=base_accel)
     limits = model.effort_limit
     trials = _Trials(model, samples, limits, inputs)
     record = evaluate(model, samples.q, samples.qd, threads=1, **inputs)
@@ -217,7 +241,7 @@ def check_plan(arm: Arm | CompiledModel, plan: Plan, current=None, gravity=None,
     k_min = max(K_MIN, speed / SPEED_BOUND, math.sqrt(accel / ACCEL_BOUND)) * (1.0 + 1e-9)
     planned = trials.torques(1.0, every)
     static = trials.torques(K_MAX, every)        # the plan run 1000 times slower
-    media = {}
+    media: dict[str, MediumCheck] = {}
     for medium in MEDIA:
         part = record.media[medium]
         tau = planned[medium]
@@ -232,8 +256,9 @@ def check_plan(arm: Arm | CompiledModel, plan: Plan, current=None, gravity=None,
         else:
             guess = _estimate(tau, static[medium], limits)
             slowdown = _slowdown(trials, medium, over, guess, k_min)
-        guaranteed = part.capability.guaranteed_acceleration
-        measure = part.ellipsoid('scaled').measure
+        # (N,) arrays: the record is a batch (asarray returns them as they are)
+        guaranteed = np.asarray(part.capability.guaranteed_acceleration, dtype=float)
+        measure = np.asarray(part.ellipsoid('scaled').measure, dtype=float)
         for array in (tau, joint_ratio, ratio):
             array.setflags(write=False)
         media[medium] = MediumCheck(
@@ -243,11 +268,11 @@ def check_plan(arm: Arm | CompiledModel, plan: Plan, current=None, gravity=None,
 
 
 # ------------------------------------------------------------------ the result in words
-def _percent(ratio):
+def _percent(ratio: float) -> str:
     return f'{100.0 * ratio:.0f} %'
 
 
-def _speed(slowdown):
+def _speed(slowdown: float | None) -> str:
     """'run it 1.42x slower' / 'it could run 1.20x faster' / 'infeasible at any speed'."""
     if slowdown is None:
         return 'infeasible at any speed (the torques at rest already exceed a limit)'
@@ -256,7 +281,7 @@ def _speed(slowdown):
     return f'it could run {1.0 / slowdown:.3g}x faster'
 
 
-def _where(violation, verb='needs'):
+def _where(violation: Violation, verb: str = 'needs') -> str:
     return (f'joint {violation.joint} at t = {violation.time:.3f} s {verb} '
             f'{_percent(violation.ratio)} of its limit')
 
@@ -265,10 +290,11 @@ def verdict(check: PlanCheck) -> str:
     """The result in one sentence, e.g. 'feasible in air, not in water: joint j2 at t = 1.230 s
     needs 131 % of its limit; run it 1.42x slower'."""
     water, air = check.media['water'], check.media['air']
-    if water.feasible and air.feasible:
-        return (f'feasible in water and in air: at most {_where(water.worst)} in water; '
-                f'{_speed(water.slowdown)}')
-    if water.feasible:
+    # first_violation is None exactly where the plan is feasible
+    if water.first_violation is None:
+        if air.first_violation is None:
+            return (f'feasible in water and in air: at most {_where(water.worst)} in water; '
+                    f'{_speed(water.slowdown)}')
         return (f'feasible in water, not in air: {_where(air.first_violation)} in air; '
                 f'in water {_speed(water.slowdown)}')
     head = 'feasible in air, not in water' if air.feasible else 'feasible neither in water ' \

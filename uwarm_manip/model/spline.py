@@ -21,9 +21,17 @@ first point gives them and the start does not.
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+# Per-point optional values of a plan (velocities or accelerations): a (P, n) array, or P rows
+# each None / empty (not given) or n values.
+PointRows = NDArray[np.float64] | Sequence[Sequence[float] | NDArray[np.float64] | None]
+# A joint-velocity jump at a knot: (time s, joint index, jump rad/s | m/s).
+VelocityJump = tuple[float, int, float]
 
 # Waypoints of a plan, at most (MoveIt plans have tens to a few hundred; 10^5 is hostile).
 MAX_POINTS = 10_000
@@ -40,12 +48,12 @@ class Plan:
     """times (P,) s, strictly increasing, >= 0; positions (P, n); velocities, accelerations
     (P, n) with NaN rows where a point does not give them (`has_velocity`, `has_acceleration`
     (P,) bool say which). Joints in the arm's order."""
-    times: np.ndarray
-    positions: np.ndarray
-    velocities: np.ndarray
-    accelerations: np.ndarray
-    has_velocity: np.ndarray
-    has_acceleration: np.ndarray
+    times: NDArray[np.float64]
+    positions: NDArray[np.float64]
+    velocities: NDArray[np.float64]
+    accelerations: NDArray[np.float64]
+    has_velocity: NDArray[np.bool_]
+    has_acceleration: NDArray[np.bool_]
 
     @property
     def duration(self) -> float:
@@ -56,47 +64,47 @@ class Plan:
         return len(self.times)
 
 
-def make_plan(times, positions, velocities=None, accelerations=None) -> Plan:
+def make_plan(times: ArrayLike, positions: ArrayLike, velocities: PointRows | None = None,
+              accelerations: PointRows | None = None) -> Plan:
     """A validated Plan. times (P,); positions (P, n); velocities, accelerations: None, a
     (P, n) array, or a list of P rows each None / empty (not given) or n values. Raises
     PlanError naming the field: no points, more than MAX_POINTS, wrong lengths, NaN or
     infinite values, times negative or not strictly increasing, accelerations without
     velocities (the controller would not interpolate such a point)."""
-    times = np.asarray(times, dtype=float).reshape(-1)
-    count = len(times)
+    time = np.asarray(times, dtype=float).reshape(-1)
+    count = len(time)
     if count == 0:
         raise PlanError('points: the plan has no points')
     if count > MAX_POINTS:
         raise PlanError(f'points: {count} points, more than the {MAX_POINTS} accepted')
-    positions = np.asarray(positions, dtype=float)
-    if positions.ndim != 2 or positions.shape[0] != count:
-        raise PlanError(f'points.positions: {positions.shape} values for {count} points')
-    n = positions.shape[1]
-    if not np.all(np.isfinite(times)):
+    position = np.asarray(positions, dtype=float)
+    if position.ndim != 2 or position.shape[0] != count:
+        raise PlanError(f'points.positions: {position.shape} values for {count} points')
+    n = position.shape[1]
+    if not np.all(np.isfinite(time)):
         raise PlanError('points.time_from_start: NaN or infinite')
-    if times[0] < 0.0:
-        raise PlanError(f'points[0].time_from_start: {times[0]:g} s is negative')
-    steps = np.flatnonzero(np.diff(times) <= 0.0)
+    if time[0] < 0.0:
+        raise PlanError(f'points[0].time_from_start: {time[0]:g} s is negative')
+    steps = np.flatnonzero(np.diff(time) <= 0.0)
     if len(steps):
         k = int(steps[0]) + 1
-        raise PlanError(f'points[{k}].time_from_start: {times[k]:.9g} s does not follow '
-                        f'{times[k - 1]:.9g} s (times must increase)')
-    bad = np.flatnonzero(~np.isfinite(positions).all(axis=1))
+        raise PlanError(f'points[{k}].time_from_start: {time[k]:.9g} s does not follow '
+                        f'{time[k - 1]:.9g} s (times must increase)')
+    bad = np.flatnonzero(~np.isfinite(position).all(axis=1))
     if len(bad):
         raise PlanError(f'points[{bad[0]}].positions: NaN or infinite')
-    rows = {}
+    rows: dict[str, tuple[NDArray[np.float64], NDArray[np.bool_]]] = {}
     for field, value in (('velocities', velocities), ('accelerations', accelerations)):
         array = np.full((count, n), np.nan)
         given = np.zeros(count, dtype=bool)
         if value is not None:
-            if isinstance(value, np.ndarray) and value.ndim == 2:
-                value = list(value)
-            if len(value) != count:
-                raise PlanError(f'points.{field}: {len(value)} rows for {count} points')
-            for k, row in enumerate(value):
-                if row is None or len(row) == 0:
+            listed = list(value) if isinstance(value, np.ndarray) and value.ndim == 2 else value
+            if len(listed) != count:
+                raise PlanError(f'points.{field}: {len(listed)} rows for {count} points')
+            for k, entry in enumerate(listed):
+                if entry is None or len(entry) == 0:
                     continue
-                row = np.asarray(row, dtype=float)
+                row = np.asarray(entry, dtype=float)
                 if row.shape != (n,):
                     raise PlanError(f'points[{k}].{field}: {row.size} values for {n} joints')
                 if not np.all(np.isfinite(row)):
@@ -107,9 +115,9 @@ def make_plan(times, positions, velocities=None, accelerations=None) -> Plan:
     lone = np.flatnonzero(has_acc & ~has_vel)
     if len(lone):
         raise PlanError(f'points[{lone[0]}].accelerations: given without velocities')
-    for array in (times, positions, vel, acc, has_vel, has_acc):
-        array.setflags(write=False)
-    return Plan(times, positions, vel, acc, has_vel, has_acc)
+    for frozen in (time, position, vel, acc, has_vel, has_acc):
+        frozen.setflags(write=False)
+    return Plan(time, position, vel, acc, has_vel, has_acc)
 
 
 @dataclass(frozen=True)
@@ -118,15 +126,18 @@ class Samples:
     waypoint each sample's segment ends at (0: the segment from the start state; P: after the
     last point); velocity_jumps [(time s, joint index, jump rad/s | m/s)] at the knots where qd
     is discontinuous (linear segments)."""
-    time: np.ndarray
-    q: np.ndarray
-    qd: np.ndarray
-    qdd: np.ndarray
-    segment: np.ndarray
-    velocity_jumps: tuple
+    time: NDArray[np.float64]
+    q: NDArray[np.float64]
+    qd: NDArray[np.float64]
+    qdd: NDArray[np.float64]
+    segment: NDArray[np.intp]
+    velocity_jumps: tuple[VelocityJump, ...]
 
 
-def _coefficients(t0, p0, v0, a0, t1, p1, v1, a1, kind):
+def _coefficients(t0: float, p0: NDArray[np.float64], v0: NDArray[np.float64],
+                  a0: NDArray[np.float64], t1: float, p1: NDArray[np.float64],
+                  v1: NDArray[np.float64], a1: NDArray[np.float64],
+                  kind: int) -> NDArray[np.float64]:
     """(n, 6) polynomial coefficients in the local time (s) of one segment, as the controller
     computes them (kind 0 linear, 1 cubic, 2 quintic)."""
     n = len(p0)
@@ -152,7 +163,8 @@ def _coefficients(t0, p0, v0, a0, t1, p1, v1, a1, kind):
     return c
 
 
-def _polynomial(c, tau):
+def _polynomial(c: NDArray[np.float64], tau: NDArray[np.float64]
+                ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """q, qd, qdd of coefficients c (N, n, 6) at local times tau (N,)."""
     powers = tau[:, None] ** np.arange(6)[None, :]                        # (N, 6)
     q = np.einsum('snk,sk->sn', c, powers)
@@ -161,7 +173,7 @@ def _polynomial(c, tau):
     return q, qd, qdd
 
 
-def sample_times(plan: Plan, dt: float) -> np.ndarray:
+def sample_times(plan: Plan, dt: float) -> NDArray[np.float64]:
     """0, dt, 2 dt, ... up to the last point's time, merged with every waypoint's time (s)."""
     if not (np.isfinite(dt) and dt > 0.0):
         raise PlanError(f'dt: {dt!r} must be a positive number of seconds')
@@ -177,12 +189,13 @@ def sample_times(plan: Plan, dt: float) -> np.ndarray:
     return np.union1d(grid[nearest > 1e-9 * max(1.0, plan.duration)], knots)
 
 
-def sample_plan(plan: Plan, times, start=None) -> Samples:
+def sample_plan(plan: Plan, times: ArrayLike,
+                start: tuple[ArrayLike, ArrayLike | None] | None = None) -> Samples:
     """q, qd, qdd of the controller's spline at `times` (s from the plan's start, (N,)).
 
     start: (q, qd or None) of the arm when the plan arrives (used only when the first point's
     time is > 0; None: the first point held still)."""
-    times = np.asarray(times, dtype=float)
+    time = np.asarray(times, dtype=float)
     n = plan.positions.shape[1]
     # The knots: the start state at t = 0 when the first point is later, then every point.
     knot_t = plan.times
@@ -211,8 +224,8 @@ def sample_plan(plan: Plan, times, start=None) -> Samples:
     last[:, 0] = knot_p[-1]
     last[:, 1] = knot_v[-1] if has_v[-1] else 0.0
     last[:, 2] = 0.5 * knot_a[-1] if has_a[-1] else 0.0
-    index = np.clip(np.searchsorted(knot_t, times, side='right') - 1, 0, segments)
-    local = np.where(index < segments, times - knot_t[index], 0.0)
+    index = np.clip(np.searchsorted(knot_t, time, side='right') - 1, 0, segments)
+    local = np.where(index < segments, time - knot_t[index], 0.0)
     q, qd, qdd = _polynomial(coefficients[index], local)
     # Velocity jumps: before the plan (the start's velocity, zero when none is given) against
     # the first segment, and at every knot the left limit of segment s-1 against segment s.
@@ -221,13 +234,13 @@ def sample_plan(plan: Plan, times, start=None) -> Samples:
     for s in range(1, segments + 1):
         _, left, _ = _polynomial(coefficients[s - 1][None], np.array([knot_t[s] - knot_t[s - 1]]))
         ends.append(left[0])
-    jumps = []
+    jumps: list[VelocityJump] = []
     for s, before in enumerate(ends):
         after = coefficients[s][:, 1]
         for j in np.flatnonzero(np.abs(after - before) > 1e-9 * (1.0 + np.abs(after))):
             jumps.append((float(knot_t[s]), int(j), float(after[j] - before[j])))
     jumps.sort()
     segment = index + (0 if lead else 1)
-    for array in (times, q, qd, qdd, segment):
-        array.setflags(write=False)
-    return Samples(times, q, qd, qdd, segment, tuple(jumps))
+    for frozen in (time, q, qd, qdd, segment):
+        frozen.setflags(write=False)
+    return Samples(time, q, qd, qdd, segment, tuple(jumps))

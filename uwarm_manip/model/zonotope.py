@@ -2,9 +2,11 @@
 triangles of its parallelogram faces, a planar one as its polygon. Task coordinates (m/s^2);
 c the centre and g_i the generators of `Evaluation.media[m].capability`."""
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 
-def zonotope_triangles(center, generators, parallel=1e-12):
+def zonotope_triangles(center: ArrayLike, generators: ArrayLike,
+                       parallel: float = 1e-12) -> NDArray[np.float64]:
     """Surface of the 3-D zonotope c + sum_i [-1, 1] g_i as triangles (T, 3, 3), outward-wound:
     for each non-parallel generator pair (i, j), the two parallelogram faces with normals
     +-u (u = g_i x g_j), each centred at c +- sum_{k != i, j} sign(u.g_k) g_k and spanned by
@@ -36,7 +38,7 @@ def zonotope_triangles(center, generators, parallel=1e-12):
     return np.concatenate([faces[:, [0, 1, 2]], faces[:, [0, 2, 3]]]).reshape(-1, 3, 3)
 
 
-def zonogon_polygon(center, generators):
+def zonogon_polygon(center: ArrayLike, generators: ArrayLike) -> NDArray[np.float64]:
     """Closed boundary (K + 1, 2) of the planar zonotope c + sum_i [-1, 1] g_i: the generators
     turned into the upper half-plane and sorted by angle, walked forward from c - sum g_i and
     back. Task coordinates (m/s^2)."""

@@ -8,7 +8,9 @@ outputs.hpp through `_core.SCHEMA`) agrees with what the core computes and where
 - every reported value read by offset (`scalar_values`, the CSV / topic / diagnostics path) is
   the value reached through the attributes (the typed path), for arms of 2 and 3 task rows and
   a batch;
-- a diagnostics value survives its text (`diagnostic_text` -> `decode_diagnostic`).
+- a diagnostics value survives its text (`diagnostic_text` -> `decode_diagnostic`);
+- the record classes declare every field of their part with the type it reads as (what mypy
+  checks callers against), and a single sample's and a batch's values are of that type.
 """
 import math
 
@@ -18,9 +20,11 @@ import pytest
 import oracles
 from uwarm_manip import evaluate, load_arm
 from uwarm_manip.model.compiled import compiled_model
-from uwarm_manip.model.outputs import (ELLIPSOIDS, FIELDS, FLAG, MEDIA, REPORTS, SCALARS,
-                                       decode_diagnostic, diagnostic_text, diagnostic_value,
-                                       offsets, scalar_values)
+from uwarm_manip.model.evaluation import Capability, Ellipsoid, Evaluation, MediumEvaluation
+from uwarm_manip.model.outputs import (CAPABILITY, DIAGNOSTICS, ELLIPSOIDS, FIELDS, FLAG, MEDIA,
+                                       OPTIONAL, REPORTS, SCALARS, decode_diagnostic,
+                                       diagnostic_text, diagnostic_value, offsets, part_fields,
+                                       scalar_values)
 
 ARMS = ['paper_2link.yaml', 'rov_arm_6dof.yaml']
 
@@ -101,3 +105,68 @@ def test_diagnostics_values_survive_their_text(arm):
         else:
             assert np.array_equal(np.asarray(back, dtype=float), np.asarray(value, dtype=float),
                                   equal_nan=True), report.key
+
+
+def test_offsets_refuses_a_report_of_a_whole_field(arm):
+    """A vector diagnostics value (index None) has no one offset: a clear ValueError, not a
+    TypeError from None % size deep in the loop."""
+    fields = compiled_model(arm).fields
+    whole = tuple(r for r in DIAGNOSTICS if r.index is None)
+    assert whole
+    with pytest.raises(ValueError, match=f'^{whole[0].key}: the whole of field'):
+        offsets(fields, whole[:1])
+    with pytest.raises(ValueError, match='the whole of field'):
+        scalar_values(evaluate(arm, np.zeros(arm.dof), np.zeros(arm.dof)), SCALARS + whole)
+
+
+# The part each record class shows, and its attributes that are not fields of that part.
+RECORDS = [(Evaluation, ('state', 'kinematics'), {'joint_names', 'task_space', 'values',
+                                                  'fields'}),
+           (MediumEvaluation, ('medium',), set(ELLIPSOIDS) | {CAPABILITY}),
+           (Ellipsoid, ('ellipsoid',), set()), (Capability, (CAPABILITY,), set())]
+
+
+def _declared_type(field):
+    """The evaluation module's name of the type a field reads as."""
+    if field.kind == FLAG:
+        return 'FieldFlag'
+    if not field.shape:
+        return 'FieldOptional' if field.kind == OPTIONAL else 'FieldNumber'
+    assert field.kind != OPTIONAL, f'{field.name}: no declared type for an optional array'
+    return 'FieldArray'
+
+
+@pytest.mark.parametrize('cls, parts, others', RECORDS)
+def test_record_classes_declare_every_field_with_its_type(cls, parts, others):
+    declared = {k: v for k, v in cls.__annotations__.items() if k not in others}
+    expected = {f.attribute: _declared_type(f) for part in parts for f in part_fields(part)}
+    assert declared == expected
+    if cls is MediumEvaluation:
+        assert {k: cls.__annotations__[k] for k in others} == {
+            **{kind: 'Ellipsoid' for kind in ELLIPSOIDS}, CAPABILITY: 'Capability'}
+
+
+def _reads_as(value, declared, batch):
+    if declared == 'FieldArray' or batch:
+        kind = np.bool_ if declared == 'FieldFlag' else np.float64
+        return isinstance(value, np.ndarray) and value.dtype == kind
+    if declared == 'FieldFlag':
+        return isinstance(value, np.bool_)
+    if declared == 'FieldOptional' and value is None:
+        return True
+    return isinstance(value, float)
+
+
+def test_records_read_as_their_declared_types(arm):
+    rng = np.random.default_rng(5)
+    q, qd = rng.uniform(-2, 2, (6, arm.dof)), rng.uniform(-1, 1, (6, arm.dof))
+    qd[0] = 0.0                          # a still tool: optional values undefined (None)
+    batch = evaluate(arm, q, qd)
+    seen = set()
+    for record, is_batch in [(batch.sample(0), False), (batch.sample(1), False), (batch, True)]:
+        for field in FIELDS:
+            declared = _declared_type(field)
+            value = _attribute_path(record, field.name)
+            assert _reads_as(value, declared, is_batch), (field.name, type(value))
+            seen.add((declared, is_batch, value is None))
+    assert ('FieldOptional', False, True) in seen and ('FieldOptional', False, False) in seen

@@ -163,7 +163,7 @@ setup(
     packages=find_packages(exclude=['test', 'test.*']),
     ext_modules=EXTENSIONS,
     cmdclass={'build_ext': BuildExt},
-    package_data={PACKAGE: ['model/core/include/uwarm_manip/*.hpp']},
+    package_data={PACKAGE: ['model/core/include/uwarm_manip/*.hpp', 'model/_core.pyi']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),

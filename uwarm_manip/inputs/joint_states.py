@@ -11,17 +11,25 @@ too: they are input errors, and the model could not give finite results for them
 """
 import math
 from collections import Counter
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from typing import Literal, Protocol, get_args
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..description.arm import LockedJoint
+# JointStateError, ERROR_CHARS and shorten are imported from here too (bag/, ros/, test/)
+from .errors import ERROR_CHARS as ERROR_CHARS
+from .errors import JointStateError as JointStateError
+from .errors import RejectReason
+from .errors import shorten as shorten
 
 # Rejection categories (JointStateError.reason); the node counts rejections per category.
-REJECT_REASONS = ('no_names', 'too_many_names', 'duplicate_names', 'length_mismatch',
-                  'missing_joint', 'non_finite', 'implausible')
+REJECT_REASONS: tuple[RejectReason, ...] = get_args(RejectReason)
 # Names a JointState may carry: a whole vehicle with its arms and grippers has well under a
 # hundred joints; 20 000 names with a duplicate once stalled the node for seconds.
 MAX_NAMES = 1000
-ERROR_CHARS = 200          # a rejection's text is cut to this length (it goes into diagnostics)
 LISTED = 5                 # names quoted in a rejection, at most
 NAME_CHARS = 40            # characters of each quoted name, at most
 
@@ -42,7 +50,7 @@ class InputLimits:
     joint_speed: float = 100.0
     water_current: float = 20.0
 
-    def check_current(self, vector, what):
+    def check_current(self, vector: ArrayLike, what: str) -> str | None:
         """None when the current `vector` (m/s) is finite and within the limit, else the
         problem as text (`what` names the vector)."""
         vector = np.asarray(vector, dtype=float)
@@ -58,12 +66,49 @@ class InputLimits:
 DEFAULT_LIMITS = InputLimits()
 
 
-def shorten(text, limit=ERROR_CHARS):
-    """`text` cut to `limit` characters (the cut marked with ...)."""
-    return text if len(text) <= limit else text[:limit - 3] + '...'
+class Time(Protocol):
+    """builtin_interfaces/Time's fields (rclpy's, rosbags' or ros.decoding's Stamp)."""
+
+    @property
+    def sec(self) -> int: ...
+
+    @property
+    def nanosec(self) -> int: ...
 
 
-def listing(names):
+class Values(Protocol):
+    """A message's float array (rclpy: array.array, rosbags: numpy, tests: lists)."""
+
+    def __len__(self) -> int: ...
+
+    def __getitem__(self, index: int, /) -> float: ...
+
+
+class Header(Protocol):
+    @property
+    def stamp(self) -> Time: ...
+
+
+class JointStateMessage(Protocol):
+    """What is read of a sensor_msgs/JointState (rclpy's or rosbags' message class)."""
+
+    @property
+    def header(self) -> Header: ...
+
+    @property
+    def name(self) -> Sequence[str]: ...
+
+    @property
+    def position(self) -> Values: ...
+
+    @property
+    def velocity(self) -> Values: ...
+
+    @property
+    def effort(self) -> Values: ...
+
+
+def listing(names: Iterable[object]) -> str:
     """At most LISTED names, each cut to NAME_CHARS, comma-separated: a rejection's text stays
     short whatever the message holds."""
     names = list(names)
@@ -71,19 +116,7 @@ def listing(names):
     return shown + (f' and {len(names) - LISTED} more' if len(names) > LISTED else '')
 
 
-class JointStateError(ValueError):
-    """A JointState that cannot be used: `field` is the message field (name, position, velocity,
-    effort), `problem` what is wrong, `reason` one of REJECT_REASONS. The text is at most
-    ERROR_CHARS long."""
-
-    def __init__(self, field, problem, reason):
-        super().__init__(shorten(f'JointState.{field}: {problem}', ERROR_CHARS))
-        self.field = field
-        self.problem = problem
-        self.reason = reason
-
-
-def time_to_seconds(stamp):
+def time_to_seconds(stamp: Time) -> float:
     """builtin_interfaces/Time (or anything with sec, nanosec) -> float seconds."""
     return stamp.sec + stamp.nanosec * 1e-9
 
@@ -92,7 +125,9 @@ FIELD_LIMITS = {'position': ('joint_position', 'max_joint_position', 'rad | m'),
                 'velocity': ('joint_speed', 'max_joint_speed', 'rad/s | m/s')}
 
 
-def refusal(reason, field, names=(), count=0, length=0, value=0.0, limits=DEFAULT_LIMITS):
+def refusal(reason: RejectReason, field: str, names: Iterable[object] = (), count: int = 0,
+            length: int = 0, value: float = 0.0,
+            limits: InputLimits = DEFAULT_LIMITS) -> JointStateError:
     """The JointStateError of a refused JointState, its text the one documented for `reason`
     (REJECT_REASONS) and `field`: `names` the duplicate, missing or non-finite joints (or the
     implausible one), `count` the message's names, `length` the field's values, `value` the
@@ -119,11 +154,12 @@ def refusal(reason, field, names=(), count=0, length=0, value=0.0, limits=DEFAUL
     return JointStateError(field, problem, reason)
 
 
-def _checked(selected, field, names, limits):
+def _checked(selected: NDArray[np.float64], field: str, names: Sequence[str],
+             limits: InputLimits) -> NDArray[np.float64]:
     """`selected` (the arm joints' values of one field) if finite and within `limits`."""
     bad = ~np.isfinite(selected)
     if bad.any():
-        raise refusal('non_finite', field, [names[i] for i in np.flatnonzero(bad)])
+        raise refusal('non_finite', field, [names[int(i)] for i in np.flatnonzero(bad)])
     beyond = np.abs(selected) > getattr(limits, FIELD_LIMITS[field][0])
     if beyond.any():
         k = int(np.flatnonzero(beyond)[0])
@@ -131,7 +167,9 @@ def _checked(selected, field, names, limits):
     return selected
 
 
-def joint_state_to_sample(msg, joint_names, limits=DEFAULT_LIMITS):
+def joint_state_to_sample(msg: JointStateMessage, joint_names: Sequence[str],
+                          limits: InputLimits = DEFAULT_LIMITS
+                          ) -> tuple[NDArray[np.float64], NDArray[np.float64] | None, float]:
     """(q, qd or None, stamp seconds) of the arm's `joint_names` from a JointState `msg`.
 
     qd is None when the message carries no velocities for the arm: an empty `velocity`, or NaN
@@ -184,11 +222,14 @@ class VelocityEstimator:
     outlier two. A sample that carries velocities is used as is and becomes the new reference.
     """
 
-    def __init__(self, n):
-        self._reference = None          # (q, stamp) of the last differencing reference
+    def __init__(self, n: int) -> None:
+        # (q, stamp) of the last differencing reference
+        self._reference: tuple[NDArray[np.float64], float] | None = None
         self._estimate = np.zeros(n)
 
-    def update(self, q, qd, stamp, max_speed=DEFAULT_LIMITS.joint_speed):
+    def update(self, q: NDArray[np.float64], qd: NDArray[np.float64] | None, stamp: float,
+               max_speed: float = DEFAULT_LIMITS.joint_speed
+               ) -> tuple[NDArray[np.float64], Literal['message', 'finite_difference']]:
         """(qd to use, source) for one sample; source is 'message' or 'finite_difference'."""
         if qd is not None:
             self._reference, self._estimate = (q, stamp), np.array(qd, dtype=float)
@@ -220,13 +261,13 @@ class LockedJointReader:
     ({name: value}) when any changed, else None; the name lookup is redone only when the
     message's name list changes."""
 
-    def __init__(self, locked):
+    def __init__(self, locked: Iterable[LockedJoint]) -> None:
         self.joints = tuple(locked)
-        self.values = tuple(j.value for j in self.joints)
-        self._names = None
-        self._index = ()
+        self.values: tuple[float, ...] = tuple(j.value for j in self.joints)
+        self._names: list[str] | None = None
+        self._index: tuple[int | None, ...] = ()
 
-    def update(self, msg):
+    def update(self, msg: JointStateMessage) -> dict[str, float] | None:
         names = msg.name
         if names != self._names:
             self._names = list(names)
@@ -237,7 +278,7 @@ class LockedJointReader:
             math.nan if k is None or k >= len(position) or not math.isfinite(position[k])
             else joint.clamp(position[k]) for joint, k in zip(self.joints, self._index)])
 
-    def update_carried(self, carried):
+    def update_carried(self, carried: Iterable[float]) -> dict[str, float] | None:
         """`update` from the values a message carries for the locked joints, in their order
         (clamped into their limits; NaN: not carried, or not finite): those keep their last
         value."""

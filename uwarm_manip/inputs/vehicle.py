@@ -30,12 +30,21 @@ counted (`VehicleMotion.restarts`). Whatever passes the door, the filters stay f
 state within the model's input bounds.
 """
 import math
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
-from typing import Optional, Tuple
+from typing import Any, Literal, Protocol
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
+from ..description.arm import Arm
 from ..description.spatial import rpy_matrix
+from .errors import VehicleInputError
+
+Vector = NDArray[np.float64]
+Vector3 = tuple[float, float, float]
+Quaternion = tuple[float, float, float, float]        # (x, y, z, w)
+Sensor = Literal['imu', 'odometry']
 
 GRAVITY = 9.80665                 # m/s^2, standard gravity (the world's z points up)
 DEFAULT_CUTOFF_HZ = 1.0           # accelerations' low-pass corner (docs/node.md says why)
@@ -63,18 +72,18 @@ class VehicleLimits:
 DEFAULT_VEHICLE_LIMITS = VehicleLimits()
 
 
-def _magnitude(vector):
+def _magnitude(vector: Vector) -> float:
     """|vector| of a finite 3-vector, inf when it is not finite."""
     return float(np.linalg.norm(vector)) if np.isfinite(vector).all() else math.inf
 
 
-def _cross(a, b):
+def _cross(a: Vector, b: Vector) -> Vector:
     """a x b of 3-vectors (numpy's cross costs ~30x more on one pair)."""
     return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
                      a[0] * b[1] - a[1] * b[0]])
 
 
-def normalised_quaternion(x, y, z, w):
+def normalised_quaternion(x: float, y: float, z: float, w: float) -> Quaternion:
     """(x, y, z, w) scaled to unit length without overflow or underflow (components of 1e300
     or 1e-300 are as good as any: divided by the largest first); ValueError for a zero or
     non-finite quaternion."""
@@ -86,7 +95,7 @@ def normalised_quaternion(x, y, z, w):
     return x / norm, y / norm, z / norm, w / norm
 
 
-def quaternion_matrix(x, y, z, w):
+def quaternion_matrix(x: float, y: float, z: float, w: float) -> Vector:
     """3x3 rotation of a unit quaternion (x, y, z, w) (normalised first)."""
     x, y, z, w = normalised_quaternion(x, y, z, w)
     return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
@@ -100,29 +109,29 @@ class Mount:
     base axes in sensor coordinates) and `translation` (m, the base origin in sensor
     coordinates). A rigid mount carries the sensor's motion to the base (section 7):
     w_B = R^T w, v_B = R^T (v + w x r), a_B = R^T (a + alpha x r + w x (w x r))."""
-    rotation: np.ndarray = field(default_factory=lambda: np.eye(3))
-    translation: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    rotation: Vector = field(default_factory=lambda: np.eye(3))
+    translation: Vector = field(default_factory=lambda: np.zeros(3))
 
     @classmethod
-    def from_xyz_rpy(cls, xyz, rpy):
+    def from_xyz_rpy(cls, xyz: ArrayLike, rpy: Sequence[float]) -> 'Mount':
         """The mount of a URDF-style origin: the base at `xyz` (m) and `rpy` (rad) in the
         sensor frame."""
         return cls(rpy_matrix(*rpy), np.asarray(xyz, dtype=float))
 
     @classmethod
-    def from_pose(cls, pose):
+    def from_pose(cls, pose: ArrayLike) -> 'Mount':
         """The mount of a 4x4 pose of the base in the sensor frame."""
-        pose = np.asarray(pose, dtype=float)
-        return cls(pose[:3, :3].copy(), pose[:3, 3].copy())
+        matrix = np.asarray(pose, dtype=float)
+        return cls(matrix[:3, :3].copy(), matrix[:3, 3].copy())
 
-    def vector(self, sensor_vector):
+    def vector(self, sensor_vector: Vector) -> Vector:
         """A free vector (gravity, angular velocity) from sensor to base coordinates."""
         return self.rotation.T @ sensor_vector
 
-    def velocity(self, v, w):
+    def velocity(self, v: Vector, w: Vector) -> Vector:
         return self.rotation.T @ (v + _cross(w, self.translation))
 
-    def acceleration(self, a, w, alpha):
+    def acceleration(self, a: Vector, w: Vector, alpha: Vector) -> Vector:
         r = self.translation
         return self.rotation.T @ (a + _cross(alpha, r) + _cross(w, _cross(w, r)))
 
@@ -133,23 +142,25 @@ class LowPass:
     sample passes through). Each step is a convex combination of the state and the input, so the
     state never leaves the range of the finite inputs; a non-finite input is ignored."""
 
-    def __init__(self, cutoff_hz, initial=None):
+    def __init__(self, cutoff_hz: float, initial: ArrayLike | None = None) -> None:
         self.tau = 1.0 / (2.0 * math.pi * cutoff_hz) if cutoff_hz > 0.0 else 0.0
         self.initial = None if initial is None else np.asarray(initial, dtype=float)
-        self.value, self.stamp = None, None
+        # the state and its stamp (s), None before the first sample (set together)
+        self.value: Vector | None = None
+        self.stamp: float | None = None
 
-    def update(self, stamp, value):
+    def update(self, stamp: float, value: ArrayLike) -> Vector | None:
         """Filter `value` at `stamp` (s); a sample not newer than the last is ignored."""
-        value = np.asarray(value, dtype=float)
-        if not np.isfinite(value).all():
+        sample = np.asarray(value, dtype=float)
+        if not np.isfinite(sample).all():
             return self.value
         if self.value is None and self.initial is not None and self.tau > 0.0:
             self.value, self.stamp = self.initial.copy(), stamp
-        if self.value is None or self.tau == 0.0:
-            self.value, self.stamp = value.copy(), stamp
+        if self.value is None or self.stamp is None or self.tau == 0.0:
+            self.value, self.stamp = sample.copy(), stamp
         elif stamp > self.stamp:
             gain = 1.0 - math.exp(-(stamp - self.stamp) / self.tau)
-            self.value = self.value + gain * (value - self.value)
+            self.value = self.value + gain * (sample - self.value)
             self.stamp = stamp
         return self.value
 
@@ -159,27 +170,27 @@ class VehicleState:
     """What `evaluate` takes (arm base frame): gravity (3,) m/s^2, base_twist (6,) [v m/s; w
     rad/s], base_accel (6,) [a m/s^2; alpha rad/s^2]; `missing`: the inputs that were expected
     but are missing or stale ('imu', 'odometry'), `still`: no usable input, the fallback."""
-    gravity: np.ndarray
-    base_twist: np.ndarray
-    base_accel: np.ndarray
-    missing: Tuple[str, ...] = ()
+    gravity: Vector
+    base_twist: Vector
+    base_accel: Vector
+    missing: tuple[Sensor, ...] = ()
     still: bool = False
 
 
 @dataclass
 class _Imu:
     stamp: float
-    gravity: Optional[np.ndarray]        # base frame
-    omega: np.ndarray                    # sensor frame
-    specific_force: np.ndarray           # sensor frame
+    gravity: Vector | None               # base frame
+    omega: Vector                        # sensor frame
+    specific_force: Vector               # sensor frame
 
 
 @dataclass
 class _Odometry:
     stamp: float
-    gravity: np.ndarray                  # base frame
-    velocity: np.ndarray                 # base frame (the base origin's)
-    omega: np.ndarray                    # base frame
+    gravity: Vector                      # base frame
+    velocity: Vector                     # base frame (the base origin's)
+    omega: Vector                        # base frame
 
 
 class VehicleMotion:
@@ -195,15 +206,18 @@ class VehicleMotion:
     never returned: the estimate starts afresh (counted as a restart) and the still-base
     fallback is returned."""
 
-    def __init__(self, gravity, imu_mount=Mount(), odometry_mount=Mount(),
-                 cutoff_hz=DEFAULT_CUTOFF_HZ, timeout_s=DEFAULT_TIMEOUT_S, expect=(),
-                 limits=DEFAULT_VEHICLE_LIMITS, bounds=None):
+    def __init__(self, gravity: ArrayLike, imu_mount: Mount = Mount(),
+                 odometry_mount: Mount = Mount(), cutoff_hz: float = DEFAULT_CUTOFF_HZ,
+                 timeout_s: float | dict[str, float] = DEFAULT_TIMEOUT_S,
+                 expect: Iterable[str] = (), limits: VehicleLimits = DEFAULT_VEHICLE_LIMITS,
+                 bounds: Mapping[str, float] | None = None) -> None:
         self.fallback_gravity = np.asarray(gravity, dtype=float)
         magnitude = float(np.linalg.norm(self.fallback_gravity))
         self.world_gravity = np.array([0.0, 0.0, -(magnitude if magnitude > 0 else GRAVITY)])
         self.imu_mount, self.odometry_mount = imu_mount, odometry_mount
-        self.timeout_s = (dict(timeout_s) if isinstance(timeout_s, dict)
-                          else {'imu': timeout_s, 'odometry': timeout_s})
+        self.timeout_s: dict[str, float] = (
+            dict(timeout_s) if isinstance(timeout_s, dict)
+            else {'imu': timeout_s, 'odometry': timeout_s})
         self.expect = tuple(expect)
         self.limits = limits
         self.bounds = dict(bounds or {})
@@ -212,23 +226,26 @@ class VehicleMotion:
         self.last_restart = ''
         self._start_afresh()
 
-    def _start_afresh(self):
+    def _start_afresh(self) -> None:
         """Forget every sample and filter state (at the start, and when time went back)."""
-        self._imu = self._odometry = None
-        self._latest = None                  # stamp of the latest sample applied, s
+        self._imu: _Imu | None = None
+        self._odometry: _Odometry | None = None
+        self._latest: float | None = None    # stamp of the latest sample applied, s
         self._accel = LowPass(self.cutoff_hz)
-        self._accel_source = None            # 'imu' or 'odometry': the filter's input
+        self._accel_source: Sensor | None = None     # the filter's input
         # alpha starts from rest: its first differences (two samples) are mostly noise
         self._alpha = LowPass(self.cutoff_hz, initial=np.zeros(3))
-        self._omega = None                   # (source, stamp, w in base frame) for alpha
-        self._velocity = None                # (stamp, v in base frame) for a from odometry
+        # (source, stamp, w in base frame) for alpha
+        self._omega: tuple[Sensor, float, Vector] | None = None
+        # (stamp, v in base frame) for a from odometry
+        self._velocity: tuple[float, Vector] | None = None
 
-    def _restart(self, reason):
+    def _restart(self, reason: str) -> None:
         self.restarts += 1
         self.last_restart = f'{reason}; the vehicle estimate starts afresh'
         self._start_afresh()
 
-    def _arrive(self, kind, stamp):
+    def _arrive(self, kind: Sensor, stamp: float) -> None:
         """Book a sample of `kind` stamped `stamp`; start afresh first when it lies more than
         the input's timeout before the latest sample applied (time went back)."""
         if self._latest is not None and stamp < self._latest - self.timeout_s[kind]:
@@ -239,7 +256,8 @@ class VehicleMotion:
 
     # -------------------------------------------------------------- inputs
 
-    def update_imu(self, stamp, orientation, angular_velocity, linear_acceleration):
+    def update_imu(self, stamp: float, orientation: Sequence[float] | None,
+                   angular_velocity: ArrayLike, linear_acceleration: ArrayLike) -> None:
         """An IMU sample; `orientation` (x, y, z, w) may be None (an IMU without attitude)."""
         self._arrive('imu', stamp)
         gravity = None
@@ -258,7 +276,8 @@ class VehicleMotion:
             accel = self.imu_mount.acceleration(force + g_sensor, omega, alpha_sensor)
             self._filter_accel('imu', stamp, accel)
 
-    def update_odometry(self, stamp, orientation, linear, angular):
+    def update_odometry(self, stamp: float, orientation: Sequence[float], linear: ArrayLike,
+                        angular: ArrayLike) -> None:
         """An odometry sample: orientation (x, y, z, w) of the child frame in the world, twist in
         the child frame (the odometry's sensor frame)."""
         self._arrive('odometry', stamp)
@@ -277,19 +296,19 @@ class VehicleMotion:
                 if _magnitude(accel) <= self.limits.max_acceleration:
                     self._filter_accel('odometry', stamp, accel)
 
-    def _filter_accel(self, source, stamp, accel):
+    def _filter_accel(self, source: Sensor, stamp: float, accel: Vector) -> None:
         """Low-pass the base's linear acceleration from one source; a change of source starts
         the filter afresh (never a blend of two sensors' offsets)."""
         if source != self._accel_source:
             self._accel, self._accel_source = LowPass(self.cutoff_hz), source
         self._accel.update(stamp, accel)
 
-    def _sensor_gravity_from_odometry(self):
+    def _sensor_gravity_from_odometry(self) -> Vector | None:
         if self._odometry is None:
             return None
         return self.imu_mount.rotation @ self._odometry.gravity
 
-    def _update_alpha(self, source, stamp, omega):
+    def _update_alpha(self, source: Sensor, stamp: float, omega: Vector) -> None:
         """Difference successive angular velocities of one source (never across sources: two
         sensors' offsets would read as a huge angular acceleration)."""
         previous = self._omega
@@ -299,29 +318,34 @@ class VehicleMotion:
             if _magnitude(alpha) <= self.limits.max_angular_acceleration:
                 self._alpha.update(stamp, alpha)
 
-    def _alpha_value(self):
+    def _alpha_value(self) -> Vector:
         return self._alpha.value if self._alpha.value is not None else np.zeros(3)
 
-    def _fresh(self, sample, stamp, kind):
+    def _fresh(self, sample: _Imu | _Odometry | None, stamp: float, kind: Sensor) -> bool:
         """`sample` within its input's timeout of `stamp`, on either side (a sample far after
         the stamp asked for is from before time went back)."""
         return sample is not None and abs(stamp - sample.stamp) <= self.timeout_s[kind]
 
     # -------------------------------------------------------------- output
 
-    def state(self, stamp):
+    def state(self, stamp: float) -> VehicleState:
         """The VehicleState at `stamp` (s) from the inputs received so far (never later ones)."""
         imu = self._imu if self._fresh(self._imu, stamp, 'imu') else None
         odometry = self._odometry if self._fresh(self._odometry, stamp, 'odometry') else None
-        missing = tuple(name for name, sample in (('imu', imu), ('odometry', odometry))
+        inputs: tuple[tuple[Sensor, _Imu | _Odometry | None], ...] = (('imu', imu),
+                                                                      ('odometry', odometry))
+        missing = tuple(name for name, sample in inputs
                         if name in self.expect and sample is None)
-        if imu is None and odometry is None:
+        if imu is not None:
+            omega = self.imu_mount.vector(imu.omega)
+        elif odometry is not None:
+            omega = odometry.omega
+        else:
             return self._still(missing)
         gravity = (imu.gravity if imu is not None and imu.gravity is not None
                    else odometry.gravity if odometry is not None else self.fallback_gravity)
-        omega = (self.imu_mount.vector(imu.omega) if imu is not None else odometry.omega)
         velocity = odometry.velocity if odometry is not None else np.zeros(3)
-        source = 'imu' if imu is not None else 'odometry'
+        source: Sensor = 'imu' if imu is not None else 'odometry'
         accel = (self._accel.value if self._accel_source == source
                  and self._accel.value is not None else np.zeros(3))
         state = VehicleState(np.array(gravity, dtype=float), np.concatenate([velocity, omega]),
@@ -332,11 +356,11 @@ class VehicleMotion:
             return self._still(missing)
         return state
 
-    def _still(self, missing):
+    def _still(self, missing: tuple[Sensor, ...]) -> VehicleState:
         return VehicleState(self.fallback_gravity.copy(), np.zeros(6), np.zeros(6), missing,
                             still=True)
 
-    def _beyond_bounds(self, state):
+    def _beyond_bounds(self, state: VehicleState) -> str:
         """'' when the state is finite and within `bounds`, else what is not."""
         for name in ('gravity', 'base_twist', 'base_accel'):
             values = getattr(state, name)
@@ -352,9 +376,9 @@ class ImuSample:
     """sensor_msgs/Imu's fields: orientation (x, y, z, w) or None when the IMU gives none
     (orientation_covariance[0] == -1), angular_velocity (rad/s), linear_acceleration (m/s^2),
     frame_id the sensor frame they are given in."""
-    orientation: Optional[Tuple[float, float, float, float]]
-    angular_velocity: Tuple[float, float, float]
-    linear_acceleration: Tuple[float, float, float]
+    orientation: Quaternion | None
+    angular_velocity: Vector3
+    linear_acceleration: Vector3
     frame_id: str = ''
 
 
@@ -363,22 +387,107 @@ class OdometrySample:
     """nav_msgs/Odometry's fields: orientation (x, y, z, w) of the child frame in the world,
     twist linear (m/s) and angular (rad/s) in the child frame (REP 105), frame_id the child
     frame."""
-    orientation: Tuple[float, float, float, float]
-    linear: Tuple[float, float, float]
-    angular: Tuple[float, float, float]
+    orientation: Quaternion
+    linear: Vector3
+    angular: Vector3
     frame_id: str = ''
 
 
-def _stamp_seconds(msg):
+class _XYZ(Protocol):
+    """geometry_msgs/Vector3 (or Point)."""
+
+    @property
+    def x(self) -> float: ...
+
+    @property
+    def y(self) -> float: ...
+
+    @property
+    def z(self) -> float: ...
+
+
+class _XYZW(_XYZ, Protocol):
+    """geometry_msgs/Quaternion."""
+
+    @property
+    def w(self) -> float: ...
+
+
+class ImuMessage(Protocol):
+    """What is read of a sensor_msgs/Imu (rclpy's or rosbags' message class; its header, when
+    it has one, gives the stamp and frame_id)."""
+
+    @property
+    def orientation(self) -> _XYZW: ...
+
+    @property
+    def orientation_covariance(self) -> Sequence[float]: ...
+
+    @property
+    def angular_velocity(self) -> _XYZ: ...
+
+    @property
+    def linear_acceleration(self) -> _XYZ: ...
+
+
+class _Pose(Protocol):
+    @property
+    def orientation(self) -> _XYZW: ...
+
+
+class _PoseWithCovariance(Protocol):
+    @property
+    def pose(self) -> _Pose: ...
+
+
+class _Twist(Protocol):
+    @property
+    def linear(self) -> _XYZ: ...
+
+    @property
+    def angular(self) -> _XYZ: ...
+
+
+class _TwistWithCovariance(Protocol):
+    @property
+    def twist(self) -> _Twist: ...
+
+
+class OdometryMessage(Protocol):
+    """What is read of a nav_msgs/Odometry (its header and child_frame_id when it has them)."""
+
+    @property
+    def pose(self) -> _PoseWithCovariance: ...
+
+    @property
+    def twist(self) -> _TwistWithCovariance: ...
+
+
+def _vector3(values: Sequence[float]) -> Vector3:
+    x, y, z = values
+    return x, y, z
+
+
+def _quaternion(values: Sequence[float]) -> Quaternion:
+    x, y, z, w = values
+    return x, y, z, w
+
+
+def _stamp_seconds(msg: object) -> float | None:
     """The message's header stamp, s; None for a message object without a header."""
-    header = getattr(msg, 'header', None)
-    return None if header is None else header.stamp.sec + header.stamp.nanosec * 1e-9
+    header: Any = getattr(msg, 'header', None)
+    if header is None:
+        return None
+    seconds: float = header.stamp.sec + header.stamp.nanosec * 1e-9
+    return seconds
 
 
-def imu_sample(msg, limits=DEFAULT_VEHICLE_LIMITS, now_s=None):
-    """ImuSample of a sensor_msgs/Imu (orientation normalised); ValueError naming the field when
-    it is not finite, a zero quaternion, beyond `limits`, or the stamp lies more than
-    FUTURE_TOLERANCE_S after `now_s` (the receiver's clock, s; None: not checked)."""
+def imu_sample(msg: ImuMessage, limits: VehicleLimits = DEFAULT_VEHICLE_LIMITS,
+               now_s: float | None = None) -> ImuSample:
+    """ImuSample of a sensor_msgs/Imu (orientation normalised); VehicleInputError (a ValueError)
+    naming the field when it is not finite, a zero quaternion, beyond `limits`, or the stamp
+    lies more than FUTURE_TOLERANCE_S after `now_s` (the receiver's clock, s; None: not
+    checked)."""
     o, w, a = msg.orientation, msg.angular_velocity, msg.linear_acceleration
     return imu_fields_sample((o.x, o.y, o.z, o.w), msg.orientation_covariance[0],
                              (w.x, w.y, w.z), (a.x, a.y, a.z),
@@ -386,28 +495,31 @@ def imu_sample(msg, limits=DEFAULT_VEHICLE_LIMITS, now_s=None):
                              _stamp_seconds(msg), now_s)
 
 
-def imu_fields_sample(orientation, covariance0, angular, linear, frame_id,
-                      limits=DEFAULT_VEHICLE_LIMITS, stamp_s=None, now_s=None):
+def imu_fields_sample(orientation: Sequence[float], covariance0: float,
+                      angular: Sequence[float], linear: Sequence[float], frame_id: str,
+                      limits: VehicleLimits = DEFAULT_VEHICLE_LIMITS,
+                      stamp_s: float | None = None, now_s: float | None = None) -> ImuSample:
     """ImuSample of an Imu's fields (orientation x, y, z, w; orientation_covariance[0], -1:
     no orientation; angular_velocity, linear_acceleration; header.frame_id; the stamp, s),
     checked as `imu_sample` says (the compiled decoder, ros.decoding, hands the fields here)."""
     given = covariance0 != -1.0
-    sample = ImuSample(tuple(orientation) if given else None, tuple(angular), tuple(linear),
-                       frame_id)
+    sample = ImuSample(_quaternion(orientation) if given else None, _vector3(angular),
+                       _vector3(linear), frame_id)
     _check_finite('Imu', sample)
     _check_limit('Imu.angular_velocity', sample.angular_velocity, limits.max_angular_speed,
                  'max_vehicle_angular_speed', 'rad/s')
     _check_limit('Imu.linear_acceleration', sample.linear_acceleration, limits.max_acceleration,
                  'max_vehicle_acceleration', 'm/s^2')
     _check_stamp('Imu', stamp_s, now_s)
-    if not given:
+    if sample.orientation is None:
         return sample
     return replace(sample, orientation=_unit('Imu.orientation', sample.orientation))
 
 
-def odometry_sample(msg, limits=DEFAULT_VEHICLE_LIMITS, now_s=None):
-    """OdometrySample of a nav_msgs/Odometry (orientation normalised); ValueError naming the
-    field as `imu_sample` does."""
+def odometry_sample(msg: OdometryMessage, limits: VehicleLimits = DEFAULT_VEHICLE_LIMITS,
+                    now_s: float | None = None) -> OdometrySample:
+    """OdometrySample of a nav_msgs/Odometry (orientation normalised); VehicleInputError
+    naming the field as `imu_sample` does."""
     o, tw = msg.pose.pose.orientation, msg.twist.twist
     return odometry_fields_sample((o.x, o.y, o.z, o.w), (tw.linear.x, tw.linear.y, tw.linear.z),
                                   (tw.angular.x, tw.angular.y, tw.angular.z),
@@ -415,11 +527,15 @@ def odometry_sample(msg, limits=DEFAULT_VEHICLE_LIMITS, now_s=None):
                                   _stamp_seconds(msg), now_s)
 
 
-def odometry_fields_sample(orientation, linear, angular, child_frame_id,
-                           limits=DEFAULT_VEHICLE_LIMITS, stamp_s=None, now_s=None):
+def odometry_fields_sample(orientation: Sequence[float], linear: Sequence[float],
+                           angular: Sequence[float], child_frame_id: str,
+                           limits: VehicleLimits = DEFAULT_VEHICLE_LIMITS,
+                           stamp_s: float | None = None,
+                           now_s: float | None = None) -> OdometrySample:
     """OdometrySample of an Odometry's fields (pose.pose.orientation x, y, z, w; twist.twist
     linear and angular; child_frame_id; the stamp, s), checked as `odometry_sample` says."""
-    sample = OdometrySample(tuple(orientation), tuple(linear), tuple(angular), child_frame_id)
+    sample = OdometrySample(_quaternion(orientation), _vector3(linear), _vector3(angular),
+                            child_frame_id)
     _check_finite('Odometry', sample, {'orientation': 'pose.pose.orientation',
                                        'linear': 'twist.twist.linear',
                                        'angular': 'twist.twist.angular'})
@@ -432,34 +548,37 @@ def odometry_fields_sample(orientation, linear, angular, child_frame_id,
                                              sample.orientation))
 
 
-def _check_finite(kind, sample, fields=None):
+def _check_finite(kind: str, sample: ImuSample | OdometrySample,
+                  fields: Mapping[str, str] | None = None) -> None:
     for name, values in vars(sample).items():
         if isinstance(values, tuple) and not all(math.isfinite(v) for v in values):
             field_name = (fields or {}).get(name, name)
-            raise ValueError(f'{kind}.{field_name}: NaN or infinite values')
+            raise VehicleInputError(f'{kind}.{field_name}: NaN or infinite values')
 
 
-def _check_limit(field_name, vector, limit, parameter, unit):
+def _check_limit(field_name: str, vector: Vector3, limit: float, parameter: str,
+                 unit: str) -> None:
     magnitude = math.hypot(*vector)
     if magnitude > limit:
-        raise ValueError(f'{field_name}: magnitude {magnitude:.6g} {unit} is beyond '
-                         f'{parameter} ({limit:g} {unit})')
+        raise VehicleInputError(f'{field_name}: magnitude {magnitude:.6g} {unit} is beyond '
+                                f'{parameter} ({limit:g} {unit})')
 
 
-def _check_stamp(kind, stamp_s, now_s):
+def _check_stamp(kind: str, stamp_s: float | None, now_s: float | None) -> None:
     if now_s is None or stamp_s is None:
         return
     ahead = stamp_s - now_s
     if ahead > FUTURE_TOLERANCE_S:
-        raise ValueError(f'{kind}.header.stamp: {ahead:.6g} s after the clock of this receiver '
-                         f'(more than {FUTURE_TOLERANCE_S:g} s ahead: are the clocks apart?)')
+        raise VehicleInputError(f'{kind}.header.stamp: {ahead:.6g} s after the clock of this '
+                                f'receiver (more than {FUTURE_TOLERANCE_S:g} s ahead: are the '
+                                'clocks apart?)')
 
 
-def _unit(field_name, quaternion):
+def _unit(field_name: str, quaternion: Quaternion) -> Quaternion:
     try:
         return normalised_quaternion(*quaternion)
     except ValueError as exc:
-        raise ValueError(f'{field_name}: {exc}') from None
+        raise VehicleInputError(f'{field_name}: {exc}') from None
 
 
 class Mounts:
@@ -469,12 +588,12 @@ class Mounts:
     base frame itself — the identity. `mount(kind, frame_id)` is the Mount or None when the
     frame is unknown; `problem(kind, frame_id)` says why."""
 
-    def __init__(self, arm, imu=None, odometry=None):
+    def __init__(self, arm: Arm, imu: Mount | None = None, odometry: Mount | None = None) -> None:
         self.arm = arm
-        self.configured = {'imu': imu, 'odometry': odometry}
-        self._cache = {}
+        self.configured: dict[str, Mount | None] = {'imu': imu, 'odometry': odometry}
+        self._cache: dict[str, Mount | None] = {}
 
-    def mount(self, kind, frame_id):
+    def mount(self, kind: str, frame_id: str) -> Mount | None:
         if self.configured[kind] is not None:
             return self.configured[kind]
         key = frame_id.lstrip('/')
@@ -483,7 +602,7 @@ class Mounts:
             self._cache[key] = None if pose is None else Mount.from_pose(np.linalg.inv(pose))
         return self._cache[key]
 
-    def problem(self, kind, frame_id):
+    def problem(self, kind: str, frame_id: str) -> str:
         return (f'{kind} frame {frame_id!r} is not a frame fixed to the arm base '
                 f'{self.arm.base_frame!r} in {self.arm.source}: set {kind}_mount (xyz, rpy of '
                 f'the base in that frame)')
@@ -497,19 +616,19 @@ class VehicleTimeline:
     from a frame with no known mount are dropped: `rejected` counts them per input, `problem`
     is the last reason."""
 
-    def __init__(self, motion, mounts=None):
+    def __init__(self, motion: VehicleMotion, mounts: Mounts | None = None) -> None:
         self.motion, self.mounts = motion, mounts
-        self._pending = []               # (stamp, order, sample)
+        self._pending: list[tuple[float, int, ImuSample | OdometrySample]] = []
         self._order = 0
-        self.rejected = {'imu': 0, 'odometry': 0}
+        self.rejected: dict[Sensor, int] = {'imu': 0, 'odometry': 0}
         self.problem = ''
 
-    def add(self, stamp, sample):
+    def add(self, stamp: float, sample: ImuSample | OdometrySample) -> None:
         """An ImuSample or OdometrySample stamped `stamp` (s)."""
         self._pending.append((stamp, self._order, sample))
         self._order += 1
 
-    def state(self, stamp):
+    def state(self, stamp: float) -> VehicleState:
         """The VehicleState at `stamp` from the samples stamped up to it."""
         if self._pending:
             self._pending.sort(key=lambda item: item[:2])
@@ -520,9 +639,8 @@ class VehicleTimeline:
             del self._pending[:due]
         return self.motion.state(stamp)
 
-    def _apply(self, stamp, sample):
-        imu = isinstance(sample, ImuSample)
-        kind = 'imu' if imu else 'odometry'
+    def _apply(self, stamp: float, sample: ImuSample | OdometrySample) -> None:
+        kind: Sensor = 'imu' if isinstance(sample, ImuSample) else 'odometry'
         if self.mounts is not None:
             mount = self.mounts.mount(kind, sample.frame_id)
             if mount is None:
@@ -530,7 +648,7 @@ class VehicleTimeline:
                 self.problem = self.mounts.problem(kind, sample.frame_id)
                 return
             setattr(self.motion, f'{kind}_mount', mount)
-        if imu:
+        if isinstance(sample, ImuSample):
             self.motion.update_imu(stamp, sample.orientation, sample.angular_velocity,
                                    sample.linear_acceleration)
         else:

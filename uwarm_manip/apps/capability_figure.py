@@ -9,6 +9,8 @@ Bottom: along the whole sweep, the guaranteed acceleration (the largest accelera
 can reach in every direction; below 0 it cannot even hold still) in water and in air, for the
 arm at rest and moving. Units m/s^2. The numbers come from `evaluate` (docs/model.md 4.5).
 """
+import math
+
 import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Polygon
@@ -58,8 +60,9 @@ def capability_figure(arm):
         result = moving.sample(column)
         extent = np.vstack([_snapshot(ax, result, medium) for medium in ('air', 'water')])
         ax.plot(0.0, 0.0, 'k+', ms=12, mew=2, label='zero acceleration')
-        guaranteed = {m: float(result.media[m].capability.guaranteed_acceleration)
-                      for m in ('water', 'air')}
+        figures = {m: result.media[m].capability.guaranteed_acceleration
+                   for m in ('water', 'air')}
+        guaranteed = {m: math.nan if v is None else float(v) for m, v in figures.items()}
         ax.set_title(f'tip at x = {x:.1f} m, qd = {MOVING_QD} rad/s\nguaranteed '
                      f'{guaranteed["water"]:.0f} m/s$^2$ in water, {guaranteed["air"]:.0f} in air',
                      fontsize=10)
@@ -79,7 +82,7 @@ def capability_figure(arm):
         result = evaluate(arm, q, np.tile(qd, (len(q), 1)))
         for medium in ('water', 'air'):
             style = MEDIUM_STYLE[medium]
-            ax.plot(SWEEP_X, result.media[medium].capability.guaranteed_acceleration,
+            ax.plot(SWEEP_X, np.asarray(result.media[medium].capability.guaranteed_acceleration),
                     color=style['color'], dashes=dashes, lw=1.6, label=f'{medium}, {text}')
     ax.axhline(0.0, color='k', lw=0.8)
     ax.set_xlabel('tip position x along the sweep (m)')

@@ -62,7 +62,7 @@ _NEGATIVE_LIST = re.compile(r'^-(\d|\.\d|pi\b)[^,]*(,|$)')
 
 
 def _attach_negative_lists(argv):
-    out = []
+    out: list[str] = []
     for k, token in enumerate(argv):
         if token in ('--', '--ros-args'):          # pass-through arguments stay untouched
             return out + list(argv[k:])
@@ -581,6 +581,7 @@ def cmd_record(args):
             finally:                    # finish the file with what came, whatever happened
                 if executor is not None:
                     executor.shutdown()
+                if thread is not None:
                     thread.join(timeout=2.0)
                 writer.close()
         total = sum(recorder.counts.values())
@@ -722,7 +723,7 @@ def _plot_targets(path, count):
 
 
 def cmd_plan_check(args):
-    from ..model.plan import check_plan
+    from ..model.plan import PlanCheck, check_plan
     from ..model.spline import PlanError
     from .plan_check import check_to_dict, format_check, plot_check, read_plan_file
     arm = load_arm_from_args(args)
@@ -753,18 +754,19 @@ def cmd_plan_check(args):
         problem = output_problem(target, inputs=[plan_path] + _arm_inputs(args))
         if problem:
             raise UsageError(f'--plot: {target}: {problem}')
-    results, failed = [], False
+    results: list[tuple[str, PlanCheck | None, str]] = []
+    failed = False
     for label, plan, problem in plans:
         if plan is None:
             results.append((label, None, problem))
             failed = True
             continue
         try:
-            check = check_plan(arm, plan, current=current, gravity=gravity, dt=args.dt)
+            checked = check_plan(arm, plan, current=current, gravity=gravity, dt=args.dt)
         except ValueError as exc:          # PlanError (dt), StateError (inputs the model refuses)
             raise UsageError(f'{label}: {exc}') from None
-        results.append((label, check, ''))
-        failed = failed or not check.media['water'].feasible
+        results.append((label, checked, ''))
+        failed = failed or not checked.media['water'].feasible
     if args.json:
         records = [dict(plan=label, refused=problem) if check is None else
                    dict(plan=label, **check_to_dict(check)) for label, check, problem in results]

@@ -29,6 +29,7 @@ def record_live_run(bag, target, arm_file, rate=1.0, topic='/joint_states', para
     messages recorded} and the node's latency summary line."""
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
     from rclpy.parameter import Parameter
 
     from ..ros.topics import output_topics
@@ -39,7 +40,8 @@ def record_live_run(bag, target, arm_file, rate=1.0, topic='/joint_states', para
     from ..bag.record import Recorder
     context = rclpy.Context()
     rclpy.init(context=context)
-    nodes, executor, thread = [], None, None
+    nodes: list[Node] = []
+    executor, thread = None, None
     try:
         overrides = [Parameter('arm_file', value=str(arm_file))] if arm_file else []
         overrides += [Parameter(name, value=value) for name, value in parameters]

@@ -8,6 +8,7 @@ without drag grey.
 import io
 
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.patches import Ellipse
 from mpl_toolkits.axes_grid1.anchored_artists import AnchoredSizeBar
@@ -142,7 +143,7 @@ def case_figure(sweeps, arm_name):
     cols = len(sweeps)
     fig = Figure(figsize=(6.6 * cols, 4.6 + 2.5 * (rows - 1)), dpi=DPI)
     grid = fig.add_gridspec(rows, cols, height_ratios=[3.4] + [2.2] * (rows - 1))
-    shared = {}                          # row -> first axes: one y scale per row
+    shared: dict[int, Axes] = {}         # row -> first axes: one y scale per row
     for c, sweep in enumerate(sweeps):
         draw_arm_panel(fig.add_subplot(grid[0, c]), sweep)
         for row, draw in ((1, draw_measure_panel), (2, draw_centre_panel))[:rows - 1]:

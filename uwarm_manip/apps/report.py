@@ -2,6 +2,7 @@
 --json`) and a readable text table (`evaluate`). They only translate; every number comes from
 `evaluate`. JSON never holds NaN or infinity (an undefined value is null)."""
 import math
+from typing import Any
 
 import numpy as np
 
@@ -60,7 +61,8 @@ def evaluation_to_dict(evaluation):
         record.update({kind: ellipsoid_to_dict(medium.ellipsoid(kind)) for kind in ELLIPSOIDS})
         record[CAPABILITY] = capability_to_dict(medium.capability)
         media[name] = record
-    out = {'joint_names': list(evaluation.joint_names), 'task_space': list(evaluation.task_space)}
+    out: dict[str, Any] = {'joint_names': list(evaluation.joint_names),
+                           'task_space': list(evaluation.task_space)}
     out.update(_part_dict(evaluation, 'state'))
     out.update(_part_dict(evaluation, 'kinematics'))
     out['media'] = media
@@ -121,7 +123,8 @@ def _task_rows(e):
             rows.append((f'{kind} {label}', cells))
     linear = any(axis in LINEAR_AXES for axis in e.task_space)
     angular = any(axis in ANGULAR_AXES for axis in e.task_space)
-    figures = ((('guaranteed acceleration', 'guaranteed_acceleration', ''),
+    figures: tuple[tuple[str, str, str], ...] = (
+               (('guaranteed acceleration', 'guaranteed_acceleration', ''),
                 ('max deceleration', 'max_deceleration', 'tool still')) if linear else ())
     figures += ((('guaranteed angular acceleration', 'guaranteed_angular_acceleration', ''),
                  ('max angular deceleration', 'max_angular_deceleration', 'tool not turning'))

@@ -24,6 +24,7 @@ import time
 import uuid
 from contextlib import contextmanager
 from dataclasses import dataclass
+from typing import Any
 
 from ..bag.errors import BagError, BagOptionError, BagOutputError
 from ..bag.output import check_target
@@ -35,8 +36,8 @@ from .review_inputs import arm_digest, find_bags, output_names
 from .review_report import write_report
 from .review_summary import (DEFAULT_THRESHOLDS, read_summary_parquet, summary_columns,
                              write_summary_csv, write_summary_parquet)
-from .review_tasks import (Failed, Known, Settings, finish_bag, outputs_produced_by, plan_bag,
-                           produced_by, review_range)
+from .review_tasks import (Failed, Known, Plan, Settings, finish_bag, outputs_produced_by,
+                           plan_bag, produced_by, review_range)
 
 DEFAULT_MESSAGES_PER_RANGE = 50_000     # ~1-3 s of one worker: small enough to spread a dive
 REPORT_PLOTS = 100                      # dives plotted in report.html (the worst first)
@@ -120,8 +121,8 @@ class _Run:
         self.client, self.bags, self.names, self.known = client, bags, names, known
         self.shared, self.out_dir, self.fail_fast = shared, out_dir, fail_fast
         self.progress = progress
-        self.rows = [None] * len(bags)
-        self.plans = {}
+        self.rows: list[dict[str, Any] | None] = [None] * len(bags)    # index -> its row
+        self.plans: dict[int, Plan] = {}
         self.first_with = {}        # inputs_hash -> index of the bag whose results they are
         self.duplicates = {}        # index -> index of that bag
         self.tasks = {}             # key -> (kind, index, future)

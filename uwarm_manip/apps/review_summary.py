@@ -47,7 +47,7 @@ def key_text(key):
 
 def parse_thresholds(texts):
     """--threshold KEY=VALUE options -> ((key, value), ...); DEFAULT_THRESHOLDS when none."""
-    out = []
+    out: list[tuple[str, float]] = []
     for text in texts or ():
         key, sep, value = text.partition('=')
         if not sep:
@@ -108,7 +108,8 @@ class BagStatistics:
         self.thresholds = tuple(thresholds)
         self.worst_key = self.thresholds[0][0]
         self.samples = 0
-        self.start = self.end = None
+        self.start: int | None = None          # stamps (ns) of the first and last sample
+        self.end: int | None = None
         self.seconds = np.zeros(len(MEDIA) + len(self.thresholds))   # saturated, below
         self.worst = None           # (value, stamp_ns, q)
         self._held = None           # (stamp_ns, states) of the last sample, not yet weighted
@@ -147,8 +148,10 @@ class BagStatistics:
 
     def fields(self, joint_names):
         """The row's streamed columns."""
+        span = (self.end - self.start) / 1e9 if self.start is not None and self.end is not None \
+            else None
         row = {'start': self.start, 'end': self.end, 'samples': self.samples,
-               'duration': (self.end - self.start) / 1e9 if self.samples else None,
+               'duration': span if self.samples else None,
                'worst/key': self.worst_key}
         for k, medium in enumerate(MEDIA):
             row[f'seconds_saturated/{medium}'] = float(self.seconds[k])

@@ -253,7 +253,7 @@ struct Data {
   MatNM solved, map, scaled_map;      // M^-1 J^T; transposed task maps being factored
   MatMN jac;                          // J
   VecN torques[3], gravity_torques[2];   // of the wrench columns; G per medium
-  VecN bias, pinv_jdot, joint_work;   // h of the medium at hand; J^+ Jdot qd; damping qd + F
+  VecN bias, pinv_jdot, joint_work;   // h of the medium at hand; J^+ Jdot qd; F (joint friction)
   VecM jdot_qd, tool_velocity, range_jdot;   // range_jdot: J J^+ Jdot qd
   // The SVD of a task map A (m x n): singular values (descending), left singular vectors
   // (columns of left, m x m used) and, when asked, the right ones (n x m).

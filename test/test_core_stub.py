@@ -8,9 +8,13 @@ import types
 import typing
 from pathlib import Path
 
+import numpy as np
 import pytest
 
+import oracles
+from uwarm_manip import load_arm
 from uwarm_manip.model import _core
+from uwarm_manip.model.compiled import compiled_model
 
 STUB = Path(_core.__file__).with_name('_core.pyi')
 
@@ -97,8 +101,13 @@ def _conforms(value, hint):
         return value in args
     if origin in (typing.Union, types.UnionType):
         return any(_conforms(value, a) for a in args)
-    if origin is tuple:
+    if origin is tuple and len(args) == 2 and args[1] is Ellipsis:
         return isinstance(value, tuple) and all(_conforms(v, args[0]) for v in value)
+    if origin is tuple:
+        return isinstance(value, tuple) and len(value) == len(args) and all(
+            _conforms(v, a) for v, a in zip(value, args))
+    if origin is list:
+        return isinstance(value, list) and all(_conforms(v, args[0]) for v in value)
     if origin is dict:
         return isinstance(value, dict) and all(
             _conforms(k, args[0]) and _conforms(v, args[1]) for k, v in value.items())
@@ -138,3 +147,15 @@ def test_the_checker_can_fail():
     assert not _conforms(1, bool) and not _conforms(True, int)
     assert not _conforms(('n', 2.0), tuple[str | int, ...])
     assert _conforms(None, str | None) and _conforms(('n', 3), tuple[str | int, ...])
+
+
+def test_a_models_values_have_the_stubs_types(stub):
+    """layout, size, dof and both evaluations of a compiled arm, against the stub's returns."""
+    core = compiled_model(load_arm(oracles.arm_path('rov_arm_6dof.yaml'))).core
+    for name in ('layout', 'size', 'dof'):
+        returns = typing.get_type_hints(getattr(stub.Model, name).fget)['return']
+        assert _conforms(getattr(core, name), returns), name
+    n = core.dof
+    for values in (core.evaluate(np.zeros(n), np.zeros(n)),
+                   core.inverse_dynamics(np.zeros((2, n)), np.zeros((2, n)), np.zeros((2, n)))):
+        assert isinstance(values, np.ndarray) and values.dtype == np.float64

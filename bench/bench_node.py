@@ -1,8 +1,9 @@
 """Benchmark of the online monitor node: 1 kHz JointState of the 6-joint arm in, node at 100 and
 500 Hz, each for --duration s (default 30), with tick_wait sleep and spin.
 
-The node runs as its own process (the installed console script with config/monitor.yaml, in a
-private DDS domain); a feeder process publishes the JointStates (as a controller would) and this
+The node runs as its own process (`python -m uwarm_manip.ros.node` with the running interpreter
+and this tree's package first on PYTHONPATH, so a worktree or a fresh clone benchmarks its own
+code; config/monitor.yaml, a private DDS domain); a feeder process publishes the JointStates (as a controller would) and this
 process listens to the kinematic measure, /diagnostics and the markers (as RViz would). By
 default the feeder and this process run on CPU 0 and the node's tick thread on CPU 1 (its
 `cpu_affinity`): the node's hot path has a core to itself. Figures:
@@ -20,7 +21,13 @@ default the feeder and this process run on CPU 0 and the node's tick thread on C
                     two DDS hops and this process's scheduling
   CPU               node process user + system time / window, % of one core (psutil); the
                     feeder's and this listener's likewise
-Run it on a quiet machine for figures to quote; under load they are upper bounds.
+  policy            the tick thread's scheduling policy, as the node's diagnostics report it
+                    (tick_policy)
+`--hog` starts one CPU-bound process (unpinned: the kernel places it) for the whole run, as an
+ROV computer runs more than this node; `--realtime-priority 0,80` runs each case with the tick
+thread under SCHED_OTHER and under SCHED_FIFO 80 (the `realtime_priority` parameter). The last
+lines are a compact summary table of every case. Run it on a quiet machine for figures to
+quote; under load they are upper bounds.
 """
 import argparse
 import multiprocessing
@@ -35,7 +42,7 @@ import time
 
 LOAD_CPU, NODE_CPU = 0, 1        # --pin: feeder + listener, and the node's tick thread
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-SCRIPT = os.path.join(ROOT, '.venv', 'bin', 'manipulability_monitor')
+NODE = [sys.executable, '-m', 'uwarm_manip.ros.node']     # this interpreter, this tree
 SUMMARY = re.compile(r'ticks (\d+), published (\d+), received (\d+), rejected (\d+), '
                      r'dropped ticks (\d+)'
                      r'(?:, latency ms p50 ([\d.]+) p99 ([\d.]+) max ([\d.]+))?'
@@ -78,6 +85,22 @@ def _feeder(names, rate_hz, ready, stop):
             next_time = time.perf_counter()        # fell behind: do not burst
     node.destroy_node()
     rclpy.shutdown(context=context)
+
+
+def _hog(stop):
+    """A CPU-bound process: spin in Python until `stop` is set."""
+    while not stop.is_set():
+        for _ in range(100_000):
+            pass
+
+
+def start_hog():
+    """(process, stop): one `_hog` process (spawned), started."""
+    spawn = multiprocessing.get_context('spawn')
+    stop = spawn.Event()
+    hog = spawn.Process(target=_hog, args=(stop,), daemon=True)
+    hog.start()
+    return hog, stop
 
 
 def start_feeder(names, input_hz):
@@ -125,11 +148,12 @@ def run_case(rate_hz, input_hz, duration, warmup=3.0, extra_args=(), pin=False):
 
     arm = load_arm(package_file('config/arms/rov_arm_6dof.yaml'))
     env = dict(os.environ, ROS_DOMAIN_ID=str(random.SystemRandom().randint(101, 200)),
-               ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+               ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+               PYTHONPATH=os.pathsep.join([ROOT, *filter(None, [os.environ.get('PYTHONPATH')])]))
     os.environ.update(env)
     if pin:                            # feeder and listener on one CPU, the tick on another
         extra_args = [*extra_args, '-p', f'cpu_affinity:={NODE_CPU}']
-    node = subprocess.Popen([SCRIPT, '--ros-args', '--params-file', 'config/monitor.yaml',
+    node = subprocess.Popen([*NODE, '--ros-args', '--params-file', 'config/monitor.yaml',
                              '-p', f'rate_hz:={float(rate_hz)}', *extra_args],
                             cwd=ROOT, env=env, stderr=subprocess.PIPE, text=True)
     all_cpus = os.sched_getaffinity(0)
@@ -142,7 +166,10 @@ def run_case(rate_hz, input_hz, duration, warmup=3.0, extra_args=(), pin=False):
     measures = []                      # arrival times of the kinematic measure (one per tick)
     recording = threading.Event()
 
+    policies = set()                   # the tick thread's policy, as the diagnostics say
+
     def on_diagnostics(msg):
+        policies.update(kv.value for kv in msg.status[0].values if kv.key == 'tick_policy')
         if recording.is_set() and msg.status[0].level != DiagnosticStatus.STALE:
             stamp = msg.header.stamp
             arrivals.append((time.time(), stamp.sec + stamp.nanosec * 1e-9))
@@ -185,7 +212,8 @@ def run_case(rate_hz, input_hz, duration, warmup=3.0, extra_args=(), pin=False):
               'unpublished_ticks': max(0, int(round(rate_hz * window)) - len(measures)),
               'dropped_ticks': int(match.group(5)), 'cpu_percent': cpu,
               'feeder_cpu_percent': feeder_cpu, 'listener_cpu_percent': listener_cpu,
-              'node_rejected': int(match.group(4))}
+              'node_rejected': int(match.group(4)),
+              'policy': ','.join(sorted(policies)) or '-'}
     if match.group(6):
         result.update(node_p50_ms=float(match.group(6)), node_p99_ms=float(match.group(7)),
                       node_max_ms=float(match.group(8)))
@@ -212,17 +240,27 @@ def main(argv=None):
                              f"node's tick thread on CPU {NODE_CPU} with its cpu_affinity)")
     parser.add_argument('--markers-every-tick', action='store_true',
                         help='marker_rate_hz 0: MarkerArray with every tick (default: 30 Hz)')
+    parser.add_argument('--hog', action='store_true',
+                        help='run one CPU-bound process beside the node for the whole run')
+    parser.add_argument('--realtime-priority', default='0',
+                        help="the node's realtime_priority values to run, each with every case "
+                             '(0 = SCHED_OTHER; e.g. 0,80)')
     args = parser.parse_args(argv)
-    if not os.path.exists(SCRIPT):
-        print(f'bench_node: {SCRIPT} missing: run `make venv` first', file=sys.stderr)
+    try:
+        import uwarm_manip.ros.node  # noqa: F401  (the package and rclpy import here)
+    except ImportError as exc:
+        print(f'bench_node: {sys.executable} cannot import the node ({exc}): run it with the '
+              f"project's environment, e.g. .venv/bin/python bench/bench_node.py",
+              file=sys.stderr)
         return 2
     extra = ['-p', 'marker_rate_hz:=0.0'] if args.markers_every_tick else []
     print(f'monitor node, 6-joint arm, {args.input_hz:g} Hz JointState input, '
           f'{args.duration:g} s per rate, {os.cpu_count()} CPUs, load average '
           f'{os.getloadavg()[0]:.2f} at start' + (', markers every tick' if extra else '')
           + (f', tick thread pinned to CPU {NODE_CPU}, feeder and listener to CPU {LOAD_CPU}'
-             if args.pin else ''))
-    columns = [('tick_wait', 'tick_wait', 's'), ('rate Hz', 'rate_hz', '.0f'),
+             if args.pin else '') + (', one CPU-bound process beside it' if args.hog else ''))
+    columns = [('tick_wait', 'tick_wait', 's'), ('rt prio', 'realtime_priority', 'd'),
+               ('rate Hz', 'rate_hz', '.0f'),
                ('published/s', 'published_hz', '.1f'),
                ('markers/s', 'markers_hz', '.1f'),
                ('short', 'unpublished_ticks', 'd'), ('dropped', 'dropped_ticks', 'd'),
@@ -232,19 +270,43 @@ def main(argv=None):
                ('busy p99', 'busy_p99_ms', '.3f'), ('e2e p50', 'e2e_p50_ms', '.3f'),
                ('e2e p99', 'e2e_p99_ms', '.3f'), ('CPU %', 'cpu_percent', '.1f'),
                ('feeder CPU', 'feeder_cpu_percent', '.1f'),
-               ('listener CPU', 'listener_cpu_percent', '.1f')]
+               ('listener CPU', 'listener_cpu_percent', '.1f'), ('policy', 'policy', 's')]
     print(' '.join(f'{title:>11s}' for title, _, _ in columns))
-    cases = [(wait, float(rate)) for wait in args.tick_wait.split(',')
-             for rate in args.rates.split(',')]
-    for wait, rate in cases:
-        r = run_case(rate, args.input_hz, args.duration,
-                     extra_args=extra + ['-p', f'tick_wait:={wait}'],
-                     pin=args.pin and os.cpu_count() > NODE_CPU)
-        r['tick_wait'] = wait
-        print(' '.join(f'{r[key]:>11{fmt}}' if key in r else f'{"-":>11s}'
-                       for _, key, fmt in columns), flush=True)
+    cases = [(wait, float(rate), int(priority)) for priority in args.realtime_priority.split(',')
+             for wait in args.tick_wait.split(',') for rate in args.rates.split(',')]
+    hog = start_hog() if args.hog else None
+    results = []
+    try:
+        for wait, rate, priority in cases:
+            r = run_case(rate, args.input_hz, args.duration,
+                         extra_args=extra + ['-p', f'tick_wait:={wait}',
+                                             '-p', f'realtime_priority:={priority}'],
+                         pin=args.pin and os.cpu_count() > NODE_CPU)
+            r.update(tick_wait=wait, realtime_priority=priority, load=os.getloadavg()[0])
+            results.append(r)
+            print(' '.join(f'{r[key]:>11{fmt}}' if key in r else f'{"-":>11s}'
+                           for _, key, fmt in columns), flush=True)
+    finally:
+        if hog is not None:
+            hog[1].set()
+            hog[0].join(timeout=10)
     print(f'load average {os.getloadavg()[0]:.2f} at end')
+    print_summary(results, args)
     return 0
+
+
+def print_summary(results, args):
+    """The compact table: one line per case, the figures the targets name."""
+    print(f'\nsummary ({args.input_hz:g} Hz input, {args.duration:g} s per case'
+          f'{", one CPU-bound process beside the node" if args.hog else ""}; load average after '
+          f'each case; figures under load are upper bounds)')
+    print('| tick_wait | rate | policy | published/s | dropped | lat p99 ms | e2e p99 ms | load |')
+    print('|---|---|---|---|---|---|---|---|')
+    for r in results:
+        print(f"| {r['tick_wait']} | {r['rate_hz']:.0f} Hz | {r['policy']} | "
+              f"{r['published_hz']:.1f} | {r['dropped_ticks']} | "
+              f"{r.get('node_p99_ms', float('nan')):.2f} | "
+              f"{r.get('e2e_p99_ms', float('nan')):.2f} | {r['load']:.2f} |")
 
 
 if __name__ == '__main__':

@@ -21,6 +21,17 @@
     # CPU number the tick thread runs on (the other threads keep the process's CPUs); -1 =
     # the process's CPUs (-1 <= value <= 1023)
     cpu_affinity: -1
+    # SCHED_FIFO priority of the tick thread alone, as ros2_control's realtime_tools set it
+    # (the executor and the other threads keep normal priority); 0 = normal scheduling
+    # (SCHED_OTHER). Where the system refuses (no CAP_SYS_NICE and an rtprio limit below it)
+    # one log line says how to allow it (limits.conf, ulimit -r) and the thread runs at
+    # normal priority; the diagnostics say which policy it has (tick_policy). With tick_wait
+    # spin give it a core of its own (cpu_affinity) (0 <= value <= 99)
+    realtime_priority: 0
+    # lock the process's memory in RAM at start-up (mlockall), as realtime_tools'
+    # lock_memory does: no page faults from swapped-out pages on the hot path; where the
+    # memlock limit refuses it, one log line says how to allow it (read-only)
+    lock_memory: false
     # QoS reliability of the joint_states subscription: best_effort (matches reliable and
     # best-effort publishers) or reliable (matches reliable publishers only) (ros2_control's
     # broadcaster, drivers and simulators are reliable) (one of reliable, best_effort;

@@ -516,7 +516,7 @@ def test_tick_wait_and_cpu_affinity_at_runtime(ros):
 
 
 def test_markers_are_built_only_while_someone_subscribes(ros, monkeypatch):
-    import uwarm_manip.ros.node as node_module
+    import uwarm_manip.ros.monitor_tick as node_module      # the tick thread's functions
     executor, monitor, probe = ros
     names = list(monitor.arm.joint_names)
     built = []                  # per tick: False, and True where markers were built

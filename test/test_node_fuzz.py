@@ -434,7 +434,7 @@ def test_a_parameter_named_empty_is_refused(fuzz):
 
 def test_a_failing_tick_publishes_error_diagnostics_and_the_next_input_recovers(fuzz,
                                                                             monkeypatch):
-    import uwarm_manip.ros.node as node_module
+    import uwarm_manip.ros.monitor_tick as node_module      # the tick thread's functions
     executor, monitor, probe, publisher = fuzz
     calls = []
     real = node_module.evaluate

@@ -153,7 +153,7 @@ def test_two_monitors_in_left_and_right_share_no_topic():
         assert not session.received['/right/manipulability_monitor/kinematic/measure']
         assert all(values_of(DiagnosticArray(status=[s]))['level'] == 'STALE'
                    for s in statuses(session, '/right/manipulability_monitor: manipulability'))
-        assert left.state.received >= 1 and right.state.received == 0
+        assert left.inputs.received >= 1 and right.inputs.received == 0
     finally:
         session.close()
 
@@ -173,7 +173,7 @@ def test_default_joint_states_qos_takes_best_effort_and_reliable_publishers():
             session.until(answered(session, publisher,
                                    joint_state(monitor.arm.joint_names, Q, QD, sec), name),
                           f'diagnostics of the {reliability.name} JointState')
-        assert monitor.state.incompatible_qos == {}
+        assert monitor.configuration.incompatible_qos == {}
     finally:
         session.close()
 
@@ -191,9 +191,9 @@ def test_incompatible_publishers_are_logged_once_and_counted(monkeypatch):
                       session.probe.create_publisher(JointState, '/joint_states', best_effort),
                       session.probe.create_publisher(Vector3Stamped, '/water_current',
                                                      best_effort)]
-        session.until(lambda: sum(monitor.state.incompatible_qos.values()) >= 3,
+        session.until(lambda: sum(monitor.configuration.incompatible_qos.values()) >= 3,
                       'three incompatible-QoS events')
-        assert monitor.state.incompatible_qos == {'/joint_states': 2, '/water_current': 1}
+        assert monitor.configuration.incompatible_qos == {'/joint_states': 2, '/water_current': 1}
         assert all(p.get_subscription_count() == 0 for p in publishers)
         warnings = [m for m in logged if 'cannot match' in m]
         assert sorted(m.split(':')[0] for m in warnings) == ['/joint_states', '/water_current']
@@ -236,7 +236,7 @@ def test_arm_from_the_robot_description_topic_waits_then_rebuilds_on_change(tmp_
         publisher = session.probe.create_publisher(JointState, '/joint_states', 10)
         session.until(lambda: publisher.get_subscription_count() > 0, 'joint_states matched')
         publisher.publish(joint_state(['a'], [0.0], [0.0], 1))
-        session.until(lambda: monitor.state.ignored >= 1, 'a JointState ignored while waiting')
+        session.until(lambda: monitor.inputs.ignored >= 1, 'a JointState ignored while waiting')
         # published before the node subscribed would do too: transient local
         described = _description_publisher(session)
         described.publish(String(data=xml))

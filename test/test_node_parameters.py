@@ -351,10 +351,10 @@ def test_refused_descriptions_appear_in_the_diagnostics():
     try:
         publisher = _publisher(probe)
         publisher.publish(String(data='x' * (MAX_DESCRIPTION_CHARS + 1)))
-        spin_until(executor, lambda: monitor.state.descriptions_refused == 1,
+        spin_until(executor, lambda: monitor.configuration.descriptions_refused == 1,
                    what='the oversized description refused')
         publisher.publish(String(data='<robot name="x"><link/>'))
-        spin_until(executor, lambda: monitor.state.descriptions_refused == 2,
+        spin_until(executor, lambda: monitor.configuration.descriptions_refused == 2,
                    what='the broken description refused')
         seen = []
         sub = probe.create_subscription(DiagnosticArray, '/diagnostics', seen.append, 10)
@@ -393,7 +393,7 @@ def test_parameter_requests_and_descriptions_race_without_harm(monkeypatch):
         spin_until(executor, lambda: monitor.descriptions_idle() and monitor.arm is not None,
                    15.0, what='the last description built')
         assert monitor.settings.output.marker_scale == pytest.approx(0.020)
-        assert monitor.state.descriptions_refused == 0
+        assert monitor.configuration.descriptions_refused == 0
     finally:
         session.close()
 

@@ -249,7 +249,7 @@ def test_hostile_vehicle_messages_are_counted_and_the_node_goes_on(ros):
     probe.odometry.publish(odometry_msg(300.1, level, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)))
     diagnostics = joint_state(ros, 300.15)
     assert diagnostics.status[0].level == DiagnosticStatus.OK, diagnostics.status[0].message
-    assert node.state.tick_errors == 0
+    assert node.inputs.tick_errors == 0
 
 
 def test_vehicle_parameters_at_runtime(ros):
@@ -265,11 +265,15 @@ def test_vehicle_parameters_at_runtime(ros):
         assert not result.successful and words in result.reason, result.reason
     probe.imu.publish(imu_msg(400.0, (0.0, 0.0, 0.0, 1.0), (0.0, 0.0, 0.0), (0.0, 0.0, 9.81)))
     joint_state(ros, 400.0)
-    assert node.state.vehicle_state is not None
+    assert node.inputs.vehicle_state is not None
     for name, value in (('vehicle_cutoff_hz', 2.0), ('odometry_timeout_s', 1.5),
                         ('imu_mount', [0.0, 0.0, 0.1, 0.0, 0.0, 0.5]), ('imu_mount', [])):
+        before = node.inputs.timeline
         assert node.set_parameters([Parameter(name, value=value)])[0].successful, name
-        assert node.state.vehicle_state is None       # the estimate starts afresh
+        # the tick thread adopts the new configuration at its next message or tick
+        spin_until(executor, lambda: node.work.adopted == node.configuration.generation,
+                   what='the new configuration adopted')
+        assert node.inputs.timeline is not before       # the estimate starts afresh
     assert node.settings.vehicle.cutoff_hz == 2.0
     assert dict(node.settings.vehicle.timeout_s) == {'imu': 0.5, 'odometry': 1.5}
     assert node.settings.vehicle.imu_mount is None
@@ -396,18 +400,22 @@ def test_vehicle_messages_waiting_for_a_joint_state_are_bounded():
     """Without JointStates (or with their clock far behind) vehicle messages cannot wait for
     ever: beyond MAX_PENDING_VEHICLE the oldest is dropped and counted, the reason naming it."""
     from uwarm_manip.description.arm_file import load_arm
+    from types import SimpleNamespace
+
+    from uwarm_manip.inputs.joint_states import DEFAULT_LIMITS
     from uwarm_manip.ros.parameters import VehicleSettings
-    from uwarm_manip.ros.state import MAX_PENDING_VEHICLE, MonitorState
+    from uwarm_manip.ros.state import MAX_PENDING_VEHICLE, TickInputs
     warnings = []
-    state = MonitorState(load_arm(ARM), warnings.append)
-    state.set_vehicle(VehicleSettings(imu_topic='/imu'))
+    state = TickInputs(warnings.append)
+    state.adopt(SimpleNamespace(arm=load_arm(ARM), settings=SimpleNamespace(
+        limits=DEFAULT_LIMITS, vehicle=VehicleSettings(imu_topic='/imu'))))
     for k in range(MAX_PENDING_VEHICLE + 3):
-        state.take_vehicle('imu', imu_msg(10.0 + k * 0.01, (0.0, 0.0, 0.0, 1.0), (0.0, 0.0, 0.0),
-                                          (0.0, 0.0, 9.81)))
-    status = state.status(0.0)
-    assert status.rejected_vehicle['imu'] == 3 and len(warnings) == 3
-    assert 'stamped 10.020000000 s' in status.last_vehicle_rejection
-    assert 'are the clocks apart' in status.last_vehicle_rejection
+        state.ingest_vehicle('imu', imu_msg(10.0 + k * 0.01, (0.0, 0.0, 0.0, 1.0),
+                                            (0.0, 0.0, 0.0), (0.0, 0.0, 9.81)))
+    status = state.status_fields(0.0)
+    assert status['rejected_vehicle']['imu'] == 3 and len(warnings) == 3
+    assert 'stamped 10.020000000 s' in status['last_vehicle_rejection']
+    assert 'are the clocks apart' in status['last_vehicle_rejection']
 
 
 def test_play_picks_the_vehicle_topics_of_a_bag(tmp_path):

@@ -189,7 +189,7 @@ def test_a_huge_imu_sample_is_refused_and_the_measures_go_on(ros):
     values = values_of(diagnostics)
     np.testing.assert_allclose(vector(values, 'base_twist')[[0, 5]], [0.5, 0.2], atol=1e-12)
     assert np.isfinite(vector(values, 'base_accel')).all()
-    assert node.state.tick_errors == 0
+    assert node.inputs.tick_errors == 0
 
 
 def test_the_node_refuses_a_sample_stamped_in_2038_and_restarts_when_time_goes_back(ros):

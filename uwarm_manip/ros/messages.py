@@ -44,7 +44,8 @@ class MonitorStatus:
     last_vehicle_rejection the last reason; vehicle_restarts: times the vehicle estimate
     started afresh (time went back, a state beyond the model's bounds), last_vehicle_restart
     the last reason. descriptions_refused: robot_description messages not used (too large, not
-    a usable URDF), last_description_error the last reason."""
+    a usable URDF), last_description_error the last reason. tick_policy: the live node's tick
+    thread's scheduling policy ('SCHED_FIFO 80', 'SCHED_OTHER'; '' = not reported)."""
     received: int = 0
     rejected: Mapping[str, int] = field(default_factory=dict)
     last_rejection: str = ''
@@ -68,6 +69,7 @@ class MonitorStatus:
     last_vehicle_restart: str = ''
     descriptions_refused: int = 0
     last_description_error: str = ''
+    tick_policy: str = ''
 
     @property
     def rejected_total(self):
@@ -116,6 +118,8 @@ def _status_values(status):
     if status.descriptions_refused:
         values += [('descriptions_refused', status.descriptions_refused),
                    ('last_description_error', status.last_description_error)]
+    if status.tick_policy:
+        values += [('tick_policy', status.tick_policy)]
     return values
 
 

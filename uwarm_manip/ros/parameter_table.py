@@ -33,7 +33,7 @@ DESCRIPTION_SOURCES = ('parameter', 'topic')
 # The parts of the node a parameter reconfigures (docs/architecture.md).
 PARTS = {
     'arm': 'the arm evaluated (read at start-up)',
-    'tick': 'the tick thread (rate, waiting, CPU)',
+    'tick': 'the tick thread (rate, waiting, CPU, real-time priority)',
     'inputs': 'the joint_states and water_current inputs (QoS, plausibility limits)',
     'vehicle': 'the vehicle inputs (IMU, odometry) and their filters',
     'evaluation': 'the water current the model is evaluated in',
@@ -283,6 +283,17 @@ PARAMETERS = (
     _p('cpu_affinity', 'integer', -1, "CPU number the tick thread runs on (the other threads "
        "keep the process's CPUs); -1 = the process's CPUs", 'tick', range=(-1, MAX_CPU),
        form=cpu_number),
+    _p('realtime_priority', 'integer', 0, 'SCHED_FIFO priority of the tick thread alone, as '
+       "ros2_control's realtime_tools set it (the executor and the other threads keep normal "
+       'priority); 0 = normal scheduling (SCHED_OTHER). Where the system refuses (no CAP_SYS_NICE '
+       'and an rtprio limit below it) one log line says how to allow it (limits.conf, ulimit -r) '
+       'and the thread runs at normal priority; the diagnostics say which policy it has '
+       '(tick_policy). With tick_wait spin give it a core of its own (cpu_affinity)', 'tick',
+       range=(0, 99)),
+    _p('lock_memory', 'bool', False, "lock the process's memory in RAM at start-up (mlockall), "
+       "as realtime_tools' lock_memory does: no page faults from swapped-out pages on the hot "
+       'path; where the memlock limit refuses it, one log line says how to allow it', 'tick',
+       read_only=True),
     # --- the joint_states input
     _p('joint_states_reliability', 'string', 'best_effort', _RELIABILITY.format('joint_states')
        + " (ros2_control's broadcaster, drivers and simulators are reliable)", 'inputs',

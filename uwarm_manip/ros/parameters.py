@@ -62,6 +62,8 @@ class VehicleSettings:
 class MonitorSettings:
     """Validated node settings: rate_hz, marker_rate_hz and diagnostics_rate_hz (0 = every
     tick), tick_wait (tick_loop.WAITS), cpu (the tick thread's CPU, None = any),
+    realtime_priority (the tick thread's SCHED_FIFO priority, 0 = SCHED_OTHER), lock_memory
+    (mlockall at start-up),
     reliability of the joint_states subscription (RELIABILITIES), stale_timeout_s (s),
     water_current (3,) m/s base frame, limits (InputLimits: plausibility of the inputs),
     output (what and how to publish; its guaranteed-acceleration thresholds are those in
@@ -80,6 +82,8 @@ class MonitorSettings:
     vehicle: VehicleSettings = VehicleSettings()
     home: object = None
     plan_topic: str = ''
+    realtime_priority: int = 0
+    lock_memory: bool = False
 
 
 def _vehicle(v):
@@ -186,4 +190,6 @@ def settings_from(values, arm, node_name=NODE_NAME, namespace=''):
                            diagnostics_rate_hz=v['diagnostics_rate_hz'],
                            stale_timeout_s=v['stale_timeout_s'],
                            water_current=water_current, limits=limits, output=output,
-                           vehicle=_vehicle(v), home=home, plan_topic=v['plan_topic'])
+                           vehicle=_vehicle(v), home=home, plan_topic=v['plan_topic'],
+                           realtime_priority=v['realtime_priority'],
+                           lock_memory=v['lock_memory'])

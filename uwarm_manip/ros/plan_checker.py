@@ -2,8 +2,9 @@
 latest JointState, the water current and the vehicle's state, off the tick thread.
 
 A plan arrives on the executor (a raw subscription: no deserialization in the node process);
-the node's state is read under the node's lock (a copy of the latest sample, the current, the
-vehicle state) and the serialized plan goes to one worker process (`plan_messages.
+the node's state is read without a lock (a copy of the tick thread's latest sample, with the arm
+it was taken for, and vehicle state, each replaced whole by that thread; the executor's water
+current) and the serialized plan goes to one worker process (`plan_messages.
 check_serialized`, spawned at start-up), which deserializes, checks and serializes the outputs;
 the node publishes the bytes that come back. The node process thus never holds the GIL for
 longer than a dictionary look-up per plan, and the 1 kHz tick thread is not delayed. One plan is
@@ -36,11 +37,10 @@ def _ready():
 
 
 class PlanChecker:
-    """Plan checks of `node` (a ManipulabilityMonitor) on `topic`; `lock` is the node's state
-    lock. `checked`, `refused`, `skipped` count the plans; `last` is the last PlanReport."""
+    """Plan checks of `node` (a ManipulabilityMonitor) on `topic`. `checked`, `refused`, `skipped` count the plans; `last` is the last PlanReport."""
 
-    def __init__(self, node, topic, lock):
-        self._node, self._lock = node, lock
+    def __init__(self, node, topic):
+        self._node = node
         self._guard = threading.Lock()
         self._busy = False            # a plan is with the worker
         self._pending = None
@@ -79,16 +79,15 @@ class PlanChecker:
     def _snapshot(self):
         """(arm, start, inputs) from the node's state now."""
         node = self._node
-        with self._lock:
-            state = node.state
-            sample = state.latest
-            start = None if sample is None else (sample.q.copy(), sample.qd.copy())
-            inputs = {'current': state.water_current(node.settings.water_current)}
-            vehicle = state.vehicle_state
-            if vehicle is not None:
-                inputs.update(gravity=vehicle.gravity, base_twist=vehicle.base_twist,
-                              base_accel=vehicle.base_accel)
-            return state.arm, start, inputs
+        state = node.inputs
+        sample, vehicle = state.latest, state.vehicle_state     # each read once
+        arm = state.arm if sample is None else sample.arm
+        start = None if sample is None else (sample.q.copy(), sample.qd.copy())
+        inputs = {'current': node.configuration.water_current}
+        if vehicle is not None:
+            inputs.update(gravity=vehicle.gravity, base_twist=vehicle.base_twist,
+                          base_accel=vehicle.base_accel)
+        return arm, start, inputs
 
     def _take(self, raw):
         """A serialized plan from the executor: queued for the worker."""

@@ -1,11 +1,11 @@
-"""What the monitor knows of its inputs between ticks (no rclpy: message objects are only read).
+"""What the tick thread knows of its inputs between ticks (no rclpy: message objects are only read).
 
 JointStates are validated and turned into samples as the bag tools do (`inputs.joint_states`):
 joints matched by their JointState names, values within the input limits (`InputLimits`, from
 the parameters), a finite-difference velocity where a message has none, the arm folded again
-when a locked joint's value changes; rejected messages are counted per reason. The water
-current comes from the `water_current` topic when one arrived (else the parameter). Ticks that
-failed are counted with their last error. The vehicle's IMU and odometry messages (when their
+when a locked joint's value changes; rejected messages are counted per reason. Ticks that
+failed are counted with their last error (the water current and the other low-rate inputs are
+the executor's: `configuration`). The vehicle's IMU and odometry messages (when their
 topics are configured) are read as the bag tools read them (`inputs.vehicle`), wait in stamp
 order until a JointState stamped at or after them is evaluated, and feed a `VehicleTimeline`:
 each evaluated JointState gets the vehicle's state at its own stamp, never a later sample's
@@ -26,8 +26,7 @@ from ..inputs.joint_states import (DEFAULT_LIMITS, REJECT_REASONS,
 from ..inputs.vehicle import (Mounts, OdometrySample, VehicleMotion, VehicleTimeline,
                               imu_sample, odometry_sample)
 from ..model._core import INPUT_BOUNDS
-from .decoding import VEHICLE_READERS, RawJointStates, Stamp, current_vector
-from .messages import MonitorStatus
+from .decoding import VEHICLE_READERS, RawJointStates, Stamp
 from .parameters import VEHICLE_KINDS, VehicleSettings
 
 # Vehicle messages waiting for a JointState stamped at or after them: beyond this many (no
@@ -39,75 +38,80 @@ MESSAGE_READERS = {'imu': imu_sample, 'odometry': odometry_sample}
 
 @dataclass
 class Sample:
-    """The latest accepted JointState as a model state: q, qd (rad | m, rad/s | m/s), its
-    stamp (sec, nanosec: a decoding.Stamp), arrival at this process (system time, ns) and when
-    it was taken (the state's clock, s)."""
+    """The latest accepted JointState as a model state: q, qd (rad | m, rad/s | m/s) of `arm`
+    (the arm it was decoded for, its locked joints folded at the message's values), its stamp
+    (sec, nanosec: a decoding.Stamp), arrival at this process (system time, ns) and when it was
+    taken (the state's clock, s). Replaced whole, never edited: another thread may read the
+    latest one (the plan checks)."""
     q: np.ndarray
     qd: np.ndarray
     stamp: object
     received_ns: int
     received_s: float
+    arm: object = None
 
 
-class MonitorState:
-    """Input bookkeeping of one monitor for `arm` (None until the node has one: JointStates
-    are then counted in `ignored` and `waiting_for` says what the node waits for).
-    `warn(text)` reports a rejected input (the node logs it, throttled). `limits` (InputLimits)
-    are the plausibility limits in force. `dirty` is set by every new input and by `touch()`
-    (new settings), cleared by `take()`. Subscriptions that saw a publisher with incompatible
-    QoS are counted per topic (`incompatible_qos`). `clock()`: the time in s that staleness is
-    judged by."""
+class TickInputs:
+    """The tick thread's inputs, owned by that thread alone: the JointStates and the vehicle's
+    IMU and odometry it takes (`ingest_joint_state`, `ingest_vehicle`), the latest sample, the
+    vehicle's estimate, and their counts for the diagnostics. What the executor decides comes in
+    as a `configuration.Configuration` (`adopt`): the arm (None until the node has one:
+    JointStates are then counted in `ignored`), the plausibility limits, the vehicle settings.
+    `warn(text)` reports a rejected input (the node logs it, throttled). `clock()`: the time in s
+    that staleness is judged by. Other threads may read the fields (each is replaced whole by
+    this thread), never write them."""
 
-    def __init__(self, arm, warn, limits=DEFAULT_LIMITS, clock=time.monotonic):
-        self.limits = limits
+    def __init__(self, warn, clock=time.monotonic):
+        self.limits = DEFAULT_LIMITS
         self._warn = warn
         self._clock = clock
-        self.waiting_for = ''
+        self._built = None                  # the arm of the configuration adopted (unfolded)
+        self._adopted = False
         self.ignored = 0
-        self.incompatible_qos = {}          # topic -> publishers that offered incompatible QoS
-        self.last_incompatible_qos = ''
         self.vehicle_settings = VehicleSettings()
         self.vehicle_received = {kind: 0 for kind in VEHICLE_KINDS}
         self.vehicle_refused = {kind: 0 for kind in VEHICLE_KINDS}
         self.last_vehicle_rejection = ''
-        self.set_arm(arm)
-        self.current_from_topic = None     # m/s, base frame; overrides the parameter
+        self._set_arm(None)
         self.received = 0
         self.rejected = {reason: 0 for reason in REJECT_REASONS}
         self.last_rejection = ''
         self.velocity_source = 'message'
-        self.rejected_current = 0
         self.tick_errors = 0
         self.last_tick_error = ''
-        self.descriptions_refused = 0
-        self.last_description_error = ''
         self._started = clock()
 
-    def set_arm(self, arm):
-        """Evaluate `arm` from now on (a new robot_description): the velocity estimate, the
-        vehicle's motion and the latest sample start again; the counts go on."""
-        self.arm = arm
+    def adopt(self, config):
+        """Take the executor's Configuration `config` (a new one: the caller compares): a new
+        arm starts the velocity estimate, the vehicle's motion and the latest sample again (the
+        counts go on); changed vehicle settings start the vehicle's estimate afresh (filters and
+        held samples); in any case the latest sample is evaluated again (`claim_evaluation`),
+        under the new settings or water current."""
+        settings = config.settings
+        self.limits = settings.limits
+        vehicle_changed = settings.vehicle != self.vehicle_settings
+        self.vehicle_settings = settings.vehicle
+        if not self._adopted or config.arm is not self._built:
+            self._adopted = True
+            self._set_arm(config.arm)
+        elif vehicle_changed:
+            self._make_timeline()
+        self._evaluated = False
+
+    def _set_arm(self, arm):
+        self._built = self.arm = arm        # `arm`: with the locked joints' latest values
         self.latest = None
-        self.dirty = True
+        self._evaluated = False
         self._decoder = None                # RawJointStates of this arm and the limits
         self._make_timeline()
         if arm is None:
             return
-        self.waiting_for = ''
         self._velocity = VelocityEstimator(arm.dof)
         # Locked joints (a gripper's jaw) the JointState may carry: the arm is folded again only
         # when one of their values changes (Arm.with_locked, cached by value).
         self._locked = LockedJointReader(arm.locked) if arm.locked else None
 
-    def take_incompatible_qos(self, topic, policy, count):
-        """`count` more publishers of `topic` offer a QoS this subscription cannot match (the
-        last incompatible policy: `policy`); True the first time for `topic` (log it once)."""
-        first = topic not in self.incompatible_qos
-        self.incompatible_qos[topic] = self.incompatible_qos.get(topic, 0) + count
-        self.last_incompatible_qos = f'{topic}: {policy}'
-        return first
-
-    def take_joint_state(self, data, received_ns):
+    def ingest_joint_state(self, data, received_ns):
         """One serialized JointState (CDR bytes, decoded and checked by ros.decoding;
         received_ns: its arrival, system time ns). Bytes that are no JointState raise
         DamagedMessage (the tick loop counts and logs it)."""
@@ -134,37 +138,10 @@ class MonitorState:
                 self.arm = self.arm.with_locked(values)
         self.velocity_source = source
         self.received += 1
-        self.latest = Sample(q, qd, Stamp(sec, nanosec), received_ns, received_s)
-        self.dirty = True
-
-    def take_current(self, data):
-        """One serialized geometry_msgs/Vector3Stamped water current (m/s, in the arm's base
-        frame)."""
-        try:
-            frame, vector = current_vector(data)
-        except ValueError as exc:
-            frame, vector, problem = '', None, str(exc)
-        else:
-            vector = np.array(vector)
-            problem = self.limits.check_current(vector, 'vector')
-        if problem is None and frame and self.arm is not None and frame != self.arm.base_frame:
-            problem = (f'header.frame_id {shorten(frame, 60)!r} is not the arm base frame '
-                       f'{self.arm.base_frame!r} (no tf lookup is done)')
-        if problem:
-            self.rejected_current += 1
-            self._warn(f'rejected water_current: {problem}')
-            return
-        self.current_from_topic = vector
-        self.dirty = True
+        self.latest = Sample(q, qd, Stamp(sec, nanosec), received_ns, received_s, self.arm)
+        self._evaluated = False
 
     # ------------------------------------------------------------ the vehicle
-
-    def set_vehicle(self, settings):
-        """Use `settings` (a VehicleSettings) for the vehicle inputs: when they changed, the
-        vehicle's motion is estimated afresh (filters and held samples start again)."""
-        if settings != self.vehicle_settings:
-            self.vehicle_settings = settings
-            self._make_timeline()
 
     def _make_timeline(self):
         settings = self.vehicle_settings
@@ -182,7 +159,13 @@ class MonitorState:
         self._timeline = VehicleTimeline(motion, Mounts(self.arm, settings.mount('imu'),
                                                         settings.mount('odometry')))
 
-    def take_vehicle(self, kind, data, now_s=None):
+    @property
+    def timeline(self):
+        """The VehicleTimeline estimating the vehicle's motion (None: no vehicle input); a new
+        one each time the estimate starts afresh."""
+        return self._timeline
+
+    def ingest_vehicle(self, kind, data, now_s=None):
         """One sensor_msgs/Imu (`kind` 'imu') or nav_msgs/Odometry ('odometry'), serialized
         (the node's raw subscriptions) or as a message object (the same checks,
         inputs.vehicle's readers), received at `now_s` (s, the node's ROS clock, the stamps'
@@ -261,13 +244,7 @@ class MonitorState:
         self.tick_errors += 1
         self.last_tick_error = shorten(f'{type(exc).__name__}: {exc}')
 
-    def description_refused(self, problem):
-        """Count a robot_description that was not used; `problem` (cut to ERROR_CHARS
-        characters) is reported in the diagnostics."""
-        self.descriptions_refused += 1
-        self.last_description_error = shorten(problem)
-
-    def fresh(self, now, stale_timeout_s):
+    def latest_within(self, now, stale_timeout_s):
         """The latest sample, or None when there is none taken within `stale_timeout_s` of
         `now` (the state's clock, s)."""
         sample = self.latest
@@ -275,35 +252,20 @@ class MonitorState:
             return None
         return sample
 
-    def touch(self):
-        self.dirty = True
+    def claim_evaluation(self):
+        """True once per change since the last call that makes the latest sample worth
+        evaluating: a new sample, a new configuration; the caller evaluates it."""
+        evaluated, self._evaluated = self._evaluated, True
+        return not evaluated
 
-    def take(self):
-        """True once per new input (or new settings) since the last call."""
-        dirty, self.dirty = self.dirty, False
-        return dirty
-
-    def water_current(self, parameter):
-        """The water current in use (m/s, base frame): the topic's if any, else `parameter`."""
-        return self.current_from_topic if self.current_from_topic is not None else parameter
-
-    def status(self, now):
-        """The MonitorStatus reported in the diagnostics (now: the state's clock, s)."""
+    def status_fields(self, now):
+        """The MonitorStatus fields of the inputs (now: the state's clock, s)."""
         last = self.latest.received_s if self.latest is not None else self._started
-        return MonitorStatus(received=self.received, rejected=dict(self.rejected),
-                             last_rejection=self.last_rejection,
-                             velocity_source=self.velocity_source,
-                             current_source='parameter' if self.current_from_topic is None
-                             else 'topic',
-                             rejected_current=self.rejected_current, age_s=now - last,
-                             tick_errors=self.tick_errors,
-                             last_tick_error=self.last_tick_error,
-                             waiting_for=self.waiting_for, ignored=self.ignored,
-                             incompatible_qos=sum(self.incompatible_qos.values()),
-                             last_incompatible_qos=self.last_incompatible_qos,
-                             descriptions_refused=self.descriptions_refused,
-                             last_description_error=self.last_description_error,
-                             **self._vehicle_status())
+        return dict(received=self.received, rejected=dict(self.rejected),
+                    last_rejection=self.last_rejection, velocity_source=self.velocity_source,
+                    age_s=now - last, tick_errors=self.tick_errors,
+                    last_tick_error=self.last_tick_error, ignored=self.ignored,
+                    **self._vehicle_status())
 
 
 def _kind_of(sample):

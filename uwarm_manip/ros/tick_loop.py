@@ -31,6 +31,13 @@ How the thread waits between ticks (`wait`):
 Spinning keeps one core busy, but on a virtual machine a CPU that went idle comes back slowly
 with cold caches, so the first work after a sleep takes longer (bench/README.md, "Monitor node",
 measures both modes).
+
+A real-time option (`priority`, `ros.realtime`): the thread puts itself under SCHED_FIFO at that
+priority before its first tick (and again when `set_priority` changes it); where the system
+refuses, one log line says how to allow it and the thread runs on under SCHED_OTHER. `policy`
+says which it has. A SCHED_FIFO thread that spins yields only to real-time threads: it takes
+its core from every normal thread there (the kernel's real-time throttling leaves them 5 %), so
+give it a core of its own (`cpu`) or let it sleep.
 """
 import heapq
 import os
@@ -45,6 +52,8 @@ import rclpy
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.qos import (DurabilityPolicy, QoSCompatibility, QoSPolicyKind, ReliabilityPolicy,
                        qos_check_compatible)
+
+from .realtime import set_thread_priority, thread_policy
 
 BUSY_HISTORY = 200_000        # per-tick busy times kept for the statistics
 WAITS = ('sleep', 'spin')
@@ -77,7 +86,9 @@ class TickLoop:
     publishes its own ERROR diagnostics) is logged (throttled) and counted in `errors`, and
     the loop goes on. `wait`: one of WAITS (see the
     module docstring); it can be changed while running with `set_wait`. `cpu`: the CPU the
-    thread runs on (os.sched_setaffinity), None = any; `set_cpu` changes it.
+    thread runs on (os.sched_setaffinity), None = any; `set_cpu` changes it. `priority`: its
+    SCHED_FIFO priority (1-99; 0 = SCHED_OTHER), `set_priority` changes it; `policy` is the
+    policy it has ('SCHED_FIFO 80', 'SCHED_OTHER'; '' before the thread started).
     `on_incompatible_qos(info)`: called by the owner's executor, once per publisher, when a
     publisher offers a QoS this subscription cannot match (`info` as rclpy's
     QoSRequestedIncompatibleQoSInfo: last_policy_kind, total_count_change). `extra`:
@@ -86,7 +97,8 @@ class TickLoop:
     over serialized (CDR bytes, rclpy's raw subscription: no Python message object)."""
 
     def __init__(self, owner, msg_type, topic, qos, on_message, on_tick, rate_hz,
-                 wait='sleep', cpu=None, on_incompatible_qos=None, extra=(), raw=False):
+                 wait='sleep', cpu=None, on_incompatible_qos=None, extra=(), raw=False,
+                 priority=0):
         self._owner = owner
         self.node = rclpy.create_node(f'{owner.get_name()}_input', context=owner.context,
                                       namespace=owner.get_namespace(),
@@ -110,6 +122,9 @@ class TickLoop:
         self._period = 1.0 / rate_hz
         self.set_wait(wait)
         self._cpu = self._pinned = cpu
+        self._priority = priority
+        self._prioritized = None          # the priority last applied (the thread's)
+        self.policy = ''                  # the thread's scheduling policy, as it read it back
         self._running = True
         self.ticks = 0
         self.dropped = 0
@@ -171,6 +186,22 @@ class TickLoop:
         before its next tick."""
         self._cpu = cpu
         self._wake.set()
+
+    def set_priority(self, priority):
+        """Run the thread under SCHED_FIFO at `priority` (0: SCHED_OTHER); applied by the thread
+        before its next tick."""
+        self._priority = priority
+        self._wake.set()
+
+    def _apply_priority(self):
+        """Apply `priority` (at start-up, 0 leaves the policy the thread inherited, e.g. from
+        `chrt`) and read the policy back."""
+        first = self._prioritized is None
+        priority = self._prioritized = self._priority
+        problem = None if first and priority == 0 else set_thread_priority(priority)
+        if problem:
+            self._logger.error(problem)
+        self.policy = thread_policy(threading.get_native_id())
 
     def _apply_cpu(self):
         cpu = self._pinned = self._cpu
@@ -244,6 +275,7 @@ class TickLoop:
         period = self._period
         if self._cpu is not None:
             self._apply_cpu()
+        self._apply_priority()
         while self._running and context.ok():
             if not self._spin:
                 timeout = next_tick - time.monotonic()
@@ -258,6 +290,8 @@ class TickLoop:
                         return
                 if self._cpu != self._pinned:
                     self._apply_cpu()
+                if self._priority != self._prioritized:
+                    self._apply_priority()
                 started = time.perf_counter()
                 self._take_all()
                 if self._period != period:              # new rate: restart the schedule

@@ -3,10 +3,10 @@
 
 The node runs as its own process (`python -m uwarm_manip.ros.node` with the running interpreter
 and this tree's package first on PYTHONPATH, so a worktree or a fresh clone benchmarks its own
-code; config/monitor.yaml, a private DDS domain); a feeder process publishes the JointStates (as a controller would) and this
-process listens to the kinematic measure, /diagnostics and the markers (as RViz would). By
-default the feeder and this process run on CPU 0 and the node's tick thread on CPU 1 (its
-`cpu_affinity`): the node's hot path has a core to itself. Figures:
+code; config/monitor.yaml, a private DDS domain); a feeder process publishes the JointStates (as
+a controller would) and this process listens to the kinematic measure, /diagnostics and the
+markers (as RViz would). By default the feeder and this process run on CPU 0 and the node's
+tick thread on CPU 1 (its `cpu_affinity`): the node's hot path has a core to itself. Figures:
   published/s       kinematic measures received per second over the window (one per evaluated
                     tick); markers/s the MarkerArrays received (marker_rate_hz, 30 Hz)
   dropped           ticks the node skipped because it was more than a period late (whole run)

@@ -6,6 +6,7 @@ callback only hands the message over (`submit`, O(1)); a job submitted while ano
 replaces it (only the latest description matters), so the backlog is one job at most.
 """
 import threading
+from typing import Any, Optional, Tuple
 
 
 class LatestWorker:
@@ -16,7 +17,7 @@ class LatestWorker:
     def __init__(self, name, handle, on_error):
         self._handle = handle
         self._on_error = on_error
-        self._job = None
+        self._job: Optional[Tuple[Any]] = None      # (job,): a job may itself be None
         self._busy = False
         self._running = True
         self._cv = threading.Condition()
@@ -44,7 +45,7 @@ class LatestWorker:
             with self._cv:
                 while self._running and self._job is None:
                     self._cv.wait()
-                if not self._running:
+                if not self._running or self._job is None:
                     return
                 (job,), self._job = self._job, None
                 self._busy = True

@@ -16,6 +16,7 @@ diagnostics (and the markers deleted once). A tick that raises is counted and re
 diagnostics; the next good input recovers.
 """
 import time
+from typing import Any
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticStatus
@@ -44,7 +45,7 @@ class MonitorTick:
         self._policy = policy
         self.inputs = TickInputs(self._warn, clock=self.staleness_now)
         self.schedule = OutputSchedule()
-        self.config = None
+        self.config: Any = None            # the Configuration adopted last
         self.adopted = -1
         self.published_ticks = 0
         # receipt -> measures, -> tick end, s; a ring. np.full writes every page now: np.zeros'

@@ -14,6 +14,7 @@ the node's topics and parameters.
 import os
 import queue
 import sys
+from typing import Any, Optional, Tuple
 
 import rclpy
 from geometry_msgs.msg import Vector3Stamped
@@ -91,10 +92,8 @@ class ManipulabilityMonitor(Node):
         self.configuration = Configuration(
             settings, self._route.arm, self.publishing.update(settings.output, 0),
             waiting_for=f'robot_description on topic {topic}' if self._route.from_topic else '')
-        self._loop = None
-        self.work = MonitorTick(self, lambda: self.configuration,
-                                lambda: self._loop.policy if self._loop is not None else '')
-        self._loop = TickLoop(self, JointState, 'joint_states',
+        self.work = MonitorTick(self, lambda: self.configuration, self._tick_policy)
+        self._loop: TickLoop = TickLoop(self, JointState, 'joint_states',
                               QoSProfile(depth=INPUT_DEPTH,
                                          reliability=_reliability(settings.reliability)),
                               self.work.joint_state, self.work.tick, settings.rate_hz,
@@ -104,10 +103,11 @@ class ManipulabilityMonitor(Node):
                               priority=settings.realtime_priority)
         self.create_subscription(Vector3Stamped, 'water_current', self._take_current, 10,
                                  event_callbacks=self._event_callbacks('water_current'), raw=True)
-        self._descriptions = None
+        self._descriptions: Optional[LatestWorker] = None
+        # (arm, problem) from the description thread, for the executor
+        self._built: 'queue.SimpleQueue[Tuple[Any, Optional[str]]]' = queue.SimpleQueue()
         if self._route.from_topic:
             self._description = None            # the description thread's last XML
-            self._built = queue.SimpleQueue()   # (arm, problem) from the description thread
             self._built_ready = self.create_guard_condition(self._adopt_built)
             self._descriptions = LatestWorker(f'{self.get_name()}_description',
                                               self._build_description,
@@ -170,7 +170,7 @@ class ManipulabilityMonitor(Node):
 
     @property
     def ticks(self):
-        return self._loop.ticks if self._loop is not None else 0
+        return self._loop.ticks
 
     @property
     def published_ticks(self):
@@ -183,6 +183,9 @@ class ManipulabilityMonitor(Node):
     def latency_summary(self):
         """The statistics line printed at shutdown (monitor_tick.summary_line)."""
         return summary_line(self.work, self._loop)
+
+    def _tick_policy(self):
+        return self._loop.policy
 
     def _warn(self, text):
         self.get_logger().warning(text, throttle_duration_sec=WARN_THROTTLE_S)
@@ -229,7 +232,8 @@ class ManipulabilityMonitor(Node):
             self._refuse_description(f'{len(msg.data)} characters, more than the '
                                      f'{MAX_DESCRIPTION_CHARS} a description may have')
             return
-        self._descriptions.submit(msg.data)
+        if self._descriptions is not None:
+            self._descriptions.submit(msg.data)
 
     def descriptions_idle(self):
         """True when no robot_description waits, is being built or waits for the executor."""
@@ -342,12 +346,9 @@ class ManipulabilityMonitor(Node):
         loop.set_priority(settings.realtime_priority)
 
     def destroy_node(self):
-        if self._descriptions is not None:
-            self._descriptions.stop()
-        if self._loop is not None:
-            self._loop.stop()
-        if getattr(self, 'plans', None) is not None:
-            self.plans.stop()
+        for part in ('_descriptions', '_loop', 'plans'):    # those that were made
+            if getattr(self, part, None) is not None:
+                getattr(self, part).stop()
         return super().destroy_node()
 
 

@@ -37,7 +37,8 @@ def _ready():
 
 
 class PlanChecker:
-    """Plan checks of `node` (a ManipulabilityMonitor) on `topic`. `checked`, `refused`, `skipped` count the plans; `last` is the last PlanReport."""
+    """Plan checks of `node` (a ManipulabilityMonitor) on `topic`. `checked`, `refused`,
+    `skipped` count the plans; `last` is the last PlanReport."""
 
     def __init__(self, node, topic):
         self._node = node

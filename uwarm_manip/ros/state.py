@@ -17,6 +17,7 @@ by (`clock`, the node's: time.monotonic(), or ROS time while the node follows /c
 import heapq
 import time
 from dataclasses import dataclass
+from typing import List
 
 import numpy as np
 
@@ -227,7 +228,8 @@ class TickInputs:
         if self._timeline is not None:
             for kind, count in self._timeline.rejected.items():
                 rejected[kind] += count
-        missing, stale = [], []
+        missing: List[str] = []
+        stale: List[str] = []
         state = self.vehicle_state
         for kind in (state.missing if state is not None else used):
             accepted = self.vehicle_received[kind] - (self._timeline.rejected[kind]

@@ -46,6 +46,7 @@ import time
 from dataclasses import dataclass
 
 from types import SimpleNamespace
+from typing import Any, List, Set, Tuple
 
 import numpy as np
 import rclpy
@@ -111,8 +112,9 @@ class TickLoop:
                           _depth(e.qos)) for e in extra]
         # (subscription, on_incompatible_qos, endpoint gids of the publishers looked at)
         callbacks = [on_incompatible_qos] + [e.on_incompatible_qos for e in extra]
-        self._qos_checks = [(sub, callback, set()) for (sub, _, _), callback
-                            in zip(self._inputs, callbacks) if callback is not None]
+        self._qos_checks: List[Tuple[Any, Any, Set[bytes]]] = [
+            (sub, callback, set()) for (sub, _, _), callback in zip(self._inputs, callbacks)
+            if callback is not None]
         self._qos_timer = owner.create_timer(QOS_CHECK_PERIOD_S, self._check_qos) \
             if self._qos_checks else None
         self._backlog = []        # heap of (arrival_ns, sequence, main, on_message, msg)

@@ -9,6 +9,9 @@ markers (as RViz would). By default the feeder and this process run on CPU 0 and
 tick thread on CPU 1 (its `cpu_affinity`): the node's hot path has a core to itself. Figures:
   published/s       kinematic measures received per second over the window (one per evaluated
                     tick); markers/s the MarkerArrays received (marker_rate_hz, 30 Hz)
+  node in / out/s   JointStates the node accepted and ticks it published, per second of the
+                    feeder's run (warm-up included; from the node's statistics line): what the
+                    feeder delivered and what the node made of it, whatever the listener saw
   dropped           ticks the node skipped because it was more than a period late (whole run)
   short             rate x window - measures received (ticks that published nothing here)
   lat               JointState receipt (rmw receive time) -> publication of the tick's
@@ -182,11 +185,13 @@ def run_case(rate_hz, input_hz, duration, warmup=3.0, extra_args=(), pin=False):
                               lambda _: recording.is_set() and measures.append(time.time()), 100)
     executor, spinner = spin_probe(probe, context)
     feeder, ready, stop = start_feeder(arm.joint_names, input_hz)
+    fed_from = None                    # when the feeder started publishing (monotonic, s)
     try:
         deadline = time.monotonic() + 30.0
         while not ready.wait(0.05):
             if time.monotonic() > deadline or node.poll() is not None or not feeder.is_alive():
                 raise RuntimeError('the monitor node or the feeder did not come up')
+        fed_from = time.monotonic()
         time.sleep(warmup)
         processes = [psutil.Process(pid) for pid in (node.pid, feeder.pid, os.getpid())]
         cpu0, t0 = [p.cpu_times() for p in processes], time.monotonic()
@@ -195,6 +200,7 @@ def run_case(rate_hz, input_hz, duration, warmup=3.0, extra_args=(), pin=False):
         recording.clear()
         cpu1, t1 = [p.cpu_times() for p in processes], time.monotonic()
     finally:
+        fed_for = time.monotonic() - fed_from if fed_from is not None else float('nan')
         stop.set()
         feeder.join(timeout=30)
         os.sched_setaffinity(0, all_cpus)
@@ -213,6 +219,8 @@ def run_case(rate_hz, input_hz, duration, warmup=3.0, extra_args=(), pin=False):
               'dropped_ticks': int(match.group(5)), 'cpu_percent': cpu,
               'feeder_cpu_percent': feeder_cpu, 'listener_cpu_percent': listener_cpu,
               'node_rejected': int(match.group(4)),
+              'node_received_hz': int(match.group(3)) / fed_for,
+              'node_published_hz': int(match.group(2)) / fed_for,
               'policy': ','.join(sorted(policies)) or '-'}
     if match.group(6):
         result.update(node_p50_ms=float(match.group(6)), node_p99_ms=float(match.group(7)),
@@ -260,7 +268,8 @@ def main(argv=None):
           + (f', tick thread pinned to CPU {NODE_CPU}, feeder and listener to CPU {LOAD_CPU}'
              if args.pin else '') + (', one CPU-bound process beside it' if args.hog else ''))
     columns = [('tick_wait', 'tick_wait', 's'), ('rt prio', 'realtime_priority', 'd'),
-               ('rate Hz', 'rate_hz', '.0f'),
+               ('rate Hz', 'rate_hz', '.0f'), ('node in/s', 'node_received_hz', '.1f'),
+               ('node out/s', 'node_published_hz', '.1f'),
                ('published/s', 'published_hz', '.1f'),
                ('markers/s', 'markers_hz', '.1f'),
                ('short', 'unpublished_ticks', 'd'), ('dropped', 'dropped_ticks', 'd'),
@@ -300,10 +309,12 @@ def print_summary(results, args):
     print(f'\nsummary ({args.input_hz:g} Hz input, {args.duration:g} s per case'
           f'{", one CPU-bound process beside the node" if args.hog else ""}; load average after '
           f'each case; figures under load are upper bounds)')
-    print('| tick_wait | rate | policy | published/s | dropped | lat p99 ms | e2e p99 ms | load |')
-    print('|---|---|---|---|---|---|---|---|')
+    print('| tick_wait | rate | policy | received/s (node) | published/s (node / listener) | '
+          'dropped | lat p99 ms | e2e p99 ms | load |')
+    print('|---|---|---|---|---|---|---|---|---|')
     for r in results:
         print(f"| {r['tick_wait']} | {r['rate_hz']:.0f} Hz | {r['policy']} | "
+              f"{r['node_received_hz']:.1f} | {r['node_published_hz']:.1f} / "
               f"{r['published_hz']:.1f} | {r['dropped_ticks']} | "
               f"{r.get('node_p99_ms', float('nan')):.2f} | "
               f"{r.get('e2e_p99_ms', float('nan')):.2f} | {r['load']:.2f} |")

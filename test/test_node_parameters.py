@@ -24,7 +24,8 @@ import test_node
 from uwarm_manip.files.paths import package_file
 from uwarm_manip.ros import node as node_module
 from uwarm_manip.ros.errors import ParameterError
-from uwarm_manip.ros.node import MAX_DESCRIPTION_CHARS, ManipulabilityMonitor
+from uwarm_manip.ros.description_topic import MAX_DESCRIPTION_CHARS
+from uwarm_manip.ros.node import ManipulabilityMonitor
 from uwarm_manip.ros.parameter_table import BY_NAME, PARAMETERS
 from uwarm_manip.ros.params_files import key_matches, params_file_warnings
 

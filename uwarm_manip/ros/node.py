@@ -12,9 +12,7 @@ ticks (`monitor_tick.MonitorTick`: evaluation and publication). The description 
 the node's topics and parameters.
 """
 import os
-import queue
 import sys
-from typing import Any, Optional, Tuple
 
 import rclpy
 from geometry_msgs.msg import Vector3Stamped
@@ -24,11 +22,9 @@ from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.parameter import Parameter
-from rclpy.qos import (DurabilityPolicy, QoSProfile, ReliabilityPolicy,
+from rclpy.qos import (QoSProfile, ReliabilityPolicy,
                        qos_policy_name_from_kind)
 from sensor_msgs.msg import Imu, JointState
-from std_msgs.msg import String
 
 from ..description.errors import DescriptionError
 from ..files.pipes import stdout_closed
@@ -37,10 +33,10 @@ from .command_line import check_arguments, usage
 from .configuration import (Configuration, with_current, with_incompatible_qos,
                             with_refused_description)
 from .errors import ParameterError, RosArgumentError
-from .latest_worker import LatestWorker
+from .description_topic import DescriptionTopic
 from .monitor_tick import WARN_THROTTLE_S, MonitorTick, summary_line
 from .parameter_table import BY_NAME, help_lines, nearest
-from .parameters import SETTINGS_PARAMETERS, settings_from
+from .parameters import SETTINGS_PARAMETERS, request_checked, settings_from
 from .params_files import params_file_warnings, undeclared_overrides
 from .plan_checker import PlanChecker
 from .publishing import Publishers
@@ -52,12 +48,6 @@ INPUT_DEPTH = 200             # joint_states queue (KEEP_LAST): 0.2 s of 1 kHz i
 VEHICLE_DEPTH = 100           # imu / odometry queues: 0.5 s of a 200 Hz IMU
 VEHICLE_TYPES = {'imu': Imu, 'odometry': Odometry}
 RETIRE_PERIOD_S = 1.0         # how often retired publishers are looked at (destroyed)
-# robot_state_publisher's robot_description: reliable, transient local, keep last 1
-DESCRIPTION_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
-# A robot_description longer than this (characters) is refused before it is parsed: a real
-# arm's URDF is tens of kB (Alpha 5: ~20 kB); parsing happens off the executor all the same.
-MAX_DESCRIPTION_CHARS = 4_000_000
 
 
 def _reliability(name):
@@ -103,19 +93,11 @@ class ManipulabilityMonitor(Node):
                               priority=settings.realtime_priority)
         self.create_subscription(Vector3Stamped, 'water_current', self._take_current, 10,
                                  event_callbacks=self._event_callbacks('water_current'), raw=True)
-        self._descriptions: Optional[LatestWorker] = None
-        # (arm, problem) from the description thread, for the executor
-        self._built: 'queue.SimpleQueue[Tuple[Any, Optional[str]]]' = queue.SimpleQueue()
-        if self._route.from_topic:
-            self._description = None            # the description thread's last XML
-            self._built_ready = self.create_guard_condition(self._adopt_built)
-            self._descriptions = LatestWorker(f'{self.get_name()}_description',
-                                              self._build_description,
-                                              lambda exc: self._hand_built(
-                                                  None, f'{type(exc).__name__}: {exc}'))
-            self.create_subscription(String, DESCRIPTION_TOPIC, self._take_description,
-                                     DESCRIPTION_QOS,
-                                     event_callbacks=self._event_callbacks(DESCRIPTION_TOPIC))
+        self._descriptions = (DescriptionTopic(
+            self, lambda xml: self._route.from_description(xml), self._use_arm,
+            self._refuse_description, self._event_callbacks(DESCRIPTION_TOPIC))
+            if self._route.from_topic else None)
+        if self._descriptions is not None:
             self.get_logger().info(f'waiting for the arm\'s URDF on topic {topic}')
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.create_timer(RETIRE_PERIOD_S, lambda: self.publishing.retire(self.work.adopted))
@@ -224,51 +206,15 @@ class ManipulabilityMonitor(Node):
     def _event_callbacks(self, topic):
         return SubscriptionEventCallbacks(incompatible_qos=self._incompatible_qos(topic))
 
-    def _take_description(self, msg):
-        """A robot_description (URDF XML) from the topic (executor): handed to the description
-        thread, which builds the arm (`_build_description`); one beyond MAX_DESCRIPTION_CHARS is
-        refused at once. Parameter requests are answered meanwhile."""
-        if len(msg.data) > MAX_DESCRIPTION_CHARS:
-            self._refuse_description(f'{len(msg.data)} characters, more than the '
-                                     f'{MAX_DESCRIPTION_CHARS} a description may have')
-            return
-        if self._descriptions is not None:
-            self._descriptions.submit(msg.data)
-
     def descriptions_idle(self):
         """True when no robot_description waits, is being built or waits for the executor."""
-        return self._descriptions is None or (self._descriptions.idle() and self._built.empty())
+        return self._descriptions is None or self._descriptions.idle()
 
-    def _build_description(self, xml):
-        """Build the arm of `xml` (the description thread) when it differs from the last one,
-        and hand it (or why it is not usable) to the executor."""
-        if xml == self._description:
-            return
-        self._description = xml
-        try:
-            self._hand_built(self._route.from_description(xml), None)
-        except (DescriptionError, ParameterError) as exc:
-            self._hand_built(None, str(exc))
-
-    def _hand_built(self, arm, problem):
-        self._built.put((arm, problem))
-        self._built_ready.trigger()
-
-    def _adopt_built(self):
-        """The description thread's arms (executor): each made current with settings for it,
-        or refused (logged, counted in the diagnostics); the node keeps what it had."""
-        while not self._built.empty():
-            arm, problem = self._built.get()
-            if problem is None:
-                try:
-                    self._apply(settings_from(self._values, arm, **self._names), arm=arm,
-                                waiting_for='')
-                except ParameterError as exc:
-                    problem = str(exc)
-                else:
-                    self._log_arm(arm)
-            if problem is not None:
-                self._refuse_description(problem)
+    def _use_arm(self, arm):
+        """An arm the description thread built (executor): current, with settings for it
+        (ParameterError when the parameters do not fit it)."""
+        self._apply(settings_from(self._values, arm, **self._names), arm=arm, waiting_for='')
+        self._log_arm(arm)
 
     def _refuse_description(self, problem):
         problem = ' '.join(str(problem).split())
@@ -304,26 +250,10 @@ class ManipulabilityMonitor(Node):
             return SetParametersResult(successful=False, reason=reason)
 
     def _set_parameters(self, parameters):
-        # rclpy (7.1) lets set_parameters through for an undeclared name '' (its check
-        # any(undeclared names) is False for the name '') and would declare it: refuse it here.
-        if any(not p.name for p in parameters):
-            return SetParametersResult(successful=False,
-                                       reason="a parameter name must not be empty ('')")
-        # a value of type PARAMETER_NOT_SET deletes (undeclares) a parameter (ros2 param
-        # delete): the node needs every one of its parameters
-        deleted = [p.name for p in parameters if p.type_ == Parameter.Type.NOT_SET]
-        if deleted:
-            return SetParametersResult(successful=False, reason=(
-                f'{", ".join(deleted)}: parameters of this node cannot be deleted (set a value '
-                f'instead)'))
-        # (names the table does not declare are rclpy's own, e.g. use_sim_time: rclpy checks
-        # them; undeclared names never get here, see set_parameters_atomically)
         values = dict(self._values)
         values.update((p.name, p.value) for p in parameters if p.name in values)
         try:
-            for p in parameters:                # the arm's (read-only, but checked)
-                if p.name in BY_NAME:
-                    BY_NAME[p.name].check(p.value)
+            request_checked(parameters)
             settings = settings_from(values, self.configuration.arm, **self._names)
         except ParameterError as exc:
             return SetParametersResult(successful=False, reason=str(exc))

@@ -150,6 +150,26 @@ def home_figures(arm, v):
                        threshold(v['error_fraction_of_home']))
 
 
+def request_checked(parameters):
+    """Check a parameter request (rclpy Parameters) beyond the values `settings_from` checks;
+    ParameterError for the first problem. Names the table does not declare are rclpy's own
+    (use_sim_time: rclpy checks them; undeclared names are refused before, by the node's
+    set_parameters_atomically)."""
+    # rclpy (7.1) lets set_parameters through for an undeclared name '' (its check
+    # any(undeclared names) is False for the name '') and would declare it: refuse it here.
+    if any(not p.name for p in parameters):
+        raise ParameterError("a parameter name must not be empty ('')")
+    # a value of type PARAMETER_NOT_SET deletes (undeclares) a parameter (ros2 param delete):
+    # the node needs every one of its parameters
+    deleted = [p.name for p in parameters if p.type_ == p.Type.NOT_SET]
+    if deleted:
+        raise ParameterError(f'{", ".join(deleted)}: parameters of this node cannot be deleted '
+                             f'(set a value instead)')
+    for p in parameters:                # the arm's too (read-only, but checked)
+        if p.name in BY_NAME:
+            BY_NAME[p.name].check(p.value)
+
+
 def settings_from(values, arm, node_name=NODE_NAME, namespace=''):
     """MonitorSettings from a {parameter: value} map (every one of SETTINGS_PARAMETERS, as
     rclpy gives the values), for `arm` (None while the node waits for its robot_description:

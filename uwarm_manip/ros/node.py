@@ -7,9 +7,9 @@ decides goes to the tick thread as one immutable snapshot (`configuration.Config
 swapped whole by reference: no lock); the tick thread (`tick_loop.TickLoop`, which says why it
 is not the executor) takes the JointStates and the vehicle's IMU and odometry and runs the
 ticks (`monitor_tick.MonitorTick`: evaluation and publication). The description thread
-(`latest_worker`) builds the arm of each robot_description and hands it back to the executor
-(a queue and a guard condition). docs/architecture.md says which thread owns what; docs/node.md
-the node's topics and parameters.
+(`description_topic`) builds the arm of each robot_description and hands it back to the
+executor (a queue and a guard condition). docs/architecture.md says which thread owns what;
+docs/node.md the node's topics and parameters.
 """
 import os
 import sys

@@ -1,9 +1,10 @@
 """Fuzz of the monitor node: --count (100,000) hostile JointStates and water currents into the
 running node at --rate (1 kHz), and what came out.
 
-The node runs as its own process (the installed console script with config/monitor.yaml at
-rate_hz 1000, in a private DDS domain). This process publishes a random mix of the kinds the
-node must survive — valid messages (any joint order, extra joints with any values, NaN efforts)
+The node runs as its own process (`python -m uwarm_manip.ros.node` of this tree, as
+bench_node.py starts it; config/monitor.yaml, rate_hz 1000, a private DDS domain). This
+process publishes a random mix of the kinds the node must survive — valid messages (any joint
+order, extra joints with any values, NaN efforts)
 and messages with exactly one defect each: no names, 1001-3000 names, a duplicate, arrays of
 another length, a missing joint, NaN/inf, a position or velocity beyond the plausibility limits,
 positions that difference into an implausible speed — and 5 % water currents (valid, NaN/inf,
@@ -36,7 +37,7 @@ import subprocess
 import sys
 import time
 
-from bench_node import ROOT, SCRIPT, end_run, spin_probe
+from bench_node import NODE, ROOT, end_run, node_env, node_unavailable, spin_probe
 
 KINDS = ('valid', 'valid', 'valid', 'no_names', 'too_many_names', 'duplicate_names',
          'length_mismatch', 'missing_joint', 'non_finite', 'implausible', 'jump')
@@ -235,8 +236,9 @@ def main(argv=None):
                         help='hostile robot_description messages of the second phase (60; 0: '
                              'none)')
     args = parser.parse_args(argv)
-    if not os.path.exists(SCRIPT):
-        print(f'bench_fuzz: {SCRIPT} missing: run `make venv` first', file=sys.stderr)
+    problem = node_unavailable('bench_fuzz')
+    if problem:
+        print(problem, file=sys.stderr)
         return 2
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
@@ -252,10 +254,9 @@ def main(argv=None):
     from uwarm_manip.ros.topics import FLOAT64, OutputConfig, output_topics
 
     arm = load_arm(package_file('config/arms/rov_arm_6dof.yaml'))
-    env = dict(os.environ, ROS_DOMAIN_ID=str(random.SystemRandom().randint(101, 200)),
-               ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    env = node_env()
     os.environ.update(env)
-    node = subprocess.Popen([SCRIPT, '--ros-args', '--params-file', 'config/monitor.yaml',
+    node = subprocess.Popen([*NODE, '--ros-args', '--params-file', 'config/monitor.yaml',
                              '-p', 'rate_hz:=1000.0', '-p', 'stale_timeout_s:=3600.0',
                              '-p', 'diagnostics_rate_hz:=50.0',        # the window's feedback
                              '-p', 'imu_topic:=/imu', '-p', 'odometry_topic:=/odometry',
@@ -439,7 +440,7 @@ def description_phase(args, env):
     arm = load_urdf_arm(urdf_path, hydro)
     with open(urdf_path) as stream:
         urdf = stream.read()
-    node = subprocess.Popen([SCRIPT, '--ros-args', '-p', 'robot_description_source:=topic',
+    node = subprocess.Popen([*NODE, '--ros-args', '-p', 'robot_description_source:=topic',
                              '-p', f'hydrodynamics_file:={hydro}', '-p', 'rate_hz:=100.0',
                              '-p', 'stale_timeout_s:=3600.0', '-p', 'diagnostics_rate_hz:=20.0'],
                             cwd=ROOT, env=env, stderr=subprocess.PIPE, text=True)

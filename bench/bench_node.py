@@ -90,6 +90,24 @@ def _feeder(names, rate_hz, ready, stop):
     rclpy.shutdown(context=context)
 
 
+def node_env(low=101, high=200):
+    """os.environ with a random private ROS domain (low..high), discovery on this host only,
+    and this tree first on PYTHONPATH: the node started with NODE runs this tree's package."""
+    return dict(os.environ, ROS_DOMAIN_ID=str(random.SystemRandom().randint(low, high)),
+                ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+                PYTHONPATH=os.pathsep.join([ROOT, *filter(None, [os.environ.get('PYTHONPATH')])]))
+
+
+def node_unavailable(prog):
+    """None when this interpreter can import the node, else the line saying what to do."""
+    try:
+        import uwarm_manip.ros.node  # noqa: F401  (the package, its compiled parts and rclpy)
+    except ImportError as exc:
+        return (f'{prog}: {sys.executable} cannot import the node ({exc}): run it with the '
+                f"project's environment, e.g. .venv/bin/python bench/{prog}.py")
+    return None
+
+
 def _hog(stop):
     """A CPU-bound process: spin in Python until `stop` is set."""
     while not stop.is_set():
@@ -150,9 +168,7 @@ def run_case(rate_hz, input_hz, duration, warmup=3.0, extra_args=(), pin=False):
     from uwarm_manip.files.paths import package_file
 
     arm = load_arm(package_file('config/arms/rov_arm_6dof.yaml'))
-    env = dict(os.environ, ROS_DOMAIN_ID=str(random.SystemRandom().randint(101, 200)),
-               ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
-               PYTHONPATH=os.pathsep.join([ROOT, *filter(None, [os.environ.get('PYTHONPATH')])]))
+    env = node_env()
     os.environ.update(env)
     if pin:                            # feeder and listener on one CPU, the tick on another
         extra_args = [*extra_args, '-p', f'cpu_affinity:={NODE_CPU}']
@@ -254,12 +270,9 @@ def main(argv=None):
                         help="the node's realtime_priority values to run, each with every case "
                              '(0 = SCHED_OTHER; e.g. 0,80)')
     args = parser.parse_args(argv)
-    try:
-        import uwarm_manip.ros.node  # noqa: F401  (the package and rclpy import here)
-    except ImportError as exc:
-        print(f'bench_node: {sys.executable} cannot import the node ({exc}): run it with the '
-              f"project's environment, e.g. .venv/bin/python bench/bench_node.py",
-              file=sys.stderr)
+    problem = node_unavailable('bench_node')
+    if problem:
+        print(problem, file=sys.stderr)
         return 2
     extra = ['-p', 'marker_rate_hz:=0.0'] if args.markers_every_tick else []
     print(f'monitor node, 6-joint arm, {args.input_hz:g} Hz JointState input, '

@@ -1,9 +1,10 @@
 """Soak of the monitor node: JointStates at --input-hz (1 kHz) into the node ticking at --rate-hz
 (1 kHz) for --duration s (30 minutes), the node's resident memory (RSS) sampled over time.
 
-The node runs as its own process (the installed console script with config/monitor.yaml, in a
-private DDS domain), fed by `bench_node`'s feeder process (a smooth 6-joint motion with
-velocities); this process subscribes to the kinematic measure (counts what the node publishes)
+The node runs as its own process (`python -m uwarm_manip.ros.node` of this tree, as
+bench_node.py starts it; config/monitor.yaml, a private DDS domain), fed by `bench_node`'s
+feeder process (a smooth 6-joint motion with velocities); this process subscribes to the
+kinematic measure (counts what the node publishes)
 and to the markers (so that they are built, as with RViz open). Printed: RSS at 1, 5, 10, 20,
 30 ... minutes, the least-squares slope of RSS over the last half of the run (MB per hour:
 near zero when the curve has flattened), the measures received per second, and the node's own
@@ -11,12 +12,11 @@ statistics line at the end. --csv writes every RSS sample (elapsed s, RSS bytes)
 """
 import argparse
 import os
-import random
 import subprocess
 import sys
 import time
 
-from bench_node import ROOT, SCRIPT, end_run, spin_probe, start_feeder
+from bench_node import NODE, ROOT, end_run, node_env, node_unavailable, spin_probe, start_feeder
 
 MARKS_MIN = (1, 5, 10, 20, 30, 45, 60, 90, 120)
 
@@ -32,10 +32,9 @@ def soak(duration, rate_hz, input_hz, sample_s, extra_args=()):
     from uwarm_manip.files.paths import package_file
 
     arm = load_arm(package_file('config/arms/rov_arm_6dof.yaml'))
-    env = dict(os.environ, ROS_DOMAIN_ID=str(random.SystemRandom().randint(201, 230)),
-               ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    env = node_env(201, 230)
     os.environ.update(env)
-    node = subprocess.Popen([SCRIPT, '--ros-args', '--params-file', 'config/monitor.yaml',
+    node = subprocess.Popen([*NODE, '--ros-args', '--params-file', 'config/monitor.yaml',
                              '-p', f'rate_hz:={float(rate_hz)}', *extra_args],
                             cwd=ROOT, env=env, stderr=subprocess.PIPE, text=True)
     context = rclpy.Context()
@@ -95,8 +94,9 @@ def main(argv=None):
     parser.add_argument('--sample-s', type=float, default=5.0, help='RSS sampling period (5)')
     parser.add_argument('--csv', help='write every (elapsed s, RSS bytes) sample here')
     args = parser.parse_args(argv)
-    if not os.path.exists(SCRIPT):
-        print(f'bench_soak: {SCRIPT} missing: run `make venv` first', file=sys.stderr)
+    problem = node_unavailable('bench_soak')
+    if problem:
+        print(problem, file=sys.stderr)
         return 2
     print(f'soak: node at {args.rate_hz:g} Hz, {args.input_hz:g} Hz JointState input, '
           f'{args.duration:g} s, {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f}',

@@ -18,6 +18,7 @@ import rclpy
 from geometry_msgs.msg import Vector3Stamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
+from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
@@ -100,7 +101,8 @@ class ManipulabilityMonitor(Node):
         if self._descriptions is not None:
             self.get_logger().info(f'waiting for the arm\'s URDF on topic {topic}')
         self.add_on_set_parameters_callback(self._on_set_parameters)
-        self.create_timer(RETIRE_PERIOD_S, lambda: self.publishing.retire(self.work.adopted))
+        self.create_timer(RETIRE_PERIOD_S, lambda: self.publishing.retire(self.work.adopted),
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))    # also in sim time
         self.plans = PlanChecker(self, settings.plan_topic) if settings.plan_topic else None
         if start:
             self.start()

@@ -76,6 +76,27 @@ def _session(parameters):
         rclpy.shutdown(context=context)
 
 
+def _record_errors(monkeypatch):
+    """The list every error a monitor logs from now on is appended to (the messages still go
+    to the real logger)."""
+    errors = []
+    real_logger = ManipulabilityMonitor.get_logger
+
+    class Logger:
+        def __init__(self, real):
+            self.real = real
+
+        def __getattr__(self, name):
+            return getattr(self.real, name)
+
+        def error(self, message, **kwargs):
+            errors.append(message)
+            return self.real.error(message, **kwargs)
+    monkeypatch.setattr(ManipulabilityMonitor, 'get_logger',
+                        lambda self: Logger(real_logger(self)))
+    return errors
+
+
 def _kernel_policy(monitor):
     tid = monitor.loop.thread_id
     return os.sched_getscheduler(tid), os.sched_getparam(tid).sched_priority
@@ -106,21 +127,7 @@ def test_a_refused_priority_is_one_log_line_and_the_node_runs_on(monkeypatch):
     def refuse(*_):
         raise PermissionError(errno.EPERM, os.strerror(errno.EPERM))
     monkeypatch.setattr(realtime.os, 'sched_setscheduler', refuse)
-    errors = []
-    real_logger = ManipulabilityMonitor.get_logger
-
-    class Logger:
-        def __init__(self, real):
-            self.real = real
-
-        def __getattr__(self, name):
-            return getattr(self.real, name)
-
-        def error(self, message, **kwargs):
-            errors.append(message)
-            return self.real.error(message, **kwargs)
-    monkeypatch.setattr(ManipulabilityMonitor, 'get_logger',
-                        lambda self: Logger(real_logger(self)))
+    errors = _record_errors(monkeypatch)
     session = _session([Parameter('realtime_priority', value=40)])
     executor, monitor, seen = next(session)
     try:
@@ -154,3 +161,21 @@ def test_a_refused_memory_lock_says_how_to_allow_it(monkeypatch):
 def test_thread_policy_names_what_the_kernel_says():
     assert realtime.thread_policy(threading.get_native_id()) == 'SCHED_OTHER'
     assert realtime.thread_policy(2 ** 22 + 12345) == 'unknown'        # no such thread
+
+
+def test_lock_memory_is_asked_for_at_start_up_and_a_refusal_logged(monkeypatch):
+    """(mlockall itself is not called here: it would lock the whole test process's memory.)"""
+    import uwarm_manip.ros.node as node_module
+    calls = []
+    monkeypatch.setattr(node_module, 'lock_memory',
+                        lambda: calls.append(1) or 'locking the process memory refused (test)')
+    errors = _record_errors(monkeypatch)
+    for wanted in (False, True):
+        session = _session([Parameter('lock_memory', value=wanted)])
+        executor, monitor, _ = next(session)
+        try:
+            spin_until(executor, lambda: monitor.ticks > 2, what='ticks')
+            assert len(calls) == int(wanted)
+            assert errors.count('locking the process memory refused (test)') == int(wanted)
+        finally:
+            session.close()

@@ -84,14 +84,13 @@ class ManipulabilityMonitor(Node):
             settings, self._route.arm, self.publishing.update(settings.output, 0),
             waiting_for=f'robot_description on topic {topic}' if self._route.from_topic else '')
         self.work = MonitorTick(self, lambda: self.configuration, self._tick_policy)
-        self._loop: TickLoop = TickLoop(self, JointState, 'joint_states',
-                              QoSProfile(depth=INPUT_DEPTH,
-                                         reliability=_reliability(settings.reliability)),
-                              self.work.joint_state, self.work.tick, settings.rate_hz,
-                              settings.tick_wait, settings.cpu,
-                              on_incompatible_qos=self._incompatible_qos('joint_states'),
-                              extra=self._vehicle_inputs(settings.vehicle), raw=True,
-                              priority=settings.realtime_priority)
+        self._loop: TickLoop = TickLoop(
+            self, JointState, 'joint_states',
+            QoSProfile(depth=INPUT_DEPTH, reliability=_reliability(settings.reliability)),
+            self.work.joint_state, self.work.tick, settings.rate_hz, settings.tick_wait,
+            settings.cpu, on_incompatible_qos=self._incompatible_qos('joint_states'),
+            extra=self._vehicle_inputs(settings.vehicle), raw=True,
+            priority=settings.realtime_priority)
         self.create_subscription(Vector3Stamped, 'water_current', self._take_current, 10,
                                  event_callbacks=self._event_callbacks('water_current'), raw=True)
         self._descriptions = (DescriptionTopic(
@@ -113,6 +112,8 @@ class ManipulabilityMonitor(Node):
             problem = lock_memory()
             if problem:
                 self.get_logger().error(problem)
+            else:
+                self.get_logger().info('process memory locked in RAM (mlockall)')
         if self.configuration.arm is not None:
             self._log_arm(self.configuration.arm)
         self._loop.start()

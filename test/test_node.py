@@ -87,9 +87,9 @@ def spin_for(executor, seconds):
         executor.spin_once(timeout_sec=0.005)
 
 
-def record_warnings(monkeypatch, node_class):
-    """The list that every warning logged by a `node_class` node is appended to from now on
-    (the messages still go to the real logger)."""
+def record_warnings(monkeypatch, node_class, level='warning'):
+    """The list that every message logged at `level` ('warning', 'error') by a `node_class` node
+    is appended to from now on (the messages still go to the real logger)."""
     logged = []
 
     class Logger:
@@ -97,11 +97,14 @@ def record_warnings(monkeypatch, node_class):
             self.real = real
 
         def __getattr__(self, name):
-            return getattr(self.real, name)
+            method = getattr(self.real, name)
+            if name != level:
+                return method
 
-        def warning(self, message, **kwargs):
-            logged.append(message)
-            return self.real.warning(message, **kwargs)
+            def record(message, **kwargs):
+                logged.append(message)
+                return method(message, **kwargs)
+            return record
 
     original = node_class.get_logger
     monkeypatch.setattr(node_class, 'get_logger', lambda self: Logger(original(self)))

@@ -18,7 +18,7 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 
-from test_node import spin_until, values_of
+from test_node import record_warnings, spin_until, values_of
 from uwarm_manip.ros import realtime
 from uwarm_manip.ros.errors import ParameterError
 from uwarm_manip.ros.node import ManipulabilityMonitor
@@ -76,27 +76,6 @@ def _session(parameters):
         rclpy.shutdown(context=context)
 
 
-def _record_errors(monkeypatch):
-    """The list every error a monitor logs from now on is appended to (the messages still go
-    to the real logger)."""
-    errors = []
-    real_logger = ManipulabilityMonitor.get_logger
-
-    class Logger:
-        def __init__(self, real):
-            self.real = real
-
-        def __getattr__(self, name):
-            return getattr(self.real, name)
-
-        def error(self, message, **kwargs):
-            errors.append(message)
-            return self.real.error(message, **kwargs)
-    monkeypatch.setattr(ManipulabilityMonitor, 'get_logger',
-                        lambda self: Logger(real_logger(self)))
-    return errors
-
-
 def _kernel_policy(monitor):
     tid = monitor.loop.thread_id
     return os.sched_getscheduler(tid), os.sched_getparam(tid).sched_priority
@@ -127,7 +106,7 @@ def test_a_refused_priority_is_one_log_line_and_the_node_runs_on(monkeypatch):
     def refuse(*_):
         raise PermissionError(errno.EPERM, os.strerror(errno.EPERM))
     monkeypatch.setattr(realtime.os, 'sched_setscheduler', refuse)
-    errors = _record_errors(monkeypatch)
+    errors = record_warnings(monkeypatch, ManipulabilityMonitor, 'error')
     session = _session([Parameter('realtime_priority', value=40)])
     executor, monitor, seen = next(session)
     try:
@@ -169,7 +148,7 @@ def test_lock_memory_is_asked_for_at_start_up_and_a_refusal_logged(monkeypatch):
     calls = []
     monkeypatch.setattr(node_module, 'lock_memory',
                         lambda: calls.append(1) or 'locking the process memory refused (test)')
-    errors = _record_errors(monkeypatch)
+    errors = record_warnings(monkeypatch, ManipulabilityMonitor, 'error')
     for wanted in (False, True):
         session = _session([Parameter('lock_memory', value=wanted)])
         executor, monitor, _ = next(session)

@@ -62,6 +62,8 @@ class VehicleSettings:
 class MonitorSettings:
     """Validated node settings: rate_hz, marker_rate_hz and diagnostics_rate_hz (0 = every
     tick), tick_wait (tick_loop.WAITS), cpu (the tick thread's CPU, None = any),
+    realtime_priority (the tick thread's SCHED_FIFO priority, 0 = SCHED_OTHER), lock_memory
+    (mlockall at start-up),
     reliability of the joint_states subscription (RELIABILITIES), stale_timeout_s (s),
     water_current (3,) m/s base frame, limits (InputLimits: plausibility of the inputs),
     output (what and how to publish; its guaranteed-acceleration thresholds are those in
@@ -80,6 +82,8 @@ class MonitorSettings:
     vehicle: VehicleSettings = VehicleSettings()
     home: object = None
     plan_topic: str = ''
+    realtime_priority: int = 0
+    lock_memory: bool = False
 
 
 def _vehicle(v):
@@ -146,6 +150,26 @@ def home_figures(arm, v):
                        threshold(v['error_fraction_of_home']))
 
 
+def request_checked(parameters):
+    """Check a parameter request (rclpy Parameters) beyond the values `settings_from` checks;
+    ParameterError for the first problem. Names the table does not declare are rclpy's own
+    (use_sim_time: rclpy checks them; undeclared names are refused before, by the node's
+    set_parameters_atomically)."""
+    # rclpy (7.1) lets set_parameters through for an undeclared name '' (its check
+    # any(undeclared names) is False for the name '') and would declare it: refuse it here.
+    if any(not p.name for p in parameters):
+        raise ParameterError("a parameter name must not be empty ('')")
+    # a value of type PARAMETER_NOT_SET deletes (undeclares) a parameter (ros2 param delete):
+    # the node needs every one of its parameters
+    deleted = [p.name for p in parameters if p.type_ == p.Type.NOT_SET]
+    if deleted:
+        raise ParameterError(f'{", ".join(deleted)}: parameters of this node cannot be deleted '
+                             f'(set a value instead)')
+    for p in parameters:                # the arm's too (read-only, but checked)
+        if p.name in BY_NAME:
+            BY_NAME[p.name].check(p.value)
+
+
 def settings_from(values, arm, node_name=NODE_NAME, namespace=''):
     """MonitorSettings from a {parameter: value} map (every one of SETTINGS_PARAMETERS, as
     rclpy gives the values), for `arm` (None while the node waits for its robot_description:
@@ -186,4 +210,6 @@ def settings_from(values, arm, node_name=NODE_NAME, namespace=''):
                            diagnostics_rate_hz=v['diagnostics_rate_hz'],
                            stale_timeout_s=v['stale_timeout_s'],
                            water_current=water_current, limits=limits, output=output,
-                           vehicle=_vehicle(v), home=home, plan_topic=v['plan_topic'])
+                           vehicle=_vehicle(v), home=home, plan_topic=v['plan_topic'],
+                           realtime_priority=v['realtime_priority'],
+                           lock_memory=v['lock_memory'])

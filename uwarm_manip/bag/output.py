@@ -4,10 +4,11 @@ Every tool but `record` writes through `atomic_files.AtomicOutputs`, so no half-
 is ever left behind. MCAP output is a single `.mcap` file as rosbag2 (Jazzy) writes it:
 rosbags' rosbag2 writer (storage MCAP, metadata version 9: channel QoS metadata, message
 definitions and the rosbag2 metadata record inside the file), moved out of its bag directory
-(`McapBagWriter`). `record` writes the same file where it was asked to, as it goes
-(`RecordingWriter`: rosbags' writer on the mcap library's chunked writer, chunks flushed
-regularly), so a recording killed outright keeps what was flushed and `recover_mcap` can finish
-it.
+(`McapBagWriter`, whose storage is the mcap library's C++ writer, `ros._codec.McapFile`, which
+takes a whole `ros.encoding.MessageBatch` in one call). `record` writes the same file where
+it was asked to, as it goes (`RecordingWriter`: rosbags' writer on the mcap library's chunked
+Python writer, chunks flushed regularly), so a recording killed outright keeps what was
+flushed and `recover_mcap` can finish it.
 """
 import os
 import threading
@@ -31,7 +32,8 @@ from .source import MCAP_MAGIC, check_input, typestore
 
 MCAP_SUFFIX = '.mcap'
 FLUSH_PERIOD_S = 1.0          # a recording's open chunk is written out at least this often
-RECORD_CHUNK_BYTES = 1 << 20  # and whenever it holds this much
+RECORD_CHUNK_BYTES = 1 << 20  # and whenever it holds this much (also replay's chunks)
+LIBRARY = 'uwarm_manip (mcap-cpp writer)'    # the MCAP header's library
 
 
 def check_mcap_target(path, option, inputs=(), others=()):
@@ -66,6 +68,66 @@ def rosbags_qos(profile):
                bool(profile.avoid_ros_namespace_conventions))
 
 
+class _CompiledMcap:
+    """rosbags' storage-writer interface (add_msgtype, add_connection, write, close, abort) on
+    the mcap library's C++ writer (`ros._codec.McapFile`): one MCAP file at `path` (refused if
+    it exists), uncompressed chunks of about RECORD_CHUNK_BYTES as rosbags' own MCAP storage
+    writes them; `write_many` writes a MessageBatch in one call."""
+
+    def __init__(self, path):
+        from ..ros import _codec       # type: ignore[attr-defined]  # compiled, no stubs
+        self.path = Path(path)
+        self._file = _codec.McapFile(str(self.path), 'ros2', LIBRARY, RECORD_CHUNK_BYTES)
+        self._schemas, self.channels = {}, {}
+
+    def add_msgtype(self, connection):
+        encoding = ('ros2msg' if connection.msgdef.format == MessageDefinitionFormat.MSG
+                    else 'ros2idl')
+        self._schemas[connection.msgtype] = self._file.add_schema(
+            connection.msgtype, encoding, connection.msgdef.data.encode())
+
+    def add_connection(self, connection, offered_qos_profiles):
+        self.channels[connection.id] = self._file.add_channel(
+            connection.topic, connection.ext.serialization_format,
+            self._schemas[connection.msgtype], {'offered_qos_profiles': offered_qos_profiles})
+
+    def write(self, connection, timestamp, data):
+        self._file.write(self.channels[connection.id], int(timestamp), data)
+
+    def write_many(self, channels, stamp_ns, data, ends):
+        self._file.write_many(channels, stamp_ns, data, ends)
+
+    def close(self, version, metadata):
+        self._file.write_metadata('rosbag2', {'serialized_metadata': metadata})
+        self._file.close()
+
+    def abort(self):
+        self._file.abort()
+
+
+class _BatchWriter(Writer):
+    """rosbags' rosbag2 Writer (it keeps the counts and writes the metadata) on _CompiledMcap,
+    with `write_batch`."""
+
+    def open(self):
+        self.path.mkdir(mode=0o755)
+        self.storage = _CompiledMcap(self.path / f'{self.path.name}.mcap')
+
+    def write_batch(self, connections, batch):
+        """The messages of `batch` (a ros.encoding.MessageBatch), topic index k on
+        connections[k]."""
+        if not len(batch):
+            return
+        assert isinstance(self.storage, _CompiledMcap)
+        ids = np.asarray([self.storage.channels[c.id] for c in connections], dtype=np.uint16)
+        self.storage.write_many(ids[batch.topic], batch.stamp_ns, batch.data, batch.ends)
+        for connection, count in zip(connections,
+                                     np.bincount(batch.topic, minlength=len(connections))):
+            self.counts[connection.id] += int(count)
+        self.min_timestamp = min(self.min_timestamp, int(batch.stamp_ns.min()))
+        self.max_timestamp = max(self.max_timestamp, int(batch.stamp_ns.max()))
+
+
 class McapBagWriter:
     """Serialized (CDR) messages -> one rosbag2 MCAP file.
 
@@ -76,9 +138,11 @@ class McapBagWriter:
         self._store = typestore()
         self._dir = Path(staging)
         self._dir.mkdir()
-        self._writer = Writer(self._dir / 'bag', version=9, storage_plugin=StoragePlugin.MCAP)
+        self._writer = _BatchWriter(self._dir / 'bag', version=9,
+                                    storage_plugin=StoragePlugin.MCAP)
         self._writer.open()
         self._connections = {}
+        self._batch_topics = None, []
 
     def add_topic(self, topic, msgtype, qos=()):
         """Declare a topic (ROS type name 'pkg/msg/Type', rosbags Qos list)."""
@@ -91,6 +155,14 @@ class McapBagWriter:
     def write(self, topic, stamp_ns, data):
         self._writer.write(self._connections[topic], int(stamp_ns), data)
 
+    def write_batch(self, batch):
+        """Every message of a ros.encoding.MessageBatch (its topics declared), in one call."""
+        topics, connections = self._batch_topics
+        if topics is not batch.topics and topics != batch.topics:
+            connections = [self._connections[topic] for topic in batch.topics]
+            self._batch_topics = batch.topics, connections
+        self._writer.write_batch(connections, batch)
+
     def close(self, target):
         """Finish the file (summary, indexes, metadata) and move it to `target`."""
         self._writer.close()
@@ -98,7 +170,7 @@ class McapBagWriter:
 
     def abort(self):
         try:
-            self._writer.close()
+            self._writer.abort()
         except Exception:       # already failing; the staging directory is removed anyway
             pass
 

@@ -27,7 +27,7 @@ from collections import deque
 from contextlib import contextmanager
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
-from typing import List, Optional, Tuple
+from typing import Any, List, Optional, Tuple
 
 import numpy as np
 
@@ -55,12 +55,13 @@ class Products:
 @dataclass
 class ChunkResult:
     """stamp_ns (N,), columns (key -> (N,) of every output scalar), csv_text or None, messages
-    as (topic, stamp_ns, serialized CDR bytes) in publication order."""
+    as `ros.encoding.MessageBatch`es (serialized CDR, one per evaluated run) in publication
+    order."""
     first_index: int
     stamp_ns: np.ndarray
     columns: dict
     csv_text: Optional[str]
-    messages: List[Tuple[str, int, bytes]]
+    messages: List[Any]
 
 
 VEHICLE_COLUMNS = (['gravity/x', 'gravity/y', 'gravity/z']
@@ -123,41 +124,46 @@ def produce(arm, chunk, products):
     columns = (parts[0][1] if len(parts) == 1 else
                {key: np.concatenate([p[1][key] for p in parts]) for key in parts[0][1]})
     text = csv_rows(chunk.stamp_ns, csv_inputs(chunk), columns) if products.csv else None
-    messages = ([m for evaluation, _, start in parts
-                 for m in node_messages(evaluation, chunk, products, start)]
-                if products.messages else [])
+    messages = ([node_messages(evaluation, chunk, products, start)
+                 for evaluation, _, start in parts] if products.messages else [])
     return ChunkResult(chunk.first_index, chunk.stamp_ns, columns, text, messages)
 
 
 def node_messages(evaluation, chunk, products, offset=0):
     """The live node's messages for every sample of `evaluation` (rows `offset`... of the
-    chunk), serialized by the compiled message layer (`ros.encoding`) as the node publishes
-    them. rclpy and the message packages are imported here: only the MCAP output needs them,
-    and a replay without it starts its workers without them."""
-    from builtin_interfaces.msg import Time
-
-    from ..ros.encoding import build_messages
+    chunk), serialized by the compiled message layer in one call (`ros.encoding.Encoders
+    .batch`): a MessageBatch, the messages the node publishes (`ros.encoding.build_messages`
+    per sample) in its order. The diagnostics' MonitorStatus is made once per distinct input
+    bookkeeping of the rows (velocity source, vehicle inputs), its `received` the sample's
+    bag-wide count. rclpy and the message packages are imported here: only the MCAP output
+    needs them, and a replay without it starts its workers without them."""
+    from ..ros.encoding import encoders_for
     from ..ros.messages import MonitorStatus
-    out = []
-    for k in range(evaluation.q.shape[0]):
-        row = offset + k
-        stamp_ns = int(chunk.stamp_ns[row])
-        index = chunk.first_index + row
-        stamp = Time(sec=stamp_ns // 1_000_000_000, nanosec=stamp_ns % 1_000_000_000)
-        vehicle = chunk.vehicle.status(row) if chunk.vehicle is not None else {}
-        status = MonitorStatus(
-            received=index + 1, rejected=chunk.rejections, last_rejection=chunk.last_rejection,
-            velocity_source='message' if chunk.qd_from_message[row] else 'finite_difference',
-            **vehicle)
-        for topic, data in build_messages(evaluation.sample(k), stamp, products.config, status,
-                                          markers=index % products.every == 0):
-            out.append((topic, stamp_ns, data))
-    return out
+    encoders = _WORKER['encoders'] = encoders_for(evaluation, products.config,
+                                                  _WORKER.get('encoders'))
+    count = evaluation.values.shape[0]
+    rows = np.arange(offset, offset + count)
+    index = chunk.first_index + rows
+    vehicle = chunk.vehicle
+    keys = zip(chunk.qd_from_message[rows].tolist(),
+               *(vehicle.status_key(rows) if vehicle is not None else ()))
+    statuses, seen, group = [], {}, []
+    for row, key in zip(rows.tolist(), keys):
+        found = seen.get(key)
+        if found is None:
+            found = seen[key] = len(statuses)
+            statuses.append(MonitorStatus(
+                rejected=chunk.rejections, last_rejection=chunk.last_rejection,
+                velocity_source='message' if key[0] else 'finite_difference',
+                **(vehicle.status(row) if vehicle is not None else {})))
+        group.append(found)
+    return encoders.batch(evaluation.values, chunk.stamp_ns[rows], index % products.every == 0,
+                          index + 1, statuses, np.asarray(group, dtype=np.int64))
 
 
 # ---------------------------------------------------------------- the stages
 
-_WORKER: dict[str, object] = {}
+_WORKER: dict[str, Any] = {}     # a worker's arm, source arguments and encoders
 PR_SET_PDEATHSIG = 1          # linux/prctl.h
 
 

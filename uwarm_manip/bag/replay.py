@@ -3,11 +3,12 @@
 evaluating in worker processes).
 
 Outputs, each optional: a rosbag2 MCAP file with exactly the live node's topics, types and
-messages (built by `ros.messages.build_messages`, stamped with the input stamps, markers on
-every `every`-th sample), a CSV with one row per sample, and a PNG plot. All are written to
-temporary names and renamed only when the whole bag has been processed; an output that is an
-input (the bag, the arm's files), a device, a FIFO or a directory is refused before anything is
-read.
+messages (those `ros.messages.build_messages` builds, serialized a chunk at a time by the
+compiled message layer and written by the mcap library's C++ writer; stamped with the input
+stamps, markers on every `every`-th sample), a CSV with one row per sample, and a PNG plot.
+All are written to temporary names and renamed only when the whole bag has been processed; an
+output that is an input (the bag, the arm's files), a device, a FIFO or a directory is refused
+before anything is read.
 """
 import os
 import sys
@@ -15,13 +16,16 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness, QosReliability,
+                                QosTime)
+
 from ..description.arm import Arm
 from ..files.atomic import AtomicOutputs
 from ..inputs.joint_states import DEFAULT_LIMITS
 from ..ros.topics import OutputConfig, output_topics
 from .errors import BagOptionError, BagOutputError
 from .plans import check_recorded_plans
-from .output import McapBagWriter, check_mcap_target, check_target, rosbags_qos
+from .output import McapBagWriter, check_mcap_target, check_target
 from .pipeline import Products, csv_header, results
 from .plot import SeriesKeeper, write_plot
 from .progress import Progress
@@ -30,6 +34,12 @@ from .source import DEFAULT_CHUNK, JointStateSource
 from .vehicle import VehicleStates, VehicleTopics, vehicle_source
 
 NODE_QOS_DEPTH = 10     # the node's publishers: reliable, volatile, keep last 10 (rclpy default)
+# rosbags_qos(rclpy.qos.QoSProfile(depth=NODE_QOS_DEPTH)), written out (test_bag_replay checks
+# it): the replaying process then never imports rclpy, so its workers may be forked
+# (pipeline.Stages), which starts them far faster than spawning them
+NODE_QOS = Qos(QosHistory.KEEP_LAST, NODE_QOS_DEPTH, QosReliability.RELIABLE,
+               QosDurability.VOLATILE, QosTime(0, 0), QosTime(0, 0), QosLiveliness.SYSTEM_DEFAULT,
+               QosTime(0, 0), False)
 
 
 @dataclass
@@ -52,12 +62,10 @@ def default_jobs():
 
 def open_output_bag(outputs, path, config):
     """An McapBagWriter with every topic the node publishes declared, with the node's QoS
-    (rclpy's QoSProfile, imported here: only --out needs rclpy, see `pipeline.node_messages`)."""
-    from rclpy.qos import QoSProfile
+    (NODE_QOS)."""
     writer = McapBagWriter(outputs.scratch(path))
-    qos = [rosbags_qos(QoSProfile(depth=NODE_QOS_DEPTH))]
     for topic, msgtype in output_topics(config).items():
-        writer.add_topic(topic, msgtype, qos)
+        writer.add_topic(topic, msgtype, [NODE_QOS])
     return writer
 
 
@@ -130,8 +138,8 @@ def _replay(bag, arm, topic, out, csv, plot, every, current, jobs, chunk_size, c
                 if table:
                     table.write(result.csv_text)
                 if writer:
-                    for name, stamp_ns, data in result.messages:
-                        writer.write(name, stamp_ns, data)
+                    for batch in result.messages:
+                        writer.write_batch(batch)
                 if keeper:
                     keeper.add(result.stamp_ns, result.columns)
                 progress.update(samples + sequencer.rejections.total)

@@ -151,6 +151,13 @@ class VehicleRows:
                            self.restarts[rows], self.last_restart[rows], self.inputs,
                            self.rejected)
 
+    def status_key(self, rows):
+        """Per row of `rows` what `status` depends on, as columns (lists): rows of equal keys
+        have equal statuses."""
+        return (self.missing[rows].tolist(), self.unseen[rows].tolist(),
+                self.still[rows].tolist(), self.restarts[rows].tolist(),
+                self.last_restart[rows].tolist())
+
     def status(self, row):
         """The MonitorStatus fields of the vehicle at sample `row` (ros.messages)."""
         missing = [k for k in self.missing[row].split(',') if k]

@@ -6,20 +6,46 @@ field, test/test_encoding.py), without creating one.
 
 `Encoders(evaluation, config)` looks every buffer offset up by name in the model's field table
 (the core's Layout) once; its methods then take a sample's buffer row (`Evaluation.values`,
-(size,) float64). Stamps are builtin_interfaces/Time (sec, nanosec).
+(size,) float64). Stamps are builtin_interfaces/Time (sec, nanosec). `Encoders.batch` encodes
+every message of a run of samples in one compiled call (the bag tools' MCAP output), into one
+`MessageBatch`.
 """
+from typing import Iterator, NamedTuple, Sequence, Tuple
+
 import numpy as np
 
 from ..model.outputs import DIAGNOSTICS, FLAG, OPTIONAL, diagnostic_text, offsets
 from . import _codec  # type: ignore[attr-defined]  # compiled (ros/codec), no stubs
 from .markers import (ARROW_HEAD_M, ARROW_SHAFT_M, CAPABILITY_COLOURS, COLOURS,
                       FLAT_THICKNESS_M, LINE_WIDTH_M, MIN_DIAMETER_M, TEXT_HEIGHT_M)
-from .messages import (LEVEL_NAMES, _status_values, _task_parts, diagnostic_level, measure_unit,
-                       vehicle_level)
+from .messages import (LEVEL_NAMES, MonitorStatus, _status_values, _task_parts,
+                       diagnostic_level, level_of, measure_unit, vehicle_level)
 from .topics import DIAGNOSTICS_TOPIC, markers_topic, scalar_topic
 
 TEXT, NUMBER, FLAG_TEXT, OPTIONAL_TEXT, LIST = range(5)      # _codec.VALUE_KINDS
 _DIAGNOSTIC_SCALARS = tuple(r for r in DIAGNOSTICS if r.index is not None)
+
+
+class MessageBatch(NamedTuple):
+    """Serialized messages of a run of samples, in publication order: message k is on topic
+    `topics[topic[k]]`, stamped `stamp_ns[k]` (int64 ns, the sample's JointState stamp), its
+    CDR bytes `data[ends[k-1]:ends[k]]` (ends[-1] = 0; `data` a uint8 array)."""
+    topics: Tuple[str, ...]
+    topic: np.ndarray
+    stamp_ns: np.ndarray
+    data: np.ndarray
+    ends: np.ndarray
+
+    def __len__(self):
+        return len(self.topic)
+
+    def messages(self) -> Iterator[Tuple[str, int, bytes]]:
+        """(topic, stamp_ns, bytes) of each message, in order."""
+        start = 0
+        for index, stamp, end in zip(self.topic.tolist(), self.stamp_ns.tolist(),
+                                     self.ends.tolist()):
+            yield self.topics[index], stamp, self.data[start:end].tobytes()
+            start = end
 
 
 def _size(shape):
@@ -42,6 +68,12 @@ class Encoders:
             config.status_name, config.hardware_id, self._value_specs(evaluation), size)
         self._markers = self._marker_encoder(evaluation, config, size)
         self._markers_topic = markers_topic(config)
+        self.topics = (*self._measure_topics, DIAGNOSTICS_TOPIC, self._markers_topic)
+        self._joint_names = tuple(evaluation.joint_names)
+        self._level_fields = [self._field(f'water/{name}') for name in (
+            'scaled/saturated', 'scaled/measure', 'capability/guaranteed_acceleration',
+            'capability/guaranteed_angular_acceleration')]
+        self._margins = self._field('water/scaled/torque_margin')
 
     @staticmethod
     def _check(evaluation, config):
@@ -113,6 +145,48 @@ class Encoders:
             values, stamp.sec, stamp.nanosec, ord(level) if isinstance(level, bytes) else level,
             text, before, after)
 
+    def levels(self, values, statuses, group):
+        """(levels (N,) uint8, texts) of the states in `values` (N, size): `diagnostic_level`
+        (`level_of` each row's water figures) and `vehicle_level` with the status
+        `statuses[group[k]]`."""
+        saturated, measure, acceleration, angular = (
+            values[:, offset].tolist() for offset, _ in self._level_fields)
+        start, count = self._margins
+        margins = values[:, start:start + count]
+        problems = [status.vehicle_problem() for status in statuses]
+        levels, texts = [], []
+        for k, (flag, value, linear, turning, index) in enumerate(
+                zip(saturated, measure, acceleration, angular, group.tolist())):
+            level, text = level_of(self._joint_names, flag != 0.0, margins[k], value, linear,
+                                   turning, self.config)
+            if problems[index]:
+                level, text = vehicle_level(level, text, statuses[index])
+            levels.append(ord(level) if isinstance(level, bytes) else level)
+            texts.append(text)
+        return np.asarray(levels, dtype=np.uint8), texts
+
+    def batch(self, values, stamp_ns, with_markers, received,
+              statuses: Sequence[MonitorStatus], group) -> MessageBatch:
+        """Every message of the states in `values` (N, size), per state in `build_messages`
+        order, in one compiled call: stamped `stamp_ns` (N,) int64 ns, markers where
+        `with_markers` (N,) bool, the diagnostics' input bookkeeping `statuses[group[k]]`
+        (MonitorStatus) with its `received` count replaced by `received[k]`."""
+        values = np.ascontiguousarray(values, dtype=np.float64)
+        group = np.ascontiguousarray(group, dtype=np.int64)
+        groups = []
+        for status in statuses:
+            pairs = _status_values(status)
+            if pairs[0][0] != 'received':          # the compiled call writes received first
+                raise AssertionError('ros.messages._status_values must begin with received')
+            groups.append([(key, diagnostic_text(value)) for key, value in pairs[1:]])
+        levels, texts = self.levels(values, statuses, group)
+        topic, stamps, data, ends = _codec.encode_batch(
+            self._measures, self._diagnostics, self._markers, values,
+            np.ascontiguousarray(stamp_ns, dtype=np.int64),
+            np.ascontiguousarray(with_markers, dtype=bool), levels, texts, groups, group,
+            np.ascontiguousarray(received, dtype=np.int64))
+        return MessageBatch(self.topics, topic, stamps, data, ends)
+
     def markers(self, values, stamp):
         """(~/ellipsoids, serialized MarkerArray) of the state in `values` (ros.messages
         .marker_array)."""
@@ -120,9 +194,11 @@ class Encoders:
 
 
 def encoders_for(evaluation, config, cached=None):
-    """`cached` if it serves `evaluation`'s arm (the same field table) and `config`, else new
+    """`cached` if it serves `evaluation`'s arm (the same field table) and `config` (the same
+    or an equal one: a worker process gets a copy of the config with every chunk), else new
     Encoders."""
-    if cached is not None and cached.fields is evaluation.fields and cached.config is config:
+    if cached is not None and cached.fields is evaluation.fields and \
+            (cached.config is config or cached.config == config):
         return cached
     return Encoders(evaluation, config)
 

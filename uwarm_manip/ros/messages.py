@@ -135,24 +135,33 @@ def _evaluation_values(evaluation):
 def diagnostic_level(evaluation, config):
     """(level, message) from saturation, the thresholds on the scaled water measure and those
     on the water capability's guaranteed linear and angular accelerations (the worst of them;
-    a figure the task space lacks is not checked)."""
+    a figure the task space lacks is not checked): `level_of` the single-sample `evaluation`."""
     water = evaluation.media['water']
     capability = water.capability
-    measure = float(water.scaled.measure)
-    if water.scaled.saturated:
-        joints = [name for name, margin in zip(evaluation.joint_names,
-                                               water.scaled.torque_margin) if margin <= 0.0]
+    return level_of(evaluation.joint_names, bool(water.scaled.saturated),
+                    water.scaled.torque_margin, float(water.scaled.measure),
+                    capability.guaranteed_acceleration,
+                    capability.guaranteed_angular_acceleration, config)
+
+
+def level_of(joint_names, saturated, torque_margin, measure, acceleration, angular, config):
+    """(level, message) of `diagnostic_level` from the water medium's figures of one state:
+    `saturated` (the scaled ellipsoid's flag), `torque_margin` (n,) N m, the scaled `measure`,
+    the capability's guaranteed `acceleration` (m/s^2) and `angular` acceleration (rad/s^2),
+    each None (or NaN) where the task space lacks it."""
+    if saturated:
+        joints = [name for name, margin in zip(joint_names, torque_margin) if margin <= 0.0]
         return DiagnosticStatus.ERROR, (f'saturated in water: joint(s) {", ".join(joints)} '
                                         f'cannot hold the bias torque')
     checks = [(measure, config.error_measure, config.warn_measure, 'scaled water measure',
                'measure')]
     summary = [f'scaled water measure {measure:.4g}']
     for value, name, label, unit in (
-            (capability.guaranteed_acceleration, 'guaranteed_acceleration',
-             'guaranteed water acceleration', 'm/s^2'),
-            (capability.guaranteed_angular_acceleration, 'guaranteed_angular_acceleration',
-             'guaranteed water angular acceleration', 'rad/s^2')):
-        if value is None:
+            (acceleration, 'guaranteed_acceleration', 'guaranteed water acceleration',
+             'm/s^2'),
+            (angular, 'guaranteed_angular_acceleration', 'guaranteed water angular acceleration',
+             'rad/s^2')):
+        if value is None or value != value:          # undefined (None, or NaN in a batch)
             continue
         checks.append((float(value), getattr(config, f'error_{name}'),
                        getattr(config, f'warn_{name}'), label, name))

@@ -9,18 +9,21 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <tuple>
 
 #include "diagnostics.hpp"
 #include "joint_states.hpp"
 #include "markers.hpp"
+#include "pyrepr.hpp"
 
 namespace py = pybind11;
 using namespace uwarm_codec;
 
 namespace uwarm_codec {
 void bind_vehicle(py::module_& m);   // vehicle.cpp
+void bind_mcap_file(py::module_& m);  // mcap_writer.cpp
 }
 
 namespace {
@@ -49,6 +52,13 @@ class MeasureEncoder {
       : offsets_(std::move(offsets)), size_(size) {
     for (std::size_t o : offsets_) check_offset(o, 1, size_, "measure");
   }
+  // Float64 bytes per offset (empty: NaN, not published) of the state at `row`.
+  const std::vector<std::string>& encode_row(const double* row) {
+    encode_measures(row, offsets_, bytes_);
+    return bytes_;
+  }
+  std::size_t buffer_size() const { return size_; }
+  std::size_t count() const { return offsets_.size(); }
   py::list encode(const Row& row) {
     encode_measures(checked(row, size_), offsets_, bytes_);
     py::list out;
@@ -167,6 +177,113 @@ py::array_t<double> array(const std::vector<double>& values) {
   return out;
 }
 
+const char* const LEVEL_NAMES[] = {"OK", "WARN", "ERROR", "STALE"};   // ros.messages
+
+template <class T>
+const T* column(const py::array_t<T, py::array::c_style>& a, py::ssize_t n, const char* what) {
+  if (a.ndim() != 1 || a.shape(0) != n)
+    throw std::invalid_argument(std::string(what) + ": one entry a sample");
+  return a.data();
+}
+
+// Every message of N samples (rows of `values`), per sample in output_topics order: the
+// measures (NaN ones left out), the DiagnosticArray, and the MarkerArray where with_markers.
+// Per sample k: stamp_ns[k]; level levels[k] and message texts[k] (ros.messages
+// .diagnostic_level); diagnostics values 'stamp' and 'level' first, the state's, then
+// ('received', received[k]) and the pairs of groups[group[k]] (the rest of the MonitorStatus
+// values). Returns (topic, stamp_ns, data, ends): per message its topic index (measure j: j;
+// diagnostics: the number of measures; markers: one more), stamp, and the end of its bytes in
+// `data`, all messages' CDR bytes one after the other.
+py::tuple encode_batch(MeasureEncoder& measures, DiagnosticsEncoder& diagnostics,
+                       MarkerEncoder& markers, const py::array_t<double, py::array::c_style>& values,
+                       const py::array_t<std::int64_t, py::array::c_style>& stamp_ns,
+                       const py::array_t<bool, py::array::c_style>& with_markers,
+                       const py::array_t<std::uint8_t, py::array::c_style>& levels,
+                       const std::vector<std::string>& texts, const std::vector<Pairs>& groups,
+                       const py::array_t<std::int64_t, py::array::c_style>& group,
+                       const py::array_t<std::int64_t, py::array::c_style>& received) {
+  const std::size_t size = measures.buffer_size();
+  if (values.ndim() != 2 || static_cast<std::size_t>(values.shape(1)) != size ||
+      diagnostics.buffer_size() != size || markers.buffer_size() != size)
+    throw std::invalid_argument("values: (N, " + std::to_string(size) +
+                                ") evaluation buffers of the encoders' arm");
+  const py::ssize_t n = values.shape(0);
+  const std::int64_t* stamps = column(stamp_ns, n, "stamp_ns");
+  const bool* drawn = column(with_markers, n, "with_markers");
+  const std::uint8_t* level = column(levels, n, "levels");
+  const std::int64_t* index = column(group, n, "group");
+  const std::int64_t* count = column(received, n, "received");
+  if (static_cast<py::ssize_t>(texts.size()) != n)
+    throw std::invalid_argument("texts: one entry a sample");
+  for (py::ssize_t k = 0; k < n; ++k) {
+    if (level[k] > 3) throw std::invalid_argument("levels: 0 (OK) to 3 (STALE)");
+    if (index[k] < 0 || static_cast<std::size_t>(index[k]) >= groups.size())
+      throw std::invalid_argument("group: an index into groups");
+  }
+  const auto diagnostics_topic = static_cast<std::uint16_t>(measures.count());
+  std::vector<std::uint16_t> topics;
+  std::vector<std::int64_t> times;
+  std::vector<std::uint64_t> ends;
+  auto* data_owner = new std::string();        // handed to the returned array (no copy)
+  std::unique_ptr<std::string> owned(data_owner);
+  std::string& data = *data_owner;
+  {
+    py::gil_scoped_release release;
+    Pairs before(2), after;
+    std::size_t done = 0;                     // samples encoded
+    auto add = [&](std::uint16_t topic, std::int64_t stamp, const std::string& bytes) {
+      if (data.capacity() < data.size() + bytes.size()) {   // room for all at this rate
+        const std::size_t per_sample = (data.size() + bytes.size()) / (done + 1) + 1;
+        data.reserve(per_sample * static_cast<std::size_t>(n) * 9 / 8 + bytes.size());
+      }
+      data += bytes;
+      topics.push_back(topic);
+      times.push_back(stamp);
+      ends.push_back(data.size());
+    };
+    for (py::ssize_t k = 0; k < n; ++k) {
+      const double* row = values.data(k, 0);
+      const std::int64_t stamp = stamps[k];
+      std::int64_t sec = stamp / 1000000000, nanosec = stamp % 1000000000;
+      if (nanosec < 0) {                    // Python's floor division
+        sec -= 1;
+        nanosec += 1000000000;
+      }
+      const auto& floats = measures.encode_row(row);
+      for (std::size_t j = 0; j < floats.size(); ++j)
+        if (!floats[j].empty()) add(static_cast<std::uint16_t>(j), stamp, floats[j]);
+      before[0] = {"stamp", ""};
+      const double seconds = static_cast<double>(sec) + static_cast<double>(nanosec) * 1e-9;
+      append_repr(before[0].second, seconds);          // messages.time_to_seconds
+      before[1] = {"level", LEVEL_NAMES[level[k]]};
+      const Pairs& rest = groups[static_cast<std::size_t>(index[k])];
+      after.assign(1, {"received", std::to_string(count[k])});
+      after.insert(after.end(), rest.begin(), rest.end());
+      add(diagnostics_topic, stamp,
+          diagnostics.encode(row, static_cast<std::int32_t>(sec),
+                             static_cast<std::uint32_t>(nanosec), level[k], texts[k], before,
+                             after));
+      if (drawn[k])
+        add(static_cast<std::uint16_t>(diagnostics_topic + 1), stamp,
+            markers.encode(row, static_cast<std::int32_t>(sec),
+                           static_cast<std::uint32_t>(nanosec)));
+      ++done;
+    }
+  }
+  auto array = [](const auto& v) {
+    using T = typename std::decay_t<decltype(v)>::value_type;
+    py::array_t<T> a(static_cast<py::ssize_t>(v.size()));
+    std::copy(v.begin(), v.end(), a.mutable_data());
+    return a;
+  };
+  py::capsule free_data(owned.release(),
+                        [](void* p) { delete static_cast<std::string*>(p); });
+  py::array_t<std::uint8_t> bytes({static_cast<py::ssize_t>(data.size())},
+                                  {static_cast<py::ssize_t>(1)},
+                                  reinterpret_cast<const std::uint8_t*>(data.data()), free_data);
+  return py::make_tuple(array(topics), array(times), bytes, array(ends));
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_codec, m) {
@@ -273,6 +390,12 @@ PYBIND11_MODULE(_codec, m) {
           py::arg("raws"),
           "(accepted, sec, nanosec, q, qd, qd_given, locked, [(index, refusal)]) of a list of "
           "serialized JointStates");
+  m.def("encode_batch", &encode_batch, py::arg("measures"), py::arg("diagnostics"),
+        py::arg("markers"), py::arg("values"), py::arg("stamp_ns"), py::arg("with_markers"),
+        py::arg("levels"), py::arg("texts"), py::arg("groups"), py::arg("group"),
+        py::arg("received"),
+        "(topic index, stamp_ns, data, ends) of every message of a run of samples");
   bind_vehicle(m);
+  bind_mcap_file(m);
   m.attr("VALUE_KINDS") = py::make_tuple("text", "number", "flag", "optional", "list");
 }

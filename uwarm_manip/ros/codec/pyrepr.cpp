@@ -24,42 +24,47 @@ void append_repr(std::string& out, double value) {
     out += "0.0";
     return;
   }
-  // shortest round-trip digits in scientific form: d[.ddd]e[+-]XX
+  // shortest round-trip digits in scientific form: d[.ddd]e[+-]XX (no allocation: this runs
+  // ~200 times a DiagnosticArray)
   char buffer[64];
   const auto result = std::to_chars(buffer, buffer + sizeof buffer, value,
                                     std::chars_format::scientific);
   const char* end = result.ptr;
   const char* e = static_cast<const char*>(std::memchr(buffer, 'e', end - buffer));
-  std::string digits;
+  char digits[32];
+  int count = 0;
   for (const char* p = buffer; p < e; ++p)
-    if (*p != '.') digits += *p;
-  const int exponent = std::atoi(std::string(e + 1, end).c_str());   // value = d.ddd x 10^exponent
-  const int count = static_cast<int>(digits.size());
+    if (*p != '.') digits[count++] = *p;
+  int exponent = 0;                                     // value = d.ddd x 10^exponent
+  std::from_chars(e + 1 + (e[1] == '+'), end, exponent);
   if (exponent >= -5 + 1 && exponent < 16) {           // Python: fixed when -4 <= exponent < 16
     if (exponent < 0) {
       out += "0.";
       out.append(static_cast<std::size_t>(-exponent - 1), '0');
-      out += digits;
+      out.append(digits, static_cast<std::size_t>(count));
     } else if (count <= exponent + 1) {
-      out += digits;
+      out.append(digits, static_cast<std::size_t>(count));
       out.append(static_cast<std::size_t>(exponent + 1 - count), '0');
       out += ".0";
     } else {
-      out.append(digits, 0, static_cast<std::size_t>(exponent + 1));
+      out.append(digits, static_cast<std::size_t>(exponent + 1));
       out += '.';
-      out.append(digits, static_cast<std::size_t>(exponent + 1), std::string::npos);
+      out.append(digits + exponent + 1, static_cast<std::size_t>(count - exponent - 1));
     }
     return;
   }
   out += digits[0];
   if (count > 1) {
     out += '.';
-    out.append(digits, 1, std::string::npos);
+    out.append(digits + 1, static_cast<std::size_t>(count - 1));
   }
   out += exponent < 0 ? "e-" : "e+";
   const int magnitude = std::abs(exponent);
   if (magnitude < 10) out += '0';
-  out += std::to_string(magnitude);
+  char magnitude_text[8];
+  const auto written = std::to_chars(magnitude_text, magnitude_text + sizeof magnitude_text,
+                                     magnitude);
+  out.append(magnitude_text, written.ptr);
 }
 
 void append_json_list(std::string& out, const double* values, std::size_t count) {

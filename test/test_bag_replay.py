@@ -94,49 +94,93 @@ def test_bundled_bags_are_what_the_generator_says():
     assert np.ptp(qd[:, 6]) > 0.0
 
 
+PREFIX = '/manipulability_monitor'
+PAPER_MEASURE_TOPICS = [f'{PREFIX}/kinematic/measure'] + [
+    f'{PREFIX}/{medium}/{name}' for medium in ('water', 'air')
+    for name in ('inertia_only/measure', 'scaled/measure', 'shifted/measure',
+                 'scaled/min_acceleration', 'capability/guaranteed_acceleration',
+                 'capability/max_deceleration', 'vehicle_bias_fraction')]
+
+
+def paper_measures(e):
+    """The paper arm's measure messages (rclpy's Float64) of one state, from the Evaluation's
+    fields read one by one (the minimum acceleration: the smallest semi-axis of the scaled
+    ellipsoid, 0 when saturated), in PAPER_MEASURE_TOPICS order."""
+    from std_msgs.msg import Float64
+    values = [e.kinematic_measure]
+    for medium in ('water', 'air'):
+        m = e.media[medium]
+        values += [m.inertia_only.measure, m.scaled.measure, m.shifted.measure,
+                   0.0 if m.scaled.saturated else np.min(m.scaled.semi_axes),
+                   m.capability.guaranteed_acceleration, m.capability.max_deceleration,
+                   m.vehicle_bias_fraction]
+    return [Float64(data=float(v)) for v in values]
+
+
 def test_mcap_output_is_the_node_messages(tmp_path):
+    """Every message of `replay --out`, read back, against messages made here with rclpy's
+    classes from a single-sample evaluate of each JointState (read from the bag by the test's
+    own reader), the topic names and stamps written out: a mislabelled, reordered, restamped or
+    dropped message fails."""
     from pathlib import Path
 
     from builtin_interfaces.msg import Time
-    from rclpy.serialization import deserialize_message, serialize_message
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+    from rclpy.serialization import deserialize_message
     from rosbags.highlevel import AnyReader
-
-    from uwarm_manip.ros.messages import MonitorStatus, build_messages
-    from uwarm_manip.ros.topics import OutputConfig, output_topics
+    from std_msgs.msg import Float64
+    from visualization_msgs.msg import MarkerArray
     arm = load_arm(PAPER_ARM)
     bag = PAPER_BAGS[1]
     stamps, q, qd = read_joint_states(bag, '/joint_states', arm.joint_names)
     replay(bag, arm, out=str(tmp_path / 'o.mcap'), every=10, jobs=1)
-    config = OutputConfig.for_arm(arm)
-    topics = output_topics(config)
+    markers = f'{PREFIX}/ellipsoids'
     recorded = {}
     with AnyReader([Path(tmp_path / 'o.mcap')]) as reader:
-        assert {c.topic: c.msgtype for c in reader.connections} == topics
+        assert sorted(c.topic for c in reader.connections) == \
+            sorted(PAPER_MEASURE_TOPICS + ['/diagnostics', markers])
         for con in reader.connections:
             assert con.ext.offered_qos_profiles, con.topic       # QoS metadata recorded
+            assert con.msgtype == {'/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
+                                   markers: 'visualization_msgs/msg/MarkerArray'}.get(
+                                       con.topic, 'std_msgs/msg/Float64')
+        order = [(con.topic, log_ns) for con, log_ns, _ in reader.messages()]
         for con, log_ns, raw in reader.messages():
             recorded.setdefault(con.topic, []).append((log_ns, bytes(raw)))
-    markers = '/manipulability_monitor/ellipsoids'
-    for topic in topics:
-        expected_count = len(range(0, len(stamps), 10)) if topic == markers else len(stamps)
-        assert len(recorded[topic]) == expected_count, topic
-    # every message equal to the node's build_messages for that sample
-    received = {}
+    # one sample's messages after another, in the node's order, at the sample's stamp
+    expected_order = []
     for k, stamp in enumerate(stamps.tolist()):
-        status = MonitorStatus(received=k + 1, rejected={}, velocity_source='message')
-        built = build_messages(evaluate(arm, q[k], qd[k]),
-                               Time(sec=stamp // 10**9, nanosec=stamp % 10**9), config, status,
-                               markers=k % 10 == 0)
-        for topic, msg in built:
-            index = received.get(topic, 0)
-            received[topic] = index + 1
-            log_ns, data = recorded[topic][index]
-            assert log_ns == stamp
-            # equal as messages after a CDR round trip (float32 fields such as colours are
-            # rounded by serialization; padding bytes are not initialised by rclpy)
-            kind = type(msg)
-            assert deserialize_message(data, kind) == \
-                deserialize_message(serialize_message(msg), kind), (topic, k)
+        expected_order += [(topic, stamp) for topic in PAPER_MEASURE_TOPICS + ['/diagnostics']]
+        expected_order += [(markers, stamp)] if k % 10 == 0 else []
+    assert order == expected_order
+    for k, stamp in enumerate(stamps.tolist()):
+        e = evaluate(arm, q[k], qd[k])
+        for topic, want in zip(PAPER_MEASURE_TOPICS, paper_measures(e)):
+            log_ns, data = recorded[topic][k]
+            assert log_ns == stamp and deserialize_message(data, Float64) == want, (topic, k)
+        time = Time(sec=stamp // 10**9, nanosec=stamp % 10**9)
+        diag = deserialize_message(recorded['/diagnostics'][k][1], DiagnosticArray)
+        assert diag.header.stamp == time and len(diag.status) == 1
+        status = diag.status[0]
+        assert (status.name, status.hardware_id) == \
+            ('/manipulability_monitor: manipulability', 'paper_2link')
+        assert status.level == (DiagnosticStatus.ERROR if e.media['water'].scaled.saturated
+                                else DiagnosticStatus.OK)
+        values = {kv.key: kv.value for kv in status.values}
+        assert values['stamp'] == repr(stamp // 10**9 + (stamp % 10**9) * 1e-9)
+        assert values['received'] == str(k + 1) and values['rejected'] == '0'
+        assert values['velocity_source'] == 'message'
+        assert values['joint_names'] == 'joint1,joint2'
+        assert values['water/scaled/measure'] == repr(float(e.media['water'].scaled.measure))
+        assert values['q'] == '[' + ', '.join(repr(float(v)) for v in q[k]) + ']'
+        if k % 10 == 0:
+            log_ns, data = recorded[markers][k // 10]
+            drawn = deserialize_message(data, MarkerArray).markers
+            assert log_ns == stamp and drawn
+            assert {(m.header.stamp.sec, m.header.stamp.nanosec, m.header.frame_id)
+                    for m in drawn} == {(time.sec, time.nanosec, 'base_link')}
+            assert {'water/scaled', 'air/shifted', 'water/capability'} <= {m.ns for m in drawn}
+    assert len(recorded[markers]) == len(range(0, len(stamps), 10))
 
 
 def test_chunking_and_worker_pool_do_not_change_the_result(tmp_path):

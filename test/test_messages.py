@@ -12,6 +12,7 @@ import pytest
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus
 from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
 from visualization_msgs.msg import Marker
 
 from uwarm_manip.description.arm_file import load_arm
@@ -203,19 +204,63 @@ def test_output_topics_and_order(rov):
     ns = output_topics(OutputConfig.for_arm(rov, namespace='rov1/', ellipsoids=('shifted',)))
     assert '/rov1/manipulability_monitor/air/shifted/measure' in ns
     assert '/rov1/manipulability_monitor/air/scaled/min_acceleration' not in ns
-    evaluation = evaluate(rov, np.full(6, 0.2), np.full(6, 0.1))
-    built = build_messages(evaluation, STAMP, config, MonitorStatus())
+    evaluation = evaluate(rov, np.full(6, 0.2), np.full(6, 0.1),       # a moving base
+                          base_twist=[0.2, 0.0, 0.1, 0.0, 0.05, 0.1],
+                          base_accel=[0.5, -0.2, 0.3, 0.1, 0.0, 0.2])
+    built = build_messages(evaluation, STAMP, config, MonitorStatus(received=4))
     assert [t for t, _ in built] == list(topics)
-    no_markers = build_messages(evaluation, STAMP, config, MonitorStatus(), markers=False)
+    no_markers = build_messages(evaluation, STAMP, config, MonitorStatus(received=4),
+                                markers=False)
     assert [t for t, _ in no_markers] == list(topics)[:-1]
     # The node publishes the measures first, then builds the rate-limited rest with one builder
-    # per kind: the parts are exactly the whole.
+    # per kind. Both routes against messages made here with rclpy's classes from the
+    # Evaluation's arrays read field by field (the minimum acceleration as the smallest semi-axis
+    # of the scaled ellipsoid), the topics and the stamp written out: a mislabelled, reordered,
+    # restamped or dropped message fails.
     level, text = diagnostic_level(evaluation, config)
     parts = (measure_messages(evaluation, config)
-             + [diagnostics_message(evaluation, STAMP, config, MonitorStatus(), level, text),
+             + [diagnostics_message(evaluation, STAMP, config, MonitorStatus(received=4), level,
+                                    text),
                 marker_message(evaluation, STAMP, config)])
-    assert [t for t, _ in parts] == list(topics)
-    assert [m for _, m in parts] == [m for _, m in built]
+    prefix = '/manipulability_monitor'
+    expected = [(f'{prefix}/kinematic/measure', Float64(data=float(evaluation.kinematic_measure)))]
+    for medium in ('water', 'air'):
+        water = evaluation.media[medium]
+        expected += [
+            (f'{prefix}/{medium}/scaled/measure', Float64(data=float(water.scaled.measure))),
+            (f'{prefix}/{medium}/scaled/min_acceleration',
+             Float64(data=float(np.min(water.scaled.semi_axes)))),
+            (f'{prefix}/{medium}/capability/guaranteed_acceleration',
+             Float64(data=float(water.capability.guaranteed_acceleration))),
+            (f'{prefix}/{medium}/capability/max_deceleration',
+             Float64(data=float(water.capability.max_deceleration))),
+            (f'{prefix}/{medium}/vehicle_bias_fraction',
+             Float64(data=float(water.vehicle_bias_fraction)))]
+    assert len({m.data for _, m in expected}) == len(expected)      # a swap would show
+    for route in (built, parts, no_markers + [built[-1]]):
+        assert route[:11] == expected
+        topic, diag = route[11]
+        assert topic == '/diagnostics' and diag.header.stamp == Time(sec=1234, nanosec=500_000_000)
+        status = diag.status[0]
+        assert (status.level, status.name, status.hardware_id) == \
+            (DiagnosticStatus.OK, '/manipulability_monitor: manipulability', 'rov_arm_6dof')
+        values = diagnostic_values(diag)
+        assert values['stamp'] == '1234.5' and values['received'] == '4'
+        assert values['water/scaled/measure'] == repr(float(evaluation.media['water'].scaled
+                                                            .measure))
+        topic, markers = route[12]
+        assert topic == f'{prefix}/ellipsoids'
+        assert {m.header.stamp.sec for m in markers.markers} == {1234}
+        assert {m.header.stamp.nanosec for m in markers.markers} == {500_000_000}
+        assert {m.header.frame_id for m in markers.markers} == {'arm_base_link'}
+        assert {m.ns for m in markers.markers} == {
+            'water/scaled', 'water/scaled/label', 'air/scaled', 'air/scaled/label',
+            'water/capability', 'air/capability'}
+        scaled = [m for m in markers.markers if m.ns == 'water/scaled'][0]
+        np.testing.assert_allclose(         # at the tool, offset by the scaled centre
+            [scaled.pose.position.x, scaled.pose.position.y, scaled.pose.position.z],
+            evaluation.ee_position + evaluation.media['water'].scaled.center
+            * config.marker_scale, rtol=0, atol=1e-15)
 
 
 @pytest.mark.parametrize('kwargs, text', [

@@ -14,6 +14,7 @@ import os
 import threading
 import time
 from pathlib import Path
+from typing import Optional
 
 import numpy as np
 from mcap.records import Channel, Message, Schema
@@ -142,7 +143,7 @@ class McapBagWriter:
                                     storage_plugin=StoragePlugin.MCAP)
         self._writer.open()
         self._connections = {}
-        self._batch_topics = None, []
+        self._batch_topics: tuple[Optional[tuple], list] = None, []
 
     def add_topic(self, topic, msgtype, qos=()):
         """Declare a topic (ROS type name 'pkg/msg/Type', rosbags Qos list)."""
@@ -332,7 +333,7 @@ def _check_recovery(path, salvage, counts, written):
     if not counts:
         raise BagContentError(f'{path}: no complete message before the cut at byte '
                               f'{salvage.cut_at}: nothing to recover, {left}')
-    found = {}
+    found: dict[str, int] = {}
     with open(written, 'rb') as stream:
         reader = StreamReader(stream, validate_crcs=True)
         channels = {}
@@ -360,7 +361,7 @@ def write_bag(path, messages, storage='mcap', declare=()):
     plugin = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}[storage]
     if os.path.lexists(path):
         remove_path(path)
-    counts = {}
+    counts: dict[str, int] = {}
     with AtomicOutputs() as outputs:
         # rosbag2 names the storage file after the bag: <stem>.mcap is the target's own name
         name = Path(path).stem if storage == 'mcap' else Path(path).name

@@ -147,7 +147,9 @@ def node_messages(evaluation, chunk, products, offset=0):
     vehicle = chunk.vehicle
     keys = zip(chunk.qd_from_message[rows].tolist(),
                *(vehicle.status_key(rows) if vehicle is not None else ()))
-    statuses, seen, group = [], {}, []
+    statuses: list = []
+    seen: dict[tuple, int] = {}
+    group: list[int] = []
     for row, key in zip(rows.tolist(), keys):
         found = seen.get(key)
         if found is None:
@@ -253,7 +255,8 @@ class Stages:
         return self._ordered(_produce, ((chunk, products) for chunk in chunks))
 
     def _ordered(self, func, argument_tuples):
-        pending = deque()
+        assert self.pool is not None
+        pending: deque = deque()
         for arguments in argument_tuples:
             with _sigint_held():            # a submit may start the workers
                 pending.append(self.pool.submit(func, *arguments))

@@ -168,6 +168,7 @@ class BagPlayer:
                    for p in self._publishers.values())
 
     def _publish_clock(self, log_ns):
+        assert self.clock is not None       # called only with clock_hz
         self._clock_msg.clock.sec, self._clock_msg.clock.nanosec = divmod(int(log_ns),
                                                                          1_000_000_000)
         self.clock.publish(self._clock_msg)

@@ -8,6 +8,8 @@ samples per series (when full it drops every other kept sample and doubles its s
 saturated stretches are kept exactly as (start, end) intervals, merged when closer than the
 plot can show.
 """
+from typing import Optional
+
 import numpy as np
 
 from ..model.outputs import BY_KEY, MEDIA
@@ -42,8 +44,8 @@ class SeriesKeeper:
         self._seen = 0
         self.time = np.empty(0)
         self.values = {_column(m, p): np.empty(0) for m in MEDIA for p, _ in PANELS}
-        self.saturated = {m: [] for m in MEDIA}     # [start_s, end_s] lists
-        self._open = {m: None for m in MEDIA}       # currently open interval
+        self.saturated: dict[str, list[list[float]]] = {m: [] for m in MEDIA}  # [start, end] s
+        self._open: dict[str, Optional[list[float]]] = {m: None for m in MEDIA}  # open one
 
     def add(self, stamp_ns, columns):
         """Append one chunk (stamps in ns, `model.outputs.scalar_columns` of it)."""
@@ -72,6 +74,7 @@ class SeriesKeeper:
             if flags[k]:
                 current = [seconds[k], seconds[k]]
             else:
+                assert current is not None      # a flag falls only after it rose
                 current[1] = seconds[k]
                 self._close(medium, current)
                 current = None
@@ -96,8 +99,9 @@ class SeriesKeeper:
     def stretches(self, medium):
         """Saturated [start, end] intervals (s), the still open one included."""
         out = list(self.saturated[medium])
-        if self._open[medium] is not None:
-            out.append(list(self._open[medium]))
+        still_open = self._open[medium]
+        if still_open is not None:
+            out.append(list(still_open))
         return out
 
 

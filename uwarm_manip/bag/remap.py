@@ -65,7 +65,7 @@ def split_topic_rules(remaps, ros_args):
             continue
         rest.append(token)
         k += 1
-    topics = {}
+    topics: dict[str, str] = {}
     for rule, option in rules:
         source, target = parse_rule(rule, option)
         for name in (source, target):

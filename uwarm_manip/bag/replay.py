@@ -131,6 +131,8 @@ def _replay(bag, arm, topic, out, csv, plot, every, current, jobs, chunk_size, c
         progress = Progress(source.message_count, 'replay')
         states = VehicleStates(motion, arm, vehicle) if motion else None
         sequencer = Sequencer(arm.dof, arm.locked, states)
+        if out:     # the message layer, imported before the workers fork (not rclpy)
+            from ..ros import encoding  # noqa: F401
         samples = 0
         try:
             for result in results(source, arm, products, workers, sequencer):

@@ -11,7 +11,7 @@ zero quaternion, an unknown frame) are skipped and counted per topic.
 import contextlib
 from collections import Counter
 from dataclasses import dataclass, field
-from typing import Optional
+from typing import Literal, Optional
 
 import numpy as np
 
@@ -70,7 +70,7 @@ class VehicleSource:
             self.reader.close()
             raise
         self.connections = [c for c in self.reader.connections if c.id in self.kind_of]
-        self.skipped = Counter()
+        self.skipped: Counter[str] = Counter()
         self.problem = ''
         self.limits = topics.limits
 
@@ -183,9 +183,10 @@ class VehicleStates:
         self.timeline = VehicleTimeline(motion, Mounts(arm, topics.imu_mount,
                                                         topics.odometry_mount))
         self._samples = source.samples()
-        self._next = None                # the first sample stamped after the last stamp asked
-        self.fallbacks = Counter()       # samples by the inputs missing there ('imu', ...)
-        self._taken = Counter()          # samples given to the timeline, per input
+        # the first sample stamped after the last stamp asked; False: there is none
+        self._next: Optional[tuple] | Literal[False] = None
+        self.fallbacks: Counter[str] = Counter()   # samples by the inputs missing ('imu', ...)
+        self._taken: Counter[str] = Counter()      # samples given to the timeline, per input
 
     def __call__(self, seconds):
         """VehicleRows at `seconds` ((N,) JointState stamps, s, not decreasing)."""
@@ -214,10 +215,11 @@ class VehicleStates:
         while True:
             if self._next is None:
                 self._next = next(self._samples, False)
-            if self._next is False or self._next[0] > stamp:
+            sample = self._next
+            if sample is False or sample is None or sample[0] > stamp:
                 return
-            self.timeline.add(*self._next)
-            self._taken['imu' if isinstance(self._next[1], ImuSample) else 'odometry'] += 1
+            self.timeline.add(*sample)
+            self._taken['imu' if isinstance(sample[1], ImuSample) else 'odometry'] += 1
             self._next = None
 
     @property

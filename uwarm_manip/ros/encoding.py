@@ -244,7 +244,8 @@ def build_messages(evaluation, stamp, config, status, markers=True):
     MarkerArray."""
     encoders = _encoders(evaluation, config)
     values = evaluation.values
-    level, text = vehicle_level(*diagnostic_level(evaluation, config), status)
+    level, text = diagnostic_level(evaluation, config)
+    level, text = vehicle_level(level, text, status)
     out = encoders.measures(values)
     out.append(encoders.diagnostics(values, stamp, status, level, text))
     if markers:

@@ -408,7 +408,8 @@ def build_messages(evaluation, stamp, config, status, markers=True):
     diagnostics (`status`: MonitorStatus) and, with `markers`, the MarkerArray; `stamp`
     (builtin_interfaces/Time) is the JointState stamp."""
     _check_sample(evaluation, config)
-    level, text = vehicle_level(*diagnostic_level(evaluation, config), status)
+    level, text = diagnostic_level(evaluation, config)
+    level, text = vehicle_level(level, text, status)
     out = measure_messages(evaluation, config)
     out.append(diagnostics_message(evaluation, stamp, config, status, level, text))
     if markers:

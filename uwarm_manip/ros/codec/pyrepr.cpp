@@ -16,20 +16,22 @@ void append_repr(std::string& out, double value) {
     out += value > 0 ? "inf" : "-inf";
     return;
   }
+  // the text is made in `text` and appended once (this runs ~200 times a DiagnosticArray)
+  char text[64];
+  char* t = text;
   if (std::signbit(value)) {
-    out += '-';
+    *t++ = '-';
     value = -value;
   }
   if (value == 0.0) {
+    out.append(text, t);
     out += "0.0";
     return;
   }
-  // shortest round-trip digits in scientific form: d[.ddd]e[+-]XX (no allocation: this runs
-  // ~200 times a DiagnosticArray)
+  // shortest round-trip digits in scientific form: d[.ddd]e[+-]XX
   char buffer[64];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value,
-                                    std::chars_format::scientific);
-  const char* end = result.ptr;
+  const char* end = std::to_chars(buffer, buffer + sizeof buffer, value,
+                                  std::chars_format::scientific).ptr;
   const char* e = static_cast<const char*>(std::memchr(buffer, 'e', end - buffer));
   char digits[32];
   int count = 0;
@@ -37,34 +39,41 @@ void append_repr(std::string& out, double value) {
     if (*p != '.') digits[count++] = *p;
   int exponent = 0;                                     // value = d.ddd x 10^exponent
   std::from_chars(e + 1 + (e[1] == '+'), end, exponent);
+  auto put = [&t](const char* from, int n) {
+    std::memcpy(t, from, static_cast<std::size_t>(n));
+    t += n;
+  };
+  auto zeros = [&t](int n) {
+    std::memset(t, '0', static_cast<std::size_t>(n));
+    t += n;
+  };
   if (exponent >= -5 + 1 && exponent < 16) {           // Python: fixed when -4 <= exponent < 16
     if (exponent < 0) {
-      out += "0.";
-      out.append(static_cast<std::size_t>(-exponent - 1), '0');
-      out.append(digits, static_cast<std::size_t>(count));
+      put("0.", 2);
+      zeros(-exponent - 1);
+      put(digits, count);
     } else if (count <= exponent + 1) {
-      out.append(digits, static_cast<std::size_t>(count));
-      out.append(static_cast<std::size_t>(exponent + 1 - count), '0');
-      out += ".0";
+      put(digits, count);
+      zeros(exponent + 1 - count);
+      put(".0", 2);
     } else {
-      out.append(digits, static_cast<std::size_t>(exponent + 1));
-      out += '.';
-      out.append(digits + exponent + 1, static_cast<std::size_t>(count - exponent - 1));
+      put(digits, exponent + 1);
+      *t++ = '.';
+      put(digits + exponent + 1, count - exponent - 1);
     }
+    out.append(text, t);
     return;
   }
-  out += digits[0];
+  *t++ = digits[0];
   if (count > 1) {
-    out += '.';
-    out.append(digits + 1, static_cast<std::size_t>(count - 1));
+    *t++ = '.';
+    put(digits + 1, count - 1);
   }
-  out += exponent < 0 ? "e-" : "e+";
+  put(exponent < 0 ? "e-" : "e+", 2);
   const int magnitude = std::abs(exponent);
-  if (magnitude < 10) out += '0';
-  char magnitude_text[8];
-  const auto written = std::to_chars(magnitude_text, magnitude_text + sizeof magnitude_text,
-                                     magnitude);
-  out.append(magnitude_text, written.ptr);
+  if (magnitude < 10) *t++ = '0';
+  t = std::to_chars(t, text + sizeof text, magnitude).ptr;
+  out.append(text, t);
 }
 
 void append_json_list(std::string& out, const double* values, std::size_t count) {

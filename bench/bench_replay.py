@@ -6,7 +6,8 @@ folder (never into the repository), then measures in one run:
   1. the ceiling: rosbags' plain read + deserialize of every message (one process);
   2. replay without output (batch evaluation in worker processes): samples/s, peak memory;
   3. replay with MCAP output (the node's messages, markers every 10th sample) on the first
-     M messages: samples/s, peak memory.
+     M messages: samples/s, peak memory, and the CPU seconds of both replays of that bag (on
+     a shared machine the CPU ratio moves less with the load than the wall-clock one).
 Peak memory is the largest summed RSS of the process and its workers, sampled every 50 ms
 (psutil). Targets: >= 30,000 samples/s without output, < 500 MB.
 
@@ -182,13 +183,17 @@ def main(argv=None):
               f'{memory.peak / 1e6:.0f} MB, {cpu.seconds:.1f} CPU s = '
               f'{summary.samples / cpu.seconds:,.0f} samples per CPU second')
         out = os.path.join(folder, 'replay_out.mcap')
-        no_output_rate = replay(small, arm, jobs=jobs, quiet=True).rate     # the same bag
-        with PeakMemory() as memory:
+        with CpuTime() as plain_cpu:
+            plain = replay(small, arm, jobs=jobs, quiet=True)       # the same bag
+        with PeakMemory() as memory, CpuTime() as out_cpu:
             summary = replay(small, arm, out=out, every=10, jobs=jobs, quiet=True)
         print(f'replay   MCAP output (every 10):     {summary.rate:10,.0f} samples/s '
               f'({summary.samples} in {summary.seconds:.1f} s, {os.path.getsize(out) / 1e6:.0f} '
               f'MB written), peak memory {memory.peak / 1e6:.0f} MB; ratio to replay of '
-              f'the same bag without output {summary.rate / no_output_rate:.2f}')
+              f'the same bag without output {summary.rate / plain.rate:.2f}')
+        print(f'cpu      same bag, CPU s (this process + workers): without output '
+              f'{plain_cpu.seconds:.2f}, with MCAP output {out_cpu.seconds:.2f}; samples per '
+              f'CPU second ratio {plain_cpu.seconds / out_cpu.seconds:.2f}')
         start = time.perf_counter()
         from uwarm_manip.model.evaluation import evaluate
         rows = np.random.default_rng(0).uniform(-1, 1, (20_000, 2 * arm.dof))

@@ -122,7 +122,8 @@ def _replay(bag, arm, topic, out, csv, plot, every, current, jobs, chunk_size, c
             config = OutputConfig.for_arm(arm)
         products = Products(csv=bool(csv), messages=bool(out), every=every, current=current,
                             config=config)
-        writer = open_output_bag(outputs, out, config) if out else None
+        writer: McapBagWriter | None = None   # opened with the first results: its setup
+        # (rosbags' type store and YAML, ~0.3 s) then overlaps the workers' first chunks
         table = None
         if csv:
             table = open(outputs.add(csv), 'w', newline='')
@@ -139,7 +140,9 @@ def _replay(bag, arm, topic, out, csv, plot, every, current, jobs, chunk_size, c
                 samples += len(result.stamp_ns)
                 if table:
                     table.write(result.csv_text)
-                if writer:
+                if out:
+                    if writer is None:
+                        writer = open_output_bag(outputs, out, config)
                     for batch in result.messages:
                         writer.write_batch(batch)
                 if keeper:

@@ -1,6 +1,7 @@
 #include "diagnostics.hpp"
 
 #include <cmath>
+#include <cstring>
 
 #include "cdr.hpp"
 #include "diagnostic_msgs/msg/detail/diagnostic_array__rosidl_typesupport_fastrtps_cpp.hpp"
@@ -13,7 +14,7 @@ namespace uwarm_codec {
 DiagnosticsEncoder::DiagnosticsEncoder(std::string name, std::string hardware_id,
                                        std::vector<ValueSpec> values, std::size_t buffer_size)
     : name_(std::move(name)), hardware_id_(std::move(hardware_id)), values_(std::move(values)),
-      buffer_size_(buffer_size) {
+      last_values_(values_.size()), last_texts_(values_.size()), buffer_size_(buffer_size) {
   array_.status.resize(1);
 }
 
@@ -35,10 +36,19 @@ const std::string& DiagnosticsEncoder::encode(const double* row, std::int32_t se
     out[k].key = key;
     out[k++].value = value;
   }
-  for (const ValueSpec& spec : values_) {
+  for (std::size_t i = 0; i < values_.size(); ++i) {
+    const ValueSpec& spec = values_[i];
     auto& entry = out[k++];
     entry.key = spec.key;
     std::string& text = entry.value;
+    const bool formatted = spec.kind == ValueKind::Number || spec.kind == ValueKind::Optional ||
+                           spec.kind == ValueKind::List;
+    std::vector<double>& last = last_values_[i];
+    if (formatted && last.size() == spec.size &&
+        std::memcmp(last.data(), row + spec.offset, spec.size * sizeof(double)) == 0) {
+      text = last_texts_[i];
+      continue;
+    }
     text.clear();
     const double v = row[spec.offset];
     switch (spec.kind) {
@@ -53,6 +63,10 @@ const std::string& DiagnosticsEncoder::encode(const double* row, std::int32_t se
         break;
       case ValueKind::Number: append_repr(text, v); break;
       case ValueKind::List: append_json_list(text, row + spec.offset, spec.size); break;
+    }
+    if (formatted) {
+      last.assign(row + spec.offset, row + spec.offset + spec.size);
+      last_texts_[i] = text;
     }
   }
   for (const auto& [key, value] : after) {

@@ -39,6 +39,10 @@ class DiagnosticsEncoder {
  private:
   std::string name_, hardware_id_;
   std::vector<ValueSpec> values_;
+  // per value the doubles it was last formatted from (bitwise) and its text: a value that did
+  // not change since the last state is not formatted again (repr is a function of the bits)
+  std::vector<std::vector<double>> last_values_;
+  std::vector<std::string> last_texts_;
   std::size_t buffer_size_;
   diagnostic_msgs::msg::DiagnosticArray array_;
   std::string bytes_;

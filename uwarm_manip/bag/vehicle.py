@@ -11,6 +11,7 @@ zero quaternion, an unknown frame) are skipped and counted per topic.
 import contextlib
 from collections import Counter
 from dataclasses import dataclass, field
+from collections.abc import Callable
 from typing import Literal, Optional
 
 import numpy as np
@@ -78,7 +79,8 @@ class VehicleSource:
         """(stamp s, ImuSample | OdometrySample) of every usable message in log order; a CDR
         bag's bytes go to the compiled decoder (ros.decoding), a ROS 1 bag's through rosbags."""
         from ..ros.decoding import VEHICLE_READERS
-        read = {'imu': imu_sample, 'odometry': odometry_sample}
+        read: dict[str, Callable[..., object]] = {'imu': imu_sample,
+                                                  'odometry': odometry_sample}
         cdr = self.reader.is2
         for connection, log_ns, raw in iter_raw(self.reader, self.path, self.connections):
             kind = self.kind_of[connection.id]

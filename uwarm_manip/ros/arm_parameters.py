@@ -6,6 +6,7 @@
 arm of each description it receives (`ArmRoute.from_description`). All read-only
 (docs/node.md, docs/urdf.md)."""
 from dataclasses import dataclass, replace
+from collections.abc import Callable
 from typing import Dict
 
 from ..description.arm_file import load_arm
@@ -66,7 +67,7 @@ class ArmRoute:
     tip_link: str = ''
     strict: bool = False
     joint_names: tuple = ()
-    warn: object = None
+    warn: Callable[[str], None] | None = None
 
     def from_description(self, xml, source=f'topic {DESCRIPTION_TOPIC}'):
         robot = parse_urdf(xml, source=source, warn=self.warn, strict=self.strict)

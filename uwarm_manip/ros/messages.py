@@ -130,7 +130,7 @@ def _evaluation_values(evaluation):
     """Diagnostics values: the joint names, then every diagnostics entry of the table of
     outputs (`model.outputs.DIAGNOSTICS`: the state, the scalars and the vectors behind them)."""
     numbers = iter(scalar_values(evaluation, _DIAGNOSTIC_SCALARS).tolist())
-    values = [('joint_names', ','.join(evaluation.joint_names))]
+    values: list[tuple[str, object]] = [('joint_names', ','.join(evaluation.joint_names))]
     values += [(r.key, diagnostic_value(r, evaluation.view(r.field) if r.index is None
                                         else next(numbers))) for r in DIAGNOSTICS]
     return values

@@ -17,6 +17,7 @@ by (`clock`, the node's: time.monotonic(), or ROS time while the node follows /c
 import heapq
 import time
 from dataclasses import dataclass
+from collections.abc import Callable
 from typing import List
 
 import numpy as np
@@ -34,7 +35,9 @@ from .parameters import VEHICLE_KINDS, VehicleSettings
 # JointState for ~10 s of a 200 Hz IMU, or its clock far behind the vehicle's) the oldest is
 # dropped and counted as refused, so that memory stays bounded.
 MAX_PENDING_VEHICLE = 2000
-MESSAGE_READERS = {'imu': imu_sample, 'odometry': odometry_sample}
+# sensor kind -> the message-object reader (each takes its own message type)
+MESSAGE_READERS: dict[str, Callable[..., object]] = {'imu': imu_sample,
+                                                   'odometry': odometry_sample}
 
 
 @dataclass

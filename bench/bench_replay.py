@@ -10,7 +10,12 @@ folder (never into the repository), then measures in one run:
 Peak memory is the largest summed RSS of the process and its workers, sampled every 50 ms
 (psutil). Targets: >= 30,000 samples/s without output, < 500 MB.
 
+The read ceilings and replay without output run alternately `--rounds` times (medians: the
+machine may be shared); the per-message costs of splitting MCAP chunks and of the compiled
+decoder are timed in one process.
+
 Usage: python bench/bench_replay.py [--messages 1000000] [--output-messages 20000] [--jobs J]
+           [--rounds 3]
 """
 import argparse
 import os
@@ -116,28 +121,28 @@ def raw_read(path):
     return count, time.perf_counter() - start
 
 
-def decode_costs(path, arm, limit=20_000):
-    """Per-message decoding of the bag's first `limit` JointStates, one process: rosbags'
-    deserializer + the Python validation (the route before the compiled decoder) against the
-    compiled decoder (ros.decoding) on the same bytes; (python us, compiled us)."""
-    from mcap.reader import make_reader
-
-    from uwarm_manip.bag.samples import decode_messages
-    from uwarm_manip.bag.source import JOINT_STATE_TYPE, typestore
+def read_costs(path, arm, limit=None):
+    """Per-message costs of replay's reading in one process, us: splitting the bag's MCAP
+    chunks into their JointStates' bytes (`bag.mcap_chunks`, what a worker does per chunk), and
+    the compiled decoder (ros.decoding) on those bytes; (split us, decode us, messages)."""
+    from uwarm_manip.bag.mcap_chunks import McapChunk
+    from uwarm_manip.bag.source import JointStateSource
     from uwarm_manip.ros.decoding import RawJointStates
-    with open(path, 'rb') as stream:
-        messages = (message for _, _, message in make_reader(stream).iter_messages())
-        raws = [message.data for _, message in zip(range(limit), messages)]
-    store = typestore()
+    with JointStateSource(path, '/joint_states', arm.joint_state_names) as source:
+        units = [u for u in source.raw_chunks() if isinstance(u, McapChunk)]
     start = time.perf_counter()
-    decode_messages([store.deserialize_cdr(r, JOINT_STATE_TYPE) for r in raws],
-                    arm.joint_state_names, arm.locked)
-    python = (time.perf_counter() - start) / len(raws)
+    raws = [raw for unit in units for raw in unit.messages()]
+    split = (time.perf_counter() - start) / len(raws)
     decoder = RawJointStates(arm.joint_state_names, arm.locked)
     start = time.perf_counter()
-    decoder.decode_many(raws)
+    for first in range(0, len(raws), 2048):
+        decoder.decode_many(raws[first:first + 2048])
     compiled = (time.perf_counter() - start) / len(raws)
-    return python * 1e6, compiled * 1e6
+    return split * 1e6, compiled * 1e6, len(raws)
+
+
+def median(values):
+    return float(np.median(values))
 
 
 def main(argv=None):
@@ -145,6 +150,8 @@ def main(argv=None):
     parser.add_argument('--messages', type=int, default=1_000_000)
     parser.add_argument('--output-messages', type=int, default=20_000)
     parser.add_argument('--jobs', type=int, default=None)
+    parser.add_argument('--rounds', type=int, default=3,
+                        help='alternate the read ceilings and replay this many times (medians)')
     parser.add_argument('--keep', metavar='DIR', help='generate into DIR and keep the bags')
     args = parser.parse_args(argv)
     arm = load_arm(str(ARM))
@@ -163,24 +170,35 @@ def main(argv=None):
                       f'{os.path.getsize(path) / 1e6:.0f} MB in {elapsed:.0f} s')
         print(f'machine: {os.cpu_count()} cores, load average '
               f'{", ".join(f"{v:.2f}" for v in os.getloadavg())}; replay jobs {jobs}')
-        count, seconds = read_deserialize(big)
-        print(f'ceiling  rosbags read + deserialize: {count / seconds:10,.0f} msgs/s '
-              f'({count} in {seconds:.1f} s, one process)')
-        count, raw_seconds = raw_read(big)
-        print(f'ceiling  mcap raw read (no decoding): {count / raw_seconds:10,.0f} msgs/s '
-              f'({count} in {raw_seconds:.1f} s, one process)')
-        python_us, compiled_us = decode_costs(big, arm)
-        print(f'decode   rosbags + Python checks: {python_us:.1f} us/msg, compiled decoder: '
-              f'{compiled_us:.2f} us/msg (ratio {python_us / compiled_us:.0f})')
-        with PeakMemory() as memory, CpuTime() as cpu:
-            summary = replay(big, arm, jobs=jobs, quiet=True)
-        print(f'ratio    replay / rosbags read + deserialize: '
-              f'{summary.rate / (count / seconds):.2f}, replay / mcap raw read: '
-              f'{summary.rate / (count / raw_seconds):.2f}')
-        print(f'replay   no output:                  {summary.rate:10,.0f} samples/s '
-              f'({summary.samples} in {summary.seconds:.1f} s), peak memory '
-              f'{memory.peak / 1e6:.0f} MB, {cpu.seconds:.1f} CPU s = '
-              f'{summary.samples / cpu.seconds:,.0f} samples per CPU second')
+        rosbags, mcap, rates, cpu_rates = [], [], [], []
+        for round_ in range(args.rounds):       # alternately, on a shared machine
+            count, seconds = read_deserialize(big)
+            rosbags.append(count / seconds)
+            count, raw_seconds = raw_read(big)
+            mcap.append(count / raw_seconds)
+            with PeakMemory() as memory, CpuTime() as cpu:
+                summary = replay(big, arm, jobs=jobs, quiet=True)
+            rates.append(summary.rate)
+            cpu_rates.append(summary.samples / cpu.seconds)
+            print(f'round {round_ + 1}: rosbags read + deserialize {rosbags[-1]:,.0f} msgs/s, '
+                  f'mcap raw read {mcap[-1]:,.0f} msgs/s, replay {rates[-1]:,.0f} samples/s '
+                  f'(ratios {rates[-1] / rosbags[-1]:.2f}, {rates[-1] / mcap[-1]:.2f}); '
+                  f'load {os.getloadavg()[0]:.1f}')
+        print(f'ceiling  rosbags read + deserialize: {median(rosbags):10,.0f} msgs/s '
+              f'(median of {args.rounds}, one process)')
+        print(f'ceiling  mcap raw read (no decoding): {median(mcap):10,.0f} msgs/s '
+              f'(median, one process)')
+        split_us, compiled_us, _ = read_costs(big, arm)
+        print(f'read     one process: MCAP chunks split into messages {split_us:.2f} us/msg, '
+              f'compiled decoder {compiled_us:.2f} us/msg')
+        ratios = [r / c for r, c in zip(rates, rosbags)]
+        raw_ratios = [r / c for r, c in zip(rates, mcap)]
+        print(f'ratio    replay / rosbags read + deserialize: {median(ratios):.2f} (median of '
+              f'the rounds\' ratios), replay / mcap raw read: {median(raw_ratios):.2f}')
+        print(f'replay   no output:                  {median(rates):10,.0f} samples/s '
+              f'(median; {summary.samples} samples), peak memory {memory.peak / 1e6:.0f} MB '
+              f'(last round), {median(cpu_rates):,.0f} samples per CPU second (parent and '
+              f'workers)')
         out = os.path.join(folder, 'replay_out.mcap')
         no_output_rate = replay(small, arm, jobs=jobs, quiet=True).rate     # the same bag
         with PeakMemory() as memory:

@@ -16,8 +16,13 @@ measures in one run:
 The per-bag figures keep their own line so that a part can be run alone: --bags 0 skips the
 archive, --dives 0 the graph.
 
+With --baseline-tree DIR only `review`'s samples/s per worker is measured, of this tree and of
+the source tree DIR (e.g. `git worktree add /tmp/review-base main` with the compiled modules
+copied in), each in a fresh interpreter, alternately --rounds times: medians and their ratio.
+
 Usage: python bench/bench_review.py [--bags 50] [--messages 200000] [--split 50000]
            [--baseline-bags 3] [--dives 10000] [--ranges 4] [--keep DIR]
+           [--baseline-tree DIR [--workers 1] [--rounds 3]]
 """
 import argparse
 import multiprocessing
@@ -106,6 +111,47 @@ def simulate(dives, ranges):
           f'{len(graph) / elapsed:,.0f} tasks/s ({elapsed / len(graph) * 1e6:.0f} us per task)')
 
 
+REVIEW_ONE = """
+import json, sys
+from uwarm_manip.apps.review import run_review
+from uwarm_manip.description.arm_file import load_arm
+bags, arm, out, workers, split = json.loads(sys.argv[1])
+result = run_review(bags, load_arm(arm), out, workers=workers, messages_per_range=split)
+print(json.dumps([result.samples, result.seconds]))
+"""
+
+
+def review_in(tree, bags, out, workers, split):
+    """(samples, seconds) of `review` of `bags` with the uwarm_manip of source tree `tree`, in
+    a fresh interpreter (so that two trees can be timed alternately in one run)."""
+    import json
+    import subprocess
+    shutil.rmtree(out, ignore_errors=True)
+    env = dict(os.environ, PYTHONPATH=str(tree))
+    done = subprocess.run([sys.executable, '-c', REVIEW_ONE,
+                           json.dumps([bags, str(ARM), out, workers, split])],
+                          env=env, cwd=str(tree), capture_output=True, text=True, check=True)
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def compare_trees(bags, folder, base, workers, split, rounds):
+    """`review` samples/s per worker of this tree against the tree `base` (e.g. a worktree of
+    main), alternately `rounds` times: medians and their ratio."""
+    import numpy as np
+    rates = {'this tree': [], 'base': []}
+    for round_ in range(rounds):
+        for name, tree in (('this tree', ROOT), ('base', base)):
+            samples, seconds = review_in(tree, bags, os.path.join(folder, 'out_compare'),
+                                         workers, split)
+            rates[name].append(samples / seconds / workers)
+            print(f'round {round_ + 1}: review {name} ({tree}): {rates[name][-1]:,.0f} samples/s '
+                  f'per worker ({samples:,} in {seconds:.1f} s, {workers} worker(s)); load '
+                  f'{os.getloadavg()[0]:.1f}')
+    this, then = float(np.median(rates['this tree'])), float(np.median(rates['base']))
+    print(f'review   samples/s per worker, median of {rounds}: this tree {this:,.0f}, base '
+          f'{then:,.0f}: ratio {this / then:.2f} (cluster start and report included)')
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--bags', type=int, default=50)
@@ -116,6 +162,11 @@ def main(argv=None):
     parser.add_argument('--dives', type=int, default=10_000)
     parser.add_argument('--ranges', type=int, default=4)
     parser.add_argument('--keep', metavar='DIR', help='generate into DIR and keep the bags')
+    parser.add_argument('--baseline-tree', metavar='DIR',
+                        help='only compare review per worker with the source tree DIR (a '
+                             'worktree of main with its compiled modules), alternately')
+    parser.add_argument('--workers', type=int, default=1, help='workers for --baseline-tree')
+    parser.add_argument('--rounds', type=int, default=3, help='rounds for --baseline-tree')
     args = parser.parse_args(argv)
     arm = load_arm(str(ARM))
     folder = args.keep or tempfile.mkdtemp(prefix='uwarm_bench_review_')
@@ -135,6 +186,10 @@ def main(argv=None):
               f'({time.perf_counter() - start:.0f} s to generate or find)')
         print(f'machine: {os.cpu_count()} cores, load average '
               f'{", ".join(f"{v:.2f}" for v in os.getloadavg())}')
+        if args.baseline_tree:
+            compare_trees(bags, folder, args.baseline_tree, args.workers, args.split,
+                          args.rounds)
+            return 0
         baseline = bags[:args.baseline_bags]
         count = seconds = 0
         for bag in baseline:

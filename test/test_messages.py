@@ -17,9 +17,7 @@ from visualization_msgs.msg import Marker
 from uwarm_manip.description.arm_file import load_arm
 from uwarm_manip.model.evaluation import ELLIPSOIDS, MEDIA, evaluate
 from uwarm_manip.files.paths import package_file
-from uwarm_manip.inputs.joint_states import (JointStateError, VelocityEstimator,
-                                          joint_state_to_sample, time_to_seconds)
-from uwarm_manip.bag.samples import JointStateDecoder
+from uwarm_manip.inputs.joint_states import JointStateError, VelocityEstimator, time_to_seconds
 from uwarm_manip.model.zonotope import zonogon_polygon, zonotope_triangles
 from uwarm_manip.ros.markers import FLAT_THICKNESS_M, rotation_to_quaternion
 from uwarm_manip.ros.messages import (MonitorStatus, build_messages, diagnostic_level,
@@ -52,6 +50,16 @@ def joint_state(name, position, velocity=(), effort=(), stamp=STAMP):
                      velocity=[float(v) for v in velocity], effort=[float(v) for v in effort])
     msg.header.stamp = stamp
     return msg
+
+
+def joint_state_to_sample(msg, joint_names):
+    """(q, qd or None, stamp s) of `msg` as the node and the bag tools take it: serialized, then
+    the compiled decoder (ros.decoding)."""
+    from rclpy.serialization import serialize_message
+
+    from uwarm_manip.ros.decoding import RawJointStates
+    sec, nanosec, q, qd, _ = RawJointStates(joint_names).decode(serialize_message(msg))
+    return q, qd, sec + nanosec * 1e-9
 
 
 def diagnostic_values(msg):
@@ -118,9 +126,6 @@ def test_velocities_nan_for_every_arm_joint_are_absent(paper):
     q, qd, _ = joint_state_to_sample(msg, paper.joint_names)
     np.testing.assert_array_equal(q, [0.1, 0.2])
     assert qd is None
-    decoded = JointStateDecoder(paper.joint_names)(msg)
-    np.testing.assert_array_equal(decoded[1], [0.1, 0.2])
-    assert decoded[2] is None
 
 
 def test_time_to_seconds_is_the_nearest_double():

@@ -19,6 +19,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
+from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
 
 from bag_fixtures import PAPER_ARM, PAPER_BAGS, ROV_ARM
@@ -28,11 +29,11 @@ from uwarm_manip.bag.output import write_joint_state_bag
 from uwarm_manip.bag.replay import replay
 from uwarm_manip.description.arm_file import load_arm
 from uwarm_manip.inputs.joint_states import (DEFAULT_LIMITS, ERROR_CHARS, MAX_NAMES,
-                                             REJECT_REASONS, JointStateError, VelocityEstimator,
-                                             joint_state_to_sample)
+                                             REJECT_REASONS, JointStateError, VelocityEstimator)
 from uwarm_manip.model._core import INPUT_BOUNDS
 from uwarm_manip.model.evaluation import evaluate
 from uwarm_manip.model.outputs import scalar_columns, scalar_values, selected
+from uwarm_manip.ros.decoding import RawJointStates
 from uwarm_manip.ros.parameter_table import BY_NAME
 from uwarm_manip.ros.topics import DIAGNOSTICS_TOPIC, scalar_topic
 
@@ -48,6 +49,17 @@ def joint_state(names, position, velocity=(), effort=(), stamp_ns=0):
     return msg
 
 
+def joint_state_to_sample(msg, joint_names):
+    """(q, qd or None, stamp s) of `msg` as the node takes it: serialized, then the compiled
+    decoder (ros.decoding)."""
+    sec, nanosec, q, qd, _ = decode(serialize_message(msg), joint_names)
+    return q, qd, sec + nanosec * 1e-9
+
+
+def decode(data, joint_names=NAMES):
+    return RawJointStates(joint_names).decode(data)
+
+
 # ---------------------------------------------------------------- the checks themselves
 
 
@@ -55,24 +67,25 @@ def test_checks_are_linear_and_an_oversized_message_is_refused_at_once():
     """20 000 names with a duplicate stalled the node for ~4 s (a quadratic duplicate check):
     beyond MAX_NAMES a message is refused before its names are looked at, and within it every
     check is linear (a message of MAX_NAMES names, every one duplicated, well under 5 ms)."""
-    huge = joint_state([f'j{k}' for k in range(20_000)] + ['j0'], [0.0] * 20_001)
+    huge = serialize_message(joint_state([f'j{k}' for k in range(20_000)] + ['j0'],
+                                         [0.0] * 20_001))
     times = []
     for _ in range(3):
         started = time.perf_counter()
         with pytest.raises(JointStateError) as error:
-            joint_state_to_sample(huge, NAMES)
+            decode(huge)
         times.append(time.perf_counter() - started)
     assert min(times) < 0.005, times                # ~4 s before
     assert error.value.reason == 'too_many_names'
     assert str(error.value) == (f'JointState.name: has 20001 names, more than the {MAX_NAMES} '
                                 f'accepted')
     pairs = [f'joint_{k // 2}' for k in range(MAX_NAMES)]
-    msg = joint_state(pairs, [0.0] * MAX_NAMES)
+    data = serialize_message(joint_state(pairs, [0.0] * MAX_NAMES))
     times = []
     for _ in range(5):
         started = time.perf_counter()
         with pytest.raises(JointStateError) as error:
-            joint_state_to_sample(msg, NAMES)
+            decode(data)
         times.append(time.perf_counter() - started)
     assert error.value.reason == 'duplicate_names'
     assert min(times) < 0.005, times

@@ -22,7 +22,7 @@ run; saturation flags must agree.
 """
 import heapq
 from dataclasses import dataclass, field
-from typing import List
+from typing import Dict, List, Tuple
 
 import numpy as np
 
@@ -31,9 +31,8 @@ from ..model.outputs import (BY_KEY, FLAG, SCALARS, decode_diagnostic, diagnosti
                              scalar_columns)
 from ..ros.topics import STATUS_TASK, OutputConfig, output_topics, scalar_topic
 from .errors import BagContentError, BagOptionError
-from .samples import Sequencer, decode_messages, folded_arm, locked_runs
-from .source import (iter_messages,
-                     open_bag, topic_connections, topic_listing)
+from .samples import Sequencer, decode_raw, folded_arm, locked_runs
+from .source import damaged, deserialize, iter_raw, open_bag, topic_connections, topic_listing
 from .vehicle import VehicleStates, vehicle_source
 
 DIAGNOSTICS_TYPE = 'diagnostic_msgs/msg/DiagnosticArray'
@@ -123,24 +122,33 @@ class _Recording:
         status_name = config.status_name
         self.other_monitors = set()       # status names of monitors other than config's
         sequencer = Sequencer(arm.dof, arm.locked, vehicle)
-        messages, logs, parts = [], [], []
+        raws: List[bytes] = []
+        logs: List[int] = []
+        parts: List[tuple] = []
 
         def sequence():          # the node's samples of the inputs so far, as replay makes them
-            chunk = sequencer(decode_messages(messages, arm.joint_state_names, arm.locked))
+            decoded = decode_raw(raws, arm.joint_state_names, arm.locked, path, reader.is2)
+            chunk = sequencer(decoded)
             parts.append((chunk, np.array(logs, dtype=np.int64)[chunk.accepted]))
-            messages.clear()
+            raws.clear()
             logs.clear()
 
-        self.ticks = []                   # (stamp_ns, log_ns, values) of diagnostics
-        self.floats = {t: [] for t in float_topic.values()}    # topic -> [(log_ns, value)]
+        self.ticks: List[tuple] = []      # (stamp_ns, log_ns, values) of diagnostics
+        self.floats: Dict[str, List[Tuple[int, float]]] = {
+            t: [] for t in float_topic.values()}            # topic -> [(log_ns, value)]
         connections = inputs + diagnostics + floats
-        for con, log_ns, msg in iter_messages(reader, path, connections, with_connection=True):
-            if con.id in input_ids:
-                messages.append(msg)
+        for con, log_ns, raw in iter_raw(reader, path, connections):
+            if con.id in input_ids:       # serialized, for the compiled decoder
+                raws.append(bytes(raw))
                 logs.append(log_ns)
-                if len(messages) == BATCH:
+                if len(raws) == BATCH:
                     sequence()
-            elif con.id in diag_ids:
+                continue
+            try:
+                msg = deserialize(reader, raw, con.msgtype)
+            except Exception as exc:
+                raise damaged(path, exc) from None
+            if con.id in diag_ids:
                 for status in msg.status:
                     if status.name != status_name:
                         if status.name.endswith(f': {STATUS_TASK}'):
@@ -176,7 +184,7 @@ class _StampOrdered:
         self.source = source
 
     def samples(self):
-        held = []
+        held: List[tuple] = []
         for order, (stamp, sample) in enumerate(self.source.samples()):
             heapq.heappush(held, (stamp, order, sample))
             while held[0][0] < stamp - REORDER_S:
@@ -214,7 +222,7 @@ def _currents(recording):
 def _recompute(arm, recording):
     """measure name -> (N,) recomputed values for every accepted input sample."""
     current = _currents(recording)
-    columns = {key: [] for key in COMPARED}
+    columns: Dict[str, list] = {key: [] for key in COMPARED}
     for start, stop, values in locked_runs(recording.locked, len(recording.stamps)):
         folded = folded_arm(arm, values)
         for first in range(start, stop, BATCH):

@@ -1,8 +1,10 @@
 """The one replay pipeline: read -> decode -> sequence -> evaluate -> (write), the same in every
 mode, in chunks (bounded memory whatever the bag's size).
 
-- read: the serialized JointStates of the bag, in log-time order (this process);
-- decode: each chunk's messages on their own (`samples.decode_raw`) — in worker processes;
+- read: the bag's JointStates in log-time order, in units (`source.JointStateSource.raw_chunks`:
+  where an MCAP chunk lies, or messages read by rosbags) — this process;
+- decode: each unit's messages on their own (`samples.decode_raw`; an MCAP chunk is read and
+  split there) — in worker processes;
 - sequence: the node's per-message state, in order (`samples.Sequencer`: velocity estimates,
   locked joints, running indices) — in this process, cheap;
 - produce: the model on each chunk in one batch per stretch of equal locked-joint values, and
@@ -26,7 +28,7 @@ import time
 from collections import deque
 from contextlib import contextmanager
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import List, Optional, Tuple
 
 import numpy as np
@@ -244,6 +246,8 @@ class Stages:
     def produce(self, chunks, products):
         if self.pool is None:
             return (_produce(chunk, products, self.arm) for chunk in chunks)
+        if products.threads is None:        # each worker is one of the cores already
+            products = replace(products, threads=1)
         return self._ordered(_produce, ((chunk, products) for chunk in chunks))
 
     def _ordered(self, func, argument_tuples):
@@ -270,5 +274,6 @@ def results(source, arm, products, workers, sequencer=None):
     sequencer = sequencer or Sequencer(arm.dof, arm.locked)
     source_args = (arm.joint_state_names, arm.locked, source.path, source.cdr)
     with Stages(arm, source_args, workers) as stages:
-        chunks = (sequencer(decoded) for decoded in stages.decode(source.raw_chunks()))
+        decoded = source.complete(stages.decode(source.raw_chunks()))
+        chunks = (sequencer(part) for part in decoded)
         yield from stages.produce(chunks, products)

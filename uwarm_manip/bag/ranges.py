@@ -1,8 +1,9 @@
 """Time ranges of a bag, each sequenced exactly as the whole bag is.
 
 A long bag is split into ranges of log time so that its parts can be evaluated at the same time
-(`review`). Each range is read on its own: rosbags seeks to it through the MCAP chunk index,
-an indexed SQLite3 query or the ROS 1 bag index, so a range costs its own messages only.
+(`review`). Each range is read on its own: through the MCAP chunk index (`mcap_chunks`: the
+chunks that overlap it), or by rosbags' indexed SQLite3 query or the ROS 1 bag index, so a
+range costs its own messages (and the rest of its first and last MCAP chunks) only.
 
 The samples of a range depend on the messages before it (the Sequencer's velocity estimate and
 locked joints' values run across the whole bag). A range is therefore read from a short stretch
@@ -68,7 +69,7 @@ class RangeSequence:
             fixed = low is None
             for raws in self.source.raw_chunks(low, self.start):
                 decoded = self._decode(raws)
-                self.overlap_messages += len(raws)
+                self.overlap_messages += decoded.read
                 trial(decoded)
                 fixed = fixed or history_free(decoded)
             if fixed:

@@ -1,10 +1,10 @@
 """JointState samples of a bag exactly as the live node sees them, in two steps.
 
-1. `decode_*`: each message on its own, in any process — validated by the node's
-   `joint_state_to_sample` with the node's default input limits (extra joints such as a
-   gripper ignored; messages the node would reject skipped and counted per reason), q and,
-   when the message has them, qd in the arm's joint order, the stamp, and the locked joints'
-   values the message carries.
+1. `decode_raw`: each serialized message on its own, in any process — validated by the
+   node's compiled decoder (`ros.decoding`) with the node's default input limits (extra
+   joints such as a gripper ignored; messages the node would reject skipped and counted per
+   reason), q and, when the message has them, qd in the arm's joint order, the stamp, and
+   the locked joints' values the message carries.
 2. `Sequencer`: the chunks in log-time order, with the node's per-message state — the
    finite-difference velocity of messages without velocities (`VelocityEstimator`, which
    refuses implausible differences as the node does), the locked joints' values kept from
@@ -13,16 +13,14 @@
 Stamps: the JointState header stamp, kept as integer nanoseconds (`stamp_ns`) for output and as
 the node's float seconds (`sec + nanosec * 1e-9`) for velocity differencing.
 """
-import math
 from collections import Counter
 from dataclasses import dataclass, field
 from typing import Optional
 
 import numpy as np
 
-from ..inputs.joint_states import (DEFAULT_LIMITS, JointStateError, VelocityEstimator,
-                                   joint_state_to_sample)
-from .source import JOINT_STATE_TYPE, damaged, deserialize_raw, typestore
+from ..inputs.joint_states import DEFAULT_LIMITS, JointStateError, VelocityEstimator
+from .source import cdr_messages, damaged
 
 
 @dataclass
@@ -57,67 +55,14 @@ class Rejections:
         return f'{self.total} JointState message(s) skipped ({parts}); first: {self.first}'
 
 
-class JointStateDecoder:
-    """JointState message -> (stamp_ns, q, qd or None, stamp seconds) exactly as the node
-    validates it, with a fast path for the common case (the same joint-name list as the
-    previous message, already validated), and the values the message carries for the arm's
-    locked joints (`locked`: its LockedJoints; NaN for one not carried or not finite; clamped
-    into the joint's limits as the node's LockedJointReader does).
-
-    The fast path only skips work whose outcome is known: names already validated by
-    `joint_state_to_sample`, array lengths equal, values finite and within DEFAULT_LIMITS;
-    anything else goes through `joint_state_to_sample` itself, so both paths return and reject
-    the same things.
-    """
-
-    def __init__(self, joint_names, locked=()):
-        self.joint_names = tuple(joint_names)
-        self.locked = tuple(locked)
-        self._names = None          # last validated name list (a list, compared with ==)
-        self._index = None
-        self._locked_index = ()
-
-    def __call__(self, msg):
-        names = msg.name
-        stamp = msg.header.stamp
-        q = qd = None
-        if names == self._names and len(msg.position) == len(names):
-            position = np.asarray(msg.position, dtype=float)[self._index]
-            nvel = len(msg.velocity)
-            # NaN compares False: a non-finite value takes the slow path too
-            if (np.abs(position) <= DEFAULT_LIMITS.joint_position).all() \
-                    and nvel in (0, len(names)) and len(msg.effort) in (0, len(names)):
-                velocity = None
-                if nvel:
-                    velocity = np.asarray(msg.velocity, dtype=float)[self._index]
-                    if not (np.abs(velocity) <= DEFAULT_LIMITS.joint_speed).all():
-                        position = None
-                if position is not None:
-                    q, qd = position, velocity
-        if q is None:
-            q, qd, _ = joint_state_to_sample(msg, self.joint_names)
-            self._names = list(names)
-            lookup = {name: k for k, name in enumerate(self._names)}
-            self._index = np.array([lookup[n] for n in self.joint_names], dtype=np.intp)
-            self._locked_index = tuple(lookup.get(j.state_name) for j in self.locked)
-        seconds = stamp.sec + stamp.nanosec * 1e-9     # the node's time_to_seconds
-        return stamp.sec * 1_000_000_000 + stamp.nanosec, q, qd, seconds
-
-    def locked_values(self, msg):
-        """The locked joints' values `msg` carries (clamped), NaN where it carries none."""
-        position = msg.position
-        return [joint.clamp(position[k]) if k is not None and k < len(position)
-                and math.isfinite(position[k]) else math.nan
-                for joint, k in zip(self.locked, self._locked_index)]
-
-
 @dataclass
 class Decoded:
     """One chunk's accepted messages, each on its own: stamp_ns (N,) int64, seconds (N,) the
     node's float stamps, q (N, n), qd (N, n) (NaN rows where `qd_given` is False: the message
     had no velocities), locked (N, k) the locked joints' carried values (NaN: not carried) or
     None for an arm without locked joints, rejections of the chunk, accepted (N,) the index of
-    each accepted message among the chunk's messages."""
+    each accepted message among the chunk's messages, read the chunk's messages (accepted or
+    not)."""
     stamp_ns: np.ndarray
     seconds: np.ndarray
     q: np.ndarray
@@ -126,61 +71,19 @@ class Decoded:
     locked: Optional[np.ndarray]
     rejections: Rejections
     accepted: np.ndarray
+    read: int = 0
 
     def __len__(self):
         return len(self.stamp_ns)
 
 
-def decode_messages(messages, joint_names, locked=()):
-    """Deserialized JointState messages -> Decoded."""
-    decode = JointStateDecoder(joint_names, locked)
-    rejections = Rejections()
-    stamps, seconds, q, qd, given, carried, accepted = [], [], [], [], [], [], []
-    n = len(joint_names)
-    for index, msg in enumerate(messages):
-        try:
-            stamp, position, velocity, second = decode(msg)
-        except JointStateError as exc:
-            rejections.add(exc)
-            continue
-        accepted.append(index)
-        stamps.append(stamp)
-        seconds.append(second)
-        q.append(position)
-        given.append(velocity is not None)
-        qd.append(velocity if velocity is not None else np.full(n, np.nan))
-        if locked:
-            carried.append(decode.locked_values(msg))
-    return Decoded(np.array(stamps, dtype=np.int64), np.array(seconds, dtype=float),
-                   np.array(q, dtype=float).reshape(-1, n),
-                   np.array(qd, dtype=float).reshape(-1, n),
-                   np.array(given, dtype=bool),
-                   np.array(carried, dtype=float).reshape(-1, len(locked)) if locked else None,
-                   rejections, np.array(accepted, dtype=np.intp))
-
-
-def decode_raw(raws, joint_names, locked, path, cdr=True):
-    """Serialized JointStates (CDR, or ROS 1 when not `cdr`) -> Decoded; damaged data raises
-    BagReadError naming the bag. CDR goes straight to the compiled decoder (`ros.decoding`:
-    no Python message objects); ROS 1 data through rosbags and `decode_messages`."""
-    if cdr:
-        return _decode_cdr(raws, joint_names, locked, path)
-    store = typestore(cdr)
-
-    def messages():
-        for raw in raws:
-            try:
-                yield deserialize_raw(store, raw, JOINT_STATE_TYPE, cdr)
-            except Exception as exc:
-                raise damaged(path, exc) from None
-    return decode_messages(messages(), joint_names, locked)
-
-
-_DECODERS: dict = {}          # (joint names, locked joints) -> RawJointStates of this process
-
-
-def _decode_cdr(raws, joint_names, locked, path):
+def decode_raw(unit, joint_names, locked, path, cdr=True):
+    """One unit of `JointStateSource.raw_chunks` (an McapChunk, or a list of serialized
+    JointStates: CDR, or ROS 1 when not `cdr`) -> Decoded, by the compiled decoder
+    (`ros.decoding`: no Python message objects; ROS 1 messages converted to CDR first, see
+    `source.cdr_messages`); damaged data raises BagReadError naming the bag `path`."""
     from ..ros.decoding import DamagedMessage, RawJointStates
+    raws = cdr_messages(unit, path, cdr)
     key = (tuple(joint_names), tuple(locked))
     decoder = _DECODERS.get(key)
     if decoder is None:
@@ -192,7 +95,11 @@ def _decode_cdr(raws, joint_names, locked, path):
             raise damaged(path, problem)
         rejections.add(problem)
     return Decoded(stamp_ns.astype(np.int64), seconds, q, qd, given,
-                   carried if locked else None, rejections, accepted.astype(np.intp))
+                   carried if locked else None, rejections, accepted.astype(np.intp),
+                   len(raws))
+
+
+_DECODERS: dict = {}          # (joint names, locked joints) -> RawJointStates of this process
 
 
 @dataclass

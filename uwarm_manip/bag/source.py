@@ -3,7 +3,9 @@
 Any bag `rosbags` reads is accepted: a rosbag2 directory (MCAP or SQLite3 storage), a bare
 `.mcap` or `.db3` file, or a ROS 1 `.bag`. Damaged data anywhere becomes one BagReadError line
 naming the bag. `JointStateSource` is the JointState topic of one bag for one arm, streamed as
-chunks of serialized messages (decoded and sequenced as the node would by `samples`).
+units of serialized messages (decoded and sequenced as the node would by `samples`): for MCAP
+storage the chunks of mcap's chunk index (`mcap_chunks`: split into messages where they are
+decoded), for the others lists of messages read through rosbags.
 """
 import os
 import stat
@@ -14,8 +16,9 @@ from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 
 from ..files.atomic import file_kind
-from ..inputs.joint_states import JointStateError, joint_state_to_sample
+from ..inputs.joint_states import JointStateError
 from .errors import BagContentError, BagError, BagReadError
+from .mcap_chunks import McapChunk, topic_chunks
 
 JOINT_STATE_TYPE = 'sensor_msgs/msg/JointState'
 MCAP_MAGIC = b'\x89MCAP0\r\n'     # the first and the last 8 bytes of an MCAP file
@@ -84,8 +87,8 @@ def _same_topic(a, b):
 
 def topic_listing(reader):
     """'topic (type, N msgs)' for every topic of the bag, for error messages."""
-    counts = Counter()
-    types = {}
+    counts: Counter[str] = Counter()
+    types: dict[str, str] = {}
     for con in reader.connections:
         counts[con.topic] += con.msgcount
         types[con.topic] = con.msgtype
@@ -188,8 +191,10 @@ class JointStateSource:
 
     Opening validates the bag and the topic and the first message (a bag whose joints are not
     the arm's fails at once, naming the joints it lacks and those it has). `raw_chunks()` then
-    streams the serialized messages in chunks of at most `chunk_size`. Use as a context manager
-    (closes the bag).
+    streams the serialized messages in units that `samples.decode_raw` decodes (a worker
+    process may): an `mcap_chunks.McapChunk` (MCAP storage read chunk by chunk) or a list of at
+    most `chunk_size` messages (read through rosbags). `complete()` checks, after the decoding,
+    that the whole topic was read. Use as a context manager (closes the bag).
     """
 
     def __init__(self, path, topic, joint_names, chunk_size=DEFAULT_CHUNK):
@@ -200,20 +205,28 @@ class JointStateSource:
         try:
             self.connections = topic_connections(self.reader, self.path, topic)
             self.message_count = sum(c.msgcount for c in self.connections)
+            self.mcap_files = mcap_files(self.reader)
             self._check_first_message()
         except BaseException:
             self.reader.close()
             raise
 
     def _check_first_message(self):
-        for _, msg in iter_messages(self.reader, self.path, self.connections):
+        from ..ros.decoding import DamagedMessage, RawJointStates
+        for unit in self.raw_chunks():
+            raws = cdr_messages(unit, self.path, self.cdr)
+            if not raws:
+                continue                    # a chunk without messages of the topic
             try:
-                joint_state_to_sample(msg, self.joint_names)
+                RawJointStates(self.joint_names).decode(raws[0])
+            except DamagedMessage as exc:
+                raise damaged(self.path, exc) from None
             except JointStateError as exc:
                 if exc.reason == 'missing_joint':
+                    names = deserialize_raw(typestore(), raws[0], JOINT_STATE_TYPE).name
                     raise BagContentError(
                         f'{self.path}: topic {self.topic}: joints do not match the arm: '
-                        f'{exc.problem}; the message has {", ".join(msg.name) or "no names"}'
+                        f'{exc.problem}; the message has {", ".join(names) or "no names"}'
                     ) from None
             return
 
@@ -231,20 +244,39 @@ class JointStateSource:
         return nothing_usable(self.path, self.topic, rejections)
 
     def raw_chunks(self, start=None, stop=None):
-        """Lists of at most `chunk_size` serialized messages in log-time order (those with log
-        time in [start, stop) ns when given), to be decoded by `samples.decode_raw` (in worker
-        processes). Reading the whole topic, fewer messages than the bag's index counts is a
-        BagError after the last chunk (see `short_read`)."""
-        batch, read = [], 0
+        """Units of serialized messages in log-time order (those with log time in [start,
+        stop) ns when given), to be decoded by `samples.decode_raw` (in worker processes):
+        McapChunks where the bag is MCAP and its chunks follow one another in log time, else
+        lists of at most `chunk_size` messages read through rosbags (which seeks to `start`
+        through the SQLite3 index or the ROS 1 index)."""
+        chunks = None
+        if self.mcap_files is not None:
+            topic = self.connections[0].topic
+            try:
+                chunks = topic_chunks(self.mcap_files, topic, JOINT_STATE_TYPE, start, stop)
+            except Exception as exc:        # mcap raises many types on damaged data
+                raise damaged(self.path, exc) from None
+        if chunks is not None:
+            yield from chunks
+            return
+        batch = []
         for _, _, raw in iter_raw(self.reader, self.path, self.connections, start, stop):
             batch.append(bytes(raw))
-            read += 1
             if len(batch) == self.chunk_size:
                 yield batch
                 batch = []
         if batch:
             yield batch
-        if start is None and stop is None and read != self.message_count:
+
+    def complete(self, decoded):
+        """The samples.Decoded of `raw_chunks()` (the whole topic), passed on; after the last,
+        a BagError if fewer messages were read than the bag's index counts (see
+        `short_read`)."""
+        read = 0
+        for part in decoded:
+            read += part.read
+            yield part
+        if read != self.message_count:
             raise short_read(self.path, self.topic, self.message_count, read)
 
     @property
@@ -256,6 +288,38 @@ class JointStateSource:
     def cdr(self):
         """True for rosbag2 (CDR) messages, False for ROS 1."""
         return self.reader.is2
+
+
+def cdr_messages(unit, path, cdr=True):
+    """The CDR-serialized JointStates of one unit of `JointStateSource.raw_chunks` (an McapChunk
+    or a list of messages, ROS 1 ones when not `cdr`: converted to CDR by rosbags' type store,
+    byte for byte, no message objects); damaged data raises BagReadError naming the bag
+    `path`."""
+    try:
+        raws = unit.messages() if isinstance(unit, McapChunk) else unit
+        if not cdr:
+            store = typestore()
+            raws = [bytes(store.ros1_to_cdr(raw, JOINT_STATE_TYPE)) for raw in raws]
+    except Exception as exc:        # mcap and rosbags raise many types on damaged data
+        raise damaged(path, exc) from None
+    return raws
+
+
+def mcap_files(reader):
+    """The MCAP files of an open AnyReader of one bag, in order, where mcap can read its
+    messages as they are stored (a bare .mcap file; a rosbag2 directory with MCAP storage,
+    uncompressed or compressed by file, which rosbags has decompressed); None otherwise (SQLite3
+    storage, a ROS 1 bag, messages compressed one by one)."""
+    from rosbags.rosbag2.storage_mcap import McapReader
+    if len(reader.readers) != 1 or not reader.is2:
+        return None
+    storage = getattr(reader.readers[0], 'storage', None)
+    storages = getattr(storage, 'storages', [storage])
+    metadata = getattr(storage, 'metadata', None)
+    if getattr(metadata, 'compression_mode', None) == 'message' or not storages \
+            or not all(isinstance(s, McapReader) for s in storages):
+        return None
+    return [str(s.path) for s in storages]
 
 
 _STORES: dict[object, object] = {}

@@ -1,4 +1,5 @@
-"""sensor_msgs/JointState -> one model sample (q, qd, stamp), validated; velocity by differences.
+"""The JointState input contract (applied by the compiled decoder, ros.decoding); velocity by
+differences.
 
 Shared by the live node and the bag tools so that a replayed bag sees exactly the same samples.
 Joints are matched by name (extra joints such as a gripper are ignored). Positions are rad
@@ -10,7 +11,6 @@ refused before any of them is looked at. Values beyond the physical plausibility
 too: they are input errors, and the model could not give finite results for them anyway.
 """
 import math
-from collections import Counter
 from dataclasses import dataclass
 
 import numpy as np
@@ -96,8 +96,8 @@ def refusal(reason, field, names=(), count=0, length=0, value=0.0, limits=DEFAUL
     """The JointStateError of a refused JointState, its text the one documented for `reason`
     (REJECT_REASONS) and `field`: `names` the duplicate, missing or non-finite joints (or the
     implausible one), `count` the message's names, `length` the field's values, `value` the
-    implausible value. The compiled decoder (ros.decoding) and joint_state_to_sample both
-    refuse through it."""
+    implausible value. The compiled decoder (ros.decoding), which applies the checks, refuses
+    through it."""
     if reason == 'no_names':
         problem = 'is empty (joints are matched by name)'
     elif reason == 'too_many_names':
@@ -117,58 +117,6 @@ def refusal(reason, field, names=(), count=0, length=0, value=0.0, limits=DEFAUL
     else:
         raise ValueError(f'unknown JointState refusal {reason!r}')
     return JointStateError(field, problem, reason)
-
-
-def _checked(selected, field, names, limits):
-    """`selected` (the arm joints' values of one field) if finite and within `limits`."""
-    bad = ~np.isfinite(selected)
-    if bad.any():
-        raise refusal('non_finite', field, [names[i] for i in np.flatnonzero(bad)])
-    beyond = np.abs(selected) > getattr(limits, FIELD_LIMITS[field][0])
-    if beyond.any():
-        k = int(np.flatnonzero(beyond)[0])
-        raise refusal('implausible', field, [names[k]], value=selected[k], limits=limits)
-    return selected
-
-
-def joint_state_to_sample(msg, joint_names, limits=DEFAULT_LIMITS):
-    """(q, qd or None, stamp seconds) of the arm's `joint_names` from a JointState `msg`.
-
-    qd is None when the message carries no velocities for the arm: an empty `velocity`, or NaN
-    for every arm joint (ros2_control's joint_state_broadcaster publishes NaN for a joint
-    without a velocity interface; NaN for some arm joints only is refused). Raises
-    JointStateError for no names, more than MAX_NAMES names, duplicate names, an array whose
-    length differs from `name` (an empty velocity/effort is allowed), a missing arm joint,
-    NaN/inf in an arm joint's position or velocity, or one beyond `limits` (InputLimits).
-    Efforts are not used (the model computes torques; ros2_control's joint_state_broadcaster
-    fills the effort of a joint without an effort interface with NaN), so only their number
-    is checked.
-    """
-    names = msg.name
-    count = len(names)
-    if not count:
-        raise refusal('no_names', 'name')
-    if count > MAX_NAMES:
-        raise refusal('too_many_names', 'name', count=count)
-    lookup = {name: k for k, name in enumerate(names)}
-    if len(lookup) != count:
-        raise refusal('duplicate_names', 'name',
-                      [n for n, c in Counter(names).items() if c > 1])
-    for field in ('position', 'velocity', 'effort'):
-        length = len(getattr(msg, field))
-        if length != count and not (field != 'position' and length == 0):
-            raise refusal('length_mismatch', field, count=count, length=length)
-    missing = [name for name in joint_names if name not in lookup]
-    if missing:
-        raise refusal('missing_joint', 'name', missing)
-    index = [lookup[name] for name in joint_names]
-    q = _checked(np.asarray(msg.position, dtype=float)[index], 'position', joint_names, limits)
-    qd = None
-    if len(msg.velocity):
-        velocity = np.asarray(msg.velocity, dtype=float)[index]
-        if not np.isnan(velocity).all():      # all NaN: no velocity interfaces (ros2_control)
-            qd = _checked(velocity, 'velocity', joint_names, limits)
-    return q, qd, time_to_seconds(msg.header.stamp)
 
 
 class VelocityEstimator:

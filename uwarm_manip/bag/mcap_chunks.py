@@ -1,0 +1,85 @@
+"""A topic of an MCAP bag read chunk by chunk with the `mcap` library, without rosbags.
+
+The parent process only consults each file's summary (mcap's `SeekingReader.get_summary`: the
+chunk index, with every chunk's log-time span, its offset and the channels it holds) and hands
+out `McapChunk`s, a few numbers each; whoever decodes a chunk (a worker process, or `review`'s
+range task) reads it from the file and splits it into its messages' raw bytes
+(`mcap.stream_reader.breakup_chunk`). So reading costs the parent nothing per message, and a
+log-time range [start, stop) costs the chunks that overlap it.
+
+Order: the bag's messages in log-time order, as mcap's and rosbags' readers yield them, is the
+chunks in file order, each chunk's messages sorted (stably) by log time, when the chunks that
+are read follow one another in log time (each one's first message not before the previous
+one's last: what a recorder writes). `topic_chunks` returns None otherwise (chunks overlapping
+in time, a file without a chunk index), and the caller reads through rosbags instead.
+"""
+from dataclasses import dataclass
+from typing import List, Optional, Sequence, Tuple
+
+from mcap.data_stream import ReadDataStream
+from mcap.reader import make_reader
+from mcap.records import Chunk, Message
+from mcap.stream_reader import breakup_chunk
+
+RECORD_HEADER = 1 + 8          # an MCAP record: opcode (1 byte), then its length (8)
+
+
+@dataclass(frozen=True)
+class McapChunk:
+    """The messages of channels `channels` with log time in [start, stop) (ns; None: open) of
+    the chunk record at byte `offset` of the MCAP file `file`."""
+    file: str
+    offset: int
+    channels: Tuple[int, ...]
+    start: Optional[int] = None
+    stop: Optional[int] = None
+
+    def messages(self) -> List[bytes]:
+        """The messages' serialized bytes in log-time order. Raises whatever mcap raises on
+        damaged data (the caller names the bag)."""
+        with open(self.file, 'rb') as stream:
+            stream.seek(self.offset + RECORD_HEADER)
+            chunk = Chunk.read(ReadDataStream(stream))
+        start = self.start if self.start is not None else -1
+        stop = self.stop if self.stop is not None else 2 ** 64
+        wanted = [record for record in breakup_chunk(chunk)
+                  if isinstance(record, Message) and record.channel_id in self.channels
+                  and start <= record.log_time < stop]
+        times = [record.log_time for record in wanted]
+        if any(b < a for a, b in zip(times, times[1:])):
+            wanted.sort(key=lambda record: record.log_time)        # stable: file order kept
+        return [record.data for record in wanted]
+
+
+def topic_chunks(files: Sequence[str], topic: str, msgtype: str, start=None,
+                 stop=None) -> Optional[List[McapChunk]]:
+    """The McapChunks holding the messages of `topic` (of type `msgtype`) with log time in
+    [start, stop) in the MCAP files `files` (one bag, in order), in log-time order; None when
+    that order cannot be had chunk by chunk (see the module's docstring). Raises what mcap
+    raises on a damaged summary."""
+    chunks: List[McapChunk] = []
+    last_end = None
+    for file in files:
+        with open(file, 'rb') as stream:
+            summary = make_reader(stream).get_summary()
+        if summary is None or not summary.chunk_indexes:
+            return None
+        channels = tuple(sorted(
+            cid for cid, channel in summary.channels.items() if channel.topic == topic
+            and channel.schema_id in summary.schemas
+            and summary.schemas[channel.schema_id].name == msgtype))
+        if not channels:
+            continue
+        for index in sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset):
+            held = index.message_index_offsets
+            if held and not any(cid in held for cid in channels):
+                continue
+            if (start is not None and index.message_end_time < start) or \
+                    (stop is not None and index.message_start_time >= stop):
+                continue
+            if last_end is not None and index.message_start_time < last_end:
+                return None
+            last_end = index.message_end_time
+            chunks.append(McapChunk(str(file), index.chunk_start_offset, channels, start, stop))
+    return chunks
+

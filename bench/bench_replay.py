@@ -170,24 +170,29 @@ def main(argv=None):
                       f'{os.path.getsize(path) / 1e6:.0f} MB in {elapsed:.0f} s')
         print(f'machine: {os.cpu_count()} cores, load average '
               f'{", ".join(f"{v:.2f}" for v in os.getloadavg())}; replay jobs {jobs}')
-        rosbags, mcap, rates, cpu_rates = [], [], [], []
+        rosbags, mcap, rates, cpu_rates, rosbags_cpu, mcap_cpu = [], [], [], [], [], []
         for round_ in range(args.rounds):       # alternately, on a shared machine
-            count, seconds = read_deserialize(big)
+            with CpuTime() as cpu:
+                count, seconds = read_deserialize(big)
             rosbags.append(count / seconds)
-            count, raw_seconds = raw_read(big)
+            rosbags_cpu.append(count / cpu.seconds)
+            with CpuTime() as cpu:
+                count, raw_seconds = raw_read(big)
             mcap.append(count / raw_seconds)
+            mcap_cpu.append(count / cpu.seconds)
             with PeakMemory() as memory, CpuTime() as cpu:
                 summary = replay(big, arm, jobs=jobs, quiet=True)
             rates.append(summary.rate)
             cpu_rates.append(summary.samples / cpu.seconds)
             print(f'round {round_ + 1}: rosbags read + deserialize {rosbags[-1]:,.0f} msgs/s, '
                   f'mcap raw read {mcap[-1]:,.0f} msgs/s, replay {rates[-1]:,.0f} samples/s '
-                  f'(ratios {rates[-1] / rosbags[-1]:.2f}, {rates[-1] / mcap[-1]:.2f}); '
-                  f'load {os.getloadavg()[0]:.1f}')
+                  f'(ratios {rates[-1] / rosbags[-1]:.2f}, {rates[-1] / mcap[-1]:.2f}); per '
+                  f'CPU second {rosbags_cpu[-1]:,.0f}, {mcap_cpu[-1]:,.0f}, '
+                  f'{cpu_rates[-1]:,.0f}; load {os.getloadavg()[0]:.1f}')
         print(f'ceiling  rosbags read + deserialize: {median(rosbags):10,.0f} msgs/s '
-              f'(median of {args.rounds}, one process)')
+              f'(median of {args.rounds}, one process), {median(rosbags_cpu):,.0f} per CPU s')
         print(f'ceiling  mcap raw read (no decoding): {median(mcap):10,.0f} msgs/s '
-              f'(median, one process)')
+              f'(median, one process), {median(mcap_cpu):,.0f} per CPU s')
         split_us, compiled_us, _ = read_costs(big, arm)
         print(f'read     one process: MCAP chunks split into messages {split_us:.2f} us/msg, '
               f'compiled decoder {compiled_us:.2f} us/msg')

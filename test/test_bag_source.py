@@ -228,3 +228,70 @@ def test_a_chunk_that_vanished_is_a_bag_read_error(tmp_path):
     os.truncate(path, units[1].offset + 20)
     with pytest.raises(BagReadError, match=f'^{path}: damaged or truncated bag'):
         decode_raw(units[1], NAMES, (), str(path))
+
+
+def chunks_of(path):
+    from mcap.data_stream import ReadDataStream
+    from mcap.reader import make_reader
+    from mcap.records import Chunk
+    with open(path, 'rb') as stream:
+        summary = make_reader(stream).get_summary()
+        for index in summary.chunk_indexes:
+            stream.seek(index.chunk_start_offset + 9)
+            yield Chunk.read(ReadDataStream(stream))
+
+
+def mcap_split(chunk):
+    """The oracle: mcap's own record parser."""
+    from mcap.records import Message
+    from mcap.stream_reader import breakup_chunk
+    return [(r.channel_id, r.log_time, r.data) for r in breakup_chunk(chunk)
+            if isinstance(r, Message)]
+
+
+def test_chunk_records_split_as_mcap_splits_them(tmp_path):
+    """chunk_messages against mcap's breakup_chunk: the same messages on the bundled bags, a
+    many-chunk bag, and chunks with bytes zeroed, flipped or cut anywhere that mcap still
+    splits; where mcap raises, an exception or a list, never a crash."""
+    from dataclasses import replace
+
+    from uwarm_manip.bag.mcap_chunks import chunk_messages
+    generated = tmp_path / 'chunks.mcap'
+    write_mcap(generated, 10**9 + np.arange(300) * 1_000_000, other_topic=True)
+    chunks = [c for bag in (ROV_BAGS[0], *PAPER_BAGS, generated) for c in chunks_of(bag)]
+    for chunk in chunks:
+        assert chunk_messages(chunk) == mcap_split(chunk)
+    plain = [c for c in chunks_of(generated)]
+    rng = np.random.default_rng(11)
+    same = raised = 0
+    for trial in range(300):
+        from mcap.stream_reader import get_chunk_data_stream
+        chunk = plain[trial % len(plain)]
+        stream, size = get_chunk_data_stream(chunk)
+        data = bytearray(stream.read(size))
+        k = int(rng.integers(0, size))
+        kind = trial % 3
+        if kind == 0:
+            count = min(int(rng.integers(1, 64)), size - k)
+            data[k:k + count] = bytes(count)
+        elif kind == 1:
+            data[k] ^= 1 << int(rng.integers(0, 8))
+        else:
+            data = data[:k]
+        damaged = replace(chunk, compression='', data=bytes(data),
+                          uncompressed_size=len(data), uncompressed_crc=0)
+        try:
+            expected = mcap_split(damaged)
+        except Exception:
+            # mcap also parses the chunk's Channel and Schema records (this does not), and
+            # raises OverflowError for a length beyond 2^63 (this cuts it at the chunk's end,
+            # as mcap does shorter overruns): either raises, or gives a list, never crashes
+            try:
+                assert isinstance(chunk_messages(damaged), list)
+            except Exception:
+                pass
+            raised += 1
+            continue
+        assert chunk_messages(damaged) == expected
+        same += 1
+    assert same > 50 and raised > 10, (same, raised)

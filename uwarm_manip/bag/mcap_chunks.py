@@ -4,7 +4,7 @@ The parent process only consults each file's summary (mcap's `SeekingReader.get_
 chunk index, with every chunk's log-time span, its offset and the channels it holds) and hands
 out `McapChunk`s, a few numbers each; whoever decodes a chunk (a worker process, or `review`'s
 range task) reads it from the file and splits it into its messages' raw bytes
-(`mcap.stream_reader.breakup_chunk`). So reading costs the parent nothing per message, and a
+(`chunk_messages`). So reading costs the parent nothing per message, and a
 log-time range [start, stop) costs the chunks that overlap it.
 
 Order: the bag's messages in log-time order, as mcap's and rosbags' readers yield them, is the
@@ -13,15 +13,18 @@ are read follow one another in log time (each one's first message not before the
 one's last: what a recorder writes). `topic_chunks` returns None otherwise (chunks overlapping
 in time, a file without a chunk index), and the caller reads through rosbags instead.
 """
+import struct
 from dataclasses import dataclass
 from typing import List, Optional, Sequence, Tuple
 
 from mcap.data_stream import ReadDataStream
+from mcap.opcode import Opcode
 from mcap.reader import make_reader
-from mcap.records import Chunk, Message
-from mcap.stream_reader import breakup_chunk
+from mcap.records import Chunk
+from mcap.stream_reader import get_chunk_data_stream
 
-RECORD_HEADER = 1 + 8          # an MCAP record: opcode (1 byte), then its length (8)
+RECORD_HEADER = struct.Struct('<BQ')        # an MCAP record: opcode, length of what follows
+MESSAGE_HEADER = struct.Struct('<HIQQ')     # a Message: channel id, sequence, log and publish time
 
 
 @dataclass(frozen=True)
@@ -38,17 +41,42 @@ class McapChunk:
         """The messages' serialized bytes in log-time order. Raises whatever mcap raises on
         damaged data (the caller names the bag)."""
         with open(self.file, 'rb') as stream:
-            stream.seek(self.offset + RECORD_HEADER)
+            stream.seek(self.offset + RECORD_HEADER.size)
             chunk = Chunk.read(ReadDataStream(stream))
         start = self.start if self.start is not None else -1
         stop = self.stop if self.stop is not None else 2 ** 64
-        wanted = [record for record in breakup_chunk(chunk)
-                  if isinstance(record, Message) and record.channel_id in self.channels
-                  and start <= record.log_time < stop]
-        times = [record.log_time for record in wanted]
-        if any(b < a for a, b in zip(times, times[1:])):
-            wanted.sort(key=lambda record: record.log_time)        # stable: file order kept
-        return [record.data for record in wanted]
+        wanted = [(log_time, data) for channel, log_time, data in chunk_messages(chunk)
+                  if channel in self.channels and start <= log_time < stop]
+        if any(b[0] < a[0] for a, b in zip(wanted, wanted[1:])):
+            wanted.sort(key=lambda message: message[0])        # stable: file order kept
+        return [data for _, data in wanted]
+
+
+def chunk_messages(chunk: Chunk) -> List[Tuple[int, int, bytes]]:
+    """(channel id, log time ns, data) of every Message record of an MCAP Chunk, in file order:
+    the Message records of mcap's `breakup_chunk`, which yields them one Python object and
+    seven reads each (8.1 us a message against 1.2 here, measured on a 200,000-message bag in
+    one run, bench/README.md). The chunk is read and decompressed by mcap
+    (`get_chunk_data_stream`); each record header is one struct call (the layout of MCAP's
+    specification: opcode u8, length u64, then channel_id u16, sequence u32, log_time u64,
+    publish_time u64 and the data). On damaged data: struct.error at a record header cut
+    short, as mcap; a record running past the chunk's end is cut there, as mcap's reads are
+    (mcap raises OverflowError where the length is beyond 2^63). Messages lost to damage show
+    in the count (`source.short_read`)."""
+    stream, size = get_chunk_data_stream(chunk)
+    data = stream.read(size) if size else b''
+    messages = []
+    position = 0
+    while position < size:
+        opcode, length = RECORD_HEADER.unpack_from(data, position)
+        body = position + RECORD_HEADER.size
+        if opcode == Opcode.MESSAGE:
+            channel, _, log_time, _ = MESSAGE_HEADER.unpack_from(data, body)
+            if length < MESSAGE_HEADER.size:        # damaged: mcap then reads to the end
+                length = size - body
+            messages.append((channel, log_time, data[body + MESSAGE_HEADER.size:body + length]))
+        position = body + length
+    return messages
 
 
 def topic_chunks(files: Sequence[str], topic: str, msgtype: str, start=None,

@@ -121,14 +121,38 @@ print(json.dumps([result.samples, result.seconds]))
 """
 
 
-def review_in(tree, bags, out, workers, split):
+RANGES_ONE = """
+import json, os, sys, time
+from uwarm_manip.apps.review_summary import DEFAULT_THRESHOLDS
+from uwarm_manip.apps.review_tasks import Settings, plan_bag, review_range
+from uwarm_manip.bag.source import DEFAULT_CHUNK
+from uwarm_manip.description.arm_file import load_arm
+from uwarm_manip.apps.review_inputs import arm_digest
+bags, arm_path, out, workers, split = json.loads(sys.argv[1])
+arm = load_arm(arm_path)
+settings = Settings(arm, arm_digest(arm), '/joint_states', None, tuple(DEFAULT_THRESHOLDS), split,
+                    DEFAULT_CHUNK, out)
+os.makedirs(out, exist_ok=True)
+samples = seconds = 0
+for index, bag in enumerate(bags):
+    plan = plan_bag(index, bag, f'b{index}', settings)
+    for k in range(len(plan.ranges)):
+        start = time.perf_counter()
+        part = review_range(plan, k, settings, out)
+        seconds += time.perf_counter() - start
+        samples += part.samples
+print(json.dumps([samples, seconds]))
+"""
+
+
+def review_in(tree, bags, out, workers, split, script=REVIEW_ONE):
     """(samples, seconds) of `review` of `bags` with the uwarm_manip of source tree `tree`, in
     a fresh interpreter (so that two trees can be timed alternately in one run)."""
     import json
     import subprocess
     shutil.rmtree(out, ignore_errors=True)
     env = dict(os.environ, PYTHONPATH=str(tree))
-    done = subprocess.run([sys.executable, '-c', REVIEW_ONE,
+    done = subprocess.run([sys.executable, '-c', script,
                            json.dumps([bags, str(ARM), out, workers, split])],
                           env=env, cwd=str(tree), capture_output=True, text=True, check=True)
     return json.loads(done.stdout.strip().splitlines()[-1])
@@ -136,20 +160,27 @@ def review_in(tree, bags, out, workers, split):
 
 def compare_trees(bags, folder, base, workers, split, rounds):
     """`review` samples/s per worker of this tree against the tree `base` (e.g. a worktree of
-    main), alternately `rounds` times: medians and their ratio."""
+    main), alternately `rounds` times: whole runs (cluster start, plan, finish and report
+    included) and the range tasks alone (`review_range` in one process, timed around each
+    call); medians and their ratios."""
     import numpy as np
-    rates = {'this tree': [], 'base': []}
+    rates = {(kind, name): [] for kind in ('review', 'ranges') for name in ('this', 'base')}
+    out = os.path.join(folder, 'out_compare')
     for round_ in range(rounds):
-        for name, tree in (('this tree', ROOT), ('base', base)):
-            samples, seconds = review_in(tree, bags, os.path.join(folder, 'out_compare'),
-                                         workers, split)
-            rates[name].append(samples / seconds / workers)
-            print(f'round {round_ + 1}: review {name} ({tree}): {rates[name][-1]:,.0f} samples/s '
-                  f'per worker ({samples:,} in {seconds:.1f} s, {workers} worker(s)); load '
-                  f'{os.getloadavg()[0]:.1f}')
-    this, then = float(np.median(rates['this tree'])), float(np.median(rates['base']))
-    print(f'review   samples/s per worker, median of {rounds}: this tree {this:,.0f}, base '
-          f'{then:,.0f}: ratio {this / then:.2f} (cluster start and report included)')
+        for name, tree in (('this', ROOT), ('base', base)):
+            samples, seconds = review_in(tree, bags, out, workers, split)
+            rates['review', name].append(samples / seconds / workers)
+            ranges, range_seconds = review_in(tree, bags, out, 1, split, RANGES_ONE)
+            rates['ranges', name].append(ranges / range_seconds)
+            print(f'round {round_ + 1}: {name} tree ({tree}): review '
+                  f'{rates["review", name][-1]:,.0f} samples/s per worker ({samples:,} in '
+                  f'{seconds:.1f} s, {workers} worker(s)), range tasks alone '
+                  f'{rates["ranges", name][-1]:,.0f} samples/s; load {os.getloadavg()[0]:.1f}')
+    for kind, what in (('review', 'review runs'), ('ranges', 'range tasks alone')):
+        this = float(np.median(rates[kind, 'this']))
+        then = float(np.median(rates[kind, 'base']))
+        print(f'review   {what}, samples/s per worker, median of {rounds}: this tree '
+              f'{this:,.0f}, base {then:,.0f}: ratio {this / then:.2f}')
 
 
 def main(argv=None):

@@ -96,13 +96,21 @@ def test_bundled_mcap_bags_read_chunk_by_chunk_as_rosbags_reads_them(bag):
             assert fast == slow == rosbags_messages(bag, start=start, stop=stop)
 
 
-def test_many_chunks_other_topics_and_ranges_at_chunk_edges(tmp_path):
+@pytest.mark.parametrize('per_unit', [1, 50, 2048])
+def test_many_chunks_other_topics_and_ranges_at_chunk_edges(tmp_path, per_unit):
+    """One chunk a unit, a few chunks a unit (about 50 messages), one unit: the same bytes."""
     path = tmp_path / 'chunks.mcap'
     log_times = 10**9 + np.arange(600) * 1_000_000
     write_mcap(path, log_times, other_topic=True)
-    with JointStateSource(path, '/joint_states', NAMES) as source:
+    with JointStateSource(path, '/joint_states', NAMES, chunk_size=per_unit) as source:
         units = list(source.raw_chunks())
-        assert len(units) > 10 and all(isinstance(u, McapChunk) for u in units)
+        assert all(isinstance(u, McapChunk) for u in units)
+        chunks = sum(len(u.offsets) for u in units)
+        assert chunks > 10 and len(units) == {1: chunks, 50: len(units), 2048: 1}[per_unit]
+        if per_unit == 50:
+            assert 1 < len(units) < chunks
+            sizes = [len(cdr_messages(u, source.path)) for u in units]
+            assert min(sizes[:-1]) >= 40 and max(sizes) < 100, sizes      # estimated
         fast = [raw for u in units for raw in cdr_messages(u, source.path)]
         assert fast == rosbags_messages(path) and len(fast) == source.message_count == 400
         rng = np.random.default_rng(3)
@@ -223,9 +231,9 @@ def test_damaged_bags_fail_alike_both_ways(tmp_path):
 def test_a_chunk_that_vanished_is_a_bag_read_error(tmp_path):
     path = tmp_path / 'short.mcap'
     write_mcap(path, 10**9 + np.arange(100) * 1_000_000)
-    with JointStateSource(path, '/joint_states', NAMES) as source:
+    with JointStateSource(path, '/joint_states', NAMES, chunk_size=1) as source:
         units = list(source.raw_chunks())
-    os.truncate(path, units[1].offset + 20)
+    os.truncate(path, units[1].offsets[0] + 20)
     with pytest.raises(BagReadError, match=f'^{path}: damaged or truncated bag'):
         decode_raw(units[1], NAMES, (), str(path))
 

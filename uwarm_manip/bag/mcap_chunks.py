@@ -2,10 +2,10 @@
 
 The parent process only consults each file's summary (mcap's `SeekingReader.get_summary`: the
 chunk index, with every chunk's log-time span, its offset and the channels it holds) and hands
-out `McapChunk`s, a few numbers each; whoever decodes a chunk (a worker process, or `review`'s
-range task) reads it from the file and splits it into its messages' raw bytes
-(`chunk_messages`). So reading costs the parent nothing per message, and a
-log-time range [start, stop) costs the chunks that overlap it.
+out `McapChunk`s (where one or a few consecutive chunks lie), a few numbers each; whoever
+decodes them (a worker process, or `review`'s range task) reads them from the file and splits
+them into their messages' raw bytes (`chunk_messages`). So reading costs the parent nothing per
+message, and a log-time range [start, stop) costs the chunks that overlap it.
 
 Order: the bag's messages in log-time order, as mcap's and rosbags' readers yield them, is the
 chunks in file order, each chunk's messages sorted (stably) by log time, when the chunks that
@@ -13,6 +13,7 @@ are read follow one another in log time (each one's first message not before the
 one's last: what a recorder writes). `topic_chunks` returns None otherwise (chunks overlapping
 in time, a file without a chunk index), and the caller reads through rosbags instead.
 """
+import math
 import struct
 from dataclasses import dataclass
 from typing import List, Optional, Sequence, Tuple
@@ -30,9 +31,10 @@ MESSAGE_HEADER = struct.Struct('<HIQQ')     # a Message: channel id, sequence, l
 @dataclass(frozen=True)
 class McapChunk:
     """The messages of channels `channels` with log time in [start, stop) (ns; None: open) of
-    the chunk record at byte `offset` of the MCAP file `file`."""
+    the chunk records at bytes `offsets` (consecutive chunks, in file order) of the MCAP file
+    `file`: one unit of decoding."""
     file: str
-    offset: int
+    offsets: Tuple[int, ...]
     channels: Tuple[int, ...]
     start: Optional[int] = None
     stop: Optional[int] = None
@@ -40,16 +42,19 @@ class McapChunk:
     def messages(self) -> List[bytes]:
         """The messages' serialized bytes in log-time order. Raises whatever mcap raises on
         damaged data (the caller names the bag)."""
-        with open(self.file, 'rb') as stream:
-            stream.seek(self.offset + RECORD_HEADER.size)
-            chunk = Chunk.read(ReadDataStream(stream))
         start = self.start if self.start is not None else -1
         stop = self.stop if self.stop is not None else 2 ** 64
-        wanted = [(log_time, data) for channel, log_time, data in chunk_messages(chunk)
-                  if channel in self.channels and start <= log_time < stop]
-        if any(b[0] < a[0] for a, b in zip(wanted, wanted[1:])):
-            wanted.sort(key=lambda message: message[0])        # stable: file order kept
-        return [data for _, data in wanted]
+        out: List[bytes] = []
+        with open(self.file, 'rb') as stream:
+            for offset in self.offsets:
+                stream.seek(offset + RECORD_HEADER.size)
+                chunk = Chunk.read(ReadDataStream(stream))
+                wanted = [(log_time, data) for channel, log_time, data in chunk_messages(chunk)
+                          if channel in self.channels and start <= log_time < stop]
+                if any(b[0] < a[0] for a, b in zip(wanted, wanted[1:])):
+                    wanted.sort(key=lambda message: message[0])    # stable: file order kept
+                out.extend(data for _, data in wanted)
+        return out
 
 
 def chunk_messages(chunk: Chunk) -> List[Tuple[int, int, bytes]]:
@@ -79,13 +84,15 @@ def chunk_messages(chunk: Chunk) -> List[Tuple[int, int, bytes]]:
     return messages
 
 
-def topic_chunks(files: Sequence[str], topic: str, msgtype: str, start=None,
-                 stop=None) -> Optional[List[McapChunk]]:
+def topic_chunks(files: Sequence[str], topic: str, msgtype: str, start=None, stop=None,
+                 per_unit: int = 2048) -> Optional[List[McapChunk]]:
     """The McapChunks holding the messages of `topic` (of type `msgtype`) with log time in
-    [start, stop) in the MCAP files `files` (one bag, in order), in log-time order; None when
+    [start, stop) in the MCAP files `files` (one bag, in order), in log-time order, each of
+    consecutive chunks holding about `per_unit` of them or more (estimated from the topic's mean
+    rate: a recording whose chunks are mostly images holds a few JointStates a chunk); None when
     that order cannot be had chunk by chunk (see the module's docstring). Raises what mcap
     raises on a damaged summary."""
-    chunks: List[McapChunk] = []
+    units: List[McapChunk] = []
     last_end = None
     for file in files:
         with open(file, 'rb') as stream:
@@ -98,6 +105,9 @@ def topic_chunks(files: Sequence[str], topic: str, msgtype: str, start=None,
             and summary.schemas[channel.schema_id].name == msgtype))
         if not channels:
             continue
+        rate = _rate(summary, channels)
+        offsets: List[int] = []
+        expected = 0.0
         for index in sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset):
             held = index.message_index_offsets
             if held and not any(cid in held for cid in channels):
@@ -108,6 +118,22 @@ def topic_chunks(files: Sequence[str], topic: str, msgtype: str, start=None,
             if last_end is not None and index.message_start_time < last_end:
                 return None
             last_end = index.message_end_time
-            chunks.append(McapChunk(str(file), index.chunk_start_offset, channels, start, stop))
-    return chunks
+            offsets.append(index.chunk_start_offset)
+            expected += 1 + rate * (index.message_end_time - index.message_start_time)
+            if expected >= per_unit:
+                units.append(McapChunk(str(file), tuple(offsets), channels, start, stop))
+                offsets, expected = [], 0.0
+        if offsets:
+            units.append(McapChunk(str(file), tuple(offsets), channels, start, stop))
+    return units
 
+
+def _rate(summary, channels):
+    """Messages per ns of `channels` over the file's span (statistics), inf when unknown (then
+    one chunk a unit)."""
+    statistics = summary.statistics
+    if statistics is None:
+        return math.inf
+    count = sum(statistics.channel_message_counts.get(cid, 0) for cid in channels)
+    span = statistics.message_end_time - statistics.message_start_time
+    return count / span if span > 0 else math.inf

@@ -246,14 +246,16 @@ class JointStateSource:
     def raw_chunks(self, start=None, stop=None):
         """Units of serialized messages in log-time order (those with log time in [start,
         stop) ns when given), to be decoded by `samples.decode_raw` (in worker processes):
-        McapChunks where the bag is MCAP and its chunks follow one another in log time, else
-        lists of at most `chunk_size` messages read through rosbags (which seeks to `start`
+        McapChunks (of about `chunk_size` messages or more) where the bag is MCAP and its
+        chunks follow one another in log time, else lists of at most `chunk_size` messages
+        read through rosbags (which seeks to `start`
         through the SQLite3 index or the ROS 1 index)."""
         chunks = None
         if self.mcap_files is not None:
             topic = self.connections[0].topic
             try:
-                chunks = topic_chunks(self.mcap_files, topic, JOINT_STATE_TYPE, start, stop)
+                chunks = topic_chunks(self.mcap_files, topic, JOINT_STATE_TYPE, start, stop,
+                                      self.chunk_size)
             except Exception as exc:        # mcap raises many types on damaged data
                 raise damaged(self.path, exc) from None
         if chunks is not None:

@@ -145,18 +145,28 @@ def test_messages_out_of_log_time_order(tmp_path):
         assert [raw for u in units for raw in u] == rosbags_messages(across)
 
 
-def test_rosbag2_directory_with_mcap_storage(tmp_path):
+@pytest.mark.parametrize('compression', [None, 'file', 'message'])
+def test_rosbag2_directory_with_mcap_storage(tmp_path, compression):
+    """Uncompressed, and compressed file by file (rosbags decompresses the file, mcap reads
+    it), the chunks are read with mcap; compressed message by message, through rosbags."""
+    from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
     store = typestore()
     folder = tmp_path / 'rosbag2_mcap'
-    with Rosbag2Writer(folder, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+    writer = Rosbag2Writer(folder, version=9, storage_plugin=StoragePlugin.MCAP)
+    if compression:
+        writer.set_compression(CompressionMode[compression.upper()], CompressionFormat.ZSTD)
+    with writer:
         connection = writer.add_connection('/joint_states', JOINT_STATE_TYPE, typestore=store)
         for k in range(50):
             writer.write(connection, 10**9 + k * 10**7,
                          joint_state(store, 10**9 + k * 10**7, np.full(6, k * 0.01)))
     with JointStateSource(folder, '/joint_states', NAMES) as source:
-        assert source.mcap_files == [str(next(folder.glob('*.mcap')))]
         units, fast = source_messages(source)
-        assert all(isinstance(u, McapChunk) for u in units)
+        if compression == 'message':
+            assert source.mcap_files is None and all(isinstance(u, list) for u in units)
+        else:
+            assert len(source.mcap_files) == 1 and source.mcap_files[0].endswith('.mcap')
+            assert all(isinstance(u, McapChunk) for u in units)
         assert fast == rosbags_messages(folder) and len(fast) == 50
 
 

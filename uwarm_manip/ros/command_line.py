@@ -5,9 +5,9 @@ is refused instead of being ignored, `-h` / `--help` prints the usage and every 
 the descriptions the node declares). rcl's own errors for a params file it cannot open or parse
 and for a parameter override it cannot parse become one line naming the file or the override.
 """
-import os
 import re
 import textwrap
+from pathlib import Path
 
 from .errors import RosArgumentError
 
@@ -48,7 +48,7 @@ def rcl_argument_error(exc):
     match = _PARAMS_FILE.search(text)
     if match:
         path = match['path']
-        if not os.path.isfile(path):
+        if not Path(path).is_file():
             return RosArgumentError(f'--params-file {path}: no such file')
         return RosArgumentError(f'--params-file {path}: not a parameter file rcl can read: '
                                 f'{_one_line(match["why"])}')

@@ -11,8 +11,8 @@ ticks (`monitor_tick.MonitorTick`: evaluation and publication). The description 
 executor (a queue and a guard condition). docs/architecture.md says which thread owns what;
 docs/node.md the node's topics and parameters.
 """
-import os
 import sys
+from pathlib import Path
 
 import rclpy
 from geometry_msgs.msg import Vector3Stamped
@@ -291,7 +291,7 @@ def main(args=None, parameter_overrides=()):
     `parameter_overrides`: rclpy Parameters set over the command line's (`uwarm-manip monitor
     --urdf`). Returns the exit code: 0, or 2 for bad arguments, parameters or arm files."""
     argv = list(sys.argv if args is None else args)
-    prog = os.path.basename(argv[0]) if argv else NODE_NAME
+    prog = Path(argv[0]).name if argv else NODE_NAME
     try:
         if check_arguments(argv) == 'help':
             print(usage(prog, help_lines()), flush=True)

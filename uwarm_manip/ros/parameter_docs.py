@@ -5,9 +5,10 @@
 type, default, unit, range and description live in one place only.
 """
 import math
-import os
 import sys
+from pathlib import Path
 
+from ..files.paths import absolute
 from .parameter_table import FROM_ARM, PARAMETERS, PARTS, shown_default
 
 # The URDF route's parameters come from the command line or a launch file (docs/urdf.md).
@@ -101,14 +102,10 @@ def replace_table(text):
 
 def main(root=None):
     """Rewrite config/monitor.yaml and docs/node.md's table under `root` (the source tree)."""
-    root = root or os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-    with open(os.path.join(root, CONFIG), 'w', encoding='utf-8') as f:
-        f.write(monitor_yaml())
-    path = os.path.join(root, DOCS)
-    with open(path, encoding='utf-8') as f:
-        text = f.read()
-    with open(path, 'w', encoding='utf-8') as f:
-        f.write(replace_table(text))
+    root = root or absolute(__file__).parents[2]
+    Path(root, CONFIG).write_text(monitor_yaml(), encoding='utf-8')
+    path = Path(root, DOCS)
+    path.write_text(replace_table(path.read_text(encoding='utf-8')), encoding='utf-8')
     return 0
 
 

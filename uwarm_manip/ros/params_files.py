@@ -7,6 +7,7 @@ hold other nodes' parameters), naming what is ignored and the nearest declared n
 """
 import difflib
 import re
+from pathlib import Path
 
 import yaml
 
@@ -52,7 +53,7 @@ def params_file_warnings(argv, fully_qualified_name):
     out = []
     for path in params_files(argv):
         try:
-            with open(path, encoding='utf-8') as f:
+            with Path(path).open(encoding='utf-8') as f:
                 document = yaml.safe_load(f)
         except (OSError, yaml.YAMLError):
             continue                    # rcl has read it: its own errors are reported there

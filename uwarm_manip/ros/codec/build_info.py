@@ -10,9 +10,16 @@ setup.py loads this file by path before anything is built.
 """
 import os
 import sys
-from glob import glob
+from pathlib import Path
 
-SOURCES_DIR = os.path.dirname(os.path.abspath(__file__))
+
+def _absolute(path):
+    """`path` made absolute and normalised without following links, as os.path.abspath does
+    (files.paths.absolute; this file loads without the package)."""
+    return Path(os.path.normpath(Path(path).absolute()))
+
+
+SOURCES_DIR = str(_absolute(__file__).parent)
 # the message packages whose serializers are linked
 MESSAGE_PACKAGES = ('builtin_interfaces', 'std_msgs', 'geometry_msgs', 'diagnostic_msgs',
                     'visualization_msgs', 'sensor_msgs', 'nav_msgs')
@@ -27,7 +34,7 @@ def prefixes():
     (sys.prefix, and the folder above the interpreter's bin/: colcon's build sets sys.prefix to
     the package's install prefix through its prefix_override sitecustomize)."""
     found = [p for p in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep) if p]
-    interpreter = os.path.dirname(os.path.dirname(os.path.abspath(sys.executable)))
+    interpreter = str(_absolute(sys.executable).parent.parent)
     for prefix in (sys.prefix, interpreter):
         if prefix not in found:
             found.append(prefix)
@@ -38,14 +45,14 @@ def _package_prefix(package):
     """(include dir, lib dir) of `package` in the first prefix that has its headers (and, for a
     message package, its serializer library); None when none has."""
     for prefix in prefixes():
-        include = os.path.join(prefix, 'include', package)
-        lib = os.path.join(prefix, 'lib')
-        if not os.path.isdir(include):
+        include = Path(prefix, 'include', package)
+        lib = Path(prefix, 'lib')
+        if not include.is_dir():
             continue
         if package in MESSAGE_PACKAGES and \
-                not os.path.isfile(os.path.join(lib, f'lib{package}{TYPESUPPORT}.so')):
+                not (lib / f'lib{package}{TYPESUPPORT}.so').is_file():
             continue
-        return include, lib
+        return str(include), str(lib)
     return None
 
 
@@ -60,7 +67,7 @@ def locate():
             continue
         include, lib = found
         # Jazzy installs headers in include/<pkg>/<pkg>/...; fastcdr in include/fastcdr/
-        root = include if package != 'fastcdr' else os.path.dirname(include)
+        root = include if package != 'fastcdr' else str(Path(include).parent)
         if root not in includes:
             includes.append(root)
         if package in MESSAGE_PACKAGES:
@@ -82,7 +89,8 @@ def locate():
 
 def sources():
     """The layer's translation units (absolute paths, sorted)."""
-    return sorted(glob(os.path.join(SOURCES_DIR, '*.cpp')))
+    # glob.glob's '*' skips names starting with '.' (editors' lock files); Path.glob does not
+    return sorted(str(p) for p in Path(SOURCES_DIR).glob('*.cpp') if not p.name.startswith('.'))
 
 
 def link_args(lib_dirs):

@@ -4,8 +4,8 @@ meets: the arm's joints with and without velocities and efforts, a locked joint,
 duplicate names, NaN / inf values, no names, mismatched lengths, long names, one name more
 than MAX_NAMES."""
 import math
-import os
 import sys
+from pathlib import Path
 
 from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
@@ -24,13 +24,12 @@ SEEDS = {
 
 
 def main(folder):
-    os.makedirs(folder, exist_ok=True)
+    Path(folder).mkdir(parents=True, exist_ok=True)
     for name, (names, position, velocity, effort) in SEEDS.items():
         msg = JointState(name=names, position=position, velocity=velocity, effort=effort)
         msg.header.frame_id = 'base_link'
         msg.header.stamp.sec, msg.header.stamp.nanosec = 1_700_000_000, 5
-        with open(os.path.join(folder, f'{name}.cdr'), 'wb') as stream:
-            stream.write(serialize_message(msg))
+        (Path(folder) / f'{name}.cdr').write_bytes(serialize_message(msg))
 
 
 if __name__ == '__main__':

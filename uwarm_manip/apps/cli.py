@@ -17,6 +17,7 @@ import signal
 import sys
 import threading
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -30,7 +31,7 @@ from ..description.urdf import load_urdf_arm
 from ..description.urdf_reader import description_text
 from ..description.xacro_files import parse_xacro_args
 from ..files.atomic import AtomicOutputs, output_problem
-from ..files.paths import package_file, resolve_user_path
+from ..files.paths import absolute, package_file, resolve_user_path
 from ..files.pipes import stdout_closed
 from ..model.errors import ModelError, StateError
 from ..model.evaluation import evaluate
@@ -141,7 +142,7 @@ def _current(args):
 def _input_path(path):
     """A file named on the command line: as given when it exists (relative to the working
     directory), else looked up among the package's files (e.g. config/arms/paper_2link.yaml)."""
-    return path if path is None or os.path.exists(path) else resolve_user_path(path)
+    return path if path is None or Path(path).exists() else resolve_user_path(path)
 
 
 def _load_arm(args):
@@ -272,7 +273,7 @@ def cmd_demo(args):
 
 
 def cmd_paper(args):
-    if os.path.exists(args.out) and not os.path.isdir(args.out):
+    if Path(args.out).exists() and not Path(args.out).is_dir():
         raise UsageError(f'--out: {args.out} exists and is not a directory')
     arm = _load_arm(args)
     try:
@@ -306,8 +307,8 @@ def _urdf_parameters(args):
                                xacro_args, package_paths)
     except DescriptionError as exc:
         raise UsageError(str(exc)) from None
-    values = {'robot_description': xml, 'hydrodynamics_file': os.path.abspath(
-        _input_path(args.hydro)), 'strict_description': bool(args.strict)}
+    values = {'robot_description': xml, 'hydrodynamics_file': str(absolute(
+        _input_path(args.hydro))), 'strict_description': bool(args.strict)}
     values.update((name, getattr(args, name)) for name in ('base_link', 'tip_link')
                   if getattr(args, name) is not None)
     return [Parameter(name, value=value) for name, value in values.items()]
@@ -319,9 +320,9 @@ def cmd_monitor(args):
         raise UsageError(f'--rate: must be a positive number of Hz, got {args.rate}')
     overrides = _urdf_parameters(args)
     params_file = args.params_file or package_file('config/monitor.yaml')
-    if args.params_file is not None and not os.path.isfile(_input_path(params_file)):
+    if args.params_file is not None and not Path(_input_path(params_file)).is_file():
         raise UsageError(f'--params-file {params_file}: no such file')
-    ros_args = ['--ros-args', '--params-file', os.path.abspath(_input_path(params_file))]
+    ros_args = ['--ros-args', '--params-file', str(absolute(_input_path(params_file)))]
     if args.arm is not None:
         ros_args += ['-p', f'arm_file:={args.arm}']
     if args.rate is not None:
@@ -350,7 +351,7 @@ def cmd_hydro_from_urdf(args):
         sys.stdout.write(text)
         return 0
     try:
-        with AtomicOutputs() as outputs, open(outputs.add(args.output), 'w') as stream:
+        with AtomicOutputs() as outputs, Path(outputs.add(args.output)).open('w') as stream:
             stream.write(text)
     except OSError as exc:
         raise UsageError(f'-o {args.output}: {exc.strerror or exc}') from None
@@ -718,7 +719,8 @@ def _plot_targets(path, count):
     """One PNG per plan: `path` itself for one plan, `<stem>_<k><ext>` for several."""
     if count == 1:
         return [path]
-    stem, ext = os.path.splitext(path)
+    ext = Path(path).suffix
+    stem = path[:len(path) - len(ext)]
     return [f'{stem}_{k}{ext or ".png"}' for k in range(count)]
 
 
@@ -863,7 +865,7 @@ def build_parser():
                        description="Sweep the paper's 2-link arm tip from [0, 0] to [2, 0] and "
                                    'write Figs. 3-11, a summary, a drag-model comparison (PNG) '
                                    'and the plotted numbers (CSV) to OUT.')
-    p.add_argument('--out', default=os.path.join('out', 'paper'),
+    p.add_argument('--out', default=str(Path('out', 'paper')),
                    help='output folder, created if missing (default: out/paper; `make paper` '
                         'writes docs/figures)')
     p.add_argument('--arm', default='config/arms/paper_2link.yaml',

@@ -10,7 +10,7 @@ Writes into DIR (every file via a temporary name, renamed when complete):
 Numbers come from `paper_sweep` (one batch evaluate per case and arm variant).
 """
 import csv
-import os
+from pathlib import Path
 
 import numpy as np
 
@@ -81,7 +81,7 @@ def drag_rows(exact, paper):
 
 
 def write_csv(path, header, rows):
-    with AtomicOutputs() as outputs, open(outputs.add(path), 'w', newline='') as stream:
+    with AtomicOutputs() as outputs, Path(outputs.add(path)).open('w', newline='') as stream:
         writer = csv.writer(stream)
         writer.writerow(header)
         writer.writerows(rows)
@@ -93,7 +93,8 @@ def run_paper(out_dir, arm, log=print):
     from . import paper_figures as figures    # matplotlib only when drawing
     from .capability_figure import capability_figure
     check_paper_arm(arm)
-    os.makedirs(out_dir, exist_ok=True)
+    folder = Path(out_dir)
+    folder.mkdir(parents=True, exist_ok=True)
     exact = sweep_all(arm, PLOT_TIP_X, SPEEDS, drag='exact')
     scaled_moving = [c for c in CASES if c.moving and c.kind == 'scaled']
     paper = {(c.figure, s): sweep_case(arm, c, PLOT_TIP_X, s, drag='paper')
@@ -106,23 +107,23 @@ def run_paper(out_dir, arm, log=print):
 
     for case in CASES:
         sweeps = [exact[case.figure, s] for s in (SPEEDS if case.moving else (0.0,))]
-        path = os.path.join(out_dir, f'fig{case.figure:02d}.png')
+        path = str(folder / f'fig{case.figure:02d}.png')
         figures.save_png(figures.case_figure(sweeps, arm.name), path)
         keep(path)
-    path = os.path.join(out_dir, 'summary.png')
+    path = str(folder / 'summary.png')
     figures.save_png(figures.summary_figure(exact, arm.name, CASES), path)
     keep(path)
-    path = os.path.join(out_dir, 'drag_models.png')
+    path = str(folder / 'drag_models.png')
     figures.save_png(figures.drag_model_figure(exact, paper, arm.name, scaled_moving, SPEEDS),
                      path)
     keep(path)
-    path = os.path.join(out_dir, 'capability.png')
+    path = str(folder / 'capability.png')
     figures.save_png(capability_figure(arm), path)
     keep(path)
-    path = os.path.join(out_dir, 'paper_sweep.csv')
+    path = str(folder / 'paper_sweep.csv')
     write_csv(path, SWEEP_HEADER, [row for key in sorted(exact) for row in sweep_rows(exact[key])])
     keep(path)
-    path = os.path.join(out_dir, 'drag_models.csv')
+    path = str(folder / 'drag_models.csv')
     write_csv(path, DRAG_HEADER, [row for key in sorted(paper)
                                   for row in drag_rows(exact[key], paper[key])])
     keep(path)

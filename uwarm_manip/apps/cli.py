@@ -31,7 +31,7 @@ from ..description.urdf import load_urdf_arm
 from ..description.urdf_reader import description_text
 from ..description.xacro_files import parse_xacro_args
 from ..files.atomic import AtomicOutputs, output_problem
-from ..files.paths import absolute, package_file, resolve_user_path
+from ..files.paths import absolute, exists, is_dir, is_file, package_file, resolve_user_path
 from ..files.pipes import stdout_closed
 from ..model.errors import ModelError, StateError
 from ..model.evaluation import evaluate
@@ -142,7 +142,7 @@ def _current(args):
 def _input_path(path):
     """A file named on the command line: as given when it exists (relative to the working
     directory), else looked up among the package's files (e.g. config/arms/paper_2link.yaml)."""
-    return path if path is None or Path(path).exists() else resolve_user_path(path)
+    return path if path is None or exists(path) else resolve_user_path(path)
 
 
 def _load_arm(args):
@@ -273,7 +273,7 @@ def cmd_demo(args):
 
 
 def cmd_paper(args):
-    if Path(args.out).exists() and not Path(args.out).is_dir():
+    if exists(args.out) and not is_dir(args.out):
         raise UsageError(f'--out: {args.out} exists and is not a directory')
     arm = _load_arm(args)
     try:
@@ -320,7 +320,7 @@ def cmd_monitor(args):
         raise UsageError(f'--rate: must be a positive number of Hz, got {args.rate}')
     overrides = _urdf_parameters(args)
     params_file = args.params_file or package_file('config/monitor.yaml')
-    if args.params_file is not None and not Path(_input_path(params_file)).is_file():
+    if args.params_file is not None and not is_file(_input_path(params_file)):
         raise UsageError(f'--params-file {params_file}: no such file')
     ros_args = ['--ros-args', '--params-file', str(absolute(_input_path(params_file)))]
     if args.arm is not None:

@@ -17,6 +17,25 @@ def absolute(path: PathArg) -> Path:
     return Path(os.path.normpath(Path(path).absolute()))
 
 
+# os.path.exists / isdir / isfile's meaning, kept where a user's path is tested: False for a
+# path that cannot be looked at (a folder on the way not searchable, a name too long, 'x/'
+# naming a file), where Python 3.11's Path.exists / is_dir / is_file raise for most of those
+# and drop a trailing '/': the open or mkdir that follows then gives its one-line error.
+def exists(path: PathArg) -> bool:
+    """Whether `path` names anything, as os.path.exists says."""
+    return os.path.exists(path)  # noqa: PTH110 (the meaning wanted)
+
+
+def is_dir(path: PathArg) -> bool:
+    """Whether `path` is a directory or a link to one, as os.path.isdir says."""
+    return os.path.isdir(path)  # noqa: PTH112 (the meaning wanted)
+
+
+def is_file(path: PathArg) -> bool:
+    """Whether `path` is a regular file or a link to one, as os.path.isfile says."""
+    return os.path.isfile(path)  # noqa: PTH113 (the meaning wanted)
+
+
 # uwarm_manip/files/paths.py -> the repository (or install) root
 _SOURCE_ROOT = str(absolute(__file__).parents[2])
 
@@ -35,7 +54,7 @@ def _first_existing(relative: str, roots: Iterable[str]) -> str | None:
     """roots[k]/relative for the first root where it exists, else None."""
     for root in roots:
         candidate = str(Path(root) / relative)
-        if Path(candidate).exists():
+        if exists(candidate):
             return candidate
     return None
 

@@ -7,8 +7,8 @@ and for a parameter override it cannot parse become one line naming the file or 
 """
 import re
 import textwrap
-from pathlib import Path
 
+from ..files.paths import is_file
 from .errors import RosArgumentError
 
 USAGE = """usage: {prog} [-h] [--ros-args [-p NAME:=VALUE] [--params-file FILE] [-r FROM:=TO] ...]
@@ -48,7 +48,7 @@ def rcl_argument_error(exc):
     match = _PARAMS_FILE.search(text)
     if match:
         path = match['path']
-        if not Path(path).is_file():
+        if not is_file(path):
             return RosArgumentError(f'--params-file {path}: no such file')
         return RosArgumentError(f'--params-file {path}: not a parameter file rcl can read: '
                                 f'{_one_line(match["why"])}')

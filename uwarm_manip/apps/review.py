@@ -24,6 +24,7 @@ import time
 import uuid
 from contextlib import contextmanager
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from ..bag.errors import BagError, BagOptionError, BagOutputError
@@ -31,6 +32,7 @@ from ..bag.output import check_target
 from ..bag.progress import Progress
 from ..bag.source import DEFAULT_CHUNK
 from ..files.atomic import AtomicOutputs, remove_stale_in
+from ..files.paths import absolute, exists, is_dir
 from ..model.outputs import BY_KEY, selected
 from .errors import UsageError
 from .review_inputs import arm_digest, find_bags, output_names
@@ -96,12 +98,12 @@ def _known_rows(out_dir, names):
     of that summary: both exist and record the row's bag content and inputs hashes (outputs
     that a later run, killed before its summary, replaced are not)."""
     known = {}
-    for row in read_summary_parquet(os.path.join(out_dir, 'summary.parquet')):
+    for row in read_summary_parquet(str(Path(out_dir, 'summary.parquet'))):
         path = row.get('path')
         if row.get('status') != 'ok' or names.get(path) != row.get('name'):
             continue
         expected = produced_by(row.get('content_hash'), row.get('inputs_hash'))
-        if outputs_produced_by(os.path.join(out_dir, row['name'])) == (expected, expected):
+        if outputs_produced_by(str(Path(out_dir, row['name']))) == (expected, expected):
             known[path] = (Known(row['size'], row['mtime_ns'], row['content_hash'],
                                  row['inputs_hash']), row)
     return known
@@ -110,8 +112,8 @@ def _known_rows(out_dir, names):
 def _copy_outputs(out_dir, source, target):
     with AtomicOutputs() as outputs:
         for suffix in ('.parquet', '.png'):
-            shutil.copyfile(os.path.join(out_dir, source + suffix),
-                            outputs.add(os.path.join(out_dir, target + suffix)))
+            shutil.copyfile(Path(out_dir, source + suffix),
+                            outputs.add(Path(out_dir, target + suffix)))
 
 
 class _Run:
@@ -198,8 +200,8 @@ class _Run:
             self.counts['unchanged'] += 1
             return
         self.progress.total += plan.messages
-        parts_dir = scratch.scratch(os.path.join(self.out_dir, plan.name + '.parquet'))
-        os.mkdir(parts_dir)
+        parts_dir = scratch.scratch(Path(self.out_dir, plan.name + '.parquet'))
+        Path(parts_dir).mkdir()
         ranges = [self.submit('range', plan.index, review_range, plan, k, self.shared,
                               parts_dir, part=f'-{k}') for k in range(len(plan.ranges))]
         self.submit('finish', plan.index, finish_bag, plan, ranges, self.shared)
@@ -216,14 +218,14 @@ class _Run:
 def _check_out_dir(out_dir):
     """BagOutputError unless `out_dir` is (or can be made) a folder this process can write
     its summary files in (`bag.output.check_target`: probed by creating a file there)."""
-    if os.path.exists(out_dir) and not os.path.isdir(out_dir):
+    if exists(out_dir) and not is_dir(out_dir):
         raise BagOutputError(f'--out-dir {out_dir}: exists and is not a directory')
     try:
-        os.makedirs(out_dir, exist_ok=True)
+        Path(out_dir).mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise BagOutputError(f'--out-dir {out_dir}: {exc.strerror or exc}') from None
     for name in SUMMARY_FILES:
-        check_target(os.path.join(out_dir, name), '--out-dir')
+        check_target(str(Path(out_dir, name)), '--out-dir')
 
 
 def run_review(arguments, arm, out_dir, topic='/joint_states', scheduler=None, workers=None,
@@ -247,7 +249,7 @@ def run_review(arguments, arm, out_dir, topic='/joint_states', scheduler=None, w
                              f'{messages_per_range}')
     _check_thresholds_defined(arm, thresholds)
     started = time.perf_counter()
-    out_dir = os.path.abspath(out_dir)
+    out_dir = str(absolute(out_dir))
     _check_out_dir(out_dir)
     remove_stale_in(out_dir)            # a killed run's scratch folders and partial files
     bags = find_bags(arguments)
@@ -264,7 +266,7 @@ def run_review(arguments, arm, out_dir, topic='/joint_states', scheduler=None, w
         rows = run.run(scratch)
     columns = summary_columns(arm.joint_names, thresholds, plans=plan_topic is not None)
     rows = [{name: row.get(name) for name, _ in columns} for row in rows]
-    targets = [os.path.join(out_dir, name) for name in SUMMARY_FILES]
+    targets = [str(Path(out_dir, name)) for name in SUMMARY_FILES]
     with AtomicOutputs() as outputs:
         write_summary_csv(outputs.add(targets[0]), rows, columns)
         write_summary_parquet(outputs.add(targets[1]), rows, columns)

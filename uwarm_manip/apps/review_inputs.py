@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from ..bag.source import check_input
+from ..files.paths import absolute, exists, is_dir, is_file
 from ..model.outputs import KEYS
 from .errors import UsageError
 
@@ -32,7 +33,13 @@ GLOB_CHARACTERS = set('*?[')
 
 
 def _is_rosbag2_directory(path):
-    return os.path.isfile(os.path.join(path, ROSBAG2_METADATA))
+    return is_file(Path(path, ROSBAG2_METADATA))
+
+
+def _below(root, name):
+    """root/name as os.walk spells the folders below its start: the folder as the user typed
+    it ('./bags' stays './bags/x.mcap' in a refused bag's message; Path drops the './')."""
+    return os.path.join(root, name)  # noqa: PTH118 (the user's spelling kept)
 
 
 def _bags_below(folder):
@@ -40,10 +47,10 @@ def _bags_below(folder):
     for root, dirs, files in os.walk(folder):
         dirs[:] = sorted(d for d in dirs if not d.startswith('.'))
         for d in list(dirs):
-            if _is_rosbag2_directory(os.path.join(root, d)):
-                found.append(os.path.join(root, d))
+            if _is_rosbag2_directory(_below(root, d)):
+                found.append(_below(root, d))
                 dirs.remove(d)
-        found += [os.path.join(root, f) for f in files
+        found += [_below(root, f) for f in files
                   if f.endswith(BAG_SUFFIXES) and not f.startswith('.')]
     return sorted(found)
 
@@ -72,13 +79,13 @@ def _expand(argument):
         if not matches:
             raise UsageError(f'{argument}: matches no file or folder')
         return [bag for match in matches for bag in _expand_path(match)]
-    if not os.path.exists(argument):
+    if not exists(argument):
         raise UsageError(f'{argument}: no such file or directory')
     return _expand_path(argument)
 
 
 def _expand_path(path):
-    if os.path.isdir(path) and not _is_rosbag2_directory(path):
+    if is_dir(path) and not _is_rosbag2_directory(path):
         return _bags_below(path)
     return [path]       # a bag, or a file named on purpose: its reader says what is wrong
 
@@ -94,7 +101,7 @@ def find_bags(arguments):
             real = os.path.realpath(bag)
             if real not in seen:
                 seen.add(real)
-                bags.append(os.path.abspath(bag))
+                bags.append(str(absolute(bag)))
     if not bags:
         raise UsageError(f'no bag (rosbag2 folder, {", ".join(BAG_SUFFIXES)}) under '
                          f'{" ".join(arguments)}')
@@ -102,7 +109,7 @@ def find_bags(arguments):
 
 
 def bag_stem(path):
-    name = os.path.basename(os.path.normpath(path))
+    name = Path(os.path.normpath(path)).name
     for suffix in BAG_SUFFIXES:
         if name.endswith(suffix):
             return name[:-len(suffix)]
@@ -118,25 +125,25 @@ def output_names(bags):
                 if list(candidates.values()).count(name) == 1}
     names = unique({bag: bag_stem(bag) for bag in bags})
     rest = [bag for bag in bags if bag not in names]
-    names.update(unique({bag: os.path.basename(os.path.normpath(bag)) for bag in rest}))
+    names.update(unique({bag: Path(os.path.normpath(bag)).name for bag in rest}))
     for bag in bags:
         if bag not in names:
             digest = hashlib.sha256(bag.encode()).hexdigest()[:8]
-            names[bag] = f'{os.path.basename(os.path.normpath(bag))}-{digest}'
+            names[bag] = f'{Path(os.path.normpath(bag)).name}-{digest}'
     return {bag: names[bag] for bag in bags}
 
 
 def bag_files(path):
     """The files of a bag: itself, or every file below a rosbag2 directory (sorted)."""
-    if not os.path.isdir(path):
+    if not is_dir(path):
         return [path]
-    return sorted(os.path.join(root, f) for root, _, files in os.walk(path) for f in files)
+    return sorted(str(Path(root, f)) for root, _, files in os.walk(path) for f in files)
 
 
 def bag_stat(path):
     """(total size in bytes, newest modification time in ns) of the bag's files: the quick
     test before its content is hashed again."""
-    stats = [os.stat(f) for f in bag_files(path)]
+    stats = [Path(f).stat() for f in bag_files(path)]
     return sum(s.st_size for s in stats), max((s.st_mtime_ns for s in stats), default=0)
 
 
@@ -144,9 +151,9 @@ def content_hash(path):
     """SHA-256 of the bag's bytes (a directory: each file's relative name and bytes)."""
     digest = hashlib.sha256()
     for name in bag_files(path):
-        if os.path.isdir(path):
+        if is_dir(path):
             digest.update(os.path.relpath(name, path).encode() + b'\0')
-        with open(name, 'rb') as stream:
+        with Path(name).open('rb') as stream:
             digest.update(hashlib.file_digest(stream, 'sha256').digest())
     return digest.hexdigest()
 

@@ -14,7 +14,7 @@ import base64
 import datetime
 import html
 import math
-import os
+from pathlib import Path
 
 from .review_summary import below_column, key_text
 
@@ -199,10 +199,9 @@ def _dive_section(row, out_dir, with_plot):
                              if line))
     body = '<br>'.join(facts)
     if row['status'] == 'ok':
-        png = os.path.join(out_dir, row['name'] + '.png')
         if with_plot:
-            with open(png, 'rb') as stream:
-                data = base64.b64encode(stream.read()).decode('ascii')
+            png = Path(out_dir, row['name'] + '.png')
+            data = base64.b64encode(png.read_bytes()).decode('ascii')
             body += (f'<br><img alt="measures over time of {name}" '
                      f'src="data:image/png;base64,{data}">')
         else:
@@ -242,5 +241,4 @@ Times hold each sample until the next one. Click a heading to sort.
 <script>{SCRIPT}</script>
 </body></html>
 '''
-    with open(path, 'w', encoding='utf-8') as stream:
-        stream.write(page)
+    Path(path).write_text(page, encoding='utf-8')

@@ -18,6 +18,7 @@ cell; in Parquet a stamp is timestamp[ns], a missing value null.
 """
 import csv
 import math
+from pathlib import Path
 
 import numpy as np
 
@@ -192,7 +193,7 @@ def _csv_cell(value, kind):
 
 
 def write_summary_csv(path, rows, columns):
-    with open(path, 'w', newline='') as stream:
+    with Path(path).open('w', newline='') as stream:
         writer = csv.writer(stream, lineterminator='\n')
         writer.writerow([name for name, _ in columns])
         for row in rows:

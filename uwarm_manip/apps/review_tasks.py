@@ -16,8 +16,8 @@ reviewed is a result, not an exception: each task returns `Failed` with the one-
 """
 import functools
 import json
-import os
 from dataclasses import dataclass, replace
+from pathlib import Path
 from typing import Optional, Tuple
 
 import numpy as np
@@ -178,7 +178,7 @@ def review_range(plan, k, settings, parts_dir):
     schema = sample_schema(arm)
     products = Products(current=settings.current, threads=1)
     start, stop = plan.ranges[k]
-    path = os.path.join(parts_dir, f'{k:06d}.parquet')
+    path = str(Path(parts_dir, f'{k:06d}.parquet'))
     samples = 0
     with JointStateSource(plan.path, settings.topic, arm.joint_state_names,
                           settings.chunk_size) as source, \
@@ -224,7 +224,7 @@ def finish_bag(plan, parts, settings):
     if not sum(part.samples for part in parts):
         raise nothing_usable(plan.path, settings.topic, rejections)
     statistics, keeper = BagStatistics(settings.thresholds), SeriesKeeper(PLOT_POINTS)
-    base = os.path.join(settings.out_dir, plan.name)
+    base = str(Path(settings.out_dir, plan.name))
     stamp = produced_by(plan.content_hash, plan.inputs_hash)
     with AtomicOutputs() as outputs:
         table_path = outputs.add(base + '.parquet')

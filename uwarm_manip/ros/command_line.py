@@ -5,10 +5,10 @@ is refused instead of being ignored, `-h` / `--help` prints the usage and every 
 the descriptions the node declares). rcl's own errors for a params file it cannot open or parse
 and for a parameter override it cannot parse become one line naming the file or the override.
 """
-import os
 import re
 import textwrap
 
+from ..files.paths import is_file
 from .errors import RosArgumentError
 
 USAGE = """usage: {prog} [-h] [--ros-args [-p NAME:=VALUE] [--params-file FILE] [-r FROM:=TO] ...]
@@ -48,7 +48,7 @@ def rcl_argument_error(exc):
     match = _PARAMS_FILE.search(text)
     if match:
         path = match['path']
-        if not os.path.isfile(path):
+        if not is_file(path):
             return RosArgumentError(f'--params-file {path}: no such file')
         return RosArgumentError(f'--params-file {path}: not a parameter file rcl can read: '
                                 f'{_one_line(match["why"])}')

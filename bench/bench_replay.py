@@ -123,9 +123,11 @@ def raw_read(path):
 
 
 def read_costs(path, arm, limit=None):
-    """Per-message costs of replay's reading in one process, us: splitting the bag's MCAP
-    chunks into their JointStates' bytes (`bag.mcap_chunks`, what a worker does per chunk), and
-    the compiled decoder (ros.decoding) on those bytes; (split us, decode us, messages)."""
+    """Per-message costs of replay's reading in one process, us: reading the bag's MCAP chunks
+    and splitting them into their JointStates' bytes (`bag.mcap_chunks`, what a worker does per
+    chunk: the mcap C++ library's record parser), the same with mcap's Python `breakup_chunk`
+    as the splitter (the yardstick), and the compiled decoder (ros.decoding) on those bytes;
+    (split us, breakup_chunk us, decode us, messages)."""
     from uwarm_manip.bag.mcap_chunks import McapChunk
     from uwarm_manip.bag.source import JointStateSource
     from uwarm_manip.ros.decoding import RawJointStates
@@ -134,12 +136,34 @@ def read_costs(path, arm, limit=None):
     start = time.perf_counter()
     raws = [raw for unit in units for raw in unit.messages()]
     split = (time.perf_counter() - start) / len(raws)
+    start = time.perf_counter()
+    yardstick = [raw for unit in units for raw in breakup_messages(unit)]
+    breakup = (time.perf_counter() - start) / len(yardstick)
+    assert yardstick == raws
     decoder = RawJointStates(arm.joint_state_names, arm.locked)
     start = time.perf_counter()
     for first in range(0, len(raws), 2048):
         decoder.decode_many(raws[first:first + 2048])
     compiled = (time.perf_counter() - start) / len(raws)
-    return split * 1e6, compiled * 1e6, len(raws)
+    return split * 1e6, breakup * 1e6, compiled * 1e6, len(raws)
+
+
+def breakup_messages(unit):
+    """`McapChunk.messages` with mcap's Python `breakup_chunk` splitting the chunks."""
+    from mcap.data_stream import ReadDataStream
+    from mcap.records import Chunk, Message
+    from mcap.stream_reader import breakup_chunk
+    start = unit.start if unit.start is not None else -1
+    stop = unit.stop if unit.stop is not None else 2 ** 64
+    out = []
+    with open(unit.file, 'rb') as stream:
+        for offset in unit.offsets:
+            stream.seek(offset + 9)         # past the record's opcode and length
+            chunk = Chunk.read(ReadDataStream(stream))
+            out.extend(sorted((r for r in breakup_chunk(chunk) if isinstance(r, Message)
+                               and r.channel_id in unit.channels and start <= r.log_time < stop),
+                              key=lambda r: r.log_time))
+    return [r.data for r in out]
 
 
 def median(values):
@@ -194,8 +218,9 @@ def main(argv=None):
               f'(median of {args.rounds}, one process), {median(rosbags_cpu):,.0f} per CPU s')
         print(f'ceiling  mcap raw read (no decoding): {median(mcap):10,.0f} msgs/s '
               f'(median, one process), {median(mcap_cpu):,.0f} per CPU s')
-        split_us, compiled_us, _ = read_costs(big, arm)
-        print(f'read     one process: MCAP chunks split into messages {split_us:.2f} us/msg, '
+        split_us, breakup_us, compiled_us, _ = read_costs(big, arm)
+        print(f'read     one process: MCAP chunks read and split into messages {split_us:.2f} '
+              f'us/msg (mcap\'s breakup_chunk as the splitter: {breakup_us:.2f}), '
               f'compiled decoder {compiled_us:.2f} us/msg')
         ratios = [r / c for r, c in zip(rates, rosbags)]
         raw_ratios = [r / c for r, c in zip(rates, mcap)]

@@ -14,18 +14,17 @@ one's last: what a recorder writes). `topic_chunks` returns None otherwise (chun
 in time, a file without a chunk index), and the caller reads through rosbags instead.
 """
 import math
-import struct
 from dataclasses import dataclass
 from typing import List, Optional, Sequence, Tuple
 
+import numpy as np
 from mcap.data_stream import ReadDataStream
-from mcap.opcode import Opcode
 from mcap.reader import make_reader
 from mcap.records import Chunk
 from mcap.stream_reader import get_chunk_data_stream
 
-RECORD_HEADER = struct.Struct('<BQ')        # an MCAP record: opcode, length of what follows
-MESSAGE_HEADER = struct.Struct('<HIQQ')     # a Message: channel id, sequence, log and publish time
+from ..ros import _codec  # type: ignore[attr-defined]  # compiled (ros/codec), no stubs
+
 
 
 @dataclass(frozen=True)
@@ -42,46 +41,54 @@ class McapChunk:
     def messages(self) -> List[bytes]:
         """The messages' serialized bytes in log-time order. Raises whatever mcap raises on
         damaged data (the caller names the bag)."""
-        start = self.start if self.start is not None else -1
-        stop = self.stop if self.stop is not None else 2 ** 64
         out: List[bytes] = []
+        bounds = _bounds(self.start, self.stop)
+        if bounds is None:
+            return out
         with open(self.file, 'rb') as stream:
             for offset in self.offsets:
-                stream.seek(offset + RECORD_HEADER.size)
-                chunk = Chunk.read(ReadDataStream(stream))
-                wanted = [(log_time, data) for channel, log_time, data in chunk_messages(chunk)
-                          if channel in self.channels and start <= log_time < stop]
-                if any(b[0] < a[0] for a, b in zip(wanted, wanted[1:])):
-                    wanted.sort(key=lambda message: message[0])    # stable: file order kept
-                out.extend(data for _, data in wanted)
+                stream.seek(offset)
+                records = ReadDataStream(stream)
+                records.read1()     # the record's opcode and length, which mcap's Chunk.read
+                records.read8()     # does not read (left unchecked: damage shows in the count)
+                chunk = Chunk.read(records)
+                data, log_times, _ = _codec.chunk_messages(
+                    _records(chunk), list(self.channels), *bounds)
+                if np.any(log_times[1:] < log_times[:-1]):
+                    data = [data[k] for k in np.argsort(log_times, kind='stable')]  # file order
+                out.extend(data)                                            # kept for ties
         return out
 
 
 def chunk_messages(chunk: Chunk) -> List[Tuple[int, int, bytes]]:
     """(channel id, log time ns, data) of every Message record of an MCAP Chunk, in file order:
     the Message records of mcap's `breakup_chunk`, which yields them one Python object and
-    seven reads each (8.1 us a message against 1.2 here, measured on a 200,000-message bag in
-    one run, bench/README.md). The chunk is read and decompressed by mcap
-    (`get_chunk_data_stream`); each record header is one struct call (the layout of MCAP's
-    specification: opcode u8, length u64, then channel_id u16, sequence u32, log_time u64,
-    publish_time u64 and the data). On damaged data: struct.error at a record header cut
-    short, as mcap; a record running past the chunk's end is cut there, as mcap's reads are
-    (mcap raises OverflowError where the length is beyond 2^63). Messages lost to damage show
-    in the count (`source.short_read`)."""
+    seven reads each (3.7-4.0 us a message against 0.19 here and 0.72 for the former `struct`
+    loop, measured on a 200,000-message bag in one run, bench/README.md). The chunk is read
+    and decompressed by mcap
+    (`get_chunk_data_stream`), its records split by the mcap C++ library's own parser
+    (`_codec.chunk_messages`, which also filters channels and log times for `McapChunk`). On
+    damaged data: ValueError at a record header cut short, as mcap raises; a record running
+    past the chunk's end is cut there, as mcap's reads are (mcap raises OverflowError where the
+    length is beyond 2^63). Messages lost to damage show in the count (`source.short_read`)."""
+    data, log_times, channels = _codec.chunk_messages(_records(chunk))
+    return list(zip(channels.tolist(), log_times.tolist(), data))
+
+
+def _records(chunk: Chunk) -> bytes:
+    """The chunk's records, decompressed by mcap."""
     stream, size = get_chunk_data_stream(chunk)
-    data = stream.read(size) if size else b''
-    messages = []
-    position = 0
-    while position < size:
-        opcode, length = RECORD_HEADER.unpack_from(data, position)
-        body = position + RECORD_HEADER.size
-        if opcode == Opcode.MESSAGE:
-            channel, _, log_time, _ = MESSAGE_HEADER.unpack_from(data, body)
-            if length < MESSAGE_HEADER.size:        # damaged: mcap then reads to the end
-                length = size - body
-            messages.append((channel, log_time, data[body + MESSAGE_HEADER.size:body + length]))
-        position = body + length
-    return messages
+    return stream.read(size) if size else b''
+
+
+def _bounds(start, stop) -> Optional[Tuple[Optional[int], Optional[int]]]:
+    """[start, stop) (ns, None: open; int or float) as the compiled split's uint64 bounds
+    (None: open); None when no log time (an integer in [0, 2^64)) lies in it."""
+    low = None if start is None or start <= 0 else math.ceil(start)
+    high = None if stop is None or stop >= 2 ** 64 else math.ceil(stop)
+    if (low is not None and low >= 2 ** 64) or (high is not None and high <= (low or 0)):
+        return None
+    return low, high
 
 
 def topic_chunks(files: Sequence[str], topic: str, msgtype: str, start=None, stop=None,

@@ -1,11 +1,14 @@
 // uwarm_manip.ros._codec.McapFile: an MCAP file written by the mcap library's own C++ writer
-// (vendored in mcap/, writer only, uncompressed chunks without CRC, as rosbags writes them), for the bag tools' output: schemas,
+// (vendored in mcap/, uncompressed chunks without CRC, as rosbags writes them), for the bag tools' output: schemas,
 // channels, messages (one at a time or a whole chunk's in one call, as serialized bytes),
 // metadata records; close() writes the summary and the footer. Write errors raise OSError
 // (the library's file writer ignores them: a full disk would leave a truncated file).
+// The mcap library's implementation (writer and reader) is compiled in this translation unit
+// only (mcap_reader.cpp uses the reader's).
 #define MCAP_IMPLEMENTATION
 #define MCAP_COMPRESSION_NO_LZ4
 #define MCAP_COMPRESSION_NO_ZSTD
+#include "mcap/reader.hpp"
 #include "mcap/writer.hpp"
 
 #include <pybind11/numpy.h>

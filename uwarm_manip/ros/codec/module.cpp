@@ -24,6 +24,7 @@ using namespace uwarm_codec;
 namespace uwarm_codec {
 void bind_vehicle(py::module_& m);   // vehicle.cpp
 void bind_mcap_file(py::module_& m);  // mcap_writer.cpp
+void bind_mcap_reader(py::module_& m);  // mcap_reader.cpp
 }
 
 namespace {
@@ -397,5 +398,6 @@ PYBIND11_MODULE(_codec, m) {
         "(topic index, stamp_ns, data, ends) of every message of a run of samples");
   bind_vehicle(m);
   bind_mcap_file(m);
+  bind_mcap_reader(m);
   m.attr("VALUE_KINDS") = py::make_tuple("text", "number", "flag", "optional", "list");
 }

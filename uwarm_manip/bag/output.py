@@ -167,7 +167,7 @@ class McapBagWriter:
     def close(self, target):
         """Finish the file (summary, indexes, metadata) and move it to `target`."""
         self._writer.close()
-        os.replace(self._dir / 'bag' / 'bag.mcap', target)
+        (self._dir / 'bag' / 'bag.mcap').replace(target)
 
     def abort(self):
         try:
@@ -185,7 +185,7 @@ class _McapStream:
 
     def __init__(self, path):
         self.path = Path(path)
-        self._file = open(self.path, 'xb')
+        self._file = self.path.open('xb')
         self._mcap = McapWriter(self._file, chunk_size=RECORD_CHUNK_BYTES,
                             compression=CompressionType.NONE)
         self._mcap.start(profile='ros2', library='uwarm_manip record')
@@ -288,7 +288,7 @@ def recover_mcap(path):
     left as it was, for a file that is no MCAP, that is complete (it has its footer), that holds
     no complete message, or that holds records a rewrite would lose (attachments, metadata)."""
     check_input(path)
-    with open(path, 'rb') as stream:
+    with Path(path).open('rb') as stream:
         if stream.read(8) != MCAP_MAGIC:
             raise BagReadError(f'{path}: not an MCAP file (its magic is wrong)')
     salvage = McapSalvage(path)
@@ -334,7 +334,7 @@ def _check_recovery(path, salvage, counts, written):
         raise BagContentError(f'{path}: no complete message before the cut at byte '
                               f'{salvage.cut_at}: nothing to recover, {left}')
     found: dict[str, int] = {}
-    with open(written, 'rb') as stream:
+    with Path(written).open('rb') as stream:
         reader = StreamReader(stream, validate_crcs=True)
         channels = {}
         for record in reader.records:
@@ -377,9 +377,9 @@ def write_bag(path, messages, storage='mcap', declare=()):
                 counts[topic] = counts.get(topic, 0) + 1
         target = outputs.add(path)
         if storage == 'mcap':
-            os.replace(staging / f'{staging.name}.mcap', target)
+            (staging / f'{staging.name}.mcap').replace(target)
         else:
-            os.replace(staging, target)
+            Path(staging).replace(target)
     return counts
 
 

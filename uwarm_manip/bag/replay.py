@@ -15,6 +15,7 @@ import sys
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness, QosReliability,
                                 QosTime)
@@ -126,7 +127,7 @@ def _replay(bag, arm, topic, out, csv, plot, every, current, jobs, chunk_size, c
         # (rosbags' type store and YAML, ~0.3 s) then overlaps the workers' first chunks
         table = None
         if csv:
-            table = open(outputs.add(csv), 'w', newline='')
+            table = Path(outputs.add(csv)).open('w', newline='')
             table.write(','.join(csv_header(arm.joint_names, vehicle=bool(motion))) + '\n')
         keeper = SeriesKeeper() if plot else None
         progress = Progress(source.message_count, 'replay')
@@ -158,7 +159,7 @@ def _replay(bag, arm, topic, out, csv, plot, every, current, jobs, chunk_size, c
                 table.close()
                 table = None
             if keeper:
-                write_plot(keeper, outputs.add(plot), f'{arm.name}: {os.path.basename(bag)}')
+                write_plot(keeper, outputs.add(plot), f'{arm.name}: {Path(bag).name}')
         finally:
             if writer:
                 writer.abort()

@@ -11,6 +11,7 @@ tail after a power loss). Attachments and metadata records other than rosbag2's 
 """
 import struct
 from io import BytesIO
+from pathlib import Path
 
 import lz4.frame
 import zstandard
@@ -45,7 +46,7 @@ class McapSalvage:
         self._start = 8
 
     def records(self):
-        with open(self.path, 'rb') as stream:
+        with Path(self.path).open('rb') as stream:
             size = stream.seek(0, 2)
             stream.seek(8)                                # past the magic
             try:

@@ -30,7 +30,7 @@ def check_input(path):
     entries are regular files or directories: reading a FIFO or a device would block or never
     end."""
     try:
-        mode = os.stat(path).st_mode
+        mode = Path(path).stat().st_mode
     except FileNotFoundError:
         raise BagReadError(f'{path}: no such file or directory') from None
     except OSError as exc:
@@ -64,7 +64,7 @@ def open_bag(path):
 def _recovery_hint(path):
     """For an MCAP file without its footer (a recording killed outright), how to finish it."""
     try:
-        with open(path, 'rb') as stream:
+        with Path(path).open('rb') as stream:
             head = stream.read(8)
             stream.seek(-8, os.SEEK_END)
             tail = stream.read(8)

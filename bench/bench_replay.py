@@ -18,6 +18,7 @@ decoder are timed in one process.
 Usage: python bench/bench_replay.py [--messages 1000000] [--output-messages 20000] [--jobs J]
            [--rounds 3]
 """
+import contextlib
 import argparse
 import os
 import shutil
@@ -52,10 +53,8 @@ class PeakMemory:
     def _total(self):
         total = self.process.memory_info().rss
         for child in self.process.children(recursive=True):
-            try:
+            with contextlib.suppress(Exception):     # a worker that just exited
                 total += child.memory_info().rss
-            except Exception:       # a worker that just exited
-                pass
         return total
 
     def _run(self):

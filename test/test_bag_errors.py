@@ -8,6 +8,7 @@ import pytest
 from bag_fixtures import FETCH_BAG, PAPER_ARM, PAPER_BAGS, ROV_ARM, ROV_BAGS, files_in
 from uwarm_manip.bag.output import write_joint_state_bag
 from uwarm_manip.apps.cli import main
+from pathlib import Path
 
 
 def run(capsys, *argv):
@@ -41,7 +42,7 @@ def assert_bad_input(capsys, outdir, argv, *words):
 
 def damaged_copies(tmp_path):
     """A truncated and a corrupted copy of the 6-joint MCAP bag, a truncated SQLite3 bag."""
-    data = open(ROV_BAGS[0], 'rb').read()
+    data = Path(ROV_BAGS[0]).read_bytes()
     (tmp_path / 'truncated.mcap').write_bytes(data[:len(data) // 2])
     corrupt = bytearray(data)
     corrupt[len(data) // 3:len(data) // 3 + 4000] = os.urandom(4000)
@@ -74,7 +75,7 @@ def test_truncated_or_corrupted_bag(capsys, outdir, tmp_path):
 def test_zeroed_bytes_inside_a_chunk_are_not_lost_silently(capsys, outdir, tmp_path, jobs):
     """rosbags skips the records of an MCAP chunk zeroed in the middle without a word: the bag
     reads as 785 of its 1500 messages; replay compares with the index's count and refuses."""
-    data = bytearray(open(ROV_BAGS[0], 'rb').read())
+    data = bytearray(Path(ROV_BAGS[0]).read_bytes())
     data[len(data) // 2:len(data) // 2 + 4096] = bytes(4096)
     bag = tmp_path / 'zeroed.mcap'
     bag.write_bytes(bytes(data))

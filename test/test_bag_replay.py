@@ -13,6 +13,7 @@ from uwarm_manip.model.outputs import KEYS
 from uwarm_manip.bag.output import write_joint_state_bag
 from uwarm_manip.bag.replay import replay
 from uwarm_manip.model.evaluation import ELLIPSOIDS, MEDIA, evaluate
+from pathlib import Path
 
 REL = 1e-10        # CSV has 12 significant digits
 
@@ -278,7 +279,7 @@ def test_real_alpha5_recording(tmp_path):
     np.testing.assert_array_equal(qd, np.column_stack([data[f'{a}_vel'] for a in axes]))
     np.testing.assert_allclose((stamps - stamps[0]) * 1e-9,
                                data['time_secs'] - data['time_secs'][0], atol=1e-9)
-    spec = yaml.safe_load(open(ROV_ARM))
+    spec = yaml.safe_load(Path(ROV_ARM).read_text())
     spec['joints'] = spec['joints'][:4]
     for joint, name in zip(spec['joints'], ('axis_e', 'axis_d', 'axis_c', 'axis_b')):
         joint['name'] = name
@@ -294,7 +295,7 @@ def test_real_alpha5_recording(tmp_path):
 def test_ros1_bag_input(tmp_path):
     """The real Fetch ROS 1 bag, for an arm whose joints carry six of the Fetch arm's names
     (the arm is the 6-joint ROV arm: this tests reading, not the Fetch's dynamics)."""
-    text = open(ROV_ARM).read()
+    text = Path(ROV_ARM).read_text()
     fetch = ['shoulder_pan_joint', 'shoulder_lift_joint', 'upperarm_roll_joint',
              'elbow_flex_joint', 'wrist_flex_joint', 'wrist_roll_joint']
     for old, new in zip(load_arm(ROV_ARM).joint_names, fetch):

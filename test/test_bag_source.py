@@ -197,7 +197,7 @@ def test_ros1_joint_states_are_converted_to_cdr_and_decoded_by_the_compiled_deco
 
 
 def damaged_bags(tmp_path):
-    data = bytearray(open(ROV_BAGS[0], 'rb').read())
+    data = bytearray(Path(ROV_BAGS[0]).read_bytes())
     zeroed = bytearray(data)
     zeroed[len(data) // 2:len(data) // 2 + 4096] = bytes(4096)
     noise = bytearray(data)

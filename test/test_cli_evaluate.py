@@ -13,6 +13,7 @@ import oracles
 from uwarm_manip.description.arm_file import load_arm
 from uwarm_manip.apps.cli import main
 from uwarm_manip.model.evaluation import evaluate
+from pathlib import Path
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PAPER = oracles.arm_path('paper_2link.yaml')
@@ -142,7 +143,7 @@ def test_paper_drag_option_and_saturated_table(capsys, tmp_path):
     paper = evaluate(load_arm(PAPER), np.array(q), np.array(qd), drag='paper')
     np.testing.assert_array_equal(data['media']['water']['D'], paper.media['water'].D)
     weak = tmp_path / 'weak.yaml'
-    weak.write_text(open(PAPER).read().replace('effort_limit: 1500.0', 'effort_limit: 10.0'))
+    weak.write_text(Path(PAPER).read_text().replace('effort_limit: 1500.0', 'effort_limit: 10.0'))
     assert main(['evaluate', '--arm', str(weak), '--q', '0.2,0.3', '--qd', '0,0']) == 0
     assert 'SATURATED' in capsys.readouterr().out
 
@@ -205,7 +206,7 @@ def test_missing_and_bad_arm_files_exit_2(capsys, tmp_path):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and str(missing) in err[0] and 'cannot read' in err[0]
     bad = tmp_path / 'bad.yaml'
-    bad.write_text(open(PAPER).read().replace('radius: 0.1 ', 'radius: -0.1 ', 1))
+    bad.write_text(Path(PAPER).read_text().replace('radius: 0.1 ', 'radius: -0.1 ', 1))
     assert main(['evaluate', '--arm', str(bad), '--q', '0,0', '--qd', '0,0']) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and str(bad) in err[0]

@@ -10,6 +10,7 @@ encapsulation, random bytes): the decoder accepts exactly what the oracle accept
 same values and stamps, and refuses the rest with the same reason and text; bytes that are no
 JointState are DamagedMessage, never a crash.
 """
+import contextlib
 import math
 import struct
 from collections import Counter
@@ -217,10 +218,8 @@ def test_hostile_bytes_are_damaged_never_a_crash():
 @settings(max_examples=300, deadline=None)
 @given(st.binary(max_size=200))
 def test_random_bytes(blob):
-    try:
+    with contextlib.suppress(DamagedMessage, JointStateError):
         RawJointStates(ARM).decode(b'\x00\x01\x00\x00' + blob)
-    except (DamagedMessage, JointStateError):
-        pass
 
 
 def test_many_at_once_equals_one_by_one():

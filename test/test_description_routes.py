@@ -14,6 +14,7 @@ from uwarm_manip.description.hydro_file import load_hydrodynamics
 from uwarm_manip.description.hydro_from_urdf import hydro_from_urdf
 from uwarm_manip.description.urdf import load_urdf_arm
 from uwarm_manip.description.urdf_reader import parse_urdf
+from pathlib import Path
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PAPER_URDF = os.path.join(ROOT, 'config', 'urdf', 'paper_2link.urdf')
@@ -25,7 +26,7 @@ PAPER_ARM = os.path.join(ROOT, 'config', 'arms', 'paper_2link.yaml')
 
 def _with_a_second(path, key, value, tmp_path):
     """The YAML file `path` with a second `key: value` after the first line holding `key:`."""
-    lines = open(path).read().splitlines()
+    lines = Path(path).read_text().splitlines()
     index = next(i for i, line in enumerate(lines) if line.strip().startswith(f'{key}:'))
     indent = lines[index][:len(lines[index]) - len(lines[index].lstrip())]
     lines.insert(index + 1, f'{indent}{key}: {value}')
@@ -52,7 +53,7 @@ def test_an_arm_file_with_a_key_twice_is_refused_naming_both_lines(tmp_path, cap
 
 def test_the_same_key_in_two_mappings_is_fine(tmp_path):
     path = tmp_path / 'hydro.yaml'
-    text = open(PAPER_HYDRO).read()
+    text = Path(PAPER_HYDRO).read_text()
     path.write_text(text)
     assert load_hydrodynamics(str(path)).links     # link1 and link2 both hold `volume`
 
@@ -60,7 +61,7 @@ def test_the_same_key_in_two_mappings_is_fine(tmp_path):
 # ---------------------------------------------------------------- item 11: one set of limits
 
 def _urdf_with(old, new):
-    text = open(PAPER_URDF).read()
+    text = Path(PAPER_URDF).read_text()
     assert old in text
     return text.replace(old, new, 1)
 
@@ -93,7 +94,7 @@ def test_the_urdf_mass_limit_is_the_dh_file_limit():
 # ---------------------------------------------------------------- item 12: hydro-from-urdf
 
 def _plugin_urdf(tmp_path, links_xml):
-    text = open(PAPER_URDF).read().replace('</robot>', f'''
+    text = Path(PAPER_URDF).read_text().replace('</robot>', f'''
   <gazebo><plugin name="uuv" filename="libuuv_underwater_object_ros_plugin.so">
     <fluid_density>1028</fluid_density>{links_xml}
   </plugin></gazebo>

@@ -26,6 +26,7 @@ from uwarm_manip.apps.cli import main
 from uwarm_manip.model.evaluation import evaluate
 from uwarm_manip.description.hydro_file import load_hydrodynamics
 from uwarm_manip.description.urdf import load_urdf_arm, read_urdf
+from pathlib import Path
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PAPER = os.path.join(ROOT, 'config', 'arms', 'paper_2link.yaml')
@@ -133,7 +134,7 @@ def test_alias_bomb_is_refused_fast_with_bounded_memory(tmp_path, site):
 
 
 def test_alias_bomb_in_a_hydrodynamics_file(tmp_path):
-    text = open(PAPER_HYDRO, encoding='utf-8').read()
+    text = Path(PAPER_HYDRO).read_text(encoding='utf-8')
     assert '  name: paper_2link\n' in text          # the bomb replaces the arm's name
     path = _write(tmp_path, text.replace('  name: paper_2link\n', f'  name: {_bomb()}\n', 1),
                   'hydro.yaml')
@@ -318,7 +319,7 @@ def test_physically_absurd_values_are_refused_at_load(tmp_path, case):
      '1e+300 m/s is outside the plausible range -20 to 20 m/s'),
 ])
 def test_absurd_values_in_a_hydrodynamics_file(tmp_path, keys, value, where, problem):
-    document = yaml.safe_load(open(PAPER_HYDRO, encoding='utf-8'))
+    document = yaml.safe_load(Path(PAPER_HYDRO).read_text(encoding='utf-8'))
     if value is None:             # replace cd by a cylinder of absurd radius
         entry = document['links']['link1']
         del entry['cd']
@@ -461,7 +462,7 @@ def test_long_names_and_keys_are_cut_in_messages(tmp_path):
         'arm: unknown key(s) colour0, colour1, colour10, colour11, colour12, colour13, colour14, '
         'colour15, colour16, colour17, colour18, colour19 and 88 more (allowed: base_frame, '
         'gravity, name, task_space, tool)')
-    hydro = yaml.safe_load(open(PAPER_HYDRO, encoding='utf-8'))
+    hydro = yaml.safe_load(Path(PAPER_HYDRO).read_text(encoding='utf-8'))
     hydro['links'][name] = {'volume': 0.0}
     assert _one_line_error(load_hydrodynamics, _write(tmp_path, hydro, 'hydro.yaml')) == \
         f"links: must be at most 256 characters, got '{'n' * 60}'... (300 characters)"
@@ -487,7 +488,8 @@ def test_non_utf8_files_name_the_file(tmp_path):
     hydro = _write(tmp_path, b'links: {link1: {volume: 0.0}}\n# \xff\xfe\n', 'hydro.yaml')
     assert _one_line_error(load_hydrodynamics, hydro) == \
         'not UTF-8 text: byte 0xff on line 2 (save the file as UTF-8)'
-    urdf = open(PAPER_URDF, encoding='utf-8').read().replace('<robot ', '<!-- \u00e9 -->\n<robot ')
+    urdf = Path(PAPER_URDF).read_text(encoding='utf-8').replace('<robot ',
+                                                            '<!-- \u00e9 -->\n<robot ')
     urdf_path = _write(tmp_path, urdf.encode('latin-1'), 'arm.urdf')
     assert _one_line_error(read_urdf, urdf_path).startswith('not UTF-8 text: byte 0xe9 on line ')
 
@@ -511,7 +513,7 @@ def test_urdf_files_have_their_own_larger_size_limit(tmp_path):
         f'file too large ({17 * 2 ** 20} bytes): the size of a URDF file is at most 16 MiB '
         f'(the 58-link RexROV + Oberon 7 description of the DAVE simulator, xacro-expanded, '
         f'is 79 KB)')
-    text = open(PAPER_URDF, encoding='utf-8').read()
+    text = Path(PAPER_URDF).read_text(encoding='utf-8')
     padded = _write(tmp_path, text + '<!--' + ' ' * (2 * 2 ** 20) + '-->\n', 'padded.urdf')
     assert read_urdf(padded).name == read_urdf(PAPER_URDF).name      # 2 MiB: above YAML's 1
 
@@ -554,7 +556,7 @@ def test_cli_evaluate_gives_one_line_and_exit_2(tmp_path, capsys):
         _cli_error(capsys, '--arm', radius)
     big = _write(tmp_path, text + '#' * (2 * 2 ** 20), 'big.yaml')
     assert f'{big}: file too large' in _cli_error(capsys, '--arm', big)
-    hydro = yaml.safe_load(open(PAPER_HYDRO, encoding='utf-8'))
+    hydro = yaml.safe_load(Path(PAPER_HYDRO).read_text(encoding='utf-8'))
     hydro['links']['link1']['volume'] = 1e300
     hydro_path = _write(tmp_path, hydro, 'hydro.yaml')
     assert f'{hydro_path}: links.link1.volume: 1e+300 m^3 is outside' in \
@@ -618,7 +620,7 @@ def test_every_bundled_urdf_loads(urdf):
 
 
 def test_readme_shows_the_limits_of_the_module():
-    readme = open(os.path.join(ROOT, 'README.md'), encoding='utf-8').read().splitlines()
+    readme = Path(os.path.join(ROOT, 'README.md')).read_text(encoding='utf-8').splitlines()
     for name, quantity in limits.QUANTITIES.items():
         rows = [row for row in readme if row.startswith(f'| `{name}` |')]
         assert len(rows) == 1, name

@@ -15,6 +15,7 @@ from uwarm_manip.apps.cli import main
 from uwarm_manip.description.errors import ArmFileError
 from uwarm_manip.description.hydro_file import load_hydrodynamics
 from uwarm_manip.description.urdf import load_urdf_arm
+from pathlib import Path
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 REACH = os.path.join(ROOT, 'test', 'data', 'reach')
@@ -70,14 +71,14 @@ def test_the_strip_added_mass_of_a_collision_cylinder_by_hand(starter):
 
 
 def test_every_estimate_carries_a_comment(starter):
-    lines = open(starter).read().splitlines()
+    lines = Path(starter).read_text().splitlines()
     valued = [line for line in lines if line.strip().startswith(('volume:', 'cob:', 'fluid:',
                                                                  'chain:', 'cylinders:',
                                                                  'added_mass:'))]
     assert len(valued) > 20
     for line in valued:
         assert '#' in line, line
-    assert 'chain: {base_link: world, tip_link: rs1_124_link}' in open(starter).read()
+    assert 'chain: {base_link: world, tip_link: rs1_124_link}' in Path(starter).read_text()
 
 
 def test_a_default_strip_applies_to_the_links_with_cylinders_only(tmp_path):

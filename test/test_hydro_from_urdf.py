@@ -17,6 +17,7 @@ from uwarm_manip.description.hydro_file import load_hydrodynamics
 from uwarm_manip.description.hydro_from_urdf import drag_cylinders, hydro_from_urdf, read_plugins
 from uwarm_manip.description.urdf import load_urdf_arm
 from uwarm_manip.description.urdf_reader import description_text, parse_urdf
+from pathlib import Path
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DAVE = os.path.join(ROOT, 'test', 'data', 'dave', 'dave_rexrov_oberon7.urdf')
@@ -84,7 +85,7 @@ def test_the_fossen_matrix_is_flipped_from_the_y_z_down_frame(dave):
 
 
 def test_every_value_is_commented_and_the_implausible_is_said(dave):
-    text = open(dave).read()
+    text = Path(dave).read_text()
     for key in ('volume:', 'cob:', 'added_mass:', 'density:'):
         lines = [line for line in text.splitlines() if line.strip().startswith(key)]
         assert lines and all('#' in line for line in lines), key
@@ -183,9 +184,8 @@ def test_errors_are_one_line(tmp_path):
     bad.write_text(GZ_URDF.replace('<yVabsV>-9.0', '<yVabsV>-9.0x'))
     with pytest.raises(DescriptionError) as error:
         hydro_from_urdf(str(bad))
-    assert str(error.value) == ("%s: /robot/gazebo[1]/plugin[@name='gz::sim::systems::"
-                                "Hydrodynamics']/yVabsV: '-9.0x' must be 1 finite number(s)"
-                                % bad)
+    assert str(error.value) == (f"{bad}: /robot/gazebo[1]/plugin[@name='gz::sim::systems::"
+                                "Hydrodynamics']/yVabsV: '-9.0x' must be 1 finite number(s)")
 
 
 def test_cli(tmp_path):

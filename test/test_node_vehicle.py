@@ -331,7 +331,8 @@ def test_play_monitor_and_check_of_the_real_run_equal_replay(tmp_path, capsys, m
     bag = str(tmp_path / 'part')
     played = real_run_part(bag)
     target = tmp_path / 'live.mcap'
-    urdf = open(ALPHA5).read()
+    with open(ALPHA5) as stream:
+        urdf = stream.read()
     counts, _ = record_live_run(bag, target, None, rate=2.0, parameters=[
         ('robot_description', urdf), ('hydrodynamics_file', os.path.abspath(ALPHA5_HYDRO)),
         ('imu_topic', '/imu'), ('odometry_topic', '/odometry'),

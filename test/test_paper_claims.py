@@ -9,6 +9,7 @@ themselves. "No drag" is the same water arm with its drag cylinders removed.
 """
 import csv
 import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -278,7 +279,7 @@ def test_paper_command_writes_every_figure_and_the_numbers(tmp_path, capsys):
     for name in names:
         if name.endswith('.png'):
             assert (out / name).read_bytes() == \
-                open(os.path.join(committed, name), 'rb').read(), f'{name}: run make paper'
+                Path(os.path.join(committed, name)).read_bytes(), f'{name}: run make paper'
 
 
 def _committed_sweep():

@@ -10,6 +10,7 @@ from uwarm_manip.description.spatial import rpy_matrix
 from uwarm_manip.description.urdf import arm_from_urdf, parse_urdf
 
 from test_urdf_equivalence import assert_same_evaluation, random_states
+from pathlib import Path
 
 
 def fmt(values):
@@ -242,7 +243,7 @@ def test_a_later_base_link_drops_the_first_joint():
                            evaluate(full, q, qd, current=current))
 
 
-PAPER = open(__file__.replace('test/test_urdf.py', 'config/urdf/paper_2link.urdf')).read()
+PAPER = Path(__file__.replace('test/test_urdf.py', 'config/urdf/paper_2link.urdf')).read_text()
 PAPER_HYDRO = {'fluid': {'density': 1000.0},
                'links': {'link1': {'volume': 0.0314, 'cd': 1.1, 'added_mass': {'ratio': 0.1}},
                          'link2': {'volume': 0.0314, 'cd': 1.1, 'added_mass': {'ratio': 0.1}}}}

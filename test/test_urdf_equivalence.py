@@ -13,6 +13,7 @@ from uwarm_manip import evaluate, load_arm
 from uwarm_manip.apps.cli import main
 from uwarm_manip.model.evaluation import ELLIPSOIDS, MEDIA
 from uwarm_manip.description.urdf import load_urdf_arm, read_urdf
+from pathlib import Path
 
 # Random arms have random inertias and COMs: the plausibility warnings are expected here.
 pytestmark = pytest.mark.filterwarnings(
@@ -95,7 +96,7 @@ def test_shipped_urdf_equals_dh_arm_over_random_states(stem):
 def test_the_comparison_sees_a_small_difference(tmp_path):
     """The equivalence check is not vacuous: link 2 of the URDF made 1e-6 heavier is caught."""
     dh, _ = shipped('paper_2link')
-    text = open(os.path.join(ROOT, 'config', 'urdf', 'paper_2link.urdf')).read()
+    text = Path(os.path.join(ROOT, 'config', 'urdf', 'paper_2link.urdf')).read_text()
     head, tail = text.rsplit('<mass value="', 1)
     mass = float(tail.split('"', 1)[0])
     heavier = f'{head}<mass value="{mass * (1 + 1e-6)!r}{tail[tail.index(chr(34)):]}'
@@ -193,7 +194,7 @@ def test_generated_urdf_of_random_dh_arm_is_equivalent(tmp_path, seed, kinds):
     arm_path.write_text(yaml.safe_dump(_random_dh_document(rng, kinds)))
     urdf_path, hydro_path = _generator().convert(str(arm_path), str(tmp_path))
     dh, urdf = load_arm(arm_path), load_urdf_arm(urdf_path, hydro_path)
-    assert yaml.safe_load(open(hydro_path))['links']['j0_link'].get('cylinders')
+    assert yaml.safe_load(Path(hydro_path).read_text())['links']['j0_link'].get('cylinders')
     q, qd, current = random_states(rng, dh.dof, 200)
     assert_same_evaluation(evaluate(dh, q, qd, current=current),
                            evaluate(urdf, q, qd, current=current))

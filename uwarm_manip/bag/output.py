@@ -10,6 +10,7 @@ it was asked to, as it goes (`RecordingWriter`: rosbags' writer on the mcap libr
 Python writer, chunks flushed regularly), so a recording killed outright keeps what was
 flushed and `recover_mcap` can finish it.
 """
+import contextlib
 import os
 import threading
 import time
@@ -170,10 +171,8 @@ class McapBagWriter:
         (self._dir / 'bag' / 'bag.mcap').replace(target)
 
     def abort(self):
-        try:
+        with contextlib.suppress(Exception):   # already failing; the staging directory goes anyway
             self._writer.abort()
-        except Exception:       # already failing; the staging directory is removed anyway
-            pass
 
 
 class _McapStream:

@@ -103,7 +103,8 @@ class Recorder:
         try:
             msg_class = message_class(msgtype)
         except (ImportError, AttributeError, ValueError) as exc:
-            return self._skip(topic, exc)
+            self._skip(topic, exc)
+            return
 
         def callback(data, topic=topic):
             with self._lock:
@@ -125,7 +126,8 @@ class Recorder:
         if (wanted.reliability, wanted.durability) != (current.reliability, current.durability):
             self.node.destroy_subscription(subscription)
             del self._subscriptions[topic]
-            return self._subscribe(topic, msgtype, offered)
+            self._subscribe(topic, msgtype, offered)
+            return
         self._add(topic, offered)
 
     def _add(self, topic, offered=None):

@@ -127,7 +127,8 @@ def _replay(bag, arm, topic, out, csv, plot, every, current, jobs, chunk_size, c
         # (rosbags' type store and YAML, ~0.3 s) then overlaps the workers' first chunks
         table = None
         if csv:
-            table = Path(outputs.add(csv)).open('w', newline='')
+            # open across the loop below, closed in its finally
+            table = Path(outputs.add(csv)).open('w', newline='')  # noqa: SIM115
             table.write(','.join(csv_header(arm.joint_names, vehicle=bool(motion))) + '\n')
         keeper = SeriesKeeper() if plot else None
         progress = Progress(source.message_count, 'replay')

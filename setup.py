@@ -25,7 +25,8 @@ def share_tree(folder):
     entries = {}
     for path in glob(os.path.join(folder, '**', '*'), recursive=True):
         if os.path.isfile(path):
-            entries.setdefault(os.path.join('share', PACKAGE, os.path.dirname(path)), []).append(path)
+            folder = os.path.join('share', PACKAGE, os.path.dirname(path))
+            entries.setdefault(folder, []).append(path)
     return sorted(entries.items())
 
 
@@ -138,7 +139,8 @@ def codec_extension():
     include_dirs = [*include_dirs, *filter(None, [eigen])]     # noted by core_extension)
     return pybind11_extension(
         f'{PACKAGE}.ros._codec', [os.path.relpath(s) for s in info.sources()],
-        include_dirs=include_dirs, cxx_std=17, extra_compile_args=['-O2', '-g0', '-ffp-contract=off'],
+        include_dirs=include_dirs, cxx_std=17,
+        extra_compile_args=['-O2', '-g0', '-ffp-contract=off'],
         library_dirs=library_dirs, libraries=libraries,
         extra_link_args=info.link_args(library_dirs))
 

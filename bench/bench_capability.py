@@ -38,6 +38,7 @@ sys.path.insert(0, ROOT)
 sys.path.insert(0, os.path.join(ROOT, 'test'))
 
 import oracles  # noqa: E402
+
 from uwarm_manip import evaluate, load_arm  # noqa: E402
 
 ARM = os.path.join(ROOT, 'config', 'arms', 'rov_arm_6dof.yaml')

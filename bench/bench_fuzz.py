@@ -243,8 +243,8 @@ def main(argv=None):
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import Vector3Stamped
-    from rclpy.qos import QoSProfile
     from nav_msgs.msg import Odometry
+    from rclpy.qos import QoSProfile
     from sensor_msgs.msg import Imu, JointState
     from std_msgs.msg import Float64
 

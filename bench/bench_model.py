@@ -21,7 +21,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
 from uwarm_manip import compiled_model, evaluate, load_arm  # noqa: E402
-from uwarm_manip.model.evaluation import MEDIA, ELLIPSOIDS  # noqa: E402
+from uwarm_manip.model.evaluation import ELLIPSOIDS, MEDIA  # noqa: E402
 
 ARMS = ('config/arms/paper_2link.yaml', 'config/arms/rov_arm_6dof.yaml')
 

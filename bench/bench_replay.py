@@ -18,8 +18,8 @@ decoder are timed in one process.
 Usage: python bench/bench_replay.py [--messages 1000000] [--output-messages 20000] [--jobs J]
            [--rounds 3]
 """
-import contextlib
 import argparse
+import contextlib
 import os
 import shutil
 import sys
@@ -33,9 +33,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from uwarm_manip.description.arm_file import load_arm  # noqa: E402
 from uwarm_manip.bag.output import write_joint_state_bag  # noqa: E402
 from uwarm_manip.bag.replay import default_jobs, replay  # noqa: E402
+from uwarm_manip.description.arm_file import load_arm  # noqa: E402
 
 ARM = ROOT / 'config' / 'arms' / 'rov_arm_6dof.yaml'
 RATE_HZ = 500                # message rate of the generated bag

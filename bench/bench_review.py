@@ -38,6 +38,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / 'bench'))
 
 from bench_replay import PeakMemory, messages, read_deserialize  # noqa: E402
+
 from uwarm_manip.apps.review import run_review  # noqa: E402
 from uwarm_manip.bag.output import write_joint_state_bag  # noqa: E402
 from uwarm_manip.bag.replay import replay  # noqa: E402

@@ -65,6 +65,7 @@ def main():
     from uwarm_manip.description.xacro_files import expand_xacro
     ours = best(lambda: expand_xacro(ALPHA5, package_paths=[REACH]), args.rounds)
     import xacro
+
     from uwarm_manip.description.xacro_files import _ament_prefix
 
     def upstream():

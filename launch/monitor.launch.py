@@ -1,7 +1,8 @@
 """Start the manipulability monitor node (uwarm_manip's `manipulability_monitor`).
 
     ros2 launch uwarm_manip monitor.launch.py namespace:=rov arm_file:=/path/to/arm.yaml
-    ros2 launch uwarm_manip monitor.launch.py urdf:=arm.urdf.xacro hydrodynamics_file:=arm_hydro.yaml
+    ros2 launch uwarm_manip monitor.launch.py urdf:=arm.urdf.xacro \
+        hydrodynamics_file:=arm_hydro.yaml
 
     ros2 launch uwarm_manip monitor.launch.py node_name:=left joint_states:=/left/joint_states
 
@@ -11,14 +12,20 @@ use_sim_time (see
 the same launch description in the XML frontend. Needs launch_ros (a ROS 2 install) and, for
 `urdf`, xacro.
 """
-from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument
 from launch.conditions import IfCondition, UnlessCondition
-from launch.substitutions import (Command, IfElseSubstitution, LaunchConfiguration,
-                                  NotEqualsSubstitution, PathJoinSubstitution)
+from launch.substitutions import (
+    Command,
+    IfElseSubstitution,
+    LaunchConfiguration,
+    NotEqualsSubstitution,
+    PathJoinSubstitution,
+)
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
 from launch_ros.substitutions import FindPackageShare
+
+from launch import LaunchDescription
 
 
 def monitor_node(parameters, condition):

@@ -24,8 +24,8 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
 from uwarm_manip.description.arm_file import load_arm, read_yaml  # noqa: E402
-from uwarm_manip.files.atomic import AtomicOutputs  # noqa: E402
 from uwarm_manip.description.spatial import homogeneous, inertia_to_parent, rpy_matrix  # noqa: E402
+from uwarm_manip.files.atomic import AtomicOutputs  # noqa: E402
 
 SHIPPED = ('config/arms/paper_2link.yaml', 'config/arms/rov_arm_6dof.yaml')
 

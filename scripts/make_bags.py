@@ -37,10 +37,11 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / 'scripts'))
 
+from vehicle_recording import read_columns, vehicle_messages  # noqa: E402
+
 from uwarm_manip.bag import output as bag_output  # noqa: E402
 from uwarm_manip.bag.output import write_joint_state_bag  # noqa: E402
 from uwarm_manip.bag.source import typestore  # noqa: E402
-from vehicle_recording import read_columns, vehicle_messages  # noqa: E402
 
 T0_NS = 1_700_000_000 * 1_000_000_000
 PAPER_CASES = {'qd_0_0': (0.0, 0.0), 'qd_p07_p07': (0.7, 0.7), 'qd_m07_m07': (-0.7, -0.7),

@@ -18,8 +18,9 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 sys.path.insert(0, HERE)
-from uwarm_manip.inputs.vehicle import VehicleMotion, quaternion_matrix  # noqa: E402
 from vehicle_recording import quaternion_matrices, read_columns, rotation_vector  # noqa: E402
+
+from uwarm_manip.inputs.vehicle import VehicleMotion, quaternion_matrix  # noqa: E402
 
 DATA = os.path.join(os.path.dirname(HERE), 'data', 'alpha5_hinsdale2023_traj003-1_{}.csv')
 CUTOFFS_HZ = (0.25, 0.5, 1.0, 2.0, 4.0, 0.0)          # 0: no filter

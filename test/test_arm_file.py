@@ -3,12 +3,12 @@ import copy
 import math
 
 import numpy as np
+import oracles
 import pytest
 import yaml
 
-import oracles
-from uwarm_manip.description.errors import ArmFileError
 from uwarm_manip.description.arm_file import arm_from_dict, load_arm
+from uwarm_manip.description.errors import ArmFileError
 
 VALID = {
     'arm': {'name': 'test_arm', 'base_frame': 'base_link', 'gravity': [0.0, -9.81, 0.0],

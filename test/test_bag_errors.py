@@ -1,14 +1,14 @@
 """Every bad input of the bag commands: one-line error, exit 2, and no file left behind."""
 import os
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
-
 from bag_fixtures import FETCH_BAG, PAPER_ARM, PAPER_BAGS, ROV_ARM, ROV_BAGS, files_in
-from uwarm_manip.bag.output import write_joint_state_bag
+
 from uwarm_manip.apps.cli import main
-from pathlib import Path
+from uwarm_manip.bag.output import write_joint_state_bag
 
 
 def run(capsys, *argv):
@@ -92,8 +92,8 @@ def test_topic_not_present_lists_the_topics(capsys, outdir):
 
 
 def test_wrong_message_type(capsys, outdir, tmp_path):
-    from uwarm_manip.description.arm_file import load_arm
     from uwarm_manip.bag.replay import replay
+    from uwarm_manip.description.arm_file import load_arm
     arm = load_arm(PAPER_ARM)
     replay(PAPER_BAGS[0], arm, out=str(tmp_path / 'node.mcap'), jobs=1)
     assert_bad_input(capsys, outdir, replay_args(tmp_path / 'node.mcap', outdir, PAPER_ARM,
@@ -156,8 +156,8 @@ def test_record_and_play_bad_input(capsys, outdir, tmp_path):
 
 def test_bare_db3_file_is_read_like_its_bag_directory(tmp_path):
     """A bare .db3 (metadata.yaml lost) is still a SQLite3 bag: not an error."""
-    from uwarm_manip.description.arm_file import load_arm
     from uwarm_manip.bag.replay import replay
+    from uwarm_manip.description.arm_file import load_arm
     shutil.copy(os.path.join(ROV_BAGS[1], 'rov_arm_6dof_task.db3'), tmp_path / 'bare.db3')
     arm = load_arm(ROV_ARM)
     replay(str(tmp_path / 'bare.db3'), arm, csv=str(tmp_path / 'a.csv'), jobs=1)

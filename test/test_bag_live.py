@@ -10,18 +10,17 @@ import time
 from pathlib import Path
 
 import pytest
-
 from bag_fixtures import PAPER_ARM, PAPER_BAGS, ROOT, files_in
 
 rclpy = pytest.importorskip('rclpy')
 
-from uwarm_manip.description.arm_file import load_arm  # noqa: E402
-from uwarm_manip.bag.check import check  # noqa: E402
-from uwarm_manip.files.atomic import AtomicOutputs  # noqa: E402
-from uwarm_manip.bag.output import McapBagWriter  # noqa: E402
-from uwarm_manip.apps.live import record_live_run  # noqa: E402
-from uwarm_manip.bag.play import BagPlayer  # noqa: E402
 from uwarm_manip.apps.cli import main  # noqa: E402
+from uwarm_manip.apps.live import record_live_run  # noqa: E402
+from uwarm_manip.bag.check import check  # noqa: E402
+from uwarm_manip.bag.output import McapBagWriter  # noqa: E402
+from uwarm_manip.bag.play import BagPlayer  # noqa: E402
+from uwarm_manip.description.arm_file import load_arm  # noqa: E402
+from uwarm_manip.files.atomic import AtomicOutputs  # noqa: E402
 
 TOL = 1e-9
 SCALED_WATER = '/manipulability_monitor/water/scaled/measure'

@@ -13,12 +13,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from bag_fixtures import PAPER_ARM, PAPER_BAGS
 from builtin_interfaces.msg import Time
 from rclpy.serialization import deserialize_message, serialize_message
 from rosbags.highlevel import AnyReader
-
-from bag_fixtures import PAPER_ARM, PAPER_BAGS
 from test_urdf import SPLIT_HYDRO, SPLIT_URDF, build
+
 from uwarm_manip.bag.pipeline import Products, produce
 from uwarm_manip.bag.replay import replay
 from uwarm_manip.bag.samples import SampleChunk, folded_arm
@@ -192,4 +192,4 @@ def test_the_replay_qos_written_out_is_the_node_publishers():
 
     from uwarm_manip.bag.output import rosbags_qos
     from uwarm_manip.bag.replay import NODE_QOS, NODE_QOS_DEPTH
-    assert NODE_QOS == rosbags_qos(QoSProfile(depth=NODE_QOS_DEPTH))
+    assert rosbags_qos(QoSProfile(depth=NODE_QOS_DEPTH)) == NODE_QOS

@@ -13,8 +13,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from bag_fixtures import ARMS, read_joint_states
+
 from uwarm_manip.apps import cli
 from uwarm_manip.bag.errors import BagError
 from uwarm_manip.bag.output import write_joint_state_bag

@@ -3,11 +3,11 @@ every JointTrajectory of a bag as `check_plan` does, and a dive's report lists t
 ones."""
 
 import numpy as np
-import pytest
-
 import oracles
+import pytest
 from bag_fixtures import write_trajectory_bag
 from test_cli_plan import ROV, recorded_plans
+
 from uwarm_manip.apps.cli import main
 from uwarm_manip.apps.review import run_review
 from uwarm_manip.bag.replay import replay

@@ -5,9 +5,9 @@ messages, a locked joint carried only now and then — for every split down to o
 range; `samples.history_free` holds only when the past is really forgotten."""
 import numpy as np
 import pytest
-
 from bag_fixtures import ROV_ARM, ROV_BAGS, write_raw_joint_states
 from test_urdf import SPLIT_HYDRO, SPLIT_URDF, build
+
 from uwarm_manip.bag.ranges import RangeSequence, range_count, time_ranges
 from uwarm_manip.bag.samples import Decoded, Rejections, Sequencer, history_free
 from uwarm_manip.bag.source import JointStateSource

@@ -12,7 +12,6 @@ import threading
 import time
 
 import pytest
-
 from bag_fixtures import PAPER_BAGS, ROOT, files_in
 
 rclpy = pytest.importorskip('rclpy')

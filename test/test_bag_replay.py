@@ -2,18 +2,29 @@
 against the node's own messages, chunking/pool invariance, velocity estimation, skipped
 messages, ROS 1 input, and the plot's bounded series keeper."""
 import os
+from pathlib import Path
 
 import numpy as np
 import pytest
+from bag_fixtures import (
+    ALPHA5_CSV,
+    FETCH_BAG,
+    PAPER_ARM,
+    PAPER_BAGS,
+    ROV_ARM,
+    ROV_BAGS,
+    csv_column,
+    files_in,
+    read_csv,
+    read_joint_states,
+    stamp_ns_of,
+)
 
-from bag_fixtures import (ALPHA5_CSV, FETCH_BAG, PAPER_ARM, PAPER_BAGS, ROV_ARM, ROV_BAGS,
-                          csv_column, files_in, read_csv, read_joint_states, stamp_ns_of)
-from uwarm_manip.description.arm_file import load_arm
-from uwarm_manip.model.outputs import KEYS
 from uwarm_manip.bag.output import write_joint_state_bag
 from uwarm_manip.bag.replay import replay
+from uwarm_manip.description.arm_file import load_arm
 from uwarm_manip.model.evaluation import ELLIPSOIDS, MEDIA, evaluate
-from pathlib import Path
+from uwarm_manip.model.outputs import KEYS
 
 REL = 1e-10        # CSV has 12 significant digits
 
@@ -243,8 +254,8 @@ def test_joint_states_serialized_by_rclpy_are_read(tmp_path):
     from rclpy.serialization import serialize_message
     from sensor_msgs.msg import JointState
 
-    from uwarm_manip.files.atomic import AtomicOutputs
     from uwarm_manip.bag.output import McapBagWriter
+    from uwarm_manip.files.atomic import AtomicOutputs
     arm = load_arm(PAPER_ARM)
     stamps, q, qd = read_joint_states(PAPER_BAGS[3], '/joint_states', arm.joint_names)
     with AtomicOutputs() as outputs:

@@ -11,17 +11,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from bag_fixtures import FETCH_BAG, PAPER_BAGS, ROV_ARM, ROV_BAGS, read_joint_states
 from mcap.writer import CompressionType, Writer
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin
 from rosbags.rosbag2 import Writer as Rosbag2Writer
 
-from bag_fixtures import FETCH_BAG, PAPER_BAGS, ROV_ARM, ROV_BAGS, read_joint_states
 from uwarm_manip.bag.errors import BagReadError
 from uwarm_manip.bag.mcap_chunks import McapChunk
 from uwarm_manip.bag.samples import decode_raw
-from uwarm_manip.bag.source import (JOINT_STATE_TYPE, JointStateSource, cdr_messages,
-                                    typestore)
+from uwarm_manip.bag.source import JOINT_STATE_TYPE, JointStateSource, cdr_messages, typestore
 from uwarm_manip.description.arm_file import load_arm
 
 ROV = load_arm(ROV_ARM)
@@ -305,9 +304,11 @@ def test_chunk_records_split_as_mcap_splits_them(tmp_path):
             # raises OverflowError for a length beyond 2^63 (this cuts it at the chunk's end,
             # as mcap does shorter overruns): either raises, or gives a list, never crashes
             try:
-                assert isinstance(chunk_messages(damaged), list)
+                split = chunk_messages(damaged)
             except Exception:
                 pass
+            else:
+                assert isinstance(split, list)
             raised += 1
             continue
         assert chunk_messages(damaged) == expected

@@ -6,10 +6,10 @@ import os
 
 import numpy as np
 import pytest
-
 from bag_fixtures import BAGS, ROV_ARM, csv_column, read_csv
 from test_real_arms import ALPHA5, ALPHA5_HYDRO
 from test_vehicle_inputs import G_WORLD, Vehicle, _quaternion
+
 from uwarm_manip.apps.cli import main
 from uwarm_manip.bag.errors import BagContentError
 from uwarm_manip.bag.output import header, write_bag

@@ -5,15 +5,15 @@ import json
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
+import oracles
 import pytest
 
-import oracles
-from uwarm_manip.description.arm_file import load_arm
 from uwarm_manip.apps.cli import main
+from uwarm_manip.description.arm_file import load_arm
 from uwarm_manip.model.evaluation import evaluate
-from pathlib import Path
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PAPER = oracles.arm_path('paper_2link.yaml')
@@ -45,7 +45,7 @@ def _join(values):
 
 
 def _check_json_against_library(data, result):
-    assert TOP_KEYS <= set(data)
+    assert set(data) >= TOP_KEYS
     assert set(data['media']) == {'water', 'air'}
     np.testing.assert_array_equal(data['ee_position'], result.ee_position)
     np.testing.assert_array_equal(data['J'], result.J)
@@ -53,7 +53,7 @@ def _check_json_against_library(data, result):
     assert data['kinematic_measure'] == float(result.kinematic_measure)
     for medium, record in data['media'].items():
         terms = result.media[medium]
-        assert MEDIUM_KEYS <= set(record)
+        assert set(record) >= MEDIUM_KEYS
         for key in ('M', 'C', 'D', 'G', 'F', 'bias'):
             np.testing.assert_array_equal(record[key], getattr(terms, key))
         capability = record['capability']
@@ -64,7 +64,7 @@ def _check_json_against_library(data, result):
             assert capability[key] == getattr(terms.capability, key), key
         for kind in ('inertia_only', 'scaled', 'shifted'):
             ellipsoid, expected = record[kind], terms.ellipsoid(kind)
-            assert ELLIPSOID_KEYS <= set(ellipsoid)
+            assert set(ellipsoid) >= ELLIPSOID_KEYS
             assert ellipsoid['measure'] == float(expected.measure)
             assert ellipsoid['saturated'] is bool(expected.saturated)
             np.testing.assert_array_equal(ellipsoid['semi_axes'], expected.semi_axes)

@@ -5,11 +5,11 @@ import json
 import os
 
 import numpy as np
+import oracles
 import pytest
 import yaml
-
-import oracles
 from bag_fixtures import write_trajectory_bag
+
 from uwarm_manip.apps.cli import main
 from uwarm_manip.description.arm_file import load_arm
 from uwarm_manip.inputs.plans import plan_from_data
@@ -48,7 +48,7 @@ def test_json_holds_the_library_numbers(capsys):
     assert set(record['samples']) == {'time', 'q', 'qd', 'qdd'}
     assert set(record['media']) == {'water', 'air'}
     for part in record['media'].values():
-        assert MEDIUM_KEYS <= set(part)
+        assert set(part) >= MEDIUM_KEYS
     arm = load_arm(ROV)
     with open(EXAMPLE) as f:
         plan = plan_from_data(yaml.safe_load(f), arm)

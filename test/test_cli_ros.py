@@ -12,7 +12,6 @@ import time
 import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
-
 from test_node import Probe, spin_until, values_of
 from test_node_subprocess import CLI, SCRIPT, interrupt, needs_cli, needs_script, own_current
 

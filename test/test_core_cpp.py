@@ -24,9 +24,9 @@ from concurrent.futures import ThreadPoolExecutor
 from glob import glob
 
 import numpy as np
+import oracles
 import pytest
 
-import oracles
 from uwarm_manip import evaluate, load_arm
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))

@@ -9,9 +9,9 @@ import typing
 from pathlib import Path
 
 import numpy as np
+import oracles
 import pytest
 
-import oracles
 from uwarm_manip import load_arm
 from uwarm_manip.model import _core
 from uwarm_manip.model.compiled import compiled_model

@@ -23,8 +23,14 @@ from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import JointState
 
 from uwarm_manip.description.arm import LockedJoint
-from uwarm_manip.inputs.joint_states import (DEFAULT_LIMITS, MAX_NAMES, InputLimits,
-                                             JointStateError, listing, time_to_seconds)
+from uwarm_manip.inputs.joint_states import (
+    DEFAULT_LIMITS,
+    MAX_NAMES,
+    InputLimits,
+    JointStateError,
+    listing,
+    time_to_seconds,
+)
 from uwarm_manip.ros.decoding import DamagedMessage, RawJointStates
 
 ARM = ('shoulder', 'elbow', 'wrist')

@@ -3,18 +3,18 @@ twice in YAML, implausible URDF numbers, hydro-from-urdf's translation of absurd
 plugin blocks, and a URDF of many joints. Each is one error line naming the file and the place;
 the URDF reader's loop check is linear (bench/bench_urdf_parse.py prints the figures)."""
 import os
+from pathlib import Path
 
 import pytest
 
 from uwarm_manip.apps.cli import main
 from uwarm_manip.description import limits
-from uwarm_manip.description.errors import ArmFileError, UrdfError
 from uwarm_manip.description.arm_file import load_arm
+from uwarm_manip.description.errors import ArmFileError, UrdfError
 from uwarm_manip.description.hydro_file import load_hydrodynamics
 from uwarm_manip.description.hydro_from_urdf import hydro_from_urdf
 from uwarm_manip.description.urdf import load_urdf_arm
 from uwarm_manip.description.urdf_reader import parse_urdf
-from pathlib import Path
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PAPER_URDF = os.path.join(ROOT, 'config', 'urdf', 'paper_2link.urdf')

@@ -11,11 +11,11 @@ import glob
 import os
 import re
 
+import oracles
 import pytest
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus
 
-import oracles
 from uwarm_manip import evaluate, load_arm
 from uwarm_manip.bag.pipeline import csv_header
 from uwarm_manip.model.outputs import MEDIA, docs_marks, render_docs

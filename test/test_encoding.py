@@ -30,8 +30,13 @@ from uwarm_manip.files.paths import package_file
 from uwarm_manip.model.evaluation import evaluate
 from uwarm_manip.ros import _codec
 from uwarm_manip.ros.encoding import Encoders, encoders_for
-from uwarm_manip.ros.messages import (MonitorStatus, diagnostic_level, diagnostics_message,
-                                      marker_message, measure_messages)
+from uwarm_manip.ros.messages import (
+    MonitorStatus,
+    diagnostic_level,
+    diagnostics_message,
+    marker_message,
+    measure_messages,
+)
 from uwarm_manip.ros.topics import OutputConfig
 
 STAMP = Time(sec=1234, nanosec=500_000_001)

@@ -14,19 +14,19 @@ import subprocess
 import sys
 import time
 import tracemalloc
+from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
 
+from uwarm_manip.apps.cli import main
 from uwarm_manip.description import file_reader, limits
 from uwarm_manip.description.arm_file import arm_from_dict, load_arm
 from uwarm_manip.description.errors import DescriptionError
-from uwarm_manip.apps.cli import main
-from uwarm_manip.model.evaluation import evaluate
 from uwarm_manip.description.hydro_file import load_hydrodynamics
 from uwarm_manip.description.urdf import load_urdf_arm, read_urdf
-from pathlib import Path
+from uwarm_manip.model.evaluation import evaluate
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PAPER = os.path.join(ROOT, 'config', 'arms', 'paper_2link.yaml')
@@ -591,7 +591,7 @@ def test_node_refuses_a_hostile_arm_file_with_one_line(tmp_path):
 
 
 def test_console_script_prints_one_line_and_exits_2(tmp_path):
-    from test_node_subprocess import installed_script   # the venv's, or a colcon install's
+    from test_node_subprocess import installed_script  # the venv's, or a colcon install's
     script = installed_script('manipulability_monitor')
     if script is None:
         pytest.skip('console script not installed (make venv)')

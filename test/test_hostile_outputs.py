@@ -13,8 +13,8 @@ import subprocess
 import sys
 
 import pytest
-
 from bag_fixtures import PAPER_ARM, PAPER_BAGS, ROOT, ROV_ARM, ROV_BAGS, files_in
+
 from uwarm_manip.apps.cli import main
 from uwarm_manip.bag.output import write_joint_state_bag
 from uwarm_manip.files.atomic import AtomicOutputs, output_problem, remove_stale
@@ -192,9 +192,8 @@ def test_stale_temporaries_of_dead_processes_are_removed_at_start(tmp_path):
     (stale_scratch / 'bag').write_text('half')
     live_part.write_text('in progress')
     other.write_text('half')
-    with AtomicOutputs() as outputs:
-        with open(outputs.add(target), 'w') as stream:
-            stream.write('done\n')
+    with AtomicOutputs() as outputs, open(outputs.add(target), 'w') as stream:
+        stream.write('done\n')
     assert files_in(tmp_path) == {'out.csv', live_part.name, other.name}
     assert remove_stale(tmp_path / 'other.csv') == [str(other)]
 

@@ -6,6 +6,7 @@ evaluates; every estimate carries a comment. A default strip added mass applies 
 that have cylinders instead of failing on the others."""
 import math
 import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,7 +16,6 @@ from uwarm_manip.apps.cli import main
 from uwarm_manip.description.errors import ArmFileError
 from uwarm_manip.description.hydro_file import load_hydrodynamics
 from uwarm_manip.description.urdf import load_urdf_arm
-from pathlib import Path
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 REACH = os.path.join(ROOT, 'test', 'data', 'reach')

@@ -5,8 +5,9 @@ unmodified. On DAVE's RexROV + Oberon 7 (test/data/dave) and on uuv_manipulators
 parameters (test/data/uuv)."""
 import io
 import os
-from contextlib import redirect_stderr, redirect_stdout
 import xml.etree.ElementTree as ElementTree
+from contextlib import redirect_stderr, redirect_stdout
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -17,7 +18,6 @@ from uwarm_manip.description.hydro_file import load_hydrodynamics
 from uwarm_manip.description.hydro_from_urdf import drag_cylinders, hydro_from_urdf, read_plugins
 from uwarm_manip.description.urdf import load_urdf_arm
 from uwarm_manip.description.urdf_reader import description_text, parse_urdf
-from pathlib import Path
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DAVE = os.path.join(ROOT, 'test', 'data', 'dave', 'dave_rexrov_oberon7.urdf')

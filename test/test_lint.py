@@ -1,6 +1,8 @@
-"""The code keeps its habits: ruff (pycodestyle, pyflakes, bugbear; pyproject.toml says which
-rules and why) over the package, tests, scripts and benches, and mypy over the package's
-annotated public API. Both are pinned in requirements-test.txt and run from this Python."""
+"""The code keeps its habits: ruff (pycodestyle, pyflakes, bugbear, pyupgrade, simplify,
+return, isort, and pathlib in the package; pyproject.toml says which rules and why) over the
+package, tests, scripts, benches, launch files and setup.py, and mypy over the package (strict
+on description/, files/, model/, inputs/; the bodies of unannotated functions checked
+elsewhere). Both are pinned in requirements-test.txt and run from this Python."""
 import os
 import subprocess
 import sys
@@ -17,7 +19,8 @@ def _run(*argv):
 
 def test_ruff_finds_nothing():
     pytest.importorskip('ruff', reason='ruff is installed by requirements-test.txt')
-    result = _run('ruff', 'check', '--no-cache', 'uwarm_manip', 'test', 'scripts', 'bench')
+    result = _run('ruff', 'check', '--no-cache', 'uwarm_manip', 'test', 'scripts', 'bench',
+                  'launch', 'setup.py')
     assert result.returncode == 0, result.stdout + result.stderr
 
 

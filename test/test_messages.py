@@ -16,15 +16,21 @@ from std_msgs.msg import Float64
 from visualization_msgs.msg import Marker
 
 from uwarm_manip.description.arm_file import load_arm
-from uwarm_manip.model.evaluation import ELLIPSOIDS, MEDIA, evaluate
 from uwarm_manip.files.paths import package_file
 from uwarm_manip.inputs.joint_states import JointStateError, VelocityEstimator, time_to_seconds
+from uwarm_manip.model.evaluation import ELLIPSOIDS, MEDIA, evaluate
 from uwarm_manip.model.zonotope import zonogon_polygon, zonotope_triangles
-from uwarm_manip.ros.markers import FLAT_THICKNESS_M, rotation_to_quaternion
-from uwarm_manip.ros.messages import (MonitorStatus, build_messages, diagnostic_level,
-                                      diagnostics_message, marker_message, measure_messages,
-                                      stale_messages)
 from uwarm_manip.ros.errors import ParameterError
+from uwarm_manip.ros.markers import FLAT_THICKNESS_M, rotation_to_quaternion
+from uwarm_manip.ros.messages import (
+    MonitorStatus,
+    build_messages,
+    diagnostic_level,
+    diagnostics_message,
+    marker_message,
+    measure_messages,
+    stale_messages,
+)
 from uwarm_manip.ros.topics import DIAGNOSTICS_TOPIC, OutputConfig, output_topics
 
 STAMP = Time(sec=1234, nanosec=500_000_000)

@@ -1,12 +1,12 @@
 """Added mass (docs/model.md section 2): strip theory against the fluid kinetic energy integrated by
 brute force, the ratio form against the rigid-body inertia written independently."""
 import numpy as np
+import oracles
 import pytest
 
-import oracles
+from uwarm_manip.description.added_mass import strip_added_mass
 from uwarm_manip.description.arm import Cylinder
 from uwarm_manip.description.arm_file import load_arm
-from uwarm_manip.description.added_mass import strip_added_mass
 
 
 def _energy_matrix(cylinders, density, ca):

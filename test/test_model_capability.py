@@ -22,9 +22,9 @@ import dataclasses
 import math
 
 import numpy as np
+import oracles
 import pytest
 
-import oracles
 from uwarm_manip import evaluate, load_arm
 from uwarm_manip.model.evaluation import MEDIA
 

@@ -11,9 +11,9 @@ import math
 
 import mpmath
 import numpy as np
+import oracles
 import pytest
 
-import oracles
 from uwarm_manip import evaluate, load_arm
 from uwarm_manip.description.limits import JOINTS
 from uwarm_manip.model import _core

@@ -8,12 +8,12 @@ assembled joint torques D; Galilean invariance (current = relative velocity) and
 import dataclasses
 
 import numpy as np
+import oracles
 import pytest
 
-import oracles
 from uwarm_manip.description.arm_file import load_arm
-from uwarm_manip.model.evaluation import evaluate
 from uwarm_manip.model._core import normal_flow_moments
+from uwarm_manip.model.evaluation import evaluate
 
 MOMENT_RTOL = 1e-12
 

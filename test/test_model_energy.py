@@ -8,9 +8,9 @@ drift only the integrator's); with drag it falls, at the rate dE/dt = -qd^T D.
 import dataclasses
 
 import numpy as np
+import oracles
 import pytest
 
-import oracles
 from uwarm_manip.description.arm_file import load_arm
 from uwarm_manip.model.evaluation import evaluate
 

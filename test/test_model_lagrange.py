@@ -7,9 +7,9 @@ transforms per sample, M = sum Jb^T (S + MA) Jb, C qd from complex-step derivati
 the gradient of the potential energy; it shares no code with the library's recursion.
 """
 import numpy as np
+import oracles
 import pytest
 
-import oracles
 from uwarm_manip.description.arm_file import load_arm
 from uwarm_manip.model.evaluation import evaluate
 

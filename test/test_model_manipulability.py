@@ -9,14 +9,13 @@ import dataclasses
 import math
 
 import numpy as np
+import oracles
 import pytest
 
-import oracles
 from uwarm_manip.description.arm_file import load_arm
 from uwarm_manip.model.compiled import compiled_model
-from uwarm_manip.model.evaluation import ELLIPSOIDS, MEDIA, evaluate
 from uwarm_manip.model.errors import StateError
-
+from uwarm_manip.model.evaluation import ELLIPSOIDS, MEDIA, evaluate
 
 # A singular configuration's measure relative to a regular one's: the eigenvalues of J J^T resolve
 # a zero singular value only to ~sqrt(eps) of the largest (see the elbow-singularity test).

@@ -18,16 +18,15 @@ rows): measures 0, guaranteed figures <= 0, never NaN (MODEL.md 4.6).
 import dataclasses
 
 import numpy as np
+import oracles
 import pytest
 from scipy.optimize import linprog
+from test_real_arms import ALPHA5, ALPHA5_HYDRO, OBERON7, OBERON7_HYDRO
 
-import oracles
 from uwarm_manip import evaluate, load_arm
 from uwarm_manip.description.arm import angular_rows, task_rows
 from uwarm_manip.description.urdf import load_urdf_arm
 from uwarm_manip.model.evaluation import MEDIA
-
-from test_real_arms import ALPHA5, ALPHA5_HYDRO, OBERON7, OBERON7_HYDRO
 
 SIX = ('x', 'y', 'z', 'rx', 'ry', 'rz')
 STEP = 1e-30              # complex step
@@ -129,6 +128,7 @@ def test_angular_rows_against_pinocchio_frame_jacobian(which):
 
     from test_real_arms import BRAVO7, BRAVO_HYDRO
     from test_urdf_pinocchio import PinocchioArm
+
     from uwarm_manip.description.hydro_file import hydrodynamics_from_dict, load_hydrodynamics
     from uwarm_manip.description.urdf import arm_from_urdf
     from uwarm_manip.description.urdf_reader import read_urdf
@@ -168,6 +168,7 @@ def test_bravo7_route_six_rows_against_pinocchio_frame_jacobian():
     frame acceleration at qdd = 0."""
     from test_real_arms import BRAVO7_ROUTE, BRAVO7_ROUTE_HYDRO
     from test_urdf_pinocchio import PinocchioArm
+
     from uwarm_manip.description.urdf_reader import read_urdf
     robot = read_urdf(BRAVO7_ROUTE, warn=_quiet)
     arm = load_urdf_arm(BRAVO7_ROUTE, BRAVO7_ROUTE_HYDRO, warn=_quiet)

@@ -15,16 +15,29 @@ outputs.hpp through `_core.SCHEMA`) agrees with what the core computes and where
 import math
 
 import numpy as np
+import oracles
 import pytest
 
-import oracles
 from uwarm_manip import evaluate, load_arm
 from uwarm_manip.model.compiled import compiled_model
 from uwarm_manip.model.evaluation import Capability, Ellipsoid, Evaluation, MediumEvaluation
-from uwarm_manip.model.outputs import (CAPABILITY, DIAGNOSTICS, ELLIPSOIDS, FIELDS, FLAG, MEDIA,
-                                       OPTIONAL, REPORTS, SCALARS, decode_diagnostic,
-                                       diagnostic_text, diagnostic_value, offsets, part_fields,
-                                       scalar_values)
+from uwarm_manip.model.outputs import (
+    CAPABILITY,
+    DIAGNOSTICS,
+    ELLIPSOIDS,
+    FIELDS,
+    FLAG,
+    MEDIA,
+    OPTIONAL,
+    REPORTS,
+    SCALARS,
+    decode_diagnostic,
+    diagnostic_text,
+    diagnostic_value,
+    offsets,
+    part_fields,
+    scalar_values,
+)
 
 ARMS = ['paper_2link.yaml', 'rov_arm_6dof.yaml']
 

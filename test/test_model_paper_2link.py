@@ -7,9 +7,9 @@ kinematics for the tip, J and Jdot qd, and the single-rod drag couple rho Cd r l
 import math
 
 import numpy as np
+import oracles
 import pytest
 
-import oracles
 from uwarm_manip.description.arm import Arm
 from uwarm_manip.description.arm_file import load_arm
 from uwarm_manip.model.evaluation import evaluate

@@ -17,9 +17,9 @@ relative to the world, current c_B (water velocity relative to the world), gravi
 import dataclasses
 
 import numpy as np
+import oracles
 import pytest
 
-import oracles
 from uwarm_manip import evaluate
 from uwarm_manip.description.arm import Arm, Joint, Link
 from uwarm_manip.description.arm_file import load_arm

@@ -16,12 +16,12 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
+from test_messages import quaternion_rotation
 from visualization_msgs.msg import Marker, MarkerArray
 
-from test_messages import quaternion_rotation
 from uwarm_manip.model.evaluation import ELLIPSOIDS, MEDIA, evaluate
-from uwarm_manip.ros.topics import DIAGNOSTICS_TOPIC, message_class, output_topics
 from uwarm_manip.ros.node import ManipulabilityMonitor
+from uwarm_manip.ros.topics import DIAGNOSTICS_TOPIC, message_class, output_topics
 
 PREFIX = '/manipulability_monitor'
 MARKERS = f'{PREFIX}/ellipsoids'
@@ -519,7 +519,7 @@ def test_tick_wait_and_cpu_affinity_at_runtime(ros):
 
 
 def test_markers_are_built_only_while_someone_subscribes(ros, monkeypatch):
-    import uwarm_manip.ros.monitor_tick as node_module      # the tick thread's functions
+    import uwarm_manip.ros.monitor_tick as node_module  # the tick thread's functions
     executor, monitor, probe = ros
     names = list(monitor.arm.joint_names)
     built = []                  # per tick: False, and True where markers were built

@@ -15,8 +15,12 @@ from rclpy.serialization import serialize_message
 
 from uwarm_manip.description.arm_file import load_arm
 from uwarm_manip.files.paths import package_file
-from uwarm_manip.ros.configuration import (Configuration, with_current, with_incompatible_qos,
-                                           with_refused_description)
+from uwarm_manip.ros.configuration import (
+    Configuration,
+    with_current,
+    with_incompatible_qos,
+    with_refused_description,
+)
 from uwarm_manip.ros.parameter_table import BY_NAME
 from uwarm_manip.ros.parameters import SETTINGS_PARAMETERS, settings_from
 from uwarm_manip.ros.publishing import Publishers

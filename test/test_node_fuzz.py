@@ -13,6 +13,7 @@ import time
 
 import numpy as np
 import pytest
+from bag_fixtures import PAPER_ARM, PAPER_BAGS, ROV_ARM
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import Vector3Stamped
 from hypothesis import HealthCheck, given, settings
@@ -21,15 +22,20 @@ from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
 from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
-
-from bag_fixtures import PAPER_ARM, PAPER_BAGS, ROV_ARM
 from test_node import PREFIX, running_monitor, spin_for, spin_until, values_of
+
 from uwarm_manip.apps.cli import main as cli_main
 from uwarm_manip.bag.output import write_joint_state_bag
 from uwarm_manip.bag.replay import replay
 from uwarm_manip.description.arm_file import load_arm
-from uwarm_manip.inputs.joint_states import (DEFAULT_LIMITS, ERROR_CHARS, MAX_NAMES,
-                                             REJECT_REASONS, JointStateError, VelocityEstimator)
+from uwarm_manip.inputs.joint_states import (
+    DEFAULT_LIMITS,
+    ERROR_CHARS,
+    MAX_NAMES,
+    REJECT_REASONS,
+    JointStateError,
+    VelocityEstimator,
+)
 from uwarm_manip.model._core import INPUT_BOUNDS
 from uwarm_manip.model.evaluation import evaluate
 from uwarm_manip.model.outputs import scalar_columns, scalar_values, selected
@@ -447,7 +453,7 @@ def test_a_parameter_named_empty_is_refused(fuzz):
 
 def test_a_failing_tick_publishes_error_diagnostics_and_the_next_input_recovers(fuzz,
                                                                             monkeypatch):
-    import uwarm_manip.ros.monitor_tick as node_module      # the tick thread's functions
+    import uwarm_manip.ros.monitor_tick as node_module  # the tick thread's functions
     executor, monitor, probe, publisher = fuzz
     calls = []
     real = node_module.evaluate

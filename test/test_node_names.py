@@ -15,13 +15,12 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, String
+from test_node import QD, Q, record_warnings, spin_until, values_of
 
 from uwarm_manip import evaluate
 from uwarm_manip.description.urdf import load_urdf_arm
 from uwarm_manip.files.paths import package_file
 from uwarm_manip.ros.node import ManipulabilityMonitor
-
-from test_node import Q, QD, record_warnings, spin_until, values_of
 
 ARM = [Parameter('arm_file', value='config/arms/rov_arm_6dof.yaml'),
        Parameter('rate_hz', value=50.0), Parameter('stale_timeout_s', value=30.0),

@@ -11,6 +11,7 @@ import time
 
 import pytest
 import rclpy
+import test_node
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import ParameterType, ParameterValue
@@ -18,13 +19,12 @@ from rcl_interfaces.srv import DescribeParameters, SetParameters, SetParametersA
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
+from test_node import QD, Q, publish_and_wait, running_monitor, spin_until
 
-from test_node import Q, QD, publish_and_wait, running_monitor, spin_until
-import test_node
 from uwarm_manip.files.paths import package_file
 from uwarm_manip.ros import node as node_module
-from uwarm_manip.ros.errors import ParameterError
 from uwarm_manip.ros.description_topic import MAX_DESCRIPTION_CHARS
+from uwarm_manip.ros.errors import ParameterError
 from uwarm_manip.ros.node import ManipulabilityMonitor
 from uwarm_manip.ros.parameter_table import BY_NAME, PARAMETERS
 from uwarm_manip.ros.params_files import key_matches, params_file_warnings
@@ -422,6 +422,7 @@ def test_the_defaults_warn_at_the_task_bags_near_singular_moment(ros):
     guaranteed acceleration at its home pose (q = 0: 13.4 m/s^2 for this arm)."""
     import numpy as np
     from diagnostic_msgs.msg import DiagnosticStatus
+
     from uwarm_manip.model.evaluation import evaluate
     _, monitor, _ = ros
     arm = monitor.arm
@@ -444,6 +445,7 @@ def test_the_defaults_warn_at_the_task_bags_near_singular_moment(ros):
 
 def test_home_position_and_fractions_at_runtime(ros, requester):
     import numpy as np
+
     from uwarm_manip.model.evaluation import evaluate
     _, monitor, _ = ros
     home_q = [0.3, -0.4, 0.8, 0.1, -0.6, 0.2]

@@ -7,15 +7,15 @@ import threading
 import time
 
 import numpy as np
+import oracles
 import pytest
 import yaml
 from diagnostic_msgs.msg import DiagnosticStatus
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from test_node import Probe, running_monitor, spin_for, spin_until
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-import oracles
-from test_node import Probe, running_monitor, spin_for, spin_until
 from uwarm_manip.description.arm_file import load_arm
 from uwarm_manip.inputs.plans import plan_from_data
 from uwarm_manip.model.plan import check_plan

@@ -17,8 +17,8 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
-
 from test_node import record_warnings, spin_until, values_of
+
 from uwarm_manip.ros import realtime
 from uwarm_manip.ros.errors import ParameterError
 from uwarm_manip.ros.node import ManipulabilityMonitor

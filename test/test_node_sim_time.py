@@ -9,18 +9,17 @@ import threading
 
 import pytest
 import rclpy
+from bag_fixtures import PAPER_BAGS
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
+from test_node import QD, Q, spin_for, spin_until, values_of
 from visualization_msgs.msg import Marker, MarkerArray
 
-from bag_fixtures import PAPER_BAGS
-from test_node import Q, QD, spin_for, spin_until, values_of
-
-from uwarm_manip.bag.play import BagPlayer, bag_joint_states
 from uwarm_manip.apps.cli import main
+from uwarm_manip.bag.play import BagPlayer, bag_joint_states
 from uwarm_manip.ros.node import ManipulabilityMonitor
 
 MARKERS = '/manipulability_monitor/ellipsoids'

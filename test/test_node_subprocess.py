@@ -13,12 +13,11 @@ import numpy as np
 import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
-
 from test_node import Probe, spin_until, values_of
 
 from uwarm_manip.description.arm_file import load_arm
-from uwarm_manip.model.evaluation import evaluate
 from uwarm_manip.files.paths import package_file
+from uwarm_manip.model.evaluation import evaluate
 from uwarm_manip.ros.topics import OutputConfig, output_topics
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))

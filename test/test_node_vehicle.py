@@ -12,21 +12,27 @@ import os
 
 import numpy as np
 import pytest
+from bag_fixtures import BAGS, csv_column, read_csv
 from diagnostic_msgs.msg import DiagnosticStatus
 from nav_msgs.msg import Odometry
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import Imu
-
-from bag_fixtures import BAGS, csv_column, read_csv
 from test_node import Probe, running_monitor, spin_until, values_of
 from test_real_arms import ALPHA5, ALPHA5_HYDRO
 from test_vehicle_inputs import G_WORLD, Vehicle, _quaternion
+
 from uwarm_manip.apps.cli import main
 from uwarm_manip.bag.check import check
 from uwarm_manip.bag.vehicle import VehicleTopics
 from uwarm_manip.description.urdf import load_urdf_arm
-from uwarm_manip.inputs.vehicle import (Mount, Mounts, VehicleMotion, VehicleTimeline,
-                                        imu_sample, odometry_sample)
+from uwarm_manip.inputs.vehicle import (
+    Mount,
+    Mounts,
+    VehicleMotion,
+    VehicleTimeline,
+    imu_sample,
+    odometry_sample,
+)
 from uwarm_manip.model.evaluation import evaluate
 from uwarm_manip.model.outputs import scalar_values
 from uwarm_manip.ros.topics import DIAGNOSTICS_TOPIC, OutputConfig
@@ -301,9 +307,11 @@ def test_without_vehicle_topics_the_results_are_bit_identical():
 def real_run_part(target, start_s=4.0, stop_s=9.0):
     """Seconds [start_s, stop_s) of the bundled BlueROV2 + Alpha 5 run (all its topics) as an
     MCAP bag at `target`, the recorded bytes as they are: (JointStates, IMU, odometry) counts."""
+    from pathlib import Path
+
     from rosbags.highlevel import AnyReader
     from rosbags.rosbag2 import StoragePlugin, Writer
-    from pathlib import Path
+
     from uwarm_manip.bag.source import typestore
     with AnyReader([Path(BAGS) / 'alpha5_hinsdale2023_traj003-1.mcap']) as reader:
         first = reader.start_time
@@ -355,8 +363,9 @@ def test_play_monitor_and_check_of_the_real_run_equal_replay(tmp_path, capsys, m
     header, csv_rows = read_csv(table)
     stamps = np.array(csv_column(header, csv_rows, 'stamp'))
     measure = np.array(csv_column(header, csv_rows, 'water/scaled/measure'))
-    from rosbags.highlevel import AnyReader
     from pathlib import Path
+
+    from rosbags.highlevel import AnyReader
     live = []
     with AnyReader([Path(target)]) as reader:
         connections = [c for c in reader.connections if c.topic == DIAGNOSTICS_TOPIC]
@@ -400,9 +409,9 @@ def test_default_best_effort_vehicle_subscriptions_connect_to_reliable_publisher
 def test_vehicle_messages_waiting_for_a_joint_state_are_bounded():
     """Without JointStates (or with their clock far behind) vehicle messages cannot wait for
     ever: beyond MAX_PENDING_VEHICLE the oldest is dropped and counted, the reason naming it."""
-    from uwarm_manip.description.arm_file import load_arm
     from types import SimpleNamespace
 
+    from uwarm_manip.description.arm_file import load_arm
     from uwarm_manip.inputs.joint_states import DEFAULT_LIMITS
     from uwarm_manip.ros.parameters import VehicleSettings
     from uwarm_manip.ros.state import MAX_PENDING_VEHICLE, TickInputs

@@ -12,15 +12,25 @@ import os
 from pathlib import Path
 
 import numpy as np
+import oracles
 import pytest
 
-import oracles
-from uwarm_manip.description.arm_file import load_arm
 from uwarm_manip.apps.cli import main
+from uwarm_manip.apps.paper_sweep import (
+    CASE_BY_FIGURE,
+    CLAIM_TIP_X,
+    FAST_SPEED,
+    PAPER_SPEED,
+    NotPaperArm,
+    check_paper_arm,
+    major_axis_angle_deg,
+    sweep_case,
+    tip_sweep_joints,
+    without_drag,
+    without_gravity,
+)
+from uwarm_manip.description.arm_file import load_arm
 from uwarm_manip.model.evaluation import evaluate
-from uwarm_manip.apps.paper_sweep import (CASE_BY_FIGURE, CLAIM_TIP_X, FAST_SPEED, PAPER_SPEED,
-                                     NotPaperArm, check_paper_arm, major_axis_angle_deg,
-                                     sweep_case, tip_sweep_joints, without_drag, without_gravity)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 

@@ -8,8 +8,7 @@ import os
 
 import yaml
 
-from uwarm_manip.ros.parameter_docs import (CONFIG, DOCS, NOT_IN_FILE, monitor_yaml,
-                                            node_md_table)
+from uwarm_manip.ros.parameter_docs import CONFIG, DOCS, NOT_IN_FILE, monitor_yaml, node_md_table
 from uwarm_manip.ros.parameter_table import BY_NAME, FROM_ARM, PARAMETERS
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))

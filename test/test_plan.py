@@ -5,9 +5,9 @@ yardstick of the time scaling."""
 import dataclasses
 
 import numpy as np
+import oracles
 import pytest
 
-import oracles
 from uwarm_manip import evaluate, load_arm
 from uwarm_manip.inputs.plans import plan_from_data
 from uwarm_manip.model.plan import check_plan, joint_torques

@@ -8,14 +8,13 @@ from contextlib import redirect_stderr
 import numpy as np
 import pytest
 import yaml
+from test_real_arms import ALPHA5, ALPHA5_HYDRO
+from test_urdf import L1, PAPER, PAPER_HYDRO, build, edit
 
 from uwarm_manip import DescriptionError, arm_from_dict
 from uwarm_manip.apps.cli import main
 from uwarm_manip.description.plausibility import check_dh_arm, distance_outside
 from uwarm_manip.description.spatial import homogeneous, rpy_matrix
-
-from test_real_arms import ALPHA5, ALPHA5_HYDRO
-from test_urdf import L1, PAPER, PAPER_HYDRO, build, edit
 
 INERTIA = ('ixx="0.4241150082346222" ixy="0" ixz="0" iyy="7.068583470577035" iyz="0" '
            'izz="7.068583470577035"')

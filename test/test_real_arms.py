@@ -15,14 +15,13 @@ import re
 import numpy as np
 import pytest
 import yaml
+from test_hydro_from_urdf import UUV, WRAPPER, drag_along_axes
 
 from uwarm_manip import DescriptionError, evaluate
 from uwarm_manip.description.hydro_file import hydrodynamics_from_dict, load_hydrodynamics
 from uwarm_manip.description.hydro_from_urdf import hydro_from_urdf
 from uwarm_manip.description.urdf import arm_from_urdf, load_urdf_arm
 from uwarm_manip.description.urdf_reader import read_urdf
-
-from test_hydro_from_urdf import UUV, WRAPPER, drag_along_axes
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 URDF = os.path.join(ROOT, 'config', 'urdf')
@@ -107,9 +106,9 @@ def test_alpha5_gravity_uses_the_actual_mass(tmp_path):
 
 
 def test_the_real_recording_replays_through_the_real_urdf(tmp_path):
-    from uwarm_manip.bag.replay import replay
-
     from bag_fixtures import csv_column, read_csv, read_joint_states
+
+    from uwarm_manip.bag.replay import replay
     bag = os.path.join(ROOT, 'bags', 'alpha5_hinsdale2023_traj003.mcap')
     arm = alpha5()
     table = tmp_path / 'alpha5.csv'

@@ -9,13 +9,24 @@ import shutil
 
 import numpy as np
 import pytest
+from bag_fixtures import (
+    PAPER_ARM,
+    PAPER_BAGS,
+    ROV_BAGS,
+    csv_column,
+    files_in,
+    read_csv,
+    stamp_ns_of,
+)
 
-from bag_fixtures import (PAPER_ARM, PAPER_BAGS, ROV_BAGS, csv_column, files_in, read_csv,
-                          stamp_ns_of)
 from uwarm_manip.apps import cli
 from uwarm_manip.apps.review import run_review
-from uwarm_manip.apps.review_summary import (BagStatistics, MEASURE_KEYS, below_column,
-                                             read_summary_parquet)
+from uwarm_manip.apps.review_summary import (
+    MEASURE_KEYS,
+    BagStatistics,
+    below_column,
+    read_summary_parquet,
+)
 from uwarm_manip.bag.errors import BagError
 from uwarm_manip.bag.output import write_joint_state_bag
 from uwarm_manip.bag.pipeline import CSV_FLOAT, stamp_text
@@ -357,6 +368,7 @@ class FleetTable:
 @pytest.mark.skipif(not os.path.exists(CHROMIUM), reason='no chromium: `make browser` installs it')
 def test_report_opens_in_a_headless_browser(reviewed, tmp_path):
     from PIL import Image
+
     from uwarm_manip.apps.review_report import worst_first
     result, out = reviewed
     page = (out / 'report.html').as_uri()

@@ -12,6 +12,7 @@ from html.parser import HTMLParser
 
 import numpy as np
 import pytest
+from bag_fixtures import PAPER_ARM
 
 from uwarm_manip.apps import capability_figure, paper_figures
 from uwarm_manip.apps.review_report import worst_first, write_report
@@ -20,8 +21,6 @@ from uwarm_manip.bag.plot import MEDIUM_COLOURS, SeriesKeeper, plot_figure, time
 from uwarm_manip.description.arm_file import load_arm
 from uwarm_manip.model.evaluation import MEDIA
 from uwarm_manip.model.outputs import KEYS
-
-from bag_fixtures import PAPER_ARM
 
 THRESHOLDS = (('water/capability/guaranteed_acceleration', 0.5), ('air/scaled/measure', 20.0))
 

@@ -17,8 +17,8 @@ import time
 import numpy as np
 import psutil
 import pytest
-
 from bag_fixtures import PAPER_ARM, ROOT, files_in
+
 from uwarm_manip.apps.review import run_review
 from uwarm_manip.apps.review_tasks import PRODUCED_BY
 from uwarm_manip.bag.output import write_joint_state_bag

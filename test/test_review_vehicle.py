@@ -8,10 +8,10 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-
 from bag_fixtures import ROV_ARM, csv_column, read_csv
 from test_bag_vehicle import IMU_MOUNT, Scene
 from test_review import parquet_as_csv_lines
+
 from uwarm_manip.apps import cli
 from uwarm_manip.apps.review import run_review
 from uwarm_manip.bag.output import write_bag

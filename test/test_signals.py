@@ -18,8 +18,8 @@ import numpy as np
 import psutil
 import pytest
 import rclpy
-
 from bag_fixtures import PAPER_ARM, PAPER_BAGS, ROOT, files_in
+
 from uwarm_manip.bag.output import write_joint_state_bag
 from uwarm_manip.bag.play import BagPlayer, bag_joint_states
 

@@ -1,16 +1,16 @@
 """The URDF reader and chain builder: fixed joints folded exactly (checked against one link
 merged by the 3x3 parallel-axis theorem), continuous = revolute, strict rejection of what the
 reader does not understand (element path in the message), chain selection."""
+from pathlib import Path
+
 import numpy as np
 import pytest
+from test_urdf_equivalence import assert_same_evaluation, random_states
 
 from uwarm_manip import DescriptionError, evaluate
 from uwarm_manip.description.hydro_file import hydrodynamics_from_dict
 from uwarm_manip.description.spatial import rpy_matrix
 from uwarm_manip.description.urdf import arm_from_urdf, parse_urdf
-
-from test_urdf_equivalence import assert_same_evaluation, random_states
-from pathlib import Path
 
 
 def fmt(values):

@@ -4,6 +4,7 @@ shipped URDFs are what scripts/dh_to_urdf.py writes and put the tip where the D-
 import importlib.util
 import json
 import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,9 +12,8 @@ import yaml
 
 from uwarm_manip import evaluate, load_arm
 from uwarm_manip.apps.cli import main
-from uwarm_manip.model.evaluation import ELLIPSOIDS, MEDIA
 from uwarm_manip.description.urdf import load_urdf_arm, read_urdf
-from pathlib import Path
+from uwarm_manip.model.evaluation import ELLIPSOIDS, MEDIA
 
 # Random arms have random inertias and COMs: the plausibility warnings are expected here.
 pytestmark = pytest.mark.filterwarnings(

@@ -4,12 +4,11 @@ import copy
 
 import numpy as np
 import pytest
+from test_urdf import PAPER, build, edit
+from test_urdf_equivalence import assert_same_evaluation, random_states
 
 from uwarm_manip import DescriptionError, evaluate
 from uwarm_manip.description.hydro_file import load_hydrodynamics
-
-from test_urdf import PAPER, build, edit
-from test_urdf_equivalence import assert_same_evaluation, random_states
 
 HYDRO = {'arm': {'gravity': [0.0, -9.81, 0.0], 'task_space': ['x', 'y']},
          'fluid': {'density': 1000.0},

@@ -8,12 +8,11 @@ import os
 import numpy as np
 import pytest
 from rclpy.parameter import Parameter
+from test_urdf import J2, PAPER, PAPER_HYDRO, build, edit
+from test_urdf_node import _start
 
 from uwarm_manip import DescriptionError
 from uwarm_manip.ros.errors import ParameterError
-
-from test_urdf import J2, PAPER, PAPER_HYDRO, build, edit
-from test_urdf_node import _start
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 LIMIT2 = ('<limit effort="1500" velocity="1.0" lower="-3.141592653589793" '
@@ -108,8 +107,8 @@ def test_cli_replay_matches_a_driver_bag_through_the_name_map(tmp_path):
     file maps them (and is refused, naming the names, without the map)."""
     import yaml
 
-    from uwarm_manip.bag.output import write_joint_state_bag
     from uwarm_manip.apps.cli import main
+    from uwarm_manip.bag.output import write_joint_state_bag
     bag = tmp_path / 'driver.mcap'
     write_joint_state_bag(bag, (((10 + k) * 10**9, ['axis_b', 'axis_a', 'axis_z'],
                                  [0.1 * k, -0.2, 0.0], [0.1, 0.0, 0.0]) for k in range(5)))

@@ -7,12 +7,11 @@ from contextlib import redirect_stderr
 
 import numpy as np
 import pytest
+from test_urdf import J2, L1, PAPER, PAPER_HYDRO, build, edit
 
 from uwarm_manip import DescriptionError, evaluate
 from uwarm_manip.apps.cli import main
 from uwarm_manip.description.load_warnings import DescriptionWarning
-
-from test_urdf import J2, L1, PAPER, PAPER_HYDRO, build, edit
 
 COLLISION = '<origin xyz="0.5 0 0" rpy="0 1.570796326794897 0"/>'
 

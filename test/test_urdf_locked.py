@@ -9,13 +9,12 @@ import numpy as np
 import pytest
 import yaml
 from rclpy.parameter import Parameter
-
-from uwarm_manip import DescriptionError, evaluate
-from uwarm_manip.description.spatial import rpy_matrix
-
 from test_node import assert_published_equal, publish_and_wait, running_monitor
 from test_urdf import FINGER_ORIGIN, SPLIT_HYDRO, SPLIT_URDF, build, fmt
 from test_urdf_equivalence import assert_same_evaluation, random_states
+
+from uwarm_manip import DescriptionError, evaluate
+from uwarm_manip.description.spatial import rpy_matrix
 
 FINGER = ('<joint name="finger_joint" type="prismatic"><origin xyz="{xyz}" rpy="{rpy}"/>'
           '<parent link="tool"/><child link="finger"/><axis xyz="0.6 0.0 0.8"/>')
@@ -181,10 +180,10 @@ def test_replay_takes_the_locked_joint_from_the_bag(tmp_path):
     """A bag whose finger opens half-way through: the replay's CSV equals the library on the
     arm folded at each message's finger value (and at the last value where a message lacks
     it)."""
+    from bag_fixtures import csv_column, read_csv
+
     from uwarm_manip.bag.output import write_joint_state_bag
     from uwarm_manip.bag.replay import replay
-
-    from bag_fixtures import csv_column, read_csv
     planar = copy.deepcopy(SPLIT_HYDRO)                # 2 joints: measures of a 2-D task
     planar['arm']['task_space'] = ['x', 'z']
     arm = build(SPLIT_URDF, planar)

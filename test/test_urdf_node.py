@@ -7,12 +7,11 @@ import numpy as np
 import pytest
 import rclpy
 from rclpy.parameter import Parameter
+from test_node import assert_published_equal, publish_and_wait, record_warnings, running_monitor
 
 from uwarm_manip import DescriptionError, evaluate, load_arm
 from uwarm_manip.ros.errors import ParameterError
 from uwarm_manip.ros.node import ManipulabilityMonitor
-
-from test_node import assert_published_equal, publish_and_wait, record_warnings, running_monitor
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 with open(os.path.join(ROOT, 'config', 'urdf', 'rov_arm_6dof.urdf'), encoding='utf-8') as f:

@@ -10,14 +10,13 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from test_real_arms import ALPHA5, ALPHA5_HYDRO, BRAVO7, BRAVO_HYDRO, DAVE, OBERON7, OBERON7_HYDRO
 
 from uwarm_manip import evaluate
 from uwarm_manip.description.hydro_file import hydrodynamics_from_dict, load_hydrodynamics
 from uwarm_manip.description.hydro_from_urdf import hydro_from_urdf
 from uwarm_manip.description.urdf import arm_from_urdf
 from uwarm_manip.description.urdf_reader import read_urdf
-
-from test_real_arms import ALPHA5, ALPHA5_HYDRO, BRAVO7, BRAVO_HYDRO, DAVE, OBERON7, OBERON7_HYDRO
 
 pin = pytest.importorskip('pinocchio')
 TOL = 1e-12

@@ -12,12 +12,20 @@ import pytest
 from diagnostic_msgs.msg import DiagnosticStatus
 from rclpy.parameter import Parameter
 from scipy.spatial.transform import Rotation
-
-from test_node_vehicle import imu_msg, joint_state, monitor, odometry_msg, vector
 from test_node import values_of
-from uwarm_manip.inputs.vehicle import (DEFAULT_VEHICLE_LIMITS, FUTURE_TOLERANCE_S, LowPass,
-                                        Mount, VehicleLimits, VehicleMotion, imu_sample,
-                                        odometry_sample, quaternion_matrix)
+from test_node_vehicle import imu_msg, joint_state, monitor, odometry_msg, vector
+
+from uwarm_manip.inputs.vehicle import (
+    DEFAULT_VEHICLE_LIMITS,
+    FUTURE_TOLERANCE_S,
+    LowPass,
+    Mount,
+    VehicleLimits,
+    VehicleMotion,
+    imu_sample,
+    odometry_sample,
+    quaternion_matrix,
+)
 from uwarm_manip.model._core import INPUT_BOUNDS
 
 LEVEL = (0.0, 0.0, 0.0, 1.0)

@@ -8,9 +8,18 @@ import numpy as np
 import pytest
 
 from uwarm_manip.description.spatial import rpy_matrix
-from uwarm_manip.inputs.vehicle import (ImuSample, LowPass, Mount, Mounts, OdometrySample,
-                                        VehicleMotion, VehicleTimeline, imu_sample,
-                                        odometry_sample, quaternion_matrix)
+from uwarm_manip.inputs.vehicle import (
+    ImuSample,
+    LowPass,
+    Mount,
+    Mounts,
+    OdometrySample,
+    VehicleMotion,
+    VehicleTimeline,
+    imu_sample,
+    odometry_sample,
+    quaternion_matrix,
+)
 
 G_WORLD = np.array([0.0, 0.0, -9.81])
 
@@ -278,6 +287,7 @@ def test_mounts_come_from_the_parameter_else_the_description_else_are_refused():
     unknown frame is refused (counted, the reason names the parameter); a configured mount
     wins over the description."""
     from test_real_arms import ALPHA5, ALPHA5_HYDRO
+
     from uwarm_manip.description.urdf import load_urdf_arm
     arm = load_urdf_arm(ALPHA5, ALPHA5_HYDRO, warn=lambda line: None)
     mounts = Mounts(arm)

@@ -10,14 +10,13 @@ from contextlib import redirect_stderr
 import numpy as np
 import pytest
 import yaml
+from test_urdf import PAPER_HYDRO
 
 from uwarm_manip import DescriptionError, evaluate
 from uwarm_manip.apps.cli import main
 from uwarm_manip.description.urdf import load_urdf_arm
 from uwarm_manip.description.urdf_reader import read_urdf
 from uwarm_manip.description.xacro_files import expand_xacro, parse_xacro_args
-
-from test_urdf import PAPER_HYDRO
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 UUV = os.path.join(ROOT, 'test', 'data', 'uuv')

@@ -128,7 +128,7 @@ LIMITS = 'joint: {lower: -1.5, upper: 2.5}\nturn: !degrees 90\n'
 
 def test_what_descriptions_use_expands_exactly_as_upstream_xacro(tmp_path):
     ours = _expand(tmp_path, BENIGN, **{'limits.yaml': LIMITS})
-    import xacro                                  # upstream, unrestricted, in this process
+    import xacro  # upstream, unrestricted, in this process
     upstream = xacro.process_file(str(tmp_path / 'arm.xacro')).toxml()
 
     def links(text):

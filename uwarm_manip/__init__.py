@@ -14,8 +14,16 @@ from .description.errors import ArmFileError, DescriptionError, UrdfError
 from .description.urdf import load_urdf_arm
 from .model.compiled import CompiledModel, compiled_model
 from .model.errors import ModelBuildError, ModelError, StateError
-from .model.evaluation import (DRAG_MODELS, ELLIPSOIDS, MEDIA, Capability, Ellipsoid, Evaluation,
-                               MediumEvaluation, evaluate)
+from .model.evaluation import (
+                               DRAG_MODELS,
+                               ELLIPSOIDS,
+                               MEDIA,
+                               Capability,
+                               Ellipsoid,
+                               Evaluation,
+                               MediumEvaluation,
+                               evaluate,
+)
 
 __all__ = ['Arm', 'Cylinder', 'Joint', 'Link', 'ArmFileError', 'DescriptionError', 'UrdfError',
            'arm_from_dict', 'load_arm', 'load_urdf_arm',

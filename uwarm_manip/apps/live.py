@@ -32,12 +32,12 @@ def record_live_run(bag, target, arm_file, rate=1.0, topic='/joint_states', para
     from rclpy.node import Node
     from rclpy.parameter import Parameter
 
-    from ..ros.topics import output_topics
-    from ..ros.node import ManipulabilityMonitor
-    from ..files.atomic import AtomicOutputs
     from ..bag.output import McapBagWriter
     from ..bag.play import BagPlayer
     from ..bag.record import Recorder
+    from ..files.atomic import AtomicOutputs
+    from ..ros.node import ManipulabilityMonitor
+    from ..ros.topics import output_topics
     context = rclpy.Context()
     rclpy.init(context=context)
     nodes: list[Node] = []

@@ -15,8 +15,16 @@ from pathlib import Path
 import numpy as np
 
 from ..files.atomic import AtomicOutputs
-from .paper_sweep import (CASES, FAST_SPEED, PAPER_SPEED, SERIES, check_paper_arm,
-                          major_axis_angle_deg, sweep_all, sweep_case)
+from .paper_sweep import (
+    CASES,
+    FAST_SPEED,
+    PAPER_SPEED,
+    SERIES,
+    check_paper_arm,
+    major_axis_angle_deg,
+    sweep_all,
+    sweep_case,
+)
 
 # The plotted sweep grid, m: includes 0.2, 0.4, ..., 1.8 and the drawn positions.
 PLOT_TIP_X = np.linspace(0.0, 2.0, 41)
@@ -90,7 +98,7 @@ def write_csv(path, header, rows):
 def run_paper(out_dir, arm, log=print):
     """Compute the sweep for `arm` (an Arm; the paper's 2-link arm) and write every output into
     `out_dir`. Returns the list of written paths. Raises NotPaperArm for another arm."""
-    from . import paper_figures as figures    # matplotlib only when drawing
+    from . import paper_figures as figures  # matplotlib only when drawing
     from .capability_figure import capability_figure
     check_paper_arm(arm)
     folder = Path(out_dir)

@@ -11,7 +11,6 @@ semi-axes), ellipsoid centres and semi-axes in m/s^2, torques in N m.
 """
 import dataclasses
 from dataclasses import dataclass
-from typing import Dict, Tuple
 
 import numpy as np
 
@@ -51,7 +50,7 @@ class Case:
     figure: int
     kind: str
     gravity: bool
-    direction: Tuple[float, float]
+    direction: tuple[float, float]
 
     @property
     def moving(self):
@@ -169,7 +168,7 @@ def sweep_case(arm, case, x, speed=PAPER_SPEED, drag='exact'):
     return CaseSweep(case, speed, drag, np.asarray(x, dtype=float), q, qd, with_drag, no_drag)
 
 
-def sweep_all(arm, x, speeds=(PAPER_SPEED, FAST_SPEED), drag='exact') -> Dict:
+def sweep_all(arm, x, speeds=(PAPER_SPEED, FAST_SPEED), drag='exact') -> dict:
     """{(figure, speed): CaseSweep} for every case; static cases once, with speed 0."""
     out = {}
     for case in CASES:

@@ -92,7 +92,7 @@ def plot_check(check: PlanCheck, path: str, title: str) -> None:
     """PNG at `path`: per medium (columns water, air) the torque ratio of every joint over time
     with the limit (1) drawn and the first violation marked, and the guaranteed acceleration
     below."""
-    import matplotlib      # deferred: ~0.3 s to import, paid only when a plot is asked for
+    import matplotlib  # deferred: ~0.3 s to import, paid only when a plot is asked for
     matplotlib.use('Agg')
     from matplotlib import pyplot
     figure, axes = pyplot.subplots(2, 2, figsize=(11, 6.5), sharex=True,

@@ -37,10 +37,24 @@ from ..model.outputs import BY_KEY, selected
 from .errors import UsageError
 from .review_inputs import arm_digest, find_bags, output_names
 from .review_report import write_report
-from .review_summary import (DEFAULT_THRESHOLDS, read_summary_parquet, summary_columns,
-                             write_summary_csv, write_summary_parquet)
-from .review_tasks import (Failed, Known, Plan, Settings, finish_bag, outputs_produced_by,
-                           plan_bag, produced_by, review_range)
+from .review_summary import (
+    DEFAULT_THRESHOLDS,
+    read_summary_parquet,
+    summary_columns,
+    write_summary_csv,
+    write_summary_parquet,
+)
+from .review_tasks import (
+    Failed,
+    Known,
+    Plan,
+    Settings,
+    finish_bag,
+    outputs_produced_by,
+    plan_bag,
+    produced_by,
+    review_range,
+)
 
 DEFAULT_MESSAGES_PER_RANGE = 50_000     # ~1-3 s of one worker: small enough to spread a dive
 REPORT_PLOTS = 100                      # dives plotted in report.html (the worst first)

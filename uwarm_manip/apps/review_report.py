@@ -89,7 +89,7 @@ def _seconds_text(stamp_ns):
         return ''
     seconds = stamp_ns / 1e9
     if seconds > 1e8:          # after 1973: wall-clock time, not a simulation clock
-        moment = datetime.datetime.fromtimestamp(seconds, datetime.timezone.utc)
+        moment = datetime.datetime.fromtimestamp(seconds, datetime.UTC)
         return moment.strftime('%Y-%m-%d %H:%M:%S UTC')
     return f'{seconds:.3f} s'
 

@@ -18,7 +18,6 @@ import functools
 import json
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Optional, Tuple
 
 import numpy as np
 
@@ -83,13 +82,13 @@ class Settings:
     arm: Arm
     arm_hash: str
     topic: str
-    current: Optional[Tuple[float, float, float]]
+    current: tuple[float, float, float] | None
     thresholds: tuple
     messages_per_range: int
     chunk_size: int
     out_dir: str
-    vehicle: Optional[VehicleTopics] = None
-    plan_topic: Optional[str] = None     # JointTrajectory plans checked beside the run
+    vehicle: VehicleTopics | None = None
+    plan_topic: str | None = None     # JointTrajectory plans checked beside the run
 
 
 @dataclass(frozen=True)

@@ -22,13 +22,18 @@ run; saturation flags must agree.
 """
 import heapq
 from dataclasses import dataclass, field
-from typing import Dict, List, Tuple
 
 import numpy as np
 
 from ..model.evaluation import evaluate
-from ..model.outputs import (BY_KEY, FLAG, SCALARS, decode_diagnostic, diagnostics_key,
-                             scalar_columns)
+from ..model.outputs import (
+    BY_KEY,
+    FLAG,
+    SCALARS,
+    decode_diagnostic,
+    diagnostics_key,
+    scalar_columns,
+)
 from ..ros.topics import STATUS_TASK, OutputConfig, output_topics, scalar_topic
 from .errors import BagContentError, BagOptionError
 from .samples import Sequencer, decode_raw, folded_arm, locked_runs
@@ -67,7 +72,7 @@ class CheckReport:
     unmatched_ticks: int = 0            # diagnostics without an input of that stamp
     unassigned_floats: int = 0          # Float64 messages with no input in their window
     rejected_inputs: int = 0
-    deviations: List[Deviation] = field(default_factory=list)
+    deviations: list[Deviation] = field(default_factory=list)
 
     def failed(self, tol):
         return self.ticks == 0 or any(d.failed(tol) for d in self.deviations)
@@ -122,9 +127,9 @@ class _Recording:
         status_name = config.status_name
         self.other_monitors = set()       # status names of monitors other than config's
         sequencer = Sequencer(arm.dof, arm.locked, vehicle)
-        raws: List[bytes] = []
-        logs: List[int] = []
-        parts: List[tuple] = []
+        raws: list[bytes] = []
+        logs: list[int] = []
+        parts: list[tuple] = []
 
         def sequence():          # the node's samples of the inputs so far, as replay makes them
             decoded = decode_raw(raws, arm.joint_state_names, arm.locked, path, reader.is2)
@@ -133,8 +138,8 @@ class _Recording:
             raws.clear()
             logs.clear()
 
-        self.ticks: List[tuple] = []      # (stamp_ns, log_ns, values) of diagnostics
-        self.floats: Dict[str, List[Tuple[int, float]]] = {
+        self.ticks: list[tuple] = []      # (stamp_ns, log_ns, values) of diagnostics
+        self.floats: dict[str, list[tuple[int, float]]] = {
             t: [] for t in float_topic.values()}            # topic -> [(log_ns, value)]
         connections = inputs + diagnostics + floats
         for con, log_ns, raw in iter_raw(reader, path, connections):
@@ -184,7 +189,7 @@ class _StampOrdered:
         self.source = source
 
     def samples(self):
-        held: List[tuple] = []
+        held: list[tuple] = []
         for order, (stamp, sample) in enumerate(self.source.samples()):
             heapq.heappush(held, (stamp, order, sample))
             while held[0][0] < stamp - REORDER_S:
@@ -222,7 +227,7 @@ def _currents(recording):
 def _recompute(arm, recording):
     """measure name -> (N,) recomputed values for every accepted input sample."""
     current = _currents(recording)
-    columns: Dict[str, list] = {key: [] for key in COMPARED}
+    columns: dict[str, list] = {key: [] for key in COMPARED}
     for start, stop, values in locked_runs(recording.locked, len(recording.stamps)):
         folded = folded_arm(arm, values)
         for first in range(start, stop, BATCH):

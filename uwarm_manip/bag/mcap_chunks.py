@@ -14,8 +14,9 @@ one's last: what a recorder writes). `topic_chunks` returns None otherwise (chun
 in time, a file without a chunk index), and the caller reads through rosbags instead.
 """
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import List, Optional, Sequence, Tuple
+from pathlib import Path
 
 import numpy as np
 from mcap.data_stream import ReadDataStream
@@ -26,26 +27,25 @@ from mcap.stream_reader import get_chunk_data_stream
 from ..ros import _codec  # type: ignore[attr-defined]  # compiled (ros/codec), no stubs
 
 
-
 @dataclass(frozen=True)
 class McapChunk:
     """The messages of channels `channels` with log time in [start, stop) (ns; None: open) of
     the chunk records at bytes `offsets` (consecutive chunks, in file order) of the MCAP file
     `file`: one unit of decoding."""
     file: str
-    offsets: Tuple[int, ...]
-    channels: Tuple[int, ...]
-    start: Optional[int] = None
-    stop: Optional[int] = None
+    offsets: tuple[int, ...]
+    channels: tuple[int, ...]
+    start: int | None = None
+    stop: int | None = None
 
-    def messages(self) -> List[bytes]:
+    def messages(self) -> list[bytes]:
         """The messages' serialized bytes in log-time order. Raises whatever mcap raises on
         damaged data (the caller names the bag)."""
-        out: List[bytes] = []
+        out: list[bytes] = []
         bounds = _bounds(self.start, self.stop)
         if bounds is None:
             return out
-        with open(self.file, 'rb') as stream:
+        with Path(self.file).open('rb') as stream:
             for offset in self.offsets:
                 stream.seek(offset)
                 records = ReadDataStream(stream)
@@ -60,7 +60,7 @@ class McapChunk:
         return out
 
 
-def chunk_messages(chunk: Chunk) -> List[Tuple[int, int, bytes]]:
+def chunk_messages(chunk: Chunk) -> list[tuple[int, int, bytes]]:
     """(channel id, log time ns, data) of every Message record of an MCAP Chunk, in file order:
     the Message records of mcap's `breakup_chunk`, which yields them one Python object and
     seven reads each (3.7-4.0 us a message against 0.19 here and 0.72 for the former `struct`
@@ -81,7 +81,7 @@ def _records(chunk: Chunk) -> bytes:
     return stream.read(size) if size else b''
 
 
-def _bounds(start, stop) -> Optional[Tuple[Optional[int], Optional[int]]]:
+def _bounds(start, stop) -> tuple[int | None, int | None] | None:
     """[start, stop) (ns, None: open; int or float) as the compiled split's uint64 bounds
     (None: open); None when no log time (an integer in [0, 2^64)) lies in it."""
     low = None if start is None or start <= 0 else math.ceil(start)
@@ -92,17 +92,17 @@ def _bounds(start, stop) -> Optional[Tuple[Optional[int], Optional[int]]]:
 
 
 def topic_chunks(files: Sequence[str], topic: str, msgtype: str, start=None, stop=None,
-                 per_unit: int = 2048) -> Optional[List[McapChunk]]:
+                 per_unit: int = 2048) -> list[McapChunk] | None:
     """The McapChunks holding the messages of `topic` (of type `msgtype`) with log time in
     [start, stop) in the MCAP files `files` (one bag, in order), in log-time order, each of
     consecutive chunks holding about `per_unit` of them or more (estimated from the topic's mean
     rate: a recording whose chunks are mostly images holds a few JointStates a chunk); None when
     that order cannot be had chunk by chunk (see the module's docstring). Raises what mcap
     raises on a damaged summary."""
-    units: List[McapChunk] = []
+    units: list[McapChunk] = []
     last_end = None
     for file in files:
-        with open(file, 'rb') as stream:
+        with Path(file).open('rb') as stream:
             summary = make_reader(stream).get_summary()
         if summary is None or not summary.chunk_indexes:
             return None
@@ -113,7 +113,7 @@ def topic_chunks(files: Sequence[str], topic: str, msgtype: str, start=None, sto
         if not channels:
             continue
         rate = _rate(summary, channels)
-        offsets: List[int] = []
+        offsets: list[int] = []
         expected = 0.0
         for index in sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset):
             held = index.message_index_offsets

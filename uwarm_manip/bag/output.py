@@ -15,15 +15,21 @@ import os
 import threading
 import time
 from pathlib import Path
-from typing import Optional
 
 import numpy as np
 from mcap.records import Channel, Message, Schema
 from mcap.stream_reader import StreamReader
 from mcap.writer import CompressionType
 from mcap.writer import Writer as McapWriter
-from rosbags.interfaces import (MessageDefinitionFormat, Qos, QosDurability, QosHistory,
-                                QosLiveliness, QosReliability, QosTime)
+from rosbags.interfaces import (
+    MessageDefinitionFormat,
+    Qos,
+    QosDurability,
+    QosHistory,
+    QosLiveliness,
+    QosReliability,
+    QosTime,
+)
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.rosbag2.metadata import parse_qos
 
@@ -77,7 +83,7 @@ class _CompiledMcap:
     writes them; `write_many` writes a MessageBatch in one call."""
 
     def __init__(self, path):
-        from ..ros import _codec       # type: ignore[attr-defined]  # compiled, no stubs
+        from ..ros import _codec  # type: ignore[attr-defined]  # compiled, no stubs
         self.path = Path(path)
         self._file = _codec.McapFile(str(self.path), 'ros2', LIBRARY, RECORD_CHUNK_BYTES)
         self._schemas, self.channels = {}, {}
@@ -144,7 +150,7 @@ class McapBagWriter:
                                     storage_plugin=StoragePlugin.MCAP)
         self._writer.open()
         self._connections = {}
-        self._batch_topics: tuple[Optional[tuple], list] = None, []
+        self._batch_topics: tuple[tuple | None, list] = None, []
 
     def add_topic(self, topic, msgtype, qos=()):
         """Declare a topic (ROS type name 'pkg/msg/Type', rosbags Qos list)."""

@@ -26,10 +26,10 @@ import sys
 import threading
 import time
 from collections import deque
-from contextlib import contextmanager
 from concurrent.futures import ProcessPoolExecutor
+from contextlib import contextmanager
 from dataclasses import dataclass, replace
-from typing import Any, List, Optional, Tuple
+from typing import Any
 
 import numpy as np
 
@@ -49,9 +49,9 @@ class Products:
     csv: bool = False
     messages: bool = False
     every: int = 1
-    current: Optional[Tuple[float, float, float]] = None
+    current: tuple[float, float, float] | None = None
     config: object = None
-    threads: Optional[int] = None
+    threads: int | None = None
 
 
 @dataclass
@@ -62,8 +62,8 @@ class ChunkResult:
     first_index: int
     stamp_ns: np.ndarray
     columns: dict
-    csv_text: Optional[str]
-    messages: List[Any]
+    csv_text: str | None
+    messages: list[Any]
 
 
 VEHICLE_COLUMNS = (['gravity/x', 'gravity/y', 'gravity/z']

@@ -28,8 +28,14 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
 
 from .errors import BagOptionError
-from .source import (JOINT_STATE_TYPE, iter_messages, iter_raw, open_bag, topic_connections,
-                     typestore)
+from .source import (
+    JOINT_STATE_TYPE,
+    iter_messages,
+    iter_raw,
+    open_bag,
+    topic_connections,
+    typestore,
+)
 from .vehicle import IMU_TYPE, ODOMETRY_TYPE
 
 # Reliable publishing keeps the last this many messages for a subscriber that has not

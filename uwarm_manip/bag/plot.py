@@ -8,7 +8,6 @@ samples per series (when full it drops every other kept sample and doubles its s
 saturated stretches are kept exactly as (start, end) intervals, merged when closer than the
 plot can show.
 """
-from typing import Optional
 
 import numpy as np
 
@@ -45,7 +44,7 @@ class SeriesKeeper:
         self.time = np.empty(0)
         self.values = {_column(m, p): np.empty(0) for m in MEDIA for p, _ in PANELS}
         self.saturated: dict[str, list[list[float]]] = {m: [] for m in MEDIA}  # [start, end] s
-        self._open: dict[str, Optional[list[float]]] = {m: None for m in MEDIA}  # open one
+        self._open: dict[str, list[float] | None] = {m: None for m in MEDIA}  # open one
 
     def add(self, stamp_ns, columns):
         """Append one chunk (stamps in ns, `model.outputs.scalar_columns` of it)."""
@@ -109,7 +108,7 @@ def time_origin_text(t0):
     """The time axis's origin `t0` (s) in words: a UTC date and time for wall-clock stamps."""
     if t0 > WALL_CLOCK_S:
         import datetime
-        moment = datetime.datetime.fromtimestamp(t0, datetime.timezone.utc)
+        moment = datetime.datetime.fromtimestamp(t0, datetime.UTC)
         return moment.strftime('%Y-%m-%d %H:%M:%S.%f')[:-3] + ' UTC'
     return f't0 = {t0:.3f} s'
 
@@ -127,7 +126,7 @@ def write_plot(keeper, path, title, metadata=None, worst=None):
 
 def plot_figure(keeper, title, worst=None):
     """The figure of `write_plot` (a pyplot figure: close it)."""
-    import matplotlib      # deferred: ~0.3 s to import, paid only when a plot is asked for
+    import matplotlib  # deferred: ~0.3 s to import, paid only when a plot is asked for
     matplotlib.use('Agg')
     from matplotlib import pyplot
 

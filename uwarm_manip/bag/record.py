@@ -20,8 +20,8 @@ import time
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from ..ros.topics import message_class
-from .output import rosbags_qos
 from .errors import BagError
+from .output import rosbags_qos
 
 DISCOVERY_PERIOD_S = 0.05
 # messages a subscription holds while the writer is busy (a loaded machine, a fast topic)

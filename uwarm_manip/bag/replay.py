@@ -17,17 +17,23 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness, QosReliability,
-                                QosTime)
+from rosbags.interfaces import (
+    Qos,
+    QosDurability,
+    QosHistory,
+    QosLiveliness,
+    QosReliability,
+    QosTime,
+)
 
 from ..description.arm import Arm
 from ..files.atomic import AtomicOutputs
 from ..inputs.joint_states import DEFAULT_LIMITS
 from ..ros.topics import OutputConfig, output_topics
 from .errors import BagOptionError, BagOutputError
-from .plans import check_recorded_plans
 from .output import McapBagWriter, check_mcap_target, check_target
 from .pipeline import Products, csv_header, results
+from .plans import check_recorded_plans
 from .plot import SeriesKeeper, write_plot
 from .progress import Progress
 from .samples import Sequencer

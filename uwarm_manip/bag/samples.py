@@ -15,7 +15,6 @@ the node's float seconds (`sec + nanosec * 1e-9`) for velocity differencing.
 """
 from collections import Counter
 from dataclasses import dataclass, field
-from typing import Optional
 
 import numpy as np
 
@@ -68,7 +67,7 @@ class Decoded:
     q: np.ndarray
     qd: np.ndarray
     qd_given: np.ndarray
-    locked: Optional[np.ndarray]
+    locked: np.ndarray | None
     rejections: Rejections
     accepted: np.ndarray
     read: int = 0
@@ -119,9 +118,9 @@ class SampleChunk:
     first_index: int
     rejections: dict = field(default_factory=dict)
     last_rejection: str = ''
-    locked: Optional[np.ndarray] = None
-    accepted: Optional[np.ndarray] = None
-    vehicle: Optional[object] = None
+    locked: np.ndarray | None = None
+    accepted: np.ndarray | None = None
+    vehicle: object | None = None
 
     def __len__(self):
         return len(self.stamp_ns)

@@ -10,15 +10,23 @@ zero quaternion, an unknown frame) are skipped and counted per topic.
 """
 import contextlib
 from collections import Counter
-from dataclasses import dataclass, field
 from collections.abc import Callable
-from typing import Literal, Optional
+from dataclasses import dataclass, field
+from typing import Literal
 
 import numpy as np
 
 from ..inputs.joint_states import shorten
-from ..inputs.vehicle import (DEFAULT_VEHICLE_LIMITS, ImuSample, Mounts, VehicleLimits,
-                              VehicleMotion, VehicleTimeline, imu_sample, odometry_sample)
+from ..inputs.vehicle import (
+    DEFAULT_VEHICLE_LIMITS,
+    ImuSample,
+    Mounts,
+    VehicleLimits,
+    VehicleMotion,
+    VehicleTimeline,
+    imu_sample,
+    odometry_sample,
+)
 from ..model._core import INPUT_BOUNDS
 from .errors import BagOptionError
 from .source import damaged, deserialize, iter_raw, open_bag, topic_connections
@@ -35,8 +43,8 @@ class VehicleTopics:
     node's parameters of the same names."""
     imu_topic: str = ''
     odometry_topic: str = ''
-    imu_mount: Optional[object] = None
-    odometry_mount: Optional[object] = None
+    imu_mount: object | None = None
+    odometry_mount: object | None = None
     cutoff_hz: float = 1.0
     timeout_s: float = 0.5
     limits: VehicleLimits = DEFAULT_VEHICLE_LIMITS
@@ -186,7 +194,7 @@ class VehicleStates:
                                                         topics.odometry_mount))
         self._samples = source.samples()
         # the first sample stamped after the last stamp asked; False: there is none
-        self._next: Optional[tuple] | Literal[False] = None
+        self._next: tuple | None | Literal[False] = None
         self.fallbacks: Counter[str] = Counter()   # samples by the inputs missing ('imu', ...)
         self._taken: Counter[str] = Counter()      # samples given to the timeline, per input
 

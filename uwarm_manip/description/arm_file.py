@@ -13,10 +13,19 @@ from typing import Literal, TypeAlias, TypedDict
 import numpy as np
 
 from ..files.paths import PathArg
-from .arm import (DEFAULT_TASK_SPACE, JOINT_TYPES, TASK_AXES, Arm, Cylinder, Joint, Link,
-                  TaskAxis, dh_joint_transforms)
-from .file_reader import FileReader, YamlMapping, read_yaml, shown
 from .added_mass import strip_added_mass
+from .arm import (
+    DEFAULT_TASK_SPACE,
+    JOINT_TYPES,
+    TASK_AXES,
+    Arm,
+    Cylinder,
+    Joint,
+    Link,
+    TaskAxis,
+    dh_joint_transforms,
+)
+from .file_reader import FileReader, YamlMapping, read_yaml, shown
 from .limits import CYLINDERS, JOINTS, QuantityName
 from .spatial import FloatArray, rigid_body_inertia
 

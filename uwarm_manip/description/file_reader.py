@@ -28,8 +28,19 @@ import yaml
 
 from ..files.paths import PathArg
 from .errors import ArmFileError, DescriptionError
-from .limits import (EXPRESSION, EXPRESSION_DEPTH, NAME, QUANTITIES, SHOWN, YAML_FILE,
-                     YAML_NESTING, YAML_SCALAR, YAML_VALUES, Bound, QuantityName)
+from .limits import (
+    EXPRESSION,
+    EXPRESSION_DEPTH,
+    NAME,
+    QUANTITIES,
+    SHOWN,
+    YAML_FILE,
+    YAML_NESTING,
+    YAML_SCALAR,
+    YAML_VALUES,
+    Bound,
+    QuantityName,
+)
 from .spatial import FloatArray
 
 # A parsed YAML mapping: keys are what the YAML wrote (mostly strings, but `1:` is an int),

@@ -23,10 +23,10 @@ whose cross-flow drag matches c along each link axis (`drag_cylinders`). What th
 represent (linear damping, rotational or cross damping terms, surface-vessel terms) is listed in
 the comments with its values, never silently dropped.
 """
+import xml.etree.ElementTree as ElementTree
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TypeAlias, TypedDict
-import xml.etree.ElementTree as ElementTree
 from xml.etree.ElementTree import Element
 
 import numpy as np

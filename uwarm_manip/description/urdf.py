@@ -22,14 +22,22 @@ from typing import TypeAlias, TypedDict
 import numpy as np
 
 from ..files.paths import PathArg
-from .arm import Arm, Cylinder, Joint, LockedJoint, Link
+from .arm import Arm, Cylinder, Joint, Link, LockedJoint
 from .arm_file import JointProperty
 from .hydro_file import Hydrodynamics, LinkHydrodynamics, load_hydrodynamics
 from .load_warnings import Warn, resolve_warn
 from .plausibility import Shape, com_problem, inertia_problems
 from .spatial import FloatArray, inertia_to_parent, skew
-from .urdf_reader import (MOVING, Collision, Inertial, Robot, UrdfJoint, UrdfLink, parse_urdf,
-                          read_urdf)
+from .urdf_reader import (
+    MOVING,
+    Collision,
+    Inertial,
+    Robot,
+    UrdfJoint,
+    UrdfLink,
+    parse_urdf,
+    read_urdf,
+)
 
 # (URDF link name, 4x4 pose in the frame of the moving link it is folded into)
 Member: TypeAlias = tuple[str, FloatArray]

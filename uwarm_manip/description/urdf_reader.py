@@ -15,10 +15,10 @@ this model uses are skipped: <visual>, <material>, <transmission>, <gazebo>, <ro
 a joint's <calibration>, <safety_controller>; a joint's <dynamics> is read (damping, friction)
 and used only when the hydrodynamics file asks for it. Units SI, frames as in the URDF.
 """
+import xml.etree.ElementTree as ElementTree
 from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Literal, TypeAlias, TypeGuard
-import xml.etree.ElementTree as ElementTree
 from xml.etree.ElementTree import Element
 
 import numpy as np

@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..description.arm import LockedJoint
+
 # JointStateError, ERROR_CHARS and shorten are imported from here too (bag/, ros/, test/)
 from .errors import ERROR_CHARS as ERROR_CHARS
 from .errors import JointStateError as JointStateError

@@ -5,9 +5,8 @@
 (std_msgs/String, transient local, as robot_state_publisher publishes it) and the node builds the
 arm of each description it receives (`ArmRoute.from_description`). All read-only
 (docs/node.md, docs/urdf.md)."""
-from dataclasses import dataclass, replace
 from collections.abc import Callable
-from typing import Dict
+from dataclasses import dataclass, replace
 
 from ..description.arm_file import load_arm
 from ..description.hydro_file import load_hydrodynamics
@@ -25,7 +24,7 @@ def joint_name_map(values):
     if isinstance(values, str) or not all(isinstance(v, str) for v in values):
         raise ParameterError(f'parameter joint_state_names: must be a list of '
                            f'"<JointState name>=<joint name>" strings, got {values!r}')
-    out: Dict[str, str] = {}
+    out: dict[str, str] = {}
     for text in values:
         state, separator, joint = (part.strip() for part in text.partition('='))
         if not separator or not state or not joint:

@@ -13,9 +13,10 @@ so a read-modify-write of the snapshot needs no lock either.
 The functions below make the executor's changes: a water_current message checked (`with_current`),
 a publisher with incompatible QoS counted, a robot_description refused.
 """
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from types import MappingProxyType
-from typing import Any, Mapping, Optional, Tuple
+from typing import Any
 
 import numpy as np
 
@@ -44,7 +45,7 @@ class Configuration:
     arm: Any
     publishers: Mapping[str, Any]
     generation: int = 0
-    current: Optional[np.ndarray] = None
+    current: np.ndarray | None = None
     rejected_current: int = 0
     incompatible_qos: Mapping[str, int] = field(default_factory=lambda: NO_COUNTS)
     last_incompatible_qos: str = ''
@@ -73,14 +74,14 @@ class Configuration:
                     waiting_for=self.waiting_for)
 
 
-def with_current(config: Configuration, data: bytes) -> Tuple[Configuration, Optional[str]]:
+def with_current(config: Configuration, data: bytes) -> tuple[Configuration, str | None]:
     """(next snapshot, problem) for one serialized geometry_msgs/Vector3Stamped water current
     (m/s, in the arm's base frame): the vector in force, or counted as refused with the
     reason (its frame must be the arm's base frame when it names one; no tf lookup)."""
     try:
         frame, values = current_vector(data)
     except ValueError as exc:
-        problem: Optional[str] = str(exc)
+        problem: str | None = str(exc)
     else:
         vector = np.array(values, dtype=float)
         problem = config.settings.limits.check_current(vector, 'vector')
@@ -95,7 +96,7 @@ def with_current(config: Configuration, data: bytes) -> Tuple[Configuration, Opt
 
 
 def with_incompatible_qos(config: Configuration, topic: str, policy: str,
-                          count: int) -> Tuple[Configuration, bool]:
+                          count: int) -> tuple[Configuration, bool]:
     """(next snapshot, first): `count` more publishers of `topic` offer a QoS its
     subscription cannot match (the last incompatible policy: `policy`); `first`: the first
     time for `topic` (log it once)."""

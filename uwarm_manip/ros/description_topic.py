@@ -8,7 +8,8 @@ hands it, or why there is none, back to the executor through a queue and a guard
 that every change of the node's configuration is made on the executor alone.
 """
 import queue
-from typing import Any, Callable, Optional, Tuple
+from collections.abc import Callable
+from typing import Any
 
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
@@ -36,8 +37,8 @@ class DescriptionTopic:
     def __init__(self, node: Any, build: Callable[[str], Any], use: Callable[[Any], None],
                  refuse: Callable[[str], None], event_callbacks: Any = None) -> None:
         self._build, self._use, self._refuse = build, use, refuse
-        self._last: Optional[str] = None           # the description thread's last XML
-        self._built: 'queue.SimpleQueue[Tuple[Any, Optional[str]]]' = queue.SimpleQueue()
+        self._last: str | None = None           # the description thread's last XML
+        self._built: queue.SimpleQueue[tuple[Any, str | None]] = queue.SimpleQueue()
         self._ready = node.create_guard_condition(self._adopt)
         self._worker = LatestWorker(f'{node.get_name()}_description', self._build_arm,
                                     lambda exc: self._hand(None, f'{type(exc).__name__}: {exc}'))
@@ -73,7 +74,7 @@ class DescriptionTopic:
         else:
             self._hand(arm, None)
 
-    def _hand(self, arm: Any, problem: Optional[str]) -> None:
+    def _hand(self, arm: Any, problem: str | None) -> None:
         self._built.put((arm, problem))
         self._ready.trigger()
 

@@ -10,16 +10,33 @@ field, test/test_encoding.py), without creating one.
 every message of a run of samples in one compiled call (the bag tools' MCAP output), into one
 `MessageBatch`.
 """
-from typing import Iterator, NamedTuple, Sequence, Tuple
+from collections.abc import Iterator, Sequence
+from typing import NamedTuple
 
 import numpy as np
 
 from ..model.outputs import DIAGNOSTICS, FLAG, OPTIONAL, diagnostic_text, offsets
 from . import _codec  # type: ignore[attr-defined]  # compiled (ros/codec), no stubs
-from .markers import (ARROW_HEAD_M, ARROW_SHAFT_M, CAPABILITY_COLOURS, COLOURS,
-                      FLAT_THICKNESS_M, LINE_WIDTH_M, MIN_DIAMETER_M, TEXT_HEIGHT_M)
-from .messages import (LEVEL_NAMES, MonitorStatus, _status_values, _task_parts,
-                       diagnostic_level, level_of, measure_unit, vehicle_level)
+from .markers import (
+    ARROW_HEAD_M,
+    ARROW_SHAFT_M,
+    CAPABILITY_COLOURS,
+    COLOURS,
+    FLAT_THICKNESS_M,
+    LINE_WIDTH_M,
+    MIN_DIAMETER_M,
+    TEXT_HEIGHT_M,
+)
+from .messages import (
+    LEVEL_NAMES,
+    MonitorStatus,
+    _status_values,
+    _task_parts,
+    diagnostic_level,
+    level_of,
+    measure_unit,
+    vehicle_level,
+)
 from .topics import DIAGNOSTICS_TOPIC, markers_topic, scalar_topic
 
 TEXT, NUMBER, FLAG_TEXT, OPTIONAL_TEXT, LIST = range(5)      # _codec.VALUE_KINDS
@@ -30,7 +47,7 @@ class MessageBatch(NamedTuple):
     """Serialized messages of a run of samples, in publication order: message k is on topic
     `topics[topic[k]]`, stamped `stamp_ns[k]` (int64 ns, the sample's JointState stamp), its
     CDR bytes `data[ends[k-1]:ends[k]]` (ends[-1] = 0; `data` a uint8 array)."""
-    topics: Tuple[str, ...]
+    topics: tuple[str, ...]
     topic: np.ndarray
     stamp_ns: np.ndarray
     data: np.ndarray
@@ -39,7 +56,7 @@ class MessageBatch(NamedTuple):
     def __len__(self):
         return len(self.topic)
 
-    def messages(self) -> Iterator[Tuple[str, int, bytes]]:
+    def messages(self) -> Iterator[tuple[str, int, bytes]]:
         """(topic, stamp_ns, bytes) of each message, in order."""
         start = 0
         for index, stamp, end in zip(self.topic.tolist(), self.stamp_ns.tolist(),

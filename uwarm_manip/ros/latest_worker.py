@@ -6,7 +6,7 @@ callback only hands the message over (`submit`, O(1)); a job submitted while ano
 replaces it (only the latest description matters), so the backlog is one job at most.
 """
 import threading
-from typing import Any, Optional, Tuple
+from typing import Any
 
 
 class LatestWorker:
@@ -17,7 +17,7 @@ class LatestWorker:
     def __init__(self, name, handle, on_error):
         self._handle = handle
         self._on_error = on_error
-        self._job: Optional[Tuple[Any]] = None      # (job,): a job may itself be None
+        self._job: tuple[Any] | None = None      # (job,): a job may itself be None
         self._busy = False
         self._running = True
         self._cv = threading.Condition()

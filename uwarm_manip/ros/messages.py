@@ -5,8 +5,8 @@ so a replayed bag can be compared topic by topic with a recorded live run. Nothi
 a node: it is plain message construction from a single-sample `Evaluation`; the topics and what
 goes on them are named in `uwarm_manip.ros.topics`.
 """
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Mapping, Tuple
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -18,9 +18,18 @@ from ..description.arm import ANGULAR_AXES, LINEAR_AXES
 from ..inputs.joint_states import REJECT_REASONS, time_to_seconds
 from ..model.outputs import DIAGNOSTICS, diagnostic_text, diagnostic_value, scalar_values
 from ..model.zonotope import zonogon_polygon, zonotope_triangles
-from .markers import (ARROW_HEAD_M, ARROW_SHAFT_M, CAPABILITY_COLOURS, COLOURS, LINE_WIDTH_M,
-                      TEXT_HEIGHT_M, embed, ellipsoid_diameters, ellipsoid_rotation,
-                      rotation_to_quaternion)
+from .markers import (
+    ARROW_HEAD_M,
+    ARROW_SHAFT_M,
+    CAPABILITY_COLOURS,
+    COLOURS,
+    LINE_WIDTH_M,
+    TEXT_HEIGHT_M,
+    ellipsoid_diameters,
+    ellipsoid_rotation,
+    embed,
+    rotation_to_quaternion,
+)
 from .topics import DIAGNOSTICS_TOPIC, markers_topic, scalar_topic
 
 LEVEL_NAMES = {DiagnosticStatus.OK: 'OK', DiagnosticStatus.WARN: 'WARN',
@@ -59,9 +68,9 @@ class MonitorStatus:
     ignored: int = 0
     incompatible_qos: int = 0
     last_incompatible_qos: str = ''
-    vehicle_inputs: Tuple[str, ...] = ()
-    vehicle_missing: Tuple[str, ...] = ()
-    vehicle_stale: Tuple[str, ...] = ()
+    vehicle_inputs: tuple[str, ...] = ()
+    vehicle_missing: tuple[str, ...] = ()
+    vehicle_stale: tuple[str, ...] = ()
     vehicle_still: bool = False
     rejected_vehicle: Mapping[str, int] = field(default_factory=dict)
     last_vehicle_rejection: str = ''

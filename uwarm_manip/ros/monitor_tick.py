@@ -23,9 +23,14 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from rclpy.clock_type import ClockType
 
 from ..model.evaluation import evaluate
-from .encoding import diagnostics_message, marker_message, measure_messages   # CDR bytes
-from .messages import (MonitorStatus, diagnostic_level, failure_messages, stale_messages,
-                       vehicle_level)
+from .encoding import diagnostics_message, marker_message, measure_messages  # CDR bytes
+from .messages import (
+    MonitorStatus,
+    diagnostic_level,
+    failure_messages,
+    stale_messages,
+    vehicle_level,
+)
 from .publishing import OutputSchedule, publish
 from .state import TickInputs
 

@@ -23,18 +23,21 @@ from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import (QoSProfile, ReliabilityPolicy,
-                       qos_policy_name_from_kind)
+from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_policy_name_from_kind
 from sensor_msgs.msg import Imu, JointState
 
 from ..description.errors import DescriptionError
 from ..files.pipes import stdout_closed
 from .arm_parameters import DESCRIPTION_TOPIC, load_arm_from_params
 from .command_line import check_arguments, usage
-from .configuration import (Configuration, with_current, with_incompatible_qos,
-                            with_refused_description)
-from .errors import ParameterError, RosArgumentError
+from .configuration import (
+    Configuration,
+    with_current,
+    with_incompatible_qos,
+    with_refused_description,
+)
 from .description_topic import DescriptionTopic
+from .errors import ParameterError, RosArgumentError
 from .monitor_tick import WARN_THROTTLE_S, MonitorTick, summary_line
 from .parameter_table import BY_NAME, help_lines, nearest
 from .parameters import SETTINGS_PARAMETERS, request_checked, settings_from

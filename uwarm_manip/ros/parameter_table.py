@@ -15,8 +15,9 @@ To add a parameter: one `Param(...)` entry below, then read it in `parameters.se
 import math
 import os
 import re
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Callable, Optional, Tuple
+from typing import Any
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 
@@ -106,13 +107,13 @@ class Param:
     description: str
     part: str
     unit: str = ''
-    range: Optional[Tuple[float, float]] = None
+    range: tuple[float, float] | None = None
     open_low: bool = False
-    choices: Tuple[str, ...] = ()
-    lengths: Tuple[int, ...] = ()
-    off: Optional[float] = None
+    choices: tuple[str, ...] = ()
+    lengths: tuple[int, ...] = ()
+    off: float | None = None
     read_only: bool = False
-    form: Optional[Callable[[str, Any], Any]] = None
+    form: Callable[[str, Any], Any] | None = None
     max_chars: int = MAX_STRING
 
     def __post_init__(self):

@@ -12,8 +12,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..inputs.joint_states import InputLimits
-from ..inputs.vehicle import (DEFAULT_CUTOFF_HZ, DEFAULT_TIMEOUT_S, DEFAULT_VEHICLE_LIMITS,
-                              Mount, VehicleLimits)
+from ..inputs.vehicle import (
+    DEFAULT_CUTOFF_HZ,
+    DEFAULT_TIMEOUT_S,
+    DEFAULT_VEHICLE_LIMITS,
+    Mount,
+    VehicleLimits,
+)
 from ..model.evaluation import evaluate
 from .errors import ParameterError
 from .parameter_table import ARM_PARAMETERS, BY_NAME, checked

@@ -14,8 +14,9 @@ input comes, the markers deleted once per stale episode. Rates are judged on tim
 (the tick loop's time), also in sim time.
 """
 import math
+from collections.abc import Mapping
 from types import MappingProxyType
-from typing import Any, Dict, List, Mapping, Tuple
+from typing import Any
 
 from .topics import markers_topic, message_class, output_topics
 
@@ -45,8 +46,8 @@ class Publishers:
 
     def __init__(self, node: Any) -> None:
         self.node = node
-        self.publishers: Dict[str, Any] = {}
-        self._retired: List[Tuple[int, Any]] = []      # (generation retired in, publisher)
+        self.publishers: dict[str, Any] = {}
+        self._retired: list[tuple[int, Any]] = []      # (generation retired in, publisher)
 
     def update(self, output: Any, generation: int) -> Mapping[str, Any]:
         wanted = output_topics(output)
@@ -96,7 +97,7 @@ class OutputSchedule:
         self._marker_rate = RateLimiter(settings.marker_rate_hz)
         self._diagnostics_rate = RateLimiter(settings.diagnostics_rate_hz)
 
-    def stale_due(self, now: float) -> Tuple[bool, bool]:
+    def stale_due(self, now: float) -> tuple[bool, bool]:
         """(due, first): a STALE publication is due (and counted as made), and it is the first
         of this stale episode (the markers are deleted then); `end_stale_episode` ends it."""
         first = self._stale_published is None

@@ -14,7 +14,6 @@ import ctypes
 import errno
 import os
 import resource
-from typing import Optional
 
 MAX_PRIORITY = 99                    # sched_get_priority_max(SCHED_FIFO) on Linux
 MCL_CURRENT, MCL_FUTURE = 1, 2       # <sys/mman.h>
@@ -22,7 +21,7 @@ POLICY_NAMES = {getattr(os, name): name for name in (
     'SCHED_OTHER', 'SCHED_FIFO', 'SCHED_RR', 'SCHED_BATCH', 'SCHED_IDLE') if hasattr(os, name)}
 
 
-def set_thread_priority(priority: int) -> Optional[str]:
+def set_thread_priority(priority: int) -> str | None:
     """SCHED_FIFO at `priority` (1..MAX_PRIORITY) for the calling thread, or SCHED_OTHER for 0;
     None when done, else the refusal in one sentence (the thread's policy is then unchanged)."""
     try:
@@ -49,7 +48,7 @@ def _priority_refusal(priority: int, exc: OSError) -> str:
     return f'{text}): it runs at normal priority'
 
 
-def lock_memory() -> Optional[str]:
+def lock_memory() -> str | None:
     """mlockall(MCL_CURRENT | MCL_FUTURE) for the process; None when done, else the refusal in
     one sentence."""
     libc = ctypes.CDLL(None, use_errno=True)

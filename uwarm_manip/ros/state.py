@@ -16,17 +16,28 @@ by (`clock`, the node's: time.monotonic(), or ROS time while the node follows /c
 """
 import heapq
 import time
-from dataclasses import dataclass
 from collections.abc import Callable
-from typing import List
+from dataclasses import dataclass
 
 import numpy as np
 
-from ..inputs.joint_states import (DEFAULT_LIMITS, REJECT_REASONS,
-                                   JointStateError, LockedJointReader, VelocityEstimator,
-                                   shorten, time_to_seconds)
-from ..inputs.vehicle import (Mounts, OdometrySample, VehicleMotion, VehicleTimeline,
-                              imu_sample, odometry_sample)
+from ..inputs.joint_states import (
+    DEFAULT_LIMITS,
+    REJECT_REASONS,
+    JointStateError,
+    LockedJointReader,
+    VelocityEstimator,
+    shorten,
+    time_to_seconds,
+)
+from ..inputs.vehicle import (
+    Mounts,
+    OdometrySample,
+    VehicleMotion,
+    VehicleTimeline,
+    imu_sample,
+    odometry_sample,
+)
 from ..model._core import INPUT_BOUNDS
 from .decoding import VEHICLE_READERS, RawJointStates, Stamp
 from .parameters import VEHICLE_KINDS, VehicleSettings
@@ -231,8 +242,8 @@ class TickInputs:
         if self._timeline is not None:
             for kind, count in self._timeline.rejected.items():
                 rejected[kind] += count
-        missing: List[str] = []
-        stale: List[str] = []
+        missing: list[str] = []
+        stale: list[str] = []
         state = self.vehicle_state
         for kind in (state.missing if state is not None else used):
             accepted = self.vehicle_received[kind] - (self._timeline.rejected[kind]

@@ -44,15 +44,19 @@ import os
 import threading
 import time
 from dataclasses import dataclass
-
 from types import SimpleNamespace
-from typing import Any, List, Set, Tuple
+from typing import Any
 
 import numpy as np
 import rclpy
 from rclpy.event_handler import SubscriptionEventCallbacks
-from rclpy.qos import (DurabilityPolicy, QoSCompatibility, QoSPolicyKind, ReliabilityPolicy,
-                       qos_check_compatible)
+from rclpy.qos import (
+    DurabilityPolicy,
+    QoSCompatibility,
+    QoSPolicyKind,
+    ReliabilityPolicy,
+    qos_check_compatible,
+)
 
 from .realtime import set_thread_priority, thread_policy
 
@@ -112,7 +116,7 @@ class TickLoop:
                           _depth(e.qos)) for e in extra]
         # (subscription, on_incompatible_qos, endpoint gids of the publishers looked at)
         callbacks = [on_incompatible_qos] + [e.on_incompatible_qos for e in extra]
-        self._qos_checks: List[Tuple[Any, Any, Set[bytes]]] = [
+        self._qos_checks: list[tuple[Any, Any, set[bytes]]] = [
             (sub, callback, set()) for (sub, _, _), callback in zip(self._inputs, callbacks)
             if callback is not None]
         self._qos_timer = owner.create_timer(QOS_CHECK_PERIOD_S, self._check_qos) \

@@ -16,7 +16,6 @@ resolved name, so every output follows a remapped name or namespace):
 Measures are in the units of the ellipsoid's volume (product of semi-axes, (m/s^2)^m).
 """
 from dataclasses import dataclass
-from typing import Tuple
 
 import numpy as np
 
@@ -59,8 +58,8 @@ class OutputConfig:
     as replayed bags have them)."""
     base_frame: str = 'base_link'
     node_name: str = NODE_NAME
-    media: Tuple[str, ...] = MEDIA
-    ellipsoids: Tuple[str, ...] = ELLIPSOIDS
+    media: tuple[str, ...] = MEDIA
+    ellipsoids: tuple[str, ...] = ELLIPSOIDS
     marker_scale: float = 0.002
     warn_measure: float = 0.0
     error_measure: float = 0.0
@@ -69,7 +68,7 @@ class OutputConfig:
     warn_guaranteed_angular_acceleration: float = -np.inf
     error_guaranteed_angular_acceleration: float = -np.inf
     marker_angular_scale: float = 0.002
-    task_space: Tuple[str, ...] = ('x', 'y', 'z')
+    task_space: tuple[str, ...] = ('x', 'y', 'z')
     planar: bool = False
     namespace: str = ''
     hardware_id: str = ''

@@ -121,6 +121,13 @@ def test_check_of_a_six_row_run_compares_the_angular_figures(live_runs, wrist_ba
     assert cli.main(['check', path, '--arm', POSE_ARM]) == 0
     out = capsys.readouterr().out
     assert all(key in out for key in ANGULAR_KEYS) and out.strip().endswith('relative)')
+    table = [line for line in out.splitlines() if line.endswith((' ok', ' result'))]
+    assert len(table) == len(report.deviations) + 1
+    # one column each, however long the keys: 'n' (right-aligned) ends at the same place
+    header = table[0]
+    n_end = header.index(' n ') + 2
+    for line in table[1:]:
+        assert line[:n_end].split()[-1].isdigit() and line[n_end] == ' ', line
 
 
 def test_check_fails_a_tampered_angular_figure(live_runs, tmp_path, capsys):

@@ -78,17 +78,20 @@ class CheckReport:
         return self.ticks == 0 or any(d.failed(tol) for d in self.deviations)
 
     def lines(self, tol):
+        # columns as wide as their longest entry (the six-row keys are longer than 30)
+        wide = max([30, *(len(d.measure) for d in self.deviations)])
+        source = max([52, *(len(d.source) for d in self.deviations)])
         out = [f'{self.ticks} diagnostics matched to input stamps'
                f' ({self.unmatched_ticks} without input, {self.unassigned_floats} Float64 '
                f'messages without a recent input, {self.rejected_inputs} input messages '
                f'rejected)',
-               f'{"measure":30s} {"source":52s} {"n":>6s} {"max abs dev":>12s} '
+               f'{"measure":{wide}s} {"source":{source}s} {"n":>6s} {"max abs dev":>12s} '
                f'{"max rel dev":>12s}  result']
         for d in self.deviations:
             text = 'FAIL' if d.failed(tol) else 'ok'
             extra = f' ({d.mismatches} mismatches)' if d.mismatches else ''
-            out.append(f'{d.measure:30s} {d.source:52s} {d.count:6d} {d.max_abs:12.3e} '
-                       f'{d.max_rel:12.3e}  {text}{extra}')
+            out.append(f'{d.measure:{wide}s} {d.source:{source}s} {d.count:6d} '
+                       f'{d.max_abs:12.3e} {d.max_rel:12.3e}  {text}{extra}')
         out.append(f'{"FAIL" if self.failed(tol) else "PASS"} (tolerance {tol:g} relative)')
         return out
 

@@ -85,3 +85,19 @@ def test_remove_stale_gives_strings(tmp_path):
     stale.write_text('half')
     removed = remove_stale(tmp_path / 'out.csv')
     assert removed == [str(stale)] and not stale.exists()
+
+
+def test_user_path_checks_answer_as_os_path_does(tmp_path):
+    """files.paths.exists/is_dir/is_file never raise for a user's path, and keep a trailing
+    slash meaningful (pathlib on 3.11 raises ENAMETOOLONG, and finds a file at 'file/')."""
+    from uwarm_manip.files import paths
+    regular = tmp_path / 'arm.yaml'
+    regular.write_text('x')
+    long_name = 'x' * 5000
+    cases = [str(regular), f'{regular}/', str(tmp_path), f'{tmp_path}/', long_name,
+             str(tmp_path / 'missing')]
+    for case in cases:
+        assert paths.exists(case) == os.path.exists(case), case
+        assert paths.is_dir(case) == os.path.isdir(case), case
+        assert paths.is_file(case) == os.path.isfile(case), case
+    assert not paths.is_file(f'{regular}/') and not paths.exists(long_name)

@@ -21,8 +21,13 @@ def absolute(path: PathArg) -> Path:
 # path that cannot be looked at (a folder on the way not searchable, a name too long, 'x/'
 # naming a file), where Python 3.11's Path.exists / is_dir / is_file raise for most of those
 # and drop a trailing '/': the open or mkdir that follows then gives its one-line error.
+# exists, is_dir, is_file: the os.path answers for paths a user typed. On Python 3.11 pathlib's
+# raise OSError for a name too long or a folder that cannot be searched (a one-line refusal
+# would become a traceback), and Path('file/').is_file() is True (pathlib drops the slash).
+
+
 def exists(path: PathArg) -> bool:
-    """Whether `path` names anything, as os.path.exists says."""
+    """Whether `path` names anything, as os.path.exists says (False, never OSError)."""
     return os.path.exists(path)  # noqa: PTH110 (the meaning wanted)
 
 

@@ -179,24 +179,26 @@ const Layout::Field& Layout::field(const std::string& name) const {
   throw std::out_of_range("no output named " + name);
 }
 
-const EllipsoidOffsets& MediumOffsets::ellipsoid(EllipsoidKind kind) const {
+namespace {
+// A medium's member for `kind`: MediumOffsets and MediumResult both name one per ellipsoid kind.
+template <class Medium>
+const auto& ellipsoid_of(const Medium& medium, EllipsoidKind kind) {
   switch (kind) {
 #define UWARM_CASE(kind) \
-  case EllipsoidKind::kind: return kind;
+  case EllipsoidKind::kind: return medium.kind;
     UWARM_ELLIPSOID_KINDS(UWARM_CASE)
 #undef UWARM_CASE
   }
-  return inertia_only;
+  return medium.inertia_only;
+}
+}  // namespace
+
+const EllipsoidOffsets& MediumOffsets::ellipsoid(EllipsoidKind kind) const {
+  return ellipsoid_of(*this, kind);
 }
 
 const EllipsoidResult& MediumResult::ellipsoid(EllipsoidKind kind) const {
-  switch (kind) {
-#define UWARM_CASE(kind) \
-  case EllipsoidKind::kind: return kind;
-    UWARM_ELLIPSOID_KINDS(UWARM_CASE)
-#undef UWARM_CASE
-  }
-  return inertia_only;
+  return ellipsoid_of(*this, kind);
 }
 
 Offsets::Offsets(const Layout& layout) {

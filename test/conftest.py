@@ -97,3 +97,14 @@ def pytest_make_collect_report(collector):
     report = outcome.get_result()
     if NO_SKIPS and report.skipped:
         _as_failure(report, collector.nodeid)
+
+
+@pytest.fixture(scope='module')
+def scheduler(request):
+    """The address of a local Dask cluster of one-thread worker processes for the review tests
+    of one module: `DASK_WORKERS` of them where the module sets it, else one."""
+    from dask.distributed import LocalCluster
+    workers = getattr(request.module, 'DASK_WORKERS', 1)
+    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                      dashboard_address=':0', silence_logs=50) as cluster:
+        yield cluster.scheduler_address

@@ -179,14 +179,6 @@ def test_check_of_a_three_row_run_finds_the_angular_figures_absent(live_runs, wr
 
 
 # ----------------------------------------------------------------------------- review
-@pytest.fixture(scope='module')
-def scheduler():
-    from dask.distributed import LocalCluster
-    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
-                      dashboard_address=':0', silence_logs=50) as cluster:
-        yield cluster.scheduler_address
-
-
 def _table(path):
     import pyarrow.parquet as pq
     table = pq.read_table(path)

@@ -37,14 +37,7 @@ from uwarm_manip.model.outputs import FLAG, SCALARS
 
 THRESHOLDS = (('water/capability/guaranteed_acceleration', 5.0), ('air/scaled/measure', 20.0))
 SPLIT = 128
-
-
-@pytest.fixture(scope='module')
-def scheduler():
-    from dask.distributed import LocalCluster
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                      dashboard_address=':0', silence_logs=50) as cluster:
-        yield cluster.scheduler_address
+DASK_WORKERS = 2     # conftest's scheduler: the archive's bags and ranges spread over two
 
 
 def surge_messages(count=600, seed=7):

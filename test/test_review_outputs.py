@@ -29,14 +29,6 @@ MESSAGES = 4000
 ENV = dict(os.environ, PYTHONPATH=ROOT + os.pathsep + os.environ.get('PYTHONPATH', ''))
 
 
-@pytest.fixture(scope='module')
-def scheduler():
-    from dask.distributed import LocalCluster
-    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
-                      dashboard_address=':0', silence_logs=50) as cluster:
-        yield cluster.scheduler_address
-
-
 def dive(seed):
     """MESSAGES JointStates of the paper arm at 100 Hz, moving (drag matters), distinct per
     seed."""

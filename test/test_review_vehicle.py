@@ -7,7 +7,6 @@ a still base has 0). Other vehicle settings are other inputs: evaluated again.""
 from dataclasses import replace
 
 import numpy as np
-import pytest
 from bag_fixtures import ROV_ARM, csv_column, read_csv
 from test_bag_vehicle import IMU_MOUNT, Scene
 from test_review import parquet_as_csv_lines
@@ -20,14 +19,6 @@ from uwarm_manip.model.outputs import KEYS
 
 VEHICLE = ['--imu-topic', '/imu', '--odometry-topic', '/odometry',
            '--imu-mount', '0.4,-0.1,-0.2,0,0.1,pi', '--vehicle-cutoff', '0']
-
-
-@pytest.fixture(scope='module')
-def scheduler():
-    from dask.distributed import LocalCluster
-    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
-                      dashboard_address=':0', silence_logs=50) as cluster:
-        yield cluster.scheduler_address
 
 
 def test_review_with_the_vehicle_equals_replay_with_it(tmp_path, capsys, scheduler):

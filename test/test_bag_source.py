@@ -266,13 +266,22 @@ def mcap_split(chunk):
             if isinstance(r, Message)]
 
 
+def chunk_messages(chunk):
+    """(channel id, log time ns, data) of every Message record of an MCAP Chunk, in file order,
+    as McapChunk.messages splits them: decompressed by mcap, split by the compiled parser with
+    no channel or time filter."""
+    from uwarm_manip.bag.mcap_chunks import _records
+    from uwarm_manip.ros import _codec
+    data, log_times, channels = _codec.chunk_messages(_records(chunk))
+    return list(zip(channels.tolist(), log_times.tolist(), data))
+
+
 def test_chunk_records_split_as_mcap_splits_them(tmp_path):
-    """chunk_messages against mcap's breakup_chunk: the same messages on the bundled bags, a
-    many-chunk bag, and chunks with bytes zeroed, flipped or cut anywhere that mcap still
-    splits; where mcap raises, an exception or a list, never a crash."""
+    """The compiled split (chunk_messages) against mcap's breakup_chunk: the same messages on
+    the bundled bags, a many-chunk bag, and chunks with bytes zeroed, flipped or cut anywhere
+    that mcap still splits; where mcap raises, an exception or a list, never a crash."""
     from dataclasses import replace
 
-    from uwarm_manip.bag.mcap_chunks import chunk_messages
     generated = tmp_path / 'chunks.mcap'
     write_mcap(generated, 10**9 + np.arange(300) * 1_000_000, other_topic=True)
     chunks = [c for bag in (ROV_BAGS[0], *PAPER_BAGS, generated) for c in chunks_of(bag)]

@@ -4,7 +4,7 @@ The parent process only consults each file's summary (mcap's `SeekingReader.get_
 chunk index, with every chunk's log-time span, its offset and the channels it holds) and hands
 out `McapChunk`s (where one or a few consecutive chunks lie), a few numbers each; whoever
 decodes them (a worker process, or `review`'s range task) reads them from the file and splits
-them into their messages' raw bytes (`chunk_messages`). So reading costs the parent nothing per
+them into their messages' raw bytes (`McapChunk.messages`). So reading costs the parent nothing per
 message, and a log-time range [start, stop) costs the chunks that overlap it.
 
 Order: the bag's messages in log-time order, as mcap's and rosbags' readers yield them, is the
@@ -39,8 +39,16 @@ class McapChunk:
     stop: int | None = None
 
     def messages(self) -> list[bytes]:
-        """The messages' serialized bytes in log-time order. Raises whatever mcap raises on
-        damaged data (the caller names the bag)."""
+        """The messages' serialized bytes in log-time order. Each chunk is read and decompressed
+        by mcap (`get_chunk_data_stream`), its records split by the mcap C++ library's own parser
+        (`_codec.chunk_messages`, which also filters channels and log times): 0.19 us a message,
+        against 3.7-4.0 for mcap's `breakup_chunk` (one Python object and seven reads a record)
+        and 0.72 for the former `struct` loop, on a 200,000-message bag in one run
+        (bench/README.md). On damaged data: ValueError at a record header cut short, as mcap
+        raises; a record running past the chunk's end is cut there, as mcap's reads are (mcap
+        raises OverflowError where the length is beyond 2^63); whatever mcap raises on a damaged
+        chunk record (the caller names the bag). Messages lost to damage show in the count
+        (`source.short_read`)."""
         out: list[bytes] = []
         bounds = _bounds(self.start, self.stop)
         if bounds is None:
@@ -58,21 +66,6 @@ class McapChunk:
                     data = [data[k] for k in np.argsort(log_times, kind='stable')]  # file order
                 out.extend(data)                                            # kept for ties
         return out
-
-
-def chunk_messages(chunk: Chunk) -> list[tuple[int, int, bytes]]:
-    """(channel id, log time ns, data) of every Message record of an MCAP Chunk, in file order:
-    the Message records of mcap's `breakup_chunk`, which yields them one Python object and
-    seven reads each (3.7-4.0 us a message against 0.19 here and 0.72 for the former `struct`
-    loop, measured on a 200,000-message bag in one run, bench/README.md). The chunk is read
-    and decompressed by mcap
-    (`get_chunk_data_stream`), its records split by the mcap C++ library's own parser
-    (`_codec.chunk_messages`, which also filters channels and log times for `McapChunk`). On
-    damaged data: ValueError at a record header cut short, as mcap raises; a record running
-    past the chunk's end is cut there, as mcap's reads are (mcap raises OverflowError where the
-    length is beyond 2^63). Messages lost to damage show in the count (`source.short_read`)."""
-    data, log_times, channels = _codec.chunk_messages(_records(chunk))
-    return list(zip(channels.tolist(), log_times.tolist(), data))
 
 
 def _records(chunk: Chunk) -> bytes:

@@ -56,7 +56,9 @@ SUMMARY = re.compile(r'ticks (\d+), published (\d+), received (\d+), rejected (\
 def _feeder(names, rate_hz, ready, stop):
     """Feeder process: publish JointState at rate_hz (a smooth motion with velocities) from
     when the monitor subscribes (then `ready` is set) until `stop` is set. A process of its own,
-    as a controller would be, so that the listener's callbacks do not shift its timing."""
+    as a controller would be, so that the listener's callbacks do not shift its timing. It keeps
+    a fixed schedule, as a controller's loop does: a late message is sent at once (up to one
+    period late), so a late wake-up does not lower the rate."""
     import numpy as np
     import rclpy
     from sensor_msgs.msg import JointState
@@ -84,8 +86,8 @@ def _feeder(names, rate_hz, ready, stop):
         delay = next_time - time.perf_counter()
         if delay > 0:
             time.sleep(delay)
-        else:
-            next_time = time.perf_counter()        # fell behind: do not burst
+        elif delay < -period:                      # more than a period behind: do not burst
+            next_time = time.perf_counter()
     node.destroy_node()
     rclpy.shutdown(context=context)
 

@@ -14,9 +14,9 @@
     arm_file: config/arms/rov_arm_6dof.yaml
     # evaluation and publication rate ([Hz]; 0.1 <= value <= 2000)
     rate_hz: 100.0
-    # how the tick thread waits for the next tick: sleep, or spin (polls the input and keeps
-    # one core busy; on a virtual machine this halves the tick time: use it above ~200 Hz)
-    # (one of sleep, spin)
+    # how the tick thread waits for the next tick: sleep (until 0.3 ms before the deadline,
+    # then polls the input), or spin (polls all the time and keeps one core busy: the lowest
+    # latency; use it above ~500 Hz) (one of sleep, spin)
     tick_wait: sleep
     # CPU number the tick thread runs on (the other threads keep the process's CPUs); -1 =
     # the process's CPUs (-1 <= value <= 1023)

@@ -491,6 +491,93 @@ def test_spin_wait_ticks_as_soon_as_a_message_arrives_after_the_deadline(ros):
     assert max(waits) < 1.0, waits
 
 
+def _loop_with_ticks(monitor, rate_hz, wait):
+    """A TickLoop on /joint_states at `rate_hz` whose ticks record (monotonic time, the stamp
+    (sec) of the latest JointState taken); returns (loop, ticks)."""
+    from uwarm_manip.ros.tick_loop import TickLoop
+    latest, ticks = [None], []
+    loop = TickLoop(monitor, JointState, '/joint_states', 50,
+                    lambda msg, _: latest.__setitem__(0, msg.header.stamp.sec),
+                    lambda now: ticks.append((now, latest[0])), rate_hz, wait=wait)
+    return loop, ticks
+
+
+def _next_deadline(executor, probe, loop, ticks, wait):
+    """Start `loop` once its subscription is matched and return its next deadline (monotonic),
+    from a tick seen while no JointState arrives: a sleeping loop ticks at its deadlines, a
+    spinning one LATEST_WAIT periods after them."""
+    from uwarm_manip.ros.tick_loop import LATEST_WAIT
+    spin_until(executor, lambda: probe.joint_states.get_subscription_count() >= 2,
+               what="the loop's subscription")
+    loop.start()
+    seen = len(ticks)
+    spin_until(executor, lambda: len(ticks) > seen + 1, what='two ticks')
+    return ticks[-1][0] + loop.period * ((1.0 - LATEST_WAIT) if wait == 'spin' else 1.0)
+
+
+def _send_at(probe, times_stamps):
+    """Send a JointState at each (monotonic time, stamp sec)."""
+    for at, sec in times_stamps:
+        time.sleep(max(0.0, at - time.monotonic()))
+        probe.send(['a'], [0.0], stamp=(sec, 0))
+
+
+def test_a_message_taken_before_the_deadline_is_evaluated_at_the_deadline(ros):
+    """tick_wait 'spin', 2 Hz, deadlines D and D + 0.5 s: a JointState at D + 0.05 is evaluated
+    on arrival, and one at D + 0.4 at the next deadline, D + 0.5. A loop that waited for a message
+    newer than the deadline (at most 0.9 of a period) would evaluate it at D + 0.95."""
+    executor, monitor, probe = ros
+    loop, ticks = _loop_with_ticks(monitor, 2.0, 'spin')
+    try:
+        deadline = _next_deadline(executor, probe, loop, ticks, 'spin')
+        _send_at(probe, [(deadline + 0.05, 61_000), (deadline + 0.4, 61_001)])
+        spin_until(executor, lambda: any(sec == 61_001 for _, sec in ticks),
+                   what='the tick that evaluates the second message')
+    finally:
+        loop.stop()
+    evaluated_at = next(now for now, sec in ticks if sec == 61_001)
+    assert evaluated_at - deadline < 0.5 + 0.2, evaluated_at - deadline
+
+
+@pytest.mark.parametrize('wait', ['sleep', 'spin'])
+def test_a_due_tick_waits_for_the_next_message_when_it_is_due_sooner(ros, wait):
+    """2 Hz ticks, deadlines D and D' = D + 0.5 s, JointStates 0.25 s apart at D + 0.05, D + 0.30
+    and D' + 0.05: at D' the latest is 0.2 s old and the next is due in 0.05 s, so the tick waits
+    for it (InputPace) and evaluates it; a tick at its deadline would evaluate the one of
+    D + 0.30."""
+    executor, monitor, probe = ros
+    loop, ticks = _loop_with_ticks(monitor, 2.0, wait)
+    try:
+        deadline = _next_deadline(executor, probe, loop, ticks, wait)
+        _send_at(probe, [(deadline + 0.05, 62_000), (deadline + 0.30, 62_001),
+                         (deadline + 0.55, 62_002)])
+        spin_until(executor, lambda: any(sec == 62_002 for _, sec in ticks),
+                   what='the tick that evaluates the third message')
+    finally:
+        loop.stop()
+    assert 62_001 not in [sec for _, sec in ticks], ticks
+
+
+def test_input_pace_holds_a_tick_only_when_the_next_message_is_due_sooner():
+    from uwarm_manip.ros.tick_loop import InputPace
+    pace = InputPace()
+    assert pace.hold_s(10**9) == 0.0                 # nothing seen: no hold
+    pace.note(1_000_000)
+    assert pace.hold_s(1_900_000) == 0.0             # one message: no pace yet
+    for k in range(2, 40):                           # 1 ms apart, one duplicate arrival time
+        pace.note(k * 1_000_000)
+    pace.note(39_000_000)
+    assert pace.gap_ns == pytest.approx(1_000_000)
+    last = 39_000_000
+    assert pace.hold_s(last + 300_000) == 0.0        # 0.3 ms old, next due in 0.7: tick now
+    assert pace.hold_s(last + 800_000) == pytest.approx((200_000 + 250_000) * 1e-9)
+    assert pace.hold_s(last + 1_200_000) == 0.0      # overdue: tick now
+    pace.note(last - 500_000)                        # an older arrival changes nothing
+    assert pace.last_ns == last and pace.gap_ns == pytest.approx(1_000_000)
+    pace.note(last + 3_000_000)                      # a 3 ms gap, averaged over 16
+    assert pace.gap_ns == pytest.approx(1_000_000 + 2_000_000 / 16)
+
+
 def test_tick_wait_and_cpu_affinity_at_runtime(ros):
     import os
     _, monitor, probe = ros

@@ -278,9 +278,9 @@ PARAMETERS = (
     # --- the tick thread
     _p('rate_hz', 'double', 100.0, 'evaluation and publication rate', 'tick', 'Hz',
        (0.1, 2000.0)),
-    _p('tick_wait', 'string', 'sleep', 'how the tick thread waits for the next tick: sleep, or '
-       'spin (polls the input and keeps one core busy; on a virtual machine this halves the '
-       'tick time: use it above ~200 Hz)', 'tick', choices=WAITS),
+    _p('tick_wait', 'string', 'sleep', 'how the tick thread waits for the next tick: sleep (until '
+       '0.3 ms before the deadline, then polls the input), or spin (polls all the time and '
+       'keeps one core busy: the lowest latency; use it above ~500 Hz)', 'tick', choices=WAITS),
     _p('cpu_affinity', 'integer', -1, "CPU number the tick thread runs on (the other threads "
        "keep the process's CPUs); -1 = the process's CPUs", 'tick', range=(-1, MAX_CPU),
        form=cpu_number),

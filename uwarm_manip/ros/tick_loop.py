@@ -23,14 +23,21 @@ of that subscription, so the executor rebuilt its wait set for every message of 
 "Monitor node").
 
 How the thread waits between ticks (`wait`):
-- 'sleep' blocks until the deadline, then takes the queued messages and runs the tick.
-- 'spin' polls the subscription (sched_yield between polls, so other runnable threads still get
-  the CPU) and takes each message as it arrives; a tick whose deadline has passed waits for the
-  next message (at most LATEST_WAIT periods, then it runs anyway), so it publishes a state
-  received microseconds ago instead of up to an input period ago. The schedule stays fixed.
-Spinning keeps one core busy, but on a virtual machine a CPU that went idle comes back slowly
-with cold caches, so the first work after a sleep takes longer (bench/README.md, "Monitor node",
-measures both modes).
+- 'sleep' blocks until SPIN_AHEAD_S before the deadline, then polls the subscription (as
+  'spin' does) until the deadline and runs the tick: on a virtual machine a CPU that went idle
+  comes back slowly, with cold caches, and the first work after a sleep takes longer
+  (bench/README.md, "Monitor node"); the short poll absorbs that wake-up before the tick
+  instead of in it.
+- 'spin' polls the subscription all the time (sched_yield between polls, so other runnable
+  threads still get the CPU) and takes each message as it arrives.
+In both, a tick that is due runs at once when a message of the main input arrived since the
+last tick. When none did, a spinning tick waits for the next message (at most LATEST_WAIT
+periods, then it runs anyway), so with input as fast as the ticks each message is evaluated
+microseconds after its arrival instead of waiting for the next deadline; a sleeping tick runs at
+its deadline. The schedule is a fixed grid of deadlines a period apart; a tick may run up to a
+period after its deadline without dropping one (a late message spends that slack, the next
+tick's deadline does not move), and ticks more than a period late are skipped.
+Spinning keeps one core busy.
 
 A real-time option (`priority`, `ros.realtime`): the thread puts itself under SCHED_FIFO at that
 priority before its first tick (and again when `set_priority` changes it); where the system
@@ -63,6 +70,8 @@ from .realtime import set_thread_priority, thread_policy
 BUSY_HISTORY = 200_000        # per-tick busy times kept for the statistics
 WAITS = ('sleep', 'spin')
 LATEST_WAIT = 0.9             # spin: a tick waits at most this many periods for a new message
+SPIN_AHEAD_S = 0.0003         # sleep: poll for this long before each deadline, s
+PACE_MESSAGES = 16            # the main input's mean arrival gap: averaged over about this many
 QOS_CHECK_PERIOD_S = 1.0      # how often the graph is looked at for incompatible publishers
 
 
@@ -123,6 +132,8 @@ class TickLoop:
             if self._qos_checks else None
         self._backlog = []        # heap of (arrival_ns, sequence, main, on_message, msg)
         self._sequence = 0
+        self._fresh = False       # a main-input message was taken since the last tick
+        self._pace = InputPace()
         self._wake = threading.Event()
         self._on_tick = on_tick
         self._period = 1.0 / rate_hz
@@ -241,7 +252,9 @@ class TickLoop:
         while self._backlog:
             arrival_ns, _, main, on_message, msg = heapq.heappop(self._backlog)
             on_message(msg, arrival_ns)
-            main_taken = main_taken or main
+            if main:
+                self._pace.note(arrival_ns)
+                main_taken = True
             if time.perf_counter() >= budget_end:
                 return True
             if not self._backlog:
@@ -262,18 +275,40 @@ class TickLoop:
                                                on_message, msg))
                 self._sequence += 1
 
-    def _poll(self, deadline):
-        """Take messages as they arrive until the tick is due: a message arrived after
-        `deadline` (time.monotonic()), or the deadline is LATEST_WAIT periods past; returns on a
-        stop, a new rate or a switch to sleeping. Yields the CPU between polls."""
-        period = self._period
-        while self._running and self._spin and self._period == period:
+    def _poll(self, deadline, stale_at):
+        """Take messages as they arrive until the tick is due (time.monotonic()): from
+        `deadline` on once a main-input message arrived since the last tick (a held tick waits
+        a little longer when the next one is due soon: `InputPace.hold_s`), and at `stale_at`
+        whatever arrived; returns on a stop, a new rate or a change of `wait`. Yields the CPU
+        between polls."""
+        period, spin = self._period, self._spin
+        hold_until = None
+        while self._running and self._spin == spin and self._period == period:
             polled = time.monotonic()
-            if self._take_all() and polled >= deadline:
-                return
-            if polled >= deadline + LATEST_WAIT * period:
+            taken = self._take_all()
+            if taken and hold_until is not None:
+                return                          # the newer message a held tick waited for
+            self._fresh = taken or self._fresh
+            if self._fresh and polled >= deadline:
+                if hold_until is None:
+                    hold_until = min(polled + self._pace.hold_s(time.time_ns()),
+                                     deadline + LATEST_WAIT * period)
+                if polled >= hold_until:
+                    return
+            elif polled >= stale_at:
                 return
             os.sched_yield()
+
+    def _wait(self, deadline):
+        """Wait until the tick at `deadline` is due (see the module docstring)."""
+        if self._spin:
+            self._poll(deadline, stale_at=deadline + LATEST_WAIT * self._period)
+            return
+        timeout = deadline - SPIN_AHEAD_S - time.monotonic()
+        if timeout > 0.0 and self._wake.wait(timeout):
+            self._wake.clear()
+            return                      # a stop or a new setting: look at it first
+        self._poll(deadline, stale_at=deadline)
 
     def _run(self):
         context = self.node.context
@@ -283,29 +318,23 @@ class TickLoop:
             self._apply_cpu()
         self._apply_priority()
         while self._running and context.ok():
-            if not self._spin:
-                timeout = next_tick - time.monotonic()
-                if timeout > 0.0 and self._wake.wait(timeout):
-                    self._wake.clear()
-            if not self._running:
-                return
             try:
-                if self._spin:
-                    self._poll(next_tick)
-                    if not self._running:
-                        return
+                self._wait(next_tick)
+                if not self._running:
+                    return
                 if self._cpu != self._pinned:
                     self._apply_cpu()
                 if self._priority != self._prioritized:
                     self._apply_priority()
                 started = time.perf_counter()
-                self._take_all()
+                self._fresh = self._take_all() or self._fresh
                 if self._period != period:              # new rate: restart the schedule
                     period = self._period
                     next_tick = time.monotonic()
                 now = time.monotonic()
                 if now < next_tick:
                     continue
+                self._fresh = False
                 self._on_tick(now)
             except Exception as exc:                    # never let the hot path die silently
                 if not (self._running and context.ok()):
@@ -322,6 +351,35 @@ class TickLoop:
             if missed > 0:              # more than a period behind: skip, run the next at once
                 self.dropped += missed
                 next_tick += missed * period
+
+
+class InputPace:
+    """The main input's pace: its latest arrival and the mean gap between arrivals (system
+    clock, ns; an exponential average over about PACE_MESSAGES gaps, equal arrival times left
+    out), from which a due tick decides whether to wait for the next message."""
+
+    def __init__(self):
+        self.last_ns: int | None = None
+        self.gap_ns: float | None = None
+
+    def note(self, arrival_ns):
+        """A main-input message that arrived at `arrival_ns`."""
+        if self.last_ns is not None and arrival_ns > self.last_ns:
+            gap = arrival_ns - self.last_ns
+            self.gap_ns = gap if self.gap_ns is None else \
+                self.gap_ns + (gap - self.gap_ns) / PACE_MESSAGES
+        if self.last_ns is None or arrival_ns > self.last_ns:
+            self.last_ns = arrival_ns
+
+    def hold_s(self, now_ns):
+        """How long a due tick waits for the next message, s: until that message is expected
+        plus a quarter of a gap, when it is expected sooner than the message in hand is old
+        (its state would then be fresher when published); else 0."""
+        if self.gap_ns is None or self.last_ns is None:
+            return 0.0
+        age = now_ns - self.last_ns
+        until_next = self.gap_ns - age
+        return (until_next + 0.25 * self.gap_ns) * 1e-9 if 0 < until_next < age else 0.0
 
 
 def _policy(offered, requested):

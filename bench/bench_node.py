@@ -28,7 +28,8 @@ tick thread on CPU 1 (its `cpu_affinity`): the node's hot path has a core to its
                     (tick_policy)
 `--hog` starts one CPU-bound process (unpinned: the kernel places it) for the whole run, as an
 ROV computer runs more than this node; `--realtime-priority 0,80` runs each case with the tick
-thread under SCHED_OTHER and under SCHED_FIFO 80 (the `realtime_priority` parameter). The last
+thread under SCHED_OTHER and under SCHED_FIFO 80 (the `realtime_priority` parameter);
+`--feeder-priority 70` runs the feeder under SCHED_FIFO 70, as a controller's loop would. The last
 lines are a compact summary table of every case. Run it on a quiet machine for figures to
 quote; under load they are upper bounds.
 """
@@ -53,12 +54,15 @@ SUMMARY = re.compile(r'ticks (\d+), published (\d+), received (\d+), rejected (\
                      r'(?:, tick busy ms p50 ([\d.]+) p99 ([\d.]+))?')
 
 
-def _feeder(names, rate_hz, ready, stop):
+def _feeder(names, rate_hz, ready, stop, priority=0):
     """Feeder process: publish JointState at rate_hz (a smooth motion with velocities) from
     when the monitor subscribes (then `ready` is set) until `stop` is set. A process of its own,
     as a controller would be, so that the listener's callbacks do not shift its timing. It keeps
     a fixed schedule, as a controller's loop does: a late message is sent at once (up to one
-    period late), so a late wake-up does not lower the rate."""
+    period late), so a late wake-up does not lower the rate. `priority` > 0: under SCHED_FIFO
+    at that priority, as a controller's real-time loop runs."""
+    if priority:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
     import numpy as np
     import rclpy
     from sensor_msgs.msg import JointState
@@ -117,6 +121,12 @@ def _hog(stop):
             pass
 
 
+def _fifo(priority):
+    """A preexec_fn: the child process (all the threads it starts) under SCHED_FIFO
+    `priority`, as `chrt -f` would."""
+    return lambda: os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+
+
 def start_hog():
     """(process, stop): one `_hog` process (spawned), started."""
     spawn = multiprocessing.get_context('spawn')
@@ -126,11 +136,12 @@ def start_hog():
     return hog, stop
 
 
-def start_feeder(names, input_hz):
+def start_feeder(names, input_hz, priority=0):
     """(process, ready, stop): a `_feeder` process of its own (spawned), started."""
     spawn = multiprocessing.get_context('spawn')
     ready, stop = spawn.Event(), spawn.Event()
-    feeder = spawn.Process(target=_feeder, args=(names, input_hz, ready, stop), daemon=True)
+    feeder = spawn.Process(target=_feeder, args=(names, input_hz, ready, stop, priority),
+                           daemon=True)
     feeder.start()
     return feeder, ready, stop
 
@@ -158,7 +169,8 @@ def end_run(node, executor, spinner, probe, context, timeout=60):
     return stderr
 
 
-def run_case(rate_hz, input_hz, duration, warmup=3.0, extra_args=(), pin=False):
+def run_case(rate_hz, input_hz, duration, warmup=3.0, extra_args=(), pin=False,
+             feeder_priority=0, node_priority=0):
     import numpy as np
     import psutil
     import rclpy
@@ -176,7 +188,8 @@ def run_case(rate_hz, input_hz, duration, warmup=3.0, extra_args=(), pin=False):
         extra_args = [*extra_args, '-p', f'cpu_affinity:={NODE_CPU}']
     node = subprocess.Popen([*NODE, '--ros-args', '--params-file', 'config/monitor.yaml',
                              '-p', f'rate_hz:={float(rate_hz)}', *extra_args],
-                            cwd=ROOT, env=env, stderr=subprocess.PIPE, text=True)
+                            cwd=ROOT, env=env, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=_fifo(node_priority) if node_priority else None)
     all_cpus = os.sched_getaffinity(0)
     if pin:                            # this process and the feeder it starts
         os.sched_setaffinity(0, {LOAD_CPU})
@@ -202,7 +215,7 @@ def run_case(rate_hz, input_hz, duration, warmup=3.0, extra_args=(), pin=False):
     probe.create_subscription(Float64, '/manipulability_monitor/kinematic/measure',
                               lambda _: recording.is_set() and measures.append(time.time()), 100)
     executor, spinner = spin_probe(probe, context)
-    feeder, ready, stop = start_feeder(arm.joint_names, input_hz)
+    feeder, ready, stop = start_feeder(arm.joint_names, input_hz, feeder_priority)
     fed_from = None                    # when the feeder started publishing (monotonic, s)
     try:
         deadline = time.monotonic() + 30.0
@@ -271,6 +284,13 @@ def main(argv=None):
     parser.add_argument('--realtime-priority', default='0',
                         help="the node's realtime_priority values to run, each with every case "
                              '(0 = SCHED_OTHER; e.g. 0,80)')
+    parser.add_argument('--node-priority', type=int, default=0,
+                        help='start the node process under SCHED_FIFO at this priority (as '
+                             '`chrt -f`: every thread, DDS\'s receive threads included; '
+                             '0 = SCHED_OTHER)')
+    parser.add_argument('--feeder-priority', type=int, default=0,
+                        help='run the feeder under SCHED_FIFO at this priority, as a '
+                             "controller's real-time loop (0 = SCHED_OTHER)")
     args = parser.parse_args(argv)
     problem = node_unavailable('bench_node')
     if problem:
@@ -281,7 +301,9 @@ def main(argv=None):
           f'{args.duration:g} s per rate, {os.cpu_count()} CPUs, load average '
           f'{os.getloadavg()[0]:.2f} at start' + (', markers every tick' if extra else '')
           + (f', tick thread pinned to CPU {NODE_CPU}, feeder and listener to CPU {LOAD_CPU}'
-             if args.pin else '') + (', one CPU-bound process beside it' if args.hog else ''))
+             if args.pin else '') + (', one CPU-bound process beside it' if args.hog else '')
+          + (f', the feeder under SCHED_FIFO {args.feeder_priority}'
+             if args.feeder_priority else ''))
     columns = [('tick_wait', 'tick_wait', 's'), ('rt prio', 'realtime_priority', 'd'),
                ('rate Hz', 'rate_hz', '.0f'), ('node in/s', 'node_received_hz', '.1f'),
                ('node out/s', 'node_published_hz', '.1f'),
@@ -305,7 +327,9 @@ def main(argv=None):
             r = run_case(rate, args.input_hz, args.duration,
                          extra_args=extra + ['-p', f'tick_wait:={wait}',
                                              '-p', f'realtime_priority:={priority}'],
-                         pin=args.pin and os.cpu_count() > NODE_CPU)
+                         pin=args.pin and os.cpu_count() > NODE_CPU,
+                         feeder_priority=args.feeder_priority,
+                         node_priority=args.node_priority)
             r.update(tick_wait=wait, realtime_priority=priority, load=os.getloadavg()[0])
             results.append(r)
             print(' '.join(f'{r[key]:>11{fmt}}' if key in r else f'{"-":>11s}'

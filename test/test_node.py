@@ -558,20 +558,52 @@ def test_a_due_tick_waits_for_the_next_message_when_it_is_due_sooner(ros, wait):
     assert 62_001 not in [sec for _, sec in ticks], ticks
 
 
+def test_a_sleeping_tick_waits_for_a_message_due_just_after_its_deadline(ros):
+    """tick_wait 'sleep', 2 Hz ticks and JointStates at the same rate, each 0.05 s after a
+    deadline (the phase at which a tick that ran at its deadline would publish every state 0.45 s
+    late, or nothing when two arrive in one period): once the input's pace is known (two
+    messages), each tick waits for the message due just after its deadline and evaluates it
+    on arrival."""
+    executor, monitor, probe = ros
+    loop, ticks = _loop_with_ticks(monitor, 2.0, 'sleep')
+    sent = {}
+    try:
+        deadline = _next_deadline(executor, probe, loop, ticks, 'sleep')
+        for k in range(6):
+            at = deadline + 0.05 + 0.5 * k
+            _send_at(probe, [(at, 63_000 + k)])
+            sent[63_000 + k] = at
+        spin_until(executor, lambda: any(sec == 63_005 for _, sec in ticks),
+                   what='the tick that evaluates the last message')
+    finally:
+        loop.stop()
+    evaluated = {sec: now for now, sec in reversed(ticks) if sec in sent}
+    late = {sec: round(evaluated[sec] - sent[sec], 3) for sec in sorted(sent)[2:]}
+    assert all(0.0 <= delay < 0.25 for delay in late.values()), late
+
+
 def test_input_pace_holds_a_tick_only_when_the_next_message_is_due_sooner():
     from uwarm_manip.ros.tick_loop import InputPace
     pace = InputPace()
-    assert pace.hold_s(10**9) == 0.0                 # nothing seen: no hold
+    assert pace.hold_s(10**9, False, 1.0) == 0.0     # nothing seen: no hold
     pace.note(1_000_000)
-    assert pace.hold_s(1_900_000) == 0.0             # one message: no pace yet
+    assert pace.hold_s(1_900_000, True, 1.0) == 0.0  # one message: no pace yet
     for k in range(2, 40):                           # 1 ms apart, one duplicate arrival time
         pace.note(k * 1_000_000)
     pace.note(39_000_000)
     assert pace.gap_ns == pytest.approx(1_000_000)
     last = 39_000_000
-    assert pace.hold_s(last + 300_000) == 0.0        # 0.3 ms old, next due in 0.7: tick now
-    assert pace.hold_s(last + 800_000) == pytest.approx((200_000 + 250_000) * 1e-9)
-    assert pace.hold_s(last + 1_200_000) == 0.0      # overdue: tick now
+    # a message in hand 0.3 ms old, the next due in 0.7 ms: tick now
+    assert pace.hold_s(last + 300_000, True, 1.0) == 0.0
+    # 0.8 ms old, the next due in 0.2 ms: wait for it and a quarter gap more
+    assert pace.hold_s(last + 800_000, True, 1.0) == pytest.approx(450e-6)
+    assert pace.hold_s(last + 800_000, True, 0.1e-3) == 0.0     # not due within 0.1 ms
+    assert pace.hold_s(last + 1_200_000, True, 1.0) == 0.0     # overdue: tick with it now
+    # nothing in hand: wait for the next while it is due or at most a quarter gap overdue
+    assert pace.hold_s(last + 300_000, False, 1.0) == pytest.approx(950e-6)
+    assert pace.hold_s(last + 1_200_000, False, 1.0) == pytest.approx(50e-6)
+    assert pace.hold_s(last + 1_300_000, False, 1.0) == 0.0
+    assert pace.hold_s(last + 300_000, False, 0.5e-3) == 0.0   # due after the wait allowed
     pace.note(last - 500_000)                        # an older arrival changes nothing
     assert pace.last_ns == last and pace.gap_ns == pytest.approx(1_000_000)
     pace.note(last + 3_000_000)                      # a 3 ms gap, averaged over 16

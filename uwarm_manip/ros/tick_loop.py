@@ -33,11 +33,13 @@ How the thread waits between ticks (`wait`):
 In both, a tick that is due runs at once when a message of the main input arrived since the
 last tick. When none did, a spinning tick waits for the next message (at most LATEST_WAIT
 periods, then it runs anyway), so with input as fast as the ticks each message is evaluated
-microseconds after its arrival instead of waiting for the next deadline; a sleeping tick runs at
-its deadline. The schedule is a fixed grid of deadlines a period apart; a tick may run up to a
-period after its deadline without dropping one (a late message spends that slack, the next
-tick's deadline does not move), and ticks more than a period late are skipped.
-Spinning keeps one core busy.
+microseconds after its arrival instead of waiting for the next deadline; a sleeping tick waits
+only when the input's pace (`InputPace`: its mean arrival gap) expects the next message within
+those LATEST_WAIT periods. A tick also waits for the next message when that one is expected
+sooner than the one in hand is old, so that it publishes the fresher state. The schedule is a
+fixed grid of deadlines a period apart; a tick may run up to a period after its deadline without
+dropping one (a late message spends that slack, the next tick's deadline does not move), and
+ticks more than a period late are skipped. Spinning keeps one core busy.
 
 A real-time option (`priority`, `ros.realtime`): the thread puts itself under SCHED_FIFO at that
 priority before its first tick (and again when `set_priority` changes it); where the system
@@ -277,25 +279,23 @@ class TickLoop:
 
     def _poll(self, deadline, stale_at):
         """Take messages as they arrive until the tick is due (time.monotonic()): from
-        `deadline` on once a main-input message arrived since the last tick (a held tick waits
-        a little longer when the next one is due soon: `InputPace.hold_s`), and at `stale_at`
-        whatever arrived; returns on a stop, a new rate or a change of `wait`. Yields the CPU
-        between polls."""
+        `deadline` on once a main-input message arrived since the last tick, else from
+        `stale_at`; a due tick then waits for the next message while `InputPace.hold_s` says
+        (at most LATEST_WAIT periods past the deadline). Returns on a stop, a new rate or a
+        change of `wait`. Yields the CPU between polls."""
         period, spin = self._period, self._spin
+        latest = deadline + LATEST_WAIT * period
         hold_until = None
         while self._running and self._spin == spin and self._period == period:
             polled = time.monotonic()
             taken = self._take_all()
             if taken and hold_until is not None:
-                return                          # the newer message a held tick waited for
+                return                          # the message a held tick waited for
             self._fresh = taken or self._fresh
-            if self._fresh and polled >= deadline:
-                if hold_until is None:
-                    hold_until = min(polled + self._pace.hold_s(time.time_ns()),
-                                     deadline + LATEST_WAIT * period)
-                if polled >= hold_until:
-                    return
-            elif polled >= stale_at:
+            if hold_until is None and polled >= (deadline if self._fresh else stale_at):
+                hold_until = polled + self._pace.hold_s(time.time_ns(), self._fresh,
+                                                        latest - polled)
+            if hold_until is not None and polled >= min(hold_until, latest):
                 return
             os.sched_yield()
 
@@ -371,15 +371,18 @@ class InputPace:
         if self.last_ns is None or arrival_ns > self.last_ns:
             self.last_ns = arrival_ns
 
-    def hold_s(self, now_ns):
-        """How long a due tick waits for the next message, s: until that message is expected
-        plus a quarter of a gap, when it is expected sooner than the message in hand is old
-        (its state would then be fresher when published); else 0."""
+    def hold_s(self, now_ns, fresh, within_s):
+        """How long a due tick waits for the next message, s: until it is expected plus a
+        quarter of a gap, when it is expected within `within_s` (s) and the tick either has no
+        message that arrived since the last one (`fresh` False) or has one older than the wait
+        (whose state would be staler when published); else 0."""
         if self.gap_ns is None or self.last_ns is None:
             return 0.0
         age = now_ns - self.last_ns
         until_next = self.gap_ns - age
-        return (until_next + 0.25 * self.gap_ns) * 1e-9 if 0 < until_next < age else 0.0
+        wait = until_next + 0.25 * self.gap_ns
+        wanted = not fresh or 0 < until_next < age
+        return wait * 1e-9 if wanted and wait > 0 and until_next * 1e-9 <= within_s else 0.0
 
 
 def _policy(offered, requested):

@@ -35,6 +35,7 @@ import numpy as np
 
 from ..model.evaluation import evaluate
 from ..model.outputs import FLAG, KEYS, SCALARS, scalar_columns
+from .handover import Handover
 from .samples import Sequencer, decode_raw, folded_arm
 
 CSV_FLOAT = '%.12g'       # 12 significant digits: far below the model's own accuracy
@@ -58,12 +59,14 @@ class Products:
 class ChunkResult:
     """stamp_ns (N,), columns (key -> (N,) of every output scalar), csv_text or None, messages
     as `ros.encoding.MessageBatch`es (serialized CDR, one per evaluated run) in publication
-    order."""
+    order. `slot`: the shared buffer holding the messages' bytes on their way from a worker
+    (`handover.Handover`; None once received, and for a result that came through the pipe)."""
     first_index: int
     stamp_ns: np.ndarray
     columns: dict
     csv_text: str | None
     messages: list[Any]
+    slot: int | None = None
 
 
 VEHICLE_COLUMNS = (['gravity/x', 'gravity/y', 'gravity/z']
@@ -195,9 +198,9 @@ def _die_with_parent(parent_pid):
         threading.Thread(target=watch, daemon=True, name='parent_watch').start()
 
 
-def _init_worker(arm, source_args, parent_pid):
+def _init_worker(arm, source_args, parent_pid, handover=None):
     _die_with_parent(parent_pid)
-    _WORKER['arm'], _WORKER['source'] = arm, source_args
+    _WORKER['arm'], _WORKER['source'], _WORKER['handover'] = arm, source_args, handover
 
 
 @contextmanager
@@ -222,8 +225,9 @@ def _decode(raws, source_args=None):
     return decode_raw(raws, joint_names, locked, path, cdr)
 
 
-def _produce(chunk, products, arm=None):
-    return produce(arm or _WORKER['arm'], chunk, products)
+def _produce(chunk, products, arm=None, slot=None):
+    result = produce(arm or _WORKER['arm'], chunk, products)
+    return result if slot is None else _WORKER['handover'].place(slot, result)
 
 
 class Stages:
@@ -232,19 +236,27 @@ class Stages:
     rclpy is loaded; else `spawn`) with at most `window` (default 2 x workers) items in flight
     per stage. The workers are this process's children and die with it (`_die_with_parent`).
     Not `forkserver`: its workers are the fork server's children, and the fork server waits for
-    them, so after a SIGKILL of this process both lived on (the issue's 4 orphans). Use as a
-    context manager."""
+    them, so after a SIGKILL of this process both lived on (the issue's 4 orphans). With
+    `handover` and forked workers, the produced messages' bytes come back through shared
+    buffers (`handover.Handover`, one per item in flight), not the pipe. Use as a context
+    manager."""
 
-    def __init__(self, arm, source_args, workers, window=None):
+    def __init__(self, arm, source_args, workers, window=None, handover=False):
         self.arm, self.source_args = arm, source_args
         self.pool = None
+        self.handover = None
         self.window = window or 2 * workers
         if workers > 1:
             methods = multiprocessing.get_all_start_methods()
             method = 'fork' if 'fork' in methods and 'rclpy' not in sys.modules else 'spawn'
+            if handover and method == 'fork':   # mapped before the workers fork
+                self.handover = Handover(self.window)
             self.pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context(method),
                                             initializer=_init_worker,
-                                            initargs=(arm, source_args, os.getpid()))
+                                            initargs=(arm, source_args, os.getpid(),
+                                                      self.handover))
+            with _sigint_held():
+                self.pool.submit(int)       # starts the workers now (forked: all of them)
 
     def decode(self, raw_chunks):
         if self.pool is None:
@@ -256,7 +268,21 @@ class Stages:
             return (_produce(chunk, products, self.arm) for chunk in chunks)
         if products.threads is None:        # each worker is one of the cores already
             products = replace(products, threads=1)
-        return self._ordered(_produce, ((chunk, products) for chunk in chunks))
+        handover = self.handover
+        if handover is None or not products.messages:
+            return self._ordered(_produce, ((chunk, products) for chunk in chunks))
+        return self._received(self._ordered(
+            _produce, ((chunk, products, None, handover.take()) for chunk in chunks)))
+
+    def _received(self, results):
+        """`results` with their messages read from the shared buffers; a buffer is given back
+        when the next result is asked for (the caller has used the last one's bytes: they are
+        views of the buffer), before the next item is submitted and takes it."""
+        assert self.handover is not None
+        for result in results:
+            slot = result.slot
+            yield self.handover.receive(result)
+            self.handover.give(slot)
 
     def _ordered(self, func, argument_tuples):
         assert self.pool is not None
@@ -277,12 +303,16 @@ class Stages:
             self.pool.shutdown(wait=True, cancel_futures=True)
 
 
-def results(source, arm, products, workers, sequencer=None):
+def results(source, arm, products, workers, sequencer=None, started=None):
     """ChunkResults of every JointState of `source` (a JointStateSource) for `arm`, in order.
-    `sequencer` (a samples.Sequencer, made here when None) ends with the rejection counts."""
+    `sequencer` (a samples.Sequencer, made here when None) ends with the rejection counts.
+    `started()`, if given, is called once the workers exist: this process may start threads
+    from then on (a fork from a process running threads may deadlock the child)."""
     sequencer = sequencer or Sequencer(arm.dof, arm.locked)
     source_args = (arm.joint_state_names, arm.locked, source.path, source.cdr)
-    with Stages(arm, source_args, workers) as stages:
+    with Stages(arm, source_args, workers, handover=products.messages) as stages:
+        if started is not None:
+            started()
         decoded = source.complete(stages.decode(source.raw_chunks()))
         chunks = (sequencer(part) for part in decoded)
         yield from stages.produce(chunks, products)

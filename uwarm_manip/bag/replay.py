@@ -14,6 +14,7 @@ import os
 import sys
 import time
 from collections.abc import Sequence
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -67,10 +68,10 @@ def default_jobs():
                else (os.cpu_count() or 1))
 
 
-def open_output_bag(outputs, path, config):
-    """An McapBagWriter with every topic the node publishes declared, with the node's QoS
-    (NODE_QOS)."""
-    writer = McapBagWriter(outputs.scratch(path))
+def open_output_bag(staging, config):
+    """An McapBagWriter (in the scratch directory `staging`) with every topic the node
+    publishes declared, with the node's QoS (NODE_QOS)."""
+    writer = McapBagWriter(staging)
     for topic, msgtype in output_topics(config).items():
         writer.add_topic(topic, msgtype, [NODE_QOS])
     return writer
@@ -129,8 +130,15 @@ def _replay(bag, arm, topic, out, csv, plot, every, current, jobs, chunk_size, c
             config = OutputConfig.for_arm(arm)
         products = Products(csv=bool(csv), messages=bool(out), every=every, current=current,
                             config=config)
-        writer: McapBagWriter | None = None   # opened with the first results: its setup
-        # (rosbags' type store and YAML, ~0.3 s) then overlaps the workers' first chunks
+        writer: McapBagWriter | None = None
+        # opened on a thread once the workers exist (forked: no thread may run then), so its
+        # setup (rosbags' type store and YAML, ~0.2 s) overlaps their first chunks
+        opening = ThreadPoolExecutor(1, thread_name_prefix='open_output') if out else None
+        opened: list[Future] = []
+
+        def open_output():
+            if opening is not None:
+                opened.append(opening.submit(open_output_bag, outputs.scratch(out), config))
         table = None
         if csv:
             # open across the loop below, closed in its finally
@@ -144,13 +152,13 @@ def _replay(bag, arm, topic, out, csv, plot, every, current, jobs, chunk_size, c
             from ..ros import encoding  # noqa: F401
         samples = 0
         try:
-            for result in results(source, arm, products, workers, sequencer):
+            for result in results(source, arm, products, workers, sequencer, open_output):
                 samples += len(result.stamp_ns)
                 if table:
                     table.write(result.csv_text)
                 if out:
                     if writer is None:
-                        writer = open_output_bag(outputs, out, config)
+                        writer = opened[0].result()
                     for batch in result.messages:
                         writer.write_batch(batch)
                 if keeper:
@@ -168,6 +176,10 @@ def _replay(bag, arm, topic, out, csv, plot, every, current, jobs, chunk_size, c
             if keeper:
                 write_plot(keeper, outputs.add(plot), f'{arm.name}: {Path(bag).name}')
         finally:
+            if opening is not None:
+                opening.shutdown()      # an opening still under way finishes
+                if writer is None and opened and opened[0].exception() is None:
+                    writer = opened[0].result()
             if writer:
                 writer.abort()
             if table:

@@ -143,7 +143,6 @@ class McapBagWriter:
     the file and moves it to `target` (a temporary name from AtomicOutputs.add)."""
 
     def __init__(self, staging):
-        self._store = typestore()
         self._dir = Path(staging)
         self._dir.mkdir()
         self._writer = _BatchWriter(self._dir / 'bag', version=9,
@@ -152,13 +151,20 @@ class McapBagWriter:
         self._connections = {}
         self._batch_topics: tuple[tuple | None, list] = None, []
 
-    def add_topic(self, topic, msgtype, qos=()):
-        """Declare a topic (ROS type name 'pkg/msg/Type', rosbags Qos list)."""
-        if msgtype not in self._store.types:
-            raise BagContentError(f'topic {topic}: message type {msgtype} is not known to rosbags '
-                           f'(ROS 2 Jazzy standard messages only)')
+    def add_topic(self, topic, msgtype, qos=(), definition=None):
+        """Declare a topic (ROS type name 'pkg/msg/Type', rosbags Qos list). `definition`:
+        msgtype's (ros2msg text, RIHS01 hash) (`ros.message_definitions`); None: rosbags' ROS 2
+        Jazzy type store's (loaded on first use)."""
+        if definition is None:
+            store = typestore()
+            if msgtype not in store.types:
+                raise BagContentError(f'topic {topic}: message type {msgtype} is not known to '
+                                      f'rosbags (ROS 2 Jazzy standard messages only)')
+            definition = (store.generate_msgdef(msgtype, ros_version=2)[0],
+                          store.hash_rihs01(msgtype))
+        msgdef, rihs01 = definition
         self._connections[topic] = self._writer.add_connection(
-            topic, msgtype, typestore=self._store, offered_qos_profiles=list(qos))
+            topic, msgtype, msgdef=msgdef, rihs01=rihs01, offered_qos_profiles=list(qos))
 
     def write(self, topic, stamp_ns, data):
         self._writer.write(self._connections[topic], int(stamp_ns), data)

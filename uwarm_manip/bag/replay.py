@@ -30,6 +30,7 @@ from rosbags.interfaces import (
 from ..description.arm import Arm
 from ..files.atomic import AtomicOutputs
 from ..inputs.joint_states import DEFAULT_LIMITS
+from ..ros.message_definitions import message_definitions
 from ..ros.topics import OutputConfig, output_topics
 from .errors import BagOptionError, BagOutputError
 from .output import McapBagWriter, check_mcap_target, check_target
@@ -70,10 +71,14 @@ def default_jobs():
 
 def open_output_bag(staging, config):
     """An McapBagWriter (in the scratch directory `staging`) with every topic the node
-    publishes declared, with the node's QoS (NODE_QOS)."""
+    publishes declared, with the node's QoS (NODE_QOS) and the installed message packages'
+    definitions (`ros.message_definitions`: those of rosbags' Jazzy type store for Jazzy's
+    packages, without loading it)."""
     writer = McapBagWriter(staging)
-    for topic, msgtype in output_topics(config).items():
-        writer.add_topic(topic, msgtype, [NODE_QOS])
+    topics = output_topics(config)
+    found = message_definitions(sorted(set(topics.values())))
+    for topic, msgtype in topics.items():
+        writer.add_topic(topic, msgtype, [NODE_QOS], found[msgtype])
     return writer
 
 

@@ -14,8 +14,11 @@ namespace uwarm_codec {
 DiagnosticsEncoder::DiagnosticsEncoder(std::string name, std::string hardware_id,
                                        std::vector<ValueSpec> values, std::size_t buffer_size)
     : name_(std::move(name)), hardware_id_(std::move(hardware_id)), values_(std::move(values)),
-      last_values_(values_.size()), last_texts_(values_.size()), buffer_size_(buffer_size) {
+      last_values_(values_.size()), buffer_size_(buffer_size) {
   array_.status.resize(1);
+  auto& status = array_.status[0];
+  status.name = name_;
+  status.hardware_id = hardware_id_;
 }
 
 const std::string& DiagnosticsEncoder::encode(const double* row, std::int32_t sec,
@@ -26,10 +29,13 @@ const std::string& DiagnosticsEncoder::encode(const double* row, std::int32_t se
   array_.header.stamp.nanosec = nanosec;
   auto& status = array_.status[0];
   status.level = level;
-  status.name = name_;
   status.message = message;
-  status.hardware_id = hardware_id_;
   auto& out = status.values;
+  // The state's values stay where the last call put them while `before` keeps its length:
+  // their keys, the fixed texts and every value whose doubles did not change are left as
+  // they are (an entry is its own cache); else they are all written afresh.
+  const bool moved = before.size() != values_at_;
+  values_at_ = before.size();
   out.resize(before.size() + values_.size() + after.size());
   std::size_t k = 0;
   for (const auto& [key, value] : before) {
@@ -39,35 +45,32 @@ const std::string& DiagnosticsEncoder::encode(const double* row, std::int32_t se
   for (std::size_t i = 0; i < values_.size(); ++i) {
     const ValueSpec& spec = values_[i];
     auto& entry = out[k++];
-    entry.key = spec.key;
-    std::string& text = entry.value;
-    const bool formatted = spec.kind == ValueKind::Number || spec.kind == ValueKind::Optional ||
-                           spec.kind == ValueKind::List;
     std::vector<double>& last = last_values_[i];
-    if (formatted && last.size() == spec.size &&
-        std::memcmp(last.data(), row + spec.offset, spec.size * sizeof(double)) == 0) {
-      text = last_texts_[i];
+    const double* now = row + spec.offset;
+    if (moved) {
+      entry.key = spec.key;
+      last.clear();
+    } else if (spec.kind == ValueKind::Text ||
+               (last.size() == spec.size &&
+                std::memcmp(last.data(), now, spec.size * sizeof(double)) == 0)) {
       continue;
     }
+    std::string& text = entry.value;
     text.clear();
-    const double v = row[spec.offset];
+    const double v = *now;
     switch (spec.kind) {
-      case ValueKind::Text: text = spec.text; break;
+      case ValueKind::Text: text = spec.text; continue;
       case ValueKind::Flag: text = v != 0.0 ? "true" : "false"; break;
       case ValueKind::Optional:
-        if (std::isnan(v)) {
+        if (std::isnan(v))
           text = "null";
-          break;
-        }
-        append_repr(text, v);
+        else
+          append_repr(text, v);
         break;
       case ValueKind::Number: append_repr(text, v); break;
-      case ValueKind::List: append_json_list(text, row + spec.offset, spec.size); break;
+      case ValueKind::List: append_json_list(text, now, spec.size); break;
     }
-    if (formatted) {
-      last.assign(row + spec.offset, row + spec.offset + spec.size);
-      last_texts_[i] = text;
-    }
+    last.assign(now, now + spec.size);         // repr is a function of the bits
   }
   for (const auto& [key, value] : after) {
     out[k].key = key;

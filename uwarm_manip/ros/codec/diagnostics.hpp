@@ -39,10 +39,11 @@ class DiagnosticsEncoder {
  private:
   std::string name_, hardware_id_;
   std::vector<ValueSpec> values_;
-  // per value the doubles it was last formatted from (bitwise) and its text: a value that did
-  // not change since the last state is not formatted again (repr is a function of the bits)
+  // per value the doubles its entry's text was last made from (bitwise): a value that did not
+  // change since the last state is not formatted again; values_at_: the length of the last
+  // call's `before` (where the values began)
   std::vector<std::vector<double>> last_values_;
-  std::vector<std::string> last_texts_;
+  std::size_t values_at_ = static_cast<std::size_t>(-1);
   std::size_t buffer_size_;
   diagnostic_msgs::msg::DiagnosticArray array_;
   std::string bytes_;

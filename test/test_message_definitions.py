@@ -6,8 +6,7 @@ import pytest
 
 from uwarm_manip.bag.source import typestore
 from uwarm_manip.ros.message_definitions import message_definitions
-from uwarm_manip.ros.topics import output_topics
-from uwarm_manip.ros.topics import OutputConfig
+from uwarm_manip.ros.topics import OutputConfig, output_topics
 
 TYPES = sorted({*output_topics(OutputConfig()).values(), 'sensor_msgs/msg/JointState',
                 'sensor_msgs/msg/Imu', 'nav_msgs/msg/Odometry',

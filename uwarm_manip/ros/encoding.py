@@ -29,12 +29,13 @@ from .markers import (
 )
 from .messages import (
     LEVEL_NAMES,
+    LEVELS,
     MonitorStatus,
     _status_values,
     _task_parts,
     diagnostic_level,
-    level_of,
     measure_unit,
+    thresholds,
     vehicle_level,
 )
 from .topics import DIAGNOSTICS_TOPIC, markers_topic, scalar_topic
@@ -86,11 +87,11 @@ class Encoders:
         self._markers = self._marker_encoder(evaluation, config, size)
         self._markers_topic = markers_topic(config)
         self.topics = (*self._measure_topics, DIAGNOSTICS_TOPIC, self._markers_topic)
-        self._joint_names = tuple(evaluation.joint_names)
-        self._level_fields = [self._field(f'water/{name}') for name in (
-            'scaled/saturated', 'scaled/measure', 'capability/guaranteed_acceleration',
-            'capability/guaranteed_angular_acceleration')]
-        self._margins = self._field('water/scaled/torque_margin')
+        self._levels = _codec.LevelRule(
+            list(evaluation.joint_names), *(self._field(f'water/{name}')[0] for name in (
+                'scaled/saturated', 'scaled/measure', 'capability/guaranteed_acceleration',
+                'capability/guaranteed_angular_acceleration', 'scaled/torque_margin')),
+            size, thresholds(config))
 
     @staticmethod
     def _check(evaluation, config):
@@ -164,23 +165,15 @@ class Encoders:
 
     def levels(self, values, statuses, group):
         """(levels (N,) uint8, texts) of the states in `values` (N, size): `diagnostic_level`
-        (`level_of` each row's water figures) and `vehicle_level` with the status
-        `statuses[group[k]]`."""
-        saturated, measure, acceleration, angular = (
-            values[:, offset].tolist() for offset, _ in self._level_fields)
-        start, count = self._margins
-        margins = values[:, start:start + count]
-        problems = [status.vehicle_problem() for status in statuses]
-        levels, texts = [], []
-        for k, (flag, value, linear, turning, index) in enumerate(
-                zip(saturated, measure, acceleration, angular, group.tolist())):
-            level, text = level_of(self._joint_names, flag != 0.0, margins[k], value, linear,
-                                   turning, self.config)
-            if problems[index]:
-                level, text = vehicle_level(level, text, statuses[index])
-            levels.append(ord(level) if isinstance(level, bytes) else level)
-            texts.append(text)
-        return np.asarray(levels, dtype=np.uint8), texts
+        of each row (the compiled `level_of`, in one call) and `vehicle_level` with the status
+        `statuses[group[k]]` where it has a vehicle problem."""
+        levels, texts = self._levels.levels(values)
+        troubled = [index for index, status in enumerate(statuses) if status.vehicle_problem()]
+        if troubled:
+            for k in np.flatnonzero(np.isin(group, troubled)).tolist():
+                level, texts[k] = vehicle_level(LEVELS[levels[k]], texts[k], statuses[group[k]])
+                levels[k] = ord(level) if isinstance(level, bytes) else level
+        return levels, texts
 
     def batch(self, values, stamp_ns, with_markers, received,
               statuses: Sequence[MonitorStatus], group) -> MessageBatch:

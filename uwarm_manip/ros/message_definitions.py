@@ -13,7 +13,7 @@ describe the packages whose serializers wrote the bytes.
 from pathlib import Path
 
 from rosbags.interfaces import Nodetype
-from rosbags.typesys import Stores, get_typestore, get_types_from_msg
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from .codec.build_info import prefixes
 

@@ -18,6 +18,7 @@ from ..description.arm import ANGULAR_AXES, LINEAR_AXES
 from ..inputs.joint_states import REJECT_REASONS, time_to_seconds
 from ..model.outputs import DIAGNOSTICS, diagnostic_text, diagnostic_value, scalar_values
 from ..model.zonotope import zonogon_polygon, zonotope_triangles
+from . import _codec  # type: ignore[attr-defined]  # compiled (ros/codec), no stubs
 from .markers import (
     ARROW_HEAD_M,
     ARROW_SHAFT_M,
@@ -157,35 +158,33 @@ def diagnostic_level(evaluation, config):
                     capability.guaranteed_angular_acceleration, config)
 
 
+LEVELS = (DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR)   # _codec's 0 1 2
+
+
+def thresholds(config):
+    """The diagnostics thresholds of an OutputConfig in the compiled layer's order: error and
+    warn on the scaled water measure, on the guaranteed acceleration (m/s^2), on the
+    guaranteed angular acceleration (rad/s^2)."""
+    return (config.error_measure, config.warn_measure, config.error_guaranteed_acceleration,
+            config.warn_guaranteed_acceleration, config.error_guaranteed_angular_acceleration,
+            config.warn_guaranteed_angular_acceleration)
+
+
 def level_of(joint_names, saturated, torque_margin, measure, acceleration, angular, config):
     """(level, message) of `diagnostic_level` from the water medium's figures of one state:
     `saturated` (the scaled ellipsoid's flag), `torque_margin` (n,) N m, the scaled `measure`,
     the capability's guaranteed `acceleration` (m/s^2) and `angular` acceleration (rad/s^2),
-    each None (or NaN) where the task space lacks it."""
-    if saturated:
-        joints = [name for name, margin in zip(joint_names, torque_margin) if margin <= 0.0]
-        return DiagnosticStatus.ERROR, (f'saturated in water: joint(s) {", ".join(joints)} '
-                                        f'cannot hold the bias torque')
-    checks = [(measure, config.error_measure, config.warn_measure, 'scaled water measure',
-               'measure')]
-    summary = [f'scaled water measure {measure:.4g}']
-    for value, name, label, unit in (
-            (acceleration, 'guaranteed_acceleration', 'guaranteed water acceleration',
-             'm/s^2'),
-            (angular, 'guaranteed_angular_acceleration', 'guaranteed water angular acceleration',
-             'rad/s^2')):
-        if value is None or value != value:          # undefined (None, or NaN in a batch)
-            continue
-        checks.append((float(value), getattr(config, f'error_{name}'),
-                       getattr(config, f'warn_{name}'), label, name))
-        summary.append(f'{label} {float(value):.4g} {unit}')
-    for value, error, _, label, name in checks:
-        if value < error:
-            return DiagnosticStatus.ERROR, f'{label} {value:.4g} below error_{name} {error:.4g}'
-    for value, _, warn, label, name in checks:
-        if value < warn:
-            return DiagnosticStatus.WARN, f'{label} {value:.4g} below warn_{name} {warn:.4g}'
-    return DiagnosticStatus.OK, ', '.join(summary)
+    each None (or NaN) where the task space lacks it. Saturation is an ERROR naming the joints
+    whose margin is <= 0; else the worst of the thresholds (ERROR / WARN '<figure> <value> below
+    error_<name> <threshold>'); else OK with every figure checked; numbers as '.4g'. Computed
+    by the compiled message layer (ros/codec/levels.cpp), which the bag tools' batch uses
+    too."""
+    def number(value):
+        return np.nan if value is None else float(value)
+    level, text = _codec.diagnostic_level(
+        list(joint_names), bool(saturated), np.ascontiguousarray(torque_margin, dtype=float),
+        float(measure), number(acceleration), number(angular), thresholds(config))
+    return LEVELS[level], text
 
 
 def vehicle_level(level, text, status):

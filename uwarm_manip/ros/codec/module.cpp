@@ -15,6 +15,7 @@
 
 #include "diagnostics.hpp"
 #include "joint_states.hpp"
+#include "levels.hpp"
 #include "markers.hpp"
 #include "pyrepr.hpp"
 
@@ -179,6 +180,36 @@ py::array_t<double> array(const std::vector<double>& values) {
 }
 
 const char* const LEVEL_NAMES[] = {"OK", "WARN", "ERROR", "STALE"};   // ros.messages
+
+using ThresholdTuple = std::tuple<double, double, double, double, double, double>;
+
+LevelThresholds thresholds_of(const ThresholdTuple& t) {
+  LevelThresholds out;
+  std::tie(out.error_measure, out.warn_measure, out.error_acceleration, out.warn_acceleration,
+           out.error_angular, out.warn_angular) = t;
+  return out;
+}
+
+LevelRule make_level_rule(std::vector<std::string> joint_names, std::size_t saturated,
+                          std::size_t measure, std::size_t acceleration, std::size_t angular,
+                          std::size_t torque_margin, std::size_t size,
+                          const ThresholdTuple& thresholds) {
+  check_offset(saturated, 1, size, "saturated");
+  check_offset(measure, 1, size, "measure");
+  check_offset(acceleration, 1, size, "acceleration");
+  check_offset(angular, 1, size, "angular");
+  check_offset(torque_margin, joint_names.size(), size, "torque_margin");
+  LevelRule rule;
+  rule.joint_names = std::move(joint_names);
+  rule.saturated = saturated;
+  rule.measure = measure;
+  rule.acceleration = acceleration;
+  rule.angular = angular;
+  rule.torque_margin = torque_margin;
+  rule.size = size;
+  rule.thresholds = thresholds_of(thresholds);
+  return rule;
+}
 
 template <class T>
 const T* column(const py::array_t<T, py::array::c_style>& a, py::ssize_t n, const char* what) {
@@ -391,6 +422,47 @@ PYBIND11_MODULE(_codec, m) {
           py::arg("raws"),
           "(accepted, sec, nanosec, q, qd, qd_given, locked, [(index, refusal)]) of a list of "
           "serialized JointStates");
+  m.def(
+      "diagnostic_level",
+      [](const std::vector<std::string>& joint_names, bool saturated, const Row& torque_margin,
+         double measure, double acceleration, double angular, const ThresholdTuple& thresholds) {
+        const double* margins = checked(torque_margin, joint_names.size());
+        std::string message;
+        const std::uint8_t level =
+            diagnostic_level(joint_names, saturated, margins, measure, acceleration, angular,
+                             thresholds_of(thresholds), message);
+        return py::make_tuple(level, message);
+      },
+      py::arg("joint_names"), py::arg("saturated"), py::arg("torque_margin"), py::arg("measure"),
+      py::arg("acceleration"), py::arg("angular"), py::arg("thresholds"),
+      "(level 0 OK / 1 WARN / 2 ERROR, message) of one state's water figures (NaN: a figure "
+      "the task space lacks); thresholds (error_measure, warn_measure, error and warn "
+      "guaranteed acceleration, error and warn guaranteed angular acceleration)");
+  py::class_<LevelRule>(m, "LevelRule")
+      .def(py::init(&make_level_rule), py::arg("joint_names"), py::arg("saturated"),
+           py::arg("measure"), py::arg("acceleration"), py::arg("angular"),
+           py::arg("torque_margin"), py::arg("size"), py::arg("thresholds"))
+      .def(
+          "levels",
+          [](const LevelRule& self, const py::array_t<double, py::array::c_style>& values) {
+            if (values.ndim() != 2 || static_cast<std::size_t>(values.shape(1)) != self.size)
+              throw std::invalid_argument("values: (N, " + std::to_string(self.size) +
+                                          ") evaluation buffers");
+            const py::ssize_t n = values.shape(0);
+            py::array_t<std::uint8_t> levels(n);
+            std::vector<std::string> messages(static_cast<std::size_t>(n));
+            std::uint8_t* out = levels.mutable_data();
+            {
+              py::gil_scoped_release release;
+              for (py::ssize_t k = 0; k < n; ++k)
+                out[k] = self.level(values.data(k, 0), messages[static_cast<std::size_t>(k)]);
+            }
+            py::list texts(n);
+            for (py::ssize_t k = 0; k < n; ++k)
+              texts[k] = py::str(messages[static_cast<std::size_t>(k)]);
+            return py::make_tuple(levels, texts);
+          },
+          py::arg("values"), "(levels (N,) uint8, messages) of the states in `values`");
   m.def("encode_batch", &encode_batch, py::arg("measures"), py::arg("diagnostics"),
         py::arg("markers"), py::arg("values"), py::arg("stamp_ns"), py::arg("with_markers"),
         py::arg("levels"), py::arg("texts"), py::arg("groups"), py::arg("group"),

@@ -1,0 +1,86 @@
+"""The compiled diagnostics level (`ros/codec/levels.cpp`, through `ros.messages.level_of`
+and the batch's `_codec.LevelRule`) against the Python rule it replaced, kept here as the
+oracle (its f-string '.4g' formatting is what the C++ must reproduce): random states around
+the thresholds, saturated ones with margins at and around 0, NaN and infinite figures, numbers
+that round across a power of ten, -0.0, and every combination of the checks a task space
+has."""
+import numpy as np
+import pytest
+
+from uwarm_manip.ros import _codec
+from uwarm_manip.ros.messages import LEVELS, level_of, thresholds
+from uwarm_manip.ros.topics import OutputConfig
+
+OK, WARN, ERROR = 0, 1, 2
+EDGES = [0.0, -0.0, 9.9995, 9.99949, 99995.0, 123456.0, 1e-4, 9.99951e-5, 1e-5, 1e16, -2.5e-7,
+         0.00012345, np.inf, -np.inf, np.nan, 1.0000000000000002, 5e-324, 1.7976931348623157e308]
+
+
+def python_level_of(joint_names, saturated, torque_margin, measure, acceleration, angular,
+                    config):
+    """The former ros.messages.level_of, line for line (levels as 0 / 1 / 2)."""
+    if saturated:
+        joints = [name for name, margin in zip(joint_names, torque_margin) if margin <= 0.0]
+        return ERROR, (f'saturated in water: joint(s) {", ".join(joints)} '
+                       f'cannot hold the bias torque')
+    checks = [(measure, config.error_measure, config.warn_measure, 'scaled water measure',
+               'measure')]
+    summary = [f'scaled water measure {measure:.4g}']
+    for value, name, label, unit in (
+            (acceleration, 'guaranteed_acceleration', 'guaranteed water acceleration',
+             'm/s^2'),
+            (angular, 'guaranteed_angular_acceleration', 'guaranteed water angular acceleration',
+             'rad/s^2')):
+        if value is None or value != value:
+            continue
+        checks.append((float(value), getattr(config, f'error_{name}'),
+                       getattr(config, f'warn_{name}'), label, name))
+        summary.append(f'{label} {float(value):.4g} {unit}')
+    for value, error, _, label, name in checks:
+        if value < error:
+            return ERROR, f'{label} {value:.4g} below error_{name} {error:.4g}'
+    for value, _, warn, label, name in checks:
+        if value < warn:
+            return WARN, f'{label} {value:.4g} below warn_{name} {warn:.4g}'
+    return OK, ', '.join(summary)
+
+
+def configs():
+    yield OutputConfig()
+    yield OutputConfig(warn_measure=0.02, error_measure=0.01)
+    yield OutputConfig(warn_measure=0.5, error_measure=0.5, warn_guaranteed_acceleration=2.0,
+                       error_guaranteed_acceleration=-1.25,
+                       warn_guaranteed_angular_acceleration=3e-5,
+                       error_guaranteed_angular_acceleration=1e-5)
+
+
+def figures(rng, count):
+    """(measure, acceleration, angular) triples: edges, and random values over many scales."""
+    pick = rng.choice(len(EDGES), (count, 3))
+    out = np.asarray(EDGES)[pick]
+    scaled = rng.uniform(-3, 3, (count, 3)) * 10.0 ** rng.integers(-8, 8, (count, 3))
+    return np.where(rng.random((count, 3)) < 0.5, out, scaled)
+
+
+@pytest.mark.parametrize('config', list(configs()))
+def test_the_compiled_level_is_the_python_rule(config):
+    rng = np.random.default_rng(7)
+    names = ['shoulder', 'elbow', 'wrist_pitch']
+    for measure, acceleration, angular in figures(rng, 3000):
+        margins = rng.choice([-1.0, 0.0, -0.0, 1e-9, 2.0, np.nan], 3)
+        saturated = rng.random() < 0.1
+        for linear, turning in ((acceleration, angular), (None, None), (acceleration, None)):
+            want = python_level_of(names, saturated, margins, measure, linear, turning, config)
+            level, text = level_of(names, saturated, margins, measure, linear, turning, config)
+            assert (LEVELS.index(level), text) == want
+            row = np.array([float(saturated), measure,
+                            np.nan if linear is None else linear,
+                            np.nan if turning is None else turning, *margins])
+            rule = _codec.LevelRule(names, 0, 1, 2, 3, 4, len(row), thresholds(config))
+            levels, texts = rule.levels(row[None, :])
+            assert (int(levels[0]), texts[0]) == want
+
+
+def test_the_rule_refuses_offsets_beyond_the_buffer():
+    with pytest.raises(ValueError, match='torque_margin: offset beyond'):
+        _codec.LevelRule(['a', 'b'], 0, 1, 2, 3, 4, 5, thresholds(OutputConfig()))

@@ -91,19 +91,24 @@ void encode_measures(const double* row, const std::vector<std::size_t>& offsets,
                      std::vector<std::string>& out) {
   out.resize(offsets.size());
   std_msgs::msg::Float64 msg;
+  // one Cdr over one buffer for every measure, reset between them (constructing a Cdr cost
+  // more than the message)
+  char buffer[ENCAPSULATION_BYTES + 16];
+  eprosima::fastcdr::FastBuffer fast(buffer, sizeof buffer);
+  eprosima::fastcdr::Cdr cdr(fast, eprosima::fastcdr::Cdr::DEFAULT_ENDIAN,
+                             eprosima::fastcdr::CdrVersion::XCDRv1);
   for (std::size_t k = 0; k < offsets.size(); ++k) {
     msg.data = row[offsets[k]];
     if (std::isnan(msg.data)) {
       out[k].clear();
       continue;
     }
-    serialize(msg, out[k],
-              [](const auto& m, std::size_t alignment) {
-                return std_msgs::msg::typesupport_fastrtps_cpp::get_serialized_size(m, alignment);
-              },
-              [](const auto& m, eprosima::fastcdr::Cdr& cdr) {
-                std_msgs::msg::typesupport_fastrtps_cpp::cdr_serialize(m, cdr);
-              });
+    std::memset(buffer, 0, sizeof buffer);     // padding bytes zero, as `serialize` leaves them
+    cdr.reset();
+    cdr.set_encoding_flag(eprosima::fastcdr::EncodingAlgorithmFlag::PLAIN_CDR);
+    cdr.serialize_encapsulation();
+    std_msgs::msg::typesupport_fastrtps_cpp::cdr_serialize(msg, cdr);
+    out[k].assign(buffer, cdr.get_serialized_data_length());
   }
 }
 

@@ -228,6 +228,22 @@ def test_number_text_is_python_repr(paper, value):
     assert [kv.value for kv in msg.status[0].values] == [repr(value), json.dumps([value] * 2)]
 
 
+def test_number_texts_of_random_bit_patterns_are_python_repr(paper):
+    """repr (json.dumps) of 200,000 doubles from random bit patterns (every exponent, both
+    signs, subnormals; NaN and infinities left to the test above) and of random numbers on the
+    scales the outputs have."""
+    rng = np.random.default_rng(11)
+    bits = rng.integers(0, 2**63, 100_000, dtype=np.int64).view(np.float64)
+    bits = bits[np.isfinite(bits)] * rng.choice([-1.0, 1.0], bits[np.isfinite(bits)].shape)
+    scaled = rng.uniform(-3, 3, 100_000) * 10.0 ** rng.integers(-9, 18, 100_000)
+    import json
+    for values in (bits, scaled):
+        encoder = _codec.DiagnosticsEncoder('n', 'h', [('v', 4, 0, len(values), '')],
+                                            len(values))
+        msg = deserialize_message(encoder.encode(values, 0, 0, 0, '', [], []), DiagnosticArray)
+        assert msg.status[0].values[0].value == json.dumps(values.tolist())
+
+
 def test_wrong_buffers_are_refused(paper):
     evaluation = evaluate(paper, np.array([0.1, 0.2]), np.zeros(2))
     encoders = Encoders(evaluation, OutputConfig.for_arm(paper))

@@ -28,17 +28,21 @@ void append_repr(std::string& out, double value) {
     out += "0.0";
     return;
   }
-  // shortest round-trip digits in scientific form: d[.ddd]e[+-]XX
+  // shortest round-trip digits in scientific form, d[.ddd]e(+|-)XX[X]: the digits are read
+  // up to the 'e' and the exponent after its sign by hand (memchr and from_chars here cost
+  // more than to_chars itself)
   char buffer[64];
   const char* end = std::to_chars(buffer, buffer + sizeof buffer, value,
                                   std::chars_format::scientific).ptr;
-  const char* e = static_cast<const char*>(std::memchr(buffer, 'e', end - buffer));
   char digits[32];
   int count = 0;
-  for (const char* p = buffer; p < e; ++p)
+  const char* p = buffer;
+  for (; p < end && *p != 'e'; ++p)
     if (*p != '.') digits[count++] = *p;
+  const bool negative_exponent = p + 1 < end && p[1] == '-';
   int exponent = 0;                                     // value = d.ddd x 10^exponent
-  std::from_chars(e + 1 + (e[1] == '+'), end, exponent);
+  for (p += 2; p < end; ++p) exponent = exponent * 10 + (*p - '0');
+  if (negative_exponent) exponent = -exponent;
   auto put = [&t](const char* from, int n) {
     std::memcpy(t, from, static_cast<std::size_t>(n));
     t += n;

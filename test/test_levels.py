@@ -1,4 +1,4 @@
-"""The compiled diagnostics level (`ros/codec/levels.cpp`, through `ros.messages.level_of`
+"""The compiled diagnostics level (`ros/codec/levels.cpp`, through `ros.status.level_of`
 and the batch's `_codec.LevelRule`) against the Python rule it replaced, kept here as the
 oracle (its f-string '.4g' formatting is what the C++ must reproduce): random states around
 the thresholds, saturated ones with margins at and around 0, NaN and infinite figures, numbers
@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from uwarm_manip.ros import _codec
-from uwarm_manip.ros.messages import LEVELS, level_of, thresholds
+from uwarm_manip.ros.status import ERROR as ERROR_LEVEL
+from uwarm_manip.ros.status import LEVEL_NAMES, LEVELS, STALE, level_of, thresholds
 from uwarm_manip.ros.topics import OutputConfig
 
 OK, WARN, ERROR = 0, 1, 2
@@ -18,7 +19,7 @@ EDGES = [0.0, -0.0, 9.9995, 9.99949, 99995.0, 123456.0, 1e-4, 9.99951e-5, 1e-5, 
 
 def python_level_of(joint_names, saturated, torque_margin, measure, acceleration, angular,
                     config):
-    """The former ros.messages.level_of, line for line (levels as 0 / 1 / 2)."""
+    """The former Python level_of (ros/messages.py), line for line (levels as 0 / 1 / 2)."""
     if saturated:
         joints = [name for name, margin in zip(joint_names, torque_margin) if margin <= 0.0]
         return ERROR, (f'saturated in water: joint(s) {", ".join(joints)} '
@@ -84,3 +85,10 @@ def test_the_compiled_level_is_the_python_rule(config):
 def test_the_rule_refuses_offsets_beyond_the_buffer():
     with pytest.raises(ValueError, match='torque_margin: offset beyond'):
         _codec.LevelRule(['a', 'b'], 0, 1, 2, 3, 4, 5, thresholds(OutputConfig()))
+
+
+def test_the_levels_are_diagnostic_msgs_constants():
+    from diagnostic_msgs.msg import DiagnosticStatus
+    assert LEVELS + (STALE,) == (DiagnosticStatus.OK, DiagnosticStatus.WARN,
+                                 DiagnosticStatus.ERROR, DiagnosticStatus.STALE)
+    assert LEVEL_NAMES[ERROR_LEVEL] == 'ERROR' and len(LEVEL_NAMES) == 4

@@ -143,7 +143,7 @@ def node_messages(evaluation, chunk, products, offset=0):
     bag-wide count. rclpy and the message packages are imported here: only the MCAP output
     needs them, and a replay without it starts its workers without them."""
     from ..ros.encoding import encoders_for
-    from ..ros.messages import MonitorStatus
+    from ..ros.status import MonitorStatus
     encoders = _WORKER['encoders'] = encoders_for(evaluation, products.config,
                                                   _WORKER.get('encoders'))
     count = evaluation.values.shape[0]

@@ -26,15 +26,15 @@ from .markers import (
     LINE_WIDTH_M,
     MIN_DIAMETER_M,
     TEXT_HEIGHT_M,
+    _task_parts,
+    measure_unit,
 )
-from .messages import (
+from .status import (
     LEVEL_NAMES,
     LEVELS,
     MonitorStatus,
     _status_values,
-    _task_parts,
     diagnostic_level,
-    measure_unit,
     thresholds,
     vehicle_level,
 )
@@ -187,7 +187,7 @@ class Encoders:
         for status in statuses:
             pairs = _status_values(status)
             if pairs[0][0] != 'received':          # the compiled call writes received first
-                raise AssertionError('ros.messages._status_values must begin with received')
+                raise AssertionError('ros.status._status_values must begin with received')
             groups.append([(key, diagnostic_text(value)) for key, value in pairs[1:]])
         levels, texts = self.levels(values, statuses, group)
         topic, stamps, data, ends = _codec.encode_batch(

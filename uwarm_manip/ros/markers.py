@@ -8,6 +8,8 @@ plane (thickness FLAT_THICKNESS_M along the plane's normal).
 """
 import numpy as np
 
+from ..description.arm import ANGULAR_AXES, LINEAR_AXES
+
 FLAT_THICKNESS_M = 0.004      # drawn thickness of a planar ellipse, m
 MIN_DIAMETER_M = 1e-4         # a degenerate (zero) semi-axis is drawn this thin, m
 TEXT_HEIGHT_M = 0.04          # TEXT marker letter height, m
@@ -78,3 +80,28 @@ def ellipsoid_diameters(semi_axes, rows, marker_scale):
     diameters[:len(rows)] = np.maximum(2.0 * np.asarray(semi_axes) * marker_scale,
                                        MIN_DIAMETER_M)
     return diameters
+
+
+def _task_parts(task_space, config):
+    """The parts a task space is drawn in: [(namespace suffix, indices of its rows in the task
+    vector, their base axes 0-2, metres per unit)]: the linear rows ('', marker_scale, m per
+    m/s^2) and the angular rows ('/angular', marker_angular_scale, m per rad/s^2), each part
+    only if the task has such rows."""
+    parts = []
+    for suffix, names, scale in (('', LINEAR_AXES, config.marker_scale),
+                                 ('/angular', ANGULAR_AXES, config.marker_angular_scale)):
+        index = [k for k, axis in enumerate(task_space) if axis in names]
+        if index:
+            parts.append((suffix, index, [names.index(task_space[k]) for k in index], scale))
+    return parts
+
+
+def measure_unit(task_space):
+    """The unit of a measure (the product of the semi-axes: m/s^2 per linear row, rad/s^2 per
+    angular row) of a task space, as label text."""
+    units = []
+    for unit, names in (('m/s^2', LINEAR_AXES), ('rad/s^2', ANGULAR_AXES)):
+        count = sum(axis in names for axis in task_space)
+        if count:
+            units.append(unit if count == 1 else f'({unit})^{count}')
+    return ' '.join(units)

@@ -5,20 +5,15 @@ so a replayed bag can be compared topic by topic with a recorded live run. Nothi
 a node: it is plain message construction from a single-sample `Evaluation`; the topics and what
 goes on them are named in `uwarm_manip.ros.topics`.
 """
-from collections.abc import Mapping
-from dataclasses import dataclass, field
-
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point
 from std_msgs.msg import Float64
 from visualization_msgs.msg import Marker, MarkerArray
 
-from ..description.arm import ANGULAR_AXES, LINEAR_AXES
-from ..inputs.joint_states import REJECT_REASONS, time_to_seconds
+from ..inputs.joint_states import time_to_seconds
 from ..model.outputs import DIAGNOSTICS, diagnostic_text, diagnostic_value, scalar_values
 from ..model.zonotope import zonogon_polygon, zonotope_triangles
-from . import _codec  # type: ignore[attr-defined]  # compiled (ros/codec), no stubs
 from .markers import (
     ARROW_HEAD_M,
     ARROW_SHAFT_M,
@@ -26,111 +21,23 @@ from .markers import (
     COLOURS,
     LINE_WIDTH_M,
     TEXT_HEIGHT_M,
+    _task_parts,
     ellipsoid_diameters,
     ellipsoid_rotation,
     embed,
+    measure_unit,
     rotation_to_quaternion,
 )
+from .status import (
+    LEVEL_NAMES,
+    _status_values,
+    diagnostic_level,
+    vehicle_level,
+)
+from .status import MonitorStatus as MonitorStatus  # the builders' input, re-exported
 from .topics import DIAGNOSTICS_TOPIC, markers_topic, scalar_topic
 
-LEVEL_NAMES = {DiagnosticStatus.OK: 'OK', DiagnosticStatus.WARN: 'WARN',
-               DiagnosticStatus.ERROR: 'ERROR', DiagnosticStatus.STALE: 'STALE'}
-
-
-@dataclass(frozen=True)
-class MonitorStatus:
-    """Input bookkeeping reported in the diagnostics. received: JointStates accepted; rejected:
-    reason (REJECT_REASONS) -> count; last_rejection: the last rejection's message;
-    velocity_source: 'message' or 'finite_difference'; current_source: 'parameter' or 'topic';
-    rejected_current: water_current messages refused; age_s: time since the last accepted
-    JointState (s, receive clock); tick_errors: ticks that failed, last_tick_error the last
-    one's error; waiting_for: what the node waits for before it can evaluate ('' when it has
-    its arm); ignored: JointStates received while it had no arm; incompatible_qos: publishers
-    whose QoS a subscription of the node cannot match; last_incompatible_qos: '<topic>:
-    <policy>' of the last of them. The vehicle: vehicle_inputs the inputs configured ('imu',
-    'odometry'), of them vehicle_missing those never received and vehicle_stale those whose
-    last sample is older than its timeout at the evaluated stamp, vehicle_still: none usable
-    (a still base with the arm file's gravity); rejected_vehicle: input -> messages refused,
-    last_vehicle_rejection the last reason; vehicle_restarts: times the vehicle estimate
-    started afresh (time went back, a state beyond the model's bounds), last_vehicle_restart
-    the last reason. descriptions_refused: robot_description messages not used (too large, not
-    a usable URDF), last_description_error the last reason. tick_policy: the live node's tick
-    thread's scheduling policy ('SCHED_FIFO 80', 'SCHED_OTHER'; '' = not reported)."""
-    received: int = 0
-    rejected: Mapping[str, int] = field(default_factory=dict)
-    last_rejection: str = ''
-    velocity_source: str = 'message'
-    current_source: str = 'parameter'
-    rejected_current: int = 0
-    age_s: float = 0.0
-    tick_errors: int = 0
-    last_tick_error: str = ''
-    waiting_for: str = ''
-    ignored: int = 0
-    incompatible_qos: int = 0
-    last_incompatible_qos: str = ''
-    vehicle_inputs: tuple[str, ...] = ()
-    vehicle_missing: tuple[str, ...] = ()
-    vehicle_stale: tuple[str, ...] = ()
-    vehicle_still: bool = False
-    rejected_vehicle: Mapping[str, int] = field(default_factory=dict)
-    last_vehicle_rejection: str = ''
-    vehicle_restarts: int = 0
-    last_vehicle_restart: str = ''
-    descriptions_refused: int = 0
-    last_description_error: str = ''
-    tick_policy: str = ''
-
-    @property
-    def rejected_total(self):
-        return int(sum(self.rejected.values()))
-
-    def vehicle_problem(self):
-        """'' when every configured vehicle input is in use, else a sentence naming the
-        missing or stale ones and the fallback in force."""
-        if not (self.vehicle_missing or self.vehicle_stale):
-            return ''
-        parts = [f'{kind} {"missing" if kind in self.vehicle_missing else "stale"}'
-                 for kind in self.vehicle_inputs
-                 if kind in self.vehicle_missing or kind in self.vehicle_stale]
-        if self.vehicle_still:
-            fallback = "a still base with the arm file's gravity"
-        elif 'imu' in self.vehicle_missing + self.vehicle_stale:
-            fallback = 'the odometry alone'
-        else:
-            fallback = 'the IMU alone (vehicle velocity 0)'
-        return f'vehicle input {", ".join(parts)}: using {fallback}'
-
-
 # ---------------------------------------------------------------- diagnostics
-
-
-def _status_values(status):
-    values = [('received', status.received), ('rejected', status.rejected_total)]
-    values += [(f'rejected/{reason}', status.rejected.get(reason, 0)) for reason in REJECT_REASONS]
-    values += [('last_rejection', status.last_rejection),
-               ('velocity_source', status.velocity_source),
-               ('water_current_source', status.current_source),
-               ('rejected_water_current', status.rejected_current),
-               ('tick_errors', status.tick_errors), ('last_tick_error', status.last_tick_error),
-               ('incompatible_qos', status.incompatible_qos),
-               ('last_incompatible_qos', status.last_incompatible_qos)]
-    if status.vehicle_inputs:
-        values += [('vehicle_inputs', ','.join(status.vehicle_inputs)),
-                   ('vehicle_missing', ','.join(status.vehicle_missing)),
-                   ('vehicle_stale', ','.join(status.vehicle_stale)),
-                   ('vehicle_still', status.vehicle_still)]
-        values += [(f'rejected_{kind}', status.rejected_vehicle.get(kind, 0))
-                   for kind in status.vehicle_inputs]
-        values += [('last_vehicle_rejection', status.last_vehicle_rejection),
-                   ('vehicle_restarts', status.vehicle_restarts),
-                   ('last_vehicle_restart', status.last_vehicle_restart)]
-    if status.descriptions_refused:
-        values += [('descriptions_refused', status.descriptions_refused),
-                   ('last_description_error', status.last_description_error)]
-    if status.tick_policy:
-        values += [('tick_policy', status.tick_policy)]
-    return values
 
 
 _DIAGNOSTIC_SCALARS = tuple(r for r in DIAGNOSTICS if r.index is not None)
@@ -144,59 +51,6 @@ def _evaluation_values(evaluation):
     values += [(r.key, diagnostic_value(r, evaluation.view(r.field) if r.index is None
                                         else next(numbers))) for r in DIAGNOSTICS]
     return values
-
-
-def diagnostic_level(evaluation, config):
-    """(level, message) from saturation, the thresholds on the scaled water measure and those
-    on the water capability's guaranteed linear and angular accelerations (the worst of them;
-    a figure the task space lacks is not checked): `level_of` the single-sample `evaluation`."""
-    water = evaluation.media['water']
-    capability = water.capability
-    return level_of(evaluation.joint_names, bool(water.scaled.saturated),
-                    water.scaled.torque_margin, float(water.scaled.measure),
-                    capability.guaranteed_acceleration,
-                    capability.guaranteed_angular_acceleration, config)
-
-
-LEVELS = (DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR)   # _codec's 0 1 2
-
-
-def thresholds(config):
-    """The diagnostics thresholds of an OutputConfig in the compiled layer's order: error and
-    warn on the scaled water measure, on the guaranteed acceleration (m/s^2), on the
-    guaranteed angular acceleration (rad/s^2)."""
-    return (config.error_measure, config.warn_measure, config.error_guaranteed_acceleration,
-            config.warn_guaranteed_acceleration, config.error_guaranteed_angular_acceleration,
-            config.warn_guaranteed_angular_acceleration)
-
-
-def level_of(joint_names, saturated, torque_margin, measure, acceleration, angular, config):
-    """(level, message) of `diagnostic_level` from the water medium's figures of one state:
-    `saturated` (the scaled ellipsoid's flag), `torque_margin` (n,) N m, the scaled `measure`,
-    the capability's guaranteed `acceleration` (m/s^2) and `angular` acceleration (rad/s^2),
-    each None (or NaN) where the task space lacks it. Saturation is an ERROR naming the joints
-    whose margin is <= 0; else the worst of the thresholds (ERROR / WARN '<figure> <value> below
-    error_<name> <threshold>'); else OK with every figure checked; numbers as '.4g'. Computed
-    by the compiled message layer (ros/codec/levels.cpp), which the bag tools' batch uses
-    too."""
-    def number(value):
-        return np.nan if value is None else float(value)
-    level, text = _codec.diagnostic_level(
-        list(joint_names), bool(saturated), np.ascontiguousarray(torque_margin, dtype=float),
-        float(measure), number(acceleration), number(angular), thresholds(config))
-    return LEVELS[level], text
-
-
-def vehicle_level(level, text, status):
-    """(level, message) of `diagnostic_level` with the vehicle inputs' problem (`status`, a
-    MonitorStatus): at least WARN when a configured vehicle input is missing or stale, the
-    message naming it."""
-    problem = status.vehicle_problem()
-    if not problem:
-        return level, text
-    if level == DiagnosticStatus.OK:
-        return DiagnosticStatus.WARN, problem
-    return level, f'{text}; {problem}'
 
 
 def _diagnostics(stamp, config, level, message, values):
@@ -232,20 +86,6 @@ def _delete(config, stamp, ns):
 
 def _point(vector):
     return Point(x=float(vector[0]), y=float(vector[1]), z=float(vector[2]))
-
-
-def _task_parts(task_space, config):
-    """The parts a task space is drawn in: [(namespace suffix, indices of its rows in the task
-    vector, their base axes 0-2, metres per unit)]: the linear rows ('', marker_scale, m per
-    m/s^2) and the angular rows ('/angular', marker_angular_scale, m per rad/s^2), each part
-    only if the task has such rows."""
-    parts = []
-    for suffix, names, scale in (('', LINEAR_AXES, config.marker_scale),
-                                 ('/angular', ANGULAR_AXES, config.marker_angular_scale)):
-        index = [k for k, axis in enumerate(task_space) if axis in names]
-        if index:
-            parts.append((suffix, index, [names.index(task_space[k]) for k in index], scale))
-    return parts
 
 
 def _projected(ellipsoid, index, whole):
@@ -306,17 +146,6 @@ def _ellipsoid_markers(evaluation, stamp, config, medium, kind, label_index):
         label.text += ' SATURATED'
     markers.append(label)
     return markers
-
-
-def measure_unit(task_space):
-    """The unit of a measure (the product of the semi-axes: m/s^2 per linear row, rad/s^2 per
-    angular row) of a task space, as label text."""
-    units = []
-    for unit, names in (('m/s^2', LINEAR_AXES), ('rad/s^2', ANGULAR_AXES)):
-        count = sum(axis in names for axis in task_space)
-        if count:
-            units.append(unit if count == 1 else f'({unit})^{count}')
-    return ' '.join(units)
 
 
 def _capability_marker(evaluation, stamp, config, medium):

@@ -34,7 +34,7 @@ struct CapabilitySpec {
   std::size_t center = 0, generators = 0;
 };
 
-// One drawn part of the task space (ros/messages._task_parts): the linear rows (suffix "",
+// One drawn part of the task space (ros/markers._task_parts): the linear rows (suffix "",
 // marker_scale m per m/s^2) or the angular rows (suffix "/angular", marker_angular_scale m per
 // rad/s^2): the positions of its rows in the task vector (`index`), their base axes 0-2
 // (`rows`) and the metres drawn per unit.

@@ -73,10 +73,13 @@ def open_output_bag(staging, config):
     """An McapBagWriter (in the scratch directory `staging`) with every topic the node
     publishes declared, with the node's QoS (NODE_QOS) and the installed message packages'
     definitions (`ros.message_definitions`: those of rosbags' Jazzy type store for Jazzy's
-    packages, without loading it)."""
-    writer = McapBagWriter(staging)
+    packages, without loading it); BagOutputError if a package's .msg file is missing."""
     topics = output_topics(config)
-    found = message_definitions(sorted(set(topics.values())))
+    try:
+        found = message_definitions(sorted(set(topics.values())))
+    except LookupError as exc:          # the message packages are not where they were built
+        raise BagOutputError(f'--out: {exc}') from None
+    writer = McapBagWriter(staging)
     for topic, msgtype in topics.items():
         writer.add_topic(topic, msgtype, [NODE_QOS], found[msgtype])
     return writer

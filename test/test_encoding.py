@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import Quaternion
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from rclpy.serialization import deserialize_message, serialize_message
@@ -45,6 +46,7 @@ STATUS = MonitorStatus(received=17, rejected={'nan_position': 2}, last_rejection
                        last_tick_error='boom', vehicle_inputs=('imu',),
                        vehicle_missing=('imu',), rejected_vehicle={'imu': 3})
 REL = 1e-12
+HALF_TURN_W = 1e-9              # |w| below this: a half-turn quaternion, either sign
 
 
 @pytest.fixture(scope='module')
@@ -73,7 +75,12 @@ def wire(msg):
 
 
 def assert_same(got, want, path='msg'):
-    """Field-by-field equality of two ROS messages (recursive; floats to REL)."""
+    """Field-by-field equality of two ROS messages (recursive; floats to REL). A half-turn
+    quaternion (w within rounding of 0) may come with either sign: q and -q are the same
+    rotation, and which one a conversion gives then depends on the last bit of the matrix."""
+    if isinstance(want, Quaternion) and abs(want.w) < HALF_TURN_W and \
+            got.x * want.x + got.y * want.y + got.z * want.z < 0.0:
+        want = Quaternion(x=-want.x, y=-want.y, z=-want.z, w=-want.w)
     if hasattr(want, 'get_fields_and_field_types'):
         assert type(got) is type(want), path
         for name in want.get_fields_and_field_types():
@@ -211,6 +218,14 @@ def test_hypothesis_states(rov, paper, solid, pose, data):
     stamp = Time(sec=data.draw(st.integers(0, 2**31 - 1)),
                  nanosec=data.draw(st.integers(0, 999_999_999)))
     check_state(evaluate(arm, q, qd, current=current), OutputConfig.for_arm(arm), stamp=stamp)
+
+
+def test_a_half_turn_ellipsoid_orientation_may_come_with_either_sign(pose):
+    """Found by test_hypothesis_states: at this pose an ellipsoid's rotation is a half turn (w
+    within rounding of 0), and the compiled conversion and the Python one, given matrices that
+    differ in the last bit, return q and -q, the same rotation."""
+    check_state(evaluate(pose, np.array([-1.0, 0, 0, 0, 0, 0]), np.zeros(6)),
+                OutputConfig.for_arm(pose), stamp=Time(sec=0, nanosec=0))
 
 
 @pytest.mark.parametrize('value', [0.0, -0.0, 1.0, 0.1, 1e-4, 1e-5, 1.5e-5, 123456.789, 1e15,

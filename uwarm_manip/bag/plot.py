@@ -113,6 +113,25 @@ def time_origin_text(t0):
     return f't0 = {t0:.3f} s'
 
 
+def _shade(axis, stretches, t0, colour, label):
+    """Shade the [start, end] `stretches` (s; t0 subtracted) of `axis` full height, `label`d in
+    the legend (none: no entry): the first by `axvspan`, the others as the same Rectangles
+    added as artists and the x data limits widened once to them all. `axvspan` would widen the
+    limits patch by patch and so re-run the autoscale each time: 1.7 of the 2.4 s a plot of 442
+    stretches took."""
+    from matplotlib.patches import Rectangle
+    if not stretches:
+        return
+    spans = [(start - t0, max(end, start) - t0) for start, end in stretches]
+    axis.axvspan(*spans[0], color=colour, alpha=0.15, lw=0, label=label)
+    grid = axis.get_xaxis_transform(which='grid')       # axvspan's: x data, y the axes' height
+    for low, high in spans[1:]:
+        axis.add_artist(Rectangle((low, 0), high - low, 1, color=colour, alpha=0.15, lw=0,
+                                  transform=grid))
+    axis.update_datalim([(low, 0.0) for low, _ in spans] + [(high, 0.0) for _, high in spans],
+                        updatey=False)
+
+
 def write_plot(keeper, path, title, metadata=None, worst=None):
     """Render the kept series to a PNG at `path` (any name; format forced to PNG); `metadata`:
     {key: text} written as the PNG's text chunks; `worst`: (stamp s, text) of the worst moment,
@@ -139,9 +158,7 @@ def plot_figure(keeper, title, worst=None):
             axis.plot(keeper.time - t0, keeper.values[_column(medium, panel)], color=colour,
                       lw=1.2, label=medium)
             if panel != INERTIA_ONLY:
-                for k, (start, end) in enumerate(keeper.stretches(medium)):   # none: no legend
-                    axis.axvspan(start - t0, max(end, start) - t0, color=colour, alpha=0.15,
-                                 lw=0, label=f'{medium} saturated' if k == 0 else None)
+                _shade(axis, keeper.stretches(medium), t0, colour, f'{medium} saturated')
         if panel == GUARANTEED:        # below 0: zero acceleration is unreachable
             axis.axhline(0.0, color='k', lw=0.8)
         if worst is not None:

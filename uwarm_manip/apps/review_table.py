@@ -5,6 +5,13 @@ Types: `stamp` the JointState header stamp as timestamp[ns] (no time zone: a ROS
 simulation time); `q/<joint>` (rad | m) and `qd/<joint>` (rad/s | m/s) float64; every key of
 `uwarm_manip.model.outputs` float64, a flag as bool, an optional value null where undefined
 (an empty cell in the CSV). Each field's metadata holds its unit and description.
+
+Files: a bag's table is Parquet (`table_writer`: one row group per `write_table` call, every
+column PLAIN-encoded: dictionary encoding, pyarrow's default, found nothing to share in these
+floats and cost 1.4 of the 1.9 us a sample of writing them, for a file 24 % larger); a range
+task's part, read once by the bag's finish task, is an Arrow IPC file (`part_writer`,
+`read_part`: the batch buffers as they are, 0.27 us a sample to write, memory-mapped to read,
+against 2.4 us a sample for a Parquet part; bench/README.md).
 """
 import numpy as np
 
@@ -52,3 +59,22 @@ def sample_table(schema, stamp_ns, q, qd, columns):
             arrays.append(pa.array(values, mask=np.isnan(values) if scalar.kind == OPTIONAL
                                    else None))
     return pa.Table.from_arrays(arrays, schema=schema)
+
+
+def table_writer(path, schema):
+    """A pyarrow ParquetWriter of a bag's table at `path` (see the module's docstring)."""
+    import pyarrow.parquet as pq
+    return pq.ParquetWriter(path, schema, use_dictionary=False)
+
+
+def part_writer(path, schema):
+    """An Arrow IPC file writer of a range's part at `path`: `write_table` appends."""
+    import pyarrow as pa
+    return pa.ipc.new_file(path, schema)
+
+
+def read_part(path):
+    """The table of the part at `path` (memory-mapped: its buffers are the file's pages)."""
+    import pyarrow as pa
+    with pa.memory_map(path) as source:
+        return pa.ipc.open_file(source).read_all()

@@ -5,7 +5,8 @@
    joints);
 2. `review_range` for each range: the range's samples exactly as the whole bag gives them
    (`bag.ranges`), evaluated by the one replay pipeline (`bag.pipeline.produce`, one thread),
-   written as one Parquet part into a scratch folder; what it returns is small (a `Part`);
+   written as one part (an Arrow IPC file, `review_table`) into a scratch folder; what it
+   returns is small (a `Part`);
 3. `finish_bag`: the parts, in order, into `<out_dir>/<name>.parquet` (one row group each) and
    `<name>.png` (the measures over time, `bag.plot`), both appearing only when complete
    (`files.atomic`) and both recording what produced them (`PRODUCED_BY`: the bag's content
@@ -35,7 +36,7 @@ from ..model.errors import ModelError
 from ..model.outputs import KEYS
 from .review_inputs import bag_stat, content_hash, inputs_hash
 from .review_summary import BagStatistics, column_statistics, plan_fields
-from .review_table import sample_schema, sample_table
+from .review_table import part_writer, read_part, sample_schema, sample_table, table_writer
 
 # Points per curve of a dive's plot: the report shows it ~1100 pixels wide; 20,000 points per
 # curve (`replay --plot`'s default) took 4.5 s to draw on busy curves here, 4,000 about 1 s.
@@ -118,7 +119,8 @@ class Plan:
 
 @dataclass(frozen=True)
 class Part:
-    """One evaluated range: its Parquet part, samples, rejected messages, messages read."""
+    """One evaluated range: its part file (`review_table.part_writer`), samples, rejected
+    messages, messages read."""
     file: str
     samples: int
     rejections: Rejections
@@ -172,16 +174,15 @@ def plan_bag(index, path, name, settings, known=None):
 def review_range(plan, k, settings, parts_dir):
     """Range `k` of `plan` evaluated and written to `parts_dir` chunk by chunk (memory: one
     chunk); a Part."""
-    import pyarrow.parquet as pq
     arm = settings.arm
     schema = sample_schema(arm)
     products = Products(current=settings.current, threads=1)
     start, stop = plan.ranges[k]
-    path = str(Path(parts_dir, f'{k:06d}.parquet'))
+    path = str(Path(parts_dir, f'{k:06d}.arrow'))
     samples = 0
     with JointStateSource(plan.path, settings.topic, arm.joint_state_names,
                           settings.chunk_size) as source, \
-            pq.ParquetWriter(path, schema) as writer, \
+            part_writer(path, schema) as writer, \
             vehicle_source(plan.path, settings.vehicle) as motion:
         states = VehicleStates(motion, arm, settings.vehicle) if motion else None
         sequence = RangeSequence(source, arm, start, stop, states)
@@ -209,7 +210,6 @@ def _arrays(table, joint_names):
 @_failure_returned
 def finish_bag(plan, parts, settings):
     """The parts of `plan` into its Parquet file and plot; returns its summary row (a dict)."""
-    import pyarrow.parquet as pq
     failed = [part for part in parts if isinstance(part, Failed)]
     if failed:
         return failed[0]
@@ -228,9 +228,9 @@ def finish_bag(plan, parts, settings):
     with AtomicOutputs() as outputs:
         table_path = outputs.add(base + '.parquet')
         schema = sample_schema(arm).with_metadata({PRODUCED_BY: stamp})
-        with pq.ParquetWriter(table_path, schema) as writer:
+        with table_writer(table_path, schema) as writer:
             for part in parts:
-                table = pq.read_table(part.file)
+                table = read_part(part.file)
                 writer.write_table(table)
                 stamp_ns, q, columns = _arrays(table, arm.joint_names)
                 statistics.add(stamp_ns, q, columns)

@@ -17,6 +17,7 @@ from bag_fixtures import PAPER_ARM
 from uwarm_manip.apps import capability_figure, paper_figures
 from uwarm_manip.apps.review_report import worst_first, write_report
 from uwarm_manip.apps.review_tasks import PLOT_POINTS
+from uwarm_manip.bag import plot
 from uwarm_manip.bag.plot import MEDIUM_COLOURS, SeriesKeeper, plot_figure, time_origin_text
 from uwarm_manip.description.arm_file import load_arm
 from uwarm_manip.model.evaluation import MEDIA
@@ -118,6 +119,33 @@ def test_the_plot_leads_with_the_guaranteed_acceleration_and_says_the_date(satur
         assert colours['air'] == MEDIUM_COLOURS['air']
     finally:
         pyplot.close(figure)
+
+
+def test_the_plot_is_what_axvspan_per_stretch_and_savefig_draw(tmp_path, monkeypatch):
+    """write_plot adds the saturated stretches without axvspan's per-patch autoscale and draws
+    the figure once: its PNG is, byte for byte, the one of axvspan per stretch and savefig
+    (many stretches, one of a single sample at the very end, decimated curves)."""
+    from matplotlib import pyplot
+    kept = SeriesKeeper(500)
+    t = np.arange(3000)
+    columns = {key: np.cos(t / 37.0) * (1 + (t % 7)) for key in KEYS}
+    columns['water/scaled/saturated'] = np.sin(t / 9.0) > 0.6
+    columns['air/scaled/saturated'] = (t % 101 < 13) | (t == 2999)
+    kept.add(1_700_000_000 * 10**9 + t * 2 * 10**6, columns)
+    assert kept.stride > 1 and len(kept.stretches('water')) > 50
+    assert kept.stretches('air')[-1][0] == kept.stretches('air')[-1][1]
+    plot.write_plot(kept, tmp_path / 'fast.png', 'arm: dive', {'k': 'v'}, (1_700_000_002.5, 'w'))
+
+    def axvspans(axis, stretches, t0, colour, label):
+        for k, (start, end) in enumerate(stretches):
+            axis.axvspan(start - t0, max(end, start) - t0, color=colour, alpha=0.15, lw=0,
+                         label=label if k == 0 else None)
+    monkeypatch.setattr(plot, '_shade', axvspans)
+    figure = plot_figure(kept, 'arm: dive', (1_700_000_002.5, 'w'))
+    figure.savefig(tmp_path / 'plain.png', format='png', dpi=110,
+                   metadata={'Software': None, 'k': 'v'})
+    pyplot.close(figure)
+    assert (tmp_path / 'fast.png').read_bytes() == (tmp_path / 'plain.png').read_bytes()
 
 
 def test_a_simulation_clock_stays_in_seconds():

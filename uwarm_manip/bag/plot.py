@@ -24,6 +24,7 @@ PANELS = ((GUARANTEED, 'guaranteed acceleration,\ncapability (m/s$^2$)'),
           (INERTIA_ONLY, 'inertia-only = shifted\nmeasure (m/s$^2$)$^m$'),
           ('{medium}/scaled/min_acceleration', 'min acceleration,\nscaled (m/s$^2$)'))
 SHADED = '{medium}/scaled/saturated'      # the flag whose stretches are shaded
+PLOT_DPI = 110         # 1100 x 1155 pixels
 WALL_CLOCK_S = 1e8      # stamps beyond this (after 1973) are wall-clock time, not a sim clock
 
 
@@ -135,12 +136,20 @@ def _shade(axis, stretches, t0, colour, label):
 def write_plot(keeper, path, title, metadata=None, worst=None):
     """Render the kept series to a PNG at `path` (any name; format forced to PNG); `metadata`:
     {key: text} written as the PNG's text chunks; `worst`: (stamp s, text) of the worst moment,
-    marked on every panel."""
-    from matplotlib import pyplot
+    marked on every panel.
+
+    Drawn once and encoded as `savefig` encodes it (the same bytes): `savefig` draws a figure
+    with a layout engine twice, the first time only to lay it out (0.3-0.4 of the 1.3-2 s a plot
+    of 442 saturated stretches took)."""
+    from matplotlib import image, pyplot
     figure = plot_figure(keeper, title, worst)
-    figure.savefig(path, format='png', dpi=110,
-                   metadata={'Software': None, **(metadata or {})})   # no version
-    pyplot.close(figure)
+    try:
+        figure.set_dpi(PLOT_DPI)
+        figure.canvas.draw()            # the layout, then the drawing
+        image.imsave(path, figure.canvas.buffer_rgba(), format='png', origin='upper',
+                     dpi=PLOT_DPI, metadata={'Software': None, **(metadata or {})})  # no version
+    finally:
+        pyplot.close(figure)
 
 
 def plot_figure(keeper, title, worst=None):

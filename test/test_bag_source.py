@@ -123,6 +123,26 @@ def test_many_chunks_other_topics_and_ranges_at_chunk_edges(tmp_path, per_unit):
         assert sum(d.read for d in decoded) == 400 == sum(len(d) for d in decoded)
 
 
+def test_a_source_reads_each_mcap_summary_once(tmp_path, monkeypatch):
+    """A range task asks for the chunks three times (the first message, the overlap, the
+    range): the file's summary is read once, and the units are those of a fresh read."""
+    from uwarm_manip.bag import mcap_chunks
+    path = tmp_path / 'chunks.mcap'
+    log_times = 10**9 + np.arange(300) * 1_000_000
+    write_mcap(path, log_times)
+    reads = []
+    make_reader = mcap_chunks.make_reader
+    monkeypatch.setattr(mcap_chunks, 'make_reader', lambda s: reads.append(s) or make_reader(s))
+    ranges = [(None, None), (log_times[100], log_times[200]), (log_times[250], None)]
+    with JointStateSource(path, '/joint_states', NAMES, chunk_size=20) as source:
+        got = [list(source.raw_chunks(start, stop)) for start, stop in ranges]
+    assert len(reads) == 1
+    for (start, stop), units in zip(ranges, got):
+        assert units == mcap_chunks.topic_chunks([str(path)], '/joint_states',
+                                                 JOINT_STATE_TYPE, start, stop, 20)
+    assert len(reads) == 1 + len(ranges)
+
+
 def test_messages_out_of_log_time_order(tmp_path):
     """Within a chunk, messages logged out of order come sorted (stably, equal times in file
     order); chunks overlapping in time are read through rosbags: in log-time order both ways."""

@@ -13,6 +13,8 @@ task's part, read once by the bag's finish task, is an Arrow IPC file (`part_wri
 `read_part`: the batch buffers as they are, 0.27 us a sample to write, memory-mapped to read,
 against 2.4 us a sample for a Parquet part; bench/README.md).
 """
+import functools
+
 import numpy as np
 
 from ..bag.pipeline import csv_header
@@ -27,20 +29,25 @@ def _joint_units(arm):
 
 def sample_schema(arm):
     """The pyarrow schema of the per-sample table of `arm` (field order = csv_header)."""
+    return _schema(tuple(arm.joint_names), tuple(_joint_units(arm)))
+
+
+@functools.lru_cache(maxsize=16)
+def _schema(joint_names, units):
+    """sample_schema of joints `joint_names` in `units` (built once a process: 7 ms)."""
     import pyarrow as pa
     fields = [pa.field('stamp', pa.timestamp('ns'), nullable=False,
                        metadata={'unit': 'ns', 'description': 'JointState header stamp'})]
-    units = _joint_units(arm)
     for prefix, suffix, what in (('q', '', 'position'), ('qd', '/s', 'velocity')):
         fields += [pa.field(f'{prefix}/{name}', pa.float64(), nullable=False,
                             metadata={'unit': unit + suffix, 'description': f'joint {what}'})
-                   for name, unit in zip(arm.joint_names, units)]
+                   for name, unit in zip(joint_names, units)]
     for scalar in SCALARS:
         kind = pa.bool_() if scalar.kind == FLAG else pa.float64()
         fields.append(pa.field(scalar.key, kind, nullable=scalar.kind == OPTIONAL,
                                metadata={'unit': scalar.unit, 'description': scalar.description}))
     schema = pa.schema(fields)
-    assert schema.names == csv_header(arm.joint_names)
+    assert schema.names == csv_header(joint_names)
     return schema
 
 

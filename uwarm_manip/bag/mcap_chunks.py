@@ -85,18 +85,23 @@ def _bounds(start, stop) -> tuple[int | None, int | None] | None:
 
 
 def topic_chunks(files: Sequence[str], topic: str, msgtype: str, start=None, stop=None,
-                 per_unit: int = 2048) -> list[McapChunk] | None:
+                 per_unit: int = 2048, summaries: dict | None = None) -> list[McapChunk] | None:
     """The McapChunks holding the messages of `topic` (of type `msgtype`) with log time in
     [start, stop) in the MCAP files `files` (one bag, in order), in log-time order, each of
     consecutive chunks holding about `per_unit` of them or more (estimated from the topic's mean
     rate: a recording whose chunks are mostly images holds a few JointStates a chunk); None when
-    that order cannot be had chunk by chunk (see the module's docstring). Raises what mcap
-    raises on a damaged summary."""
+    that order cannot be had chunk by chunk (see the module's docstring). `summaries`: {file:
+    mcap summary} kept between calls on the same files (a range task asks three times: ~5 ms a
+    read of a 300,000-message bag's). Raises what mcap raises on a damaged summary."""
     units: list[McapChunk] = []
     last_end = None
     for file in files:
-        with Path(file).open('rb') as stream:
-            summary = make_reader(stream).get_summary()
+        summary = summaries.get(file) if summaries is not None else None
+        if summary is None:
+            with Path(file).open('rb') as stream:
+                summary = make_reader(stream).get_summary()
+            if summaries is not None:
+                summaries[file] = summary
         if summary is None or not summary.chunk_indexes:
             return None
         channels = tuple(sorted(

@@ -206,6 +206,7 @@ class JointStateSource:
             self.connections = topic_connections(self.reader, self.path, topic)
             self.message_count = sum(c.msgcount for c in self.connections)
             self.mcap_files = mcap_files(self.reader)
+            self._summaries: dict = {}       # the MCAP files' summaries, read once
             self._check_first_message()
         except BaseException:
             self.reader.close()
@@ -255,7 +256,7 @@ class JointStateSource:
             topic = self.connections[0].topic
             try:
                 chunks = topic_chunks(self.mcap_files, topic, JOINT_STATE_TYPE, start, stop,
-                                      self.chunk_size)
+                                      self.chunk_size, self._summaries)
             except Exception as exc:        # mcap raises many types on damaged data
                 raise damaged(self.path, exc) from None
         if chunks is not None:

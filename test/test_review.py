@@ -297,6 +297,23 @@ def test_command_line_on_an_embedded_cluster(archive, tmp_path, capsys):
     assert 'seconds_below/water/scaled/measure<1.5' in header and len(rows) == 2
 
 
+def test_embedded_workers_keep_glibcs_trim_threshold(monkeypatch):
+    """Dask's nannies set MALLOC_TRIM_THRESHOLD_=65536 (10x the page faults of a range task);
+    the embedded cluster's workers do not, and one the environment sets is kept."""
+    import dask
+    import dask.distributed  # noqa: F401  (its configuration)
+
+    from uwarm_manip.apps.review import dask_client
+    monkeypatch.delenv('MALLOC_TRIM_THRESHOLD_', raising=False)
+    assert dask.config.get('distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_')
+    with dask_client(workers=1) as client:
+        assert list(client.run(os.getenv, 'MALLOC_TRIM_THRESHOLD_').values()) == [None]
+        assert list(client.run(os.getenv, 'OMP_NUM_THREADS').values()) == ['1']
+    monkeypatch.setenv('MALLOC_TRIM_THRESHOLD_', '4096')
+    with dask_client(workers=1) as client:
+        assert list(client.run(os.getenv, 'MALLOC_TRIM_THRESHOLD_').values()) == ['4096']
+
+
 @pytest.mark.parametrize('arguments, message', [
     (['--threshold', 'water/scaled/saturated=1'], "'water/scaled/saturated' is not a measure"),
     (['--threshold', 'kinematic/measure'], 'expected KEY=VALUE'),

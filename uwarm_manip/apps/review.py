@@ -80,10 +80,19 @@ def usable_cores():
                else (os.cpu_count() or 1))
 
 
+# Dask's nannies start workers with MALLOC_TRIM_THRESHOLD_=65536, which hands freed memory back
+# to the system at once: every evaluation buffer of a chunk (megabytes) was then a fresh mapping,
+# faulted in page by page, 11-27 % of a range task's CPU (10x the page faults; bench/README.md).
+# The embedded cluster's workers keep glibc's own threshold (unless the environment sets one).
+WORKER_CONFIG = {'distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_': None}
+
+
 @contextmanager
 def dask_client(scheduler=None, workers=None):
     """A dask.distributed Client: of a running scheduler at `scheduler`, else of an embedded
-    LocalCluster of `workers` processes (default: the usable cores), one thread each."""
+    LocalCluster of `workers` processes (default: the usable cores), one thread each
+    (`WORKER_CONFIG`)."""
+    import dask
     from dask.distributed import Client, LocalCluster
     if scheduler:
         try:
@@ -93,9 +102,11 @@ def dask_client(scheduler=None, workers=None):
         with client:
             yield client
         return
-    with LocalCluster(n_workers=workers or usable_cores(), threads_per_worker=1,
-                      processes=True, dashboard_address=':0', silence_logs=logging.CRITICAL) \
-            as cluster, Client(cluster) as client:
+    with dask.config.set(WORKER_CONFIG):       # read as the nannies are made
+        cluster = LocalCluster(n_workers=workers or usable_cores(), threads_per_worker=1,
+                               processes=True, dashboard_address=':0',
+                               silence_logs=logging.CRITICAL)
+    with cluster, Client(cluster) as client:
         yield client
 
 

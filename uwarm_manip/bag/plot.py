@@ -9,6 +9,8 @@ saturated stretches are kept exactly as (start, end) intervals, merged when clos
 plot can show.
 """
 
+from typing import Any
+
 import numpy as np
 
 from ..model.outputs import BY_KEY, MEDIA
@@ -142,12 +144,13 @@ def write_plot(keeper, path, title, metadata=None, worst=None):
     with a layout engine twice, the first time only to lay it out (0.3-0.4 of the 1.3-2 s a plot
     of 442 saturated stretches took)."""
     from matplotlib import image, pyplot
+    text: dict[str, Any] = {'Software': None, **(metadata or {})}     # None: no version
     figure = plot_figure(keeper, title, worst)
     try:
         figure.set_dpi(PLOT_DPI)
         figure.canvas.draw()            # the layout, then the drawing
         image.imsave(path, figure.canvas.buffer_rgba(), format='png', origin='upper',
-                     dpi=PLOT_DPI, metadata={'Software': None, **(metadata or {})})  # no version
+                     dpi=PLOT_DPI, metadata=text)
     finally:
         pyplot.close(figure)
 

@@ -298,7 +298,7 @@ def test_command_line_on_an_embedded_cluster(archive, tmp_path, capsys):
 
 
 def test_embedded_workers_keep_glibcs_trim_threshold(monkeypatch):
-    """Dask's nannies set MALLOC_TRIM_THRESHOLD_=65536 (10x the page faults of a range task);
+    """Dask's nannies set MALLOC_TRIM_THRESHOLD_=65536 (8x the page faults of a range task);
     the embedded cluster's workers do not, and one the environment sets is kept."""
     import dask
     import dask.distributed  # noqa: F401  (its configuration)

@@ -82,7 +82,7 @@ def usable_cores():
 
 # Dask's nannies start workers with MALLOC_TRIM_THRESHOLD_=65536, which hands freed memory back
 # to the system at once: every evaluation buffer of a chunk (megabytes) was then a fresh mapping,
-# faulted in page by page, 11-27 % of a range task's CPU (10x the page faults; bench/README.md).
+# faulted in page by page, 11-27 % of a range task's CPU (8x the page faults; bench/README.md).
 # The embedded cluster's workers keep glibc's own threshold (unless the environment sets one).
 WORKER_CONFIG = {'distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_': None}
 

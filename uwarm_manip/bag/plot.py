@@ -121,7 +121,8 @@ def _shade(axis, stretches, t0, colour, label):
     the legend (none: no entry): the first by `axvspan`, the others as the same Rectangles
     added as artists and the x data limits widened once to them all. `axvspan` would widen the
     limits patch by patch and so re-run the autoscale each time: 1.7 of the 2.4 s a plot of 442
-    stretches took."""
+    stretches took. (Its limits pass through display coordinates and may differ from these in
+    the last bit; the PNGs are compared byte for byte in test/test_review_looks.py.)"""
     from matplotlib.patches import Rectangle
     if not stretches:
         return

@@ -5,7 +5,16 @@ Types: `stamp` the JointState header stamp as timestamp[ns] (no time zone: a ROS
 simulation time); `q/<joint>` (rad | m) and `qd/<joint>` (rad/s | m/s) float64; every key of
 `uwarm_manip.model.outputs` float64, a flag as bool, an optional value null where undefined
 (an empty cell in the CSV). Each field's metadata holds its unit and description.
+
+Files: a bag's table is Parquet (`table_writer`: one row group per `write_table` call, every
+column PLAIN-encoded: dictionary encoding, pyarrow's default, found nothing to share in these
+floats and cost 1.4 of the 1.9 us a sample of writing them, for a file 24 % larger); a range
+task's part, read once by the bag's finish task, is an Arrow IPC file (`part_writer`,
+`read_part`: the batch buffers as they are, 0.27 us a sample to write, memory-mapped to read,
+against 2.4 us a sample for a Parquet part; bench/README.md).
 """
+import functools
+
 import numpy as np
 
 from ..bag.pipeline import csv_header
@@ -20,20 +29,25 @@ def _joint_units(arm):
 
 def sample_schema(arm):
     """The pyarrow schema of the per-sample table of `arm` (field order = csv_header)."""
+    return _schema(tuple(arm.joint_names), tuple(_joint_units(arm)))
+
+
+@functools.lru_cache(maxsize=16)
+def _schema(joint_names, units):
+    """sample_schema of joints `joint_names` in `units` (built once a process: 7 ms)."""
     import pyarrow as pa
     fields = [pa.field('stamp', pa.timestamp('ns'), nullable=False,
                        metadata={'unit': 'ns', 'description': 'JointState header stamp'})]
-    units = _joint_units(arm)
     for prefix, suffix, what in (('q', '', 'position'), ('qd', '/s', 'velocity')):
         fields += [pa.field(f'{prefix}/{name}', pa.float64(), nullable=False,
                             metadata={'unit': unit + suffix, 'description': f'joint {what}'})
-                   for name, unit in zip(arm.joint_names, units)]
+                   for name, unit in zip(joint_names, units)]
     for scalar in SCALARS:
         kind = pa.bool_() if scalar.kind == FLAG else pa.float64()
         fields.append(pa.field(scalar.key, kind, nullable=scalar.kind == OPTIONAL,
                                metadata={'unit': scalar.unit, 'description': scalar.description}))
     schema = pa.schema(fields)
-    assert schema.names == csv_header(arm.joint_names)
+    assert schema.names == csv_header(joint_names)
     return schema
 
 
@@ -52,3 +66,22 @@ def sample_table(schema, stamp_ns, q, qd, columns):
             arrays.append(pa.array(values, mask=np.isnan(values) if scalar.kind == OPTIONAL
                                    else None))
     return pa.Table.from_arrays(arrays, schema=schema)
+
+
+def table_writer(path, schema):
+    """A pyarrow ParquetWriter of a bag's table at `path` (see the module's docstring)."""
+    import pyarrow.parquet as pq
+    return pq.ParquetWriter(path, schema, use_dictionary=False)
+
+
+def part_writer(path, schema):
+    """An Arrow IPC file writer of a range's part at `path`: `write_table` appends."""
+    import pyarrow as pa
+    return pa.ipc.new_file(path, schema)
+
+
+def read_part(path):
+    """The table of the part at `path` (memory-mapped: its buffers are the file's pages)."""
+    import pyarrow as pa
+    with pa.memory_map(path) as source:
+        return pa.ipc.open_file(source).read_all()

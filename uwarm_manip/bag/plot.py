@@ -9,6 +9,8 @@ saturated stretches are kept exactly as (start, end) intervals, merged when clos
 plot can show.
 """
 
+from typing import Any
+
 import numpy as np
 
 from ..model.outputs import BY_KEY, MEDIA
@@ -24,6 +26,7 @@ PANELS = ((GUARANTEED, 'guaranteed acceleration,\ncapability (m/s$^2$)'),
           (INERTIA_ONLY, 'inertia-only = shifted\nmeasure (m/s$^2$)$^m$'),
           ('{medium}/scaled/min_acceleration', 'min acceleration,\nscaled (m/s$^2$)'))
 SHADED = '{medium}/scaled/saturated'      # the flag whose stretches are shaded
+PLOT_DPI = 110         # 1100 x 1155 pixels
 WALL_CLOCK_S = 1e8      # stamps beyond this (after 1973) are wall-clock time, not a sim clock
 
 
@@ -113,15 +116,44 @@ def time_origin_text(t0):
     return f't0 = {t0:.3f} s'
 
 
+def _shade(axis, stretches, t0, colour, label):
+    """Shade the [start, end] `stretches` (s; t0 subtracted) of `axis` full height, `label`d in
+    the legend (none: no entry): the first by `axvspan`, the others as the same Rectangles
+    added as artists and the x data limits widened once to them all. `axvspan` would widen the
+    limits patch by patch and so re-run the autoscale each time: 1.7 of the 2.4 s a plot of 442
+    stretches took. (Its limits pass through display coordinates and may differ from these in
+    the last bit; the PNGs are compared byte for byte in test/test_review_looks.py.)"""
+    from matplotlib.patches import Rectangle
+    if not stretches:
+        return
+    spans = [(start - t0, max(end, start) - t0) for start, end in stretches]
+    axis.axvspan(*spans[0], color=colour, alpha=0.15, lw=0, label=label)
+    grid = axis.get_xaxis_transform(which='grid')       # axvspan's: x data, y the axes' height
+    for low, high in spans[1:]:
+        axis.add_artist(Rectangle((low, 0), high - low, 1, color=colour, alpha=0.15, lw=0,
+                                  transform=grid))
+    axis.update_datalim([(low, 0.0) for low, _ in spans] + [(high, 0.0) for _, high in spans],
+                        updatey=False)
+
+
 def write_plot(keeper, path, title, metadata=None, worst=None):
     """Render the kept series to a PNG at `path` (any name; format forced to PNG); `metadata`:
     {key: text} written as the PNG's text chunks; `worst`: (stamp s, text) of the worst moment,
-    marked on every panel."""
-    from matplotlib import pyplot
+    marked on every panel.
+
+    Drawn once and encoded as `savefig` encodes it (the same bytes): `savefig` draws a figure
+    with a layout engine twice, the first time only to lay it out (0.3-0.4 of the 1.3-2 s a plot
+    of 442 saturated stretches took)."""
+    from matplotlib import image, pyplot
+    text: dict[str, Any] = {'Software': None, **(metadata or {})}     # None: no version
     figure = plot_figure(keeper, title, worst)
-    figure.savefig(path, format='png', dpi=110,
-                   metadata={'Software': None, **(metadata or {})})   # no version
-    pyplot.close(figure)
+    try:
+        figure.set_dpi(PLOT_DPI)
+        figure.canvas.draw()            # the layout, then the drawing
+        image.imsave(path, figure.canvas.buffer_rgba(), format='png', origin='upper',
+                     dpi=PLOT_DPI, metadata=text)
+    finally:
+        pyplot.close(figure)
 
 
 def plot_figure(keeper, title, worst=None):
@@ -139,9 +171,7 @@ def plot_figure(keeper, title, worst=None):
             axis.plot(keeper.time - t0, keeper.values[_column(medium, panel)], color=colour,
                       lw=1.2, label=medium)
             if panel != INERTIA_ONLY:
-                for k, (start, end) in enumerate(keeper.stretches(medium)):   # none: no legend
-                    axis.axvspan(start - t0, max(end, start) - t0, color=colour, alpha=0.15,
-                                 lw=0, label=f'{medium} saturated' if k == 0 else None)
+                _shade(axis, keeper.stretches(medium), t0, colour, f'{medium} saturated')
         if panel == GUARANTEED:        # below 0: zero acceleration is unreachable
             axis.axhline(0.0, color='k', lw=0.8)
         if worst is not None:

@@ -23,10 +23,8 @@ of that subscription, so the executor rebuilt its wait set for every message of 
 "Monitor node").
 
 How the thread waits between ticks (`wait`):
-- 'sleep' blocks until SPIN_AHEAD_S before the deadline, then polls the subscription every
-  NAP_S (a sleep that short keeps its CPU awake: the hypervisor polls before it halts an idle
-  vCPU, and the thread keeps a sleeper's claim on the CPU that a yielding one loses under load)
-  until the tick is due and runs it: on a virtual machine a CPU that went idle
+- 'sleep' blocks until SPIN_AHEAD_S before the deadline, then polls the subscription (as
+  'spin' does) until the deadline and runs the tick: on a virtual machine a CPU that went idle
   comes back slowly, with cold caches, and the first work after a sleep takes longer
   (bench/README.md, "Monitor node"); the short poll absorbs that wake-up before the tick
   instead of in it.
@@ -75,7 +73,6 @@ BUSY_HISTORY = 200_000        # per-tick busy times kept for the statistics
 WAITS = ('sleep', 'spin')
 LATEST_WAIT = 0.9             # spin: a tick waits at most this many periods for a new message
 SPIN_AHEAD_S = 0.0003         # sleep: poll for this long before each deadline, s
-NAP_S = 0.00005               # sleep: the pause between two polls, s
 PACE_MESSAGES = 16            # the main input's mean arrival gap: averaged over about this many
 QOS_CHECK_PERIOD_S = 1.0      # how often the graph is looked at for incompatible publishers
 
@@ -300,10 +297,7 @@ class TickLoop:
                                                         latest - polled)
             if hold_until is not None and polled >= min(hold_until, latest):
                 return
-            if spin:
-                os.sched_yield()
-            else:
-                time.sleep(NAP_S)
+            os.sched_yield()
 
     def _wait(self, deadline):
         """Wait until the tick at `deadline` is due (see the module docstring)."""

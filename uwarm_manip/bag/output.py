@@ -19,8 +19,6 @@ from pathlib import Path
 import numpy as np
 from mcap.records import Channel, Message, Schema
 from mcap.stream_reader import StreamReader
-from mcap.writer import CompressionType
-from mcap.writer import Writer as McapWriter
 from rosbags.interfaces import (
     MessageDefinitionFormat,
     Qos,
@@ -80,7 +78,10 @@ class _CompiledMcap:
     """rosbags' storage-writer interface (add_msgtype, add_connection, write, close, abort) on
     the mcap library's C++ writer (`ros._codec.McapFile`): one MCAP file at `path` (refused if
     it exists), uncompressed chunks of about RECORD_CHUNK_BYTES as rosbags' own MCAP storage
-    writes them; `write_many` writes a MessageBatch in one call."""
+    writes them; `write_many` writes a MessageBatch in one call, `flush` writes out the open
+    chunk (a recording's file then keeps what came so far). `close` adds the rosbag2 metadata
+    record, the summary and the footer, as rosbags' own MCAP storage does; `abort` leaves the
+    file as far as it was written."""
 
     def __init__(self, path):
         from ..ros import _codec  # type: ignore[attr-defined]  # compiled, no stubs
@@ -104,6 +105,9 @@ class _CompiledMcap:
 
     def write_many(self, channels, stamp_ns, data, ends):
         self._file.write_many(channels, stamp_ns, data, ends)
+
+    def flush(self):
+        self._file.flush()
 
     def close(self, version, metadata):
         self._file.write_metadata('rosbag2', {'serialized_metadata': metadata})
@@ -187,56 +191,14 @@ class McapBagWriter:
             self._writer.abort()
 
 
-class _McapStream:
-    """rosbags' storage-writer interface (add_msgtype, add_connection, write, close, abort) on
-    the mcap library's writer: one uncompressed, chunked MCAP file at `path`, written as it goes
-    (schemas and channels before the first message that needs them, chunks of at most
-    RECORD_CHUNK_BYTES); `flush()` writes out the open chunk. `close` adds the rosbag2 metadata
-    record, the summary and the footer, as rosbags' own MCAP storage does."""
-
-    def __init__(self, path):
-        self.path = Path(path)
-        self._file = self.path.open('xb')
-        self._mcap = McapWriter(self._file, chunk_size=RECORD_CHUNK_BYTES,
-                            compression=CompressionType.NONE)
-        self._mcap.start(profile='ros2', library='uwarm_manip record')
-        self._schemas, self._channels = {}, {}
-
-    def add_msgtype(self, connection):
-        encoding = ('ros2msg' if connection.msgdef.format == MessageDefinitionFormat.MSG
-                    else 'ros2idl')
-        self._schemas[connection.msgtype] = self._mcap.register_schema(
-            connection.msgtype, encoding, connection.msgdef.data.encode())
-
-    def add_connection(self, connection, offered_qos_profiles):
-        self._channels[connection.id] = self._mcap.register_channel(
-            connection.topic, connection.ext.serialization_format,
-            self._schemas[connection.msgtype], {'offered_qos_profiles': offered_qos_profiles})
-
-    def write(self, connection, timestamp, data):
-        self._mcap.add_message(self._channels[connection.id], log_time=timestamp,
-                               publish_time=timestamp, data=bytes(data))
-
-    def flush(self):
-        self._mcap.flush()
-
-    def close(self, version, metadata):
-        self._mcap.add_metadata('rosbag2', {'serialized_metadata': metadata})
-        self._mcap.finish()
-        self._file.close()
-
-    def abort(self):
-        self._file.close()
-
-
 def _streaming_writer(staging, target):
-    """A rosbags rosbag2 Writer whose storage is an _McapStream at `target`; its metadata.yaml
+    """A rosbags rosbag2 Writer whose storage is a _CompiledMcap at `target`; its metadata.yaml
     goes to the `staging` directory (a scratch name: the .mcap file carries the same
     metadata)."""
     class StreamingWriter(Writer):
         def open(self):
             self.path.mkdir(mode=0o755)
-            self.storage = _McapStream(target)
+            self.storage = _CompiledMcap(target)
 
     return StreamingWriter(staging, version=9, storage_plugin=StoragePlugin.MCAP)
 

@@ -144,6 +144,15 @@ class McapFile {
     file_.raise_if_failed();
   }
 
+  // The open chunk (and its message indexes) written out and the file flushed: what was
+  // written so far survives the process (a recording's periodic flush).
+  void flush() {
+    if (!open_) return;
+    writer_.closeLastChunk();
+    file_.flush();
+    file_.raise_if_failed();
+  }
+
   void close() {
     if (!open_) return;
     open_ = false;
@@ -197,6 +206,7 @@ void bind_mcap_file(py::module_& m) {
            py::arg("data"), py::arg("ends"),
            "messages k = 0..: channel channels[k], log_times[k] ns, data[ends[k-1]:ends[k]]")
       .def("write_metadata", &McapFile::write_metadata, py::arg("name"), py::arg("values"))
+      .def("flush", &McapFile::flush, "the open chunk written out, the file flushed")
       .def("close", &McapFile::close, "the summary and footer written, the file closed")
       .def("abort", &McapFile::abort, "stop, the file left unfinished");
 }

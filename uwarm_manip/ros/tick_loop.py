@@ -364,12 +364,13 @@ class InputPace:
 
     def note(self, arrival_ns):
         """A main-input message that arrived at `arrival_ns`."""
-        if self.last_ns is not None and arrival_ns > self.last_ns:
+        if self.last_ns is not None:
             gap = arrival_ns - self.last_ns
+            if gap <= 0:
+                return                  # no later than the latest: nothing to learn
             self.gap_ns = gap if self.gap_ns is None else \
                 self.gap_ns + (gap - self.gap_ns) / PACE_MESSAGES
-        if self.last_ns is None or arrival_ns > self.last_ns:
-            self.last_ns = arrival_ns
+        self.last_ns = arrival_ns
 
     def hold_s(self, now_ns, fresh, within_s):
         """How long a due tick waits for the next message, s: until it is expected plus a

@@ -147,17 +147,10 @@ def test_angular_rows_against_pinocchio_frame_jacobian(which):
     rng = np.random.default_rng(5)
     for _ in range(6):
         q, qd = rng.uniform(-1.5, 1.5, arm.dof), rng.uniform(-1, 1, arm.dof)
-        pq = model.q(q)
-        rotation = model.update(pq)
-        theirs = pin.getFrameJacobian(model.model, model.data, model.tip,
-                                      pin.LOCAL_WORLD_ALIGNED)[3:]
+        # the angular acceleration at qdd = 0: Pinocchio's frame acceleration (angular part)
+        rotation, theirs, alpha = model.tip_angular(q, qd)
         result = evaluate(arm, q, qd)
         np.testing.assert_allclose(result.J[:3], rotation.T @ theirs, rtol=0, atol=TOL)
-        # the angular acceleration at qdd = 0: Pinocchio's frame acceleration (angular part)
-        pin.forwardKinematics(model.model, model.data, pq, qd, np.zeros(arm.dof))
-        pin.updateFramePlacements(model.model, model.data)
-        alpha = pin.getFrameAcceleration(model.model, model.data, model.tip,
-                                         pin.LOCAL_WORLD_ALIGNED).angular
         np.testing.assert_allclose(result.Jdot_qd[:3], rotation.T @ alpha, rtol=0, atol=1e-11)
 
 
@@ -177,19 +170,12 @@ def test_bravo7_route_six_rows_against_pinocchio_frame_jacobian():
     rng = np.random.default_rng(17)
     for _ in range(8):
         q, qd = rng.uniform(-3, 3, arm.dof), rng.uniform(-1, 1, arm.dof)
-        pq = model.q(q)
-        rotation = model.update(pq)
-        angular = pin.getFrameJacobian(model.model, model.data, model.tip,
-                                       pin.LOCAL_WORLD_ALIGNED)[3:]
+        rotation, angular, alpha = model.tip_angular(q, qd)
         result = evaluate(arm, q, qd)
         np.testing.assert_allclose(result.J[3:], rotation.T @ angular, rtol=0, atol=TOL)
         np.testing.assert_allclose(result.J[:3],
                                    rotation.T @ model.point_jacobian(model.tip, arm.tool),
                                    rtol=0, atol=TOL)
-        pin.forwardKinematics(model.model, model.data, pq, qd, np.zeros(arm.dof))
-        pin.updateFramePlacements(model.model, model.data)
-        alpha = pin.getFrameAcceleration(model.model, model.data, model.tip,
-                                         pin.LOCAL_WORLD_ALIGNED).angular
         np.testing.assert_allclose(result.Jdot_qd[3:], rotation.T @ alpha, rtol=0, atol=1e-11)
 
 

@@ -90,6 +90,21 @@ class PinocchioArm:
         self.model.gravity.linear = rotation @ self.arm.gravity
         return rotation
 
+    def tip_angular(self, q, qd):
+        """(rotation, J_w, alpha) at joint positions q and velocities qd (the arm's): the base
+        frame's rotation in the world, and the tip link's angular Jacobian (3, n) and angular
+        acceleration at qdd = 0 (3,), both on world axes (LOCAL_WORLD_ALIGNED). Leaves the
+        data at that state, as `update` does, for `point_jacobian`."""
+        pq = self.q(q)
+        rotation = self.update(pq)
+        angular = pin.getFrameJacobian(self.model, self.data, self.tip,
+                                       pin.LOCAL_WORLD_ALIGNED)[3:].copy()
+        pin.forwardKinematics(self.model, self.data, pq, qd, np.zeros(len(qd)))
+        pin.updateFramePlacements(self.model, self.data)
+        alpha = pin.getFrameAcceleration(self.model, self.data, self.tip,
+                                         pin.LOCAL_WORLD_ALIGNED).angular
+        return rotation, angular, alpha
+
     def point_jacobian(self, frame, point):
         """(3, n) world-axes Jacobian of `point` (frame coordinates) of a frame."""
         j = pin.getFrameJacobian(self.model, self.data, frame, pin.LOCAL_WORLD_ALIGNED)

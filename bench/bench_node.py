@@ -121,6 +121,14 @@ def _hog(stop):
             pass
 
 
+def fifo_priority(text):
+    """argparse type: a SCHED_FIFO priority, 0 (normal scheduling) or 1-99."""
+    value = int(text)
+    if not 0 <= value <= 99:
+        raise argparse.ArgumentTypeError(f'{value} is not a priority 0-99')
+    return value
+
+
 def _fifo(priority):
     """A preexec_fn: the child process (all the threads it starts) under SCHED_FIFO
     `priority`, as `chrt -f` would."""
@@ -284,11 +292,11 @@ def main(argv=None):
     parser.add_argument('--realtime-priority', default='0',
                         help="the node's realtime_priority values to run, each with every case "
                              '(0 = SCHED_OTHER; e.g. 0,80)')
-    parser.add_argument('--node-priority', type=int, default=0,
+    parser.add_argument('--node-priority', type=fifo_priority, default=0,
                         help='start the node process under SCHED_FIFO at this priority (as '
                              '`chrt -f`: every thread, DDS\'s receive threads included; '
                              '0 = SCHED_OTHER)')
-    parser.add_argument('--feeder-priority', type=int, default=0,
+    parser.add_argument('--feeder-priority', type=fifo_priority, default=0,
                         help='run the feeder under SCHED_FIFO at this priority, as a '
                              "controller's real-time loop (0 = SCHED_OTHER)")
     args = parser.parse_args(argv)

@@ -9,10 +9,13 @@ setup.py the way colcon runs it, and the node itself, started with the parameter
 launch_ros would hand it.
 """
 import ast
+import glob
 import os
 import re
+import shutil
 import subprocess
 import sys
+import sysconfig
 import xml.etree.ElementTree as ET
 
 import pytest
@@ -352,13 +355,26 @@ def test_both_files_start_the_installed_console_script(py_tree, xml_root):
 
 
 # ------------------------------------------------------------------------------ the install
+def _reuse_built_extensions(build):
+    """Put the compiled extensions already built in place (the editable install's) where
+    setup.py's build_ext writes them under `build`, their times kept: build_ext then compiles
+    only an extension whose sources are newer than the copy (it compiled both, over a minute of
+    the suite, though nothing here is about compiling: `make venv` and the colcon build are)."""
+    platform_lib = build / f'lib.{sysconfig.get_platform()}-{sys.implementation.cache_tag}'
+    for built in glob.glob(os.path.join(ROOT, PACKAGE, '*', '_*.so')):
+        target = platform_lib / os.path.relpath(built, ROOT)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(built, target)
+    build.mkdir(exist_ok=True)
+
+
 @pytest.fixture(scope='module')
 def install(tmp_path_factory):
     """A prefix the package is installed into by setup.py as colcon's ament_python build runs
     it (setup.cfg puts the console scripts into lib/uwarm_manip)."""
     work = tmp_path_factory.mktemp('install')
     build, prefix = work / 'build', work / 'prefix'
-    build.mkdir()
+    _reuse_built_extensions(build)
     subprocess.run([sys.executable, 'setup.py', '-q', 'egg_info', '--egg-base', str(build),
                     'build', '--build-base', str(build), 'install', '--prefix', str(prefix),
                     '--record', str(work / 'files.txt'), '--single-version-externally-managed'],

@@ -16,33 +16,35 @@ void append_repr(std::string& out, double value) {
     out += value > 0 ? "inf" : "-inf";
     return;
   }
-  // the text is made in `text` and appended once (this runs ~200 times a DiagnosticArray)
-  char text[64];
+  // The shortest round-trip digits in scientific form, [-]d[.ddd]e(+|-)XX[X], laid out as
+  // Python's repr in `text` and appended once with its length (this runs ~130 times a
+  // DiagnosticArray: the layout had cost nearly as much as to_chars, through an append of an
+  // iterator range and two copies of the digits).
+  char sci[40];
+  const char* end = std::to_chars(sci, sci + sizeof sci, value,
+                                  std::chars_format::scientific).ptr;
+  const char* digits = sci;
+  char text[48];
   char* t = text;
-  if (std::signbit(value)) {
+  if (*digits == '-') {
     *t++ = '-';
-    value = -value;
+    ++digits;
   }
-  if (value == 0.0) {
-    out.append(text, t);
-    out += "0.0";
+  if (digits[0] == '0') {                               // zero: 0e+00
+    std::memcpy(t, "0.0", 3);
+    out.append(text, static_cast<std::size_t>(t + 3 - text));
     return;
   }
-  // shortest round-trip digits in scientific form, d[.ddd]e(+|-)XX[X]: the digits are read
-  // up to the 'e' and the exponent after its sign by hand (memchr and from_chars here cost
-  // more than to_chars itself)
-  char buffer[64];
-  const char* end = std::to_chars(buffer, buffer + sizeof buffer, value,
-                                  std::chars_format::scientific).ptr;
-  char digits[32];
-  int count = 0;
-  const char* p = buffer;
-  for (; p < end && *p != 'e'; ++p)
-    if (*p != '.') digits[count++] = *p;
-  const bool negative_exponent = p + 1 < end && p[1] == '-';
-  int exponent = 0;                                     // value = d.ddd x 10^exponent
-  for (p += 2; p < end; ++p) exponent = exponent * 10 + (*p - '0');
-  if (negative_exponent) exponent = -exponent;
+  // the exponent is the digits after the 'e' and its sign: 2 or 3 of them, at the end
+  const char* e = end - 3;
+  if (*e != '-' && *e != '+') --e;
+  const int exponent = (*e == '-' ? -1 : 1) *
+                       (e + 4 == end ? (e[1] - '0') * 100 + (e[2] - '0') * 10 + (e[3] - '0')
+                                     : (e[1] - '0') * 10 + (e[2] - '0'));
+  --e;                                                  // the 'e'
+  // digits[0] and, when there are more, digits[2..e) after the point
+  const int rest = e - digits > 1 ? static_cast<int>(e - digits - 2) : 0;
+  const char* tail = digits + 2;
   auto put = [&t](const char* from, int n) {
     std::memcpy(t, from, static_cast<std::size_t>(n));
     t += n;
@@ -51,33 +53,27 @@ void append_repr(std::string& out, double value) {
     std::memset(t, '0', static_cast<std::size_t>(n));
     t += n;
   };
-  if (exponent >= -5 + 1 && exponent < 16) {           // Python: fixed when -4 <= exponent < 16
-    if (exponent < 0) {
+  if (exponent >= -4 && exponent < 16) {                // Python: fixed notation
+    if (exponent < 0) {                                 // 0.000ddd
       put("0.", 2);
       zeros(-exponent - 1);
-      put(digits, count);
-    } else if (count <= exponent + 1) {
-      put(digits, count);
-      zeros(exponent + 1 - count);
+      *t++ = digits[0];
+      put(tail, rest);
+    } else if (rest <= exponent) {                      // ddd000.0
+      *t++ = digits[0];
+      put(tail, rest);
+      zeros(exponent - rest);
       put(".0", 2);
-    } else {
-      put(digits, exponent + 1);
+    } else {                                            // ddd.ddd
+      *t++ = digits[0];
+      put(tail, exponent);
       *t++ = '.';
-      put(digits + exponent + 1, count - exponent - 1);
+      put(tail + exponent, rest - exponent);
     }
-    out.append(text, t);
-    return;
+  } else {                                              // d.ddde+XX, as to_chars has it
+    put(digits, static_cast<int>(end - digits));
   }
-  *t++ = digits[0];
-  if (count > 1) {
-    *t++ = '.';
-    put(digits + 1, count - 1);
-  }
-  put(exponent < 0 ? "e-" : "e+", 2);
-  const int magnitude = std::abs(exponent);
-  if (magnitude < 10) *t++ = '0';
-  t = std::to_chars(t, text + sizeof text, magnitude).ptr;
-  out.append(text, t);
+  out.append(text, static_cast<std::size_t>(t - text));
 }
 
 void append_json_list(std::string& out, const double* values, std::size_t count) {

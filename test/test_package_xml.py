@@ -76,7 +76,7 @@ def test_pip_keys_install_the_packages_requirements_pins(rosdistro):
 def test_the_packages_without_a_key_are_pinned_in_requirements_ros_as_in_the_venv():
     ros = pins('requirements-ros.txt')
     venv = {**pins('requirements.txt'), **pins('requirements-test.txt')}
-    assert set(ros) == {'dask', 'distributed', 'pyarrow', 'mpmath', 'pybind11'}
+    assert set(ros) == {'dask', 'distributed', 'pyarrow', 'mpmath', 'pybind11', 'ruamel.yaml.clib'}
     venv.update(pins('requirements-build.txt'))
     for package, version in ros.items():
         assert venv.get(package) == version, package

@@ -6,9 +6,9 @@ rosbags' rosbag2 writer (storage MCAP, metadata version 9: channel QoS metadata,
 definitions and the rosbag2 metadata record inside the file), moved out of its bag directory
 (`McapBagWriter`, whose storage is the mcap library's C++ writer, `ros._codec.McapFile`, which
 takes a whole `ros.encoding.MessageBatch` in one call). `record` writes the same file where
-it was asked to, as it goes (`RecordingWriter`: rosbags' writer on the mcap library's chunked
-Python writer, chunks flushed regularly), so a recording killed outright keeps what was
-flushed and `recover_mcap` can finish it.
+it was asked to, as it goes (`RecordingWriter`: rosbags' writer on the same C++ writer, chunks
+flushed regularly), so a recording killed outright keeps what was flushed and `recover_mcap`
+can finish it.
 """
 import contextlib
 import os
@@ -159,16 +159,11 @@ class McapBagWriter:
         """Declare a topic (ROS type name 'pkg/msg/Type', rosbags Qos list). `definition`:
         msgtype's (ros2msg text, RIHS01 hash) (`ros.message_definitions`); None: rosbags' ROS 2
         Jazzy type store's (loaded on first use)."""
-        if definition is None:
-            store = typestore()
-            if msgtype not in store.types:
-                raise BagContentError(f'topic {topic}: message type {msgtype} is not known to '
-                                      f'rosbags (ROS 2 Jazzy standard messages only)')
-            definition = (store.generate_msgdef(msgtype, ros_version=2)[0],
-                          store.hash_rihs01(msgtype))
-        msgdef, rihs01 = definition
+        msgdef, rihs01 = definition or (None, None)
+        store = None if definition else _known_type(typestore(), topic, msgtype)
         self._connections[topic] = self._writer.add_connection(
-            topic, msgtype, msgdef=msgdef, rihs01=rihs01, offered_qos_profiles=list(qos))
+            topic, msgtype, typestore=store, msgdef=msgdef, rihs01=rihs01,
+            offered_qos_profiles=list(qos))
 
     def write(self, topic, stamp_ns, data):
         self._writer.write(self._connections[topic], int(stamp_ns), data)
@@ -189,6 +184,15 @@ class McapBagWriter:
     def abort(self):
         with contextlib.suppress(Exception):   # already failing; the staging directory goes anyway
             self._writer.abort()
+
+
+def _known_type(store, topic, msgtype):
+    """`store` (rosbags' Jazzy type store), or BagContentError for `topic` unless it knows
+    `msgtype`."""
+    if msgtype not in store.types:
+        raise BagContentError(f'topic {topic}: message type {msgtype} is not known to rosbags '
+                              f'(ROS 2 Jazzy standard messages only)')
+    return store
 
 
 def _streaming_writer(staging, target):
@@ -220,11 +224,9 @@ class RecordingWriter:
         self._lock = threading.Lock()
         self._flushed = time.monotonic()
 
-    def add_topic(self, topic, msgtype, qos=(), msgdef=None):
+    def add_topic(self, topic, msgtype, qos=()):
         """Declare a topic (ROS type name 'pkg/msg/Type', rosbags Qos list)."""
-        if msgtype not in self._store.types:
-            raise BagContentError(f'topic {topic}: message type {msgtype} is not known to rosbags '
-                                  f'(ROS 2 Jazzy standard messages only)')
+        _known_type(self._store, topic, msgtype)
         with self._lock:
             self._connections[topic] = self._writer.add_connection(
                 topic, msgtype, typestore=self._store, offered_qos_profiles=list(qos))

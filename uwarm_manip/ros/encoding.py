@@ -172,7 +172,7 @@ class Encoders:
         if troubled:
             for k in np.flatnonzero(np.isin(group, troubled)).tolist():
                 level, texts[k] = vehicle_level(LEVELS[levels[k]], texts[k], statuses[group[k]])
-                levels[k] = ord(level) if isinstance(level, bytes) else level
+                levels[k] = ord(level)              # a status.py byte constant
         return levels, texts
 
     def batch(self, values, stamp_ns, with_markers, received,

@@ -140,7 +140,8 @@ def _replay(bag, arm, topic, out, csv, plot, every, current, jobs, chunk_size, c
                             config=config)
         writer: McapBagWriter | None = None
         # opened on a thread once the workers exist (forked: no thread may run then), so its
-        # setup (rosbags' type store and YAML, ~0.2 s) overlaps their first chunks
+        # setup (the message definitions and rosbags' QoS YAML, ~0.05-0.1 s) overlaps their
+        # first chunks
         opening = ThreadPoolExecutor(1, thread_name_prefix='open_output') if out else None
         opened: list[Future] = []
 

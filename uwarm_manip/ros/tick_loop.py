@@ -71,7 +71,7 @@ from .realtime import set_thread_priority, thread_policy
 
 BUSY_HISTORY = 200_000        # per-tick busy times kept for the statistics
 WAITS = ('sleep', 'spin')
-LATEST_WAIT = 0.9             # spin: a tick waits at most this many periods for a new message
+LATEST_WAIT = 0.9             # a due tick waits at most this many periods for a new message
 SPIN_AHEAD_S = 0.0003         # sleep: poll for this long before each deadline, s
 PACE_MESSAGES = 16            # the main input's mean arrival gap: averaged over about this many
 QOS_CHECK_PERIOD_S = 1.0      # how often the graph is looked at for incompatible publishers

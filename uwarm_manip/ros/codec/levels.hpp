@@ -1,7 +1,7 @@
 // The diagnostics level and message of one evaluated state, from the water medium's figures:
 // saturation first, then the thresholds on the scaled measure and on the capability's
 // guaranteed linear and angular accelerations (the worst of them; a figure the task space
-// lacks, NaN, is not checked). ros/messages.py's `level_of` (the node) and the bag tools' batch
+// lacks, NaN, is not checked). ros/status.py's `level_of` (the node) and the bag tools' batch
 // (`LevelRule`) both call this. Numbers in the message as Python's format(value, '.4g').
 #pragma once
 

@@ -179,7 +179,7 @@ py::array_t<double> array(const std::vector<double>& values) {
   return out;
 }
 
-const char* const LEVEL_NAMES[] = {"OK", "WARN", "ERROR", "STALE"};   // ros.messages
+const char* const LEVEL_NAMES[] = {"OK", "WARN", "ERROR", "STALE"};   // ros.status
 
 using ThresholdTuple = std::tuple<double, double, double, double, double, double>;
 

@@ -62,7 +62,7 @@ def _feeder(names, rate_hz, ready, stop, priority=0):
     period late), so a late wake-up does not lower the rate. `priority` > 0: under SCHED_FIFO
     at that priority, as a controller's real-time loop runs."""
     if priority:
-        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+        _fifo(priority)()
     import numpy as np
     import rclpy
     from sensor_msgs.msg import JointState
@@ -130,8 +130,8 @@ def fifo_priority(text):
 
 
 def _fifo(priority):
-    """A preexec_fn: the child process (all the threads it starts) under SCHED_FIFO
-    `priority`, as `chrt -f` would."""
+    """A function that puts the calling process (and the threads it starts afterwards) under
+    SCHED_FIFO `priority`, as `chrt -f` would: a preexec_fn, or the feeder's first step."""
     return lambda: os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
 
 

@@ -230,6 +230,9 @@ def main(argv=None):
               f'(last round), {median(cpu_rates):,.0f} samples per CPU second (parent and '
               f'workers)')
         out = os.path.join(folder, 'replay_out.mcap')
+        # a kept folder holds the last run's output: replacing it would time the kernel freeing
+        # that file's 132 MB too (0.07-0.09 s, a third of the run), not the writing
+        Path(out).unlink(missing_ok=True)
         with CpuTime() as plain_cpu:
             plain = replay(small, arm, jobs=jobs, quiet=True)       # the same bag
         with PeakMemory() as memory, CpuTime() as out_cpu:

@@ -10,6 +10,21 @@
 #include "std_msgs/msg/float64.hpp"
 
 namespace uwarm_codec {
+namespace {
+
+// The `n` doubles at `a` and `b` bit for bit (-0.0 and 0.0 differ, a NaN equals itself): a
+// loop over a value's 1-6 doubles, where libc's memcmp call cost ~4 % of a DiagnosticArray.
+bool same_bits(const double* a, const double* b, std::size_t n) {
+  for (std::size_t k = 0; k < n; ++k) {
+    std::uint64_t x, y;
+    std::memcpy(&x, a + k, sizeof x);
+    std::memcpy(&y, b + k, sizeof y);
+    if (x != y) return false;
+  }
+  return true;
+}
+
+}  // namespace
 
 DiagnosticsEncoder::DiagnosticsEncoder(std::string name, std::string hardware_id,
                                        std::vector<ValueSpec> values, std::size_t buffer_size)
@@ -24,7 +39,7 @@ DiagnosticsEncoder::DiagnosticsEncoder(std::string name, std::string hardware_id
 const std::string& DiagnosticsEncoder::encode(const double* row, std::int32_t sec,
                                               std::uint32_t nanosec, std::uint8_t level,
                                               const std::string& message, const Pairs& before,
-                                              const Pairs& after) {
+                                              const Pairs& after, const Pairs& tail) {
   array_.header.stamp.sec = sec;
   array_.header.stamp.nanosec = nanosec;
   auto& status = array_.status[0];
@@ -36,12 +51,15 @@ const std::string& DiagnosticsEncoder::encode(const double* row, std::int32_t se
   // they are (an entry is its own cache); else they are all written afresh.
   const bool moved = before.size() != values_at_;
   values_at_ = before.size();
-  out.resize(before.size() + values_.size() + after.size());
+  out.resize(before.size() + values_.size() + after.size() + tail.size());
   std::size_t k = 0;
-  for (const auto& [key, value] : before) {
-    out[k].key = key;
-    out[k++].value = value;
-  }
+  auto put = [&out, &k](const Pairs& pairs) {
+    for (const auto& [key, value] : pairs) {
+      out[k].key = key;
+      out[k++].value = value;
+    }
+  };
+  put(before);
   for (std::size_t i = 0; i < values_.size(); ++i) {
     const ValueSpec& spec = values_[i];
     auto& entry = out[k++];
@@ -51,8 +69,7 @@ const std::string& DiagnosticsEncoder::encode(const double* row, std::int32_t se
       entry.key = spec.key;
       last.clear();
     } else if (spec.kind == ValueKind::Text ||
-               (last.size() == spec.size &&
-                std::memcmp(last.data(), now, spec.size * sizeof(double)) == 0)) {
+               (last.size() == spec.size && same_bits(last.data(), now, spec.size))) {
       continue;
     }
     std::string& text = entry.value;
@@ -72,10 +89,8 @@ const std::string& DiagnosticsEncoder::encode(const double* row, std::int32_t se
     }
     last.assign(now, now + spec.size);         // repr is a function of the bits
   }
-  for (const auto& [key, value] : after) {
-    out[k].key = key;
-    out[k++].value = value;
-  }
+  put(after);
+  put(tail);
   serialize(array_, bytes_,
             [](const auto& msg, std::size_t alignment) {
               return diagnostic_msgs::msg::typesupport_fastrtps_cpp::get_serialized_size(

@@ -30,10 +30,12 @@ class DiagnosticsEncoder {
  public:
   DiagnosticsEncoder(std::string name, std::string hardware_id, std::vector<ValueSpec> values,
                      std::size_t buffer_size);
-  // The serialized DiagnosticArray: `before`, the state's values from `row`, then `after`.
+  // The serialized DiagnosticArray: `before`, the state's values from `row`, `after`, then
+  // `tail` (a batch passes the input bookkeeping shared by its samples there, so that it is
+  // not copied into `after` for each).
   const std::string& encode(const double* row, std::int32_t sec, std::uint32_t nanosec,
                             std::uint8_t level, const std::string& message, const Pairs& before,
-                            const Pairs& after);
+                            const Pairs& after, const Pairs& tail = {});
   std::size_t buffer_size() const { return buffer_size_; }
 
  private:

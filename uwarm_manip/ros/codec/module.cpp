@@ -261,7 +261,7 @@ py::tuple encode_batch(MeasureEncoder& measures, DiagnosticsEncoder& diagnostics
   std::string& data = *data_owner;
   {
     py::gil_scoped_release release;
-    Pairs before(2), after;
+    Pairs before{{"stamp", ""}, {"level", ""}}, after{{"received", ""}};
     std::size_t done = 0;                     // samples encoded
     auto add = [&](std::uint16_t topic, std::int64_t stamp, const std::string& bytes) {
       if (data.capacity() < data.size() + bytes.size()) {   // room for all at this rate
@@ -284,17 +284,15 @@ py::tuple encode_batch(MeasureEncoder& measures, DiagnosticsEncoder& diagnostics
       const auto& floats = measures.encode_row(row);
       for (std::size_t j = 0; j < floats.size(); ++j)
         if (!floats[j].empty()) add(static_cast<std::uint16_t>(j), stamp, floats[j]);
-      before[0] = {"stamp", ""};
       const double seconds = static_cast<double>(sec) + static_cast<double>(nanosec) * 1e-9;
+      before[0].second.clear();
       append_repr(before[0].second, seconds);          // messages.time_to_seconds
-      before[1] = {"level", LEVEL_NAMES[level[k]]};
-      const Pairs& rest = groups[static_cast<std::size_t>(index[k])];
-      after.assign(1, {"received", std::to_string(count[k])});
-      after.insert(after.end(), rest.begin(), rest.end());
+      before[1].second = LEVEL_NAMES[level[k]];
+      after[0].second = std::to_string(count[k]);
       add(diagnostics_topic, stamp,
           diagnostics.encode(row, static_cast<std::int32_t>(sec),
                              static_cast<std::uint32_t>(nanosec), level[k], texts[k], before,
-                             after));
+                             after, groups[static_cast<std::size_t>(index[k])]));
       if (drawn[k])
         add(static_cast<std::uint16_t>(diagnostics_topic + 1), stamp,
             markers.encode(row, static_cast<std::int32_t>(sec),

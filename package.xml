@@ -11,6 +11,8 @@
   <!-- The compiled core (setup.py): Eigen 3.4 and pybind11 headers. -->
   <build_depend>pybind11-dev</build_depend>
   <build_depend>eigen</build_depend>
+  <!-- the message layer's number texts: {fmt} 9 or newer, header-only -->
+  <build_depend>fmt</build_depend>
   <!-- the compiled message layer (ros/codec) links these packages' C++ serializers -->
   <build_depend>builtin_interfaces</build_depend>
   <build_depend>std_msgs</build_depend>

@@ -127,8 +127,9 @@ def core_extension():
 def codec_extension():
     """The compiled message layer, `uwarm_manip.ros._codec`: the monitor's messages serialized
     by the ROS message packages' generated Fast CDR code, linked from the ROS installation
-    ($AMENT_PREFIX_PATH) or the ROS 2 wheels of this Python environment. Packages not found are
-    noted in MISSING (the build stops with the message)."""
+    ($AMENT_PREFIX_PATH) or the ROS 2 wheels of this Python environment, with {fmt}'s headers
+    for the numbers' texts. Packages not found are noted in MISSING (the build stops with the
+    message)."""
     info = load_build_info('ros', 'codec')
     try:
         include_dirs, library_dirs, libraries = info.locate()

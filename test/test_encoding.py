@@ -290,3 +290,30 @@ def test_build_names_the_missing_message_packages(tmp_path, monkeypatch):
     text = str(error.value)
     assert 'visualization_msgs' in text and 'std_msgs' in text and 'fastcdr' in text
     assert str(tmp_path) in text and '\n' not in text
+
+
+def test_build_finds_fmt_or_names_it(tmp_path, monkeypatch):
+    """{fmt}'s headers: $FMT_INCLUDE_DIR first, then the system's, then a cmeel prefix on
+    sys.path; without any, the lookup's error says what to install."""
+    import importlib.util
+    import sys
+    from pathlib import Path
+    path = Path(__file__).resolve().parents[1] / 'uwarm_manip' / 'ros' / 'codec' / 'build_info.py'
+    spec = importlib.util.spec_from_file_location('codec_build_info_fmt', path)
+    info = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(info)
+    here = info.fmt_include()                              # the venv's cmeel-fmt
+    assert here is not None and here in info.locate()[0]
+    (tmp_path / 'mine' / 'fmt').mkdir(parents=True)
+    (tmp_path / 'mine' / 'fmt' / 'compile.h').write_text('')
+    monkeypatch.setenv('FMT_INCLUDE_DIR', str(tmp_path / 'mine'))
+    assert info.fmt_include() == str(tmp_path / 'mine')
+    monkeypatch.setenv('FMT_INCLUDE_DIR', str(tmp_path / 'none'))
+    monkeypatch.setattr(sys, 'path', [str(tmp_path)])
+    system = next((d for d in ('/usr/include', '/usr/local/include')
+                   if Path(d, 'fmt', 'compile.h').is_file()), None)
+    assert info.fmt_include() == system
+    if system is None:
+        with pytest.raises(LookupError, match='libfmt-dev .rosdep key fmt. or the PyPI wheel '
+                                              'cmeel-fmt'):
+            info.locate()

@@ -92,3 +92,24 @@ def test_the_levels_are_diagnostic_msgs_constants():
     assert LEVELS + (STALE,) == (DiagnosticStatus.OK, DiagnosticStatus.WARN,
                                  DiagnosticStatus.ERROR, DiagnosticStatus.STALE)
     assert LEVEL_NAMES[ERROR_LEVEL] == 'ERROR' and len(LEVEL_NAMES) == 4
+
+
+def test_the_level_texts_of_random_bit_patterns_are_python_format():
+    """The messages' numbers are format(value, '.4g') for 100,000 rows of doubles from random
+    bit patterns (every exponent, both signs, subnormals) and of random numbers on many
+    scales, in one batch of the rule."""
+    rng = np.random.default_rng(13)
+    count = 50_000
+    bits = rng.integers(0, 2**63, (count, 2), dtype=np.int64).view(np.float64)
+    bits = np.where(np.isfinite(bits), bits, 1.0) * rng.choice([-1.0, 1.0], (count, 2))
+    scaled = rng.uniform(-3, 3, (count, 2)) * 10.0 ** rng.integers(-12, 18, (count, 2))
+    config = OutputConfig()
+    names = ['shoulder', 'elbow']
+    for figures_ in (bits, scaled):
+        rows = np.column_stack([np.zeros(count), figures_, np.full(count, np.nan),
+                                np.ones((count, 2))])
+        rule = _codec.LevelRule(names, 0, 1, 2, 3, 4, rows.shape[1], thresholds(config))
+        levels, texts = rule.levels(rows)
+        want = [python_level_of(names, False, (1.0, 1.0), measure, acceleration, None, config)
+                for measure, acceleration in figures_.tolist()]
+        assert list(zip(levels.tolist(), texts)) == want

@@ -55,10 +55,11 @@ def test_no_key_is_declared_twice_for_one_role():
 
 
 def test_the_compiled_core_declares_its_build_dependencies(rosdistro):
-    assert {'pybind11-dev', 'eigen'} <= set(depends('build_depend'))
+    assert {'pybind11-dev', 'eigen', 'fmt'} <= set(depends('build_depend'))
     # the Debian packages setup.py's and build_info.py's messages name
     assert rosdistro['rosdep']['eigen']['ubuntu'] == ['libeigen3-dev']
     assert rosdistro['rosdep']['pybind11-dev']['ubuntu'] == ['pybind11-dev']
+    assert rosdistro['rosdep']['fmt']['ubuntu'] == ['libfmt-dev']
 
 
 def test_pip_keys_install_the_packages_requirements_pins(rosdistro):

@@ -57,6 +57,12 @@ rosdep:
     file: rosdep/base.yaml
     ubuntu:
     - libeigen3-dev
+  fmt:
+    debian:
+    - libfmt-dev
+    file: rosdep/base.yaml
+    ubuntu:
+    - libfmt-dev
   mcap-ros2-support:
     debian:
       pip:

@@ -5,7 +5,8 @@ The layer links the message packages' own code (`<pkg>__rosidl_typesupport_fastr
 CDR): no CDR is written by hand. The packages are looked up under every prefix of
 $AMENT_PREFIX_PATH (a sourced ROS installation, colcon) and then under the Python
 environment's prefix (the ROS 2 wheels of a plain venv ship `include/<pkg>/<pkg>/...` and
-`lib/lib<pkg>__...so`); a prefix must hold all of a package's pieces. Plain standard library:
+`lib/lib<pkg>__...so`); a prefix must hold all of a package's pieces. {fmt}'s headers (the
+numbers' texts) come from the system or the cmeel-fmt wheel. Plain standard library:
 setup.py loads this file by path before anything is built.
 """
 import os
@@ -27,6 +28,10 @@ MESSAGE_PACKAGES = ('builtin_interfaces', 'std_msgs', 'geometry_msgs', 'diagnost
 SUPPORT_PACKAGES = ('rosidl_runtime_cpp', 'rosidl_runtime_c', 'rosidl_typesupport_interface',
                     'rosidl_typesupport_fastrtps_cpp', 'rcutils', 'fastcdr')
 TYPESUPPORT = '__rosidl_typesupport_fastrtps_cpp'
+# {fmt}, header-only: Python's text of the diagnostics' numbers (pyrepr.cpp)
+FMT_SIGNATURE = os.path.join('fmt', 'compile.h')
+FMT_MISSING = ('uwarm_manip: {fmt} (9 or newer) not found: install libfmt-dev (rosdep key fmt) '
+               'or the PyPI wheel cmeel-fmt (requirements-build.txt), or set FMT_INCLUDE_DIR')
 
 
 def prefixes():
@@ -56,9 +61,21 @@ def _package_prefix(package):
     return None
 
 
+def fmt_include():
+    """{fmt}'s include directory: $FMT_INCLUDE_DIR, the system's (Debian/Ubuntu libfmt-dev),
+    else the cmeel-fmt wheel's (found through sys.path, as the core finds cmeel-eigen); None
+    when there is none."""
+    candidates = [os.environ.get('FMT_INCLUDE_DIR', ''), '/usr/include', '/usr/local/include']
+    candidates += [str(Path(p, 'cmeel.prefix', 'include')) for p in sys.path]
+    for candidate in candidates:
+        if candidate and Path(candidate, FMT_SIGNATURE).is_file():
+            return candidate
+    return None
+
+
 def locate():
-    """(include_dirs, library_dirs, libraries) for the extension; LookupError naming every
-    missing package and where it was looked for."""
+    """(include_dirs, library_dirs, libraries) for the extension: the message packages' and
+    {fmt}'s; LookupError naming every missing package and where it was looked for."""
     includes, lib_dirs, libraries, missing = [], [], [], []
     for package in SUPPORT_PACKAGES + MESSAGE_PACKAGES:
         found = _package_prefix(package)
@@ -78,12 +95,20 @@ def locate():
             libraries.append('fastcdr')
             if lib not in lib_dirs:
                 lib_dirs.append(lib)
+    problems = []
     if missing:
-        raise LookupError(
+        problems.append(
             f'uwarm_manip: the compiled message layer needs the C++ headers and Fast CDR '
             f'serializers of ROS 2 package(s) {", ".join(missing)}, not found under '
             f'{os.pathsep.join(prefixes())} (source the ROS installation, or install the ROS 2 '
             f'wheels into this Python environment)')
+    fmt = fmt_include()
+    if fmt is None:
+        problems.append(FMT_MISSING)
+    elif fmt not in includes:
+        includes.append(fmt)
+    if problems:
+        raise LookupError('\n'.join(problems))
     return includes, lib_dirs, libraries
 
 

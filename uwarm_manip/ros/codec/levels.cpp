@@ -1,19 +1,10 @@
 #include "levels.hpp"
 
 #include <cmath>
-#include <cstdio>
+
+#include "pyrepr.hpp"
 
 namespace uwarm_codec {
-
-void append_4g(std::string& out, double value) {
-  if (std::isnan(value)) {            // Python writes 'nan' whatever the sign bit (C: '-nan')
-    out += "nan";
-    return;
-  }
-  char text[32];                      // C's %g is Python's 'g' (both correctly rounded)
-  const int n = std::snprintf(text, sizeof text, "%.4g", value);
-  out.append(text, static_cast<std::size_t>(n));
-}
 
 namespace {
 

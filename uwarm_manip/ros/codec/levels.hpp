@@ -27,9 +27,6 @@ std::uint8_t diagnostic_level(const std::vector<std::string>& joint_names, bool 
                               double angular, const LevelThresholds& thresholds,
                               std::string& message);
 
-// Python's format(value, '.4g') appended to `out`.
-void append_4g(std::string& out, double value);
-
 // diagnostic_level of evaluation buffers: where its figures are in a buffer of `size` doubles.
 struct LevelRule {
   std::vector<std::string> joint_names;

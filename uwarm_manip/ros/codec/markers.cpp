@@ -2,13 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <numeric>
 #include <utility>
 
 #include <Eigen/SVD>
 
 #include "cdr.hpp"
+#include "pyrepr.hpp"
 #include "visualization_msgs/msg/detail/marker_array__rosidl_typesupport_fastrtps_cpp.hpp"
 
 namespace uwarm_codec {
@@ -64,14 +64,6 @@ std::array<double, 4> quaternion(const double r[3][3]) {
   if (q[3] < 0.0)
     for (double& v : q) v = -v;
   return q;
-}
-
-// '%.4g' as Python formats it (no '-nan').
-std::string short_number(double value) {
-  if (std::isnan(value)) return "nan";
-  char text[32];
-  std::snprintf(text, sizeof text, "%.4g", value);
-  return text;
 }
 
 // One ellipsoid {A u : |u| <= 1} (A = axes^T diag(semi_axes), m task rows) seen in one drawn
@@ -211,7 +203,10 @@ void MarkerEncoder::ellipsoid(const double* row, const EllipsoidSpec& spec,
                                tool_[2] + sizes_.text_height * 1.5 *
                                               static_cast<double>(label_index + 1)});
   label.scale.z = sizes_.text_height;
-  label.text = spec.label_prefix + short_number(row[spec.measure]) + ' ' + unit_;
+  label.text = spec.label_prefix;
+  append_4g(label.text, row[spec.measure]);
+  label.text += ' ';
+  label.text += unit_;
   if (saturated) label.text += " SATURATED";
 }
 

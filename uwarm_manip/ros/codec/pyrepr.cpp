@@ -1,79 +1,46 @@
 #include "pyrepr.hpp"
 
-#include <charconv>
+#define FMT_HEADER_ONLY
+#pragma GCC diagnostic push     // GCC 12's -Warray-bounds misfires inside {fmt}'s digit writer
+#pragma GCC diagnostic ignored "-Warray-bounds"
+#include "fmt/compile.h"
+#pragma GCC diagnostic pop
+
+// {fmt} 9 (Debian bookworm, Ubuntu 24.04) to 12.2 (cmeel-fmt) give repr's layout for "{}"
+static_assert(FMT_VERSION >= 90000, "uwarm_manip needs {fmt} 9 or newer");
+
 #include <cmath>
-#include <cstdlib>
 #include <cstring>
 
 namespace uwarm_codec {
 
 void append_repr(std::string& out, double value) {
-  if (std::isnan(value)) {
+  if (std::isnan(value)) {                              // {fmt} writes -nan for a negative NaN
     out += "nan";
     return;
   }
-  if (std::isinf(value)) {
-    out += value > 0 ? "inf" : "-inf";
+  // {fmt}'s shortest round-trip text has repr's layout (fixed notation for decimal exponents
+  // -4..15, else d.ddde+XX; 'inf', '-inf'), but for the '.0' that Python gives a whole number
+  // in fixed notation ('1.0', '-0.0'; '1e+16' stays)
+  char text[40];
+  char* end = fmt::format_to(text, FMT_COMPILE("{}"), value);
+  const char* c = text;
+  while (c != end && *c != '.' && *c != 'e' && *c != 'n') ++c;     // 'n': inf
+  if (c == end) {
+    *end++ = '.';
+    *end++ = '0';
+  }
+  out.append(text, static_cast<std::size_t>(end - text));
+}
+
+void append_4g(std::string& out, double value) {
+  if (std::isnan(value)) {                              // Python: 'nan' whatever the sign
+    out += "nan";
     return;
   }
-  // The shortest round-trip digits in scientific form, [-]d[.ddd]e(+|-)XX[X], laid out as
-  // Python's repr in `text` and appended once with its length (this runs ~130 times a
-  // DiagnosticArray: the layout had cost nearly as much as to_chars, through an append of an
-  // iterator range and two copies of the digits).
-  char sci[40];
-  const char* end = std::to_chars(sci, sci + sizeof sci, value,
-                                  std::chars_format::scientific).ptr;
-  const char* digits = sci;
-  char text[48];
-  char* t = text;
-  if (*digits == '-') {
-    *t++ = '-';
-    ++digits;
-  }
-  if (digits[0] == '0') {                               // zero: 0e+00
-    std::memcpy(t, "0.0", 3);
-    out.append(text, static_cast<std::size_t>(t + 3 - text));
-    return;
-  }
-  // the exponent is the digits after the 'e' and its sign: 2 or 3 of them, at the end
-  const char* e = end - 3;
-  if (*e != '-' && *e != '+') --e;
-  const int exponent = (*e == '-' ? -1 : 1) *
-                       (e + 4 == end ? (e[1] - '0') * 100 + (e[2] - '0') * 10 + (e[3] - '0')
-                                     : (e[1] - '0') * 10 + (e[2] - '0'));
-  --e;                                                  // the 'e'
-  // digits[0] and, when there are more, digits[2..e) after the point
-  const int rest = e - digits > 1 ? static_cast<int>(e - digits - 2) : 0;
-  const char* tail = digits + 2;
-  auto put = [&t](const char* from, int n) {
-    std::memcpy(t, from, static_cast<std::size_t>(n));
-    t += n;
-  };
-  auto zeros = [&t](int n) {
-    std::memset(t, '0', static_cast<std::size_t>(n));
-    t += n;
-  };
-  if (exponent >= -4 && exponent < 16) {                // Python: fixed notation
-    if (exponent < 0) {                                 // 0.000ddd
-      put("0.", 2);
-      zeros(-exponent - 1);
-      *t++ = digits[0];
-      put(tail, rest);
-    } else if (rest <= exponent) {                      // ddd000.0
-      *t++ = digits[0];
-      put(tail, rest);
-      zeros(exponent - rest);
-      put(".0", 2);
-    } else {                                            // ddd.ddd
-      *t++ = digits[0];
-      put(tail, exponent);
-      *t++ = '.';
-      put(tail + exponent, rest - exponent);
-    }
-  } else {                                              // d.ddde+XX, as to_chars has it
-    put(digits, static_cast<int>(end - digits));
-  }
-  out.append(text, static_cast<std::size_t>(t - text));
+  char text[40];                                        // {fmt}'s 'g' is C's and Python's
+  out.append(text, static_cast<std::size_t>(
+                       fmt::format_to(text, FMT_COMPILE("{:.4g}"), value) - text));
 }
 
 void append_json_list(std::string& out, const double* values, std::size_t count) {

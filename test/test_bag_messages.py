@@ -19,7 +19,8 @@ from rclpy.serialization import deserialize_message, serialize_message
 from rosbags.highlevel import AnyReader
 from test_urdf import SPLIT_HYDRO, SPLIT_URDF, build
 
-from uwarm_manip.bag.pipeline import Products, produce
+from uwarm_manip.bag import pipeline
+from uwarm_manip.bag.pipeline import Products, pieces, produce
 from uwarm_manip.bag.replay import replay
 from uwarm_manip.bag.samples import SampleChunk, folded_arm
 from uwarm_manip.bag.vehicle import VehicleRows
@@ -143,6 +144,46 @@ def test_a_locked_joint_whose_value_changes_between_runs():
     products = Products(messages=True, every=3, config=OutputConfig.for_arm(arm))
     assert len(produce(arm, chunk, products).messages) == 3        # one batch a run
     assert_batch_is_per_sample(arm, chunk, products)
+
+
+def test_a_chunk_cut_into_produce_tasks_makes_the_same_messages():
+    """pipeline.pieces (a pool's produce tasks with --out): the pieces' messages, one after
+    the other, are the whole chunk's, across locked-joint runs, a moving base and the markers
+    drawn at every third bag-wide sample."""
+    arm = build(SPLIT_URDF, SPLIT_HYDRO)
+    rng = np.random.default_rng(9)
+    q, qd = rng.uniform(-1, 1, (10, 2)), rng.uniform(-1, 1, (10, 2))
+    locked = np.array([[0.1]] * 4 + [[0.8]] * 3 + [[-0.5]] * 3)
+    chunk = chunk_of(q, qd, rng, first_index=2, locked=locked, vehicle=vehicle_rows(10, rng))
+    products = Products(messages=True, every=3, config=OutputConfig.for_arm(arm))
+    parts = list(pieces(chunk, 4))
+    assert [len(p) for p in parts] == [4, 4, 2] and [p.first_index for p in parts] == [2, 6, 10]
+    assert [p is chunk for p in pieces(chunk, 10)] == [True]
+
+    def messages(chunks):
+        return [m for c in chunks for batch in produce(arm, c, products).messages
+                for m in batch.messages()]
+    whole = messages([chunk])
+    assert messages(parts) == whole and len(whole) > 30
+
+
+def test_replay_out_with_produce_tasks_smaller_than_a_chunk(tmp_path, monkeypatch):
+    """The pool's produce tasks cut from each chunk (MESSAGE_TASK samples) write what one
+    process writes."""
+    monkeypatch.setattr(pipeline, 'MESSAGE_TASK', 11)
+    arm = load_arm(PAPER_ARM)
+    one, pool = str(tmp_path / 'one.mcap'), str(tmp_path / 'pool.mcap')
+    replay(PAPER_BAGS[1], arm, out=one, every=7, jobs=1, quiet=True)
+    cut = []
+    real = pipeline.pieces
+    monkeypatch.setattr(pipeline, 'pieces', lambda c, n: cut.append(len(c)) or real(c, n))
+    replay(PAPER_BAGS[1], arm, out=pool, every=7, jobs=2, chunk_size=50, quiet=True)
+    assert cut and max(cut) > 11
+    read = {}
+    for path in (one, pool):
+        with AnyReader([Path(path)]) as reader:
+            read[path] = [(c.topic, t, bytes(d)) for c, t, d in reader.messages()]
+    assert read[one] == read[pool] and len(read[one]) > 1000
 
 
 def test_replay_out_in_a_pool_with_small_chunks_writes_what_one_process_writes(tmp_path):

@@ -334,4 +334,30 @@ def results(source, arm, products, workers, sequencer=None, started=None):
             started()
         decoded = source.complete(stages.decode(source.raw_chunks()))
         chunks = (sequencer(part) for part in decoded)
+        if products.messages and workers > 1:
+            chunks = (piece for chunk in chunks for piece in pieces(chunk, MESSAGE_TASK))
         yield from stages.produce(chunks, products)
+
+
+# Samples per produce task when the node's messages are made in worker processes: the bytes of
+# a task's messages (~6.6 KB a sample) fill a fresh shared buffer and a worker's heap, and
+# memory touched the first time costs ~4 us a page on this VM (~20 ms for a whole MCAP chunk's
+# 19 MB); tasks of 1,024 samples touch a third of that, the first result comes sooner and the
+# two workers end together: replay --out 15 % faster (bench/README.md).
+MESSAGE_TASK = 1024
+
+
+def pieces(chunk, size):
+    """`chunk` (a SampleChunk) as consecutive SampleChunks of at most `size` samples, each
+    with the chunk's rejection counts (its samples' diagnostics report them)."""
+    if len(chunk) <= size:
+        yield chunk
+        return
+    for start in range(0, len(chunk), size):
+        rows = slice(start, start + size)
+        yield replace(chunk, stamp_ns=chunk.stamp_ns[rows], q=chunk.q[rows], qd=chunk.qd[rows],
+                      qd_from_message=chunk.qd_from_message[rows],
+                      first_index=chunk.first_index + start,
+                      locked=None if chunk.locked is None else chunk.locked[rows],
+                      accepted=None if chunk.accepted is None else chunk.accepted[rows],
+                      vehicle=None if chunk.vehicle is None else chunk.vehicle.part(rows))

@@ -9,7 +9,8 @@ mode, in chunks (bounded memory whatever the bag's size).
   locked joints, running indices) — in this process, cheap;
 - produce: the model on each chunk in one batch per stretch of equal locked-joint values, and
   what the caller asked for: the per-sample scalar columns (CSV, plot, `check`), CSV text, the
-  live node's messages, serialized — in worker processes;
+  live node's messages, serialized — in worker processes (the messages in tasks of at most
+  MESSAGE_TASK samples cut from a chunk);
 - the results come back in order, at most `window` chunks in flight per stage.
 With one worker every stage runs in this process (a pool costs more than it saves on a short
 bag). Every sample is evaluated by the same routine whatever the chunking or the number of

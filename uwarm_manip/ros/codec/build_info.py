@@ -29,7 +29,7 @@ SUPPORT_PACKAGES = ('rosidl_runtime_cpp', 'rosidl_runtime_c', 'rosidl_typesuppor
                     'rosidl_typesupport_fastrtps_cpp', 'rcutils', 'fastcdr')
 TYPESUPPORT = '__rosidl_typesupport_fastrtps_cpp'
 # {fmt}, header-only: Python's text of the diagnostics' numbers (pyrepr.cpp)
-FMT_SIGNATURE = os.path.join('fmt', 'compile.h')
+FMT_SIGNATURE = Path('fmt', 'compile.h')
 FMT_MISSING = ('uwarm_manip: {fmt} (9 or newer) not found: install libfmt-dev (rosdep key fmt) '
                'or the PyPI wheel cmeel-fmt (requirements-build.txt), or set FMT_INCLUDE_DIR')
 

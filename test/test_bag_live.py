@@ -215,6 +215,24 @@ def test_record_command_stops_cleanly_on_sigint(tmp_path):
     assert 'wrote' in out
 
 
+def test_record_duration_ends_the_recording_by_itself(tmp_path):
+    """`record --duration 1` of a topic nobody publishes: the recorder stops on its own after
+    1 s (no signal), writes a valid, empty MCAP file, warns of the topic and exits 1."""
+    from rosbags.highlevel import AnyReader
+    started = time.monotonic()
+    process = subprocess.run([sys.executable, '-m', 'uwarm_manip.apps.cli', 'record', '-o',
+                              'rec.mcap', '/uwarm_test/never', '--duration', '1'],
+                             cwd=tmp_path, capture_output=True, text=True, timeout=60)
+    assert time.monotonic() - started >= 1.0
+    assert process.returncode == 1, process.stderr
+    assert process.stderr.strip().splitlines()[-1] == \
+        'uwarm-manip record: warning: never published: /uwarm_test/never'
+    assert process.stdout.startswith('wrote rec.mcap: 0 messages on 0 topics'), process.stdout
+    assert files_in(tmp_path) == {'rec.mcap'}
+    with AnyReader([tmp_path / 'rec.mcap']) as reader:
+        assert reader.connections == [] and reader.message_count == 0
+
+
 @pytest.mark.parametrize('listener', [True, False], ids=['topic-known-before-play',
                                                          'topic-appears-with-play'])
 def test_record_started_before_play_misses_no_message(tmp_path, listener):

@@ -6,6 +6,7 @@ Oracles: the bags' own serialized messages (`bag_joint_states`), compared byte f
 what a subscription here received on each remapped topic, and with what `record` wrote under
 the bag's name.
 """
+import signal
 import subprocess
 import sys
 import threading
@@ -116,15 +117,19 @@ class Publishers:
                                    ['--ros-args', '-r', '/joint_states:=/rov2/joint_states']])
 def test_record_takes_a_remapped_topic_under_the_bag_name(tmp_path, remap):
     """/rov2/joint_states of the graph recorded as /joint_states; the graph's own
-    /joint_states (another bag) is not recorded."""
+    /joint_states (another bag) is not recorded. Stopped with Ctrl-C once both have played
+    for 3 s: the time discovery takes on a loaded machine is not part of the window (a
+    `--duration 4` window, which starts before discovery, once ended before the recorder
+    and the player here had found each other)."""
     from rosbags.highlevel import AnyReader
     with Publishers() as publishers:
         process = subprocess.Popen([sys.executable, '-m', 'uwarm_manip.apps.cli', 'record',
-                                    '-o', 'rec.mcap', '/joint_states', '--duration', '4',
-                                    *remap], cwd=tmp_path, stdout=subprocess.PIPE,
-                                   stderr=subprocess.PIPE, text=True)
+                                    '-o', 'rec.mcap', '/joint_states', *remap], cwd=tmp_path,
+                                   stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         try:
             publishers.start(process)
+            time.sleep(3.0)
+            process.send_signal(signal.SIGINT)
             out, err = process.communicate(timeout=60)
         finally:
             if process.poll() is None:

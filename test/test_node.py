@@ -541,21 +541,22 @@ def test_a_message_taken_before_the_deadline_is_evaluated_at_the_deadline(ros):
 
 @pytest.mark.parametrize('wait', ['sleep', 'spin'])
 def test_a_due_tick_waits_for_the_next_message_when_it_is_due_sooner(ros, wait):
-    """2 Hz ticks, deadlines D and D' = D + 0.5 s, JointStates 0.25 s apart at D + 0.05, D + 0.30
-    and D' + 0.05: at D' the latest is 0.2 s old and the next is due in 0.05 s, so the tick waits
-    for it (InputPace) and evaluates it; a tick at its deadline would evaluate the one of
-    D + 0.30."""
+    """2 Hz ticks, deadlines D + 0.5 k, JointStates 0.25 s apart from D + 0.05 on: at D + 1.0 the
+    latest (of D + 0.80) is 0.2 s old and the next is due in 0.05 s, so the tick waits for it
+    (InputPace) and evaluates it; a tick at its deadline would evaluate the one of D + 0.80;
+    likewise at D + 1.5. (The first period is left out: the slot of the tick before D, which ran
+    with nothing new, is still open then, and a catch-up tick takes a message of it.)"""
     executor, monitor, probe = ros
     loop, ticks = _loop_with_ticks(monitor, 2.0, wait)
     try:
         deadline = _next_deadline(executor, probe, loop, ticks, wait)
-        _send_at(probe, [(deadline + 0.05, 62_000), (deadline + 0.30, 62_001),
-                         (deadline + 0.55, 62_002)])
-        spin_until(executor, lambda: any(sec == 62_002 for _, sec in ticks),
-                   what='the tick that evaluates the third message')
+        _send_at(probe, [(deadline + 0.05 + 0.25 * k, 62_000 + k) for k in range(7)])
+        spin_until(executor, lambda: any(sec == 62_006 for _, sec in ticks),
+                   what='the tick that evaluates the last message')
     finally:
         loop.stop()
-    assert 62_001 not in [sec for _, sec in ticks], ticks
+    evaluated = {sec for _, sec in ticks}
+    assert {62_004, 62_006} <= evaluated and not {62_003, 62_005} & evaluated, ticks
 
 
 def test_a_sleeping_tick_waits_for_a_message_due_just_after_its_deadline(ros):
@@ -580,6 +581,34 @@ def test_a_sleeping_tick_waits_for_a_message_due_just_after_its_deadline(ros):
     evaluated = {sec: now for now, sec in reversed(ticks) if sec in sent}
     late = {sec: round(evaluated[sec] - sent[sec], 3) for sec in sorted(sent)[2:]}
     assert all(0.0 <= delay < 0.25 for delay in late.values()), late
+
+
+@pytest.mark.parametrize('wait', ['sleep', 'spin'])
+def test_a_late_message_and_the_next_get_a_tick_each(ros, wait):
+    """2 Hz ticks, deadlines D + 0.5 k. JointStates 0.05 s after D, D + 0.5 and D + 1.0 (the
+    pace), none after D + 1.5 (that tick runs with nothing new and leaves its slot open), then
+    the late one at D + 2.05 and the next at D + 2.10: each is the latest of a tick of its own (a
+    loop that ticked only on its grid would evaluate the next alone, at D + 2.5); when spinning
+    both on arrival (the due tick of D + 2.0 takes the late one, a catch-up tick the next)."""
+    executor, monitor, probe = ros
+    loop, ticks = _loop_with_ticks(monitor, 2.0, wait)
+    sent = {64_000: 0.05, 64_001: 0.55, 64_002: 1.05, 64_003: 2.05, 64_004: 2.10}
+    try:
+        deadline = _next_deadline(executor, probe, loop, ticks, wait)
+        _send_at(probe, [(deadline + at, sec) for sec, at in sent.items()])
+        spin_until(executor, lambda: any(sec == 64_004 for _, sec in ticks),
+                   what='the tick that evaluates the last message')
+    finally:
+        loop.stop()
+    first_seen = {}
+    for now, sec in ticks:
+        first_seen.setdefault(sec, now - deadline)
+    new = [sec for (_, sec), (_, before) in zip(ticks[1:], ticks) if sec != before
+           and sec is not None and sec >= 64_000]
+    assert new == sorted(sent), ticks
+    if wait == 'spin':
+        late = {sec: round(first_seen[sec] - sent[sec], 3) for sec in (64_003, 64_004)}
+        assert all(0.0 <= delay < 0.15 for delay in late.values()), late
 
 
 def test_input_pace_holds_a_tick_only_when_the_next_message_is_due_sooner():

@@ -39,7 +39,17 @@ those LATEST_WAIT periods. A tick also waits for the next message when that one 
 sooner than the one in hand is old, so that it publishes the fresher state. The schedule is a
 fixed grid of deadlines a period apart; a tick may run up to a period after its deadline without
 dropping one (a late message spends that slack, the next tick's deadline does not move), and
-ticks more than a period late are skipped. Spinning keeps one core busy.
+ticks more than a period late are skipped. A due tick that ran with nothing new leaves its slot
+open until the deadline after the next. While a slot is open the main input's messages are
+handed over one per tick, and one taken before the next deadline gets a tick at once (a
+catch-up tick, off the grid: the next deadline stays), which closes the slot. So a JointState
+that came too late for its own tick and arrives together with the next one is evaluated before
+that one supersedes it: before the next deadline the late one gets the catch-up and the next
+one the due tick; after it, the due tick takes the late one and the catch-up the next. Each
+catch-up takes the slot of an empty tick and one slot at most is open: the ticks that evaluate
+a new message stay within the rate. (With a real-time publisher at 1 kHz about 1 % of the
+JointStates arrived so, ~10 us before the next; bench/README.md, "Monitor node".) Spinning keeps
+one core busy.
 
 A real-time option (`priority`, `ros.realtime`): the thread puts itself under SCHED_FIFO at that
 priority before its first tick (and again when `set_priority` changes it); where the system
@@ -95,7 +105,8 @@ class TickLoop:
     QoSProfile or a depth; arrival_ns: system time of arrival at this process) and
     on_tick(now) at `rate_hz` (now: time.monotonic()). A tick
     that is late by less than a period runs at once; ticks more than a period late are
-    skipped and counted in `dropped`; `ticks` counts ticks run; `busy_s()` gives each tick's
+    skipped and counted in `dropped`; `ticks` counts ticks run (catch-up ticks, see the
+    module docstring, included); `busy_s()` gives each tick's
     busy time (taking the queued messages plus the tick; when spinning, messages are mostly
     taken before, as they arrive), s; messages are taken for at most one period before a
     tick (`_take_all`). An exception in a tick that the owner did not handle (the monitor
@@ -135,6 +146,7 @@ class TickLoop:
         self._backlog = []        # heap of (arrival_ns, sequence, main, on_message, msg)
         self._sequence = 0
         self._fresh = False       # a main-input message was taken since the last tick
+        self._open_until = 0.0    # monotonic time until which an empty tick's slot is open
         self._pace = InputPace()
         self._wake = threading.Event()
         self._on_tick = on_tick
@@ -240,8 +252,9 @@ class TickLoop:
             self._qos_timer = None
         self.node.destroy_node()
 
-    def _take_all(self):
-        """Hand the queued messages to their on_message in order of arrival, for at most one
+    def _take_all(self, one_main=False):
+        """Hand the queued messages to their on_message in order of arrival (`one_main`: up to
+        the first main-input message, while a slot is open), for at most one
         period (a flood of costly messages, thousands of names each, kept the thread taking
         forever and no tick ran: the rest waits in the backlog and the queues, whose depths
         bound them); True if a message of the main input (or a full period's worth) was
@@ -257,6 +270,8 @@ class TickLoop:
             if main:
                 self._pace.note(arrival_ns)
                 main_taken = True
+                if one_main:
+                    return True
             if time.perf_counter() >= budget_end:
                 return True
             if not self._backlog:
@@ -281,34 +296,41 @@ class TickLoop:
         """Take messages as they arrive until the tick is due (time.monotonic()): from
         `deadline` on once a main-input message arrived since the last tick, else from
         `stale_at`; a due tick then waits for the next message while `InputPace.hold_s` says
-        (at most LATEST_WAIT periods past the deadline). Returns on a stop, a new rate or a
-        change of `wait`. Yields the CPU between polls."""
+        (at most LATEST_WAIT periods past the deadline); at once on a main-input message taken
+        before the deadline while a slot is open: then True (a catch-up tick), else False.
+        Returns on a stop, a new rate or a change of `wait`. Yields the CPU between polls."""
         period, spin = self._period, self._spin
         latest = deadline + LATEST_WAIT * period
         hold_until = None
         while self._running and self._spin == spin and self._period == period:
             polled = time.monotonic()
-            taken = self._take_all()
+            slot_open = polled < self._open_until
+            taken = self._take_all(one_main=slot_open)
+            if taken and slot_open and polled < deadline:
+                self._fresh = True
+                return True                     # a catch-up tick's message
             if taken and hold_until is not None:
-                return                          # the message a held tick waited for
+                self._fresh = True
+                return False                    # the message a held tick waited for
             self._fresh = taken or self._fresh
             if hold_until is None and polled >= (deadline if self._fresh else stale_at):
                 hold_until = polled + self._pace.hold_s(time.time_ns(), self._fresh,
                                                         latest - polled)
             if hold_until is not None and polled >= min(hold_until, latest):
-                return
+                return False
             os.sched_yield()
+        return False
 
     def _wait(self, deadline):
-        """Wait until the tick at `deadline` is due (see the module docstring)."""
+        """Wait until the tick at `deadline` is due, or a catch-up tick is (then True; see the
+        module docstring)."""
         if self._spin:
-            self._poll(deadline, stale_at=deadline + LATEST_WAIT * self._period)
-            return
+            return self._poll(deadline, stale_at=deadline + LATEST_WAIT * self._period)
         timeout = deadline - SPIN_AHEAD_S - time.monotonic()
         if timeout > 0.0 and self._wake.wait(timeout):
             self._wake.clear()
-            return                      # a stop or a new setting: look at it first
-        self._poll(deadline, stale_at=deadline)
+            return False                # a stop or a new setting: look at it first
+        return self._poll(deadline, stale_at=deadline)
 
     def _run(self):
         context = self.node.context
@@ -319,7 +341,7 @@ class TickLoop:
         self._apply_priority()
         while self._running and context.ok():
             try:
-                self._wait(next_tick)
+                catch_up = self._wait(next_tick)
                 if not self._running:
                     return
                 if self._cpu != self._pinned:
@@ -327,13 +349,20 @@ class TickLoop:
                 if self._priority != self._prioritized:
                     self._apply_priority()
                 started = time.perf_counter()
-                self._fresh = self._take_all() or self._fresh
+                slot_open = time.monotonic() < self._open_until
+                if not (catch_up or slot_open and self._fresh):   # open: one message a tick
+                    self._fresh = self._take_all(one_main=slot_open) or self._fresh
                 if self._period != period:              # new rate: restart the schedule
                     period = self._period
                     next_tick = time.monotonic()
+                    self._open_until = 0.0
+                    catch_up = False
                 now = time.monotonic()
-                if now < next_tick:
+                if now < next_tick and not catch_up:
                     continue
+                empty = not self._fresh
+                if catch_up:
+                    self._open_until = 0.0
                 self._fresh = False
                 self._on_tick(now)
             except Exception as exc:                    # never let the hot path die silently
@@ -346,11 +375,15 @@ class TickLoop:
                 continue
             self._busy[self.ticks % BUSY_HISTORY] = time.perf_counter() - started
             self.ticks += 1
+            if catch_up:
+                continue                # off the grid: the next deadline stays
             next_tick += period
             missed = int((time.monotonic() - next_tick) // period)
             if missed > 0:              # more than a period behind: skip, run the next at once
                 self.dropped += missed
                 next_tick += missed * period
+            if empty:                   # its slot stays open until the deadline after the next
+                self._open_until = next_tick + period
 
 
 class InputPace:

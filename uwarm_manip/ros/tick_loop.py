@@ -45,9 +45,10 @@ handed over one per tick, and one taken before the next deadline gets a tick at 
 catch-up tick, off the grid: the next deadline stays), which closes the slot. So a JointState
 that came too late for its own tick and arrives together with the next one is evaluated before
 that one supersedes it: before the next deadline the late one gets the catch-up and the next
-one the due tick; after it, the due tick takes the late one and the catch-up the next. Each
-catch-up takes the slot of an empty tick and one slot at most is open: the ticks that evaluate
-a new message stay within the rate. (With a real-time publisher at 1 kHz about 1 % of the
+one the due tick; after it, the due tick takes the late one (no tick waits for a later message
+while the next one is in the backlog already) and the catch-up the next. Each catch-up takes
+the slot of an empty tick and one slot at most is open: the ticks that evaluate a new message
+stay within the rate. (With a real-time publisher at 1 kHz about 1 % of the
 JointStates arrived so, ~10 us before the next; bench/README.md, "Monitor node".) Spinning keeps
 one core busy.
 
@@ -296,7 +297,8 @@ class TickLoop:
         """Take messages as they arrive until the tick is due (time.monotonic()): from
         `deadline` on once a main-input message arrived since the last tick, else from
         `stale_at`; a due tick then waits for the next message while `InputPace.hold_s` says
-        (at most LATEST_WAIT periods past the deadline); at once on a main-input message taken
+        (at most LATEST_WAIT periods past the deadline; not when the next is in the backlog
+        already); at once on a main-input message taken
         before the deadline while a slot is open: then True (a catch-up tick), else False.
         Returns on a stop, a new rate or a change of `wait`. Yields the CPU between polls."""
         period, spin = self._period, self._spin
@@ -314,8 +316,8 @@ class TickLoop:
                 return False                    # the message a held tick waited for
             self._fresh = taken or self._fresh
             if hold_until is None and polled >= (deadline if self._fresh else stale_at):
-                hold_until = polled + self._pace.hold_s(time.time_ns(), self._fresh,
-                                                        latest - polled)
+                hold_until = polled if self._main_waiting() else \
+                    polled + self._pace.hold_s(time.time_ns(), self._fresh, latest - polled)
             if hold_until is not None and polled >= min(hold_until, latest):
                 return False
             os.sched_yield()
@@ -326,11 +328,18 @@ class TickLoop:
         module docstring)."""
         if self._spin:
             return self._poll(deadline, stale_at=deadline + LATEST_WAIT * self._period)
-        timeout = deadline - SPIN_AHEAD_S - time.monotonic()
-        if timeout > 0.0 and self._wake.wait(timeout):
+        now = time.monotonic()
+        catch_up_waiting = now < self._open_until and self._main_waiting()
+        timeout = deadline - SPIN_AHEAD_S - now
+        if timeout > 0.0 and not catch_up_waiting and self._wake.wait(timeout):
             self._wake.clear()
             return False                # a stop or a new setting: look at it first
         return self._poll(deadline, stale_at=deadline)
+
+    def _main_waiting(self):
+        """A main-input message is in the backlog: taken from its queue, not handed over yet
+        (an open slot hands them over one per tick). No tick waits for a later one then."""
+        return any(main for _, _, main, _, _ in self._backlog)
 
     def _run(self):
         context = self.node.context

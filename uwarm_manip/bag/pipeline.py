@@ -349,16 +349,10 @@ MESSAGE_TASK = 1024
 
 
 def pieces(chunk, size):
-    """`chunk` (a SampleChunk) as consecutive SampleChunks of at most `size` samples, each
-    with the chunk's rejection counts (its samples' diagnostics report them)."""
+    """`chunk` (a SampleChunk) as consecutive SampleChunks of at most `size` samples
+    (`SampleChunk.part`)."""
     if len(chunk) <= size:
         yield chunk
         return
     for start in range(0, len(chunk), size):
-        rows = slice(start, start + size)
-        yield replace(chunk, stamp_ns=chunk.stamp_ns[rows], q=chunk.q[rows], qd=chunk.qd[rows],
-                      qd_from_message=chunk.qd_from_message[rows],
-                      first_index=chunk.first_index + start,
-                      locked=None if chunk.locked is None else chunk.locked[rows],
-                      accepted=None if chunk.accepted is None else chunk.accepted[rows],
-                      vehicle=None if chunk.vehicle is None else chunk.vehicle.part(rows))
+        yield chunk.part(start, start + size)

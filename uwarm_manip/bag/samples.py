@@ -14,12 +14,13 @@ Stamps: the JointState header stamp, kept as integer nanoseconds (`stamp_ns`) fo
 the node's float seconds (`sec + nanosec * 1e-9`) for velocity differencing.
 """
 from collections import Counter
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from ..inputs.joint_states import DEFAULT_LIMITS, JointStateError, VelocityEstimator
 from .source import cdr_messages, damaged
+from .vehicle import VehicleRows
 
 
 @dataclass
@@ -120,10 +121,21 @@ class SampleChunk:
     last_rejection: str = ''
     locked: np.ndarray | None = None
     accepted: np.ndarray | None = None
-    vehicle: object | None = None
+    vehicle: VehicleRows | None = None
 
     def __len__(self):
         return len(self.stamp_ns)
+
+    def part(self, start, stop):
+        """Rows start..stop-1 as a SampleChunk of their own, with this chunk's rejection counts
+        (its samples' diagnostics report them)."""
+        rows = slice(start, stop)
+        return replace(self, stamp_ns=self.stamp_ns[rows], q=self.q[rows], qd=self.qd[rows],
+                       qd_from_message=self.qd_from_message[rows],
+                       first_index=self.first_index + start,
+                       locked=None if self.locked is None else self.locked[rows],
+                       accepted=None if self.accepted is None else self.accepted[rows],
+                       vehicle=None if self.vehicle is None else self.vehicle.part(rows))
 
     def runs(self):
         """See `locked_runs`."""

@@ -48,9 +48,8 @@ that one supersedes it: before the next deadline the late one gets the catch-up 
 one the due tick; after it, the due tick takes the late one (no tick waits for a later message
 while the next one is in the backlog already) and the catch-up the next. Each catch-up takes
 the slot of an empty tick and one slot at most is open: the ticks that evaluate a new message
-stay within the rate. (With a real-time publisher at 1 kHz about 1 % of the
-JointStates arrived so, ~10 us before the next; bench/README.md, "Monitor node".) Spinning keeps
-one core busy.
+stay within the rate. (With a real-time publisher at 1 kHz about 1 % of the JointStates arrived
+so, ~10 us before the next; bench/README.md, "Monitor node".) Spinning keeps one core busy.
 
 A real-time option (`priority`, `ros.realtime`): the thread puts itself under SCHED_FIFO at that
 priority before its first tick (and again when `set_priority` changes it); where the system
@@ -107,9 +106,9 @@ class TickLoop:
     on_tick(now) at `rate_hz` (now: time.monotonic()). A tick
     that is late by less than a period runs at once; ticks more than a period late are
     skipped and counted in `dropped`; `ticks` counts ticks run (catch-up ticks, see the
-    module docstring, included); `busy_s()` gives each tick's
-    busy time (taking the queued messages plus the tick; when spinning, messages are mostly
-    taken before, as they arrive), s; messages are taken for at most one period before a
+    module docstring, included); `busy_s()` gives each tick's busy time (taking the queued
+    messages plus the tick; when spinning, messages are mostly taken before, as they
+    arrive), s; messages are taken for at most one period before a
     tick (`_take_all`). An exception in a tick that the owner did not handle (the monitor
     publishes its own ERROR diagnostics) is logged (throttled) and counted in `errors`, and
     the loop goes on. `wait`: one of WAITS (see the
@@ -255,9 +254,9 @@ class TickLoop:
 
     def _take_all(self, one_main=False):
         """Hand the queued messages to their on_message in order of arrival (`one_main`: up to
-        the first main-input message, while a slot is open), for at most one
-        period (a flood of costly messages, thousands of names each, kept the thread taking
-        forever and no tick ran: the rest waits in the backlog and the queues, whose depths
+        the first main-input message, while a slot is open), for at most one period (a flood
+        of costly messages, thousands of names each, kept the thread taking forever and no
+        tick ran: the rest waits in the backlog and the queues, whose depths
         bound them); True if a message of the main input (or a full period's worth) was
         handed over. New messages are taken only once the backlog is empty: at most a queue
         depth of each input per round, then merged by arrival time."""
@@ -298,9 +297,9 @@ class TickLoop:
         `deadline` on once a main-input message arrived since the last tick, else from
         `stale_at`; a due tick then waits for the next message while `InputPace.hold_s` says
         (at most LATEST_WAIT periods past the deadline; not when the next is in the backlog
-        already); at once on a main-input message taken
-        before the deadline while a slot is open: then True (a catch-up tick), else False.
-        Returns on a stop, a new rate or a change of `wait`. Yields the CPU between polls."""
+        already); at once on a main-input message taken before the deadline while a slot is
+        open: then True (a catch-up tick), else False. Returns on a stop, a new rate or a
+        change of `wait`. Yields the CPU between polls."""
         period, spin = self._period, self._spin
         latest = deadline + LATEST_WAIT * period
         hold_until = None
